@@ -1,0 +1,109 @@
+cmake_minimum_required(VERSION 3.16)
+# C as well as CXX: PCL drags VTK, whose MPI targets need the C language enabled.
+project(fluid_in_video C CXX)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+add_compile_options(-Wall -Wextra)
+
+find_program(CCACHE_PROGRAM ccache)
+if(CCACHE_PROGRAM)
+  set(CMAKE_CXX_COMPILER_LAUNCHER "${CCACHE_PROGRAM}")
+  set(CMAKE_C_COMPILER_LAUNCHER "${CCACHE_PROGRAM}")
+endif()
+
+# Debian's ROS needs the system python, whatever comes first in PATH.
+if(NOT PYTHON_EXECUTABLE)
+  set(PYTHON_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "" FORCE)
+endif()
+set(Python3_EXECUTABLE ${PYTHON_EXECUTABLE} CACHE FILEPATH "")
+
+set(FIV_CATKIN_COMPONENTS
+  roscpp rosbag nodelet std_msgs geometry_msgs sensor_msgs stereo_msgs shape_msgs
+  visualization_msgs diagnostic_msgs tf2 tf2_ros tf2_eigen tf2_geometry_msgs cv_bridge
+  image_transport image_geometry message_filters pcl_conversions dynamic_reconfigure
+  message_generation)
+find_package(catkin REQUIRED COMPONENTS ${FIV_CATKIN_COMPONENTS})
+find_package(Eigen3 REQUIRED NO_MODULE)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs highgui calib3d video videoio optflow ximgproc bgsegm)
+
+add_message_files(FILES Mesh.msg VoxelGrid.msg StageStats.msg)
+generate_messages(DEPENDENCIES std_msgs geometry_msgs)
+
+# dynamic_reconfigure: every config/*.cfg (stages add theirs there).
+file(GLOB FIV_CFG_FILES ${PROJECT_SOURCE_DIR}/config/*.cfg)
+if(FIV_CFG_FILES)
+  generate_dynamic_reconfigure_options(${FIV_CFG_FILES})
+endif()
+
+catkin_package(
+  INCLUDE_DIRS include
+  LIBRARIES fiv_core_common fiv_ros
+  CATKIN_DEPENDS message_runtime roscpp sensor_msgs stereo_msgs std_msgs geometry_msgs visualization_msgs
+  DEPENDS OpenCV)
+
+# ---------------------------------------------------------------------------------------------
+# Core library: ROS-free. fiv_core is the umbrella target; each stage is its own library
+# fiv_core_<stage>, so that a stage's heavy dependencies (OpenVDB, CGAL, EGL) stay with it.
+add_library(fiv_core_common SHARED
+  src/core/common/mesh.cpp
+  src/core/common/ply_io.cpp
+  src/core/common/voxel_grid.cpp
+  src/core/common/stereo_camera.cpp
+  src/core/common/primitives.cpp)
+target_include_directories(fiv_core_common PUBLIC ${PROJECT_SOURCE_DIR}/include ${OpenCV_INCLUDE_DIRS})
+target_link_libraries(fiv_core_common PUBLIC Eigen3::Eigen ${OpenCV_LIBS})
+
+add_library(fiv_core INTERFACE)
+target_link_libraries(fiv_core INTERFACE fiv_core_common)
+
+# ROS glue shared by nodelets and tools: message conversions, parameter loading, markers.
+add_library(fiv_ros SHARED
+  src/ros/conversions.cpp
+  src/ros/camera_conversions.cpp
+  src/ros/stage_reporter.cpp)
+target_include_directories(fiv_ros PUBLIC ${PROJECT_SOURCE_DIR}/src ${catkin_INCLUDE_DIRS})
+target_link_libraries(fiv_ros PUBLIC fiv_core_common ${catkin_LIBRARIES})
+add_dependencies(fiv_ros ${PROJECT_NAME}_generate_messages_cpp)
+if(TARGET ${PROJECT_NAME}_gencfg)
+  add_dependencies(fiv_ros ${PROJECT_NAME}_gencfg)
+endif()
+
+if(CATKIN_ENABLE_TESTING)
+  find_package(rostest REQUIRED)
+  find_package(GTest REQUIRED)
+  set(FIV_SHARED_DATA_DIR "${PROJECT_SOURCE_DIR}/../shared/data" CACHE PATH "Real data with ground truth")
+  # Every gtest target gets this main (catkin_add_gtest links gtest, not gtest_main).
+  set(FIV_GTEST_MAIN ${PROJECT_SOURCE_DIR}/test/unit/gtest_main.cpp)
+  catkin_add_gtest(test_common ${FIV_GTEST_MAIN} test/unit/common/test_mesh.cpp test/unit/common/test_ply_io.cpp
+                   test/unit/common/test_stereo_camera.cpp)
+  target_link_libraries(test_common fiv_core_common)
+  catkin_add_gtest(test_conversions ${FIV_GTEST_MAIN} test/unit/ros/test_conversions.cpp)
+  target_link_libraries(test_conversions fiv_ros)
+endif()
+
+# ---------------------------------------------------------------------------------------------
+# Stages and tools. Each cmake/stages/<name>.cmake defines fiv_core_<name>, its nodelet library,
+# tools and tests, and appends its core library to fiv_core. Configure with
+# -DFIV_ONLY_STAGES="stereo;flow" to build a subset while developing.
+set(FIV_ONLY_STAGES "" CACHE STRING "Semicolon list of stages to configure (empty = all)")
+file(GLOB FIV_STAGE_FILES ${PROJECT_SOURCE_DIR}/cmake/stages/*.cmake)
+list(SORT FIV_STAGE_FILES)
+foreach(stage_file ${FIV_STAGE_FILES})
+  get_filename_component(stage_name ${stage_file} NAME_WE)
+  if(FIV_ONLY_STAGES STREQUAL "" OR stage_name IN_LIST FIV_ONLY_STAGES)
+    message(STATUS "fluid_in_video: stage ${stage_name}")
+    include(${stage_file})
+  endif()
+endforeach()
+
+install(TARGETS fiv_core_common fiv_ros
+  LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
+  ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION})
+install(DIRECTORY include/fluid_in_video/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})
+install(DIRECTORY launch config bags DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+install(FILES nodelet_plugins.xml DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})

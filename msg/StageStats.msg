@@ -1,0 +1,6 @@
+# Per-frame processing report of one pipeline stage (published on /fiv/stats).
+std_msgs/Header header     # stamp of the frame processed
+string stage               # e.g. "stereo"
+float32 processing_ms      # wall time spent on this frame
+uint32 frames_processed    # since start
+uint32 frames_dropped      # since start, with the reason in the log

@@ -1,0 +1,3 @@
+<!-- One library per stage, so that each stage's heavy dependencies load only when used. -->
+<class_libraries>
+</class_libraries>

@@ -1,0 +1,45 @@
+#!/usr/bin/env bash
+# Installs every Debian package fluid_in_video needs (Debian 12, ROS 1 from Debian).
+# Idempotent: when everything is present it only runs dpkg-query and returns in ~1 s.
+set -euo pipefail
+
+PACKAGES=(
+  build-essential cmake pkg-config time ccache git
+  ros-core-dev catkin libroscpp-dev librosbag-dev python3-rosbag python3-roslaunch
+  python3-rostest librostest-dev rosbash python3-rostopic python3-rosnode python3-rosparam
+  python3-rosmsg libtf2-ros-dev libtf2-eigen-dev libtf2-geometry-msgs-dev
+  libcv-bridge-dev libimage-transport-dev libimage-geometry-dev image-transport-tools
+  libpcl-conversions-dev libpcl-dev libopenvdb-dev libtbb-dev libcgal-dev libgmp-dev libmpfr-dev
+  libegl-dev libgles-dev libgl-dev libegl-mesa0 libgl1-mesa-dri libeigen3-dev
+  libopencv-dev libopencv-contrib-dev
+  libsensor-msgs-dev libstereo-msgs-dev libshape-msgs-dev libvisualization-msgs-dev
+  libgeometry-msgs-dev libstd-msgs-dev libdiagnostic-msgs-dev
+  ros-message-generation ros-message-runtime libmessage-filters-dev
+  libgtest-dev googletest python3-rospkg python3-catkin-pkg
+  rviz xvfb python3-numpy python3-opencv python3-cv-bridge
+  libnodeletlib-dev libnodelet-dev libnodeletlib-tools python3-nodelet
+  libmaxflow-dev libboost-graph-dev ros-stereo-image-proc libstereo-image-proc-dev
+  libdynamic-reconfigure-config-init-mutex-dev python3-dynamic-reconfigure
+  libinteractive-markers-dev
+  ffmpeg imagemagick mesa-utils
+)
+
+missing=()
+for p in "${PACKAGES[@]}"; do
+  if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
+    missing+=("$p")
+  fi
+done
+
+if [ ${#missing[@]} -eq 0 ]; then
+  echo "install_deps: all ${#PACKAGES[@]} packages present"
+  exit 0
+fi
+
+echo "install_deps: installing ${#missing[@]} packages: ${missing[*]}"
+SUDO=""
+if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
+export DEBIAN_FRONTEND=noninteractive
+$SUDO apt-get update -qq
+$SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
+echo "install_deps: done"

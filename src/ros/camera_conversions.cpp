@@ -1,0 +1,53 @@
+#include "ros/camera_conversions.h"
+
+#include <sstream>
+
+namespace fiv {
+
+bool stereoModelToStereoCamera(const image_geometry::StereoCameraModel& model, StereoCamera* camera,
+                               std::string* error) {
+  StereoCamera c;
+  const image_geometry::PinholeCameraModel& l = model.left();
+  const image_geometry::PinholeCameraModel& r = model.right();
+  c.fx = l.fx();
+  c.fy = l.fy();
+  c.cx = l.cx();
+  c.cy = l.cy();
+  c.cx_right = r.cx();
+  c.baseline = model.baseline();
+  c.width = static_cast<int>(l.fullResolution().width);
+  c.height = static_cast<int>(l.fullResolution().height);
+  const std::string problem = c.validate();
+  if (!problem.empty()) { if (error) *error = problem; return false; }
+  *camera = c;
+  return true;
+}
+
+bool cameraInfoToStereoCamera(const sensor_msgs::CameraInfo& left, const sensor_msgs::CameraInfo& right,
+                              StereoCamera* camera, std::string* error) {
+  std::ostringstream err;
+  if (left.K[0] == 0.0 || right.K[0] == 0.0) err << "camera_info is uncalibrated (K[0] = 0)";
+  else if (left.width != right.width || left.height != right.height)
+    err << "left is " << left.width << "x" << left.height << " but right is " << right.width << "x" << right.height;
+  else if (left.P[0] == 0.0 || right.P[0] == 0.0) err << "camera_info has no projection matrix P";
+  if (!err.str().empty()) { if (error) *error = err.str(); return false; }
+  image_geometry::StereoCameraModel model;
+  if (!model.fromCameraInfo(left, right)) { if (error) *error = "image_geometry rejected the camera_info pair"; return false; }
+  return stereoModelToStereoCamera(model, camera, error);
+}
+
+void stereoCameraToCameraInfo(const StereoCamera& camera, sensor_msgs::CameraInfo* left, sensor_msgs::CameraInfo* right) {
+  for (int side = 0; side < 2; ++side) {
+    sensor_msgs::CameraInfo& info = side == 0 ? *left : *right;
+    const double cx = side == 0 ? camera.cx : camera.cx_right;
+    info.width = static_cast<std::uint32_t>(camera.width);
+    info.height = static_cast<std::uint32_t>(camera.height);
+    info.distortion_model = "plumb_bob";
+    info.D.assign(5, 0.0);
+    info.K = {camera.fx, 0, cx, 0, camera.fy, camera.cy, 0, 0, 1};
+    info.R = {1, 0, 0, 0, 1, 0, 0, 0, 1};
+    info.P = {camera.fx, 0, cx, side == 0 ? 0.0 : -camera.fx * camera.baseline, 0, camera.fy, camera.cy, 0, 0, 0, 1, 0};
+  }
+}
+
+}  // namespace fiv

@@ -1,0 +1,41 @@
+#include "ros/stage_reporter.h"
+
+namespace fiv {
+
+void StageReporter::init(ros::NodeHandle& nh, const std::string& stage) {
+  stage_ = stage;
+  pub_ = nh.advertise<fluid_in_video::StageStats>("/fiv/stats", 50);
+}
+
+StageReporter::~StageReporter() {
+  if (stage_.empty()) return;
+  ROS_INFO("[fiv stats] %s: %u frames, %u dropped, %.1f ms/frame mean", stage_.c_str(), processed_, dropped_,
+           processed_ ? total_ms_ / processed_ : 0.0);
+}
+
+void StageReporter::begin() { start_ = std::chrono::steady_clock::now(); }
+
+void StageReporter::done(const ros::Time& stamp) {
+  const float ms = std::chrono::duration<float, std::milli>(std::chrono::steady_clock::now() - start_).count();
+  ++processed_;
+  total_ms_ += ms;
+  publish(stamp, ms);
+}
+
+void StageReporter::dropped(const ros::Time& stamp) {
+  ++dropped_;
+  publish(stamp, 0.f);
+}
+
+void StageReporter::publish(const ros::Time& stamp, float ms) {
+  if (!pub_) return;
+  fluid_in_video::StageStats msg;
+  msg.header.stamp = stamp;
+  msg.stage = stage_;
+  msg.processing_ms = ms;
+  msg.frames_processed = processed_;
+  msg.frames_dropped = dropped_;
+  pub_.publish(msg);
+}
+
+}  // namespace fiv
