@@ -25,7 +25,7 @@ set(Python3_EXECUTABLE ${PYTHON_EXECUTABLE} CACHE FILEPATH "")
 set(FIV_CATKIN_COMPONENTS
   roscpp rosbag nodelet std_msgs geometry_msgs sensor_msgs stereo_msgs shape_msgs
   visualization_msgs diagnostic_msgs tf2 tf2_ros tf2_eigen tf2_geometry_msgs cv_bridge
-  image_transport image_geometry message_filters pcl_conversions dynamic_reconfigure
+  image_transport image_geometry message_filters pcl_conversions dynamic_reconfigure topic_tools
   message_generation)
 find_package(catkin REQUIRED COMPONENTS ${FIV_CATKIN_COMPONENTS})
 find_package(Eigen3 REQUIRED NO_MODULE)
@@ -73,12 +73,12 @@ if(TARGET ${PROJECT_NAME}_gencfg)
   add_dependencies(fiv_ros ${PROJECT_NAME}_gencfg)
 endif()
 
+# Every gtest target gets this main (catkin_add_gtest links gtest, not gtest_main).
+set(FIV_GTEST_MAIN ${PROJECT_SOURCE_DIR}/test/unit/gtest_main.cpp)
+set(FIV_SHARED_DATA_DIR "${PROJECT_SOURCE_DIR}/../shared/data" CACHE PATH "Real data with ground truth")
 if(CATKIN_ENABLE_TESTING)
   find_package(rostest REQUIRED)
   find_package(GTest REQUIRED)
-  set(FIV_SHARED_DATA_DIR "${PROJECT_SOURCE_DIR}/../shared/data" CACHE PATH "Real data with ground truth")
-  # Every gtest target gets this main (catkin_add_gtest links gtest, not gtest_main).
-  set(FIV_GTEST_MAIN ${PROJECT_SOURCE_DIR}/test/unit/gtest_main.cpp)
   catkin_add_gtest(test_common ${FIV_GTEST_MAIN} test/unit/common/test_mesh.cpp test/unit/common/test_ply_io.cpp
                    test/unit/common/test_stereo_camera.cpp)
   target_link_libraries(test_common fiv_core_common)
@@ -90,6 +90,7 @@ endif()
 # Stages and tools. Each cmake/stages/<name>.cmake defines fiv_core_<name>, its nodelet library,
 # tools and tests, and appends its core library to fiv_core. Configure with
 # -DFIV_ONLY_STAGES="stereo;flow" to build a subset while developing.
+include(${PROJECT_SOURCE_DIR}/cmake/FivStage.cmake)
 set(FIV_ONLY_STAGES "" CACHE STRING "Semicolon list of stages to configure (empty = all)")
 file(GLOB FIV_STAGE_FILES ${PROJECT_SOURCE_DIR}/cmake/stages/*.cmake)
 list(SORT FIV_STAGE_FILES)

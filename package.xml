@@ -36,6 +36,8 @@
   <depend>pcl_conversions</depend>
   <depend>dynamic_reconfigure</depend>
   <depend>interactive_markers</depend>
+  <depend>topic_tools</depend>
+  <exec_depend>image_proc</exec_depend>
   <depend>eigen</depend>
   <depend>libpcl-all-dev</depend>
   <depend>libopencv-dev</depend>

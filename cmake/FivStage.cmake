@@ -1,0 +1,64 @@
+# Helpers for cmake/stages/<name>.cmake. Each stage owns its file and never edits another's.
+#
+#   fiv_add_core_library(<stage> SOURCES ... [LIBS ...])
+#       ROS-free library fiv_core_<stage> (links fiv_core_common), added to the fiv_core umbrella.
+#   fiv_add_nodelet(<target> CLASS <pkg/Class> SOURCES ... [LIBS ...] [NODE <exe>])
+#       Nodelet library <target> (links fiv_ros); with NODE, a standalone executable that loads
+#       the same nodelet in-process (rosrun fluid_in_video <exe>). Register the class in
+#       nodelet_plugins.xml.
+#   fiv_add_tool(<exe> SOURCES ... [LIBS ...])
+#   fiv_add_unit_test(<name> SOURCES ... [LIBS ...])      gtest, no roscore
+#   fiv_add_integration_test(<file.test> [ARGS ...] [DEPENDENCIES ...])   rostest
+
+function(fiv_add_core_library stage)
+  cmake_parse_arguments(A "" "" "SOURCES;LIBS" ${ARGN})
+  add_library(fiv_core_${stage} SHARED ${A_SOURCES})
+  target_link_libraries(fiv_core_${stage} PUBLIC fiv_core_common ${A_LIBS})
+  target_link_libraries(fiv_core INTERFACE fiv_core_${stage})
+  install(TARGETS fiv_core_${stage} LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION})
+endfunction()
+
+function(fiv_add_nodelet target)
+  cmake_parse_arguments(A "" "CLASS;NODE" "SOURCES;LIBS" ${ARGN})
+  add_library(${target} SHARED ${A_SOURCES})
+  target_link_libraries(${target} PUBLIC fiv_ros ${A_LIBS})
+  add_dependencies(${target} ${PROJECT_NAME}_generate_messages_cpp)
+  if(TARGET ${PROJECT_NAME}_gencfg)
+    add_dependencies(${target} ${PROJECT_NAME}_gencfg)
+  endif()
+  install(TARGETS ${target} LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION})
+  if(A_NODE)
+    add_executable(${A_NODE} ${PROJECT_SOURCE_DIR}/src/nodes/standalone_node.cpp)
+    target_compile_definitions(${A_NODE} PRIVATE FIV_NODELET_CLASS="${A_CLASS}")
+    target_link_libraries(${A_NODE} fiv_ros ${catkin_LIBRARIES})
+    add_dependencies(${A_NODE} ${target})
+    install(TARGETS ${A_NODE} RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+  endif()
+endfunction()
+
+function(fiv_add_tool exe)
+  cmake_parse_arguments(A "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${exe} ${A_SOURCES})
+  target_link_libraries(${exe} fiv_ros ${A_LIBS})
+  add_dependencies(${exe} ${PROJECT_NAME}_generate_messages_cpp)
+  install(TARGETS ${exe} RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+endfunction()
+
+function(fiv_add_unit_test name)
+  if(NOT CATKIN_ENABLE_TESTING)
+    return()
+  endif()
+  cmake_parse_arguments(A "" "" "SOURCES;LIBS" ${ARGN})
+  catkin_add_gtest(${name} ${FIV_GTEST_MAIN} ${A_SOURCES})
+  target_link_libraries(${name} ${A_LIBS})
+  target_compile_definitions(${name} PRIVATE FIV_SHARED_DATA_DIR="${FIV_SHARED_DATA_DIR}"
+                             FIV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endfunction()
+
+function(fiv_add_integration_test file)
+  if(NOT CATKIN_ENABLE_TESTING)
+    return()
+  endif()
+  cmake_parse_arguments(A "" "" "ARGS;DEPENDENCIES" ${ARGN})
+  add_rostest(${file} ARGS ${A_ARGS} DEPENDENCIES ${A_DEPENDENCIES})
+endfunction()
