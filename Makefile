@@ -6,7 +6,7 @@
 SHELL := /bin/bash
 BUILD ?= build
 JOBS ?= $(shell nproc)
-BAG ?= $(CURDIR)/bags/sample_walker.bag
+BAG ?= $(CURDIR)/bags/walker.bag
 OUTPUT ?= $(CURDIR)/output
 # Debian's ROS must run with the system python, whatever a user's PATH puts first.
 export PATH := /usr/bin:/bin:$(PATH)
