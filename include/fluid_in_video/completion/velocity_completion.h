@@ -1,0 +1,56 @@
+// Velocity completion (paper §4.2): velocities for every vertex of a closed mesh from the
+// velocities measured on some of its vertices, by minimising the rigidity cost
+//   C(v) = sum over edges (a,b) of ( d_ab^T (v_b - v_a) )^2,   d_ab = unit edge direction,
+// plus a weak regulariser  lambda * sum_edges |(v_b - v_a) - (g_b - g_a)|^2  (a uniform Laplacian
+// of the deviation from g, the least-squares rigid motion of the component's measured
+// vertices, so that rigid fields cost nothing), with the measured
+// vertices as hard constraints (eliminated from the system). Solved per call with Eigen's
+// ConjugateGradient (incomplete-Cholesky or diagonal preconditioner), warm-started from the
+// fallback velocities. ROS-free.
+//
+// Why a regulariser: the rigidity cost alone has a null space beyond the rigid motions (a vertex
+// may rotate about an edge through two measured neighbours; a flat region can flex
+// out of plane), so the system is singular on many real meshes. The weakest fix that keeps rigid
+// motions exact is that Laplacian of the deviation from the rigid fit, with a weight far below
+// the rigidity weight (the rigidity blocks d d^T have unit scale). Its measured effect is in docs/completion.md.
+#pragma once
+
+#include "fluid_in_video/common/mesh.h"
+
+#include <string>
+#include <vector>
+
+namespace fiv {
+namespace completion {
+
+struct VelocityCompletionParams {
+  double laplacian_weight = 1e-4;   // dimensionless, relative to the unit-scale rigidity term
+  double tolerance = 1e-8;          // relative residual |r|/|b| at which CG stops
+  int max_iterations = 2000;        // CG iterations per component (per call: all components at once)
+  bool incomplete_cholesky = true;  // preconditioner: IncompleteCholesky (true) or Jacobi (false)
+  std::string validate() const;     // empty when usable
+};
+
+struct VelocityCompletionResult {
+  std::vector<Eigen::Vector3f> velocities;  // one per vertex, m/s (measured ones copied)
+  int components = 0;                       // connected components of the mesh
+  int components_without_measurement = 0;   // those given the fallback (or zero)
+  bool used_fallback = false;               // a fallback vector was given and used for them
+  int iterations = 0;                       // CG iterations
+  double residual = 0.0;                    // CG relative residual reached
+  bool converged = true;
+  std::string error;                        // empty on success; else why nothing was solved
+};
+
+// mesh: positions and triangles (other attributes ignored). measured[i] != 0 marks vertex i as
+// measured with velocity measured_velocities[i] (both arrays one per vertex). fallback: one per
+// vertex or empty; used as the velocity of components with no measured vertex (else zero) and as
+// the CG start. Degenerate input (size mismatch, non-finite measured velocity) returns an error
+// and zero velocities; never throws.
+VelocityCompletionResult completeVelocities(const Mesh& mesh, const std::vector<std::uint8_t>& measured,
+                                            const std::vector<Eigen::Vector3f>& measured_velocities,
+                                            const std::vector<Eigen::Vector3f>& fallback,
+                                            const VelocityCompletionParams& params = VelocityCompletionParams());
+
+}  // namespace completion
+}  // namespace fiv
