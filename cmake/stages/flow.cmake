@@ -1,7 +1,11 @@
 # Stage flow: optical flow back ends, partial scene flow (paper §4.1), evaluation tools.
 fiv_add_core_library(flow SOURCES
   src/core/flow/optical_flow.cpp
-  src/core/flow/flow_io.cpp)
+  src/core/flow/flow_io.cpp
+  src/core/flow/scene_flow.cpp)
 
 fiv_add_tool(fiv_eval_flow SOURCES src/tools/eval_flow/eval_flow.cpp LIBS fiv_core_flow)
 target_compile_definitions(fiv_eval_flow PRIVATE FIV_SHARED_DATA_DIR="${FIV_SHARED_DATA_DIR}")
+
+fiv_add_unit_test(test_flow_io SOURCES test/unit/flow/test_flow_io.cpp LIBS fiv_core_flow)
+fiv_add_unit_test(test_optical_flow SOURCES test/unit/flow/test_optical_flow.cpp LIBS fiv_core_flow)

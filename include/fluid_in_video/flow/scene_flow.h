@@ -1,0 +1,96 @@
+// Partial scene flow (paper §4.1): for each vertex of the visible mesh of frame a, and each
+// camera of the rectified pair that sees it, project it, move it along that camera's optical
+// flow a -> b, read the depth of frame b there, lift to 3D; (position_b - position_a) / dt is
+// that camera's velocity prediction. Predictions are combined by a weighted mean. ROS-free.
+//
+// Frame b may be the next frame (forward difference, dt > 0) or the previous one (backward
+// difference, dt < 0): the formula is the same.
+//
+// Per camera:
+//  - left: pixel x = project(p); visible when the left depth of a at round(x) is within
+//    depth_tolerance (relative) of p.z; flow read bilinearly at x; depth of b read bilinearly
+//    at x' = x + flow(x); X_b = unproject(x', z_b(x')).
+//  - right: pixel x = projectRight(p); visibility and depth use right-view depth maps obtained
+//    by forward-warping the left depth maps of a and b along their disparities (z-buffered:
+//    the nearest surface wins), i.e. the right camera's point at b reaches the left reference
+//    through the disparity of b; X_b = the right camera's back-projection of x' at that depth,
+//    expressed in the left frame (+baseline along x).
+//  - rejected (that camera does not measure the vertex) when: outside the image, not visible,
+//    the depth range in a (2r+1)^2 window around x at a or around x' at b exceeds
+//    discontinuity_threshold * z (near a depth discontinuity), any needed depth is invalid
+//    (NaN, <= 0), the landing pixel is outside the mask of b (when masks are given), or the
+//    flow confidence (forward-backward consistency) at x is below min_confidence.
+//  - weight = flow confidence at x (in (0, 1]).
+// Combination: weighted mean of the cameras that measured the vertex; when both measured and
+// their displacements differ by more than max_camera_disagreement (m) the vertex is
+// unmeasured; a speed above max_speed (m/s) also leaves it unmeasured.
+// Output: mesh->velocities (m/s, zero where unmeasured) and mesh->visible (1 = measured).
+#pragma once
+
+#include "fluid_in_video/common/mesh.h"
+#include "fluid_in_video/common/stereo_camera.h"
+
+#include <opencv2/core.hpp>
+
+#include <string>
+
+namespace fiv {
+namespace flow {
+
+struct SceneFlowParams {
+  bool use_left = true;                   // use the left camera's flow
+  bool use_right = true;                  // use the right camera's flow
+  double depth_tolerance = 0.03;          // relative (fraction of z): vertex-vs-depth-map visibility test
+  double discontinuity_threshold = 0.05;  // relative (fraction of z): max depth range in the window
+  int discontinuity_radius = 2;           // pixels: half size of the discontinuity window
+  double min_confidence = 0.05;           // [0,1]: flow confidence below this rejects a camera
+  double max_camera_disagreement = 0.02;  // metres: left/right displacement difference limit
+  double max_speed = 20.0;                // m/s: faster predictions are rejected as outliers
+  std::string validate() const;           // empty when usable, else the reason
+};
+
+// Inputs of one frame (a or b). Depth: CV_32FC1 metres, left reference, NaN or <= 0 = unknown.
+// Masks: CV_8UC1 (nonzero = foreground) or empty (not used).
+struct SceneFlowFrame {
+  cv::Mat depth;
+  cv::Mat left_mask, right_mask;
+  cv::Mat right_depth;  // filled by prepareSceneFlowFrame (forward-warped depth, right view)
+};
+
+// One camera's flow from frame a to b, CV_32FC2 (pixels), with its confidence CV_32FC1 in
+// [0,1] (empty = 1 everywhere). An empty flow means that camera is not used.
+struct CameraFlow {
+  cv::Mat flow;
+  cv::Mat confidence;
+};
+
+struct SceneFlowStats {
+  int vertices = 0;
+  int measured = 0;             // visible = 1 in the output
+  int measured_both = 0;        // measured by both cameras
+  int measured_left_only = 0;
+  int measured_right_only = 0;
+  int rejected_not_visible = 0;    // no camera saw the vertex (outside image or occluded)
+  int rejected_discontinuity = 0;  // some camera saw it, but near a depth discontinuity / invalid depth
+  int rejected_confidence = 0;     // flow confidence too low / landing outside the mask
+  int rejected_disagreement = 0;   // cameras disagree, or speed above max_speed
+};
+
+// Right-view depth map (CV_32FC1, NaN where nothing lands) by z-buffered forward warping of a
+// left depth map along its disparity.
+cv::Mat warpDepthToRight(const StereoCamera& camera, const cv::Mat& left_depth);
+
+// Fills frame->right_depth from frame->depth when it is empty.
+void prepareSceneFlowFrame(const StereoCamera& camera, SceneFlowFrame* frame);
+
+// Velocities of mesh (positions at frame a, left camera frame) from a to b, dt = t_b - t_a
+// (seconds, non-zero, negative for a backward difference). Frames must have been prepared
+// (right_depth filled) when the right camera is used. Throws std::invalid_argument on
+// invalid params, dt == 0 or images whose size differs from the camera's.
+SceneFlowStats computePartialSceneFlow(const StereoCamera& camera, const SceneFlowFrame& a,
+                                       const SceneFlowFrame& b, const CameraFlow& left,
+                                       const CameraFlow& right, double dt, const SceneFlowParams& params,
+                                       Mesh* mesh);
+
+}  // namespace flow
+}  // namespace fiv

@@ -1,0 +1,134 @@
+// Back ends on an exactly known sub-pixel translation, forward-backward confidence, and the
+// foreground restriction at the boundary of an object moving against a moving background.
+#include "fluid_in_video/flow/flow_io.h"
+#include "fluid_in_video/flow/optical_flow.h"
+
+#include <opencv2/imgproc.hpp>
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+
+using namespace fiv::flow;
+
+namespace {
+
+// Smooth random texture (band-limited noise), CV_8UC1, deterministic.
+cv::Mat texture(int w, int h, unsigned seed, double blur = 1.5) {
+  cv::RNG rng(seed);
+  cv::Mat n(h, w, CV_32FC1);
+  rng.fill(n, cv::RNG::UNIFORM, 0, 255);
+  cv::GaussianBlur(n, n, cv::Size(0, 0), blur);
+  cv::normalize(n, n, 10, 245, cv::NORM_MINMAX);
+  cv::Mat out;
+  n.convertTo(out, CV_8UC1);
+  return out;
+}
+
+// image(x - d) sampled bilinearly (so the flow from `img` to the result is +d everywhere).
+cv::Mat shift(const cv::Mat& img, double dx, double dy) {
+  cv::Mat m = (cv::Mat_<double>(2, 3) << 1, 0, dx, 0, 1, dy);
+  cv::Mat out;
+  cv::warpAffine(img, out, m, img.size(), cv::INTER_CUBIC, cv::BORDER_REFLECT);
+  return out;
+}
+
+cv::Mat interior(const cv::Size& s, int margin) {
+  cv::Mat m(s, CV_8UC1, cv::Scalar(0));
+  m(cv::Rect(margin, margin, s.width - 2 * margin, s.height - 2 * margin)).setTo(255);
+  return m;
+}
+
+}  // namespace
+
+TEST(OpticalFlow, ParamsValidate) {
+  FlowParams p;
+  EXPECT_EQ(p.validate(), "");
+  p.method = "nope";
+  EXPECT_NE(p.validate(), "");
+  p = FlowParams();
+  p.mask_mode = "x";
+  EXPECT_NE(p.validate(), "");
+  p = FlowParams();
+  p.fb_sigma = 0;
+  EXPECT_NE(p.validate(), "");
+}
+
+class BackEnd : public ::testing::TestWithParam<std::string> {};
+
+// Every back end recovers a uniform sub-pixel translation (1.6, -0.8) px on a 160x120 texture.
+TEST_P(BackEnd, RecoversSubpixelTranslation) {
+  const cv::Mat a = texture(160, 120, 7);
+  const cv::Mat b = shift(a, 1.6, -0.8);
+  FlowParams p;
+  p.method = GetParam();
+  p.mask_mode = "none";
+  const FlowResult r = computeFlow(a, b, cv::Mat(), cv::Mat(), p);
+  const cv::Mat truth(a.size(), CV_32FC2, cv::Scalar(1.6, -0.8));
+  const FlowError e = evaluateFlow(r.flow, truth, interior(a.size(), 12));
+  // Farneback (polynomial expansion) is the least accurate back end: its bound is looser.
+  const double bound = p.method == "farneback" ? 0.1 : (p.method == "dis_ultrafast" || p.method == "dis_fast") ? 0.15 : 0.08;
+  std::printf("%s: EPE %.4f px, mean interior confidence %.3f\n", p.method.c_str(), e.epe,
+              cv::mean(r.confidence, interior(a.size(), 12))[0]);
+  EXPECT_LT(e.epe, bound) << p.method;
+  // Forward-backward consistency: a consistent flow gets a high confidence in the interior.
+  EXPECT_GT(cv::mean(r.confidence, interior(a.size(), 12))[0], 0.6) << p.method;
+}
+
+INSTANTIATE_TEST_SUITE_P(All, BackEnd, ::testing::Values("dis_ultrafast", "dis_fast", "dis_medium", "dis_fine",
+                                                         "dis_vr", "deepflow", "tvl1", "farneback"));
+
+TEST(OpticalFlow, ForwardBackwardErrorExact) {
+  cv::Mat f(20, 30, CV_32FC2, cv::Scalar(2, 1)), b(20, 30, CV_32FC2, cv::Scalar(-2, -1));
+  cv::Mat e = forwardBackwardError(f, b);
+  EXPECT_NEAR(e.at<float>(5, 5), 0.f, 1e-6);
+  EXPECT_TRUE(std::isinf(e.at<float>(19, 29)));  // lands outside
+  b.setTo(cv::Scalar(-1, -1));
+  e = forwardBackwardError(f, b);
+  EXPECT_NEAR(e.at<float>(5, 5), 1.f, 1e-6);
+  const cv::Mat c = confidenceFromError(e, 1.0, 0.5);
+  EXPECT_EQ(c.at<float>(5, 5), 0.f);  // beyond max_error
+  const cv::Mat c2 = confidenceFromError(e, 1.0, 2.0);
+  EXPECT_NEAR(c2.at<float>(5, 5), std::exp(-0.5), 1e-6);
+}
+
+// A textured disc moving (+2.5, +1) px over a background texture moving (-2, 0) px. Near the
+// disc's boundary (inside, within 3 px) the foreground-restricted flow ("fill") must be more
+// accurate than the full-frame flow, and the empty-mask case gives zero confidence.
+TEST(OpticalFlow, ForegroundRestrictionSharpensBoundary) {
+  const int w = 200, h = 150;
+  const cv::Mat bg = texture(w + 40, h + 40, 3, 2.0), fgtex = texture(w + 40, h + 40, 11, 1.2);
+  auto render = [&](double t, cv::Mat* img, cv::Mat* mask) {
+    cv::Mat bgs = shift(bg, -2.0 * t, 0)(cv::Rect(20, 20, w, h)).clone();
+    cv::Mat fgs = shift(fgtex, 2.5 * t, 1.0 * t)(cv::Rect(20, 20, w, h)).clone();
+    *mask = cv::Mat(h, w, CV_8UC1, cv::Scalar(0));
+    cv::circle(*mask, cv::Point2d(90 + 2.5 * t, 75 + 1.0 * t), 40, cv::Scalar(255), cv::FILLED, cv::LINE_8);
+    *img = bgs.clone();
+    fgs.copyTo(*img, *mask);
+  };
+  cv::Mat i0, i1, m0, m1;
+  render(0, &i0, &m0);
+  render(1, &i1, &m1);
+  cv::Mat truth(h, w, CV_32FC2, cv::Scalar(-2.0, 0));
+  truth.setTo(cv::Scalar(2.5, 1.0), m0);
+  cv::Mat inner;
+  cv::erode(m0, inner, cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(7, 7)));
+  const cv::Mat band = m0 & ~inner;  // foreground pixels within 3 px of the boundary
+  ASSERT_GT(cv::countNonZero(band), 500);
+  FlowParams p;
+  p.forward_backward = false;
+  p.mask_mode = "none";
+  const FlowError full = evaluateFlow(computeFlow(i0, i1, m0, m1, p).flow, truth, band);
+  p.mask_mode = "fill";
+  const FlowError fill = evaluateFlow(computeFlow(i0, i1, m0, m1, p).flow, truth, band);
+  std::printf("boundary band EPE: full-frame %.3f px, fill %.3f px\n", full.epe, fill.epe);
+  EXPECT_LT(fill.epe, 0.7 * full.epe) << "fill " << fill.epe << " vs full-frame " << full.epe;
+  EXPECT_LT(fill.epe, 0.35);
+
+  const cv::Mat none(h, w, CV_8UC1, cv::Scalar(0));
+  p.forward_backward = true;
+  const FlowResult e = computeFlow(i0, i1, none, none, p);
+  EXPECT_EQ(cv::countNonZero(e.confidence), 0);
+  EXPECT_EQ(cv::norm(e.flow, cv::NORM_INF), 0.0);
+}
