@@ -9,3 +9,4 @@ target_compile_definitions(fiv_eval_flow PRIVATE FIV_SHARED_DATA_DIR="${FIV_SHAR
 
 fiv_add_unit_test(test_flow_io SOURCES test/unit/flow/test_flow_io.cpp LIBS fiv_core_flow)
 fiv_add_unit_test(test_optical_flow SOURCES test/unit/flow/test_optical_flow.cpp LIBS fiv_core_flow)
+fiv_add_unit_test(test_scene_flow SOURCES test/unit/flow/test_scene_flow.cpp LIBS fiv_core_flow)
