@@ -1,0 +1,18 @@
+# Stage "bagtools": bag makers, the lockstep player, the video writer nodelet, the pipeline
+# launch skeleton and its integration test. See docs/bagtools.md.
+
+# ROS-free core: frame sources, calibration files, video file writer.
+fiv_add_core_library(bagtools SOURCES
+  src/core/video/frame_source.cpp
+  src/core/video/calibration.cpp
+  src/core/video/video_file_writer.cpp)
+
+# Bag writing (rosbag, no master): shared by both makers and the unit tests.
+add_library(fiv_bagmaker SHARED src/tools/bag_maker/bag_maker.cpp)
+target_include_directories(fiv_bagmaker PUBLIC ${PROJECT_SOURCE_DIR}/src/tools/bag_maker)
+target_link_libraries(fiv_bagmaker PUBLIC fiv_core_bagtools fiv_ros ${catkin_LIBRARIES})
+add_dependencies(fiv_bagmaker ${PROJECT_NAME}_generate_messages_cpp)
+install(TARGETS fiv_bagmaker LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION})
+
+fiv_add_tool(fiv_make_bag SOURCES src/tools/bag_maker/make_bag_main.cpp LIBS fiv_bagmaker)
+fiv_add_tool(fiv_make_multicam_bag SOURCES src/tools/bag_maker/make_multicam_bag_main.cpp LIBS fiv_bagmaker)
