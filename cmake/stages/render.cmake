@@ -1,0 +1,31 @@
+# Stage "render": the compositor (paper §6), headless OpenGL 4.3 through EGL (EGL device
+# platform for NVIDIA GPUs, Mesa surfaceless / llvmpipe as the fallback).
+set(OpenGL_GL_PREFERENCE GLVND)
+find_package(OpenGL REQUIRED COMPONENTS OpenGL EGL)
+
+fiv_add_core_library(render
+  SOURCES
+    ${PROJECT_SOURCE_DIR}/src/core/render/compositor.cpp
+    ${PROJECT_SOURCE_DIR}/src/core/render/egl_context.cpp
+    ${PROJECT_SOURCE_DIR}/src/core/render/scene_depth.cpp
+  LIBS OpenGL::OpenGL OpenGL::EGL)
+
+if(EXISTS ${PROJECT_SOURCE_DIR}/src/nodes/compositor_nodelet.cpp)
+fiv_add_nodelet(fiv_compositor_nodelet
+  CLASS fluid_in_video/Compositor
+  SOURCES ${PROJECT_SOURCE_DIR}/src/nodes/compositor_nodelet.cpp
+  LIBS fiv_core_render
+  NODE compositor_node)
+endif()
+
+if(EXISTS ${PROJECT_SOURCE_DIR}/src/tools/render_bench/render_bench.cpp)
+fiv_add_tool(fiv_render_bench
+  SOURCES ${PROJECT_SOURCE_DIR}/src/tools/render_bench/render_bench.cpp
+  LIBS fiv_core_render)
+endif()
+
+fiv_add_unit_test(test_render
+  SOURCES
+    ${PROJECT_SOURCE_DIR}/test/unit/render/test_compositor.cpp
+    ${PROJECT_SOURCE_DIR}/test/unit/render/test_scene_depth.cpp
+  LIBS fiv_core_render)

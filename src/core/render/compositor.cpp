@@ -1,0 +1,384 @@
+#include "fluid_in_video/render/compositor.h"
+
+#include "egl_context.h"
+#include "shaders.h"
+
+#define GL_GLEXT_PROTOTYPES 1
+#include <GL/glcorearb.h>
+
+#include <Eigen/Dense>
+
+#include <algorithm>
+#include <cmath>
+#include <mutex>
+#include <sstream>
+#include <vector>
+
+namespace fiv {
+namespace render {
+
+std::string CompositorParams::validate() const {
+  std::ostringstream e;
+  auto finite3 = [](const Eigen::Vector3f& v) { return v.allFinite(); };
+  if (!(ior >= 1.f) || !std::isfinite(ior)) e << "ior must be >= 1, is " << ior;
+  else if (!finite3(absorption) || (absorption.array() < 0.f).any()) e << "absorption must be >= 0 (1/m)";
+  else if (!(reflection_scale >= 0.f && reflection_scale <= 1.f)) e << "reflection_scale must be in [0,1]";
+  else if (!(specular >= 0.f) || !(shininess > 0.f)) e << "specular must be >= 0 and shininess > 0";
+  else if (max_trace_steps < 1 || max_march_steps < 1 || bisection_steps < 0) e << "step counts must be positive";
+  else if (!(min_step_voxels > 0.f)) e << "min_step_voxels must be > 0";
+  else if (max_internal_bounces < 0) e << "max_internal_bounces must be >= 0";
+  else if (!(march_step > 0.f) || !std::isfinite(march_step)) e << "march_step must be > 0 (m)";
+  else if (!(discontinuity_threshold > 0.f)) e << "discontinuity_threshold must be > 0 (m)";
+  else if (!(far_side_offset_px >= 0.f)) e << "far_side_offset_px must be >= 0";
+  else if (!(near_plane > 0.f)) e << "near_plane must be > 0 (m)";
+  else if (!(smoke_extinction >= 0.f) || !std::isfinite(smoke_extinction)) e << "smoke_extinction must be >= 0";
+  else if (!(smoke_albedo >= 0.f && smoke_albedo <= 1.f)) e << "smoke_albedo must be in [0,1]";
+  else if (!(smoke_ambient >= 0.f) || !finite3(smoke_rgb) || (smoke_rgb.array() < 0.f).any())
+    e << "smoke_ambient and smoke_rgb must be >= 0";
+  else if (!(smoke_step_voxels > 0.f)) e << "smoke_step_voxels must be > 0";
+  else if (!finite3(light_direction) || light_direction.norm() < 1e-6f) e << "light_direction must be a non-zero vector";
+  else if (!finite3(light_rgb) || (light_rgb.array() < 0.f).any()) e << "light_rgb must be >= 0";
+  return e.str();
+}
+
+namespace {
+
+GLuint compile(GLenum type, const std::string& src, std::string* log) {
+  GLuint s = glCreateShader(type);
+  const char* p = src.c_str();
+  glShaderSource(s, 1, &p, nullptr);
+  glCompileShader(s);
+  GLint ok = 0;
+  glGetShaderiv(s, GL_COMPILE_STATUS, &ok);
+  if (!ok) {
+    char buf[4096];
+    glGetShaderInfoLog(s, sizeof(buf), nullptr, buf);
+    *log += buf;
+    glDeleteShader(s);
+    return 0;
+  }
+  return s;
+}
+
+GLuint link(std::initializer_list<GLuint> shaders, std::string* log) {
+  GLuint p = glCreateProgram();
+  for (GLuint s : shaders) glAttachShader(p, s);
+  glLinkProgram(p);
+  for (GLuint s : shaders) glDeleteShader(s);
+  GLint ok = 0;
+  glGetProgramiv(p, GL_LINK_STATUS, &ok);
+  if (!ok) {
+    char buf[4096];
+    glGetProgramInfoLog(p, sizeof(buf), nullptr, buf);
+    *log += buf;
+    glDeleteProgram(p);
+    return 0;
+  }
+  return p;
+}
+
+// Uniform setters by name (a missing uniform, optimised out, is ignored as GL does).
+struct Uniforms {
+  GLuint prog;
+  GLint loc(const char* n) const { return glGetUniformLocation(prog, n); }
+  void i(const char* n, int v) const { glUniform1i(loc(n), v); }
+  void f(const char* n, float v) const { glUniform1f(loc(n), v); }
+  void v2(const char* n, float a, float b) const { glUniform2f(loc(n), a, b); }
+  void v3(const char* n, const Eigen::Vector3f& v) const { glUniform3f(loc(n), v.x(), v.y(), v.z()); }
+  void v4(const char* n, float a, float b, float c, float d) const { glUniform4f(loc(n), a, b, c, d); }
+  void m3(const char* n, const Eigen::Matrix3f& m) const { glUniformMatrix3fv(loc(n), 1, GL_FALSE, m.data()); }
+};
+
+}  // namespace
+
+struct Compositor::Impl {
+  std::unique_ptr<EglContext> egl;
+  std::mutex mutex;
+  GLuint liquid = 0, smoke = 0, light = 0;
+  GLuint vao = 0, fbo = 0;
+  GLuint tex_frame = 0, tex_depth = 0, tex_grid = 0, tex_light = 0, tex_out = 0;
+  int out_w = 0, out_h = 0;
+  Eigen::Vector3i light_dims = Eigen::Vector3i::Zero();
+  std::vector<float> depth_buf;
+
+  bool init(std::string* error) {
+    std::string log;
+    const std::string common = shaders::kCommon;
+    GLuint vs = compile(GL_VERTEX_SHADER, shaders::kVertex, &log);
+    GLuint fl = compile(GL_FRAGMENT_SHADER, common + shaders::kLiquid, &log);
+    if (vs && fl) liquid = link({vs, fl}, &log);
+    vs = compile(GL_VERTEX_SHADER, shaders::kVertex, &log);
+    GLuint fs = compile(GL_FRAGMENT_SHADER, common + shaders::kSmoke, &log);
+    if (vs && fs) smoke = link({vs, fs}, &log);
+    GLuint cs = compile(GL_COMPUTE_SHADER, shaders::kLightCompute, &log);
+    if (cs) light = link({cs}, &log);
+    if (!liquid || !smoke || !light) {
+      *error = "shader build failed on " + egl->info().summary() + ": " + log;
+      return false;
+    }
+    glGenVertexArrays(1, &vao);
+    glGenFramebuffers(1, &fbo);
+    GLuint t[5];
+    glGenTextures(5, t);
+    tex_frame = t[0], tex_depth = t[1], tex_grid = t[2], tex_light = t[3], tex_out = t[4];
+    auto params2d = [](GLuint tex, GLint filter) {
+      glBindTexture(GL_TEXTURE_2D, tex);
+      glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, filter);
+      glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, filter);
+      glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+      glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+    };
+    params2d(tex_frame, GL_LINEAR);
+    params2d(tex_depth, GL_NEAREST);
+    params2d(tex_out, GL_NEAREST);
+    for (GLuint tex : {tex_grid, tex_light}) {
+      glBindTexture(GL_TEXTURE_3D, tex);
+      glTexParameteri(GL_TEXTURE_3D, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
+      glTexParameteri(GL_TEXTURE_3D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+      for (GLenum w : {GL_TEXTURE_WRAP_S, GL_TEXTURE_WRAP_T, GL_TEXTURE_WRAP_R})
+        glTexParameteri(GL_TEXTURE_3D, w, GL_CLAMP_TO_BORDER);
+    }
+    const GLenum err = glGetError();
+    if (err != GL_NO_ERROR) {
+      std::ostringstream s;
+      s << "GL error 0x" << std::hex << err << " while creating GL objects";
+      *error = s.str();
+      return false;
+    }
+    return true;
+  }
+
+  bool draw(const cv::Mat& frame, const cv::Mat& depth, const StereoCamera& cam, const FluidVolume& fluid,
+            const CompositorParams& p, bool is_smoke, cv::Mat* out, std::string* error);
+};
+
+Compositor::Compositor(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+
+Compositor::~Compositor() {
+  if (!impl_ || !impl_->egl) return;
+  std::string ignored;
+  if (impl_->egl->makeCurrent(&ignored)) {
+    GLuint t[5] = {impl_->tex_frame, impl_->tex_depth, impl_->tex_grid, impl_->tex_light, impl_->tex_out};
+    glDeleteTextures(5, t);
+    glDeleteFramebuffers(1, &impl_->fbo);
+    glDeleteVertexArrays(1, &impl_->vao);
+    glDeleteProgram(impl_->liquid);
+    glDeleteProgram(impl_->smoke);
+    glDeleteProgram(impl_->light);
+    impl_->egl->release();
+  }
+}
+
+std::unique_ptr<Compositor> Compositor::create(std::string* error, EglPlatform platform) {
+  std::string err;
+  auto impl = std::make_unique<Impl>();
+  impl->egl = EglContext::create(platform, &err);
+  if (!impl->egl) {
+    if (error) *error = err;
+    return nullptr;
+  }
+  if (!impl->egl->makeCurrent(&err) || !impl->init(&err)) {
+    impl->egl->release();
+    if (error) *error = err;
+    return nullptr;
+  }
+  impl->egl->release();
+  return std::unique_ptr<Compositor>(new Compositor(std::move(impl)));
+}
+
+const BackendInfo& Compositor::backend() const { return impl_->egl->info(); }
+
+bool Compositor::render(const cv::Mat& frame_rgb, const cv::Mat& scene_depth, const StereoCamera& camera,
+                        const FluidVolume& fluid, const CompositorParams& params, cv::Mat* composite,
+                        std::string* error) {
+  auto fail = [&](const std::string& why) {
+    if (error) *error = why;
+    if (!frame_rgb.empty() && composite) frame_rgb.copyTo(*composite);
+    return false;
+  };
+  if (!composite) return fail("no output Mat");
+  if (frame_rgb.empty() || frame_rgb.type() != CV_8UC3) return fail("frame must be a non-empty CV_8UC3 (rgb8) image");
+  if (!scene_depth.empty() && scene_depth.type() != CV_32FC1) return fail("scene depth must be CV_32FC1 (metres)");
+  if (!scene_depth.empty() && scene_depth.size() != frame_rgb.size()) {
+    std::ostringstream s;
+    s << "scene depth is " << scene_depth.cols << "x" << scene_depth.rows << " but the frame is " << frame_rgb.cols
+      << "x" << frame_rgb.rows;
+    return fail(s.str());
+  }
+  if (!(camera.fx > 0 && camera.fy > 0) || camera.width != frame_rgb.cols || camera.height != frame_rgb.rows) {
+    std::ostringstream s;
+    s << "camera (fx " << camera.fx << ", fy " << camera.fy << ", " << camera.width << "x" << camera.height
+      << ") does not describe the " << frame_rgb.cols << "x" << frame_rgb.rows << " frame";
+    return fail(s.str());
+  }
+  const std::string perr = params.validate();
+  if (!perr.empty()) return fail("params: " + perr);
+  const VoxelGrid* g = fluid.grid;
+  if (!g || g->data.empty() || g->size() == 0) {  // no fluid: the frame itself
+    frame_rgb.copyTo(*composite);
+    return true;
+  }
+  const std::string gerr = g->validate();
+  if (!gerr.empty()) return fail("fluid grid: " + gerr);
+  const bool is_smoke = g->quantity == "density";
+  if (!is_smoke && g->quantity != "level_set")
+    return fail("fluid grid quantity '" + g->quantity + "' is neither 'level_set' nor 'density'");
+  std::size_t bad = 0;
+  for (float v : g->data) bad += !std::isfinite(v);
+  if (bad || !std::isfinite(g->background) || !g->origin.allFinite()) {
+    std::ostringstream s;
+    s << "fluid grid has " << bad << " non-finite values" << (std::isfinite(g->background) ? "" : " and a non-finite background");
+    return fail(s.str());
+  }
+  if (!fluid.rotation.allFinite() || !fluid.translation.allFinite() ||
+      (fluid.rotation.transpose() * fluid.rotation - Eigen::Matrix3f::Identity()).norm() > 1e-3f)
+    return fail("grid-to-camera rotation is not a rotation");
+
+  std::lock_guard<std::mutex> lock(impl_->mutex);
+  std::string err;
+  if (!impl_->egl->makeCurrent(&err)) return fail(err);
+  const bool ok = impl_->draw(frame_rgb, scene_depth, camera, fluid, params, is_smoke, composite, &err);
+  impl_->egl->release();
+  if (!ok) return fail(err);
+  return true;
+}
+
+bool Compositor::Impl::draw(const cv::Mat& frame, const cv::Mat& depth, const StereoCamera& cam,
+                            const FluidVolume& fluid, const CompositorParams& p, bool is_smoke, cv::Mat* out,
+                            std::string* error) {
+  const VoxelGrid& g = *fluid.grid;
+  const int w = frame.cols, h = frame.rows;
+  glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
+  glPixelStorei(GL_PACK_ALIGNMENT, 1);
+
+  // Frame (RGB -> RGBA8) and scene depth (unknown -> 1e30).
+  const cv::Mat rgb = frame.isContinuous() ? frame : frame.clone();
+  glActiveTexture(GL_TEXTURE0);
+  glBindTexture(GL_TEXTURE_2D, tex_frame);
+  glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA8, w, h, 0, GL_RGB, GL_UNSIGNED_BYTE, rgb.data);
+  depth_buf.assign(static_cast<std::size_t>(w) * h, 1e30f);
+  if (!depth.empty())
+    for (int y = 0; y < h; ++y) {
+      const float* z = depth.ptr<float>(y);
+      float* dst = depth_buf.data() + static_cast<std::size_t>(y) * w;
+      for (int x = 0; x < w; ++x)
+        if (std::isfinite(z[x]) && z[x] > 0.f) dst[x] = z[x];
+    }
+  glActiveTexture(GL_TEXTURE1);
+  glBindTexture(GL_TEXTURE_2D, tex_depth);
+  glTexImage2D(GL_TEXTURE_2D, 0, GL_R32F, w, h, 0, GL_RED, GL_FLOAT, depth_buf.data());
+
+  // Fluid grid, border = background so that it matches VoxelGrid::sample().
+  glActiveTexture(GL_TEXTURE2);
+  glBindTexture(GL_TEXTURE_3D, tex_grid);
+  const float border[4] = {g.background, g.background, g.background, g.background};
+  glTexParameterfv(GL_TEXTURE_3D, GL_TEXTURE_BORDER_COLOR, border);
+  glTexImage3D(GL_TEXTURE_3D, 0, GL_R32F, g.dims.x(), g.dims.y(), g.dims.z(), 0, GL_RED, GL_FLOAT, g.data.data());
+
+  // Output target.
+  if (out_w != w || out_h != h) {
+    glBindTexture(GL_TEXTURE_2D, tex_out);
+    glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA8, w, h, 0, GL_RGBA, GL_UNSIGNED_BYTE, nullptr);
+    glBindFramebuffer(GL_FRAMEBUFFER, fbo);
+    glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, tex_out, 0);
+    if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) {
+      *error = "framebuffer incomplete";
+      out_w = out_h = 0;
+      return false;
+    }
+    out_w = w, out_h = h;
+  }
+
+  const Eigen::Matrix3f c2g = fluid.rotation.transpose();
+  const Eigen::Vector3f c2gt = -(c2g * fluid.translation);
+  const Eigen::Vector3f light_cam = p.light_direction.normalized();
+  const Eigen::Vector3f dims = g.dims.cast<float>();
+
+  if (is_smoke) {  // light transmittance volume
+    if (light_dims != g.dims) {
+      glActiveTexture(GL_TEXTURE3);
+      glBindTexture(GL_TEXTURE_3D, tex_light);
+      const float one[4] = {1.f, 1.f, 1.f, 1.f};
+      glTexParameterfv(GL_TEXTURE_3D, GL_TEXTURE_BORDER_COLOR, one);
+      glTexImage3D(GL_TEXTURE_3D, 0, GL_R32F, g.dims.x(), g.dims.y(), g.dims.z(), 0, GL_RED, GL_FLOAT, nullptr);
+      light_dims = g.dims;
+    }
+    glUseProgram(light);
+    Uniforms u{light};
+    u.i("uGrid", 2);
+    u.v3("uDims", dims);
+    u.v3("uDirVox", (c2g * light_cam).normalized());
+    u.f("uExt", p.smoke_extinction);
+    u.f("uVoxel", g.voxel_size);
+    u.i("uMaxSteps", static_cast<int>(std::ceil(dims.norm() + 4.f)));
+    glBindImageTexture(0, tex_light, 0, GL_TRUE, 0, GL_WRITE_ONLY, GL_R32F);
+    glDispatchCompute((g.dims.x() + 3) / 4, (g.dims.y() + 3) / 4, (g.dims.z() + 3) / 4);
+    glMemoryBarrier(GL_TEXTURE_FETCH_BARRIER_BIT);
+    glActiveTexture(GL_TEXTURE3);
+    glBindTexture(GL_TEXTURE_3D, tex_light);
+  }
+
+  const GLuint prog = is_smoke ? smoke : liquid;
+  glUseProgram(prog);
+  Uniforms u{prog};
+  u.i("uFrame", 0);
+  u.i("uDepth", 1);
+  u.i("uGrid", 2);
+  u.v4("uIntr", float(cam.fx), float(cam.fy), float(cam.cx), float(cam.cy));
+  u.v2("uSize", float(w), float(h));
+  u.m3("uC2G", c2g);
+  u.v3("uC2Gt", c2gt);
+  u.m3("uG2C", fluid.rotation);
+  u.v3("uOrigin", g.origin);
+  u.f("uVoxel", g.voxel_size);
+  u.v3("uDims", dims);
+  // Trilinear samples differ from the background up to one voxel beyond the outer centres.
+  u.v3("uBoxMin", g.origin - Eigen::Vector3f::Constant(g.voxel_size));
+  u.v3("uBoxMax", g.origin + g.voxel_size * dims);
+  u.f("uNear", p.near_plane);
+  u.v3("uLightDir", light_cam);
+  u.v3("uLightRGB", p.light_rgb);
+  if (is_smoke) {
+    u.i("uLight", 3);
+    u.f("uExt", p.smoke_extinction);
+    u.f("uAlbedo", p.smoke_albedo);
+    u.f("uAmbient", p.smoke_ambient);
+    u.f("uStep", p.smoke_step_voxels * g.voxel_size);
+    u.v3("uSmokeRGB", p.smoke_rgb);
+  } else {
+    u.f("uIor", p.ior);
+    u.v3("uAbsorption", p.absorption);
+    u.f("uReflScale", p.reflection_scale);
+    u.f("uSpecular", p.specular);
+    u.f("uShininess", p.shininess);
+    u.i("uMaxTrace", p.max_trace_steps);
+    u.f("uMinStep", p.min_step_voxels * g.voxel_size);
+    u.f("uEps", 0.05f * g.voxel_size);
+    u.i("uMaxBounces", p.max_internal_bounces);
+    u.f("uMarchStep", p.march_step);
+    u.i("uMaxMarch", p.max_march_steps);
+    u.i("uBisect", p.bisection_steps);
+    u.i("uBias", p.discontinuity_bias ? 1 : 0);
+    u.f("uDiscThr", p.discontinuity_threshold);
+    u.f("uFarOffset", p.far_side_offset_px);
+  }
+  glBindFramebuffer(GL_FRAMEBUFFER, fbo);
+  glViewport(0, 0, w, h);
+  glDisable(GL_DEPTH_TEST);
+  glDisable(GL_BLEND);
+  glBindVertexArray(vao);
+  glDrawArrays(GL_TRIANGLES, 0, 3);
+  out->create(h, w, CV_8UC3);
+  glReadPixels(0, 0, w, h, GL_RGB, GL_UNSIGNED_BYTE, out->data);
+  const GLenum e = glGetError();
+  if (e != GL_NO_ERROR) {
+    std::ostringstream s;
+    s << "GL error 0x" << std::hex << e << " while rendering";
+    *error = s.str();
+    return false;
+  }
+  return true;
+}
+
+}  // namespace render
+}  // namespace fiv
