@@ -1,3 +1,13 @@
 <!-- One library per stage, so that each stage's heavy dependencies load only when used. -->
 <class_libraries>
+  <library path="lib/libfiv_video_writer_nodelet">
+    <class name="fluid_in_video/VideoWriter" type="fiv::VideoWriterNodelet" base_class_type="nodelet::Nodelet">
+      <description>Writes every image it receives to an mp4 (ffmpeg libx264 or cv::VideoWriter mp4v) and acknowledges each frame on ~written.</description>
+    </class>
+  </library>
+  <library path="lib/libfiv_scene_flow_nodelet">
+    <class name="fluid_in_video/SceneFlowNodelet" type="fluid_in_video::SceneFlowNodelet" base_class_type="nodelet::Nodelet">
+      <description>Partial scene flow (paper 4.1): optical flow per camera on the segmented images, lifted to vertex velocities of /fiv/visible_mesh with the depth maps; publishes /fiv/{left,right}/flow and /fiv/scene_flow.</description>
+    </class>
+  </library>
 </class_libraries>

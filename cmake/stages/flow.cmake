@@ -10,3 +10,6 @@ target_compile_definitions(fiv_eval_flow PRIVATE FIV_SHARED_DATA_DIR="${FIV_SHAR
 fiv_add_unit_test(test_flow_io SOURCES test/unit/flow/test_flow_io.cpp LIBS fiv_core_flow)
 fiv_add_unit_test(test_optical_flow SOURCES test/unit/flow/test_optical_flow.cpp LIBS fiv_core_flow)
 fiv_add_unit_test(test_scene_flow SOURCES test/unit/flow/test_scene_flow.cpp LIBS fiv_core_flow)
+
+fiv_add_nodelet(fiv_scene_flow_nodelet CLASS fluid_in_video/SceneFlowNodelet
+  SOURCES src/nodes/scene_flow_nodelet.cpp LIBS fiv_core_flow NODE scene_flow_node)

@@ -1,0 +1,20 @@
+<!-- Partial scene flow (paper §4.1). Loads fluid_in_video/SceneFlowNodelet into `manager`
+     (or into its own manager when standalone:=true). Parameters: config/scene_flow.yaml,
+     overridable through the args below. -->
+<launch>
+  <arg name="manager" default="fiv_manager"/>
+  <arg name="standalone" default="false"/>
+  <arg name="flow_method" default="dis_fine"/>
+  <arg name="mask_mode" default="fill"/>
+  <arg name="difference" default="backward"/>
+  <arg name="respawn" default="false"/>
+
+  <node if="$(arg standalone)" pkg="nodelet" type="nodelet" name="$(arg manager)" args="manager" output="screen"/>
+  <node pkg="nodelet" type="nodelet" name="scene_flow" args="load fluid_in_video/SceneFlowNodelet $(arg manager)"
+        output="screen" respawn="$(arg respawn)">
+    <rosparam command="load" file="$(find fluid_in_video)/config/scene_flow.yaml"/>
+    <param name="flow_method" value="$(arg flow_method)"/>
+    <param name="mask_mode" value="$(arg mask_mode)"/>
+    <param name="difference" value="$(arg difference)"/>
+  </node>
+</launch>
