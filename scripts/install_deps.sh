@@ -4,7 +4,7 @@
 set -euo pipefail
 
 PACKAGES=(
-  build-essential cmake pkg-config time ccache git
+  build-essential make cmake pkg-config time ccache git ca-certificates
   ros-core-dev catkin libroscpp-dev librosbag-dev python3-rosbag python3-roslaunch
   python3-rostest librostest-dev rosbash python3-rostopic python3-rosnode python3-rosparam
   python3-rosmsg libtf2-ros-dev libtf2-eigen-dev libtf2-geometry-msgs-dev
