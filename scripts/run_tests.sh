@@ -4,7 +4,9 @@ set -uo pipefail
 BUILD=${1:-build}
 export PATH=/usr/bin:/bin:$PATH
 # shellcheck disable=SC1091
+set +u
 source "$BUILD/devel/setup.bash"
+set -u
 cd "$BUILD"
 # rostest starts its own master on a random port: tests may run two at a time.
 ctest --output-on-failure -j2 > ctest.log 2>&1
