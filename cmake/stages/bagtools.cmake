@@ -16,3 +16,8 @@ install(TARGETS fiv_bagmaker LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATIO
 
 fiv_add_tool(fiv_make_bag SOURCES src/tools/bag_maker/make_bag_main.cpp LIBS fiv_bagmaker)
 fiv_add_tool(fiv_make_multicam_bag SOURCES src/tools/bag_maker/make_multicam_bag_main.cpp LIBS fiv_bagmaker)
+
+fiv_add_tool(fiv_lockstep_player SOURCES src/tools/player/lockstep_player.cpp)
+
+fiv_add_nodelet(fiv_video_writer_nodelet CLASS fluid_in_video/VideoWriter
+  SOURCES src/nodes/video_writer_nodelet.cpp LIBS fiv_core_bagtools NODE fiv_video_writer)
