@@ -1,0 +1,14 @@
+# Stage stereo (paper §3.3): graph-cut stereo, triangulation to the visible mesh, SGBM adapter.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(FIV_MAXFLOW REQUIRED IMPORTED_TARGET maxflow)
+
+fiv_add_core_library(stereo
+  SOURCES src/core/stereo/graph_cut_stereo.cpp
+          src/core/stereo/evaluation.cpp
+  LIBS PkgConfig::FIV_MAXFLOW)
+
+fiv_add_tool(fiv_eval_stereo SOURCES src/tools/eval_stereo/eval_stereo.cpp LIBS fiv_core_stereo)
+
+fiv_add_unit_test(test_stereo_core
+  SOURCES test/unit/stereo/test_graph_cut_stereo.cpp
+  LIBS fiv_core_stereo)

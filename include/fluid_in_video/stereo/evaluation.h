@@ -1,0 +1,51 @@
+// Stereo evaluation helpers (ROS-free): Middlebury v2 scenes and bad-pixel scores, OpenCV's
+// StereoSGBM as the baseline, PFM output. Used by the accuracy tests and the fiv_eval_stereo CLI.
+#pragma once
+
+#include <opencv2/core.hpp>
+
+#include <string>
+
+namespace fiv {
+namespace stereo {
+
+struct MiddleburyScene {
+  std::string name;
+  cv::Mat left, right;        // CV_8UC3, BGR as read by OpenCV
+  cv::Mat1f ground_truth;     // pixels, NaN = unknown
+  cv::Mat1b nonocc, all, disc;  // 255 = evaluate (disc: 255 near discontinuities only)
+  int max_disparity = 0;      // line 2 of info.txt
+};
+
+// Reads <dir>/{imL,imR,groundtruth,nonocc,all,disc}.png and info.txt. False with *error when
+// a file is missing or unreadable.
+bool loadMiddleburyScene(const std::string& dir, MiddleburyScene* scene, std::string* error = nullptr);
+
+struct BadPixelScore {
+  double nonocc = 0, all = 0, disc = 0;  // percent of evaluated pixels with |d - gt| > threshold
+};
+// NaN (unknown) estimates count as bad.
+double badPixelPercent(const cv::Mat1f& disparity, const cv::Mat1f& ground_truth, const cv::Mat1b& eval_mask,
+                       double threshold);
+BadPixelScore scoreMiddlebury(const cv::Mat1f& disparity, const MiddleburyScene& scene, double threshold = 1.0);
+
+struct SgbmParams {
+  int min_disparity = 0;       // pixels
+  int num_disparities = 64;    // pixels, rounded up to a multiple of 16
+  int block_size = 5;          // pixels, odd
+  int p1_per_pixel = 8;        // P1 = p1_per_pixel * channels * block_size^2
+  int p2_per_pixel = 32;       // P2 = p2_per_pixel * channels * block_size^2
+  int uniqueness_ratio = 10;   // percent
+  int speckle_window = 100;    // pixels (0 = off)
+  int speckle_range = 2;       // pixels
+  int disp12_max_diff = 1;     // pixels, left-right check (-1 = off)
+  bool full_dp = false;        // MODE_HH (8 paths) instead of MODE_SGBM (5 paths)
+};
+// OpenCV StereoSGBM on the whole pair; NaN where SGBM gives no disparity.
+cv::Mat1f computeSgbm(const cv::Mat& left, const cv::Mat& right, const SgbmParams& params);
+
+// Portable float map (little endian, bottom-up rows); NaN written as +inf (Middlebury "unknown").
+bool writePfm(const std::string& path, const cv::Mat1f& image);
+
+}  // namespace stereo
+}  // namespace fiv

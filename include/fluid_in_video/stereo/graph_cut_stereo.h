@@ -1,0 +1,76 @@
+// Graph-cut stereo of paper §3.3: alpha-expansion (Boykov, Veksler, Zabih, PAMI 2001) over
+// integer disparity labels on the pixels of a mask, a robust data term, a contrast-weighted
+// truncated-linear smoothness (Potts when smoothness_truncation = 1), sub-pixel refinement and
+// the iterated 3x3 filter that never mixes disparities `filter_max_diff` levels or more apart.
+// Max-flow: Boykov-Kolmogorov from Debian's libmaxflow. ROS-free.
+//
+//   StereoResult computeDisparity(left, right, mask, params [, min_disparity_map])
+//
+// Images are rectified, same size, CV_8UC3 (any channel order, both the same) or CV_8UC1.
+// Disparity convention: u_right = u_left - d (left reference), as stereo_msgs/DisparityImage
+// with zero principal-point offset. Degenerate input: an empty mask gives an all-NaN disparity
+// and ok = true; bad sizes / types / params give ok = false with the reason in `error`.
+#pragma once
+
+#include <opencv2/core.hpp>
+
+#include <string>
+
+namespace fiv {
+namespace stereo {
+
+enum class DataTerm {
+  kBirchfieldTomasi,  // colour BT dissimilarity (mean over channels), truncated
+  kCensus,            // Hamming distance of census_window^2 census transforms (grey), truncated
+  kBTCensus,          // BT + census_weight * Hamming, truncated (default: best measured)
+};
+DataTerm dataTermFromString(const std::string& name, bool* ok = nullptr);  // "bt", "census", "bt_census"
+std::string toString(DataTerm term);
+
+struct GraphCutStereoParams {
+  int min_disparity = 0;            // pixels, smallest label
+  int max_disparity = 63;           // pixels, largest label (inclusive)
+  DataTerm data_term = DataTerm::kBTCensus;
+  int data_truncation = 40;         // cost units (grey levels for BT), truncation of the data cost
+  int census_window = 5;            // pixels, odd, census transform window side
+  int census_weight = 3;            // cost units per differing census bit (kCensus / kBTCensus)
+  int smoothness_lambda = 20;       // cost units, smoothness weight per neighbour pair and label step
+  int smoothness_truncation = 2;    // labels, V = lambda * min(|dp - dq|, truncation)
+  int contrast_threshold = 8;       // grey levels: neighbours closer than this in colour ...
+  int contrast_factor = 2;          // ... get lambda * contrast_factor (BVZ's contrast weighting)
+  int max_cycles = 4;               // expansion cycles over all labels (stops earlier at convergence)
+  bool coarse_to_fine = true;       // solve at half resolution first (when >= 24 labels), then
+  int coarse_radius = 2;            // labels: allow [2 min, 2 max] +- this around the coarse 3x3 labels
+  bool subpixel = true;             // parabola fit of a 5x5 colour SAD at d-1, d, d+1
+  int filter_iterations = 4;        // iterations of the 3x3 discontinuity-preserving filter (0 = off)
+  double filter_max_diff = 3.0;     // labels: neighbours this far apart or more never mix
+  std::string validate() const;     // empty when usable
+};
+
+struct StereoResult {
+  bool ok = false;
+  std::string error;                // reason when !ok
+  cv::Mat1f disparity;              // pixels, NaN where not computed (outside the mask)
+  cv::Mat1f raw_disparity;          // integer graph-cut labels as float, NaN outside
+  cv::Mat1f wta_disparity;          // winner-take-all of the data term (Fig. 3b), NaN outside
+  long long energy_initial = 0;     // energy of the winner-take-all labelling
+  long long energy_final = 0;       // energy after the expansion moves
+  int cycles = 0;                   // expansion cycles run
+  int active_pixels = 0;            // pixels labelled
+  double seconds_cost = 0, seconds_expansion = 0, seconds_refine = 0;  // wall time per phase
+};
+
+// mask: CV_8UC1, non-zero = compute there (empty Mat = whole image). min_disparity_map:
+// optional CV_32FC1, per-pixel lower bound on the disparity (e.g. the background disparity
+// minus a margin: a foreground object occludes the background); NaN = no bound.
+StereoResult computeDisparity(const cv::Mat& left, const cv::Mat& right, const cv::Mat& mask,
+                              const GraphCutStereoParams& params,
+                              const cv::Mat& min_disparity_map = cv::Mat());
+
+// The iterated filter of §3.3 alone (used by computeDisparity): `iterations` passes of a 3x3
+// weighted mean (centre 4, edges 2, corners 1) over valid (finite) neighbours whose disparity
+// differs from the centre's by less than max_diff. NaN pixels stay NaN.
+void discontinuityPreservingFilter(cv::Mat1f* disparity, int iterations, double max_diff);
+
+}  // namespace stereo
+}  // namespace fiv

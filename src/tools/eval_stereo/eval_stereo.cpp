@@ -1,0 +1,159 @@
+// fiv_eval_stereo: Middlebury scorer and timing benchmark of the graph-cut stereo vs OpenCV SGBM.
+//
+//   fiv_eval_stereo <scene_dir> [<scene_dir> ...] [key=value ...]
+//
+// For each scene: our graph-cut stereo on the whole image (no segmentation) and StereoSGBM on
+// the same pair, bad-1.0 % over nonocc / all / disc and the time of each, one table row per
+// method; with out=<dir> the disparities are written as <dir>/<scene>_<method>.pfm and .png.
+// fg_bench=1 also times the graph cut on a centred elliptic mask covering 10 %, 30 % and 100 %
+// of the image (the foreground-only use of §3.3). Keys: every GraphCutStereoParams field
+// (data_term=bt|census|bt_census, smoothness_lambda=..., ...), threshold=1.0, repeat=1.
+#include "fluid_in_video/stereo/evaluation.h"
+#include "fluid_in_video/stereo/graph_cut_stereo.h"
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <map>
+#include <string>
+#include <vector>
+
+namespace {
+
+double now() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+void writeOutputs(const std::string& out, const std::string& name, const cv::Mat1f& d, int max_disp) {
+  if (out.empty()) return;
+  fiv::stereo::writePfm(out + "/" + name + ".pfm", d);
+
+  cv::Mat1b png(d.size(), 0);
+  for (int y = 0; y < d.rows; ++y)
+    for (int x = 0; x < d.cols; ++x)
+      if (std::isfinite(d(y, x))) png(y, x) = cv::saturate_cast<uchar>(d(y, x) * 255.0 / std::max(1, max_disp));
+  cv::imwrite(out + "/" + name + ".png", png);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::vector<std::string> scenes;
+  std::map<std::string, std::string> kv;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    const auto eq = a.find('=');
+    if (eq == std::string::npos) scenes.push_back(a);
+    else kv[a.substr(0, eq)] = a.substr(eq + 1);
+  }
+  if (scenes.empty()) {
+    std::fprintf(stderr, "usage: %s <middlebury_scene_dir>... [key=value ...]\n", argv[0]);
+    return 2;
+  }
+  fiv::stereo::GraphCutStereoParams base;
+  auto geti = [&](const char* k, int* v) { if (kv.count(k)) *v = std::atoi(kv[k].c_str()); };
+  geti("data_truncation", &base.data_truncation);
+  geti("census_window", &base.census_window);
+  geti("census_weight", &base.census_weight);
+  geti("smoothness_lambda", &base.smoothness_lambda);
+  geti("smoothness_truncation", &base.smoothness_truncation);
+  geti("contrast_threshold", &base.contrast_threshold);
+  geti("contrast_factor", &base.contrast_factor);
+  geti("max_cycles", &base.max_cycles);
+  geti("coarse_radius", &base.coarse_radius);
+  int c2f = base.coarse_to_fine;
+  geti("coarse_to_fine", &c2f);
+  base.coarse_to_fine = c2f != 0;
+  geti("filter_iterations", &base.filter_iterations);
+  int subpixel = base.subpixel, fg_bench = 0, repeat = 1, sgbm_block = 5;
+  geti("subpixel", &subpixel);
+  geti("fg_bench", &fg_bench);
+  geti("repeat", &repeat);
+  geti("sgbm_block", &sgbm_block);
+  base.subpixel = subpixel != 0;
+  if (kv.count("filter_max_diff")) base.filter_max_diff = std::atof(kv["filter_max_diff"].c_str());
+  if (kv.count("data_term")) {
+    bool ok = false;
+    base.data_term = fiv::stereo::dataTermFromString(kv["data_term"], &ok);
+    if (!ok) {
+      std::fprintf(stderr, "unknown data_term %s\n", kv["data_term"].c_str());
+      return 2;
+    }
+  }
+  const double threshold = kv.count("threshold") ? std::atof(kv["threshold"].c_str()) : 1.0;
+  const std::string out = kv.count("out") ? kv["out"] : "";
+
+  std::printf("%-8s %-9s %8s %8s %8s %9s  %s\n", "scene", "method", "nonocc", "all", "disc", "time_s", "notes");
+  for (const std::string& dir : scenes) {
+    fiv::stereo::MiddleburyScene sc;
+    std::string err;
+    if (!fiv::stereo::loadMiddleburyScene(dir, &sc, &err)) {
+      std::fprintf(stderr, "%s\n", err.c_str());
+      return 1;
+    }
+    fiv::stereo::GraphCutStereoParams p = base;
+    p.min_disparity = 0;
+    p.max_disparity = sc.max_disparity;
+    fiv::stereo::StereoResult r;
+    double t = 1e30;
+    for (int k = 0; k < repeat; ++k) {
+      const double t0 = now();
+      r = fiv::stereo::computeDisparity(sc.left, sc.right, cv::Mat(), p);
+      t = std::min(t, now() - t0);
+    }
+    if (!r.ok) {
+      std::fprintf(stderr, "graph cut failed: %s\n", r.error.c_str());
+      return 1;
+    }
+    const auto s = fiv::stereo::scoreMiddlebury(r.disparity, sc, threshold);
+    const auto sr = fiv::stereo::scoreMiddlebury(r.raw_disparity, sc, threshold);
+    const auto sw = fiv::stereo::scoreMiddlebury(r.wta_disparity, sc, threshold);
+    std::printf("%-8s %-9s %8.2f %8.2f %8.2f %9.3f  cost %.2fs expansion %.2fs (%d cycles, E %lld -> %lld) refine %.2fs\n",
+                sc.name.c_str(), "graphcut", s.nonocc, s.all, s.disc, t, r.seconds_cost, r.seconds_expansion, r.cycles,
+                r.energy_initial, r.energy_final, r.seconds_refine);
+    std::printf("%-8s %-9s %8.2f %8.2f %8.2f %9s  integer labels, no sub-pixel, no filter\n", sc.name.c_str(), "gc_raw",
+                sr.nonocc, sr.all, sr.disc, "-");
+    std::printf("%-8s %-9s %8.2f %8.2f %8.2f %9s  winner-take-all of the data term\n", sc.name.c_str(), "wta", sw.nonocc,
+                sw.all, sw.disc, "-");
+    fiv::stereo::SgbmParams sp;
+    sp.num_disparities = sc.max_disparity + 1;
+    sp.block_size = sgbm_block;
+    cv::Mat1f sg;
+    double ts = 1e30;
+    for (int k = 0; k < repeat; ++k) {
+      const double t0 = now();
+      sg = fiv::stereo::computeSgbm(sc.left, sc.right, sp);
+      ts = std::min(ts, now() - t0);
+    }
+    const auto ss = fiv::stereo::scoreMiddlebury(sg, sc, threshold);
+    std::printf("%-8s %-9s %8.2f %8.2f %8.2f %9.3f  OpenCV StereoSGBM block %d, %d disparities\n", sc.name.c_str(), "sgbm",
+                ss.nonocc, ss.all, ss.disc, ts, sp.block_size, ((sp.num_disparities + 15) / 16) * 16);
+    std::printf("%-8s graphcut/sgbm time ratio %.1f\n", sc.name.c_str(), t / ts);
+    writeOutputs(out, sc.name + "_graphcut", r.disparity, sc.max_disparity);
+    writeOutputs(out, sc.name + "_sgbm", sg, sc.max_disparity);
+    if (fg_bench) {
+      for (double frac : {0.1, 0.3, 1.0}) {
+        cv::Mat1b mask(sc.left.size(), 0);
+        if (frac >= 1.0) {
+          mask.setTo(255);
+        } else {
+          // Ellipse with the image's aspect ratio: area = pi a b = frac * w * h.
+          const double k = std::sqrt(frac * sc.left.cols * sc.left.rows / (M_PI * sc.left.cols * sc.left.rows / 4.0));
+          cv::ellipse(mask, cv::Point(sc.left.cols / 2, sc.left.rows / 2),
+                      cv::Size(static_cast<int>(k * sc.left.cols / 2), static_cast<int>(k * sc.left.rows / 2)), 0, 0,
+                      360, 255, cv::FILLED);
+        }
+        const double t0 = now();
+        const auto rf = fiv::stereo::computeDisparity(sc.left, sc.right, mask, p);
+        const double tf = now() - t0;
+        std::printf("%-8s fg %5.1f%% (%d px): graphcut %.3f s (%.1fx sgbm whole image)\n", sc.name.c_str(),
+                    100.0 * cv::countNonZero(mask) / mask.total(), rf.active_pixels, tf, tf / ts);
+      }
+    }
+  }
+  return 0;
+}
