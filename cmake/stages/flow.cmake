@@ -13,3 +13,11 @@ fiv_add_unit_test(test_scene_flow SOURCES test/unit/flow/test_scene_flow.cpp LIB
 
 fiv_add_nodelet(fiv_scene_flow_nodelet CLASS fluid_in_video/SceneFlowNodelet
   SOURCES src/nodes/scene_flow_nodelet.cpp LIBS fiv_core_flow NODE scene_flow_node)
+
+# Scorers against the synthetic ground truth (need stage synthetic).
+if(EXISTS ${PROJECT_SOURCE_DIR}/cmake/stages/synthetic.cmake AND
+   (FIV_ONLY_STAGES STREQUAL "" OR "synthetic" IN_LIST FIV_ONLY_STAGES))
+  add_library(fiv_flow_synthetic_eval STATIC src/tools/eval_flow/synthetic_flow_eval.cpp)
+  target_link_libraries(fiv_flow_synthetic_eval PUBLIC fiv_core_flow fiv_core_synthetic)
+  fiv_add_tool(fiv_eval_scene_flow SOURCES src/tools/eval_flow/eval_scene_flow.cpp LIBS fiv_flow_synthetic_eval)
+endif()

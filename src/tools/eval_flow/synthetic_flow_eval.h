@@ -1,0 +1,52 @@
+// Scene-flow and boundary-flow scoring against the synthetic ground truth
+// (fiv::synthetic::SceneRenderer). Shared by the fiv_eval_scene_flow CLI and the accuracy test.
+//
+// The visible mesh of each frame is built from the ground-truth left depth on the ground-truth
+// left mask (a vertex at every vertex_stride-th foreground pixel centre), so the score isolates
+// the flow + lifting of §4.1 from stereo errors. Ground-truth velocity of a vertex: the
+// renderer's left_velocity at its pixel.
+#pragma once
+
+#include "fluid_in_video/flow/optical_flow.h"
+#include "fluid_in_video/flow/scene_flow.h"
+#include "fluid_in_video/synthetic/scene.h"
+
+#include <map>
+#include <string>
+#include <vector>
+
+namespace fiv {
+namespace flow {
+
+struct SyntheticEvalOptions {
+  synthetic::SceneParams scene;   // renderer parameters (scene name, size, frames, speed, ...)
+  FlowParams flow;                // back end and mask mode used for the scene flow
+  SceneFlowParams scene_flow;
+  int vertex_stride = 2;          // pixels between vertices of the visible mesh
+  int frame_step = 1;             // evaluate every n-th object frame
+  int boundary_band = 3;          // pixels: boundary EPE over foreground pixels this close to the mask boundary
+  std::vector<std::string> mask_modes = {"none", "fill", "weight"};  // compared at the boundary
+};
+
+struct VelocityScore {
+  double median_error = 0;   // m/s over measured vertices
+  double mean_error = 0;     // m/s
+  double median_relative = 0;  // median |v - v_gt| / |v_gt| over measured vertices with |v_gt| > 0.05 m/s
+  double measured_fraction = 0;  // measured / vertices
+  long measured = 0, vertices = 0;
+};
+
+struct SyntheticEvalResult {
+  double peak_speed = 0;                        // m/s, max ground-truth vertex speed of the object meshes
+  int frames = 0;                               // frames evaluated
+  VelocityScore forward, backward;              // t->t+1 and t->t-1 differences (mask mode of options.flow)
+  std::map<std::string, double> boundary_epe;   // mask mode -> left flow EPE (px) in the boundary band
+  std::map<std::string, double> boundary_epe_weighted;  // same, confidence-weighted
+  std::map<std::string, double> interior_epe;   // mask mode -> left flow EPE (px) on the rest of the foreground
+  double flow_ms = 0;                           // mean computeFlow time (ms) per camera and frame pair
+};
+
+SyntheticEvalResult evaluateSyntheticSceneFlow(const SyntheticEvalOptions& options);
+
+}  // namespace flow
+}  // namespace fiv
