@@ -1,8 +1,13 @@
 # Stage completion (paper §3.4 surface completion, §4.2 velocity completion, §4.3 shape
 # prediction, §7 visual hull). Core: Eigen + OpenCV only.
 fiv_add_core_library(completion SOURCES
-  src/core/completion/velocity_completion.cpp)
+  src/core/completion/velocity_completion.cpp
+  src/core/completion/surface_completion.cpp
+  src/core/completion/mesh_distance.cpp)
 
 fiv_add_unit_test(test_completion SOURCES
   test/unit/completion/test_velocity_completion.cpp
+  test/unit/completion/test_surface_completion.cpp
   LIBS fiv_core_completion)
+
+fiv_add_tool(fiv_completion_eval SOURCES src/tools/completion/fiv_completion_eval.cpp LIBS fiv_core_completion)

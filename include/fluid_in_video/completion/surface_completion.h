@@ -1,0 +1,119 @@
+// Surface completion (paper §3.4): a closed, watertight, two-manifold, outward-oriented triangle
+// mesh from oriented points that all lie on the camera-facing side of the object (2.5-D).
+//
+// Method (chosen by measurement against CGAL's Poisson reconstruction, docs/completion.md):
+//  1. viewingLinePoints(): the paper's extra points along the viewing lines of the silhouette
+//     contour (rays from the camera centre through contour pixels, just behind the visible
+//     surface, spaced like neighbouring points, normals perpendicular to the ray, outward).
+//  2. solvePoissonIndicator(): screened Poisson (Kazhdan & Hoppe 2013) on a dense regular grid
+//     whose domain encloses the points with room for the hidden side: the normals, weighted by
+//     the area each sample stands for, are splatted trilinearly into a vector field V, and
+//       minimise |grad chi - V|^2 + alpha * sum_i w_i (chi(p_i) - 1/2)^2,  chi = 0 on the border
+//     is solved by Jacobi-preconditioned conjugate gradients (Eigen), coarse-to-fine.
+//     chi ~ 1 inside, 0 outside; the surface is chi = iso (mean chi at the samples).
+//  3. carveBySilhouette(): nodes that project onto background pixels of a camera are set
+//     outside (shape prediction, §4.3), on the implicit function, so the result stays closed.
+//  4. extractIsoSurface(): marching tetrahedra (6 Kuhn tetrahedra per cell, one vertex per
+//     grid edge): the level set of a piecewise-linear function, hence closed, two-manifold and
+//     consistently oriented whenever the border nodes are outside.
+// completeSurface() chains 1, 2 and 4. ROS-free; OpenCV for the masks, Eigen for the solve.
+#pragma once
+
+#include "fluid_in_video/common/mesh.h"
+#include "fluid_in_video/common/stereo_camera.h"
+#include "fluid_in_video/common/voxel_grid.h"
+
+#include <opencv2/core.hpp>
+
+#include <string>
+#include <vector>
+
+namespace fiv {
+namespace completion {
+
+struct OrientedPoints {
+  std::vector<Eigen::Vector3f> points;   // metres, stereo_left_optical
+  std::vector<Eigen::Vector3f> normals;  // unit, outward (towards the camera on the visible side)
+  std::vector<float> weights;            // relative confidence, one per point, or empty (= 1)
+  std::size_t size() const { return points.size(); }
+  void append(const OrientedPoints& other);
+};
+
+struct ViewingLineParams {
+  int contour_step = 2;         // pixels between sampled contour pixels
+  double depth_fraction = 0.8;  // line length behind the contour depth, fraction of the local silhouette half-width
+  int max_samples = 24;         // at most this many points per line (spacing grows beyond)
+  double spacing_scale = 1.0;   // spacing along the line, in units of one contour step's width at that depth
+  double first_offset = 1.0;    // first sample this many spacings behind the contour depth
+  int depth_search_px = 6;      // pixels: how far from a contour pixel a visible point's depth is looked up
+  double weight = 1.0;          // weight of each viewing-line point relative to a stereo point
+  std::string validate() const;
+};
+
+// Viewing-line points of the silhouette of `mask` (CV_8UC1, != 0 foreground) seen by the left
+// (right = false) or right camera of `camera`, at the depth of the nearest visible point
+// (`visible`, left-camera frame). Each line runs from just behind the contour depth over
+// depth_fraction times the local half-width of the silhouette (the distance-transform radius
+// where a walk inward from the contour pixel stops climbing, in metres at the contour depth):
+// a round cross-section is about as deep as it is wide. Contour pixels with no visible point
+// within depth_search_px are skipped. Empty mask or no visible point: empty result.
+OrientedPoints viewingLinePoints(const cv::Mat& mask, const StereoCamera& camera, bool right,
+                                 const std::vector<Eigen::Vector3f>& visible, const ViewingLineParams& params);
+
+struct PoissonParams {
+  int resolution = 72;            // grid cells along the longest side of the solve domain
+  double padding = 0.15;          // domain margin on every side, fraction of the points' extent
+  double hidden_depth = 0.6;      // extra domain depth behind the points (away from the camera), fraction of their lateral extent
+  double screening = 4.0;         // alpha, screening weight (Kazhdan & Hoppe use 4)
+  double cg_tolerance = 1e-5;     // relative residual per level
+  int cg_max_iterations = 400;    // per level
+  int coarse_levels = 2;          // coarse-to-fine levels below the finest (each halves the resolution)
+  std::size_t min_points = 20;    // fewer oriented points: error
+  double planarity_ratio = 1e-3;  // smallest/largest principal extent below this: "coplanar" error
+  std::string validate() const;
+};
+
+struct PoissonResult {
+  VoxelGrid indicator;            // chi at the grid nodes (voxel centres), quantity "indicator"
+  float iso = 0.5f;               // surface level (weighted mean chi at the samples)
+  int iterations = 0;             // CG iterations, all levels
+  double residual = 0.0;          // relative residual of the finest level
+  std::string error;              // empty on success
+};
+
+// Solve the screened Poisson problem. `camera_centre` (left frame) says where the hidden side is:
+// the domain is extended by hidden_depth away from it. Bad input (too few points, NaN point or
+// normal, zero normal, coplanar points) returns an error and an empty grid, never throws.
+PoissonResult solvePoissonIndicator(const OrientedPoints& input, const Eigen::Vector3f& camera_centre,
+                                    const PoissonParams& params);
+
+// Carving (§4.3): every node that projects inside the image of the left (right = false) or
+// right camera onto a background pixel (mask == 0) is set to min(value, outside_value).
+// Returns the number of carved nodes. An empty or all-background mask carves nothing and
+// returns -1 (the caller logs it: carving by an empty silhouette would delete the object).
+long carveBySilhouette(const cv::Mat& mask, const StereoCamera& camera, bool right, float outside_value,
+                       VoxelGrid* indicator);
+
+// Iso-surface chi = iso by marching tetrahedra, triangles oriented with chi > iso inside,
+// vertex normals filled. Border nodes are treated as outside, so the mesh is always closed.
+Mesh extractIsoSurface(const VoxelGrid& indicator, float iso);
+
+// Iso-value for which the extracted surface encloses target_volume (m^3), by bisection on the
+// iso-value within [lo, hi] (volume decreases as iso grows); the volume-preservation option of
+// the shape-prediction stage (paper §8). *achieved gets the volume at the returned iso.
+float isoForVolume(const VoxelGrid& indicator, double target_volume, float lo, float hi, int iterations,
+                   double* achieved = nullptr);
+
+struct SurfaceCompletionResult {
+  Mesh mesh;                      // closed, outward, with normals; empty on error
+  PoissonResult poisson;
+  std::size_t viewing_line_points = 0;
+  std::string error;              // empty on success
+};
+
+// Points (+ viewing-line points already appended by the caller, or none) to a closed mesh.
+SurfaceCompletionResult completeSurface(const OrientedPoints& input, const Eigen::Vector3f& camera_centre,
+                                        const PoissonParams& params);
+
+}  // namespace completion
+}  // namespace fiv

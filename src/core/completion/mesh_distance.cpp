@@ -1,0 +1,115 @@
+#include "fluid_in_video/completion/mesh_distance.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace fiv {
+namespace completion {
+
+Eigen::Vector3d closestPointOnTriangle(const Eigen::Vector3d& p, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                                       const Eigen::Vector3d& c) {
+  const Eigen::Vector3d ab = b - a, ac = c - a, ap = p - a;
+  const double d1 = ab.dot(ap), d2 = ac.dot(ap);
+  if (d1 <= 0 && d2 <= 0) return a;
+  const Eigen::Vector3d bp = p - b;
+  const double d3 = ab.dot(bp), d4 = ac.dot(bp);
+  if (d3 >= 0 && d4 <= d3) return b;
+  const double vc = d1 * d4 - d3 * d2;
+  if (vc <= 0 && d1 >= 0 && d3 <= 0) return a + d1 / (d1 - d3) * ab;
+  const Eigen::Vector3d cp = p - c;
+  const double d5 = ab.dot(cp), d6 = ac.dot(cp);
+  if (d6 >= 0 && d5 <= d6) return c;
+  const double vb = d5 * d2 - d1 * d6;
+  if (vb <= 0 && d2 >= 0 && d6 <= 0) return a + d2 / (d2 - d6) * ac;
+  const double va = d3 * d6 - d5 * d4;
+  if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0) return b + (d4 - d3) / ((d4 - d3) + (d5 - d6)) * (c - b);
+  const double denom = 1.0 / (va + vb + vc);
+  return a + ab * (vb * denom) + ac * (vc * denom);
+}
+
+struct MeshDistance::Impl {
+  std::vector<Eigen::Vector3d> pos;
+  std::vector<Eigen::Vector3i> tri;
+  Eigen::Vector3d lo;
+  double cell = 1;
+  Eigen::Vector3i dims = Eigen::Vector3i::Zero();
+  std::vector<std::vector<int>> cells;
+  std::size_t index(int x, int y, int z) const { return x + static_cast<std::size_t>(dims.x()) * (y + static_cast<std::size_t>(dims.y()) * z); }
+};
+
+MeshDistance::MeshDistance(const Mesh& mesh) : impl_(new Impl) {
+  Impl& m = *impl_;
+  for (const auto& p : mesh.positions) m.pos.push_back(p.cast<double>());
+  m.tri = mesh.triangles;
+  if (m.tri.empty()) return;
+  Eigen::Vector3d lo = m.pos[0], hi = m.pos[0];
+  for (const auto& p : m.pos) { lo = lo.cwiseMin(p); hi = hi.cwiseMax(p); }
+  const double side = std::max((hi - lo).maxCoeff(), 1e-9);
+  // About 32 cells along the longest side, at most 2M cells.
+  m.cell = side / 32.0;
+  m.lo = lo;
+  m.dims = (((hi - lo) / m.cell).array().floor().cast<int>() + 1).matrix();
+  m.cells.resize(static_cast<std::size_t>(m.dims.x()) * m.dims.y() * m.dims.z());
+  for (std::size_t t = 0; t < m.tri.size(); ++t) {
+    Eigen::Vector3d tl = m.pos[m.tri[t][0]], th = tl;
+    for (int k = 1; k < 3; ++k) { tl = tl.cwiseMin(m.pos[m.tri[t][k]]); th = th.cwiseMax(m.pos[m.tri[t][k]]); }
+    const Eigen::Vector3i a = ((tl - lo) / m.cell).array().floor().cast<int>().max(0).min(m.dims.array() - 1);
+    const Eigen::Vector3i b = ((th - lo) / m.cell).array().floor().cast<int>().max(0).min(m.dims.array() - 1);
+    for (int z = a.z(); z <= b.z(); ++z)
+      for (int y = a.y(); y <= b.y(); ++y)
+        for (int x = a.x(); x <= b.x(); ++x) m.cells[m.index(x, y, z)].push_back(static_cast<int>(t));
+  }
+}
+
+MeshDistance::~MeshDistance() = default;
+
+double MeshDistance::distance(const Eigen::Vector3f& pf) const {
+  const Impl& m = *impl_;
+  if (m.tri.empty()) return std::numeric_limits<double>::infinity();
+  const Eigen::Vector3d p = pf.cast<double>();
+  const Eigen::Vector3i c = ((p - m.lo) / m.cell).array().floor().cast<int>().max(0).min(m.dims.array() - 1);
+  // Distance from p to the grid box (queries outside the box start searching at its border).
+  const Eigen::Vector3d hi = m.lo + m.cell * m.dims.cast<double>();
+  const double outside = (p.cwiseMax(m.lo).cwiseMin(hi) - p).norm();
+  double best = std::numeric_limits<double>::infinity();
+  const int max_r = m.dims.maxCoeff();
+  for (int r = 0; r <= max_r; ++r) {
+    for (int z = c.z() - r; z <= c.z() + r; ++z)
+      for (int y = c.y() - r; y <= c.y() + r; ++y)
+        for (int x = c.x() - r; x <= c.x() + r; ++x) {
+          if (std::max({std::abs(x - c.x()), std::abs(y - c.y()), std::abs(z - c.z())}) != r) continue;
+          if (x < 0 || y < 0 || z < 0 || x >= m.dims.x() || y >= m.dims.y() || z >= m.dims.z()) continue;
+          for (int t : m.cells[m.index(x, y, z)]) {
+            const Eigen::Vector3i& tr = m.tri[t];
+            best = std::min(best, (closestPointOnTriangle(p, m.pos[tr[0]], m.pos[tr[1]], m.pos[tr[2]]) - p).norm());
+          }
+        }
+    // Every unsearched cell is at least r cells (minus the in-cell offset) away.
+    if (best <= outside + r * m.cell) break;
+  }
+  return best;
+}
+
+DistanceStats distanceStats(std::vector<double> d) {
+  DistanceStats s;
+  s.count = d.size();
+  if (d.empty()) return s;
+  double sum = 0;
+  for (double v : d) { sum += v; s.max = std::max(s.max, v); }
+  s.mean = sum / d.size();
+  std::nth_element(d.begin(), d.begin() + d.size() / 2, d.end());
+  s.median = d[d.size() / 2];
+  return s;
+}
+
+double hausdorffVertices(const Mesh& a, const Mesh& b) {
+  const MeshDistance da(a), db(b);
+  double h = 0;
+  for (const auto& p : a.positions) h = std::max(h, db.distance(p));
+  for (const auto& p : b.positions) h = std::max(h, da.distance(p));
+  return h;
+}
+
+}  // namespace completion
+}  // namespace fiv

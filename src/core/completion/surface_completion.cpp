@@ -1,0 +1,520 @@
+#include "fluid_in_video/completion/surface_completion.h"
+
+#include <Eigen/Eigenvalues>
+#include <opencv2/imgproc.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <sstream>
+#include <unordered_map>
+
+namespace fiv {
+namespace completion {
+
+void OrientedPoints::append(const OrientedPoints& other) {
+  const bool w = !weights.empty() || !other.weights.empty();
+  if (w && weights.empty()) weights.assign(points.size(), 1.f);
+  points.insert(points.end(), other.points.begin(), other.points.end());
+  normals.insert(normals.end(), other.normals.begin(), other.normals.end());
+  if (w) {
+    if (other.weights.empty()) weights.insert(weights.end(), other.points.size(), 1.f);
+    else weights.insert(weights.end(), other.weights.begin(), other.weights.end());
+  }
+}
+
+std::string ViewingLineParams::validate() const {
+  std::ostringstream err;
+  if (contour_step < 1) err << "contour_step must be >= 1 (got " << contour_step << ")";
+  else if (!(depth_fraction >= 0)) err << "depth_fraction must be >= 0 (got " << depth_fraction << ")";
+  else if (max_samples < 1) err << "max_samples must be >= 1 (got " << max_samples << ")";
+  else if (!(spacing_scale > 0)) err << "spacing_scale must be > 0 (got " << spacing_scale << ")";
+  else if (!(first_offset >= 0)) err << "first_offset must be >= 0 (got " << first_offset << ")";
+  else if (depth_search_px < 0) err << "depth_search_px must be >= 0 (got " << depth_search_px << ")";
+  else if (!(weight >= 0)) err << "weight must be >= 0 (got " << weight << ")";
+  return err.str();
+}
+
+std::string PoissonParams::validate() const {
+  std::ostringstream err;
+  if (resolution < 8 || resolution > 512) err << "resolution must be in [8, 512] (got " << resolution << ")";
+  else if (!(padding > 0)) err << "padding must be > 0 (got " << padding << ")";
+  else if (!(hidden_depth >= 0)) err << "hidden_depth must be >= 0 (got " << hidden_depth << ")";
+  else if (!(screening >= 0)) err << "screening must be >= 0 (got " << screening << ")";
+  else if (!(cg_tolerance > 0 && cg_tolerance < 1)) err << "cg_tolerance must be in (0, 1) (got " << cg_tolerance << ")";
+  else if (cg_max_iterations < 1) err << "cg_max_iterations must be >= 1";
+  else if (coarse_levels < 0 || (resolution >> coarse_levels) < 8) err << "coarse_levels leaves fewer than 8 cells (got " << coarse_levels << ")";
+  else if (min_points < 4) err << "min_points must be >= 4 (got " << min_points << ")";
+  else if (!(planarity_ratio >= 0)) err << "planarity_ratio must be >= 0";
+  return err.str();
+}
+
+// ---------------------------------------------------------------------------------------------
+OrientedPoints viewingLinePoints(const cv::Mat& mask, const StereoCamera& camera, bool right,
+                                 const std::vector<Eigen::Vector3f>& visible, const ViewingLineParams& params) {
+  OrientedPoints out;
+  if (mask.empty() || mask.type() != CV_8UC1 || visible.empty() || !camera.valid() || !params.validate().empty()) return out;
+  if (cv::countNonZero(mask) == 0) return out;
+  const int w = mask.cols, h = mask.rows;
+  const double cx = right ? camera.cx_right : camera.cx;
+  const double ox = right ? camera.baseline : 0.0;  // camera centre x in the left frame
+  // Nearest visible depth per pixel.
+  cv::Mat1f depth(h, w, std::numeric_limits<float>::infinity());
+  for (const Eigen::Vector3f& p : visible) {
+    if (!p.allFinite() || p.z() <= 0.f) continue;
+    const int u = static_cast<int>(std::lround(camera.fx * (p.x() - ox) / p.z() + cx));
+    const int v = static_cast<int>(std::lround(camera.fy * p.y() / p.z() + camera.cy));
+    if (u < 0 || v < 0 || u >= w || v >= h) continue;
+    depth(v, u) = std::min(depth(v, u), p.z());
+  }
+  cv::Mat1b invalid(h, w);
+  for (int v = 0; v < h; ++v)
+    for (int u = 0; u < w; ++u) invalid(v, u) = std::isfinite(depth(v, u)) ? 0 : 255;
+  if (cv::countNonZero(invalid) == w * h) return out;
+  cv::Mat dist, labels;
+  cv::distanceTransform(invalid, dist, labels, cv::DIST_L2, cv::DIST_MASK_5, cv::DIST_LABEL_PIXEL);
+  std::unordered_map<int, float> label_depth;
+  for (int v = 0; v < h; ++v)
+    for (int u = 0; u < w; ++u)
+      if (!invalid(v, u)) label_depth[labels.at<int>(v, u)] = depth(v, u);
+
+  cv::Mat1f inside_dist;
+  cv::distanceTransform(mask != 0, inside_dist, cv::DIST_L2, cv::DIST_MASK_5);
+  std::vector<std::vector<cv::Point>> contours;
+  cv::Mat work = mask.clone();
+  cv::findContours(work, contours, cv::RETR_LIST, cv::CHAIN_APPROX_NONE);
+  auto isFg = [&](double u, double v) {
+    const int iu = static_cast<int>(std::lround(u)), iv = static_cast<int>(std::lround(v));
+    return iu >= 0 && iv >= 0 && iu < w && iv < h && mask.at<std::uint8_t>(iv, iu) != 0;
+  };
+  for (const std::vector<cv::Point>& c : contours) {
+    const int n = static_cast<int>(c.size());
+    if (n < 5) continue;
+    for (int k = 0; k < n; k += params.contour_step) {
+      const cv::Point& q = c[k];
+      if (dist.at<float>(q.y, q.x) > params.depth_search_px) continue;
+      const auto it = label_depth.find(labels.at<int>(q.y, q.x));
+      if (it == label_depth.end()) continue;
+      const double zc = it->second;
+      const cv::Point t = c[(k + 2) % n] - c[(k - 2 + n) % n];
+      Eigen::Vector2d m(t.y, -t.x);
+      if (m.norm() == 0) continue;
+      m.normalize();
+      const bool out_plus = !isFg(q.x + 2 * m.x(), q.y + 2 * m.y());
+      const bool out_minus = !isFg(q.x - 2 * m.x(), q.y - 2 * m.y());
+      if (out_plus == out_minus) continue;  // thin or ambiguous contour piece
+      if (!out_plus) m = -m;
+      const Eigen::Vector3d dir((q.x - cx) / camera.fx, (q.y - camera.cy) / camera.fy, 1.0);
+      const Eigen::Vector3d rhat = dir.normalized();
+      Eigen::Vector3d n3(m.x() / camera.fx, m.y() / camera.fy, 0.0);
+      n3 -= n3.dot(rhat) * rhat;
+      if (n3.norm() == 0) continue;
+      n3.normalize();
+      // Local half-width: walk inward until the distance transform stops climbing.
+      double radius_px = 1.0;
+      for (int step = 1; step < std::max(w, h); ++step) {
+        const int iu = static_cast<int>(std::lround(q.x - step * m.x())), iv = static_cast<int>(std::lround(q.y - step * m.y()));
+        if (iu < 0 || iv < 0 || iu >= w || iv >= h) break;
+        const double d = inside_dist(iv, iu);
+        if (d < radius_px - 1.0) break;
+        radius_px = std::max(radius_px, d);
+      }
+      const double length = params.depth_fraction * radius_px * zc / camera.fx;
+      double spacing = params.contour_step * zc / camera.fx * params.spacing_scale;
+      int samples = static_cast<int>(std::floor(length / spacing - params.first_offset)) + 1;
+      if (samples > params.max_samples) {
+        samples = params.max_samples;
+        spacing = length / (params.max_samples - 1 + params.first_offset);
+      }
+      for (int s = 0; s < samples; ++s) {
+        const double z = zc + (params.first_offset + s) * spacing;
+        const Eigen::Vector3d p = Eigen::Vector3d(ox, 0, 0) + z * dir;
+        out.points.push_back(p.cast<float>());
+        out.normals.push_back(n3.cast<float>());
+        out.weights.push_back(static_cast<float>(params.weight));
+      }
+    }
+  }
+  return out;
+}
+
+// ---------------------------------------------------------------------------------------------
+namespace {
+
+struct Level {
+  Eigen::Vector3i dims;
+  float h = 0;
+  Eigen::Vector3f origin;
+  std::size_t index(int x, int y, int z) const {
+    return static_cast<std::size_t>(x) + static_cast<std::size_t>(dims.x()) *
+           (static_cast<std::size_t>(y) + static_cast<std::size_t>(dims.y()) * static_cast<std::size_t>(z));
+  }
+  std::size_t size() const { return static_cast<std::size_t>(dims.x()) * dims.y() * dims.z(); }
+  bool border(int x, int y, int z) const {
+    return x == 0 || y == 0 || z == 0 || x == dims.x() - 1 || y == dims.y() - 1 || z == dims.z() - 1;
+  }
+};
+
+// Trilinear stencil of a point: 8 node indices and weights (all nodes inside the grid).
+struct Stencil { std::size_t idx[8]; float w[8]; };
+
+bool stencilOf(const Level& L, const Eigen::Vector3f& p, Stencil* s) {
+  const Eigen::Vector3f g = (p - L.origin) / L.h;
+  const int x = static_cast<int>(std::floor(g.x())), y = static_cast<int>(std::floor(g.y())),
+            z = static_cast<int>(std::floor(g.z()));
+  if (x < 0 || y < 0 || z < 0 || x + 1 >= L.dims.x() || y + 1 >= L.dims.y() || z + 1 >= L.dims.z()) return false;
+  const float fx = g.x() - x, fy = g.y() - y, fz = g.z() - z;
+  for (int c = 0; c < 8; ++c) {
+    const int dx = c & 1, dy = (c >> 1) & 1, dz = (c >> 2) & 1;
+    s->idx[c] = L.index(x + dx, y + dy, z + dz);
+    s->w[c] = (dx ? fx : 1 - fx) * (dy ? fy : 1 - fy) * (dz ? fz : 1 - fz);
+  }
+  return true;
+}
+
+// One level of the screened Poisson problem, matrix-free.
+struct Problem {
+  Level L;
+  std::vector<Stencil> st;
+  std::vector<double> sw;   // screening weight per sample (0 when unscreened)
+  std::vector<char> fixed;  // border nodes (chi = 0)
+  std::vector<double> diag;
+
+  void apply(const std::vector<double>& x, std::vector<double>* y) const {
+    const int nx = L.dims.x(), ny = L.dims.y(), nz = L.dims.z();
+    const std::size_t sx = 1, sy = nx, sz = static_cast<std::size_t>(nx) * ny;
+    y->assign(x.size(), 0.0);
+    for (int k = 0; k < nz; ++k)
+      for (int j = 0; j < ny; ++j)
+        for (int i = 0; i < nx; ++i) {
+          const std::size_t p = L.index(i, j, k);
+          if (fixed[p]) continue;
+          // Graph Laplacian over grid edges; fixed neighbours hold 0 (they drop from the product).
+          double acc = 0.0;
+          int deg = 0;
+          auto nb = [&](std::size_t q) { ++deg; if (!fixed[q]) acc -= x[q]; };
+          nb(p - sx); nb(p + sx); nb(p - sy); nb(p + sy); nb(p - sz); nb(p + sz);
+          (*y)[p] = deg * x[p] + acc;
+        }
+    for (std::size_t s = 0; s < st.size(); ++s) {
+      if (sw[s] == 0.0) continue;
+      double v = 0.0;
+      for (int c = 0; c < 8; ++c) v += st[s].w[c] * x[st[s].idx[c]];
+      v *= sw[s];
+      for (int c = 0; c < 8; ++c) if (!fixed[st[s].idx[c]]) (*y)[st[s].idx[c]] += st[s].w[c] * v;
+    }
+  }
+};
+
+// Jacobi-preconditioned CG on the free nodes. Returns iterations; *rel gets |r|/|b|.
+int solveCG(const Problem& P, const std::vector<double>& b, std::vector<double>* x, double tol, int max_it, double* rel) {
+  const std::size_t n = b.size();
+  std::vector<double> r(n), z(n), p(n), Ap(n);
+  P.apply(*x, &Ap);
+  double bnorm = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    r[i] = P.fixed[i] ? 0.0 : b[i] - Ap[i];
+    bnorm += b[i] * b[i];
+  }
+  bnorm = std::sqrt(bnorm);
+  if (bnorm == 0.0) { *rel = 0.0; return 0; }
+  double rz = 0.0, rr = 0.0;
+  for (std::size_t i = 0; i < n; ++i) { z[i] = P.fixed[i] ? 0.0 : r[i] / P.diag[i]; p[i] = z[i]; rz += r[i] * z[i]; rr += r[i] * r[i]; }
+  int it = 0;
+  for (; it < max_it && std::sqrt(rr) > tol * bnorm; ++it) {
+    P.apply(p, &Ap);
+    double pAp = 0.0;
+    for (std::size_t i = 0; i < n; ++i) if (!P.fixed[i]) pAp += p[i] * Ap[i];
+    if (pAp <= 0.0) break;
+    const double alpha = rz / pAp;
+    double rz_new = 0.0;
+    rr = 0.0;
+    for (std::size_t i = 0; i < n; ++i) {
+      if (P.fixed[i]) continue;
+      (*x)[i] += alpha * p[i];
+      r[i] -= alpha * Ap[i];
+      z[i] = r[i] / P.diag[i];
+      rz_new += r[i] * z[i];
+      rr += r[i] * r[i];
+    }
+    const double beta = rz_new / rz;
+    rz = rz_new;
+    for (std::size_t i = 0; i < n; ++i) if (!P.fixed[i]) p[i] = z[i] + beta * p[i];
+  }
+  *rel = std::sqrt(rr) / bnorm;
+  return it;
+}
+
+}  // namespace
+
+PoissonResult solvePoissonIndicator(const OrientedPoints& input, const Eigen::Vector3f& camera_centre,
+                                    const PoissonParams& params) {
+  PoissonResult res;
+  std::ostringstream err;
+  const std::size_t n = input.points.size();
+  const std::string perr = params.validate();
+  if (!perr.empty()) err << "bad parameters: " << perr;
+  else if (input.normals.size() != n) err << input.normals.size() << " normals for " << n << " points";
+  else if (!input.weights.empty() && input.weights.size() != n) err << input.weights.size() << " weights for " << n << " points";
+  else if (n < params.min_points) err << "only " << n << " oriented points (need " << params.min_points << ")";
+  if (err.str().empty()) {
+    for (std::size_t i = 0; i < n; ++i) {
+      if (!input.points[i].allFinite()) { err << "point " << i << " is not finite"; break; }
+      if (!input.normals[i].allFinite() || input.normals[i].norm() < 1e-6f) { err << "normal " << i << " is not finite or zero"; break; }
+      if (!input.weights.empty() && !(input.weights[i] >= 0.f && std::isfinite(input.weights[i]))) { err << "weight " << i << " is negative or not finite"; break; }
+    }
+  }
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  if (err.str().empty()) {
+    for (const auto& p : input.points) mean += p.cast<double>();
+    mean /= static_cast<double>(n);
+    Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+    for (const auto& p : input.points) { const Eigen::Vector3d d = p.cast<double>() - mean; cov += d * d.transpose(); }
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(cov / static_cast<double>(n));
+    const Eigen::Vector3d ev = es.eigenvalues().cwiseMax(0.0);
+    if (ev(2) <= 0.0) err << "all points coincide";
+    else if (std::sqrt(ev(0) / ev(2)) < params.planarity_ratio) err << "points are coplanar (extent ratio " << std::sqrt(ev(0) / ev(2)) << "): no volume to enclose";
+  }
+  if (!err.str().empty()) { res.error = err.str(); return res; }
+
+  // Domain: bounding box, extended away from the camera for the hidden side, then padded.
+  Eigen::Vector3f lo = input.points[0], hi = input.points[0];
+  for (const auto& p : input.points) { lo = lo.cwiseMin(p); hi = hi.cwiseMax(p); }
+  const Eigen::Vector3f extent = hi - lo;
+  const float size = extent.maxCoeff();
+  Eigen::Vector3f view = (mean.cast<float>() - camera_centre);
+  if (view.norm() > 0) view.normalize();
+  const Eigen::Vector3f hidden = static_cast<float>(params.hidden_depth) * size * view;
+  for (int k = 0; k < 3; ++k) { if (hidden[k] > 0) hi[k] += hidden[k]; else lo[k] += hidden[k]; }
+  const float pad = static_cast<float>(params.padding) * size;
+  lo.array() -= pad;
+  hi.array() += pad;
+  const float side = (hi - lo).maxCoeff();
+
+  std::vector<double> sample_w(n);
+  std::vector<double> chi_prev;
+  Level prev;
+  float target = 0.5f;
+  bool have_prev = false;
+  for (int level = params.coarse_levels; level >= 0; --level) {
+    const int res_l = params.resolution >> level;
+    Level L;
+    L.h = side / res_l;
+    L.dims = (((hi - lo) / L.h).array().ceil().cast<int>() + 1).matrix().cwiseMax(4);
+    L.origin = lo;
+    Problem P;
+    P.L = L;
+    const std::size_t N = L.size();
+    P.fixed.assign(N, 0);
+    for (int k = 0; k < L.dims.z(); ++k)
+      for (int j = 0; j < L.dims.y(); ++j)
+        for (int i = 0; i < L.dims.x(); ++i) P.fixed[L.index(i, j, k)] = L.border(i, j, k);
+    // Area each sample stands for: h^2 over the number of samples in its cell.
+    std::vector<int> cell_count(N, 0);
+    std::vector<std::size_t> cell(n);
+    P.st.resize(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      stencilOf(L, input.points[i], &P.st[i]);  // always inside: the domain is padded
+      cell[i] = P.st[i].idx[0];
+      ++cell_count[cell[i]];
+    }
+    for (std::size_t i = 0; i < n; ++i) {
+      const double wgt = input.weights.empty() ? 1.0 : input.weights[i];
+      sample_w[i] = wgt / cell_count[cell[i]];  // area / h^2
+    }
+    // Vector field V = -sum n_i a_i delta / h^3 (chi = 1 inside); rhs on grid edges.
+    std::vector<Eigen::Vector3d> V(N, Eigen::Vector3d::Zero());
+    for (std::size_t i = 0; i < n; ++i) {
+      const Eigen::Vector3d nrm = -input.normals[i].cast<double>().normalized() * sample_w[i] / L.h;  // a_i/h^3 = sample_w/h
+      for (int c = 0; c < 8; ++c) V[P.st[i].idx[c]] += P.st[i].w[c] * nrm;
+    }
+    std::vector<double> b(N, 0.0);
+    const std::size_t strides[3] = {1, static_cast<std::size_t>(L.dims.x()),
+                                    static_cast<std::size_t>(L.dims.x()) * L.dims.y()};
+    for (int k = 0; k < L.dims.z(); ++k)
+      for (int j = 0; j < L.dims.y(); ++j)
+        for (int i = 0; i < L.dims.x(); ++i) {
+          const std::size_t p = L.index(i, j, k);
+          const int c3[3] = {i, j, k};
+          for (int a = 0; a < 3; ++a) {
+            if (c3[a] + 1 >= L.dims[a]) continue;
+            const std::size_t q = p + strides[a];
+            const double ve = 0.5 * (V[p][a] + V[q][a]) * L.h;  // (chi_q - chi_p) ~ h V
+            b[q] += ve;
+            b[p] -= ve;
+          }
+        }
+    // Screening (not on the coarsest level: its target comes from the unscreened solve).
+    P.sw.assign(n, 0.0);
+    if (have_prev && params.screening > 0) {
+      for (std::size_t i = 0; i < n; ++i) {
+        P.sw[i] = params.screening * sample_w[i];
+        for (int c = 0; c < 8; ++c) b[P.st[i].idx[c]] += P.st[i].w[c] * P.sw[i] * target;
+      }
+    }
+    P.diag.assign(N, 6.0);
+    for (std::size_t i = 0; i < n; ++i)
+      for (int c = 0; c < 8; ++c) P.diag[P.st[i].idx[c]] += P.sw[i] * P.st[i].w[c] * P.st[i].w[c];
+    for (std::size_t p = 0; p < N; ++p) if (P.fixed[p]) b[p] = 0.0;
+    // Start from the coarser level, trilinearly.
+    std::vector<double> x(N, 0.0);
+    if (have_prev) {
+      for (int k = 0; k < L.dims.z(); ++k)
+        for (int j = 0; j < L.dims.y(); ++j)
+          for (int i = 0; i < L.dims.x(); ++i) {
+            const std::size_t p = L.index(i, j, k);
+            if (P.fixed[p]) continue;
+            Stencil s;
+            if (!stencilOf(prev, L.origin + L.h * Eigen::Vector3f(i, j, k), &s)) continue;
+            double v = 0.0;
+            for (int c = 0; c < 8; ++c) v += s.w[c] * chi_prev[s.idx[c]];
+            x[p] = v;
+          }
+    }
+    double rel = 0.0;
+    res.iterations += solveCG(P, b, &x, params.cg_tolerance, params.cg_max_iterations, &rel);
+    res.residual = rel;
+    // Iso-value: weighted mean chi at the samples.
+    double num = 0.0, den = 0.0;
+    for (std::size_t i = 0; i < n; ++i) {
+      double v = 0.0;
+      for (int c = 0; c < 8; ++c) v += P.st[i].w[c] * x[P.st[i].idx[c]];
+      num += sample_w[i] * v;
+      den += sample_w[i];
+    }
+    target = den > 0 ? static_cast<float>(num / den) : 0.5f;
+    chi_prev.swap(x);
+    prev = L;
+    have_prev = true;
+  }
+  res.iso = target;
+  if (!(res.iso > 0.f)) { res.error = "Poisson solve gave a non-positive iso-value (normals inconsistent?)"; return res; }
+  VoxelGrid& g = res.indicator;
+  g.origin = prev.origin;
+  g.voxel_size = prev.h;
+  g.quantity = "indicator";
+  g.background = 0.f;
+  g.resize(prev.dims, 0.f);
+  for (std::size_t p = 0; p < g.data.size(); ++p) g.data[p] = static_cast<float>(chi_prev[p]);
+  return res;
+}
+
+// ---------------------------------------------------------------------------------------------
+long carveBySilhouette(const cv::Mat& mask, const StereoCamera& camera, bool right, float outside_value,
+                       VoxelGrid* indicator) {
+  if (mask.empty() || mask.type() != CV_8UC1 || !camera.valid() || cv::countNonZero(mask) == 0) return -1;
+  const double cx = right ? camera.cx_right : camera.cx;
+  const double ox = right ? camera.baseline : 0.0;
+  long carved = 0;
+  for (int k = 0; k < indicator->dims.z(); ++k)
+    for (int j = 0; j < indicator->dims.y(); ++j)
+      for (int i = 0; i < indicator->dims.x(); ++i) {
+        const Eigen::Vector3f p = indicator->centre(i, j, k);
+        if (p.z() <= 0.f) continue;
+        const int u = static_cast<int>(std::lround(camera.fx * (p.x() - ox) / p.z() + cx));
+        const int v = static_cast<int>(std::lround(camera.fy * p.y() / p.z() + camera.cy));
+        if (u < 0 || v < 0 || u >= mask.cols || v >= mask.rows) continue;
+        if (mask.at<std::uint8_t>(v, u) != 0) continue;
+        float& val = indicator->at(i, j, k);
+        if (val > outside_value) { val = outside_value; ++carved; }
+      }
+  return carved;
+}
+
+// ---------------------------------------------------------------------------------------------
+Mesh extractIsoSurface(const VoxelGrid& g, float iso) {
+  Mesh mesh;
+  const int nx = g.dims.x(), ny = g.dims.y(), nz = g.dims.z();
+  if (nx < 2 || ny < 2 || nz < 2 || g.data.size() != g.size()) return mesh;
+  const float border_value = iso - 1e-3f * std::max(1.f, std::abs(iso));
+  auto value = [&](int i, int j, int k) {
+    const float v = g.at(i, j, k);
+    const bool border = i == 0 || j == 0 || k == 0 || i == nx - 1 || j == ny - 1 || k == nz - 1;
+    return border ? std::min(v, border_value) : v;
+  };
+  std::unordered_map<std::uint64_t, int> edge_vertex;
+  edge_vertex.reserve(1 << 16);
+  // Kuhn triangulation: 6 tetrahedra 0 - e_a - e_a+e_b - 7 for the permutations (a, b, c).
+  static const int kPerm[6][3] = {{0, 1, 2}, {0, 2, 1}, {1, 0, 2}, {1, 2, 0}, {2, 0, 1}, {2, 1, 0}};
+  float f[8];
+  Eigen::Vector3f pos[8];
+  for (int k = 0; k + 1 < nz; ++k)
+    for (int j = 0; j + 1 < ny; ++j)
+      for (int i = 0; i + 1 < nx; ++i) {
+        bool any_in = false, any_out = false;
+        for (int c = 0; c < 8; ++c) {
+          f[c] = value(i + (c & 1), j + ((c >> 1) & 1), k + ((c >> 2) & 1));
+          (f[c] > iso ? any_in : any_out) = true;
+        }
+        if (!any_in || !any_out) continue;
+        for (int c = 0; c < 8; ++c) pos[c] = g.centre(i + (c & 1), j + ((c >> 1) & 1), k + ((c >> 2) & 1));
+        auto vertexOn = [&](int a, int b) {  // a inside, b outside; corners ordered by inclusion
+          const int lo_c = (a & b) == a ? a : b, hi_c = lo_c == a ? b : a;
+          const std::uint64_t node = g.index(i + (lo_c & 1), j + ((lo_c >> 1) & 1), k + ((lo_c >> 2) & 1));
+          const std::uint64_t key = node * 8 + static_cast<std::uint64_t>(hi_c & ~lo_c);
+          const auto it = edge_vertex.find(key);
+          if (it != edge_vertex.end()) return it->second;
+          float t = (iso - f[a]) / (f[b] - f[a]);
+          t = std::min(std::max(t, 1e-3f), 1.f - 1e-3f);
+          mesh.positions.push_back(pos[a] + t * (pos[b] - pos[a]));
+          const int id = static_cast<int>(mesh.positions.size()) - 1;
+          edge_vertex.emplace(key, id);
+          return id;
+        };
+        for (const auto& perm : kPerm) {
+          const int c0 = 0, c1 = 1 << perm[0], c2 = c1 | (1 << perm[1]), c3 = 7;
+          const int tet[4] = {c0, c1, c2, c3};
+          int in[4], out[4], ni = 0, no = 0;
+          for (int t : tet) (f[t] > iso ? in[ni++] : out[no++]) = t;
+          if (ni == 0 || no == 0) continue;
+          Eigen::Vector3f cin = Eigen::Vector3f::Zero(), cout = Eigen::Vector3f::Zero();
+          for (int q = 0; q < ni; ++q) cin += pos[in[q]];
+          for (int q = 0; q < no; ++q) cout += pos[out[q]];
+          const Eigen::Vector3f outward = cout / no - cin / ni;
+          auto emit = [&](int a, int b, int c) {
+            const Eigen::Vector3f nrm = (mesh.positions[b] - mesh.positions[a]).cross(mesh.positions[c] - mesh.positions[a]);
+            if (nrm.dot(outward) >= 0.f) mesh.triangles.emplace_back(a, b, c);
+            else mesh.triangles.emplace_back(a, c, b);
+          };
+          if (ni == 1) {
+            emit(vertexOn(in[0], out[0]), vertexOn(in[0], out[1]), vertexOn(in[0], out[2]));
+          } else if (no == 1) {
+            emit(vertexOn(in[0], out[0]), vertexOn(in[1], out[0]), vertexOn(in[2], out[0]));
+          } else {
+            const int ac = vertexOn(in[0], out[0]), ad = vertexOn(in[0], out[1]);
+            const int bd = vertexOn(in[1], out[1]), bc = vertexOn(in[1], out[0]);
+            emit(ac, ad, bd);
+            emit(ac, bd, bc);
+          }
+        }
+      }
+  computeVertexNormals(&mesh);
+  return mesh;
+}
+
+float isoForVolume(const VoxelGrid& indicator, double target_volume, float lo, float hi, int iterations,
+                   double* achieved) {
+  float mid = 0.5f * (lo + hi);
+  double vol = signedVolume(extractIsoSurface(indicator, mid));
+  for (int it = 0; it < iterations; ++it) {
+    if (vol > target_volume) lo = mid;  // too big: raise the iso-value
+    else hi = mid;
+    mid = 0.5f * (lo + hi);
+    vol = signedVolume(extractIsoSurface(indicator, mid));
+  }
+  if (achieved) *achieved = vol;
+  return mid;
+}
+
+SurfaceCompletionResult completeSurface(const OrientedPoints& input, const Eigen::Vector3f& camera_centre,
+                                        const PoissonParams& params) {
+  SurfaceCompletionResult res;
+  res.poisson = solvePoissonIndicator(input, camera_centre, params);
+  if (!res.poisson.error.empty()) { res.error = res.poisson.error; return res; }
+  res.mesh = extractIsoSurface(res.poisson.indicator, res.poisson.iso);
+  if (res.mesh.empty()) res.error = "the iso-surface is empty";
+  return res;
+}
+
+}  // namespace completion
+}  // namespace fiv
