@@ -21,3 +21,10 @@ if(EXISTS ${PROJECT_SOURCE_DIR}/cmake/stages/synthetic.cmake AND
   target_link_libraries(fiv_flow_synthetic_eval PUBLIC fiv_core_flow fiv_core_synthetic)
   fiv_add_tool(fiv_eval_scene_flow SOURCES src/tools/eval_flow/eval_scene_flow.cpp LIBS fiv_flow_synthetic_eval)
 endif()
+
+# Accuracy tests on real data (Middlebury) and on the synthetic ground truth.
+fiv_add_unit_test(test_flow_middlebury SOURCES test/accuracy/test_flow_middlebury.cpp LIBS fiv_core_flow)
+if(TARGET fiv_flow_synthetic_eval)
+  fiv_add_unit_test(test_scene_flow_synthetic SOURCES test/accuracy/test_scene_flow_synthetic.cpp
+                    LIBS fiv_flow_synthetic_eval)
+endif()
