@@ -10,13 +10,11 @@ fiv_add_core_library(render
     ${PROJECT_SOURCE_DIR}/src/core/render/scene_depth.cpp
   LIBS OpenGL::OpenGL OpenGL::EGL)
 
-if(EXISTS ${PROJECT_SOURCE_DIR}/src/nodes/compositor_nodelet.cpp)
 fiv_add_nodelet(fiv_compositor_nodelet
   CLASS fluid_in_video/Compositor
   SOURCES ${PROJECT_SOURCE_DIR}/src/nodes/compositor_nodelet.cpp
   LIBS fiv_core_render
   NODE compositor_node)
-endif()
 
 if(EXISTS ${PROJECT_SOURCE_DIR}/src/tools/render_bench/render_bench.cpp)
 fiv_add_tool(fiv_render_bench

@@ -1,0 +1,35 @@
+# fluid_in_video/Compositor (paper §6). Units in brackets; defaults = fiv::render::CompositorParams.
+# --- EGL / synchronisation ---
+egl_platform: auto          # auto (hardware EGL device, then Mesa surfaceless, then software device) | device | surfaceless
+camera_frame: stereo_left_optical  # used when camera_info has no frame_id
+wait_for_fluid: true        # once /fiv/fluid/volume has delivered, a frame waits for the volume with its stamp
+wait_for_depth: true        # once /fiv/depth has delivered, a frame waits for the depth with its stamp
+sync_timeout: 2.0           # [s, wall] longest wait; then the frame is rendered with the newest older inputs
+queue_size: 10              # subscriber queues (offline runs use the lockstep player)
+background_min_disparity: 0.0  # [px] background disparities at or below are unknown
+# --- liquid ---
+ior: 1.33                   # index of refraction
+absorption: [1.5, 0.45, 0.25]  # [1/m] Beer-Lambert per RGB channel inside the liquid (tint)
+reflection_scale: 1.0       # multiplies the Fresnel reflectance (1 = physical, 0 = refraction only)
+specular: 0.35              # light highlight strength
+shininess: 300.0            # Phong exponent
+max_trace_steps: 512        # sphere-tracing / in-liquid steps per ray
+min_step_voxels: 0.25       # [voxels] smallest sphere-tracing step
+max_internal_bounces: 3     # total internal reflections followed inside the liquid
+# --- ray / scene depth map intersection ---
+march_step: 0.02            # [m] step along reflected / refracted rays
+max_march_steps: 400        # steps per secondary ray
+bisection_steps: 10         # bisection refinements of a hit
+discontinuity_bias: true    # at a depth discontinuity take the colour of the far side
+discontinuity_threshold: 0.1  # [m] depth jump treated as a discontinuity
+far_side_offset_px: 1.5     # [px] how far into the far side the colour is fetched
+near_plane: 0.01            # [m]
+# --- smoke ---
+smoke_extinction: 1.0       # extinction per unit density (density is in 1/m)
+smoke_albedo: 0.8           # scattering / extinction
+smoke_rgb: [0.9, 0.9, 0.92] # scattering colour
+smoke_ambient: 0.25         # ambient light fraction
+smoke_step_voxels: 0.5      # [voxels] ray-marching step
+# --- light (left camera frame: x right, y down, z forward) ---
+light_direction: [0.3, -1.0, -0.3]  # towards the light
+light_rgb: [1.0, 1.0, 1.0]

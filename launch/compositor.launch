@@ -1,0 +1,33 @@
+<!-- Compositor (paper §6). Loads fluid_in_video/Compositor into `manager` (or into its own
+     manager when standalone:=true); with output set, also loads fluid_in_video/VideoWriter
+     (the bagtools stage's nodelet) on /fiv/composite/image to write the MP4 (+ PNG frames).
+     Parameters: config/compositor.yaml, overridable through the args below. -->
+<launch>
+  <arg name="manager" default="fiv_manager"/>
+  <arg name="standalone" default="false"/>
+  <arg name="egl_platform" default="auto"/>        <!-- auto | device | surfaceless -->
+  <arg name="ior" default="1.33"/>
+  <arg name="wait_for_fluid" default="true"/>
+  <arg name="sync_timeout" default="2.0"/>         <!-- s, wall -->
+  <arg name="output" default=""/>                  <!-- mp4 path; empty = no video file -->
+  <arg name="png_dir" default=""/>                 <!-- also PNG frames there when set -->
+  <arg name="fps" default="15.0"/>
+  <arg name="respawn" default="false"/>
+
+  <node if="$(arg standalone)" pkg="nodelet" type="nodelet" name="$(arg manager)" args="manager" output="screen"/>
+  <node pkg="nodelet" type="nodelet" name="compositor" args="load fluid_in_video/Compositor $(arg manager)"
+        output="screen" respawn="$(arg respawn)">
+    <rosparam command="load" file="$(find fluid_in_video)/config/compositor.yaml"/>
+    <param name="egl_platform" value="$(arg egl_platform)"/>
+    <param name="ior" value="$(arg ior)"/>
+    <param name="wait_for_fluid" value="$(arg wait_for_fluid)"/>
+    <param name="sync_timeout" value="$(arg sync_timeout)"/>
+  </node>
+  <node unless="$(eval output == '')" pkg="nodelet" type="nodelet" name="composite_writer"
+        args="load fluid_in_video/VideoWriter $(arg manager)" output="screen">
+    <remap from="image" to="/fiv/composite/image"/>
+    <param name="output" value="$(arg output)"/>
+    <param name="png_dir" value="$(arg png_dir)"/>
+    <param name="fps" value="$(arg fps)"/>
+  </node>
+</launch>
