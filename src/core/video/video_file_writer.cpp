@@ -99,7 +99,14 @@ bool VideoFileWriter::openVideo(const cv::Size& size, std::string* error) {
     posix_spawn_file_actions_adddup2(&actions, fds[0], STDIN_FILENO);
     posix_spawn_file_actions_addclose(&actions, fds[1]);
     posix_spawn_file_actions_addclose(&actions, fds[0]);
-    const int rc = posix_spawn(&ffmpeg_pid_, ffmpeg.c_str(), &actions, nullptr, argv.data(), environ);
+    // Own process group: a Ctrl-C / roslaunch SIGINT to our group must not stop ffmpeg before
+    // it has read every frame still in the pipe; it ends when close() closes its input.
+    posix_spawnattr_t attr;
+    posix_spawnattr_init(&attr);
+    posix_spawnattr_setflags(&attr, POSIX_SPAWN_SETPGROUP);
+    posix_spawnattr_setpgroup(&attr, 0);
+    const int rc = posix_spawn(&ffmpeg_pid_, ffmpeg.c_str(), &actions, &attr, argv.data(), environ);
+    posix_spawnattr_destroy(&attr);
     posix_spawn_file_actions_destroy(&actions);
     ::close(fds[0]);
     if (rc != 0) {

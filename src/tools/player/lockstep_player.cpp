@@ -237,6 +237,7 @@ class LockstepPlayer {
       if (stamp.isZero()) stamp = m.getTime();
       frames_[stamp].push_back(m);
       if (type != "sensor_msgs/CameraInfo") image_topics_.insert(outputTopic(m));
+      else info_topics_.insert(m.getTopic());
     }
     for (const auto& t : ignored) ROS_INFO("fiv_lockstep_player: not playing %s", t.c_str());
     if (frames_.empty()) {
@@ -295,16 +296,21 @@ class LockstepPlayer {
     std::istringstream ss(p_.start_topics);
     for (std::string t; ss >> t;) topics.push_back(t);
     if (topics.empty()) topics.assign(image_topics_.begin(), image_topics_.end());
+    // An image's camera_info (sibling topic, as image_transport::CameraSubscriber expects) must
+    // be connected too, or the first pair cannot be synchronized downstream.
+    std::vector<std::pair<std::string, bool>> wait_for;
     for (const auto& t : topics) {
       if (!image_topics_.count(t)) ROS_WARN("fiv_lockstep_player: start topic %s is not in the bag", t.c_str());
-      publisherFor(t, false);
+      wait_for.emplace_back(t, false);
+      const std::string info = t.substr(0, t.rfind('/') + 1) + "camera_info";
+      if (info_topics_.count(info)) wait_for.emplace_back(info, true);
     }
     const ros::WallTime deadline = ros::WallTime::now() + ros::WallDuration(p_.subscriber_timeout);
     std::string missing;
     while (ros::ok()) {
       missing.clear();
-      for (const auto& t : topics)
-        if (publisherFor(t, false).getNumSubscribers() == 0) missing += " " + t;
+      for (const auto& t : wait_for)
+        if (publisherFor(t.first, t.second).getNumSubscribers() == 0) missing += " " + t.first;
       if (!p_.wait_topic.empty() && ack_sub_.getNumPublishers() == 0) missing += " (no publisher on " + p_.wait_topic + ")";
       if (missing.empty() || ros::WallTime::now() > deadline) break;
       ros::spinOnce();
@@ -346,7 +352,7 @@ class LockstepPlayer {
   PlayerParams p_;
   rosbag::Bag bag_;
   std::map<ros::Time, std::vector<rosbag::MessageInstance>> frames_;
-  std::set<std::string> image_topics_;
+  std::set<std::string> image_topics_, info_topics_;
   tf2_msgs::TFMessage tf_static_;
   std::map<std::string, ros::Publisher> pubs_;
   ros::Publisher clock_pub_, tf_pub_;

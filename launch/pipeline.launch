@@ -1,0 +1,105 @@
+<!-- The whole pipeline on a bag, in one nodelet manager `fiv_manager`:
+       roslaunch fluid_in_video pipeline.launch bag:=/abs/file.bag output_dir:=/abs/dir [gui:=false] [live:=false]
+     Offline (default): the lockstep player releases the next pair once the video writer has
+     written the previous one (no frame dropped on any machine), and the launch ends by itself
+     when the bag is done, leaving output_dir/<video_name>.mp4. live:=true plays with
+     `rosbag play clock` at `rate` instead. -->
+<launch>
+  <!-- Input and output -->
+  <arg name="bag"/>                                          <!-- absolute path of a contract bag (shared/DESIGN.md) -->
+  <arg name="output_dir"/>                                   <!-- absolute folder for the video (created) -->
+  <arg name="gui" default="false"/>                          <!-- rviz with config/fiv.rviz -->
+  <arg name="live" default="false"/>                         <!-- rosbag play at input rate; frames may drop -->
+  <arg name="rate" default="1.0"/>                           <!-- live playback speed factor -->
+  <arg name="transport" default="raw"/>                      <!-- image transport rectify reads (compressed for compressed bags in live mode; the lockstep player always publishes raw) -->
+  <arg name="timeout" default="60.0"/>                       <!-- s (wall) the player waits for one frame to come out -->
+
+  <!-- Video writer: which image topic becomes output_dir/<video_name>.mp4 -->
+  <arg name="video_topic" default="/stereo/left/image_rect_color"/>  <!-- the lead switches it to /fiv/composite/image -->
+  <arg name="video_name" default="video"/>
+  <arg name="video_fps" default="15.0"/>
+  <arg name="video_codec" default="h264"/>                   <!-- h264 (ffmpeg libx264) | mp4v (OpenCV) -->
+  <arg name="png_dir" default=""/>                           <!-- also PNG frames there when set -->
+  <!-- The player's lockstep ack (any header-stamped topic of the last stage; the writer's is the sink). -->
+  <arg name="wait_topic" default="/fiv_video_writer/written"/>
+  <arg name="start_topics" default="/stereo/left/image_raw"/>  <!-- need a subscriber before the first pair -->
+
+  <!-- Stage selection, passed through to the stage launch files (include points below). -->
+  <arg name="input" default="stereo"/>                       <!-- stereo | multicam | pointcloud -->
+  <arg name="segmentation" default="background_cut"/>        <!-- background_cut | mog2 -->
+  <arg name="stereo" default="graphcut"/>                    <!-- graphcut | sgbm -->
+  <arg name="flow" default="dis_fine"/>                      <!-- optical-flow back end of scene_flow -->
+  <arg name="fluid" default="water"/>                        <!-- water | honey | smoke -->
+  <arg name="scene" default=""/>                             <!-- YAML of emitters / initial volumes -->
+
+  <!-- For tests: keep the graph up when the player / manager exits. -->
+  <arg name="player_required" default="true"/>
+  <arg name="manager_required" default="false"/>
+
+  <arg name="manager" default="fiv_manager"/>
+  <param name="/use_sim_time" value="true"/>
+
+  <node pkg="nodelet" type="nodelet" name="$(arg manager)" args="manager" output="screen"
+        required="$(arg manager_required)">
+    <param name="num_worker_threads" value="4"/>
+  </node>
+
+  <!-- Rectification (image_proc/rectify, camera_info R and P). Lazy: a side is rectified only
+       while something subscribes to its image_rect_color. -->
+  <node pkg="nodelet" type="nodelet" name="rectify_left" args="load image_proc/rectify $(arg manager)" output="screen">
+    <remap from="image_mono" to="/stereo/left/image_raw"/>
+    <remap from="camera_info" to="/stereo/left/camera_info"/>
+    <remap from="image_rect" to="/stereo/left/image_rect_color"/>
+    <param name="image_transport" value="$(arg transport)"/>
+    <param name="queue_size" value="10"/>
+  </node>
+  <node pkg="nodelet" type="nodelet" name="rectify_right" args="load image_proc/rectify $(arg manager)" output="screen">
+    <remap from="image_mono" to="/stereo/right/image_raw"/>
+    <remap from="camera_info" to="/stereo/right/camera_info"/>
+    <remap from="image_rect" to="/stereo/right/image_rect_color"/>
+    <param name="image_transport" value="$(arg transport)"/>
+    <param name="queue_size" value="10"/>
+  </node>
+
+  <!-- ===== FIV STAGE INCLUDE POINTS (the lead adds them here, each with manager:=$(arg manager)) =====
+  FIV-STAGE segmentation: <include file="$(find fluid_in_video)/launch/segmentation.launch">
+                            <arg name="manager" value="$(arg manager)"/> <arg name="method" value="$(arg segmentation)"/></include>
+  FIV-STAGE stereo:       <include file="$(find fluid_in_video)/launch/stereo.launch">
+                            <arg name="manager" value="$(arg manager)"/> <arg name="method" value="$(arg stereo)"/></include>
+  FIV-STAGE scene_flow:   <include file="$(find fluid_in_video)/launch/scene_flow.launch">
+                            <arg name="manager" value="$(arg manager)"/> <arg name="flow_method" value="$(arg flow)"/></include>
+  FIV-STAGE completion:   <include file="$(find fluid_in_video)/launch/completion.launch">
+                            <arg name="manager" value="$(arg manager)"/></include>
+  FIV-STAGE fluid:        <include file="$(find fluid_in_video)/launch/fluid.launch">
+                            <arg name="manager" value="$(arg manager)"/> <arg name="preset" value="$(arg fluid)"/> <arg name="scene" value="$(arg scene)"/></include>
+  FIV-STAGE compositor:   <include file="$(find fluid_in_video)/launch/compositor.launch">
+                            <arg name="manager" value="$(arg manager)"/></include>
+  When the compositor exists: video_topic:=/fiv/composite/image, video_name:=composite, and
+  start_topics gets both /stereo/{left,right}/image_raw.
+  ============================================================================================ -->
+
+  <!-- Video writer (the sink): output_dir/<video_name>.mp4, acks on /fiv_video_writer/written. -->
+  <node pkg="nodelet" type="nodelet" name="fiv_video_writer" args="load fluid_in_video/VideoWriter $(arg manager)"
+        output="screen">
+    <remap from="image" to="$(arg video_topic)"/>
+    <param name="output_dir" value="$(arg output_dir)"/>
+    <param name="name" value="$(arg video_name)"/>
+    <param name="fps" value="$(arg video_fps)"/>
+    <param name="codec" value="$(arg video_codec)"/>
+    <param name="png_dir" value="$(arg png_dir)"/>
+    <param name="queue_size" value="100"/>
+  </node>
+
+  <!-- Player: lockstep (offline) or rosbag play (live); required, so the launch ends with the bag. -->
+  <include file="$(find fluid_in_video)/launch/play_bag.launch">
+    <arg name="bag" value="$(arg bag)"/>
+    <arg name="live" value="$(arg live)"/>
+    <arg name="wait_topic" value="$(arg wait_topic)"/>
+    <arg name="timeout" value="$(arg timeout)"/>
+    <arg name="rate" value="$(arg rate)"/>
+    <arg name="start_topics" value="$(arg start_topics)"/>
+    <arg name="required" value="$(arg player_required)"/>
+  </include>
+
+  <include if="$(arg gui)" file="$(find fluid_in_video)/launch/rviz.launch"/>
+</launch>

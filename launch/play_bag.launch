@@ -1,0 +1,31 @@
+<!-- Plays a contract bag: the lockstep player (offline, no frame dropped; default) or plain
+     `rosbag play clock` (live:=true). Included by pipeline.launch; usable alone:
+       roslaunch fluid_in_video play_bag.launch bag:=/abs/file.bag wait_topic:=/some/stamped/topic
+     Both publish /clock: set /use_sim_time (pipeline.launch does). -->
+<launch>
+  <arg name="bag"/>                                   <!-- absolute path of the bag -->
+  <arg name="live" default="false"/>                  <!-- true: rosbag play clock at `rate` -->
+  <arg name="wait_topic" default=""/>                 <!-- lockstep ack topic (header-stamped); empty = play at rate -->
+  <arg name="timeout" default="30.0"/>                <!-- s (wall) to wait for one frame's ack -->
+  <arg name="rate" default="1.0"/>                    <!-- playback speed factor (live, or lockstep without wait_topic) -->
+  <arg name="start_topics" default=""/>               <!-- topics that need a subscriber before the first frame; empty = every image topic -->
+  <arg name="start_delay" default="1.0"/>             <!-- s (wall) settle time before the first frame -->
+  <arg name="subscriber_timeout" default="10.0"/>     <!-- s (wall) to wait for those subscribers -->
+  <arg name="required" default="true"/>               <!-- the launch ends when the player exits -->
+  <arg name="name" default="fiv_player"/>
+
+  <node unless="$(arg live)" pkg="fluid_in_video" type="fiv_lockstep_player" name="$(arg name)"
+        required="$(arg required)" output="screen">
+    <param name="bag" value="$(arg bag)"/>
+    <param name="wait_topic" value="$(arg wait_topic)"/>
+    <param name="timeout" value="$(arg timeout)"/>
+    <param name="rate" value="$(arg rate)"/>
+    <param name="start_topics" value="$(arg start_topics)"/>
+    <param name="start_delay" value="$(arg start_delay)"/>
+    <param name="subscriber_timeout" value="$(arg subscriber_timeout)"/>
+    <param name="end_delay" value="0.5"/>
+  </node>
+
+  <node if="$(arg live)" pkg="rosbag" type="play" name="$(arg name)" required="$(arg required)" output="screen"
+        args="--clock --delay=$(arg start_delay) --rate=$(arg rate) $(arg bag)"/>
+</launch>
