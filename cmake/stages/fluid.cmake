@@ -1,0 +1,21 @@
+# Stage fluid (issue 6): Eulerian fluid solver pushed by the reconstructed objects (paper §5).
+# OpenVDB lives in src/core/fluid/vdb_bridge.cpp only.
+find_package(TBB CONFIG REQUIRED)
+list(APPEND CMAKE_MODULE_PATH /usr/lib/x86_64-linux-gnu/cmake/OpenVDB)
+find_package(OpenVDB REQUIRED)
+
+fiv_add_core_library(fluid
+  SOURCES src/core/fluid/fluid_params.cpp src/core/fluid/pressure.cpp src/core/fluid/fluid_solver.cpp
+          src/core/fluid/vdb_bridge.cpp
+  LIBS OpenVDB::openvdb TBB::tbb Eigen3::Eigen)
+
+fiv_add_nodelet(fiv_fluid_nodelet CLASS fluid_in_video/FluidNodelet NODE fluid_node
+  SOURCES src/nodes/fluid_nodelet.cpp
+  LIBS fiv_core_fluid)
+
+fiv_add_tool(fiv_fluid_bench SOURCES src/tools/fluid_bench/fluid_bench.cpp LIBS fiv_core_fluid)
+
+fiv_add_unit_test(test_fluid_pressure SOURCES test/unit/fluid/test_pressure.cpp LIBS fiv_core_fluid)
+fiv_add_unit_test(test_fluid_liquid SOURCES test/unit/fluid/test_liquid.cpp LIBS fiv_core_fluid)
+fiv_add_unit_test(test_fluid_smoke SOURCES test/unit/fluid/test_smoke.cpp LIBS fiv_core_fluid)
+fiv_add_unit_test(test_fluid_solids SOURCES test/unit/fluid/test_solids.cpp LIBS fiv_core_fluid)

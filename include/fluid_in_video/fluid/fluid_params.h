@@ -1,0 +1,53 @@
+// Parameters of the Eulerian fluid solver (paper §5): a uniform MAC grid over an axis-aligned
+// box of the gravity-aligned world frame (fiv_world, z up), liquid (FLIP particles + level set)
+// or smoke (density + temperature). Only std and Eigen here.
+#pragma once
+
+#include <Eigen/Core>
+
+#include <string>
+
+namespace fiv {
+namespace fluid {
+
+enum class FluidKind { kLiquid, kSmoke };
+
+struct FluidParams {
+  FluidKind kind = FluidKind::kLiquid;
+  Eigen::Vector3d domain_min{-1.0, -1.0, 0.0};  // m, world frame, box corner
+  Eigen::Vector3d domain_max{1.0, 1.0, 2.0};    // m
+  double voxel_size = 0.04;                     // m, cubic cells (the box is rounded up to whole cells)
+  Eigen::Vector3d gravity{0.0, 0.0, -9.81};     // m/s^2, world frame
+  bool open_top = false;                        // top face (+z) open: p = 0 there, particles leaving are deleted
+  double density = 1000.0;                      // kg/m^3 (scales the reported pressure only: one-way coupling)
+  double cfl = 1.0;                             // max cells travelled per sub-step (fluid and solid speeds)
+  int max_substeps = 40;                        // per advanceTo() call; beyond it the step grows (logged)
+  double min_substep = 1e-4;                    // s
+  double pressure_tolerance = 1e-7;             // relative residual of the pressure CG (|r|_2/|b|_2)
+  int pressure_max_iterations = 2000;
+  // Liquid
+  double flip_ratio = 0.95;                     // 1 = pure FLIP, 0 = PIC
+  double viscosity = 0.0;                       // m^2/s kinematic; > 0: implicit (backward Euler) solve
+  int particles_per_axis = 2;                   // seeding: n^3 particles per cell
+  double seed_jitter = 0.0;                     // fraction of the particle spacing (0 = lattice, deterministic anyway)
+  // Smoke
+  double buoyancy_density = 0.05;               // m/s^2 per unit density (pulls down)
+  double buoyancy_temperature = 0.6;            // m/s^2 per kelvin above ambient (pushes up)
+  double ambient_temperature = 0.0;             // K (relative)
+  double vorticity = 0.15;                      // vorticity confinement epsilon (dimensionless, x dx)
+  double density_dissipation = 0.0;             // 1/s exponential decay of smoke density
+  double temperature_dissipation = 0.5;         // 1/s exponential cooling
+  bool maccormack = true;                       // MacCormack (clamped) advection of density/temperature
+  unsigned seed = 1;                            // RNG seed (emitters, jitter): deterministic runs
+
+  Eigen::Vector3i cells() const;  // grid resolution from the box and the voxel size
+  std::string validate() const;   // empty when usable, else the reason
+};
+
+// Presets (also in config/{water,honey,smoke}.yaml).
+FluidParams waterPreset();
+FluidParams honeyPreset();
+FluidParams smokePreset();
+
+}  // namespace fluid
+}  // namespace fiv

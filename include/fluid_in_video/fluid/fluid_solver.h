@@ -1,0 +1,140 @@
+// Eulerian fluid solver of the fluid stage (paper §5): one-way coupled to moving solids given as
+// closed meshes with per-vertex velocities. Liquids: FLIP/PIC particles on a MAC grid, liquid
+// level set splatted from the particles, implicit viscosity. Smoke: density and temperature with
+// buoyancy, MacCormack advection and vorticity confinement. Pressure: variational moving-solid
+// projection (pressure.h). Deterministic for a given input. Only std, Eigen and fiv types here.
+#pragma once
+
+#include "fluid_in_video/common/mesh.h"
+#include "fluid_in_video/common/voxel_grid.h"
+#include "fluid_in_video/fluid/authoring.h"
+#include "fluid_in_video/fluid/fluid_params.h"
+#include "fluid_in_video/fluid/mac_grid.h"
+#include "fluid_in_video/fluid/pressure.h"
+
+#include <random>
+#include <string>
+#include <vector>
+
+namespace fiv {
+namespace fluid {
+
+struct StepReport {
+  int substeps = 0;
+  double dt_min = 0.0, dt_max = 0.0;     // s
+  int pressure_iterations_max = 0;       // over the sub-steps
+  double pressure_ms = 0.0;              // total
+  double max_relative_divergence = 0.0;  // max|div u| dx / max|u| after the last projection
+  double max_fluid_speed = 0.0;          // m/s
+  double max_solid_speed = 0.0;          // m/s (near the solid surface)
+  std::size_t particles = 0;
+  std::size_t particles_pushed_out = 0;  // liquid particles found inside a solid and moved out
+  bool converged = true;
+};
+
+class FluidSolver {
+ public:
+  // Invalid params: solver has no grid (ok() false, with params.validate()'s reason).
+  explicit FluidSolver(const FluidParams& params);
+
+  bool ok() const { return error_.empty(); }
+  const std::string& error() const { return error_; }
+  const FluidParams& params() const { return params_; }
+  const GridSpec& grid() const { return grid_; }
+  double time() const { return time_; }
+
+  // Live-changeable physical parameters (viscosity, flip ratio, buoyancy, vorticity, cfl,
+  // gravity, tolerances, dissipation); the domain, voxel size and kind are kept. Empty on success.
+  std::string updateParams(const FluidParams& params);
+
+  // Authoring (world frame). Empty string on success, else the reason (nothing added).
+  std::string addVolume(const InitialVolume& volume);
+  std::string addEmitter(const Emitter& emitter);
+  std::string addDrain(const Drain& drain);
+  const std::vector<Emitter>& emitters() const { return emitters_; }
+  void setEmittersEnabled(bool on) { emitters_enabled_ = on; }
+
+  // Solids (world frame, closed meshes). The static solid (background) is rasterized once.
+  // Moving solids are key frames at simulation times; between the last two the signed distance
+  // and velocity fields are blended linearly by time. An invalid mesh (empty, open, NaN, outside
+  // the domain) is rejected with the reason and the last valid solid is kept.
+  std::string setStaticSolid(const Mesh& mesh);
+  std::string addMovingSolidKeyframe(const Mesh& mesh, double time);
+  void clearMovingSolid();
+
+  // One step of dt (no sub-steps; tests and benchmarks). Solid boundary at time() + dt.
+  StepReport step(double dt);
+  // Sub-steps (CFL on fluid and solid speeds) up to simulation time t.
+  StepReport advanceTo(double t);
+
+  // Outputs. Liquid level set (cell centres, m, negative inside; redistanced), smoke density and
+  // temperature (cell centres), liquid surface mesh (world frame).
+  VoxelGrid liquidLevelSet() const;
+  VoxelGrid smokeDensity() const;
+  VoxelGrid smokeTemperature() const;
+  Mesh liquidSurface() const;
+  // Liquid volume (m^3) from the level set: sum of clamp(1/2 - phi/dx, 0, 1) dx^3.
+  double liquidVolume() const;
+  // Liquid volume in cells whose centre lies deeper than `depth` inside a solid (m^3).
+  double liquidVolumeInsideSolid(double depth) const;
+  const std::vector<Eigen::Vector3d>& particlePositions() const { return px_; }
+  const std::vector<Eigen::Vector3d>& particleVelocities() const { return pv_; }
+  double totalSmoke() const;  // sum of density * dx^3
+  double smokeInsideSolid(double depth) const;
+
+  // Fields for tests and tools.
+  const Array3f& u() const { return u_; }
+  const Array3f& v() const { return v_; }
+  const Array3f& w() const { return w_; }
+  const Array3f& density() const { return dens_; }
+  const SolidField& solid() const { return solid_; }
+  const FaceWeights& faceWeights() const { return weights_; }
+  Array3f rawLiquidPhi() const { return liquidPhiFromParticles(); }
+  double solidPhiAt(const Eigen::Vector3d& p) const;
+  Eigen::Vector3d velocityAt(const Eigen::Vector3d& p) const;
+  // .vdb export of the level set / density (and temperature); empty on success.
+  std::string writeVdb(const std::string& path) const;
+
+ private:
+  void stepLiquid(double dt, StepReport* rep);
+  void stepSmoke(double dt, StepReport* rep);
+  void updateSolid(double t);
+  Array3f liquidPhiFromParticles() const;
+  void particlesToGrid(Array3f* u, Array3f* v, Array3f* w, Array3<unsigned char>* mu, Array3<unsigned char>* mv,
+                       Array3<unsigned char>* mw) const;
+  void emitLiquid(double dt);
+  void emitSmoke(double dt);
+  void applyDrains();
+  void applyViscosity(double dt, const Array3f& phi);
+  void pushOutOfSolids(StepReport* rep);
+  void project(double dt, const Array3f* phi, StepReport* rep, Array3<unsigned char>* vu, Array3<unsigned char>* vv,
+               Array3<unsigned char>* vw);
+  double maxSolidSpeed() const;
+  double maxFluidSpeed() const;
+  Eigen::Vector3d sampleVel(const Array3f& u, const Array3f& v, const Array3f& w, const Eigen::Vector3d& p) const;
+  Eigen::Vector3d clampToDomain(const Eigen::Vector3d& p) const;
+  float cellSolidPhi(int i, int j, int k) const;
+
+  FluidParams params_;
+  std::string error_;
+  GridSpec grid_;
+  double time_ = 0.0;
+  Array3f u_, v_, w_;
+  Array3f dens_, temp_;
+  std::vector<Eigen::Vector3d> px_, pv_;
+  SolidField static_solid_, solid_;
+  struct Key {
+    double time;
+    SolidField field;
+  };
+  std::vector<Key> keys_;  // at most two: the previous and the latest key frame
+  FaceWeights weights_;
+  std::vector<Emitter> emitters_;
+  std::vector<double> emit_carry_;
+  std::vector<Drain> drains_;
+  bool emitters_enabled_ = true;
+  std::mt19937 rng_;
+};
+
+}  // namespace fluid
+}  // namespace fiv

@@ -1,0 +1,480 @@
+// Fluid nodelet (paper §5): the reconstructed objects push a simulated liquid or smoke.
+//   in:  /fiv/object_mesh (fluid_in_video/Mesh, closed, per-vertex velocities, any frame with tf
+//        to fiv_world), /fiv/background/mesh (latched, static solid)
+//   out: /fiv/fluid/surface (fluid_in_video/Mesh, liquid surface in the object mesh's frame, i.e.
+//        stereo_left_optical; empty for smoke), /fiv/fluid/volume (fluid_in_video/VoxelGrid in
+//        fiv_world: level_set or density), /fiv/markers/fluid (visualization_msgs/Marker),
+//        /fiv/stats. Exactly one output of each per input object-mesh stamp, stamped with it.
+// Simulation time = object-mesh stamp - first stamp; sub-steps by CFL inside the solver. All
+// algorithms are in fiv_core_fluid; this file converts, transforms and publishes.
+#include "fluid_in_video/common/ply_io.h"
+#include "fluid_in_video/fluid/fluid_solver.h"
+#include "ros/conversions.h"
+#include "ros/stage_reporter.h"
+
+#include <dynamic_reconfigure/server.h>
+#include <fluid_in_video/FluidConfig.h>
+#include <fluid_in_video/Mesh.h>
+#include <fluid_in_video/VoxelGrid.h>
+#include <geometry_msgs/TransformStamped.h>
+#include <nodelet/nodelet.h>
+#include <pluginlib/class_list_macros.hpp>
+#include <ros/ros.h>
+#include <tf2_eigen/tf2_eigen.h>
+#include <tf2_ros/transform_listener.h>
+#include <visualization_msgs/Marker.h>
+
+#include <Eigen/Geometry>
+
+#include <cstdio>
+#include <memory>
+#include <mutex>
+#include <sys/stat.h>
+
+namespace fluid_in_video {
+
+namespace {
+
+using fiv::fluid::FluidKind;
+
+struct NodeOptions {
+  std::string world_frame = "fiv_world";
+  std::string surface_frame = "";  // "" = the object mesh's frame (stereo_left_optical)
+  std::string output_dir = "";     // .vdb + .ply per frame when set
+  double tf_timeout = 0.5;         // s
+  int queue_size = 30;             // object meshes buffered (offline runs must see every one)
+  bool reset_on_time_jump = true;  // stamps going back by > 1 s (bag loop): restart the simulation
+};
+
+bool readVec3(const XmlRpc::XmlRpcValue& v, Eigen::Vector3d* out) {
+  if (v.getType() != XmlRpc::XmlRpcValue::TypeArray || v.size() != 3) return false;
+  for (int i = 0; i < 3; ++i) {
+    const XmlRpc::XmlRpcValue& x = v[i];
+    if (x.getType() == XmlRpc::XmlRpcValue::TypeDouble) (*out)[i] = static_cast<double>(x);
+    else if (x.getType() == XmlRpc::XmlRpcValue::TypeInt) (*out)[i] = static_cast<int>(x);
+    else return false;
+  }
+  return true;
+}
+double readNum(XmlRpc::XmlRpcValue& m, const char* key, double def) {
+  if (!m.hasMember(key)) return def;
+  XmlRpc::XmlRpcValue& x = m[key];
+  if (x.getType() == XmlRpc::XmlRpcValue::TypeDouble) return static_cast<double>(x);
+  if (x.getType() == XmlRpc::XmlRpcValue::TypeInt) return static_cast<int>(x);
+  return def;
+}
+// Shape from a YAML dict {shape: box, min: [..], max: [..]} | {shape: sphere, centre: [..], radius: r}
+// | {shape: mesh, ply: /abs/file.ply} (mesh vertices in the world frame).
+std::string readShape(XmlRpc::XmlRpcValue& m, fiv::fluid::Shape* s) {
+  const std::string type = m.hasMember("shape") ? static_cast<std::string>(m["shape"]) : std::string("box");
+  if (type == "box") {
+    s->type = fiv::fluid::ShapeType::kBox;
+    if (!m.hasMember("min") || !m.hasMember("max") || !readVec3(m["min"], &s->min_corner) || !readVec3(m["max"], &s->max_corner))
+      return "box needs min: [x, y, z] and max: [x, y, z]";
+  } else if (type == "sphere") {
+    s->type = fiv::fluid::ShapeType::kSphere;
+    if (!m.hasMember("centre") || !readVec3(m["centre"], &s->centre)) return "sphere needs centre: [x, y, z]";
+    s->radius = readNum(m, "radius", 0.0);
+  } else if (type == "mesh") {
+    s->type = fiv::fluid::ShapeType::kMesh;
+    if (!m.hasMember("ply")) return "mesh shape needs ply: <file>";
+    std::string err;
+    if (!fiv::readPly(static_cast<std::string>(m["ply"]), &s->mesh, &err)) return "cannot read ply: " + err;
+  } else {
+    return "unknown shape '" + type + "' (box, sphere, mesh)";
+  }
+  return s->validate();
+}
+
+}  // namespace
+
+class FluidNodelet : public nodelet::Nodelet {
+ private:
+  void onInit() override {
+    ros::NodeHandle& nh = getNodeHandle();
+    ros::NodeHandle& pnh = getPrivateNodeHandle();
+    std::string err;
+    if (!loadParams(pnh, &err)) {
+      NODELET_FATAL("fluid: bad parameter: %s; the node does nothing", err.c_str());
+      return;
+    }
+    solver_ = std::make_unique<fiv::fluid::FluidSolver>(params_);
+    if (!solver_->ok()) {
+      NODELET_FATAL("fluid: invalid fluid parameters: %s; the node does nothing", solver_->error().c_str());
+      return;
+    }
+    if (!applyScene(pnh, &err)) {
+      NODELET_FATAL("fluid: bad scene (volumes/emitters/drains): %s; the node does nothing", err.c_str());
+      return;
+    }
+    const auto& g = solver_->grid();
+    NODELET_INFO("fluid: %s, grid %dx%dx%d of %.3f m over [%.2f %.2f %.2f]..[%.2f %.2f %.2f] in %s, %zu particles",
+                 params_.kind == FluidKind::kLiquid ? "liquid" : "smoke", g.n.x(), g.n.y(), g.n.z(), g.dx,
+                 params_.domain_min.x(), params_.domain_min.y(), params_.domain_min.z(), params_.domain_max.x(),
+                 params_.domain_max.y(), params_.domain_max.z(), opt_.world_frame.c_str(),
+                 solver_->particlePositions().size());
+    reporter_.init(nh, "fluid");
+    tf_buffer_ = std::make_unique<tf2_ros::Buffer>();
+    tf_listener_ = std::make_unique<tf2_ros::TransformListener>(*tf_buffer_);
+    reconfigure_ = std::make_unique<dynamic_reconfigure::Server<FluidConfig>>(reconfigure_mutex_, pnh);
+    FluidConfig cfg;
+    cfg.viscosity = params_.viscosity;
+    cfg.flip_ratio = params_.flip_ratio;
+    cfg.buoyancy_density = params_.buoyancy_density;
+    cfg.buoyancy_temperature = params_.buoyancy_temperature;
+    cfg.vorticity = params_.vorticity;
+    cfg.density_dissipation = params_.density_dissipation;
+    cfg.temperature_dissipation = params_.temperature_dissipation;
+    cfg.cfl = params_.cfl;
+    cfg.max_substeps = params_.max_substeps;
+    cfg.pressure_tolerance = params_.pressure_tolerance;
+    cfg.emitters_enabled = true;
+    reconfigure_->updateConfig(cfg);
+    reconfigure_->setCallback([this](FluidConfig& c, uint32_t) { onReconfigure(c); });
+
+    pub_surface_ = nh.advertise<fluid_in_video::Mesh>("/fiv/fluid/surface", 5);
+    pub_volume_ = nh.advertise<fluid_in_video::VoxelGrid>("/fiv/fluid/volume", 5);
+    pub_marker_ = nh.advertise<visualization_msgs::Marker>("/fiv/markers/fluid", 5);
+    sub_background_ = nh.subscribe("/fiv/background/mesh", 1, &FluidNodelet::onBackground, this);
+    sub_object_ = nh.subscribe("/fiv/object_mesh", opt_.queue_size, &FluidNodelet::onObject, this);
+  }
+
+  // The only place that reads parameters. Defaults are the C++ defaults (config/fluid.yaml).
+  bool loadParams(ros::NodeHandle& pnh, std::string* err) {
+    std::string preset;
+    pnh.param<std::string>("preset", preset, "water");
+    if (preset == "water") params_ = fiv::fluid::waterPreset();
+    else if (preset == "honey") params_ = fiv::fluid::honeyPreset();
+    else if (preset == "smoke") params_ = fiv::fluid::smokePreset();
+    else {
+      *err = "preset '" + preset + "' (water, honey, smoke)";
+      return false;
+    }
+    std::string kind;
+    pnh.param<std::string>("kind", kind, params_.kind == FluidKind::kLiquid ? "liquid" : "smoke");
+    if (kind == "liquid") params_.kind = FluidKind::kLiquid;
+    else if (kind == "smoke") params_.kind = FluidKind::kSmoke;
+    else {
+      *err = "kind '" + kind + "' (liquid, smoke)";
+      return false;
+    }
+    XmlRpc::XmlRpcValue v;
+    const auto vec = [&](const char* key, Eigen::Vector3d* out) {
+      if (!pnh.getParam(key, v)) return true;
+      if (readVec3(v, out)) return true;
+      *err = std::string(key) + " must be a list of 3 numbers";
+      return false;
+    };
+    if (!vec("domain_min", &params_.domain_min) || !vec("domain_max", &params_.domain_max) ||
+        !vec("gravity", &params_.gravity))
+      return false;
+    pnh.param("voxel_size", params_.voxel_size, params_.voxel_size);
+    pnh.param("open_top", params_.open_top, params_.open_top);
+    pnh.param("density", params_.density, params_.density);
+    pnh.param("cfl", params_.cfl, params_.cfl);
+    pnh.param("max_substeps", params_.max_substeps, params_.max_substeps);
+    pnh.param("min_substep", params_.min_substep, params_.min_substep);
+    pnh.param("pressure_tolerance", params_.pressure_tolerance, params_.pressure_tolerance);
+    pnh.param("pressure_max_iterations", params_.pressure_max_iterations, params_.pressure_max_iterations);
+    pnh.param("flip_ratio", params_.flip_ratio, params_.flip_ratio);
+    pnh.param("viscosity", params_.viscosity, params_.viscosity);
+    pnh.param("particles_per_axis", params_.particles_per_axis, params_.particles_per_axis);
+    pnh.param("seed_jitter", params_.seed_jitter, params_.seed_jitter);
+    pnh.param("buoyancy_density", params_.buoyancy_density, params_.buoyancy_density);
+    pnh.param("buoyancy_temperature", params_.buoyancy_temperature, params_.buoyancy_temperature);
+    pnh.param("ambient_temperature", params_.ambient_temperature, params_.ambient_temperature);
+    pnh.param("vorticity", params_.vorticity, params_.vorticity);
+    pnh.param("density_dissipation", params_.density_dissipation, params_.density_dissipation);
+    pnh.param("temperature_dissipation", params_.temperature_dissipation, params_.temperature_dissipation);
+    pnh.param("maccormack", params_.maccormack, params_.maccormack);
+    int seed = int(params_.seed);
+    pnh.param("seed", seed, seed);
+    params_.seed = unsigned(seed);
+    pnh.param("world_frame", opt_.world_frame, opt_.world_frame);
+    pnh.param("surface_frame", opt_.surface_frame, opt_.surface_frame);
+    pnh.param("output_dir", opt_.output_dir, opt_.output_dir);
+    pnh.param("tf_timeout", opt_.tf_timeout, opt_.tf_timeout);
+    pnh.param("queue_size", opt_.queue_size, opt_.queue_size);
+    pnh.param("reset_on_time_jump", opt_.reset_on_time_jump, opt_.reset_on_time_jump);
+    if (opt_.queue_size < 1) {
+      *err = "queue_size must be >= 1";
+      return false;
+    }
+    *err = params_.validate();
+    if (!err->empty()) return false;
+    if (!opt_.output_dir.empty()) ::mkdir(opt_.output_dir.c_str(), 0755);
+    return true;
+  }
+
+  // volumes: [ {shape: box, min: [..], max: [..], velocity: [..], density, temperature}, ... ]
+  // emitters: [ {position, direction, radius, speed, rate, temperature, start, duration}, ... ]
+  // drains: [ {shape: box|sphere, ...}, ... ]
+  bool applyScene(ros::NodeHandle& pnh, std::string* err) {
+    XmlRpc::XmlRpcValue list;
+    if (pnh.getParam("volumes", list)) {
+      if (list.getType() != XmlRpc::XmlRpcValue::TypeArray) return (*err = "volumes must be a list", false);
+      for (int i = 0; i < list.size(); ++i) {
+        fiv::fluid::InitialVolume vol;
+        *err = readShape(list[i], &vol.shape);
+        if (list[i].hasMember("velocity") && !readVec3(list[i]["velocity"], &vol.velocity)) *err = "velocity: [x, y, z]";
+        vol.density = readNum(list[i], "density", vol.density);
+        vol.temperature = readNum(list[i], "temperature", vol.temperature);
+        if (err->empty()) *err = solver_->addVolume(vol);
+        if (!err->empty()) return (*err = "volumes[" + std::to_string(i) + "]: " + *err, false);
+      }
+    }
+    if (pnh.getParam("emitters", list)) {
+      if (list.getType() != XmlRpc::XmlRpcValue::TypeArray) return (*err = "emitters must be a list", false);
+      for (int i = 0; i < list.size(); ++i) {
+        fiv::fluid::Emitter e;
+        if (list[i].hasMember("position")) readVec3(list[i]["position"], &e.position);
+        if (list[i].hasMember("direction")) readVec3(list[i]["direction"], &e.direction);
+        e.radius = readNum(list[i], "radius", e.radius);
+        e.speed = readNum(list[i], "speed", e.speed);
+        e.rate = readNum(list[i], "rate", e.rate);
+        e.temperature = readNum(list[i], "temperature", e.temperature);
+        e.start = readNum(list[i], "start", e.start);
+        e.duration = readNum(list[i], "duration", e.duration);
+        *err = solver_->addEmitter(e);
+        if (!err->empty()) return (*err = "emitters[" + std::to_string(i) + "]: " + *err, false);
+      }
+    }
+    if (pnh.getParam("drains", list)) {
+      if (list.getType() != XmlRpc::XmlRpcValue::TypeArray) return (*err = "drains must be a list", false);
+      for (int i = 0; i < list.size(); ++i) {
+        fiv::fluid::Drain d;
+        *err = readShape(list[i], &d.shape);
+        if (err->empty()) *err = solver_->addDrain(d);
+        if (!err->empty()) return (*err = "drains[" + std::to_string(i) + "]: " + *err, false);
+      }
+    }
+    err->clear();
+    // Kept to rebuild the solver when the input restarts (bag loop).
+    scene_pnh_ = pnh;
+    return true;
+  }
+
+  void onReconfigure(FluidConfig& c) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    fiv::fluid::FluidParams p = params_;
+    p.viscosity = c.viscosity;
+    p.flip_ratio = c.flip_ratio;
+    p.buoyancy_density = c.buoyancy_density;
+    p.buoyancy_temperature = c.buoyancy_temperature;
+    p.vorticity = c.vorticity;
+    p.density_dissipation = c.density_dissipation;
+    p.temperature_dissipation = c.temperature_dissipation;
+    p.cfl = c.cfl;
+    p.max_substeps = c.max_substeps;
+    p.pressure_tolerance = c.pressure_tolerance;
+    const std::string e = solver_ ? solver_->updateParams(p) : std::string("no solver");
+    if (!e.empty()) {
+      NODELET_ERROR("fluid: reconfigure rejected: %s", e.c_str());
+      return;
+    }
+    params_ = p;
+    emitters_enabled_ = c.emitters_enabled;
+    solver_->setEmittersEnabled(emitters_enabled_);
+  }
+
+  // Mesh message -> core mesh in the world frame. False with the reason.
+  bool toWorld(const fluid_in_video::Mesh& msg, fiv::Mesh* mesh, Eigen::Isometry3d* world_from_mesh, std::string* err) {
+    if (!fiv::msgToMesh(msg, mesh, err)) return false;
+    const std::string frame = msg.header.frame_id;
+    if (frame.empty()) {
+      *err = "mesh has an empty header.frame_id";
+      return false;
+    }
+    if (frame == opt_.world_frame) {
+      world_from_mesh->setIdentity();
+      return true;
+    }
+    geometry_msgs::TransformStamped tf;
+    try {
+      tf = tf_buffer_->lookupTransform(opt_.world_frame, frame, msg.header.stamp, ros::Duration(opt_.tf_timeout));
+    } catch (const tf2::TransformException&) {
+      try {  // fiv_world is static (/tf_static): the latest one is as good
+        tf = tf_buffer_->lookupTransform(opt_.world_frame, frame, ros::Time(0), ros::Duration(opt_.tf_timeout));
+      } catch (const tf2::TransformException& ex) {
+        *err = "no transform " + opt_.world_frame + " <- " + frame + ": " + ex.what();
+        return false;
+      }
+    }
+    *world_from_mesh = tf2::transformToEigen(tf);
+    fiv::transformMesh(world_from_mesh->rotation().cast<float>(), world_from_mesh->translation().cast<float>(), mesh);
+    return true;
+  }
+
+  void onBackground(const fluid_in_video::Mesh::ConstPtr& msg) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    fiv::Mesh mesh;
+    Eigen::Isometry3d T;
+    std::string err;
+    if (!toWorld(*msg, &mesh, &T, &err)) {
+      NODELET_ERROR("fluid: /fiv/background/mesh ignored: %s", err.c_str());
+      return;
+    }
+    err = solver_->setStaticSolid(mesh);
+    if (!err.empty()) {
+      NODELET_ERROR("fluid: /fiv/background/mesh ignored (no static solid but the domain walls): %s", err.c_str());
+      return;
+    }
+    background_ = mesh;
+    have_background_ = true;
+    NODELET_INFO("fluid: static solid from /fiv/background/mesh (%zu triangles)", mesh.numTriangles());
+  }
+
+  void onObject(const fluid_in_video::Mesh::ConstPtr& msg) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    reporter_.begin();
+    const ros::Time stamp = msg->header.stamp;
+    if (have_start_ && stamp <= last_stamp_) {
+      if (opt_.reset_on_time_jump && stamp + ros::Duration(1.0) < last_stamp_) {
+        NODELET_WARN("fluid: object mesh stamps jumped back %.3f s -> %.3f s: restarting the simulation",
+                     last_stamp_.toSec(), stamp.toSec());
+        restart();
+      } else {
+        NODELET_ERROR_THROTTLE(5, "fluid: object mesh stamp %.6f does not increase (last %.6f): republishing the last state",
+                               stamp.toSec(), last_stamp_.toSec());
+        publish(*msg, last_world_from_camera_, stamp);
+        reporter_.dropped(stamp);
+        return;
+      }
+    }
+    if (!have_start_) {
+      start_ = stamp;
+      have_start_ = true;
+    }
+    const double t = (stamp - start_).toSec();
+    fiv::Mesh mesh;
+    Eigen::Isometry3d world_from_mesh = last_world_from_camera_;
+    std::string err;
+    bool good = toWorld(*msg, &mesh, &world_from_mesh, &err);
+    if (good) {
+      last_world_from_camera_ = world_from_mesh;
+      have_camera_tf_ = true;
+      err = solver_->addMovingSolidKeyframe(mesh, t);
+      good = err.empty();
+    }
+    if (!good) {
+      ++bad_meshes_;
+      NODELET_ERROR_THROTTLE(5, "fluid: object mesh at %.3f s rejected (%u so far), keeping the last valid solid: %s",
+                             stamp.toSec(), bad_meshes_, err.c_str());
+    }
+    const fiv::fluid::StepReport r = solver_->advanceTo(t);
+    if (!r.converged)
+      NODELET_WARN_THROTTLE(5, "fluid: pressure solve did not converge within %d iterations", params_.pressure_max_iterations);
+    NODELET_DEBUG("fluid: t=%.3f s, %d sub-steps (dt %.4f..%.4f s), %d pressure iterations max, %zu particles", t,
+                  r.substeps, r.dt_min, r.dt_max, r.pressure_iterations_max, r.particles);
+    last_stamp_ = stamp;
+    publish(*msg, world_from_mesh, stamp);
+    exportFrame();
+    if (good) reporter_.done(stamp);
+    else reporter_.dropped(stamp);
+  }
+
+  void restart() {
+    solver_ = std::make_unique<fiv::fluid::FluidSolver>(params_);
+    std::string err;
+    applyScene(scene_pnh_, &err);
+    solver_->setEmittersEnabled(emitters_enabled_);
+    if (have_background_) solver_->setStaticSolid(background_);
+    have_start_ = false;
+    frame_index_ = 0;
+  }
+
+  void publish(const fluid_in_video::Mesh& in, const Eigen::Isometry3d& world_from_camera, const ros::Time& stamp) {
+    // Surface: in the object mesh's frame (stereo_left_optical) for the compositor.
+    fiv::Mesh surface = solver_->liquidSurface();
+    std::string frame = opt_.surface_frame.empty() ? in.header.frame_id : opt_.surface_frame;
+    if (frame.empty() || !have_camera_tf_) frame = opt_.world_frame;
+    if (frame != opt_.world_frame) {
+      const Eigen::Isometry3d cam_from_world = world_from_camera.inverse();
+      fiv::transformMesh(cam_from_world.rotation().cast<float>(), cam_from_world.translation().cast<float>(), &surface);
+    }
+    fluid_in_video::Mesh out;
+    fiv::meshToMsg(surface, &out);
+    out.header.stamp = stamp;
+    out.header.frame_id = frame;
+    pub_surface_.publish(out);
+
+    fiv::VoxelGrid grid = params_.kind == FluidKind::kLiquid ? solver_->liquidLevelSet() : solver_->smokeDensity();
+    fluid_in_video::VoxelGrid vol;
+    fiv::voxelGridToMsg(grid, &vol);
+    vol.header.stamp = stamp;
+    vol.header.frame_id = opt_.world_frame;
+    pub_volume_.publish(vol);
+
+    visualization_msgs::Marker mk;
+    if (params_.kind == FluidKind::kLiquid) {
+      fiv::meshToMarker(surface, fiv::MeshColoring::kUniform, 0.2f, 0.45f, 0.95f, 0.7f, 1.f, &mk);
+      mk.header.frame_id = frame;
+    } else {
+      mk.type = visualization_msgs::Marker::CUBE_LIST;
+      mk.scale.x = mk.scale.y = mk.scale.z = grid.voxel_size;
+      mk.pose.orientation.w = 1.0;
+      mk.color.r = mk.color.g = mk.color.b = 0.8f;
+      mk.color.a = 0.3f;
+      for (int k = 0; k < grid.dims.z(); ++k)
+        for (int j = 0; j < grid.dims.y(); ++j)
+          for (int i = 0; i < grid.dims.x(); ++i) {
+            const float d = grid.at(i, j, k);
+            if (d < 0.05f) continue;
+            const Eigen::Vector3f c = grid.centre(i, j, k);
+            geometry_msgs::Point p;
+            p.x = c.x(); p.y = c.y(); p.z = c.z();
+            mk.points.push_back(p);
+            std_msgs::ColorRGBA col;
+            col.r = col.g = col.b = 0.85f;
+            col.a = std::min(0.8f, 0.2f * d);
+            mk.colors.push_back(col);
+          }
+      mk.header.frame_id = opt_.world_frame;
+    }
+    mk.header.stamp = stamp;
+    mk.ns = "fluid";
+    mk.id = 0;
+    mk.action = visualization_msgs::Marker::ADD;
+    pub_marker_.publish(mk);
+  }
+
+  void exportFrame() {
+    if (opt_.output_dir.empty()) return;
+    char name[64];
+    std::snprintf(name, sizeof(name), "/fluid_%06d", frame_index_++);
+    const std::string base = opt_.output_dir + name;
+    const std::string e = solver_->writeVdb(base + ".vdb");
+    if (!e.empty()) NODELET_ERROR_THROTTLE(10, "fluid: export failed: %s", e.c_str());
+    if (params_.kind == FluidKind::kLiquid) {
+      std::string perr;
+      if (!fiv::writePly(base + ".ply", solver_->liquidSurface(), false, &perr))
+        NODELET_ERROR_THROTTLE(10, "fluid: %s.ply not written: %s", base.c_str(), perr.c_str());
+    }
+  }
+
+  fiv::fluid::FluidParams params_;
+  NodeOptions opt_;
+  std::unique_ptr<fiv::fluid::FluidSolver> solver_;
+  std::mutex mutex_;  // callbacks and reconfigure (a multi-threaded manager may run them at once)
+  boost::recursive_mutex reconfigure_mutex_;
+  std::unique_ptr<dynamic_reconfigure::Server<FluidConfig>> reconfigure_;
+  std::unique_ptr<tf2_ros::Buffer> tf_buffer_;
+  std::unique_ptr<tf2_ros::TransformListener> tf_listener_;
+  ros::Subscriber sub_object_, sub_background_;
+  ros::Publisher pub_surface_, pub_volume_, pub_marker_;
+  fiv::StageReporter reporter_;
+  ros::NodeHandle scene_pnh_;
+  fiv::Mesh background_;
+  bool have_background_ = false;
+  bool have_start_ = false;
+  bool have_camera_tf_ = false;
+  bool emitters_enabled_ = true;
+  ros::Time start_, last_stamp_;
+  Eigen::Isometry3d last_world_from_camera_ = Eigen::Isometry3d::Identity();
+  unsigned bad_meshes_ = 0;
+  int frame_index_ = 0;
+};
+
+}  // namespace fluid_in_video
+
+PLUGINLIB_EXPORT_CLASS(fluid_in_video::FluidNodelet, nodelet::Nodelet)

@@ -1,0 +1,158 @@
+// Liquid physics: hydrostatics, volume conservation, viscosity, emitters, drains, angular momentum.
+#include "fluid_in_video/common/primitives.h"
+#include "fluid_in_video/fluid/fluid_solver.h"
+
+#include <Eigen/Geometry>
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+using namespace fiv;
+using namespace fiv::fluid;
+
+namespace {
+FluidParams tank(double size_xy, double height, double dx) {
+  FluidParams p = waterPreset();
+  p.domain_min = {-0.5 * size_xy, -0.5 * size_xy, 0};
+  p.domain_max = {0.5 * size_xy, 0.5 * size_xy, height};
+  p.voxel_size = dx;
+  return p;
+}
+InitialVolume box(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi) {
+  InitialVolume v;
+  v.shape.type = ShapeType::kBox;
+  v.shape.min_corner = lo;
+  v.shape.max_corner = hi;
+  return v;
+}
+double maxParticleSpeed(const FluidSolver& s) {
+  double m = 0;
+  for (const auto& v : s.particleVelocities()) m = std::max(m, v.norm());
+  return m;
+}
+// RMS horizontal distance of the particles from the vertical axis through (0, 0).
+double spreadRadius(const FluidSolver& s) {
+  double r2 = 0;
+  for (const auto& p : s.particlePositions()) r2 += p.x() * p.x() + p.y() * p.y();
+  return std::sqrt(r2 / double(s.particlePositions().size()));
+}
+}  // namespace
+
+TEST(FluidLiquid, StillTankStaysStill) {
+  FluidSolver s(tank(0.6, 0.6, 0.025));
+  ASSERT_TRUE(s.ok());
+  ASSERT_EQ(s.addVolume(box({-0.3, -0.3, 0}, {0.3, 0.3, 0.3})), "");
+  // a static solid block standing in the tank must not disturb it either
+  ASSERT_EQ(s.setStaticSolid(makeBox({-0.1f, -0.1f, -0.05f}, {0.1f, 0.1f, 0.45f})), "");
+  const StepReport r = s.advanceTo(2.0);
+  EXPECT_GT(r.substeps, 10);
+  EXPECT_TRUE(r.converged);
+  EXPECT_LE(maxParticleSpeed(s), 1e-3);
+  EXPECT_LE(r.max_relative_divergence, 1e-5);
+}
+
+TEST(FluidLiquid, DamBreakConservesVolume) {
+  FluidParams p = tank(0.8, 0.6, 0.025);
+  p.domain_min.y() = -0.1;
+  p.domain_max.y() = 0.1;
+  FluidSolver s(p);
+  ASSERT_EQ(s.addVolume(box({-0.4, -0.1, 0}, {-0.1, 0.1, 0.45})), "");
+  const double v0 = s.liquidVolume();
+  EXPECT_NEAR(v0, 0.3 * 0.2 * 0.45, 0.01 * 0.3 * 0.2 * 0.45);  // the level set measures the box
+  double worst = 0, xmax = 0;
+  for (int f = 1; f <= 20; ++f) {
+    const StepReport r = s.advanceTo(0.1 * f);
+    EXPECT_LE(r.max_relative_divergence, 1e-5);
+    worst = std::max(worst, std::abs(s.liquidVolume() - v0) / v0);
+  }
+  for (const auto& q : s.particlePositions()) xmax = std::max(xmax, q.x());
+  EXPECT_GT(xmax, 0.3);  // the column collapsed and ran across the tank
+  EXPECT_LE(worst, 0.01);
+}
+
+TEST(FluidLiquid, HoneySpreadsSlowerThanWater) {
+  double radius[2][3];
+  for (int h = 0; h < 2; ++h) {
+    FluidParams p = h ? honeyPreset() : waterPreset();
+    p.domain_min = {-0.5, -0.5, 0};
+    p.domain_max = {0.5, 0.5, 0.4};
+    p.voxel_size = 0.03;
+    FluidSolver s(p);
+    ASSERT_EQ(s.addVolume(box({-0.12, -0.12, 0}, {0.12, 0.12, 0.3})), "");
+    for (int t = 0; t < 3; ++t) {
+      s.advanceTo(0.2 * (t + 1));
+      radius[h][t] = spreadRadius(s);
+    }
+  }
+  for (int t = 0; t < 3; ++t) {
+    RecordProperty("water_r_" + std::to_string(t), std::to_string(radius[0][t]));
+    RecordProperty("honey_r_" + std::to_string(t), std::to_string(radius[1][t]));
+    std::printf("t = %.1f s: spread radius water %.3f m, honey %.3f m\n", 0.2 * (t + 1), radius[0][t], radius[1][t]);
+  }
+  EXPECT_GT(radius[0][2], 0.15);                       // water spread out
+  EXPECT_LT(radius[1][2], radius[0][2] - 0.02);        // honey measurably less
+  EXPECT_LT(radius[1][1], radius[0][1]);
+}
+
+TEST(FluidLiquid, EmitterAddsItsRateAndDrainRemoves) {
+  FluidParams p = tank(0.8, 0.8, 0.04);
+  FluidSolver s(p);
+  Emitter hose;
+  hose.position = {-0.2, 0, 0.6};
+  hose.direction = {1, 0, -0.5};
+  hose.radius = 0.05;
+  hose.speed = 1.5;
+  hose.rate = 0.004;  // m^3/s
+  hose.start = 0.0;
+  hose.duration = 0.5;
+  ASSERT_EQ(s.addEmitter(hose), "");
+  Emitter bad = hose;
+  bad.position = {3, 0, 0};
+  EXPECT_NE(s.addEmitter(bad), "");
+  s.advanceTo(1.0);
+  const double vp = std::pow(p.voxel_size / p.particles_per_axis, 3);
+  const double emitted = double(s.particlePositions().size()) * vp;
+  EXPECT_NEAR(emitted, hose.rate * hose.duration, 0.03 * hose.rate * hose.duration);
+  // the stream travelled along +x before landing
+  double xm = 0;
+  for (const auto& q : s.particlePositions()) xm += q.x();
+  EXPECT_GT(xm / double(s.particlePositions().size()), -0.1);
+
+  Drain d;
+  d.shape.type = ShapeType::kBox;
+  d.shape.min_corner = {-0.4, -0.4, 0};
+  d.shape.max_corner = {0.4, 0.4, 0.2};
+  ASSERT_EQ(s.addDrain(d), "");
+  s.advanceTo(1.6);
+  EXPECT_LT(double(s.particlePositions().size()) * vp, 0.1 * emitted);
+}
+
+// A paddle rotating about the vertical axis drives the liquid round in the same sense.
+TEST(FluidLiquid, RotatingPaddleImpartsAngularMomentum) {
+  for (double omega : {3.0, -3.0}) {
+    FluidSolver s(tank(0.8, 0.4, 0.04));
+    ASSERT_EQ(s.addVolume(box({-0.4, -0.4, 0}, {0.4, 0.4, 0.24})), "");
+    const Mesh paddle0 = makeBox({-0.3f, -0.03f, 0.02f}, {0.3f, 0.03f, 0.36f});
+    for (int f = 1; f <= 10; ++f) {
+      const double t = 0.05 * f, ang = omega * t;
+      Mesh m = paddle0;
+      const Eigen::Matrix3f R = Eigen::AngleAxisf(float(ang), Eigen::Vector3f::UnitZ()).toRotationMatrix();
+      m.velocities.resize(m.numVertices());
+      for (std::size_t i = 0; i < m.numVertices(); ++i) {
+        m.positions[i] = R * paddle0.positions[i];
+        m.velocities[i] = Eigen::Vector3f(0, 0, float(omega)).cross(m.positions[i]);
+      }
+      ASSERT_EQ(s.addMovingSolidKeyframe(m, t), "");
+      s.advanceTo(t);
+    }
+    double Lz = 0;
+    for (std::size_t i = 0; i < s.particlePositions().size(); ++i) {
+      const auto& x = s.particlePositions()[i];
+      const auto& v = s.particleVelocities()[i];
+      Lz += x.x() * v.y() - x.y() * v.x();
+    }
+    Lz /= double(s.particlePositions().size());
+    EXPECT_GT(Lz * omega, 0.0) << "omega " << omega << " Lz " << Lz;
+    EXPECT_GT(std::abs(Lz), 0.01);  // m^2/s per particle
+  }
+}

@@ -1,0 +1,174 @@
+// Solids: OpenVDB signed distance + FastSweeping velocity extension, bad meshes, and liquid
+// that must not leak into moving solids.
+#include "fluid_in_video/common/primitives.h"
+#include "fluid_in_video/fluid/fluid_solver.h"
+#include "fluid_in_video/fluid/vdb_bridge.h"
+
+#include <Eigen/Geometry>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <limits>
+
+using namespace fiv;
+using namespace fiv::fluid;
+
+namespace {
+GridSpec grid32() {
+  GridSpec g;
+  g.n = Eigen::Vector3i(32, 32, 32);
+  g.dx = 0.05;
+  g.origin = Eigen::Vector3d(-0.8, -0.8, 0.0);
+  return g;
+}
+Mesh sphereWithVelocity(const Eigen::Vector3f& c, float r, const Eigen::Vector3f& v, const Eigen::Vector3f& omega) {
+  Mesh m = makeEllipsoid(c, {r, r, r}, 32, 64);
+  m.velocities.resize(m.numVertices());
+  for (std::size_t i = 0; i < m.numVertices(); ++i) m.velocities[i] = v + omega.cross(m.positions[i] - c);
+  return m;
+}
+}  // namespace
+
+TEST(FluidSolids, SphereSignedDistanceAndRigidVelocityExtension) {
+  const GridSpec g = grid32();
+  const Eigen::Vector3f c(0.05f, -0.02f, 0.8f);
+  const float r = 0.35f;
+  const Eigen::Vector3f vel(0.4f, -0.2f, 0.1f), omega(0.f, 0.f, 2.f);
+  SolidField s;
+  ASSERT_EQ(rasterizeSolid(sphereWithVelocity(c, r, vel, omega), g, &s), "");
+  double max_err = 0;
+  for (int k = 0; k <= 32; ++k)
+    for (int j = 0; j <= 32; ++j)
+      for (int i = 0; i <= 32; ++i) {
+        const Eigen::Vector3d p = g.origin + g.dx * Eigen::Vector3d(i, j, k);
+        const double d = (p - c.cast<double>()).norm() - r;
+        if (std::abs(d) < 2 * g.dx) max_err = std::max(max_err, std::abs(s.phi(i, j, k) - d));
+        if (d < -3 * g.dx) {
+          EXPECT_LT(s.phi(i, j, k), 0.f) << "interior must be filled";
+        }
+      }
+  // polygonal sphere (32x64) deviates from the true sphere by < 0.2 % of r; OpenVDB is exact to ~0.1 dx
+  EXPECT_LT(max_err, 0.15 * g.dx);
+  // Extended velocity on faces within one cell of the surface: rigid motion evaluated at the
+  // closest surface point, within 5 % of the surface speed.
+  double max_verr = 0, vmax = 0;
+  for (int k = 0; k < 32; ++k)
+    for (int j = 0; j < 32; ++j)
+      for (int i = 0; i <= 32; ++i) {
+        const Eigen::Vector3d p = g.origin + g.dx * Eigen::Vector3d(i, j + 0.5, k + 0.5);
+        const Eigen::Vector3d q = p - c.cast<double>();
+        if (std::abs(q.norm() - r) > g.dx) continue;
+        const Eigen::Vector3d surf = q.normalized() * r;
+        const double expect = vel.x() + (omega.cast<double>().cross(surf)).x();
+        max_verr = std::max(max_verr, std::abs(s.u(i, j, k) - expect));
+        vmax = std::max(vmax, std::abs(expect));
+      }
+  EXPECT_GT(vmax, 0.5);
+  EXPECT_LT(max_verr, 0.05 * (vel.norm() + omega.norm() * r));
+}
+
+TEST(FluidSolids, BadMeshesAreRejectedAndTheLastSolidIsKept) {
+  FluidParams p = waterPreset();
+  p.domain_min = {-0.5, -0.5, 0};
+  p.domain_max = {0.5, 0.5, 1};
+  p.voxel_size = 0.05;
+  FluidSolver s(p);
+  ASSERT_TRUE(s.ok());
+  ASSERT_EQ(s.addMovingSolidKeyframe(sphereWithVelocity({0, 0, 0.5f}, 0.2f, {0, 0, 0}, {0, 0, 0}), 0.0), "");
+  s.step(0.01);
+  const Array3f before = s.solid().phi;
+
+  Mesh open = makeBox({-0.2f, -0.2f, 0.2f}, {0.2f, 0.2f, 0.6f});
+  open.triangles.pop_back();
+  const std::string e1 = s.addMovingSolidKeyframe(open, 0.1);
+  EXPECT_NE(e1.find("not closed"), std::string::npos) << e1;
+  EXPECT_NE(s.addMovingSolidKeyframe(Mesh(), 0.1).find("empty"), std::string::npos);
+  Mesh nan = sphereWithVelocity({0, 0, 0.5f}, 0.2f, {0, 0, 0}, {0, 0, 0});
+  nan.velocities[3].x() = std::numeric_limits<float>::quiet_NaN();
+  EXPECT_NE(s.addMovingSolidKeyframe(nan, 0.1).find("NaN"), std::string::npos);
+  const Mesh far = sphereWithVelocity({5, 5, 5}, 0.2f, {0, 0, 0}, {0, 0, 0});
+  EXPECT_NE(s.addMovingSolidKeyframe(far, 0.1).find("outside"), std::string::npos);
+  s.step(0.01);
+  ASSERT_EQ(before.a.size(), s.solid().phi.a.size());
+  for (std::size_t q = 0; q < before.a.size(); ++q) ASSERT_EQ(before.a[q], s.solid().phi.a[q]);
+
+  FluidParams zero = p;
+  zero.domain_max.z() = zero.domain_min.z();
+  FluidSolver bad(zero);
+  EXPECT_FALSE(bad.ok());
+  EXPECT_NE(bad.error().find("zero"), std::string::npos) << bad.error();
+  EXPECT_EQ(bad.step(0.01).substeps, 0);  // no crash, nothing done
+}
+
+// A sphere driven through a tank at 1 and 3 cells per step: the liquid is pushed aside and
+// never ends up inside the solid (<= 0.5 % of the liquid volume at any step).
+class MovingSphere : public ::testing::TestWithParam<double> {};
+
+TEST_P(MovingSphere, PushesLiquidWithoutLeakingInside) {
+  const double cells_per_step = GetParam();
+  FluidParams p = waterPreset();
+  p.domain_min = {-0.6, -0.3, 0};
+  p.domain_max = {0.6, 0.3, 0.6};
+  p.voxel_size = 0.03;
+  FluidSolver s(p);
+  InitialVolume pool;
+  pool.shape.min_corner = {-0.6, -0.3, 0};
+  pool.shape.max_corner = {0.6, 0.3, 0.36};
+  ASSERT_EQ(s.addVolume(pool), "");
+  const double dt = 0.01, speed = cells_per_step * p.voxel_size / dt;
+  const float r = 0.12f;
+  double x = -0.35;
+  const double v0 = s.liquidVolume();
+  double worst = 0;
+  double front_push = 0;
+  const int steps = std::min(16, int(0.6 / (speed * dt)));
+  for (int n = 0; n < steps; ++n) {
+    x += speed * dt;
+    const Mesh m = sphereWithVelocity({float(x), 0.f, 0.2f}, r, {float(speed), 0, 0}, {0, 0, 0});
+    ASSERT_EQ(s.addMovingSolidKeyframe(m, s.time() + dt), "");
+    const StepReport rep = s.step(dt);
+    EXPECT_LE(rep.max_relative_divergence, 1e-5);
+    worst = std::max(worst, s.liquidVolumeInsideSolid(0.5 * p.voxel_size) / v0);
+    front_push = s.velocityAt({x + r + 0.03, 0, 0.2}).x();
+  }
+  std::printf("%.0f cells/step: worst liquid fraction inside the sphere %.5f, speed ahead %.2f of %.2f m/s\n",
+              cells_per_step, worst, front_push, speed);
+  EXPECT_LE(worst, 0.005);
+  EXPECT_GT(front_push, 0.3 * speed);  // liquid just ahead of the sphere moves with it
+}
+INSTANTIATE_TEST_SUITE_P(CellsPerStep, MovingSphere, ::testing::Values(1.0, 3.0));
+
+// A thin wall (1.2 cells thick) sweeps through the tank at 2 cells per step: the liquid in front
+// must not pass through it (flux through the wall <= 0.5 % of the liquid).
+TEST(FluidSolids, ThinFastWallDoesNotLeak) {
+  FluidParams p = waterPreset();
+  p.domain_min = {0, -0.15, 0};
+  p.domain_max = {0.9, 0.15, 0.6};
+  p.voxel_size = 0.03;
+  FluidSolver s(p);
+  InitialVolume pool;
+  pool.shape.min_corner = {0.25, -0.15, 0};
+  pool.shape.max_corner = {0.9, 0.15, 0.3};
+  ASSERT_EQ(s.addVolume(pool), "");
+  const std::size_t n0 = s.particlePositions().size();
+  const double dt = 0.01, speed = 2 * p.voxel_size / dt, half = 0.6 * p.voxel_size;
+  double x = 0.15;
+  std::size_t worst_behind = 0;
+  for (int n = 0; n < 5; ++n) {
+    x += speed * dt;
+    Mesh wall = makeBox({float(x - half), -0.3f, -0.1f}, {float(x + half), 0.3f, 0.9f});
+    wall.velocities.assign(wall.numVertices(), Eigen::Vector3f(float(speed), 0, 0));
+    ASSERT_EQ(s.addMovingSolidKeyframe(wall, s.time() + dt), "");
+    s.step(dt);
+    std::size_t behind = 0;
+    for (const auto& q : s.particlePositions()) behind += q.x() < x - half;
+    worst_behind = std::max(worst_behind, behind);
+  }
+  std::printf("thin wall: %zu of %zu particles behind it at worst\n", worst_behind, n0);
+  EXPECT_LE(double(worst_behind) / double(n0), 0.005) << worst_behind << " of " << n0;
+  // the wall compressed the liquid into a smaller width: it rose
+  double zmax = 0;
+  for (const auto& q : s.particlePositions()) zmax = std::max(zmax, q.z());
+  EXPECT_GT(zmax, 0.33);
+}
