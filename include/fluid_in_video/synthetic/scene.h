@@ -29,6 +29,8 @@ struct SceneParams {
   double right_offset = -3.0;     // grey levels
   double speed = 1.0;             // multiplies every motion (faster scenes for stress tests)
   unsigned seed = 1;
+  int supersample = 2;            // colour samples per pixel side (2 = 2x2, box filter); GT uses pixel centres
+  double ambient = 0.65;          // share of light that does not depend on the normal (0..1)
   std::string validate() const;   // empty when usable
 };
 
@@ -44,6 +46,8 @@ struct Frame {
   cv::Mat left_disparity;             // CV_32FC1, fx*B/z (pixels), every pixel
   cv::Mat left_velocity;              // CV_32FC3, 3D velocity (m/s) of the seen point, camera frame; 0 on background
   cv::Mat left_flow, right_flow;      // CV_32FC2, exact flow t -> t+1 (pixels); NaN where the point is hidden at t+1
+  cv::Mat right_depth;                // CV_32FC1, z in the right camera's frame of what the right camera sees
+  cv::Mat right_velocity;             // CV_32FC3, like left_velocity for what the right camera sees (m/s)
   Mesh object_mesh;                   // closed, outward, with per-vertex velocities (m/s), left camera frame; empty on background frames
   Mesh background_mesh;               // closed static background geometry (floor, wall, box), left camera frame
 };
@@ -59,6 +63,15 @@ class SceneRenderer {
   StereoCamera camera() const;
   int numFrames() const;              // background_frames + frames
   Frame render(int index) const;      // deterministic: same index, same seed -> same Frame
+  // Same; with add_noise = false the images are the noise-free radiance (right with gain/offset
+  // applied), used by the self-check to compare colours exactly.
+  Frame render(int index, bool add_noise) const;
+  double frameTime(int index) const;  // seconds, index / fps
+  bool hasObject(int index) const;    // index >= background_frames
+  // Closed object mesh (union of the parts, one closed component each) with exact per-vertex
+  // velocities (m/s), left camera frame, at any time in seconds (motion continues before/after
+  // the sequence). Vertices lie exactly on the rendered analytic surfaces.
+  Mesh objectMeshAt(double time) const;
   // Transform from stereo_left_optical to a gravity-aligned world (z up) : p_world = R p + t.
   void cameraToWorld(Eigen::Matrix3d* rotation, Eigen::Vector3d* translation) const;
 
