@@ -3,7 +3,8 @@
 fiv_add_core_library(completion SOURCES
   src/core/completion/velocity_completion.cpp
   src/core/completion/surface_completion.cpp
-  src/core/completion/mesh_distance.cpp)
+  src/core/completion/mesh_distance.cpp
+  src/core/completion/shape_prediction.cpp)
 
 fiv_add_unit_test(test_completion SOURCES
   test/unit/completion/test_velocity_completion.cpp
@@ -11,3 +12,8 @@ fiv_add_unit_test(test_completion SOURCES
   LIBS fiv_core_completion)
 
 fiv_add_tool(fiv_completion_eval SOURCES src/tools/completion/fiv_completion_eval.cpp LIBS fiv_core_completion)
+# The synthetic scene (stage synthetic) gives the sequence mode of the evaluator.
+if(FIV_ONLY_STAGES STREQUAL "" OR "synthetic" IN_LIST FIV_ONLY_STAGES)
+  target_link_libraries(fiv_completion_eval fiv_core_synthetic)
+  target_compile_definitions(fiv_completion_eval PRIVATE FIV_HAVE_SYNTHETIC)
+endif()

@@ -1,9 +1,19 @@
 // Measures surface completion on exact fixtures (docs/completion.md figures):
 //   fiv_completion_eval ellipsoid [key=value ...]
-// keys: res, vl (viewing-line depth_fraction), screening, stacks, hidden_depth
+// keys: res, vl (viewing-line depth_fraction)
+//   fiv_completion_eval sequence [scene=0|1] [frames=N] [predict=0|1] [volume=0|1] [res=R] [csv=path]
+// runs the completion stage's ShapePredictor over a synthetic scene (0 walker, 1 two_objects)
+// with ground-truth stereo points (left depth inside the mask, normals from the depth map) and
+// ground-truth scene flow, scoring each frame against the true closed object mesh., screening, stacks, hidden_depth
 #include "../../../test/unit/completion/completion_fixtures.h"
 #include "fluid_in_video/completion/mesh_distance.h"
+#include "fluid_in_video/completion/shape_prediction.h"
 #include "fluid_in_video/completion/surface_completion.h"
+#ifdef FIV_HAVE_SYNTHETIC
+#include "fluid_in_video/synthetic/scene.h"
+#endif
+
+#include <Eigen/Geometry>
 
 #include <chrono>
 #include <cstdio>
@@ -27,6 +37,114 @@ double get(const std::map<std::string, double>& kv, const std::string& k, double
   const auto it = kv.find(k);
   return it == kv.end() ? d : it->second;
 }
+
+#ifdef FIV_HAVE_SYNTHETIC
+// Stereo points with normals from a depth map inside a mask (ground-truth "stereo").
+void depthToPoints(const cv::Mat& depth, const cv::Mat& mask, const cv::Mat& velocity, const StereoCamera& cam,
+                   OrientedPoints* pts, Mesh* flow) {
+  auto P = [&](int u, int v) -> Eigen::Vector3f { return cam.unproject(u, v, depth.at<float>(v, u)).cast<float>(); };
+  for (int v = 1; v + 1 < depth.rows; ++v)
+    for (int u = 1; u + 1 < depth.cols; ++u) {
+      if (!mask.at<std::uint8_t>(v, u)) continue;
+      const float z = depth.at<float>(v, u);
+      bool ok = std::isfinite(z);
+      const int du[4] = {1, -1, 0, 0}, dv[4] = {0, 0, 1, -1};
+      for (int k = 0; k < 4 && ok; ++k) {
+        const int uu = u + du[k], vv = v + dv[k];
+        ok = mask.at<std::uint8_t>(vv, uu) && std::abs(depth.at<float>(vv, uu) - z) < 0.03f;
+      }
+      if (!ok) continue;
+      Eigen::Vector3f n = (P(u + 1, v) - P(u - 1, v)).cross(P(u, v + 1) - P(u, v - 1));
+      if (n.norm() == 0) continue;
+      n.normalize();
+      const Eigen::Vector3f p = P(u, v);
+      if (n.dot(p) > 0) n = -n;
+      pts->points.push_back(p);
+      pts->normals.push_back(n);
+      const cv::Vec3f vel = velocity.at<cv::Vec3f>(v, u);
+      flow->positions.push_back(p);
+      flow->velocities.emplace_back(vel[0], vel[1], vel[2]);
+      flow->visible.push_back(1);
+    }
+}
+
+int runSequence(const std::map<std::string, double>& kv) {
+  synthetic::SceneParams sp;
+  sp.scene = get(kv, "scene", 0) == 0 ? "walker" : "two_objects";
+  sp.frames = static_cast<int>(get(kv, "frames", 12));
+  const synthetic::SceneRenderer scene(sp);
+  const StereoCamera cam = scene.camera();
+  ShapePredictionParams pp;
+  pp.use_prediction = get(kv, "predict", 1) != 0;
+  pp.preserve_volume = get(kv, "volume", 0) != 0;
+  pp.poisson.resolution = static_cast<int>(get(kv, "res", pp.poisson.resolution));
+  ShapePredictor predictor(pp);
+  Mesh prev;
+  double prev_t = 0;
+  std::printf("frame watertight components visible_med_mm hidden_max_mm truth_to_mesh_max_mm volume_l gt_volume_l "
+              "jitter_mm vel_hidden_med_pct vel_hidden_p90_pct points ms\n");
+  std::vector<double> jit, vis_med, hid_max, velerr;
+  int watertight = 0, frames = 0;
+  for (int i = sp.background_frames; i < scene.numFrames(); ++i) {
+    const synthetic::Frame f = scene.render(i);
+    CompletionFrame in;
+    in.stamp = f.time;
+    in.camera = cam;
+    in.left_mask = f.left_mask;
+    in.right_mask = f.right_mask;
+    depthToPoints(f.left_depth, f.left_mask, f.left_velocity, cam, &in.stereo, &in.scene_flow);
+    const CompletionOutput out = predictor.process(in);
+    if (!out.error.empty()) { std::printf("%d error: %s\n", i, out.error.c_str()); continue; }
+    ++frames;
+    const MeshTopology topo = analyzeTopology(out.mesh);
+    watertight += topo.watertight();
+    const MeshDistance gt(f.object_mesh), me(out.mesh);
+    std::vector<double> dv, dh;
+    for (std::size_t k = 0; k < out.mesh.numVertices(); ++k) (out.mesh.visible[k] ? dv : dh).push_back(gt.distance(out.mesh.positions[k]));
+    double t2m = 0;
+    for (const auto& p : f.object_mesh.positions) t2m = std::max(t2m, me.distance(p));
+    // Velocity error of hidden vertices: GT velocity of the nearest GT vertex.
+    double peak = 0;
+    for (const auto& v : f.object_mesh.velocities) peak = std::max(peak, static_cast<double>(v.norm()));
+    std::vector<double> ve;
+    for (std::size_t k = 0; k < out.mesh.numVertices(); ++k) {
+      if (out.mesh.visible[k]) continue;
+      std::size_t best = 0;
+      float bd = 1e30f;
+      for (std::size_t g = 0; g < f.object_mesh.numVertices(); ++g) {
+        const float d = (f.object_mesh.positions[g] - out.mesh.positions[k]).squaredNorm();
+        if (d < bd) { bd = d; best = g; }
+      }
+      ve.push_back(100.0 * (out.mesh.velocities[k] - f.object_mesh.velocities[best]).norm() / peak);
+    }
+    double jitter = std::nan("");
+    if (!prev.empty()) {
+      std::vector<double> dj;
+      for (std::size_t k = 0; k < prev.numVertices(); ++k) dj.push_back(me.distance(prev.positions[k] + static_cast<float>(f.time - prev_t) * prev.velocities[k]));
+      jitter = distanceStats(dj).mean;
+      jit.push_back(jitter);
+    }
+    std::sort(ve.begin(), ve.end());
+    const DistanceStats sv = distanceStats(dv), sh = distanceStats(dh);
+    vis_med.push_back(sv.median);
+    hid_max.push_back(sh.max);
+    const double vmed = ve.empty() ? 0 : ve[ve.size() / 2];
+    velerr.push_back(vmed);
+    std::printf("%d %d %zu %.2f %.1f %.1f %.3f %.3f %.2f %.1f %.1f %zu %.0f%s%s\n", i, topo.watertight() ? 1 : 0, topo.components,
+                1e3 * sv.median, 1e3 * sh.max, 1e3 * t2m, 1e3 * out.volume, 1e3 * signedVolume(f.object_mesh), 1e3 * jitter, vmed,
+                ve.empty() ? 0 : ve[ve.size() * 9 / 10], in.stereo.size(), out.ms_total, out.note.empty() ? "" : "  # ",
+                out.note.c_str());
+    prev = out.mesh;
+    prev_t = f.time;
+  }
+  auto mean = [](const std::vector<double>& v) { double s = 0; for (double x : v) s += x; return v.empty() ? 0 : s / v.size(); };
+  std::printf("summary: %d/%d watertight, visible median %.2f mm, hidden max (mean over frames) %.1f mm, jitter %.2f mm, "
+              "hidden velocity error median %.1f %% of peak\n", watertight, frames, 1e3 * mean(vis_med), 1e3 * mean(hid_max),
+              1e3 * mean(jit), mean(velerr));
+  return 0;
+}
+#endif
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -65,6 +183,9 @@ int main(int argc, char** argv) {
                 signedVolume(r.mesh) / signedVolume(s.truth));
     return 0;
   }
+#ifdef FIV_HAVE_SYNTHETIC
+  if (mode == "sequence") return runSequence(kv);
+#endif
   std::fprintf(stderr, "unknown mode %s\n", mode.c_str());
   return 2;
 }

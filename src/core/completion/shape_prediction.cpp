@@ -1,0 +1,327 @@
+#include "fluid_in_video/completion/shape_prediction.h"
+
+#include "fluid_in_video/completion/mesh_distance.h"
+
+#include <opencv2/imgproc.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <sstream>
+#include <unordered_map>
+
+namespace fiv {
+namespace completion {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double msSince(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
+
+// Nearest-neighbour queries within a fixed radius, on a hashed uniform grid (cell = radius).
+class PointIndex {
+ public:
+  PointIndex(const std::vector<Eigen::Vector3f>& pts, const std::vector<int>& ids, float radius)
+      : pts_(pts), radius_(radius) {
+    for (int id : ids) cells_[key(cellOf(pts_[id]))].push_back(id);
+  }
+  // Index of the nearest point within the radius, or -1.
+  int nearest(const Eigen::Vector3f& p) const {
+    const Eigen::Vector3i c = cellOf(p);
+    int best = -1;
+    float best_d2 = radius_ * radius_;
+    for (int dz = -1; dz <= 1; ++dz)
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) {
+          const auto it = cells_.find(key(c + Eigen::Vector3i(dx, dy, dz)));
+          if (it == cells_.end()) continue;
+          for (int id : it->second) {
+            const float d2 = (pts_[id] - p).squaredNorm();
+            if (d2 <= best_d2) { best_d2 = d2; best = id; }
+          }
+        }
+    return best;
+  }
+
+ private:
+  Eigen::Vector3i cellOf(const Eigen::Vector3f& p) const { return (p / radius_).array().floor().cast<int>(); }
+  static std::int64_t key(const Eigen::Vector3i& c) {
+    return (static_cast<std::int64_t>(c.x() + (1 << 20)) << 42) ^ (static_cast<std::int64_t>(c.y() + (1 << 20)) << 21) ^
+           static_cast<std::int64_t>(c.z() + (1 << 20));
+  }
+  const std::vector<Eigen::Vector3f>& pts_;
+  float radius_;
+  std::unordered_map<std::int64_t, std::vector<int>> cells_;
+};
+
+std::vector<int> allIds(std::size_t n) {
+  std::vector<int> ids(n);
+  for (std::size_t i = 0; i < n; ++i) ids[i] = static_cast<int>(i);
+  return ids;
+}
+
+// Keeps the connected components with at least min_vertices vertices (compacting the arrays).
+void dropSmallComponents(std::size_t min_vertices, Mesh* mesh) {
+  std::vector<int> label;
+  const int nc = vertexComponents(*mesh, &label);
+  std::vector<std::size_t> count(nc, 0);
+  for (int l : label) ++count[l];
+  std::vector<int> remap(mesh->positions.size(), -1);
+  Mesh out;
+  for (std::size_t i = 0; i < mesh->positions.size(); ++i) {
+    if (count[label[i]] < min_vertices) continue;
+    remap[i] = static_cast<int>(out.positions.size());
+    out.positions.push_back(mesh->positions[i]);
+    if (mesh->hasNormals()) out.normals.push_back(mesh->normals[i]);
+  }
+  if (out.positions.size() == mesh->positions.size()) return;
+  for (const Eigen::Vector3i& t : mesh->triangles) {
+    if (remap[t[0]] < 0) continue;
+    out.triangles.emplace_back(remap[t[0]], remap[t[1]], remap[t[2]]);
+  }
+  *mesh = std::move(out);
+}
+
+bool usableMask(const cv::Mat& m, const StereoCamera& cam) {
+  return !m.empty() && m.type() == CV_8UC1 && m.cols == cam.width && m.rows == cam.height && cv::countNonZero(m) > 0;
+}
+
+}  // namespace
+
+std::string ShapePredictionParams::validate() const {
+  std::ostringstream err;
+  std::string e;
+  if (!(e = viewing_lines.validate()).empty()) err << "viewing_lines: " << e;
+  else if (!(e = poisson.validate()).empty()) err << "poisson: " << e;
+  else if (!(e = velocity.validate()).empty()) err << "velocity: " << e;
+  else if (!(predicted_weight >= 0)) err << "predicted_weight must be >= 0";
+  else if (!(stereo_override_depth >= 0)) err << "stereo_override_depth must be >= 0";
+  else if (stereo_override_px < 0) err << "stereo_override_px must be >= 0";
+  else if (!(velocity_match_radius > 0)) err << "velocity_match_radius must be > 0";
+  else if (!(visible_radius > 0)) err << "visible_radius must be > 0";
+  else if (!(max_prediction_distance > 0)) err << "max_prediction_distance must be > 0";
+  else if (!(volume_tolerance >= 0)) err << "volume_tolerance must be >= 0";
+  return err.str();
+}
+
+ShapePredictor::ShapePredictor(const ShapePredictionParams& params) : params_(params) {}
+
+void ShapePredictor::reset() {
+  has_previous_ = false;
+  previous_ = Mesh();
+  reference_volume_ = 0.0;
+}
+
+CompletionOutput ShapePredictor::process(const CompletionFrame& frame) {
+  const Clock::time_point t0 = Clock::now();
+  CompletionOutput out;
+  std::ostringstream note;
+  const ShapePredictionParams& P = params_;
+  {
+    const std::string pe = P.validate();
+    if (!pe.empty()) { out.error = "bad parameters: " + pe; return out; }
+    if (!frame.camera.valid()) { out.error = "camera invalid: " + frame.camera.validate(); return out; }
+    if (frame.stereo.normals.size() != frame.stereo.points.size()) { out.error = "stereo normals and points differ in count"; return out; }
+  }
+  // Clean stereo points: finite, unit normals facing the (left) camera.
+  OrientedPoints stereo;
+  std::size_t bad = 0;
+  for (std::size_t i = 0; i < frame.stereo.points.size(); ++i) {
+    const Eigen::Vector3f& p = frame.stereo.points[i];
+    Eigen::Vector3f n = frame.stereo.normals[i];
+    if (!p.allFinite() || !n.allFinite() || n.norm() < 1e-6f || p.z() <= 0.f) { ++bad; continue; }
+    n.normalize();
+    if (n.dot(p) > 0.f) n = -n;
+    stereo.points.push_back(p);
+    stereo.normals.push_back(n);
+    stereo.weights.push_back(frame.stereo.weights.empty() ? 1.f : frame.stereo.weights[i]);
+  }
+  if (bad) note << bad << " stereo points with NaN/zero normal dropped; ";
+  out.stereo_points = stereo.size();
+
+  // Prediction: the previous closed mesh advected to this stamp.
+  Mesh predicted;
+  bool have_prediction = false;
+  if (has_previous_) {
+    const double dt = frame.stamp - previous_stamp_;
+    if (!(dt > 0.0)) {
+      note << "stamp " << frame.stamp << " not after the previous " << previous_stamp_ << ": prediction reset; ";
+      reset();
+    } else if (P.use_prediction || stereo.size() < P.min_stereo_points) {
+      predicted = previous_;
+      for (std::size_t i = 0; i < predicted.positions.size(); ++i) predicted.positions[i] += static_cast<float>(dt) * predicted.velocities[i];
+      computeVertexNormals(&predicted);
+      predicted.visible.assign(predicted.positions.size(), 0);
+      have_prediction = true;
+    }
+  }
+  auto publishPrediction = [&](const std::string& why) {
+    out.mesh = predicted;
+    out.predicted_only = true;
+    out.volume = signedVolume(out.mesh);
+    note << why << ": published the prediction";
+    out.note = note.str();
+    previous_ = predicted;
+    previous_stamp_ = frame.stamp;
+    out.ms_total = msSince(t0);
+    return out;
+  };
+  if (stereo.size() < P.min_stereo_points) {
+    std::ostringstream why;
+    why << "stereo missing (" << stereo.size() << " points, need " << P.min_stereo_points << ")";
+    if (have_prediction) return publishPrediction(why.str());
+    out.error = why.str() + " and no previous shape to predict from";
+    return out;
+  }
+  if (have_prediction && P.use_prediction) {
+    const MeshDistance md(predicted);
+    std::vector<double> d;
+    const std::size_t step = std::max<std::size_t>(1, stereo.size() / 400);
+    for (std::size_t i = 0; i < stereo.size(); i += step) d.push_back(md.distance(stereo.points[i]));
+    const double med = distanceStats(d).median;
+    if (med > P.max_prediction_distance) {
+      std::ostringstream why;
+      why << "stereo far from the prediction (median " << med << " m > " << P.max_prediction_distance << " m)";
+      return publishPrediction(why.str());
+    }
+  }
+
+  const bool left_ok = usableMask(frame.left_mask, frame.camera);
+  const bool right_ok = usableMask(frame.right_mask, frame.camera);
+  if (!left_ok) note << "left mask missing/empty/wrong size: no viewing lines, no left carving; ";
+  if (!right_ok && P.carve) note << "right mask missing/empty: no right carving; ";
+
+  OrientedPoints points = stereo;
+  if (left_ok && (!have_prediction || P.viewing_lines_every_frame)) {
+    const OrientedPoints vl = viewingLinePoints(frame.left_mask, frame.camera, false, stereo.points, P.viewing_lines);
+    out.viewing_line_points = vl.size();
+    points.append(vl);
+  }
+  if (have_prediction) {
+    // Stereo wins: predicted vertices the left camera would see at or in front of a stereo depth go.
+    const StereoCamera& cam = frame.camera;
+    cv::Mat1f depth(cam.height, cam.width, std::numeric_limits<float>::infinity());
+    for (const auto& p : stereo.points) {
+      const Eigen::Vector2d uv = cam.project(p.cast<double>());
+      const int u = static_cast<int>(std::lround(uv.x())), v = static_cast<int>(std::lround(uv.y()));
+      if (u >= 0 && v >= 0 && u < cam.width && v < cam.height) depth(v, u) = std::min(depth(v, u), p.z());
+    }
+    if (P.stereo_override_px > 0) {
+      cv::erode(depth, depth, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(2 * P.stereo_override_px + 1, 2 * P.stereo_override_px + 1)));
+    }
+    OrientedPoints pred;
+    for (std::size_t i = 0; i < predicted.positions.size(); ++i) {
+      const Eigen::Vector3f& p = predicted.positions[i];
+      if (!p.allFinite() || predicted.normals[i].norm() < 0.5f) continue;
+      const Eigen::Vector2d uv = cam.project(p.cast<double>());
+      const int u = static_cast<int>(std::lround(uv.x())), v = static_cast<int>(std::lround(uv.y()));
+      if (u >= 0 && v >= 0 && u < cam.width && v < cam.height && std::isfinite(depth(v, u)) &&
+          p.z() < depth(v, u) + P.stereo_override_depth) {
+        continue;
+      }
+      pred.points.push_back(p);
+      pred.normals.push_back(predicted.normals[i]);
+      pred.weights.push_back(static_cast<float>(P.predicted_weight));
+    }
+    out.predicted_points = pred.size();
+    out.used_prediction = true;
+    points.append(pred);
+  }
+
+  const Clock::time_point tp = Clock::now();
+  PoissonResult pr = solvePoissonIndicator(points, Eigen::Vector3f::Zero(), P.poisson);
+  out.poisson_iterations = pr.iterations;
+  if (!pr.error.empty()) {
+    out.error = "surface completion failed: " + pr.error;
+    out.note = note.str();
+    return out;
+  }
+  if (P.carve) {
+    if (left_ok) out.carved_nodes += std::max(0L, carveBySilhouette(frame.left_mask, frame.camera, false, 0.f, &pr.indicator));
+    if (right_ok) out.carved_nodes += std::max(0L, carveBySilhouette(frame.right_mask, frame.camera, true, 0.f, &pr.indicator));
+  }
+  float iso = pr.iso;
+  Mesh mesh = extractIsoSurface(pr.indicator, iso);
+  dropSmallComponents(P.min_component_vertices, &mesh);
+  double volume = signedVolume(mesh);
+  if (P.preserve_volume && reference_volume_ > 0.0 && std::abs(volume - reference_volume_) > P.volume_tolerance * reference_volume_) {
+    double achieved = 0.0;
+    iso = isoForVolume(pr.indicator, reference_volume_, 0.02f * iso, std::min(1.9f * iso, 0.98f), 14, &achieved);
+    mesh = extractIsoSurface(pr.indicator, iso);
+    dropSmallComponents(P.min_component_vertices, &mesh);
+    note << "volume " << volume << " -> " << signedVolume(mesh) << " m^3 (reference " << reference_volume_ << ", iso " << pr.iso << " -> " << iso << "); ";
+    volume = signedVolume(mesh);
+  }
+  out.ms_poisson = msSince(tp);
+  if (mesh.empty()) {
+    out.error = "completion gave an empty surface (carved away?)";
+    out.note = note.str();
+    return out;
+  }
+  out.iso = iso;
+  out.volume = volume;
+
+  // Visible flags and measured velocities.
+  const std::size_t n = mesh.positions.size();
+  mesh.visible.assign(n, 0);
+  {
+    const PointIndex stereo_index(stereo.points, allIds(stereo.size()), static_cast<float>(P.visible_radius));
+    for (std::size_t i = 0; i < n; ++i) mesh.visible[i] = stereo_index.nearest(mesh.positions[i]) >= 0;
+  }
+  std::vector<std::uint8_t> measured(n, 0);
+  std::vector<Eigen::Vector3f> measured_v(n, Eigen::Vector3f::Zero());
+  const Mesh& sf = frame.scene_flow;
+  if (sf.hasVelocities()) {
+    std::vector<int> ids;
+    for (std::size_t i = 0; i < sf.positions.size(); ++i) {
+      if ((sf.hasVisibility() && !sf.visible[i]) || !sf.velocities[i].allFinite() || !sf.positions[i].allFinite()) continue;
+      ids.push_back(static_cast<int>(i));
+    }
+    const PointIndex flow_index(sf.positions, ids, static_cast<float>(P.velocity_match_radius));
+    for (std::size_t i = 0; i < n; ++i) {
+      const int j = flow_index.nearest(mesh.positions[i]);
+      if (j < 0) continue;
+      measured[i] = 1;
+      measured_v[i] = sf.velocities[j];
+      ++out.measured_vertices;
+    }
+  } else {
+    note << "no scene-flow velocities this frame; ";
+  }
+  std::vector<Eigen::Vector3f> fallback;
+  if (have_prediction) {
+    fallback.assign(n, Eigen::Vector3f::Zero());
+    const float r = 4.f * pr.indicator.voxel_size;
+    const PointIndex prev_index(predicted.positions, allIds(predicted.positions.size()), r);
+    for (std::size_t i = 0; i < n; ++i) {
+      const int j = prev_index.nearest(mesh.positions[i]);
+      if (j >= 0) fallback[i] = predicted.velocities[j];
+    }
+  }
+  const Clock::time_point tv = Clock::now();
+  out.velocity = completeVelocities(mesh, measured, measured_v, fallback, P.velocity);
+  out.ms_velocity = msSince(tv);
+  if (!out.velocity.error.empty()) {
+    note << "velocity completion failed (" << out.velocity.error << "): fallback velocities; ";
+    mesh.velocities = fallback.empty() ? std::vector<Eigen::Vector3f>(n, Eigen::Vector3f::Zero()) : fallback;
+  } else {
+    mesh.velocities = std::move(out.velocity.velocities);
+    out.velocity.velocities.clear();
+  }
+  if (out.velocity.components_without_measurement > 0) {
+    note << out.velocity.components_without_measurement << " of " << out.velocity.components
+         << " components without measured velocity: " << (out.velocity.used_fallback ? "previous prediction" : "zero") << "; ";
+  }
+  out.mesh = std::move(mesh);
+  if (reference_volume_ <= 0.0) reference_volume_ = out.volume;
+  previous_ = out.mesh;
+  previous_stamp_ = frame.stamp;
+  has_previous_ = true;
+  out.note = note.str();
+  out.ms_total = msSince(t0);
+  return out;
+}
+
+}  // namespace completion
+}  // namespace fiv
