@@ -20,6 +20,9 @@ if(EXISTS ${PROJECT_SOURCE_DIR}/cmake/stages/synthetic.cmake AND
   add_library(fiv_flow_synthetic_eval STATIC src/tools/eval_flow/synthetic_flow_eval.cpp)
   target_link_libraries(fiv_flow_synthetic_eval PUBLIC fiv_core_flow fiv_core_synthetic)
   fiv_add_tool(fiv_eval_scene_flow SOURCES src/tools/eval_flow/eval_scene_flow.cpp LIBS fiv_flow_synthetic_eval)
+  # Drives the nodelet over ROS on the synthetic scene and scores what it publishes.
+  fiv_add_tool(fiv_scene_flow_node_check SOURCES src/tools/eval_flow/scene_flow_node_check.cpp
+               LIBS fiv_core_synthetic)
 endif()
 
 # Accuracy tests on real data (Middlebury) and on the synthetic ground truth.
