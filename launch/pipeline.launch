@@ -23,6 +23,7 @@
   <!-- The player's lockstep ack (any header-stamped topic of the last stage; the writer's is the sink). -->
   <arg name="wait_topic" default="/fiv_video_writer/written"/>
   <arg name="start_topics" default="/stereo/left/image_raw"/>  <!-- need a subscriber before the first pair -->
+  <arg name="start_delay" default="1.0"/>                    <!-- s (wall) before the first pair (live: rosbag play delay) -->
 
   <!-- Stage selection, passed through to the stage launch files (include points below). -->
   <arg name="input" default="stereo"/>                       <!-- stereo | multicam | pointcloud -->
@@ -98,6 +99,7 @@
     <arg name="timeout" value="$(arg timeout)"/>
     <arg name="rate" value="$(arg rate)"/>
     <arg name="start_topics" value="$(arg start_topics)"/>
+    <arg name="start_delay" value="$(arg start_delay)"/>
     <arg name="required" value="$(arg player_required)"/>
   </include>
 

@@ -21,3 +21,29 @@ fiv_add_tool(fiv_lockstep_player SOURCES src/tools/player/lockstep_player.cpp)
 
 fiv_add_nodelet(fiv_video_writer_nodelet CLASS fluid_in_video/VideoWriter
   SOURCES src/nodes/video_writer_nodelet.cpp LIBS fiv_core_bagtools NODE fiv_video_writer)
+
+if(CATKIN_ENABLE_TESTING)
+  # Small bags for the integration tests, made with fiv_make_bag from generated PNG folders.
+  set(FIV_BAGTOOLS_TEST_DATA ${CMAKE_BINARY_DIR}/test_data)
+  add_custom_command(
+    OUTPUT ${FIV_BAGTOOLS_TEST_DATA}/bagtools_small.bag ${FIV_BAGTOOLS_TEST_DATA}/bagtools_small_png.bag
+    COMMAND ${CMAKE_COMMAND} -E make_directory ${FIV_BAGTOOLS_TEST_DATA}
+    COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/test/integration/make_test_bag.py $<TARGET_FILE:fiv_make_bag>
+            ${FIV_BAGTOOLS_TEST_DATA}/bagtools_small.bag 8 2 none
+    COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/test/integration/make_test_bag.py $<TARGET_FILE:fiv_make_bag>
+            ${FIV_BAGTOOLS_TEST_DATA}/bagtools_small_png.bag 8 2 png
+    DEPENDS fiv_make_bag ${PROJECT_SOURCE_DIR}/test/integration/make_test_bag.py
+    COMMENT "bagtools: integration test bags")
+  add_custom_target(bagtools_test_bags
+    DEPENDS ${FIV_BAGTOOLS_TEST_DATA}/bagtools_small.bag ${FIV_BAGTOOLS_TEST_DATA}/bagtools_small_png.bag)
+  if(TARGET tests)
+    add_dependencies(tests bagtools_test_bags fiv_lockstep_player fiv_video_writer_nodelet)
+  endif()
+  set(FIV_BAGTOOLS_IT_DEPS bagtools_test_bags fiv_lockstep_player fiv_video_writer_nodelet)
+  fiv_add_integration_test(test/integration/bagtools_pipeline.test
+    ARGS bag:=${FIV_BAGTOOLS_TEST_DATA}/bagtools_small.bag DEPENDENCIES ${FIV_BAGTOOLS_IT_DEPS})
+  fiv_add_integration_test(test/integration/bagtools_pipeline_compressed.test
+    ARGS bag:=${FIV_BAGTOOLS_TEST_DATA}/bagtools_small_png.bag DEPENDENCIES ${FIV_BAGTOOLS_IT_DEPS})
+  fiv_add_integration_test(test/integration/bagtools_pipeline_live.test
+    ARGS bag:=${FIV_BAGTOOLS_TEST_DATA}/bagtools_small.bag DEPENDENCIES ${FIV_BAGTOOLS_IT_DEPS})
+endif()
