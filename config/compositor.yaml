@@ -30,6 +30,7 @@ smoke_albedo: 0.8           # scattering / extinction
 smoke_rgb: [0.9, 0.9, 0.92] # scattering colour
 smoke_ambient: 0.25         # ambient light fraction
 smoke_step_voxels: 0.5      # [voxels] ray-marching step
+smoke_light_resolution: 64  # [cells per axis, at most] light transmittance volume (cost ~ n^4)
 # --- light (left camera frame: x right, y down, z forward) ---
 light_direction: [0.3, -1.0, -0.3]  # towards the light
 light_rgb: [1.0, 1.0, 1.0]

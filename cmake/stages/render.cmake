@@ -16,11 +16,9 @@ fiv_add_nodelet(fiv_compositor_nodelet
   LIBS fiv_core_render
   NODE compositor_node)
 
-if(EXISTS ${PROJECT_SOURCE_DIR}/src/tools/render_bench/render_bench.cpp)
 fiv_add_tool(fiv_render_bench
   SOURCES ${PROJECT_SOURCE_DIR}/src/tools/render_bench/render_bench.cpp
   LIBS fiv_core_render)
-endif()
 
 fiv_add_unit_test(test_render
   SOURCES

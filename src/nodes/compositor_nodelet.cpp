@@ -99,6 +99,7 @@ CompositorNodeParams loadCompositorParams(const ros::NodeHandle& pnh) {
   r.smoke_rgb = vec3Param(pnh, "smoke_rgb", r.smoke_rgb);
   f("smoke_ambient", &r.smoke_ambient);
   f("smoke_step_voxels", &r.smoke_step_voxels);
+  i("smoke_light_resolution", &r.smoke_light_resolution);
   r.light_direction = vec3Param(pnh, "light_direction", r.light_direction);
   r.light_rgb = vec3Param(pnh, "light_rgb", r.light_rgb);
   return p;
@@ -122,6 +123,7 @@ void applyConfig(const fluid_in_video::CompositorConfig& c, render::CompositorPa
   r->smoke_albedo = float(c.smoke_albedo);
   r->smoke_ambient = float(c.smoke_ambient);
   r->smoke_step_voxels = float(c.smoke_step_voxels);
+  r->smoke_light_resolution = c.smoke_light_resolution;
 }
 
 template <typename T>

@@ -61,6 +61,7 @@ struct CompositorParams {
   Eigen::Vector3f smoke_rgb{0.9f, 0.9f, 0.92f};             // 0..1, scattering colour
   float smoke_ambient = 0.25f;                              // 0..1, ambient light fraction (unshadowed)
   float smoke_step_voxels = 0.5f;                           // voxels, ray-marching step
+  int smoke_light_resolution = 64;                          // cells per axis (at most) of the light transmittance volume
   // --- light (both), in the left camera frame (x right, y down, z forward) ---
   Eigen::Vector3f light_direction{0.3f, -1.f, -0.3f};       // towards the light (normalised internally)
   Eigen::Vector3f light_rgb{1.f, 1.f, 1.f};                 // 0..1 per channel (radiance scale)

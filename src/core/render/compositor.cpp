@@ -36,6 +36,7 @@ std::string CompositorParams::validate() const {
   else if (!(smoke_ambient >= 0.f) || !finite3(smoke_rgb) || (smoke_rgb.array() < 0.f).any())
     e << "smoke_ambient and smoke_rgb must be >= 0";
   else if (!(smoke_step_voxels > 0.f)) e << "smoke_step_voxels must be > 0";
+  else if (smoke_light_resolution < 1) e << "smoke_light_resolution must be >= 1";
   else if (!finite3(light_direction) || light_direction.norm() < 1e-6f) e << "light_direction must be a non-zero vector";
   else if (!finite3(light_rgb) || (light_rgb.array() < 0.f).any()) e << "light_rgb must be >= 0";
   return e.str();
@@ -294,25 +295,30 @@ bool Compositor::Impl::draw(const cv::Mat& frame, const cv::Mat& depth, const St
   const Eigen::Vector3f light_cam = p.light_direction.normalized();
   const Eigen::Vector3f dims = g.dims.cast<float>();
 
-  if (is_smoke) {  // light transmittance volume
-    if (light_dims != g.dims) {
+  if (is_smoke) {  // light transmittance volume, at most smoke_light_resolution cells per axis
+    const float cap = float(p.smoke_light_resolution);
+    const Eigen::Vector3i ldims = (dims / std::max(1.f, dims.maxCoeff() / cap)).array().ceil().cast<int>().cwiseMax(1);
+    if (light_dims != ldims) {
       glActiveTexture(GL_TEXTURE3);
       glBindTexture(GL_TEXTURE_3D, tex_light);
       const float one[4] = {1.f, 1.f, 1.f, 1.f};
       glTexParameterfv(GL_TEXTURE_3D, GL_TEXTURE_BORDER_COLOR, one);
-      glTexImage3D(GL_TEXTURE_3D, 0, GL_R32F, g.dims.x(), g.dims.y(), g.dims.z(), 0, GL_RED, GL_FLOAT, nullptr);
-      light_dims = g.dims;
+      glTexImage3D(GL_TEXTURE_3D, 0, GL_R32F, ldims.x(), ldims.y(), ldims.z(), 0, GL_RED, GL_FLOAT, nullptr);
+      light_dims = ldims;
     }
+    const float step_vox = std::max(1.f, dims.maxCoeff() / float(ldims.maxCoeff()));
     glUseProgram(light);
     Uniforms u{light};
     u.i("uGrid", 2);
     u.v3("uDims", dims);
+    u.v3("uLDims", ldims.cast<float>());
     u.v3("uDirVox", (c2g * light_cam).normalized());
+    u.f("uStepVox", step_vox);
     u.f("uExt", p.smoke_extinction);
     u.f("uVoxel", g.voxel_size);
-    u.i("uMaxSteps", static_cast<int>(std::ceil(dims.norm() + 4.f)));
+    u.i("uMaxSteps", static_cast<int>(std::ceil((dims.norm() + 4.f) / step_vox)));
     glBindImageTexture(0, tex_light, 0, GL_TRUE, 0, GL_WRITE_ONLY, GL_R32F);
-    glDispatchCompute((g.dims.x() + 3) / 4, (g.dims.y() + 3) / 4, (g.dims.z() + 3) / 4);
+    glDispatchCompute((ldims.x() + 3) / 4, (ldims.y() + 3) / 4, (ldims.z() + 3) / 4);
     glMemoryBarrier(GL_TEXTURE_FETCH_BARRIER_BIT);
     glActiveTexture(GL_TEXTURE3);
     glBindTexture(GL_TEXTURE_3D, tex_light);

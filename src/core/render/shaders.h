@@ -286,26 +286,30 @@ void main() {
 }
 )GLSL";
 
-// Light transmittance at every voxel centre towards a directional light (one thread a voxel).
+// Light transmittance towards a directional light at the centres of a light volume of at most
+// smoke_light_resolution^3 cells spanning the grid (one thread a cell).
 constexpr const char* kLightCompute = R"GLSL(#version 430 core
 layout(local_size_x = 4, local_size_y = 4, local_size_z = 4) in;
 layout(r32f, binding = 0) writeonly uniform image3D uOut;
 uniform sampler3D uGrid;
-uniform vec3 uDims;
+uniform vec3 uDims;     // grid voxels per axis
+uniform vec3 uLDims;    // light cells per axis
 uniform vec3 uDirVox;   // unit direction towards the light, voxel index space
+uniform float uStepVox; // march step, voxels
 uniform float uExt;     // extinction per unit density
 uniform float uVoxel;   // m
 uniform int uMaxSteps;
 void main() {
   ivec3 id = ivec3(gl_GlobalInvocationID);
-  if (any(greaterThanEqual(id, ivec3(uDims)))) return;
+  if (any(greaterThanEqual(id, ivec3(uLDims)))) return;
+  vec3 q0 = (vec3(id) + vec3(0.5)) * (uDims / uLDims) - vec3(0.5);  // grid voxel coordinates
   float tau = 0.0;
   for (int k = 0; k < uMaxSteps; ++k) {
-    vec3 q = vec3(id) + (float(k) + 0.5) * uDirVox;
+    vec3 q = q0 + (float(k) + 0.5) * uStepVox * uDirVox;
     if (any(lessThan(q, vec3(-1.0))) || any(greaterThan(q, uDims))) break;
     tau += max(textureLod(uGrid, (q + vec3(0.5)) / uDims, 0.0).r, 0.0);
   }
-  imageStore(uOut, id, vec4(exp(-tau * uExt * uVoxel)));
+  imageStore(uOut, id, vec4(exp(-tau * uStepVox * uExt * uVoxel)));
 }
 )GLSL";
 
