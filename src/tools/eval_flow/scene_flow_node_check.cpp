@@ -37,7 +37,9 @@ int main(int argc, char** argv) {
   }
   ros::NodeHandle nh;
   ros::param::set("/scene_flow/difference", difference);
-  ros::param::set("/scene_flow/flush_timeout", 0.5);
+  // Forward mode publishes frame t when t+1 arrives; rendering a pair here can take longer than
+  // the default flush timeout under load, which would flush frames unmeasured.
+  ros::param::set("/scene_flow/flush_timeout", 3.0);
   nodelet::Loader loader;
   if (!loader.load("/scene_flow", "fluid_in_video/SceneFlowNodelet", nodelet::M_string(), nodelet::V_string())) {
     std::fprintf(stderr, "could not load fluid_in_video/SceneFlowNodelet\n");
@@ -105,7 +107,7 @@ int main(int argc, char** argv) {
     while (expect > 0 && !received.count(expect) && ros::WallTime::now() < until) ros::WallDuration(0.01).sleep();
   }
   // Forward mode: the last frame arrives by the flush timeout.
-  const ros::WallTime until = ros::WallTime::now() + ros::WallDuration(3.0);
+  const ros::WallTime until = ros::WallTime::now() + ros::WallDuration(6.0);
   while (!received.count(sent.back()) && ros::WallTime::now() < until) ros::WallDuration(0.01).sleep();
 
   std::vector<double> err;
