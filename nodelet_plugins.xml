@@ -5,6 +5,11 @@
       <description>Writes every image it receives to an mp4 (ffmpeg libx264 or cv::VideoWriter mp4v) and acknowledges each frame on ~written.</description>
     </class>
   </library>
+  <library path="lib/libfiv_completion_nodelet">
+    <class name="fluid_in_video/CompletionNodelet" type="fluid_in_video::CompletionNodelet" base_class_type="nodelet::Nodelet">
+      <description>Completion (paper 3.4, 4.2, 4.3): screened Poisson completion of the visible surface with viewing-line points, shape prediction (advect, merge, carve by both silhouettes), velocity completion; publishes the closed /fiv/object_mesh with velocities and /fiv/markers/completion.</description>
+    </class>
+  </library>
   <library path="lib/libfiv_scene_flow_nodelet">
     <class name="fluid_in_video/SceneFlowNodelet" type="fluid_in_video::SceneFlowNodelet" base_class_type="nodelet::Nodelet">
       <description>Partial scene flow (paper 4.1): optical flow per camera on the segmented images, lifted to vertex velocities of /fiv/visible_mesh with the depth maps; publishes /fiv/{left,right}/flow and /fiv/scene_flow.</description>

@@ -17,3 +17,6 @@ if(FIV_ONLY_STAGES STREQUAL "" OR "synthetic" IN_LIST FIV_ONLY_STAGES)
   target_link_libraries(fiv_completion_eval fiv_core_synthetic)
   target_compile_definitions(fiv_completion_eval PRIVATE FIV_HAVE_SYNTHETIC)
 endif()
+
+fiv_add_nodelet(fiv_completion_nodelet CLASS fluid_in_video/CompletionNodelet
+  SOURCES src/nodes/completion_nodelet.cpp LIBS fiv_core_completion NODE completion_node)

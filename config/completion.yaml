@@ -1,0 +1,43 @@
+# Completion stage (CompletionNodelet), paper §3.4 / §4.2 / §4.3. Units in the comments;
+# the defaults are the core structs' defaults (docs/completion.md explains each).
+input: scene_flow               # scene_flow | visible_mesh | points (PointCloud2 with normals)
+queue_size: 10                  # frames in the ExactTime synchroniser
+max_frame_gap: 2.0              # s: a larger stamp gap (or a jump back) restarts from stereo only
+marker_stride: 20               # every n-th vertex gets a velocity arrow
+marker_scale: 0.2               # s: arrow length = velocity * this (m)
+
+# Screened Poisson surface completion on a regular grid
+resolution: 72                  # cells along the longest side of the solve domain
+padding: 0.15                   # domain margin, fraction of the points' extent
+hidden_depth: 0.6               # extra domain depth behind the points, fraction of their extent
+screening: 4.0                  # screening weight alpha
+cg_tolerance: 1.0e-5            # relative CG residual per level
+cg_max_iterations: 400          # per level
+coarse_levels: 2                # coarse-to-fine levels below the finest
+min_points: 20                  # fewer oriented points: error, previous shape kept
+
+# Viewing-line points of the left silhouette (§3.4)
+viewing_line_step: 2            # pixels between sampled contour pixels
+viewing_line_depth_fraction: 0.8  # line length behind the contour, fraction of the local silhouette half-width
+viewing_line_max_samples: 24    # points per line at most
+viewing_line_weight: 1.0        # relative to a stereo point
+viewing_lines_every_frame: false  # also when a prediction exists
+
+# Shape prediction (§4.3)
+use_prediction: true
+carve: true                     # by the left and right silhouettes
+predicted_weight: 0.5           # advected vertex relative to a stereo point
+stereo_override_depth: 0.03     # m: predicted vertices in front of stereo depth + this are replaced by stereo
+stereo_override_px: 2           # pixels: stereo search window around a predicted vertex
+visible_radius: 0.02            # m: vertices within this of a stereo point are flagged visible
+min_stereo_points: 50           # fewer: stereo missing, prediction published
+max_prediction_distance: 0.08   # m: median stereo-to-prediction distance above this: prediction published
+min_component_vertices: 30      # smaller components are dropped
+preserve_volume: false          # keep the enclosed volume near the first frame's (paper §8)
+volume_tolerance: 0.02          # relative
+
+# Velocity completion (§4.2)
+velocity_match_radius: 0.02     # m: nearest measured scene-flow vertex within this gives the velocity
+velocity_laplacian_weight: 1.0e-4  # regulariser weight relative to the rigidity term
+velocity_tolerance: 1.0e-8      # relative CG residual
+velocity_max_iterations: 2000
