@@ -4,6 +4,7 @@ pkg_check_modules(FIV_MAXFLOW REQUIRED IMPORTED_TARGET maxflow)
 
 fiv_add_core_library(stereo
   SOURCES src/core/stereo/graph_cut_stereo.cpp
+          src/core/stereo/triangulate.cpp
           src/core/stereo/evaluation.cpp
   LIBS PkgConfig::FIV_MAXFLOW)
 

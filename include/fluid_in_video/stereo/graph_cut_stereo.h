@@ -34,10 +34,10 @@ struct GraphCutStereoParams {
   int data_truncation = 40;         // cost units (grey levels for BT), truncation of the data cost
   int census_window = 5;            // pixels, odd, census transform window side
   int census_weight = 3;            // cost units per differing census bit (kCensus / kBTCensus)
-  int smoothness_lambda = 20;       // cost units, smoothness weight per neighbour pair and label step
+  int smoothness_lambda = 15;       // cost units, smoothness weight per neighbour pair and label step
   int smoothness_truncation = 2;    // labels, V = lambda * min(|dp - dq|, truncation)
   int contrast_threshold = 8;       // grey levels: neighbours closer than this in colour ...
-  int contrast_factor = 2;          // ... get lambda * contrast_factor (BVZ's contrast weighting)
+  int contrast_factor = 3;          // ... get lambda * contrast_factor (BVZ's contrast weighting)
   int max_cycles = 4;               // expansion cycles over all labels (stops earlier at convergence)
   bool coarse_to_fine = true;       // solve at half resolution first (when >= 24 labels), then
   int coarse_radius = 2;            // labels: allow [2 min, 2 max] +- this around the coarse 3x3 labels

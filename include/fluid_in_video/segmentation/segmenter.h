@@ -1,0 +1,108 @@
+// Foreground extraction of paper §3.2, per camera (ROS-free). Two back ends behind one
+// interface, fed the empty frames first and then segmenting every frame:
+//  - BackgroundCut (Sun, Zhang, Tang, Shum, ECCV 2006): binary graph cut (libmaxflow) with a
+//    data term mixing the global background GMM and the per-pixel model (foreground: a GMM
+//    learned from the previous frame's confident foreground, mixed with a uniform density),
+//    and a contrast term attenuated by background edges.
+//  - Mog2Segmenter: OpenCV's BackgroundSubtractorMOG2, the baseline.
+// Degenerate input: a wrong type or size gives ok = false and the reason; a frame before
+// finishBackground() is an error as well. An empty result (no foreground) is a valid mask of 0.
+#pragma once
+
+#include "fluid_in_video/segmentation/background_model.h"
+
+#include <opencv2/core.hpp>
+
+#include <memory>
+#include <string>
+
+namespace fiv {
+namespace segmentation {
+
+struct SegmentationResult {
+  bool ok = false;
+  std::string error;
+  cv::Mat1b mask;  // 255 = foreground
+};
+
+class Segmenter {
+ public:
+  virtual ~Segmenter() = default;
+  virtual bool addBackgroundFrame(const cv::Mat& image, std::string* error = nullptr) = 0;
+  virtual bool finishBackground(std::string* error = nullptr) = 0;
+  virtual bool ready() const = 0;
+  virtual SegmentationResult segment(const cv::Mat& image) = 0;  // CV_8UC3
+};
+
+struct BackgroundCutParams {
+  BackgroundModelParams background;
+  double mix_alpha = 0.5;          // weight of the global background GMM in the background likelihood
+  int fg_components = 5;           // components of the foreground GMM
+  int fg_min_pixels = 200;         // fewer confident foreground pixels: uniform foreground density
+  double fg_uniform_weight = 0.2;  // weight of the uniform density in the foreground likelihood
+  double lambda = 8.0;             // contrast term weight (units of -log likelihood)
+  double attenuation_k = 5.0;      // Sun et al.'s K: background-edge attenuation strength
+  double attenuation_sigma_z = 10.0;  // grey levels: Sun et al.'s sigma_z (hysteresis of the attenuation)
+  int min_blob_area = 30;          // pixels: smaller foreground components are removed (0 = keep)
+  std::string validate() const;
+};
+
+class BackgroundCut : public Segmenter {
+ public:
+  explicit BackgroundCut(const BackgroundCutParams& params = BackgroundCutParams());
+  bool addBackgroundFrame(const cv::Mat& image, std::string* error = nullptr) override;
+  bool finishBackground(std::string* error = nullptr) override;
+  bool ready() const override { return model_.ready(); }
+  SegmentationResult segment(const cv::Mat& image) override;
+  const BackgroundModel& model() const { return model_; }
+
+ private:
+  BackgroundCutParams params_;
+  BackgroundModel model_;
+  ColorGmm fg_gmm_;
+  cv::Mat mean8_;
+};
+
+struct Mog2Params {
+  int history = 500;            // frames
+  double var_threshold = 16.0;  // squared Mahalanobis distance
+  double learning_rate = 0.0;   // after the background frames (0 = frozen model, -1 = automatic)
+  int open_size = 3;            // pixels, morphological opening of the mask (0 = off)
+  int min_blob_area = 30;       // pixels (0 = keep every component)
+  std::string validate() const;
+};
+
+class Mog2Segmenter : public Segmenter {
+ public:
+  explicit Mog2Segmenter(const Mog2Params& params = Mog2Params());
+  ~Mog2Segmenter() override;
+  bool addBackgroundFrame(const cv::Mat& image, std::string* error = nullptr) override;
+  bool finishBackground(std::string* error = nullptr) override;
+  bool ready() const override { return ready_; }
+  SegmentationResult segment(const cv::Mat& image) override;
+
+ private:
+  struct Impl;
+  Mog2Params params_;
+  std::unique_ptr<Impl> impl_;
+  bool ready_ = false;
+  cv::Size size_;
+};
+
+// "background_cut" or "mog2"; nullptr for an unknown name.
+std::unique_ptr<Segmenter> makeSegmenter(const std::string& backend, const BackgroundCutParams& bc,
+                                         const Mog2Params& mog2);
+
+// Removes 8-connected foreground components smaller than min_area pixels (in place).
+void removeSmallBlobs(cv::Mat1b* mask, int min_area);
+
+// Scores of a mask against ground truth (both 255 = foreground).
+struct MaskScore {
+  double iou = 0;          // |A and B| / |A or B| (1 when both are empty)
+  double error_rate = 0;   // fraction of pixels labelled differently
+  double boundary_f = 0;   // boundary F-measure with a tolerance of `tolerance` pixels
+};
+MaskScore scoreMask(const cv::Mat1b& mask, const cv::Mat1b& truth, int tolerance = 2);
+
+}  // namespace segmentation
+}  // namespace fiv

@@ -1,0 +1,156 @@
+#include "fluid_in_video/segmentation/background_model.h"
+
+#include <opencv2/ml.hpp>
+
+#include <cmath>
+#include <limits>
+#include <sstream>
+
+namespace fiv {
+namespace segmentation {
+
+bool ColorGmm::fit(const cv::Mat& samples_in, int components, std::string* error) {
+  cv::Mat samples = samples_in.reshape(1, static_cast<int>(samples_in.total() * samples_in.channels() / 3));
+  samples.convertTo(samples, CV_64F);
+  if (samples.rows < 4 * components || samples.cols != 3) {
+    if (error) *error = "too few colour samples for the GMM";
+    return false;
+  }
+  auto em = cv::ml::EM::create();
+  em->setClustersNumber(components);
+  em->setCovarianceMatrixType(cv::ml::EM::COV_MAT_GENERIC);
+  em->setTermCriteria(cv::TermCriteria(cv::TermCriteria::COUNT + cv::TermCriteria::EPS, 50, 1e-3));
+  bool ok = false;
+  try {
+    ok = em->trainEM(samples);
+  } catch (const cv::Exception& e) {
+    if (error) *error = std::string("EM failed: ") + e.what();
+    return false;
+  }
+  if (!ok) {
+    if (error) *error = "EM did not converge";
+    return false;
+  }
+  const cv::Mat weights = em->getWeights();
+  const cv::Mat means = em->getMeans();
+  std::vector<cv::Mat> covs;
+  em->getCovs(covs);
+  const int k = weights.cols;
+  std::vector<cv::Matx33d> inv(k);
+  std::vector<double> lognorm(k);
+  for (int j = 0; j < k; ++j) {
+    cv::Matx33d c;
+    covs[j].convertTo(cv::Mat(c), CV_64F);
+    for (int q = 0; q < 3; ++q) c(q, q) += 4.0;  // >= 2 grey levels of spread: no degenerate component
+    inv[j] = c.inv();
+    lognorm[j] = std::log(std::max(weights.at<double>(0, j), 1e-12)) - 0.5 * std::log(cv::determinant(c)) -
+                 1.5 * std::log(2 * M_PI);
+  }
+  table_.assign(32 * 32 * 32, 0.f);
+  for (int a = 0; a < 32; ++a)
+    for (int b = 0; b < 32; ++b)
+      for (int c = 0; c < 32; ++c) {
+        const cv::Vec3d x(a * 8 + 3.5, b * 8 + 3.5, c * 8 + 3.5);
+        double best = -std::numeric_limits<double>::infinity();
+        std::vector<double> terms(k);
+        for (int j = 0; j < k; ++j) {
+          const cv::Vec3d d = x - cv::Vec3d(means.at<double>(j, 0), means.at<double>(j, 1), means.at<double>(j, 2));
+          terms[j] = lognorm[j] - 0.5 * d.dot(inv[j] * d);
+          best = std::max(best, terms[j]);
+        }
+        double s = 0;
+        for (double t : terms) s += std::exp(t - best);
+        table_[a << 10 | b << 5 | c] = static_cast<float>(-(best + std::log(s)));
+      }
+  return true;
+}
+
+std::string BackgroundModelParams::validate() const {
+  std::ostringstream s;
+  if (gmm_components < 1 || gmm_components > 32) s << "gmm_components must be in [1, 32]";
+  else if (gmm_samples < 100) s << "gmm_samples must be >= 100";
+  else if (!(min_sigma > 0)) s << "min_sigma must be > 0";
+  return s.str();
+}
+
+BackgroundModel::BackgroundModel(const BackgroundModelParams& params) : params_(params) {}
+
+bool BackgroundModel::addFrame(const cv::Mat& image, std::string* error) {
+  if (image.type() != CV_8UC3 || image.empty()) {
+    if (error) *error = "background frame must be a non-empty CV_8UC3 image";
+    return false;
+  }
+  if (!frames_.empty() && image.size() != frames_[0].size()) {
+    if (error) *error = "background frame size differs from the first one";
+    return false;
+  }
+  frames_.push_back(image.clone());
+  ready_ = false;
+  return true;
+}
+
+bool BackgroundModel::finalize(std::string* error) {
+  const std::string perr = params_.validate();
+  if (!perr.empty()) {
+    if (error) *error = "invalid parameters: " + perr;
+    return false;
+  }
+  if (frames_.empty()) {
+    if (error) *error = "no background frames";
+    return false;
+  }
+  const cv::Size size = frames_[0].size();
+  cv::Mat3f sum(size, cv::Vec3f(0, 0, 0)), sum2(size, cv::Vec3f(0, 0, 0));
+  for (const cv::Mat& f : frames_) {
+    cv::Mat3f ff;
+    f.convertTo(ff, CV_32FC3);
+    sum += ff;
+    sum2 += ff.mul(ff);
+  }
+  const float n = static_cast<float>(frames_.size());
+  mean_ = sum / n;
+  sigma_ = cv::Mat3f(size);
+  log_norm_ = cv::Mat3f(size);
+  const float floor = static_cast<float>(params_.min_sigma);
+  for (int y = 0; y < size.height; ++y)
+    for (int x = 0; x < size.width; ++x)
+      for (int c = 0; c < 3; ++c) {
+        const float m = mean_(y, x)[c];
+        const float var = std::max(0.f, sum2(y, x)[c] / n - m * m);
+        const float s = std::max(floor, std::sqrt(var));
+        sigma_(y, x)[c] = s;
+        log_norm_(y, x)[c] = std::log(s * std::sqrt(2.f * static_cast<float>(M_PI)));
+      }
+  // Global GMM from a deterministic sample of all frames.
+  cv::RNG rng(12345);
+  cv::Mat samples(params_.gmm_samples, 3, CV_64F);
+  for (int i = 0; i < params_.gmm_samples; ++i) {
+    const cv::Mat& f = frames_[rng.uniform(0, static_cast<int>(frames_.size()))];
+    const cv::Vec3b c = f.at<cv::Vec3b>(rng.uniform(0, size.height), rng.uniform(0, size.width));
+    for (int k = 0; k < 3; ++k) samples.at<double>(i, k) = c[k];
+  }
+  if (!gmm_.fit(samples, params_.gmm_components, error)) return false;
+  ready_ = true;
+  return true;
+}
+
+cv::Mat BackgroundModel::meanImage() const {
+  cv::Mat out;
+  mean_.convertTo(out, CV_8UC3);
+  return out;
+}
+
+float BackgroundModel::pixelNegLogLikelihood(int x, int y, const cv::Vec3b& c) const {
+  const cv::Vec3f& m = mean_(y, x);
+  const cv::Vec3f& s = sigma_(y, x);
+  const cv::Vec3f& ln = log_norm_(y, x);
+  float e = 0;
+  for (int k = 0; k < 3; ++k) {
+    const float d = (c[k] - m[k]) / s[k];
+    e += 0.5f * d * d + ln[k];
+  }
+  return e;
+}
+
+}  // namespace segmentation
+}  // namespace fiv
