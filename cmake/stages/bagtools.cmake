@@ -47,3 +47,9 @@ if(CATKIN_ENABLE_TESTING)
   fiv_add_integration_test(test/integration/bagtools_pipeline_live.test
     ARGS bag:=${FIV_BAGTOOLS_TEST_DATA}/bagtools_small.bag DEPENDENCIES ${FIV_BAGTOOLS_IT_DEPS})
 endif()
+
+fiv_add_unit_test(test_bagtools SOURCES
+  test/unit/bagtools/test_calibration.cpp
+  test/unit/bagtools/test_video_io.cpp
+  test/unit/bagtools/test_bag_maker.cpp
+  LIBS fiv_bagmaker fiv_core_bagtools)
