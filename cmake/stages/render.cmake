@@ -32,3 +32,7 @@ if(FIV_ONLY_STAGES STREQUAL "" OR "synthetic" IN_LIST FIV_ONLY_STAGES)
     SOURCES ${PROJECT_SOURCE_DIR}/src/tools/render_bench/render_demo.cpp
     LIBS fiv_core_render fiv_core_synthetic)
 endif()
+
+# The nodelet in its own manager (rostest, python checker).
+fiv_add_integration_test(test/unit/render/compositor_nodelet.test
+  DEPENDENCIES fiv_compositor_nodelet ${PROJECT_NAME}_generate_messages_py)
