@@ -304,7 +304,7 @@ void addTwoObjects(std::vector<Part>* parts) {
   crate.object = true;
   crate.shape = Shape::kBox;
   crate.half = Vector3d(0.27, 0.27, 0.27);
-  crate.joint.pos0 = Vector3d(-0.28, 2.45, 0.56);
+  crate.joint.pos0 = Vector3d(-0.28, 2.35, 0.56);
   crate.joint.dir_a = Vector3d::UnitX();
   crate.joint.wave_a = linear(0.12);
   crate.joint.dir_b = Vector3d::UnitZ();
@@ -321,8 +321,8 @@ void addTwoObjects(std::vector<Part>* parts) {
   ball.name = "ball";
   ball.object = true;
   ball.half = Vector3d(0.25, 0.25, 0.23);
-  ball.joint.pos0 = Vector3d(0.15, 1.85, 0.72);
-  ball.joint.dir_a = Vector3d(-1.0, 0.12, 0.0).normalized();
+  ball.joint.pos0 = Vector3d(0.15, 1.6, 0.72);
+  ball.joint.dir_a = Vector3d(-1.0, 0.0, 0.0);  // parallel to the image plane: never reaches the crate
   ball.joint.wave_a = linear(0.55);
   ball.joint.dir_b = Vector3d::UnitZ();
   ball.joint.wave_b = sine(0.08, 2.0 * kPi * 0.7);
@@ -529,7 +529,8 @@ Frame SceneRenderer::render(int index, bool add_noise) const {
               const Vector3d dn = (pn - o).normalized();
               const double dist = (pn - o).norm();
               const Hit hn = m.cast(next, obj_next, o, dn);
-              if (hn.lambda >= dist - (1e-6 + 1e-7 * dist)) fl = cv::Vec2f(static_cast<float>(un - x), static_cast<float>(vn - y));
+              if (hn.lambda >= dist - (1e-6 + 1e-7 * dist))
+                fl = moves ? cv::Vec2f(static_cast<float>(un - x), static_cast<float>(vn - y)) : cv::Vec2f(0.0f, 0.0f);
             }
           }
         } else {
