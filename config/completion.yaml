@@ -38,6 +38,6 @@ volume_tolerance: 0.02          # relative
 
 # Velocity completion (§4.2)
 velocity_match_radius: 0.02     # m: nearest measured scene-flow vertex within this gives the velocity
-velocity_laplacian_weight: 1.0e-4  # regulariser weight relative to the rigidity term
-velocity_tolerance: 1.0e-8      # relative CG residual
+velocity_laplacian_weight: 1.0e-2  # regulariser weight relative to the rigidity term
+velocity_tolerance: 1.0e-6      # relative CG residual
 velocity_max_iterations: 2000

@@ -9,6 +9,7 @@ fiv_add_core_library(completion SOURCES
 fiv_add_unit_test(test_completion SOURCES
   test/unit/completion/test_velocity_completion.cpp
   test/unit/completion/test_surface_completion.cpp
+  test/unit/completion/test_shape_prediction.cpp
   LIBS fiv_core_completion)
 
 fiv_add_tool(fiv_completion_eval SOURCES src/tools/completion/fiv_completion_eval.cpp LIBS fiv_core_completion)

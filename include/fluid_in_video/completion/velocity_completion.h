@@ -24,8 +24,8 @@ namespace fiv {
 namespace completion {
 
 struct VelocityCompletionParams {
-  double laplacian_weight = 1e-4;   // dimensionless, relative to the unit-scale rigidity term
-  double tolerance = 1e-8;          // relative residual |r|/|b| at which CG stops
+  double laplacian_weight = 1e-2;   // dimensionless, relative to the unit-scale rigidity term
+  double tolerance = 1e-6;          // relative residual |r|/|b| at which CG stops
   int max_iterations = 2000;        // CG iterations per component (per call: all components at once)
   bool incomplete_cholesky = true;  // preconditioner: IncompleteCholesky (true) or Jacobi (false)
   std::string validate() const;     // empty when usable

@@ -78,11 +78,13 @@ int runSequence(const std::map<std::string, double>& kv) {
   pp.use_prediction = get(kv, "predict", 1) != 0;
   pp.preserve_volume = get(kv, "volume", 0) != 0;
   pp.poisson.resolution = static_cast<int>(get(kv, "res", pp.poisson.resolution));
+  pp.velocity.laplacian_weight = get(kv, "vlap", pp.velocity.laplacian_weight);
+  pp.velocity.tolerance = get(kv, "vtol", pp.velocity.tolerance);
   ShapePredictor predictor(pp);
   Mesh prev;
   double prev_t = 0;
   std::printf("frame watertight components visible_med_mm hidden_max_mm truth_to_mesh_max_mm volume_l gt_volume_l "
-              "jitter_mm vel_hidden_med_pct vel_hidden_p90_pct points ms\n");
+              "jitter_mm vel_hidden_med_pct vel_hidden_p90_pct points vertices ms ms_poisson ms_velocity cg_its\n");
   std::vector<double> jit, vis_med, hid_max, velerr;
   int watertight = 0, frames = 0;
   for (int i = sp.background_frames; i < scene.numFrames(); ++i) {
@@ -130,9 +132,10 @@ int runSequence(const std::map<std::string, double>& kv) {
     hid_max.push_back(sh.max);
     const double vmed = ve.empty() ? 0 : ve[ve.size() / 2];
     velerr.push_back(vmed);
-    std::printf("%d %d %zu %.2f %.1f %.1f %.3f %.3f %.2f %.1f %.1f %zu %.0f%s%s\n", i, topo.watertight() ? 1 : 0, topo.components,
+    std::printf("%d %d %zu %.2f %.1f %.1f %.3f %.3f %.2f %.1f %.1f %zu %zu %.0f %.0f %.0f %d%s%s\n", i, topo.watertight() ? 1 : 0, topo.components,
                 1e3 * sv.median, 1e3 * sh.max, 1e3 * t2m, 1e3 * out.volume, 1e3 * signedVolume(f.object_mesh), 1e3 * jitter, vmed,
-                ve.empty() ? 0 : ve[ve.size() * 9 / 10], in.stereo.size(), out.ms_total, out.note.empty() ? "" : "  # ",
+                ve.empty() ? 0 : ve[ve.size() * 9 / 10], in.stereo.size(), out.mesh.numVertices(), out.ms_total, out.ms_poisson,
+                out.ms_velocity, out.velocity.iterations, out.note.empty() ? "" : "  # ",
                 out.note.c_str());
     prev = out.mesh;
     prev_t = f.time;

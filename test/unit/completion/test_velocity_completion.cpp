@@ -4,6 +4,8 @@
 #include <Eigen/Geometry>
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 using fiv::Mesh;
 using fiv::completion::completeVelocities;
 using fiv::completion::VelocityCompletionParams;
@@ -117,4 +119,42 @@ TEST(VelocityCompletion, BadInputGivesErrorNotCrash) {
   EXPECT_FALSE(r.error.empty());
   EXPECT_EQ(r.velocities.size(), m.numVertices());
   EXPECT_TRUE(completeVelocities(Mesh(), {}, {}, {}).error.empty());
+}
+
+// Two parts joined at a hinge: the x < 0 half of an elongated ellipsoid translates, the x > 0
+// half also swings about the hinge axis (y, through the centre). Only the camera-facing
+// vertices away from the hinge are measured; the hidden side of each part must follow its own
+// part's motion (the rigidity cost ties hidden vertices to their measured neighbours).
+TEST(VelocityCompletion, HingedPartsKeepTheirOwnMotions) {
+  const Eigen::Vector3f c(0, 0, 2);
+  const Mesh m = fiv::makeEllipsoid(c, Eigen::Vector3f(0.5f, 0.1f, 0.1f), 24, 64);
+  const Eigen::Vector3f t(0.2f, 0, 0), omega(0, 1.5f, 0);
+  std::vector<Eigen::Vector3f> truth(m.numVertices());
+  std::vector<std::uint8_t> measured(m.numVertices(), 0);
+  double peak = 0;
+  for (std::size_t i = 0; i < truth.size(); ++i) {
+    const Eigen::Vector3f r = m.positions[i] - c;
+    truth[i] = r.x() < 0 ? t : Eigen::Vector3f(t + omega.cross(r));
+    peak = std::max(peak, static_cast<double>(truth[i].norm()));
+    measured[i] = r.z() < 0 && std::abs(r.x()) > 0.1f;
+  }
+  const VelocityCompletionResult res = completeVelocities(m, measured, truth, {});
+  ASSERT_TRUE(res.error.empty()) << res.error;
+  EXPECT_TRUE(res.converged);
+  std::vector<double> err_a, err_b;
+  for (std::size_t i = 0; i < truth.size(); ++i) {
+    const float x = m.positions[i].x() - c.x();
+    if (measured[i] || std::abs(x) < 0.15f) continue;
+    (x < 0 ? err_a : err_b).push_back((res.velocities[i] - truth[i]).norm() / peak);
+  }
+  ASSERT_FALSE(err_a.empty());
+  ASSERT_FALSE(err_b.empty());
+  std::sort(err_a.begin(), err_a.end());
+  std::sort(err_b.begin(), err_b.end());
+  std::printf("hinge: hidden median error %.4f (fixed part) %.4f (swinging part) of peak speed; %d CG iterations, residual %.2e\n",
+              err_a[err_a.size() / 2], err_b[err_b.size() / 2], res.iterations, res.residual);
+  // Measured: 5.8 % with the default weight 1e-2 (8.5 % at 1e-4, 4.9 % at 1e-1): the strain at
+  // the hinge spreads into the hidden side; the bound for hidden vertices is 15 %.
+  EXPECT_LT(err_a[err_a.size() / 2], 0.08);
+  EXPECT_LT(err_b[err_b.size() / 2], 0.08);
 }
