@@ -1,12 +1,12 @@
 # Stage segmentation (paper §3.1-3.2): background appearance model, Background Cut, MOG2 baseline.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(FIV_MAXFLOW REQUIRED IMPORTED_TARGET maxflow)
-find_package(OpenCV REQUIRED COMPONENTS ml video)
+find_package(OpenCV REQUIRED COMPONENTS video)
 
 fiv_add_core_library(segmentation
   SOURCES src/core/segmentation/background_model.cpp
           src/core/segmentation/segmenter.cpp
-  LIBS PkgConfig::FIV_MAXFLOW opencv_ml opencv_video)
+  LIBS PkgConfig::FIV_MAXFLOW opencv_video)
 
 # Accuracy against the synthetic ground truth (needs the synthetic stage configured).
 if(FIV_ONLY_STAGES STREQUAL "" OR "synthetic" IN_LIST FIV_ONLY_STAGES)

@@ -8,6 +8,7 @@
 
 #include <cstdio>
 #include <memory>
+#include <vector>
 
 namespace {
 
@@ -19,14 +20,13 @@ struct Stats {
 };
 
 // Runs one back end over a scene, both cameras, and returns per-camera stats.
-void runScene(const std::string& backend, const fiv::synthetic::SceneParams& sp, Stats* left, Stats* right) {
-  fiv::synthetic::SceneRenderer scene(sp);
+void runScene(const std::string& backend, const std::vector<fiv::synthetic::Frame>& frames, Stats* left,
+              Stats* right) {
   BackgroundCutParams bc;
   Mog2Params mog;
   auto seg_l = makeSegmenter(backend, bc, mog), seg_r = makeSegmenter(backend, bc, mog);
   ASSERT_TRUE(seg_l && seg_r);
-  for (int i = 0; i < scene.numFrames(); ++i) {
-    const fiv::synthetic::Frame f = scene.render(i);
+  for (const fiv::synthetic::Frame& f : frames) {
     if (f.background_only) {
       ASSERT_TRUE(seg_l->addBackgroundFrame(f.left_rgb));
       ASSERT_TRUE(seg_r->addBackgroundFrame(f.right_rgb));
@@ -66,9 +66,12 @@ TEST_P(SegmentationSynthetic, BackgroundCutIoUAtLeast095EveryFrame) {
   fiv::synthetic::SceneParams sp;
   sp.scene = GetParam();
   sp.frames = 12;
+  fiv::synthetic::SceneRenderer scene(sp);
+  std::vector<fiv::synthetic::Frame> frames;
+  for (int i = 0; i < scene.numFrames(); ++i) frames.push_back(scene.render(i));
   Stats l, r, ml, mr;
-  runScene("background_cut", sp, &l, &r);
-  runScene("mog2", sp, &ml, &mr);
+  runScene("background_cut", frames, &l, &r);
+  runScene("mog2", frames, &ml, &mr);
   print(sp.scene.c_str(), "background_cut", "left", l);
   print(sp.scene.c_str(), "background_cut", "right", r);
   print(sp.scene.c_str(), "mog2", "left", ml);

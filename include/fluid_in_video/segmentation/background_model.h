@@ -1,6 +1,6 @@
 // Appearance background model of paper §3.1 (per camera, ROS-free): per-pixel colour mean and
 // standard deviation over the empty frames, and a global colour GMM of the background
-// (cv::ml::EM, full covariances) tabulated on a 32^3 colour grid for speed.
+// (k-means++ then EM, full covariances) tabulated on a 32^3 colour grid for speed.
 #pragma once
 
 #include <opencv2/core.hpp>

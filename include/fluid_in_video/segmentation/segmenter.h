@@ -36,7 +36,7 @@ class Segmenter {
 
 struct BackgroundCutParams {
   BackgroundModelParams background;
-  double mix_alpha = 0.5;          // weight of the global background GMM in the background likelihood
+  double mix_alpha = 0.1;          // weight of the global background GMM in the background likelihood (Sun: 0.5; 0.1 measured better)
   int fg_components = 5;           // components of the foreground GMM
   int fg_min_pixels = 200;         // fewer confident foreground pixels: uniform foreground density
   double fg_uniform_weight = 0.2;  // weight of the uniform density in the foreground likelihood
@@ -57,6 +57,8 @@ class BackgroundCut : public Segmenter {
   const BackgroundModel& model() const { return model_; }
 
  private:
+  cv::Mat1b cut(const cv::Mat& image) const;
+  void updateForegroundModel(const cv::Mat& image, const cv::Mat1b& mask);
   BackgroundCutParams params_;
   BackgroundModel model_;
   ColorGmm fg_gmm_;

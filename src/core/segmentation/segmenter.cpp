@@ -131,6 +131,20 @@ SegmentationResult BackgroundCut::segment(const cv::Mat& image) {
     return res;
   }
   if (!checkImage(image, mean8_.size(), &res.error)) return res;
+  // Without a foreground model yet (first frame, or after a frame without foreground), a first
+  // cut with the uniform foreground density seeds the GMM and a second cut uses it.
+  const bool had_model = !fg_gmm_.empty();
+  res.mask = cut(image);
+  updateForegroundModel(image, res.mask);
+  if (!had_model && !fg_gmm_.empty()) {
+    res.mask = cut(image);
+    updateForegroundModel(image, res.mask);
+  }
+  res.ok = true;
+  return res;
+}
+
+cv::Mat1b BackgroundCut::cut(const cv::Mat& image) const {
   const int w = image.cols, h = image.rows, n = w * h;
   const float alpha = static_cast<float>(std::clamp(params_.mix_alpha, 1e-6, 1.0 - 1e-6));
   const float uniform_nll = 3.f * std::log(256.f);
@@ -193,14 +207,18 @@ SegmentationResult BackgroundCut::segment(const cv::Mat& image) {
       }
     }
   g.maxflow();
-  res.mask = cv::Mat1b(h, w, static_cast<uchar>(0));
+  cv::Mat1b mask(h, w, static_cast<uchar>(0));
   for (int i = 0; i < n; ++i)
-    if (g.what_segment(i) == maxflow::Graph<float, float, float>::SINK) res.mask(i / w, i % w) = 255;
-  removeSmallBlobs(&res.mask, params_.min_blob_area);
+    if (g.what_segment(i) == maxflow::Graph<float, float, float>::SINK) mask(i / w, i % w) = 255;
+  removeSmallBlobs(&mask, params_.min_blob_area);
+  return mask;
+}
 
-  // Foreground GMM for the next frame, from the confident foreground (the mask eroded once).
+void BackgroundCut::updateForegroundModel(const cv::Mat& image, const cv::Mat1b& mask) {
+  // Foreground GMM (for the next frame), from the confident foreground: the mask eroded once.
+  const int w = image.cols, h = image.rows;
   cv::Mat1b confident;
-  cv::erode(res.mask, confident, cv::Mat());
+  cv::erode(mask, confident, cv::Mat());
   std::vector<cv::Vec3b> samples;
   for (int y = 0; y < h; ++y)
     for (int x = 0; x < w; ++x)
@@ -218,8 +236,6 @@ SegmentationResult BackgroundCut::segment(const cv::Mat& image) {
   } else {
     fg_gmm_ = ColorGmm();  // nothing reliable: back to the uniform foreground density
   }
-  res.ok = true;
-  return res;
 }
 
 // ------------------------------------------------------------------------------------------
