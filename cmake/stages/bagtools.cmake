@@ -53,3 +53,12 @@ fiv_add_unit_test(test_bagtools SOURCES
   test/unit/bagtools/test_video_io.cpp
   test/unit/bagtools/test_bag_maker.cpp
   LIBS fiv_bagmaker fiv_core_bagtools)
+
+if(CATKIN_ENABLE_TESTING)
+  # The checker publishes fluid_in_video/Mesh from Python: needs the generated Python messages.
+  fiv_add_integration_test(test/integration/read_mesh_from_bag.test
+    DEPENDENCIES ${PROJECT_NAME}_generate_messages_py)
+  if(TARGET tests)
+    add_dependencies(tests ${PROJECT_NAME}_generate_messages_py)
+  endif()
+endif()
