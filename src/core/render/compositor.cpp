@@ -132,12 +132,14 @@ struct Compositor::Impl {
     params2d(tex_frame, GL_LINEAR);
     params2d(tex_depth, GL_NEAREST);
     params2d(tex_out, GL_NEAREST);
+    // The grid is clamped to its border (= background, as VoxelGrid::sample does); the light
+    // volume to its edge cells (a border value would leak unshadowed light into the faces).
     for (GLuint tex : {tex_grid, tex_light}) {
       glBindTexture(GL_TEXTURE_3D, tex);
       glTexParameteri(GL_TEXTURE_3D, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
       glTexParameteri(GL_TEXTURE_3D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
       for (GLenum w : {GL_TEXTURE_WRAP_S, GL_TEXTURE_WRAP_T, GL_TEXTURE_WRAP_R})
-        glTexParameteri(GL_TEXTURE_3D, w, GL_CLAMP_TO_BORDER);
+        glTexParameteri(GL_TEXTURE_3D, w, tex == tex_grid ? GL_CLAMP_TO_BORDER : GL_CLAMP_TO_EDGE);
     }
     const GLenum err = glGetError();
     if (err != GL_NO_ERROR) {
@@ -301,8 +303,6 @@ bool Compositor::Impl::draw(const cv::Mat& frame, const cv::Mat& depth, const St
     if (light_dims != ldims) {
       glActiveTexture(GL_TEXTURE3);
       glBindTexture(GL_TEXTURE_3D, tex_light);
-      const float one[4] = {1.f, 1.f, 1.f, 1.f};
-      glTexParameterfv(GL_TEXTURE_3D, GL_TEXTURE_BORDER_COLOR, one);
       glTexImage3D(GL_TEXTURE_3D, 0, GL_R32F, ldims.x(), ldims.y(), ldims.z(), 0, GL_RED, GL_FLOAT, nullptr);
       light_dims = ldims;
     }

@@ -251,7 +251,7 @@ void main() {
 )GLSL";
 
 constexpr const char* kSmoke = R"GLSL(
-uniform sampler3D uLight;    // R32F light transmittance per voxel, border 1
+uniform sampler3D uLight;    // R32F light transmittance per light cell, clamped to the edge
 uniform float uExt;          // extinction per unit density
 uniform float uAlbedo;
 uniform float uAmbient;

@@ -319,6 +319,43 @@ TEST_F(CompositorTest, UniformSmokeAttenuatesByBeerLambert) {
   EXPECT_GT(lit.at<cv::Vec3b>(3 * kH / 4, kW / 2)[0], 40);
 }
 
+// Single scattering in a uniform smoke box lit from straight above (camera -y), black
+// background: radiance = integral of T_view * sigma * albedo * T_light, with T_light =
+// exp(-sigma * depth below the box's top face). Integrated here finely, compared within 2 %
+// (8-bit output: ~0.7 % at these levels).
+TEST_F(CompositorTest, SingleScatteringMatchesTheIntegral) {
+  cv::Mat black(kH, kW, CV_8UC3, cv::Scalar(0, 0, 0));
+  const cv::Mat1f depth(kH, kW, 3.f);
+  const float voxel = 0.02f, rho = 1.5f, zf = 1.0f, zb = 1.6f, top = -0.3f;
+  const VoxelGrid box = makeGrid({-0.59f, top + voxel / 2, zf + voxel / 2}, {0.59f, 0.43f, zb - voxel / 2}, voxel,
+                                 "density", 0.f, [&](const Eigen::Vector3f&) { return rho; });
+  CompositorParams p;
+  p.smoke_extinction = 1.f;
+  p.smoke_albedo = 0.9f;
+  p.smoke_ambient = 0.f;
+  p.smoke_rgb = Eigen::Vector3f::Ones();
+  p.light_rgb = Eigen::Vector3f::Ones();
+  p.light_direction = Eigen::Vector3f(0.f, -1.f, 0.f);
+  const cv::Mat out = render(black, depth, &box, p);
+  double max_rel = 0;
+  int n = 0;
+  for (int v = kH / 2 - 20; v <= kH / 2 + 40; v += 10)
+    for (int u = kW / 2 - 30; u <= kW / 2 + 30; u += 10) {
+      const Eigen::Vector3d d = pixelRay(camera_, u, v);
+      const double t0 = zf / d.z(), t1 = zb / d.z(), ds = 1e-4;
+      double radiance = 0;
+      for (double t = t0 + ds / 2; t < t1; t += ds) {
+        const double below_top = (d * t).y() - top;
+        radiance += std::exp(-rho * (t - t0)) * rho * p.smoke_albedo * std::exp(-rho * below_top) * ds;
+      }
+      const double got = out.at<cv::Vec3b>(v, u)[1] / 255.0;
+      max_rel = std::max(max_rel, std::abs(got / radiance - 1.0));
+      ++n;
+    }
+  EXPECT_LE(max_rel, 0.02);
+  std::printf("single scattering: max relative error %.4f over %d pixels\n", max_rel, n);
+}
+
 TEST_F(CompositorTest, BadInputIsAnErrorNotACrash) {
   const cv::Mat frame = rampFrame();
   const VoxelGrid ball = makeGrid({-0.5f, -0.5f, 1.5f}, {0.5f, 0.5f, 2.5f}, 0.05f, "level_set", 0.1f,
