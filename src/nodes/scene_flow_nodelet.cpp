@@ -24,6 +24,8 @@
 #include "ros/stage_reporter.h"
 
 #include <cv_bridge/cv_bridge.h>
+#include <dynamic_reconfigure/server.h>
+#include <fluid_in_video/SceneFlowConfig.h>
 #include <fluid_in_video/Mesh.h>
 #include <message_filters/subscriber.h>
 #include <message_filters/sync_policies/exact_time.h>
@@ -133,6 +135,9 @@ class SceneFlowNodelet : public nodelet::Nodelet {
       return;
     }
     reporter_.init(nh, "scene_flow");
+    // dynamic_reconfigure on the private handle; it starts from the parameters already there.
+    reconfigure_ = std::make_unique<dynamic_reconfigure::Server<SceneFlowConfig>>(reconfigure_mutex_, pnh);
+    reconfigure_->setCallback([this](SceneFlowConfig& c, uint32_t level) { configCb(c, level); });
     pub_left_flow_ = nh.advertise<Image>("/fiv/left/flow", 5);
     pub_right_flow_ = nh.advertise<Image>("/fiv/right/flow", 5);
     pub_scene_flow_ = nh.advertise<fluid_in_video::Mesh>("/fiv/scene_flow", 5);
@@ -156,6 +161,33 @@ class SceneFlowNodelet : public nodelet::Nodelet {
                                         /*oneshot=*/true, /*autostart=*/false);
     NODELET_INFO("scene_flow: flow %s, mask_mode %s, %s difference", params_.flow.method.c_str(),
                  params_.flow.mask_mode.c_str(), params_.difference.c_str());
+  }
+
+  // Runtime changes: applied when valid, otherwise logged and the previous values kept.
+  void configCb(SceneFlowConfig& c, uint32_t) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    SceneFlowNodeParams p = params_;
+    p.flow.method = c.flow_method;
+    p.flow.mask_mode = c.mask_mode;
+    p.flow.mask_dilate = c.mask_dilate;
+    p.flow.weight_radius = c.weight_radius;
+    p.flow.fb_sigma = c.fb_sigma;
+    p.flow.fb_max_error = c.fb_max_error;
+    p.flow.vr_iterations = c.vr_iterations;
+    p.scene.use_left = c.use_left;
+    p.scene.use_right = c.use_right;
+    p.scene.depth_tolerance = c.depth_tolerance;
+    p.scene.discontinuity_threshold = c.discontinuity_threshold;
+    p.scene.discontinuity_radius = c.discontinuity_radius;
+    p.scene.min_confidence = c.min_confidence;
+    p.scene.max_camera_disagreement = c.max_camera_disagreement;
+    p.scene.max_speed = c.max_speed;
+    const std::string problem = p.validate();
+    if (!problem.empty()) {
+      NODELET_ERROR("scene_flow: reconfigure rejected (%s); previous values kept", problem.c_str());
+      return;
+    }
+    params_ = p;
   }
 
   // 8-bit image of a camera (a copy: frames outlive their messages), or empty with the reason.
@@ -364,6 +396,8 @@ class SceneFlowNodelet : public nodelet::Nodelet {
   message_filters::Subscriber<Info> sub_left_info_, sub_right_info_;
   std::unique_ptr<message_filters::Synchronizer<Policy>> sync_;
   ros::WallTimer flush_timer_;
+  boost::recursive_mutex reconfigure_mutex_;
+  std::unique_ptr<dynamic_reconfigure::Server<SceneFlowConfig>> reconfigure_;
   std::mutex mutex_;
   std::shared_ptr<Frame> prev_;     // the last frame received
   std::shared_ptr<Frame> pending_;  // forward mode: waiting for its successor

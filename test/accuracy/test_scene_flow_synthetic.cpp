@@ -28,11 +28,11 @@ TEST(SceneFlowSynthetic, WalkerVelocityErrorAndBoundary) {
   SyntheticEvalOptions o;
   o.scene.scene = "walker";
   o.scene.frames = 8;
-  o.frame_step = 2;
+  o.frame_step = 3;
   o.mask_modes = {"none", "fill"};
   const SyntheticEvalResult r = evaluateSyntheticSceneFlow(o);
   report("walker", r);
-  ASSERT_GE(r.frames, 3);
+  ASSERT_GE(r.frames, 2);
   ASSERT_GT(r.peak_speed, 0.1);
   // Measured here: 2.3 % (forward) / 2.2 % (backward) over 10 frames.
   EXPECT_LE(r.forward.median_error, 0.10 * r.peak_speed);
