@@ -138,8 +138,8 @@ vec3 traceLiquid(vec3 o, vec3 d, out float pathLen) {
   pathLen = 0.0;
   int bounces = 0;
   float t = 0.0;
+  float phi = field(o);
   for (int i = 0; i < uMaxTrace; ++i) {
-    float phi = field(o + t * d);
     float tn = t + clamp(-phi * 0.9, uMinStep, uMarchStep);
     vec3 pn = o + tn * d;
     if (pn.z <= uNear) break;
@@ -153,6 +153,7 @@ vec3 traceLiquid(vec3 o, vec3 d, out float pathLen) {
         return resolveHit(o, d, t, tn);
       }
       t = tn;
+      phi = phin;
       continue;
     }
     // Leaves the liquid in (t, tn]: find the surface.
@@ -178,6 +179,7 @@ vec3 traceLiquid(vec3 o, vec3 d, out float pathLen) {
     o = pe - n * uEps;
     d = reflect(d, -n);
     t = 0.0;
+    phi = field(o);
   }
   return traceScene(o + t * d, d);
 }
