@@ -13,3 +13,13 @@ fiv_add_tool(fiv_eval_stereo SOURCES src/tools/eval_stereo/eval_stereo.cpp LIBS 
 fiv_add_unit_test(test_stereo_core
   SOURCES test/unit/stereo/test_graph_cut_stereo.cpp
   LIBS fiv_core_stereo)
+
+fiv_add_unit_test(test_stereo_middlebury
+  SOURCES test/accuracy/test_stereo_middlebury.cpp
+  LIBS fiv_core_stereo)
+
+if(FIV_ONLY_STAGES STREQUAL "" OR "synthetic" IN_LIST FIV_ONLY_STAGES)
+  fiv_add_unit_test(test_stereo_synthetic
+    SOURCES test/accuracy/test_stereo_synthetic.cpp
+    LIBS fiv_core_stereo fiv_core_synthetic)
+endif()
