@@ -1,5 +1,10 @@
 <!-- One library per stage, so that each stage's heavy dependencies load only when used. -->
 <class_libraries>
+  <library path="lib/libfiv_mesh_markers_nodelet">
+    <class name="fluid_in_video/MeshMarkers" type="fiv::MeshMarkersNodelet" base_class_type="nodelet::Nodelet">
+      <description>fluid_in_video/Mesh topics to rviz MarkerArrays on /fiv/markers/NAME (triangles and velocity arrows).</description>
+    </class>
+  </library>
   <library path="lib/libfiv_video_writer_nodelet">
     <class name="fluid_in_video/VideoWriter" type="fiv::VideoWriterNodelet" base_class_type="nodelet::Nodelet">
       <description>Writes every image it receives to an mp4 (ffmpeg libx264 or cv::VideoWriter mp4v) and acknowledges each frame on ~written.</description>

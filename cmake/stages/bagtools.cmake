@@ -62,3 +62,7 @@ if(CATKIN_ENABLE_TESTING)
     add_dependencies(tests ${PROJECT_NAME}_generate_messages_py)
   endif()
 endif()
+
+# Mesh topics -> MarkerArray for rviz (/fiv/markers/<name>).
+fiv_add_nodelet(fiv_mesh_markers_nodelet CLASS fluid_in_video/MeshMarkers
+  SOURCES src/nodes/mesh_markers_nodelet.cpp NODE fiv_mesh_markers)
