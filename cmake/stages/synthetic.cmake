@@ -18,3 +18,6 @@ add_custom_command(
   DEPENDS fiv_synth
   COMMENT "fiv_synth: ground-truth bags of the sample scenes into ${FIV_SYNTH_GT_DIR}")
 add_custom_target(fiv_synthetic_gt DEPENDS ${FIV_SYNTH_GT_DIR}/walker_gt.bag ${FIV_SYNTH_GT_DIR}/two_objects_gt.bag)
+
+# The committed sample bags match the renderer bit for bit and carry the input contract.
+fiv_add_unit_test(test_synthetic_bag SOURCES test/unit/synthetic/test_synthetic_bag.cpp LIBS fiv_core_synthetic fiv_ros)

@@ -195,8 +195,11 @@ int main(int argc, char** argv) {
       }
       in_bag.write("/stereo/left/image_raw", stamp, toImage(lh, "rgb8", f.left_rgb));
       in_bag.write("/stereo/right/image_raw", stamp, toImage(rh, "rgb8", f.right_rgb));
+      // Both camera_info share the left optical frame (the ROS 1 stereo convention: the right
+      // P carries the baseline; image_geometry::StereoCameraModel asserts equal frame ids).
       left_info.header = lh;
       right_info.header = rh;
+      right_info.header.frame_id = left_frame;
       in_bag.write("/stereo/left/camera_info", stamp, left_info);
       in_bag.write("/stereo/right/camera_info", stamp, right_info);
     }
