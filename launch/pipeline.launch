@@ -103,5 +103,8 @@
     <arg name="required" value="$(arg player_required)"/>
   </include>
 
+  <!-- rviz: Mesh topics become MarkerArrays on /fiv/markers/{background_mesh,visible_mesh,object_mesh,fluid_surface}. -->
+  <node if="$(arg gui)" pkg="nodelet" type="nodelet" name="fiv_mesh_markers"
+        args="load fluid_in_video/MeshMarkers $(arg manager)" output="screen"/>
   <include if="$(arg gui)" file="$(find fluid_in_video)/launch/rviz.launch"/>
 </launch>

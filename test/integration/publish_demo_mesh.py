@@ -35,7 +35,7 @@ def main():
     floor = Mesh()
     floor.header.frame_id = "stereo_left_optical"
     floor.positions = [-2, 1.2, 1, 2, 1.2, 1, -2, 1.2, 5, 2, 1.2, 5, -2, -1.5, 5, 2, -1.5, 5]
-    floor.triangles = [0, 2, 1, 1, 2, 3, 2, 4, 3, 3, 4, 5]
+    floor.triangles = [0, 1, 2, 1, 3, 2, 2, 3, 4, 3, 5, 4]
     bg.publish(floor)
     pos, vel, vis, tri = ellipsoid((0.0, 0.3, 2.5), (0.35, 0.7, 0.3))
     rate = rospy.Rate(2)
