@@ -21,3 +21,14 @@ endif()
 
 fiv_add_nodelet(fiv_completion_nodelet CLASS fluid_in_video/CompletionNodelet
   SOURCES src/nodes/completion_nodelet.cpp LIBS fiv_core_completion NODE completion_node)
+
+# Benchmarks: velocity completion and surface completion timings; CGAL's Poisson, measured
+# side by side, lives in the benchmark only (cgal_poisson.cpp, the one file with CGAL headers).
+fiv_add_tool(fiv_completion_bench SOURCES src/tools/completion/fiv_completion_bench.cpp LIBS fiv_core_completion)
+find_package(CGAL QUIET)
+if(CGAL_FOUND)
+  include(CGAL_Eigen3_support)
+  target_sources(fiv_completion_bench PRIVATE src/tools/completion/cgal_poisson.cpp)
+  target_link_libraries(fiv_completion_bench CGAL::CGAL CGAL::Eigen3_support)
+  target_compile_definitions(fiv_completion_bench PRIVATE FIV_HAVE_CGAL)
+endif()
