@@ -393,10 +393,16 @@ struct SceneRenderer::Impl {
     Hit h;
     for (std::size_t i = 0; i < parts.size(); ++i) {
       if (parts[i].object && !with_object) continue;
+      // Bounding-sphere cull (conservative: same hits as without it).
+      const double r = bound_radius[i];
+      const Vector3d oc = poses[i].t - o;
+      const double along = oc.dot(d);
+      if (along < -r || along - r >= h.lambda || (oc - along * d).squaredNorm() > r * r) continue;
       if (intersect(parts[i], poses[i], o, d, &h)) h.part = static_cast<int>(i);
     }
     return h;
   }
+  std::vector<double> bound_radius;  // per part, around its shape frame's origin (m)
 
   Vector3d shade(const Hit& h) const {
     const double lambert = std::max(0.0, h.normal.dot(light));
@@ -448,6 +454,8 @@ SceneRenderer::SceneRenderer(const SceneParams& params) : impl_(new Impl) {
   addBackground(&m.parts);
   if (params.scene == "walker") addWalker(&m.parts);
   else addTwoObjects(&m.parts);
+  for (const Part& part : m.parts)
+    m.bound_radius.push_back((part.shape == Shape::kBox ? part.half.norm() : part.half.maxCoeff()) * (1.0 + 1e-9) + 1e-9);
   for (const Part& part : m.parts) {
     if (part.object) continue;
     const Eigen::Vector3f h = part.half.cast<float>();
