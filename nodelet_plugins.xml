@@ -1,5 +1,18 @@
 <!-- One library per stage, so that each stage's heavy dependencies load only when used. -->
 <class_libraries>
+  <library path="lib/libfiv_segmentation_nodelet">
+    <class name="fluid_in_video/SegmentationNodelet" type="fluid_in_video::SegmentationNodelet" base_class_type="nodelet::Nodelet">
+      <description>Segmentation (paper 3.1-3.2): per-camera background model from the first background_frames pairs, then Background Cut (or MOG2) masks on /fiv/left/mask and /fiv/right/mask.</description>
+    </class>
+  </library>
+  <library path="lib/libfiv_stereo_nodelet">
+    <class name="fluid_in_video/StereoNodelet" type="fluid_in_video::StereoNodelet" base_class_type="nodelet::Nodelet">
+      <description>Graph-cut stereo (paper 3.3) on the foreground, background geometry once; publishes /fiv/disparity, /fiv/depth, /fiv/points, /fiv/visible_mesh, /fiv/background/{disparity,mesh}.</description>
+    </class>
+    <class name="fluid_in_video/SgbmAdapterNodelet" type="fluid_in_video::SgbmAdapterNodelet" base_class_type="nodelet::Nodelet">
+      <description>Masks stereo_image_proc's SGBM disparity (/fiv/sgbm/disparity) and publishes the same outputs as fluid_in_video/StereoNodelet with the same triangulation code.</description>
+    </class>
+  </library>
   <library path="lib/libfiv_mesh_markers_nodelet">
     <class name="fluid_in_video/MeshMarkers" type="fiv::MeshMarkersNodelet" base_class_type="nodelet::Nodelet">
       <description>fluid_in_video/Mesh topics to rviz MarkerArrays on /fiv/markers/NAME (triangles and velocity arrows).</description>

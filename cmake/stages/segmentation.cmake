@@ -14,3 +14,8 @@ if(FIV_ONLY_STAGES STREQUAL "" OR "synthetic" IN_LIST FIV_ONLY_STAGES)
     SOURCES test/accuracy/test_segmentation_synthetic.cpp
     LIBS fiv_core_segmentation fiv_core_synthetic)
 endif()
+
+fiv_add_nodelet(fiv_segmentation_nodelet CLASS fluid_in_video/SegmentationNodelet
+  SOURCES src/nodes/segmentation_nodelet.cpp
+  LIBS fiv_core_segmentation
+  NODE segmentation_node)

@@ -1,0 +1,27 @@
+# fluid_in_video/StereoNodelet and SgbmAdapterNodelet (private parameters). Defaults = the core structs'.
+background_frames: 5           # leading pairs of the empty scene (background geometry from their mean)
+queue_size: 10                 # synchroniser queue, pairs
+approximate_sync: false        # graph cut only; a pair has identical stamps
+background_margin: 1.5         # px: foreground disparity >= background disparity - margin
+publish_markers: true          # /fiv/markers/stereo
+# Graph cut (alpha expansion)
+min_disparity: 0               # px, smallest label
+max_disparity: 64              # px, largest label
+data_term: bt_census           # bt | census | bt_census
+data_truncation: 40            # cost units, truncation of the data cost
+census_window: 5               # px, census window side (3, 5, 7)
+census_weight: 3               # cost units per differing census bit
+smoothness_lambda: 15          # cost units per label step and neighbour pair
+smoothness_truncation: 2       # labels, truncated-linear smoothness (1 = Potts)
+contrast_threshold: 8          # grey levels: closer neighbours get lambda * contrast_factor
+contrast_factor: 3
+max_cycles: 4                  # expansion cycles (stops earlier at convergence)
+coarse_to_fine: true           # half-resolution solve first when >= 24 labels
+coarse_radius: 2               # labels around the coarse solution
+subpixel: true                 # parabola fit of a 5x5 SAD
+filter_iterations: 4           # iterated 3x3 filter (paper 3.3), 0 = off
+filter_max_diff: 3.0           # labels: neighbours this far apart never mix
+# Triangulation
+max_disparity_jump: 1.0        # px: no triangle across a larger disparity difference
+min_depth: 0.05                # m
+max_depth: 100.0               # m

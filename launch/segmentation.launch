@@ -1,0 +1,20 @@
+<!-- Segmentation (paper 3.1-3.2). Loads fluid_in_video/SegmentationNodelet into `manager`
+     (or its own manager with standalone:=true). Back end: method (alias segmentation) =
+     background_cut | mog2. Parameters: config/segmentation.yaml, overridable by the args below.
+       roslaunch fluid_in_video segmentation.launch standalone:=true segmentation:=mog2 -->
+<launch>
+  <arg name="manager" default="fiv_manager"/>
+  <arg name="standalone" default="false"/>
+  <arg name="segmentation" default="background_cut"/>           <!-- background_cut | mog2 -->
+  <arg name="method" default="$(arg segmentation)"/>            <!-- same, the pipeline's name -->
+  <arg name="background_frames" default="5"/>                   <!-- leading pairs of the empty scene -->
+  <arg name="respawn" default="false"/>
+
+  <node if="$(arg standalone)" pkg="nodelet" type="nodelet" name="$(arg manager)" args="manager" output="screen"/>
+  <node pkg="nodelet" type="nodelet" name="segmentation" args="load fluid_in_video/SegmentationNodelet $(arg manager)"
+        output="screen" respawn="$(arg respawn)">
+    <rosparam command="load" file="$(find fluid_in_video)/config/segmentation.yaml"/>
+    <param name="backend" value="$(arg method)"/>
+    <param name="background_frames" value="$(arg background_frames)"/>
+  </node>
+</launch>

@@ -1,0 +1,67 @@
+<!-- Stereo (paper 3.3). method (alias stereo) = graphcut | sgbm:
+       graphcut: fluid_in_video/StereoNodelet (our alpha-expansion graph cut on the foreground).
+       sgbm:     stereo_image_proc/disparity (OpenCV SGBM, stock nodelet) on mono versions of the
+                 rectified images (image_proc/debayer turns rgb8 into mono8), and
+                 fluid_in_video/SgbmAdapterNodelet, which masks it by /fiv/left/mask and builds
+                 the same /fiv/disparity, depth, points, visible_mesh, background topics.
+     Parameters: config/stereo.yaml (both back ends; the stock nodelet's SGBM settings too).
+       roslaunch fluid_in_video stereo.launch standalone:=true stereo:=sgbm -->
+<launch>
+  <arg name="manager" default="fiv_manager"/>
+  <arg name="standalone" default="false"/>
+  <arg name="stereo" default="graphcut"/>                       <!-- graphcut | sgbm -->
+  <arg name="method" default="$(arg stereo)"/>                  <!-- same, the pipeline's name -->
+  <arg name="background_frames" default="5"/>                   <!-- leading pairs of the empty scene -->
+  <arg name="max_disparity" default="64"/>                      <!-- pixels, largest disparity searched -->
+  <arg name="respawn" default="false"/>
+
+  <node if="$(arg standalone)" pkg="nodelet" type="nodelet" name="$(arg manager)" args="manager" output="screen"/>
+
+  <group if="$(eval method == 'graphcut')">
+    <node pkg="nodelet" type="nodelet" name="stereo" args="load fluid_in_video/StereoNodelet $(arg manager)"
+          output="screen" respawn="$(arg respawn)">
+      <rosparam command="load" file="$(find fluid_in_video)/config/stereo.yaml"/>
+      <param name="background_frames" value="$(arg background_frames)"/>
+      <param name="max_disparity" value="$(arg max_disparity)"/>
+    </node>
+  </group>
+
+  <group if="$(eval method == 'sgbm')">
+    <node pkg="nodelet" type="nodelet" name="sgbm_mono_left" args="load image_proc/debayer $(arg manager)" output="screen">
+      <remap from="image_raw" to="/stereo/left/image_rect_color"/>
+      <remap from="image_mono" to="/fiv/sgbm/left/image_rect"/>
+      <remap from="image_color" to="/fiv/sgbm/left/image_rect_color_unused"/>
+    </node>
+    <node pkg="nodelet" type="nodelet" name="sgbm_mono_right" args="load image_proc/debayer $(arg manager)" output="screen">
+      <remap from="image_raw" to="/stereo/right/image_rect_color"/>
+      <remap from="image_mono" to="/fiv/sgbm/right/image_rect"/>
+      <remap from="image_color" to="/fiv/sgbm/right/image_rect_color_unused"/>
+    </node>
+    <node pkg="nodelet" type="nodelet" name="sgbm_disparity" args="load stereo_image_proc/disparity $(arg manager)"
+          output="screen" respawn="$(arg respawn)">
+      <remap from="left/image_rect" to="/fiv/sgbm/left/image_rect"/>
+      <remap from="right/image_rect" to="/fiv/sgbm/right/image_rect"/>
+      <remap from="left/camera_info" to="/stereo/left/camera_info"/>
+      <remap from="right/camera_info" to="/stereo/right/camera_info"/>
+      <remap from="disparity" to="/fiv/sgbm/disparity"/>
+      <!-- stock nodelet settings (dynamic_reconfigure names of stereo_image_proc/Disparity) -->
+      <param name="stereo_algorithm" value="1"/>                <!-- 1 = StereoSGBM -->
+      <param name="min_disparity" value="0"/>
+      <param name="disparity_range" value="$(eval int((int(arg('max_disparity')) + 16) / 16) * 16)"/>
+      <param name="correlation_window_size" value="5"/>
+      <param name="uniqueness_ratio" value="10.0"/>
+      <param name="speckle_size" value="100"/>
+      <param name="speckle_range" value="2"/>
+      <param name="P1" value="200.0"/>                           <!-- 8 * 5^2 (mono) -->
+      <param name="P2" value="800.0"/>                           <!-- 32 * 5^2 -->
+      <param name="disp12MaxDiff" value="1"/>
+      <param name="fullDP" value="false"/>
+      <param name="queue_size" value="10"/>
+    </node>
+    <node pkg="nodelet" type="nodelet" name="stereo" args="load fluid_in_video/SgbmAdapterNodelet $(arg manager)"
+          output="screen" respawn="$(arg respawn)">
+      <rosparam command="load" file="$(find fluid_in_video)/config/stereo.yaml"/>
+      <param name="background_frames" value="$(arg background_frames)"/>
+    </node>
+  </group>
+</launch>
