@@ -9,9 +9,10 @@
   <arg name="bag"/>                                          <!-- absolute path of a contract bag (shared/DESIGN.md) -->
   <arg name="output_dir"/>                                   <!-- absolute folder for the video (created) -->
   <arg name="gui" default="false"/>                          <!-- rviz with config/fiv.rviz -->
-  <arg name="live" default="false"/>                         <!-- rosbag play at input rate; frames may drop -->
+  <arg name="live" default="false"/>                         <!-- play at input rate; frames may drop -->
+  <arg name="live_player" default="rosbag"/>                 <!-- rosbag (rosbag play clock) | fiv (our player at rate: compressed bags) -->
   <arg name="rate" default="1.0"/>                           <!-- live playback speed factor -->
-  <arg name="transport" default="raw"/>                      <!-- image transport rectify reads (compressed for compressed bags in live mode; the lockstep player always publishes raw) -->
+  <arg name="transport" default="raw"/>                      <!-- image transport rectify reads; Debian ships only raw: for compressed bags in live mode use live_player:=fiv (our player decodes them) -->
   <arg name="timeout" default="60.0"/>                       <!-- s (wall) the player waits for one frame to come out -->
 
   <!-- Video writer: which image topic becomes output_dir/<video_name>.mp4 -->
@@ -95,6 +96,7 @@
   <include file="$(find fluid_in_video)/launch/play_bag.launch">
     <arg name="bag" value="$(arg bag)"/>
     <arg name="live" value="$(arg live)"/>
+    <arg name="live_player" value="$(arg live_player)"/>
     <arg name="wait_topic" value="$(arg wait_topic)"/>
     <arg name="timeout" value="$(arg timeout)"/>
     <arg name="rate" value="$(arg rate)"/>

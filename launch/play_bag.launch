@@ -4,7 +4,9 @@
      Both publish /clock: set /use_sim_time (pipeline.launch does). -->
 <launch>
   <arg name="bag"/>                                   <!-- absolute path of the bag -->
-  <arg name="live" default="false"/>                  <!-- true: rosbag play clock at `rate` -->
+  <arg name="live" default="false"/>                  <!-- true: play at `rate`, no waiting for the pipeline -->
+  <arg name="live_player" default="rosbag"/>          <!-- live player: rosbag (rosbag play clock) | fiv (fiv_lockstep_player at rate;
+                                                           needed for compressed bags: Debian has no compressed image_transport plugin) -->
   <arg name="wait_topic" default=""/>                 <!-- lockstep ack topic (header-stamped); empty = play at rate -->
   <arg name="timeout" default="30.0"/>                <!-- s (wall) to wait for one frame's ack -->
   <arg name="rate" default="1.0"/>                    <!-- playback speed factor (live, or lockstep without wait_topic) -->
@@ -14,10 +16,11 @@
   <arg name="required" default="true"/>               <!-- the launch ends when the player exits -->
   <arg name="name" default="fiv_player"/>
 
-  <node unless="$(arg live)" pkg="fluid_in_video" type="fiv_lockstep_player" name="$(arg name)"
+  <arg name="use_fiv_player" value="$(eval not arg('live') or arg('live_player') == 'fiv')"/>
+  <node if="$(arg use_fiv_player)" pkg="fluid_in_video" type="fiv_lockstep_player" name="$(arg name)"
         required="$(arg required)" output="screen">
     <param name="bag" value="$(arg bag)"/>
-    <param name="wait_topic" value="$(arg wait_topic)"/>
+    <param name="wait_topic" value="$(eval '' if arg('live') else arg('wait_topic'))"/>
     <param name="timeout" value="$(arg timeout)"/>
     <param name="rate" value="$(arg rate)"/>
     <param name="start_topics" value="$(arg start_topics)"/>
@@ -26,6 +29,6 @@
     <param name="end_delay" value="0.5"/>
   </node>
 
-  <node if="$(arg live)" pkg="rosbag" type="play" name="$(arg name)" required="$(arg required)" output="screen"
+  <node unless="$(arg use_fiv_player)" pkg="rosbag" type="play" name="$(arg name)" required="$(arg required)" output="screen"
         args="--clock --delay=$(arg start_delay) --rate=$(arg rate) $(arg bag)"/>
 </launch>

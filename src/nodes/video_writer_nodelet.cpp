@@ -52,6 +52,13 @@ class VideoWriterNodelet : public nodelet::Nodelet {
     sub_.shutdown();
     std::lock_guard<std::mutex> lock(mutex_);
     if (!writer_) return;
+    if (writer_->frames() == 0) {
+      ROS_ERROR("[video_writer] no frame received on %s: %s not written", sub_topic_.c_str(),
+                params_.writer.path.c_str());
+      std::fprintf(stderr, "[video_writer] no frame received on %s: %s not written\n", sub_topic_.c_str(),
+                   params_.writer.path.c_str());
+      return;
+    }
     std::string error;
     const bool ok = writer_->close(&error);
     // The log may already be down at process exit: print to stderr as well.
@@ -79,6 +86,7 @@ class VideoWriterNodelet : public nodelet::Nodelet {
     reporter_.init(nh, "video_writer");
     written_pub_ = pnh.advertise<std_msgs::Header>("written", 100);
     sub_ = nh.subscribe("image", static_cast<uint32_t>(params_.queue_size), &VideoWriterNodelet::onImage, this);
+    sub_topic_ = sub_.getTopic();
     NODELET_INFO("video_writer: %s <- %s (%s, %.3g fps)", params_.writer.path.c_str(), sub_.getTopic().c_str(),
                  params_.writer.codec.c_str(), params_.writer.fps);
   }
@@ -118,6 +126,7 @@ class VideoWriterNodelet : public nodelet::Nodelet {
   VideoWriterNodeParams params_;
   std::unique_ptr<video::VideoFileWriter> writer_;
   ros::Subscriber sub_;
+  std::string sub_topic_;
   ros::Publisher written_pub_;
   StageReporter reporter_;
   std::mutex mutex_;
