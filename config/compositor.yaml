@@ -17,7 +17,8 @@ max_trace_steps: 512        # sphere-tracing / in-liquid steps per ray
 min_step_voxels: 0.25       # [voxels] smallest sphere-tracing step
 max_internal_bounces: 3     # total internal reflections followed inside the liquid
 # --- ray / scene depth map intersection ---
-march_step: 0.02            # [m] step along reflected / refracted rays
+march_step_px: 2.0          # [px] step along reflected / refracted rays: the projection moves this much
+march_step: 0.1             # [m] longest such step (rays running along the view direction)
 max_march_steps: 400        # steps per secondary ray
 bisection_steps: 10         # bisection refinements of a hit
 discontinuity_bias: true    # at a depth discontinuity take the colour of the far side

@@ -88,6 +88,7 @@ CompositorNodeParams loadCompositorParams(const ros::NodeHandle& pnh) {
   f("min_step_voxels", &r.min_step_voxels);
   i("max_internal_bounces", &r.max_internal_bounces);
   f("march_step", &r.march_step);
+  f("march_step_px", &r.march_step_px);
   i("max_march_steps", &r.max_march_steps);
   i("bisection_steps", &r.bisection_steps);
   pnh.param("discontinuity_bias", r.discontinuity_bias, r.discontinuity_bias);
@@ -114,6 +115,7 @@ void applyConfig(const fluid_in_video::CompositorConfig& c, render::CompositorPa
   r->min_step_voxels = float(c.min_step_voxels);
   r->max_internal_bounces = c.max_internal_bounces;
   r->march_step = float(c.march_step);
+  r->march_step_px = float(c.march_step_px);
   r->max_march_steps = c.max_march_steps;
   r->bisection_steps = c.bisection_steps;
   r->discontinuity_bias = c.discontinuity_bias;

@@ -48,7 +48,8 @@ struct CompositorParams {
   float min_step_voxels = 0.25f;                            // voxels, smallest sphere-tracing step
   int max_internal_bounces = 3;                             // total internal reflections followed inside the liquid
   // --- ray / scene-depth-map intersection (paper §6) ---
-  float march_step = 0.02f;                                 // m, step along reflected/refracted rays
+  float march_step_px = 2.f;                                // px, step along reflected/refracted rays: the projection moves this much
+  float march_step = 0.1f;                                  // m, longest such step (rays moving along the view direction)
   int max_march_steps = 400;                                // steps per ray (then: colour where the ray left)
   int bisection_steps = 10;                                 // bisection refinements of a hit
   bool discontinuity_bias = true;                           // take the far side's colour at depth discontinuities

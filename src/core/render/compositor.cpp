@@ -28,6 +28,7 @@ std::string CompositorParams::validate() const {
   else if (!(min_step_voxels > 0.f)) e << "min_step_voxels must be > 0";
   else if (max_internal_bounces < 0) e << "max_internal_bounces must be >= 0";
   else if (!(march_step > 0.f) || !std::isfinite(march_step)) e << "march_step must be > 0 (m)";
+  else if (!(march_step_px > 0.f) || !std::isfinite(march_step_px)) e << "march_step_px must be > 0 (px)";
   else if (!(discontinuity_threshold > 0.f)) e << "discontinuity_threshold must be > 0 (m)";
   else if (!(far_side_offset_px >= 0.f)) e << "far_side_offset_px must be >= 0";
   else if (!(near_plane > 0.f)) e << "near_plane must be > 0 (m)";
@@ -362,6 +363,7 @@ bool Compositor::Impl::draw(const cv::Mat& frame, const cv::Mat& depth, const St
     u.f("uEps", 0.05f * g.voxel_size);
     u.i("uMaxBounces", p.max_internal_bounces);
     u.f("uMarchStep", p.march_step);
+    u.f("uMarchPx", p.march_step_px);
     u.i("uMaxMarch", p.max_march_steps);
     u.i("uBisect", p.bisection_steps);
     u.i("uBias", p.discontinuity_bias ? 1 : 0);

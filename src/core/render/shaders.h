@@ -74,7 +74,8 @@ uniform int uMaxTrace;
 uniform float uMinStep;      // m
 uniform float uEps;          // m, offset of secondary ray origins from the surface
 uniform int uMaxBounces;
-uniform float uMarchStep;    // m
+uniform float uMarchStep;    // m, longest step along secondary rays
+uniform float uMarchPx;      // px, screen-space advance per step
 uniform int uMaxMarch;
 uniform int uBisect;
 uniform int uBias;
@@ -90,6 +91,14 @@ vec3 surfaceNormal(vec3 pc) {
                 textureLod(uGrid, tc + vec3(0, 0, h.z), 0.0).r - textureLod(uGrid, tc - vec3(0, 0, h.z), 0.0).r);
   float l = length(g);
   return l > 1e-20 ? uG2C * (g / l) : vec3(0.0);
+}
+
+// Step along o + t d at p that moves the projection by about uMarchPx pixels (depth-map
+// resolution), within [1 mm, uMarchStep].
+float sceneStep(vec3 p, vec3 d) {
+  float z = max(p.z, uNear);
+  vec2 rate = uIntr.xy * abs(d.xy * z - p.xy * d.z) / (z * z);
+  return clamp(uMarchPx / max(max(rate.x, rate.y), 1e-6), 0.001, uMarchStep);
 }
 
 // The ray o + t d is in front of the scene at lo and behind it at hi: bisection, then the
@@ -118,7 +127,7 @@ vec3 traceScene(vec3 o, vec3 d) {
   float tPrev = 0.0;
   vec2 last = o.z > uNear ? project(o) : uSize * 0.5;
   for (int i = 1; i <= uMaxMarch; ++i) {
-    float t = float(i) * uMarchStep;
+    float t = tPrev + sceneStep(o + tPrev * d, d);
     vec3 p = o + t * d;
     if (p.z <= uNear) break;
     vec2 uv = project(p);
@@ -140,7 +149,7 @@ vec3 traceLiquid(vec3 o, vec3 d, out float pathLen) {
   float t = 0.0;
   float phi = field(o);
   for (int i = 0; i < uMaxTrace; ++i) {
-    float tn = t + clamp(-phi * 0.9, uMinStep, uMarchStep);
+    float tn = t + min(max(-phi * 0.9, uMinStep), sceneStep(o + t * d, d));
     vec3 pn = o + tn * d;
     if (pn.z <= uNear) break;
     vec2 uv = project(pn);
