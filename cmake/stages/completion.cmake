@@ -32,3 +32,9 @@ if(CGAL_FOUND)
   target_link_libraries(fiv_completion_bench CGAL::CGAL CGAL::Eigen3_support)
   target_compile_definitions(fiv_completion_bench PRIVATE FIV_HAVE_CGAL)
 endif()
+
+# Accuracy against the synthetic ground truth (needs stage synthetic).
+if(FIV_ONLY_STAGES STREQUAL "" OR "synthetic" IN_LIST FIV_ONLY_STAGES)
+  fiv_add_unit_test(test_completion_accuracy SOURCES test/accuracy/test_completion_accuracy.cpp
+    LIBS fiv_core_completion fiv_core_synthetic)
+endif()

@@ -6,6 +6,7 @@
 // with ground-truth stereo points (left depth inside the mask, normals from the depth map) and
 // ground-truth scene flow, scoring each frame against the true closed object mesh., screening, stacks, hidden_depth
 #include "../../../test/unit/completion/completion_fixtures.h"
+#include "../../../test/unit/completion/depth_points.h"
 #include "fluid_in_video/completion/mesh_distance.h"
 #include "fluid_in_video/completion/shape_prediction.h"
 #include "fluid_in_video/completion/surface_completion.h"
@@ -39,35 +40,6 @@ double get(const std::map<std::string, double>& kv, const std::string& k, double
 }
 
 #ifdef FIV_HAVE_SYNTHETIC
-// Stereo points with normals from a depth map inside a mask (ground-truth "stereo").
-void depthToPoints(const cv::Mat& depth, const cv::Mat& mask, const cv::Mat& velocity, const StereoCamera& cam,
-                   OrientedPoints* pts, Mesh* flow) {
-  auto P = [&](int u, int v) -> Eigen::Vector3f { return cam.unproject(u, v, depth.at<float>(v, u)).cast<float>(); };
-  for (int v = 1; v + 1 < depth.rows; ++v)
-    for (int u = 1; u + 1 < depth.cols; ++u) {
-      if (!mask.at<std::uint8_t>(v, u)) continue;
-      const float z = depth.at<float>(v, u);
-      bool ok = std::isfinite(z);
-      const int du[4] = {1, -1, 0, 0}, dv[4] = {0, 0, 1, -1};
-      for (int k = 0; k < 4 && ok; ++k) {
-        const int uu = u + du[k], vv = v + dv[k];
-        ok = mask.at<std::uint8_t>(vv, uu) && std::abs(depth.at<float>(vv, uu) - z) < 0.03f;
-      }
-      if (!ok) continue;
-      Eigen::Vector3f n = (P(u + 1, v) - P(u - 1, v)).cross(P(u, v + 1) - P(u, v - 1));
-      if (n.norm() == 0) continue;
-      n.normalize();
-      const Eigen::Vector3f p = P(u, v);
-      if (n.dot(p) > 0) n = -n;
-      pts->points.push_back(p);
-      pts->normals.push_back(n);
-      const cv::Vec3f vel = velocity.at<cv::Vec3f>(v, u);
-      flow->positions.push_back(p);
-      flow->velocities.emplace_back(vel[0], vel[1], vel[2]);
-      flow->visible.push_back(1);
-    }
-}
-
 int runSequence(const std::map<std::string, double>& kv) {
   synthetic::SceneParams sp;
   sp.scene = get(kv, "scene", 0) == 0 ? "walker" : "two_objects";
@@ -94,7 +66,7 @@ int runSequence(const std::map<std::string, double>& kv) {
     in.camera = cam;
     in.left_mask = f.left_mask;
     in.right_mask = f.right_mask;
-    depthToPoints(f.left_depth, f.left_mask, f.left_velocity, cam, &in.stereo, &in.scene_flow);
+    completion_test::depthToPoints(f.left_depth, f.left_mask, f.left_velocity, cam, &in.stereo, &in.scene_flow);
     const CompletionOutput out = predictor.process(in);
     if (!out.error.empty()) { std::printf("%d error: %s\n", i, out.error.c_str()); continue; }
     ++frames;

@@ -1,0 +1,98 @@
+// Completion stage against the synthetic ground truth (stage synthetic): the walker, a few
+// frames, ground-truth depth inside the ground-truth mask as "stereo" and ground-truth
+// velocities as scene flow. Bounds from issue 5 / issue 4 (object size = largest extent of the
+// true mesh; peak speed = fastest true vertex).
+#include "../unit/completion/depth_points.h"
+#include "fluid_in_video/completion/mesh_distance.h"
+#include "fluid_in_video/completion/shape_prediction.h"
+#include "fluid_in_video/synthetic/scene.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+
+using namespace fiv;
+using namespace fiv::completion;
+
+namespace {
+struct RunFigures {
+  int frames = 0, watertight = 0;
+  double worst_visible_rel = 0, worst_hidden_rel = 0, worst_velocity_rel = 0, mean_jitter = 0;
+};
+
+RunFigures run(bool prediction, int frames) {
+  synthetic::SceneParams sp;
+  sp.frames = frames;
+  const synthetic::SceneRenderer scene(sp);
+  ShapePredictionParams pp;
+  pp.use_prediction = prediction;
+  ShapePredictor predictor(pp);
+  RunFigures fig;
+  Mesh prev;
+  double prev_t = 0;
+  int jitter_frames = 0;
+  for (int i = sp.background_frames; i < scene.numFrames(); ++i) {
+    const synthetic::Frame f = scene.render(i);
+    CompletionFrame in;
+    in.stamp = f.time;
+    in.camera = scene.camera();
+    in.left_mask = f.left_mask;
+    in.right_mask = f.right_mask;
+    completion_test::depthToPoints(f.left_depth, f.left_mask, f.left_velocity, in.camera, &in.stereo, &in.scene_flow);
+    const CompletionOutput out = predictor.process(in);
+    EXPECT_TRUE(out.error.empty()) << "frame " << i << ": " << out.error;
+    if (!out.error.empty()) continue;
+    ++fig.frames;
+    fig.watertight += analyzeTopology(out.mesh).watertight();
+    Eigen::Vector3f lo, hi;
+    boundingBox(f.object_mesh, &lo, &hi);
+    const double size = (hi - lo).maxCoeff();
+    double peak = 0;
+    for (const auto& v : f.object_mesh.velocities) peak = std::max(peak, static_cast<double>(v.norm()));
+    const MeshDistance gt(f.object_mesh), me(out.mesh);
+    std::vector<double> dv, ve;
+    double hidden_max = 0;
+    for (std::size_t k = 0; k < out.mesh.numVertices(); ++k) {
+      const double d = gt.distance(out.mesh.positions[k]);
+      if (out.mesh.visible[k]) { dv.push_back(d); continue; }
+      hidden_max = std::max(hidden_max, d);
+      std::size_t best = 0;
+      float bd = 1e30f;
+      for (std::size_t g = 0; g < f.object_mesh.numVertices(); ++g) {
+        const float dd = (f.object_mesh.positions[g] - out.mesh.positions[k]).squaredNorm();
+        if (dd < bd) { bd = dd; best = g; }
+      }
+      ve.push_back((out.mesh.velocities[k] - f.object_mesh.velocities[best]).norm() / peak);
+    }
+    fig.worst_visible_rel = std::max(fig.worst_visible_rel, distanceStats(dv).median / size);
+    fig.worst_hidden_rel = std::max(fig.worst_hidden_rel, hidden_max / size);
+    fig.worst_velocity_rel = std::max(fig.worst_velocity_rel, distanceStats(ve).median);
+    if (!prev.empty()) {
+      std::vector<double> dj;
+      for (std::size_t k = 0; k < prev.numVertices(); ++k)
+        dj.push_back(me.distance(prev.positions[k] + static_cast<float>(f.time - prev_t) * prev.velocities[k]));
+      fig.mean_jitter += distanceStats(dj).mean;
+      ++jitter_frames;
+    }
+    prev = out.mesh;
+    prev_t = f.time;
+  }
+  if (jitter_frames) fig.mean_jitter /= jitter_frames;
+  std::printf("prediction %s: %d/%d watertight, visible median <= %.2f %% of size, hidden max <= %.1f %%, hidden velocity "
+              "median <= %.1f %% of peak, jitter %.2f mm\n", prediction ? "on" : "off", fig.watertight, fig.frames,
+              100 * fig.worst_visible_rel, 100 * fig.worst_hidden_rel, 100 * fig.worst_velocity_rel, 1e3 * fig.mean_jitter);
+  return fig;
+}
+}  // namespace
+
+TEST(CompletionAccuracy, WalkerClosedAccurateAndSteadierWithPrediction) {
+  const RunFigures with = run(true, 4);
+  const RunFigures without = run(false, 4);
+  ASSERT_EQ(with.frames, 4);
+  EXPECT_EQ(with.watertight, with.frames);
+  EXPECT_EQ(without.watertight, without.frames);
+  EXPECT_LT(with.worst_visible_rel, 0.01);   // visible side within 1 % of the object's size
+  EXPECT_LT(with.worst_hidden_rel, 0.15);    // hidden side within 15 % (Hausdorff, mesh -> truth)
+  EXPECT_LT(with.worst_velocity_rel, 0.15);  // hidden velocities: median within 15 % of peak speed
+  EXPECT_LT(with.mean_jitter, without.mean_jitter);  // shape prediction is steadier
+}
