@@ -30,6 +30,8 @@ struct FluidParams {
   double viscosity = 0.0;                       // m^2/s kinematic; > 0: implicit (backward Euler) solve
   int particles_per_axis = 2;                   // seeding: n^3 particles per cell
   double seed_jitter = 0.0;                     // fraction of the particle spacing (0 = lattice, deterministic anyway)
+  double density_correction = 1.0;              // implicit density projection of the particles (Kugelstadt et al.
+                                                // 2019): fraction of the over-density (above 1.05) removed per step (0 = off)
   // Smoke
   double buoyancy_density = 0.05;               // m/s^2 per unit density (pulls down)
   double buoyancy_temperature = 0.6;            // m/s^2 per kelvin above ambient (pushes up)

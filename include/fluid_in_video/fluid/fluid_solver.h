@@ -89,7 +89,7 @@ class FluidSolver {
   const Array3f& density() const { return dens_; }
   const SolidField& solid() const { return solid_; }
   const FaceWeights& faceWeights() const { return weights_; }
-  Array3f rawLiquidPhi() const { return liquidPhiFromParticles(); }
+  Array3f rawLiquidPhi() const { return liquidPhiFromParticles(false); }
   double solidPhiAt(const Eigen::Vector3d& p) const;
   Eigen::Vector3d velocityAt(const Eigen::Vector3d& p) const;
   // .vdb export of the level set / density (and temperature); empty on success.
@@ -99,7 +99,11 @@ class FluidSolver {
   void stepLiquid(double dt, StepReport* rep);
   void stepSmoke(double dt, StepReport* rep);
   void updateSolid(double t);
-  Array3f liquidPhiFromParticles() const;
+  // Particle density splatted to the cells (1 = full), mirrored at walls and, with mirror_solids,
+  // across solid surfaces; phi = (1/2 - rho) dx / 0.75 (zero crossing unbiased for flat surfaces).
+  Array3f particleDensity(bool mirror_solids) const;
+  Array3f liquidPhiFromParticles(bool mirror_solids = true) const;
+  void correctDensity(StepReport* rep);
   void particlesToGrid(Array3f* u, Array3f* v, Array3f* w, Array3<unsigned char>* mu, Array3<unsigned char>* mv,
                        Array3<unsigned char>* mw) const;
   void emitLiquid(double dt);

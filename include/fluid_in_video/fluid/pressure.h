@@ -48,7 +48,9 @@ PressureStats projectPressure(const GridSpec& grid, const FaceWeights& weights, 
                               const Array3f* liquid_phi, bool open_top, const PressureParams& params,
                               Array3f* u, Array3f* v, Array3f* w, Array3<unsigned char>* valid_u = nullptr,
                               Array3<unsigned char>* valid_v = nullptr, Array3<unsigned char>* valid_w = nullptr,
-                              Array3f* pressure = nullptr);
+                              Array3f* pressure = nullptr, const Array3f* target_divergence = nullptr);
+// target_divergence (optional, cells): the divergence * dx each fluid cell should end up with
+// instead of 0 (used by the implicit density projection of the particles).
 
 // max over fluid cells of |div(w u + (1-w) u_solid)| * dx (m/s), fluid as in projectPressure.
 double maxDivergence(const GridSpec& grid, const FaceWeights& weights, const SolidField& solid,

@@ -45,6 +45,12 @@ void extrapolate(Array3f* f, Array3<unsigned char> valid, int layers) {
   }
 }
 
+// Seconds of [t, t + dt) during which the emitter is on.
+double emitOverlap(const Emitter& em, double t, double dt) {
+  const double end = em.duration < 0 ? std::numeric_limits<double>::infinity() : em.start + em.duration;
+  return std::max(0.0, std::min(t + dt, end) - std::max(t, em.start));
+}
+
 // Face sample offsets in index space: component a sits at integer index along a, half elsewhere.
 inline Eigen::Vector3d faceOffset(int a) {
   Eigen::Vector3d o(0.5, 0.5, 0.5);
@@ -335,11 +341,11 @@ void FluidSolver::project(double dt, const Array3f* phi, StepReport* rep, Array3
 // ------------------------------------------------------------------------------------------
 // Liquid
 
-Array3f FluidSolver::liquidPhiFromParticles() const {
+Array3f FluidSolver::particleDensity(bool mirror_solids) const {
   const int nx = grid_.n.x(), ny = grid_.n.y(), nz = grid_.n.z();
   Array3f rho(nx, ny, nz, 0.f);
   const double n3 = std::pow(double(params_.particles_per_axis), 3);
-  for (const auto& p : px_) {
+  const auto splat = [&](const Eigen::Vector3d& p) {
     const Eigen::Vector3d f = (p - grid_.origin) / grid_.dx - Eigen::Vector3d::Constant(0.5);
     const int i0 = int(std::floor(f.x())), j0 = int(std::floor(f.y())), k0 = int(std::floor(f.z()));
     const double fx = f.x() - i0, fy = f.y() - j0, fz = f.z() - k0;
@@ -351,12 +357,80 @@ Array3f FluidSolver::liquidPhiFromParticles() const {
       const double wgt = (di ? fx : 1 - fx) * (dj ? fy : 1 - fy) * (dk ? fz : 1 - fz);
       rho(i, j, k) += float(wgt / n3);
     }
+  };
+  const double h = 0.25 * grid_.dx;
+  for (const auto& p : px_) {
+    splat(p);
+    if (!mirror_solids) continue;
+    // Mirror image across a nearby solid surface: the solid reads as liquid-filled there too,
+    // so that the free surface meets solids without a dip.
+    const double phi = solidPhiAt(p);
+    if (phi < 0 || phi >= grid_.dx) continue;
+    Eigen::Vector3d g(solidPhiAt(p + Eigen::Vector3d(h, 0, 0)) - solidPhiAt(p - Eigen::Vector3d(h, 0, 0)),
+                      solidPhiAt(p + Eigen::Vector3d(0, h, 0)) - solidPhiAt(p - Eigen::Vector3d(0, h, 0)),
+                      solidPhiAt(p + Eigen::Vector3d(0, 0, h)) - solidPhiAt(p - Eigen::Vector3d(0, 0, h)));
+    const double gn = g.norm();
+    if (gn < 1e-12) continue;
+    splat(p - 2 * phi * g / gn);
   }
+  return rho;
+}
+
+Array3f FluidSolver::liquidPhiFromParticles(bool mirror_solids) const {
+  Array3f rho = particleDensity(mirror_solids);
   for (std::size_t q = 0; q < rho.a.size(); ++q) {
     const double r = std::min(double(rho.a[q]), 1.5);
     rho.a[q] = float((0.5 - r) * grid_.dx / 0.75);
   }
   return rho;
+}
+
+// Implicit density projection (Kugelstadt, Longva, Thuerey, Bender 2019): particles bunched
+// above the rest density are spread by a displacement field -grad(psi) whose divergence
+// removes the excess, solved with the same variational operator as the pressure. Keeps the
+// liquid volume that the level set sees constant; the velocity is not touched.
+void FluidSolver::correctDensity(StepReport* rep) {
+  if (params_.density_correction <= 0 || px_.empty()) return;
+  // Mirrored at the walls only: mirror images at curved or sharp solid features overlap and
+  // would read as a permanent excess that keeps the particles moving.
+  const Array3f rho = particleDensity(false);
+  const Array3f phi = liquidPhiFromParticles(true);
+  Array3f phi_p = phi, target(grid_.n.x(), grid_.n.y(), grid_.n.z(), 0.f);
+  bool any = false;
+  for (int k = 0; k < grid_.n.z(); ++k)
+    for (int j = 0; j < grid_.n.y(); ++j)
+      for (int i = 0; i < grid_.n.x(); ++i) {
+        if (cellSolidPhi(i, j, k) < 0) {
+          phi_p(i, j, k) = std::min(phi_p(i, j, k), float(-0.5 * grid_.dx));
+          continue;
+        }
+        if (phi(i, j, k) >= 0) continue;
+        // Interior cells (no air neighbour) are driven to the rest density both ways; cells at
+        // the free surface are only spread (they are partly empty by nature).
+        bool interior = true;
+        const int nb[6][3] = {{-1, 0, 0}, {1, 0, 0}, {0, -1, 0}, {0, 1, 0}, {0, 0, -1}, {0, 0, 1}};
+        for (const auto& d : nb) {
+          const int a = i + d[0], b = j + d[1], c = k + d[2];
+          if (phi.inside(a, b, c) && phi(a, b, c) >= 0 && cellSolidPhi(a, b, c) >= 0) interior = false;
+        }
+        double excess = rho(i, j, k) - 1.0;
+        if (!interior) excess = std::max(excess, 0.0);
+        if (std::abs(excess) > 0.02) {
+          target(i, j, k) = float(params_.density_correction * std::clamp(excess, -0.5, 0.5) * grid_.dx);
+          any = true;
+        }
+      }
+  if (!any) return;
+  SolidField still = solid_;
+  for (Array3f* a : {&still.u, &still.v, &still.w}) a->fill(0.f);
+  Array3f du(u_.nx, u_.ny, u_.nz, 0.f), dv(v_.nx, v_.ny, v_.nz, 0.f), dw(w_.nx, w_.ny, w_.nz, 0.f);
+  PressureParams pp;
+  pp.tolerance = 1e-4;  // a position correction: no need for the pressure's precision
+  pp.max_iterations = params_.pressure_max_iterations;
+  const PressureStats st = projectPressure(grid_, weights_, still, &phi_p, params_.open_top, pp, &du, &dv, &dw, nullptr,
+                                           nullptr, nullptr, nullptr, &target);
+  rep->pressure_ms += st.solve_ms;
+  for (auto& p : px_) p = clampToDomain(p + sampleVel(du, dv, dw, p));
 }
 
 void FluidSolver::particlesToGrid(Array3f* u, Array3f* v, Array3f* w, Array3<unsigned char>* mu,
@@ -399,8 +473,9 @@ void FluidSolver::emitLiquid(double dt) {
   std::uniform_real_distribution<double> U(0.0, 1.0);
   for (std::size_t e = 0; e < emitters_.size(); ++e) {
     const Emitter& em = emitters_[e];
-    if (time_ < em.start || (em.duration >= 0 && time_ >= em.start + em.duration)) continue;
-    emit_carry_[e] += em.rate * dt / vp;
+    const double active = emitOverlap(em, time_, dt);
+    if (active <= 0) continue;
+    emit_carry_[e] += em.rate * active / vp;
     const int count = int(std::floor(emit_carry_[e]));
     emit_carry_[e] -= count;
     const Eigen::Vector3d d = em.direction;
@@ -534,7 +609,7 @@ void FluidSolver::stepLiquid(double dt, StepReport* rep) {
   for (float& x : w_.a) x += float(g.z());
 
   updateSolid(time_ + dt);
-  const Array3f phi = liquidPhiFromParticles();
+  const Array3f phi = liquidPhiFromParticles(true);
   if (params_.viscosity > 0) applyViscosity(dt, phi);
   // Liquid level set extended into solids (Batty et al.): cells whose centre is inside a solid
   // count as liquid, so that the free surface never appears at a solid wall.
@@ -575,6 +650,8 @@ void FluidSolver::stepLiquid(double dt, StepReport* rep) {
   px_.resize(o);
   pv_.resize(o);
   pushOutOfSolids(rep);
+  correctDensity(rep);
+  pushOutOfSolids(rep);
   applyDrains();
 }
 
@@ -592,7 +669,8 @@ inline double sampleCell(const Array3f& f, const GridSpec& g, const Eigen::Vecto
 void FluidSolver::emitSmoke(double dt) {
   if (!emitters_enabled_) return;
   for (const Emitter& em : emitters_) {
-    if (time_ < em.start || (em.duration >= 0 && time_ >= em.start + em.duration)) continue;
+    const double active = emitOverlap(em, time_, dt);
+    if (active <= 0) continue;
     const double len = std::max(grid_.dx, em.speed * dt);
     const double cyl = M_PI * em.radius * em.radius * len;
     for (int k = 0; k < grid_.n.z(); ++k)
@@ -603,7 +681,7 @@ void FluidSolver::emitSmoke(double dt) {
           const double along = r.dot(em.direction);
           if (along < -0.5 * grid_.dx || along > len || (r - along * em.direction).norm() > em.radius) continue;
           if (cellSolidPhi(i, j, k) < 0) continue;
-          dens_(i, j, k) += float(em.rate * dt / cyl);
+          dens_(i, j, k) += float(em.rate * active / cyl);
           temp_(i, j, k) = std::max(temp_(i, j, k), float(params_.ambient_temperature + em.temperature));
           const Eigen::Vector3d vel = em.speed * em.direction;
           u_(i, j, k) = u_(i + 1, j, k) = float(vel.x());
@@ -802,7 +880,7 @@ Mesh FluidSolver::liquidSurface() const {
 
 double FluidSolver::liquidVolume() const {
   if (!ok() || params_.kind != FluidKind::kLiquid) return 0.0;
-  const Array3f phi = liquidPhiFromParticles();
+  const Array3f phi = liquidPhiFromParticles(false);
   double v = 0;
   for (float x : phi.a) v += std::clamp(0.5 - x / grid_.dx, 0.0, 1.0);
   return v * std::pow(grid_.dx, 3);
@@ -810,7 +888,7 @@ double FluidSolver::liquidVolume() const {
 
 double FluidSolver::liquidVolumeInsideSolid(double depth) const {
   if (!ok() || params_.kind != FluidKind::kLiquid) return 0.0;
-  const Array3f phi = liquidPhiFromParticles();
+  const Array3f phi = liquidPhiFromParticles(false);
   double v = 0;
   for (int k = 0; k < grid_.n.z(); ++k)
     for (int j = 0; j < grid_.n.y(); ++j)

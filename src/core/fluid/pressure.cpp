@@ -138,7 +138,7 @@ double maxDivergence(const GridSpec& grid, const FaceWeights& fw, const SolidFie
 PressureStats projectPressure(const GridSpec& grid, const FaceWeights& fw, const SolidField& solid,
                               const Array3f* liquid_phi, bool open_top, const PressureParams& params, Array3f* u,
                               Array3f* v, Array3f* w, Array3<unsigned char>* valid_u, Array3<unsigned char>* valid_v,
-                              Array3<unsigned char>* valid_w, Array3f* pressure) {
+                              Array3<unsigned char>* valid_w, Array3f* pressure, const Array3f* target) {
   const auto t0 = std::chrono::steady_clock::now();
   PressureStats st;
   Ctx c(grid, fw, solid, liquid_phi, u, v, w);
@@ -163,7 +163,7 @@ PressureStats projectPressure(const GridSpec& grid, const FaceWeights& fw, const
       for (int i = 0; i < nx; ++i) {
         const int r = id(i, j, k);
         if (r < 0) continue;
-        const double d = c.divergence(i, j, k);
+        const double d = c.divergence(i, j, k) - (target ? double((*target)(i, j, k)) : 0.0);
         st.max_divergence_before = std::max(st.max_divergence_before, std::abs(d));
         b[r] = -d;
         double diag = 0;
@@ -260,7 +260,9 @@ PressureStats projectPressure(const GridSpec& grid, const FaceWeights& fw, const
   for (int k = 0; k < nz; ++k)
     for (int j = 0; j < ny; ++j)
       for (int i = 0; i < nx; ++i)
-        if (id(i, j, k) >= 0) st.max_divergence_after = std::max(st.max_divergence_after, std::abs(c.divergence(i, j, k)));
+        if (id(i, j, k) >= 0)
+          st.max_divergence_after = std::max(
+              st.max_divergence_after, std::abs(c.divergence(i, j, k) - (target ? double((*target)(i, j, k)) : 0.0)));
   st.solve_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   return st;
 }
