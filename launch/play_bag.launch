@@ -13,6 +13,7 @@
   <arg name="start_topics" default=""/>               <!-- topics that need a subscriber before the first frame; empty = every image topic -->
   <arg name="start_delay" default="1.0"/>             <!-- s (wall) settle time before the first frame -->
   <arg name="subscriber_timeout" default="10.0"/>     <!-- s (wall) to wait for those subscribers -->
+  <arg name="max_consecutive_timeouts" default="10"/>  <!-- lockstep: exit 1 after this many frames in a row without ack; 0 = never -->
   <arg name="required" default="true"/>               <!-- the launch ends when the player exits -->
   <arg name="name" default="fiv_player"/>
 
@@ -27,6 +28,7 @@
     <param name="start_delay" value="$(arg start_delay)"/>
     <param name="subscriber_timeout" value="$(arg subscriber_timeout)"/>
     <param name="end_delay" value="0.5"/>
+    <param name="max_consecutive_timeouts" value="$(arg max_consecutive_timeouts)"/>
   </node>
 
   <node unless="$(arg use_fiv_player)" pkg="rosbag" type="play" name="$(arg name)" required="$(arg required)" output="screen"

@@ -38,6 +38,7 @@ struct PlayerParams {
   double subscriber_timeout = 10;  // s (wall) to wait for subscribers of the start topics
   std::string start_topics;        // space separated; empty = every image topic of the bag
   double end_delay = 0.5;          // s (wall) after the last frame before exiting
+  int max_consecutive_timeouts = 10;  // give up (exit 1) after this many frames in a row without ack; 0 = never
   std::string validate() const {
     if (bag.empty()) return "~bag is not set";
     if (!(timeout > 0)) return "~timeout must be > 0 s";
@@ -57,6 +58,7 @@ PlayerParams loadPlayerParams(const ros::NodeHandle& pnh) {
   pnh.param("subscriber_timeout", p.subscriber_timeout, p.subscriber_timeout);
   pnh.param("start_topics", p.start_topics, p.start_topics);
   pnh.param("end_delay", p.end_delay, p.end_delay);
+  pnh.param("max_consecutive_timeouts", p.max_consecutive_timeouts, p.max_consecutive_timeouts);
   return p;
 }
 
@@ -172,6 +174,7 @@ class LockstepPlayer {
                                    : ("lockstep on " + p_.wait_topic).c_str());
     ros::Time previous;
     size_t played = 0, timeouts = 0;
+    int consecutive = 0;
     for (const auto& frame : frames_) {
       if (!ros::ok()) break;
       if (p_.wait_topic.empty() && !previous.isZero()) {
@@ -190,11 +193,19 @@ class LockstepPlayer {
       }
       if (waitForAck(frame.first)) {
         reporter_.done(frame.first);
+        consecutive = 0;
       } else {
         ++timeouts;
+        ++consecutive;
         reporter_.dropped(frame.first);
         ROS_WARN("fiv_lockstep_player: no message stamped %.6f on %s within %.1f s (frame %zu); going on",
                  frame.first.toSec(), p_.wait_topic.c_str(), p_.timeout, played - 1);
+        if (p_.max_consecutive_timeouts > 0 && consecutive >= p_.max_consecutive_timeouts) {
+          ROS_FATAL("fiv_lockstep_player: giving up: nothing on %s for %d frames in a row (is the pipeline "
+                    "running, does every image have a camera_info?)", p_.wait_topic.c_str(), consecutive);
+          bag_.close();
+          return 1;
+        }
       }
     }
     ros::WallTime end = ros::WallTime::now() + ros::WallDuration(p_.end_delay);
@@ -240,6 +251,12 @@ class LockstepPlayer {
       else info_topics_.insert(m.getTopic());
     }
     for (const auto& t : ignored) ROS_INFO("fiv_lockstep_player: not playing %s", t.c_str());
+    for (const auto& t : image_topics_) {
+      const std::string info = t.substr(0, t.rfind('/') + 1) + "camera_info";
+      if (!info_topics_.count(info))
+        ROS_WARN("fiv_lockstep_player: %s has no %s in the bag: image_proc/rectify will publish nothing for it",
+                 t.c_str(), info.c_str());
+    }
     if (frames_.empty()) {
       ROS_FATAL("fiv_lockstep_player: bag '%s' holds no sensor_msgs/Image, CompressedImage or CameraInfo",
                 p_.bag.c_str());
