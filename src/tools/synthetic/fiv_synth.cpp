@@ -22,8 +22,10 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <ctime>
 #include <cstdlib>
 #include <iostream>
 #include <string>
@@ -177,8 +179,12 @@ int main(int argc, char** argv) {
   renderer.cameraToWorld(&R_cw, &t_cw);
 
   const int n = renderer.numFrames();
+  double render_seconds = 0;
+  const std::clock_t cpu0 = std::clock();
   for (int i = 0; i < n; ++i) {
+    const auto t0 = std::chrono::steady_clock::now();
     const fiv::synthetic::Frame f = renderer.render(i);
+    render_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     const ros::Time stamp(opt.start_time + f.time);
     std_msgs::Header lh, rh;
     lh.stamp = rh.stamp = stamp;
@@ -243,7 +249,9 @@ int main(int argc, char** argv) {
     if (!opt.png_dir.empty()) writePreviews(f, opt.png_dir);
     std::fprintf(stderr, "\rfiv_synth: %s frame %d/%d", opt.scene.scene.c_str(), i + 1, n);
   }
-  std::fprintf(stderr, "\n");
+  const double cpu = static_cast<double>(std::clock() - cpu0) / CLOCKS_PER_SEC;
+  std::fprintf(stderr, "\nfiv_synth: rendered %d pairs of %dx%d in %.1f s wall (%.0f ms per pair); %.1f s CPU in all\n", n,
+               cam.width, cam.height, render_seconds, 1e3 * render_seconds / n, cpu);
   if (!opt.out.empty()) in_bag.close();
   if (!opt.gt.empty()) gt_bag.close();
 
