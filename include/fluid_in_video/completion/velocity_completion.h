@@ -5,8 +5,8 @@
 // of the deviation from g, the least-squares rigid motion of the component's measured
 // vertices, so that rigid fields cost nothing), with the measured
 // vertices as hard constraints (eliminated from the system). Solved per call with Eigen's
-// ConjugateGradient (incomplete-Cholesky or diagonal preconditioner), warm-started from the
-// fallback velocities. ROS-free.
+// ConjugateGradient (diagonal or incomplete-Cholesky preconditioner), warm-started from the
+// fallback velocities, else from the rigid fit. ROS-free.
 //
 // Why a regulariser: the rigidity cost alone has a null space beyond the rigid motions (a vertex
 // may rotate about an edge through two measured neighbours; a flat region can flex
@@ -27,7 +27,7 @@ struct VelocityCompletionParams {
   double laplacian_weight = 1e-2;   // dimensionless, relative to the unit-scale rigidity term
   double tolerance = 1e-6;          // relative residual |r|/|b| at which CG stops
   int max_iterations = 2000;        // CG iterations per component (per call: all components at once)
-  bool incomplete_cholesky = true;  // preconditioner: IncompleteCholesky (true) or Jacobi (false)
+  bool incomplete_cholesky = false; // preconditioner: IncompleteCholesky (true) or Jacobi (false, measured faster)
   std::string validate() const;     // empty when usable
 };
 

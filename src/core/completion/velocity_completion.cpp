@@ -134,9 +134,12 @@ VelocityCompletionResult completeVelocities(const Mesh& mesh, const std::vector<
 
   Eigen::SparseMatrix<double> H(3 * m, 3 * m);
   H.setFromTriplets(trip.begin(), trip.end());
+  // Start from the fallback (previous frame) when given, else from the rigid fit, which is the
+  // answer for rigid motion and close to it for most others.
   Eigen::VectorXd x0 = Eigen::VectorXd::Zero(3 * m);
-  if (!fallback.empty()) {
-    for (std::size_t i = 0; i < n; ++i) if (unknown[i] >= 0) x0.segment<3>(3 * unknown[i]) = fallback[i].cast<double>();
+  for (std::size_t i = 0; i < n; ++i) {
+    if (unknown[i] < 0) continue;
+    x0.segment<3>(3 * unknown[i]) = fallback.empty() ? rigid(static_cast<int>(i)) : fallback[i].cast<double>();
   }
   Eigen::VectorXd x;
   if (params.incomplete_cholesky) {

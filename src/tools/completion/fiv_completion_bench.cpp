@@ -67,21 +67,24 @@ int main(int argc, char** argv) {
         truth[i] = w.cross(m.positions[i] - kCentre) + t;
         measured[i] = m.positions[i].z() < kCentre.z();
       }
-      for (bool ic : {true, false}) {
+      const std::vector<Eigen::Vector3f> zero(m.numVertices(), Eigen::Vector3f::Zero());
+      for (int variant = 0; variant < 3; ++variant) {
+        // 0: Jacobi from zero, 1: incomplete Cholesky from zero, 2: Jacobi from the rigid fit (default use)
+        const bool ic = variant == 1;
         VelocityCompletionParams p;
         p.incomplete_cholesky = ic;
         p.max_iterations = 20000;
         const Clock::time_point t0 = Clock::now();
-        const VelocityCompletionResult r = completeVelocities(m, measured, truth, {}, p);
+        const VelocityCompletionResult r = completeVelocities(m, measured, truth, variant == 2 ? std::vector<Eigen::Vector3f>() : zero, p);
         const double elapsed = ms(t0);
         double err = 0, peak = 0;
         for (std::size_t i = 0; i < truth.size(); ++i) {
           err = std::max(err, static_cast<double>((r.velocities[i] - truth[i]).norm()));
           peak = std::max(peak, static_cast<double>(truth[i].norm()));
         }
-        std::printf("velocity %6zu vertices (%zu unknown)  %-8s %8.0f ms  %5d iterations  residual %.1e  max error %.1e of peak\n",
+        std::printf("velocity %6zu vertices (%zu unknown)  %-10s %8.0f ms  %5d iterations  residual %.1e  max error %.1e of peak\n",
                     m.numVertices(), static_cast<std::size_t>(std::count(measured.begin(), measured.end(), 0)),
-                    ic ? "IC-PCG" : "Jacobi", elapsed, r.iterations, r.residual, err / peak);
+                    variant == 0 ? "Jacobi/0" : (variant == 1 ? "IC/0" : "Jacobi/fit"), elapsed, r.iterations, r.residual, err / peak);
       }
     }
     return 0;

@@ -54,9 +54,13 @@ TEST(VelocityCompletion, RigidMotionFromHalfTheVertices) {
     count += measured[i];
   }
   ASSERT_GT(count, m.numVertices() / 3);
-  const VelocityCompletionResult r = completeVelocities(m, measured, truth, {});
+  // Started from zero (a zero fallback), so that CG does the work, not the rigid-fit start.
+  const std::vector<Eigen::Vector3f> zero(m.numVertices(), Eigen::Vector3f::Zero());
+  const VelocityCompletionResult r = completeVelocities(m, measured, truth, zero);
   ASSERT_TRUE(r.error.empty()) << r.error;
   EXPECT_TRUE(r.converged);
+  EXPECT_GT(r.iterations, 10);
+  EXPECT_LT(maxRelativeError(completeVelocities(m, measured, truth, {}).velocities, truth), 1e-4);
   EXPECT_EQ(r.components, 1);
   EXPECT_EQ(r.components_without_measurement, 0);
   EXPECT_LT(maxRelativeError(r.velocities, truth), 1e-4) << "iterations " << r.iterations << " residual " << r.residual;
@@ -66,16 +70,17 @@ TEST(VelocityCompletion, RigidMotionFromHalfTheVertices) {
   }
 }
 
-// Both preconditioners reach the same answer.
-TEST(VelocityCompletion, JacobiPreconditionerAgrees) {
+// Both preconditioners reach the same answer (started from zero, not from the rigid fit).
+TEST(VelocityCompletion, IncompleteCholeskyPreconditionerAgrees) {
   const Mesh m = fiv::makeEllipsoid(Eigen::Vector3f(0, 0, 1.5f), Eigen::Vector3f(0.2f, 0.2f, 0.3f), 16, 32);
   const std::vector<Eigen::Vector3f> truth = rigidField(m, Eigen::Vector3f(0.0f, 2.0f, 0.0f), Eigen::Vector3f(0.5f, 0, 0));
   std::vector<std::uint8_t> measured(m.numVertices(), 0);
   for (std::size_t i = 0; i < measured.size(); ++i) measured[i] = m.positions[i].z() < 1.5f;  // camera-facing half
   VelocityCompletionParams p;
-  p.incomplete_cholesky = false;
-  p.max_iterations = 20000;
-  const VelocityCompletionResult r = completeVelocities(m, measured, truth, {}, p);
+  p.incomplete_cholesky = true;
+  const std::vector<Eigen::Vector3f> zero(m.numVertices(), Eigen::Vector3f::Zero());
+  const VelocityCompletionResult r = completeVelocities(m, measured, truth, zero, p);
+  EXPECT_GT(r.iterations, 0);
   ASSERT_TRUE(r.error.empty()) << r.error;
   EXPECT_TRUE(r.converged);
   EXPECT_LT(maxRelativeError(r.velocities, truth), 1e-4);
