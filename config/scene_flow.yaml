@@ -12,7 +12,9 @@ use_left: true
 use_right: true
 depth_tolerance: 0.03        # fraction of z, vertex-vs-depth visibility test
 discontinuity_threshold: 0.05  # fraction of z, max depth range in the window
-discontinuity_radius: 2      # px, half window
+discontinuity_radius: 2      # px, half window (discontinuity test and depth fit); 3 for noisier stereo
+depth_fit: true              # robust plane fit of the depth windows at t and t+-1 (averages stereo noise)
+max_outlier_fraction: 0.1    # window share invalid / off the median before it counts as a discontinuity
 min_confidence: 0.05         # flow confidence below this: camera not used for the vertex
 max_camera_disagreement: 0.02  # m, left/right displacement predictions further apart: unmeasured
 max_speed: 20.0              # m/s, faster: unmeasured (outlier)

@@ -87,6 +87,8 @@ SceneFlowNodeParams loadSceneFlowParams(const ros::NodeHandle& pnh) {
   pnh.param("depth_tolerance", p.scene.depth_tolerance, p.scene.depth_tolerance);
   pnh.param("discontinuity_threshold", p.scene.discontinuity_threshold, p.scene.discontinuity_threshold);
   pnh.param("discontinuity_radius", p.scene.discontinuity_radius, p.scene.discontinuity_radius);
+  pnh.param("depth_fit", p.scene.depth_fit, p.scene.depth_fit);
+  pnh.param("max_outlier_fraction", p.scene.max_outlier_fraction, p.scene.max_outlier_fraction);
   pnh.param("min_confidence", p.scene.min_confidence, p.scene.min_confidence);
   pnh.param("max_camera_disagreement", p.scene.max_camera_disagreement, p.scene.max_camera_disagreement);
   pnh.param("max_speed", p.scene.max_speed, p.scene.max_speed);
@@ -179,6 +181,8 @@ class SceneFlowNodelet : public nodelet::Nodelet {
     p.scene.depth_tolerance = c.depth_tolerance;
     p.scene.discontinuity_threshold = c.discontinuity_threshold;
     p.scene.discontinuity_radius = c.discontinuity_radius;
+    p.scene.depth_fit = c.depth_fit;
+    p.scene.max_outlier_fraction = c.max_outlier_fraction;
     p.scene.min_confidence = c.min_confidence;
     p.scene.max_camera_disagreement = c.max_camera_disagreement;
     p.scene.max_speed = c.max_speed;

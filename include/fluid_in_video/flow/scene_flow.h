@@ -15,9 +15,13 @@
 //    the nearest surface wins), i.e. the right camera's point at b reaches the left reference
 //    through the disparity of b; X_b = the right camera's back-projection of x' at that depth,
 //    expressed in the left frame (+baseline along x).
+//  - depths (depth_fit, default): robust plane fit in the (2r+1)^2 window around x at a and x'
+//    at b (see SceneFlowParams::depth_fit); the start point is the camera ray through x at the
+//    fitted depth of a, so the displacement is X_b - X_a.
 //  - rejected (that camera does not measure the vertex) when: outside the image, not visible,
-//    the depth range in a (2r+1)^2 window around x at a or around x' at b exceeds
-//    discontinuity_threshold * z (near a depth discontinuity), any needed depth is invalid
+//    the window around x at a or around x' at b is a depth discontinuity (more than
+//    max_outlier_fraction of it invalid or off the median by > discontinuity_threshold * z;
+//    without depth_fit: range > discontinuity_threshold * z), any needed depth is invalid
 //    (NaN, <= 0), the landing pixel is outside the mask of b (when masks are given), or the
 //    flow confidence (forward-backward consistency) at x is below min_confidence.
 //  - weight = flow confidence at x (in (0, 1]).
@@ -42,7 +46,14 @@ struct SceneFlowParams {
   bool use_right = true;                  // use the right camera's flow
   double depth_tolerance = 0.03;          // relative (fraction of z): vertex-vs-depth-map visibility test
   double discontinuity_threshold = 0.05;  // relative (fraction of z): max depth range in the window
-  int discontinuity_radius = 2;           // pixels: half size of the discontinuity window
+  int discontinuity_radius = 2;           // pixels: half size of the depth window (discontinuity test, fit)
+  // Robust depth: a least-squares plane through the window's inliers (within
+  // discontinuity_threshold of the window median), evaluated at the sub-pixel position, gives
+  // the depth at a (start point on the camera ray) and at b; the window is a discontinuity when
+  // more than max_outlier_fraction of it is invalid or outlying. false: single-pixel depths
+  // (bilinear at b, the vertex itself at a) and the range test (max - min <= threshold * z).
+  bool depth_fit = true;
+  double max_outlier_fraction = 0.1;      // fraction of the window
   double min_confidence = 0.05;           // [0,1]: flow confidence below this rejects a camera
   double max_camera_disagreement = 0.02;  // metres: left/right displacement difference limit
   double max_speed = 20.0;                // m/s: faster predictions are rejected as outliers

@@ -3,6 +3,8 @@
 
 #include "fluid_in_video/flow/optical_flow.h"
 
+#include <Eigen/Cholesky>
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -16,6 +18,8 @@ std::string SceneFlowParams::validate() const {
   if (!(depth_tolerance > 0)) return "depth_tolerance must be > 0 (fraction of depth)";
   if (!(discontinuity_threshold > 0)) return "discontinuity_threshold must be > 0 (fraction of depth)";
   if (discontinuity_radius < 0 || discontinuity_radius > 20) return "discontinuity_radius must be in [0, 20] pixels";
+  if (depth_fit && discontinuity_radius < 1) return "depth_fit needs discontinuity_radius >= 1";
+  if (max_outlier_fraction < 0 || max_outlier_fraction >= 1) return "max_outlier_fraction must be in [0, 1)";
   if (min_confidence < 0 || min_confidence > 1) return "min_confidence must be in [0, 1]";
   if (!(max_camera_disagreement > 0)) return "max_camera_disagreement must be > 0 m";
   if (!(max_speed > 0)) return "max_speed must be > 0 m/s";
@@ -45,6 +49,47 @@ bool smoothDepth(const cv::Mat& depth, double x, double y, int r, double thresho
   return hi - lo <= threshold * z_ref;
 }
 
+// Robust local plane fit of the depth in the (2r+1)^2 window around the rounded (x, y):
+// pixels within threshold * median of the window median are inliers; false (a depth
+// discontinuity or a hole) when the window leaves the image or more than max_outlier_fraction
+// of it is invalid or outlying. *z = the least-squares plane z = c0 + c1 dx + c2 dy through the
+// inliers evaluated at the sub-pixel (x, y): exact on planes, averages stereo noise.
+bool fitDepth(const cv::Mat& depth, double x, double y, int r, double threshold, double max_outlier_fraction,
+              float* z) {
+  const int cx = static_cast<int>(std::lround(x)), cy = static_cast<int>(std::lround(y));
+  if (cx - r < 0 || cy - r < 0 || cx + r >= depth.cols || cy + r >= depth.rows) return false;
+  float vals[41 * 41];
+  int n = 0;
+  const int total = (2 * r + 1) * (2 * r + 1);
+  for (int yy = cy - r; yy <= cy + r; ++yy) {
+    const float* d = depth.ptr<float>(yy);
+    for (int xx = cx - r; xx <= cx + r; ++xx)
+      if (validDepth(d[xx])) vals[n++] = d[xx];
+  }
+  const int max_out = static_cast<int>(std::floor(max_outlier_fraction * total + 1e-9));
+  if (total - n > max_out || n < 3) return false;
+  std::nth_element(vals, vals + n / 2, vals + n);
+  const double med = vals[n / 2];
+  Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
+  Eigen::Vector3d b = Eigen::Vector3d::Zero();
+  int inliers = 0;
+  for (int yy = cy - r; yy <= cy + r; ++yy) {
+    const float* d = depth.ptr<float>(yy);
+    for (int xx = cx - r; xx <= cx + r; ++xx) {
+      if (!validDepth(d[xx]) || std::fabs(d[xx] - med) > threshold * med) continue;
+      const Eigen::Vector3d row(1.0, xx - x, yy - y);
+      A += row * row.transpose();
+      b += row * d[xx];
+      ++inliers;
+    }
+  }
+  if (total - inliers > max_out || inliers < 3) return false;
+  const Eigen::Vector3d c = A.ldlt().solve(b);
+  if (!std::isfinite(c[0]) || c[0] <= 0) return false;
+  *z = static_cast<float>(c[0]);
+  return true;
+}
+
 bool inMask(const cv::Mat& mask, double x, double y) {
   if (mask.empty()) return true;
   const int ix = static_cast<int>(std::lround(x)), iy = static_cast<int>(std::lround(y));
@@ -55,17 +100,26 @@ bool inMask(const cv::Mat& mask, double x, double y) {
 enum class Outcome { kMeasured, kNotVisible, kDiscontinuity, kConfidence };
 
 // One camera's prediction of the vertex position at b. `right` selects the camera model.
+// One camera's prediction of the vertex displacement a -> b. `right` selects the camera model.
 Outcome predict(const StereoCamera& cam, bool right, const Eigen::Vector3d& p, const cv::Mat& depth_a,
                 const cv::Mat& depth_b, const cv::Mat& mask_b, const CameraFlow& cf,
-                const SceneFlowParams& prm, Eigen::Vector3d* p_b, double* weight) {
+                const SceneFlowParams& prm, Eigen::Vector3d* displacement, double* weight) {
   const Eigen::Vector2d x = right ? cam.projectRight(p) : cam.project(p);
   const int ix = static_cast<int>(std::lround(x.x())), iy = static_cast<int>(std::lround(x.y()));
   if (ix < 0 || iy < 0 || ix >= depth_a.cols || iy >= depth_a.rows) return Outcome::kNotVisible;
   const float za = depth_a.at<float>(iy, ix);
   // Occluded in this camera (something nearer) or not reconstructed there.
   if (!validDepth(za) || std::fabs(za - p.z()) > prm.depth_tolerance * p.z()) return Outcome::kNotVisible;
-  if (!smoothDepth(depth_a, x.x(), x.y(), prm.discontinuity_radius, prm.discontinuity_threshold, p.z()))
+  const int r = prm.discontinuity_radius;
+  double z_start = p.z();  // depth of the vertex at a along this camera's ray
+  if (prm.depth_fit) {
+    float zf;
+    if (!fitDepth(depth_a, x.x(), x.y(), r, prm.discontinuity_threshold, prm.max_outlier_fraction, &zf))
+      return Outcome::kDiscontinuity;
+    z_start = zf;
+  } else if (!smoothDepth(depth_a, x.x(), x.y(), r, prm.discontinuity_threshold, p.z())) {
     return Outcome::kDiscontinuity;
+  }
   float f[2];
   if (!sampleBilinear(cf.flow, x.x(), x.y(), f)) return Outcome::kConfidence;
   double conf = 1.0;
@@ -78,11 +132,21 @@ Outcome predict(const StereoCamera& cam, bool right, const Eigen::Vector3d& p, c
   const double xb = x.x() + f[0], yb = x.y() + f[1];
   if (!inMask(mask_b, xb, yb)) return Outcome::kConfidence;
   float zb;
-  if (!sampleBilinear(depth_b, xb, yb, &zb) || !validDepth(zb)) return Outcome::kDiscontinuity;
-  if (!smoothDepth(depth_b, xb, yb, prm.discontinuity_radius, prm.discontinuity_threshold, zb))
-    return Outcome::kDiscontinuity;
-  const double cx = right ? cam.cx_right : cam.cx;
-  *p_b = Eigen::Vector3d((xb - cx) * zb / cam.fx + (right ? cam.baseline : 0.0), (yb - cam.cy) * zb / cam.fy, zb);
+  if (prm.depth_fit) {
+    if (!fitDepth(depth_b, xb, yb, r, prm.discontinuity_threshold, prm.max_outlier_fraction, &zb))
+      return Outcome::kDiscontinuity;
+  } else {
+    if (!sampleBilinear(depth_b, xb, yb, &zb) || !validDepth(zb)) return Outcome::kDiscontinuity;
+    if (!smoothDepth(depth_b, xb, yb, r, prm.discontinuity_threshold, zb)) return Outcome::kDiscontinuity;
+  }
+  const double cx = right ? cam.cx_right : cam.cx, bx = right ? cam.baseline : 0.0;
+  const Eigen::Vector3d p_b((xb - cx) * zb / cam.fx + bx, (yb - cam.cy) * zb / cam.fy, zb);
+  // Start point: the vertex itself, or (depth_fit) the same camera ray at the fitted depth of a,
+  // so that the depth noise of a and b enters the displacement the same way.
+  const Eigen::Vector3d p_a = prm.depth_fit
+      ? Eigen::Vector3d((x.x() - cx) * z_start / cam.fx + bx, (x.y() - cam.cy) * z_start / cam.fy, z_start)
+      : p;
+  *displacement = p_b - p_a;
   *weight = conf;
   return Outcome::kMeasured;
 }
@@ -147,7 +211,7 @@ SceneFlowStats computePartialSceneFlow(const StereoCamera& cam, const SceneFlowF
   for (std::size_t i = 0; i < n; ++i) {
     const Eigen::Vector3d p = mesh->positions[i].cast<double>();
     if (!(p.z() > 0) || !p.allFinite()) { ++st.rejected_not_visible; continue; }
-    Eigen::Vector3d pl = Eigen::Vector3d::Zero(), pr = Eigen::Vector3d::Zero();
+    Eigen::Vector3d pl = Eigen::Vector3d::Zero(), pr = Eigen::Vector3d::Zero();  // displacements
     double wl = 0, wr = 0;
     Outcome ol = Outcome::kNotVisible, orr = Outcome::kNotVisible;
     if (use_left) ol = predict(cam, false, p, a.depth, b.depth, b.left_mask, left, prm, &pl, &wl);
@@ -160,8 +224,8 @@ SceneFlowStats computePartialSceneFlow(const StereoCamera& cam, const SceneFlowF
       continue;
     }
     if (ml && mr && (pl - pr).norm() > prm.max_camera_disagreement) { ++st.rejected_disagreement; continue; }
-    const Eigen::Vector3d pb = ((ml ? wl : 0.0) * pl + (mr ? wr : 0.0) * pr) / ((ml ? wl : 0.0) + (mr ? wr : 0.0));
-    const Eigen::Vector3d v = (pb - p) / dt;
+    const Eigen::Vector3d disp = ((ml ? wl : 0.0) * pl + (mr ? wr : 0.0) * pr) / ((ml ? wl : 0.0) + (mr ? wr : 0.0));
+    const Eigen::Vector3d v = disp / dt;
     if (v.norm() > prm.max_speed) { ++st.rejected_disagreement; continue; }
     mesh->velocities[i] = v.cast<float>();
     mesh->visible[i] = 1;

@@ -4,6 +4,7 @@
 //
 //   fiv_eval_scene_flow [--scene walker|two_objects] [--frames N] [--step N] [--method M]
 //                       [--mask-mode none|fill|weight] [--speed S] [--stride N]
+//                       [--noise GREY_SIGMA] [--disparity-noise PX] [--depth-fit 0|1] [--radius R]
 #include "synthetic_flow_eval.h"
 
 #include <cstdio>
@@ -24,9 +25,13 @@ int main(int argc, char** argv) {
     else if (a == "--speed") o.scene.speed = std::atof(v.c_str());
     else if (a == "--stride") o.vertex_stride = std::atoi(v.c_str());
     else if (a == "--noise") o.scene.noise_sigma = std::atof(v.c_str());
+    else if (a == "--disparity-noise") o.disparity_noise = std::atof(v.c_str());
+    else if (a == "--depth-fit") o.scene_flow.depth_fit = v != "0";
+    else if (a == "--radius") o.scene_flow.discontinuity_radius = std::atoi(v.c_str());
     else {
       std::cerr << "usage: fiv_eval_scene_flow [--scene S] [--frames N] [--step N] [--method M] [--mask-mode X]"
-                   " [--speed S] [--stride N] [--noise SIGMA]\n";
+                   " [--speed S] [--stride N] [--noise SIGMA] [--disparity-noise PX]"
+                   " [--depth-fit 0|1] [--radius R]\n";
       return 2;
     }
     ++i;
@@ -34,8 +39,9 @@ int main(int argc, char** argv) {
   for (const std::string& e : {o.scene.validate(), o.flow.validate(), o.scene_flow.validate()})
     if (!e.empty()) { std::cerr << e << '\n'; return 2; }
   const fiv::flow::SyntheticEvalResult r = fiv::flow::evaluateSyntheticSceneFlow(o);
-  std::printf("scene %s, %d frames evaluated, flow %s / mask %s, peak object speed %.3f m/s, %.1f ms per flow call\n",
-              o.scene.scene.c_str(), r.frames, o.flow.method.c_str(), o.flow.mask_mode.c_str(), r.peak_speed, r.flow_ms);
+  std::printf("scene %s, %d frames evaluated, flow %s / mask %s, disparity noise %.2f px, depth fit %d r %d, peak object speed %.3f m/s, "
+              "%.1f ms per flow call\n", o.scene.scene.c_str(), r.frames, o.flow.method.c_str(), o.flow.mask_mode.c_str(),
+              o.disparity_noise, o.scene_flow.depth_fit ? 1 : 0, o.scene_flow.discontinuity_radius, r.peak_speed, r.flow_ms);
   std::printf("| difference | measured | median err (m/s) | median err / peak speed | mean err (m/s) | median relative err |\n|---|---|---|---|---|---|\n");
   for (const auto& [name, s] : {std::make_pair(std::string("forward t->t+1"), r.forward),
                                 std::make_pair(std::string("backward t->t-1"), r.backward)})

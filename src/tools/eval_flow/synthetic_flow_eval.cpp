@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace fiv {
 namespace flow {
@@ -74,6 +75,19 @@ void score(const Mesh& m, const std::vector<cv::Point>& px, const synthetic::Fra
 
 }  // namespace
 
+// Depth with Gaussian disparity noise (deterministic per frame index).
+void addDisparityNoise(const StereoCamera& cam, double sigma, int index, cv::Mat* depth) {
+  if (sigma <= 0) return;
+  cv::RNG rng(1000 + index);
+  for (int y = 0; y < depth->rows; ++y)
+    for (int x = 0; x < depth->cols; ++x) {
+      float& z = depth->at<float>(y, x);
+      if (!(z > 0) || !std::isfinite(z)) continue;
+      const double d = cam.disparityFromDepth(z) + rng.gaussian(sigma);
+      z = d > 0.5 ? static_cast<float>(cam.depthFromDisparity(d)) : std::numeric_limits<float>::quiet_NaN();
+    }
+}
+
 SyntheticEvalResult evaluateSyntheticSceneFlow(const SyntheticEvalOptions& o) {
   SyntheticEvalResult r;
   synthetic::SceneRenderer renderer(o.scene);
@@ -84,6 +98,7 @@ SyntheticEvalResult evaluateSyntheticSceneFlow(const SyntheticEvalOptions& o) {
   auto get = [&](int i) -> const synthetic::Frame& {
     if (!have[i]) {
       frames[i] = renderer.render(i);
+      addDisparityNoise(cam, o.disparity_noise, i, &frames[i].left_depth);
       have[i] = true;
     }
     return frames[i];

@@ -24,6 +24,8 @@ struct SyntheticEvalOptions {
   SceneFlowParams scene_flow;
   int vertex_stride = 2;          // pixels between vertices of the visible mesh
   int frame_step = 1;             // evaluate every n-th object frame
+  double disparity_noise = 0.0;   // pixels: Gaussian noise added to the GT disparity of every depth map used
+                                  // (vertex positions and depth of b), to mimic stereo errors
   int boundary_band = 3;          // pixels: boundary EPE over foreground pixels this close to the mask boundary
   std::vector<std::string> mask_modes = {"none", "fill", "weight"};  // compared at the boundary
 };

@@ -228,6 +228,49 @@ TEST(SceneFlow, RenderedPlaneForwardAndBackward) {
   EXPECT_LT(eb, 0.01 * speed);
 }
 
+// Stereo-like depth noise (Gaussian, 0.2 px of disparity, independent per pixel and frame) with
+// exact flows: the robust plane fit of the depth windows (depth_fit, default) must cut the
+// median velocity error to less than 40 % of that with single-pixel depths (vertices, like
+// the stereo stage's, at the noisy depth of their pixel).
+TEST(SceneFlow, DepthFitAveragesStereoNoise) {
+  const StereoCamera c = makeCamera();
+  SceneFlowFrame a = planeFrame(c, 0), b = planeFrame(c, kDt);
+  cv::RNG rng(3);
+  for (cv::Mat* d : {&a.depth, &b.depth})
+    for (int y = 0; y < d->rows; ++y)
+      for (int x = 0; x < d->cols; ++x) {
+        float& z = d->at<float>(y, x);
+        z = static_cast<float>(c.depthFromDisparity(c.disparityFromDepth(z) + rng.gaussian(0.2)));
+      }
+  a.right_depth.release();
+  b.right_depth.release();
+  prepareSceneFlowFrame(c, &a);
+  prepareSceneFlowFrame(c, &b);
+  CameraFlow lf{exactFlow(c, false, 0, kDt), cv::Mat()}, rf{exactFlow(c, true, 0, kDt), cv::Mat()};
+  SceneFlowParams fit, single;
+  single.depth_fit = false;
+  // The noise (0.2 px ~ 2.2 cm at 2 m) must not be mistaken for discontinuities.
+  single.discontinuity_threshold = fit.discontinuity_threshold = 0.1;
+  single.depth_tolerance = fit.depth_tolerance = 0.1;
+  single.max_camera_disagreement = fit.max_camera_disagreement = 0.2;
+  // Vertices come from the (noisy) stereo depth too: z of their pixel in the depth of a.
+  Mesh m1 = planeMesh(c, 0, 1500, 30);
+  for (auto& q : m1.positions) {
+    const Eigen::Vector2d px = c.project(q.cast<double>());
+    const float z = a.depth.at<float>(static_cast<int>(std::lround(px.y())), static_cast<int>(std::lround(px.x())));
+    q = c.unproject(px.x(), px.y(), z).cast<float>();
+  }
+  Mesh m2 = m1;
+  computePartialSceneFlow(c, a, b, lf, rf, kDt, fit, &m1);
+  computePartialSceneFlow(c, a, b, lf, rf, kDt, single, &m2);
+  int n1 = 0, n2 = 0;
+  const double e1 = medianError(m1, &n1), e2 = medianError(m2, &n2);
+  std::printf("disparity noise 0.2 px: median velocity error %.4f m/s with depth fit (%d measured), %.4f m/s without (%d)\n",
+              e1, n1, e2, n2);
+  EXPECT_GT(n1, 1400);
+  EXPECT_LT(e1, 0.4 * e2);  // measured 0.067 vs 0.288 m/s
+}
+
 TEST(SceneFlow, RejectsBadInput) {
   const StereoCamera c = makeCamera();
   SceneFlowFrame a = planeFrame(c, 0), b = planeFrame(c, kDt);
