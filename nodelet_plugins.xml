@@ -1,5 +1,10 @@
 <!-- One library per stage, so that each stage's heavy dependencies load only when used. -->
 <class_libraries>
+  <library path="lib/libfiv_fluid_nodelet">
+    <class name="fluid_in_video/FluidNodelet" type="fluid_in_video::FluidNodelet" base_class_type="nodelet::Nodelet">
+      <description>Fluid simulation (paper 5): liquid (FLIP) or smoke on a MAC grid in fiv_world, pushed by /fiv/object_mesh (OpenVDB SDF + FastSweeping velocity, variational moving-solid pressure); publishes /fiv/fluid/surface, /fiv/fluid/volume, /fiv/markers/fluid once per object-mesh stamp.</description>
+    </class>
+  </library>
   <library path="lib/libfiv_segmentation_nodelet">
     <class name="fluid_in_video/SegmentationNodelet" type="fluid_in_video::SegmentationNodelet" base_class_type="nodelet::Nodelet">
       <description>Segmentation (paper 3.1-3.2): per-camera background model from the first background_frames pairs, then Background Cut (or MOG2) masks on /fiv/left/mask and /fiv/right/mask.</description>

@@ -19,3 +19,8 @@ fiv_add_unit_test(test_fluid_pressure SOURCES test/unit/fluid/test_pressure.cpp 
 fiv_add_unit_test(test_fluid_liquid SOURCES test/unit/fluid/test_liquid.cpp LIBS fiv_core_fluid)
 fiv_add_unit_test(test_fluid_smoke SOURCES test/unit/fluid/test_smoke.cpp LIBS fiv_core_fluid)
 fiv_add_unit_test(test_fluid_solids SOURCES test/unit/fluid/test_solids.cpp LIBS fiv_core_fluid)
+
+# The synthetic scene's exact meshes drive the solver for stills (needs stage synthetic).
+if(FIV_ONLY_STAGES STREQUAL "" OR "synthetic" IN_LIST FIV_ONLY_STAGES)
+  fiv_add_tool(fiv_fluid_synthetic SOURCES src/tools/fluid_bench/fluid_synthetic.cpp LIBS fiv_core_fluid fiv_core_synthetic)
+endif()

@@ -180,6 +180,7 @@ class FluidNodelet : public nodelet::Nodelet {
     pnh.param("viscosity", params_.viscosity, params_.viscosity);
     pnh.param("particles_per_axis", params_.particles_per_axis, params_.particles_per_axis);
     pnh.param("seed_jitter", params_.seed_jitter, params_.seed_jitter);
+    pnh.param("density_correction", params_.density_correction, params_.density_correction);
     pnh.param("buoyancy_density", params_.buoyancy_density, params_.buoyancy_density);
     pnh.param("buoyancy_temperature", params_.buoyancy_temperature, params_.buoyancy_temperature);
     pnh.param("ambient_temperature", params_.ambient_temperature, params_.ambient_temperature);

@@ -37,6 +37,7 @@ std::string FluidParams::validate() const {
   if (particles_per_axis < 1 || particles_per_axis > 4) return "particles_per_axis must be in [1, 4]";
   if (!(seed_jitter >= 0 && seed_jitter <= 1)) return "seed_jitter must be in [0, 1]";
   if (!(density > 0)) return "density must be > 0";
+  if (!(density_correction >= 0 && density_correction <= 1)) return "density_correction must be in [0, 1]";
   if (!(vorticity >= 0)) return "vorticity must be >= 0";
   if (!(density_dissipation >= 0) || !(temperature_dissipation >= 0)) return "dissipation rates must be >= 0";
   return "";
