@@ -17,7 +17,12 @@ install(TARGETS fiv_bagmaker LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATIO
 fiv_add_tool(fiv_make_bag SOURCES src/tools/bag_maker/make_bag_main.cpp LIBS fiv_bagmaker)
 fiv_add_tool(fiv_make_multicam_bag SOURCES src/tools/bag_maker/make_multicam_bag_main.cpp LIBS fiv_bagmaker)
 
-fiv_add_tool(fiv_lockstep_player SOURCES src/tools/player/lockstep_player.cpp)
+add_library(fiv_player_utils SHARED src/tools/player/player_utils.cpp)
+target_include_directories(fiv_player_utils PUBLIC ${PROJECT_SOURCE_DIR}/src/tools/player)
+target_link_libraries(fiv_player_utils PUBLIC ${catkin_LIBRARIES} ${OpenCV_LIBS})
+target_include_directories(fiv_player_utils PUBLIC ${catkin_INCLUDE_DIRS})
+install(TARGETS fiv_player_utils LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION})
+fiv_add_tool(fiv_lockstep_player SOURCES src/tools/player/lockstep_player.cpp LIBS fiv_player_utils)
 
 fiv_add_nodelet(fiv_video_writer_nodelet CLASS fluid_in_video/VideoWriter
   SOURCES src/nodes/video_writer_nodelet.cpp LIBS fiv_core_bagtools NODE fiv_video_writer)
@@ -52,7 +57,8 @@ fiv_add_unit_test(test_bagtools SOURCES
   test/unit/bagtools/test_calibration.cpp
   test/unit/bagtools/test_video_io.cpp
   test/unit/bagtools/test_bag_maker.cpp
-  LIBS fiv_bagmaker fiv_core_bagtools)
+  test/unit/bagtools/test_player_utils.cpp
+  LIBS fiv_bagmaker fiv_core_bagtools fiv_player_utils)
 
 if(CATKIN_ENABLE_TESTING)
   # The checker publishes fluid_in_video/Mesh from Python: needs the generated Python messages.

@@ -1,0 +1,96 @@
+#include "player_utils.h"
+
+#include <sensor_msgs/image_encodings.h>
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <cstring>
+#include <sstream>
+#include <vector>
+
+namespace fiv {
+
+bool stampFromShapeShifter(const topic_tools::ShapeShifter& msg, ros::Time* stamp, std::string* error) {
+  const std::string& type = msg.getDataType();
+  if (type != "std_msgs/Header") {
+    std::istringstream def(msg.getMessageDefinition());
+    std::string line;
+    bool header_first = false;
+    while (std::getline(def, line)) {
+      const size_t b = line.find_first_not_of(" \t");
+      if (b == std::string::npos || line[b] == '#') continue;
+      std::istringstream fields(line.substr(b));
+      std::string ftype, fname;
+      fields >> ftype >> fname;
+      header_first = (ftype == "Header" || ftype == "std_msgs/Header");
+      break;
+    }
+    if (!header_first) {
+      *error = "type " + type + " does not start with a std_msgs/Header";
+      return false;
+    }
+  }
+  if (msg.size() < 12) {
+    *error = "message too short for a header";
+    return false;
+  }
+  std::vector<uint8_t> buf(msg.size());
+  ros::serialization::OStream os(buf.data(), static_cast<uint32_t>(buf.size()));
+  msg.write(os);
+  uint32_t sec, nsec;
+  std::memcpy(&sec, buf.data() + 4, 4);
+  std::memcpy(&nsec, buf.data() + 8, 4);
+  *stamp = ros::Time(sec, nsec);
+  return true;
+}
+
+bool decompress(const sensor_msgs::CompressedImage& in, sensor_msgs::Image* out, std::string* error) {
+  namespace enc = sensor_msgs::image_encodings;
+  std::string encoding = "bgr8";
+  const size_t semi = in.format.find(';');
+  if (semi != std::string::npos) encoding = in.format.substr(0, semi);
+  if (in.format.find("compressedDepth") != std::string::npos) {
+    *error = "compressedDepth images are not supported";
+    return false;
+  }
+  cv::Mat decoded;
+  try {
+    decoded = cv::imdecode(in.data, cv::IMREAD_UNCHANGED);
+  } catch (const cv::Exception& e) {
+    *error = std::string("imdecode failed: ") + e.what();
+    return false;
+  }
+  if (decoded.empty() || decoded.depth() != CV_8U) {
+    *error = "cannot decode the compressed image (format '" + in.format + "')";
+    return false;
+  }
+  cv::Mat img;
+  const int ch = decoded.channels();
+  if (encoding == enc::RGB8 || encoding == enc::BGR8) {
+    if (ch == 1) cv::cvtColor(decoded, img, encoding == enc::RGB8 ? cv::COLOR_GRAY2RGB : cv::COLOR_GRAY2BGR);
+    else if (ch == 3) img = encoding == enc::RGB8 ? (cv::cvtColor(decoded, img, cv::COLOR_BGR2RGB), img) : decoded;
+    else cv::cvtColor(decoded, img, encoding == enc::RGB8 ? cv::COLOR_BGRA2RGB : cv::COLOR_BGRA2BGR);
+  } else if (encoding == enc::MONO8) {
+    if (ch == 1) img = decoded;
+    else cv::cvtColor(decoded, img, ch == 3 ? cv::COLOR_BGR2GRAY : cv::COLOR_BGRA2GRAY);
+  } else if (encoding == enc::RGBA8 || encoding == enc::BGRA8) {
+    if (ch == 4) img = encoding == enc::RGBA8 ? (cv::cvtColor(decoded, img, cv::COLOR_BGRA2RGBA), img) : decoded;
+    else if (ch == 3) cv::cvtColor(decoded, img, encoding == enc::RGBA8 ? cv::COLOR_BGR2RGBA : cv::COLOR_BGR2BGRA);
+    else cv::cvtColor(decoded, img, encoding == enc::RGBA8 ? cv::COLOR_GRAY2RGBA : cv::COLOR_GRAY2BGRA);
+  } else {
+    *error = "unsupported original encoding '" + encoding + "' in compressed format '" + in.format + "'";
+    return false;
+  }
+  out->header = in.header;
+  out->height = static_cast<uint32_t>(img.rows);
+  out->width = static_cast<uint32_t>(img.cols);
+  out->encoding = encoding;
+  out->is_bigendian = 0;
+  out->step = static_cast<uint32_t>(img.cols * img.elemSize());
+  out->data.resize(static_cast<size_t>(out->step) * out->height);
+  for (int r = 0; r < img.rows; ++r) std::memcpy(out->data.data() + r * out->step, img.ptr(r), out->step);
+  return true;
+}
+
+}  // namespace fiv

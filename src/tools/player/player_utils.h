@@ -1,0 +1,23 @@
+// Helpers of fiv_lockstep_player, unit-tested in test/unit/bagtools/test_player_utils.cpp.
+#pragma once
+
+#include <ros/time.h>
+#include <sensor_msgs/CompressedImage.h>
+#include <sensor_msgs/Image.h>
+#include <topic_tools/shape_shifter.h>
+
+#include <string>
+
+namespace fiv {
+
+// Stamp of a serialized message whose first field is a std_msgs/Header (or which is one), read
+// from its bytes (uint32 seq, then time sec, nsec). False with the reason for other types.
+bool stampFromShapeShifter(const topic_tools::ShapeShifter& msg, ros::Time* stamp, std::string* error);
+
+// Decompresses an image_transport "compressed" message ("<encoding>; <png|jpeg> compressed
+// <bgr8|mono8>", or a bare "png"/"jpeg" meaning bgr8) to a raw image in its original encoding
+// (rgb8, bgr8, mono8, rgba8, bgra8). False with the reason (compressedDepth, undecodable data,
+// other encodings).
+bool decompress(const sensor_msgs::CompressedImage& in, sensor_msgs::Image* out, std::string* error);
+
+}  // namespace fiv
