@@ -5,7 +5,10 @@
 // Needs a running master (roscore) and the sourced devel space.
 //
 //   fiv_scene_flow_node_check [--scene walker] [--frames N] [--difference backward|forward]
+//                             [--bad-depth 1]
 // Exit status 0 when every stamp came back and the median error is <= 10 % of the peak speed.
+// With --bad-depth 1 the depth is sent as 16UC1 (mm, a wrong encoding): every stamp must still
+// come back, with no vertex measured.
 #include "fluid_in_video/synthetic/scene.h"
 #include "ros/camera_conversions.h"
 #include "ros/conversions.h"
@@ -29,11 +32,13 @@ int main(int argc, char** argv) {
   fiv::synthetic::SceneParams sp;
   sp.frames = 8;
   std::string difference = "backward";
+  bool bad_depth = false;
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string a = argv[i], v = argv[i + 1];
     if (a == "--scene") sp.scene = v;
     else if (a == "--frames") sp.frames = std::atoi(v.c_str());
     else if (a == "--difference") difference = v;
+    else if (a == "--bad-depth") bad_depth = v != "0";
   }
   ros::NodeHandle nh;
   ros::param::set("/scene_flow/difference", difference);
@@ -96,7 +101,13 @@ int main(int argc, char** argv) {
     pub_r.publish(cv_bridge::CvImage(h, "rgb8", f.right_rgb).toImageMsg());
     pub_lm.publish(cv_bridge::CvImage(h, "mono8", f.left_mask).toImageMsg());
     pub_rm.publish(cv_bridge::CvImage(h, "mono8", f.right_mask).toImageMsg());
-    pub_d.publish(cv_bridge::CvImage(h, "32FC1", f.left_depth).toImageMsg());
+    if (bad_depth) {
+      cv::Mat mm16;
+      f.left_depth.convertTo(mm16, CV_16UC1, 1000.0);
+      pub_d.publish(cv_bridge::CvImage(h, "16UC1", mm16).toImageMsg());
+    } else {
+      pub_d.publish(cv_bridge::CvImage(h, "32FC1", f.left_depth).toImageMsg());
+    }
     pub_m.publish(mm);
     pub_li.publish(li);
     pub_ri.publish(ri);
@@ -141,5 +152,6 @@ int main(int argc, char** argv) {
               "median velocity error %.4f m/s = %.1f %% of peak %.3f m/s\n",
               difference.c_str(), sent.size(), missing, flows, err.size(), vertices, median, 100 * median / peak, peak);
   spinner.stop();
+  if (bad_depth) return missing == 0 && err.empty() ? 0 : 1;
   return missing == 0 && median <= 0.1 * peak ? 0 : 1;
 }
