@@ -4,7 +4,8 @@
 //             /fiv/depth (32FC1 foreground depth, NaN elsewhere, stamped like the image),
 //             /fiv/background/disparity (stereo_msgs/DisparityImage, latched) or
 //             /fiv/background/depth (32FC1, latched): scene depth = min(background, foreground),
-//             /fiv/fluid/volume (fluid_in_video/VoxelGrid: level_set = liquid, density = smoke),
+//             /fiv/fluid/volume (fluid_in_video/VoxelGrid: level_set = liquid, density = smoke;
+//             both may come with one stamp: liquid rendered first, smoke over it; others ignored),
 //             tf: the volume's frame -> the camera frame.
 // Publishes   /fiv/composite/image (rgb8, the input image's header) for EVERY input frame: the
 //             frame unchanged when there is no fluid (yet), when the compositor has no EGL
@@ -259,7 +260,12 @@ class CompositorNodelet : public nodelet::Nodelet {
   }
 
   void onVolume(const fluid_in_video::VoxelGridConstPtr& msg) {
-    volumes_[msg->header.stamp] = msg;
+    if (msg->quantity != "level_set" && msg->quantity != "density") {
+      NODELET_WARN_THROTTLE(30, "compositor: /fiv/fluid/volume with quantity '%s' ignored (renders level_set and density)",
+                            msg->quantity.c_str());
+      return;
+    }
+    volumes_[msg->header.stamp][msg->quantity] = msg;  // a liquid and a smoke grid may share a stamp
     keepNewest(&volumes_, 10);
     volume_active_ = true;
     flush();
@@ -305,8 +311,15 @@ class CompositorNodelet : public nodelet::Nodelet {
     cv::Mat composite;
     if (!compositor_) {
       why = "no EGL display";
-    } else if (const auto* vol = atOrBefore(volumes_, stamp)) {
-      why = renderFluid(frame, stamp, **vol, &composite);
+    } else if (const auto* vols = atOrBefore(volumes_, stamp)) {
+      for (const char* quantity : {"level_set", "density"}) {  // liquid first, smoke over it
+        const auto it = vols->find(quantity);
+        if (it == vols->end()) continue;
+        cv::Mat layer;
+        const std::string e = renderFluid(composite.empty() ? frame : composite, stamp, *it->second, &layer);
+        if (!e.empty()) why += (why.empty() ? "" : "; ") + std::string(quantity) + ": " + e;
+        else if (!layer.empty()) composite = layer;
+      }
     }
     if (composite.empty()) composite = frame;  // no fluid (yet), or an error: the frame itself
     cv_bridge::CvImage out(msg->header, sensor_msgs::image_encodings::RGB8, composite);
@@ -386,7 +399,7 @@ class CompositorNodelet : public nodelet::Nodelet {
   bool have_camera_ = false;
   cv::Mat background_depth_;
   std::map<ros::Time, cv::Mat> depths_;
-  std::map<ros::Time, fluid_in_video::VoxelGridConstPtr> volumes_;
+  std::map<ros::Time, std::map<std::string, fluid_in_video::VoxelGridConstPtr>> volumes_;  // stamp -> quantity -> grid
   bool depth_active_ = false, volume_active_ = false;
   std::deque<Pending> pending_;
 };

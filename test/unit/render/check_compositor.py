@@ -7,7 +7,8 @@ Publishes /stereo/left/camera_info, /stereo/left/image_rect_color, /fiv/backgrou
   2. a liquid ball (level set, camera frame) with the frame's stamp: the frame changes where
      the ball is (>= 3 % of the pixels, all inside the ball's image circle) and nowhere else;
   3. a volume with NaN, and a volume in a frame tf does not know: the frame still comes back,
-     unchanged.
+     unchanged;
+  4. a liquid and a smoke volume with one stamp: both show (smoke also around the liquid).
 """
 import sys
 import time
@@ -52,6 +53,20 @@ def ball_volume(stamp, frame="stereo_left_optical", nan=False):
     msg.quantity = "level_set"
     msg.background = 0.12
     msg.data = phi.astype(np.float32).ravel().tolist()
+    return msg
+
+
+def smoke_volume(stamp, quantity="density"):
+    n, voxel = 24, 0.1
+    msg = VoxelGrid()
+    msg.header.stamp = stamp
+    msg.header.frame_id = "stereo_left_optical"
+    msg.origin.x, msg.origin.y, msg.origin.z = -1.15, -1.15, 2.55  # a slab z in [2.5, 3.0], beyond the ball
+    msg.voxel_size = voxel
+    msg.dimensions = [n, n, 5]
+    msg.quantity = quantity
+    msg.background = 0.0
+    msg.data = [2.0] * (n * n * 5)
     return msg
 
 
@@ -116,6 +131,15 @@ class CompositorNodeletTest(unittest.TestCase):
         time.sleep(0.3)
         img, out = self.roundtrip(rospy.Time(12), 12)
         self.assertTrue(np.array_equal(img, out), "a grid without tf must leave the frame unchanged")
+        # 4. liquid and smoke with one stamp (plus an ignored temperature grid): both rendered
+        self.volume.publish(ball_volume(rospy.Time(13)))
+        self.volume.publish(smoke_volume(rospy.Time(13)))
+        self.volume.publish(smoke_volume(rospy.Time(13), quantity="temperature"))
+        time.sleep(0.5)
+        img, out = self.roundtrip(rospy.Time(13), 13)
+        changed = np.any(np.abs(out.astype(int) - img.astype(int)) > 2, axis=2)
+        self.assertGreater(changed[~outside].mean(), 0.5, "the liquid did not show")
+        self.assertGreater(changed[outside].mean(), 0.5, "the smoke did not show around the liquid")
 
 
 if __name__ == "__main__":
