@@ -58,6 +58,11 @@ struct SelfCheckReport {
 
 SelfCheckReport selfCheck(const SceneRenderer& renderer, const SelfCheckParams& params = SelfCheckParams());
 
+// The same checks on frames the caller supplies (noise-free renders, e.g. deliberately
+// corrupted copies); params.frames is ignored, the renderer gives the motion (next meshes).
+SelfCheckReport selfCheckFrames(const SceneRenderer& renderer, const std::vector<Frame>& frames,
+                                const SelfCheckParams& params = SelfCheckParams());
+
 // Distance from p to the closest triangle of mesh (brute force with bounding-sphere culling);
 // when barycentric is given, fills the closest triangle's index and the barycentric coordinates.
 double pointToMeshDistance(const Mesh& mesh, const Eigen::Vector3d& p, int* triangle = nullptr,

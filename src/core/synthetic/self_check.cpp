@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <iomanip>
 #include <limits>
 #include <sstream>
@@ -138,15 +139,16 @@ double pointToMeshDistance(const Mesh& mesh, const Eigen::Vector3d& p, int* tria
   return MeshIndex(mesh).query(p, triangle, barycentric);
 }
 
-SelfCheckReport selfCheck(const SceneRenderer& renderer, const SelfCheckParams& params) {
+namespace {
+
+// The checks over a stream of frames: next(&frame) fills the next one, false at the end.
+SelfCheckReport runChecks(const SceneRenderer& renderer, const SelfCheckParams& params,
+                          const std::function<bool(Frame*)>& next_frame) {
   SelfCheckReport rep;
   const SceneParams& sp = renderer.params();
   const StereoCamera cam = renderer.camera();
   const double dt = 1.0 / sp.fps;
   const double omega_max = params.max_angular_speed * sp.speed;
-  std::vector<int> frames = params.frames;
-  if (frames.empty())
-    for (int i = 0; i < renderer.numFrames(); ++i) frames.push_back(i);
   const int stride = std::max(1, params.pixel_stride), bg_stride = std::max(1, params.background_pixel_stride);
 
   double obj_depth_sum = 0, advect_sum = 0, flow_sum = 0;
@@ -154,9 +156,8 @@ SelfCheckReport selfCheck(const SceneRenderer& renderer, const SelfCheckParams& 
   std::vector<double> colour_err, colour_shift, flow_mag;
   int rejected_velocity = 0, rejected_left_flow = 0, rejected_right_flow = 0;
 
-  for (int index : frames) {
-    if (index < 0 || index >= renderer.numFrames()) continue;
-    const Frame f = renderer.render(index, false);
+  Frame f;
+  while (next_frame(&f)) {
     ++rep.frames_checked;
     const int w = cam.width, h = cam.height;
 
@@ -347,6 +348,31 @@ SelfCheckReport selfCheck(const SceneRenderer& renderer, const SelfCheckParams& 
   if (rep.non_watertight_meshes) fail(&rep, std::to_string(rep.non_watertight_meshes) + " meshes are not watertight/outward/with velocities");
   if (rep.object_frames_checked && sp.speed > 0 && nan_flow == 0) fail(&rep, "no pixel is occluded at t+1 although the objects move");
   return rep;
+}
+
+}  // namespace
+
+SelfCheckReport selfCheck(const SceneRenderer& renderer, const SelfCheckParams& params) {
+  std::vector<int> frames = params.frames;
+  if (frames.empty())
+    for (int i = 0; i < renderer.numFrames(); ++i) frames.push_back(i);
+  frames.erase(std::remove_if(frames.begin(), frames.end(), [&](int i) { return i < 0 || i >= renderer.numFrames(); }),
+               frames.end());
+  std::size_t k = 0;
+  return runChecks(renderer, params, [&](Frame* f) {
+    if (k >= frames.size()) return false;
+    *f = renderer.render(frames[k++], false);
+    return true;
+  });
+}
+
+SelfCheckReport selfCheckFrames(const SceneRenderer& renderer, const std::vector<Frame>& frames, const SelfCheckParams& params) {
+  std::size_t k = 0;
+  return runChecks(renderer, params, [&](Frame* f) {
+    if (k >= frames.size()) return false;
+    *f = frames[k++];
+    return true;
+  });
 }
 
 std::string SelfCheckReport::summary() const {

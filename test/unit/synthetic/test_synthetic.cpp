@@ -312,3 +312,73 @@ TEST_P(SyntheticSelfCheck, DetectsCorruptedGroundTruthIndependently) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Scenes, SyntheticSelfCheck, ::testing::Values("walker", "two_objects"));
+
+TEST(SyntheticSelfCheckFrames, EachCheckCatchesItsCorruption) {
+  const SceneRenderer r(params("walker"));
+  SelfCheckParams cp;
+  cp.pixel_stride = 3;
+  const Frame good = r.render(13, false);
+  const SelfCheckReport base = fiv::synthetic::selfCheckFrames(r, {good}, cp);
+  ASSERT_TRUE(base.passed()) << base.summary();
+
+  auto corrupted = [&](auto change) {
+    Frame f = good;
+    f.left_rgb = good.left_rgb.clone();
+    f.right_rgb = good.right_rgb.clone();
+    f.left_depth = good.left_depth.clone();
+    f.left_disparity = good.left_disparity.clone();
+    f.left_velocity = good.left_velocity.clone();
+    f.left_flow = good.left_flow.clone();
+    change(&f);
+    return fiv::synthetic::selfCheckFrames(r, {f}, cp);
+  };
+  auto onObject = [&](const Frame& f, auto fn) {
+    for (int y = 0; y < f.left_mask.rows; ++y)
+      for (int x = 0; x < f.left_mask.cols; ++x)
+        if (f.left_mask.at<std::uint8_t>(y, x)) fn(y, x);
+  };
+  {  // disparity off by 0.01 px at one pixel
+    const SelfCheckReport rep = corrupted([](Frame* f) { f->left_disparity.at<float>(120, 160) += 0.01f; });
+    EXPECT_FALSE(rep.passed());
+    EXPECT_GT(rep.disparity_max_error, 0.009);
+  }
+  {  // object depth 1 % too far (~2 cm), disparity kept consistent
+    const SelfCheckReport rep = corrupted([&](Frame* f) {
+      onObject(*f, [&](int y, int x) {
+        f->left_depth.at<float>(y, x) *= 1.01f;
+        f->left_disparity.at<float>(y, x) = static_cast<float>(r.camera().disparityFromDepth(f->left_depth.at<float>(y, x)));
+      });
+    });
+    EXPECT_FALSE(rep.passed());
+    EXPECT_GT(rep.object_depth_to_mesh_max, cp.tessellation_bound);
+  }
+  {  // pixel velocities 30 % too large
+    const SelfCheckReport rep = corrupted([&](Frame* f) { onObject(*f, [&](int y, int x) { f->left_velocity.at<cv::Vec3f>(y, x) *= 1.3f; }); });
+    EXPECT_FALSE(rep.passed());
+    EXPECT_GT(rep.velocity_vs_mesh_max, 10 * base.velocity_vs_mesh_max);
+  }
+  {  // left flow 2 px off in x on the object
+    const SelfCheckReport rep = corrupted([&](Frame* f) { onObject(*f, [&](int y, int x) { f->left_flow.at<cv::Vec2f>(y, x)[0] += 2.0f; }); });
+    EXPECT_FALSE(rep.passed());
+    EXPECT_GT(rep.left_flow_max_error, rep.left_flow_bound);
+  }
+  {  // right image shifted by one column (a 1 px disparity error everywhere)
+    const SelfCheckReport rep = corrupted([&](Frame* f) {
+      good.right_rgb(cv::Rect(0, 0, 319, 240)).copyTo(f->right_rgb(cv::Rect(1, 0, 319, 240)));
+    });
+    EXPECT_FALSE(rep.passed());
+    EXPECT_GT(rep.colour_mean_error, cp.colour_mean_bound);
+  }
+  {  // mesh velocities 50 % too large: no longer the derivative of the motion
+    const SelfCheckReport rep = corrupted([&](Frame* f) {
+      for (Eigen::Vector3f& v : f->object_mesh.velocities) v *= 1.5f;
+    });
+    EXPECT_FALSE(rep.passed());
+    EXPECT_LT(rep.vertex_order_ratio, 3.0);
+  }
+  {  // an open mesh (one triangle removed)
+    const SelfCheckReport rep = corrupted([&](Frame* f) { f->object_mesh.triangles.pop_back(); });
+    EXPECT_FALSE(rep.passed());
+    EXPECT_EQ(rep.non_watertight_meshes, 1);
+  }
+}
