@@ -4,7 +4,7 @@ egl_platform: auto          # auto (hardware EGL device, then Mesa surfaceless, 
 camera_frame: stereo_left_optical  # used when camera_info has no frame_id
 wait_for_fluid: true        # once /fiv/fluid/volume has delivered, a frame waits for the volume with its stamp
 wait_for_depth: true        # once /fiv/depth has delivered, a frame waits for the depth with its stamp
-sync_timeout: 2.0           # [s, wall] longest wait; then the frame is rendered with the newest older inputs
+sync_timeout: 5.0           # [s, wall] longest wait (keep below the lockstep player's timeout, 10 s); then the newest older inputs are used
 queue_size: 10              # subscriber queues (offline runs use the lockstep player)
 background_min_disparity: 0.0  # [px] background disparities at or below are unknown
 # --- liquid ---

@@ -8,7 +8,7 @@
   <arg name="egl_platform" default="auto"/>        <!-- auto | device | surfaceless -->
   <arg name="ior" default="1.33"/>
   <arg name="wait_for_fluid" default="true"/>
-  <arg name="sync_timeout" default="2.0"/>         <!-- s, wall -->
+  <arg name="sync_timeout" default="5.0"/>         <!-- s, wall -->
   <arg name="output" default=""/>                  <!-- mp4 path; empty = no video file -->
   <arg name="png_dir" default=""/>                 <!-- also PNG frames there when set -->
   <arg name="fps" default="15.0"/>

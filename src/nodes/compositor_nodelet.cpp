@@ -50,7 +50,7 @@ struct CompositorNodeParams {
   std::string camera_frame = "stereo_left_optical";
   bool wait_for_fluid = true;
   bool wait_for_depth = true;
-  double sync_timeout = 2.0;  // s, wall
+  double sync_timeout = 5.0;  // s, wall (below the lockstep player's 10 s timeout)
   int queue_size = 10;
   double background_min_disparity = 0.0;  // px
 };
