@@ -31,8 +31,13 @@ bool cameraInfoToStereoCamera(const sensor_msgs::CameraInfo& left, const sensor_
     err << "left is " << left.width << "x" << left.height << " but right is " << right.width << "x" << right.height;
   else if (left.P[0] == 0.0 || right.P[0] == 0.0) err << "camera_info has no projection matrix P";
   if (!err.str().empty()) { if (error) *error = err.str(); return false; }
+  // image_geometry asserts (aborting the process) when the two frame_ids differ, yet drivers
+  // commonly stamp the right info with its own optical frame: the geometry we need is all in
+  // K/P, so compare on a copy that carries the left frame.
+  sensor_msgs::CameraInfo right_same_frame = right;
+  right_same_frame.header.frame_id = left.header.frame_id;
   image_geometry::StereoCameraModel model;
-  if (!model.fromCameraInfo(left, right)) { if (error) *error = "image_geometry rejected the camera_info pair"; return false; }
+  if (!model.fromCameraInfo(left, right_same_frame)) { if (error) *error = "image_geometry rejected the camera_info pair"; return false; }
   return stereoModelToStereoCamera(model, camera, error);
 }
 

@@ -86,6 +86,10 @@ TEST(CameraConversions, CameraInfoRoundTripAndErrors) {
   EXPECT_NEAR(back.baseline, 0.12, 1e-12);
   EXPECT_NEAR(back.fx, 320, 1e-12);
   EXPECT_EQ(back.width, 320);
+  // Drivers often give each camera_info its own optical frame: must not abort.
+  r.header.frame_id = "stereo_right_optical";
+  l.header.frame_id = "stereo_left_optical";
+  ASSERT_TRUE(fiv::cameraInfoToStereoCamera(l, r, &back, &error)) << error;
   sensor_msgs::CameraInfo uncal = l;
   uncal.K.fill(0);
   EXPECT_FALSE(fiv::cameraInfoToStereoCamera(uncal, r, &back, &error));
