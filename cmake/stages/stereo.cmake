@@ -12,6 +12,7 @@ fiv_add_tool(fiv_eval_stereo SOURCES src/tools/eval_stereo/eval_stereo.cpp LIBS 
 
 fiv_add_unit_test(test_stereo_core
   SOURCES test/unit/stereo/test_graph_cut_stereo.cpp
+          test/unit/stereo/test_triangulate.cpp
   LIBS fiv_core_stereo)
 
 fiv_add_unit_test(test_stereo_middlebury
@@ -29,3 +30,10 @@ fiv_add_nodelet(fiv_stereo_nodelet CLASS fluid_in_video/StereoNodelet
   SOURCES src/nodes/stereo_nodelet.cpp
   LIBS fiv_core_stereo
   NODE stereo_node)
+
+# Integration: the same topics from stereo:=graphcut and stereo:=sgbm on the committed bag.
+if(FIV_ONLY_STAGES STREQUAL "" OR "segmentation" IN_LIST FIV_ONLY_STAGES)
+  fiv_add_integration_test(test/integration/stereo_topics.test
+    ARGS bag:=${PROJECT_SOURCE_DIR}/bags/walker.bag stereo:=graphcut
+    DEPENDENCIES fiv_stereo_nodelet fiv_segmentation_nodelet)
+endif()

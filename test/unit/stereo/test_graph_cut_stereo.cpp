@@ -5,6 +5,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include <cmath>
+#include <limits>
 
 namespace {
 
@@ -62,5 +63,93 @@ TEST_P(PlaneTest, FrontoParallelPlaneGivesItsDisparity) {
 
 INSTANTIATE_TEST_SUITE_P(DataTerms, PlaneTest,
                          ::testing::Values(DataTerm::kBirchfieldTomasi, DataTerm::kCensus, DataTerm::kBTCensus));
+
+}  // namespace
+
+namespace {
+
+TEST(GraphCutStereoInput, BadInputGivesReasonNotCrash) {
+  const cv::Mat a = texture(64, 48, 1);
+  GraphCutStereoParams p;
+  p.max_disparity = 8;
+  auto r = computeDisparity(a, texture(60, 48, 2), cv::Mat(), p);
+  EXPECT_FALSE(r.ok);
+  EXPECT_NE(r.error.find("size"), std::string::npos);
+  cv::Mat grey;
+  cv::cvtColor(a, grey, cv::COLOR_BGR2GRAY);
+  r = computeDisparity(a, grey, cv::Mat(), p);
+  EXPECT_FALSE(r.ok);
+  r = computeDisparity(a, a, cv::Mat1b(10, 10, 255), p);
+  EXPECT_FALSE(r.ok);
+  cv::Mat f;
+  a.convertTo(f, CV_32FC3);
+  r = computeDisparity(f, f, cv::Mat(), p);
+  EXPECT_FALSE(r.ok);
+  GraphCutStereoParams bad = p;
+  bad.max_disparity = -3;
+  r = computeDisparity(a, a, cv::Mat(), bad);
+  EXPECT_FALSE(r.ok);
+  EXPECT_NE(r.error.find("max_disparity"), std::string::npos);
+}
+
+TEST(GraphCutStereoInput, EmptyMaskGivesAllInvalid) {
+  const cv::Mat a = texture(64, 48, 1);
+  GraphCutStereoParams p;
+  p.max_disparity = 8;
+  const auto r = computeDisparity(a, shiftLeft(a, 3), cv::Mat1b(a.size(), 0), p);
+  ASSERT_TRUE(r.ok);
+  EXPECT_EQ(r.active_pixels, 0);
+  EXPECT_EQ(cv::countNonZero(r.disparity == r.disparity), 0);  // NaN != NaN everywhere
+}
+
+TEST(GraphCutStereoInput, AllForegroundMaskEqualsWholeImage) {
+  const cv::Mat a = texture(64, 48, 1);
+  const cv::Mat b = shiftLeft(a, 4);
+  GraphCutStereoParams p;
+  p.max_disparity = 10;
+  const auto whole = computeDisparity(a, b, cv::Mat(), p);
+  const auto full = computeDisparity(a, b, cv::Mat1b(a.size(), 255), p);
+  ASSERT_TRUE(whole.ok && full.ok);
+  EXPECT_EQ(full.active_pixels, 64 * 48);
+  EXPECT_EQ(cv::norm(whole.raw_disparity, full.raw_disparity, cv::NORM_INF), 0.0);
+}
+
+TEST(GraphCutStereo, LowerBoundIsRespected) {
+  // A plane at 3 px, but the per-pixel lower bound says >= 6 on the right half: no label there
+  // may fall below it, and the left half still finds 3.
+  const cv::Mat a = texture(96, 48, 5);
+  const cv::Mat b = shiftLeft(a, 3);
+  cv::Mat1f lower(a.size(), std::numeric_limits<float>::quiet_NaN());
+  lower.colRange(48, 96).setTo(6.f);
+  GraphCutStereoParams p;
+  p.max_disparity = 12;
+  const auto r = computeDisparity(a, b, cv::Mat(), p, lower);
+  ASSERT_TRUE(r.ok);
+  for (int y = 0; y < a.rows; ++y) {
+    for (int x = 48; x < 96; ++x) ASSERT_GE(r.raw_disparity(y, x), 6.f);
+  }
+  EXPECT_GT(fractionExact(r.raw_disparity.colRange(0, 40), 3.f, 8), 0.95);
+}
+
+TEST(DiscontinuityFilter, NeverMixesThreeLevelsApart) {
+  cv::Mat1f d(20, 20, 5.f);
+  d.colRange(10, 20).setTo(8.f);                          // a step of 3 levels: never mixed
+  fiv::stereo::discontinuityPreservingFilter(&d, 10, 3.0);
+  for (int y = 0; y < 20; ++y) {
+    EXPECT_FLOAT_EQ(d(y, 9), 5.f);
+    EXPECT_FLOAT_EQ(d(y, 10), 8.f);
+  }
+  // A 1-level bump is smoothed away, a 2-level step is blended (both below 3 levels).
+  d(3, 3) = 6.f;
+  d.colRange(15, 20).setTo(10.f);
+  fiv::stereo::discontinuityPreservingFilter(&d, 10, 3.0);
+  EXPECT_GT(d(10, 14), 8.2f);
+  EXPECT_LT(std::abs(d(3, 3) - 5.f), 0.1f);
+  cv::Mat1f s(5, 5, 5.f);
+  s(2, 2) = std::numeric_limits<float>::quiet_NaN();      // NaN stays NaN, neighbours unaffected
+  fiv::stereo::discontinuityPreservingFilter(&s, 3, 3.0);
+  EXPECT_TRUE(std::isnan(s(2, 2)));
+  EXPECT_FLOAT_EQ(s(1, 1), 5.f);
+}
 
 }  // namespace
