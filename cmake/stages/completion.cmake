@@ -4,12 +4,14 @@ fiv_add_core_library(completion SOURCES
   src/core/completion/velocity_completion.cpp
   src/core/completion/surface_completion.cpp
   src/core/completion/mesh_distance.cpp
-  src/core/completion/shape_prediction.cpp)
+  src/core/completion/shape_prediction.cpp
+  src/core/completion/visual_hull.cpp)
 
 fiv_add_unit_test(test_completion SOURCES
   test/unit/completion/test_velocity_completion.cpp
   test/unit/completion/test_surface_completion.cpp
   test/unit/completion/test_shape_prediction.cpp
+  test/unit/completion/test_visual_hull.cpp
   LIBS fiv_core_completion)
 
 fiv_add_tool(fiv_completion_eval SOURCES src/tools/completion/fiv_completion_eval.cpp LIBS fiv_core_completion)
@@ -38,3 +40,6 @@ if(FIV_ONLY_STAGES STREQUAL "" OR "synthetic" IN_LIST FIV_ONLY_STAGES)
   fiv_add_unit_test(test_completion_accuracy SOURCES test/accuracy/test_completion_accuracy.cpp
     LIBS fiv_core_completion fiv_core_synthetic)
 endif()
+
+# Visual hull of the real multi-camera room footage (shared/data/multicam_room).
+fiv_add_tool(fiv_visual_hull_room SOURCES src/tools/completion/fiv_visual_hull_room.cpp LIBS fiv_core_completion)

@@ -1,0 +1,156 @@
+// Visual hull of the real four-camera room footage (shared/data/multicam_room):
+//   fiv_visual_hull_room <data_dir> <out_dir> [first=100] [count=5] [step=20] [voxel=0.03] [threshold=30]
+// Background model per camera: per-pixel median of background.avi (every 5th frame). Silhouettes
+// by per-pixel background subtraction (subtractBackground). Carving bounds: a coarse pass over
+// the box spanned by the camera centres finds the person, a fine pass at `voxel` carves around
+// it. Writes hull_<frame>.ply, one overlay PNG per frame (the hull's edges projected into
+// camera 1) and prints per-frame figures (watertight, components, volume, time).
+#include "fluid_in_video/common/ply_io.h"
+#include "fluid_in_video/completion/visual_hull.h"
+
+#include <Eigen/Geometry>
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <opencv2/videoio.hpp>
+#include <opencv2/calib3d.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <map>
+#include <string>
+
+using namespace fiv;
+using namespace fiv::completion;
+
+namespace {
+cv::Mat medianBackground(const std::string& path, int stride) {
+  cv::VideoCapture cap(path);
+  std::vector<cv::Mat> frames;
+  cv::Mat f;
+  for (int i = 0; cap.read(f); ++i) if (i % stride == 0) frames.push_back(f.clone());
+  if (frames.empty()) return cv::Mat();
+  cv::Mat out(frames[0].size(), frames[0].type());
+  std::vector<std::uint8_t> v(frames.size());
+  const int ch = frames[0].channels();
+  for (int y = 0; y < out.rows; ++y)
+    for (int x = 0; x < out.cols * ch; ++x) {
+      for (std::size_t k = 0; k < frames.size(); ++k) v[k] = frames[k].ptr<std::uint8_t>(y)[x];
+      std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+      out.ptr<std::uint8_t>(y)[x] = v[v.size() / 2];
+    }
+  return out;
+}
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc < 3) {
+    std::fprintf(stderr, "usage: %s <multicam_room dir> <out dir> [first=100] [count=5] [step=20] [voxel=0.03] [threshold=30]\n", argv[0]);
+    return 2;
+  }
+  const std::string dir = argv[1], out_dir = argv[2];
+  std::map<std::string, double> kv = {{"first", 100}, {"count", 5}, {"step", 20}, {"voxel", 0.03}, {"threshold", 30}, {"misses", 0}};
+  for (int i = 3; i < argc; ++i) {
+    const std::string a = argv[i];
+    const auto eq = a.find('=');
+    if (eq != std::string::npos) kv[a.substr(0, eq)] = std::stod(a.substr(eq + 1));
+  }
+  std::vector<CalibratedCamera> cams;
+  std::vector<cv::Mat> backgrounds;
+  std::vector<cv::VideoCapture> videos;
+  for (int c = 1; c <= 4; ++c) {
+    const std::string cd = dir + "/cam" + std::to_string(c);
+    cv::Mat bg = medianBackground(cd + "/background.avi", 5);
+    if (bg.empty()) { std::fprintf(stderr, "cannot read %s/background.avi\n", cd.c_str()); return 1; }
+    CalibratedCamera cam;
+    std::string err;
+    if (!readCameraConfig(cd + "/config.xml", 1000.0, bg.cols, bg.rows, &cam, &err)) { std::fprintf(stderr, "%s\n", err.c_str()); return 1; }
+    const Eigen::Vector3d cc = cam.centre();
+    std::printf("cam%d centre %.2f %.2f %.2f m, %dx%d\n", c, cc.x(), cc.y(), cc.z(), cam.width, cam.height);
+    cams.push_back(cam);
+    backgrounds.push_back(bg);
+    videos.emplace_back(cd + "/video.avi");
+  }
+  // Bounds: the box of the camera centres (they stand in the room's corners), floor z in [.., ..].
+  Eigen::Vector3f lo = cams[0].centre().cast<float>(), hi = lo;
+  for (const auto& c : cams) { lo = lo.cwiseMin(c.centre().cast<float>()); hi = hi.cwiseMax(c.centre().cast<float>()); }
+  const int first = static_cast<int>(kv["first"]), count = static_cast<int>(kv["count"]), step = static_cast<int>(kv["step"]);
+  int frame_index = 0;
+  std::vector<cv::Mat> frames(4);
+  std::printf("frame watertight components vertices volume_m3 bbox_m ms\n");
+  for (int k = 0; k < count; ++k) {
+    const int target = first + k * step;
+    bool ok = true;
+    while (frame_index <= target && ok) {
+      for (int c = 0; c < 4; ++c) ok = ok && videos[c].read(frames[c]);
+      ++frame_index;
+    }
+    if (!ok) { std::printf("video ended before frame %d\n", target); break; }
+    const auto t0 = std::chrono::steady_clock::now();
+    std::vector<cv::Mat> masks(4);
+    for (int c = 0; c < 4; ++c) masks[c] = subtractBackground(backgrounds[c], frames[c], kv["threshold"], 2, 400);
+    VisualHullParams coarse;
+    coarse.min_corner = Eigen::Vector3f(lo.x(), lo.y(), std::min(lo.z(), -2.5f));
+    coarse.max_corner = Eigen::Vector3f(hi.x(), hi.y(), std::max(hi.z(), 0.2f));
+    coarse.voxel_size = 0.08f;
+    coarse.smoothing_passes = 0;
+    coarse.keep_largest = true;
+    coarse.max_misses = static_cast<int>(kv["misses"]);
+    const VisualHullResult c0 = visualHull(cams, masks, coarse);
+    if (!c0.error.empty()) { std::printf("%d coarse: %s\n", target, c0.error.c_str()); continue; }
+    Eigen::Vector3f blo, bhi;
+    boundingBox(c0.mesh, &blo, &bhi);
+    VisualHullParams fine;
+    fine.min_corner = blo.array() - 0.2f;
+    fine.max_corner = bhi.array() + 0.2f;
+    fine.voxel_size = static_cast<float>(kv["voxel"]);
+    fine.keep_largest = true;
+    fine.max_misses = static_cast<int>(kv["misses"]);
+    const VisualHullResult r = visualHull(cams, masks, fine);
+    const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    if (!r.error.empty()) { std::printf("%d: %s\n", target, r.error.c_str()); continue; }
+    const MeshTopology topo = analyzeTopology(r.mesh);
+    boundingBox(r.mesh, &blo, &bhi);
+    const Eigen::Vector3f ext = bhi - blo;
+    std::printf("%d %d %zu %zu %.4f %.2fx%.2fx%.2f %.0f\n", target, topo.watertight() ? 1 : 0, topo.components,
+                r.mesh.numVertices(), signedVolume(r.mesh), ext.x(), ext.y(), ext.z(), ms);
+    writePly(out_dir + "/hull_" + std::to_string(target) + ".ply", r.mesh);
+    // Overlay in camera 1: silhouette tinted, hull edges projected.
+    cv::Mat view = frames[0].clone();
+    cv::Mat tint(view.size(), view.type(), cv::Scalar(0, 0, 255));
+    tint.copyTo(view, masks[0]);
+    cv::addWeighted(view, 0.35, frames[0], 0.65, 0, view);
+    std::vector<cv::Point3f> pts;
+    for (const auto& p : r.mesh.positions) pts.emplace_back(p.x(), p.y(), p.z());
+    std::vector<cv::Point2f> px;
+    cv::Mat rvec;
+    cv::Rodrigues(cv::Mat(cams[0].R), rvec);
+    cv::projectPoints(pts, rvec, cv::Mat(cams[0].t), cv::Mat(cams[0].K), cams[0].distortion, px);
+    const Eigen::Vector3d cc = cams[0].centre();
+    for (std::size_t t = 0; t < r.mesh.triangles.size(); t += 2) {
+      const auto& tr = r.mesh.triangles[t];
+      const Eigen::Vector3f ctr = (r.mesh.positions[tr[0]] + r.mesh.positions[tr[1]] + r.mesh.positions[tr[2]]) / 3.f;
+      const Eigen::Vector3f nrm = (r.mesh.positions[tr[1]] - r.mesh.positions[tr[0]]).cross(r.mesh.positions[tr[2]] - r.mesh.positions[tr[0]]);
+      const bool front = nrm.dot(cc.cast<float>() - ctr) > 0;
+      const cv::Scalar col = front ? cv::Scalar(80, 255, 80) : cv::Scalar(255, 160, 40);
+      if (!front) continue;
+      for (int e = 0; e < 3; ++e) cv::line(view, px[tr[e]], px[tr[(e + 1) % 3]], col, 1, cv::LINE_AA);
+    }
+    cv::imwrite(out_dir + "/hull_" + std::to_string(target) + "_cam1.png", view);
+    // The four silhouettes, 2x2, half size.
+    std::vector<cv::Mat> small(4);
+    for (int c = 0; c < 4; ++c) {
+      cv::Mat m3;
+      cv::cvtColor(masks[c], m3, cv::COLOR_GRAY2BGR);
+      cv::addWeighted(frames[c], 0.5, m3, 0.5, 0, m3);
+      cv::resize(m3, small[c], cv::Size(), 0.5, 0.5);
+    }
+    cv::Mat top, bottom, grid;
+    cv::hconcat(small[0], small[1], top);
+    cv::hconcat(small[2], small[3], bottom);
+    cv::vconcat(top, bottom, grid);
+    cv::imwrite(out_dir + "/masks_" + std::to_string(target) + ".png", grid);
+  }
+  return 0;
+}
