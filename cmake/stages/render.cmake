@@ -7,6 +7,7 @@ fiv_add_core_library(render
   SOURCES
     ${PROJECT_SOURCE_DIR}/src/core/render/compositor.cpp
     ${PROJECT_SOURCE_DIR}/src/core/render/egl_context.cpp
+    ${PROJECT_SOURCE_DIR}/src/core/render/mesh_level_set.cpp
     ${PROJECT_SOURCE_DIR}/src/core/render/scene_depth.cpp
   LIBS OpenGL::OpenGL OpenGL::EGL)
 
@@ -24,6 +25,7 @@ fiv_add_unit_test(test_render
   SOURCES
     ${PROJECT_SOURCE_DIR}/test/unit/render/test_compositor.cpp
     ${PROJECT_SOURCE_DIR}/test/unit/render/test_scene_depth.cpp
+    ${PROJECT_SOURCE_DIR}/test/unit/render/test_mesh_level_set.cpp
   LIBS fiv_core_render)
 
 # Pictures for docs/render/ from the synthetic walker scene (needs the synthetic stage).

@@ -3,6 +3,9 @@
 // fetched its colour from is read back from the composite and compared with the analytic ray
 // (Snell refraction through a slab, mirror reflection, Beer-Lambert through a smoke box).
 #include "fluid_in_video/render/compositor.h"
+#include "fluid_in_video/render/mesh_level_set.h"
+
+#include "fluid_in_video/common/primitives.h"
 
 #include <gtest/gtest.h>
 
@@ -354,6 +357,32 @@ TEST_F(CompositorTest, SingleScatteringMatchesTheIntegral) {
     }
   EXPECT_LE(max_rel, 0.02);
   std::printf("single scattering: max relative error %.4f over %d pixels\n", max_rel, n);
+}
+
+// A liquid given as a surface mesh (through meshToLevelSet) renders like the analytic level set.
+TEST_F(CompositorTest, SurfaceMeshRendersLikeItsLevelSet) {
+  const cv::Mat frame = rampFrame();
+  const cv::Mat1f depth(kH, kW, 3.f);
+  const Eigen::Vector3f c(0.f, 0.f, 2.f);
+  const float r = 0.45f, voxel = 0.02f;
+  VoxelGrid from_mesh;
+  ASSERT_EQ(fiv::render::meshToLevelSet(fiv::makeEllipsoid(c, Eigen::Vector3f::Constant(r), 48, 96), voxel, 3,
+                                        &from_mesh), "");
+  const VoxelGrid exact = makeGrid({-0.6f, -0.6f, 1.4f}, {0.6f, 0.6f, 2.6f}, voxel, "level_set", 3 * voxel,
+                                   [&](const Eigen::Vector3f& p) { return (p - c).norm() - r; });
+  const cv::Mat a = render(frame, depth, &from_mesh, CompositorParams());
+  const cv::Mat b = render(frame, depth, &exact, CompositorParams());
+  cv::Mat diff, big;
+  cv::absdiff(a, b, diff);
+  const double mean = cv::mean(diff.reshape(1))[0];
+  cv::inRange(diff, cv::Scalar(11, 11, 11), cv::Scalar(255, 255, 255), big);  // all channels off by > 10
+  cv::Mat shown, changed;
+  cv::absdiff(b, frame, shown);
+  cv::inRange(shown, cv::Scalar(3, 0, 0), cv::Scalar(255, 255, 255), changed);
+  EXPECT_GT(cv::countNonZero(changed), 3000) << "the ball must show";
+  EXPECT_LT(mean, 1.0);
+  EXPECT_LT(cv::countNonZero(big), kW * kH / 200);
+  std::printf("mesh vs exact level set: mean |diff| %.3f grey, %d pixels off by > 10\n", mean, cv::countNonZero(big));
 }
 
 TEST_F(CompositorTest, BadInputIsAnErrorNotACrash) {
