@@ -19,3 +19,12 @@ fiv_add_nodelet(fiv_segmentation_nodelet CLASS fluid_in_video/SegmentationNodele
   SOURCES src/nodes/segmentation_nodelet.cpp
   LIBS fiv_core_segmentation
   NODE segmentation_node)
+
+fiv_add_unit_test(test_segmentation_core
+  SOURCES test/unit/segmentation/test_segmentation.cpp
+  LIBS fiv_core_segmentation)
+
+if(FIV_ONLY_STAGES STREQUAL "" OR "synthetic" IN_LIST FIV_ONLY_STAGES)
+  fiv_add_tool(fiv_eval_segmentation SOURCES src/tools/eval_stereo/eval_segmentation.cpp
+    LIBS fiv_core_segmentation fiv_core_synthetic opencv_videoio)
+endif()

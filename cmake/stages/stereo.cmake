@@ -37,3 +37,8 @@ if(FIV_ONLY_STAGES STREQUAL "" OR "segmentation" IN_LIST FIV_ONLY_STAGES)
     ARGS bag:=${PROJECT_SOURCE_DIR}/bags/walker.bag stereo:=graphcut
     DEPENDENCIES fiv_stereo_nodelet fiv_segmentation_nodelet)
 endif()
+if(FIV_ONLY_STAGES STREQUAL "" OR "segmentation" IN_LIST FIV_ONLY_STAGES)
+  fiv_add_integration_test(test/integration/stereo_topics_sgbm.test
+    ARGS bag:=${PROJECT_SOURCE_DIR}/bags/walker.bag
+    DEPENDENCIES fiv_stereo_nodelet fiv_segmentation_nodelet)
+endif()
