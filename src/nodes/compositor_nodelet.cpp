@@ -6,6 +6,8 @@
 //             /fiv/background/depth (32FC1, latched): scene depth = min(background, foreground),
 //             /fiv/fluid/volume (fluid_in_video/VoxelGrid: level_set = liquid, density = smoke;
 //             both may come with one stamp: liquid rendered first, smoke over it; others ignored),
+//             /fiv/fluid/surface (fluid_in_video/Mesh, closed): the liquid when it is newer than
+//             the level_set volume (made a level set of surface_voxel_size by meshToLevelSet),
 //             tf: the volume's frame -> the camera frame.
 // Publishes   /fiv/composite/image (rgb8, the input image's header) for EVERY input frame: the
 //             frame unchanged when there is no fluid (yet), when the compositor has no EGL
@@ -16,6 +18,7 @@
 // ~sync_timeout wall seconds; then it is rendered with the newest older inputs. Frames leave
 // in stamp order. Parameters: config/compositor.yaml (documented there and in docs/render.md).
 #include "fluid_in_video/render/compositor.h"
+#include "fluid_in_video/render/mesh_level_set.h"
 #include "fluid_in_video/render/scene_depth.h"
 #include "ros/conversions.h"
 #include "ros/stage_reporter.h"
@@ -23,6 +26,7 @@
 #include <cv_bridge/cv_bridge.h>
 #include <dynamic_reconfigure/server.h>
 #include <fluid_in_video/CompositorConfig.h>
+#include <fluid_in_video/Mesh.h>
 #include <fluid_in_video/VoxelGrid.h>
 #include <nodelet/nodelet.h>
 #include <pluginlib/class_list_macros.hpp>
@@ -53,6 +57,8 @@ struct CompositorNodeParams {
   double sync_timeout = 5.0;  // s, wall (below the lockstep player's 10 s timeout)
   int queue_size = 10;
   double background_min_disparity = 0.0;  // px
+  double surface_voxel_size = 0.02;       // m, level set made from /fiv/fluid/surface
+  int surface_band_voxels = 3;            // voxels, its exact-distance band
 };
 
 namespace {
@@ -80,6 +86,8 @@ CompositorNodeParams loadCompositorParams(const ros::NodeHandle& pnh) {
   pnh.param("sync_timeout", p.sync_timeout, p.sync_timeout);
   pnh.param("queue_size", p.queue_size, p.queue_size);
   pnh.param("background_min_disparity", p.background_min_disparity, p.background_min_disparity);
+  pnh.param("surface_voxel_size", p.surface_voxel_size, p.surface_voxel_size);
+  pnh.param("surface_band_voxels", p.surface_band_voxels, p.surface_band_voxels);
   f("ior", &r.ior);
   r.absorption = vec3Param(pnh, "absorption", r.absorption);
   f("reflection_scale", &r.reflection_scale);
@@ -197,6 +205,7 @@ class CompositorNodelet : public nodelet::Nodelet {
     sub_bg_disp_ = nh.subscribe("/fiv/background/disparity", 1, &CompositorNodelet::onBackgroundDisparity, this);
     sub_bg_depth_ = nh.subscribe("/fiv/background/depth", 1, &CompositorNodelet::onBackgroundDepth, this);
     sub_volume_ = nh.subscribe("/fiv/fluid/volume", q, &CompositorNodelet::onVolume, this);
+    sub_surface_ = nh.subscribe("/fiv/fluid/surface", q, &CompositorNodelet::onSurface, this);
     timer_ = nh.createWallTimer(ros::WallDuration(0.05), [this](const ros::WallTimerEvent&) { flush(); });
   }
 
@@ -271,6 +280,13 @@ class CompositorNodelet : public nodelet::Nodelet {
     flush();
   }
 
+  void onSurface(const fluid_in_video::MeshConstPtr& msg) {
+    surfaces_[msg->header.stamp] = msg;
+    keepNewest(&surfaces_, 10);
+    surface_active_ = true;
+    flush();
+  }
+
   // Renders and publishes pending frames, oldest first, as soon as their inputs are there.
   void flush() {
     while (!pending_.empty()) {
@@ -281,6 +297,7 @@ class CompositorNodelet : public nodelet::Nodelet {
       };
       const bool timed_out = (ros::WallTime::now() - f.arrival).toSec() > params_.sync_timeout;
       if (!timed_out && !(ready(params_.wait_for_fluid, volume_active_, volumes_) &&
+                          ready(params_.wait_for_fluid, surface_active_, surfaces_) &&
                           ready(params_.wait_for_depth, depth_active_, depths_)))
         return;
       if (timed_out && volume_active_ && !volumes_.count(stamp))
@@ -311,12 +328,35 @@ class CompositorNodelet : public nodelet::Nodelet {
     cv::Mat composite;
     if (!compositor_) {
       why = "no EGL display";
-    } else if (const auto* vols = atOrBefore(volumes_, stamp)) {
+    } else {
+      const auto* vols = atOrBefore(volumes_, stamp);
+      const auto* surface = atOrBefore(surfaces_, stamp);
       for (const char* quantity : {"level_set", "density"}) {  // liquid first, smoke over it
-        const auto it = vols->find(quantity);
-        if (it == vols->end()) continue;
+        auto it = vols ? vols->find(quantity) : std::map<std::string, fluid_in_video::VoxelGridConstPtr>::const_iterator();
+        // The liquid comes from the newer of the level_set volume and the surface mesh.
+        if (vols && it != vols->end() && surface && std::string(quantity) == "level_set" &&
+            (*surface)->header.stamp > it->second->header.stamp)
+          it = vols->end();
+        std::string e;
+        VoxelGrid grid;
+        std::string grid_frame;
+        ros::Time grid_stamp;
+        if (vols && it != vols->end()) {
+          if (!msgToVoxelGrid(*it->second, &grid, &e)) e = "bad /fiv/fluid/volume: " + e;
+          grid_frame = it->second->header.frame_id;
+          grid_stamp = it->second->header.stamp;
+        } else if (std::string(quantity) == "level_set" && surface) {  // liquid given as a mesh only
+          Mesh mesh;
+          if (!msgToMesh(**surface, &mesh, &e)) e = "bad /fiv/fluid/surface: " + e;
+          else e = render::meshToLevelSet(mesh, float(params_.surface_voxel_size), params_.surface_band_voxels, &grid);
+          if (!e.empty()) e = "/fiv/fluid/surface: " + e;
+          grid_frame = (*surface)->header.frame_id;
+          grid_stamp = (*surface)->header.stamp;
+        } else {
+          continue;
+        }
         cv::Mat layer;
-        const std::string e = renderFluid(composite.empty() ? frame : composite, stamp, *it->second, &layer);
+        if (e.empty()) e = renderFluid(composite.empty() ? frame : composite, stamp, grid, grid_frame, grid_stamp, &layer);
         if (!e.empty()) why += (why.empty() ? "" : "; ") + std::string(quantity) + ": " + e;
         else if (!layer.empty()) composite = layer;
       }
@@ -334,28 +374,28 @@ class CompositorNodelet : public nodelet::Nodelet {
     depths_.erase(depths_.begin(), depths_.lower_bound(stamp));
     auto keep = volumes_.upper_bound(stamp);  // keep the newest volume at or before this frame
     if (keep != volumes_.begin()) volumes_.erase(volumes_.begin(), std::prev(keep));
+    auto keep_surface = surfaces_.upper_bound(stamp);
+    if (keep_surface != surfaces_.begin()) surfaces_.erase(surfaces_.begin(), std::prev(keep_surface));
   }
 
   // Empty on success (*composite set), else the reason the fluid was not rendered.
-  std::string renderFluid(const cv::Mat& frame, const ros::Time& stamp, const fluid_in_video::VoxelGrid& vol,
-                          cv::Mat* composite) {
+  std::string renderFluid(const cv::Mat& frame, const ros::Time& stamp, const VoxelGrid& grid,
+                          const std::string& frame_id, const ros::Time& grid_stamp, cv::Mat* composite) {
     if (!have_camera_) return "no valid /stereo/left/camera_info yet";
     if (camera_.width != frame.cols || camera_.height != frame.rows) {
       std::ostringstream s;
       s << "camera_info is " << camera_.width << "x" << camera_.height << ", the image " << frame.cols << "x" << frame.rows;
       return s.str();
     }
-    VoxelGrid grid;
     std::string err;
-    if (!msgToVoxelGrid(vol, &grid, &err)) return "bad /fiv/fluid/volume: " + err;
     if (grid.data.empty()) return "";
     render::FluidVolume fluid;
     fluid.grid = &grid;
-    const std::string& grid_frame = vol.header.frame_id.empty() ? camera_frame_ : vol.header.frame_id;
+    const std::string& grid_frame = frame_id.empty() ? camera_frame_ : frame_id;
     if (grid_frame != camera_frame_) {
       geometry_msgs::TransformStamped tf;
       try {
-        tf = tf_buffer_->lookupTransform(camera_frame_, grid_frame, vol.header.stamp);
+        tf = tf_buffer_->lookupTransform(camera_frame_, grid_frame, grid_stamp);
       } catch (const tf2::TransformException&) {
         try {
           tf = tf_buffer_->lookupTransform(camera_frame_, grid_frame, ros::Time(0));
@@ -392,7 +432,7 @@ class CompositorNodelet : public nodelet::Nodelet {
   std::unique_ptr<tf2_ros::Buffer> tf_buffer_;
   std::unique_ptr<tf2_ros::TransformListener> tf_listener_;
   ros::Publisher pub_;
-  ros::Subscriber sub_image_, sub_info_, sub_depth_, sub_bg_disp_, sub_bg_depth_, sub_volume_;
+  ros::Subscriber sub_image_, sub_info_, sub_depth_, sub_bg_disp_, sub_bg_depth_, sub_volume_, sub_surface_;
   ros::WallTimer timer_;
   StereoCamera camera_;
   std::string camera_frame_ = "stereo_left_optical";
@@ -400,7 +440,8 @@ class CompositorNodelet : public nodelet::Nodelet {
   cv::Mat background_depth_;
   std::map<ros::Time, cv::Mat> depths_;
   std::map<ros::Time, std::map<std::string, fluid_in_video::VoxelGridConstPtr>> volumes_;  // stamp -> quantity -> grid
-  bool depth_active_ = false, volume_active_ = false;
+  std::map<ros::Time, fluid_in_video::MeshConstPtr> surfaces_;
+  bool depth_active_ = false, volume_active_ = false, surface_active_ = false;
   std::deque<Pending> pending_;
 };
 

@@ -8,7 +8,8 @@ Publishes /stereo/left/camera_info, /stereo/left/image_rect_color, /fiv/backgrou
      the ball is (>= 3 % of the pixels, all inside the ball's image circle) and nowhere else;
   3. a volume with NaN, and a volume in a frame tf does not know: the frame still comes back,
      unchanged;
-  4. a liquid and a smoke volume with one stamp: both show (smoke also around the liquid).
+  4. a liquid and a smoke volume with one stamp: both show (smoke also around the liquid);
+  5. a liquid given only as a surface mesh shows.
 """
 import sys
 import time
@@ -17,7 +18,7 @@ import unittest
 import numpy as np
 import rospy
 import rostest
-from fluid_in_video.msg import VoxelGrid
+from fluid_in_video.msg import Mesh, VoxelGrid
 from sensor_msgs.msg import CameraInfo, Image
 
 W, H, F = 160, 120, 120.0
@@ -70,6 +71,34 @@ def smoke_volume(stamp, quantity="density"):
     return msg
 
 
+def sphere_mesh(stamp, centre=(0.0, 0.0, 2.0), r=0.4, stacks=24, slices=48):
+    """Closed latitude/longitude sphere (poles + rings), outward."""
+    cx, cy, cz = centre
+    pts = [(cx, cy, cz + r)]
+    for i in range(1, stacks):
+        th = np.pi * i / stacks
+        for j in range(slices):
+            ph = 2 * np.pi * j / slices
+            pts.append((cx + r * np.sin(th) * np.cos(ph), cy + r * np.sin(th) * np.sin(ph), cz + r * np.cos(th)))
+    pts.append((cx, cy, cz - r))
+    south = len(pts) - 1
+    ring = lambda i, j: 1 + (i - 1) * slices + (j % slices)
+    tris = []
+    for j in range(slices):
+        tris.append((0, ring(1, j), ring(1, j + 1)))
+        tris.append((south, ring(stacks - 1, j + 1), ring(stacks - 1, j)))
+    for i in range(1, stacks - 1):
+        for j in range(slices):
+            a, b, c, d = ring(i, j), ring(i, j + 1), ring(i + 1, j), ring(i + 1, j + 1)
+            tris += [(a, c, b), (b, c, d)]
+    msg = Mesh()
+    msg.header.stamp = stamp
+    msg.header.frame_id = "stereo_left_optical"
+    msg.positions = [float(v) for p in pts for v in p]
+    msg.triangles = [int(v) for t in tris for v in t]
+    return msg
+
+
 class CompositorNodeletTest(unittest.TestCase):
     def setUp(self):
         self.out = {}
@@ -77,6 +106,7 @@ class CompositorNodeletTest(unittest.TestCase):
         self.info = rospy.Publisher("/stereo/left/camera_info", CameraInfo, queue_size=1, latch=True)
         self.image = rospy.Publisher("/stereo/left/image_rect_color", Image, queue_size=10)
         self.volume = rospy.Publisher("/fiv/fluid/volume", VoxelGrid, queue_size=10)
+        self.surface = rospy.Publisher("/fiv/fluid/surface", Mesh, queue_size=10)
         self.bg = rospy.Publisher("/fiv/background/depth", Image, queue_size=1, latch=True)
         info = CameraInfo()
         info.header.frame_id = "stereo_left_optical"
@@ -140,6 +170,19 @@ class CompositorNodeletTest(unittest.TestCase):
         changed = np.any(np.abs(out.astype(int) - img.astype(int)) > 2, axis=2)
         self.assertGreater(changed[~outside].mean(), 0.5, "the liquid did not show")
         self.assertGreater(changed[outside].mean(), 0.5, "the smoke did not show around the liquid")
+        # 5. the liquid as a surface mesh, newer than the level set of 13 (smoke of 14: empty)
+        self.surface.publish(sphere_mesh(rospy.Time(14), centre=(-0.55, 0.0, 2.0), r=0.3))
+        empty = smoke_volume(rospy.Time(14))
+        empty.data = [0.0] * len(empty.data)
+        self.volume.publish(empty)
+        time.sleep(0.5)
+        img, out = self.roundtrip(rospy.Time(14), 14)
+        changed = np.any(np.abs(out.astype(int) - img.astype(int)) > 2, axis=2)
+        cu = (W - 1) / 2.0 + F * -0.55 / 2.0
+        in_new = (u - cu) ** 2 + (v - (H - 1) / 2.0) ** 2 < (0.8 * F * 0.3 / np.sqrt(4.0 - 0.09)) ** 2
+        old_right = ~outside & (u > (W - 1) / 2.0 + 5)
+        self.assertGreater(changed[in_new].mean(), 0.5, "the liquid surface mesh did not show")
+        self.assertEqual(int(changed[old_right].sum()), 0, "the older level set was rendered instead of the mesh")
 
 
 if __name__ == "__main__":
