@@ -7,6 +7,8 @@ wait_for_depth: true        # once /fiv/depth has delivered, a frame waits for t
 sync_timeout: 5.0           # [s, wall] longest wait (keep below the lockstep player's timeout, 10 s); then the newest older inputs are used
 queue_size: 10              # subscriber queues (offline runs use the lockstep player)
 background_min_disparity: 0.0  # [px] background disparities at or below are unknown
+surface_voxel_size: 0.02    # [m] voxel of the level set made from /fiv/fluid/surface (when it is newer than the level_set volume)
+surface_band_voxels: 3      # [voxels] exact-distance band of that level set
 # --- liquid ---
 ior: 1.33                   # index of refraction
 absorption: [1.5, 0.45, 0.25]  # [1/m] Beer-Lambert per RGB channel inside the liquid (tint)
