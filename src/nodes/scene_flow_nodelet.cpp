@@ -263,12 +263,6 @@ class SceneFlowNodelet : public nodelet::Nodelet {
                   const sensor_msgs::ImageConstPtr& left_mask, const sensor_msgs::ImageConstPtr& right_mask,
                   const sensor_msgs::ImageConstPtr& depth, const sensor_msgs::CameraInfoConstPtr& left_info,
                   const sensor_msgs::CameraInfoConstPtr& right_info, Frame* f, std::string* why) {
-    // image_geometry::StereoCameraModel asserts (aborts) on differing frame ids: check first.
-    if (left_info->header.frame_id != right_info->header.frame_id) {
-      *why = "left/right camera_info frame_id differ ('" + left_info->header.frame_id + "' vs '" +
-             right_info->header.frame_id + "'); a rectified pair shares one";
-      return false;
-    }
     if (!fiv::cameraInfoToStereoCamera(*left_info, *right_info, &f->camera, why)) return false;
     f->left = toImage(left, why);
     if (f->left.empty()) return false;
