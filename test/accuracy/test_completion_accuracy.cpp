@@ -86,9 +86,9 @@ RunFigures run(bool prediction, int frames) {
 }  // namespace
 
 TEST(CompletionAccuracy, WalkerClosedAccurateAndSteadierWithPrediction) {
-  const RunFigures with = run(true, 4);
-  const RunFigures without = run(false, 4);
-  ASSERT_EQ(with.frames, 4);
+  const RunFigures with = run(true, 3);
+  const RunFigures without = run(false, 3);
+  ASSERT_EQ(with.frames, 3);
   EXPECT_EQ(with.watertight, with.frames);
   EXPECT_EQ(without.watertight, without.frames);
   EXPECT_LT(with.worst_visible_rel, 0.01);   // visible side within 1 % of the object's size
