@@ -13,7 +13,15 @@ import unittest
 import rosnode
 import rospy
 import rostest
-from fluid_in_video.msg import Mesh
+
+# catkin writes PYTHONPATH into the test environment (setup_cached.sh) at the FIRST configure,
+# before devel/lib/python3/dist-packages exists, so a fresh build tests without it: add it from
+# CMAKE_PREFIX_PATH (the devel space) when missing.
+for _prefix in os.environ.get("CMAKE_PREFIX_PATH", "").split(":"):
+    _py = os.path.join(_prefix, "lib", "python3", "dist-packages")
+    if _prefix and os.path.isdir(os.path.join(_py, "fluid_in_video")) and _py not in sys.path:
+        sys.path.append(_py)
+from fluid_in_video.msg import Mesh  # noqa: E402
 
 
 def box():
