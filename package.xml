@@ -52,7 +52,6 @@
 
   <exec_depend>roslaunch</exec_depend>
   <exec_depend>stereo_image_proc</exec_depend>
-  <exec_depend>image_transport_plugins</exec_depend>
   <exec_depend>rviz</exec_depend>
   <exec_depend>ffmpeg</exec_depend>
   <exec_depend>python3-numpy</exec_depend>

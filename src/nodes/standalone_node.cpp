@@ -4,8 +4,14 @@
 #include <nodelet/loader.h>
 #include <ros/ros.h>
 
+#include <algorithm>
+#include <string>
+
 int main(int argc, char** argv) {
-  ros::init(argc, argv, FIV_NODELET_CLASS, ros::init_options::AnonymousName);
+  // Node names may not contain '/': fluid_in_video/Stereo -> fluid_in_video_Stereo.
+  std::string name = FIV_NODELET_CLASS;
+  std::replace(name.begin(), name.end(), '/', '_');
+  ros::init(argc, argv, name, ros::init_options::AnonymousName);
   nodelet::Loader loader;
   nodelet::M_string remappings(ros::names::getRemappings());
   nodelet::V_string my_argv(argv + 1, argv + argc);
