@@ -16,8 +16,9 @@ smoothness_truncation: 2       # labels, truncated-linear smoothness (1 = Potts)
 contrast_threshold: 8          # grey levels: closer neighbours get lambda * contrast_factor
 contrast_factor: 3
 max_cycles: 4                  # expansion cycles (stops earlier at convergence)
-coarse_to_fine: true           # half-resolution solve first when >= 24 labels
+coarse_to_fine: true           # half-resolution solve first when >= coarse_min_labels labels
 coarse_radius: 2               # labels around the coarse solution
+coarse_min_labels: 20          # fewer labels are searched in full
 subpixel: true                 # parabola fit of a 5x5 SAD
 filter_iterations: 4           # iterated 3x3 filter (paper 3.3), 0 = off
 filter_max_diff: 3.0           # labels: neighbours this far apart never mix

@@ -104,6 +104,7 @@ StereoNodeParams loadStereoParams(const ros::NodeHandle& pnh) {
   pnh.param("max_cycles", g.max_cycles, g.max_cycles);
   pnh.param("coarse_to_fine", g.coarse_to_fine, g.coarse_to_fine);
   pnh.param("coarse_radius", g.coarse_radius, g.coarse_radius);
+  pnh.param("coarse_min_labels", g.coarse_min_labels, g.coarse_min_labels);
   pnh.param("subpixel", g.subpixel, g.subpixel);
   pnh.param("filter_iterations", g.filter_iterations, g.filter_iterations);
   pnh.param("filter_max_diff", g.filter_max_diff, g.filter_max_diff);

@@ -56,7 +56,10 @@ class StereoTopics(unittest.TestCase):
         # The player may lose the very first pair while the subscriptions come up; nothing else.
         self.assertGreaterEqual(len(m['mask']), pairs - 1, 'masks: %d for %d pairs, stamps %s' % (len(m['mask']), pairs, [round(x.header.stamp.to_sec() - 1000, 3) for x in m['mask']]))
         for k in ('rmask', 'disp', 'depth', 'points', 'mesh'):
-            self.assertEqual(len(m[k]), len(m['mask']), '%s: %d messages for %d masks' % (k, len(m[k]), len(m['mask'])))
+            got = set((x.stamp if k == 'disp' else x.header.stamp).to_sec() for x in m[k])
+            missing = [round(x.header.stamp.to_sec() - 1000, 3) for x in m['mask'] if x.header.stamp.to_sec() not in got]
+            self.assertEqual(len(m[k]), len(m['mask']), '%s: %d messages for %d masks, missing %s' %
+                             (k, len(m[k]), len(m['mask']), missing))
         self.assertEqual(len(m['bgmesh']), 1)
         self.assertEqual(len(m['bgdisp']), 1)
         self.assertGreater(len(m['bgmesh'][0].triangles) // 3, 20000, 'background mesh too small')

@@ -222,6 +222,7 @@ std::string GraphCutStereoParams::validate() const {
   else if (contrast_threshold < 0) s << "contrast_threshold must be >= 0";
   else if (max_cycles < 0) s << "max_cycles must be >= 0";
   else if (coarse_radius < 0) s << "coarse_radius must be >= 0";
+  else if (coarse_min_labels < 2) s << "coarse_min_labels must be >= 2";
   else if (filter_iterations < 0) s << "filter_iterations must be >= 0";
   else if (!(filter_max_diff > 0)) s << "filter_max_diff must be > 0";
   return s.str();
@@ -382,7 +383,7 @@ StereoResult solve(const cv::Mat& left, const cv::Mat& right, const cv::Mat& mas
   const auto t0 = Clock::now();
   cv::Mat1i lo, hi, init;
   const int nlabels = params.max_disparity - params.min_disparity + 1;
-  if (params.coarse_to_fine && nlabels >= 24 && depth < 4 && left.cols >= 64 && left.rows >= 64 &&
+  if (params.coarse_to_fine && nlabels >= params.coarse_min_labels && depth < 4 && left.cols >= 64 && left.rows >= 64 &&
       (mask.empty() || cv::countNonZero(mask) > 0)) {
     if (!coarseSolve(left, right, mask, params, min_disparity_map, depth, &lo, &hi, &init)) {
       lo.release();
