@@ -16,14 +16,14 @@
   <arg name="timeout" default="60.0"/>                       <!-- s (wall) the player waits for one frame to come out -->
 
   <!-- Video writer: which image topic becomes output_dir/<video_name>.mp4 -->
-  <arg name="video_topic" default="/stereo/left/image_rect_color"/>  <!-- the lead switches it to /fiv/composite/image -->
-  <arg name="video_name" default="video"/>
+  <arg name="video_topic" default="/fiv/composite/image"/>     <!-- what becomes the video -->
+  <arg name="video_name" default="composite"/>
   <arg name="video_fps" default="15.0"/>
   <arg name="video_codec" default="h264"/>                   <!-- h264 (ffmpeg libx264) | mp4v (OpenCV) -->
   <arg name="png_dir" default=""/>                           <!-- also PNG frames there when set -->
   <!-- The player's lockstep ack (any header-stamped topic of the last stage; the writer's is the sink). -->
   <arg name="wait_topic" default="/fiv_video_writer/written"/>
-  <arg name="start_topics" default="/stereo/left/image_raw"/>  <!-- need a subscriber before the first pair -->
+  <arg name="start_topics" default="/stereo/left/image_raw /stereo/right/image_raw"/>  <!-- need a subscriber before the first pair -->
   <arg name="start_delay" default="1.0"/>                    <!-- s (wall) before the first pair (live: rosbag play delay) -->
 
   <!-- Stage selection, passed through to the stage launch files (include points below). -->
@@ -63,22 +63,33 @@
     <param name="queue_size" value="10"/>
   </node>
 
-  <!-- ===== FIV STAGE INCLUDE POINTS (the lead adds them here, each with manager:=$(arg manager)) =====
-  FIV-STAGE segmentation: <include file="$(find fluid_in_video)/launch/segmentation.launch">
-                            <arg name="manager" value="$(arg manager)"/> <arg name="method" value="$(arg segmentation)"/></include>
-  FIV-STAGE stereo:       <include file="$(find fluid_in_video)/launch/stereo.launch">
-                            <arg name="manager" value="$(arg manager)"/> <arg name="method" value="$(arg stereo)"/></include>
-  FIV-STAGE scene_flow:   <include file="$(find fluid_in_video)/launch/scene_flow.launch">
-                            <arg name="manager" value="$(arg manager)"/> <arg name="flow_method" value="$(arg flow)"/></include>
-  FIV-STAGE completion:   <include file="$(find fluid_in_video)/launch/completion.launch">
-                            <arg name="manager" value="$(arg manager)"/></include>
-  FIV-STAGE fluid:        <include file="$(find fluid_in_video)/launch/fluid.launch">
-                            <arg name="manager" value="$(arg manager)"/> <arg name="preset" value="$(arg fluid)"/> <arg name="scene" value="$(arg scene)"/></include>
-  FIV-STAGE compositor:   <include file="$(find fluid_in_video)/launch/compositor.launch">
-                            <arg name="manager" value="$(arg manager)"/></include>
-  When the compositor exists: video_topic:=/fiv/composite/image, video_name:=composite, and
-  start_topics gets both /stereo/{left,right}/image_raw.
-  ============================================================================================ -->
+  <!-- ===== The stages (one nodelet manager; each stage launch file documents its parameters) ===== -->
+  <arg name="background_frames" default="5"/>               <!-- leading pairs of the empty scene (§3.1) -->
+  <include file="$(find fluid_in_video)/launch/segmentation.launch">
+    <arg name="manager" value="$(arg manager)"/>
+    <arg name="method" value="$(arg segmentation)"/>
+    <arg name="background_frames" value="$(arg background_frames)"/>
+  </include>
+  <include file="$(find fluid_in_video)/launch/stereo.launch">
+    <arg name="manager" value="$(arg manager)"/>
+    <arg name="method" value="$(arg stereo)"/>
+    <arg name="background_frames" value="$(arg background_frames)"/>
+  </include>
+  <include file="$(find fluid_in_video)/launch/scene_flow.launch">
+    <arg name="manager" value="$(arg manager)"/>
+    <arg name="flow_method" value="$(arg flow)"/>
+  </include>
+  <include file="$(find fluid_in_video)/launch/completion.launch">
+    <arg name="manager" value="$(arg manager)"/>
+  </include>
+  <include file="$(find fluid_in_video)/launch/fluid.launch">
+    <arg name="manager" value="$(arg manager)"/>
+    <arg name="preset" value="$(arg fluid)"/>
+    <arg name="scene" value="$(arg scene)"/>
+  </include>
+  <include file="$(find fluid_in_video)/launch/compositor.launch">
+    <arg name="manager" value="$(arg manager)"/>
+  </include>
 
   <!-- Video writer (the sink): output_dir/<video_name>.mp4, acks on /fiv_video_writer/written. -->
   <node pkg="nodelet" type="nodelet" name="fiv_video_writer" args="load fluid_in_video/VideoWriter $(arg manager)"
