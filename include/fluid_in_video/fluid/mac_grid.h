@@ -41,6 +41,7 @@ struct Array3 {
   bool inside(int i, int j, int k) const { return i >= 0 && j >= 0 && k >= 0 && i < nx && j < ny && k < nz; }
   // Clamped trilinear interpolation at fractional index coordinates.
   T lerp(double fi, double fj, double fk) const {
+    if (!(std::isfinite(fi) && std::isfinite(fj) && std::isfinite(fk))) return T(0);
     fi = std::clamp(fi, 0.0, double(nx - 1)); fj = std::clamp(fj, 0.0, double(ny - 1)); fk = std::clamp(fk, 0.0, double(nz - 1));
     const int i = std::min(int(fi), nx - 2 < 0 ? 0 : nx - 2), j = std::min(int(fj), ny - 2 < 0 ? 0 : ny - 2),
               k = std::min(int(fk), nz - 2 < 0 ? 0 : nz - 2);

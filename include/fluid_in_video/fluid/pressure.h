@@ -35,6 +35,7 @@ struct PressureStats {
   double max_divergence_after = 0.0;
   double solve_ms = 0.0;
   bool converged = false;
+  bool fallback = false;  // the incomplete-Cholesky factor broke down; Jacobi-PCG was used
 };
 
 // Makes (u, v, w) discretely divergence-free in the fluid cells, with the solid's velocity on

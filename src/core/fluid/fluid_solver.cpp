@@ -7,6 +7,8 @@
 #include <Eigen/SparseCore>
 
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <limits>
 
 namespace fiv {
@@ -595,13 +597,26 @@ void FluidSolver::pushOutOfSolids(StepReport* rep) {
   }
 }
 
+static void dbgCheck(const char* where, const Array3f& u, const Array3f& v, const Array3f& w,
+                     const std::vector<Eigen::Vector3d>& px, const std::vector<Eigen::Vector3d>& pv) {
+  if (!std::getenv("FIV_FLUID_DEBUG")) return;
+  int bad = 0;
+  for (const Array3f* a : {&u, &v, &w})
+    for (float x : a->a) bad += !std::isfinite(x);
+  int badp = 0;
+  for (std::size_t i = 0; i < px.size(); ++i) badp += !px[i].allFinite() || !pv[i].allFinite();
+  if (bad || badp) std::fprintf(stderr, "NaN after %s: %d faces, %d particles\n", where, bad, badp);
+}
+
 void FluidSolver::stepLiquid(double dt, StepReport* rep) {
+  dbgCheck("start", u_, v_, w_, px_, pv_);
   emitLiquid(dt);
   Array3<unsigned char> mu, mv, mw;
   particlesToGrid(&u_, &v_, &w_, &mu, &mv, &mw);
   extrapolate(&u_, mu, 2);
   extrapolate(&v_, mv, 2);
   extrapolate(&w_, mw, 2);
+  dbgCheck("p2g", u_, v_, w_, px_, pv_);
   const Array3f u_old = u_, v_old = v_, w_old = w_;
   const Eigen::Vector3d g = params_.gravity * dt;
   for (float& x : u_.a) x += float(g.x());
@@ -619,7 +634,10 @@ void FluidSolver::stepLiquid(double dt, StepReport* rep) {
       for (int i = 0; i < grid_.n.x(); ++i)
         if (cellSolidPhi(i, j, k) < 0) phi_p(i, j, k) = std::min(phi_p(i, j, k), float(-0.5 * grid_.dx));
   Array3<unsigned char> vu, vv, vw;
+  dbgCheck("visc", u_, v_, w_, px_, pv_);
+  dbgCheck("solid", solid_.u, solid_.v, solid_.w, px_, pv_);
   project(dt, &phi_p, rep, &vu, &vv, &vw);
+  dbgCheck("project", u_, v_, w_, px_, pv_);
   const int layers = int(std::ceil(params_.cfl)) + 3;
   extrapolate(&u_, vu, layers);
   extrapolate(&v_, vv, layers);
@@ -649,8 +667,11 @@ void FluidSolver::stepLiquid(double dt, StepReport* rep) {
   }
   px_.resize(o);
   pv_.resize(o);
+  dbgCheck("advect", u_, v_, w_, px_, pv_);
   pushOutOfSolids(rep);
+  dbgCheck("push", u_, v_, w_, px_, pv_);
   correctDensity(rep);
+  dbgCheck("density", u_, v_, w_, px_, pv_);
   pushOutOfSolids(rep);
   applyDrains();
 }

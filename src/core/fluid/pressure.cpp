@@ -189,13 +189,51 @@ PressureStats projectPressure(const GridSpec& grid, const FaceWeights& fw, const
         trip.emplace_back(r, r, diag);
       }
   (void)open_top;
+  (void)has_dirichlet;
   Eigen::VectorXd q = Eigen::VectorXd::Zero(n);
   if (n > 0) {
     Eigen::SparseMatrix<double> A(n, n);
     A.setFromTriplets(trip.begin(), trip.end());
-    if (!has_dirichlet) {  // closed domain: constant null space; a tiny shift keeps CG and IC defined
-      for (int r = 0; r < n; ++r) A.coeffRef(r, r) += 1e-9 * A.coeff(r, r) + 1e-12;
-      b.array() -= b.mean();  // project the compatibility condition
+    // Connected components of the fluid cells. One that touches no free surface (a closed tank, a
+    // pocket inside a moving solid) has a constant null space: remove the mean of its right-hand
+    // side (compatibility) and shift its diagonal slightly so that CG and IC stay defined.
+    std::vector<int> comp(n, -1), stack;
+    std::vector<char> dirichlet_row(n, 0);
+    Eigen::VectorXd diag = A.diagonal();
+    for (int r = 0; r < n; ++r) {
+      double off = 0;
+      for (Eigen::SparseMatrix<double>::InnerIterator it(A, r); it; ++it)
+        if (it.row() != r) off -= it.value();
+      dirichlet_row[r] = diag[r] - off > 1e-9 * diag[r];
+    }
+    int ncomp = 0;
+    for (int r0 = 0; r0 < n; ++r0) {
+      if (comp[r0] >= 0) continue;
+      std::vector<int> members;
+      bool dir = false;
+      comp[r0] = ncomp;
+      stack.push_back(r0);
+      while (!stack.empty()) {
+        const int r = stack.back();
+        stack.pop_back();
+        members.push_back(r);
+        dir = dir || dirichlet_row[r];
+        for (Eigen::SparseMatrix<double>::InnerIterator it(A, r); it; ++it)
+          if (comp[it.row()] < 0) {
+            comp[it.row()] = ncomp;
+            stack.push_back(int(it.row()));
+          }
+      }
+      if (!dir) {
+        double mean = 0;
+        for (int r : members) mean += b[r];
+        mean /= double(members.size());
+        for (int r : members) {
+          b[r] -= mean;
+          A.coeffRef(r, r) += 1e-9 * diag[r] + 1e-12;
+        }
+      }
+      ++ncomp;
     }
     Eigen::ConjugateGradient<Eigen::SparseMatrix<double>, Eigen::Lower | Eigen::Upper,
                              Eigen::IncompleteCholesky<double, Eigen::Lower, Eigen::NaturalOrdering<int>>>
@@ -208,6 +246,20 @@ PressureStats projectPressure(const GridSpec& grid, const FaceWeights& fw, const
       st.iterations = int(cg.iterations());
       st.relative_residual = cg.error();
       st.converged = cg.info() == Eigen::Success;
+    }
+    if (cg.info() != Eigen::Success || !q.allFinite()) {
+      // Incomplete-Cholesky breakdown (tiny fractional faces can make the factor indefinite):
+      // fall back to Jacobi-preconditioned CG on the same system.
+      Eigen::ConjugateGradient<Eigen::SparseMatrix<double>, Eigen::Lower | Eigen::Upper> jcg;
+      jcg.setTolerance(params.tolerance);
+      jcg.setMaxIterations(4 * params.max_iterations);
+      jcg.compute(A);
+      q = jcg.solve(b);
+      st.iterations = int(jcg.iterations());
+      st.relative_residual = jcg.error();
+      st.converged = jcg.info() == Eigen::Success && q.allFinite();
+      st.fallback = true;
+      if (!q.allFinite()) q.setZero();
     }
   }
   const auto Q = [&](int i, int j, int k) { return id(i, j, k) >= 0 ? q[id(i, j, k)] : 0.0; };

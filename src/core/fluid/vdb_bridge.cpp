@@ -143,8 +143,9 @@ std::string rasterizeSolid(const Mesh& mesh, const GridSpec& grid, SolidField* o
       if (tri < 0 || tri >= int(mesh.triangles.size())) return openvdb::Vec3f(0.f);
       const Eigen::Vector3i t = mesh.triangles[std::size_t(tri)];
       const Eigen::Vector3d p = grid.origin + dx * Eigen::Vector3d(xyz_index[0], xyz_index[1], xyz_index[2]);
-      const Eigen::Vector3d bc = closestBarycentric(p, mesh.positions[t[0]].cast<double>(),
-                                                    mesh.positions[t[1]].cast<double>(), mesh.positions[t[2]].cast<double>());
+      Eigen::Vector3d bc = closestBarycentric(p, mesh.positions[t[0]].cast<double>(),
+                                              mesh.positions[t[1]].cast<double>(), mesh.positions[t[2]].cast<double>());
+      if (!bc.allFinite()) bc = Eigen::Vector3d(1, 0, 0);  // degenerate triangle
       const Eigen::Vector3f v = float(bc[0]) * mesh.velocities[t[0]] + float(bc[1]) * mesh.velocities[t[1]] +
                                 float(bc[2]) * mesh.velocities[t[2]];
       return openvdb::Vec3f(v.x(), v.y(), v.z());
@@ -166,6 +167,12 @@ std::string rasterizeSolid(const Mesh& mesh, const GridSpec& grid, SolidField* o
       for (int j = 0; j < grid.n.y(); ++j)
         for (int i = 0; i < grid.n.x(); ++i) f.w(i, j, k) = sample(i + 0.5, j + 0.5, k)[2];
   }
+  // FastSweeping leaves +-inf where it cannot reach; a solid must never inject non-finite values.
+  for (Array3f* a : {&f.u, &f.v, &f.w})
+    for (float& x : a->a)
+      if (!std::isfinite(x)) x = 0.f;
+  for (float& x : f.phi.a)
+    if (!std::isfinite(x)) x = far;
   *out = std::move(f);
   return "";
 }

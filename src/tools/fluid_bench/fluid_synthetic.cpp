@@ -11,6 +11,7 @@
 
 #include <chrono>
 #include <cstdio>
+#include <algorithm>
 #include <cstdlib>
 #include <string>
 
@@ -43,19 +44,31 @@ int main(int argc, char** argv) {
   ren.cameraToWorld(&R, &t);
   const StereoCamera cam = ren.camera();
 
+  // Where the figure is at its first frame (world): the blob is dropped on it, the hose aimed at it.
+  Eigen::Vector3f lo(0, 0, 0), hi(0, 0, 0);
+  for (int i = 0; i < ren.numFrames(); ++i)
+    if (ren.hasObject(i)) {
+      Mesh m = ren.objectMeshAt(ren.frameTime(i));
+      transformMesh(R.cast<float>(), t.cast<float>(), &m);
+      boundingBox(m, &lo, &hi);
+      break;
+    }
+  std::printf("figure at the first frame: x %.2f..%.2f y %.2f..%.2f z %.2f..%.2f m (fiv_world)\n", lo.x(), hi.x(), lo.y(),
+              hi.y(), lo.z(), hi.z());
+  const Eigen::Vector3d fc = (0.5 * (lo + hi)).cast<double>();
   FluidParams p = setup == "smoke" ? smokePreset() : (setup == "honey" ? honeyPreset() : waterPreset());
-  p.domain_min = {-0.8, 1.4, 0.0};
-  p.domain_max = {1.6, 2.6, setup == "hose" ? 1.28 : 2.0};
+  p.domain_min = {-1.2, 1.4, 0.0};
+  p.domain_max = {1.2, 2.6, setup == "hose" ? 1.28 : 2.0};
   p.voxel_size = voxel;
   FluidSolver s(p);
   if (!s.ok()) return std::fprintf(stderr, "%s\n", s.error().c_str()), 1;
   if (setup == "hose") {
     InitialVolume pool;
-    pool.shape.min_corner = {-0.8, 1.4, 0.0};
-    pool.shape.max_corner = {1.6, 2.6, 0.12};
+    pool.shape.min_corner = {-1.2, 1.4, 0.0};
+    pool.shape.max_corner = {1.2, 2.6, 0.12};
     s.addVolume(pool);
     Emitter e;
-    e.position = {-0.7, 2.0, 1.05};
+    e.position = {-1.1, fc.y(), 0.62 * hi.z() + 0.1};
     e.direction = {1.0, 0.0, 0.15};
     e.radius = 0.06;
     e.speed = 3.0;
@@ -63,7 +76,7 @@ int main(int argc, char** argv) {
     s.addEmitter(e);
   } else if (setup == "smoke") {
     Emitter e;
-    e.position = {0.4, 2.0, 0.06};
+    e.position = {fc.x() + 0.35, fc.y(), 0.06};
     e.direction = {0, 0, 1};
     e.radius = 0.12;
     e.speed = 0.5;
@@ -72,7 +85,7 @@ int main(int argc, char** argv) {
   } else {
     InitialVolume blob;
     blob.shape.type = ShapeType::kSphere;
-    blob.shape.centre = {0.25, 2.0, 1.75};
+    blob.shape.centre = {fc.x() + 0.1, fc.y(), std::min(double(hi.z()) + 0.27, p.domain_max.z() - 0.23)};
     blob.shape.radius = 0.22;
     s.addVolume(blob);
   }
