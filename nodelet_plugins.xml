@@ -28,6 +28,11 @@
       <description>Writes every image it receives to an mp4 (ffmpeg libx264 or cv::VideoWriter mp4v) and acknowledges each frame on ~written.</description>
     </class>
   </library>
+  <library path="lib/libfiv_visual_hull_nodelet">
+    <class name="fluid_in_video/VisualHullNodelet" type="fluid_in_video::VisualHullNodelet" base_class_type="nodelet::Nodelet">
+      <description>Multi-camera visual hull (paper 7): background subtraction per camera, voxel carving with N calibrated cameras (camera_info + tf), closed /fiv/object_mesh in the world frame.</description>
+    </class>
+  </library>
   <library path="lib/libfiv_completion_nodelet">
     <class name="fluid_in_video/CompletionNodelet" type="fluid_in_video::CompletionNodelet" base_class_type="nodelet::Nodelet">
       <description>Completion (paper 3.4, 4.2, 4.3): screened Poisson completion of the visible surface with viewing-line points, shape prediction (advect, merge, carve by both silhouettes), velocity completion; publishes the closed /fiv/object_mesh with velocities and /fiv/markers/completion.</description>

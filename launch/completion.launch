@@ -1,18 +1,24 @@
 <!-- Completion (paper §3.4, §4.2, §4.3). Loads fluid_in_video/CompletionNodelet into `manager`
      (or into its own manager when standalone:=true). Parameters: config/completion.yaml,
-     overridable through the args below. Publishes /fiv/object_mesh and /fiv/markers/completion. -->
+     overridable through the args below. Publishes /fiv/object_mesh and /fiv/markers/completion.
+     input:=multicam loads fluid_in_video/VisualHullNodelet instead (paper §7: /camN/image_raw,
+     /camN/camera_info, /tf_static of fiv_make_multicam_bag; config/visual_hull.yaml). -->
 <launch>
   <arg name="manager" default="fiv_manager"/>
   <arg name="standalone" default="false"/>
-  <arg name="input" default="scene_flow"/>          <!-- scene_flow | visible_mesh | points -->
+  <arg name="input" default="scene_flow"/>          <!-- scene_flow | visible_mesh | points | multicam -->
   <arg name="use_prediction" default="true"/>       <!-- shape prediction (§4.3) -->
   <arg name="preserve_volume" default="false"/>     <!-- volume constraint (§8) -->
   <arg name="resolution" default="72"/>             <!-- Poisson grid cells along the longest side -->
   <arg name="respawn" default="false"/>
 
   <node if="$(arg standalone)" pkg="nodelet" type="nodelet" name="$(arg manager)" args="manager" output="screen"/>
-  <node pkg="nodelet" type="nodelet" name="completion" args="load fluid_in_video/CompletionNodelet $(arg manager)"
-        output="screen" respawn="$(arg respawn)">
+  <node if="$(eval input == 'multicam')" pkg="nodelet" type="nodelet" name="visual_hull"
+        args="load fluid_in_video/VisualHullNodelet $(arg manager)" output="screen" respawn="$(arg respawn)">
+    <rosparam command="load" file="$(find fluid_in_video)/config/visual_hull.yaml"/>
+  </node>
+  <node unless="$(eval input == 'multicam')" pkg="nodelet" type="nodelet" name="completion"
+        args="load fluid_in_video/CompletionNodelet $(arg manager)" output="screen" respawn="$(arg respawn)">
     <rosparam command="load" file="$(find fluid_in_video)/config/completion.yaml"/>
     <param name="input" value="$(arg input)"/>
     <param name="use_prediction" value="$(arg use_prediction)"/>

@@ -43,3 +43,6 @@ endif()
 
 # Visual hull of the real multi-camera room footage (shared/data/multicam_room).
 fiv_add_tool(fiv_visual_hull_room SOURCES src/tools/completion/fiv_visual_hull_room.cpp LIBS fiv_core_completion)
+
+fiv_add_nodelet(fiv_visual_hull_nodelet CLASS fluid_in_video/VisualHullNodelet
+  SOURCES src/nodes/visual_hull_nodelet.cpp LIBS fiv_core_completion NODE visual_hull_node)

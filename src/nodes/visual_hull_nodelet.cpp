@@ -1,0 +1,280 @@
+// Visual-hull nodelet (paper §7, issue 5 item 5a): N calibrated cameras -> silhouettes by
+// per-pixel background subtraction against the median of each camera's first
+// ~background_frames images (the empty room) -> voxel carving (fiv_core_completion
+// visual_hull.h; a coarse pass over the box of the camera centres finds the object, a fine pass
+// carves around it) -> closed mesh on /fiv/object_mesh in ~world_frame.
+//
+// Inputs: /<cam>/image_raw (rgb8/bgr8), /<cam>/camera_info (raw K and D) for each name in
+// ~cameras, and /tf(_static) world_frame -> <camera_info frame_id> (fiv_make_multicam_bag writes
+// it). A stamp is processed once every camera's image with that stamp is in.
+// Outputs: /fiv/object_mesh (Mesh: closed, normals; velocities all zero: not estimated on this
+// path yet, see docs/completion.md; visible all 1), /fiv/markers/completion, /fiv/stats.
+#include "fluid_in_video/completion/visual_hull.h"
+#include "ros/conversions.h"
+#include "ros/stage_reporter.h"
+
+#include <cv_bridge/cv_bridge.h>
+#include <fluid_in_video/Mesh.h>
+#include <nodelet/nodelet.h>
+#include <pluginlib/class_list_macros.hpp>
+#include <ros/ros.h>
+#include <sensor_msgs/CameraInfo.h>
+#include <sensor_msgs/Image.h>
+#include <sensor_msgs/image_encodings.h>
+#include <tf2_ros/buffer.h>
+#include <tf2_ros/transform_listener.h>
+#include <visualization_msgs/MarkerArray.h>
+
+#include <Eigen/Geometry>
+#include <opencv2/imgproc.hpp>
+
+#include <algorithm>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <vector>
+
+namespace fluid_in_video {
+
+namespace enc = sensor_msgs::image_encodings;
+
+struct VisualHullNodeParams {
+  std::vector<std::string> cameras = {"cam1", "cam2", "cam3", "cam4"};
+  std::string world_frame = "fiv_world";
+  int background_frames = 30;     // leading frames per camera that show the empty scene
+  double threshold = 30.0;        // grey levels: foreground when a channel differs more
+  int morph_px = 2;               // pixels, opening + closing radius
+  int min_area = 400;             // pixels: smaller silhouette blobs dropped
+  double voxel_size = 0.03;       // m, fine pass
+  double coarse_voxel_size = 0.08;  // m, coarse pass
+  double margin = 0.2;            // m around the coarse result
+  double floor_z = 0.0;           // m, lowest world z carved (world z up; shadows on the floor would extend the hull below it)
+  int max_misses = 0;             // cameras allowed to disagree
+  int max_pending = 20;           // stamps waiting for all cameras before the oldest is dropped
+  std::string validate() const {
+    if (cameras.size() < 2) return "need at least 2 cameras";
+    if (background_frames < 1) return "background_frames must be >= 1";
+    if (!(voxel_size > 0) || !(coarse_voxel_size >= voxel_size)) return "voxel sizes must be > 0, coarse >= fine";
+    if (max_misses < 0 || max_misses >= static_cast<int>(cameras.size())) return "max_misses must be in [0, cameras)";
+    if (max_pending < 1) return "max_pending must be >= 1";
+    return "";
+  }
+};
+
+VisualHullNodeParams loadVisualHullParams(const ros::NodeHandle& pnh) {
+  VisualHullNodeParams p;
+  pnh.param("cameras", p.cameras, p.cameras);
+  pnh.param("world_frame", p.world_frame, p.world_frame);
+  pnh.param("background_frames", p.background_frames, p.background_frames);
+  pnh.param("threshold", p.threshold, p.threshold);
+  pnh.param("morph_px", p.morph_px, p.morph_px);
+  pnh.param("min_area", p.min_area, p.min_area);
+  pnh.param("voxel_size", p.voxel_size, p.voxel_size);
+  pnh.param("coarse_voxel_size", p.coarse_voxel_size, p.coarse_voxel_size);
+  pnh.param("margin", p.margin, p.margin);
+  pnh.param("floor_z", p.floor_z, p.floor_z);
+  pnh.param("max_misses", p.max_misses, p.max_misses);
+  pnh.param("max_pending", p.max_pending, p.max_pending);
+  return p;
+}
+
+class VisualHullNodelet : public nodelet::Nodelet {
+ private:
+  void onInit() override {
+    ros::NodeHandle& nh = getNodeHandle();
+    params_ = loadVisualHullParams(getPrivateNodeHandle());
+    const std::string problem = params_.validate();
+    if (!problem.empty()) {
+      NODELET_FATAL("visual_hull: invalid parameters: %s; not starting", problem.c_str());
+      return;
+    }
+    reporter_.init(nh, "visual_hull");
+    tf_buffer_ = std::make_unique<tf2_ros::Buffer>();
+    tf_listener_ = std::make_unique<tf2_ros::TransformListener>(*tf_buffer_);
+    pub_mesh_ = nh.advertise<fluid_in_video::Mesh>("/fiv/object_mesh", 5);
+    pub_markers_ = nh.advertise<visualization_msgs::MarkerArray>("/fiv/markers/completion", 2);
+    const std::size_t n = params_.cameras.size();
+    infos_.resize(n);
+    backgrounds_.resize(n);
+    bg_frames_.resize(n);
+    for (std::size_t c = 0; c < n; ++c) {
+      const std::string& name = params_.cameras[c];
+      info_subs_.push_back(nh.subscribe<sensor_msgs::CameraInfo>(
+          "/" + name + "/camera_info", 5, [this, c](const sensor_msgs::CameraInfoConstPtr& m) {
+            std::lock_guard<std::mutex> lock(mutex_);
+            infos_[c] = m;
+          }));
+      image_subs_.push_back(nh.subscribe<sensor_msgs::Image>(
+          "/" + name + "/image_raw", 5, [this, c](const sensor_msgs::ImageConstPtr& m) { imageCb(c, m); }));
+    }
+    NODELET_INFO("visual_hull: %zu cameras, world frame %s, %d background frames, voxel %.3f m", n,
+                 params_.world_frame.c_str(), params_.background_frames, params_.voxel_size);
+  }
+
+  void imageCb(std::size_t c, const sensor_msgs::ImageConstPtr& msg) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    auto& slot = pending_[msg->header.stamp];
+    slot.resize(params_.cameras.size());
+    slot[c] = msg;
+    while (static_cast<int>(pending_.size()) > params_.max_pending) {
+      NODELET_WARN_THROTTLE(10, "visual_hull: stamp %.3f never got all %zu cameras; dropped",
+                            pending_.begin()->first.toSec(), params_.cameras.size());
+      reporter_.dropped(pending_.begin()->first);
+      pending_.erase(pending_.begin());
+    }
+    for (auto it = pending_.begin(); it != pending_.end();) {
+      const bool complete = std::all_of(it->second.begin(), it->second.end(), [](const sensor_msgs::ImageConstPtr& p) { return p != nullptr; });
+      if (!complete) { ++it; continue; }
+      process(it->first, it->second);
+      it = pending_.erase(it);
+    }
+  }
+
+  static cv::Mat toBgr(const sensor_msgs::ImageConstPtr& msg, std::string* why) {
+    try {
+      if (msg->encoding == enc::RGB8 || msg->encoding == enc::BGR8 || msg->encoding == enc::MONO8)
+        return cv_bridge::toCvCopy(msg, enc::BGR8)->image;
+    } catch (const cv_bridge::Exception& e) {
+      *why = e.what();
+      return cv::Mat();
+    }
+    *why = "unsupported encoding " + msg->encoding;
+    return cv::Mat();
+  }
+
+  static cv::Mat median(const std::vector<cv::Mat>& frames) {
+    cv::Mat out(frames[0].size(), frames[0].type());
+    std::vector<std::uint8_t> v(frames.size());
+    const int w = out.cols * out.channels();
+    for (int y = 0; y < out.rows; ++y)
+      for (int x = 0; x < w; ++x) {
+        for (std::size_t k = 0; k < frames.size(); ++k) v[k] = frames[k].ptr<std::uint8_t>(y)[x];
+        std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+        out.ptr<std::uint8_t>(y)[x] = v[v.size() / 2];
+      }
+    return out;
+  }
+
+  void process(const ros::Time& stamp, const std::vector<sensor_msgs::ImageConstPtr>& images) {
+    reporter_.begin();
+    const std::size_t n = images.size();
+    std::vector<cv::Mat> frames(n);
+    for (std::size_t c = 0; c < n; ++c) {
+      std::string why;
+      frames[c] = toBgr(images[c], &why);
+      if (frames[c].empty()) {
+        NODELET_ERROR_THROTTLE(10, "visual_hull: %s at %.3f: %s; frame dropped", params_.cameras[c].c_str(), stamp.toSec(), why.c_str());
+        reporter_.dropped(stamp);
+        return;
+      }
+    }
+    if (background_count_ < params_.background_frames) {
+      for (std::size_t c = 0; c < n; ++c) bg_frames_[c].push_back(frames[c]);
+      if (++background_count_ == params_.background_frames) {
+        for (std::size_t c = 0; c < n; ++c) {
+          backgrounds_[c] = median(bg_frames_[c]);
+          bg_frames_[c].clear();
+        }
+        NODELET_INFO("visual_hull: background model from %d frames ready", background_count_);
+      }
+      reporter_.dropped(stamp);  // background frames carry no object
+      return;
+    }
+    std::vector<fiv::completion::CalibratedCamera> cams(n);
+    std::vector<cv::Mat> masks(n);
+    for (std::size_t c = 0; c < n; ++c) {
+      const sensor_msgs::CameraInfoConstPtr& info = infos_[c];
+      if (!info || info->K[0] <= 0 || info->width != frames[c].cols || info->height != frames[c].rows) {
+        NODELET_ERROR_THROTTLE(10, "visual_hull: %s camera_info missing, uncalibrated or of another size; frame %.3f dropped",
+                               params_.cameras[c].c_str(), stamp.toSec());
+        reporter_.dropped(stamp);
+        return;
+      }
+      fiv::completion::CalibratedCamera& cam = cams[c];
+      cam.width = frames[c].cols;
+      cam.height = frames[c].rows;
+      for (int i = 0; i < 9; ++i) cam.K(i / 3, i % 3) = info->K[i];
+      cam.distortion = cv::Mat(1, static_cast<int>(info->D.size()), CV_64F);
+      for (std::size_t i = 0; i < info->D.size(); ++i) cam.distortion.at<double>(0, static_cast<int>(i)) = info->D[i];
+      try {
+        const geometry_msgs::TransformStamped T = tf_buffer_->lookupTransform(info->header.frame_id, params_.world_frame, ros::Time(0));
+        const auto& q = T.transform.rotation;
+        const Eigen::Matrix3d R = Eigen::Quaterniond(q.w, q.x, q.y, q.z).toRotationMatrix();
+        for (int i = 0; i < 3; ++i)
+          for (int j = 0; j < 3; ++j) cam.R(i, j) = R(i, j);
+        cam.t = cv::Vec3d(T.transform.translation.x, T.transform.translation.y, T.transform.translation.z);
+      } catch (const tf2::TransformException& e) {
+        NODELET_ERROR_THROTTLE(10, "visual_hull: no transform %s -> %s: %s; frame %.3f dropped", params_.world_frame.c_str(),
+                               info->header.frame_id.c_str(), e.what(), stamp.toSec());
+        reporter_.dropped(stamp);
+        return;
+      }
+      masks[c] = fiv::completion::subtractBackground(backgrounds_[c], frames[c], params_.threshold, params_.morph_px, params_.min_area);
+    }
+    Eigen::Vector3f lo = cams[0].centre().cast<float>(), hi = lo;
+    for (const auto& c : cams) { lo = lo.cwiseMin(c.centre().cast<float>()); hi = hi.cwiseMax(c.centre().cast<float>()); }
+    fiv::completion::VisualHullParams coarse;
+    coarse.min_corner = Eigen::Vector3f(lo.x(), lo.y(), static_cast<float>(params_.floor_z));
+    coarse.max_corner = Eigen::Vector3f(hi.x(), hi.y(), hi.z() + 0.2f);
+    coarse.voxel_size = static_cast<float>(params_.coarse_voxel_size);
+    coarse.smoothing_passes = 0;
+    coarse.keep_largest = true;
+    coarse.max_misses = params_.max_misses;
+    const fiv::completion::VisualHullResult c0 = fiv::completion::visualHull(cams, masks, coarse);
+    if (!c0.error.empty()) {
+      NODELET_ERROR_THROTTLE(10, "visual_hull: frame %.3f: %s", stamp.toSec(), c0.error.c_str());
+      reporter_.dropped(stamp);
+      return;
+    }
+    fiv::completion::VisualHullParams fine = coarse;
+    fiv::boundingBox(c0.mesh, &fine.min_corner, &fine.max_corner);
+    fine.min_corner.array() -= static_cast<float>(params_.margin);
+    fine.max_corner.array() += static_cast<float>(params_.margin);
+    fine.min_corner.z() = std::max(fine.min_corner.z(), static_cast<float>(params_.floor_z));
+    fine.voxel_size = static_cast<float>(params_.voxel_size);
+    fine.smoothing_passes = 1;
+    fiv::completion::VisualHullResult r = fiv::completion::visualHull(cams, masks, fine);
+    if (!r.error.empty()) {
+      NODELET_ERROR_THROTTLE(10, "visual_hull: frame %.3f: %s", stamp.toSec(), r.error.c_str());
+      reporter_.dropped(stamp);
+      return;
+    }
+    r.mesh.velocities.assign(r.mesh.numVertices(), Eigen::Vector3f::Zero());
+    r.mesh.visible.assign(r.mesh.numVertices(), 1);
+    std_msgs::Header h;
+    h.stamp = stamp;
+    h.frame_id = params_.world_frame;
+    auto msg = boost::make_shared<fluid_in_video::Mesh>();
+    fiv::meshToMsg(r.mesh, msg.get());
+    msg->header = h;
+    pub_mesh_.publish(msg);
+    if (pub_markers_.getNumSubscribers() > 0) {
+      visualization_msgs::MarkerArray arr;
+      visualization_msgs::Marker m;
+      fiv::meshToMarker(r.mesh, fiv::MeshColoring::kUniform, 0.3f, 0.9f, 0.3f, 0.9f, 1.f, &m);
+      m.header = h;
+      m.ns = "visual_hull";
+      arr.markers.push_back(m);
+      pub_markers_.publish(arr);
+    }
+    reporter_.done(stamp);
+  }
+
+  VisualHullNodeParams params_;
+  fiv::StageReporter reporter_;
+  std::unique_ptr<tf2_ros::Buffer> tf_buffer_;
+  std::unique_ptr<tf2_ros::TransformListener> tf_listener_;
+  ros::Publisher pub_mesh_, pub_markers_;
+  std::vector<ros::Subscriber> info_subs_, image_subs_;
+  std::vector<sensor_msgs::CameraInfoConstPtr> infos_;
+  std::vector<cv::Mat> backgrounds_;
+  std::vector<std::vector<cv::Mat>> bg_frames_;
+  int background_count_ = 0;
+  std::map<ros::Time, std::vector<sensor_msgs::ImageConstPtr>> pending_;
+  std::mutex mutex_;
+};
+
+}  // namespace fluid_in_video
+
+PLUGINLIB_EXPORT_CLASS(fluid_in_video::VisualHullNodelet, nodelet::Nodelet)
