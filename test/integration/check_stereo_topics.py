@@ -22,6 +22,8 @@ PKG = 'fluid_in_video'
 class StereoTopics(unittest.TestCase):
     def setUp(self):
         self.lock = threading.Lock()
+        pairs = rospy.get_param('~pairs')
+        self.last_stamp = rospy.get_param('~start_time', 1000.0) + (pairs - 0.5) / rospy.get_param('~fps', 15.0)
         self.msgs = {k: [] for k in ('mask', 'rmask', 'disp', 'depth', 'points', 'mesh', 'bgmesh', 'bgdisp')}
         subs = [('/fiv/left/mask', Image, 'mask'), ('/fiv/right/mask', Image, 'rmask'),
                 ('/fiv/disparity', rospy.AnyMsg, 'disp'), ('/fiv/depth', Image, 'depth'),
@@ -33,6 +35,9 @@ class StereoTopics(unittest.TestCase):
         if isinstance(msg, rospy.AnyMsg):  # stereo_msgs has no Python package here: read the header stamp
             _, secs, nsecs = struct.unpack('<III', msg._buff[:12])
             msg = types.SimpleNamespace(stamp=rospy.Time(secs, nsecs))
+        stamp = msg.stamp if hasattr(msg, 'stamp') else msg.header.stamp
+        if stamp.to_sec() > self.last_stamp:  # the player plays a few more pairs to flush its queue
+            return
         with self.lock:
             self.msgs[key].append(msg)
 
