@@ -1,6 +1,6 @@
 # fluid_in_video/StereoNodelet and SgbmAdapterNodelet (private parameters). Defaults = the core structs'.
 background_frames: 5           # leading pairs of the empty scene (background geometry from their mean)
-queue_size: 10                 # synchroniser queue, pairs
+queue_size: 50                 # subscriber + synchroniser queue, pairs (the background stereo blocks for seconds)
 approximate_sync: false        # graph cut only; a pair has identical stamps
 background_margin: 1.5         # px: foreground disparity >= background disparity - margin
 publish_markers: true          # /fiv/markers/stereo

@@ -42,3 +42,4 @@ if(FIV_ONLY_STAGES STREQUAL "" OR "segmentation" IN_LIST FIV_ONLY_STAGES)
     ARGS bag:=${PROJECT_SOURCE_DIR}/bags/walker.bag
     DEPENDENCIES fiv_stereo_nodelet fiv_segmentation_nodelet)
 endif()
+fiv_add_integration_test(test/integration/stereo_bad_input.test DEPENDENCIES fiv_stereo_nodelet)

@@ -61,7 +61,7 @@ using sensor_msgs::Image;
 
 struct StereoNodeParams {
   int background_frames = 5;        // leading pairs of the empty scene
-  int queue_size = 10;              // synchroniser queue (pairs)
+  int queue_size = 50;              // subscriber + synchroniser queue (pairs): holds the pairs that arrive during the background stereo (seconds)
   bool approximate_sync = false;    // exact stamps by default
   double background_margin = 1.5;   // pixels: foreground disparity >= background disparity - margin
   bool publish_markers = true;      // /fiv/markers/stereo
