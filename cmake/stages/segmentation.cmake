@@ -28,3 +28,5 @@ if(FIV_ONLY_STAGES STREQUAL "" OR "synthetic" IN_LIST FIV_ONLY_STAGES)
   fiv_add_tool(fiv_eval_segmentation SOURCES src/tools/eval_stereo/eval_segmentation.cpp
     LIBS fiv_core_segmentation fiv_core_synthetic opencv_videoio)
 endif()
+
+fiv_add_integration_test(test/integration/segmentation_bad_input.test DEPENDENCIES fiv_segmentation_nodelet)
