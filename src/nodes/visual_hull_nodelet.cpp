@@ -185,7 +185,7 @@ class VisualHullNodelet : public nodelet::Nodelet {
     std::vector<cv::Mat> masks(n);
     for (std::size_t c = 0; c < n; ++c) {
       const sensor_msgs::CameraInfoConstPtr& info = infos_[c];
-      if (!info || info->K[0] <= 0 || info->width != frames[c].cols || info->height != frames[c].rows) {
+      if (!info || info->K[0] <= 0 || static_cast<int>(info->width) != frames[c].cols || static_cast<int>(info->height) != frames[c].rows) {
         NODELET_ERROR_THROTTLE(10, "visual_hull: %s camera_info missing, uncalibrated or of another size; frame %.3f dropped",
                                params_.cameras[c].c_str(), stamp.toSec());
         reporter_.dropped(stamp);

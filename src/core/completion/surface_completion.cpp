@@ -142,9 +142,9 @@ OrientedPoints viewingLinePoints(const cv::Mat& mask, const StereoCamera& camera
 namespace {
 
 struct Level {
-  Eigen::Vector3i dims;
+  Eigen::Vector3i dims = Eigen::Vector3i::Zero();
   float h = 0;
-  Eigen::Vector3f origin;
+  Eigen::Vector3f origin = Eigen::Vector3f::Zero();
   std::size_t index(int x, int y, int z) const {
     return static_cast<std::size_t>(x) + static_cast<std::size_t>(dims.x()) *
            (static_cast<std::size_t>(y) + static_cast<std::size_t>(dims.y()) * static_cast<std::size_t>(z));

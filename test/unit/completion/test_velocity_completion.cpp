@@ -66,7 +66,9 @@ TEST(VelocityCompletion, RigidMotionFromHalfTheVertices) {
   EXPECT_LT(maxRelativeError(r.velocities, truth), 1e-4) << "iterations " << r.iterations << " residual " << r.residual;
   // Measured velocities are hard constraints: copied exactly.
   for (std::size_t i = 0; i < measured.size(); ++i) {
-    if (measured[i]) EXPECT_EQ(r.velocities[i], truth[i]);
+    if (measured[i]) {
+      EXPECT_EQ(r.velocities[i], truth[i]);
+    }
   }
 }
 
