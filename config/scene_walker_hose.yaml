@@ -8,6 +8,6 @@ voxel_size: 0.04
 volumes:
   - {shape: box, min: [-1.2, 1.4, 0.0], max: [1.2, 2.6, 0.12]}
 emitters:
-  - {position: [-1.1, 2.0, 1.0], direction: [1.0, 0.0, 0.15], radius: 0.06, speed: 3.0, rate: 0.008,
+  - {position: [-1.1, 2.0, 1.0], direction: [1.0, 0.0, 0.3], radius: 0.06, speed: 3.5, rate: 0.008,
      start: 0.0, duration: -1.0}
 drains: []

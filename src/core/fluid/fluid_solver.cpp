@@ -285,7 +285,8 @@ StepReport FluidSolver::advanceTo(double t) {
   total.dt_min = std::numeric_limits<double>::max();
   while (time_ < t - 1e-9) {
     const double remaining = t - time_;
-    const double g = params_.gravity.norm();
+    // Liquids: the speed gravity can add within a step (Bridson's sqrt(g dx) bound) counts too.
+    const double g = params_.kind == FluidKind::kLiquid ? params_.gravity.norm() : 0.0;
     const double speed = std::max(maxFluidSpeed() + std::sqrt(grid_.dx * g), maxSolidSpeed());
     double dt = speed > 0 ? params_.cfl * grid_.dx / speed : remaining;
     dt = std::max(dt, params_.min_substep);

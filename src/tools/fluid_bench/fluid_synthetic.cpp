@@ -69,9 +69,9 @@ int main(int argc, char** argv) {
     s.addVolume(pool);
     Emitter e;
     e.position = {-1.1, fc.y(), 0.62 * hi.z() + 0.1};
-    e.direction = {1.0, 0.0, 0.15};
+    e.direction = {1.0, 0.0, 0.3};
     e.radius = 0.06;
-    e.speed = 3.0;
+    e.speed = 3.5;
     e.rate = 0.008;
     s.addEmitter(e);
   } else if (setup == "smoke") {
