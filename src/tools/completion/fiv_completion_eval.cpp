@@ -58,6 +58,10 @@ int runSequence(const std::map<std::string, double>& kv) {
   std::printf("frame watertight components visible_med_mm hidden_max_mm truth_to_mesh_max_mm volume_l gt_volume_l "
               "jitter_mm vel_hidden_med_pct vel_hidden_p90_pct points vertices ms ms_poisson ms_velocity cg_its\n");
   std::vector<double> jit, vis_med, hid_max, velerr;
+  // Hidden-vertex velocity errors per true part (parts = connected components of the true mesh,
+  // in the scene's order: walker torso, head, arm_near, leg_near, arm_far, leg_far; two_objects
+  // crate, ball).
+  std::map<int, std::vector<double>> part_err;
   int watertight = 0, frames = 0;
   for (int i = sp.background_frames; i < scene.numFrames(); ++i) {
     const synthetic::Frame f = scene.render(i);
@@ -81,6 +85,8 @@ int runSequence(const std::map<std::string, double>& kv) {
     double peak = 0;
     for (const auto& v : f.object_mesh.velocities) peak = std::max(peak, static_cast<double>(v.norm()));
     std::vector<double> ve;
+    std::vector<int> gt_part;
+    vertexComponents(f.object_mesh, &gt_part);
     for (std::size_t k = 0; k < out.mesh.numVertices(); ++k) {
       if (out.mesh.visible[k]) continue;
       std::size_t best = 0;
@@ -90,6 +96,7 @@ int runSequence(const std::map<std::string, double>& kv) {
         if (d < bd) { bd = d; best = g; }
       }
       ve.push_back(100.0 * (out.mesh.velocities[k] - f.object_mesh.velocities[best]).norm() / peak);
+      part_err[gt_part[best]].push_back(ve.back());
     }
     double jitter = std::nan("");
     if (!prev.empty()) {
@@ -113,6 +120,11 @@ int runSequence(const std::map<std::string, double>& kv) {
     prev_t = f.time;
   }
   auto mean = [](const std::vector<double>& v) { double s = 0; for (double x : v) s += x; return v.empty() ? 0 : s / v.size(); };
+  for (auto& kv2 : part_err) {
+    std::sort(kv2.second.begin(), kv2.second.end());
+    std::printf("part %d: hidden velocity error median %.1f %% p90 %.1f %% of peak (%zu vertex-frames)\n", kv2.first,
+                kv2.second[kv2.second.size() / 2], kv2.second[kv2.second.size() * 9 / 10], kv2.second.size());
+  }
   std::printf("summary: %d/%d watertight, visible median %.2f mm, hidden max (mean over frames) %.1f mm, jitter %.2f mm, "
               "hidden velocity error median %.1f %% of peak\n", watertight, frames, 1e3 * mean(vis_med), 1e3 * mean(hid_max),
               1e3 * mean(jit), mean(velerr));
