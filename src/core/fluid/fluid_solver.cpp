@@ -408,13 +408,14 @@ void FluidSolver::correctDensity(StepReport* rep) {
           continue;
         }
         if (phi(i, j, k) >= 0) continue;
-        // Interior cells (no air neighbour) are driven to the rest density both ways; cells at
+        // Interior cells (no air or solid neighbour) are driven to the rest density both ways; cells at
         // the free surface are only spread (they are partly empty by nature).
         bool interior = true;
         const int nb[6][3] = {{-1, 0, 0}, {1, 0, 0}, {0, -1, 0}, {0, 1, 0}, {0, 0, -1}, {0, 0, 1}};
         for (const auto& d : nb) {
           const int a = i + d[0], b = j + d[1], c = k + d[2];
-          if (phi.inside(a, b, c) && phi(a, b, c) >= 0 && cellSolidPhi(a, b, c) >= 0) interior = false;
+          // air, or a solid (whose missing particles make the neighbour read under-dense)
+          if (phi.inside(a, b, c) && (phi(a, b, c) >= 0 || cellSolidPhi(a, b, c) < 0)) interior = false;
         }
         double excess = rho(i, j, k) - 1.0;
         if (!interior) excess = std::max(excess, 0.0);

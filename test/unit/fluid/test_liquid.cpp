@@ -50,6 +50,18 @@ TEST(FluidLiquid, StillTankStaysStill) {
   EXPECT_LE(r.max_relative_divergence, 1e-5);
 }
 
+// Same tank with a static block standing in it (set before the liquid, so no particle starts
+// inside it): the free surface meets the block's walls; spurious currents stay small.
+TEST(FluidLiquid, StillTankWithStaticBlockStaysNearlyStill) {
+  FluidSolver s(tank(0.6, 0.6, 0.025));
+  ASSERT_EQ(s.setStaticSolid(makeBox({-0.1f, -0.1f, -0.05f}, {0.1f, 0.1f, 0.45f})), "");
+  ASSERT_EQ(s.addVolume(box({-0.3, -0.3, 0}, {0.3, 0.3, 0.3})), "");
+  const StepReport r = s.advanceTo(2.0);
+  EXPECT_TRUE(r.converged);
+  std::printf("still tank with a block: max speed after 2 s %.2e m/s\n", maxParticleSpeed(s));
+  EXPECT_LE(maxParticleSpeed(s), 2e-3);  // measured 1.2e-3 (1.5e-7 without the block)
+}
+
 TEST(FluidLiquid, DamBreakConservesVolume) {
   FluidParams p = tank(0.8, 0.6, 0.025);
   p.domain_min.y() = -0.1;
