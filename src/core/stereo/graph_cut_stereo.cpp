@@ -9,6 +9,8 @@
 #include <chrono>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
+#include <cstdlib>
 #include <limits>
 #include <sstream>
 #include <vector>
@@ -112,60 +114,66 @@ struct Problem {
 
 using Graph = maxflow::Graph<int, int, int>;
 
-// One expansion move on label a; returns true when the labelling changed (energy went down).
-bool expand(const Problem& pb, int a, std::vector<int>* lab, std::vector<int>* node_of, long long* energy) {
-  const int n = static_cast<int>(pb.pixels.size());
-  std::vector<int>& node = *node_of;
-  int nodes = 0;
-  for (int i = 0; i < n; ++i) {
-    node[i] = -1;
+// The 4-neighbours of active pixel i with their pair weights (-1 = none).
+inline void neighbours(const Problem& pb, int i, int nb[4], int w[4]) {
+  const cv::Point p = pb.pixels[i];
+  nb[0] = pb.right[i];
+  w[0] = pb.w_right[i];
+  nb[1] = pb.down[i];
+  w[1] = pb.w_down[i];
+  nb[2] = p.x > 0 ? pb.index(p.y, p.x - 1) : -1;
+  w[2] = nb[2] >= 0 ? pb.w_right[nb[2]] : 0;
+  nb[3] = p.y > 0 ? pb.index(p.y - 1, p.x) : -1;
+  w[3] = nb[3] >= 0 ? pb.w_down[nb[3]] : 0;
+}
+
+// One expansion move on label a over the pixels that allow it (candidates); returns true when
+// the labelling changed (energy went down). The energy change is computed locally.
+bool expand(const Problem& pb, int a, const std::vector<int>& candidates, std::vector<int>* lab,
+            std::vector<int>* node_of, long long* energy) {
+  std::vector<int>& node = *node_of;  // all -1 on entry and on exit
+  std::vector<int> members;
+  members.reserve(candidates.size());
+  for (int i : candidates) {
     const int fp = (*lab)[i];
     if (fp == a) continue;
-    const std::uint16_t da = pb.D(i, a);
-    if (da == kForbidden) continue;
     // Dominance pruning (exact): switching can save at most w_sum in smoothness.
-    if (static_cast<long long>(da) - pb.D(i, fp) >= pb.w_sum[i]) continue;
-    node[i] = nodes++;
+    if (static_cast<long long>(pb.D(i, a)) - pb.D(i, fp) >= pb.w_sum[i]) continue;
+    node[i] = static_cast<int>(members.size());
+    members.push_back(i);
   }
+  const int nodes = static_cast<int>(members.size());
   if (nodes == 0) return false;
   Graph g(nodes, 2 * nodes);
   g.add_node(nodes);
   std::vector<long long> e0(nodes, 0), e1(nodes, 0);  // unary cost of x = 0 (keep) / 1 (take a)
-  for (int i = 0; i < n; ++i) {
-    if (node[i] >= 0) {
-      e0[node[i]] += pb.D(i, (*lab)[i]);
-      e1[node[i]] += pb.D(i, a);
+  int nb[4], w[4];
+  for (int k = 0; k < nodes; ++k) {
+    const int p = members[k];
+    const int fp = (*lab)[p];
+    e0[k] += pb.D(p, fp);
+    e1[k] += pb.D(p, a);
+    neighbours(pb, p, nb, w);
+    for (int d = 0; d < 4; ++d) {
+      const int q = nb[d];
+      if (q < 0) continue;
+      const int fq = (*lab)[q];
+      const int nq = node[q];
+      if (nq < 0) {  // q keeps fq (fq may be a)
+        e0[k] += static_cast<long long>(w[d]) * pb.V(fp, fq);
+        e1[k] += static_cast<long long>(w[d]) * pb.V(a, fq);
+        continue;
+      }
+      if (nq < k) continue;  // pair already added from q's side
+      // Kolmogorov-Zabih: E00 = A, E01 = B, E10 = C, E11 = 0, decomposed exactly as
+      // A + (C - A) x_p - C x_q + (B + C - A) (1 - x_p) x_q (+ the constant C).
+      const int A = w[d] * pb.V(fp, fq), B = w[d] * pb.V(fp, a), C = w[d] * pb.V(a, fq);
+      e0[k] += A;
+      e1[k] += C;
+      e0[nq] += C;
+      const int cap = B + C - A;  // >= 0 for a metric
+      if (cap > 0) g.add_edge(k, nq, cap, 0);
     }
-  }
-  auto pair = [&](int p, int q, int w) {
-    const int np = node[p], nq = node[q];
-    if (np < 0 && nq < 0) return;
-    const int fp = (*lab)[p], fq = (*lab)[q];
-    if (np >= 0 && nq < 0) {  // q fixed at fq (fq may be a)
-      e0[np] += static_cast<long long>(w) * pb.V(fp, fq);
-      e1[np] += static_cast<long long>(w) * pb.V(a, fq);
-      return;
-    }
-    if (np < 0 && nq >= 0) {
-      e0[nq] += static_cast<long long>(w) * pb.V(fp, fq);
-      e1[nq] += static_cast<long long>(w) * pb.V(fp, a);
-      return;
-    }
-    // Kolmogorov-Zabih: A = V(fp,fq), B = V(fp,a), C = V(a,fq), D = 0.
-    const int A = w * pb.V(fp, fq), B = w * pb.V(fp, a), C = w * pb.V(a, fq);
-    e0[np] += A;          // constant A on p
-    e1[np] += C;          // x_p = 1: + (C - A), written as e1 += C, e0 += A
-    e0[nq] += C;          // x_q = 1: + (D - C) = -C, written as e0_q += C
-    const int cap = B + C - A;  // >= 0 for a metric
-    if (cap > 0) g.add_edge(np, nq, cap, 0);
-    // Balance: the terms above add A to both x_p, and C to both q states except ... the
-    // decomposition E = A + (C-A) x_p + (D-C) x_q + (B+C-A-D) (1-x_p) x_q is exact:
-    // e0_p += A, e1_p += C gives A + (C-A) x_p; e0_q += C gives C (1 - x_q) = C - C x_q;
-    // total A + (C-A) x_p + C - C x_q; the extra constant C is harmless.
-  };
-  for (int i = 0; i < n; ++i) {
-    if (pb.right[i] >= 0) pair(i, pb.right[i], pb.w_right[i]);
-    if (pb.down[i] >= 0) pair(i, pb.down[i], pb.w_down[i]);
   }
   for (int k = 0; k < nodes; ++k) {
     const long long m = std::min(e0[k], e1[k]);
@@ -173,19 +181,30 @@ bool expand(const Problem& pb, int a, std::vector<int>* lab, std::vector<int>* n
     g.add_tweights(k, static_cast<int>(e1[k] - m), static_cast<int>(e0[k] - m));
   }
   g.maxflow();
-  std::vector<int> proposal = *lab;
-  bool any = false;
-  for (int i = 0; i < n; ++i) {
-    if (node[i] >= 0 && g.what_segment(node[i]) == Graph::SINK) {
-      proposal[i] = a;
-      any = true;
+  std::vector<int> changed;
+  for (int k = 0; k < nodes; ++k)
+    if (g.what_segment(k) == Graph::SINK) changed.push_back(members[k]);
+  // Energy change of the move, over the changed pixels and their edges (each edge once).
+  long long delta = 0;
+  for (int p : changed) node[p] = -2;  // marks "changed"
+  for (int p : changed) {
+    const int fp = (*lab)[p];
+    delta += static_cast<long long>(pb.D(p, a)) - pb.D(p, fp);
+    neighbours(pb, p, nb, w);
+    for (int d = 0; d < 4; ++d) {
+      const int q = nb[d];
+      if (q < 0) continue;
+      const bool q_changed = node[q] == -2;
+      if (q_changed && q < p) continue;
+      const int fq = (*lab)[q];
+      const int fq_new = q_changed ? a : fq;
+      delta += static_cast<long long>(w[d]) * (pb.V(a, fq_new) - pb.V(fp, fq));
     }
   }
-  if (!any) return false;
-  const long long e = pb.energy(proposal);
-  if (e >= *energy) return false;
-  *energy = e;
-  lab->swap(proposal);
+  for (int i : members) node[i] = -1;
+  if (changed.empty() || delta >= 0) return false;
+  for (int p : changed) (*lab)[p] = a;
+  *energy += delta;
   return true;
 }
 
@@ -534,13 +553,18 @@ StereoResult solve(const cv::Mat& left, const cv::Mat& right, const cv::Mat& mas
   long long energy = pb.energy(lab);
   res.energy_initial = energy;
   std::vector<int> node(n, -1);
+  std::vector<std::vector<int>> candidates(L);  // pixels that allow each label
+  for (int i = 0; i < n; ++i)
+    for (int l = 0; l < L; ++l)
+      if (pb.D(i, l) != kForbidden) candidates[l].push_back(i);
   for (int cycle = 0; cycle < params.max_cycles; ++cycle) {
     bool changed = false;
-    for (int a = 0; a < L; ++a) changed |= expand(pb, a, &lab, &node, &energy);
+    for (int a = 0; a < L; ++a) changed |= expand(pb, a, candidates[a], &lab, &node, &energy);
     res.cycles = cycle + 1;
     if (!changed) break;
   }
-  res.energy_final = energy;
+  res.energy_final = pb.energy(lab);
+  if (std::getenv("FIV_STEREO_CHECK_ENERGY") && res.energy_final != energy) std::fprintf(stderr, "energy mismatch %lld %lld\n", res.energy_final, energy);
   res.seconds_expansion = since(t1) + seconds_coarse;
 
   // Sub-pixel refinement and the filter.
