@@ -10,6 +10,7 @@ output_dir: ""                # when set: fluid_NNNNNN.vdb (+ .ply for liquids) 
 tf_timeout: 0.5               # s to wait for fiv_world <- mesh frame
 queue_size: 30                # object meshes buffered (offline: every one is simulated)
 reset_on_time_jump: true      # stamps jumping back > 1 s (bag loop) restart the simulation
+background_thickness: 0.3     # m: an open 2.5-D /fiv/background/mesh is extruded this far from the camera
 domain_min: [-1.0, -1.0, 0.0] # m, fiv_world box of the MAC grid
 domain_max: [1.0, 1.0, 2.0]   # m
 voxel_size: 0.04              # m, cubic cells

@@ -6,7 +6,7 @@ find_package(OpenVDB REQUIRED)
 
 fiv_add_core_library(fluid
   SOURCES src/core/fluid/fluid_params.cpp src/core/fluid/pressure.cpp src/core/fluid/fluid_solver.cpp
-          src/core/fluid/vdb_bridge.cpp
+          src/core/fluid/surface_shell.cpp src/core/fluid/vdb_bridge.cpp
   LIBS OpenVDB::openvdb TBB::tbb Eigen3::Eigen)
 
 fiv_add_nodelet(fiv_fluid_nodelet CLASS fluid_in_video/FluidNodelet NODE fluid_node

@@ -9,6 +9,7 @@
 // algorithms are in fiv_core_fluid; this file converts, transforms and publishes.
 #include "fluid_in_video/common/ply_io.h"
 #include "fluid_in_video/fluid/fluid_solver.h"
+#include "fluid_in_video/fluid/surface_shell.h"
 #include "ros/conversions.h"
 #include "ros/stage_reporter.h"
 
@@ -44,6 +45,8 @@ struct NodeOptions {
   double tf_timeout = 0.5;         // s
   int queue_size = 30;             // object meshes buffered (offline runs must see every one)
   bool reset_on_time_jump = true;  // stamps going back by > 1 s (bag loop): restart the simulation
+  double background_thickness = 0.3;  // m: an open (2.5-D) background mesh is extruded this far
+                                      // away from the camera into a closed solid
 };
 
 bool readVec3(const XmlRpc::XmlRpcValue& v, Eigen::Vector3d* out) {
@@ -197,6 +200,7 @@ class FluidNodelet : public nodelet::Nodelet {
     pnh.param("tf_timeout", opt_.tf_timeout, opt_.tf_timeout);
     pnh.param("queue_size", opt_.queue_size, opt_.queue_size);
     pnh.param("reset_on_time_jump", opt_.reset_on_time_jump, opt_.reset_on_time_jump);
+    pnh.param("background_thickness", opt_.background_thickness, opt_.background_thickness);
     if (opt_.queue_size < 1) {
       *err = "queue_size must be >= 1";
       return false;
@@ -279,8 +283,14 @@ class FluidNodelet : public nodelet::Nodelet {
   }
 
   // Mesh message -> core mesh in the world frame. False with the reason.
-  bool toWorld(const fluid_in_video::Mesh& msg, fiv::Mesh* mesh, Eigen::Isometry3d* world_from_mesh, std::string* err) {
+  bool toWorld(const fluid_in_video::Mesh& msg, fiv::Mesh* mesh, Eigen::Isometry3d* world_from_mesh, std::string* err,
+               bool close_open_surface = false) {
     if (!fiv::msgToMesh(msg, mesh, err)) return false;
+    if (close_open_surface && !mesh->empty() && !fiv::analyzeTopology(*mesh).closed()) {
+      // The stereo stage's background is a 2.5-D surface in the camera frame: make it a solid.
+      *mesh = fiv::fluid::extrudeAwayFromCamera(*mesh, opt_.background_thickness);
+      NODELET_INFO("fluid: open background mesh extruded %.2f m away from the camera", opt_.background_thickness);
+    }
     const std::string frame = msg.header.frame_id;
     if (frame.empty()) {
       *err = "mesh has an empty header.frame_id";
@@ -311,7 +321,7 @@ class FluidNodelet : public nodelet::Nodelet {
     fiv::Mesh mesh;
     Eigen::Isometry3d T;
     std::string err;
-    if (!toWorld(*msg, &mesh, &T, &err)) {
+    if (!toWorld(*msg, &mesh, &T, &err, true)) {
       NODELET_ERROR("fluid: /fiv/background/mesh ignored: %s", err.c_str());
       return;
     }

@@ -2,6 +2,7 @@
 // that must not leak into moving solids.
 #include "fluid_in_video/common/primitives.h"
 #include "fluid_in_video/fluid/fluid_solver.h"
+#include "fluid_in_video/fluid/surface_shell.h"
 #include "fluid_in_video/fluid/vdb_bridge.h"
 
 #include <Eigen/Geometry>
@@ -171,4 +172,35 @@ TEST(FluidSolids, ThinFastWallDoesNotLeak) {
   double zmax = 0;
   for (const auto& q : s.particlePositions()) zmax = std::max(zmax, q.z());
   EXPECT_GT(zmax, 0.33);
+}
+
+// The stereo stage's background mesh is an open 2.5-D surface: extruded away from the camera it
+// becomes a closed solid that the solver accepts (a floor patch 2 m below the camera).
+TEST(FluidSolids, OpenBackgroundSurfaceIsClosedByExtrusion) {
+  Mesh patch;
+  const int n = 10;
+  for (int j = 0; j <= n; ++j)
+    for (int i = 0; i <= n; ++i) patch.positions.emplace_back(-0.5f + i * 0.1f, 2.0f, 3.0f + j * 0.1f);
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) {
+      const int a = j * (n + 1) + i;
+      patch.triangles.emplace_back(a, a + 1, a + n + 2);
+      patch.triangles.emplace_back(a, a + n + 2, a + n + 1);
+    }
+  ASSERT_FALSE(analyzeTopology(patch).closed());
+  const Mesh solid = extrudeAwayFromCamera(patch, 0.2);
+  const MeshTopology topo = analyzeTopology(solid);
+  EXPECT_TRUE(topo.closed());
+  EXPECT_EQ(topo.inconsistent_edges, 0u);
+  // 1 m^2 pushed 0.2 m along viewing rays that meet the floor at ~30 degrees: ~0.1 m^3.
+  const double vol = std::abs(signedVolume(solid));
+  EXPECT_GT(vol, 0.05);
+  EXPECT_LT(vol, 0.2);
+  GridSpec g;
+  g.n = Eigen::Vector3i(24, 24, 24);
+  g.dx = 0.05;
+  g.origin = Eigen::Vector3d(-0.6, 1.5, 2.8);
+  SolidField f;
+  EXPECT_EQ(rasterizeSolid(solid, g, &f), "");
+  EXPECT_NE(rasterizeSolid(patch, g, &f).find("not closed"), std::string::npos);
 }
