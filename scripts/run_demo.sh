@@ -31,7 +31,7 @@ set -u
 mkdir -p "$OUTPUT"
 
 # Which video: video_name:=... among the extra args, else the launch default.
-NAME=video
+NAME=composite
 for a in "$@"; do
   case "$a" in video_name:=*) NAME=${a#video_name:=} ;; esac
 done
