@@ -103,6 +103,11 @@
     <param name="queue_size" value="100"/>
   </node>
 
+  <!-- Per-stage time and drop table at the end of the run (output_dir/stats.md). -->
+  <node pkg="fluid_in_video" type="fiv_stats_summary" name="fiv_stats_summary" output="screen">
+    <param name="output_file" value="$(arg output_dir)/stats.md"/>
+  </node>
+
   <!-- Player: lockstep (offline) or rosbag play (live); required, so the launch ends with the bag. -->
   <include file="$(find fluid_in_video)/launch/play_bag.launch">
     <arg name="bag" value="$(arg bag)"/>
