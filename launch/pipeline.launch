@@ -64,7 +64,9 @@
   </node>
 
   <!-- ===== The stages (one nodelet manager; each stage launch file documents its parameters) ===== -->
+  <arg name="stages" default="true"/>                       <!-- false: only play, rectify and record (transport tests) -->
   <arg name="background_frames" default="5"/>               <!-- leading pairs of the empty scene (§3.1) -->
+  <group if="$(arg stages)">
   <include file="$(find fluid_in_video)/launch/segmentation.launch">
     <arg name="manager" value="$(arg manager)"/>
     <arg name="method" value="$(arg segmentation)"/>
@@ -90,6 +92,7 @@
   <include file="$(find fluid_in_video)/launch/compositor.launch">
     <arg name="manager" value="$(arg manager)"/>
   </include>
+  </group>
 
   <!-- Video writer (the sink): output_dir/<video_name>.mp4, acks on /fiv_video_writer/written. -->
   <node pkg="nodelet" type="nodelet" name="fiv_video_writer" args="load fluid_in_video/VideoWriter $(arg manager)"

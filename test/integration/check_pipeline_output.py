@@ -11,7 +11,13 @@ Private parameters:
   min_fraction  fraction of the pairs that must come out (1.0 = every pair: offline/lockstep;
                 live runs may drop frames but never reorder them)
   wait_s        wall seconds to wait for the player to end (default 60)
+  full_pipeline when true (the whole pipeline runs): every pair also comes out of the compositor,
+                every non-empty /fiv/object_mesh is closed (each edge in exactly two
+                triangles), at least object_fraction of the object frames have one, and the
+                fluid changes at least min_fluid_frames composite frames (>= 100 pixels more
+                than 30 grey levels away from the rectified input)
 """
+import collections
 import subprocess
 import sys
 import time
@@ -23,6 +29,8 @@ import rospy
 import rostest
 from sensor_msgs.msg import Image
 from std_msgs.msg import Header
+
+import numpy as np
 
 
 class Recorder:
@@ -48,6 +56,45 @@ def ffprobe_frames(path):
     return int(out.stdout.strip()) if out.returncode == 0 and out.stdout.strip().isdigit() else -1
 
 
+def image_array(msg):
+    img = np.frombuffer(msg.data, np.uint8).reshape(msg.height, msg.step)[:, :msg.width * 3]
+    img = img.reshape(msg.height, msg.width, 3)
+    return img[:, :, ::-1] if msg.encoding == "bgr8" else img
+
+
+def boundary_edges(triangles):
+    count = collections.Counter()
+    for t in range(0, len(triangles), 3):
+        a, b, c = triangles[t:t + 3]
+        for u, v in ((a, b), (b, c), (c, a)):
+            count[(min(u, v), max(u, v))] += 1
+    return sum(1 for n in count.values() if n != 2)
+
+
+class ImageKeeper:
+    """Keeps rgb images by stamp (the run is short: 320x240 x 30 frames)."""
+
+    def __init__(self, topic):
+        self.images = {}
+        self.stamps = []
+        self.sub = rospy.Subscriber(topic, Image, self.cb, queue_size=1000)
+
+    def cb(self, msg):
+        self.stamps.append(msg.header.stamp.to_nsec())
+        if msg.encoding in ("rgb8", "bgr8"):
+            self.images[msg.header.stamp.to_nsec()] = image_array(msg)
+
+
+class MeshKeeper:
+    def __init__(self, topic):
+        from fluid_in_video.msg import Mesh  # generated in the devel space
+        self.meshes = []
+        self.sub = rospy.Subscriber(topic, Mesh, self.cb, queue_size=1000)
+
+    def cb(self, msg):
+        self.meshes.append((msg.header.stamp.to_nsec(), len(msg.positions) // 3, boundary_edges(msg.triangles)))
+
+
 class PipelineOutput(unittest.TestCase):
     def test_every_pair_comes_out(self):
         bag_path = rospy.get_param("~bag")
@@ -62,6 +109,11 @@ class PipelineOutput(unittest.TestCase):
                 topics=["/stereo/left/image_raw", "/stereo/left/image_raw/compressed"])})
         self.assertGreater(len(expected), 0, "bag %s has no left images" % bag_path)
 
+        full = bool(rospy.get_param("~full_pipeline", False))
+        if full:
+            composite = ImageKeeper("/fiv/composite/image")
+            left_images = ImageKeeper("/stereo/left/image_rect_color")
+            objects = MeshKeeper("/fiv/object_mesh")
         left = Recorder("/stereo/left/image_rect_color", Image)
         written = Recorder("/fiv_video_writer/written", Header)
         right = Recorder("/stereo/right/image_rect_color", Image)  # last: the player waits for it
@@ -91,6 +143,9 @@ class PipelineOutput(unittest.TestCase):
             self.assertEqual(right.stamps, expected)
             self.assertEqual(written.stamps, expected)
 
+        if full:
+            self.check_full_pipeline(expected, composite, left_images, objects)
+
         # Unload the writer (kill its manager): the mp4 must be closed cleanly with every frame.
         rosnode.kill_nodes([manager])
         deadline = time.time() + 30.0
@@ -104,6 +159,30 @@ class PipelineOutput(unittest.TestCase):
             time.sleep(0.5)
         self.assertEqual(frames, len(written.stamps), "video %s has %d frames, the writer acknowledged %d" % (
             video, frames, len(written.stamps)))
+
+    def check_full_pipeline(self, expected, composite, left_images, objects):
+        background_frames = int(rospy.get_param("~background_frames", 5))
+        object_fraction = float(rospy.get_param("~object_fraction", 0.8))
+        min_fluid_frames = int(rospy.get_param("~min_fluid_frames", 5))
+        self.assertEqual(composite.stamps, expected, "compositor: %d of %d frames came out" % (
+            len(composite.stamps), len(expected)))
+        open_meshes = [(s, b) for s, n, b in objects.meshes if n > 0 and b > 0]
+        self.assertEqual(open_meshes, [], "object meshes with boundary edges (stamp, count)")
+        object_stamps = set(expected[background_frames:])
+        with_mesh = {s for s, n, _ in objects.meshes if n > 0} & object_stamps
+        self.assertGreaterEqual(len(with_mesh), object_fraction * len(object_stamps),
+                                "only %d of %d object frames have a closed object mesh" % (
+                                    len(with_mesh), len(object_stamps)))
+        changed = 0
+        for stamp, img in composite.images.items():
+            ref = left_images.images.get(stamp)
+            if ref is None or ref.shape != img.shape:
+                continue
+            diff = np.abs(img.astype(np.int16) - ref.astype(np.int16)).max(axis=2)
+            changed += int(np.count_nonzero(diff > 30) >= 100)
+        self.assertGreaterEqual(changed, min_fluid_frames, "fluid visible in only %d composite frames" % changed)
+        rospy.loginfo("full pipeline: %d composite frames, %d object meshes (all closed), fluid in %d frames",
+                      len(composite.stamps), len(with_mesh), changed)
 
 
 if __name__ == "__main__":
