@@ -91,6 +91,8 @@
   </include>
   <include file="$(find fluid_in_video)/launch/compositor.launch">
     <arg name="manager" value="$(arg manager)"/>
+    <!-- offline: wait for this frame's fluid as long as the player waits; live: 5 s -->
+    <arg name="sync_timeout" value="$(eval 5.0 if live else timeout)"/>
   </include>
   </group>
 

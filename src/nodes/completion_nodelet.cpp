@@ -227,6 +227,16 @@ class CompletionNodelet : public nodelet::Nodelet {
     process(cloud->header, frame, why, lm, rm, li, ri);
   }
 
+  // One output per input stamp, also when a frame could not be completed: an empty mesh says
+  // "no object this frame" (the reason is in the log), so downstream stages and the lockstep
+  // player never wait for a message that will not come.
+  void publishEmpty(const std_msgs::Header& header) {
+    auto msg = boost::make_shared<fluid_in_video::Mesh>();
+    msg->header = header;
+    if (msg->header.frame_id.empty()) msg->header.frame_id = "stereo_left_optical";
+    pub_mesh_.publish(msg);
+  }
+
   // A mesh without normals (a visible mesh from another stereo node): area-weighted ones,
   // oriented towards the camera by the core.
   static void computeNormalsFromMesh(fiv::Mesh* mesh) { fiv::computeVertexNormals(mesh); }
@@ -245,6 +255,7 @@ class CompletionNodelet : public nodelet::Nodelet {
     if (!fiv::cameraInfoToStereoCamera(*li, *ri, &frame.camera, &cam_why)) {
       NODELET_ERROR_THROTTLE(10, "completion: frame %.3f dropped: camera_info unusable: %s", stamp.toSec(), cam_why.c_str());
       reporter_.dropped(stamp);
+      publishEmpty(header);
       return;
     }
     if (!why.empty()) {
@@ -269,6 +280,7 @@ class CompletionNodelet : public nodelet::Nodelet {
       NODELET_ERROR_THROTTLE(5, "completion: frame %.3f not completed: %s%s%s", stamp.toSec(), out.error.c_str(),
                              out.note.empty() ? "" : "; ", out.note.c_str());
       reporter_.dropped(stamp);
+      publishEmpty(header);
       return;
     }
     if (out.predicted_only) NODELET_WARN_THROTTLE(5, "completion: frame %.3f: %s", stamp.toSec(), out.note.c_str());
