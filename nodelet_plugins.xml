@@ -43,6 +43,11 @@
       <description>Partial scene flow (paper 4.1): optical flow per camera on the segmented images, lifted to vertex velocities of /fiv/visible_mesh with the depth maps; publishes /fiv/{left,right}/flow and /fiv/scene_flow.</description>
     </class>
   </library>
+  <library path="lib/libfiv_emitter_markers_nodelet">
+    <class name="fluid_in_video/EmitterMarkers" type="fiv::EmitterMarkersNodelet" base_class_type="nodelet::Nodelet">
+      <description>Interactive authoring: one 6-DOF rviz interactive marker per fluid emitter of the scene (context menu "enabled" toggles it); publishes the edited set on /fiv/fluid/emitters (MarkerArray, latched), which the fluid nodelet applies live.</description>
+    </class>
+  </library>
   <library path="lib/libfiv_compositor_nodelet">
     <class name="fluid_in_video/Compositor" type="fiv::CompositorNodelet" base_class_type="nodelet::Nodelet">
       <description>Compositor (paper 6): renders the liquid level set or smoke density of /fiv/fluid/volume into /stereo/left/image_rect_color with headless OpenGL through EGL (NVIDIA EGL device or Mesa surfaceless); publishes /fiv/composite/image for every frame.</description>

@@ -5,6 +5,9 @@
 //        stereo_left_optical; empty for smoke), /fiv/fluid/volume (fluid_in_video/VoxelGrid in
 //        fiv_world: level_set or density), /fiv/markers/fluid (visualization_msgs/Marker),
 //        /fiv/stats. Exactly one output of each per input object-mesh stamp, stamped with it.
+//   in (authoring, optional): /fiv/fluid/emitters (visualization_msgs/MarkerArray from
+//        fluid_in_video/EmitterMarkers): marker id i = emitter i, pose.position = position, the
+//        orientation's x-axis = direction, action DELETE = disabled; applied to the running solver.
 // Simulation time = object-mesh stamp - first stamp; sub-steps by CFL inside the solver. All
 // algorithms are in fiv_core_fluid; this file converts, transforms and publishes.
 #include "fluid_in_video/common/ply_io.h"
@@ -24,6 +27,7 @@
 #include <tf2_eigen/tf2_eigen.h>
 #include <tf2_ros/transform_listener.h>
 #include <visualization_msgs/Marker.h>
+#include <visualization_msgs/MarkerArray.h>
 
 #include <Eigen/Geometry>
 
@@ -140,6 +144,59 @@ class FluidNodelet : public nodelet::Nodelet {
     pub_marker_ = nh.advertise<visualization_msgs::Marker>("/fiv/markers/fluid", 5);
     sub_background_ = nh.subscribe("/fiv/background/mesh", 1, &FluidNodelet::onBackground, this);
     sub_object_ = nh.subscribe("/fiv/object_mesh", opt_.queue_size, &FluidNodelet::onObject, this);
+    sub_emitters_ = nh.subscribe("/fiv/fluid/emitters", 10, &FluidNodelet::onEmitters, this);
+  }
+
+  // Live emitter edits (authoring). Applied at once; kept to re-apply after a restart.
+  void onEmitters(const visualization_msgs::MarkerArray::ConstPtr& msg) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    last_emitters_ = msg;
+    const std::string err = applyEmitters(*msg);
+    if (!err.empty()) {
+      ++bad_emitter_edits_;
+      NODELET_ERROR_THROTTLE(5, "fluid: /fiv/fluid/emitters edit rejected (%u so far), emitters unchanged: %s",
+                             bad_emitter_edits_, err.c_str());
+      reporter_.dropped(msg->markers.empty() ? ros::Time::now() : msg->markers.front().header.stamp);
+    }
+  }
+
+  // A malformed message (id out of range, non-finite pose, no tf) changes nothing; an emitter the
+  // solver rejects (e.g. moved outside the domain) keeps its state, the others are applied.
+  // Empty on success, else the reasons.
+  std::string applyEmitters(const visualization_msgs::MarkerArray& msg) {
+    if (!solver_) return "no solver";
+    const std::size_t n = solver_->emitters().size();
+    std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>> pose(n);
+    std::vector<int> on(n, -1);
+    for (const auto& m : msg.markers) {
+      if (m.id < 0 || std::size_t(m.id) >= n)
+        return "marker id " + std::to_string(m.id) + " but the scene has " + std::to_string(n) + " emitters";
+      Eigen::Vector3d p(m.pose.position.x, m.pose.position.y, m.pose.position.z);
+      Eigen::Quaterniond q(m.pose.orientation.w, m.pose.orientation.x, m.pose.orientation.y, m.pose.orientation.z);
+      if (!p.allFinite() || !q.coeffs().allFinite() || !(q.norm() > 1e-9)) return "non-finite or zero pose";
+      Eigen::Vector3d d = q.normalized() * Eigen::Vector3d::UnitX();
+      if (!m.header.frame_id.empty() && m.header.frame_id != opt_.world_frame) {
+        geometry_msgs::TransformStamped tf;
+        try {
+          tf = tf_buffer_->lookupTransform(opt_.world_frame, m.header.frame_id, ros::Time(0));
+        } catch (const tf2::TransformException& ex) {
+          return "no transform " + opt_.world_frame + " <- " + m.header.frame_id + ": " + ex.what();
+        }
+        const Eigen::Isometry3d T = tf2::transformToEigen(tf);
+        p = T * p;
+        d = T.rotation() * d;
+      }
+      pose[m.id] = {p, d};
+      on[m.id] = m.action == visualization_msgs::Marker::DELETE ? 0 : 1;
+    }
+    std::string errors;
+    for (std::size_t i = 0; i < n; ++i) {
+      if (on[i] < 0) continue;  // not in this message: unchanged
+      std::string e = solver_->moveEmitter(i, pose[i].first, pose[i].second);
+      if (e.empty()) e = solver_->setEmitterEnabled(i, on[i] == 1);
+      if (!e.empty()) errors += (errors.empty() ? "" : "; ") + ("emitter " + std::to_string(i) + ": " + e);
+    }
+    return errors;
   }
 
   // The only place that reads parameters. Defaults are the C++ defaults (config/fluid.yaml).
@@ -390,6 +447,7 @@ class FluidNodelet : public nodelet::Nodelet {
     applyScene(scene_pnh_, &err);
     solver_->setEmittersEnabled(emitters_enabled_);
     if (have_background_) solver_->setStaticSolid(background_);
+    if (last_emitters_) applyEmitters(*last_emitters_);  // the edits outlive a bag loop
     have_start_ = false;
     frame_index_ = 0;
   }
@@ -471,7 +529,9 @@ class FluidNodelet : public nodelet::Nodelet {
   std::unique_ptr<dynamic_reconfigure::Server<FluidConfig>> reconfigure_;
   std::unique_ptr<tf2_ros::Buffer> tf_buffer_;
   std::unique_ptr<tf2_ros::TransformListener> tf_listener_;
-  ros::Subscriber sub_object_, sub_background_;
+  ros::Subscriber sub_object_, sub_background_, sub_emitters_;
+  visualization_msgs::MarkerArray::ConstPtr last_emitters_;
+  unsigned bad_emitter_edits_ = 0;
   ros::Publisher pub_surface_, pub_volume_, pub_marker_;
   fiv::StageReporter reporter_;
   ros::NodeHandle scene_pnh_;

@@ -52,7 +52,12 @@ class FluidSolver {
   std::string addEmitter(const Emitter& emitter);
   std::string addDrain(const Drain& drain);
   const std::vector<Emitter>& emitters() const { return emitters_; }
-  void setEmittersEnabled(bool on) { emitters_enabled_ = on; }
+  void setEmittersEnabled(bool on) { emitters_enabled_ = on; }  // all emitters (on top of each one's flag)
+  // Live authoring of emitter i (index in emitters()): a new position (inside the domain) and
+  // direction (non-zero, normalized here), or on/off. Empty on success, else the reason (unchanged).
+  std::string moveEmitter(std::size_t i, const Eigen::Vector3d& position, const Eigen::Vector3d& direction);
+  std::string setEmitterEnabled(std::size_t i, bool on);
+  bool emitterEnabled(std::size_t i) const { return i < emitter_on_.size() && emitter_on_[i] != 0; }
 
   // Solids (world frame, closed meshes). The static solid (background) is rasterized once.
   // Moving solids are key frames at simulation times; between the last two the signed distance
@@ -135,6 +140,7 @@ class FluidSolver {
   FaceWeights weights_;
   std::vector<Emitter> emitters_;
   std::vector<double> emit_carry_;
+  std::vector<unsigned char> emitter_on_;  // per emitter, 1 = emitting
   std::vector<Drain> drains_;
   bool emitters_enabled_ = true;
   std::mt19937 rng_;

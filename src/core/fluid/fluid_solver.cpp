@@ -145,6 +145,32 @@ std::string FluidSolver::addEmitter(const Emitter& em) {
   c.direction.normalize();
   emitters_.push_back(c);
   emit_carry_.push_back(0.0);
+  emitter_on_.push_back(1);
+  return "";
+}
+
+std::string FluidSolver::moveEmitter(std::size_t i, const Eigen::Vector3d& position, const Eigen::Vector3d& direction) {
+  if (!ok()) return error_;
+  if (i >= emitters_.size())
+    return "no emitter " + std::to_string(i) + " (" + std::to_string(emitters_.size()) + " emitters)";
+  Emitter c = emitters_[i];
+  c.position = position;
+  c.direction = direction;
+  const std::string e = c.validate();
+  if (!e.empty()) return e;
+  const Eigen::Vector3d lo = grid_.origin, hi = grid_.maxCorner();
+  if ((position.array() < lo.array()).any() || (position.array() > hi.array()).any())
+    return "emitter position lies outside the fluid domain";
+  c.direction.normalize();
+  emitters_[i] = c;
+  return "";
+}
+
+std::string FluidSolver::setEmitterEnabled(std::size_t i, bool on) {
+  if (!ok()) return error_;
+  if (i >= emitters_.size())
+    return "no emitter " + std::to_string(i) + " (" + std::to_string(emitters_.size()) + " emitters)";
+  emitter_on_[i] = on ? 1 : 0;
   return "";
 }
 
@@ -478,7 +504,7 @@ void FluidSolver::emitLiquid(double dt) {
   for (std::size_t e = 0; e < emitters_.size(); ++e) {
     const Emitter& em = emitters_[e];
     const double active = emitOverlap(em, time_, dt);
-    if (active <= 0) continue;
+    if (active <= 0 || !emitter_on_[e]) continue;
     emit_carry_[e] += em.rate * active / vp;
     const int count = int(std::floor(emit_carry_[e]));
     emit_carry_[e] -= count;
@@ -691,9 +717,10 @@ inline double sampleCell(const Array3f& f, const GridSpec& g, const Eigen::Vecto
 
 void FluidSolver::emitSmoke(double dt) {
   if (!emitters_enabled_) return;
-  for (const Emitter& em : emitters_) {
+  for (std::size_t e = 0; e < emitters_.size(); ++e) {
+    const Emitter& em = emitters_[e];
     const double active = emitOverlap(em, time_, dt);
-    if (active <= 0) continue;
+    if (active <= 0 || !emitter_on_[e]) continue;
     const double len = std::max(grid_.dx, em.speed * dt);
     const double cyl = M_PI * em.radius * em.radius * len;
     for (int k = 0; k < grid_.n.z(); ++k)
