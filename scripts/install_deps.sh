@@ -20,7 +20,7 @@ PACKAGES=(
   libnodeletlib-dev libnodelet-dev libnodeletlib-tools python3-nodelet
   libmaxflow-dev libboost-graph-dev ros-stereo-image-proc libstereo-image-proc-dev
   libdynamic-reconfigure-config-init-mutex-dev python3-dynamic-reconfigure
-  libinteractive-markers-dev ros-image-proc libimage-proc-dev libtopic-tools-dev topic-tools
+  libinteractive-markers-dev python3-visualization-msgs ros-image-proc libimage-proc-dev libtopic-tools-dev topic-tools
   ffmpeg imagemagick mesa-utils
 )
 
