@@ -49,6 +49,7 @@
   <depend>libegl-dev</depend>
   <depend>libgles-dev</depend>
   <depend>opengl</depend>
+  <depend>yaml-cpp</depend>
 
   <exec_depend>roslaunch</exec_depend>
   <exec_depend>stereo_image_proc</exec_depend>

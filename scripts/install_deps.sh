@@ -21,7 +21,7 @@ PACKAGES=(
   libmaxflow-dev libboost-graph-dev ros-stereo-image-proc libstereo-image-proc-dev
   libdynamic-reconfigure-config-init-mutex-dev python3-dynamic-reconfigure
   libinteractive-markers-dev python3-visualization-msgs ros-image-proc libimage-proc-dev libtopic-tools-dev topic-tools
-  ffmpeg imagemagick mesa-utils
+  ffmpeg imagemagick mesa-utils libyaml-cpp-dev
 )
 
 missing=()
