@@ -94,6 +94,13 @@
     <!-- offline: wait for this frame's fluid as long as the player waits; live: 5 s -->
     <arg name="sync_timeout" value="$(eval 5.0 if live else timeout)"/>
   </include>
+  <!-- Interactive emitters in rviz (move, turn, toggle while the bag plays), paper §8 future work -->
+  <arg name="authoring" default="false"/>
+  <include if="$(arg authoring)" file="$(find fluid_in_video)/launch/authoring.launch">
+    <arg name="manager" value="$(arg manager)"/>
+    <arg name="preset" value="$(arg fluid)"/>
+    <arg name="scene" value="$(arg scene)"/>
+  </include>
   </group>
 
   <!-- Video writer (the sink): output_dir/<video_name>.mp4, acks on /fiv_video_writer/written. -->
