@@ -58,9 +58,10 @@ using Clock = std::chrono::steady_clock;
 struct StageTime {
   unsigned frames = 0, dropped = 0;
   double total_ms = 0, max_ms = 0;
+  // As fiv_stats_summary: frames = processed, dropped counted apart, mean = total / processed.
   void add(double ms, bool ok) {
-    ++frames;
-    if (!ok) ++dropped;
+    if (ok) ++frames;
+    else ++dropped;
     total_ms += ms;
     max_ms = std::max(max_ms, ms);
   }

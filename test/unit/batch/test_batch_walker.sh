@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # ctest batch_walker_frames: fiv_batch on the first N pairs of walker.bag (no ROS master).
 # Asserts: exit 0, OUT/composite.mp4 has exactly N frames (ffprobe counts the decoded frames),
-# OUT/stats.md has a row for every stage with N frames each, and the fluid changed pixels of
+# OUT/stats.md has a row for every stage with N frames each (processed + dropped), and the fluid changed pixels of
 # the last frame (the composite is not the input passed through).
 set -euo pipefail
 exe=$1 bag=$2 n=$3
@@ -13,8 +13,8 @@ frames=$(ffprobe -v error -count_frames -select_streams v:0 -show_entries stream
 [ "$frames" = "$n" ] || { echo "FAIL: composite.mp4 has $frames frames, expected $n"; exit 1; }
 for s in segmentation stereo scene_flow completion fluid compositor video_writer; do
   row=$(grep -E "^\| $s \|" "$out/stats.md") || { echo "FAIL: stats.md has no row for $s"; cat "$out/stats.md"; exit 1; }
-  f=$(echo "$row" | awk -F'|' '{gsub(/ /,"",$3); print $3}')
-  [ "$f" = "$n" ] || { echo "FAIL: stage $s ran on $f frames, expected $n"; exit 1; }
+  f=$(echo "$row" | awk -F'|' '{gsub(/ /,"",$3); gsub(/ /,"",$4); print $3 + $4}')
+  [ "$f" = "$n" ] || { echo "FAIL: stage $s saw $f frames (processed + dropped), expected $n"; exit 1; }
 done
 # The compositor must not have dropped (passed through) any frame.
 dropped=$(grep -E "^\| compositor \|" "$out/stats.md" | awk -F'|' '{gsub(/ /,"",$4); print $4}')
