@@ -535,7 +535,9 @@ int main(int argc, char** argv) {
     while (!pending.empty()) {
       auto it = pending.begin();
       if (it->second.left && it->second.right) {
-        if (have_cam || (info_l && info_r)) {
+        // Wait for the first camera_info pair, but not forever (the pair is then dropped, with
+        // the reason, and still written to the video).
+        if (have_cam || (info_l && info_r) || pending.size() > 30) {
           process(it->second);
           pending.erase(it);
           if (done >= total) break;
@@ -549,6 +551,13 @@ int main(int argc, char** argv) {
       logError("unpaired", "image at " + std::to_string(it->first.toSec()) + " has no partner with the same stamp");
       pending.erase(it);
     }
+  }
+  // End of the bag: pairs still waiting (no camera_info ever) are processed (and dropped with
+  // the reason); images without a partner are reported.
+  for (auto& kv : pending) {
+    if (done >= total) break;
+    if (kv.second.left && kv.second.right) process(kv.second);
+    else logError("unpaired", "image at " + std::to_string(kv.first.toSec()) + " has no partner with the same stamp");
   }
   const double wall_s = msSince(t_start) / 1e3;
   std::fprintf(stderr, "\n");
