@@ -65,7 +65,8 @@ target_link_libraries(fiv_core INTERFACE fiv_core_common)
 add_library(fiv_ros SHARED
   src/ros/conversions.cpp
   src/ros/camera_conversions.cpp
-  src/ros/stage_reporter.cpp)
+  src/ros/stage_reporter.cpp
+  src/ros/xmlrpc_params.cpp)
 target_include_directories(fiv_ros PUBLIC ${PROJECT_SOURCE_DIR}/src ${catkin_INCLUDE_DIRS})
 target_link_libraries(fiv_ros PUBLIC fiv_core_common ${catkin_LIBRARIES})
 add_dependencies(fiv_ros ${PROJECT_NAME}_generate_messages_cpp)

@@ -13,6 +13,7 @@
 #include "fluid_in_video/common/ply_io.h"
 #include "fluid_in_video/fluid/fluid_solver.h"
 #include "fluid_in_video/fluid/surface_shell.h"
+#include "ros/xmlrpc_params.h"
 #include "ros/conversions.h"
 #include "ros/stage_reporter.h"
 
@@ -41,6 +42,8 @@ namespace fluid_in_video {
 namespace {
 
 using fiv::fluid::FluidKind;
+using fiv::readNum;
+using fiv::readVec3;
 
 struct NodeOptions {
   std::string world_frame = "fiv_world";
@@ -53,23 +56,6 @@ struct NodeOptions {
                                       // away from the camera into a closed solid
 };
 
-bool readVec3(const XmlRpc::XmlRpcValue& v, Eigen::Vector3d* out) {
-  if (v.getType() != XmlRpc::XmlRpcValue::TypeArray || v.size() != 3) return false;
-  for (int i = 0; i < 3; ++i) {
-    const XmlRpc::XmlRpcValue& x = v[i];
-    if (x.getType() == XmlRpc::XmlRpcValue::TypeDouble) (*out)[i] = static_cast<double>(x);
-    else if (x.getType() == XmlRpc::XmlRpcValue::TypeInt) (*out)[i] = static_cast<int>(x);
-    else return false;
-  }
-  return true;
-}
-double readNum(XmlRpc::XmlRpcValue& m, const char* key, double def) {
-  if (!m.hasMember(key)) return def;
-  XmlRpc::XmlRpcValue& x = m[key];
-  if (x.getType() == XmlRpc::XmlRpcValue::TypeDouble) return static_cast<double>(x);
-  if (x.getType() == XmlRpc::XmlRpcValue::TypeInt) return static_cast<int>(x);
-  return def;
-}
 // Shape from a YAML dict {shape: box, min: [..], max: [..]} | {shape: sphere, centre: [..], radius: r}
 // | {shape: mesh, ply: /abs/file.ply} (mesh vertices in the world frame).
 std::string readShape(XmlRpc::XmlRpcValue& m, fiv::fluid::Shape* s) {

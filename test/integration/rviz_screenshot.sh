@@ -5,16 +5,9 @@
 #   test/integration/rviz_screenshot.sh BUILD_DIR BAG OUT.png
 set -uo pipefail
 BUILD=$(realpath "$1"); BAG=$(realpath "$2"); OUT=$(realpath -m "$3")
-export PATH=/usr/bin:/bin:$PATH
-set +u; source "$BUILD/devel/setup.bash"; set -u
-PORT=$((20000 + RANDOM % 20000)); export ROS_MASTER_URI=http://localhost:$PORT
-DISP=:$((90 + RANDOM % 9))
-pids=()
-cleanup() { for p in "${pids[@]}"; do kill "$p" 2>/dev/null; done; wait 2>/dev/null; }
-trap cleanup EXIT
-Xvfb "$DISP" -screen 0 1280x900x24 +extension GLX -nolisten tcp & pids+=($!)
-roscore -p "$PORT" > /dev/null 2>&1 & pids+=($!)
-sleep 3
+SCREEN=1280x900x24
+# shellcheck disable=SC1091
+source "$(dirname "$0")/../../scripts/headless_ros_env.sh"
 rosrun fluid_in_video fiv_mesh_markers __name:=fiv_mesh_markers > /dev/null 2>&1 & pids+=($!)
 python3 "$(dirname "$0")/publish_demo_mesh.py" & pids+=($!)
 rosbag play -q -l "$BAG" /stereo/left/image_raw:=/stereo/left/image_rect_color > /dev/null 2>&1 & pids+=($!)

@@ -5,16 +5,9 @@
 #   src/tools/completion/rviz_completion_shot.sh BUILD_DIR OUT.png
 set -uo pipefail
 BUILD=$(realpath "$1"); OUT=$(realpath -m "$2"); HERE=$(dirname "$(realpath "$0")")
-export PATH=/usr/bin:/bin:$PATH
-set +u; source "$BUILD/devel/setup.bash"; set -u
-PORT=$((20000 + RANDOM % 20000)); export ROS_MASTER_URI=http://localhost:$PORT
-DISP=:$((90 + RANDOM % 9))
-pids=()
-cleanup() { for p in "${pids[@]}"; do kill "$p" 2>/dev/null; done; wait 2>/dev/null; }
-trap cleanup EXIT
-Xvfb "$DISP" -screen 0 960x720x24 +extension GLX -nolisten tcp & pids+=($!)
-roscore -p "$PORT" > /dev/null 2>&1 & pids+=($!)
-sleep 3
+SCREEN=960x720x24
+# shellcheck disable=SC1091
+source "$HERE/../../../scripts/headless_ros_env.sh"
 rosrun fluid_in_video completion_node __name:=completion > /dev/null 2>&1 & pids+=($!)
 DISPLAY=$DISP rosrun rviz rviz -d "$HERE/../../../config/completion.rviz" > /tmp/fiv_completion_rviz.log 2>&1 & pids+=($!)
 sleep 8
