@@ -29,4 +29,11 @@ if(FIV_ONLY_STAGES STREQUAL "" OR "synthetic" IN_LIST FIV_ONLY_STAGES)
     LIBS fiv_core_segmentation fiv_core_synthetic opencv_videoio)
 endif()
 
+# Background period by stamp (src/nodes/background_period.h, header-only, shared with stereo).
+fiv_add_unit_test(test_background_period
+  SOURCES test/unit/segmentation/test_background_period.cpp)
+if(TARGET test_background_period)
+  target_include_directories(test_background_period PRIVATE ${PROJECT_SOURCE_DIR}/src)
+endif()
+
 fiv_add_integration_test(test/integration/segmentation_bad_input.test DEPENDENCIES fiv_segmentation_nodelet)
