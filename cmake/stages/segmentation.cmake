@@ -37,3 +37,5 @@ if(TARGET test_background_period)
 endif()
 
 fiv_add_integration_test(test/integration/segmentation_bad_input.test DEPENDENCIES fiv_segmentation_nodelet)
+# Live conditions: dropped background pairs, dynamic_reconfigure, respawn with a restored model.
+fiv_add_integration_test(test/integration/segmentation_live.test DEPENDENCIES fiv_segmentation_nodelet segmentation_node)

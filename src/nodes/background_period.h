@@ -43,6 +43,7 @@ class BackgroundPeriod {
 
   // A stamp that exists in the sequence (camera_info, a dropped pair...): sharpens the period.
   void observe(double t) {
+    if (!(t > 0)) return;  // an unset stamp (a static camera_info) says nothing about the period
     for (double s : recent_)
       if (std::fabs(t - s) <= kSameStamp) return;  // already seen (a pair and its camera_info)
     for (double s : recent_) {

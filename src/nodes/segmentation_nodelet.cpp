@@ -2,15 +2,30 @@
 // not photometrically calibrated), back end "background_cut" (default) or "mog2".
 //
 // Subscribes (exact-time pair): /stereo/left/image_rect_color, /stereo/right/image_rect_color
-//   (rgb8 / bgr8 / rgba8 / bgra8; any other encoding is refused with a throttled error).
-// The first `background_frames` pairs are the empty scene: they train the models and get
-// all-zero masks. Publishes, stamped as the input pair, for every pair:
+//   (rgb8 / bgr8 / rgba8 / bgra8; any other encoding is refused with a throttled error), and
+//   /stereo/left/camera_info for its stamps only (they sharpen the frame period estimate when
+//   image pairs are dropped).
+// Background (§3.1): the pairs stamped within the first `background_frames` frames of the
+// sequence (background_period.h: by header stamp, so pairs dropped in live mode are not
+// replaced by foreground pairs) train the models and get all-zero masks. The model is built when
+// `background_frames` of them arrived, or at the first later pair from those received (warned
+// once when fewer). The pairs are kept (for live parameter changes) and saved under
+// `background_cache_dir` with a record on the parameter server (background_record.h): a
+// respawned node whose first pair is past the background restores the model from them.
+// Live parameters: dynamic_reconfigure (config/Segmentation.cfg), applied from the next pair by
+// rebuilding both segmenters from the kept background pairs; refused values are logged and the
+// previous ones stay.
+// Publishes, stamped as the input pair, for every pair:
 //   /fiv/left/mask, /fiv/right/mask   mono8, 255 = foreground
 //   /fiv/stats                        StageStats ("segmentation")
 #include "fluid_in_video/segmentation/segmenter.h"
+#include "nodes/background_period.h"
+#include "nodes/background_record.h"
 #include "ros/stage_reporter.h"
 
 #include <cv_bridge/cv_bridge.h>
+#include <dynamic_reconfigure/server.h>
+#include <fluid_in_video/SegmentationConfig.h>
 #include <message_filters/subscriber.h>
 #include <message_filters/sync_policies/approximate_time.h>
 #include <message_filters/sync_policies/exact_time.h>
@@ -18,13 +33,17 @@
 #include <nodelet/nodelet.h>
 #include <pluginlib/class_list_macros.hpp>
 #include <ros/ros.h>
+#include <sensor_msgs/CameraInfo.h>
 #include <sensor_msgs/Image.h>
 #include <sensor_msgs/image_encodings.h>
 
+#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include <memory>
+#include <mutex>
 #include <string>
+#include <vector>
 
 namespace fluid_in_video {
 
@@ -32,16 +51,19 @@ namespace enc = sensor_msgs::image_encodings;
 
 struct SegmentationNodeParams {
   std::string backend = "background_cut";  // background_cut | mog2
-  int background_frames = 5;               // leading pairs of the empty scene
   int queue_size = 10;                     // synchroniser queue (pairs)
   bool approximate_sync = false;           // exact stamps by default (a pair has identical stamps)
+  fiv::BackgroundPeriodParams background;  // background_frames, frame_period, background_duration
+  bool restore_background = true;          // respawned mid-sequence: restore the saved background
+  std::string background_cache_dir;        // "" = $ROS_HOME/fluid_in_video
   fiv::segmentation::BackgroundCutParams bc;
   fiv::segmentation::Mog2Params mog2;
   std::string validate() const {
     if (backend != "background_cut" && backend != "mog2") return "backend must be background_cut or mog2";
-    if (background_frames < 1) return "background_frames must be >= 1";
     if (queue_size < 1) return "queue_size must be >= 1";
-    std::string e = bc.validate();
+    std::string e = background.validate();
+    if (!e.empty()) return e;
+    e = bc.validate();
     if (!e.empty()) return e;
     return mog2.validate();
   }
@@ -51,7 +73,11 @@ struct SegmentationNodeParams {
 SegmentationNodeParams loadSegmentationParams(const ros::NodeHandle& pnh) {
   SegmentationNodeParams p;
   pnh.param("backend", p.backend, p.backend);
-  pnh.param("background_frames", p.background_frames, p.background_frames);
+  pnh.param("background_frames", p.background.frames, p.background.frames);
+  pnh.param("frame_period", p.background.frame_period, p.background.frame_period);
+  pnh.param("background_duration", p.background.duration, p.background.duration);
+  pnh.param("restore_background", p.restore_background, p.restore_background);
+  pnh.param("background_cache_dir", p.background_cache_dir, p.background_cache_dir);
   pnh.param("queue_size", p.queue_size, p.queue_size);
   pnh.param("approximate_sync", p.approximate_sync, p.approximate_sync);
   auto& b = p.bc;
@@ -72,6 +98,44 @@ SegmentationNodeParams loadSegmentationParams(const ros::NodeHandle& pnh) {
   pnh.param("mog2_learning_rate", m.learning_rate, m.learning_rate);
   pnh.param("mog2_open_size", m.open_size, m.open_size);
   pnh.param("mog2_min_blob_area", m.min_blob_area, m.min_blob_area);
+  return p;
+}
+
+// Live parameters <-> node parameters (config/Segmentation.cfg).
+void toConfig(const SegmentationNodeParams& p, SegmentationConfig* c) {
+  c->bc_mix_alpha = p.bc.mix_alpha;
+  c->bc_lambda = p.bc.lambda;
+  c->bc_attenuation_k = p.bc.attenuation_k;
+  c->bc_attenuation_sigma_z = p.bc.attenuation_sigma_z;
+  c->bc_fg_uniform_weight = p.bc.fg_uniform_weight;
+  c->bc_fg_components = p.bc.fg_components;
+  c->bc_fg_min_pixels = p.bc.fg_min_pixels;
+  c->bc_gmm_components = p.bc.background.gmm_components;
+  c->bc_min_sigma = p.bc.background.min_sigma;
+  c->bc_min_blob_area = p.bc.min_blob_area;
+  c->mog2_history = p.mog2.history;
+  c->mog2_var_threshold = p.mog2.var_threshold;
+  c->mog2_learning_rate = p.mog2.learning_rate;
+  c->mog2_open_size = p.mog2.open_size;
+  c->mog2_min_blob_area = p.mog2.min_blob_area;
+}
+
+SegmentationNodeParams fromConfig(SegmentationNodeParams p, const SegmentationConfig& c) {
+  p.bc.mix_alpha = c.bc_mix_alpha;
+  p.bc.lambda = c.bc_lambda;
+  p.bc.attenuation_k = c.bc_attenuation_k;
+  p.bc.attenuation_sigma_z = c.bc_attenuation_sigma_z;
+  p.bc.fg_uniform_weight = c.bc_fg_uniform_weight;
+  p.bc.fg_components = c.bc_fg_components;
+  p.bc.fg_min_pixels = c.bc_fg_min_pixels;
+  p.bc.background.gmm_components = c.bc_gmm_components;
+  p.bc.background.min_sigma = c.bc_min_sigma;
+  p.bc.min_blob_area = c.bc_min_blob_area;
+  p.mog2.history = c.mog2_history;
+  p.mog2.var_threshold = c.mog2_var_threshold;
+  p.mog2.learning_rate = c.mog2_learning_rate;
+  p.mog2.open_size = c.mog2_open_size;
+  p.mog2.min_blob_area = c.mog2_min_blob_area;
   return p;
 }
 
@@ -105,11 +169,17 @@ class SegmentationNodelet : public nodelet::Nodelet {
       NODELET_FATAL("segmentation: invalid parameter: %s; not starting", err.c_str());
       return;
     }
-    left_ = fiv::segmentation::makeSegmenter(params_.backend, params_.bc, params_.mog2);
-    right_ = fiv::segmentation::makeSegmenter(params_.backend, params_.bc, params_.mog2);
+    period_ = fiv::BackgroundPeriod(params_.background);
+    record_ = fiv::readBackgroundRecord(pnh);
     reporter_.init(nh, "segmentation");
+    reconfigure_ = std::make_unique<dynamic_reconfigure::Server<SegmentationConfig>>(reconfigure_mutex_, pnh);
+    SegmentationConfig cfg;
+    toConfig(params_, &cfg);
+    reconfigure_->updateConfig(cfg);
+    reconfigure_->setCallback([this](SegmentationConfig& c, uint32_t) { onReconfigure(c); });
     pub_left_ = nh.advertise<Image>("/fiv/left/mask", 5);
     pub_right_ = nh.advertise<Image>("/fiv/right/mask", 5);
+    sub_info_ = nh.subscribe("/stereo/left/camera_info", 100, &SegmentationNodelet::onCameraInfo, this);
     sub_left_.subscribe(nh, "/stereo/left/image_rect_color", params_.queue_size);
     sub_right_.subscribe(nh, "/stereo/right/image_rect_color", params_.queue_size);
     if (params_.approximate_sync) {
@@ -119,7 +189,27 @@ class SegmentationNodelet : public nodelet::Nodelet {
       exact_ = std::make_shared<message_filters::Synchronizer<ExactPolicy>>(ExactPolicy(params_.queue_size), sub_left_, sub_right_);
       exact_->registerCallback(&SegmentationNodelet::callback, this);
     }
-    NODELET_INFO("segmentation: backend %s, %d background frames", params_.backend.c_str(), params_.background_frames);
+    NODELET_INFO("segmentation: backend %s, %d background frames%s", params_.backend.c_str(), params_.background.frames,
+                 record_.valid ? " (a background record of an earlier run exists)" : "");
+  }
+
+  void onCameraInfo(const sensor_msgs::CameraInfoConstPtr& m) {
+    std::lock_guard<std::mutex> lock(stamp_mutex_);  // never waits for a running segmentation
+    if (camera_stamps_.size() < 256) camera_stamps_.push_back(m->header.stamp.toSec());
+  }
+
+  // Live change: validated now (refused values are put back), applied at the next pair.
+  void onReconfigure(SegmentationConfig& c) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    const SegmentationNodeParams p = fromConfig(params_, c);
+    const std::string e = p.validate();
+    if (!e.empty()) {
+      NODELET_ERROR("segmentation: reconfigure rejected: %s; keeping the previous values", e.c_str());
+      toConfig(params_, &c);
+      return;
+    }
+    params_ = p;
+    if (left_) rebuild_ = true;  // the model exists: rebuild it with the new values at the next pair
   }
 
   void publish(const cv::Mat1b& left, const cv::Mat1b& right, const std_msgs::Header& hl, const std_msgs::Header& hr) {
@@ -127,10 +217,84 @@ class SegmentationNodelet : public nodelet::Nodelet {
     pub_right_.publish(cv_bridge::CvImage(hr, enc::MONO8, right).toImageMsg());
   }
 
+  // Both segmenters from the kept background pairs with the current parameters. False with the
+  // reason (the previous segmenters, if any, stay).
+  bool buildModels(std::string* err) {
+    auto l = fiv::segmentation::makeSegmenter(params_.backend, params_.bc, params_.mog2);
+    auto r = fiv::segmentation::makeSegmenter(params_.backend, params_.bc, params_.mog2);
+    for (std::size_t i = 0; i < bg_left_.size(); ++i)
+      if (!l->addBackgroundFrame(bg_left_[i], err) || !r->addBackgroundFrame(bg_right_[i], err)) return false;
+    if (!l->finishBackground(err) || !r->finishBackground(err)) return false;
+    left_ = std::move(l);
+    right_ = std::move(r);
+    return true;
+  }
+
+  // Saves the background pairs and the record (for a respawned node). Failure only warns.
+  void saveBackground() {
+    std::string err;
+    const std::string prefix = fiv::backgroundCachePrefix(params_.background_cache_dir, getName(), &err);
+    bool ok = !prefix.empty();
+    for (std::size_t i = 0; ok && i < bg_left_.size(); ++i)
+      ok = cv::imwrite(prefix + "_bg_left_" + std::to_string(i) + ".png", bg_left_[i]) &&
+           cv::imwrite(prefix + "_bg_right_" + std::to_string(i) + ".png", bg_right_[i]);
+    if (!ok) {
+      NODELET_WARN("segmentation: background pairs not saved (%s): a respawned node could not restore them",
+                   err.empty() ? ("writing " + prefix + "_bg_*.png failed").c_str() : err.c_str());
+      return;
+    }
+    record_.valid = true;
+    record_.start = period_.start();
+    record_.end = last_background_stamp_;
+    record_.count = static_cast<int>(bg_left_.size());
+    record_.path = prefix;
+    fiv::writeBackgroundRecord(getPrivateNodeHandle(), record_);
+  }
+
+  bool restoreBackground(std::string* err) {
+    bg_left_.clear();
+    bg_right_.clear();
+    for (int i = 0; i < record_.count; ++i) {
+      const cv::Mat l = cv::imread(record_.path + "_bg_left_" + std::to_string(i) + ".png", cv::IMREAD_COLOR);
+      const cv::Mat r = cv::imread(record_.path + "_bg_right_" + std::to_string(i) + ".png", cv::IMREAD_COLOR);
+      if (l.empty() || r.empty()) {
+        *err = "cannot read " + record_.path + "_bg_*_" + std::to_string(i) + ".png";
+        return false;
+      }
+      bg_left_.push_back(l);
+      bg_right_.push_back(r);
+    }
+    return buildModels(err);
+  }
+
+  // Ends the background period: the model from the pairs received in it.
+  void finishBackground(const ros::Time& stamp) {
+    period_.close();
+    std::string err;
+    if (period_.received() < params_.background.frames)
+      NODELET_WARN("segmentation: only %d of %d background pairs received (the others were dropped); the model uses "
+                   "those %d", period_.received(), params_.background.frames, period_.received());
+    if (!buildModels(&err)) {
+      NODELET_ERROR("segmentation: background model failed at %.3f: %s; no masks until the sequence restarts",
+                    stamp.toSec(), err.c_str());
+      return;
+    }
+    NODELET_INFO("segmentation: background model ready from %zu pairs (%.3f..%.3f s)", bg_left_.size(),
+                 period_.start(), last_background_stamp_);
+    saveBackground();
+  }
+
   void callback(const sensor_msgs::ImageConstPtr& lmsg, const sensor_msgs::ImageConstPtr& rmsg) {
+    std::lock_guard<std::mutex> lock(mutex_);
     reporter_.begin();
     const ros::Time stamp = lmsg->header.stamp;
     std::string err;
+    {
+      std::lock_guard<std::mutex> l(stamp_mutex_);
+      for (double s : camera_stamps_) period_.observe(s);
+      camera_stamps_.clear();
+    }
+    period_.observe(stamp.toSec());  // a stamp of the sequence, even when the pair is refused below
     const cv::Mat l = toRgb(lmsg, &err);
     if (l.empty()) {
       NODELET_ERROR_THROTTLE(10, "segmentation: left image at %.3f: %s; pair dropped", stamp.toSec(), err.c_str());
@@ -149,26 +313,52 @@ class SegmentationNodelet : public nodelet::Nodelet {
       reporter_.dropped(stamp);
       return;
     }
-    if (background_seen_ < params_.background_frames) {
-      if (!left_->addBackgroundFrame(l, &err) || !right_->addBackgroundFrame(r, &err)) {
-        NODELET_ERROR_THROTTLE(10, "segmentation: background frame at %.3f refused: %s", stamp.toSec(), err.c_str());
-        reporter_.dropped(stamp);
+    const double t = stamp.toSec();
+    // A node (re)started mid-sequence: restore the background saved by its previous instance.
+    if (!period_.started() && record_.valid && t > record_.end + 1e-6) {
+      period_.classify(t);
+      period_.close();
+      if (!params_.restore_background) {
+        NODELET_ERROR("segmentation: first pair at %.3f is after the background period (%.3f..%.3f) of the record and "
+                      "restore_background is false: no model, no masks", t, record_.start, record_.end);
+      } else if (!restoreBackground(&err)) {
+        NODELET_ERROR("segmentation: first pair at %.3f is after the background period (%.3f..%.3f) but the saved "
+                      "background cannot be restored: %s; no masks (a model learned now would be foreground)",
+                      t, record_.start, record_.end, err.c_str());
+      } else {
+        NODELET_WARN("segmentation: started mid-sequence (first pair at %.3f, background %.3f..%.3f): background "
+                     "model restored from %d saved pairs", t, record_.start, record_.end, record_.count);
+      }
+    }
+    if (!period_.closed()) {
+      if (period_.classify(t) == fiv::BackgroundPeriod::Decision::kBackground) {
+        if (!bg_left_.empty() && bg_left_.front().size() != l.size()) {
+          NODELET_ERROR_THROTTLE(10, "segmentation: background pair at %.3f is %dx%d, the first was %dx%d; pair dropped",
+                                 t, l.cols, l.rows, bg_left_.front().cols, bg_left_.front().rows);
+          reporter_.dropped(stamp);
+          return;
+        }
+        bg_left_.push_back(l.clone());
+        bg_right_.push_back(r.clone());
+        last_background_stamp_ = t;
+        if (period_.complete()) finishBackground(stamp);
+        const cv::Mat1b empty(l.size(), static_cast<uchar>(0));
+        publish(empty, empty, lmsg->header, rmsg->header);
+        reporter_.done(stamp);
         return;
       }
-      ++background_seen_;
-      if (background_seen_ == params_.background_frames) {
-        if (!left_->finishBackground(&err) || !right_->finishBackground(&err)) {
-          NODELET_ERROR("segmentation: background model failed: %s; collecting background frames again", err.c_str());
-          background_seen_ = 0;
-          left_ = fiv::segmentation::makeSegmenter(params_.backend, params_.bc, params_.mog2);
-          right_ = fiv::segmentation::makeSegmenter(params_.backend, params_.bc, params_.mog2);
-        } else {
-          NODELET_INFO("segmentation: background model ready after %d pairs", background_seen_);
-        }
-      }
-      const cv::Mat1b empty(l.size(), static_cast<uchar>(0));
-      publish(empty, empty, lmsg->header, rmsg->header);
-      reporter_.done(stamp);
+      finishBackground(stamp);  // the first pair after the period: model from the received ones
+    }
+    if (rebuild_ && left_) {
+      rebuild_ = false;
+      if (!buildModels(&err))
+        NODELET_ERROR("segmentation: new parameters not applied, model rebuild failed: %s", err.c_str());
+      else
+        NODELET_INFO("segmentation: new parameters applied from the pair at %.3f", t);
+    }
+    if (!left_) {
+      NODELET_ERROR_THROTTLE(10, "segmentation: pair at %.3f: no background model (see the error above); pair dropped", t);
+      reporter_.dropped(stamp);
       return;
     }
     const auto rl = left_->segment(l);
@@ -186,11 +376,21 @@ class SegmentationNodelet : public nodelet::Nodelet {
     reporter_.done(stamp);
   }
 
+  std::mutex mutex_;  // pairs and live parameters (a multi-threaded manager)
+  std::mutex stamp_mutex_;
+  std::vector<double> camera_stamps_;  // camera_info stamps not yet given to the background period
   SegmentationNodeParams params_;
+  fiv::BackgroundPeriod period_;
+  fiv::BackgroundRecord record_;
+  std::vector<cv::Mat> bg_left_, bg_right_;  // the background pairs (rgb8), kept for rebuilds
+  double last_background_stamp_ = 0.0;
   std::unique_ptr<fiv::segmentation::Segmenter> left_, right_;
-  int background_seen_ = 0;
+  bool rebuild_ = false;
   fiv::StageReporter reporter_;
+  boost::recursive_mutex reconfigure_mutex_;
+  std::unique_ptr<dynamic_reconfigure::Server<SegmentationConfig>> reconfigure_;
   ros::Publisher pub_left_, pub_right_;
+  ros::Subscriber sub_info_;
   message_filters::Subscriber<Image> sub_left_, sub_right_;
   std::shared_ptr<message_filters::Synchronizer<ExactPolicy>> exact_;
   std::shared_ptr<message_filters::Synchronizer<ApproxPolicy>> approx_;

@@ -4,13 +4,20 @@
 //   Subscribes (exact-time): /stereo/left/image_rect_color, /stereo/right/image_rect_color
 //   (rgb8/bgr8/rgba8/bgra8), /fiv/left/mask (mono8); and /stereo/{left,right}/camera_info
 //   (the latest pair is used; frames before one arrives are dropped with an error).
-//   The first `background_frames` pairs are the empty scene: their mean pair is matched once
-//   on the whole image (background geometry, §3.1) and published latched on
-//   /fiv/background/disparity and /fiv/background/mesh. Every later pair: graph cut on the
-//   mask's pixels, with the background disparity - background_margin as lower bound.
+//   The pairs stamped within the first `background_frames` frames of the sequence are the empty
+//   scene (background_period.h: by header stamp, robust to pairs dropped in live mode; the
+//   camera_info stamps sharpen the frame period): their mean pair is matched once on the whole
+//   image (background geometry, §3.1) when `background_frames` arrived or at the first later
+//   pair (warned when fewer), and published latched on /fiv/background/disparity and
+//   /fiv/background/mesh. Every later pair: graph cut on the mask's pixels, with the background
+//   disparity - background_margin as lower bound. The background disparity is saved with a
+//   record on the parameter server (background_record.h): a respawned node whose first pair is
+//   past the background restores and republishes it instead of matching a foreground pair.
+//   Live parameters: dynamic_reconfigure (config/Stereo.cfg), from the next pair.
 // fluid_in_video/SgbmAdapterNodelet: the same outputs from stereo_image_proc's disparity
 //   nodelet (/fiv/sgbm/disparity, stereo_msgs/DisparityImage), masked by /fiv/left/mask; its
-//   background geometry is the per-pixel median of the SGBM disparities of the empty frames.
+//   background geometry is the per-pixel median of the SGBM disparities of the empty frames
+//   (same background period, save and restore); live parameters: the triangulation group.
 //
 // Publishes, stamped as the input pair, frame of the left image, for every pair:
 //   /fiv/disparity    stereo_msgs/DisparityImage (left reference), 32FC1, NaN = invalid
@@ -22,11 +29,15 @@
 //   /fiv/stats        StageStats ("stereo" / "stereo_sgbm")
 #include "fluid_in_video/stereo/graph_cut_stereo.h"
 #include "fluid_in_video/stereo/triangulate.h"
+#include "nodes/background_period.h"
+#include "nodes/background_record.h"
 #include "ros/camera_conversions.h"
 #include "ros/conversions.h"
 #include "ros/stage_reporter.h"
 
 #include <cv_bridge/cv_bridge.h>
+#include <dynamic_reconfigure/server.h>
+#include <fluid_in_video/StereoConfig.h>
 #include <fluid_in_video/Mesh.h>
 #include <message_filters/subscriber.h>
 #include <message_filters/sync_policies/approximate_time.h>
@@ -47,6 +58,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <fstream>
+#include <functional>
 #include <limits>
 #include <memory>
 #include <mutex>
@@ -60,7 +73,9 @@ using sensor_msgs::CameraInfo;
 using sensor_msgs::Image;
 
 struct StereoNodeParams {
-  int background_frames = 5;        // leading pairs of the empty scene
+  fiv::BackgroundPeriodParams background;  // background_frames, frame_period, background_duration
+  bool restore_background = true;   // respawned mid-sequence: restore the saved background disparity
+  std::string background_cache_dir; // "" = this run's ROS log folder (background_record.h)
   int queue_size = 50;              // subscriber + synchroniser queue (pairs): holds the pairs that arrive during the background stereo (seconds)
   bool approximate_sync = false;    // exact stamps by default
   double background_margin = 1.5;   // pixels: foreground disparity >= background disparity - margin
@@ -68,7 +83,8 @@ struct StereoNodeParams {
   fiv::stereo::GraphCutStereoParams gc;
   fiv::stereo::TriangulationParams tri;
   std::string validate() const {
-    if (background_frames < 1) return "background_frames must be >= 1";
+    std::string b = background.validate();
+    if (!b.empty()) return b;
     if (queue_size < 1) return "queue_size must be >= 1";
     if (!(background_margin >= 0)) return "background_margin must be >= 0";
     std::string e = gc.validate();
@@ -80,7 +96,11 @@ struct StereoNodeParams {
 // The only place that reads this stage's parameters (defaults = the structs' defaults).
 StereoNodeParams loadStereoParams(const ros::NodeHandle& pnh) {
   StereoNodeParams p;
-  pnh.param("background_frames", p.background_frames, p.background_frames);
+  pnh.param("background_frames", p.background.frames, p.background.frames);
+  pnh.param("frame_period", p.background.frame_period, p.background.frame_period);
+  pnh.param("background_duration", p.background.duration, p.background.duration);
+  pnh.param("restore_background", p.restore_background, p.restore_background);
+  pnh.param("background_cache_dir", p.background_cache_dir, p.background_cache_dir);
   pnh.param("queue_size", p.queue_size, p.queue_size);
   pnh.param("approximate_sync", p.approximate_sync, p.approximate_sync);
   pnh.param("background_margin", p.background_margin, p.background_margin);
@@ -114,7 +134,122 @@ StereoNodeParams loadStereoParams(const ros::NodeHandle& pnh) {
   return p;
 }
 
+// Live parameters <-> node parameters (config/Stereo.cfg).
+void toConfig(const StereoNodeParams& p, StereoConfig* c) {
+  const auto& g = p.gc;
+  c->min_disparity = g.min_disparity;
+  c->max_disparity = g.max_disparity;
+  c->data_truncation = g.data_truncation;
+  c->census_weight = g.census_weight;
+  c->smoothness_lambda = g.smoothness_lambda;
+  c->smoothness_truncation = g.smoothness_truncation;
+  c->contrast_threshold = g.contrast_threshold;
+  c->contrast_factor = g.contrast_factor;
+  c->max_cycles = g.max_cycles;
+  c->coarse_to_fine = g.coarse_to_fine;
+  c->subpixel = g.subpixel;
+  c->filter_iterations = g.filter_iterations;
+  c->filter_max_diff = g.filter_max_diff;
+  c->background_margin = p.background_margin;
+  c->max_disparity_jump = p.tri.max_disparity_jump;
+  c->min_depth = p.tri.min_depth;
+  c->max_depth = p.tri.max_depth;
+}
+
+StereoNodeParams fromConfig(StereoNodeParams p, const StereoConfig& c, bool triangulation_only) {
+  p.tri.max_disparity_jump = c.max_disparity_jump;
+  p.tri.min_depth = c.min_depth;
+  p.tri.max_depth = c.max_depth;
+  if (triangulation_only) return p;
+  auto& g = p.gc;
+  g.min_disparity = c.min_disparity;
+  g.max_disparity = c.max_disparity;
+  g.data_truncation = c.data_truncation;
+  g.census_weight = c.census_weight;
+  g.smoothness_lambda = c.smoothness_lambda;
+  g.smoothness_truncation = c.smoothness_truncation;
+  g.contrast_threshold = c.contrast_threshold;
+  g.contrast_factor = c.contrast_factor;
+  g.max_cycles = c.max_cycles;
+  g.coarse_to_fine = c.coarse_to_fine;
+  g.subpixel = c.subpixel;
+  g.filter_iterations = c.filter_iterations;
+  g.filter_max_diff = c.filter_max_diff;
+  p.background_margin = c.background_margin;
+  return p;
+}
+
 namespace {
+
+// Background disparity file (raw: rows, cols as int32, then rows*cols float32 with NaN kept).
+bool writeDisparityFile(const std::string& path, const cv::Mat1f& d) {
+  std::ofstream f(path, std::ios::binary);
+  const std::int32_t rc[2] = {d.rows, d.cols};
+  f.write(reinterpret_cast<const char*>(rc), sizeof(rc));
+  for (int y = 0; y < d.rows; ++y) f.write(reinterpret_cast<const char*>(d.ptr<float>(y)), d.cols * sizeof(float));
+  return static_cast<bool>(f);
+}
+
+cv::Mat1f readDisparityFile(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  std::int32_t rc[2] = {0, 0};
+  f.read(reinterpret_cast<char*>(rc), sizeof(rc));
+  if (!f || rc[0] <= 0 || rc[1] <= 0 || rc[0] > 100000 || rc[1] > 100000) return cv::Mat1f();
+  cv::Mat1f d(rc[0], rc[1]);
+  for (int y = 0; y < d.rows; ++y) f.read(reinterpret_cast<char*>(d.ptr<float>(y)), d.cols * sizeof(float));
+  return f ? d : cv::Mat1f();
+}
+
+// The background period, its record and the saved disparity of one stereo nodelet.
+class BackgroundKeeper {
+ public:
+  void init(const ros::NodeHandle& pnh, const std::string& name, const StereoNodeParams& p) {
+    pnh_ = pnh;
+    name_ = name;
+    params_ = p;
+    period_ = fiv::BackgroundPeriod(p.background);
+    record_ = fiv::readBackgroundRecord(pnh);
+  }
+  fiv::BackgroundPeriod& period() { return period_; }
+  // First pair of a node started past the background of its record: the saved disparity
+  // (empty with the reason in *why when none can be used). *mid_sequence tells whether it is.
+  cv::Mat1f restore(double t, bool* mid_sequence, std::string* why) {
+    *mid_sequence = false;
+    if (period_.started() || !record_.valid || !(t > record_.end + 1e-6)) return cv::Mat1f();
+    *mid_sequence = true;
+    period_.classify(t);
+    period_.close();
+    if (!params_.restore_background) {
+      *why = "restore_background is false";
+      return cv::Mat1f();
+    }
+    cv::Mat1f d = readDisparityFile(record_.path + "_bg_disparity.bin");
+    if (d.empty()) *why = "cannot read " + record_.path + "_bg_disparity.bin";
+    return d;
+  }
+  const fiv::BackgroundRecord& record() const { return record_; }
+  // Saves the background disparity and the record; the reason when it could not.
+  std::string save(const cv::Mat1f& d, double last_stamp) {
+    std::string err;
+    const std::string prefix = fiv::backgroundCachePrefix(params_.background_cache_dir, name_, &err);
+    if (prefix.empty()) return err;
+    if (!writeDisparityFile(prefix + "_bg_disparity.bin", d)) return "writing " + prefix + "_bg_disparity.bin failed";
+    record_.valid = true;
+    record_.start = period_.start();
+    record_.end = last_stamp;
+    record_.count = period_.received();
+    record_.path = prefix;
+    fiv::writeBackgroundRecord(pnh_, record_);
+    return std::string();
+  }
+
+ private:
+  ros::NodeHandle pnh_;
+  std::string name_;
+  StereoNodeParams params_;
+  fiv::BackgroundPeriod period_;
+  fiv::BackgroundRecord record_;
+};
 
 cv::Mat toRgb(const sensor_msgs::ImageConstPtr& msg, std::string* error) {
   const std::string& e = msg->encoding;
@@ -240,9 +375,11 @@ class StereoOutputs {
 // Latest camera_info pair, converted once per change.
 class CameraCache {
  public:
-  void subscribe(ros::NodeHandle& nh) {
-    sub_l_ = nh.subscribe("/stereo/left/camera_info", 2, &CameraCache::left, this);
-    sub_r_ = nh.subscribe("/stereo/right/camera_info", 2, &CameraCache::right, this);
+  // on_stamp: called with every left camera_info stamp (the background period's estimate).
+  void subscribe(ros::NodeHandle& nh, std::function<void(double)> on_stamp = nullptr) {
+    on_stamp_ = std::move(on_stamp);
+    sub_l_ = nh.subscribe("/stereo/left/camera_info", 100, &CameraCache::left, this);
+    sub_r_ = nh.subscribe("/stereo/right/camera_info", 100, &CameraCache::right, this);
   }
   // False with the reason when no usable pair has arrived.
   bool get(fiv::StereoCamera* cam, std::string* error) {
@@ -264,11 +401,19 @@ class CameraCache {
   }
 
  private:
-  void left(const sensor_msgs::CameraInfoConstPtr& m) { std::lock_guard<std::mutex> l(mutex_); l_ = m; dirty_ = true; }
+  void left(const sensor_msgs::CameraInfoConstPtr& m) {
+    {
+      std::lock_guard<std::mutex> l(mutex_);
+      l_ = m;
+      dirty_ = true;
+    }
+    if (on_stamp_) on_stamp_(m->header.stamp.toSec());
+  }
   void right(const sensor_msgs::CameraInfoConstPtr& m) { std::lock_guard<std::mutex> l(mutex_); r_ = m; dirty_ = true; }
   std::mutex mutex_;
   ros::Subscriber sub_l_, sub_r_;
   sensor_msgs::CameraInfoConstPtr l_, r_;
+  std::function<void(double)> on_stamp_;
   fiv::StereoCamera cam_;
   bool dirty_ = false, ok_ = false;
   std::string why_;
@@ -284,15 +429,25 @@ class StereoNodelet : public nodelet::Nodelet {
 
   void onInit() override {
     ros::NodeHandle& nh = getNodeHandle();
-    params_ = loadStereoParams(getPrivateNodeHandle());
+    ros::NodeHandle& pnh = getPrivateNodeHandle();
+    params_ = loadStereoParams(pnh);
     const std::string err = params_.validate();
     if (!err.empty()) {
       NODELET_FATAL("stereo: invalid parameter: %s; not starting", err.c_str());
       return;
     }
+    keeper_.init(pnh, getName(), params_);
     reporter_.init(nh, "stereo");
     out_.init(nh, params_.publish_markers);
-    cameras_.subscribe(nh);
+    reconfigure_ = std::make_unique<dynamic_reconfigure::Server<StereoConfig>>(reconfigure_mutex_, pnh);
+    StereoConfig cfg;
+    toConfig(params_, &cfg);
+    reconfigure_->updateConfig(cfg);
+    reconfigure_->setCallback([this](StereoConfig& c, uint32_t) { onReconfigure(c); });
+    cameras_.subscribe(nh, [this](double t) {
+      std::lock_guard<std::mutex> lock(stamp_mutex_);  // never waits for a running stereo
+      if (camera_stamps_.size() < 256) camera_stamps_.push_back(t);
+    });
     sub_left_.subscribe(nh, "/stereo/left/image_rect_color", params_.queue_size);
     sub_right_.subscribe(nh, "/stereo/right/image_rect_color", params_.queue_size);
     sub_mask_.subscribe(nh, "/fiv/left/mask", params_.queue_size);
@@ -306,7 +461,22 @@ class StereoNodelet : public nodelet::Nodelet {
       exact_->registerCallback(&StereoNodelet::callback, this);
     }
     NODELET_INFO("stereo: graph cut, disparities %d..%d, data term %s, %d background frames", params_.gc.min_disparity,
-                 params_.gc.max_disparity, fiv::stereo::toString(params_.gc.data_term).c_str(), params_.background_frames);
+                 params_.gc.max_disparity, fiv::stereo::toString(params_.gc.data_term).c_str(), params_.background.frames);
+  }
+
+  // Live change: validated now (refused values are put back), used from the next pair.
+  void onReconfigure(StereoConfig& c) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    const StereoNodeParams p = fromConfig(params_, c, false);
+    const std::string e = p.validate();
+    if (!e.empty()) {
+      NODELET_ERROR("stereo: reconfigure rejected: %s; keeping the previous values", e.c_str());
+      toConfig(params_, &c);
+      return;
+    }
+    if (p.background_margin != params_.background_margin && !background_.empty())
+      lower_ = background_ - static_cast<float>(p.background_margin);
+    params_ = p;
   }
 
   void drop(const ros::Time& stamp, const std::string& why) {
@@ -314,10 +484,49 @@ class StereoNodelet : public nodelet::Nodelet {
     reporter_.dropped(stamp);
   }
 
+  // The background geometry from the pairs received in the background period.
+  void finishBackground(const fiv::StereoCamera& cam, const std_msgs::Header& header) {
+    auto& period = keeper_.period();
+    period.close();
+    if (period.received() < params_.background.frames)
+      NODELET_WARN("stereo: only %d of %d background pairs received (the others were dropped); the background "
+                   "geometry uses those %d", period.received(), params_.background.frames, period.received());
+    cv::Mat ml, mr;
+    acc_l_.convertTo(ml, CV_8UC3, 1.0 / period.received());
+    acc_r_.convertTo(mr, CV_8UC3, 1.0 / period.received());
+    acc_l_.release();
+    acc_r_.release();
+    const auto bg = fiv::stereo::computeDisparity(ml, mr, cv::Mat(), params_.gc);
+    if (!bg.ok) {
+      NODELET_ERROR("stereo: background stereo failed: %s; no background bound, no background topics", bg.error.c_str());
+      return;
+    }
+    setBackground(bg.disparity, cam, header);
+    NODELET_INFO("stereo: background geometry from %d pairs (%.2f s)", period.received(),
+                 bg.seconds_cost + bg.seconds_expansion + bg.seconds_refine);
+    const std::string e = keeper_.save(background_, last_background_stamp_);
+    if (!e.empty()) NODELET_WARN("stereo: background disparity not saved (%s): a respawned node could not restore it", e.c_str());
+  }
+
+  void setBackground(const cv::Mat1f& d, const fiv::StereoCamera& cam, const std_msgs::Header& header) {
+    background_ = d;
+    lower_ = background_ - static_cast<float>(params_.background_margin);
+    out_.publishBackground(background_, cam, params_.gc.min_disparity, params_.gc.max_disparity, params_.tri, header);
+  }
+
   void callback(const sensor_msgs::ImageConstPtr& lmsg, const sensor_msgs::ImageConstPtr& rmsg,
                 const sensor_msgs::ImageConstPtr& mmsg) {
+    std::lock_guard<std::mutex> lock(mutex_);
     reporter_.begin();
     const ros::Time stamp = lmsg->header.stamp;
+    const double t = stamp.toSec();
+    auto& period = keeper_.period();
+    {
+      std::lock_guard<std::mutex> l(stamp_mutex_);
+      for (double s : camera_stamps_) period.observe(s);
+      camera_stamps_.clear();
+    }
+    period.observe(t);
     std::string err;
     fiv::StereoCamera cam;
     if (!cameras_.get(&cam, &err)) return drop(stamp, err);
@@ -332,39 +541,45 @@ class StereoNodelet : public nodelet::Nodelet {
     const int dmin = params_.gc.min_disparity, dmax = params_.gc.max_disparity;
     const float nan = std::numeric_limits<float>::quiet_NaN();
 
-    if (seen_ < params_.background_frames) {
-      if (seen_ == 0) {
-        acc_l_ = cv::Mat3f(l.size(), cv::Vec3f(0, 0, 0));
-        acc_r_ = cv::Mat3f(l.size(), cv::Vec3f(0, 0, 0));
+    bool mid_sequence = false;
+    const cv::Mat1f restored = keeper_.restore(t, &mid_sequence, &err);
+    if (mid_sequence) {
+      const auto& rec = keeper_.record();
+      if (restored.size() == l.size()) {
+        std_msgs::Header h = lmsg->header;
+        h.stamp.fromSec(rec.start);
+        setBackground(restored, cam, h);
+        NODELET_WARN("stereo: started mid-sequence (first pair at %.3f, background %.3f..%.3f): background disparity "
+                     "restored and republished", t, rec.start, rec.end);
+      } else {
+        NODELET_ERROR("stereo: started mid-sequence (first pair at %.3f, background %.3f..%.3f) and the saved background "
+                      "is unusable (%s): no background bound or topics (matching a foreground pair would be wrong)",
+                      t, rec.start, rec.end, restored.empty() ? err.c_str() : "size differs");
       }
-      if (acc_l_.size() != l.size()) return drop(stamp, "background frame size changed");
-      cv::Mat3f fl, fr;
-      l.convertTo(fl, CV_32FC3);
-      r.convertTo(fr, CV_32FC3);
-      acc_l_ += fl;
-      acc_r_ += fr;
-      ++seen_;
-      if (seen_ == params_.background_frames) {
-        cv::Mat ml, mr;
-        acc_l_.convertTo(ml, CV_8UC3, 1.0 / seen_);
-        acc_r_.convertTo(mr, CV_8UC3, 1.0 / seen_);
-        const auto bg = fiv::stereo::computeDisparity(ml, mr, cv::Mat(), params_.gc);
-        if (!bg.ok) {
-          NODELET_ERROR("stereo: background stereo failed: %s; collecting background frames again", bg.error.c_str());
-          seen_ = 0;
-        } else {
-          background_ = bg.disparity;
-          lower_ = background_ - static_cast<float>(params_.background_margin);
-          out_.publishBackground(background_, cam, dmin, dmax, params_.tri, lmsg->header);
-          NODELET_INFO("stereo: background geometry from %d pairs (%.2f s)", seen_,
-                       bg.seconds_cost + bg.seconds_expansion + bg.seconds_refine);
-        }
-      }
-      // The empty scene has no foreground: an all-invalid disparity and an empty mesh.
-      out_.publish(cv::Mat1f(l.size(), nan), l, cam, dmin, dmax, params_.tri, lmsg->header);
-      reporter_.done(stamp);
-      return;
     }
+    if (!period.closed()) {
+      if (period.classify(t) == fiv::BackgroundPeriod::Decision::kBackground) {
+        if (acc_l_.empty()) {
+          acc_l_ = cv::Mat3f(l.size(), cv::Vec3f(0, 0, 0));
+          acc_r_ = cv::Mat3f(l.size(), cv::Vec3f(0, 0, 0));
+        }
+        if (acc_l_.size() != l.size()) return drop(stamp, "background frame size changed");
+        cv::Mat3f fl, fr;
+        l.convertTo(fl, CV_32FC3);
+        r.convertTo(fr, CV_32FC3);
+        acc_l_ += fl;
+        acc_r_ += fr;
+        last_background_stamp_ = t;
+        if (period.complete()) finishBackground(cam, lmsg->header);
+        // The empty scene has no foreground: an all-invalid disparity and an empty mesh.
+        out_.publish(cv::Mat1f(l.size(), nan), l, cam, dmin, dmax, params_.tri, lmsg->header);
+        reporter_.done(stamp);
+        return;
+      }
+      if (!acc_l_.empty()) finishBackground(cam, lmsg->header);  // first pair after the period
+      else period.close();
+    }
+    if (!lower_.empty() && lower_.size() != l.size()) return drop(stamp, "image size differs from the background's");
     const auto res = fiv::stereo::computeDisparity(l, r, mask, params_.gc, lower_);
     if (!res.ok) return drop(stamp, res.error);
     if (res.active_pixels == 0) NODELET_DEBUG_THROTTLE(10, "stereo: empty mask at %.3f", stamp.toSec());
@@ -372,13 +587,19 @@ class StereoNodelet : public nodelet::Nodelet {
     reporter_.done(stamp);
   }
 
+  std::mutex mutex_;  // pairs and live parameters (a multi-threaded manager)
+  std::mutex stamp_mutex_;
+  std::vector<double> camera_stamps_;  // camera_info stamps not yet given to the background period
   StereoNodeParams params_;
   fiv::StageReporter reporter_;
   StereoOutputs out_;
   CameraCache cameras_;
-  int seen_ = 0;
+  BackgroundKeeper keeper_;
+  double last_background_stamp_ = 0.0;
   cv::Mat3f acc_l_, acc_r_;
   cv::Mat1f background_, lower_;
+  boost::recursive_mutex reconfigure_mutex_;
+  std::unique_ptr<dynamic_reconfigure::Server<StereoConfig>> reconfigure_;
   message_filters::Subscriber<Image> sub_left_, sub_right_, sub_mask_;
   std::shared_ptr<message_filters::Synchronizer<ExactPolicy>> exact_;
   std::shared_ptr<message_filters::Synchronizer<ApproxPolicy>> approx_;
@@ -392,22 +613,45 @@ class SgbmAdapterNodelet : public nodelet::Nodelet {
 
   void onInit() override {
     ros::NodeHandle& nh = getNodeHandle();
-    params_ = loadStereoParams(getPrivateNodeHandle());
+    ros::NodeHandle& pnh = getPrivateNodeHandle();
+    params_ = loadStereoParams(pnh);
     const std::string err = params_.validate();
     if (!err.empty()) {
       NODELET_FATAL("stereo_sgbm: invalid parameter: %s; not starting", err.c_str());
       return;
     }
+    keeper_.init(pnh, getName(), params_);
     reporter_.init(nh, "stereo_sgbm");
     out_.init(nh, params_.publish_markers);
-    cameras_.subscribe(nh);
+    reconfigure_ = std::make_unique<dynamic_reconfigure::Server<StereoConfig>>(reconfigure_mutex_, pnh);
+    StereoConfig cfg;
+    toConfig(params_, &cfg);
+    reconfigure_->updateConfig(cfg);
+    reconfigure_->setCallback([this](StereoConfig& c, uint32_t) { onReconfigure(c); });
+    cameras_.subscribe(nh, [this](double t) {
+      std::lock_guard<std::mutex> lock(stamp_mutex_);
+      if (camera_stamps_.size() < 256) camera_stamps_.push_back(t);
+    });
     sub_disp_.subscribe(nh, "/fiv/sgbm/disparity", params_.queue_size);
     sub_left_.subscribe(nh, "/stereo/left/image_rect_color", params_.queue_size);
     sub_mask_.subscribe(nh, "/fiv/left/mask", params_.queue_size);
     sync_ = std::make_shared<message_filters::Synchronizer<ExactPolicy>>(ExactPolicy(params_.queue_size), sub_disp_,
                                                                           sub_left_, sub_mask_);
     sync_->registerCallback(&SgbmAdapterNodelet::callback, this);
-    NODELET_INFO("stereo_sgbm: adapting /fiv/sgbm/disparity, %d background frames", params_.background_frames);
+    NODELET_INFO("stereo_sgbm: adapting /fiv/sgbm/disparity, %d background frames", params_.background.frames);
+  }
+
+  // Live change of the triangulation group only (the disparities come from stereo_image_proc).
+  void onReconfigure(StereoConfig& c) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    const StereoNodeParams p = fromConfig(params_, c, true);
+    const std::string e = p.validate();
+    toConfig(p.validate().empty() ? p : params_, &c);  // the graph-cut fields do not apply here
+    if (!e.empty()) {
+      NODELET_ERROR("stereo_sgbm: reconfigure rejected: %s; keeping the previous values", e.c_str());
+      return;
+    }
+    params_ = p;
   }
 
   void drop(const ros::Time& stamp, const std::string& why) {
@@ -415,10 +659,44 @@ class SgbmAdapterNodelet : public nodelet::Nodelet {
     reporter_.dropped(stamp);
   }
 
+  // Background geometry: per-pixel median of the SGBM disparities of the background frames.
+  void finishBackground(const fiv::StereoCamera& cam, int dmin, int dmax, const std_msgs::Header& header) {
+    auto& period = keeper_.period();
+    period.close();
+    if (period.received() < params_.background.frames)
+      NODELET_WARN("stereo_sgbm: only %d of %d background frames received (the others were dropped); the background "
+                   "geometry uses those %d", period.received(), params_.background.frames, period.received());
+    const float nan = std::numeric_limits<float>::quiet_NaN();
+    cv::Mat1f bg(history_.front().size(), nan);
+    std::vector<float> v;
+    for (int y = 0; y < bg.rows; ++y)
+      for (int x = 0; x < bg.cols; ++x) {
+        v.clear();
+        for (const cv::Mat1f& h : history_)
+          if (std::isfinite(h(y, x))) v.push_back(h(y, x));
+        if (v.empty()) continue;
+        std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+        bg(y, x) = v[v.size() / 2];
+      }
+    history_.clear();
+    out_.publishBackground(bg, cam, dmin, dmax, params_.tri, header);
+    const std::string e = keeper_.save(bg, last_background_stamp_);
+    if (!e.empty()) NODELET_WARN("stereo_sgbm: background disparity not saved (%s)", e.c_str());
+  }
+
   void callback(const stereo_msgs::DisparityImageConstPtr& dmsg, const sensor_msgs::ImageConstPtr& lmsg,
                 const sensor_msgs::ImageConstPtr& mmsg) {
+    std::lock_guard<std::mutex> lock(mutex_);
     reporter_.begin();
     const ros::Time stamp = lmsg->header.stamp;
+    const double t = stamp.toSec();
+    auto& period = keeper_.period();
+    {
+      std::lock_guard<std::mutex> l(stamp_mutex_);
+      for (double s : camera_stamps_) period.observe(s);
+      camera_stamps_.clear();
+    }
+    period.observe(t);
     std::string err;
     fiv::StereoCamera cam;
     if (!cameras_.get(&cam, &err)) return drop(stamp, err);
@@ -439,38 +717,50 @@ class SgbmAdapterNodelet : public nodelet::Nodelet {
     for (float& v : d)
       if (!std::isfinite(v) || v < dmsg->min_disparity || v > dmsg->max_disparity) v = nan;
     const int dmin = static_cast<int>(dmsg->min_disparity), dmax = static_cast<int>(dmsg->max_disparity);
-    if (seen_ < params_.background_frames) {
-      history_.push_back(d);
-      ++seen_;
-      if (seen_ == params_.background_frames) {
-        cv::Mat1f bg(d.size(), nan);
-        std::vector<float> v;
-        for (int y = 0; y < d.rows; ++y)
-          for (int x = 0; x < d.cols; ++x) {
-            v.clear();
-            for (const cv::Mat1f& h : history_)
-              if (std::isfinite(h(y, x))) v.push_back(h(y, x));
-            if (v.empty()) continue;
-            std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
-            bg(y, x) = v[v.size() / 2];
-          }
-        history_.clear();
-        out_.publishBackground(bg, cam, dmin, dmax, params_.tri, lmsg->header);
+    bool mid_sequence = false;
+    const cv::Mat1f restored = keeper_.restore(t, &mid_sequence, &err);
+    if (mid_sequence) {
+      const auto& rec = keeper_.record();
+      if (restored.size() == l.size()) {
+        std_msgs::Header h = lmsg->header;
+        h.stamp.fromSec(rec.start);
+        out_.publishBackground(restored, cam, dmin, dmax, params_.tri, h);
+        NODELET_WARN("stereo_sgbm: started mid-sequence (first frame at %.3f, background %.3f..%.3f): background "
+                     "disparity restored and republished", t, rec.start, rec.end);
+      } else {
+        NODELET_ERROR("stereo_sgbm: started mid-sequence (first frame at %.3f) and the saved background is unusable "
+                      "(%s): no background topics", t, restored.empty() ? err.c_str() : "size differs");
       }
-      out_.publish(cv::Mat1f(l.size(), nan), l, cam, dmin, dmax, params_.tri, lmsg->header);
-      reporter_.done(stamp);
-      return;
+    }
+    if (!period.closed()) {
+      if (period.classify(t) == fiv::BackgroundPeriod::Decision::kBackground) {
+        if (!history_.empty() && history_.front().size() != d.size()) return drop(stamp, "background frame size changed");
+        history_.push_back(d);
+        last_background_stamp_ = t;
+        if (period.complete()) finishBackground(cam, dmin, dmax, lmsg->header);
+        out_.publish(cv::Mat1f(l.size(), nan), l, cam, dmin, dmax, params_.tri, lmsg->header);
+        reporter_.done(stamp);
+        return;
+      }
+      if (!history_.empty()) finishBackground(cam, dmin, dmax, lmsg->header);  // first frame after the period
+      else period.close();
     }
     out_.publish(fiv::stereo::maskDisparity(d, mask), l, cam, dmin, dmax, params_.tri, lmsg->header);
     reporter_.done(stamp);
   }
 
+  std::mutex mutex_;  // frames and live parameters
+  std::mutex stamp_mutex_;
+  std::vector<double> camera_stamps_;
   StereoNodeParams params_;
   fiv::StageReporter reporter_;
   StereoOutputs out_;
   CameraCache cameras_;
-  int seen_ = 0;
+  BackgroundKeeper keeper_;
+  double last_background_stamp_ = 0.0;
   std::vector<cv::Mat1f> history_;
+  boost::recursive_mutex reconfigure_mutex_;
+  std::unique_ptr<dynamic_reconfigure::Server<StereoConfig>> reconfigure_;
   message_filters::Subscriber<Disparity> sub_disp_;
   message_filters::Subscriber<Image> sub_left_, sub_mask_;
   std::shared_ptr<message_filters::Synchronizer<ExactPolicy>> sync_;

@@ -1,0 +1,71 @@
+// Where a stage's background model survives its own node (issue 8: a respawned node starts
+// mid-sequence and must not learn the background from foreground frames). When a nodelet has
+// built its background (segmentation: the empty pairs; stereo: the background disparity), it
+// writes the data to files under `background_cache_dir` and a record on the parameter server,
+// in its private namespace (the master outlives a respawned node):
+//   ~background_record/start, ~background_record/end   first and last background stamp (s)
+//   ~background_record/count                           background pairs used
+//   ~background_record/path                            file prefix of the saved data (this run's log folder)
+// A node that (re)starts and whose first pair is later than `end` restores from those files.
+// A first pair at or before `end` means the sequence restarted (a new run, a looped bag): the
+// background is learned again and the record replaced.
+#pragma once
+
+#include <ros/ros.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <string>
+
+namespace fiv {
+
+struct BackgroundRecord {
+  bool valid = false;
+  double start = 0.0, end = 0.0;  // s, header stamps
+  int count = 0;
+  std::string path;               // file prefix
+};
+
+inline BackgroundRecord readBackgroundRecord(const ros::NodeHandle& pnh) {
+  BackgroundRecord r;
+  r.valid = pnh.getParam("background_record/start", r.start) && pnh.getParam("background_record/end", r.end) &&
+            pnh.getParam("background_record/count", r.count) && pnh.getParam("background_record/path", r.path);
+  return r;
+}
+
+inline void writeBackgroundRecord(const ros::NodeHandle& pnh, const BackgroundRecord& r) {
+  pnh.setParam("background_record/start", r.start);
+  pnh.setParam("background_record/end", r.end);
+  pnh.setParam("background_record/count", r.count);
+  pnh.setParam("background_record/path", r.path);
+}
+
+// File prefix for this node's background data: <dir>/<node name with / as _>. dir "" means
+// this run's ROS log folder, $ROS_LOG_DIR (or $ROS_HOME/log, ~/.ros/log) + /<run_id>/fluid_in_video:
+// one folder per roscore (concurrent runs never share files) that `rosclean purge` removes.
+// Creates the folder; "" with the reason in *error when it cannot.
+inline std::string backgroundCachePrefix(std::string dir, const std::string& node_name, std::string* error) {
+  if (dir.empty()) {
+    const char* log = std::getenv("ROS_LOG_DIR");
+    const char* home = std::getenv("ROS_HOME");
+    const char* user = std::getenv("HOME");
+    if (log) dir = log;
+    else if (home) dir = std::string(home) + "/log";
+    else dir = std::string(user ? user : "/tmp") + "/.ros/log";
+    std::string run_id;
+    if (ros::param::get("/run_id", run_id) && !run_id.empty()) dir += "/" + run_id;
+    dir += "/fluid_in_video";
+  }
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec) {
+    *error = "cannot create " + dir + ": " + ec.message();
+    return std::string();
+  }
+  std::string name = node_name;
+  for (char& c : name)
+    if (c == '/') c = '_';
+  return dir + "/" + name;
+}
+
+}  // namespace fiv
