@@ -39,9 +39,15 @@ struct GraphCutStereoParams {
   int contrast_threshold = 8;       // grey levels: neighbours closer than this in colour ...
   int contrast_factor = 3;          // ... get lambda * contrast_factor (BVZ's contrast weighting)
   int max_cycles = 4;               // expansion cycles over all labels (stops earlier at convergence)
+  int revisit_radius = 2;           // px: after the first cycle a move only revisits pixels this close to a label change
+                                    // since the last move on the same label (< 0: their whole components, exact)
+  double convergence_ratio = 0.0;   // stop when a cycle lowers the energy by this fraction or less (0 = only at convergence)
   bool coarse_to_fine = true;       // solve at half resolution first (when >= coarse_min_labels), then
-  int coarse_radius = 2;            // labels: allow [2 min, 2 max] +- this around the coarse 3x3 labels
+  int coarse_radius = 1;            // labels: allow [2 min, 2 max] +- this around the coarse 3x3 labels
   int coarse_min_labels = 20;       // labels: fewer are searched in full (measured: tsukuba's 16 lose 0.3 %)
+  int candidate_labels = 0;         // labels: below the coarsest level keep this many best per pixel (0 = all in the window)
+  double candidate_margin = 0;      // cost units: ... and drop labels whose aggregated cost exceeds the best by more (0 = off)
+  int candidate_window = 3;         // px, odd: window of the aggregated data cost that ranks them
   bool subpixel = true;             // parabola fit of a 5x5 colour SAD at d-1, d, d+1
   int filter_iterations = 4;        // iterations of the 3x3 discontinuity-preserving filter (0 = off)
   double filter_max_diff = 3.0;     // labels: neighbours this far apart or more never mix

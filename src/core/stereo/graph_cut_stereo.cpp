@@ -11,6 +11,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
+#include <ctime>
 #include <limits>
 #include <sstream>
 #include <vector>
@@ -25,35 +26,36 @@ double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock:
 
 constexpr std::uint16_t kForbidden = std::numeric_limits<std::uint16_t>::max();
 
-// Per channel: the image and the min / max of its half-pixel linear interpolants (BT sampling).
+// Twice the image and twice the min / max of its half-pixel linear interpolants (BT
+// sampling), interleaved like the image: integers, exact (the interpolants are multiples of 0.5).
 struct BTImage {
-  int channels = 0;
-  std::vector<cv::Mat1f> value, lo, hi;
+  int channels = 0, cols = 0;
+  std::vector<std::int16_t> value, lo, hi;  // index (y * cols + x) * channels + k
 };
 
 BTImage makeBT(const cv::Mat& img) {
   BTImage bt;
-  bt.channels = img.channels();
-  std::vector<cv::Mat> planes;
-  cv::split(img, planes);
-  for (const cv::Mat& p8 : planes) {
-    cv::Mat1f p;
-    p8.convertTo(p, CV_32F);
-    cv::Mat1f lo(p.size()), hi(p.size());
-    for (int y = 0; y < p.rows; ++y) {
-      const float* r = p.ptr<float>(y);
-      float* l = lo.ptr<float>(y);
-      float* h = hi.ptr<float>(y);
-      for (int x = 0; x < p.cols; ++x) {
-        const float minus = 0.5f * (r[x] + r[std::max(x - 1, 0)]);
-        const float plus = 0.5f * (r[x] + r[std::min(x + 1, p.cols - 1)]);
-        l[x] = std::min({minus, r[x], plus});
-        h[x] = std::max({minus, r[x], plus});
+  const int ch = img.channels();
+  bt.channels = ch;
+  bt.cols = img.cols;
+  const std::size_t total = img.total() * ch;
+  bt.value.resize(total);
+  bt.lo.resize(total);
+  bt.hi.resize(total);
+  for (int y = 0; y < img.rows; ++y) {
+    const std::uint8_t* r = img.ptr<std::uint8_t>(y);
+    const std::size_t row = static_cast<std::size_t>(y) * img.cols * ch;
+    for (int x = 0; x < img.cols; ++x) {
+      const int xm = std::max(x - 1, 0), xp = std::min(x + 1, img.cols - 1);
+      for (int k = 0; k < ch; ++k) {
+        const int c = 2 * r[x * ch + k];
+        const int minus = r[x * ch + k] + r[xm * ch + k], plus = r[x * ch + k] + r[xp * ch + k];
+        const std::size_t o = row + static_cast<std::size_t>(x) * ch + k;
+        bt.value[o] = static_cast<std::int16_t>(c);
+        bt.lo[o] = static_cast<std::int16_t>(std::min({minus, c, plus}));
+        bt.hi[o] = static_cast<std::int16_t>(std::max({minus, c, plus}));
       }
     }
-    bt.value.push_back(p);
-    bt.lo.push_back(lo);
-    bt.hi.push_back(hi);
   }
   return bt;
 }
@@ -66,19 +68,21 @@ cv::Mat census(const cv::Mat& img, int window) {
     grey = img;
   }
   const int r = window / 2;
+  cv::Mat padded;  // replicated border = the clamped coordinates
+  cv::copyMakeBorder(grey, padded, r, r, r, r, cv::BORDER_REPLICATE);
   cv::Mat out(grey.size(), CV_64FC1);  // bit pattern stored in 64 bits
+  std::vector<const std::uint8_t*> rows(window);
   for (int y = 0; y < grey.rows; ++y) {
     auto* o = out.ptr<std::uint64_t>(y);
+    for (int k = 0; k < window; ++k) rows[k] = padded.ptr<std::uint8_t>(y + k);
     for (int x = 0; x < grey.cols; ++x) {
-      const std::uint8_t c = grey.at<std::uint8_t>(y, x);
+      const std::uint8_t c = rows[r][x + r];
       std::uint64_t bits = 0;
-      for (int dy = -r; dy <= r; ++dy) {
-        const int yy = std::clamp(y + dy, 0, grey.rows - 1);
-        const std::uint8_t* row = grey.ptr<std::uint8_t>(yy);
-        for (int dx = -r; dx <= r; ++dx) {
-          if (dx == 0 && dy == 0) continue;
-          const int xx = std::clamp(x + dx, 0, grey.cols - 1);
-          bits = (bits << 1) | (row[xx] < c ? 1u : 0u);
+      for (int dy = 0; dy < window; ++dy) {
+        const std::uint8_t* row = rows[dy] + x;
+        for (int dx = 0; dx < window; ++dx) {
+          if (dx == r && dy == r) continue;
+          bits = (bits << 1) | (row[dx] < c ? 1u : 0u);
         }
       }
       o[x] = bits;
@@ -87,26 +91,36 @@ cv::Mat census(const cv::Mat& img, int window) {
   return out;
 }
 
-// Problem on the active pixels.
+// Problem on the active pixels. Each pixel allows a contiguous label range [first, first +
+// count) (the coarse-to-fine window, the lower bound); data costs are stored for that range
+// only (measured on teddy: the dense 60-label volume took 0.29 s, 7x SGBM's whole run, while a
+// pixel allows 3-6 labels after the coarse level).
 struct Problem {
   int width = 0, height = 0, labels = 0, dmin = 0;
   std::vector<cv::Point> pixels;        // active pixel coordinates
   cv::Mat1i index;                      // active index per pixel, -1 outside
-  std::vector<std::uint16_t> cost;      // pixels.size() * labels, kForbidden = not allowed
-  std::vector<int> right, down;         // neighbour active index or -1
-  std::vector<int> w_right, w_down;     // smoothness weight per pair (cost units per label step)
+  std::vector<int> first, count;        // allowed label range per pixel
+  std::vector<std::size_t> offset;      // start of the pixel's costs in `cost`
+  std::vector<std::uint16_t> cost;      // costs of the allowed labels
+  std::vector<int> nb;                  // 4 neighbours per pixel (right, down, left, up), -1 = none
+  std::vector<int> w;                   // their pair weights (cost units per label step)
   std::vector<long long> w_sum;         // sum of the pair weights around a pixel times truncation
   int trunc = 1;
 
   int V(int a, int b) const { return std::min(std::abs(a - b), trunc); }
-  std::uint16_t D(int i, int l) const { return cost[static_cast<std::size_t>(i) * labels + l]; }
+  std::uint16_t D(int i, int l) const {
+    const unsigned k = static_cast<unsigned>(l - first[i]);
+    return k < static_cast<unsigned>(count[i]) ? cost[offset[i] + k] : kForbidden;
+  }
 
   long long energy(const std::vector<int>& lab) const {
     long long e = 0;
     for (std::size_t i = 0; i < pixels.size(); ++i) {
       e += D(static_cast<int>(i), lab[i]);
-      if (right[i] >= 0) e += static_cast<long long>(w_right[i]) * V(lab[i], lab[right[i]]);
-      if (down[i] >= 0) e += static_cast<long long>(w_down[i]) * V(lab[i], lab[down[i]]);
+      for (int d = 0; d < 2; ++d) {
+        const int q = nb[4 * i + d];
+        if (q >= 0) e += static_cast<long long>(w[4 * i + d]) * V(lab[i], lab[q]);
+      }
     }
     return e;
   }
@@ -114,60 +128,121 @@ struct Problem {
 
 using Graph = maxflow::Graph<int, int, int>;
 
-// The 4-neighbours of active pixel i with their pair weights (-1 = none).
-inline void neighbours(const Problem& pb, int i, int nb[4], int w[4]) {
-  const cv::Point p = pb.pixels[i];
-  nb[0] = pb.right[i];
-  w[0] = pb.w_right[i];
-  nb[1] = pb.down[i];
-  w[1] = pb.w_down[i];
-  nb[2] = p.x > 0 ? pb.index(p.y, p.x - 1) : -1;
-  w[2] = nb[2] >= 0 ? pb.w_right[nb[2]] : 0;
-  nb[3] = p.y > 0 ? pb.index(p.y - 1, p.x) : -1;
-  w[3] = nb[3] >= 0 ? pb.w_down[nb[3]] : 0;
-}
+// Memory kept across the moves of one level: one graph reserved for every active pixel
+// (reset, not reallocated, per move), the per-move scratch vectors and the bookkeeping that
+// lets a move skip what cannot change (see expand()).
+struct Workspace {
+  explicit Workspace(int n, int labels)
+      : graph(std::max(n, 16), std::max(2 * n, 16)), node(n, -1), visited(n, 0), last_change(n, 0),
+        last_move(labels, -1), dist(n, 0) {}
+  Graph graph;
+  std::vector<int> node;               // graph node per pixel, -1 = not in the move (all -1 between moves)
+  std::vector<char> visited;           // component search marks (all 0 between moves)
+  std::vector<int> members, kept, changed;
+  std::vector<long long> e0, e1;
+  std::vector<int> last_change;        // per pixel: move stamp of its last label change
+  std::vector<int> last_move;          // per label: stamp of its last expansion move, -1 = none yet
+  std::vector<int> dist;               // search steps from a changed pixel
+  int stamp = 0;
+  long long graph_nodes = 0;           // statistics: nodes of all the moves' graphs
+};
 
 // One expansion move on label a over the pixels that allow it (candidates); returns true when
 // the labelling changed (energy went down). The energy change is computed locally.
-bool expand(const Problem& pb, int a, const std::vector<int>& candidates, std::vector<int>* lab,
-            std::vector<int>* node_of, long long* energy) {
-  std::vector<int>& node = *node_of;  // all -1 on entry and on exit
-  std::vector<int> members;
-  members.reserve(candidates.size());
-  for (int i : candidates) {
+//
+// Skipping unchanged components (exact): the move's graph falls into connected components
+// (edges only join member pixels; a non-member neighbour is a constant). If no pixel of a
+// component, nor a neighbour of one, changed label since the last move on the same label,
+// that move already found "keep" optimal for the component under the same conditional energy,
+// so it is left out. Measured on teddy: the cycles after the first cost 1.2 s of 2.0 s for a
+// 0.08 % lower energy; with this, they cost only where labels actually moved.
+bool expand(const Problem& pb, int a, const int* cand_begin, const int* cand_end, int radius, std::vector<int>* lab,
+            Workspace* ws, long long* energy) {
+  std::vector<int>& node = ws->node;
+  const int since = ws->last_move[a];
+  const int stamp = ++ws->stamp;
+  ws->last_move[a] = stamp;
+  std::vector<int>& members = ws->members;
+  members.clear();
+  for (const int* c = cand_begin; c != cand_end; ++c) {
+    const int i = *c;
     const int fp = (*lab)[i];
     if (fp == a) continue;
     // Dominance pruning (exact): switching can save at most w_sum in smoothness.
     if (static_cast<long long>(pb.D(i, a)) - pb.D(i, fp) >= pb.w_sum[i]) continue;
-    node[i] = static_cast<int>(members.size());
+    node[i] = 0;
     members.push_back(i);
   }
-  const int nodes = static_cast<int>(members.size());
+  std::vector<int>& kept = ws->kept;
+  kept.clear();
+  if (since < 0) {
+    kept.swap(members);
+  } else {
+    auto dirty = [&](int i) {
+      if (ws->last_change[i] > since) return true;
+      for (int d = 0; d < 4; ++d) {
+        const int q = pb.nb[4 * i + d];
+        if (q >= 0 && ws->last_change[q] > since) return true;
+      }
+      return false;
+    };
+    // Breadth-first search over the members from the dirty ones, up to `radius` steps (the
+    // whole component when radius < 0); kept doubles as the queue, ws->dist holds the steps.
+    for (int s : members)
+      if (dirty(s)) {
+        ws->visited[s] = 1;
+        ws->dist[s] = 0;
+        kept.push_back(s);
+      }
+    std::size_t head = 0;
+    while (head < kept.size()) {
+      const int i = kept[head++];
+      if (radius >= 0 && ws->dist[i] >= radius) continue;
+      for (int d = 0; d < 4; ++d) {
+        const int q = pb.nb[4 * i + d];
+        if (q >= 0 && node[q] == 0 && !ws->visited[q]) {
+          ws->visited[q] = 1;
+          ws->dist[q] = ws->dist[i] + 1;
+          kept.push_back(q);
+        }
+      }
+    }
+    for (int i : members) {
+      node[i] = -1;
+      ws->visited[i] = 0;
+    }
+  }
+  const int nodes = static_cast<int>(kept.size());
+  for (int k = 0; k < nodes; ++k) node[kept[k]] = k;
+  ws->graph_nodes += nodes;
   if (nodes == 0) return false;
-  Graph g(nodes, 2 * nodes);
+  Graph& g = ws->graph;
+  g.reset();
   g.add_node(nodes);
-  std::vector<long long> e0(nodes, 0), e1(nodes, 0);  // unary cost of x = 0 (keep) / 1 (take a)
-  int nb[4], w[4];
+  std::vector<long long>& e0 = ws->e0;  // unary cost of x = 0 (keep) / 1 (take a)
+  std::vector<long long>& e1 = ws->e1;
+  e0.assign(nodes, 0);
+  e1.assign(nodes, 0);
   for (int k = 0; k < nodes; ++k) {
-    const int p = members[k];
+    const int p = kept[k];
     const int fp = (*lab)[p];
     e0[k] += pb.D(p, fp);
     e1[k] += pb.D(p, a);
-    neighbours(pb, p, nb, w);
     for (int d = 0; d < 4; ++d) {
-      const int q = nb[d];
+      const int q = pb.nb[4 * p + d];
       if (q < 0) continue;
+      const int wd = pb.w[4 * p + d];
       const int fq = (*lab)[q];
       const int nq = node[q];
       if (nq < 0) {  // q keeps fq (fq may be a)
-        e0[k] += static_cast<long long>(w[d]) * pb.V(fp, fq);
-        e1[k] += static_cast<long long>(w[d]) * pb.V(a, fq);
+        e0[k] += static_cast<long long>(wd) * pb.V(fp, fq);
+        e1[k] += static_cast<long long>(wd) * pb.V(a, fq);
         continue;
       }
       if (nq < k) continue;  // pair already added from q's side
       // Kolmogorov-Zabih: E00 = A, E01 = B, E10 = C, E11 = 0, decomposed exactly as
       // A + (C - A) x_p - C x_q + (B + C - A) (1 - x_p) x_q (+ the constant C).
-      const int A = w[d] * pb.V(fp, fq), B = w[d] * pb.V(fp, a), C = w[d] * pb.V(a, fq);
+      const int A = wd * pb.V(fp, fq), B = wd * pb.V(fp, a), C = wd * pb.V(a, fq);
       e0[k] += A;
       e1[k] += C;
       e0[nq] += C;
@@ -181,29 +256,32 @@ bool expand(const Problem& pb, int a, const std::vector<int>& candidates, std::v
     g.add_tweights(k, static_cast<int>(e1[k] - m), static_cast<int>(e0[k] - m));
   }
   g.maxflow();
-  std::vector<int> changed;
+  std::vector<int>& changed = ws->changed;
+  changed.clear();
   for (int k = 0; k < nodes; ++k)
-    if (g.what_segment(k) == Graph::SINK) changed.push_back(members[k]);
+    if (g.what_segment(k) == Graph::SINK) changed.push_back(kept[k]);
   // Energy change of the move, over the changed pixels and their edges (each edge once).
   long long delta = 0;
   for (int p : changed) node[p] = -2;  // marks "changed"
   for (int p : changed) {
     const int fp = (*lab)[p];
     delta += static_cast<long long>(pb.D(p, a)) - pb.D(p, fp);
-    neighbours(pb, p, nb, w);
     for (int d = 0; d < 4; ++d) {
-      const int q = nb[d];
+      const int q = pb.nb[4 * p + d];
       if (q < 0) continue;
       const bool q_changed = node[q] == -2;
       if (q_changed && q < p) continue;
       const int fq = (*lab)[q];
       const int fq_new = q_changed ? a : fq;
-      delta += static_cast<long long>(w[d]) * (pb.V(a, fq_new) - pb.V(fp, fq));
+      delta += static_cast<long long>(pb.w[4 * p + d]) * (pb.V(a, fq_new) - pb.V(fp, fq));
     }
   }
-  for (int i : members) node[i] = -1;
+  for (int i : kept) node[i] = -1;
   if (changed.empty() || delta >= 0) return false;
-  for (int p : changed) (*lab)[p] = a;
+  for (int p : changed) {
+    (*lab)[p] = a;
+    ws->last_change[p] = stamp;
+  }
   *energy += delta;
   return true;
 }
@@ -240,6 +318,9 @@ std::string GraphCutStereoParams::validate() const {
   else if (contrast_factor < 1) s << "contrast_factor must be >= 1";
   else if (contrast_threshold < 0) s << "contrast_threshold must be >= 0";
   else if (max_cycles < 0) s << "max_cycles must be >= 0";
+  else if (candidate_labels < 0) s << "candidate_labels must be >= 0";
+  else if (candidate_window < 1 || candidate_window > 9 || candidate_window % 2 == 0) s << "candidate_window must be 1, 3, 5, 7 or 9";
+  else if (!(convergence_ratio >= 0 && convergence_ratio < 1)) s << "convergence_ratio must be in [0, 1)";
   else if (coarse_radius < 0) s << "coarse_radius must be >= 0";
   else if (coarse_min_labels < 2) s << "coarse_min_labels must be >= 2";
   else if (filter_iterations < 0) s << "filter_iterations must be >= 0";
@@ -339,36 +420,61 @@ bool coarseSolve(const cv::Mat& left, const cv::Mat& right, const cv::Mat& mask,
   return true;
 }
 
-// Sub-pixel offset in [-0.5, 0.5] by a parabola through the 5x5 colour SAD at d-1, d, d+1
+// Sub-pixel offsets in [-0.5, 0.5] by a parabola through the 5x5 colour SAD at d-1, d, d+1
 // (over neighbours on the same surface: label within 1). BT/census costs are by design
 // insensitive to half-pixel shifts, so the fit uses plain interpolation-free SAD instead.
-float subpixelOffset(const cv::Mat& left, const cv::Mat& right, const cv::Mat1i& index, const std::vector<int>& lab,
-                     int dmin, cv::Point p, int l) {
-  const int d = dmin + l;
+// Each pixel's colour AD at its own disparity + m, m in [-2, 2], is computed once (-1 = right
+// pixel out of view) and the windows sum those (the same sums as summing the window directly,
+// measured 3x faster on teddy).
+void subpixelOffsets(const cv::Mat& left, const cv::Mat& right, const Problem& pb, const std::vector<int>& lab,
+                     std::vector<float>* offsets) {
+  const int n = static_cast<int>(pb.pixels.size());
   const int ch = left.channels();
-  double c[3] = {0, 0, 0};
-  int used = 0;
-  for (int dy = -2; dy <= 2; ++dy) {
-    for (int dx = -2; dx <= 2; ++dx) {
-      const int xx = p.x + dx, yy = p.y + dy;
-      if (xx < 0 || yy < 0 || xx >= left.cols || yy >= left.rows) continue;
-      const int j = index(yy, xx);
-      if (j < 0 || std::abs(lab[j] - l) > 1) continue;
-      if (xx - d - 1 < 0 || xx - d + 1 >= left.cols) continue;
-      const std::uint8_t* pl = left.ptr<std::uint8_t>(yy) + xx * ch;
-      for (int k = 0; k < 3; ++k) {
-        const std::uint8_t* pr = right.ptr<std::uint8_t>(yy) + (xx - d + 1 - k) * ch;  // k = 0: d-1
-        int s = 0;
-        for (int q = 0; q < ch; ++q) s += std::abs(pl[q] - pr[q]);
-        c[k] += s;
+  std::vector<int> ad(5 * static_cast<std::size_t>(n));
+  for (int i = 0; i < n; ++i) {
+    const cv::Point p = pb.pixels[i];
+    const int d = pb.dmin + lab[i];
+    const std::uint8_t* pl = left.ptr<std::uint8_t>(p.y) + p.x * ch;
+    const std::uint8_t* rr = right.ptr<std::uint8_t>(p.y);
+    for (int m = -2; m <= 2; ++m) {
+      const int xr = p.x - d - m;
+      int s = -1;
+      if (xr >= 0 && xr < left.cols) {
+        s = 0;
+        for (int q = 0; q < ch; ++q) s += std::abs(pl[q] - rr[xr * ch + q]);
       }
-      ++used;
+      ad[5 * static_cast<std::size_t>(i) + m + 2] = s;
     }
   }
-  if (used < 5) return 0.f;
-  const double den = c[0] - 2 * c[1] + c[2];
-  if (den <= 0) return 0.f;
-  return static_cast<float>(std::clamp((c[0] - c[2]) / (2 * den), -0.5, 0.5));
+  offsets->assign(n, 0.f);
+  for (int i = 0; i < n; ++i) {
+    const cv::Point p = pb.pixels[i];
+    const int l = lab[i];
+    long long c[3] = {0, 0, 0};  // SAD at d-1, d, d+1
+    int used = 0;
+    for (int dy = -2; dy <= 2; ++dy) {
+      const int yy = p.y + dy;
+      if (yy < 0 || yy >= pb.height) continue;
+      const int* row = pb.index.ptr<int>(yy);
+      for (int dx = -2; dx <= 2; ++dx) {
+        const int xx = p.x + dx;
+        if (xx < 0 || xx >= pb.width) continue;
+        const int j = row[xx];
+        if (j < 0 || std::abs(lab[j] - l) > 1) continue;
+        // Shift d + s (s = -1, 0, 1) is q's own disparity + (l - lab[j]) + s.
+        const int* a = ad.data() + 5 * static_cast<std::size_t>(j) + 2 + (l - lab[j]);
+        if (a[-1] < 0 || a[0] < 0 || a[1] < 0) continue;
+        c[0] += a[-1];
+        c[1] += a[0];
+        c[2] += a[1];
+        ++used;
+      }
+    }
+    if (used < 5) continue;
+    const double den = static_cast<double>(c[0] - 2 * c[1] + c[2]);
+    if (den <= 0) continue;
+    (*offsets)[i] = static_cast<float>(std::clamp((c[0] - c[2]) / (2 * den), -0.5, 0.5));
+  }
 }
 
 StereoResult solve(const cv::Mat& left, const cv::Mat& right, const cv::Mat& mask, const GraphCutStereoParams& params,
@@ -400,6 +506,10 @@ StereoResult solve(const cv::Mat& left, const cv::Mat& right, const cv::Mat& mas
     return res;
   }
   const auto t0 = Clock::now();
+  const bool phase_stats = std::getenv("FIV_STEREO_PHASES") != nullptr;
+  auto cpu = [] { timespec ts{}; clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts); return ts.tv_sec + 1e-9 * ts.tv_nsec; };
+  double tp = cpu();
+#define PHASE(name) if (phase_stats) { std::fprintf(stderr, "[gc] level %d phase %-15s %.4f cpu s\n", depth, name, cpu() - tp); tp = cpu(); }
   cv::Mat1i lo, hi, init;
   const int nlabels = params.max_disparity - params.min_disparity + 1;
   if (params.coarse_to_fine && nlabels >= params.coarse_min_labels && depth < 4 && left.cols >= 64 && left.rows >= 64 &&
@@ -411,6 +521,7 @@ StereoResult solve(const cv::Mat& left, const cv::Mat& right, const cv::Mat& mas
     }
   }
   const double seconds_coarse = since(t0);
+  PHASE("coarse");
   const float nan = std::numeric_limits<float>::quiet_NaN();
   res.disparity = cv::Mat1f(left.size(), nan);
   res.raw_disparity = cv::Mat1f(left.size(), nan);
@@ -421,12 +532,13 @@ StereoResult solve(const cv::Mat& left, const cv::Mat& right, const cv::Mat& mas
   pb.width = left.cols;
   pb.height = left.rows;
   pb.dmin = params.min_disparity;
-  pb.labels = params.max_disparity - params.min_disparity + 1;
+  pb.labels = nlabels;
   pb.trunc = params.smoothness_truncation;
   pb.index = cv::Mat1i(left.size(), -1);
   for (int y = 0; y < left.rows; ++y) {
+    const std::uint8_t* m = mask.empty() ? nullptr : mask.ptr<std::uint8_t>(y);
     for (int x = 0; x < left.cols; ++x) {
-      if (mask.empty() || mask.at<std::uint8_t>(y, x)) {
+      if (!m || m[x]) {
         pb.index(y, x) = static_cast<int>(pb.pixels.size());
         pb.pixels.emplace_back(x, y);
       }
@@ -435,8 +547,45 @@ StereoResult solve(const cv::Mat& left, const cv::Mat& right, const cv::Mat& mas
   const int n = static_cast<int>(pb.pixels.size());
   res.active_pixels = n;
   if (n == 0) return res;
+  const int L = pb.labels;
+  const int trunc = params.data_truncation;
+  const int ch = left.channels();
 
-  // Data cost volume.
+  PHASE("setup");
+  // Allowed label range per pixel: the coarse window, then the lower bound (d >= bound).
+  pb.first.resize(n);
+  pb.count.resize(n);
+  pb.offset.resize(n);
+  std::size_t total = 0;
+  for (int i = 0; i < n; ++i) {
+    const int x = pb.pixels[i].x, y = pb.pixels[i].y;
+    int a = 0, b = L - 1;
+    if (!lo.empty()) {
+      a = std::max(a, lo(y, x) - params.min_disparity);
+      b = std::min(b, hi(y, x) - params.min_disparity);
+    }
+    if (!min_disparity_map.empty()) {
+      const float m = min_disparity_map.at<float>(y, x);
+      if (std::isfinite(m)) {
+        const int lb = static_cast<int>(std::ceil(m)) - params.min_disparity;
+        if (lb > L - 1) {  // the bound exceeds max_disparity: only the largest label is left
+          a = b = L - 1;
+        } else if (lb > b) {  // the coarse window lies below the bound: the window just above it
+          a = std::max(lb, 0);
+          b = std::min(L - 1, a + 2 * params.coarse_radius);
+        } else {
+          a = std::max(a, lb);
+        }
+      }
+    }
+    pb.first[i] = a;
+    pb.count[i] = b - a + 1;
+    pb.offset[i] = total;
+    total += static_cast<std::size_t>(b - a + 1);
+  }
+
+  PHASE("ranges");
+  // Data costs of the allowed labels.
   const bool use_bt = params.data_term != DataTerm::kCensus;
   const bool use_census = params.data_term != DataTerm::kBirchfieldTomasi;
   BTImage bl, br;
@@ -449,136 +598,181 @@ StereoResult solve(const cv::Mat& left, const cv::Mat& right, const cv::Mat& mas
     cl = census(left, params.census_window);
     cr = census(right, params.census_window);
   }
-  const int L = pb.labels;
-  pb.cost.assign(static_cast<std::size_t>(n) * L, 0);
-  const int trunc = params.data_truncation;
-  const int ch = left.channels();
+  PHASE("bt_census_prep");
+  pb.cost.resize(total);
   for (int i = 0; i < n; ++i) {
     const int x = pb.pixels[i].x, y = pb.pixels[i].y;
-    float lower = -std::numeric_limits<float>::infinity();
-    if (!min_disparity_map.empty()) {
-      const float m = min_disparity_map.at<float>(y, x);
-      if (std::isfinite(m)) lower = m;
-    }
-    for (int l = 0; l < L; ++l) {
-      const int d = params.min_disparity + l;
-      std::uint16_t& c = pb.cost[static_cast<std::size_t>(i) * L + l];
-      if (d < lower || (!lo.empty() && (d < lo(y, x) || d > hi(y, x)))) {
-        c = kForbidden;
-        continue;
-      }
+    std::uint16_t* out = pb.cost.data() + pb.offset[i];
+    const std::uint64_t cen_l = use_census ? cl.ptr<std::uint64_t>(y)[x] : 0;
+    const std::uint64_t* cen_r = use_census ? cr.ptr<std::uint64_t>(y) : nullptr;
+    const std::size_t lrow = static_cast<std::size_t>(y) * left.cols * ch;
+    const std::int16_t* lv = use_bt ? bl.value.data() + lrow + static_cast<std::size_t>(x) * ch : nullptr;
+    const std::int16_t* ll = use_bt ? bl.lo.data() + lrow + static_cast<std::size_t>(x) * ch : nullptr;
+    const std::int16_t* lh = use_bt ? bl.hi.data() + lrow + static_cast<std::size_t>(x) * ch : nullptr;
+    const std::int16_t* rv = use_bt ? br.value.data() + lrow : nullptr;
+    const std::int16_t* rl = use_bt ? br.lo.data() + lrow : nullptr;
+    const std::int16_t* rh = use_bt ? br.hi.data() + lrow : nullptr;
+    for (int j = 0; j < pb.count[i]; ++j) {
+      const int d = params.min_disparity + pb.first[i] + j;
       const int xr = x - d;
       if (xr < 0 || xr >= left.cols) {
-        c = static_cast<std::uint16_t>(trunc);  // no correspondence in view: constant cost
+        out[j] = static_cast<std::uint16_t>(trunc);  // no correspondence in view: constant cost
         continue;
       }
       float cost = 0;
       if (use_bt) {
-        float s = 0;
+        int s2 = 0;  // twice the sum over channels of the BT dissimilarity
+        const int o = xr * ch;
         for (int k = 0; k < ch; ++k) {
-          const float il = bl.value[k](y, x), ir = br.value[k](y, xr);
-          const float dlr = std::max({0.f, il - br.hi[k](y, xr), br.lo[k](y, xr) - il});
-          const float drl = std::max({0.f, ir - bl.hi[k](y, x), bl.lo[k](y, x) - ir});
-          s += std::min(dlr, drl);
+          const int il = lv[k], ir = rv[o + k];
+          const int dlr = std::max({0, il - rh[o + k], rl[o + k] - il});
+          const int drl = std::max({0, ir - lh[k], ll[k] - ir});
+          s2 += std::min(dlr, drl);
         }
-        cost += s / ch;
+        cost += static_cast<float>(s2) * 0.5f / ch;
       }
-      if (use_census) {
-        const std::uint64_t a = cl.ptr<std::uint64_t>(y)[x], b = cr.ptr<std::uint64_t>(y)[xr];
-        cost += static_cast<float>(params.census_weight * __builtin_popcountll(a ^ b));
-      }
-      c = static_cast<std::uint16_t>(std::min<float>(std::lround(cost), trunc));
+      if (use_census) cost += static_cast<float>(params.census_weight * __builtin_popcountll(cen_l ^ cen_r[xr]));
+      out[j] = static_cast<std::uint16_t>(std::min<float>(std::lround(cost), trunc));
     }
   }
 
+  PHASE("cost");
   // Neighbourhood and contrast weights.
-  pb.right.assign(n, -1);
-  pb.down.assign(n, -1);
-  pb.w_right.assign(n, 0);
-  pb.w_down.assign(n, 0);
+  pb.nb.assign(4 * static_cast<std::size_t>(n), -1);
+  pb.w.assign(4 * static_cast<std::size_t>(n), 0);
   pb.w_sum.assign(n, 0);
-  auto weight = [&](cv::Point p, cv::Point q) {
-    int diff = 0;
-    for (int k = 0; k < ch; ++k) {
-      const int a = ch == 3 ? left.at<cv::Vec3b>(p)[k] : left.at<std::uint8_t>(p);
-      const int b = ch == 3 ? left.at<cv::Vec3b>(q)[k] : left.at<std::uint8_t>(q);
-      diff = std::max(diff, std::abs(a - b));
-    }
-    return params.smoothness_lambda * (diff < params.contrast_threshold ? params.contrast_factor : 1);
-  };
+  const int w_smooth = params.smoothness_lambda, w_flat = params.smoothness_lambda * params.contrast_factor;
   for (int i = 0; i < n; ++i) {
     const cv::Point p = pb.pixels[i];
-    if (p.x + 1 < pb.width && pb.index(p.y, p.x + 1) >= 0) {
-      const int j = pb.index(p.y, p.x + 1);
-      pb.right[i] = j;
-      pb.w_right[i] = weight(p, cv::Point(p.x + 1, p.y));
-      pb.w_sum[i] += static_cast<long long>(pb.w_right[i]) * pb.trunc;
-      pb.w_sum[j] += static_cast<long long>(pb.w_right[i]) * pb.trunc;
-    }
-    if (p.y + 1 < pb.height && pb.index(p.y + 1, p.x) >= 0) {
-      const int j = pb.index(p.y + 1, p.x);
-      pb.down[i] = j;
-      pb.w_down[i] = weight(p, cv::Point(p.x, p.y + 1));
-      pb.w_sum[i] += static_cast<long long>(pb.w_down[i]) * pb.trunc;
-      pb.w_sum[j] += static_cast<long long>(pb.w_down[i]) * pb.trunc;
+    const std::uint8_t* a = left.ptr<std::uint8_t>(p.y) + p.x * ch;
+    for (int dir = 0; dir < 2; ++dir) {  // right, down
+      const int qx = p.x + (dir == 0), qy = p.y + (dir == 1);
+      if (qx >= pb.width || qy >= pb.height) continue;
+      const int j = pb.index(qy, qx);
+      if (j < 0) continue;
+      const std::uint8_t* b = left.ptr<std::uint8_t>(qy) + qx * ch;
+      int diff = 0;
+      for (int k = 0; k < ch; ++k) diff = std::max(diff, std::abs(a[k] - b[k]));
+      const int wt = diff < params.contrast_threshold ? w_flat : w_smooth;
+      pb.nb[4 * i + dir] = j;
+      pb.w[4 * i + dir] = wt;
+      pb.nb[4 * j + dir + 2] = i;
+      pb.w[4 * j + dir + 2] = wt;
+      pb.w_sum[i] += static_cast<long long>(wt) * pb.trunc;
+      pb.w_sum[j] += static_cast<long long>(wt) * pb.trunc;
     }
   }
   res.seconds_cost = since(t0) - seconds_coarse;
 
-  // Winner-take-all initialisation (over allowed labels), replaced by the coarse solution
+  PHASE("neighbours");
+  // Winner-take-all initialisation (over the allowed labels), replaced by the coarse solution
   // where there is one.
   const auto t1 = Clock::now();
   std::vector<int> lab(n, 0);
   for (int i = 0; i < n; ++i) {
-    int best = -1;
-    int bc = std::numeric_limits<int>::max();
-    for (int l = 0; l < L; ++l) {
-      const int c = pb.D(i, l);
-      if (pb.D(i, l) != kForbidden && c < bc) {
-        bc = c;
-        best = l;
-      }
-    }
-    if (best < 0) {  // every label forbidden: the lower bound exceeds max_disparity; take the largest
-      best = L - 1;
-      for (int l = 0; l < L; ++l) pb.cost[static_cast<std::size_t>(i) * L + l] = static_cast<std::uint16_t>(trunc);
-    }
-    lab[i] = best;
-    res.wta_disparity(pb.pixels[i]) = static_cast<float>(params.min_disparity + best);
+    const std::uint16_t* c = pb.cost.data() + pb.offset[i];
+    int best = 0;
+    for (int j = 1; j < pb.count[i]; ++j)
+      if (c[j] < c[best]) best = j;
+    lab[i] = pb.first[i] + best;
+    res.wta_disparity(pb.pixels[i]) = static_cast<float>(params.min_disparity + lab[i]);
     if (!init.empty()) {
       const int l0 = init(pb.pixels[i]) - params.min_disparity;
       if (l0 >= 0 && l0 < L && pb.D(i, l0) != kForbidden) lab[i] = l0;
     }
   }
+  PHASE("wta");
+  // Candidate-label pruning (not exact; measured below in docs/stereo.md): below the coarsest
+  // level, a pixel keeps only its `candidate_labels` best labels by the data cost aggregated
+  // over a candidate_window^2 window, plus its initial label.
+  const int k_best = params.candidate_labels;
+  const float margin = static_cast<float>(params.candidate_margin);
+  if ((k_best > 0 || margin > 0) && !lo.empty()) {
+    const int r = params.candidate_window / 2;
+    std::vector<std::size_t> drop;  // cost entries to forbid, applied after all are scored
+    std::vector<std::pair<float, int>> score;
+    for (int i = 0; i < n; ++i) {
+      if (margin <= 0 && pb.count[i] <= k_best) continue;
+      const cv::Point p = pb.pixels[i];
+      score.clear();
+      for (int j = 0; j < pb.count[i]; ++j) {
+        const int l = pb.first[i] + j;
+        int sum = 0, used = 0;
+        for (int dy = -r; dy <= r; ++dy) {
+          const int yy = p.y + dy;
+          if (yy < 0 || yy >= pb.height) continue;
+          const int* row = pb.index.ptr<int>(yy);
+          for (int dx = -r; dx <= r; ++dx) {
+            const int xx = p.x + dx;
+            if (xx < 0 || xx >= pb.width || row[xx] < 0) continue;
+            const std::uint16_t c = pb.D(row[xx], l);
+            if (c == kForbidden) continue;
+            sum += c;
+            ++used;
+          }
+        }
+        score.emplace_back(static_cast<float>(sum) / used, j);  // used >= 1: the pixel itself
+      }
+      std::sort(score.begin(), score.end());
+      for (std::size_t s = 1; s < score.size(); ++s) {
+        const bool out = (k_best > 0 && static_cast<int>(s) >= k_best) || (margin > 0 && score[s].first > score[0].first + margin);
+        const int j = score[s].second;
+        if (out && pb.first[i] + j != lab[i]) drop.push_back(pb.offset[i] + j);
+      }
+    }
+    for (std::size_t e : drop) pb.cost[e] = kForbidden;
+  }
+  PHASE("prune");
   long long energy = pb.energy(lab);
   res.energy_initial = energy;
-  std::vector<int> node(n, -1);
-  std::vector<std::vector<int>> candidates(L);  // pixels that allow each label
+  Workspace ws(n, L);
+  // Pixels that allow each label, grouped by label (counting sort): cand[cand_start[l] ..
+  // cand_start[l + 1]) in pixel order.
+  std::vector<int> cand_start(L + 1, 0);
   for (int i = 0; i < n; ++i)
-    for (int l = 0; l < L; ++l)
-      if (pb.D(i, l) != kForbidden) candidates[l].push_back(i);
-  for (int cycle = 0; cycle < params.max_cycles; ++cycle) {
-    bool changed = false;
-    for (int a = 0; a < L; ++a) changed |= expand(pb, a, candidates[a], &lab, &node, &energy);
-    res.cycles = cycle + 1;
-    if (!changed) break;
+    for (int j = 0; j < pb.count[i]; ++j)
+      if (pb.cost[pb.offset[i] + j] != kForbidden) ++cand_start[pb.first[i] + j + 1];
+  for (int l = 0; l < L; ++l) cand_start[l + 1] += cand_start[l];
+  const std::size_t allowed = static_cast<std::size_t>(cand_start[L]);
+  std::vector<int> cand(allowed);
+  {
+    std::vector<int> fill(cand_start.begin(), cand_start.end() - 1);
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; j < pb.count[i]; ++j)
+        if (pb.cost[pb.offset[i] + j] != kForbidden) cand[fill[pb.first[i] + j]++] = i;
   }
+  const bool stats = std::getenv("FIV_STEREO_STATS") != nullptr;
+  for (int cycle = 0; cycle < params.max_cycles; ++cycle) {
+    const auto tc = Clock::now();
+    const long long nodes_before = ws.graph_nodes, e_before = energy;
+    bool changed = false;
+    for (int a = 0; a < L; ++a) changed |= expand(pb, a, cand.data() + cand_start[a], cand.data() + cand_start[a + 1], params.revisit_radius, &lab, &ws, &energy);
+    res.cycles = cycle + 1;
+    if (stats)
+      std::fprintf(stderr, "[gc] level %d: %d px, %d labels, %.2f allowed/px, cycle %d: %lld graph nodes, E %lld, %.3f s\n",
+                   depth, n, L, static_cast<double>(allowed) / n, cycle, ws.graph_nodes - nodes_before, energy, since(tc));
+    if (!changed) break;
+    if (static_cast<double>(e_before - energy) <= params.convergence_ratio * static_cast<double>(e_before)) break;
+  }
+  PHASE("cycles");
   res.energy_final = pb.energy(lab);
   if (std::getenv("FIV_STEREO_CHECK_ENERGY") && res.energy_final != energy) std::fprintf(stderr, "energy mismatch %lld %lld\n", res.energy_final, energy);
   res.seconds_expansion = since(t1) + seconds_coarse;
 
   // Sub-pixel refinement and the filter.
   const auto t2 = Clock::now();
+  std::vector<float> offsets;
+  if (params.subpixel) subpixelOffsets(left, right, pb, lab, &offsets);
   for (int i = 0; i < n; ++i) {
     const cv::Point p = pb.pixels[i];
-    const int l = lab[i];
-    res.raw_disparity(p) = static_cast<float>(params.min_disparity + l);
-    const float offset = params.subpixel ? subpixelOffset(left, right, pb.index, lab, params.min_disparity, p, l) : 0.f;
-    res.disparity(p) = static_cast<float>(params.min_disparity + l) + offset;
+    const float d = static_cast<float>(params.min_disparity + lab[i]);
+    res.raw_disparity(p) = d;
+    res.disparity(p) = params.subpixel ? d + offsets[i] : d;
   }
   if (params.filter_iterations > 0) {
     discontinuityPreservingFilter(&res.disparity, params.filter_iterations, params.filter_max_diff);
   }
+  PHASE("refine");
   res.seconds_refine = since(t2);
   return res;
 }

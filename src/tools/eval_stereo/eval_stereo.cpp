@@ -12,9 +12,11 @@
 #include "fluid_in_video/stereo/graph_cut_stereo.h"
 
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/core/utility.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include <chrono>
+#include <ctime>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -26,6 +28,14 @@ namespace {
 
 double now() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+// CPU seconds of the whole process (all threads): less sensitive than wall time to the other
+// jobs of a loaded machine; both are reported.
+double cpuNow() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return ts.tv_sec + 1e-9 * ts.tv_nsec;
 }
 
 void writeOutputs(const std::string& out, const std::string& name, const cv::Mat1f& d, int max_disp) {
@@ -65,11 +75,19 @@ int main(int argc, char** argv) {
   geti("contrast_factor", &base.contrast_factor);
   geti("max_cycles", &base.max_cycles);
   geti("coarse_radius", &base.coarse_radius);
+  geti("coarse_min_labels", &base.coarse_min_labels);
+  geti("revisit_radius", &base.revisit_radius);
+  geti("candidate_labels", &base.candidate_labels);
+  geti("candidate_window", &base.candidate_window);
+  if (kv.count("candidate_margin")) base.candidate_margin = std::atof(kv["candidate_margin"].c_str());
+  if (kv.count("convergence_ratio")) base.convergence_ratio = std::atof(kv["convergence_ratio"].c_str());
   int c2f = base.coarse_to_fine;
   geti("coarse_to_fine", &c2f);
   base.coarse_to_fine = c2f != 0;
   geti("filter_iterations", &base.filter_iterations);
-  int subpixel = base.subpixel, fg_bench = 0, repeat = 1, sgbm_block = 5;
+  int subpixel = base.subpixel, fg_bench = 0, repeat = 1, sgbm_block = 5, threads = 0;
+  geti("threads", &threads);
+  if (threads > 0) cv::setNumThreads(threads);  // OpenCV's pool (SGBM and ours)
   geti("subpixel", &subpixel);
   geti("fg_bench", &fg_bench);
   geti("repeat", &repeat);
@@ -99,11 +117,12 @@ int main(int argc, char** argv) {
     p.min_disparity = 0;
     p.max_disparity = sc.max_disparity;
     fiv::stereo::StereoResult r;
-    double t = 1e30;
+    double t = 1e30, tc = 1e30;
     for (int k = 0; k < repeat; ++k) {
-      const double t0 = now();
+      const double t0 = now(), c0 = cpuNow();
       r = fiv::stereo::computeDisparity(sc.left, sc.right, cv::Mat(), p);
       t = std::min(t, now() - t0);
+      tc = std::min(tc, cpuNow() - c0);
     }
     if (!r.ok) {
       std::fprintf(stderr, "graph cut failed: %s\n", r.error.c_str());
@@ -123,16 +142,18 @@ int main(int argc, char** argv) {
     sp.num_disparities = sc.max_disparity + 1;
     sp.block_size = sgbm_block;
     cv::Mat1f sg;
-    double ts = 1e30;
+    double ts = 1e30, tsc = 1e30;
     for (int k = 0; k < repeat; ++k) {
-      const double t0 = now();
+      const double t0 = now(), c0 = cpuNow();
       sg = fiv::stereo::computeSgbm(sc.left, sc.right, sp);
       ts = std::min(ts, now() - t0);
+      tsc = std::min(tsc, cpuNow() - c0);
     }
     const auto ss = fiv::stereo::scoreMiddlebury(sg, sc, threshold);
     std::printf("%-8s %-9s %8.2f %8.2f %8.2f %9.3f  OpenCV StereoSGBM block %d, %d disparities\n", sc.name.c_str(), "sgbm",
                 ss.nonocc, ss.all, ss.disc, ts, sp.block_size, ((sp.num_disparities + 15) / 16) * 16);
-    std::printf("%-8s graphcut/sgbm time ratio %.1f\n", sc.name.c_str(), t / ts);
+    std::printf("%-8s graphcut/sgbm time ratio %.1f (wall %.3f / %.3f s), cpu ratio %.1f (cpu %.3f / %.3f s), opencv threads %d\n",
+                sc.name.c_str(), t / ts, t, ts, tc / tsc, tc, tsc, cv::getNumThreads());
     writeOutputs(out, sc.name + "_graphcut", r.disparity, sc.max_disparity);
     writeOutputs(out, sc.name + "_sgbm", sg, sc.max_disparity);
     if (fg_bench) {
@@ -147,11 +168,17 @@ int main(int argc, char** argv) {
                       cv::Size(static_cast<int>(k * sc.left.cols / 2), static_cast<int>(k * sc.left.rows / 2)), 0, 0,
                       360, 255, cv::FILLED);
         }
-        const double t0 = now();
-        const auto rf = fiv::stereo::computeDisparity(sc.left, sc.right, mask, p);
-        const double tf = now() - t0;
-        std::printf("%-8s fg %5.1f%% (%d px): graphcut %.3f s (%.1fx sgbm whole image)\n", sc.name.c_str(),
-                    100.0 * cv::countNonZero(mask) / mask.total(), rf.active_pixels, tf, tf / ts);
+        double tf = 1e30, tfc = 1e30;
+        fiv::stereo::StereoResult rf;
+        for (int k = 0; k < repeat; ++k) {
+          const double t0 = now(), c0 = cpuNow();
+          rf = fiv::stereo::computeDisparity(sc.left, sc.right, mask, p);
+          tf = std::min(tf, now() - t0);
+          tfc = std::min(tfc, cpuNow() - c0);
+        }
+        std::printf("%-8s fg %5.1f%% (%d px): graphcut %.3f s (%.1fx sgbm whole image), cpu %.3f s (%.1fx)\n",
+                    sc.name.c_str(), 100.0 * cv::countNonZero(mask) / mask.total(), rf.active_pixels, tf, tf / ts, tfc,
+                    tfc / tsc);
       }
     }
   }
