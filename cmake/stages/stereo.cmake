@@ -43,3 +43,5 @@ if(FIV_ONLY_STAGES STREQUAL "" OR "segmentation" IN_LIST FIV_ONLY_STAGES)
     DEPENDENCIES fiv_stereo_nodelet fiv_segmentation_nodelet)
 endif()
 fiv_add_integration_test(test/integration/stereo_bad_input.test DEPENDENCIES fiv_stereo_nodelet)
+# Live conditions: dropped background pairs, dynamic_reconfigure, respawn with a restored background.
+fiv_add_integration_test(test/integration/stereo_live.test DEPENDENCIES fiv_stereo_nodelet stereo_node)
