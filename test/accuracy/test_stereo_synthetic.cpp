@@ -99,10 +99,11 @@ TEST_P(StereoSynthetic, ForegroundBad1AndMeshWithoutBridges) {
               abs_raw / n, tris, bridges, bridges_accurate, static_cast<double>(facing) / normals);
   EXPECT_LE(100.0 * bad / n, 3.0);
   EXPECT_LT(abs_final, abs_raw);  // the sub-pixel fit and filter remove the staircase
-  // A triangle whose vertices are all correct never spans a discontinuity; the only bridges
-  // come from mismatched pixels (occlusion fattening), a small fraction.
+  // No triangle spans a ground-truth discontinuity: the silhouette's mixed pixels, whose
+  // disparity is that of the interior (the 60 bridges of two_objects before), are not meshed
+  // (TriangulationParams::boundary_erosion).
   EXPECT_EQ(bridges_accurate, 0);
-  EXPECT_LE(static_cast<double>(bridges) / tris, 0.002);
+  EXPECT_EQ(bridges, 0);
   EXPECT_GT(tris, n);  // about two triangles per pixel: the surface is actually meshed
   EXPECT_GE(static_cast<double>(facing) / normals, 0.98);
 }

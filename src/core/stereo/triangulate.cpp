@@ -1,5 +1,7 @@
 #include "fluid_in_video/stereo/triangulate.h"
 
+#include <opencv2/imgproc.hpp>
+
 #include <cmath>
 #include <limits>
 #include <sstream>
@@ -12,6 +14,7 @@ std::string TriangulationParams::validate() const {
   if (!(max_disparity_jump > 0)) s << "max_disparity_jump must be > 0";
   else if (!(min_depth > 0)) s << "min_depth must be > 0";
   else if (!(max_depth > min_depth)) s << "max_depth must be > min_depth";
+  else if (boundary_erosion < 0 || boundary_erosion > 100) s << "boundary_erosion must be in [0, 100]";
   return s.str();
 }
 
@@ -31,7 +34,14 @@ cv::Mat1f disparityToDepth(const cv::Mat1f& disparity, const StereoCamera& camer
 Mesh disparityToMesh(const cv::Mat1f& disparity, const StereoCamera& camera, const TriangulationParams& params,
                      std::vector<cv::Point>* pixel_of_vertex, cv::Mat1i* vertex_of_pixel) {
   Mesh mesh;
-  const cv::Mat1f depth = disparityToDepth(disparity, camera, params);
+  cv::Mat1f depth = disparityToDepth(disparity, camera, params);
+  if (params.boundary_erosion > 0 && !depth.empty()) {
+    // Outside the image counts as valid: the image border is not a silhouette.
+    const cv::Mat1b valid = depth == depth;
+    cv::Mat1b inner;
+    cv::erode(valid, inner, cv::Mat(), cv::Point(-1, -1), params.boundary_erosion, cv::BORDER_CONSTANT, cv::Scalar(255));
+    depth.setTo(std::numeric_limits<float>::quiet_NaN(), inner == 0);
+  }
   cv::Mat1i index(disparity.size(), -1);
   if (pixel_of_vertex) pixel_of_vertex->clear();
   for (int y = 0; y < depth.rows; ++y) {

@@ -62,12 +62,39 @@ TEST(Triangulate, InvalidPixelsAndEmptyMap) {
   d.setTo(15.f);
   d(10, 10) = std::numeric_limits<float>::quiet_NaN();
   d(20, 20) = -1.f;  // behind the camera: invalid
-  m = fiv::stereo::disparityToMesh(d, cam, {});
+  fiv::stereo::TriangulationParams no_erosion;
+  no_erosion.boundary_erosion = 0;
+  m = fiv::stereo::disparityToMesh(d, cam, no_erosion);
   EXPECT_EQ(m.numVertices(), 1198u);
   // Each of the two holes removes the 6 triangles touching it, the other diagonal adds back 2.
   EXPECT_EQ(m.numTriangles(), 2u * 39 * 29 - 2 * 4);
   const cv::Mat1f masked = fiv::stereo::maskDisparity(d, cv::Mat1b(30, 40, static_cast<uchar>(0)));
   EXPECT_EQ(cv::countNonZero(masked == masked), 0);
+}
+
+TEST(Triangulate, SilhouetteRingIsNotMeshedImageBorderIs) {
+  // A 20 x 12 foreground rectangle touching the image's left border, NaN elsewhere: with the
+  // default 1 px erosion the ring next to NaN pixels gets no vertex, the image border keeps its.
+  const auto cam = camera();
+  cv::Mat1f d(30, 40, std::numeric_limits<float>::quiet_NaN());
+  d(cv::Rect(0, 5, 20, 12)).setTo(15.f);
+  std::vector<cv::Point> pix;
+  cv::Mat1i vertex_of_pixel;
+  const fiv::Mesh m = fiv::stereo::disparityToMesh(d, cam, {}, &pix, &vertex_of_pixel);
+  EXPECT_EQ(m.numVertices(), 19u * 10u);  // columns 0..18, rows 6..15
+  for (const cv::Point& p : pix) {
+    EXPECT_GE(p.y, 6);
+    EXPECT_LE(p.y, 15);
+    EXPECT_LE(p.x, 18);
+  }
+  EXPECT_GE(vertex_of_pixel(10, 0), 0);   // on the image border: kept
+  EXPECT_LT(vertex_of_pixel(10, 19), 0);  // next to the NaN column 20: dropped
+  EXPECT_EQ(m.numTriangles(), 2u * 18u * 9u);
+  fiv::stereo::TriangulationParams off;
+  off.boundary_erosion = 0;
+  EXPECT_EQ(fiv::stereo::disparityToMesh(d, cam, off).numVertices(), 20u * 12u);
+  off.boundary_erosion = -1;
+  EXPECT_FALSE(off.validate().empty());
 }
 
 }  // namespace
