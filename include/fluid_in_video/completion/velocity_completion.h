@@ -5,7 +5,10 @@
 // of the deviation from g, the least-squares rigid motion of the component's measured
 // vertices, so that rigid fields cost nothing), with the measured
 // vertices as hard constraints (eliminated from the system). Solved per call with Eigen's
-// ConjugateGradient (diagonal or incomplete-Cholesky preconditioner), warm-started from the
+// ConjugateGradient, preconditioned by one V-cycle of our smoothed-aggregation algebraic
+// multigrid (rigid-motion near-null space, symmetric Gauss-Seidel; default: iterations nearly
+// flat in the mesh size) or, selectable, by Jacobi / incomplete Cholesky (iterations grow like
+// sqrt(n)), or solved directly (Eigen SimplicialLDLT, for comparison); warm-started from the
 // fallback velocities, else from the rigid fit. ROS-free.
 //
 // Why a regulariser: the rigidity cost alone has a null space beyond the rigid motions (a vertex
@@ -23,11 +26,26 @@
 namespace fiv {
 namespace completion {
 
+// How the linear system is solved (docs/completion.md, "Velocity completion", has the timings).
+enum class VelocitySolver {
+  kMultigridCg,  // CG + smoothed-aggregation AMG V-cycle (default; near-linear time)
+  kJacobiCg,     // CG + diagonal preconditioner (the first version; iterations ~ sqrt(n))
+  kIncompleteCholeskyCg,  // CG + Eigen IncompleteCholesky
+  kDirect,       // Eigen SimplicialLDLT (AMD ordering): no iterations; comparison line
+};
+
 struct VelocityCompletionParams {
   double laplacian_weight = 1e-2;   // dimensionless, relative to the unit-scale rigidity term
   double tolerance = 1e-6;          // relative residual |r|/|b| at which CG stops
   int max_iterations = 2000;        // CG iterations per component (per call: all components at once)
-  bool incomplete_cholesky = false; // preconditioner: IncompleteCholesky (true) or Jacobi (false, measured faster)
+  VelocitySolver solver = VelocitySolver::kMultigridCg;
+  bool incomplete_cholesky = false; // kept for old callers: true selects kIncompleteCholeskyCg
+  // Multigrid (kMultigridCg) only:
+  int amg_coarse_size = 600;        // unknowns (scalars) at which coarsening stops (direct solve there)
+  int amg_max_levels = 12;          // levels, finest included
+  double amg_strength = 0.08;       // strength-of-connection threshold (dimensionless, 0..1)
+  int amg_smoothing_sweeps = 1;     // Gauss-Seidel sweeps before (forward) and after (backward)
+  bool amg_rigid_rotations = true;  // near-null space: translations + rotations (else translations only)
   std::string validate() const;     // empty when usable
 };
 
@@ -36,8 +54,13 @@ struct VelocityCompletionResult {
   int components = 0;                       // connected components of the mesh
   int components_without_measurement = 0;   // those given the fallback (or zero)
   bool used_fallback = false;               // a fallback vector was given and used for them
-  int iterations = 0;                       // CG iterations
-  double residual = 0.0;                    // CG relative residual reached
+  int iterations = 0;                       // CG iterations (0 for kDirect)
+  double residual = 0.0;                    // relative residual |b - Hx| / |b| reached
+  int unknowns = 0;                         // scalar unknowns of the system (3 per free vertex)
+  int amg_levels = 0;                       // multigrid levels built (kMultigridCg)
+  double amg_operator_complexity = 0.0;     // sum of nnz over levels / nnz of the finest
+  double ms_setup = 0.0;                    // assembly + preconditioner / factorisation, ms
+  double ms_solve = 0.0;                    // iterations (or triangular solves), ms
   bool converged = true;
   std::string error;                        // empty on success; else why nothing was solved
 };

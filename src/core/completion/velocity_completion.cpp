@@ -1,22 +1,366 @@
 #include "fluid_in_video/completion/velocity_completion.h"
 
 #include <Eigen/IterativeLinearSolvers>
+#include <Eigen/SparseCholesky>
 #include <Eigen/SparseCore>
 
 #include <Eigen/Cholesky>
 #include <Eigen/Geometry>
 
 #include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <ctime>
+#include <cstdlib>
+#include <cmath>
+#include <memory>
 #include <sstream>
 
 namespace fiv {
 namespace completion {
+
+namespace {
+
+using RowMat = Eigen::SparseMatrix<double, Eigen::RowMajor>;
+using Clock = std::chrono::steady_clock;
+double msSince(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
+
+// C = A * B for row-major matrices, Gustavson's row-by-row product with a dense accumulator.
+// Ours because Eigen 3.4's sparse*sparse product (conservative_sparse_sparse_product plus two
+// storage-order conversions to sort the result) made the multigrid setup grow super-linearly:
+// measured 0.65 s at 20k and 6.4 s at 80k vertices, most of it in that product.
+RowMat multiply(const RowMat& A, const RowMat& B) {
+  const int n = static_cast<int>(A.rows()), m = static_cast<int>(B.cols());
+  std::vector<int> mark(m, -1);
+  RowMat C(n, m);
+  // Symbolic pass: exact row counts, so that the numeric pass writes in place.
+  std::vector<Eigen::Index> counts(n, 0);
+  Eigen::Index total = 0;
+  for (int i = 0; i < n; ++i) {
+    int c = 0;
+    for (RowMat::InnerIterator a(A, i); a; ++a)
+      for (RowMat::InnerIterator b(B, a.col()); b; ++b)
+        if (mark[b.col()] != i) { mark[b.col()] = i; ++c; }
+    counts[i] = c;
+    total += c;
+  }
+  C.resizeNonZeros(total);
+  int* outer = C.outerIndexPtr();
+  int* inner = C.innerIndexPtr();
+  double* val = C.valuePtr();
+  outer[0] = 0;
+  for (int i = 0; i < n; ++i) outer[i + 1] = outer[i] + static_cast<int>(counts[i]);
+  std::vector<double> acc(m, 0.0);
+  std::fill(mark.begin(), mark.end(), -1);
+  for (int i = 0; i < n; ++i) {
+    int* cols = inner + outer[i];
+    int c = 0;
+    for (RowMat::InnerIterator a(A, i); a; ++a) {
+      const double av = a.value();
+      for (RowMat::InnerIterator b(B, a.col()); b; ++b) {
+        const int j = static_cast<int>(b.col());
+        if (mark[j] != i) { mark[j] = i; cols[c++] = j; acc[j] = av * b.value(); }
+        else acc[j] += av * b.value();
+      }
+    }
+    std::sort(cols, cols + c);
+    for (int k = 0; k < c; ++k) val[outer[i] + k] = acc[cols[k]];
+  }
+  return C;
+}
+
+// Smoothed-aggregation algebraic multigrid (Vanek, Mandel & Brezina 1996) for the 3x3-block
+// rigidity system, written here because Debian ships no AMG library (no AMGCL, no hypre/ML in
+// a form we link) and Jacobi/IC-preconditioned CG needed iterations growing like sqrt(n)
+// (measured 0.39 / 1.19 / 11.9 s at 5k / 20k / 80k vertices; docs/completion.md has the table
+// with this preconditioner). Near-null space: the six rigid motions (three translations, three
+// rotations), which cost nothing under the rigidity term and almost nothing under the weak
+// Laplacian; per aggregate they are orthonormalised (modified Gram-Schmidt, dependent columns
+// dropped, so one-vertex aggregates keep 3 coarse unknowns) into the tentative prolongator,
+// which one damped-Jacobi step smooths. Coarse operators are Galerkin (P^T A P); the coarsest
+// level is factorised (SimplicialLDLT). One V-cycle with forward Gauss-Seidel before and
+// backward Gauss-Seidel after the coarse correction is a symmetric positive definite
+// preconditioner, so CG stays valid.
+class SmoothedAggregationAmg {
+ public:
+  struct Options {
+    bool rotations = true;  // rigid rotations in the near-null space (else translations only)
+    int coarse_size = 600;
+    int max_levels = 12;
+    double strength = 0.08;
+    int sweeps = 1;
+  };
+
+  // A: symmetric positive definite; node_offset: first unknown of each node (size nodes + 1);
+  // B: near-null space, one row per unknown.
+  bool setup(const RowMat& A, std::vector<int> node_offset, Eigen::MatrixXd B, const Options& opt) {
+    opt_ = opt;
+    levels_.clear();
+    levels_.emplace_back();
+    levels_.back().A = A;
+    for (;;) {
+      Level& L = levels_.back();
+      L.invd.resize(L.A.rows());
+      for (int i = 0; i < L.A.rows(); ++i) {
+        const double d = L.A.coeff(i, i);
+        L.invd[i] = d > 0 ? 1.0 / d : 0.0;
+      }
+      const int n = static_cast<int>(L.A.rows());
+      if (n <= opt_.coarse_size || static_cast<int>(levels_.size()) >= opt_.max_levels) break;
+      const bool dbg = std::getenv("FIV_AMG_DEBUG") != nullptr;
+      std::clock_t c0 = std::clock();
+      auto lap = [&](const char* what) { if (dbg) std::fprintf(stderr, "  %s %.0f ms cpu\n", what, 1e3 * (std::clock() - c0) / CLOCKS_PER_SEC); c0 = std::clock(); };
+      std::vector<int> agg;
+      const int naggs = aggregate(L.A, node_offset, &agg);
+      lap("aggregate");
+      std::vector<int> coarse_offset;
+      Eigen::MatrixXd Bc;
+      RowMat Ptent = tentative(node_offset, agg, naggs, B, &coarse_offset, &Bc);
+      lap("tentative");
+      if (Ptent.cols() == 0 || Ptent.cols() > 0.85 * n) break;  // no useful coarsening
+      // P = (I - omega D^-1 A) Ptent, omega = 4 / (3 rho(D^-1 A)).
+      const double omega = 4.0 / (3.0 * spectralRadius(L.A, L.invd));
+      RowMat AP = multiply(L.A, Ptent);
+      for (int i = 0; i < AP.outerSize(); ++i)
+        for (RowMat::InnerIterator it(AP, i); it; ++it) it.valueRef() *= omega * L.invd[i];
+      lap("rho + A*Ptent");
+      RowMat P = Ptent - AP;
+      RowMat R = P.transpose();
+      lap("P, R");
+      RowMat AP2 = multiply(L.A, P);
+      lap("A*P");
+      RowMat Ac = multiply(R, AP2);
+      lap("R*AP");
+      if (dbg) std::fprintf(stderr, "  nnz P %ld AP %ld\n", (long)P.nonZeros(), (long)AP2.nonZeros());
+      L.P = std::move(P);
+      L.R = std::move(R);
+      node_offset = std::move(coarse_offset);
+      B = std::move(Bc);
+      levels_.emplace_back();
+      levels_.back().A = std::move(Ac);
+    }
+    const Clock::time_point tc = Clock::now();
+    coarse_.compute(Eigen::SparseMatrix<double>(levels_.back().A));
+    if (std::getenv("FIV_AMG_DEBUG")) {
+      for (const Level& L : levels_) std::fprintf(stderr, "amg level: %ld rows %ld nnz\n", (long)L.A.rows(), (long)L.A.nonZeros());
+      std::fprintf(stderr, "amg coarse factorisation %.1f ms\n", msSince(tc));
+    }
+    return coarse_.info() == Eigen::Success;
+  }
+
+  int levels() const { return static_cast<int>(levels_.size()); }
+  double operatorComplexity() const {
+    double s = 0;
+    for (const Level& L : levels_) s += static_cast<double>(L.A.nonZeros());
+    return levels_.empty() ? 0.0 : s / static_cast<double>(levels_.front().A.nonZeros());
+  }
+
+  Eigen::VectorXd apply(const Eigen::VectorXd& b) const {
+    Eigen::VectorXd x;
+    vcycle(0, b, &x);
+    return x;
+  }
+
+ private:
+  struct Level {
+    RowMat A, P, R;  // P: this level <- next coarser; R = P^T
+    Eigen::VectorXd invd;
+  };
+
+  void vcycle(int l, const Eigen::VectorXd& b, Eigen::VectorXd* x) const {
+    const Level& L = levels_[l];
+    if (l + 1 == static_cast<int>(levels_.size())) { *x = coarse_.solve(b); return; }
+    x->setZero(b.size());
+    for (int s = 0; s < opt_.sweeps; ++s) gaussSeidel(L, b, x, true);
+    const Eigen::VectorXd r = b - L.A * (*x);
+    const Eigen::VectorXd bc = L.R * r;
+    Eigen::VectorXd xc;
+    vcycle(l + 1, bc, &xc);
+    *x += L.P * xc;
+    for (int s = 0; s < opt_.sweeps; ++s) gaussSeidel(L, b, x, false);
+  }
+
+  static void gaussSeidel(const Level& L, const Eigen::VectorXd& b, Eigen::VectorXd* x, bool forward) {
+    const int n = static_cast<int>(L.A.rows());
+    Eigen::VectorXd& v = *x;
+    for (int k = 0; k < n; ++k) {
+      const int i = forward ? k : n - 1 - k;
+      double s = b[i];
+      for (RowMat::InnerIterator it(L.A, i); it; ++it) s -= it.value() * v[it.col()];
+      v[i] += s * L.invd[i];
+    }
+  }
+
+  // Largest eigenvalue of D^-1 A by 12 power iterations (an upper estimate is what matters:
+  // the result is scaled by 1.05).
+  static double spectralRadius(const RowMat& A, const Eigen::VectorXd& invd) {
+    Eigen::VectorXd v(A.rows());
+    for (int i = 0; i < v.size(); ++i) v[i] = 1.0 + 0.37 * std::sin(1.7 * i);  // deterministic start
+    double rho = 1.0;
+    for (int it = 0; it < 12; ++it) {
+      const double nv = v.norm();
+      if (!(nv > 0)) break;
+      v /= nv;
+      Eigen::VectorXd w = invd.cwiseProduct(A * v);
+      rho = w.norm();
+      v = w;
+    }
+    return std::max(1.05 * rho, 1e-12);
+  }
+
+  // Standard three-pass aggregation on the node graph of strong connections:
+  // |A_ij|_F >= theta sqrt(|A_ii|_F |A_jj|_F) between node blocks.
+  int aggregate(const RowMat& A, const std::vector<int>& node_offset, std::vector<int>* agg_out) const {
+    const int nn = static_cast<int>(node_offset.size()) - 1;
+    std::vector<int> dof2node(A.rows());
+    for (int a = 0; a < nn; ++a)
+      for (int d = node_offset[a]; d < node_offset[a + 1]; ++d) dof2node[d] = a;
+    std::vector<double> acc(nn, 0.0), self(nn, 0.0);
+    std::vector<int> touched;
+    std::vector<int> nb_start(nn + 1, 0), nb;
+    std::vector<double> nb_w;
+    for (int a = 0; a < nn; ++a) {
+      touched.clear();
+      for (int d = node_offset[a]; d < node_offset[a + 1]; ++d)
+        for (RowMat::InnerIterator it(A, d); it; ++it) {
+          const int b = dof2node[it.col()];
+          if (acc[b] == 0.0) touched.push_back(b);
+          acc[b] += it.value() * it.value() + 1e-300;
+        }
+      for (int b : touched) {
+        if (b == a) self[a] = std::sqrt(acc[b]);
+        else { nb.push_back(b); nb_w.push_back(std::sqrt(acc[b])); }
+        acc[b] = 0.0;
+      }
+      nb_start[a + 1] = static_cast<int>(nb.size());
+    }
+    // Keep the strong ones.
+    std::vector<int> s_start(nn + 1, 0), s_nb;
+    std::vector<double> s_w;
+    for (int a = 0; a < nn; ++a) {
+      for (int k = nb_start[a]; k < nb_start[a + 1]; ++k) {
+        const int b = nb[k];
+        if (nb_w[k] >= opt_.strength * std::sqrt(self[a] * self[b])) { s_nb.push_back(b); s_w.push_back(nb_w[k]); }
+      }
+      s_start[a + 1] = static_cast<int>(s_nb.size());
+    }
+    std::vector<int>& agg = *agg_out;
+    agg.assign(nn, -1);
+    int naggs = 0;
+    for (int a = 0; a < nn; ++a) {  // 1: a node and its strong neighbours, all still free
+      if (agg[a] >= 0 || s_start[a + 1] == s_start[a]) continue;
+      bool free = true;
+      for (int k = s_start[a]; k < s_start[a + 1] && free; ++k) free = agg[s_nb[k]] < 0;
+      if (!free) continue;
+      agg[a] = naggs;
+      for (int k = s_start[a]; k < s_start[a + 1]; ++k) agg[s_nb[k]] = naggs;
+      ++naggs;
+    }
+    const std::vector<int> agg1 = agg;
+    for (int a = 0; a < nn; ++a) {  // 2: join the most strongly connected aggregate of pass 1
+      if (agg[a] >= 0) continue;
+      double best = -1;
+      for (int k = s_start[a]; k < s_start[a + 1]; ++k)
+        if (agg1[s_nb[k]] >= 0 && s_w[k] > best) { best = s_w[k]; agg[a] = agg1[s_nb[k]]; }
+    }
+    for (int a = 0; a < nn; ++a) {  // 3: what is left forms its own aggregates
+      if (agg[a] >= 0) continue;
+      agg[a] = naggs;
+      for (int k = s_start[a]; k < s_start[a + 1]; ++k) if (agg[s_nb[k]] < 0) agg[s_nb[k]] = naggs;
+      ++naggs;
+    }
+    return naggs;
+  }
+
+  static RowMat tentative(const std::vector<int>& node_offset, const std::vector<int>& agg, int naggs, const Eigen::MatrixXd& B,
+                          std::vector<int>* coarse_offset, Eigen::MatrixXd* Bc) {
+    const int nn = static_cast<int>(node_offset.size()) - 1;
+    const int k = static_cast<int>(B.cols());
+    std::vector<int> start(naggs + 1, 0), order(nn);
+    for (int a = 0; a < nn; ++a) ++start[agg[a] + 1];
+    for (int g = 0; g < naggs; ++g) start[g + 1] += start[g];
+    std::vector<int> fill(start.begin(), start.end() - 1);
+    for (int a = 0; a < nn; ++a) order[fill[agg[a]]++] = a;
+    std::vector<Eigen::Triplet<double>> trip;
+    trip.reserve(static_cast<std::size_t>(B.rows()) * k);
+    coarse_offset->assign(1, 0);
+    std::vector<Eigen::VectorXd> bc_rows;
+    std::vector<int> rows;
+    for (int g = 0; g < naggs; ++g) {
+      rows.clear();
+      for (int t = start[g]; t < start[g + 1]; ++t)
+        for (int d = node_offset[order[t]]; d < node_offset[order[t] + 1]; ++d) rows.push_back(d);
+      const int nr = static_cast<int>(rows.size());
+      Eigen::MatrixXd Q(nr, k);
+      Eigen::MatrixXd Rm = Eigen::MatrixXd::Zero(k, k);
+      int kept = 0;
+      for (int c = 0; c < k; ++c) {
+        Eigen::VectorXd v(nr);
+        for (int r = 0; r < nr; ++r) v[r] = B(rows[r], c);
+        const double n0 = v.norm();
+        for (int pass = 0; pass < 2; ++pass)
+          for (int j = 0; j < kept; ++j) {
+            const double h = Q.col(j).dot(v);
+            Rm(j, c) += h;
+            v -= h * Q.col(j);
+          }
+        const double nv = v.norm();
+        if (kept < nr && nv > 1e-8 * n0 && nv > 0) {
+          Q.col(kept) = v / nv;
+          Rm(kept, c) = nv;
+          ++kept;
+        }
+      }
+      const int c0 = coarse_offset->back();
+      for (int j = 0; j < kept; ++j) {
+        for (int r = 0; r < nr; ++r) if (Q(r, j) != 0.0) trip.emplace_back(rows[r], c0 + j, Q(r, j));
+        bc_rows.push_back(Rm.row(j).transpose());
+      }
+      coarse_offset->push_back(c0 + kept);
+    }
+    const int nc = coarse_offset->back();
+    RowMat P(B.rows(), nc);
+    P.setFromTriplets(trip.begin(), trip.end());
+    Bc->resize(nc, k);
+    for (int j = 0; j < nc; ++j) Bc->row(j) = bc_rows[j].transpose();
+    return P;
+  }
+
+  Options opt_;
+  std::vector<Level> levels_;
+  Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> coarse_;
+};
+
+// Eigen ConjugateGradient preconditioner that applies one V-cycle of an attached hierarchy
+// (built before the solve, outside Eigen's compute()).
+class AmgPreconditioner {
+ public:
+  using Scalar = double;
+  using StorageIndex = int;
+  AmgPreconditioner() = default;
+  template <typename M> explicit AmgPreconditioner(const M&) {}
+  template <typename M> AmgPreconditioner& analyzePattern(const M&) { return *this; }
+  template <typename M> AmgPreconditioner& factorize(const M&) { return *this; }
+  template <typename M> AmgPreconditioner& compute(const M&) { return *this; }
+  void attach(const SmoothedAggregationAmg* amg) { amg_ = amg; }
+  template <typename Rhs> Eigen::VectorXd solve(const Eigen::MatrixBase<Rhs>& b) const { return amg_->apply(b); }
+  Eigen::ComputationInfo info() const { return amg_ ? Eigen::Success : Eigen::InvalidInput; }
+
+ private:
+  const SmoothedAggregationAmg* amg_ = nullptr;
+};
+
+}  // namespace
 
 std::string VelocityCompletionParams::validate() const {
   std::ostringstream err;
   if (!(laplacian_weight >= 0.0)) err << "laplacian_weight must be >= 0 (got " << laplacian_weight << ")";
   else if (!(tolerance > 0.0 && tolerance < 1.0)) err << "tolerance must be in (0, 1) (got " << tolerance << ")";
   else if (max_iterations < 1) err << "max_iterations must be >= 1 (got " << max_iterations << ")";
+  else if (amg_coarse_size < 1) err << "amg_coarse_size must be >= 1 (got " << amg_coarse_size << ")";
+  else if (amg_max_levels < 1) err << "amg_max_levels must be >= 1 (got " << amg_max_levels << ")";
+  else if (!(amg_strength >= 0.0 && amg_strength < 1.0)) err << "amg_strength must be in [0, 1) (got " << amg_strength << ")";
+  else if (amg_smoothing_sweeps < 1) err << "amg_smoothing_sweeps must be >= 1 (got " << amg_smoothing_sweeps << ")";
   return err.str();
 }
 
@@ -99,6 +443,7 @@ VelocityCompletionResult completeVelocities(const Mesh& mesh, const std::vector<
     return motion[c].head<3>().cross(r) + motion[c].tail<3>();
   };
 
+  const Clock::time_point t_setup = Clock::now();
   const double lambda = params.laplacian_weight;
   std::vector<Eigen::Triplet<double>> trip;
   const std::vector<std::array<int, 2>> edges = uniqueEdges(mesh);
@@ -132,8 +477,10 @@ VelocityCompletionResult completeVelocities(const Mesh& mesh, const std::vector<
   // diagonal so that the system stays positive definite.
   for (int u = 0; u < m; ++u) if (!has_edge[u]) addBlock(u, u, Eigen::Matrix3d::Identity());
 
-  Eigen::SparseMatrix<double> H(3 * m, 3 * m);
+  RowMat H(3 * m, 3 * m);
   H.setFromTriplets(trip.begin(), trip.end());
+  std::vector<Eigen::Triplet<double>>().swap(trip);
+  res.unknowns = 3 * m;
   // Start from the fallback (previous frame) when given, else from the rigid fit, which is the
   // answer for rigid motion and close to it for most others.
   Eigen::VectorXd x0 = Eigen::VectorXd::Zero(3 * m);
@@ -141,31 +488,90 @@ VelocityCompletionResult completeVelocities(const Mesh& mesh, const std::vector<
     if (unknown[i] < 0) continue;
     x0.segment<3>(3 * unknown[i]) = fallback.empty() ? rigid(static_cast<int>(i)) : fallback[i].cast<double>();
   }
+  const VelocitySolver solver = params.incomplete_cholesky ? VelocitySolver::kIncompleteCholeskyCg : params.solver;
   Eigen::VectorXd x;
-  if (params.incomplete_cholesky) {
-    Eigen::ConjugateGradient<Eigen::SparseMatrix<double>, Eigen::Lower | Eigen::Upper,
-                             Eigen::IncompleteCholesky<double>> cg;
+  auto runCg = [&](auto& cg) {
     cg.setTolerance(params.tolerance);
     cg.setMaxIterations(params.max_iterations);
+    const Clock::time_point t_solve = Clock::now();
+    x = cg.solveWithGuess(rhs, x0);
+    res.ms_solve = msSince(t_solve);
+    res.iterations = static_cast<int>(cg.iterations());
+    res.converged = cg.info() == Eigen::Success;
+  };
+  if (solver == VelocitySolver::kMultigridCg) {
+    // Near-null space: rigid motions about the centroid of the free vertices.
+    Eigen::Vector3d c = Eigen::Vector3d::Zero();
+    for (std::size_t i = 0; i < n; ++i) if (unknown[i] >= 0) c += mesh.positions[i].cast<double>();
+    c /= m;
+    Eigen::MatrixXd B = Eigen::MatrixXd::Zero(3 * m, 6);
+    std::vector<int> node_offset(m + 1);
+    for (int u = 0; u <= m; ++u) node_offset[u] = 3 * u;
+    for (std::size_t i = 0; i < n; ++i) {
+      const int u = unknown[i];
+      if (u < 0) continue;
+      const Eigen::Vector3d r = mesh.positions[i].cast<double>() - c;
+      B.block<3, 3>(3 * u, 0).setIdentity();
+      B.block<3, 3>(3 * u, 3) << 0, r.z(), -r.y(),  // columns: w x r for w = e_x, e_y, e_z
+                                 -r.z(), 0, r.x(),
+                                 r.y(), -r.x(), 0;
+    }
+    if (!params.amg_rigid_rotations) B = Eigen::MatrixXd(B.leftCols<3>());
+    SmoothedAggregationAmg amg;
+    SmoothedAggregationAmg::Options o;
+    o.coarse_size = params.amg_coarse_size;
+    o.max_levels = params.amg_max_levels;
+    o.strength = params.amg_strength;
+    o.sweeps = params.amg_smoothing_sweeps;
+    if (!amg.setup(H, std::move(node_offset), std::move(B), o)) {
+      res.error = "multigrid coarsest-level factorisation failed";
+      res.converged = false;
+      return res;
+    }
+    res.amg_levels = amg.levels();
+    res.amg_operator_complexity = amg.operatorComplexity();
+    Eigen::ConjugateGradient<RowMat, Eigen::Lower | Eigen::Upper, AmgPreconditioner> cg;
     cg.compute(H);
+    cg.preconditioner().attach(&amg);
+    res.ms_setup = msSince(t_setup);
+    runCg(cg);
+  } else if (solver == VelocitySolver::kIncompleteCholeskyCg) {
+    const Eigen::SparseMatrix<double> Hc(H);
+    Eigen::ConjugateGradient<Eigen::SparseMatrix<double>, Eigen::Lower | Eigen::Upper,
+                             Eigen::IncompleteCholesky<double>> cg;
+    cg.compute(Hc);
     if (cg.info() != Eigen::Success) {
       res.error = "incomplete Cholesky factorisation failed";
       res.converged = false;
       return res;
     }
-    x = cg.solveWithGuess(rhs, x0);
-    res.iterations = static_cast<int>(cg.iterations());
-    res.residual = cg.error();
-    res.converged = cg.info() == Eigen::Success;
-  } else {
-    Eigen::ConjugateGradient<Eigen::SparseMatrix<double>, Eigen::Lower | Eigen::Upper> cg;
-    cg.setTolerance(params.tolerance);
-    cg.setMaxIterations(params.max_iterations);
+    res.ms_setup = msSince(t_setup);
+    runCg(cg);
+  } else if (solver == VelocitySolver::kJacobiCg) {
+    Eigen::ConjugateGradient<RowMat, Eigen::Lower | Eigen::Upper> cg;
     cg.compute(H);
-    x = cg.solveWithGuess(rhs, x0);
-    res.iterations = static_cast<int>(cg.iterations());
-    res.residual = cg.error();
-    res.converged = cg.info() == Eigen::Success;
+    res.ms_setup = msSince(t_setup);
+    runCg(cg);
+  } else {
+    Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> ldlt(H);  // lower triangle, AMD ordering
+    if (ldlt.info() != Eigen::Success) {
+      res.error = "sparse LDLT factorisation failed";
+      res.converged = false;
+      return res;
+    }
+    res.ms_setup = msSince(t_setup);
+    const Clock::time_point t_solve = Clock::now();
+    x = ldlt.solve(rhs);
+    res.ms_solve = msSince(t_solve);
+    res.iterations = 0;
+    res.converged = ldlt.info() == Eigen::Success;
+  }
+  const double bn = rhs.norm();
+  res.residual = bn > 0 ? (rhs - H * x).norm() / bn : 0.0;
+  if (!x.allFinite()) {
+    res.error = "solver produced non-finite velocities";
+    res.converged = false;
+    return res;
   }
   for (std::size_t i = 0; i < n; ++i) {
     if (unknown[i] >= 0) res.velocities[i] = x.segment<3>(3 * unknown[i]).cast<float>();

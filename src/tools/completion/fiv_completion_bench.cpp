@@ -15,6 +15,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <ctime>
 #include <string>
 
 #ifdef FIV_HAVE_CGAL
@@ -58,8 +59,27 @@ int main(int argc, char** argv) {
   int res = 72;
   for (int i = 2; i < argc; ++i) if (std::string(argv[i]).rfind("res=", 0) == 0) res = std::atoi(argv[i] + 4);
   if (mode == "velocity") {
-    for (int stacks : {50, 100, 200}) {
+    // fiv_completion_bench velocity [max=V] [old320k=0|1] [only=NAME]: every solver on the same meshes, in one
+    // run (ratios are what count on a loaded machine). Cold = CG from zero, warm = from the rigid
+    // fit (what completeVelocities does without a fallback). The old Jacobi/IC solves from zero
+    // are skipped above 80k vertices unless old320k=1 (about 2 minutes there).
+    int max_vertices = 330000;
+    bool old_big = false;
+    std::string only;  // only=NAME: run only the variants whose name starts with NAME
+    for (int i = 2; i < argc; ++i) {
+      const std::string a = argv[i];
+      if (a.rfind("only=", 0) == 0) only = a.substr(5);
+      if (a.rfind("max=", 0) == 0) max_vertices = std::atoi(a.c_str() + 4);
+      if (a.rfind("old320k=", 0) == 0) old_big = std::atoi(a.c_str() + 8) != 0;
+    }
+    struct Variant { const char* name; VelocitySolver solver; bool cold; };
+    const Variant variants[] = {
+        {"Jacobi/0", VelocitySolver::kJacobiCg, true},          {"IC/0", VelocitySolver::kIncompleteCholeskyCg, true},
+        {"Jacobi/fit", VelocitySolver::kJacobiCg, false},       {"AMG/0", VelocitySolver::kMultigridCg, true},
+        {"AMG/fit", VelocitySolver::kMultigridCg, false},       {"AMGt/0", VelocitySolver::kMultigridCg, true},       {"LDLT", VelocitySolver::kDirect, false}};
+    for (int stacks : {50, 100, 200, 400}) {
       const Mesh m = makeEllipsoid(kCentre, kRadii, stacks, 2 * stacks);
+      if (static_cast<int>(m.numVertices()) > max_vertices) break;
       const Eigen::Vector3f w(0.4f, -1.1f, 0.7f), t(0.3f, 0.1f, -0.2f);
       std::vector<Eigen::Vector3f> truth(m.numVertices());
       std::vector<std::uint8_t> measured(m.numVertices());
@@ -68,23 +88,28 @@ int main(int argc, char** argv) {
         measured[i] = m.positions[i].z() < kCentre.z();
       }
       const std::vector<Eigen::Vector3f> zero(m.numVertices(), Eigen::Vector3f::Zero());
-      for (int variant = 0; variant < 3; ++variant) {
-        // 0: Jacobi from zero, 1: incomplete Cholesky from zero, 2: Jacobi from the rigid fit (default use)
-        const bool ic = variant == 1;
+      for (const Variant& v : variants) {
+        const bool old = v.solver == VelocitySolver::kJacobiCg || v.solver == VelocitySolver::kIncompleteCholeskyCg;
+        if (old && v.cold && m.numVertices() > 100000 && !old_big) continue;
+        if (!only.empty() && std::string(v.name).rfind(only, 0) != 0) continue;
         VelocityCompletionParams p;
-        p.incomplete_cholesky = ic;
+        p.solver = v.solver;
+        p.amg_rigid_rotations = std::string(v.name).rfind("AMGt", 0) != 0;  // AMGt: translations-only near-null space
         p.max_iterations = 20000;
         const Clock::time_point t0 = Clock::now();
-        const VelocityCompletionResult r = completeVelocities(m, measured, truth, variant == 2 ? std::vector<Eigen::Vector3f>() : zero, p);
-        const double elapsed = ms(t0);
+        const std::clock_t c0 = std::clock();
+        const VelocityCompletionResult r = completeVelocities(m, measured, truth, v.cold ? zero : std::vector<Eigen::Vector3f>(), p);
+        const double elapsed = ms(t0), cpu = 1e3 * static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC;
         double err = 0, peak = 0;
         for (std::size_t i = 0; i < truth.size(); ++i) {
           err = std::max(err, static_cast<double>((r.velocities[i] - truth[i]).norm()));
           peak = std::max(peak, static_cast<double>(truth[i].norm()));
         }
-        std::printf("velocity %6zu vertices (%zu unknown)  %-10s %8.0f ms  %5d iterations  residual %.1e  max error %.1e of peak\n",
-                    m.numVertices(), static_cast<std::size_t>(std::count(measured.begin(), measured.end(), 0)),
-                    variant == 0 ? "Jacobi/0" : (variant == 1 ? "IC/0" : "Jacobi/fit"), elapsed, r.iterations, r.residual, err / peak);
+        std::printf("velocity %6zu vertices (%6d unknowns)  %-10s %8.0f ms wall, %8.0f ms cpu (setup %6.0f, solve %6.0f wall)  %5d iterations  residual %.1e  "
+                    "levels %d (complexity %.2f)  max error %.1e of peak%s\n",
+                    m.numVertices(), r.unknowns, v.name, elapsed, cpu, r.ms_setup, r.ms_solve, r.iterations, r.residual, r.amg_levels,
+                    r.amg_operator_complexity, err / peak, r.error.empty() ? "" : ("  error: " + r.error).c_str());
+        std::fflush(stdout);
       }
     }
     return 0;

@@ -59,7 +59,7 @@ TEST(VelocityCompletion, RigidMotionFromHalfTheVertices) {
   const VelocityCompletionResult r = completeVelocities(m, measured, truth, zero);
   ASSERT_TRUE(r.error.empty()) << r.error;
   EXPECT_TRUE(r.converged);
-  EXPECT_GT(r.iterations, 10);
+  EXPECT_GT(r.iterations, 3);  // from zero: CG (multigrid-preconditioned by default) did the work
   EXPECT_LT(maxRelativeError(completeVelocities(m, measured, truth, {}).velocities, truth), 1e-4);
   EXPECT_EQ(r.components, 1);
   EXPECT_EQ(r.components_without_measurement, 0);
@@ -86,6 +86,67 @@ TEST(VelocityCompletion, IncompleteCholeskyPreconditionerAgrees) {
   ASSERT_TRUE(r.error.empty()) << r.error;
   EXPECT_TRUE(r.converged);
   EXPECT_LT(maxRelativeError(r.velocities, truth), 1e-4);
+}
+
+// Every solver (multigrid CG, Jacobi CG, IC CG, direct LDLT) reaches the same answer on a
+// non-rigid field (the hinge of HingedPartsKeepTheirOwnMotions, measured on one side).
+TEST(VelocityCompletion, AllSolversAgree) {
+  const Eigen::Vector3f c(0, 0, 2);
+  const Mesh m = fiv::makeEllipsoid(c, Eigen::Vector3f(0.5f, 0.1f, 0.1f), 20, 48);
+  std::vector<Eigen::Vector3f> truth(m.numVertices());
+  std::vector<std::uint8_t> measured(m.numVertices(), 0);
+  for (std::size_t i = 0; i < truth.size(); ++i) {
+    const Eigen::Vector3f r = m.positions[i] - c;
+    truth[i] = r.x() < 0 ? Eigen::Vector3f(0.2f, 0, 0) : Eigen::Vector3f(Eigen::Vector3f(0.2f, 0, 0) + Eigen::Vector3f(0, 1.5f, 0).cross(r));
+    measured[i] = r.z() < 0;
+  }
+  const std::vector<Eigen::Vector3f> zero(m.numVertices(), Eigen::Vector3f::Zero());
+  VelocityCompletionParams p;
+  p.tolerance = 1e-10;
+  p.solver = fiv::completion::VelocitySolver::kDirect;
+  const VelocityCompletionResult ref = completeVelocities(m, measured, truth, zero, p);
+  ASSERT_TRUE(ref.error.empty()) << ref.error;
+  EXPECT_LT(ref.residual, 1e-10);
+  for (const auto s : {fiv::completion::VelocitySolver::kMultigridCg, fiv::completion::VelocitySolver::kJacobiCg,
+                       fiv::completion::VelocitySolver::kIncompleteCholeskyCg}) {
+    p.solver = s;
+    const VelocityCompletionResult r = completeVelocities(m, measured, truth, zero, p);
+    ASSERT_TRUE(r.error.empty()) << r.error;
+    EXPECT_TRUE(r.converged);
+    EXPECT_LT(r.residual, 1e-9);
+    EXPECT_LT(maxRelativeError(r.velocities, ref.velocities), 1e-6) << "solver " << static_cast<int>(s);
+  }
+}
+
+// The multigrid preconditioner keeps CG iterations nearly flat as the mesh is refined 16x
+// (Jacobi's grow like sqrt(n)): measured 18 / 24 / 27 at 1.1k / 4.5k / 18k vertices against
+// Jacobi's 254 / 492 / 967 (docs/completion.md has the full table and timings).
+TEST(VelocityCompletion, MultigridIterationsNearlyFlat) {
+  std::vector<int> amg_its, jacobi_its;
+  for (int stacks : {24, 48, 96}) {
+    const Eigen::Vector3f centre(0.05f, -0.02f, 1.5f);
+    const Mesh m = fiv::makeEllipsoid(centre, Eigen::Vector3f(0.25f, 0.18f, 0.2f), stacks, 2 * stacks);
+    const std::vector<Eigen::Vector3f> truth = rigidField(m, Eigen::Vector3f(0.4f, -1.1f, 0.7f), Eigen::Vector3f(0.3f, 0.1f, -0.2f));
+    std::vector<std::uint8_t> measured(m.numVertices());
+    for (std::size_t i = 0; i < measured.size(); ++i) measured[i] = m.positions[i].z() < centre.z();
+    const std::vector<Eigen::Vector3f> zero(m.numVertices(), Eigen::Vector3f::Zero());
+    VelocityCompletionParams p;
+    p.max_iterations = 20000;
+    const VelocityCompletionResult a = completeVelocities(m, measured, truth, zero, p);
+    p.solver = fiv::completion::VelocitySolver::kJacobiCg;
+    const VelocityCompletionResult j = completeVelocities(m, measured, truth, zero, p);
+    ASSERT_TRUE(a.error.empty() && j.error.empty()) << a.error << j.error;
+    EXPECT_TRUE(a.converged);
+    EXPECT_GE(a.amg_levels, 2);
+    EXPECT_LT(maxRelativeError(a.velocities, truth), 1e-4);
+    std::printf("%zu vertices: multigrid %d iterations (%d levels, complexity %.2f), Jacobi %d\n", m.numVertices(), a.iterations,
+                a.amg_levels, a.amg_operator_complexity, j.iterations);
+    amg_its.push_back(a.iterations);
+    jacobi_its.push_back(j.iterations);
+  }
+  EXPECT_LE(amg_its.back(), 1.5 * amg_its.front() + 2);  // nearly flat over a 16x refinement
+  EXPECT_LT(amg_its.back(), 40);
+  EXPECT_GT(jacobi_its.back(), 2.5 * jacobi_its.front());  // the baseline does grow (~sqrt(16) = 4)
 }
 
 // Two separate objects, each with its own rigid motion, and a third one nobody measured:
