@@ -22,6 +22,7 @@ max_substeps: 40              # per input frame; the last takes the rest of the 
 min_substep: 0.0001           # s
 pressure_tolerance: 1.0e-7    # relative residual of the pressure PCG
 pressure_max_iterations: 2000
+pressure_solver: mgpcg         # mgpcg (multigrid-preconditioned CG, McAdams et al. 2010) | icpcg (incomplete Cholesky, baseline)
 flip_ratio: 0.95              # FLIP/PIC blend (1 = FLIP)
 viscosity: 0.0                # m^2/s kinematic; > 0: implicit viscosity solve
 particles_per_axis: 2         # 2^3 particles per cell when seeding volumes

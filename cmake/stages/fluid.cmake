@@ -5,7 +5,7 @@ list(APPEND CMAKE_MODULE_PATH /usr/lib/x86_64-linux-gnu/cmake/OpenVDB)
 find_package(OpenVDB REQUIRED)
 
 fiv_add_core_library(fluid
-  SOURCES src/core/fluid/fluid_params.cpp src/core/fluid/pressure.cpp src/core/fluid/fluid_solver.cpp
+  SOURCES src/core/fluid/fluid_params.cpp src/core/fluid/pressure.cpp src/core/fluid/multigrid.cpp src/core/fluid/fluid_solver.cpp
           src/core/fluid/surface_shell.cpp src/core/fluid/vdb_bridge.cpp
   LIBS OpenVDB::openvdb TBB::tbb Eigen3::Eigen)
 

@@ -222,6 +222,14 @@ class FluidNodelet : public nodelet::Nodelet {
     pnh.param("min_substep", params_.min_substep, params_.min_substep);
     pnh.param("pressure_tolerance", params_.pressure_tolerance, params_.pressure_tolerance);
     pnh.param("pressure_max_iterations", params_.pressure_max_iterations, params_.pressure_max_iterations);
+    std::string solver;
+    pnh.param<std::string>("pressure_solver", solver, "mgpcg");
+    if (solver == "mgpcg") params_.pressure_solver = fiv::fluid::PressureSolver::kMultigrid;
+    else if (solver == "icpcg") params_.pressure_solver = fiv::fluid::PressureSolver::kIncompleteCholesky;
+    else {
+      *err = "pressure_solver '" + solver + "' (mgpcg, icpcg)";
+      return false;
+    }
     pnh.param("flip_ratio", params_.flip_ratio, params_.flip_ratio);
     pnh.param("viscosity", params_.viscosity, params_.viscosity);
     pnh.param("particles_per_axis", params_.particles_per_axis, params_.particles_per_axis);

@@ -11,6 +11,9 @@ namespace fiv {
 namespace fluid {
 
 enum class FluidKind { kLiquid, kSmoke };
+// Pressure solver: multigrid-preconditioned CG (McAdams et al. 2010, the default; iterations
+// nearly flat in the grid size) or Eigen's incomplete-Cholesky CG (the baseline).
+enum class PressureSolver { kMultigrid, kIncompleteCholesky };
 
 struct FluidParams {
   FluidKind kind = FluidKind::kLiquid;
@@ -25,6 +28,7 @@ struct FluidParams {
   double min_substep = 1e-4;                    // s
   double pressure_tolerance = 1e-7;             // relative residual of the pressure CG (|r|_2/|b|_2)
   int pressure_max_iterations = 2000;
+  PressureSolver pressure_solver = PressureSolver::kMultigrid;  // "mgpcg" | "icpcg"
   // Liquid
   double flip_ratio = 0.95;                     // 1 = pure FLIP, 0 = PIC
   double viscosity = 0.0;                       // m^2/s kinematic; > 0: implicit (backward Euler) solve

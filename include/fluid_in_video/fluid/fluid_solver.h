@@ -24,6 +24,9 @@ struct StepReport {
   double dt_min = 0.0, dt_max = 0.0;     // s
   int pressure_iterations_max = 0;       // over the sub-steps
   double pressure_ms = 0.0;              // total
+  double pressure_cg_ms = 0.0;           // of which in the iterations of the velocity projection (build of the preconditioner excluded)
+  int pressure_unknowns = 0;             // of the last velocity projection
+  int pressure_levels = 0;               // multigrid levels (0: IC-PCG)
   double max_relative_divergence = 0.0;  // max|div u| dx / max|u| after the last projection
   double max_fluid_speed = 0.0;          // m/s
   double max_solid_speed = 0.0;          // m/s (near the solid surface)

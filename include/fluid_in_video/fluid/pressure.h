@@ -1,9 +1,11 @@
 // Pressure projection with moving solids by the variational fractional-face-area method of
 // Batty, Bertails and Bridson, "A Fast Variational Framework for Accurate Solid-Fluid Coupling"
 // (SIGGRAPH 2007), with a ghost-fluid free surface (Gibou et al. 2002) for liquids. Solved by
-// Eigen's conjugate gradients with an incomplete-Cholesky preconditioner. Only std and Eigen here.
+// multigrid-preconditioned CG (multigrid.h, McAdams et al. 2010) or, as the baseline, Eigen's
+// conjugate gradients with an incomplete-Cholesky preconditioner. Only std and Eigen here.
 #pragma once
 
+#include "fluid_in_video/fluid/fluid_params.h"
 #include "fluid_in_video/fluid/mac_grid.h"
 
 namespace fiv {
@@ -25,6 +27,7 @@ float fractionInside(float phi_bl, float phi_br, float phi_tr, float phi_tl);
 struct PressureParams {
   double tolerance = 1e-7;   // relative residual |r|_2 / |b|_2
   int max_iterations = 2000;
+  PressureSolver solver = PressureSolver::kMultigrid;
 };
 
 struct PressureStats {
@@ -33,9 +36,13 @@ struct PressureStats {
   double relative_residual = 0.0;
   double max_divergence_before = 0.0;  // max over fluid cells of |div(w u + (1-w) u_solid)| * dx, m/s
   double max_divergence_after = 0.0;
-  double solve_ms = 0.0;
+  double solve_ms = 0.0;      // whole call (assembly, preconditioner, iterations, velocity update)
+  double iterate_ms = 0.0;    // the CG iterations alone
+  double precond_ms = 0.0;    // building the preconditioner (IC factor or multigrid levels)
   bool converged = false;
-  bool fallback = false;  // the incomplete-Cholesky factor broke down; Jacobi-PCG was used
+  bool multigrid = false;  // solved by MGPCG (else IC-PCG or its fallback)
+  int levels = 0;          // multigrid levels
+  bool fallback = false;  // MGPCG failed (IC-PCG used) or the incomplete-Cholesky factor broke down (Jacobi-PCG used)
 };
 
 // Makes (u, v, w) discretely divergence-free in the fluid cells, with the solid's velocity on

@@ -325,6 +325,9 @@ StepReport FluidSolver::advanceTo(double t) {
     total.dt_max = std::max(total.dt_max, dt);
     total.pressure_iterations_max = std::max(total.pressure_iterations_max, r.pressure_iterations_max);
     total.pressure_ms += r.pressure_ms;
+    total.pressure_cg_ms += r.pressure_cg_ms;
+    total.pressure_unknowns = r.pressure_unknowns;
+    total.pressure_levels = r.pressure_levels;
     total.max_relative_divergence = r.max_relative_divergence;
     total.max_fluid_speed = r.max_fluid_speed;
     total.max_solid_speed = std::max(total.max_solid_speed, r.max_solid_speed);
@@ -357,9 +360,13 @@ void FluidSolver::project(double dt, const Array3f* phi, StepReport* rep, Array3
   PressureParams pp;
   pp.tolerance = params_.pressure_tolerance;
   pp.max_iterations = params_.pressure_max_iterations;
+  pp.solver = params_.pressure_solver;
   const PressureStats st = projectPressure(grid_, weights_, solid_, phi, params_.open_top, pp, &u_, &v_, &w_, vu, vv, vw);
   rep->pressure_iterations_max = std::max(rep->pressure_iterations_max, st.iterations);
   rep->pressure_ms += st.solve_ms;
+  rep->pressure_cg_ms += st.iterate_ms;
+  rep->pressure_unknowns = st.unknowns;
+  rep->pressure_levels = st.levels;
   rep->converged = rep->converged && (st.converged || st.unknowns == 0);
   double umax = 0;
   for (const Array3f* a : {&u_, &v_, &w_})
@@ -457,6 +464,7 @@ void FluidSolver::correctDensity(StepReport* rep) {
   PressureParams pp;
   pp.tolerance = 1e-4;  // a position correction: no need for the pressure's precision
   pp.max_iterations = params_.pressure_max_iterations;
+  pp.solver = params_.pressure_solver;
   const PressureStats st = projectPressure(grid_, weights_, still, &phi_p, params_.open_top, pp, &du, &dv, &dw, nullptr,
                                            nullptr, nullptr, nullptr, &target);
   rep->pressure_ms += st.solve_ms;

@@ -1,9 +1,13 @@
 #include "fluid_in_video/fluid/pressure.h"
 
+#include "fluid_in_video/fluid/multigrid.h"
+
 #include <Eigen/IterativeLinearSolvers>
 #include <Eigen/SparseCore>
 
 #include <chrono>
+#include <cstdio>
+#include <cstdlib>
 #include <cmath>
 #include <vector>
 
@@ -188,7 +192,6 @@ PressureStats projectPressure(const GridSpec& grid, const FaceWeights& fw, const
           }
         trip.emplace_back(r, r, diag);
       }
-  (void)open_top;
   (void)has_dirichlet;
   Eigen::VectorXd q = Eigen::VectorXd::Zero(n);
   if (n > 0) {
@@ -235,19 +238,57 @@ PressureStats projectPressure(const GridSpec& grid, const FaceWeights& fw, const
       }
       ++ncomp;
     }
+    bool done = false;
+    if (params.solver == PressureSolver::kMultigrid && nx >= 2 && ny >= 2 && nz >= 2) {
+      // MGPCG: cell labels (fluid / air = Dirichlet / solid) and the Batty face fractions
+      // are what the coarse levels are built from.
+      std::vector<int> cell_of(n);
+      std::vector<unsigned char> label(std::size_t(nx) * ny * nz, kMgSolid);
+      for (int k = 0; k < nz; ++k)
+        for (int j = 0; j < ny; ++j)
+          for (int i = 0; i < nx; ++i) {
+            const std::size_t cq = id.idx(i, j, k);
+            if (id(i, j, k) >= 0) {
+              cell_of[id(i, j, k)] = int(cq);
+              label[cq] = kMgFluid;
+            } else if (liquid_phi && (*liquid_phi)(i, j, k) >= 0.f) {
+              label[cq] = kMgAir;
+            }
+          }
+      const auto tb = std::chrono::steady_clock::now();
+      MultigridPreconditioner mg;
+      mg.build(grid.n, cell_of, label, fw.u.a, fw.v.a, fw.w.a, open_top, A);
+      const auto ti = std::chrono::steady_clock::now();
+      const MgpcgResult mr = solveMgpcg(A, b, mg, params.tolerance, params.max_iterations, &q);
+      st.precond_ms = std::chrono::duration<double, std::milli>(ti - tb).count();
+      st.iterate_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - ti).count();
+      st.multigrid = true;
+      st.levels = mg.levels();
+      st.iterations = mr.iterations;
+      st.relative_residual = mr.relative_residual;
+      st.converged = mr.converged;
+      done = mr.converged && q.allFinite();
+      if (!done) st.fallback = true;  // IC-PCG below
+    }
     Eigen::ConjugateGradient<Eigen::SparseMatrix<double>, Eigen::Lower | Eigen::Upper,
                              Eigen::IncompleteCholesky<double, Eigen::Lower, Eigen::NaturalOrdering<int>>>
         cg;
-    cg.setTolerance(params.tolerance);
-    cg.setMaxIterations(params.max_iterations);
-    cg.compute(A);
-    if (cg.info() == Eigen::Success) {
-      q = cg.solve(b);
-      st.iterations = int(cg.iterations());
-      st.relative_residual = cg.error();
-      st.converged = cg.info() == Eigen::Success;
+    if (!done) {
+      cg.setTolerance(params.tolerance);
+      cg.setMaxIterations(params.max_iterations);
+      const auto tb = std::chrono::steady_clock::now();
+      cg.compute(A);
+      const auto ti = std::chrono::steady_clock::now();
+      st.precond_ms = std::chrono::duration<double, std::milli>(ti - tb).count();
+      if (cg.info() == Eigen::Success) {
+        q = cg.solve(b);
+        st.iterate_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - ti).count();
+        st.iterations = int(cg.iterations());
+        st.relative_residual = cg.error();
+        st.converged = cg.info() == Eigen::Success;
+      }
     }
-    if (cg.info() != Eigen::Success || !q.allFinite()) {
+    if (!done && (cg.info() != Eigen::Success || !q.allFinite())) {
       // Incomplete-Cholesky breakdown (tiny fractional faces can make the factor indefinite):
       // fall back to Jacobi-preconditioned CG on the same system.
       Eigen::ConjugateGradient<Eigen::SparseMatrix<double>, Eigen::Lower | Eigen::Upper> jcg;
@@ -316,6 +357,9 @@ PressureStats projectPressure(const GridSpec& grid, const FaceWeights& fw, const
           st.max_divergence_after = std::max(
               st.max_divergence_after, std::abs(c.divergence(i, j, k) - (target ? double((*target)(i, j, k)) : 0.0)));
   st.solve_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  if (std::getenv("FIV_PRESSURE_DEBUG"))
+    std::fprintf(stderr, "pressure: n=%d total %.1f ms, precond %.1f ms, iterate %.1f ms, %d it, target %d\n", n, st.solve_ms,
+                 st.precond_ms, st.iterate_ms, st.iterations, target != nullptr);
   return st;
 }
 
