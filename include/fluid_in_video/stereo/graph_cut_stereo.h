@@ -48,6 +48,7 @@ struct GraphCutStereoParams {
   int candidate_labels = 0;         // labels: below the coarsest level keep this many best per pixel (0 = all in the window)
   double candidate_margin = 0;      // cost units: ... and drop labels whose aggregated cost exceeds the best by more (0 = off)
   int candidate_window = 3;         // px, odd: window of the aggregated data cost that ranks them
+  int threads = 1;                  // expansion moves on this many horizontal strips in parallel (0 = OpenCV's thread count)
   bool subpixel = true;             // parabola fit of a 5x5 colour SAD at d-1, d, d+1
   int filter_iterations = 4;        // iterations of the 3x3 discontinuity-preserving filter (0 = off)
   double filter_max_diff = 3.0;     // labels: neighbours this far apart or more never mix

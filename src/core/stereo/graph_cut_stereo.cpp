@@ -3,6 +3,7 @@
 
 #include <maxflow.h>
 
+#include <opencv2/core/utility.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include <algorithm>
@@ -13,6 +14,7 @@
 #include <cstdlib>
 #include <ctime>
 #include <limits>
+#include <memory>
 #include <sstream>
 #include <vector>
 
@@ -132,18 +134,16 @@ using Graph = maxflow::Graph<int, int, int>;
 // (reset, not reallocated, per move), the per-move scratch vectors and the bookkeeping that
 // lets a move skip what cannot change (see expand()).
 struct Workspace {
-  explicit Workspace(int n, int labels)
-      : graph(std::max(n, 16), std::max(2 * n, 16)), node(n, -1), visited(n, 0), last_change(n, 0),
-        last_move(labels, -1), dist(n, 0) {}
+  Workspace(int n, int labels, int reserve)
+      : graph(std::max(reserve, 16), std::max(2 * reserve, 16)), node(n, -1), visited(n, 0), last_move(labels, -1),
+        dist(n, 0) {}
   Graph graph;
   std::vector<int> node;               // graph node per pixel, -1 = not in the move (all -1 between moves)
   std::vector<char> visited;           // component search marks (all 0 between moves)
   std::vector<int> members, kept, changed;
   std::vector<long long> e0, e1;
-  std::vector<int> last_change;        // per pixel: move stamp of its last label change
-  std::vector<int> last_move;          // per label: stamp of its last expansion move, -1 = none yet
+  std::vector<int> last_move;          // per label: stamp of its last expansion move here, -1 = none yet
   std::vector<int> dist;               // search steps from a changed pixel
-  int stamp = 0;
   long long graph_nodes = 0;           // statistics: nodes of all the moves' graphs
 };
 
@@ -156,15 +156,18 @@ struct Workspace {
 // that move already found "keep" optimal for the component under the same conditional energy,
 // so it is left out. Measured on teddy: the cycles after the first cost 1.2 s of 2.0 s for a
 // 0.08 % lower energy; with this, they cost only where labels actually moved.
-bool expand(const Problem& pb, int a, const int* cand_begin, const int* cand_end, int radius, std::vector<int>* lab,
-            Workspace* ws, long long* energy) {
+using CandidateRanges = std::vector<std::pair<const int*, const int*>>;
+
+bool expand(const Problem& pb, int a, const CandidateRanges& ranges, int radius, int stamp, std::vector<int>* lab,
+            std::vector<int>* last_change_of, Workspace* ws, long long* energy) {
   std::vector<int>& node = ws->node;
+  std::vector<int>& last_change = *last_change_of;  // per pixel: stamp of its last label change
   const int since = ws->last_move[a];
-  const int stamp = ++ws->stamp;
   ws->last_move[a] = stamp;
   std::vector<int>& members = ws->members;
   members.clear();
-  for (const int* c = cand_begin; c != cand_end; ++c) {
+  for (const auto& range : ranges)
+  for (const int* c = range.first; c != range.second; ++c) {
     const int i = *c;
     const int fp = (*lab)[i];
     if (fp == a) continue;
@@ -179,10 +182,10 @@ bool expand(const Problem& pb, int a, const int* cand_begin, const int* cand_end
     kept.swap(members);
   } else {
     auto dirty = [&](int i) {
-      if (ws->last_change[i] > since) return true;
+      if (last_change[i] > since) return true;
       for (int d = 0; d < 4; ++d) {
         const int q = pb.nb[4 * i + d];
-        if (q >= 0 && ws->last_change[q] > since) return true;
+        if (q >= 0 && last_change[q] > since) return true;
       }
       return false;
     };
@@ -280,7 +283,7 @@ bool expand(const Problem& pb, int a, const int* cand_begin, const int* cand_end
   if (changed.empty() || delta >= 0) return false;
   for (int p : changed) {
     (*lab)[p] = a;
-    ws->last_change[p] = stamp;
+    last_change[p] = stamp;
   }
   *energy += delta;
   return true;
@@ -318,6 +321,7 @@ std::string GraphCutStereoParams::validate() const {
   else if (contrast_factor < 1) s << "contrast_factor must be >= 1";
   else if (contrast_threshold < 0) s << "contrast_threshold must be >= 0";
   else if (max_cycles < 0) s << "max_cycles must be >= 0";
+  else if (threads < 0 || threads > 64) s << "threads must be in [0, 64]";
   else if (candidate_labels < 0) s << "candidate_labels must be >= 0";
   else if (candidate_window < 1 || candidate_window > 9 || candidate_window % 2 == 0) s << "candidate_window must be 1, 3, 5, 7 or 9";
   else if (!(convergence_ratio >= 0 && convergence_ratio < 1)) s << "convergence_ratio must be in [0, 1)";
@@ -725,7 +729,6 @@ StereoResult solve(const cv::Mat& left, const cv::Mat& right, const cv::Mat& mas
   PHASE("prune");
   long long energy = pb.energy(lab);
   res.energy_initial = energy;
-  Workspace ws(n, L);
   // Pixels that allow each label, grouped by label (counting sort): cand[cand_start[l] ..
   // cand_start[l + 1]) in pixel order.
   std::vector<int> cand_start(L + 1, 0);
@@ -741,16 +744,73 @@ StereoResult solve(const cv::Mat& left, const cv::Mat& right, const cv::Mat& mas
       for (int j = 0; j < pb.count[i]; ++j)
         if (pb.cost[pb.offset[i] + j] != kForbidden) cand[fill[pb.first[i] + j]++] = i;
   }
+
+  // Parallel moves (threads > 1): the image is cut into horizontal strips separated by one
+  // seam row. Each strip's part of a move is solved on its own thread with the seam rows held
+  // fixed; strips are then never adjacent, so together they are exactly the expansion move
+  // restricted to the non-seam pixels. A second, sequential move on the same label then
+  // re-optimises the bands of kBandRows rows around the seams. Every move lowers the energy, so
+  // the result is a local minimum of the same kind (not the same labels as threads = 1).
+  int strips = params.threads == 0 ? cv::getNumThreads() : params.threads;
+  strips = std::max(1, std::min(strips, pb.height / 32));
+  constexpr int kBandRows = 4;
+  std::vector<int> row_first(pb.height + 1, n);  // first active pixel index at or after each row
+  for (int i = n - 1; i >= 0; --i) row_first[pb.pixels[i].y] = i;
+  for (int y = pb.height - 1; y >= 0; --y) row_first[y] = std::min(row_first[y], row_first[y + 1]);
+  std::vector<int> seams;
+  for (int k = 1; k < strips; ++k) seams.push_back(k * pb.height / strips);
+  auto rowsRange = [&](int a, int y0, int y1) {  // candidates of label a in rows [y0, y1)
+    const int* b = cand.data() + cand_start[a];
+    const int* e = cand.data() + cand_start[a + 1];
+    y0 = std::clamp(y0, 0, pb.height);
+    y1 = std::clamp(y1, y0, pb.height);
+    return std::make_pair(std::lower_bound(b, e, row_first[y0]), std::lower_bound(b, e, row_first[y1]));
+  };
+  std::vector<std::unique_ptr<Workspace>> ws;  // one per strip, then the seam bands'
+  for (int k = 0; k < strips; ++k) {
+    const int y0 = k == 0 ? 0 : seams[k - 1] + 1, y1 = k + 1 < strips ? seams[k] : pb.height;
+    ws.emplace_back(new Workspace(n, L, row_first[y1] - row_first[y0]));
+  }
+  if (strips > 1) ws.emplace_back(new Workspace(n, L, (strips - 1) * (2 * kBandRows + 1) * pb.width));
+  std::vector<int> last_change(n, 0);
+  int stamp = 0;
   const bool stats = std::getenv("FIV_STEREO_STATS") != nullptr;
   for (int cycle = 0; cycle < params.max_cycles; ++cycle) {
     const auto tc = Clock::now();
-    const long long nodes_before = ws.graph_nodes, e_before = energy;
+    long long nodes_before = 0;
+    for (const auto& w : ws) nodes_before += w->graph_nodes;
+    const long long e_before = energy;
     bool changed = false;
-    for (int a = 0; a < L; ++a) changed |= expand(pb, a, cand.data() + cand_start[a], cand.data() + cand_start[a + 1], params.revisit_radius, &lab, &ws, &energy);
+    for (int a = 0; a < L; ++a) {
+      if (strips == 1) {
+        changed |= expand(pb, a, {rowsRange(a, 0, pb.height)}, params.revisit_radius, ++stamp, &lab, &last_change,
+                          ws[0].get(), &energy);
+        continue;
+      }
+      const int step = ++stamp;
+      std::vector<long long> delta(strips, 0);
+      std::vector<char> strip_changed(strips, 0);
+      cv::parallel_for_(cv::Range(0, strips), [&](const cv::Range& r) {
+        for (int k = r.start; k < r.end; ++k) {
+          const int y0 = k == 0 ? 0 : seams[k - 1] + 1, y1 = k + 1 < strips ? seams[k] : pb.height;
+          strip_changed[k] = expand(pb, a, {rowsRange(a, y0, y1)}, params.revisit_radius, step, &lab, &last_change,
+                                    ws[k].get(), &delta[k]);
+        }
+      }, strips);
+      for (int k = 0; k < strips; ++k) {
+        energy += delta[k];
+        changed |= strip_changed[k] != 0;
+      }
+      CandidateRanges bands;
+      for (int y : seams) bands.push_back(rowsRange(a, y - kBandRows, y + kBandRows + 1));
+      changed |= expand(pb, a, bands, params.revisit_radius, ++stamp, &lab, &last_change, ws.back().get(), &energy);
+    }
     res.cycles = cycle + 1;
+    long long nodes = -nodes_before;
+    for (const auto& w : ws) nodes += w->graph_nodes;
     if (stats)
-      std::fprintf(stderr, "[gc] level %d: %d px, %d labels, %.2f allowed/px, cycle %d: %lld graph nodes, E %lld, %.3f s\n",
-                   depth, n, L, static_cast<double>(allowed) / n, cycle, ws.graph_nodes - nodes_before, energy, since(tc));
+      std::fprintf(stderr, "[gc] level %d: %d px, %d labels, %.2f allowed/px, %d strips, cycle %d: %lld graph nodes, E %lld, %.3f s\n",
+                   depth, n, L, static_cast<double>(allowed) / n, strips, cycle, nodes, energy, since(tc));
     if (!changed) break;
     if (static_cast<double>(e_before - energy) <= params.convergence_ratio * static_cast<double>(e_before)) break;
   }

@@ -79,6 +79,7 @@ int main(int argc, char** argv) {
   geti("revisit_radius", &base.revisit_radius);
   geti("candidate_labels", &base.candidate_labels);
   geti("candidate_window", &base.candidate_window);
+  geti("gc_threads", &base.threads);
   if (kv.count("candidate_margin")) base.candidate_margin = std::atof(kv["candidate_margin"].c_str());
   if (kv.count("convergence_ratio")) base.convergence_ratio = std::atof(kv["convergence_ratio"].c_str());
   int c2f = base.coarse_to_fine;

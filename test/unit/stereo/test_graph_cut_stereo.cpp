@@ -153,3 +153,25 @@ TEST(DiscontinuityFilter, NeverMixesThreeLevelsApart) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(GraphCutStereo, ParallelStripsReachTheSameSolution) {
+  // Two strips (threads = 2) on a 96 x 96 plane at 5 px: the seam rows are re-optimised, so
+  // the plane is found everywhere and the energy is that of the sequential solve within 1 %.
+  const cv::Mat a = texture(96, 96, 7);
+  const cv::Mat b = shiftLeft(a, 5);
+  GraphCutStereoParams p;
+  p.max_disparity = 12;
+  const auto seq = computeDisparity(a, b, cv::Mat(), p);
+  p.threads = 2;
+  const auto par = computeDisparity(a, b, cv::Mat(), p);
+  ASSERT_TRUE(seq.ok && par.ok);
+  EXPECT_GT(fractionExact(par.raw_disparity, 5.f, 12), 0.995);
+  EXPECT_LT(par.energy_final, par.energy_initial);
+  EXPECT_NEAR(static_cast<double>(par.energy_final), static_cast<double>(seq.energy_final), 0.01 * seq.energy_final);
+  p.threads = -1;
+  EXPECT_FALSE(computeDisparity(a, b, cv::Mat(), p).ok);
+}
+
+}  // namespace
