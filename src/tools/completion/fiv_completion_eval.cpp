@@ -5,8 +5,11 @@
 // runs the completion stage's ShapePredictor over a synthetic scene (0 walker, 1 two_objects)
 // with ground-truth stereo points (left depth inside the mask, normals from the depth map) and
 // ground-truth scene flow, scoring each frame against the true closed object mesh., screening, stacks, hidden_depth
+//   fiv_completion_eval parts [scene=0|1] [frames=N] [cameras=1|2] [join=R] [vlap=L] [solver=0..3]
+// velocity completion alone on the true closed meshes, hidden-vertex error per part (runParts).
 #include "../../../test/unit/completion/completion_fixtures.h"
 #include "../../../test/unit/completion/depth_points.h"
+#include "../../../test/unit/completion/velocity_parts.h"
 #include "fluid_in_video/completion/mesh_distance.h"
 #include "fluid_in_video/completion/shape_prediction.h"
 #include "fluid_in_video/completion/surface_completion.h"
@@ -130,6 +133,49 @@ int runSequence(const std::map<std::string, double>& kv) {
               1e3 * mean(jit), mean(velerr));
   return 0;
 }
+// fiv_completion_eval parts [scene=0|1] [frames=N] [cameras=1|2] [join=R] [vlap=L] [solver=0..3]
+// Velocity completion alone (issue 4) on the true closed meshes: vertices seen by the left (and
+// right, cameras=2) camera are measured with their true velocities, the others completed; the
+// hidden vertices' error is reported per part (connected component of the true mesh). join=R
+// (metres, default 0.03; 0 = off) first joins the parts where they touch (joinParts), so that
+// the rigidity term, not the per-component rigid fit, has to separate their motions.
+int runParts(const std::map<std::string, double>& kv) {
+  synthetic::SceneParams sp;
+  sp.scene = get(kv, "scene", 0) == 0 ? "walker" : "two_objects";
+  sp.frames = static_cast<int>(get(kv, "frames", 12));
+  const synthetic::SceneRenderer scene(sp);
+  const StereoCamera cam = scene.camera();
+  VelocityCompletionParams vp;
+  vp.laplacian_weight = get(kv, "vlap", vp.laplacian_weight);
+  vp.solver = static_cast<VelocitySolver>(static_cast<int>(get(kv, "solver", 0)));
+  const bool both = get(kv, "cameras", 2) == 2;
+  const float join = static_cast<float>(get(kv, "join", 0.03));
+  completion_test::PartVelocityEvaluator ev(vp);
+  std::printf("frame vertices measured joints components iterations residual ms\n");
+  for (int i = sp.background_frames; i < scene.numFrames(); ++i) {
+    const synthetic::Frame f = scene.render(i);
+    const std::vector<std::uint8_t> vis = completion_test::cameraVisible(
+        f.object_mesh, cam, f.left_depth, f.left_mask, both ? f.right_depth : cv::Mat(), f.right_mask);
+    std::vector<int> part;
+    vertexComponents(f.object_mesh, &part);
+    std::size_t joints = 0;
+    const Mesh joined = join > 0 ? completion_test::joinParts(f.object_mesh, part, join, &joints) : f.object_mesh;
+    const auto t0 = std::chrono::steady_clock::now();
+    const VelocityCompletionResult r = ev.addFrame(joined, part, vis);
+    const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    if (!r.error.empty()) { std::printf("%d error: %s\n", i, r.error.c_str()); continue; }
+    std::printf("%d %zu %zu %zu %d %d %.1e %.0f\n", i, f.object_mesh.numVertices(),
+                static_cast<std::size_t>(std::count(vis.begin(), vis.end(), 1)), joints, r.components, r.iterations, r.residual, ms);
+  }
+  const char* walker[] = {"torso", "head", "arm_near", "leg_near", "arm_far", "leg_far"};
+  const char* two[] = {"crate", "ball"};
+  for (int p = 0; p < ev.parts(); ++p) {
+    const char* name = sp.scene == "walker" ? (p < 6 ? walker[p] : "?") : (p < 2 ? two[p] : "?");
+    std::printf("part %d %-8s hidden velocity error median %5.1f %% p90 %5.1f %% of peak  (%zu hidden / %zu measured vertex-frames, "
+                "%d frames unmeasured)\n", p, name, ev.median(p), ev.quantile(p, 0.9), ev.hidden(p), ev.measured(p), ev.unmeasuredFrames(p));
+  }
+  return 0;
+}
 #endif
 
 }  // namespace
@@ -172,6 +218,7 @@ int main(int argc, char** argv) {
   }
 #ifdef FIV_HAVE_SYNTHETIC
   if (mode == "sequence") return runSequence(kv);
+  if (mode == "parts") return runParts(kv);
 #endif
   std::fprintf(stderr, "unknown mode %s\n", mode.c_str());
   return 2;

@@ -1,6 +1,11 @@
 #include "fluid_in_video/completion/velocity_completion.h"
 #include "fluid_in_video/common/primitives.h"
 
+#ifdef FIV_HAVE_SYNTHETIC
+#include "fluid_in_video/synthetic/scene.h"
+#include "velocity_parts.h"
+#endif
+
 #include <Eigen/Geometry>
 #include <gtest/gtest.h>
 
@@ -226,3 +231,47 @@ TEST(VelocityCompletion, HingedPartsKeepTheirOwnMotions) {
   EXPECT_LT(err_a[err_a.size() / 2], 0.08);
   EXPECT_LT(err_b[err_b.size() / 2], 0.08);
 }
+
+#ifdef FIV_HAVE_SYNTHETIC
+// Issue 4 on the synthetic closed ground-truth meshes: the vertices either camera sees are
+// measured with their true velocities, the rest completed; median hidden-vertex error <= 15 %
+// of the peak speed for EVERY part. The parts are first joined where they touch (joinParts,
+// 3 cm), so that the walker is one connected articulated mesh and the rigidity term has to
+// separate the parts' motions. Measured (12 frames, fiv_completion_eval parts): walker torso /
+// head / arm_near / leg_near / arm_far / leg_far 0.6 / 0.4 / 0.3 / 0.5 / 0.3 / 0.5 %; two_objects
+// crate / ball 0.0 / 0.0 % (p90 22.9 / 0.0 %: the 8-vertex crate is often seen at 2-3 vertices).
+namespace {
+void checkScenePerPart(const std::string& scene_name, int frames, int expected_parts) {
+  fiv::synthetic::SceneParams sp;
+  sp.scene = scene_name;
+  sp.frames = frames;
+  const fiv::synthetic::SceneRenderer scene(sp);
+  fiv::completion_test::PartVelocityEvaluator ev;
+  for (int i = sp.background_frames; i < scene.numFrames(); ++i) {
+    const fiv::synthetic::Frame f = scene.render(i);
+    std::vector<int> part;
+    ASSERT_EQ(fiv::vertexComponents(f.object_mesh, &part), expected_parts);
+    const std::vector<std::uint8_t> vis = fiv::completion_test::cameraVisible(f.object_mesh, scene.camera(), f.left_depth,
+                                                                              f.left_mask, f.right_depth, f.right_mask);
+    const std::size_t seen = std::count(vis.begin(), vis.end(), 1);
+    EXPECT_GT(seen, f.object_mesh.numVertices() / 5);
+    EXPECT_LT(seen, f.object_mesh.numVertices() * 4 / 5);  // a real hidden side to complete
+    const Mesh joined = fiv::completion_test::joinParts(f.object_mesh, part, 0.03f);
+    const VelocityCompletionResult r = ev.addFrame(joined, part, vis);
+    ASSERT_TRUE(r.error.empty()) << r.error;
+    EXPECT_TRUE(r.converged) << "frame " << i << ": " << r.iterations << " iterations, residual " << r.residual;
+  }
+  ASSERT_EQ(ev.parts(), expected_parts);
+  for (int p = 0; p < ev.parts(); ++p) {
+    std::printf("%s part %d: hidden median %.2f %% p90 %.2f %% of peak speed (%zu hidden, %zu measured vertex-frames)\n",
+                scene_name.c_str(), p, ev.median(p), ev.quantile(p, 0.9), ev.hidden(p), ev.measured(p));
+    EXPECT_GT(ev.hidden(p), 0u) << "part " << p;
+    EXPECT_LE(ev.median(p), 15.0) << scene_name << " part " << p;
+  }
+  std::printf("%s: CG iterations at most %d per frame\n", scene_name.c_str(), ev.maxIterations());
+}
+}  // namespace
+
+TEST(VelocityCompletion, SyntheticWalkerHiddenErrorPerPart) { checkScenePerPart("walker", 6, 6); }
+TEST(VelocityCompletion, SyntheticTwoObjectsHiddenErrorPerPart) { checkScenePerPart("two_objects", 6, 2); }
+#endif
