@@ -46,3 +46,12 @@ fiv_add_tool(fiv_visual_hull_room SOURCES src/tools/completion/fiv_visual_hull_r
 
 fiv_add_nodelet(fiv_visual_hull_nodelet CLASS fluid_in_video/VisualHullNodelet
   SOURCES src/nodes/visual_hull_nodelet.cpp LIBS fiv_core_completion NODE visual_hull_node)
+
+# Visual-hull velocities (issue 5a: per-camera optic flow + the other frame's hull) use the flow
+# stage's core: a library of their own, so fiv_core_completion keeps no flow dependency.
+if(FIV_ONLY_STAGES STREQUAL "" OR "flow" IN_LIST FIV_ONLY_STAGES)
+  fiv_add_core_library(completion_hull SOURCES src/core/completion/hull_velocity.cpp
+    LIBS fiv_core_completion fiv_core_flow)
+  fiv_add_unit_test(test_hull_velocity SOURCES test/unit/completion/test_hull_velocity.cpp
+    LIBS fiv_core_completion_hull)
+endif()
