@@ -1,9 +1,13 @@
 # fluid_in_video/SegmentationNodelet (private parameters). Defaults = the core structs'.
 backend: background_cut        # background_cut | mog2
-background_frames: 5           # leading pairs of the empty scene (models trained on them)
+background_frames: 5           # frames of the empty scene at the start (models trained on the pairs stamped in them)
+frame_period: 0.0              # s between frames, 0 = estimated from the pair and camera_info stamps (set it for live sources that drop at start)
+background_duration: 0.0       # s after the first stamp that are background, 0 = background_frames x frame period
+restore_background: true       # a (re)started node whose first pair is past the recorded background restores the saved model
+background_cache_dir: ""       # where the background pairs are saved, "" = this run's ROS log folder (~/.ros/log/<run_id>/fluid_in_video)
 queue_size: 10                 # synchroniser queue, pairs
 approximate_sync: false        # a pair has identical stamps
-# Background Cut (Sun et al. 2006)
+# Background Cut (Sun et al. 2006); live: rosrun rqt_reconfigure rqt_reconfigure (config/Segmentation.cfg)
 bc_gmm_components: 8           # global background colour GMM components
 bc_gmm_samples: 6000           # pixels sampled from the background frames for it
 bc_min_sigma: 4.0              # grey levels, floor of the per-pixel standard deviation

@@ -1,10 +1,14 @@
 # fluid_in_video/StereoNodelet and SgbmAdapterNodelet (private parameters). Defaults = the core structs'.
-background_frames: 5           # leading pairs of the empty scene (background geometry from their mean)
+background_frames: 5           # frames of the empty scene at the start (background geometry from the mean of the pairs stamped in them)
+frame_period: 0.0              # s between frames, 0 = estimated from the pair and camera_info stamps
+background_duration: 0.0       # s after the first stamp that are background, 0 = background_frames x frame period
+restore_background: true       # a (re)started node whose first pair is past the recorded background restores the saved disparity
+background_cache_dir: ""       # where the background disparity is saved, "" = this run's ROS log folder
 queue_size: 50                 # subscriber + synchroniser queue, pairs (the background stereo blocks for seconds)
 approximate_sync: false        # graph cut only; a pair has identical stamps
 background_margin: 1.5         # px: foreground disparity >= background disparity - margin
 publish_markers: true          # /fiv/markers/stereo
-# Graph cut (alpha expansion)
+# Graph cut (alpha expansion); live: rqt_reconfigure (config/Stereo.cfg; the SGBM adapter: triangulation only)
 min_disparity: 0               # px, smallest label
 max_disparity: 64              # px, largest label
 data_term: bt_census           # bt | census | bt_census

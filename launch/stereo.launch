@@ -11,7 +11,8 @@
   <arg name="standalone" default="false"/>
   <arg name="stereo" default="graphcut"/>                       <!-- graphcut | sgbm -->
   <arg name="method" default="$(arg stereo)"/>                  <!-- same, the pipeline's name -->
-  <arg name="background_frames" default="5"/>                   <!-- leading pairs of the empty scene -->
+  <arg name="background_frames" default="5"/>                   <!-- frames of the empty scene at the start (by stamp) -->
+  <arg name="frame_period" default="0.0"/>                      <!-- s between frames, 0 = from the stamps (live sources that drop at start: set it) -->
   <arg name="max_disparity" default="64"/>                      <!-- pixels, largest disparity searched -->
   <arg name="respawn" default="false"/>
 
@@ -22,6 +23,7 @@
           output="screen" respawn="$(arg respawn)">
       <rosparam command="load" file="$(find fluid_in_video)/config/stereo.yaml"/>
       <param name="background_frames" value="$(arg background_frames)"/>
+      <param name="frame_period" value="$(arg frame_period)"/>
       <param name="max_disparity" value="$(arg max_disparity)"/>
     </node>
   </group>
@@ -62,6 +64,7 @@
           output="screen" respawn="$(arg respawn)">
       <rosparam command="load" file="$(find fluid_in_video)/config/stereo.yaml"/>
       <param name="background_frames" value="$(arg background_frames)"/>
+      <param name="frame_period" value="$(arg frame_period)"/>
     </node>
   </group>
 </launch>

@@ -3,7 +3,8 @@
 // segmentation and stereo nodelets (and unit-tested without a master).
 //
 // The background period is the first `frames` frames of the sequence: the stamps in
-// [t0, t0 + (frames - 0.5) * period), t0 being the first stamp received, or [t0, t0 + duration)
+// [t0, t0 + (frames - 0.5) * period), t0 being the earliest stamp seen when the first pair
+// arrives (that pair's, or a camera_info's of an earlier, dropped pair), or [t0, t0 + duration)
 // when `duration` > 0. The frame period is `frame_period` when > 0, else estimated as the
 // mean of the one-frame gaps between distinct stamps seen so far: the received pairs' stamps and any
 // other stamp of the sequence fed to observe() (the nodelets feed the camera_info stamps, which
@@ -44,6 +45,7 @@ class BackgroundPeriod {
   // A stamp that exists in the sequence (camera_info, a dropped pair...): sharpens the period.
   void observe(double t) {
     if (!(t > 0)) return;  // an unset stamp (a static camera_info) says nothing about the period
+    if (!(earliest_ > 0) || t < earliest_) earliest_ = t;
     for (double s : recent_)
       if (std::fabs(t - s) <= kSameStamp) return;  // already seen (a pair and its camera_info)
     for (double s : recent_) {
@@ -70,7 +72,7 @@ class BackgroundPeriod {
     if (closed_) return Decision::kForeground;
     if (!started_) {
       started_ = true;
-      t0_ = t;
+      t0_ = earliest_ > 0 ? std::min(t, earliest_) : t;  // camera_info of dropped first pairs counts
     }
     if (received_ >= p_.frames || !(t < t0_ + endOffset())) return Decision::kForeground;
     ++received_;
@@ -102,6 +104,7 @@ class BackgroundPeriod {
   std::deque<double> recent_, gaps_;
   double period_ = 0.0;
   double t0_ = 0.0;
+  double earliest_ = 0.0;  // earliest stamp observed (0 = none)
   bool started_ = false, closed_ = false;
   int received_ = 0;
 };

@@ -40,6 +40,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include <chrono>
 #include <memory>
 #include <mutex>
 #include <string>
@@ -271,6 +272,13 @@ class SegmentationNodelet : public nodelet::Nodelet {
   void finishBackground(const ros::Time& stamp) {
     period_.close();
     std::string err;
+    if (period_.received() == 0) {
+      NODELET_ERROR("segmentation: the first pair (%.3f) is past the background period (from %.3f, camera_info "
+                    "stamps): no empty-scene pair was received and none is learned from foreground; no masks (a "
+                    "respawned node restores a saved background, see docs/segmentation.md)", stamp.toSec(),
+                    period_.start());
+      return;
+    }
     if (period_.received() < params_.background.frames)
       NODELET_WARN("segmentation: only %d of %d background pairs received (the others were dropped); the model uses "
                    "those %d", period_.received(), params_.background.frames, period_.received());
@@ -351,10 +359,13 @@ class SegmentationNodelet : public nodelet::Nodelet {
     }
     if (rebuild_ && left_) {
       rebuild_ = false;
+      const auto t_start = std::chrono::steady_clock::now();
       if (!buildModels(&err))
         NODELET_ERROR("segmentation: new parameters not applied, model rebuild failed: %s", err.c_str());
       else
-        NODELET_INFO("segmentation: new parameters applied from the pair at %.3f", t);
+        NODELET_INFO("segmentation: new parameters applied from the pair at %.3f (models rebuilt from %zu pairs in %.0f ms)",
+                     t, bg_left_.size(),
+                     std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t_start).count());
     }
     if (!left_) {
       NODELET_ERROR_THROTTLE(10, "segmentation: pair at %.3f: no background model (see the error above); pair dropped", t);

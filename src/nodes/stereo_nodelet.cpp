@@ -576,8 +576,14 @@ class StereoNodelet : public nodelet::Nodelet {
         reporter_.done(stamp);
         return;
       }
-      if (!acc_l_.empty()) finishBackground(cam, lmsg->header);  // first pair after the period
-      else period.close();
+      if (!acc_l_.empty()) {
+        finishBackground(cam, lmsg->header);  // first pair after the period
+      } else {
+        period.close();
+        NODELET_ERROR("stereo: the first pair (%.3f) is past the background period (from %.3f): no background "
+                      "geometry (none is matched on foreground); foreground stereo without the background bound", t,
+                      period.start());
+      }
     }
     if (!lower_.empty() && lower_.size() != l.size()) return drop(stamp, "image size differs from the background's");
     const auto res = fiv::stereo::computeDisparity(l, r, mask, params_.gc, lower_);
@@ -742,8 +748,13 @@ class SgbmAdapterNodelet : public nodelet::Nodelet {
         reporter_.done(stamp);
         return;
       }
-      if (!history_.empty()) finishBackground(cam, dmin, dmax, lmsg->header);  // first frame after the period
-      else period.close();
+      if (!history_.empty()) {
+        finishBackground(cam, dmin, dmax, lmsg->header);  // first frame after the period
+      } else {
+        period.close();
+        NODELET_ERROR("stereo_sgbm: the first frame (%.3f) is past the background period (from %.3f): no background "
+                      "geometry", t, period.start());
+      }
     }
     out_.publish(fiv::stereo::maskDisparity(d, mask), l, cam, dmin, dmax, params_.tri, lmsg->header);
     reporter_.done(stamp);

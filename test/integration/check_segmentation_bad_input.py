@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """rostest checker: feeds fluid_in_video/SegmentationNodelet bad and degenerate pairs (wrong
 encoding, different sizes, a frame of another size than the background, an empty scene, an
-all-foreground frame) and checks /fiv/stats counts and the published masks."""
+all-foreground frame) after the two background pairs and checks /fiv/stats counts and the
+published masks."""
 import sys
 import threading
 import time
@@ -52,15 +53,17 @@ class BadInput(unittest.TestCase):
 
     def test_bad_input(self):
         time.sleep(2.0)
-        grey = self.bg[:, :, 0].copy()
-        self.send(grey, grey, 'mono8')                                  # 1: wrong encoding
-        self.assertEqual(self.wait_stats(1).frames_dropped, 1)
-        self.send(self.bg, self.bg[:40].copy())                         # 2: sizes differ
-        self.assertEqual(self.wait_stats(2).frames_dropped, 2)
-        for k in range(2):                                              # 3, 4: background pairs
+        for k in range(2):                                              # 1, 2: background pairs
             self.send(self.bg, self.bg)
-        s = self.wait_stats(4)
-        self.assertEqual((s.frames_processed, s.frames_dropped), (2, 2))
+        s = self.wait_stats(2)
+        self.assertEqual((s.frames_processed, s.frames_dropped), (2, 0))
+        # Refused pairs come after the background: the background period is decided by stamp,
+        # so refused empty-scene pairs before it would leave it without pairs (no model).
+        grey = self.bg[:, :, 0].copy()
+        self.send(grey, grey, 'mono8')                                  # 3: wrong encoding
+        self.assertEqual(self.wait_stats(3).frames_dropped, 1)
+        self.send(self.bg, self.bg[:40].copy())                         # 4: sizes differ
+        self.assertEqual(self.wait_stats(4).frames_dropped, 2)
         small = np.zeros((24, 32, 3), np.uint8)
         self.send(small, small)                                         # 5: other size than the background
         self.assertEqual(self.wait_stats(5).frames_dropped, 3)

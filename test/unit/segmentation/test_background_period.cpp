@@ -85,6 +85,29 @@ TEST(BackgroundPeriod, LongGapResolvedByCameraInfoOrFramePeriod) {
   }
 }
 
+// The first two pairs never arrive but their camera_info does (seen live at 4x on walker.bag):
+// the sequence starts at frame 1, so 3, 4, 5 are background and 6, 7 foreground. Counting from
+// the first received pair (frame 3) would take 6 and 7 as background.
+TEST(BackgroundPeriod, FirstPairsDroppedCameraInfoSeen) {
+  BackgroundPeriod p;
+  p.observe(stamp(1));
+  p.observe(stamp(2));
+  for (int f = 3; f <= 5; ++f) EXPECT_EQ(p.classify(stamp(f)), D::kBackground) << "frame " << f;
+  EXPECT_EQ(p.classify(stamp(6)), D::kForeground);
+  EXPECT_EQ(p.classify(stamp(7)), D::kForeground);
+  EXPECT_EQ(p.received(), 3);
+  EXPECT_NEAR(p.start(), stamp(1), 1e-9);
+}
+
+// A node that sees only camera_info of the empty frames and its first pair after them has no
+// background pair at all (received 0): the caller must not learn from that pair.
+TEST(BackgroundPeriod, FirstPairAfterThePeriod) {
+  BackgroundPeriod p;
+  for (int f = 1; f <= 6; ++f) p.observe(stamp(f));
+  EXPECT_EQ(p.classify(stamp(8)), D::kForeground);
+  EXPECT_EQ(p.received(), 0);
+}
+
 // Jittered stamps (+-10 % of a period) still give the first 5 frames.
 TEST(BackgroundPeriod, JitteredStamps) {
   const double jitter[] = {0.0, 0.01, -0.008, 0.009, -0.01, 0.007, -0.004};
