@@ -150,12 +150,16 @@ struct Workspace {
 // One expansion move on label a over the pixels that allow it (candidates); returns true when
 // the labelling changed (energy went down). The energy change is computed locally.
 //
-// Skipping unchanged components (exact): the move's graph falls into connected components
-// (edges only join member pixels; a non-member neighbour is a constant). If no pixel of a
-// component, nor a neighbour of one, changed label since the last move on the same label,
-// that move already found "keep" optimal for the component under the same conditional energy,
-// so it is left out. Measured on teddy: the cycles after the first cost 1.2 s of 2.0 s for a
-// 0.08 % lower energy; with this, they cost only where labels actually moved.
+// Revisits: the move's graph falls into connected components (edges only join member pixels;
+// a non-member neighbour is a constant). If no pixel of a component, nor a neighbour of one,
+// changed label since the last move on the same label, that move already found "keep" optimal
+// for the component under the same conditional energy. With radius < 0 such components are
+// left out (exact). With radius >= 0 a move after the first only takes the members within
+// `radius` steps of a pixel that changed (or whose neighbour changed) since: still a true
+// expansion move, so the energy still only goes down, but not the optimal one over all pixels.
+// Measured on teddy: the cycles after the first took 1.2 s of 2.0 s for a 0.08 % lower energy;
+// exact skipping saved little (a change anywhere makes the whole component dirty), radius 2
+// cuts them to 0.3 s with the same bad-1.0 (8.37 vs 8.34 %).
 using CandidateRanges = std::vector<std::pair<const int*, const int*>>;
 
 bool expand(const Problem& pb, int a, const CandidateRanges& ranges, int radius, int stamp, std::vector<int>* lab,
@@ -510,10 +514,19 @@ StereoResult solve(const cv::Mat& left, const cv::Mat& right, const cv::Mat& mas
     return res;
   }
   const auto t0 = Clock::now();
+  // FIV_STEREO_PHASES=1 prints the CPU time of each phase (profiling aid of fiv_eval_stereo).
   const bool phase_stats = std::getenv("FIV_STEREO_PHASES") != nullptr;
-  auto cpu = [] { timespec ts{}; clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts); return ts.tv_sec + 1e-9 * ts.tv_nsec; };
+  auto cpu = [] {
+    timespec ts{};
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+    return ts.tv_sec + 1e-9 * ts.tv_nsec;
+  };
   double tp = cpu();
-#define PHASE(name) if (phase_stats) { std::fprintf(stderr, "[gc] level %d phase %-15s %.4f cpu s\n", depth, name, cpu() - tp); tp = cpu(); }
+  auto phase = [&](const char* name) {
+    if (!phase_stats) return;
+    std::fprintf(stderr, "[gc] level %d phase %-15s %.4f cpu s\n", depth, name, cpu() - tp);
+    tp = cpu();
+  };
   cv::Mat1i lo, hi, init;
   const int nlabels = params.max_disparity - params.min_disparity + 1;
   if (params.coarse_to_fine && nlabels >= params.coarse_min_labels && depth < 4 && left.cols >= 64 && left.rows >= 64 &&
@@ -525,7 +538,7 @@ StereoResult solve(const cv::Mat& left, const cv::Mat& right, const cv::Mat& mas
     }
   }
   const double seconds_coarse = since(t0);
-  PHASE("coarse");
+  phase("coarse");
   const float nan = std::numeric_limits<float>::quiet_NaN();
   res.disparity = cv::Mat1f(left.size(), nan);
   res.raw_disparity = cv::Mat1f(left.size(), nan);
@@ -555,7 +568,7 @@ StereoResult solve(const cv::Mat& left, const cv::Mat& right, const cv::Mat& mas
   const int trunc = params.data_truncation;
   const int ch = left.channels();
 
-  PHASE("setup");
+  phase("setup");
   // Allowed label range per pixel: the coarse window, then the lower bound (d >= bound).
   pb.first.resize(n);
   pb.count.resize(n);
@@ -588,7 +601,7 @@ StereoResult solve(const cv::Mat& left, const cv::Mat& right, const cv::Mat& mas
     total += static_cast<std::size_t>(b - a + 1);
   }
 
-  PHASE("ranges");
+  phase("ranges");
   // Data costs of the allowed labels.
   const bool use_bt = params.data_term != DataTerm::kCensus;
   const bool use_census = params.data_term != DataTerm::kBirchfieldTomasi;
@@ -602,7 +615,7 @@ StereoResult solve(const cv::Mat& left, const cv::Mat& right, const cv::Mat& mas
     cl = census(left, params.census_window);
     cr = census(right, params.census_window);
   }
-  PHASE("bt_census_prep");
+  phase("bt_census_prep");
   pb.cost.resize(total);
   for (int i = 0; i < n; ++i) {
     const int x = pb.pixels[i].x, y = pb.pixels[i].y;
@@ -640,7 +653,7 @@ StereoResult solve(const cv::Mat& left, const cv::Mat& right, const cv::Mat& mas
     }
   }
 
-  PHASE("cost");
+  phase("cost");
   // Neighbourhood and contrast weights.
   pb.nb.assign(4 * static_cast<std::size_t>(n), -1);
   pb.w.assign(4 * static_cast<std::size_t>(n), 0);
@@ -668,7 +681,7 @@ StereoResult solve(const cv::Mat& left, const cv::Mat& right, const cv::Mat& mas
   }
   res.seconds_cost = since(t0) - seconds_coarse;
 
-  PHASE("neighbours");
+  phase("neighbours");
   // Winner-take-all initialisation (over the allowed labels), replaced by the coarse solution
   // where there is one.
   const auto t1 = Clock::now();
@@ -685,7 +698,7 @@ StereoResult solve(const cv::Mat& left, const cv::Mat& right, const cv::Mat& mas
       if (l0 >= 0 && l0 < L && pb.D(i, l0) != kForbidden) lab[i] = l0;
     }
   }
-  PHASE("wta");
+  phase("wta");
   // Candidate-label pruning (not exact; measured below in docs/stereo.md): below the coarsest
   // level, a pixel keeps only its `candidate_labels` best labels by the data cost aggregated
   // over a candidate_window^2 window, plus its initial label.
@@ -726,7 +739,7 @@ StereoResult solve(const cv::Mat& left, const cv::Mat& right, const cv::Mat& mas
     }
     for (std::size_t e : drop) pb.cost[e] = kForbidden;
   }
-  PHASE("prune");
+  phase("prune");
   long long energy = pb.energy(lab);
   res.energy_initial = energy;
   // Pixels that allow each label, grouped by label (counting sort): cand[cand_start[l] ..
@@ -814,7 +827,7 @@ StereoResult solve(const cv::Mat& left, const cv::Mat& right, const cv::Mat& mas
     if (!changed) break;
     if (static_cast<double>(e_before - energy) <= params.convergence_ratio * static_cast<double>(e_before)) break;
   }
-  PHASE("cycles");
+  phase("cycles");
   res.energy_final = pb.energy(lab);
   if (std::getenv("FIV_STEREO_CHECK_ENERGY") && res.energy_final != energy) std::fprintf(stderr, "energy mismatch %lld %lld\n", res.energy_final, energy);
   res.seconds_expansion = since(t1) + seconds_coarse;
@@ -832,7 +845,7 @@ StereoResult solve(const cv::Mat& left, const cv::Mat& right, const cv::Mat& mas
   if (params.filter_iterations > 0) {
     discontinuityPreservingFilter(&res.disparity, params.filter_iterations, params.filter_max_diff);
   }
-  PHASE("refine");
+  phase("refine");
   res.seconds_refine = since(t2);
   return res;
 }
