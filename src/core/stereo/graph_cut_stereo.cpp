@@ -433,7 +433,7 @@ bool coarseSolve(const cv::Mat& left, const cv::Mat& right, const cv::Mat& mask,
 // insensitive to half-pixel shifts, so the fit uses plain interpolation-free SAD instead.
 // Each pixel's colour AD at its own disparity + m, m in [-2, 2], is computed once (-1 = right
 // pixel out of view) and the windows sum those (the same sums as summing the window directly,
-// measured 3x faster on teddy).
+// without re-reading the colours for each centre).
 void subpixelOffsets(const cv::Mat& left, const cv::Mat& right, const Problem& pb, const std::vector<int>& lab,
                      std::vector<float>* offsets) {
   const int n = static_cast<int>(pb.pixels.size());
