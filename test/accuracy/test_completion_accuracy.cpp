@@ -10,6 +10,8 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <string>
+#include <vector>
 
 using namespace fiv;
 using namespace fiv::completion;
@@ -18,10 +20,14 @@ namespace {
 struct RunFigures {
   int frames = 0, watertight = 0;
   double worst_visible_rel = 0, worst_hidden_rel = 0, worst_velocity_rel = 0, mean_jitter = 0;
+  // Per object (scoreObjects: walker = 1, two_objects = crate, ball), worst over frames, of the
+  // object's size: visible median, hidden Hausdorff mesh -> truth, truth -> mesh.
+  std::vector<double> obj_visible, obj_hidden, obj_truth_to_mesh;
 };
 
-RunFigures run(bool prediction, int frames) {
+RunFigures run(bool prediction, int frames, const std::string& scene_name = "walker") {
   synthetic::SceneParams sp;
+  sp.scene = scene_name;
   sp.frames = frames;
   const synthetic::SceneRenderer scene(sp);
   ShapePredictionParams pp;
@@ -64,6 +70,17 @@ RunFigures run(bool prediction, int frames) {
       }
       ve.push_back((out.mesh.velocities[k] - f.object_mesh.velocities[best]).norm() / peak);
     }
+    const std::vector<ObjectScore> objs = scoreObjects(out.mesh, f.object_mesh);
+    if (fig.obj_visible.size() < objs.size()) {
+      fig.obj_visible.resize(objs.size(), 0.0);
+      fig.obj_hidden.resize(objs.size(), 0.0);
+      fig.obj_truth_to_mesh.resize(objs.size(), 0.0);
+    }
+    for (std::size_t o = 0; o < objs.size(); ++o) {
+      fig.obj_visible[o] = std::max(fig.obj_visible[o], objs[o].visible_median / objs[o].size);
+      fig.obj_hidden[o] = std::max(fig.obj_hidden[o], objs[o].hidden_max / objs[o].size);
+      fig.obj_truth_to_mesh[o] = std::max(fig.obj_truth_to_mesh[o], objs[o].truth_to_mesh_max / objs[o].size);
+    }
     fig.worst_visible_rel = std::max(fig.worst_visible_rel, distanceStats(dv).median / size);
     fig.worst_hidden_rel = std::max(fig.worst_hidden_rel, hidden_max / size);
     fig.worst_velocity_rel = std::max(fig.worst_velocity_rel, distanceStats(ve).median);
@@ -78,8 +95,11 @@ RunFigures run(bool prediction, int frames) {
     prev_t = f.time;
   }
   if (jitter_frames) fig.mean_jitter /= jitter_frames;
-  std::printf("prediction %s: %d/%d watertight, visible median <= %.2f %% of size, hidden max <= %.1f %%, hidden velocity "
-              "median <= %.1f %% of peak, jitter %.2f mm\n", prediction ? "on" : "off", fig.watertight, fig.frames,
+  for (std::size_t o = 0; o < fig.obj_visible.size(); ++o)
+    std::printf("%s object %zu: visible median <= %.2f %%, hidden max (mesh -> truth) <= %.1f %%, truth -> mesh <= %.1f %% of its size\n",
+                scene_name.c_str(), o, 100 * fig.obj_visible[o], 100 * fig.obj_hidden[o], 100 * fig.obj_truth_to_mesh[o]);
+  std::printf("%s prediction %s: %d/%d watertight, visible median <= %.2f %% of size, hidden max <= %.1f %%, hidden velocity "
+              "median <= %.1f %% of peak, jitter %.2f mm\n", scene_name.c_str(), prediction ? "on" : "off", fig.watertight, fig.frames,
               100 * fig.worst_visible_rel, 100 * fig.worst_hidden_rel, 100 * fig.worst_velocity_rel, 1e3 * fig.mean_jitter);
   return fig;
 }
@@ -93,6 +113,23 @@ TEST(CompletionAccuracy, WalkerClosedAccurateAndSteadierWithPrediction) {
   EXPECT_EQ(without.watertight, without.frames);
   EXPECT_LT(with.worst_visible_rel, 0.01);   // visible side within 1 % of the object's size
   EXPECT_LT(with.worst_hidden_rel, 0.15);    // hidden side within 15 % (Hausdorff, mesh -> truth)
+  ASSERT_EQ(with.obj_hidden.size(), 1u);     // the walker's overlapping limbs are one object
+  EXPECT_LT(with.obj_hidden[0], 0.15);
   EXPECT_LT(with.worst_velocity_rel, 0.15);  // hidden velocities: median within 15 % of peak speed
   EXPECT_LT(with.mean_jitter, without.mean_jitter);  // shape prediction is steadier
+}
+
+// Two separate objects, per object: every frame closed, visible side within 1 % of the object's
+// size, hidden side (Hausdorff mesh -> truth) bounded. The ball is within the issue's 15 %. The
+// crate (a tilted box seen face-on) is NOT: 27.5 % before the crease prior of the viewing lines,
+// 17.9 % with it over 6 frames (docs/completion.md); the bound here is what is reached, 20 %,
+// so that a regression fails; the issue's 15 % stays open.
+TEST(CompletionAccuracy, TwoObjectsPerObject) {
+  const RunFigures fig = run(true, 3, "two_objects");
+  ASSERT_EQ(fig.frames, 3);
+  EXPECT_EQ(fig.watertight, fig.frames);
+  ASSERT_EQ(fig.obj_visible.size(), 2u);
+  for (std::size_t o = 0; o < 2; ++o) EXPECT_LT(fig.obj_visible[o], 0.01) << "object " << o;
+  EXPECT_LT(fig.obj_hidden[0], 0.20);  // crate (issue bound 15 %: not met)
+  EXPECT_LT(fig.obj_hidden[1], 0.15);  // ball
 }

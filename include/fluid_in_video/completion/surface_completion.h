@@ -47,6 +47,22 @@ struct ViewingLineParams {
   double first_offset = 1.0;    // first sample this many spacings behind the contour depth
   int depth_search_px = 6;      // pixels: how far from a contour pixel a visible point's depth is looked up
   double weight = 1.0;          // weight of each viewing-line point relative to a stereo point
+  // Crease prior (beyond the paper): at a contour pixel where the visible surface meets the
+  // silhouette as a straight face at an angle to the ray (a box edge) rather than curving
+  // round to graze the ray (a smooth occluding contour), the hidden face is assumed to leave
+  // the edge at a right angle to the visible face, over crease_length_factor times the usual
+  // line length. Detected on the visible depth along the inward contour normal: the chords
+  // contour -> probe and probe -> 2 probe (probe = crease_probe_fraction of the local
+  // half-width) bend by less than crease_max_bend_deg (median over +-3 neighbouring lines; a
+  // smooth contour's profile steepens like a square root: ~20 deg of bend on a sphere, 0 on a
+  // plane) and the face is at least crease_min_angle_deg off the ray. Measured on two_objects
+  // (6 frames, crate = tilted box seen face-on): crate hidden Hausdorff 27.5 % -> 17.9 % of its
+  // size, ball 9.5 % -> 13.6 %, walker 5.7 % -> 6.4 % (docs/completion.md).
+  bool crease_prior = true;
+  double crease_probe_fraction = 0.2;  // probe distance inward, fraction of the local half-width (>= 2 px)
+  double crease_max_bend_deg = 5.0;    // degrees: chords bending less than this are a straight face
+  double crease_min_angle_deg = 20.0;  // visible face at least this far off the ray
+  double crease_length_factor = 2.0;   // hidden face length, in units of the smooth line length
   std::string validate() const;
 };
 

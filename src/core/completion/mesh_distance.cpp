@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <limits>
 
 namespace fiv {
@@ -109,6 +110,69 @@ double hausdorffVertices(const Mesh& a, const Mesh& b) {
   for (const auto& p : a.positions) h = std::max(h, db.distance(p));
   for (const auto& p : b.positions) h = std::max(h, da.distance(p));
   return h;
+}
+
+std::vector<ObjectScore> scoreObjects(const Mesh& result, const Mesh& truth, double margin) {
+  std::vector<ObjectScore> out;
+  std::vector<int> comp;
+  const int nc = vertexComponents(truth, &comp);
+  if (nc == 0) return out;
+  std::vector<Eigen::Vector3f> lo(nc, Eigen::Vector3f::Constant(1e30f)), hi(nc, Eigen::Vector3f::Constant(-1e30f));
+  for (std::size_t i = 0; i < truth.positions.size(); ++i) {
+    lo[comp[i]] = lo[comp[i]].cwiseMin(truth.positions[i]);
+    hi[comp[i]] = hi[comp[i]].cwiseMax(truth.positions[i]);
+  }
+  // Union-find over components whose grown boxes overlap.
+  std::vector<int> parent(nc);
+  for (int c = 0; c < nc; ++c) parent[c] = c;
+  std::function<int(int)> root = [&](int c) { return parent[c] == c ? c : parent[c] = root(parent[c]); };
+  const float m = static_cast<float>(margin);
+  for (int a = 0; a < nc; ++a)
+    for (int b = a + 1; b < nc; ++b)
+      if (((lo[a].array() - m) <= (hi[b].array() + m)).all() && ((lo[b].array() - m) <= (hi[a].array() + m)).all())
+        parent[root(a)] = root(b);
+  std::vector<int> object_of(nc, -1);
+  int no = 0;
+  for (int c = 0; c < nc; ++c) if (object_of[root(c)] < 0) object_of[root(c)] = no++;
+  std::vector<Mesh> parts(no);
+  std::vector<int> remap(truth.positions.size());
+  for (std::size_t i = 0; i < truth.positions.size(); ++i) {
+    Mesh& pm = parts[object_of[root(comp[i])]];
+    remap[i] = static_cast<int>(pm.positions.size());
+    pm.positions.push_back(truth.positions[i]);
+  }
+  for (const Eigen::Vector3i& t : truth.triangles)
+    parts[object_of[root(comp[t[0]])]].triangles.emplace_back(remap[t[0]], remap[t[1]], remap[t[2]]);
+  out.resize(no);
+  std::vector<std::unique_ptr<MeshDistance>> dist;
+  for (int o = 0; o < no; ++o) {
+    dist.emplace_back(new MeshDistance(parts[o]));
+    boundingBox(parts[o], &out[o].lo, &out[o].hi);
+    out[o].size = (out[o].hi - out[o].lo).maxCoeff();
+  }
+  std::vector<std::vector<double>> vis(no), hid(no);
+  for (std::size_t k = 0; k < result.positions.size(); ++k) {
+    int best = 0;
+    double bd = std::numeric_limits<double>::infinity();
+    for (int o = 0; o < no; ++o) {
+      const double d = dist[o]->distance(result.positions[k]);
+      if (d < bd) { bd = d; best = o; }
+    }
+    const bool visible = result.hasVisibility() && result.visible[k];
+    (visible ? vis : hid)[best].push_back(bd);
+  }
+  const MeshDistance mr(result);
+  for (int o = 0; o < no; ++o) {
+    ObjectScore& s = out[o];
+    s.visible_vertices = vis[o].size();
+    s.vertices = vis[o].size() + hid[o].size();
+    s.visible_median = distanceStats(vis[o]).median;
+    const DistanceStats h = distanceStats(hid[o]);
+    s.hidden_max = h.max;
+    s.hidden_median = h.median;
+    for (const auto& p : parts[o].positions) s.truth_to_mesh_max = std::max(s.truth_to_mesh_max, mr.distance(p));
+  }
+  return out;
 }
 
 }  // namespace completion

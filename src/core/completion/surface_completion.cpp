@@ -32,6 +32,10 @@ std::string ViewingLineParams::validate() const {
   else if (!(first_offset >= 0)) err << "first_offset must be >= 0 (got " << first_offset << ")";
   else if (depth_search_px < 0) err << "depth_search_px must be >= 0 (got " << depth_search_px << ")";
   else if (!(weight >= 0)) err << "weight must be >= 0 (got " << weight << ")";
+  else if (!(crease_probe_fraction > 0 && crease_probe_fraction < 0.5)) err << "crease_probe_fraction must be in (0, 0.5)";
+  else if (!(crease_max_bend_deg >= 0)) err << "crease_max_bend_deg must be >= 0";
+  else if (!(crease_min_angle_deg >= 0 && crease_min_angle_deg < 90)) err << "crease_min_angle_deg must be in [0, 90)";
+  else if (!(crease_length_factor > 0)) err << "crease_length_factor must be > 0";
   return err.str();
 }
 
@@ -90,12 +94,21 @@ OrientedPoints viewingLinePoints(const cv::Mat& mask, const StereoCamera& camera
   for (const std::vector<cv::Point>& c : contours) {
     const int n = static_cast<int>(c.size());
     if (n < 5) continue;
+    // First pass: the geometry of every sampled contour pixel's line (and its crease figures).
+    struct Line {
+      Eigen::Vector3d dir, rhat, n3, pc;
+      double zc = 0, length = 0, phi = 0, bend = -1;  // bend < 0: not measurable
+    };
+    std::vector<Line> lines;
     for (int k = 0; k < n; k += params.contour_step) {
       const cv::Point& q = c[k];
+      // The image border cuts the object there: not an occluding contour, no viewing line.
+      if (q.x <= 0 || q.y <= 0 || q.x >= w - 1 || q.y >= h - 1) continue;
       if (dist.at<float>(q.y, q.x) > params.depth_search_px) continue;
       const auto it = label_depth.find(labels.at<int>(q.y, q.x));
       if (it == label_depth.end()) continue;
-      const double zc = it->second;
+      Line L;
+      L.zc = it->second;
       const cv::Point t = c[(k + 2) % n] - c[(k - 2 + n) % n];
       Eigen::Vector2d m(t.y, -t.x);
       if (m.norm() == 0) continue;
@@ -104,12 +117,12 @@ OrientedPoints viewingLinePoints(const cv::Mat& mask, const StereoCamera& camera
       const bool out_minus = !isFg(q.x - 2 * m.x(), q.y - 2 * m.y());
       if (out_plus == out_minus) continue;  // thin or ambiguous contour piece
       if (!out_plus) m = -m;
-      const Eigen::Vector3d dir((q.x - cx) / camera.fx, (q.y - camera.cy) / camera.fy, 1.0);
-      const Eigen::Vector3d rhat = dir.normalized();
-      Eigen::Vector3d n3(m.x() / camera.fx, m.y() / camera.fy, 0.0);
-      n3 -= n3.dot(rhat) * rhat;
-      if (n3.norm() == 0) continue;
-      n3.normalize();
+      L.dir = Eigen::Vector3d((q.x - cx) / camera.fx, (q.y - camera.cy) / camera.fy, 1.0);
+      L.rhat = L.dir.normalized();
+      L.n3 = Eigen::Vector3d(m.x() / camera.fx, m.y() / camera.fy, 0.0);
+      L.n3 -= L.n3.dot(L.rhat) * L.rhat;
+      if (L.n3.norm() == 0) continue;
+      L.n3.normalize();
       // Local half-width: walk inward until the distance transform stops climbing.
       double radius_px = 1.0;
       for (int step = 1; step < std::max(w, h); ++step) {
@@ -119,18 +132,72 @@ OrientedPoints viewingLinePoints(const cv::Mat& mask, const StereoCamera& camera
         if (d < radius_px - 1.0) break;
         radius_px = std::max(radius_px, d);
       }
-      const double length = params.depth_fraction * radius_px * zc / camera.fx;
-      double spacing = params.contour_step * zc / camera.fx * params.spacing_scale;
+      L.length = params.depth_fraction * radius_px * L.zc / camera.fx;
+      const Eigen::Vector3d centre(ox, 0, 0);
+      L.pc = centre + L.zc * L.dir;
+      if (params.crease_prior) {
+        const double probe = std::max(2.0, params.crease_probe_fraction * radius_px);
+        auto visibleAt = [&](double d_px, Eigen::Vector3d* out_p) {
+          const int iu = static_cast<int>(std::lround(q.x - d_px * m.x())), iv = static_cast<int>(std::lround(q.y - d_px * m.y()));
+          if (iu < 0 || iv < 0 || iu >= w || iv >= h || !isFg(iu, iv) || dist.at<float>(iv, iu) > 1.5f) return false;
+          const auto jt = label_depth.find(labels.at<int>(iv, iu));
+          if (jt == label_depth.end()) return false;
+          *out_p = centre + jt->second * Eigen::Vector3d((iu - cx) / camera.fx, (iv - camera.cy) / camera.fy, 1.0);
+          return true;
+        };
+        Eigen::Vector3d p1, p2;
+        if (2 * probe < radius_px && visibleAt(probe, &p1) && visibleAt(2 * probe, &p2)) {
+          const Eigen::Vector3d u = -L.n3;  // inward, perpendicular to the ray
+          // Angle of a chord (outer -> inner) from the ray towards the camera: 0 grazing, pi/2 face-on.
+          auto angle = [&](const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+            const Eigen::Vector3d ch = b - a;
+            return std::atan2(ch.dot(u), -ch.dot(L.rhat));
+          };
+          L.phi = angle(L.pc, p2);
+          L.bend = std::abs(angle(p1, p2) - angle(L.pc, p1));
+        }
+      }
+      lines.push_back(L);
+    }
+    // Second pass: a crease where the median bend of the neighbouring lines (+-3 samples along
+    // the contour) is small: a single straight-looking chord pair on a round body is noise.
+    const int nl = static_cast<int>(lines.size());
+    for (int li = 0; li < nl; ++li) {
+      const Line& L = lines[li];
+      Eigen::Vector3d line_dir = L.rhat, line_normal = L.n3;
+      double length = L.length;
+      bool crease = false;
+      if (params.crease_prior && L.bend >= 0) {
+        std::vector<double> bends, phis;
+        for (int d = -3; d <= 3; ++d) {
+          const Line& N = lines[(li + d + nl) % nl];
+          if (N.bend >= 0) { bends.push_back(N.bend); phis.push_back(N.phi); }
+        }
+        std::nth_element(bends.begin(), bends.begin() + bends.size() / 2, bends.end());
+        std::nth_element(phis.begin(), phis.begin() + phis.size() / 2, phis.end());
+        const double bend = bends[bends.size() / 2], phi = phis[phis.size() / 2];
+        if (bends.size() >= 4 && phi >= params.crease_min_angle_deg * M_PI / 180.0 && phi <= M_PI / 2 + 0.2 &&
+            bend <= params.crease_max_bend_deg * M_PI / 180.0) {
+          const double ph = std::min(phi, M_PI / 2);
+          const Eigen::Vector3d u = -L.n3;
+          line_dir = (std::sin(ph) * L.rhat + std::cos(ph) * u).normalized();
+          line_normal = (std::cos(ph) * L.rhat - std::sin(ph) * u).normalized();
+          length *= params.crease_length_factor;
+          crease = true;
+        }
+
+      }
+      double spacing = params.contour_step * L.zc / camera.fx * params.spacing_scale;
       int samples = static_cast<int>(std::floor(length / spacing - params.first_offset)) + 1;
       if (samples > params.max_samples) {
         samples = params.max_samples;
         spacing = length / (params.max_samples - 1 + params.first_offset);
       }
-      for (int s = 0; s < samples; ++s) {
-        const double z = zc + (params.first_offset + s) * spacing;
-        const Eigen::Vector3d p = Eigen::Vector3d(ox, 0, 0) + z * dir;
+      for (int si = 0; si < samples; ++si) {
+        const double t = (params.first_offset + si) * spacing;
+        const Eigen::Vector3d p = crease ? Eigen::Vector3d(L.pc + t * line_dir) : Eigen::Vector3d(Eigen::Vector3d(ox, 0, 0) + (L.zc + t) * L.dir);
         out.points.push_back(p.cast<float>());
-        out.normals.push_back(n3.cast<float>());
+        out.normals.push_back(line_normal.cast<float>());
         out.weights.push_back(static_cast<float>(params.weight));
       }
     }

@@ -4,12 +4,13 @@
 //   fiv_completion_eval sequence [scene=0|1] [frames=N] [predict=0|1] [volume=0|1] [res=R] [csv=path]
 // runs the completion stage's ShapePredictor over a synthetic scene (0 walker, 1 two_objects)
 // with ground-truth stereo points (left depth inside the mask, normals from the depth map) and
-// ground-truth scene flow, scoring each frame against the true closed object mesh., screening, stacks, hidden_depth
-//   fiv_completion_eval parts [scene=0|1] [frames=N] [cameras=1|2] [join=R] [vlap=L] [solver=0..3]
-// velocity completion alone on the true closed meshes, hidden-vertex error per part (runParts).
+// ground-truth scene flow, scoring each frame against the true closed object mesh.
+//   fiv_completion_eval parts [scene=0|1] [frames=N] [cameras=1|2] [vlap=L] [solver=0..3]
+// velocity completion alone on the true closed meshes, hidden-vertex error per part (runParts)., screening, stacks, hidden_depth
 #include "../../../test/unit/completion/completion_fixtures.h"
 #include "../../../test/unit/completion/depth_points.h"
 #include "../../../test/unit/completion/velocity_parts.h"
+#include "fluid_in_video/common/ply_io.h"
 #include "fluid_in_video/completion/mesh_distance.h"
 #include "fluid_in_video/completion/shape_prediction.h"
 #include "fluid_in_video/completion/surface_completion.h"
@@ -19,6 +20,7 @@
 
 #include <Eigen/Geometry>
 
+#include <array>
 #include <chrono>
 #include <cstdio>
 #include <map>
@@ -53,6 +55,11 @@ int runSequence(const std::map<std::string, double>& kv) {
   pp.use_prediction = get(kv, "predict", 1) != 0;
   pp.preserve_volume = get(kv, "volume", 0) != 0;
   pp.poisson.resolution = static_cast<int>(get(kv, "res", pp.poisson.resolution));
+  pp.viewing_lines.crease_prior = get(kv, "crease", 1) != 0;
+  pp.viewing_lines.crease_max_bend_deg = get(kv, "bend", pp.viewing_lines.crease_max_bend_deg);
+  pp.viewing_lines.crease_probe_fraction = get(kv, "probe", pp.viewing_lines.crease_probe_fraction);
+  pp.viewing_lines.crease_length_factor = get(kv, "clen", pp.viewing_lines.crease_length_factor);
+  pp.viewing_lines.depth_fraction = get(kv, "vl", pp.viewing_lines.depth_fraction);
   pp.velocity.laplacian_weight = get(kv, "vlap", pp.velocity.laplacian_weight);
   pp.velocity.tolerance = get(kv, "vtol", pp.velocity.tolerance);
   ShapePredictor predictor(pp);
@@ -66,6 +73,7 @@ int runSequence(const std::map<std::string, double>& kv) {
   // crate, ball).
   std::map<int, std::vector<double>> part_err;
   int watertight = 0, frames = 0;
+  std::vector<std::array<double, 3>> worst_obj;  // per object: visible median, hidden max, truth->mesh max (of size)
   for (int i = sp.background_frames; i < scene.numFrames(); ++i) {
     const synthetic::Frame f = scene.render(i);
     CompletionFrame in;
@@ -119,9 +127,29 @@ int runSequence(const std::map<std::string, double>& kv) {
                 ve.empty() ? 0 : ve[ve.size() * 9 / 10], in.stereo.size(), out.mesh.numVertices(), out.ms_total, out.ms_poisson,
                 out.ms_velocity, out.velocity.iterations, out.note.empty() ? "" : "  # ",
                 out.note.c_str());
+    if (get(kv, "ply", 0) != 0) {  // ply=1: frame meshes for inspection (/tmp/fiv_completion_<frame>_{mesh,truth}.ply)
+      writePly("/tmp/fiv_completion_" + std::to_string(i) + "_mesh.ply", out.mesh);
+      writePly("/tmp/fiv_completion_" + std::to_string(i) + "_truth.ply", f.object_mesh);
+    }
+    // Per object (groups of touching true parts: walker = 1, two_objects = crate, ball).
+    const std::vector<ObjectScore> objs = scoreObjects(out.mesh, f.object_mesh);
+    if (worst_obj.size() < objs.size()) worst_obj.resize(objs.size(), std::array<double, 3>{0, 0, 0});
+    for (std::size_t o = 0; o < objs.size(); ++o) {
+      const ObjectScore& s = objs[o];
+      std::printf("  object %zu (size %.0f mm, %zu vertices): visible median %.2f mm (%.2f %%), hidden median %.1f mm, "
+                  "hidden max %.1f mm (%.1f %%), truth->mesh max %.1f mm (%.1f %%)\n", o, 1e3 * s.size, s.vertices,
+                  1e3 * s.visible_median, 100 * s.visible_median / s.size, 1e3 * s.hidden_median, 1e3 * s.hidden_max,
+                  100 * s.hidden_max / s.size, 1e3 * s.truth_to_mesh_max, 100 * s.truth_to_mesh_max / s.size);
+      worst_obj[o][0] = std::max(worst_obj[o][0], s.visible_median / s.size);
+      worst_obj[o][1] = std::max(worst_obj[o][1], s.hidden_max / s.size);
+      worst_obj[o][2] = std::max(worst_obj[o][2], s.truth_to_mesh_max / s.size);
+    }
     prev = out.mesh;
     prev_t = f.time;
   }
+  for (std::size_t o = 0; o < worst_obj.size(); ++o)
+    std::printf("object %zu worst over frames: visible median %.2f %%, hidden max (mesh->truth) %.1f %%, truth->mesh max %.1f %% of its size\n",
+                o, 100 * worst_obj[o][0], 100 * worst_obj[o][1], 100 * worst_obj[o][2]);
   auto mean = [](const std::vector<double>& v) { double s = 0; for (double x : v) s += x; return v.empty() ? 0 : s / v.size(); };
   for (auto& kv2 : part_err) {
     std::sort(kv2.second.begin(), kv2.second.end());
@@ -133,6 +161,7 @@ int runSequence(const std::map<std::string, double>& kv) {
               1e3 * mean(jit), mean(velerr));
   return 0;
 }
+
 // fiv_completion_eval parts [scene=0|1] [frames=N] [cameras=1|2] [join=R] [vlap=L] [solver=0..3]
 // Velocity completion alone (issue 4) on the true closed meshes: vertices seen by the left (and
 // right, cameras=2) camera are measured with their true velocities, the others completed; the
@@ -191,6 +220,7 @@ int main(int argc, char** argv) {
     OrientedPoints pts = s.visible;
     ViewingLineParams vp;
     vp.depth_fraction = get(kv, "vl", vp.depth_fraction);
+    vp.crease_prior = get(kv, "crease", 1) != 0;
     const OrientedPoints vl = viewingLinePoints(s.left_mask, cam, false, s.visible.points, vp);
     pts.append(vl);
     PoissonParams pp;
