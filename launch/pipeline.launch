@@ -23,11 +23,24 @@
   <arg name="png_dir" default=""/>                           <!-- also PNG frames there when set -->
   <!-- The player's lockstep ack (any header-stamped topic of the last stage; the writer's is the sink). -->
   <arg name="wait_topic" default="/fiv_video_writer/written"/>
-  <arg name="start_topics" default="/stereo/left/image_raw /stereo/right/image_raw"/>  <!-- need a subscriber before the first pair -->
+  <!-- Input (see docs/pipeline.md): stereo = the contract bag of shared/DESIGN.md, the whole chain;
+       multicam = /camN/image_raw + /camN/camera_info + /tf_static (fiv_make_multicam_bag): the
+       visual hull (completion.launch input:=multicam, its own per-camera background subtraction)
+       replaces segmentation/stereo/scene_flow/completion, the fluid is composited into multicam_camera;
+       pointcloud = /stereo/left/image_raw + both camera_info + /fiv/left/mask + /fiv/right/mask +
+       a PointCloud2 with normal_x/y/z on points_topic (played by scripts/fiv_cloud_player.py):
+       completion.launch input:=points, no segmentation/stereo/scene_flow, composited on the left. -->
+  <arg name="input" default="stereo"/>                       <!-- stereo | multicam | pointcloud -->
+  <arg name="points_topic" default="/fiv/points"/>           <!-- input:=pointcloud: the bag's PointCloud2 topic (stamped like the left image) -->
+  <arg name="multicam_camera" default="cam1"/>               <!-- input:=multicam: camera the fluid is rendered into (/<name>/image_raw) -->
+  <arg name="multicam_cameras" default="cam1 cam2 cam3 cam4"/>  <!-- input:=multicam: cameras the player waits for (config/visual_hull.yaml lists the hull's) -->
+  <arg name="start_topics" default="$(eval {'multicam': ' '.join('/' + c + '/image_raw' for c in arg('multicam_cameras').split()),
+                                             'pointcloud': '/stereo/left/image_raw /fiv/left/mask /fiv/right/mask'}.get(arg('input'),
+                                             '/stereo/left/image_raw /stereo/right/image_raw'))"/>  <!-- need a subscriber before the first pair -->
   <arg name="start_delay" default="1.0"/>                    <!-- s (wall) before the first pair (live: rosbag play delay) -->
+  <arg name="subscriber_timeout" default="10.0"/>            <!-- s (wall) the lockstep player waits for the start topics' subscribers and the ack's publisher -->
 
   <!-- Stage selection, passed through to the stage launch files (include points below). -->
-  <arg name="input" default="stereo"/>                       <!-- stereo | multicam | pointcloud -->
   <arg name="segmentation" default="background_cut"/>        <!-- background_cut | mog2 -->
   <arg name="stereo" default="graphcut"/>                    <!-- graphcut | sgbm -->
   <arg name="flow" default="dis_fine"/>                      <!-- optical-flow back end of scene_flow -->
@@ -47,15 +60,17 @@
   </node>
 
   <!-- Rectification (image_proc/rectify, camera_info R and P). Lazy: a side is rectified only
-       while something subscribes to its image_rect_color. -->
-  <node pkg="nodelet" type="nodelet" name="rectify_left" args="load image_proc/rectify $(arg manager)" output="screen">
+       while something subscribes to its image_rect_color. Left: stereo and pointcloud input;
+       right: stereo only; multicam renders into the raw camera image (the compositor ignores
+       distortion). -->
+  <node unless="$(eval input == 'multicam')" pkg="nodelet" type="nodelet" name="rectify_left" args="load image_proc/rectify $(arg manager)" output="screen">
     <remap from="image_mono" to="/stereo/left/image_raw"/>
     <remap from="camera_info" to="/stereo/left/camera_info"/>
     <remap from="image_rect" to="/stereo/left/image_rect_color"/>
     <param name="image_transport" value="$(arg transport)"/>
     <param name="queue_size" value="10"/>
   </node>
-  <node pkg="nodelet" type="nodelet" name="rectify_right" args="load image_proc/rectify $(arg manager)" output="screen">
+  <node if="$(eval input == 'stereo')" pkg="nodelet" type="nodelet" name="rectify_right" args="load image_proc/rectify $(arg manager)" output="screen">
     <remap from="image_mono" to="/stereo/right/image_raw"/>
     <remap from="camera_info" to="/stereo/right/camera_info"/>
     <remap from="image_rect" to="/stereo/right/image_rect_color"/>
@@ -65,8 +80,11 @@
 
   <!-- ===== The stages (one nodelet manager; each stage launch file documents its parameters) ===== -->
   <arg name="stages" default="true"/>                       <!-- false: only play, rectify and record (transport tests) -->
+  <arg name="isolate" default="none"/>                      <!-- none | scene_flow | completion: run that stage in its own respawning process (fault isolation, test/integration/pipeline_fault.test) -->
   <arg name="background_frames" default="5"/>               <!-- leading pairs of the empty scene (§3.1) -->
   <group if="$(arg stages)">
+  <!-- input:=stereo: segmentation, stereo, scene flow, completion of the scene-flow mesh -->
+  <group if="$(eval input == 'stereo')">
   <include file="$(find fluid_in_video)/launch/segmentation.launch">
     <arg name="manager" value="$(arg manager)"/>
     <arg name="method" value="$(arg segmentation)"/>
@@ -78,22 +96,55 @@
     <arg name="background_frames" value="$(arg background_frames)"/>
   </include>
   <include file="$(find fluid_in_video)/launch/scene_flow.launch">
-    <arg name="manager" value="$(arg manager)"/>
+    <arg name="manager" value="$(eval 'fiv_scene_flow_manager' if isolate == 'scene_flow' else manager)"/>
+    <arg name="respawn" value="$(eval isolate == 'scene_flow')"/>
     <arg name="flow_method" value="$(arg flow)"/>
   </include>
   <include file="$(find fluid_in_video)/launch/completion.launch">
-    <arg name="manager" value="$(arg manager)"/>
+    <arg name="manager" value="$(eval 'fiv_completion_manager' if isolate == 'completion' else manager)"/>
+    <arg name="respawn" value="$(eval isolate == 'completion')"/>
   </include>
+  <!-- isolate:=<stage>: that stage's own manager process, respawned (its loader too) when it dies -->
+  <node if="$(eval isolate in ('scene_flow', 'completion'))" pkg="nodelet" type="nodelet"
+        name="fiv_$(arg isolate)_manager" args="manager" respawn="true" output="screen"/>
+  </group>
+  <!-- input:=multicam: the visual hull of all cameras (it segments each camera itself against
+       the median of its first background_frames images, config/visual_hull.yaml) -->
+  <include if="$(eval input == 'multicam')" file="$(find fluid_in_video)/launch/completion.launch">
+    <arg name="manager" value="$(arg manager)"/>
+    <arg name="input" value="multicam"/>
+  </include>
+  <!-- input:=pointcloud: the bag's oriented points (+ its masks) straight into completion -->
+  <group if="$(eval input == 'pointcloud')">
+    <remap from="/fiv/points" to="$(arg points_topic)"/>
+    <arg name="cloud_player" value="$(eval not live or live_player == 'fiv')"/>  <!-- rosbag play plays the clouds itself -->
+    <remap if="$(arg cloud_player)" from="/stereo/right/camera_info" to="/fiv_cloud_player/stereo/right/camera_info"/>
+    <include file="$(find fluid_in_video)/launch/completion.launch">
+      <arg name="manager" value="$(arg manager)"/>
+      <arg name="input" value="points"/>
+    </include>
+    <node if="$(arg cloud_player)" pkg="fluid_in_video" type="fiv_cloud_player.py" name="fiv_cloud_player" output="screen">
+      <param name="bag" value="$(arg bag)"/>
+      <param name="topic" value="$(arg points_topic)"/>
+      <!-- completion's right camera_info, from the first frame on (see the script) -->
+      <param name="extra_topics" value="/stereo/right/camera_info"/>
+    </node>
+  </group>
   <include file="$(find fluid_in_video)/launch/fluid.launch">
     <arg name="manager" value="$(arg manager)"/>
     <arg name="preset" value="$(arg fluid)"/>
     <arg name="scene" value="$(arg scene)"/>
   </include>
-  <include file="$(find fluid_in_video)/launch/compositor.launch">
-    <arg name="manager" value="$(arg manager)"/>
-    <!-- offline: wait for this frame's fluid as long as the player waits; live: 5 s -->
-    <arg name="sync_timeout" value="$(eval 5.0 if live else timeout)"/>
-  </include>
+  <group>
+    <!-- multicam: composite into one of the cameras (its raw image and camera_info, tf from /tf_static) -->
+    <remap if="$(eval input == 'multicam')" from="/stereo/left/image_rect_color" to="/$(arg multicam_camera)/image_raw"/>
+    <remap if="$(eval input == 'multicam')" from="/stereo/left/camera_info" to="/$(arg multicam_camera)/camera_info"/>
+    <include file="$(find fluid_in_video)/launch/compositor.launch">
+      <arg name="manager" value="$(arg manager)"/>
+      <!-- offline: wait for this frame's fluid as long as the player waits; live: 5 s -->
+      <arg name="sync_timeout" value="$(eval 5.0 if live else timeout)"/>
+    </include>
+  </group>
   <!-- Interactive emitters in rviz (move, turn, toggle while the bag plays), paper §8 future work -->
   <arg name="authoring" default="false"/>
   <include if="$(arg authoring)" file="$(find fluid_in_video)/launch/authoring.launch">
@@ -120,16 +171,27 @@
     <param name="output_file" value="$(arg output_dir)/stats.md"/>
   </node>
 
+  <!-- Offline lockstep also on the stages that nothing downstream waits for (scripts/fiv_lockstep_gate.py):
+       the visual hull (no output on background frames) and the points' completion. -->
+  <arg name="lockstep_stages" default="$(eval {'multicam': 'visual_hull', 'pointcloud': 'completion'}.get(arg('input'), ''))"/>
+  <arg name="use_gate" value="$(eval bool(arg('lockstep_stages').strip()) and arg('stages') and not arg('live'))"/>
+  <node if="$(arg use_gate)" pkg="fluid_in_video" type="fiv_lockstep_gate.py" name="fiv_lockstep_gate" output="screen">
+    <param name="stages" value="$(arg lockstep_stages)"/>
+    <param name="stages_once_active" value="fluid"/>
+    <param name="base_topic" value="$(arg wait_topic)"/>
+  </node>
+
   <!-- Player: lockstep (offline) or rosbag play (live); required, so the launch ends with the bag. -->
   <include file="$(find fluid_in_video)/launch/play_bag.launch">
     <arg name="bag" value="$(arg bag)"/>
     <arg name="live" value="$(arg live)"/>
     <arg name="live_player" value="$(arg live_player)"/>
-    <arg name="wait_topic" value="$(arg wait_topic)"/>
+    <arg name="wait_topic" value="$(eval '/fiv_lockstep_gate/ack' if arg('use_gate') else arg('wait_topic'))"/>
     <arg name="timeout" value="$(arg timeout)"/>
     <arg name="rate" value="$(arg rate)"/>
     <arg name="start_topics" value="$(arg start_topics)"/>
     <arg name="start_delay" value="$(arg start_delay)"/>
+    <arg name="subscriber_timeout" value="$(arg subscriber_timeout)"/>
     <arg name="required" value="$(arg player_required)"/>
   </include>
 

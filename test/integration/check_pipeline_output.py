@@ -16,6 +16,14 @@ Private parameters:
                 triangles), at least object_fraction of the object frames have one, and the
                 fluid changes at least min_fluid_frames composite frames (>= 100 pixels more
                 than 30 grey levels away from the rectified input)
+  left_topic    the image the compositor reads, recorded and compared (default
+                /stereo/left/image_rect_color; multicam: /camN/image_raw)
+  right_topic   the other image recorded (default /stereo/right/image_rect_color; "" = none)
+  bag_image_topics  space separated bag topics whose stamps are the expected frames (default
+                "/stereo/left/image_raw /stereo/left/image_raw/compressed")
+  mesh_topic    the closed object meshes (default /fiv/object_mesh)
+  start_topic   an Image topic of the bag to subscribe to (default "" = none): when it is one of
+                the player's start_topics, the player waits for this checker
 """
 import collections
 import subprocess
@@ -72,16 +80,17 @@ def boundary_edges(triangles):
 
 
 class ImageKeeper:
-    """Keeps rgb images by stamp (the run is short: 320x240 x 30 frames)."""
+    """Keeps rgb images by stamp (the run is short: 320x240 x 30 frames), or only their stamps."""
 
-    def __init__(self, topic):
+    def __init__(self, topic, keep=True):
         self.images = {}
         self.stamps = []
+        self.keep = keep
         self.sub = rospy.Subscriber(topic, Image, self.cb, queue_size=1000)
 
     def cb(self, msg):
         self.stamps.append(msg.header.stamp.to_nsec())
-        if msg.encoding in ("rgb8", "bgr8"):
+        if self.keep and msg.encoding in ("rgb8", "bgr8"):
             self.images[msg.header.stamp.to_nsec()] = image_array(msg)
 
 
@@ -104,19 +113,25 @@ class PipelineOutput(unittest.TestCase):
         min_fraction = float(rospy.get_param("~min_fraction", 1.0))
         wait_s = float(rospy.get_param("~wait_s", 60.0))
 
+        left_topic = rospy.get_param("~left_topic", "/stereo/left/image_rect_color")
+        right_topic = rospy.get_param("~right_topic", "/stereo/right/image_rect_color")
+        bag_topics = rospy.get_param("~bag_image_topics",
+                                     "/stereo/left/image_raw /stereo/left/image_raw/compressed").split()
         with rosbag.Bag(bag_path) as bag:
-            expected = sorted({m.header.stamp.to_nsec() for _, m, _ in bag.read_messages(
-                topics=["/stereo/left/image_raw", "/stereo/left/image_raw/compressed"])})
-        self.assertGreater(len(expected), 0, "bag %s has no left images" % bag_path)
+            expected = sorted({m.header.stamp.to_nsec() for _, m, _ in bag.read_messages(topics=bag_topics)})
+        self.assertGreater(len(expected), 0, "bag %s has no images on %s" % (bag_path, bag_topics))
 
         full = bool(rospy.get_param("~full_pipeline", False))
         if full:
-            composite = ImageKeeper("/fiv/composite/image")
-            left_images = ImageKeeper("/stereo/left/image_rect_color")
-            objects = MeshKeeper("/fiv/object_mesh")
-        left = Recorder("/stereo/left/image_rect_color", Image)
+            keep = int(rospy.get_param("~min_fluid_frames", 5)) > 0
+            composite = ImageKeeper("/fiv/composite/image", keep)
+            left_images = ImageKeeper(left_topic, keep)
+            objects = MeshKeeper(rospy.get_param("~mesh_topic", "/fiv/object_mesh"))
+        left = Recorder(left_topic, Image)
         written = Recorder("/fiv_video_writer/written", Header)
-        right = Recorder("/stereo/right/image_rect_color", Image)  # last: the player waits for it
+        right = Recorder(right_topic, Image) if right_topic else None  # last: the player waits for it
+        start_topic = rospy.get_param("~start_topic", "")
+        start = Recorder(start_topic, Image) if start_topic else None  # noqa: F841 - the player waits for it
 
         # The launch must end by itself: the player exits when the bag is done. Wall time
         # (the graph runs on sim time).
@@ -133,14 +148,18 @@ class PipelineOutput(unittest.TestCase):
         time.sleep(1.0)  # stragglers in flight
 
         need = int(min_fraction * len(expected) + 0.999)
-        for name, rec in (("left rectified", left), ("right rectified", right), ("video writer acks", written)):
+        recorders = [("left " + left_topic, left), ("video writer acks", written)]
+        if right:
+            recorders.append(("right " + right_topic, right))
+        for name, rec in recorders:
             self.assertEqual(rec.stamps, sorted(set(rec.stamps)), "%s out of order or duplicated" % name)
             self.assertTrue(set(rec.stamps) <= set(expected), "%s carries stamps that are not in the bag" % name)
             self.assertGreaterEqual(len(rec.stamps), need, "%s: %d of %d pairs came out (need %d)" % (
                 name, len(rec.stamps), len(expected), need))
         if min_fraction >= 1.0:
             self.assertEqual(left.stamps, expected)
-            self.assertEqual(right.stamps, expected)
+            if right:
+                self.assertEqual(right.stamps, expected)
             self.assertEqual(written.stamps, expected)
 
         if full:
