@@ -5,7 +5,8 @@ fiv_add_core_library(completion SOURCES
   src/core/completion/surface_completion.cpp
   src/core/completion/mesh_distance.cpp
   src/core/completion/shape_prediction.cpp
-  src/core/completion/visual_hull.cpp)
+  src/core/completion/visual_hull.cpp
+  src/core/completion/implicit_input.cpp)
 
 fiv_add_unit_test(test_completion SOURCES
   test/unit/completion/test_velocity_completion.cpp
@@ -13,6 +14,9 @@ fiv_add_unit_test(test_completion SOURCES
   test/unit/completion/test_shape_prediction.cpp
   test/unit/completion/test_visual_hull.cpp
   LIBS fiv_core_completion)
+
+# Implicit (grid) input, issue 5c.
+fiv_add_unit_test(test_implicit_input SOURCES test/unit/completion/test_implicit_input.cpp LIBS fiv_core_completion)
 
 fiv_add_tool(fiv_completion_eval SOURCES src/tools/completion/fiv_completion_eval.cpp LIBS fiv_core_completion)
 # The synthetic scene (stage synthetic) gives the sequence mode of the evaluator.

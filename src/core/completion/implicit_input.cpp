@@ -1,0 +1,178 @@
+#include "fluid_in_video/completion/implicit_input.h"
+
+#include "fluid_in_video/completion/surface_completion.h"
+
+#include <Eigen/Geometry>
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+#include <unordered_map>
+
+namespace fiv {
+namespace completion {
+
+namespace {
+// Nearest previous vertex within a radius, on a hashed uniform grid (cell = radius).
+class GridIndex {
+ public:
+  GridIndex(const std::vector<Eigen::Vector3f>& pts, float radius) : pts_(pts), r_(radius) {
+    for (std::size_t i = 0; i < pts.size(); ++i) cells_[key(cell(pts[i]))].push_back(static_cast<int>(i));
+  }
+  int nearest(const Eigen::Vector3f& p, float* d2_out) const {
+    const Eigen::Vector3i c = cell(p);
+    int best = -1;
+    float bd = r_ * r_;
+    for (int dz = -1; dz <= 1; ++dz)
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) {
+          const auto it = cells_.find(key(c + Eigen::Vector3i(dx, dy, dz)));
+          if (it == cells_.end()) continue;
+          for (int id : it->second) {
+            const float d2 = (pts_[id] - p).squaredNorm();
+            if (d2 <= bd) { bd = d2; best = id; }
+          }
+        }
+    *d2_out = bd;
+    return best;
+  }
+
+ private:
+  Eigen::Vector3i cell(const Eigen::Vector3f& p) const { return (p / r_).array().floor().cast<int>(); }
+  static std::int64_t key(const Eigen::Vector3i& c) {
+    return (static_cast<std::int64_t>(c.x() + (1 << 20)) << 42) ^ (static_cast<std::int64_t>(c.y() + (1 << 20)) << 21) ^
+           static_cast<std::int64_t>(c.z() + (1 << 20));
+  }
+  const std::vector<Eigen::Vector3f>& pts_;
+  float r_;
+  std::unordered_map<std::int64_t, std::vector<int>> cells_;
+};
+
+void dropSmall(std::size_t min_vertices, Mesh* mesh) {
+  std::vector<int> label;
+  const int nc = vertexComponents(*mesh, &label);
+  std::vector<std::size_t> count(nc, 0);
+  for (int l : label) ++count[l];
+  std::vector<int> remap(mesh->positions.size(), -1);
+  Mesh out;
+  for (std::size_t i = 0; i < mesh->positions.size(); ++i) {
+    if (count[label[i]] < min_vertices) continue;
+    remap[i] = static_cast<int>(out.positions.size());
+    out.positions.push_back(mesh->positions[i]);
+    if (mesh->hasNormals()) out.normals.push_back(mesh->normals[i]);
+  }
+  if (out.positions.size() == mesh->positions.size()) return;
+  for (const Eigen::Vector3i& t : mesh->triangles)
+    if (remap[t[0]] >= 0) out.triangles.emplace_back(remap[t[0]], remap[t[1]], remap[t[2]]);
+  *mesh = std::move(out);
+}
+}  // namespace
+
+std::string ImplicitParams::validate() const {
+  std::ostringstream err;
+  if (convention != "auto" && convention != "sdf" && convention != "indicator") err << "convention must be auto, sdf or indicator (got " << convention << ")";
+  else if (!std::isfinite(iso)) err << "iso must be finite";
+  else if (icp_iterations < 0) err << "icp_iterations must be >= 0";
+  else if (!(max_match_distance > 0)) err << "max_match_distance must be > 0";
+  else if (!(max_frame_gap > 0)) err << "max_frame_gap must be > 0";
+  return err.str();
+}
+
+std::string implicitConvention(const VoxelGrid& grid, const ImplicitParams& params) {
+  if (params.convention != "auto") return params.convention;
+  const std::string& q = grid.quantity;
+  if (q == "level_set" || q == "sdf" || q == "signed_distance") return "sdf";
+  return "indicator";
+}
+
+ImplicitResult ImplicitCompleter::process(const VoxelGrid& grid, double stamp) {
+  ImplicitResult res;
+  std::ostringstream note;
+  const std::string pe = params_.validate();
+  if (!pe.empty()) { res.error = "bad parameters: " + pe; return res; }
+  const std::string ge = grid.validate();
+  if (!ge.empty()) { res.error = "bad grid: " + ge; return res; }
+  if (grid.dims.minCoeff() < 3) { res.error = "grid smaller than 3 voxels along an axis"; return res; }
+  for (float v : grid.data)
+    if (!std::isfinite(v)) { res.error = "grid has non-finite values"; return res; }
+  // Inside-positive field for the extractor (chi > iso inside).
+  const bool sdf = implicitConvention(grid, params_) == "sdf";
+  VoxelGrid f = grid;
+  float iso = static_cast<float>(params_.iso);
+  if (sdf) {
+    for (float& v : f.data) v = -v;
+    iso = 0.f;
+  }
+  Mesh mesh = extractIsoSurface(f, iso);
+  dropSmall(params_.min_component_vertices, &mesh);
+  if (mesh.empty()) {
+    res.error = std::string("no ") + (sdf ? "negative (inside) sdf" : "indicator above the iso-value") + " region in the grid";
+    return res;
+  }
+  const std::size_t n = mesh.positions.size();
+  mesh.visible.assign(n, 0);
+  mesh.velocities.assign(n, Eigen::Vector3f::Zero());
+  std::vector<int> label;
+  res.components = static_cast<std::size_t>(vertexComponents(mesh, &label));
+
+  const double dt = stamp - previous_stamp_;
+  if (!has_previous_) {
+    note << "first frame: zero velocities; ";
+  } else if (!(dt > 0) || dt > params_.max_frame_gap) {
+    note << "stamp gap " << dt << " s outside (0, " << params_.max_frame_gap << "]: zero velocities, restarted; ";
+  } else {
+    const GridIndex index(previous_.positions, static_cast<float>(params_.max_match_distance));
+    double sq_sum = 0.0;
+    std::size_t sq_n = 0;
+    for (std::size_t comp = 0; comp < res.components; ++comp) {
+      std::vector<std::size_t> ids;
+      for (std::size_t i = 0; i < n; ++i) if (label[i] == static_cast<int>(comp)) ids.push_back(i);
+      Eigen::Isometry3d T = Eigen::Isometry3d::Identity();  // this frame -> previous frame
+      bool ok = false;
+      double rms = 0.0;
+      for (int it = 0; it < std::max(1, params_.icp_iterations); ++it) {
+        Eigen::Matrix3Xd src(3, ids.size()), dst(3, ids.size());
+        int m = 0;
+        double s2 = 0.0;
+        for (std::size_t i : ids) {
+          const Eigen::Vector3f y = (T * mesh.positions[i].cast<double>()).cast<float>();
+          float d2 = 0.f;
+          const int j = index.nearest(y, &d2);
+          if (j < 0) continue;
+          src.col(m) = mesh.positions[i].cast<double>();
+          dst.col(m) = previous_.positions[j].cast<double>();
+          s2 += d2;
+          ++m;
+        }
+        if (m < 4 || m < static_cast<int>(ids.size()) / 4) { ok = false; break; }
+        rms = std::sqrt(s2 / m);
+        if (params_.icp_iterations == 0) { ok = true; break; }
+        T.matrix() = Eigen::umeyama(src.leftCols(m), dst.leftCols(m), false);
+        ok = true;
+      }
+      if (!ok) continue;
+      ++res.matched_components;
+      sq_sum += rms * rms * ids.size();
+      sq_n += ids.size();
+      for (std::size_t i : ids) {
+        const Eigen::Vector3d x = mesh.positions[i].cast<double>();
+        mesh.velocities[i] = ((x - T * x) / dt).cast<float>();
+      }
+    }
+    res.velocities_from_previous = res.matched_components > 0;
+    res.icp_rms = sq_n ? std::sqrt(sq_sum / sq_n) : 0.0;
+    if (res.matched_components < res.components)
+      note << res.components - res.matched_components << " of " << res.components
+           << " components without a match in the previous mesh: zero velocities there; ";
+  }
+  res.volume = signedVolume(mesh);
+  res.mesh = std::move(mesh);
+  previous_ = res.mesh;
+  previous_stamp_ = stamp;
+  has_previous_ = true;
+  res.note = note.str();
+  return res;
+}
+
+}  // namespace completion
+}  // namespace fiv
