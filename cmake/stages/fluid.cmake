@@ -9,6 +9,13 @@ fiv_add_core_library(fluid
           src/core/fluid/surface_shell.cpp src/core/fluid/vdb_bridge.cpp
   LIBS OpenVDB::openvdb TBB::tbb Eigen3::Eigen)
 
+# Floor plane -> gravity / fiv_world (PCL RANSAC); its own library so that PCL stays out of the solver.
+find_package(PCL 1.13 REQUIRED COMPONENTS common sample_consensus)
+fiv_add_core_library(fluid_floor
+  SOURCES src/core/fluid/floor_plane.cpp
+  LIBS ${PCL_COMMON_LIBRARIES} ${PCL_SAMPLE_CONSENSUS_LIBRARIES} Eigen3::Eigen)
+target_include_directories(fiv_core_fluid_floor SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+
 fiv_add_nodelet(fiv_fluid_nodelet CLASS fluid_in_video/FluidNodelet NODE fluid_node
   SOURCES src/nodes/fluid_nodelet.cpp
   LIBS fiv_core_fluid)
@@ -18,9 +25,12 @@ fiv_add_tool(fiv_fluid_bench SOURCES src/tools/fluid_bench/fluid_bench.cpp LIBS 
 fiv_add_unit_test(test_fluid_pressure SOURCES test/unit/fluid/test_pressure.cpp LIBS fiv_core_fluid)
 fiv_add_unit_test(test_fluid_liquid SOURCES test/unit/fluid/test_liquid.cpp LIBS fiv_core_fluid)
 fiv_add_unit_test(test_fluid_smoke SOURCES test/unit/fluid/test_smoke.cpp LIBS fiv_core_fluid)
+fiv_add_unit_test(test_fluid_floor SOURCES test/unit/fluid/test_floor_plane.cpp LIBS fiv_core_fluid_floor)
 fiv_add_unit_test(test_fluid_solids SOURCES test/unit/fluid/test_solids.cpp LIBS fiv_core_fluid)
 
 # The synthetic scene's exact meshes drive the solver for stills (needs stage synthetic).
 if(FIV_ONLY_STAGES STREQUAL "" OR "synthetic" IN_LIST FIV_ONLY_STAGES)
   fiv_add_tool(fiv_fluid_synthetic SOURCES src/tools/fluid_bench/fluid_synthetic.cpp LIBS fiv_core_fluid fiv_core_synthetic)
+  fiv_add_unit_test(test_fluid_floor_synthetic SOURCES test/unit/fluid/test_floor_synthetic.cpp
+    LIBS fiv_core_fluid_floor fiv_core_synthetic)
 endif()
