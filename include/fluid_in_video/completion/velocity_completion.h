@@ -45,6 +45,8 @@ struct VelocityCompletionParams {
   int amg_max_levels = 12;          // levels, finest included
   double amg_strength = 0.08;       // strength-of-connection threshold (dimensionless, 0..1)
   int amg_smoothing_sweeps = 1;     // Gauss-Seidel sweeps before (forward) and after (backward)
+  int amg_aggressive_levels = 0;    // levels (from the finest) coarsened twice as hard (aggregates of aggregates)
+  int amg_smoothed_levels = 12;     // levels (from the finest) with a smoothed prolongator; coarser ones: plain aggregation
   bool amg_rigid_rotations = true;  // near-null space: translations + rotations (else translations only)
   std::string validate() const;     // empty when usable
 };

@@ -66,9 +66,13 @@ int main(int argc, char** argv) {
     int max_vertices = 330000;
     bool old_big = false;
     std::string only;  // only=NAME: run only the variants whose name starts with NAME
+    int smoothed_levels = VelocityCompletionParams().amg_smoothed_levels;  // sl=N
+    int aggressive_levels = VelocityCompletionParams().amg_aggressive_levels;  // al=N
     for (int i = 2; i < argc; ++i) {
       const std::string a = argv[i];
       if (a.rfind("only=", 0) == 0) only = a.substr(5);
+      if (a.rfind("sl=", 0) == 0) smoothed_levels = std::atoi(a.c_str() + 3);
+      if (a.rfind("al=", 0) == 0) aggressive_levels = std::atoi(a.c_str() + 3);
       if (a.rfind("max=", 0) == 0) max_vertices = std::atoi(a.c_str() + 4);
       if (a.rfind("old320k=", 0) == 0) old_big = std::atoi(a.c_str() + 8) != 0;
     }
@@ -94,6 +98,8 @@ int main(int argc, char** argv) {
         if (!only.empty() && std::string(v.name).rfind(only, 0) != 0) continue;
         VelocityCompletionParams p;
         p.solver = v.solver;
+        p.amg_smoothed_levels = smoothed_levels;
+        p.amg_aggressive_levels = aggressive_levels;
         p.amg_rigid_rotations = std::string(v.name).rfind("AMGt", 0) != 0;  // AMGt: translations-only near-null space
         p.max_iterations = 20000;
         const Clock::time_point t0 = Clock::now();
