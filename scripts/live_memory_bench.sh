@@ -1,0 +1,173 @@
+#!/bin/bash
+# Live memory benchmark (issue 8): MINUTES of live-rate replay (pipeline.launch live:=true,
+# rosbag play --clock at the bag's rate) of a long bag made by looping a small fiv_synth walker,
+# sampling the resident memory (VmRSS) of every node process (and their children, e.g. ffmpeg)
+# every INTERVAL seconds. Writes OUT/rss.csv (wall s, node, pid, VmRSS kB), OUT/rss_summary.md
+# (per process: RSS at minute 1, at the end, growth) and the pipeline's stats.md / composite.mp4.
+#
+#   scripts/live_memory_bench.sh BUILD_DIR [MINUTES=10] [INTERVAL=10] [OUT=/tmp/fiv_live_memory] [ARG:=VALUE ...]
+#
+# ARG:=VALUE are passed to pipeline.launch (e.g. scene:=$(rospack find fluid_in_video)/config/scene_walker_blob.yaml);
+# FIV_BENCH_PARAMS="/scene_flow/queue_size=150 ..." sets private parameters over the launch files'
+# (through a wrapper launch file in OUT).
+#
+# The long bag: the 5 background pairs once, then the object pairs played forward and backward
+# (ping-pong: the walker turns round, no jump) with monotonic stamps at the bag's 15 frames/s,
+# 160x120 (about 115 kB per pair, 1.1 GB for 10.5 minutes) in OUT/live_long.bag.
+# Not a CI test: it runs for MINUTES + about a minute.
+set -euo pipefail
+export PATH=/usr/bin:$PATH
+BUILD=$(cd "${1:?usage: $0 BUILD_DIR [MINUTES] [INTERVAL] [OUT]}" && pwd)
+MINUTES=${2:-10}
+INTERVAL=${3:-10}
+OUT=${4:-/tmp/fiv_live_memory}
+shift $(($# < 4 ? $# : 4))
+mkdir -p "$OUT"
+{
+  echo '<launch>'
+  echo '  <arg name="bag"/> <arg name="output_dir"/> <arg name="live"/> <arg name="gui"/>'
+  for a in "$@"; do echo "  <arg name=\"${a%%:=*}\"/>"; done
+  echo '  <include file="$(find fluid_in_video)/launch/pipeline.launch" pass_all_args="true"/>'
+  for kv in ${FIV_BENCH_PARAMS:-}; do echo "  <param name=\"${kv%%=*}\" value=\"${kv#*=}\"/>"; done
+  echo '</launch>'
+} > "$OUT/bench.launch"
+set +u  # the catkin setup files use unset variables
+# shellcheck disable=SC1091
+source "$BUILD/devel/setup.bash"
+set -u
+SYNTH="$BUILD/devel/lib/fluid_in_video/fiv_synth"
+PORT=$((11500 + RANDOM % 400))
+export ROS_MASTER_URI=http://localhost:$PORT
+export ROS_LOG_DIR="$OUT/log"
+
+echo "live_memory_bench: making the long bag ($MINUTES min + 30 s) in $OUT"
+"$SYNTH" --scene walker --seed 4 --width 160 --height 120 --frames 30 --background-frames 5 --compression none \
+  --out "$OUT/live_small.bag" > /dev/null 2>&1
+/usr/bin/python3 - "$OUT/live_small.bag" "$OUT/live_long.bag" "$MINUTES" <<'EOF'
+import struct, sys
+import rosbag, rospy
+src, dst, minutes = sys.argv[1], sys.argv[2], float(sys.argv[3])
+frames, other = {}, []
+with rosbag.Bag(src) as b:
+    for topic, raw, t in b.read_messages(raw=True):
+        if topic.startswith("/stereo/"):
+            sec, nsec = struct.unpack_from("<II", raw[1], 4)  # Header: seq, stamp.sec, stamp.nsec
+            frames.setdefault(sec * 10**9 + nsec, []).append((topic, raw))
+        else:
+            other.append((topic, raw, t))
+stamps = sorted(frames)
+dt = (stamps[-1] - stamps[0]) // (len(stamps) - 1)
+background, objects = stamps[:5], stamps[5:]
+order = list(background)
+while len(order) * dt < (minutes * 60 + 30) * 1e9:
+    order += objects + objects[-2:0:-1]
+with rosbag.Bag(dst, "w") as b:
+    for topic, raw, t in other:
+        b.write(topic, raw, t, raw=True)
+    for i, s in enumerate(order):
+        ns = stamps[0] + i * dt
+        stamp = rospy.Time(ns // 10**9, ns % 10**9)
+        for topic, raw in frames[s]:
+            data = bytearray(raw[1])
+            struct.pack_into("<II", data, 4, stamp.secs, stamp.nsecs)
+            b.write(topic, (raw[0], bytes(data), raw[2], raw[3], raw[4]), stamp, raw=True)
+print("live_memory_bench: %d pairs, %.1f s at %.1f frames/s" % (len(order), len(order) * dt / 1e9, 1e9 / dt))
+EOF
+
+echo "live_memory_bench: pipeline.launch live:=true on port $PORT for $MINUTES min"
+roslaunch -p "$PORT" "$OUT/bench.launch" bag:="$OUT/live_long.bag" output_dir:="$OUT" live:=true \
+  gui:=false "$@" > "$OUT/launch.log" 2>&1 &
+LAUNCH=$!
+trap 'kill -INT $LAUNCH 2>/dev/null || true' EXIT
+
+/usr/bin/python3 - "$OUT" "$MINUTES" "$INTERVAL" <<'EOF'
+import csv, os, sys, time
+from xmlrpc.client import ServerProxy
+import rosgraph, rosnode
+out, minutes, interval = sys.argv[1], float(sys.argv[2]), float(sys.argv[3])
+
+def rss_kb(pid):
+    try:
+        with open("/proc/%d/status" % pid) as f:
+            for line in f:
+                if line.startswith("VmRSS:"):
+                    return int(line.split()[1])
+    except OSError:
+        return None
+
+def children(pid):
+    kids = []
+    for d in os.listdir("/proc"):
+        if d.isdigit():
+            try:
+                with open("/proc/%s/stat" % d) as f:
+                    fields = f.read().rsplit(")", 1)[1].split()
+                if int(fields[1]) == pid:
+                    kids.append(int(d))
+            except (OSError, IndexError, ValueError):
+                pass
+    return kids
+
+master = rosgraph.Master("/live_memory_bench")
+t0 = None
+rows = []
+with open(os.path.join(out, "rss.csv"), "w", newline="") as fh:
+    w = csv.writer(fh)
+    w.writerow(["t_s", "process", "pid", "vmrss_kb"])
+    while True:
+        try:
+            nodes = rosnode.get_node_names()
+        except Exception:  # master not up yet / gone
+            nodes = []
+        if not nodes and t0 is not None:
+            break
+        now = time.time()
+        if nodes and t0 is None and any(n == "/fiv_player" for n in nodes):
+            t0 = now  # the clock starts when the player is up
+        if t0 is not None:
+            for n in nodes:
+                if n.startswith("/live_memory_bench"):
+                    continue
+                try:
+                    code, _, pid = ServerProxy(rosnode.get_api_uri(master, n, skip_cache=True)).getPid("/live_memory_bench")
+                except Exception:
+                    continue
+                for p, name in [(pid, n)] + [(c, n + "/child:" + open("/proc/%d/comm" % c).read().strip())
+                                             for c in children(pid)]:
+                    r = rss_kb(p)
+                    if r is not None:
+                        rows.append((now - t0, name, p, r))
+                        w.writerow(["%.1f" % (now - t0), name, p, r])
+            fh.flush()
+            if now - t0 >= minutes * 60:
+                break
+        time.sleep(interval if t0 is not None else 1.0)
+
+def at(name, t):
+    """The sample of `name` closest to t seconds."""
+    s = [r for r in rows if r[1] == name]
+    return min(s, key=lambda r: abs(r[0] - t)) if s else None
+
+names = sorted({r[1] for r in rows})
+with open(os.path.join(out, "rss_summary.md"), "w") as fh:
+    fh.write("| process | pid | RSS at 1 min (MB) | RSS at %g min (MB) | max (MB) | growth 1 -> %g min |\n" % (minutes, minutes))
+    fh.write("|---|---|---|---|---|---|\n")
+    for n in names:
+        a, b = at(n, 60.0), at(n, minutes * 60)
+        if a is None or b is None or a[2] != b[2]:
+            fh.write("| %s | (restarted or too short) | | | | |\n" % n)
+            continue
+        mx = max(r[3] for r in rows if r[1] == n and r[2] == a[2])
+        fh.write("| %s | %d | %.1f | %.1f | %.1f | %+.2f %% |\n" % (n, a[2], a[3] / 1024, b[3] / 1024, mx / 1024,
+                                                                  100.0 * (b[3] - a[3]) / a[3]))
+    total_a = sum(at(n, 60.0)[3] for n in names)
+    total_b = sum(at(n, minutes * 60)[3] for n in names)
+    fh.write("| **all** | | %.1f | %.1f | | %+.2f %% |\n" % (total_a / 1024, total_b / 1024,
+                                                           100.0 * (total_b - total_a) / total_a))
+print(open(os.path.join(out, "rss_summary.md")).read())
+EOF
+kill -INT $LAUNCH 2>/dev/null || true
+wait $LAUNCH 2>/dev/null || true
+trap - EXIT
+[ -f "$OUT/stats.md" ] && cat "$OUT/stats.md"
+echo "live_memory_bench: samples in $OUT/rss.csv, summary in $OUT/rss_summary.md"

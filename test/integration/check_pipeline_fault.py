@@ -1,0 +1,142 @@
+#!/usr/bin/python3
+"""rostest checker of pipeline_fault.test: one stage runs in its own respawning nodelet manager
+process (pipeline.launch isolate:=<stage>); this test SIGKILLs that process while a frame is in
+flight and checks that the pipeline recovers within `max_lost` frames: the stage's process
+comes back (new pid), every frame from kill + max_lost on reaches the video writer and the
+compositor, in order, and the player ends by itself (launch still up).
+
+Private parameters:
+  bag            the bag being played
+  victim         node name of the process to kill (default /fiv_scene_flow_manager)
+  stage_topic    an output topic of the killed stage (recovery is also checked there)
+  kill_after     object frame (counted from the first pair after the background frames) whose
+                 writer ack triggers the kill of the next one (default 3)
+  background_frames  leading empty-scene pairs (default 5)
+  max_lost       frames that may be lost from the killed one on (default 2)
+  wait_s         wall seconds for the whole run (default 240)
+"""
+import os
+import signal
+import sys
+import time
+import unittest
+
+try:
+    from xmlrpc.client import ServerProxy
+except ImportError:  # pragma: no cover
+    from xmlrpclib import ServerProxy
+
+import rosbag
+import rosgraph
+import rosnode
+import rospy
+import rostest
+from sensor_msgs.msg import Image
+from std_msgs.msg import Header
+
+
+def node_pid(name):
+    """The pid of a running node through its XML-RPC API, or None."""
+    try:
+        uri = rosnode.get_api_uri(rosgraph.Master("/check_pipeline_fault"), name, skip_cache=True)
+        if not uri:
+            return None
+        code, _, pid = ServerProxy(uri).getPid("/check_pipeline_fault")
+        return pid if code == 1 else None
+    except Exception:  # noqa: BLE001 - gone / not yet registered
+        return None
+
+
+def node_alive(name):
+    try:
+        return rosnode.rosnode_ping(name, max_count=1, verbose=False)
+    except Exception:  # noqa: BLE001
+        return False
+
+
+class Stamps:
+    def __init__(self, topic, msg_type):
+        self.stamps, self.wall = [], {}
+        self.sub = rospy.Subscriber(topic, msg_type, self.cb, queue_size=1000)
+
+    def cb(self, msg):
+        s = msg.header.stamp.to_nsec() if hasattr(msg, "header") else msg.stamp.to_nsec()
+        self.stamps.append(s)
+        self.wall[s] = time.time()
+
+
+class PipelineFault(unittest.TestCase):
+    def test_recovers_after_kill(self):
+        bag_path = rospy.get_param("~bag")
+        victim = rospy.get_param("~victim", "/fiv_scene_flow_manager")
+        stage_topic = rospy.get_param("~stage_topic", "/fiv/scene_flow")
+        background = int(rospy.get_param("~background_frames", 5))
+        kill_after = int(rospy.get_param("~kill_after", 3))
+        max_lost = int(rospy.get_param("~max_lost", 2))
+        wait_s = float(rospy.get_param("~wait_s", 240))
+        with rosbag.Bag(bag_path) as bag:
+            expected = sorted({m.header.stamp.to_nsec() for _, m, _ in bag.read_messages(
+                topics=["/stereo/left/image_raw"])})
+        self.assertGreater(len(expected), background + kill_after + max_lost + 2, "bag too short")
+
+        from fluid_in_video.msg import Mesh  # generated in the devel space
+        stage = Stamps(stage_topic, Mesh)
+        composite = Stamps("/fiv/composite/image", Image)
+        written = Stamps("/fiv_video_writer/written", Header)
+        # Last: the player waits for a subscriber here before the first pair (start_topics).
+        self.ready = rospy.Subscriber("/fiv_test/checker_ready", Image, lambda m: None)
+
+        deadline = time.time() + wait_s
+        pid = None
+        while time.time() < deadline and pid is None:
+            pid = node_pid(victim)
+            time.sleep(0.2)
+        self.assertIsNotNone(pid, "%s never came up" % victim)
+        trigger = expected[background + kill_after - 1]
+        while time.time() < deadline and trigger not in written.wall:
+            time.sleep(0.005)
+        self.assertIn(trigger, written.wall, "frame %d never written before the kill" % (background + kill_after - 1))
+        # The player publishes the next pair as soon as it sees this ack: kill while it is in flight.
+        os.kill(pid, signal.SIGKILL)
+        kill_wall = time.time()
+        killed_index = background + kill_after
+        rospy.loginfo("check_pipeline_fault: SIGKILL %s (pid %d) with frame %d in flight", victim, pid, killed_index)
+
+        new_pid = None
+        while time.time() < deadline and (new_pid is None or new_pid == pid):
+            new_pid = node_pid(victim)
+            time.sleep(0.2)
+        respawn_s = time.time() - kill_wall
+        self.assertIsNotNone(new_pid, "%s not respawned" % victim)
+        self.assertNotEqual(new_pid, pid, "%s not respawned" % victim)
+        rospy.loginfo("check_pipeline_fault: %s respawned as pid %d after %.1f s", victim, new_pid, respawn_s)
+
+        seen = False
+        while time.time() < deadline:
+            alive = node_alive("/fiv_player")
+            seen |= alive
+            if seen and not alive:
+                break
+            time.sleep(0.3)
+        self.assertFalse(node_alive("/fiv_player"), "player still running after %.0f s" % wait_s)
+        time.sleep(1.0)
+
+        after = expected[killed_index + max_lost:]
+        for name, rec in (("video writer", written), ("compositor", composite), (stage_topic, stage)):
+            self.assertEqual(rec.stamps, sorted(set(rec.stamps)), "%s: out of order or duplicated" % name)
+            missing = [expected.index(s) for s in after if s not in set(rec.stamps)]
+            self.assertEqual(missing, [], "%s: frames after recovery missing (indices)" % name)
+        lost = [i for i, s in enumerate(expected) if s not in set(written.stamps)]
+        self.assertTrue(all(killed_index <= i < killed_index + max_lost for i in lost),
+                        "frames lost outside the fault window [%d, %d): %s" % (killed_index, killed_index + max_lost,
+                                                                             lost))
+        first_back = min(expected.index(s) for s in stage.stamps if stage.wall[s] > kill_wall)
+        rospy.loginfo("check_pipeline_fault: killed during frame %d; %s back at frame %d, %.1f s after the kill; "
+                      "lost frames %s; %d/%d frames written", killed_index, stage_topic, first_back,
+                      stage.wall[expected[first_back]] - kill_wall, lost, len(written.stamps), len(expected))
+        self.assertLessEqual(first_back - killed_index, max_lost)
+
+
+if __name__ == "__main__":
+    rospy.init_node("check_pipeline_fault")
+    rostest.rosrun("fluid_in_video", "check_pipeline_fault", PipelineFault, sys.argv)

@@ -1,0 +1,188 @@
+#!/usr/bin/python3
+"""Makes the small bags of the whole-pipeline robustness tests (issue 8) from one fiv_synth walker.
+
+  make_robustness_bags.py FIV_SYNTH OUTDIR
+
+OUTDIR/robust_walker.bag     fiv_synth walker, 160x120, 5 background + 12 object pairs (fault test)
+OUTDIR/robust_bad_input.bag  the same sequence with 16 object pairs where some pairs carry one
+                             fault each (FAULTS below; every fault pair is followed by good pairs)
+OUTDIR/robust_leaving.bag    the walker pasted further right each pair until it has left the view
+                             (its gt mask moved on both views, the empty background behind it)
+OUTDIR/robust_leaving.txt    the first stamps of robust_leaving.bag without any object pixel, and with
+                             the object cut by the image border
+OUTDIR/robust_truncated.bag  robust_walker.bag cut in the middle of a chunk (no index, no end)
+OUTDIR/robust_faults.txt     "<kind> <stamp in ns>" per fault pair (read by the checker)
+
+Faults (object pair index -> kind):
+  wrong_encoding   left image published as mono16 (right size, not the rgb8 of the contract)
+  mismatched_size  right image 80x60 while its camera_info says 160x120
+  missing_info     no camera_info (left or right) at that stamp
+  unsync_stamps    right image + right camera_info stamped 20 ms after the left
+  all_empty        both images are the empty background (no object at all)
+  all_foreground   both images colour-inverted: nothing matches the background model
+  nan_depth        both images one flat grey: textureless, every disparity invalid
+"""
+import os
+import subprocess
+import sys
+
+import numpy as np
+import rosbag
+import rospy
+
+W, H, BG, OBJ = 160, 120, 5, 12
+BAD_OBJ = 20
+FAULTS = {2: "wrong_encoding", 4: "mismatched_size", 6: "missing_info", 8: "unsync_stamps",
+          10: "all_empty", 12: "all_foreground", 14: "nan_depth"}
+LEFT, RIGHT = "/stereo/left/image_raw", "/stereo/right/image_raw"
+LINFO, RINFO = "/stereo/left/camera_info", "/stereo/right/camera_info"
+
+
+def synth(fiv_synth, out, gt, frames):
+    subprocess.run([fiv_synth, "--scene", "walker", "--seed", "3", "--width", str(W), "--height", str(H),
+                    "--frames", str(frames), "--background-frames", str(BG), "--compression", "none",
+                    "--out", out, "--gt", gt], check=True, stdout=subprocess.DEVNULL)
+
+
+def read_frames(path):
+    """stamp (ns) -> {topic: msg}, plus the other messages (tf_static) as (topic, msg, t)."""
+    frames, other = {}, []
+    with rosbag.Bag(path) as bag:
+        for topic, msg, t in bag.read_messages():
+            if hasattr(msg, "header") and topic.startswith("/stereo/"):
+                frames.setdefault(msg.header.stamp.to_nsec(), {})[topic] = msg
+            else:
+                other.append((topic, msg, t))
+    return frames, other
+
+
+def array(msg):
+    ch = 3 if msg.encoding in ("rgb8", "bgr8") else 1
+    return np.frombuffer(msg.data, np.uint8).reshape(msg.height, msg.step)[:, :msg.width * ch].reshape(
+        msg.height, msg.width, ch).copy()
+
+
+def set_array(msg, arr, encoding=None):
+    msg.height, msg.width = arr.shape[:2]
+    msg.step = arr.strides[0]
+    msg.data = arr.tobytes()
+    if encoding:
+        msg.encoding = encoding
+
+
+def write(path, frames, other):
+    with rosbag.Bag(path, "w") as bag:
+        for topic, msg, t in other:
+            bag.write(topic, msg, t)
+        for stamp in sorted(frames):
+            for topic, msg in sorted(frames[stamp].items()):
+                bag.write(topic, msg, msg.header.stamp)
+
+
+def restamp(msg, ns):
+    msg.header.stamp = rospy.Time(ns // 10 ** 9, ns % 10 ** 9)
+
+
+def make_bad_input(fiv_synth, outdir):
+    src, gt = os.path.join(outdir, "tmp_bad_src.bag"), os.path.join(outdir, "tmp_bad_gt.bag")
+    synth(fiv_synth, src, gt, BG + BAD_OBJ)
+    frames, other = read_frames(src)
+    stamps = sorted(frames)
+    background = frames[stamps[0]]
+    out, faults = {}, []
+    for i, s in enumerate(stamps):
+        f = frames[s]
+        k = i - BG
+        kind = FAULTS.get(k)
+        if kind == "wrong_encoding":
+            # A valid 16-bit grey image of the right size: breaks the rgb8 contract only.
+            grey = array(f[LEFT]).mean(axis=2).astype(np.uint16) * 257
+            set_array(f[LEFT], grey.astype("<u2"), "mono16")
+            f[LEFT].is_bigendian = 0
+        elif kind == "mismatched_size":
+            img = array(f[RIGHT])[::2, ::2].copy()
+            set_array(f[RIGHT], img)
+        elif kind == "missing_info":
+            del f[LINFO]
+            del f[RINFO]
+        elif kind == "unsync_stamps":
+            for t in (RIGHT, RINFO):
+                restamp(f[t], s + 20 * 10 ** 6)
+        elif kind == "all_empty":
+            for t in (LEFT, RIGHT):
+                set_array(f[t], array(background[t]))
+        elif kind == "all_foreground":
+            for t in (LEFT, RIGHT):
+                set_array(f[t], 255 - array(f[t]))
+        elif kind == "nan_depth":
+            for t in (LEFT, RIGHT):
+                set_array(f[t], np.full((H, W, 3), 128, np.uint8))
+        if kind:
+            faults.append((kind, s))
+        # Unsynchronized pairs are stored under both stamps (the player plays them as two frames).
+        for t, m in f.items():
+            out.setdefault(m.header.stamp.to_nsec(), {})[t] = m
+    write(os.path.join(outdir, "robust_bad_input.bag"), out, other)
+    with open(os.path.join(outdir, "robust_faults.txt"), "w") as fh:
+        for kind, s in faults:
+            fh.write("%s %d\n" % (kind, s))
+    os.remove(src)
+    os.remove(gt)
+
+
+def make_leaving(fiv_synth, outdir):
+    """The walker's pixels (gt mask) pasted 12 px further right each pair on both views (the
+    disparity is kept), over the empty background, until nothing of it is left in the view."""
+    src, gt = os.path.join(outdir, "tmp_leave_src.bag"), os.path.join(outdir, "tmp_leave_gt.bag")
+    synth(fiv_synth, src, gt, BG + 14)
+    frames, other = read_frames(src)
+    masks = {}
+    with rosbag.Bag(gt) as bag:
+        for topic, msg, _ in bag.read_messages(topics=["/gt/left/mask", "/gt/right/mask"]):
+            masks[(msg.header.stamp.to_nsec(), LEFT if "left" in topic else RIGHT)] = array(msg)[:, :, 0] > 0
+    stamps = sorted(frames)
+    background = frames[stamps[0]]
+    gone = leaving = None
+    for i, s in enumerate(stamps[BG:]):
+        shift = 12 * (i + 1)
+        visible = total = 0
+        for t in (LEFT, RIGHT):
+            img, bg = array(frames[s][t]), array(background[t])
+            mask = masks.get((s, t))
+            if mask is None:
+                continue
+            out = bg.copy()
+            ys, xs = np.nonzero(mask)
+            keep = xs + shift < W
+            visible += int(keep.sum())
+            total += keep.size
+            out[ys[keep], xs[keep] + shift] = img[ys[keep], xs[keep]]
+            set_array(frames[s][t], out)
+        if visible < total and leaving is None:
+            leaving = s
+        if visible == 0 and gone is None:
+            gone = s
+    assert gone is not None, "the walker never leaves the view"
+    write(os.path.join(outdir, "robust_leaving.bag"), frames, other)
+    with open(os.path.join(outdir, "robust_leaving.txt"), "w") as fh:
+        fh.write("%d %d: first stamp without any object pixel, first stamp with the object cut by the border\n" % (
+            gone, leaving))
+    os.remove(src)
+    os.remove(gt)
+
+
+def main():
+    fiv_synth, outdir = sys.argv[1], sys.argv[2]
+    os.makedirs(outdir, exist_ok=True)
+    walker = os.path.join(outdir, "robust_walker.bag")
+    synth(fiv_synth, walker, os.path.join(outdir, "robust_walker_gt.bag"), BG + OBJ)
+    make_bad_input(fiv_synth, outdir)
+    make_leaving(fiv_synth, outdir)
+    # A bag cut mid-chunk: the header points at an index that is not there.
+    data = open(walker, "rb").read()
+    with open(os.path.join(outdir, "robust_truncated.bag"), "wb") as fh:
+        fh.write(data[:len(data) // 2 + 1234])
+
+
+if __name__ == "__main__":
+    main()
