@@ -5,6 +5,11 @@
       <description>Fluid simulation (paper 5): liquid (FLIP) or smoke on a MAC grid in fiv_world, pushed by /fiv/object_mesh (OpenVDB SDF + FastSweeping velocity, variational moving-solid pressure); publishes /fiv/fluid/surface, /fiv/fluid/volume, /fiv/markers/fluid once per object-mesh stamp.</description>
     </class>
   </library>
+  <library path="lib/libfiv_floor_plane_nodelet">
+    <class name="fluid_in_video/FloorPlaneNodelet" type="fluid_in_video::FloorPlaneNodelet" base_class_type="nodelet::Nodelet">
+      <description>Gravity from the floor (issue 6): PCL RANSAC planes on /fiv/background/mesh, the one nearest a "roughly down" hint with most support; publishes fiv_world (z up, origin on the floor) on /tf_static unless the tf tree already has it (or override_existing).</description>
+    </class>
+  </library>
   <library path="lib/libfiv_segmentation_nodelet">
     <class name="fluid_in_video/SegmentationNodelet" type="fluid_in_video::SegmentationNodelet" base_class_type="nodelet::Nodelet">
       <description>Segmentation (paper 3.1-3.2): per-camera background model from the first background_frames pairs, then Background Cut (or MOG2) masks on /fiv/left/mask and /fiv/right/mask.</description>

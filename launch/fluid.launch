@@ -2,6 +2,7 @@
        <include file="$(find fluid_in_video)/launch/fluid.launch">
          <arg name="manager" value="fiv_manager"/> <arg name="preset" value="water"/></include>
      in:  /fiv/object_mesh, /fiv/background/mesh (latched), tf fiv_world <- stereo_left_optical
+          (estimate_gravity:=true: fiv_world from the floor plane of the background mesh)
      out: /fiv/fluid/surface (Mesh, stereo_left_optical), /fiv/fluid/volume (VoxelGrid, fiv_world),
           /fiv/markers/fluid, /fiv/stats -->
 <launch>
@@ -11,6 +12,8 @@
   <arg name="scene" default=""/>                            <!-- scene YAML; "" = scene_walker_hose (liquids) / scene_walker_smoke (smoke) -->
   <arg name="output_dir" default=""/>                       <!-- .vdb/.ply per frame there when set -->
   <arg name="respawn" default="false"/>
+  <arg name="estimate_gravity" default="false"/>            <!-- true: fiv_world from the floor plane of /fiv/background/mesh (FloorPlaneNodelet) -->
+  <arg name="gravity_override" default="false"/>            <!-- with estimate_gravity: publish even when fiv_world is already on tf (e.g. from the bag) -->
   <arg name="scene_file" value="$(eval arg('scene') if arg('scene') else find('fluid_in_video') + ('/config/scene_walker_smoke.yaml' if arg('preset') == 'smoke' else '/config/scene_walker_hose.yaml'))"/>
 
   <node if="$(arg standalone)" pkg="nodelet" type="nodelet" name="$(arg manager)" args="manager" output="screen"/>
@@ -20,5 +23,18 @@
     <rosparam file="$(find fluid_in_video)/config/$(arg preset).yaml" command="load"/>
     <rosparam file="$(arg scene_file)" command="load"/>
     <param name="output_dir" value="$(arg output_dir)"/>
+  </node>
+  <node if="$(arg estimate_gravity)" pkg="nodelet" type="nodelet" name="fiv_floor_plane"
+        args="load fluid_in_video/FloorPlaneNodelet $(arg manager)" output="screen" respawn="$(arg respawn)">
+    <param name="world_frame" value="fiv_world"/>
+    <param name="override_existing" value="$(arg gravity_override)"/>
+    <param name="wait_existing" value="1.0"/>              <!-- s to wait for an existing fiv_world before publishing -->
+    <rosparam param="down_hint">[0.0, 1.0, 0.0]</rosparam> <!-- roughly down in the mesh frame (optical: +y) -->
+    <param name="max_angle_deg" value="40.0"/>             <!-- deg: farther planes are not floors -->
+    <param name="distance_threshold" value="0.02"/>        <!-- m: RANSAC inlier distance -->
+    <param name="max_iterations" value="2000"/>            <!-- RANSAC iterations per plane -->
+    <param name="max_planes" value="5"/>                   <!-- planes extracted in turn -->
+    <param name="min_support" value="0.05"/>               <!-- fraction of the points a floor must hold -->
+    <param name="mesh_samples" value="30000"/>             <!-- area-uniform samples on the mesh -->
   </node>
 </launch>

@@ -20,6 +20,10 @@ fiv_add_nodelet(fiv_fluid_nodelet CLASS fluid_in_video/FluidNodelet NODE fluid_n
   SOURCES src/nodes/fluid_nodelet.cpp
   LIBS fiv_core_fluid)
 
+fiv_add_nodelet(fiv_floor_plane_nodelet CLASS fluid_in_video/FloorPlaneNodelet NODE floor_plane_node
+  SOURCES src/nodes/floor_plane_nodelet.cpp
+  LIBS fiv_core_fluid_floor)
+
 fiv_add_tool(fiv_fluid_bench SOURCES src/tools/fluid_bench/fluid_bench.cpp LIBS fiv_core_fluid)
 
 fiv_add_unit_test(test_fluid_pressure SOURCES test/unit/fluid/test_pressure.cpp LIBS fiv_core_fluid)
