@@ -339,13 +339,13 @@ class SegmentationNodelet : public nodelet::Nodelet {
       }
     }
     if (!period_.closed()) {
+      if (!bg_left_.empty() && bg_left_.front().size() != l.size()) {  // before classify: not counted
+        NODELET_ERROR_THROTTLE(10, "segmentation: pair at %.3f is %dx%d, the first background pair was %dx%d; pair dropped",
+                               t, l.cols, l.rows, bg_left_.front().cols, bg_left_.front().rows);
+        reporter_.dropped(stamp);
+        return;
+      }
       if (period_.classify(t) == fiv::BackgroundPeriod::Decision::kBackground) {
-        if (!bg_left_.empty() && bg_left_.front().size() != l.size()) {
-          NODELET_ERROR_THROTTLE(10, "segmentation: background pair at %.3f is %dx%d, the first was %dx%d; pair dropped",
-                                 t, l.cols, l.rows, bg_left_.front().cols, bg_left_.front().rows);
-          reporter_.dropped(stamp);
-          return;
-        }
         bg_left_.push_back(l.clone());
         bg_right_.push_back(r.clone());
         last_background_stamp_ = t;

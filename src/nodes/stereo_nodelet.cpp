@@ -558,12 +558,12 @@ class StereoNodelet : public nodelet::Nodelet {
       }
     }
     if (!period.closed()) {
+      if (!acc_l_.empty() && acc_l_.size() != l.size()) return drop(stamp, "size differs from the background frames'");
       if (period.classify(t) == fiv::BackgroundPeriod::Decision::kBackground) {
         if (acc_l_.empty()) {
           acc_l_ = cv::Mat3f(l.size(), cv::Vec3f(0, 0, 0));
           acc_r_ = cv::Mat3f(l.size(), cv::Vec3f(0, 0, 0));
         }
-        if (acc_l_.size() != l.size()) return drop(stamp, "background frame size changed");
         cv::Mat3f fl, fr;
         l.convertTo(fl, CV_32FC3);
         r.convertTo(fr, CV_32FC3);
@@ -739,8 +739,8 @@ class SgbmAdapterNodelet : public nodelet::Nodelet {
       }
     }
     if (!period.closed()) {
+      if (!history_.empty() && history_.front().size() != d.size()) return drop(stamp, "size differs from the background frames'");
       if (period.classify(t) == fiv::BackgroundPeriod::Decision::kBackground) {
-        if (!history_.empty() && history_.front().size() != d.size()) return drop(stamp, "background frame size changed");
         history_.push_back(d);
         last_background_stamp_ = t;
         if (period.complete()) finishBackground(cam, dmin, dmax, lmsg->header);
