@@ -22,6 +22,12 @@ viewing_line_depth_fraction: 0.8  # line length behind the contour, fraction of 
 viewing_line_max_samples: 24    # points per line at most
 viewing_line_weight: 1.0        # relative to a stereo point
 viewing_lines_every_frame: false  # also when a prediction exists
+# Crease prior (box edges): hidden face at a right angle to the visible face (surface_completion.h)
+crease_prior: true
+crease_probe_fraction: 0.2      # probe distance inward, fraction of the local silhouette half-width
+crease_max_bend_deg: 5.0        # degrees: median chord bend below this = a straight face
+crease_min_angle_deg: 20.0      # degrees: the visible face at least this far off the ray
+crease_length_factor: 2.0       # hidden face length, in units of the smooth viewing-line length
 
 # Shape prediction (§4.3)
 use_prediction: true
@@ -41,3 +47,10 @@ velocity_match_radius: 0.02     # m: nearest measured scene-flow vertex within t
 velocity_laplacian_weight: 1.0e-2  # regulariser weight relative to the rigidity term
 velocity_tolerance: 1.0e-6      # relative CG residual
 velocity_max_iterations: 2000
+
+# Implicit input (input: implicit; implicit_input.h)
+implicit_topic: /fiv/object_field  # fluid_in_video/VoxelGrid
+implicit_convention: auto       # auto (from quantity: level_set/sdf -> sdf, else indicator) | sdf | indicator
+implicit_iso: 0.5               # indicator level (sdf: 0)
+implicit_icp_iterations: 20     # rigid ICP per component against the previous mesh (velocities)
+implicit_max_match_distance: 0.1  # m: ICP correspondences farther than this are ignored

@@ -2,11 +2,13 @@
      (or into its own manager when standalone:=true). Parameters: config/completion.yaml,
      overridable through the args below. Publishes /fiv/object_mesh and /fiv/markers/completion.
      input:=multicam loads fluid_in_video/VisualHullNodelet instead (paper §7: /camN/image_raw,
-     /camN/camera_info, /tf_static of fiv_make_multicam_bag; config/visual_hull.yaml). -->
+     /camN/camera_info, /tf_static of fiv_make_multicam_bag; config/visual_hull.yaml).
+     input:=implicit subscribes a fluid_in_video/VoxelGrid (indicator or signed distance) on
+     ~implicit_topic (default /fiv/object_field) and needs no masks or camera_info. -->
 <launch>
   <arg name="manager" default="fiv_manager"/>
   <arg name="standalone" default="false"/>
-  <arg name="input" default="scene_flow"/>          <!-- scene_flow | visible_mesh | points | multicam -->
+  <arg name="input" default="scene_flow"/>          <!-- scene_flow | visible_mesh | points | implicit | multicam -->
   <arg name="use_prediction" default="true"/>       <!-- shape prediction (§4.3) -->
   <arg name="preserve_volume" default="false"/>     <!-- volume constraint (§8) -->
   <arg name="resolution" default="72"/>             <!-- Poisson grid cells along the longest side -->

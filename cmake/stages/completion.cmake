@@ -59,3 +59,22 @@ if(FIV_ONLY_STAGES STREQUAL "" OR "flow" IN_LIST FIV_ONLY_STAGES)
   fiv_add_unit_test(test_hull_velocity SOURCES test/unit/completion/test_hull_velocity.cpp
     LIBS fiv_core_completion_hull)
 endif()
+
+# rostest of the completion nodelet on a small bag (made at build time): one closed
+# /fiv/object_mesh with velocities per input stamp.
+if(CATKIN_ENABLE_TESTING)
+  set(FIV_COMPLETION_TEST_BAG ${CMAKE_BINARY_DIR}/test_data/completion_sphere.bag)
+  add_custom_command(
+    OUTPUT ${FIV_COMPLETION_TEST_BAG}
+    COMMAND ${CMAKE_COMMAND} -E make_directory ${CMAKE_BINARY_DIR}/test_data
+    COMMAND ${CATKIN_DEVEL_PREFIX}/env.sh /usr/bin/python3 ${PROJECT_SOURCE_DIR}/test/unit/completion/make_completion_test_bag.py
+            ${FIV_COMPLETION_TEST_BAG} 5
+    DEPENDS ${PROJECT_SOURCE_DIR}/test/unit/completion/make_completion_test_bag.py ${PROJECT_NAME}_generate_messages_py
+    COMMENT "completion: rostest bag")
+  add_custom_target(completion_test_bag DEPENDS ${FIV_COMPLETION_TEST_BAG})
+  if(TARGET tests)
+    add_dependencies(tests completion_test_bag fiv_completion_nodelet)
+  endif()
+  fiv_add_integration_test(test/unit/completion/completion_nodelet.test
+    ARGS bag:=${FIV_COMPLETION_TEST_BAG} DEPENDENCIES completion_test_bag fiv_completion_nodelet)
+endif()

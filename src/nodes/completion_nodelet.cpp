@@ -5,7 +5,10 @@
 //   "scene_flow" (default): /fiv/scene_flow   Mesh: visible mesh, normals, velocities, visible = measured
 //   "visible_mesh":         /fiv/visible_mesh Mesh with normals (no velocities: fallback / zero)
 //   "points":               /fiv/points       PointCloud2 with x y z normal_x normal_y normal_z (no velocities)
-//   and /fiv/left/mask, /fiv/right/mask (mono8), /stereo/left/camera_info, /stereo/right/camera_info.
+//   "implicit":             ~implicit_topic (/fiv/object_field) fluid_in_video/VoxelGrid, an indicator or
+//                           signed-distance field (implicit_input.h); alone, no masks or camera_info:
+//                           iso-surface -> closed mesh, velocities by ICP against the previous frame's mesh
+//   and (not for implicit) /fiv/left/mask, /fiv/right/mask (mono8), /stereo/left/camera_info, /stereo/right/camera_info.
 // Outputs (stamp and frame of the input):
 //   /fiv/object_mesh          Mesh: closed, outward, every vertex with a velocity, visible flags.
 //                             Several objects = several connected components of this one mesh.
@@ -14,6 +17,7 @@
 // Bad input (wrong encoding, bad camera_info, broken mesh, too few points, empty mask) is logged
 // (throttled, with the reason) and counted; when a previous shape exists, the advected
 // prediction is published instead, so that every input frame gets an /fiv/object_mesh.
+#include "fluid_in_video/completion/implicit_input.h"
 #include "fluid_in_video/completion/shape_prediction.h"
 #include "ros/camera_conversions.h"
 #include "ros/conversions.h"
@@ -21,6 +25,7 @@
 
 #include <cv_bridge/cv_bridge.h>
 #include <fluid_in_video/Mesh.h>
+#include <fluid_in_video/VoxelGrid.h>
 #include <message_filters/subscriber.h>
 #include <message_filters/sync_policies/exact_time.h>
 #include <message_filters/synchronizer.h>
@@ -44,7 +49,9 @@ namespace enc = sensor_msgs::image_encodings;
 
 struct CompletionNodeParams {
   fiv::completion::ShapePredictionParams core;
-  std::string input = "scene_flow";  // scene_flow | visible_mesh | points
+  std::string input = "scene_flow";  // scene_flow | visible_mesh | points | implicit
+  fiv::completion::ImplicitParams implicit;          // input implicit
+  std::string implicit_topic = "/fiv/object_field";  // input implicit: VoxelGrid topic
   int queue_size = 10;               // synchroniser queue (frames)
   double max_frame_gap = 2.0;        // s: a larger stamp gap (or a backwards jump) restarts from stereo only
   int marker_stride = 20;            // every n-th vertex gets a velocity arrow
@@ -53,7 +60,10 @@ struct CompletionNodeParams {
   std::string validate() const {
     const std::string e = core.validate();
     if (!e.empty()) return e;
-    if (input != "scene_flow" && input != "visible_mesh" && input != "points") return "input must be scene_flow, visible_mesh or points";
+    if (input != "scene_flow" && input != "visible_mesh" && input != "points" && input != "implicit")
+      return "input must be scene_flow, visible_mesh, points or implicit";
+    const std::string ie = implicit.validate();
+    if (!ie.empty()) return "implicit: " + ie;
     if (queue_size < 1) return "queue_size must be >= 1";
     if (!(max_frame_gap > 0)) return "max_frame_gap must be > 0 s";
     if (marker_stride < 1) return "marker_stride must be >= 1";
@@ -108,6 +118,22 @@ CompletionNodeParams loadCompletionParams(const ros::NodeHandle& pnh) {
   pnh.param("velocity_laplacian_weight", c.velocity.laplacian_weight, c.velocity.laplacian_weight);
   pnh.param("velocity_tolerance", c.velocity.tolerance, c.velocity.tolerance);
   pnh.param("velocity_max_iterations", c.velocity.max_iterations, c.velocity.max_iterations);
+  // Crease prior of the viewing lines.
+  pnh.param("crease_prior", c.viewing_lines.crease_prior, c.viewing_lines.crease_prior);
+  pnh.param("crease_probe_fraction", c.viewing_lines.crease_probe_fraction, c.viewing_lines.crease_probe_fraction);
+  pnh.param("crease_max_bend_deg", c.viewing_lines.crease_max_bend_deg, c.viewing_lines.crease_max_bend_deg);
+  pnh.param("crease_min_angle_deg", c.viewing_lines.crease_min_angle_deg, c.viewing_lines.crease_min_angle_deg);
+  pnh.param("crease_length_factor", c.viewing_lines.crease_length_factor, c.viewing_lines.crease_length_factor);
+  // Implicit input.
+  pnh.param("implicit_topic", p.implicit_topic, p.implicit_topic);
+  pnh.param("implicit_convention", p.implicit.convention, p.implicit.convention);
+  pnh.param("implicit_iso", p.implicit.iso, p.implicit.iso);
+  pnh.param("implicit_icp_iterations", p.implicit.icp_iterations, p.implicit.icp_iterations);
+  pnh.param("implicit_max_match_distance", p.implicit.max_match_distance, p.implicit.max_match_distance);
+  p.implicit.max_frame_gap = p.max_frame_gap;
+  int imin = static_cast<int>(p.implicit.min_component_vertices);
+  pnh.param("min_component_vertices", imin, imin);
+  p.implicit.min_component_vertices = static_cast<std::size_t>(std::max(0, imin));
   return p;
 }
 
@@ -131,6 +157,13 @@ class CompletionNodelet : public nodelet::Nodelet {
     reporter_.init(nh, "completion");
     pub_mesh_ = nh.advertise<fluid_in_video::Mesh>("/fiv/object_mesh", 5);
     pub_markers_ = nh.advertise<visualization_msgs::MarkerArray>("/fiv/markers/completion", 2);
+    if (params_.input == "implicit") {
+      implicit_.setParams(params_.implicit);
+      sub_field_ = nh.subscribe(params_.implicit_topic, 5, &CompletionNodelet::fieldCallback, this);
+      NODELET_INFO("completion: input implicit (%s, convention %s)", params_.implicit_topic.c_str(),
+                   params_.implicit.convention.c_str());
+      return;
+    }
     const uint32_t q = 2;  // the synchroniser's queue is the one that matters
     sub_left_mask_.subscribe(nh, "/fiv/left/mask", q);
     sub_right_mask_.subscribe(nh, "/fiv/right/mask", q);
@@ -227,6 +260,36 @@ class CompletionNodelet : public nodelet::Nodelet {
     process(cloud->header, frame, why, lm, rm, li, ri);
   }
 
+  // Implicit input: the field alone (no masks / camera_info), one mesh per field message.
+  void fieldCallback(const fluid_in_video::VoxelGridConstPtr& msg) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    reporter_.begin();
+    const ros::Time stamp = msg->header.stamp;
+    fiv::VoxelGrid grid;
+    std::string why;
+    if (!fiv::msgToVoxelGrid(*msg, &grid, &why)) {
+      NODELET_ERROR_THROTTLE(10, "completion: field %.3f dropped: invalid VoxelGrid: %s", stamp.toSec(), why.c_str());
+      reporter_.dropped(stamp);
+      publishEmpty(msg->header);
+      return;
+    }
+    const fiv::completion::ImplicitResult r = implicit_.process(grid, stamp.toSec());
+    if (!r.error.empty()) {
+      NODELET_ERROR_THROTTLE(10, "completion: field %.3f not completed: %s", stamp.toSec(), r.error.c_str());
+      reporter_.dropped(stamp);
+      publishEmpty(msg->header);
+      return;
+    }
+    if (!r.note.empty()) NODELET_INFO_THROTTLE(10, "completion: field %.3f: %s", stamp.toSec(), r.note.c_str());
+    std_msgs::Header h = msg->header;
+    if (h.frame_id.empty()) h.frame_id = "stereo_left_optical";
+    auto out = boost::make_shared<fluid_in_video::Mesh>();
+    fiv::meshToMsg(r.mesh, out.get());
+    out->header = h;
+    pub_mesh_.publish(out);
+    reporter_.done(stamp);
+  }
+
   // One output per input stamp, also when a frame could not be completed: an empty mesh says
   // "no object this frame" (the reason is in the log), so downstream stages and the lockstep
   // player never wait for a message that will not come.
@@ -318,6 +381,8 @@ class CompletionNodelet : public nodelet::Nodelet {
 
   CompletionNodeParams params_;
   fiv::completion::ShapePredictor predictor_;
+  fiv::completion::ImplicitCompleter implicit_;
+  ros::Subscriber sub_field_;
   fiv::StageReporter reporter_;
   ros::Publisher pub_mesh_, pub_markers_;
   message_filters::Subscriber<fluid_in_video::Mesh> sub_mesh_;
