@@ -6,9 +6,10 @@
 // vertices, so that rigid fields cost nothing), with the measured
 // vertices as hard constraints (eliminated from the system). Solved per call with Eigen's
 // ConjugateGradient, preconditioned by one V-cycle of our smoothed-aggregation algebraic
-// multigrid (rigid-motion near-null space, symmetric Gauss-Seidel; default: iterations nearly
-// flat in the mesh size) or, selectable, by Jacobi / incomplete Cholesky (iterations grow like
-// sqrt(n)), or solved directly (Eigen SimplicialLDLT, for comparison); warm-started from the
+// multigrid (rigid-motion near-null space, symmetric Gauss-Seidel; iterations nearly flat in the
+// mesh size; the default from 60k unknowns) or by Jacobi (iterations grow like sqrt(n); the
+// default below, where it is faster), incomplete Cholesky, or solved directly (Eigen
+// SimplicialLDLT, for comparison); warm-started from the
 // fallback velocities, else from the rigid fit. ROS-free.
 //
 // Why a regulariser: the rigidity cost alone has a null space beyond the rigid motions (a vertex
@@ -28,7 +29,8 @@ namespace completion {
 
 // How the linear system is solved (docs/completion.md, "Velocity completion", has the timings).
 enum class VelocitySolver {
-  kMultigridCg,  // CG + smoothed-aggregation AMG V-cycle (default; near-linear time)
+  kAuto,         // default: kJacobiCg below amg_min_unknowns, kMultigridCg from there (measured crossover)
+  kMultigridCg,  // CG + smoothed-aggregation AMG V-cycle (iterations flat; pays a setup)
   kJacobiCg,     // CG + diagonal preconditioner (the first version; iterations ~ sqrt(n))
   kIncompleteCholeskyCg,  // CG + Eigen IncompleteCholesky
   kDirect,       // Eigen SimplicialLDLT (AMD ordering): no iterations; comparison line
@@ -38,7 +40,11 @@ struct VelocityCompletionParams {
   double laplacian_weight = 1e-2;   // dimensionless, relative to the unit-scale rigidity term
   double tolerance = 1e-6;          // relative residual |r|/|b| at which CG stops
   int max_iterations = 2000;        // CG iterations per component (per call: all components at once)
-  VelocitySolver solver = VelocitySolver::kMultigridCg;
+  VelocitySolver solver = VelocitySolver::kAuto;
+  // kAuto: from this many scalar unknowns (3 per free vertex) the multigrid solve is used. Cold
+  // solves measured (CPU time, loaded machine): Jacobi 98 / 652 / 5156 ms, multigrid 248 / 951 /
+  // 3742 ms at 7.5k / 30k / 120k unknowns, so the crossover is near 60k.
+  int amg_min_unknowns = 60000;
   bool incomplete_cholesky = false; // kept for old callers: true selects kIncompleteCholeskyCg
   // Multigrid (kMultigridCg) only:
   int amg_coarse_size = 600;        // unknowns (scalars) at which coarsening stops (direct solve there)

@@ -9,11 +9,8 @@
 
 #include <algorithm>
 #include <chrono>
-#include <cstdio>
-#include <ctime>
-#include <cstdlib>
 #include <cmath>
-#include <memory>
+#include <cstdint>
 #include <sstream>
 
 namespace fiv {
@@ -109,16 +106,11 @@ class SmoothedAggregationAmg {
       }
       const int n = static_cast<int>(L.A.rows());
       if (n <= opt_.coarse_size || static_cast<int>(levels_.size()) >= opt_.max_levels) break;
-      const bool dbg = std::getenv("FIV_AMG_DEBUG") != nullptr;
-      std::clock_t c0 = std::clock();
-      auto lap = [&](const char* what) { if (dbg) std::fprintf(stderr, "  %s %.0f ms cpu\n", what, 1e3 * (std::clock() - c0) / CLOCKS_PER_SEC); c0 = std::clock(); };
       std::vector<int> agg;
       const int naggs = aggregate(L.A, node_offset, static_cast<int>(levels_.size()) <= opt_.aggressive_levels, &agg);
-      lap("aggregate");
       std::vector<int> coarse_offset;
       Eigen::MatrixXd Bc;
       RowMat Ptent = tentative(node_offset, agg, naggs, B, &coarse_offset, &Bc);
-      lap("tentative");
       if (Ptent.cols() == 0 || Ptent.cols() > 0.85 * n) break;  // no useful coarsening
       RowMat P;
       if (static_cast<int>(levels_.size()) <= opt_.smoothed_levels) {
@@ -131,13 +123,9 @@ class SmoothedAggregationAmg {
       } else {
         P = std::move(Ptent);
       }
-      lap("P");
       RowMat R = P.transpose();
       RowMat AP2 = multiply(L.A, P);
-      lap("A*P");
       RowMat Ac = multiply(R, AP2);
-      lap("R*AP");
-      if (dbg) std::fprintf(stderr, "  nnz P %ld AP %ld\n", (long)P.nonZeros(), (long)AP2.nonZeros());
       L.P = std::move(P);
       L.R = std::move(R);
       node_offset = std::move(coarse_offset);
@@ -145,12 +133,7 @@ class SmoothedAggregationAmg {
       levels_.emplace_back();
       levels_.back().A = std::move(Ac);
     }
-    const Clock::time_point tc = Clock::now();
     coarse_.compute(Eigen::SparseMatrix<double>(levels_.back().A));
-    if (std::getenv("FIV_AMG_DEBUG")) {
-      for (const Level& L : levels_) std::fprintf(stderr, "amg level: %ld rows %ld nnz\n", (long)L.A.rows(), (long)L.A.nonZeros());
-      std::fprintf(stderr, "amg coarse factorisation %.1f ms\n", msSince(tc));
-    }
     return coarse_.info() == Eigen::Success;
   }
 
@@ -393,6 +376,7 @@ std::string VelocityCompletionParams::validate() const {
   if (!(laplacian_weight >= 0.0)) err << "laplacian_weight must be >= 0 (got " << laplacian_weight << ")";
   else if (!(tolerance > 0.0 && tolerance < 1.0)) err << "tolerance must be in (0, 1) (got " << tolerance << ")";
   else if (max_iterations < 1) err << "max_iterations must be >= 1 (got " << max_iterations << ")";
+  else if (amg_min_unknowns < 0) err << "amg_min_unknowns must be >= 0 (got " << amg_min_unknowns << ")";
   else if (amg_coarse_size < 1) err << "amg_coarse_size must be >= 1 (got " << amg_coarse_size << ")";
   else if (amg_max_levels < 1) err << "amg_max_levels must be >= 1 (got " << amg_max_levels << ")";
   else if (!(amg_strength >= 0.0 && amg_strength < 1.0)) err << "amg_strength must be in [0, 1) (got " << amg_strength << ")";
@@ -558,7 +542,9 @@ VelocityCompletionResult completeVelocities(const Mesh& mesh, const std::vector<
     if (unknown[i] < 0) continue;
     x0.segment<3>(3 * unknown[i]) = fallback.empty() ? rigid(static_cast<int>(i)) : fallback[i].cast<double>();
   }
-  const VelocitySolver solver = params.incomplete_cholesky ? VelocitySolver::kIncompleteCholeskyCg : params.solver;
+  VelocitySolver solver = params.incomplete_cholesky ? VelocitySolver::kIncompleteCholeskyCg : params.solver;
+  if (solver == VelocitySolver::kAuto)
+    solver = 3 * m >= params.amg_min_unknowns ? VelocitySolver::kMultigridCg : VelocitySolver::kJacobiCg;
   Eigen::VectorXd x;
   auto runCg = [&](auto& cg) {
     cg.setTolerance(params.tolerance);

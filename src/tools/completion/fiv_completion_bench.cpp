@@ -62,7 +62,9 @@ int main(int argc, char** argv) {
     // fiv_completion_bench velocity [max=V] [old320k=0|1] [only=NAME]: every solver on the same meshes, in one
     // run (ratios are what count on a loaded machine). Cold = CG from zero, warm = from the rigid
     // fit (what completeVelocities does without a fallback). The old Jacobi/IC solves from zero
-    // are skipped above 80k vertices unless old320k=1 (about 2 minutes there).
+    // and the direct LDLT are skipped above 80k vertices unless old320k=1 (minutes there).
+    // AMGa = AMG with aggressive coarsening of the finest level (amg_aggressive_levels = 1);
+    // AMGt = AMG with translations only as near-null space.
     int max_vertices = 330000;
     bool old_big = false;
     std::string only;  // only=NAME: run only the variants whose name starts with NAME
@@ -80,7 +82,8 @@ int main(int argc, char** argv) {
     const Variant variants[] = {
         {"Jacobi/0", VelocitySolver::kJacobiCg, true},          {"IC/0", VelocitySolver::kIncompleteCholeskyCg, true},
         {"Jacobi/fit", VelocitySolver::kJacobiCg, false},       {"AMG/0", VelocitySolver::kMultigridCg, true},
-        {"AMG/fit", VelocitySolver::kMultigridCg, false},       {"AMGt/0", VelocitySolver::kMultigridCg, true},       {"LDLT", VelocitySolver::kDirect, false}};
+        {"AMG/fit", VelocitySolver::kMultigridCg, false},       {"AMGa/0", VelocitySolver::kMultigridCg, true},
+        {"AMGa/fit", VelocitySolver::kMultigridCg, false},      {"AMGt/0", VelocitySolver::kMultigridCg, true},       {"LDLT", VelocitySolver::kDirect, false}};
     for (int stacks : {50, 100, 200, 400}) {
       const Mesh m = makeEllipsoid(kCentre, kRadii, stacks, 2 * stacks);
       if (static_cast<int>(m.numVertices()) > max_vertices) break;
@@ -94,12 +97,13 @@ int main(int argc, char** argv) {
       const std::vector<Eigen::Vector3f> zero(m.numVertices(), Eigen::Vector3f::Zero());
       for (const Variant& v : variants) {
         const bool old = v.solver == VelocitySolver::kJacobiCg || v.solver == VelocitySolver::kIncompleteCholeskyCg;
-        if (old && v.cold && m.numVertices() > 100000 && !old_big) continue;
+        if (((old && v.cold) || v.solver == VelocitySolver::kDirect) && m.numVertices() > 100000 && !old_big) continue;
         if (!only.empty() && std::string(v.name).rfind(only, 0) != 0) continue;
         VelocityCompletionParams p;
         p.solver = v.solver;
         p.amg_smoothed_levels = smoothed_levels;
-        p.amg_aggressive_levels = aggressive_levels;
+        // AMGa: aggressive coarsening of the finest level; AMG: as set by al= (default parameters)
+        p.amg_aggressive_levels = std::string(v.name).rfind("AMGa", 0) == 0 ? 1 : aggressive_levels;
         p.amg_rigid_rotations = std::string(v.name).rfind("AMGt", 0) != 0;  // AMGt: translations-only near-null space
         p.max_iterations = 20000;
         const Clock::time_point t0 = Clock::now();

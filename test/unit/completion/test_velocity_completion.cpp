@@ -64,7 +64,7 @@ TEST(VelocityCompletion, RigidMotionFromHalfTheVertices) {
   const VelocityCompletionResult r = completeVelocities(m, measured, truth, zero);
   ASSERT_TRUE(r.error.empty()) << r.error;
   EXPECT_TRUE(r.converged);
-  EXPECT_GT(r.iterations, 3);  // from zero: CG (multigrid-preconditioned by default) did the work
+  EXPECT_GT(r.iterations, 3);  // from zero: CG did the work
   EXPECT_LT(maxRelativeError(completeVelocities(m, measured, truth, {}).velocities, truth), 1e-4);
   EXPECT_EQ(r.components, 1);
   EXPECT_EQ(r.components_without_measurement, 0);
@@ -113,7 +113,7 @@ TEST(VelocityCompletion, AllSolversAgree) {
   ASSERT_TRUE(ref.error.empty()) << ref.error;
   EXPECT_LT(ref.residual, 1e-10);
   for (const auto s : {fiv::completion::VelocitySolver::kMultigridCg, fiv::completion::VelocitySolver::kJacobiCg,
-                       fiv::completion::VelocitySolver::kIncompleteCholeskyCg}) {
+                       fiv::completion::VelocitySolver::kIncompleteCholeskyCg, fiv::completion::VelocitySolver::kAuto}) {
     p.solver = s;
     const VelocityCompletionResult r = completeVelocities(m, measured, truth, zero, p);
     ASSERT_TRUE(r.error.empty()) << r.error;
@@ -137,6 +137,7 @@ TEST(VelocityCompletion, MultigridIterationsNearlyFlat) {
     const std::vector<Eigen::Vector3f> zero(m.numVertices(), Eigen::Vector3f::Zero());
     VelocityCompletionParams p;
     p.max_iterations = 20000;
+    p.solver = fiv::completion::VelocitySolver::kMultigridCg;  // the default (kAuto) takes Jacobi at these sizes
     const VelocityCompletionResult a = completeVelocities(m, measured, truth, zero, p);
     p.solver = fiv::completion::VelocitySolver::kJacobiCg;
     const VelocityCompletionResult j = completeVelocities(m, measured, truth, zero, p);
