@@ -5,8 +5,8 @@
 // runs the completion stage's ShapePredictor over a synthetic scene (0 walker, 1 two_objects)
 // with ground-truth stereo points (left depth inside the mask, normals from the depth map) and
 // ground-truth scene flow, scoring each frame against the true closed object mesh.
-//   fiv_completion_eval parts [scene=0|1] [frames=N] [cameras=1|2] [vlap=L] [solver=0..3]
-// velocity completion alone on the true closed meshes, hidden-vertex error per part (runParts)., screening, stacks, hidden_depth
+//   fiv_completion_eval parts [scene=0|1] [frames=N] [cameras=1|2] [join=R] [vlap=L] [solver=0..4]
+// velocity completion alone on the true closed meshes, hidden-vertex error per part (runParts).
 #include "../../../test/unit/completion/completion_fixtures.h"
 #include "../../../test/unit/completion/depth_points.h"
 #include "../../../test/unit/completion/velocity_parts.h"
@@ -162,7 +162,8 @@ int runSequence(const std::map<std::string, double>& kv) {
   return 0;
 }
 
-// fiv_completion_eval parts [scene=0|1] [frames=N] [cameras=1|2] [join=R] [vlap=L] [solver=0..3]
+// fiv_completion_eval parts [scene=0|1] [frames=N] [cameras=1|2] [join=R] [vlap=L] [solver=0..4]
+// (solver: 0 auto, 1 multigrid, 2 Jacobi, 3 incomplete Cholesky, 4 direct)
 // Velocity completion alone (issue 4) on the true closed meshes: vertices seen by the left (and
 // right, cameras=2) camera are measured with their true velocities, the others completed; the
 // hidden vertices' error is reported per part (connected component of the true mesh). join=R
