@@ -7,7 +7,7 @@
 // vertices as hard constraints (eliminated from the system). Solved per call with Eigen's
 // ConjugateGradient, preconditioned by one V-cycle of our smoothed-aggregation algebraic
 // multigrid (rigid-motion near-null space, symmetric Gauss-Seidel; iterations nearly flat in the
-// mesh size; the default from 60k unknowns) or by Jacobi (iterations grow like sqrt(n); the
+// mesh size; the default from 20k unknowns) or by Jacobi (iterations grow like sqrt(n); the
 // default below, where it is faster), incomplete Cholesky, or solved directly (Eigen
 // SimplicialLDLT, for comparison); warm-started from the
 // fallback velocities, else from the rigid fit. ROS-free.
@@ -42,16 +42,18 @@ struct VelocityCompletionParams {
   int max_iterations = 2000;        // CG iterations per component (per call: all components at once)
   VelocitySolver solver = VelocitySolver::kAuto;
   // kAuto: from this many scalar unknowns (3 per free vertex) the multigrid solve is used. Cold
-  // solves measured (CPU time, loaded machine): Jacobi 98 / 652 / 5156 ms, multigrid 248 / 951 /
-  // 3742 ms at 7.5k / 30k / 120k unknowns, so the crossover is near 60k.
-  int amg_min_unknowns = 60000;
+  // solves measured (CPU time, loaded machine): Jacobi 98 / 652 / 5156 ms, multigrid (defaults
+  // below) 88-121 / 516-526 / 2193-2234 ms at 7.5k / 30k / 120k unknowns: crossover near 10k;
+  // 20k keeps Jacobi where warm starts (previous frame) make it cheaper still.
+  int amg_min_unknowns = 20000;
   bool incomplete_cholesky = false; // kept for old callers: true selects kIncompleteCholeskyCg
   // Multigrid (kMultigridCg) only:
   int amg_coarse_size = 600;        // unknowns (scalars) at which coarsening stops (direct solve there)
   int amg_max_levels = 12;          // levels, finest included
   double amg_strength = 0.08;       // strength-of-connection threshold (dimensionless, 0..1)
   int amg_smoothing_sweeps = 1;     // Gauss-Seidel sweeps before (forward) and after (backward)
-  int amg_aggressive_levels = 0;    // levels (from the finest) coarsened twice as hard (aggregates of aggregates)
+  int amg_aggressive_levels = 1;    // levels (from the finest) coarsened twice as hard (aggregates of aggregates):
+                                    // measured 2.2 s vs 3.7 s CPU at 80k vertices, 54 vs 23 iterations
   int amg_smoothed_levels = 12;     // levels (from the finest) with a smoothed prolongator; coarser ones: plain aggregation
   bool amg_rigid_rotations = true;  // near-null space: translations + rotations (else translations only)
   std::string validate() const;     // empty when usable

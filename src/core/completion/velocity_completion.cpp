@@ -86,7 +86,7 @@ class SmoothedAggregationAmg {
     int max_levels = 12;
     double strength = 0.08;
     int sweeps = 1;
-    int aggressive_levels = 0;  // levels (from the finest) coarsened by double aggregation
+    int aggressive_levels = 1;  // levels (from the finest) coarsened by double aggregation
     int smoothed_levels = 12;  // levels (from the finest) whose prolongator is smoothed; coarser: tentative only
   };
 

@@ -63,13 +63,14 @@ int main(int argc, char** argv) {
     // run (ratios are what count on a loaded machine). Cold = CG from zero, warm = from the rigid
     // fit (what completeVelocities does without a fallback). The old Jacobi/IC solves from zero
     // and the direct LDLT are skipped above 80k vertices unless old320k=1 (minutes there).
-    // AMGa = AMG with aggressive coarsening of the finest level (amg_aggressive_levels = 1);
+    // AMGa = AMG with aggressive coarsening of the finest level (amg_aggressive_levels = 1, the
+    // default); AMG = plain aggregation on every level (al=0);
     // AMGt = AMG with translations only as near-null space.
     int max_vertices = 330000;
     bool old_big = false;
     std::string only;  // only=NAME: run only the variants whose name starts with NAME
     int smoothed_levels = VelocityCompletionParams().amg_smoothed_levels;  // sl=N
-    int aggressive_levels = VelocityCompletionParams().amg_aggressive_levels;  // al=N
+    int aggressive_levels = 0;  // al=N for the AMG / AMGt variants
     for (int i = 2; i < argc; ++i) {
       const std::string a = argv[i];
       if (a.rfind("only=", 0) == 0) only = a.substr(5);
@@ -102,7 +103,8 @@ int main(int argc, char** argv) {
         VelocityCompletionParams p;
         p.solver = v.solver;
         p.amg_smoothed_levels = smoothed_levels;
-        // AMGa: aggressive coarsening of the finest level; AMG: as set by al= (default parameters)
+        // AMGa: aggressive coarsening of the finest level (the default); AMG/AMGt: plain aggregation
+        // of every level unless al= says otherwise
         p.amg_aggressive_levels = std::string(v.name).rfind("AMGa", 0) == 0 ? 1 : aggressive_levels;
         p.amg_rigid_rotations = std::string(v.name).rfind("AMGt", 0) != 0;  // AMGt: translations-only near-null space
         p.max_iterations = 20000;

@@ -124,8 +124,9 @@ TEST(VelocityCompletion, AllSolversAgree) {
 }
 
 // The multigrid preconditioner keeps CG iterations nearly flat as the mesh is refined 16x
-// (Jacobi's grow like sqrt(n)): measured 18 / 24 / 27 at 1.1k / 4.5k / 18k vertices against
-// Jacobi's 254 / 492 / 967 (docs/completion.md has the full table and timings).
+// (Jacobi's grow like sqrt(n)): measured 38 / 45 / 50 at 1.1k / 4.5k / 18k vertices with the
+// default aggressive finest level (18 / 24 / 27 without) against Jacobi's 254 / 492 / 967
+// (docs/completion.md has the full table and timings).
 TEST(VelocityCompletion, MultigridIterationsNearlyFlat) {
   std::vector<int> amg_its, jacobi_its;
   for (int stacks : {24, 48, 96}) {
@@ -151,7 +152,7 @@ TEST(VelocityCompletion, MultigridIterationsNearlyFlat) {
     jacobi_its.push_back(j.iterations);
   }
   EXPECT_LE(amg_its.back(), 1.5 * amg_its.front() + 2);  // nearly flat over a 16x refinement
-  EXPECT_LT(amg_its.back(), 40);
+  EXPECT_LT(amg_its.back(), 80);
   EXPECT_GT(jacobi_its.back(), 2.5 * jacobi_its.front());  // the baseline does grow (~sqrt(16) = 4)
 }
 
