@@ -12,3 +12,5 @@ margin: 0.2                         # m around the coarse result
 floor_z: 0.0                        # m, lowest world z carved (the floor; floor shadows would pierce it)
 max_misses: 0                       # cameras allowed to see background at an occupied voxel
 max_pending: 20                     # stamps waiting for all cameras before the oldest is dropped
+estimate_velocities: true           # per-camera optic flow to the previous frame + its hull (hull_velocity.h), velocity completion for the rest
+max_velocity_gap: 1.0               # s: a larger gap to the previous frame gives zero velocities

@@ -58,6 +58,9 @@ if(FIV_ONLY_STAGES STREQUAL "" OR "flow" IN_LIST FIV_ONLY_STAGES)
     LIBS fiv_core_completion fiv_core_flow)
   fiv_add_unit_test(test_hull_velocity SOURCES test/unit/completion/test_hull_velocity.cpp
     LIBS fiv_core_completion_hull)
+  # The visual-hull nodelet estimates its velocities with it.
+  target_link_libraries(fiv_visual_hull_nodelet PUBLIC fiv_core_completion_hull)
+  target_compile_definitions(fiv_visual_hull_nodelet PRIVATE FIV_HAVE_HULL_VELOCITY)
 endif()
 
 # rostest of the completion nodelet on a small bag (made at build time): one closed

@@ -7,9 +7,15 @@
 // Inputs: /<cam>/image_raw (rgb8/bgr8), /<cam>/camera_info (raw K and D) for each name in
 // ~cameras, and /tf(_static) world_frame -> <camera_info frame_id> (fiv_make_multicam_bag writes
 // it). A stamp is processed once every camera's image with that stamp is in.
-// Outputs: /fiv/object_mesh (Mesh: closed, normals; velocities all zero: not estimated on this
-// path yet, see docs/completion.md; visible all 1), /fiv/markers/completion, /fiv/stats.
+// Outputs: /fiv/object_mesh (Mesh: closed, normals, velocities: with ~estimate_velocities the
+// vertices the cameras see get theirs from per-camera optic flow back to the previous frame and
+// the previous frame's hull (hull_velocity.h, dt < 0: no latency), velocity completion gives the
+// rest, visible = measured; the first frame or a gap over ~max_velocity_gap: zero, logged),
+// /fiv/markers/completion, /fiv/stats.
 #include "fluid_in_video/completion/visual_hull.h"
+#ifdef FIV_HAVE_HULL_VELOCITY
+#include "fluid_in_video/completion/hull_velocity.h"
+#endif
 #include "ros/conversions.h"
 #include "ros/stage_reporter.h"
 
@@ -52,6 +58,8 @@ struct VisualHullNodeParams {
   double floor_z = 0.0;           // m, lowest world z carved (world z up; shadows on the floor would extend the hull below it)
   int max_misses = 0;             // cameras allowed to disagree
   int max_pending = 20;           // stamps waiting for all cameras before the oldest is dropped
+  bool estimate_velocities = true;  // flow + previous hull (needs the flow stage at build time)
+  double max_velocity_gap = 1.0;  // s: a larger gap to the previous frame gives zero velocities
   std::string validate() const {
     if (cameras.size() < 2) return "need at least 2 cameras";
     if (background_frames < 1) return "background_frames must be >= 1";
@@ -76,6 +84,8 @@ VisualHullNodeParams loadVisualHullParams(const ros::NodeHandle& pnh) {
   pnh.param("floor_z", p.floor_z, p.floor_z);
   pnh.param("max_misses", p.max_misses, p.max_misses);
   pnh.param("max_pending", p.max_pending, p.max_pending);
+  pnh.param("estimate_velocities", p.estimate_velocities, p.estimate_velocities);
+  pnh.param("max_velocity_gap", p.max_velocity_gap, p.max_velocity_gap);
   return p;
 }
 
@@ -242,6 +252,7 @@ class VisualHullNodelet : public nodelet::Nodelet {
     }
     r.mesh.velocities.assign(r.mesh.numVertices(), Eigen::Vector3f::Zero());
     r.mesh.visible.assign(r.mesh.numVertices(), 1);
+    estimateVelocities(stamp, cams, frames, masks, &r);
     std_msgs::Header h;
     h.stamp = stamp;
     h.frame_id = params_.world_frame;
@@ -261,6 +272,48 @@ class VisualHullNodelet : public nodelet::Nodelet {
     reporter_.done(stamp);
   }
 
+  // Velocities of this frame's hull from the previous frame (flow this -> previous, dt < 0).
+  void estimateVelocities(const ros::Time& stamp, const std::vector<fiv::completion::CalibratedCamera>& cams,
+                          const std::vector<cv::Mat>& frames, const std::vector<cv::Mat>& masks,
+                          fiv::completion::VisualHullResult* r) {
+    if (!params_.estimate_velocities) return;
+#ifdef FIV_HAVE_HULL_VELOCITY
+    const double dt = have_prev_ ? (prev_stamp_ - stamp).toSec() : 0.0;
+    if (!have_prev_ || !(dt < 0) || -dt > params_.max_velocity_gap) {
+      NODELET_INFO_THROTTLE(10, "visual_hull: frame %.3f: no previous frame within %.2f s: zero velocities", stamp.toSec(),
+                            params_.max_velocity_gap);
+    } else {
+      const fiv::completion::HullVelocityResult v = fiv::completion::hullVelocities(
+          r->mesh, prev_occupancy_, cams, frames, prev_frames_, masks, prev_masks_, dt, hull_velocity_params_);
+      if (!v.error.empty()) {
+        NODELET_ERROR_THROTTLE(10, "visual_hull: frame %.3f: velocities not estimated: %s", stamp.toSec(), v.error.c_str());
+      } else {
+        r->mesh.velocities = v.velocities;
+        r->mesh.visible = v.measured;
+        if (!v.note.empty()) NODELET_WARN_THROTTLE(10, "visual_hull: frame %.3f: %s", stamp.toSec(), v.note.c_str());
+        NODELET_DEBUG("visual_hull: %.3f: %zu of %zu vertices measured, %.0f ms", stamp.toSec(), v.measured_vertices,
+                      r->mesh.numVertices(), v.ms_total);
+      }
+    }
+    have_prev_ = true;
+    prev_stamp_ = stamp;
+    prev_frames_ = frames;
+    prev_masks_ = masks;
+    prev_occupancy_ = r->occupancy;
+#else
+    (void)cams; (void)frames; (void)masks; (void)r;
+    NODELET_WARN_ONCE("visual_hull: built without the flow stage: velocities are zero");
+    (void)stamp;
+#endif
+  }
+
+#ifdef FIV_HAVE_HULL_VELOCITY
+  fiv::completion::HullVelocityParams hull_velocity_params_;
+  bool have_prev_ = false;
+  ros::Time prev_stamp_;
+  std::vector<cv::Mat> prev_frames_, prev_masks_;
+  fiv::VoxelGrid prev_occupancy_;
+#endif
   VisualHullNodeParams params_;
   fiv::StageReporter reporter_;
   std::unique_ptr<tf2_ros::Buffer> tf_buffer_;
