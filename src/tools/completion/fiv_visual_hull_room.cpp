@@ -1,11 +1,12 @@
 // Visual hull of the real four-camera room footage (shared/data/multicam_room):
-//   fiv_visual_hull_room <data_dir> <out_dir> [first=100] [count=5] [step=20] [voxel=0.03] [threshold=30]
+//   fiv_visual_hull_room <data_dir> <out_dir> [first=100] [count=5] [step=20] [voxel=0.03] [threshold=30] [misses=0] [diag=0]
 // Background model per camera: per-pixel median of background.avi (every 5th frame). Silhouettes
 // by per-pixel background subtraction (subtractBackground). Carving bounds: a coarse pass over
 // the box spanned by the camera centres finds the person, a fine pass at `voxel` carves around
 // it. Writes hull_<frame>.ply, one overlay PNG per frame (the hull's edges projected into
 // camera 1) and prints per-frame figures (watertight, components, volume, time).
 #include "fluid_in_video/common/ply_io.h"
+#include "fluid_in_video/completion/mesh_distance.h"
 #include "fluid_in_video/completion/visual_hull.h"
 
 #include <Eigen/Geometry>
@@ -46,11 +47,11 @@ cv::Mat medianBackground(const std::string& path, int stride) {
 
 int main(int argc, char** argv) {
   if (argc < 3) {
-    std::fprintf(stderr, "usage: %s <multicam_room dir> <out dir> [first=100] [count=5] [step=20] [voxel=0.03] [threshold=30]\n", argv[0]);
+    std::fprintf(stderr, "usage: %s <multicam_room dir> <out dir> [first=100] [count=5] [step=20] [voxel=0.03] [threshold=30] [misses=0] [diag=0]\n", argv[0]);
     return 2;
   }
   const std::string dir = argv[1], out_dir = argv[2];
-  std::map<std::string, double> kv = {{"first", 100}, {"count", 5}, {"step", 20}, {"voxel", 0.03}, {"threshold", 30}, {"misses", 0}};
+  std::map<std::string, double> kv = {{"first", 100}, {"count", 5}, {"step", 20}, {"voxel", 0.03}, {"threshold", 30}, {"misses", 0}, {"diag", 0}, {"head", 10}};
   for (int i = 3; i < argc; ++i) {
     const std::string a = argv[i];
     const auto eq = a.find('=');
@@ -116,6 +117,58 @@ int main(int argc, char** argv) {
     std::printf("%d %d %zu %zu %.4f %.2fx%.2fx%.2f %.0f\n", target, topo.watertight() ? 1 : 0, topo.components,
                 r.mesh.numVertices(), signedVolume(r.mesh), ext.x(), ext.y(), ext.z(), ms);
     writePly(out_dir + "/hull_" + std::to_string(target) + ".ply", r.mesh);
+    if (kv["diag"] != 0) {
+      // Which camera carves what (run with misses=1): the vertices of this hull farther than 2
+      // voxels from the all-cameras (misses=0) hull are what one camera carves away; per camera,
+      // how many of them project onto its background, their centroid, and how far (px) they land
+      // from its silhouette.
+      VisualHullParams strict = fine;
+      strict.max_misses = 0;
+      const VisualHullResult r0 = visualHull(cams, masks, strict);
+      const MeshDistance d0(r0.mesh);
+      std::vector<std::size_t> carved;
+      for (std::size_t i = 0; i < r.mesh.numVertices(); ++i)
+        if (d0.distance(r.mesh.positions[i]) > 2 * fine.voxel_size && r.mesh.positions[i].z() < blo.z() + kv["head"]) carved.push_back(i);
+      std::printf("  diag: %zu of %zu vertices of the misses=%d hull are > 2 voxels from the misses=0 hull\n", carved.size(),
+                  r.mesh.numVertices(), fine.max_misses);
+      for (int c = 0; c < 4; ++c) {
+        std::vector<cv::Point3f> pts;
+        for (std::size_t i : carved) pts.emplace_back(r.mesh.positions[i].x(), r.mesh.positions[i].y(), r.mesh.positions[i].z());
+        if (pts.empty()) break;
+        std::vector<cv::Point2f> px;
+        cv::Mat rvec;
+        cv::Rodrigues(cv::Mat(cams[c].R), rvec);
+        cv::projectPoints(pts, rvec, cv::Mat(cams[c].t), cv::Mat(cams[c].K), cams[c].distortion, px);
+        cv::Mat dist;
+        cv::distanceTransform(masks[c] == 0, dist, cv::DIST_L2, 5);
+        std::vector<float> d;
+        Eigen::Vector3f centroid = Eigen::Vector3f::Zero();
+        cv::Point2f offset(0, 0);
+        for (std::size_t i = 0; i < px.size(); ++i) {
+          const int u = cvRound(px[i].x), v = cvRound(px[i].y);
+          if (u < 0 || v < 0 || u >= masks[c].cols || v >= masks[c].rows || masks[c].at<uchar>(v, u)) continue;
+          d.push_back(dist.at<float>(v, u));
+          centroid += r.mesh.positions[carved[i]];
+        }
+        {  // The carved vertices (red: on this camera's background) over the frame and silhouette.
+          cv::Mat view = frames[c].clone();
+          cv::Mat tint(view.size(), view.type(), cv::Scalar(255, 255, 255));
+          tint.copyTo(view, masks[c]);
+          cv::addWeighted(view, 0.4, frames[c], 0.6, 0, view);
+          for (const auto& q : px) {
+            const int u = cvRound(q.x), v = cvRound(q.y);
+            const bool bg = u >= 0 && v >= 0 && u < masks[c].cols && v < masks[c].rows && !masks[c].at<uchar>(v, u);
+            cv::circle(view, q, 1, bg ? cv::Scalar(0, 0, 255) : cv::Scalar(0, 200, 0), -1);
+          }
+          cv::imwrite(out_dir + "/diag_" + std::to_string(target) + "_cam" + std::to_string(c + 1) + ".png", view);
+        }
+        std::sort(d.begin(), d.end());
+        if (!d.empty()) centroid /= static_cast<float>(d.size());
+        std::printf("  diag cam%d: %zu of %zu vertices on background, distance to silhouette median %.1f px, p90 %.1f px, "
+                    "centroid %.2f %.2f %.2f (hull z %.2f..%.2f)\n", c + 1, d.size(), px.size(), d.empty() ? 0.f : d[d.size() / 2],
+                    d.empty() ? 0.f : d[d.size() * 9 / 10], centroid.x(), centroid.y(), centroid.z(), blo.z(), bhi.z());
+      }
+    }
     // Overlay in camera 1: silhouette tinted, hull edges projected.
     cv::Mat view = frames[0].clone();
     cv::Mat tint(view.size(), view.type(), cv::Scalar(0, 0, 255));
