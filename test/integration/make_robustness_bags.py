@@ -39,9 +39,10 @@ LINFO, RINFO = "/stereo/left/camera_info", "/stereo/right/camera_info"
 
 
 def synth(fiv_synth, out, gt, frames):
-    subprocess.run([fiv_synth, "--scene", "walker", "--seed", "3", "--width", str(W), "--height", str(H),
-                    "--frames", str(frames), "--background-frames", str(BG), "--compression", "none",
-                    "--out", out, "--gt", gt], check=True, stdout=subprocess.DEVNULL)
+    """fiv_synth: BG background pairs, then `frames` object pairs."""
+    cmd = [fiv_synth, "--scene", "walker", "--seed", "3", "--width", str(W), "--height", str(H),
+           "--frames", str(frames), "--background-frames", str(BG), "--compression", "none", "--out", out]
+    subprocess.run(cmd + (["--gt", gt] if gt else []), check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
 
 
 def read_frames(path):
@@ -85,7 +86,7 @@ def restamp(msg, ns):
 
 def make_bad_input(fiv_synth, outdir):
     src, gt = os.path.join(outdir, "tmp_bad_src.bag"), os.path.join(outdir, "tmp_bad_gt.bag")
-    synth(fiv_synth, src, gt, BG + BAD_OBJ)
+    synth(fiv_synth, src, gt, BAD_OBJ)
     frames, other = read_frames(src)
     stamps = sorted(frames)
     background = frames[stamps[0]]
@@ -134,7 +135,7 @@ def make_leaving(fiv_synth, outdir):
     """The walker's pixels (gt mask) pasted 12 px further right each pair on both views (the
     disparity is kept), over the empty background, until nothing of it is left in the view."""
     src, gt = os.path.join(outdir, "tmp_leave_src.bag"), os.path.join(outdir, "tmp_leave_gt.bag")
-    synth(fiv_synth, src, gt, BG + 14)
+    synth(fiv_synth, src, gt, 14)
     frames, other = read_frames(src)
     masks = {}
     with rosbag.Bag(gt) as bag:
@@ -175,7 +176,7 @@ def main():
     fiv_synth, outdir = sys.argv[1], sys.argv[2]
     os.makedirs(outdir, exist_ok=True)
     walker = os.path.join(outdir, "robust_walker.bag")
-    synth(fiv_synth, walker, os.path.join(outdir, "robust_walker_gt.bag"), BG + OBJ)
+    synth(fiv_synth, walker, None, OBJ)
     make_bad_input(fiv_synth, outdir)
     make_leaving(fiv_synth, outdir)
     # A bag cut mid-chunk: the header points at an index that is not there.

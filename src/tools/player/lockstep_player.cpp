@@ -5,6 +5,11 @@
 // read through topic_tools::ShapeShifter) or ~timeout wall seconds pass (warned, counted);
 // with an empty ~wait_topic it plays at ~rate instead. /tf_static is published once, latched.
 // Exits when the bag is done, so a launch with required="true" ends by itself.
+// Bad bags: a frame that cannot pass rectification and the stereo sync (an image without its
+// camera_info, one side missing or stamped differently) is logged with the reason and, with
+// ~incomplete = skip (default), not played; a bag that cannot be opened (truncated mid-chunk,
+// never closed, not a bag) exits 1 with the reason; a bag unreadable part way plays the frames
+// read before the damage.
 #include "player_utils.h"
 #include "ros/stage_reporter.h"
 
@@ -22,6 +27,12 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include <ros/topic_manager.h>
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <iterator>
 #include <map>
 #include <set>
 #include <sstream>
@@ -40,11 +51,13 @@ struct PlayerParams {
   std::string start_topics;        // space separated; empty = every image topic of the bag
   double end_delay = 0.5;          // s (wall) after the last frame before exiting
   int max_consecutive_timeouts = 10;  // give up (exit 1) after this many frames in a row without ack; 0 = never
+  std::string incomplete = "skip";    // frames rectify/stereo cannot pair: skip (logged, not played) | play
   std::string validate() const {
     if (bag.empty()) return "~bag is not set";
     if (!(timeout > 0)) return "~timeout must be > 0 s";
     if (!(rate > 0)) return "~rate must be > 0";
     if (start_delay < 0 || subscriber_timeout < 0 || end_delay < 0) return "delays must be >= 0 s";
+    if (incomplete != "skip" && incomplete != "play") return "~incomplete must be skip or play";
     return "";
   }
 };
@@ -60,8 +73,36 @@ PlayerParams loadPlayerParams(const ros::NodeHandle& pnh) {
   pnh.param("start_topics", p.start_topics, p.start_topics);
   pnh.param("end_delay", p.end_delay, p.end_delay);
   pnh.param("max_consecutive_timeouts", p.max_consecutive_timeouts, p.max_consecutive_timeouts);
+  pnh.param("incomplete", p.incomplete, p.incomplete);
   return p;
 }
+
+// What a file that rosbag cannot open looks like, for the log line.
+std::string describeBagFile(const std::string& path) {
+  std::ifstream f(path, std::ios::binary | std::ios::ate);
+  if (!f) return "no such file or not readable";
+  const long long size = static_cast<long long>(f.tellg());
+  char magic[13] = {0};
+  f.seekg(0);
+  f.read(magic, 12);
+  if (std::string(magic, 12) != "#ROSBAG V2.0")
+    return "not a ROS bag (v2.0): " + std::to_string(size) + " bytes without the #ROSBAG V2.0 magic";
+  return "a ROS bag of " + std::to_string(size) +
+         " bytes whose index cannot be read: truncated (cut mid-chunk) or never closed; `rosbag reindex` "
+         "recovers its complete chunks";
+}
+
+// Fatal errors at start-up exit right after logging, before anything may have connected to
+// /rosout (the rosout node, or a rostest checker, which has no rosout node): wait up to 15 s for a
+// /rosout subscriber before logging, so that the reason reaches /rosout and not only the screen
+// (a plain roslaunch connects its rosout node at once), and give it 0.5 s to go out after.
+void waitForRosout() {
+  const ros::WallTime deadline = ros::WallTime::now() + ros::WallDuration(15.0);
+  while (ros::ok() && ros::WallTime::now() < deadline && ros::TopicManager::instance()->getNumSubscribers("/rosout") == 0)
+    ros::WallDuration(0.05).sleep();
+  ros::WallDuration(0.2).sleep();
+}
+void afterFatal() { ros::WallDuration(0.5).sleep(); }
 
 class LockstepPlayer {
  public:
@@ -71,10 +112,16 @@ class LockstepPlayer {
     try {
       bag_.open(p_.bag, rosbag::bagmode::Read);
     } catch (const rosbag::BagException& e) {
-      ROS_FATAL("fiv_lockstep_player: cannot open bag '%s': %s", p_.bag.c_str(), e.what());
+      waitForRosout();
+      ROS_FATAL("fiv_lockstep_player: cannot open bag '%s' (%s): %s; exiting", p_.bag.c_str(),
+                describeBagFile(p_.bag).c_str(), e.what());
+      afterFatal();
       return 1;
     }
-    if (!index()) return 1;
+    if (!index()) {
+      afterFatal();
+      return 1;
+    }
     reporter_.init(nh_, "player");
     clock_pub_ = nh_.advertise<rosgraph_msgs::Clock>("/clock", 10);
     if (!tf_static_.transforms.empty()) {
@@ -88,10 +135,16 @@ class LockstepPlayer {
              p_.wait_topic.empty() ? ("at rate " + std::to_string(p_.rate)).c_str()
                                    : ("lockstep on " + p_.wait_topic).c_str());
     ros::Time previous;
-    size_t played = 0, timeouts = 0;
+    size_t played = 0, timeouts = 0, skipped = 0;
     int consecutive = 0;
     for (const auto& frame : frames_) {
       if (!ros::ok()) break;
+      if (incomplete_.count(frame.first)) logIncomplete(frame.first);
+      if (p_.incomplete == "skip" && incomplete_.count(frame.first)) {
+        reporter_.dropped(frame.first);
+        ++skipped;
+        continue;
+      }
       if (p_.wait_topic.empty() && !previous.isZero()) {
         const double dt = (frame.first - previous).toSec() / p_.rate;
         if (dt > 0) ros::WallDuration(dt).sleep();
@@ -119,6 +172,7 @@ class LockstepPlayer {
           ROS_FATAL("fiv_lockstep_player: giving up: nothing on %s for %d frames in a row (is the pipeline "
                     "running, does every image have a camera_info?)", p_.wait_topic.c_str(), consecutive);
           bag_.close();
+          afterFatal();
           return 1;
         }
       }
@@ -128,42 +182,34 @@ class LockstepPlayer {
       ros::spinOnce();
       ros::WallDuration(0.01).sleep();
     }
-    ROS_INFO("fiv_lockstep_player: done, %zu of %zu frames played, %zu ack timeouts%s", played, frames_.size(),
-             timeouts, decode_errors_ ? (", " + std::to_string(decode_errors_) + " undecodable images").c_str() : "");
+    ROS_INFO("fiv_lockstep_player: done, %zu of %zu frames played, %zu incomplete skipped, %zu ack timeouts%s", played,
+             frames_.size(), skipped, timeouts,
+             decode_errors_ ? (", " + std::to_string(decode_errors_) + " undecodable images").c_str() : "");
     bag_.close();
     return 0;
   }
 
  private:
   bool index() {
-    rosbag::View view(bag_);
     std::set<std::string> ignored;
-    for (const rosbag::MessageInstance& m : view) {
-      const std::string& type = m.getDataType();
-      ros::Time stamp;
-      if (m.getTopic() == "/tf_static" && type == "tf2_msgs/TFMessage") {
-        auto tf = m.instantiate<tf2_msgs::TFMessage>();
-        for (const auto& t : tf->transforms) {
-          bool replaced = false;
-          for (auto& have : tf_static_.transforms)
-            if (have.child_frame_id == t.child_frame_id) have = t, replaced = true;
-          if (!replaced) tf_static_.transforms.push_back(t);
-        }
-        continue;
-      } else if (type == "sensor_msgs/Image") {
-        stamp = m.instantiate<sensor_msgs::Image>()->header.stamp;
-      } else if (type == "sensor_msgs/CompressedImage") {
-        stamp = m.instantiate<sensor_msgs::CompressedImage>()->header.stamp;
-      } else if (type == "sensor_msgs/CameraInfo") {
-        stamp = m.instantiate<sensor_msgs::CameraInfo>()->header.stamp;
-      } else {
-        ignored.insert(m.getTopic() + " (" + type + ")");
-        continue;
+    size_t read = 0;
+    try {
+      rosbag::View view(bag_);
+      for (const rosbag::MessageInstance& m : view) {
+        indexMessage(m, &ignored);
+        ++read;
       }
-      if (stamp.isZero()) stamp = m.getTime();
-      frames_[stamp].push_back(m);
-      if (type != "sensor_msgs/CameraInfo") image_topics_.insert(outputTopic(m));
-      else info_topics_.insert(m.getTopic());
+    } catch (const std::exception& e) {  // rosbag::BagException, or a message that does not deserialize
+      if (frames_.empty()) {
+        waitForRosout();
+        ROS_FATAL("fiv_lockstep_player: bag '%s' unreadable after %zu messages: %s; exiting", p_.bag.c_str(), read,
+                  e.what());
+        return false;
+      }
+      // The frame being read when the damage was hit may be partial: drop the last stamp.
+      frames_.erase(std::prev(frames_.end()));
+      ROS_ERROR("fiv_lockstep_player: bag '%s' unreadable after %zu messages (%s); playing the %zu frames before "
+                "the damage", p_.bag.c_str(), read, e.what(), frames_.size());
     }
     for (const auto& t : ignored) ROS_INFO("fiv_lockstep_player: not playing %s", t.c_str());
     for (const auto& t : image_topics_) {
@@ -173,12 +219,90 @@ class LockstepPlayer {
                  t.c_str(), info.c_str());
     }
     if (frames_.empty()) {
+      waitForRosout();
       ROS_FATAL("fiv_lockstep_player: bag '%s' holds no sensor_msgs/Image, CompressedImage or CameraInfo",
                 p_.bag.c_str());
       return false;
     }
+    findIncompleteFrames();
     return true;
   }
+
+  // Frames rectify + the exact-time stereo sync cannot pair: one log line each, with the reason
+  // (and the stamp difference when the missing side sits in a neighbouring frame).
+  void findIncompleteFrames() {
+    auto topicsOf = [this](const std::vector<rosbag::MessageInstance>& msgs) {
+      std::set<std::string> s;
+      for (const auto& m : msgs) s.insert(m.getDataType() == "sensor_msgs/CameraInfo" ? m.getTopic() : outputTopic(m));
+      return s;
+    };
+    size_t logged = 0;
+    for (auto it = frames_.begin(); it != frames_.end(); ++it) {
+      const std::set<std::string> present = topicsOf(it->second);
+      std::string why = incompleteFrameReason(present, image_topics_, info_topics_);
+      if (why.empty()) continue;
+      for (auto nb : {std::next(it), it == frames_.begin() ? frames_.end() : std::prev(it)}) {
+        if (nb == frames_.end()) continue;
+        const std::set<std::string> other = topicsOf(nb->second);
+        bool complements = false;  // the neighbour lacks an image this frame has: one pair, two stamps
+        for (const auto& t : image_topics_) complements |= present.count(t) && !other.count(t);
+        if (!complements) continue;
+        for (const auto& t : image_topics_)
+          if (!present.count(t) && other.count(t)) {
+            char buf[160];
+            std::snprintf(buf, sizeof(buf), " (%s is at %.6f, %.1f ms %s: unsynchronized stereo stamps)", t.c_str(),
+                          nb->first.toSec(), std::abs((nb->first - it->first).toSec()) * 1e3,
+                          nb->first > it->first ? "later" : "earlier");
+            why += buf;
+          }
+      }
+      incomplete_[it->first] = why;
+      ++logged;
+    }
+    if (logged)
+      ROS_WARN("fiv_lockstep_player: %zu of %zu frames are incomplete (first at %.6f), each logged when reached; %s",
+               logged, frames_.size(), incomplete_.begin()->first.toSec(),
+               p_.incomplete == "skip" ? "skipped (~incomplete: skip)" : "played anyway (~incomplete: play)");
+  }
+
+  // One line per incomplete frame when it is reached (so that listeners of /rosout that start
+  // with the launch see it); throttled to 20 lines, then one line every 50.
+  void logIncomplete(const ros::Time& stamp) {
+    ++incomplete_logged_;
+    if (incomplete_logged_ > 20 && incomplete_logged_ % 50) return;
+    ROS_ERROR("fiv_lockstep_player: frame %.6f is incomplete: %s; rectify/stereo cannot pair it: %s%s", stamp.toSec(),
+              incomplete_.at(stamp).c_str(), p_.incomplete == "skip" ? "skipped" : "played anyway",
+              incomplete_logged_ > 20 ? (" (" + std::to_string(incomplete_logged_) + " so far)").c_str() : "");
+  }
+
+  void indexMessage(const rosbag::MessageInstance& m, std::set<std::string>* ignored) {
+    const std::string& type = m.getDataType();
+    ros::Time stamp;
+    if (m.getTopic() == "/tf_static" && type == "tf2_msgs/TFMessage") {
+      auto tf = m.instantiate<tf2_msgs::TFMessage>();
+      for (const auto& t : tf->transforms) {
+        bool replaced = false;
+        for (auto& have : tf_static_.transforms)
+          if (have.child_frame_id == t.child_frame_id) have = t, replaced = true;
+        if (!replaced) tf_static_.transforms.push_back(t);
+      }
+      return;
+    } else if (type == "sensor_msgs/Image") {
+      stamp = m.instantiate<sensor_msgs::Image>()->header.stamp;
+    } else if (type == "sensor_msgs/CompressedImage") {
+      stamp = m.instantiate<sensor_msgs::CompressedImage>()->header.stamp;
+    } else if (type == "sensor_msgs/CameraInfo") {
+      stamp = m.instantiate<sensor_msgs::CameraInfo>()->header.stamp;
+    } else {
+      ignored->insert(m.getTopic() + " (" + type + ")");
+      return;
+    }
+    if (stamp.isZero()) stamp = m.getTime();
+    frames_[stamp].push_back(m);
+    if (type != "sensor_msgs/CameraInfo") image_topics_.insert(outputTopic(m));
+    else info_topics_.insert(m.getTopic());
+  }
+
 
   static std::string outputTopic(const rosbag::MessageInstance& m) {
     const std::string& t = m.getTopic();
@@ -291,6 +415,8 @@ class LockstepPlayer {
   ros::Subscriber ack_sub_;
   ros::Time latest_ack_;
   size_t decode_errors_ = 0;
+  std::map<ros::Time, std::string> incomplete_;  // stamp -> why rectify/stereo cannot pair it
+  size_t incomplete_logged_ = 0;
   StageReporter reporter_;
 };
 
@@ -302,7 +428,9 @@ int main(int argc, char** argv) {
   const fiv::PlayerParams params = fiv::loadPlayerParams(pnh);
   const std::string invalid = params.validate();
   if (!invalid.empty()) {
+    fiv::waitForRosout();
     ROS_FATAL("fiv_lockstep_player: %s", invalid.c_str());
+    fiv::afterFatal();
     return 1;
   }
   fiv::LockstepPlayer player(nh, params);

@@ -93,4 +93,19 @@ bool decompress(const sensor_msgs::CompressedImage& in, sensor_msgs::Image* out,
   return true;
 }
 
+std::string incompleteFrameReason(const std::set<std::string>& present, const std::set<std::string>& images,
+                                  const std::set<std::string>& infos) {
+  std::string why;
+  auto add = [&why](const std::string& s) { why += (why.empty() ? "" : "; ") + s; };
+  for (const auto& image : images) {
+    if (!present.count(image)) {
+      add("no " + image);
+      continue;
+    }
+    const std::string info = image.substr(0, image.rfind('/') + 1) + "camera_info";
+    if (infos.count(info) && !present.count(info)) add(image + " without " + info);
+  }
+  return why;
+}
+
 }  // namespace fiv

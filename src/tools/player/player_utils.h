@@ -6,6 +6,7 @@
 #include <sensor_msgs/Image.h>
 #include <topic_tools/shape_shifter.h>
 
+#include <set>
 #include <string>
 
 namespace fiv {
@@ -19,5 +20,14 @@ bool stampFromShapeShifter(const topic_tools::ShapeShifter& msg, ros::Time* stam
 // (rgb8, bgr8, mono8, rgba8, bgra8). False with the reason (compressedDepth, undecodable data,
 // other encodings).
 bool decompress(const sensor_msgs::CompressedImage& in, sensor_msgs::Image* out, std::string* error);
+
+// Why one frame (the messages of one stamp) cannot pass image_proc/rectify and the exact-time
+// stereo sync downstream: `present` = the frame's topics (images by their raw topic, and
+// camera_info topics), `images` / `infos` = the image / camera_info topics of the whole bag.
+// An image whose sibling camera_info exists in the bag but not in this frame, or an image topic
+// of the bag absent from this frame (e.g. left and right stamped differently), makes it
+// incomplete. Empty when the frame is complete.
+std::string incompleteFrameReason(const std::set<std::string>& present, const std::set<std::string>& images,
+                                  const std::set<std::string>& infos);
 
 }  // namespace fiv
