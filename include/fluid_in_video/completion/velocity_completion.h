@@ -42,8 +42,8 @@ struct VelocityCompletionParams {
   int max_iterations = 2000;        // CG iterations per component (per call: all components at once)
   VelocitySolver solver = VelocitySolver::kAuto;
   // kAuto: from this many scalar unknowns (3 per free vertex) the multigrid solve is used. Cold
-  // solves measured (CPU time, loaded machine): Jacobi 98 / 652 / 5156 ms, multigrid (defaults
-  // below) 88-121 / 516-526 / 2193-2234 ms at 7.5k / 30k / 120k unknowns: crossover near 10k;
+  // solves measured (CPU time, loaded machine): Jacobi 86 / 524 / 4795 ms, multigrid (defaults
+  // below) 78 / 440 / 2115 ms at 7.5k / 30k / 120k unknowns: crossover near 10k;
   // 20k keeps Jacobi where warm starts (previous frame) make it cheaper still.
   int amg_min_unknowns = 20000;
   bool incomplete_cholesky = false; // kept for old callers: true selects kIncompleteCholeskyCg
@@ -53,7 +53,7 @@ struct VelocityCompletionParams {
   double amg_strength = 0.08;       // strength-of-connection threshold (dimensionless, 0..1)
   int amg_smoothing_sweeps = 1;     // Gauss-Seidel sweeps before (forward) and after (backward)
   int amg_aggressive_levels = 1;    // levels (from the finest) coarsened twice as hard (aggregates of aggregates):
-                                    // measured 2.2 s vs 3.7 s CPU at 80k vertices, 54 vs 23 iterations
+                                    // measured 2.1 s vs 4.7 s CPU at 80k vertices, 54 vs 23 iterations
   int amg_smoothed_levels = 12;     // levels (from the finest) with a smoothed prolongator; coarser ones: plain aggregation
   bool amg_rigid_rotations = true;  // near-null space: translations + rotations (else translations only)
   std::string validate() const;     // empty when usable
