@@ -23,6 +23,11 @@ fiv_add_tool(fiv_completion_eval SOURCES src/tools/completion/fiv_completion_eva
 if(FIV_ONLY_STAGES STREQUAL "" OR "synthetic" IN_LIST FIV_ONLY_STAGES)
   target_link_libraries(fiv_completion_eval fiv_core_synthetic)
   target_compile_definitions(fiv_completion_eval PRIVATE FIV_HAVE_SYNTHETIC)
+  # Per-part hidden-vertex velocity errors on the synthetic ground-truth meshes.
+  if(TARGET test_completion)
+    target_link_libraries(test_completion fiv_core_synthetic)
+    target_compile_definitions(test_completion PRIVATE FIV_HAVE_SYNTHETIC)
+  endif()
 endif()
 
 fiv_add_nodelet(fiv_completion_nodelet CLASS fluid_in_video/CompletionNodelet
