@@ -20,8 +20,10 @@ smoothness_truncation: 2       # labels, truncated-linear smoothness (1 = Potts)
 contrast_threshold: 8          # grey levels: closer neighbours get lambda * contrast_factor
 contrast_factor: 3
 max_cycles: 4                  # expansion cycles (stops earlier at convergence)
+revisit_radius: 2              # px: after the first cycle a move revisits only pixels this close to a label change (< 0: exact)
+threads: 1                     # expansion moves on this many horizontal strips in parallel (0 = all cores)
 coarse_to_fine: true           # half-resolution solve first when >= coarse_min_labels labels
-coarse_radius: 2               # labels around the coarse solution
+coarse_radius: 1               # labels around the coarse solution (docs/stereo.md: 2 is 1.4x slower for 0.8 % fewer bad pixels on teddy)
 coarse_min_labels: 20          # fewer labels are searched in full
 subpixel: true                 # parabola fit of a 5x5 SAD
 filter_iterations: 4           # iterated 3x3 filter (paper 3.3), 0 = off
@@ -30,3 +32,4 @@ filter_max_diff: 3.0           # labels: neighbours this far apart never mix
 max_disparity_jump: 1.0        # px: no triangle across a larger disparity difference
 min_depth: 0.05                # m
 max_depth: 100.0               # m
+boundary_erosion: 1            # px: silhouette pixels this close to an invalid one get no mesh vertex (mixed pixels)

@@ -125,12 +125,15 @@ StereoNodeParams loadStereoParams(const ros::NodeHandle& pnh) {
   pnh.param("coarse_to_fine", g.coarse_to_fine, g.coarse_to_fine);
   pnh.param("coarse_radius", g.coarse_radius, g.coarse_radius);
   pnh.param("coarse_min_labels", g.coarse_min_labels, g.coarse_min_labels);
+  pnh.param("revisit_radius", g.revisit_radius, g.revisit_radius);
+  pnh.param("threads", g.threads, g.threads);
   pnh.param("subpixel", g.subpixel, g.subpixel);
   pnh.param("filter_iterations", g.filter_iterations, g.filter_iterations);
   pnh.param("filter_max_diff", g.filter_max_diff, g.filter_max_diff);
   pnh.param("max_disparity_jump", p.tri.max_disparity_jump, p.tri.max_disparity_jump);
   pnh.param("min_depth", p.tri.min_depth, p.tri.min_depth);
   pnh.param("max_depth", p.tri.max_depth, p.tri.max_depth);
+  pnh.param("boundary_erosion", p.tri.boundary_erosion, p.tri.boundary_erosion);
   return p;
 }
 

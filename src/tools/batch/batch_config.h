@@ -169,12 +169,15 @@ inline bool loadParams(const std::string& dir, const std::string& preset, const 
     st.get("coarse_to_fine", &g.coarse_to_fine);
     st.get("coarse_radius", &g.coarse_radius);
     st.get("coarse_min_labels", &g.coarse_min_labels);
+    st.get("revisit_radius", &g.revisit_radius);
+    st.get("threads", &g.threads);
     st.get("subpixel", &g.subpixel);
     st.get("filter_iterations", &g.filter_iterations);
     st.get("filter_max_diff", &g.filter_max_diff);
     st.get("max_disparity_jump", &p->tri.max_disparity_jump);
     st.get("min_depth", &p->tri.min_depth);
     st.get("max_depth", &p->tri.max_depth);
+    st.get("boundary_erosion", &p->tri.boundary_erosion);
     if (!(*err = g.validate()).empty() || !(*err = p->tri.validate()).empty()) return false;
     // scene_flow_nodelet.cpp loadSceneFlowParams (difference: backward only here)
     sf.get("flow_method", &p->flow.method);
