@@ -25,7 +25,8 @@ namespace fluid {
 enum : unsigned char { kMgSolid = 0, kMgFluid = 1, kMgAir = 2 };
 
 struct MultigridParams {
-  int pre_smooth = 2;          // red-black sweeps before the coarse correction (the same after it)
+  int pre_smooth = 3;          // red-black sweeps before the coarse correction (the same after it); 3: 9 / 15
+                               // iterations at 128^3 (bench, 2 steps) against 12 / 22 with 2, ~20 % less CG time
   int boundary_sweeps = 2;     // extra red-black sweeps on the fluid cells near air (after the interior ones before
                                // the correction, before them after it: McAdams et al.'s boundary smoothing)
   int boundary_width = 2;      // cells: fluid within this many steps of an air cell

@@ -242,7 +242,7 @@ TEST(FluidPressure, MultigridMatchesIncompleteCholesky) {
 
 TEST(FluidPressure, MultigridIterationsNearlyFlatUnderRefinement) {
   // Iterations to 1e-6 at 16^3, 32^3, 64^3 with a free surface and a moving sphere. IC-PCG
-  // doubles with each doubling of n (measured 23 / 44); MGPCG measured 5 / 5 / 7 here.
+  // doubles with each doubling of n (measured 23 / 44); MGPCG measured 4 / 5 / 5 here.
   int it[3], ic[3];
   for (int l = 0; l < 3; ++l) {
     const PoolScene s = poolScene(16 << l, true, true);
