@@ -176,6 +176,7 @@ class VisualHullNodelet : public nodelet::Nodelet {
       if (frames[c].empty()) {
         NODELET_ERROR_THROTTLE(10, "visual_hull: %s at %.3f: %s; frame dropped", params_.cameras[c].c_str(), stamp.toSec(), why.c_str());
         reporter_.dropped(stamp);
+        if (background_count_ >= params_.background_frames) publishEmpty(stamp);
         return;
       }
     }
@@ -199,6 +200,7 @@ class VisualHullNodelet : public nodelet::Nodelet {
         NODELET_ERROR_THROTTLE(10, "visual_hull: %s camera_info missing, uncalibrated or of another size; frame %.3f dropped",
                                params_.cameras[c].c_str(), stamp.toSec());
         reporter_.dropped(stamp);
+        publishEmpty(stamp);
         return;
       }
       fiv::completion::CalibratedCamera& cam = cams[c];
@@ -218,6 +220,7 @@ class VisualHullNodelet : public nodelet::Nodelet {
         NODELET_ERROR_THROTTLE(10, "visual_hull: no transform %s -> %s: %s; frame %.3f dropped", params_.world_frame.c_str(),
                                info->header.frame_id.c_str(), e.what(), stamp.toSec());
         reporter_.dropped(stamp);
+        publishEmpty(stamp);
         return;
       }
       masks[c] = fiv::completion::subtractBackground(backgrounds_[c], frames[c], params_.threshold, params_.morph_px, params_.min_area);
@@ -235,6 +238,7 @@ class VisualHullNodelet : public nodelet::Nodelet {
     if (!c0.error.empty()) {
       NODELET_ERROR_THROTTLE(10, "visual_hull: frame %.3f: %s", stamp.toSec(), c0.error.c_str());
       reporter_.dropped(stamp);
+      publishEmpty(stamp);
       return;
     }
     fiv::completion::VisualHullParams fine = coarse;
@@ -248,6 +252,7 @@ class VisualHullNodelet : public nodelet::Nodelet {
     if (!r.error.empty()) {
       NODELET_ERROR_THROTTLE(10, "visual_hull: frame %.3f: %s", stamp.toSec(), r.error.c_str());
       reporter_.dropped(stamp);
+      publishEmpty(stamp);
       return;
     }
     r.mesh.velocities.assign(r.mesh.numVertices(), Eigen::Vector3f::Zero());
@@ -270,6 +275,16 @@ class VisualHullNodelet : public nodelet::Nodelet {
       pub_markers_.publish(arr);
     }
     reporter_.done(stamp);
+  }
+
+  // One output per frame after the background period, also when a frame is dropped: an empty
+  // mesh says "no object this frame" (the reason is in the log), so the fluid, the compositor
+  // and a lockstep player never wait for a message that will not come.
+  void publishEmpty(const ros::Time& stamp) {
+    auto msg = boost::make_shared<fluid_in_video::Mesh>();
+    msg->header.stamp = stamp;
+    msg->header.frame_id = params_.world_frame;
+    pub_mesh_.publish(msg);
   }
 
   // Velocities of this frame's hull from the previous frame (flow this -> previous, dt < 0).
