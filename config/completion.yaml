@@ -1,7 +1,7 @@
 # Completion stage (CompletionNodelet), paper §3.4 / §4.2 / §4.3. Units in the comments;
 # the defaults are the core structs' defaults (docs/completion.md explains each).
 input: scene_flow               # scene_flow | visible_mesh | points (PointCloud2 with normals)
-queue_size: 10                  # frames in the ExactTime synchroniser
+queue_size: 60                  # frames in the ExactTime synchroniser (live: the images wait for the slower scene flow)
 max_frame_gap: 2.0              # s: a larger stamp gap (or a jump back) restarts from stereo only
 marker_stride: 20               # every n-th vertex gets a velocity arrow
 marker_scale: 0.2               # s: arrow length = velocity * this (m)

@@ -19,7 +19,7 @@ min_confidence: 0.05         # flow confidence below this: camera not used for t
 max_camera_disagreement: 0.02  # m, left/right displacement predictions further apart: unmeasured
 max_speed: 20.0              # m/s, faster: unmeasured (outlier)
 difference: backward         # backward (t-1 -> t, no latency) | forward (t -> t+1, one frame latency)
-queue_size: 10               # synchroniser queue (pairs)
+queue_size: 60               # synchroniser queue (pairs): live, the images wait here for the slower masks/depth/mesh (4 s at 15 pairs/s)
 max_frame_gap: 1.0           # s, larger stamp gap: new sequence
 flush_timeout: 1.0           # s (wall), forward mode: last frame flushed unmeasured after this
 marker_stride: 10            # every n-th measured vertex gets an arrow on /fiv/markers/scene_flow

@@ -12,6 +12,7 @@
   <arg name="scene" default=""/>                            <!-- scene YAML; "" = scene_walker_hose (liquids) / scene_walker_smoke (smoke) -->
   <arg name="output_dir" default=""/>                       <!-- .vdb/.ply per frame there when set -->
   <arg name="respawn" default="false"/>
+  <arg name="live" default="false"/>                        <!-- true: keep only the newest object mesh, simulate at most 0.2 s per mesh -->
   <arg name="estimate_gravity" default="false"/>            <!-- true: fiv_world from the floor plane of /fiv/background/mesh (FloorPlaneNodelet) -->
   <arg name="gravity_override" default="false"/>            <!-- with estimate_gravity: publish even when fiv_world is already on tf (e.g. from the bag) -->
   <arg name="scene_file" value="$(eval arg('scene') if arg('scene') else find('fluid_in_video') + ('/config/scene_walker_smoke.yaml' if arg('preset') == 'smoke' else '/config/scene_walker_hose.yaml'))"/>
@@ -23,6 +24,8 @@
     <rosparam file="$(find fluid_in_video)/config/$(arg preset).yaml" command="load"/>
     <rosparam file="$(arg scene_file)" command="load"/>
     <param name="output_dir" value="$(arg output_dir)"/>
+    <param if="$(arg live)" name="queue_size" value="1"/>
+    <param if="$(arg live)" name="max_frame_sim_time" value="0.2"/>
   </node>
   <node if="$(arg estimate_gravity)" pkg="nodelet" type="nodelet" name="fiv_floor_plane"
         args="load fluid_in_video/FloorPlaneNodelet $(arg manager)" output="screen" respawn="$(arg respawn)">

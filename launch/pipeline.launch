@@ -134,6 +134,7 @@
     <arg name="manager" value="$(arg manager)"/>
     <arg name="preset" value="$(arg fluid)"/>
     <arg name="scene" value="$(arg scene)"/>
+    <arg name="live" value="$(arg live)"/>
   </include>
   <group>
     <!-- multicam: composite into one of the cameras (its raw image and camera_info, tf from /tf_static) -->

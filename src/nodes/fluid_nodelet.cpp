@@ -54,6 +54,7 @@ struct NodeOptions {
   bool reset_on_time_jump = true;  // stamps going back by > 1 s (bag loop): restart the simulation
   double background_thickness = 0.3;  // m: an open (2.5-D) background mesh is extruded this far
                                       // away from the camera into a closed solid
+  double max_frame_sim_time = 0.0;    // s of simulation per object mesh at most (0 = the whole stamp gap)
 };
 
 // Shape from a YAML dict {shape: box, min: [..], max: [..]} | {shape: sphere, centre: [..], radius: r}
@@ -252,6 +253,11 @@ class FluidNodelet : public nodelet::Nodelet {
     pnh.param("queue_size", opt_.queue_size, opt_.queue_size);
     pnh.param("reset_on_time_jump", opt_.reset_on_time_jump, opt_.reset_on_time_jump);
     pnh.param("background_thickness", opt_.background_thickness, opt_.background_thickness);
+    pnh.param("max_frame_sim_time", opt_.max_frame_sim_time, opt_.max_frame_sim_time);
+    if (opt_.max_frame_sim_time < 0) {
+      *err = "max_frame_sim_time must be >= 0 (0 = off)";
+      return false;
+    }
     if (opt_.queue_size < 1) {
       *err = "queue_size must be >= 1";
       return false;
@@ -406,8 +412,18 @@ class FluidNodelet : public nodelet::Nodelet {
     if (!have_start_) {
       start_ = stamp;
       have_start_ = true;
+      last_t_ = 0.0;
+    } else if (opt_.max_frame_sim_time > 0 && (stamp - start_).toSec() - last_t_ > opt_.max_frame_sim_time) {
+      // Live: pairs were dropped upstream. Simulating the whole gap would take longer than the
+      // gap itself on a slow machine, so the next gap would be longer still; instead this frame
+      // advances the fluid by max_frame_sim_time (the fluid runs slower than the video).
+      const double gap = (stamp - start_).toSec() - last_t_;
+      start_ += ros::Duration(gap - opt_.max_frame_sim_time);
+      NODELET_WARN_THROTTLE(10, "fluid: %.3f s since the last object mesh: simulating %.3f s of it (max_frame_sim_time)",
+                            gap, opt_.max_frame_sim_time);
     }
     const double t = (stamp - start_).toSec();
+    last_t_ = t;
     fiv::Mesh mesh;
     Eigen::Isometry3d world_from_mesh = last_world_from_camera_;
     std::string err;
@@ -535,6 +551,7 @@ class FluidNodelet : public nodelet::Nodelet {
   bool have_camera_tf_ = false;
   bool emitters_enabled_ = true;
   ros::Time start_, last_stamp_;
+  double last_t_ = 0.0;  // s, simulation time of the last object mesh
   Eigen::Isometry3d last_world_from_camera_ = Eigen::Isometry3d::Identity();
   unsigned bad_meshes_ = 0;
   int frame_index_ = 0;
