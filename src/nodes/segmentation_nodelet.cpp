@@ -380,8 +380,14 @@ class SegmentationNodelet : public nodelet::Nodelet {
       reporter_.dropped(stamp);
       return;
     }
-    if (cv::countNonZero(rl.mask) == 0) {
+    const int foreground = cv::countNonZero(rl.mask);
+    if (foreground == 0) {
       NODELET_DEBUG_THROTTLE(10, "segmentation: no foreground in the left image at %.3f", stamp.toSec());
+    } else if (foreground > 0.9 * rl.mask.total()) {
+      // Published as it is (a real close-up can fill the view), but it usually means the
+      // background model no longer fits: lighting change, moved camera, wrong background frames.
+      NODELET_WARN_THROTTLE(10, "segmentation: %.0f %% of the left image is foreground at %.3f: lighting change, moved "
+                            "camera or wrong background frames?", 100.0 * foreground / rl.mask.total(), stamp.toSec());
     }
     publish(rl.mask, rr.mask, lmsg->header, rmsg->header);
     reporter_.done(stamp);

@@ -591,7 +591,15 @@ class StereoNodelet : public nodelet::Nodelet {
     if (!lower_.empty() && lower_.size() != l.size()) return drop(stamp, "image size differs from the background's");
     const auto res = fiv::stereo::computeDisparity(l, r, mask, params_.gc, lower_);
     if (!res.ok) return drop(stamp, res.error);
-    if (res.active_pixels == 0) NODELET_DEBUG_THROTTLE(10, "stereo: empty mask at %.3f", stamp.toSec());
+    if (res.active_pixels == 0) {
+      NODELET_DEBUG_THROTTLE(10, "stereo: empty mask at %.3f", stamp.toSec());
+    } else {
+      const int valid = cv::countNonZero(res.disparity == res.disparity);  // NaN != NaN
+      if (valid < res.active_pixels / 2)
+        NODELET_WARN_THROTTLE(10, "stereo: only %d of %d foreground pixels got a valid disparity at %.3f (textureless, "
+                              "out of the label range or behind the background bound)", valid, res.active_pixels,
+                              stamp.toSec());
+    }
     out_.publish(res.disparity, l, cam, dmin, dmax, params_.tri, lmsg->header);
     reporter_.done(stamp);
   }
