@@ -82,6 +82,7 @@
   <arg name="stages" default="true"/>                       <!-- false: only play, rectify and record (transport tests) -->
   <arg name="isolate" default="none"/>                      <!-- none | scene_flow | completion: run that stage in its own respawning process (fault isolation, test/integration/pipeline_fault.test) -->
   <arg name="background_frames" default="5"/>               <!-- leading pairs of the empty scene (§3.1) -->
+  <arg name="frame_period" default="0.0"/>                  <!-- s between pairs for the background period, 0 = from the stamps -->
   <group if="$(arg stages)">
   <!-- input:=stereo: segmentation, stereo, scene flow, completion of the scene-flow mesh -->
   <group if="$(eval input == 'stereo')">
@@ -89,11 +90,13 @@
     <arg name="manager" value="$(arg manager)"/>
     <arg name="method" value="$(arg segmentation)"/>
     <arg name="background_frames" value="$(arg background_frames)"/>
+    <arg name="frame_period" value="$(arg frame_period)"/>
   </include>
   <include file="$(find fluid_in_video)/launch/stereo.launch">
     <arg name="manager" value="$(arg manager)"/>
     <arg name="method" value="$(arg stereo)"/>
     <arg name="background_frames" value="$(arg background_frames)"/>
+    <arg name="frame_period" value="$(arg frame_period)"/>
   </include>
   <include file="$(find fluid_in_video)/launch/scene_flow.launch">
     <arg name="manager" value="$(eval 'fiv_scene_flow_manager' if isolate == 'scene_flow' else manager)"/>
