@@ -1,6 +1,7 @@
 #include "fluid_in_video/completion/implicit_input.h"
 
 #include "fluid_in_video/completion/surface_completion.h"
+#include "point_index.h"
 
 #include <Eigen/Geometry>
 
@@ -13,40 +14,6 @@ namespace fiv {
 namespace completion {
 
 namespace {
-// Nearest previous vertex within a radius, on a hashed uniform grid (cell = radius).
-class GridIndex {
- public:
-  GridIndex(const std::vector<Eigen::Vector3f>& pts, float radius) : pts_(pts), r_(radius) {
-    for (std::size_t i = 0; i < pts.size(); ++i) cells_[key(cell(pts[i]))].push_back(static_cast<int>(i));
-  }
-  int nearest(const Eigen::Vector3f& p, float* d2_out) const {
-    const Eigen::Vector3i c = cell(p);
-    int best = -1;
-    float bd = r_ * r_;
-    for (int dz = -1; dz <= 1; ++dz)
-      for (int dy = -1; dy <= 1; ++dy)
-        for (int dx = -1; dx <= 1; ++dx) {
-          const auto it = cells_.find(key(c + Eigen::Vector3i(dx, dy, dz)));
-          if (it == cells_.end()) continue;
-          for (int id : it->second) {
-            const float d2 = (pts_[id] - p).squaredNorm();
-            if (d2 <= bd) { bd = d2; best = id; }
-          }
-        }
-    *d2_out = bd;
-    return best;
-  }
-
- private:
-  Eigen::Vector3i cell(const Eigen::Vector3f& p) const { return (p / r_).array().floor().cast<int>(); }
-  static std::int64_t key(const Eigen::Vector3i& c) {
-    return (static_cast<std::int64_t>(c.x() + (1 << 20)) << 42) ^ (static_cast<std::int64_t>(c.y() + (1 << 20)) << 21) ^
-           static_cast<std::int64_t>(c.z() + (1 << 20));
-  }
-  const std::vector<Eigen::Vector3f>& pts_;
-  float r_;
-  std::unordered_map<std::int64_t, std::vector<int>> cells_;
-};
 
 void dropSmall(std::size_t min_vertices, Mesh* mesh) {
   std::vector<int> label;
@@ -121,7 +88,7 @@ ImplicitResult ImplicitCompleter::process(const VoxelGrid& grid, double stamp) {
   } else if (!(dt > 0) || dt > params_.max_frame_gap) {
     note << "stamp gap " << dt << " s outside (0, " << params_.max_frame_gap << "]: zero velocities, restarted; ";
   } else {
-    const GridIndex index(previous_.positions, static_cast<float>(params_.max_match_distance));
+    const PointIndex index(previous_.positions, static_cast<float>(params_.max_match_distance));
     double sq_sum = 0.0;
     std::size_t sq_n = 0;
     for (std::size_t comp = 0; comp < res.components; ++comp) {

@@ -1,6 +1,7 @@
 #include "fluid_in_video/completion/shape_prediction.h"
 
 #include "fluid_in_video/completion/mesh_distance.h"
+#include "point_index.h"
 
 #include <opencv2/imgproc.hpp>
 
@@ -19,41 +20,6 @@ namespace {
 using Clock = std::chrono::steady_clock;
 double msSince(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
 
-// Nearest-neighbour queries within a fixed radius, on a hashed uniform grid (cell = radius).
-class PointIndex {
- public:
-  PointIndex(const std::vector<Eigen::Vector3f>& pts, const std::vector<int>& ids, float radius)
-      : pts_(pts), radius_(radius) {
-    for (int id : ids) cells_[key(cellOf(pts_[id]))].push_back(id);
-  }
-  // Index of the nearest point within the radius, or -1.
-  int nearest(const Eigen::Vector3f& p) const {
-    const Eigen::Vector3i c = cellOf(p);
-    int best = -1;
-    float best_d2 = radius_ * radius_;
-    for (int dz = -1; dz <= 1; ++dz)
-      for (int dy = -1; dy <= 1; ++dy)
-        for (int dx = -1; dx <= 1; ++dx) {
-          const auto it = cells_.find(key(c + Eigen::Vector3i(dx, dy, dz)));
-          if (it == cells_.end()) continue;
-          for (int id : it->second) {
-            const float d2 = (pts_[id] - p).squaredNorm();
-            if (d2 <= best_d2) { best_d2 = d2; best = id; }
-          }
-        }
-    return best;
-  }
-
- private:
-  Eigen::Vector3i cellOf(const Eigen::Vector3f& p) const { return (p / radius_).array().floor().cast<int>(); }
-  static std::int64_t key(const Eigen::Vector3i& c) {
-    return (static_cast<std::int64_t>(c.x() + (1 << 20)) << 42) ^ (static_cast<std::int64_t>(c.y() + (1 << 20)) << 21) ^
-           static_cast<std::int64_t>(c.z() + (1 << 20));
-  }
-  const std::vector<Eigen::Vector3f>& pts_;
-  float radius_;
-  std::unordered_map<std::int64_t, std::vector<int>> cells_;
-};
 
 std::vector<int> allIds(std::size_t n) {
   std::vector<int> ids(n);
