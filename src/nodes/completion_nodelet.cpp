@@ -346,8 +346,18 @@ class CompletionNodelet : public nodelet::Nodelet {
       publishEmpty(header);
       return;
     }
-    if (out.predicted_only) NODELET_WARN_THROTTLE(5, "completion: frame %.3f: %s", stamp.toSec(), out.note.c_str());
-    else if (!out.note.empty()) NODELET_DEBUG("completion: frame %.3f: %s", stamp.toSec(), out.note.c_str());
+    if (out.predicted_only) {
+      // The first frame of a run without usable stereo, or of a new reason in such a run
+      // (e.g. "stereo far from the prediction", then "stereo missing": the object left), is
+      // always named; the rest are throttled.
+      const std::string reason = out.note.substr(0, out.note.find('('));
+      if (reason != predicting_reason_) NODELET_WARN("completion: frame %.3f: %s", stamp.toSec(), out.note.c_str());
+      else NODELET_WARN_THROTTLE(5, "completion: frame %.3f: %s", stamp.toSec(), out.note.c_str());
+      predicting_reason_ = reason;
+    } else {
+      if (!out.note.empty()) NODELET_DEBUG("completion: frame %.3f: %s", stamp.toSec(), out.note.c_str());
+      predicting_reason_.clear();
+    }
     have_last_ = true;
     last_stamp_ = stamp;
 
@@ -394,6 +404,7 @@ class CompletionNodelet : public nodelet::Nodelet {
   ros::WallTimer watchdog_;
   std::mutex mutex_, count_mutex_;
   unsigned long geometry_received_ = 0, synced_ = 0;
+  std::string predicting_reason_;  // why the last frame had no usable stereo ("" = it had)
   bool have_last_ = false;
   ros::Time last_stamp_;
 };

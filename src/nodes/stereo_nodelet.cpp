@@ -137,6 +137,19 @@ StereoNodeParams loadStereoParams(const ros::NodeHandle& pnh) {
   return p;
 }
 
+// Share of the mask's pixels without image gradient (Sobel |gx| + |gy| < 8, i.e. under about one
+// grey level per pixel): where stereo has nothing to match.
+static double texturelessFraction(const cv::Mat& rgb, const cv::Mat& mask) {
+  cv::Mat grey, gx, gy, flat;
+  cv::cvtColor(rgb, grey, cv::COLOR_RGB2GRAY);
+  cv::Sobel(grey, gx, CV_16S, 1, 0);
+  cv::Sobel(grey, gy, CV_16S, 0, 1);
+  cv::Mat magnitude = cv::abs(gx) + cv::abs(gy);
+  flat = (magnitude < 8) & (mask > 0);
+  const int n = cv::countNonZero(mask);
+  return n > 0 ? static_cast<double>(cv::countNonZero(flat)) / n : 0.0;
+}
+
 // Live parameters <-> node parameters (config/Stereo.cfg).
 void toConfig(const StereoNodeParams& p, StereoConfig* c) {
   const auto& g = p.gc;
@@ -595,10 +608,16 @@ class StereoNodelet : public nodelet::Nodelet {
       NODELET_DEBUG_THROTTLE(10, "stereo: empty mask at %.3f", stamp.toSec());
     } else {
       const int valid = cv::countNonZero(res.disparity == res.disparity);  // NaN != NaN
+      const double flat = texturelessFraction(l, mask);
       if (valid < res.active_pixels / 2)
         NODELET_WARN_THROTTLE(10, "stereo: only %d of %d foreground pixels got a valid disparity at %.3f (textureless, "
                               "out of the label range or behind the background bound)", valid, res.active_pixels,
                               stamp.toSec());
+      else if (flat > 0.9)
+        // The smoothness term fills a textureless region with some disparity: it is published,
+        // but its depth is a guess.
+        NODELET_WARN_THROTTLE(10, "stereo: %.0f %% of the foreground is textureless at %.3f: its disparity and depth are "
+                              "unreliable", 100.0 * flat, stamp.toSec());
     }
     out_.publish(res.disparity, l, cam, dmin, dmax, params_.tri, lmsg->header);
     reporter_.done(stamp);
