@@ -1,6 +1,7 @@
 #include "fluid_in_video/completion/implicit_input.h"
 
 #include "fluid_in_video/completion/surface_completion.h"
+#include "mesh_components.h"
 #include "point_index.h"
 
 #include <Eigen/Geometry>
@@ -8,32 +9,9 @@
 #include <algorithm>
 #include <cmath>
 #include <sstream>
-#include <unordered_map>
 
 namespace fiv {
 namespace completion {
-
-namespace {
-
-void dropSmall(std::size_t min_vertices, Mesh* mesh) {
-  std::vector<int> label;
-  const int nc = vertexComponents(*mesh, &label);
-  std::vector<std::size_t> count(nc, 0);
-  for (int l : label) ++count[l];
-  std::vector<int> remap(mesh->positions.size(), -1);
-  Mesh out;
-  for (std::size_t i = 0; i < mesh->positions.size(); ++i) {
-    if (count[label[i]] < min_vertices) continue;
-    remap[i] = static_cast<int>(out.positions.size());
-    out.positions.push_back(mesh->positions[i]);
-    if (mesh->hasNormals()) out.normals.push_back(mesh->normals[i]);
-  }
-  if (out.positions.size() == mesh->positions.size()) return;
-  for (const Eigen::Vector3i& t : mesh->triangles)
-    if (remap[t[0]] >= 0) out.triangles.emplace_back(remap[t[0]], remap[t[1]], remap[t[2]]);
-  *mesh = std::move(out);
-}
-}  // namespace
 
 std::string ImplicitParams::validate() const {
   std::ostringstream err;
@@ -71,7 +49,7 @@ ImplicitResult ImplicitCompleter::process(const VoxelGrid& grid, double stamp) {
     iso = 0.f;
   }
   Mesh mesh = extractIsoSurface(f, iso);
-  dropSmall(params_.min_component_vertices, &mesh);
+  dropSmallComponents(params_.min_component_vertices, &mesh);
   if (mesh.empty()) {
     res.error = std::string("no ") + (sdf ? "negative (inside) sdf" : "indicator above the iso-value") + " region in the grid";
     return res;

@@ -1,6 +1,7 @@
 #include "fluid_in_video/completion/shape_prediction.h"
 
 #include "fluid_in_video/completion/mesh_distance.h"
+#include "mesh_components.h"
 #include "point_index.h"
 
 #include <opencv2/imgproc.hpp>
@@ -10,7 +11,6 @@
 #include <cmath>
 #include <limits>
 #include <sstream>
-#include <unordered_map>
 
 namespace fiv {
 namespace completion {
@@ -25,28 +25,6 @@ std::vector<int> allIds(std::size_t n) {
   std::vector<int> ids(n);
   for (std::size_t i = 0; i < n; ++i) ids[i] = static_cast<int>(i);
   return ids;
-}
-
-// Keeps the connected components with at least min_vertices vertices (compacting the arrays).
-void dropSmallComponents(std::size_t min_vertices, Mesh* mesh) {
-  std::vector<int> label;
-  const int nc = vertexComponents(*mesh, &label);
-  std::vector<std::size_t> count(nc, 0);
-  for (int l : label) ++count[l];
-  std::vector<int> remap(mesh->positions.size(), -1);
-  Mesh out;
-  for (std::size_t i = 0; i < mesh->positions.size(); ++i) {
-    if (count[label[i]] < min_vertices) continue;
-    remap[i] = static_cast<int>(out.positions.size());
-    out.positions.push_back(mesh->positions[i]);
-    if (mesh->hasNormals()) out.normals.push_back(mesh->normals[i]);
-  }
-  if (out.positions.size() == mesh->positions.size()) return;
-  for (const Eigen::Vector3i& t : mesh->triangles) {
-    if (remap[t[0]] < 0) continue;
-    out.triangles.emplace_back(remap[t[0]], remap[t[1]], remap[t[2]]);
-  }
-  *mesh = std::move(out);
 }
 
 bool usableMask(const cv::Mat& m, const StereoCamera& cam) {
