@@ -20,7 +20,9 @@
 #include <algorithm>
 #include <cmath>
 #include <deque>
+#include <mutex>
 #include <string>
+#include <vector>
 
 namespace fiv {
 
@@ -107,6 +109,25 @@ class BackgroundPeriod {
   double earliest_ = 0.0;  // earliest stamp observed (0 = none)
   bool started_ = false, closed_ = false;
   int received_ = 0;
+};
+
+// camera_info stamps arrive on another thread than the pairs: they wait here (the camera_info
+// callback never waits for a running stage) and reach the period with the next pair.
+class CameraStampInbox {
+ public:
+  void push(double stamp) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (stamps_.size() < 256) stamps_.push_back(stamp);
+  }
+  void drainInto(BackgroundPeriod* period) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    for (double s : stamps_) period->observe(s);
+    stamps_.clear();
+  }
+
+ private:
+  std::mutex mutex_;
+  std::vector<double> stamps_;
 };
 
 }  // namespace fiv

@@ -195,8 +195,7 @@ class SegmentationNodelet : public nodelet::Nodelet {
   }
 
   void onCameraInfo(const sensor_msgs::CameraInfoConstPtr& m) {
-    std::lock_guard<std::mutex> lock(stamp_mutex_);  // never waits for a running segmentation
-    if (camera_stamps_.size() < 256) camera_stamps_.push_back(m->header.stamp.toSec());
+    camera_stamps_.push(m->header.stamp.toSec());
   }
 
   // Live change: validated now (refused values are put back), applied at the next pair.
@@ -297,11 +296,7 @@ class SegmentationNodelet : public nodelet::Nodelet {
     reporter_.begin();
     const ros::Time stamp = lmsg->header.stamp;
     std::string err;
-    {
-      std::lock_guard<std::mutex> l(stamp_mutex_);
-      for (double s : camera_stamps_) period_.observe(s);
-      camera_stamps_.clear();
-    }
+    camera_stamps_.drainInto(&period_);
     period_.observe(stamp.toSec());  // a stamp of the sequence, even when the pair is refused below
     const cv::Mat l = toRgb(lmsg, &err);
     if (l.empty()) {
@@ -394,8 +389,7 @@ class SegmentationNodelet : public nodelet::Nodelet {
   }
 
   std::mutex mutex_;  // pairs and live parameters (a multi-threaded manager)
-  std::mutex stamp_mutex_;
-  std::vector<double> camera_stamps_;  // camera_info stamps not yet given to the background period
+  fiv::CameraStampInbox camera_stamps_;  // camera_info stamps not yet given to the background period
   SegmentationNodeParams params_;
   fiv::BackgroundPeriod period_;
   fiv::BackgroundRecord record_;

@@ -460,10 +460,7 @@ class StereoNodelet : public nodelet::Nodelet {
     toConfig(params_, &cfg);
     reconfigure_->updateConfig(cfg);
     reconfigure_->setCallback([this](StereoConfig& c, uint32_t) { onReconfigure(c); });
-    cameras_.subscribe(nh, [this](double t) {
-      std::lock_guard<std::mutex> lock(stamp_mutex_);  // never waits for a running stereo
-      if (camera_stamps_.size() < 256) camera_stamps_.push_back(t);
-    });
+    cameras_.subscribe(nh, [this](double t) { camera_stamps_.push(t); });
     sub_left_.subscribe(nh, "/stereo/left/image_rect_color", params_.queue_size);
     sub_right_.subscribe(nh, "/stereo/right/image_rect_color", params_.queue_size);
     sub_mask_.subscribe(nh, "/fiv/left/mask", params_.queue_size);
@@ -537,11 +534,7 @@ class StereoNodelet : public nodelet::Nodelet {
     const ros::Time stamp = lmsg->header.stamp;
     const double t = stamp.toSec();
     auto& period = keeper_.period();
-    {
-      std::lock_guard<std::mutex> l(stamp_mutex_);
-      for (double s : camera_stamps_) period.observe(s);
-      camera_stamps_.clear();
-    }
+    camera_stamps_.drainInto(&period);
     period.observe(t);
     std::string err;
     fiv::StereoCamera cam;
@@ -624,8 +617,7 @@ class StereoNodelet : public nodelet::Nodelet {
   }
 
   std::mutex mutex_;  // pairs and live parameters (a multi-threaded manager)
-  std::mutex stamp_mutex_;
-  std::vector<double> camera_stamps_;  // camera_info stamps not yet given to the background period
+  fiv::CameraStampInbox camera_stamps_;  // camera_info stamps not yet given to the background period
   StereoNodeParams params_;
   fiv::StageReporter reporter_;
   StereoOutputs out_;
@@ -664,10 +656,7 @@ class SgbmAdapterNodelet : public nodelet::Nodelet {
     toConfig(params_, &cfg);
     reconfigure_->updateConfig(cfg);
     reconfigure_->setCallback([this](StereoConfig& c, uint32_t) { onReconfigure(c); });
-    cameras_.subscribe(nh, [this](double t) {
-      std::lock_guard<std::mutex> lock(stamp_mutex_);
-      if (camera_stamps_.size() < 256) camera_stamps_.push_back(t);
-    });
+    cameras_.subscribe(nh, [this](double t) { camera_stamps_.push(t); });
     sub_disp_.subscribe(nh, "/fiv/sgbm/disparity", params_.queue_size);
     sub_left_.subscribe(nh, "/stereo/left/image_rect_color", params_.queue_size);
     sub_mask_.subscribe(nh, "/fiv/left/mask", params_.queue_size);
@@ -727,11 +716,7 @@ class SgbmAdapterNodelet : public nodelet::Nodelet {
     const ros::Time stamp = lmsg->header.stamp;
     const double t = stamp.toSec();
     auto& period = keeper_.period();
-    {
-      std::lock_guard<std::mutex> l(stamp_mutex_);
-      for (double s : camera_stamps_) period.observe(s);
-      camera_stamps_.clear();
-    }
+    camera_stamps_.drainInto(&period);
     period.observe(t);
     std::string err;
     fiv::StereoCamera cam;
@@ -791,8 +776,7 @@ class SgbmAdapterNodelet : public nodelet::Nodelet {
   }
 
   std::mutex mutex_;  // frames and live parameters
-  std::mutex stamp_mutex_;
-  std::vector<double> camera_stamps_;
+  fiv::CameraStampInbox camera_stamps_;
   StereoNodeParams params_;
   fiv::StageReporter reporter_;
   StereoOutputs out_;
