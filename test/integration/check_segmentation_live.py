@@ -20,19 +20,13 @@ import rospy
 import rostest
 from sensor_msgs.msg import Image
 
+import fiv_test_msgs  # this folder
+
 W, H = 64, 48
 OBJ = (slice(16, 32), slice(24, 40))  # 16 x 16 = 256 pixels
 
 
-def image(arr, enc, stamp):
-    m = Image()
-    m.header.stamp = stamp
-    m.header.frame_id = 'stereo_left_optical'
-    m.height, m.width = arr.shape[:2]
-    m.encoding = enc
-    m.step = arr.strides[0]
-    m.data = arr.tobytes()
-    return m
+image = fiv_test_msgs.image
 
 
 def stamp(frame):

@@ -22,31 +22,17 @@ import rospy
 import rostest
 from sensor_msgs.msg import CameraInfo, Image
 
+import fiv_test_msgs  # this folder
+
 W, H, FX, B = 64, 48, 100.0, 0.1
 ROWS, COLS = slice(12, 36), slice(24, 48)
 
 
-def image(arr, enc, stamp):
-    m = Image()
-    m.header.stamp = stamp
-    m.header.frame_id = 'stereo_left_optical'
-    m.height, m.width = arr.shape[:2]
-    m.encoding = enc
-    m.step = arr.strides[0]
-    m.data = arr.tobytes()
-    return m
+image = fiv_test_msgs.image
 
 
 def info(right):
-    c = CameraInfo()
-    c.header.frame_id = 'stereo_left_optical'
-    c.width, c.height = W, H
-    c.distortion_model = 'plumb_bob'
-    c.D = [0.0] * 5
-    c.K = [FX, 0, W / 2, 0, FX, H / 2, 0, 0, 1]
-    c.R = [1, 0, 0, 0, 1, 0, 0, 0, 1]
-    c.P = [FX, 0, W / 2, -FX * B if right else 0.0, 0, FX, H / 2, 0, 0, 0, 1, 0]
-    return c
+    return fiv_test_msgs.info(right, W, H, FX, B)
 
 
 def stamp(frame):
