@@ -14,3 +14,4 @@ max_misses: 0                       # cameras allowed to see background at an oc
 max_pending: 20                     # stamps waiting for all cameras before the oldest is dropped
 estimate_velocities: true           # per-camera optic flow to the previous frame + its hull (hull_velocity.h), velocity completion for the rest
 max_velocity_gap: 1.0               # s: a larger gap to the previous frame gives zero velocities
+max_hold_gap: 1.0                   # s: a bad frame (empty silhouette in some camera, missing camera_info/tf, hull carved away) keeps the previous shape while the last hull is at most this old, else an empty mesh

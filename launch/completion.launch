@@ -13,11 +13,13 @@
   <arg name="preserve_volume" default="false"/>     <!-- volume constraint (§8) -->
   <arg name="resolution" default="72"/>             <!-- Poisson grid cells along the longest side -->
   <arg name="respawn" default="false"/>
+  <arg name="hull_params" default=""/>              <!-- input:=multicam: YAML dict over config/visual_hull.yaml, e.g. "{background_frames: 3}" -->
 
   <node if="$(arg standalone)" pkg="nodelet" type="nodelet" name="$(arg manager)" args="manager" output="screen"/>
   <node if="$(eval input == 'multicam')" pkg="nodelet" type="nodelet" name="visual_hull"
         args="load fluid_in_video/VisualHullNodelet $(arg manager)" output="screen" respawn="$(arg respawn)">
     <rosparam command="load" file="$(find fluid_in_video)/config/visual_hull.yaml"/>
+    <rosparam if="$(eval hull_params != '')" subst_value="true">$(arg hull_params)</rosparam>
   </node>
   <node unless="$(eval input == 'multicam')" pkg="nodelet" type="nodelet" name="completion"
         args="load fluid_in_video/CompletionNodelet $(arg manager)" output="screen" respawn="$(arg respawn)">

@@ -86,3 +86,25 @@ if(CATKIN_ENABLE_TESTING)
   fiv_add_integration_test(test/unit/completion/completion_nodelet.test
     ARGS bag:=${FIV_COMPLETION_TEST_BAG} DEPENDENCIES completion_test_bag fiv_completion_nodelet)
 endif()
+
+# rostest of the visual-hull nodelet on a synthetic four-camera bag (made at build time by
+# make_visual_hull_test_bag.py, truth in <bag>.json): one closed /fiv/object_mesh with velocities
+# per processed stamp, sphere size / position / velocity bounds, the empty scene -> an empty mesh,
+# an empty silhouette -> an error and the previous shape. Needs the hull velocities (flow stage).
+if(CATKIN_ENABLE_TESTING AND TARGET fiv_core_completion_hull)
+  set(FIV_VISUAL_HULL_TEST_BAG ${CMAKE_BINARY_DIR}/test_data/visual_hull_sphere.bag)
+  add_custom_command(
+    OUTPUT ${FIV_VISUAL_HULL_TEST_BAG} ${FIV_VISUAL_HULL_TEST_BAG}.json
+    COMMAND ${CMAKE_COMMAND} -E make_directory ${CMAKE_BINARY_DIR}/test_data
+    COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/test/unit/completion/make_visual_hull_test_bag.py
+            ${FIV_VISUAL_HULL_TEST_BAG} 3 6
+    DEPENDS ${PROJECT_SOURCE_DIR}/test/unit/completion/make_visual_hull_test_bag.py
+    COMMENT "completion: visual-hull rostest bag")
+  add_custom_target(visual_hull_test_bag DEPENDS ${FIV_VISUAL_HULL_TEST_BAG})
+  if(TARGET tests)
+    add_dependencies(tests visual_hull_test_bag fiv_visual_hull_nodelet ${PROJECT_NAME}_generate_messages_py)
+  endif()
+  fiv_add_integration_test(test/unit/completion/visual_hull_nodelet.test
+    ARGS bag:=${FIV_VISUAL_HULL_TEST_BAG}
+    DEPENDENCIES visual_hull_test_bag fiv_visual_hull_nodelet ${PROJECT_NAME}_generate_messages_py)
+endif()

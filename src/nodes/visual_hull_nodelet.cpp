@@ -12,6 +12,12 @@
 // the previous frame's hull (hull_velocity.h, dt < 0: no latency), velocity completion gives the
 // rest, visible = measured; the first frame or a gap over ~max_velocity_gap: zero, logged),
 // /fiv/markers/completion, /fiv/stats.
+// Bad input after the background period (a camera's silhouette empty while others see the
+// object, an image of an unsupported encoding, camera_info or tf missing, a hull that carves to
+// nothing): logged as an error with the reason, counted as dropped, and the previous frame's
+// shape is kept (republished with this stamp, its velocities, visible = 0) when the last hull is
+// at most ~max_hold_gap old; else an empty mesh. No foreground in any camera means no object:
+// an empty mesh (not an error). One output per frame either way.
 #include "fluid_in_video/completion/visual_hull.h"
 #ifdef FIV_HAVE_HULL_VELOCITY
 #include "fluid_in_video/completion/hull_velocity.h"
@@ -60,12 +66,14 @@ struct VisualHullNodeParams {
   int max_pending = 20;           // stamps waiting for all cameras before the oldest is dropped
   bool estimate_velocities = true;  // flow + previous hull (needs the flow stage at build time)
   double max_velocity_gap = 1.0;  // s: a larger gap to the previous frame gives zero velocities
+  double max_hold_gap = 1.0;      // s: a bad frame keeps the previous shape while the last hull is at most this old
   std::string validate() const {
     if (cameras.size() < 2) return "need at least 2 cameras";
     if (background_frames < 1) return "background_frames must be >= 1";
     if (!(voxel_size > 0) || !(coarse_voxel_size >= voxel_size)) return "voxel sizes must be > 0, coarse >= fine";
     if (max_misses < 0 || max_misses >= static_cast<int>(cameras.size())) return "max_misses must be in [0, cameras)";
     if (max_pending < 1) return "max_pending must be >= 1";
+    if (!(max_hold_gap >= 0)) return "max_hold_gap must be >= 0 s";
     return "";
   }
 };
@@ -86,6 +94,7 @@ VisualHullNodeParams loadVisualHullParams(const ros::NodeHandle& pnh) {
   pnh.param("max_pending", p.max_pending, p.max_pending);
   pnh.param("estimate_velocities", p.estimate_velocities, p.estimate_velocities);
   pnh.param("max_velocity_gap", p.max_velocity_gap, p.max_velocity_gap);
+  pnh.param("max_hold_gap", p.max_hold_gap, p.max_hold_gap);
   return p;
 }
 
@@ -174,9 +183,13 @@ class VisualHullNodelet : public nodelet::Nodelet {
       std::string why;
       frames[c] = toBgr(images[c], &why);
       if (frames[c].empty()) {
-        NODELET_ERROR_THROTTLE(10, "visual_hull: %s at %.3f: %s; frame dropped", params_.cameras[c].c_str(), stamp.toSec(), why.c_str());
-        reporter_.dropped(stamp);
-        if (background_count_ >= params_.background_frames) publishEmpty(stamp);
+        if (background_count_ >= params_.background_frames) {
+          fail(stamp, "image", params_.cameras[c] + " image: " + why);
+        } else {
+          NODELET_ERROR_THROTTLE(10, "visual_hull: %s at %.3f: %s; background frame dropped", params_.cameras[c].c_str(),
+                                 stamp.toSec(), why.c_str());
+          reporter_.dropped(stamp);
+        }
         return;
       }
     }
@@ -197,10 +210,7 @@ class VisualHullNodelet : public nodelet::Nodelet {
     for (std::size_t c = 0; c < n; ++c) {
       const sensor_msgs::CameraInfoConstPtr& info = infos_[c];
       if (!info || info->K[0] <= 0 || static_cast<int>(info->width) != frames[c].cols || static_cast<int>(info->height) != frames[c].rows) {
-        NODELET_ERROR_THROTTLE(10, "visual_hull: %s camera_info missing, uncalibrated or of another size; frame %.3f dropped",
-                               params_.cameras[c].c_str(), stamp.toSec());
-        reporter_.dropped(stamp);
-        publishEmpty(stamp);
+        fail(stamp, "camera_info", params_.cameras[c] + " camera_info missing, uncalibrated or of another size than its image");
         return;
       }
       fiv::completion::CalibratedCamera& cam = cams[c];
@@ -217,13 +227,34 @@ class VisualHullNodelet : public nodelet::Nodelet {
           for (int j = 0; j < 3; ++j) cam.R(i, j) = R(i, j);
         cam.t = cv::Vec3d(T.transform.translation.x, T.transform.translation.y, T.transform.translation.z);
       } catch (const tf2::TransformException& e) {
-        NODELET_ERROR_THROTTLE(10, "visual_hull: no transform %s -> %s: %s; frame %.3f dropped", params_.world_frame.c_str(),
-                               info->header.frame_id.c_str(), e.what(), stamp.toSec());
-        reporter_.dropped(stamp);
-        publishEmpty(stamp);
+        fail(stamp, "tf", "no transform " + params_.world_frame + " -> " + info->header.frame_id + ": " + e.what());
         return;
       }
       masks[c] = fiv::completion::subtractBackground(backgrounds_[c], frames[c], params_.threshold, params_.morph_px, params_.min_area);
+    }
+    // Empty silhouettes: in every camera = no object (the scene is empty: an empty mesh, the
+    // shape and the velocity history forgotten); in some = a segmentation fault of those cameras
+    // (the hull would be carved to nothing): an error, the previous shape kept.
+    std::string empty_names;
+    std::size_t empty_count = 0;
+    for (std::size_t c = 0; c < n; ++c)
+      if (cv::countNonZero(masks[c]) == 0) {
+        empty_names += (empty_count++ ? ", " : "") + params_.cameras[c];
+      }
+    if (empty_count == n) {
+      NODELET_INFO_THROTTLE(10, "visual_hull: frame %.3f: no foreground in any camera: no object, empty mesh", stamp.toSec());
+      reporter_.dropped(stamp);
+      last_mesh_.reset();
+#ifdef FIV_HAVE_HULL_VELOCITY
+      have_prev_ = false;
+#endif
+      publishEmpty(stamp);
+      return;
+    }
+    if (empty_count > 0) {
+      fail(stamp, "silhouette", "empty silhouette in " + empty_names + " (" + std::to_string(empty_count) + " of " +
+                                    std::to_string(n) + " cameras)");
+      return;
     }
     Eigen::Vector3f lo = cams[0].centre().cast<float>(), hi = lo;
     for (const auto& c : cams) { lo = lo.cwiseMin(c.centre().cast<float>()); hi = hi.cwiseMax(c.centre().cast<float>()); }
@@ -236,9 +267,7 @@ class VisualHullNodelet : public nodelet::Nodelet {
     coarse.max_misses = params_.max_misses;
     const fiv::completion::VisualHullResult c0 = fiv::completion::visualHull(cams, masks, coarse);
     if (!c0.error.empty()) {
-      NODELET_ERROR_THROTTLE(10, "visual_hull: frame %.3f: %s", stamp.toSec(), c0.error.c_str());
-      reporter_.dropped(stamp);
-      publishEmpty(stamp);
+      fail(stamp, "hull", "coarse hull: " + c0.error);
       return;
     }
     fiv::completion::VisualHullParams fine = coarse;
@@ -250,9 +279,7 @@ class VisualHullNodelet : public nodelet::Nodelet {
     fine.smoothing_passes = 1;
     fiv::completion::VisualHullResult r = fiv::completion::visualHull(cams, masks, fine);
     if (!r.error.empty()) {
-      NODELET_ERROR_THROTTLE(10, "visual_hull: frame %.3f: %s", stamp.toSec(), r.error.c_str());
-      reporter_.dropped(stamp);
-      publishEmpty(stamp);
+      fail(stamp, "hull", "hull: " + r.error);
       return;
     }
     r.mesh.velocities.assign(r.mesh.numVertices(), Eigen::Vector3f::Zero());
@@ -265,6 +292,7 @@ class VisualHullNodelet : public nodelet::Nodelet {
     fiv::meshToMsg(r.mesh, msg.get());
     msg->header = h;
     pub_mesh_.publish(msg);
+    last_mesh_ = msg;
     if (pub_markers_.getNumSubscribers() > 0) {
       visualization_msgs::MarkerArray arr;
       visualization_msgs::Marker m;
@@ -275,6 +303,32 @@ class VisualHullNodelet : public nodelet::Nodelet {
       pub_markers_.publish(arr);
     }
     reporter_.done(stamp);
+  }
+
+  // A frame after the background period that gives no hull (bad input): an error naming the
+  // reason (throttled per kind of fault, so a new kind is always logged), counted as dropped;
+  // the previous shape is kept (the last hull, republished with this stamp and its velocities,
+  // visible = 0: nothing measured) while it is at most max_hold_gap old, else an empty mesh. The
+  // velocity history stays with the last good frame.
+  void fail(const ros::Time& stamp, const std::string& kind, const std::string& why) {
+    reporter_.dropped(stamp);
+    const double age = last_mesh_ ? (stamp - last_mesh_->header.stamp).toSec() : -1.0;
+    const bool hold = last_mesh_ && age > 0 && age <= params_.max_hold_gap;
+    const ros::WallTime now = ros::WallTime::now();
+    auto last = last_error_log_.find(kind);
+    if (last == last_error_log_.end() || (now - last->second).toSec() >= 10.0) {
+      last_error_log_[kind] = now;
+      NODELET_ERROR("visual_hull: frame %.3f: %s; %s", stamp.toSec(), why.c_str(),
+                    hold ? "previous shape kept" : "empty mesh published (no previous shape within max_hold_gap)");
+    }
+    if (!hold) {
+      publishEmpty(stamp);
+      return;
+    }
+    auto msg = boost::make_shared<fluid_in_video::Mesh>(*last_mesh_);
+    msg->header.stamp = stamp;
+    msg->visible.assign(msg->positions.size() / 3, 0);
+    pub_mesh_.publish(msg);
   }
 
   // One output per frame after the background period, also when a frame is dropped: an empty
@@ -331,6 +385,8 @@ class VisualHullNodelet : public nodelet::Nodelet {
 #endif
   VisualHullNodeParams params_;
   fiv::StageReporter reporter_;
+  fluid_in_video::MeshConstPtr last_mesh_;                // last hull published (stamp = its frame's)
+  std::map<std::string, ros::WallTime> last_error_log_;   // per kind of fault, for throttling
   std::unique_ptr<tf2_ros::Buffer> tf_buffer_;
   std::unique_ptr<tf2_ros::TransformListener> tf_listener_;
   ros::Publisher pub_mesh_, pub_markers_;
