@@ -81,9 +81,19 @@ class FluidSolver {
   VoxelGrid smokeDensity() const;
   VoxelGrid smokeTemperature() const;
   Mesh liquidSurface() const;
-  // Liquid volume (m^3) from the level set: sum of clamp(1/2 - phi/dx, 0, 1) dx^3.
+  // Liquid volume (m^3) of the output level set: sum of clamp(1/2 - phi/dx, 0, 1) dx^3 over the
+  // cells whose centre is outside the solids. With params().volume_matched_surface it equals
+  // particleVolume() unless the iso-shift hit its cap.
   double liquidVolume() const;
-  // Liquid volume in cells whose centre lies deeper than `depth` inside a solid (m^3).
+  // rawLiquidVolume: the same sum over all cells of the simulation's unshifted particle-density
+  // level set without the solid mirror images (the old liquidVolume()); particleVolume: count x
+  // (dx / particles_per_axis)^3; surfaceIsoShift: the shift (m, positive = the surface moved
+  // outwards) of the output level set now.
+  double rawLiquidVolume() const;
+  double particleVolume() const;
+  double surfaceIsoShift() const;
+  // Liquid volume in cells whose centre lies deeper than `depth` inside a solid (m^3), from the
+  // simulation's level set (no iso-shift, no mirror images).
   double liquidVolumeInsideSolid(double depth) const;
   const std::vector<Eigen::Vector3d>& particlePositions() const { return px_; }
   const std::vector<Eigen::Vector3d>& particleVelocities() const { return pv_; }
@@ -111,6 +121,10 @@ class FluidSolver {
   // across solid surfaces; phi = (1/2 - rho) dx / 0.75 (zero crossing unbiased for flat surfaces).
   Array3f particleDensity(bool mirror_solids) const;
   Array3f liquidPhiFromParticles(bool mirror_solids = true) const;
+  // Output level set: liquidPhiFromParticles(mirror_solids) minus the volume-matching iso-shift
+  // (computed on the mirrored level set over the cells outside solids), *shift set when given.
+  Array3f surfacePhi(bool mirror_solids, double* shift = nullptr) const;
+  double isoShift(const Array3f& raw_phi) const;
   void correctDensity(StepReport* rep);
   void particlesToGrid(Array3f* u, Array3f* v, Array3f* w, Array3<unsigned char>* mu, Array3<unsigned char>* mv,
                        Array3<unsigned char>* mw) const;

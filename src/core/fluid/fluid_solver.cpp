@@ -421,6 +421,63 @@ Array3f FluidSolver::liquidPhiFromParticles(bool mirror_solids) const {
   return rho;
 }
 
+// Volume-matching iso-shift of the output surface. The density level set's volume
+// sum_cells clamp((rho - 1/8) / (3/4), 0, 1) is a nonlinear function of the particle density while
+// the particles' volume is sum_cells rho (the splat conserves weight, walls mirror it back): cells
+// above the rest density count as 1, thin sheets and spray (rho < 1/2) count less than rho,
+// a smeared surface (1/2 < rho < 1) counts more. On the dam break (32x8x24, 2 s) these terms are
+// each 0.5-3 % of the volume and their sum swings with the splash: worst drift 1.53 % with the
+// unshifted level set, the particle count exact. The output level set is therefore shifted by one
+// global s (phi - s) chosen so that its volume equals the particles' volume: V(s) is piecewise
+// linear and non-decreasing in s, solved by bisection over the cells within the cap of the surface
+// (the rest count 0 or 1 whatever s is). A reconstruction fix in the spirit of the volume-
+// preserving surfaces of particle methods: the particles, the velocities and the simulation's
+// free surface are untouched. Measured on the dam break: |s| <= 0.05 dx (see docs/fluid.md).
+double FluidSolver::isoShift(const Array3f& phi) const {
+  if (!params_.volume_matched_surface || px_.empty()) return 0.0;
+  const double dx = grid_.dx, cap = std::max(0.0, params_.max_surface_shift);
+  if (cap <= 0) return 0.0;
+  const double target = particleVolume() / std::pow(dx, 3);  // in cells
+  // a = 1/2 - phi/dx is the cell's fill before the shift; with the shift it is clamp(a + s/dx, 0, 1).
+  // Cells whose centre is inside a solid are not liquid volume (the mirrored images fill them).
+  std::vector<double> band;
+  double full = 0;
+  for (int k = 0; k < grid_.n.z(); ++k)
+    for (int j = 0; j < grid_.n.y(); ++j)
+      for (int i = 0; i < grid_.n.x(); ++i) {
+        const double a = 0.5 - phi(i, j, k) / dx;
+        if (a <= -cap || cellSolidPhi(i, j, k) < 0) continue;
+        if (a >= 1 + cap) full += 1;
+        else band.push_back(a);
+      }
+  const auto volume = [&](double t) {  // t = s / dx
+    double v = full;
+    for (double a : band) v += std::clamp(a + t, 0.0, 1.0);
+    return v;
+  };
+  if (volume(cap) <= target) return cap * dx;
+  if (volume(-cap) >= target) return -cap * dx;
+  double lo = -cap, hi = cap;
+  for (int it = 0; it < 40; ++it) {  // 2^-40 of a cell
+    const double mid = 0.5 * (lo + hi);
+    (volume(mid) < target ? lo : hi) = mid;
+  }
+  return 0.5 * (lo + hi) * dx;
+}
+
+Array3f FluidSolver::surfacePhi(bool mirror_solids, double* shift) const {
+  // The shift is measured on the level set mirrored across solid surfaces: without the images,
+  // liquid resting on a solid reads as a free surface there (under-dense) and the shift would grow
+  // with the contact area (sphere pushed through a tank: more liquid counted inside the sphere).
+  Array3f phi = liquidPhiFromParticles(true);
+  const double s = isoShift(phi);
+  if (shift) *shift = s;
+  if (!mirror_solids) phi = liquidPhiFromParticles(false);
+  if (s != 0)
+    for (float& x : phi.a) x = float(x - s);
+  return phi;
+}
+
 // Implicit density projection (Kugelstadt, Longva, Thuerey, Bender 2019): particles bunched
 // above the rest density are spread by a displacement field -grad(psi) whose divergence
 // removes the excess, solved with the same variational operator as the pressure. Keeps the
@@ -468,6 +525,32 @@ void FluidSolver::correctDensity(StepReport* rep) {
   const PressureStats st = projectPressure(grid_, weights_, still, &phi_p, params_.open_top, pp, &du, &dv, &dw, nullptr,
                                            nullptr, nullptr, nullptr, &target);
   rep->pressure_ms += st.solve_ms;
+  // Walls are a one-sided constraint for a position correction: a particle may be moved away from
+  // a domain wall, never into it. The solve above has zero normal displacement on the wall faces,
+  // so a particle pressed against a wall moves by only (its distance / dx) of the first interior
+  // face's displacement and the clusters left on the walls by the splash stay (40 % of the
+  // over-density at the dam break's worst frame sat in wall cells). The wall face takes the first
+  // interior face's displacement when that points away from the wall (else it stays 0). Dam break,
+  // worst raw level-set drift over 8 nearby settings (cfl 0.9-1.1, seed jitter 0.3 with 3 seeds):
+  // mean 1.53 % -> 1.27 %, max 1.90 % -> 1.54 %, same cost.
+  if (params_.density_wall_release) {
+    const int nx = grid_.n.x(), ny = grid_.n.y(), nz = grid_.n.z();
+    for (int k = 0; k < nz; ++k)
+      for (int j = 0; j < ny; ++j) {
+        du(0, j, k) = std::max(0.f, du(1, j, k));
+        du(nx, j, k) = std::min(0.f, du(nx - 1, j, k));
+      }
+    for (int k = 0; k < nz; ++k)
+      for (int i = 0; i < nx; ++i) {
+        dv(i, 0, k) = std::max(0.f, dv(i, 1, k));
+        dv(i, ny, k) = std::min(0.f, dv(i, ny - 1, k));
+      }
+    for (int j = 0; j < ny; ++j)
+      for (int i = 0; i < nx; ++i) {
+        dw(i, j, 0) = std::max(0.f, dw(i, j, 1));
+        if (!params_.open_top) dw(i, j, nz) = std::min(0.f, dw(i, j, nz - 1));
+      }
+  }
   for (auto& p : px_) p = clampToDomain(p + sampleVel(du, dv, dw, p));
 }
 
@@ -900,7 +983,7 @@ void FluidSolver::stepSmoke(double dt, StepReport* rep) {
 VoxelGrid FluidSolver::liquidLevelSet() const {
   VoxelGrid g;
   if (!ok()) return g;
-  Array3f phi = liquidPhiFromParticles();
+  Array3f phi = surfacePhi(true);
   redistance(grid_, &phi);
   g.origin = (grid_.origin + Eigen::Vector3d::Constant(0.5 * grid_.dx)).cast<float>();
   g.voxel_size = float(grid_.dx);
@@ -933,19 +1016,49 @@ VoxelGrid FluidSolver::smokeTemperature() const {
 
 Mesh FluidSolver::liquidSurface() const {
   if (!ok() || params_.kind != FluidKind::kLiquid) return Mesh();
-  return levelSetToMesh(liquidPhiFromParticles(), grid_);
+  return levelSetToMesh(surfacePhi(true), grid_);
 }
+
+namespace {
+double levelSetVolume(const Array3f& phi, double dx) {
+  double v = 0;
+  for (float x : phi.a) v += std::clamp(0.5 - x / dx, 0.0, 1.0);
+  return v * std::pow(dx, 3);
+}
+}  // namespace
 
 double FluidSolver::liquidVolume() const {
   if (!ok() || params_.kind != FluidKind::kLiquid) return 0.0;
-  const Array3f phi = liquidPhiFromParticles(false);
+  const Array3f phi = surfacePhi(true);
   double v = 0;
-  for (float x : phi.a) v += std::clamp(0.5 - x / grid_.dx, 0.0, 1.0);
+  for (int k = 0; k < grid_.n.z(); ++k)
+    for (int j = 0; j < grid_.n.y(); ++j)
+      for (int i = 0; i < grid_.n.x(); ++i)
+        if (cellSolidPhi(i, j, k) >= 0) v += std::clamp(0.5 - phi(i, j, k) / grid_.dx, 0.0, 1.0);
   return v * std::pow(grid_.dx, 3);
+}
+
+double FluidSolver::rawLiquidVolume() const {
+  if (!ok() || params_.kind != FluidKind::kLiquid) return 0.0;
+  return levelSetVolume(liquidPhiFromParticles(false), grid_.dx);
+}
+
+double FluidSolver::particleVolume() const {
+  if (!ok() || params_.kind != FluidKind::kLiquid) return 0.0;
+  return double(px_.size()) * std::pow(grid_.dx / params_.particles_per_axis, 3);
+}
+
+double FluidSolver::surfaceIsoShift() const {
+  if (!ok() || params_.kind != FluidKind::kLiquid) return 0.0;
+  return isoShift(liquidPhiFromParticles(true));
 }
 
 double FluidSolver::liquidVolumeInsideSolid(double depth) const {
   if (!ok() || params_.kind != FluidKind::kLiquid) return 0.0;
+  // The simulation's own (unshifted, unmirrored) level set: a leak is a property of the
+  // simulation, and the output's global iso-shift would count the liquid that an over-dense layer
+  // on a solid lacks elsewhere as liquid inside it (sphere pushed through a tank at 1 / 3
+  // cells/step: 0.13 / 0.15 % unshifted, 0.25 / 0.27 % with the output's shift of 0.17 dx).
   const Array3f phi = liquidPhiFromParticles(false);
   double v = 0;
   for (int k = 0; k < grid_.n.z(); ++k)
@@ -973,7 +1086,7 @@ double FluidSolver::smokeInsideSolid(double depth) const {
 std::string FluidSolver::writeVdb(const std::string& path) const {
   if (!ok()) return error_;
   if (params_.kind == FluidKind::kLiquid) {
-    Array3f phi = liquidPhiFromParticles();
+    Array3f phi = surfacePhi(true);
     redistance(grid_, &phi);
     return fluid::writeVdb(path, grid_, {{"level_set", &phi}});
   }
