@@ -6,6 +6,7 @@ fiv_add_core_library(stereo
   SOURCES src/core/stereo/graph_cut_stereo.cpp
           src/core/stereo/triangulate.cpp
           src/core/stereo/evaluation.cpp
+          src/core/stereo/grid_maxflow.cpp
   LIBS PkgConfig::FIV_MAXFLOW)
 
 fiv_add_tool(fiv_eval_stereo SOURCES src/tools/eval_stereo/eval_stereo.cpp LIBS fiv_core_stereo)
@@ -13,6 +14,7 @@ fiv_add_tool(fiv_eval_stereo SOURCES src/tools/eval_stereo/eval_stereo.cpp LIBS 
 fiv_add_unit_test(test_stereo_core
   SOURCES test/unit/stereo/test_graph_cut_stereo.cpp
           test/unit/stereo/test_triangulate.cpp
+          test/unit/stereo/test_grid_maxflow.cpp
   LIBS fiv_core_stereo)
 
 fiv_add_unit_test(test_stereo_middlebury

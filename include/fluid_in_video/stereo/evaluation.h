@@ -19,7 +19,16 @@ struct MiddleburyScene {
 
 // Reads <dir>/{imL,imR,groundtruth,nonocc,all,disc}.png and info.txt. False with *error when
 // a file is missing or unreadable.
+// Without info.txt, falls back to loadMiddlebury2006Pair(dir, <last path component>).
 bool loadMiddleburyScene(const std::string& dir, MiddleburyScene* scene, std::string* error = nullptr);
+
+// Middlebury 2006 full-size pair as OpenCV's samples ship it (e.g. aloe): <dir>/<base>L and
+// <base>R (.png or .jpg), <base>GT.png (left view, value = disparity in px, 0 = unknown).
+// nonocc = all = known ground truth (no right view to tell occlusions apart); disc = known
+// pixels within a 9x9 window of a ground-truth jump > 2 px (Middlebury v2's rule);
+// max_disparity = the ground truth's maximum rounded up to 16 labels, minus 1.
+bool loadMiddlebury2006Pair(const std::string& dir, const std::string& base, MiddleburyScene* scene,
+                            std::string* error = nullptr);
 
 struct BadPixelScore {
   double nonocc = 0, all = 0, disc = 0;  // percent of evaluated pixels with |d - gt| > threshold

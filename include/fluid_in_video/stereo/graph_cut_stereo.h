@@ -39,6 +39,8 @@ struct GraphCutStereoParams {
   int contrast_threshold = 8;       // grey levels: neighbours closer than this in colour ...
   int contrast_factor = 3;          // ... get lambda * contrast_factor (BVZ's contrast weighting)
   int max_cycles = 4;               // expansion cycles over all labels (stops earlier at convergence)
+  int refined_max_cycles = 1;       // cycles at a level initialised by the coarser level (0 = max_cycles); teddy:
+                                    // 1 instead of 4 = -15 % instructions, bad-1.0 9.13 -> 9.29 %
   int revisit_radius = 2;           // px: after the first cycle a move only revisits pixels this close to a label change
                                     // since the last move on the same label (< 0: their whole components, exact)
   double convergence_ratio = 0.0;   // stop when a cycle lowers the energy by this fraction or less (0 = only at convergence)
@@ -48,6 +50,7 @@ struct GraphCutStereoParams {
   int candidate_labels = 0;         // labels: below the coarsest level keep this many best per pixel (0 = all in the window)
   double candidate_margin = 0;      // cost units: ... and drop labels whose aggregated cost exceeds the best by more (0 = off)
   int candidate_window = 3;         // px, odd: window of the aggregated data cost that ranks them
+  bool grid_maxflow = true;         // max-flow: our grid-specialised BK (grid_maxflow.h) instead of libmaxflow's
   int threads = 1;                  // expansion moves on this many horizontal strips in parallel (0 = OpenCV's thread count)
   bool subpixel = true;             // parabola fit of a 5x5 colour SAD at d-1, d, d+1
   int filter_iterations = 4;        // iterations of the 3x3 discontinuity-preserving filter (0 = off)

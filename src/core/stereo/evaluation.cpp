@@ -2,6 +2,7 @@
 
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include <cmath>
 #include <cstdio>
@@ -16,7 +17,10 @@ bool loadMiddleburyScene(const std::string& dir, MiddleburyScene* scene, std::st
     if (error) *error = why;
     return false;
   };
+  const std::size_t slash = dir.find_last_of('/');
+  scene->name = slash == std::string::npos ? dir : dir.substr(slash + 1);
   std::ifstream info(dir + "/info.txt");
+  if (!info) return loadMiddlebury2006Pair(dir, scene->name, scene, error);
   double scale = 0;
   if (!(info >> scale >> scene->max_disparity) || scale <= 0) return fail("cannot read " + dir + "/info.txt");
   scene->left = cv::imread(dir + "/imL.png", cv::IMREAD_COLOR);
@@ -38,8 +42,61 @@ bool loadMiddleburyScene(const std::string& dir, MiddleburyScene* scene, std::st
   scene->nonocc = nonocc == 255;
   scene->all = all == 255;
   scene->disc = disc == 255;
-  const std::size_t slash = dir.find_last_of('/');
-  scene->name = slash == std::string::npos ? dir : dir.substr(slash + 1);
+  return true;
+}
+
+bool loadMiddlebury2006Pair(const std::string& dir, const std::string& base, MiddleburyScene* scene,
+                            std::string* error) {
+  auto fail = [&](const std::string& why) {
+    if (error) *error = why;
+    return false;
+  };
+  auto readColour = [&](const std::string& stem) {
+    cv::Mat im = cv::imread(dir + "/" + stem + ".png", cv::IMREAD_COLOR);
+    if (im.empty()) im = cv::imread(dir + "/" + stem + ".jpg", cv::IMREAD_COLOR);
+    return im;
+  };
+  scene->name = base;
+  scene->left = readColour(base + "L");
+  scene->right = readColour(base + "R");
+  const cv::Mat gt = cv::imread(dir + "/" + base + "GT.png", cv::IMREAD_GRAYSCALE);
+  if (scene->left.empty() || scene->right.empty() || gt.empty()) {
+    return fail("no info.txt and no " + base + "{L,R}.{png,jpg} + " + base + "GT.png in " + dir);
+  }
+  if (gt.size() != scene->left.size() || scene->right.size() != scene->left.size()) {
+    return fail("image and ground-truth sizes differ in " + dir);
+  }
+  // Middlebury 2006 convention: full-size ground truth holds the disparity itself (half /
+  // third size: disparity x 2 / x 3 is not used here); checked on aloe against OpenCV SGBM,
+  // median ratio 1.001. 0 = unknown (occluded or not reconstructed).
+  double gt_max = 0;
+  cv::minMaxLoc(gt, nullptr, &gt_max);
+  scene->max_disparity = static_cast<int>(std::ceil((gt_max + 1) / 16.0) * 16) - 1;  // labels: next multiple of 16
+  scene->ground_truth = cv::Mat1f(gt.size(), std::numeric_limits<float>::quiet_NaN());
+  scene->all = cv::Mat1b(gt.size(), 0);
+  for (int y = 0; y < gt.rows; ++y)
+    for (int x = 0; x < gt.cols; ++x) {
+      const int v = gt.at<unsigned char>(y, x);
+      if (v == 0) continue;
+      scene->ground_truth(y, x) = static_cast<float>(v);
+      scene->all(y, x) = 255;
+    }
+  // Only the left ground truth exists: its unknown pixels already include the occlusions, so
+  // nonocc = all = known. disc as Middlebury v2 derives it: known pixels within a 9x9 window
+  // of a 4-neighbour ground-truth jump of more than 2 px.
+  scene->nonocc = scene->all.clone();
+  cv::Mat1b jump(gt.size(), 0);
+  for (int y = 0; y < gt.rows; ++y)
+    for (int x = 0; x < gt.cols; ++x) {
+      const float g = scene->ground_truth(y, x);
+      if (!std::isfinite(g)) continue;
+      if (x + 1 < gt.cols && std::isfinite(scene->ground_truth(y, x + 1)) && std::abs(scene->ground_truth(y, x + 1) - g) > 2)
+        jump(y, x) = jump(y, x + 1) = 255;
+      if (y + 1 < gt.rows && std::isfinite(scene->ground_truth(y + 1, x)) && std::abs(scene->ground_truth(y + 1, x) - g) > 2)
+        jump(y, x) = jump(y + 1, x) = 255;
+    }
+  cv::dilate(jump, scene->disc, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(9, 9)));
+  scene->disc &= scene->all;
   return true;
 }
 

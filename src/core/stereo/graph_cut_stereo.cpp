@@ -1,6 +1,8 @@
 // Alpha-expansion stereo (BVZ 2001) with libmaxflow; see the header for the model.
 #include "fluid_in_video/stereo/graph_cut_stereo.h"
 
+#include "fluid_in_video/stereo/grid_maxflow.h"
+
 #include <maxflow.h>
 
 #include <opencv2/core/utility.hpp>
@@ -25,6 +27,12 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+double threadCpu() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return ts.tv_sec + 1e-9 * ts.tv_nsec;
+}
 
 constexpr std::uint16_t kForbidden = std::numeric_limits<std::uint16_t>::max();
 
@@ -72,22 +80,20 @@ cv::Mat census(const cv::Mat& img, int window) {
   const int r = window / 2;
   cv::Mat padded;  // replicated border = the clamped coordinates
   cv::copyMakeBorder(grey, padded, r, r, r, r, cv::BORDER_REPLICATE);
-  cv::Mat out(grey.size(), CV_64FC1);  // bit pattern stored in 64 bits
-  std::vector<const std::uint8_t*> rows(window);
+  cv::Mat out(grey.size(), CV_64FC1, cv::Scalar(0));  // bit pattern stored in 64 bits
+  // One window offset at a time over a whole row (the compiler vectorises the inner loop; the
+  // per-pixel loop over the window cost 7 % of teddy's instructions in callgrind). Bit order
+  // as before: the first offset ends in the highest bit.
   for (int y = 0; y < grey.rows; ++y) {
     auto* o = out.ptr<std::uint64_t>(y);
-    for (int k = 0; k < window; ++k) rows[k] = padded.ptr<std::uint8_t>(y + k);
-    for (int x = 0; x < grey.cols; ++x) {
-      const std::uint8_t c = rows[r][x + r];
-      std::uint64_t bits = 0;
-      for (int dy = 0; dy < window; ++dy) {
-        const std::uint8_t* row = rows[dy] + x;
-        for (int dx = 0; dx < window; ++dx) {
-          if (dx == r && dy == r) continue;
-          bits = (bits << 1) | (row[dx] < c ? 1u : 0u);
-        }
+    const std::uint8_t* centre = padded.ptr<std::uint8_t>(y + r) + r;
+    for (int dy = 0; dy < window; ++dy) {
+      const std::uint8_t* row = padded.ptr<std::uint8_t>(y + dy);
+      for (int dx = 0; dx < window; ++dx) {
+        if (dx == r && dy == r) continue;
+        const std::uint8_t* q = row + dx;
+        for (int x = 0; x < grey.cols; ++x) o[x] = (o[x] << 1) | static_cast<std::uint64_t>(q[x] < centre[x]);
       }
-      o[x] = bits;
     }
   }
   return out;
@@ -134,10 +140,12 @@ using Graph = maxflow::Graph<int, int, int>;
 // (reset, not reallocated, per move), the per-move scratch vectors and the bookkeeping that
 // lets a move skip what cannot change (see expand()).
 struct Workspace {
-  Workspace(int n, int labels, int reserve)
-      : graph(std::max(reserve, 16), std::max(2 * reserve, 16)), node(n, -1), visited(n, 0), last_move(labels, -1),
-        dist(n, 0) {}
-  Graph graph;
+  Workspace(int n, int labels, int reserve, bool use_grid)
+      : graph(use_grid ? 16 : std::max(reserve, 16), use_grid ? 16 : std::max(2 * reserve, 16)), grid_maxflow(use_grid),
+        node(n, -1), visited(n, 0), last_move(labels, -1), dist(n, 0) {}
+  Graph graph;                         // libmaxflow (grid_maxflow = false)
+  bool grid_maxflow;
+  GridMaxflow grid;                    // our grid-specialised BK (grid_maxflow = true)
   std::vector<int> node;               // graph node per pixel, -1 = not in the move (all -1 between moves)
   std::vector<char> visited;           // component search marks (all 0 between moves)
   std::vector<int> members, kept, changed;
@@ -145,6 +153,8 @@ struct Workspace {
   std::vector<int> last_move;          // per label: stamp of its last expansion move here, -1 = none yet
   std::vector<int> dist;               // search steps from a changed pixel
   long long graph_nodes = 0;           // statistics: nodes of all the moves' graphs
+  bool timed = false;                  // statistics: time the max-flow calls (FIV_STEREO_STATS)
+  double seconds_maxflow = 0;          // their thread CPU time
 };
 
 // One expansion move on label a over the pixels that allow it (candidates); returns true when
@@ -224,8 +234,14 @@ bool expand(const Problem& pb, int a, const CandidateRanges& ranges, int radius,
   ws->graph_nodes += nodes;
   if (nodes == 0) return false;
   Graph& g = ws->graph;
-  g.reset();
-  g.add_node(nodes);
+  GridMaxflow& gg = ws->grid;
+  const bool use_grid = ws->grid_maxflow;
+  if (use_grid) {
+    gg.reset(nodes);
+  } else {
+    g.reset();
+    g.add_node(nodes);
+  }
   std::vector<long long>& e0 = ws->e0;  // unary cost of x = 0 (keep) / 1 (take a)
   std::vector<long long>& e1 = ws->e1;
   e0.assign(nodes, 0);
@@ -254,19 +270,29 @@ bool expand(const Problem& pb, int a, const CandidateRanges& ranges, int radius,
       e1[k] += C;
       e0[nq] += C;
       const int cap = B + C - A;  // >= 0 for a metric
-      if (cap > 0) g.add_edge(k, nq, cap, 0);
+      if (use_grid) gg.setPair(k, d, nq, cap, 0);  // d: the same 4-neighbour order as GridMaxflow's slots
+      else if (cap > 0) g.add_edge(k, nq, cap, 0);
     }
   }
   for (int k = 0; k < nodes; ++k) {
     const long long m = std::min(e0[k], e1[k]);
     // cap_source is paid when the node ends in SINK (x = 1), cap_sink when in SOURCE (x = 0).
-    g.add_tweights(k, static_cast<int>(e1[k] - m), static_cast<int>(e0[k] - m));
+    if (use_grid) gg.addTerminal(k, static_cast<int>(e1[k] - m), static_cast<int>(e0[k] - m));
+    else g.add_tweights(k, static_cast<int>(e1[k] - m), static_cast<int>(e0[k] - m));
   }
-  g.maxflow();
   std::vector<int>& changed = ws->changed;
   changed.clear();
-  for (int k = 0; k < nodes; ++k)
-    if (g.what_segment(k) == Graph::SINK) changed.push_back(kept[k]);
+  const double tm = ws->timed ? threadCpu() : 0;
+  if (use_grid) {
+    gg.maxflow();
+    for (int k = 0; k < nodes; ++k)
+      if (gg.inSinkSet(k)) changed.push_back(kept[k]);
+  } else {
+    g.maxflow();
+    for (int k = 0; k < nodes; ++k)
+      if (g.what_segment(k) == Graph::SINK) changed.push_back(kept[k]);
+  }
+  if (ws->timed) ws->seconds_maxflow += threadCpu() - tm;
   // Energy change of the move, over the changed pixels and their edges (each edge once).
   long long delta = 0;
   for (int p : changed) node[p] = -2;  // marks "changed"
@@ -325,6 +351,7 @@ std::string GraphCutStereoParams::validate() const {
   else if (contrast_factor < 1) s << "contrast_factor must be >= 1";
   else if (contrast_threshold < 0) s << "contrast_threshold must be >= 0";
   else if (max_cycles < 0) s << "max_cycles must be >= 0";
+  else if (refined_max_cycles < 0) s << "refined_max_cycles must be >= 0";
   else if (threads < 0 || threads > 64) s << "threads must be in [0, 64]";
   else if (candidate_labels < 0) s << "candidate_labels must be >= 0";
   else if (candidate_window < 1 || candidate_window > 9 || candidate_window % 2 == 0) s << "candidate_window must be 1, 3, 5, 7 or 9";
@@ -340,25 +367,30 @@ void discontinuityPreservingFilter(cv::Mat1f* disparity, int iterations, double 
   cv::Mat1f& d = *disparity;
   static const float kW[3][3] = {{1, 2, 1}, {2, 4, 2}, {1, 2, 1}};
   cv::Mat1f next = d.clone();
+  // Row pointers and one comparison per neighbour: !(|q - c| < max_diff) also rejects a NaN q
+  // (the same sums in the same order as the bounds-checked loop it replaced, which was 5 % of
+  // teddy's instructions in callgrind).
   for (int it = 0; it < iterations; ++it) {
     for (int y = 0; y < d.rows; ++y) {
+      const float* rows[3] = {y > 0 ? d.ptr<float>(y - 1) : nullptr, d.ptr<float>(y),
+                              y + 1 < d.rows ? d.ptr<float>(y + 1) : nullptr};
+      float* out = next.ptr<float>(y);
       for (int x = 0; x < d.cols; ++x) {
-        const float c = d(y, x);
+        const float c = rows[1][x];
         if (!std::isfinite(c)) continue;
-        float sw = 0, s = 0;
-        for (int dy = -1; dy <= 1; ++dy) {
-          const int yy = y + dy;
-          if (yy < 0 || yy >= d.rows) continue;
-          for (int dx = -1; dx <= 1; ++dx) {
-            const int xx = x + dx;
-            if (xx < 0 || xx >= d.cols) continue;
-            const float q = d(yy, xx);
-            if (!std::isfinite(q) || std::abs(q - c) >= max_diff) continue;
-            sw += kW[dy + 1][dx + 1];
-            s += kW[dy + 1][dx + 1] * q;
+        const int x0 = x > 0 ? -1 : 0, x1 = x + 1 < d.cols ? 1 : 0;
+        float sw = 0, sum = 0;
+        for (int dy = 0; dy < 3; ++dy) {
+          const float* row = rows[dy];
+          if (!row) continue;
+          for (int dx = x0; dx <= x1; ++dx) {
+            const float q = row[x + dx];
+            if (!(static_cast<double>(std::abs(q - c)) < max_diff)) continue;
+            sw += kW[dy][dx + 1];
+            sum += kW[dy][dx + 1] * q;
           }
         }
-        next(y, x) = s / sw;
+        out[x] = sum / sw;
       }
     }
     next.copyTo(d);
@@ -636,7 +668,9 @@ StereoResult solve(const cv::Mat& left, const cv::Mat& right, const cv::Mat& mas
         out[j] = static_cast<std::uint16_t>(trunc);  // no correspondence in view: constant cost
         continue;
       }
-      float cost = 0;
+      // cost = round(s2 / (2 ch)) + census_weight * Hamming, in integers: the same value as
+      // the float lround of before (s2 / 2 / ch is exact at the ties), without libm's lroundf.
+      int cost = 0;
       if (use_bt) {
         int s2 = 0;  // twice the sum over channels of the BT dissimilarity
         const int o = xr * ch;
@@ -646,10 +680,10 @@ StereoResult solve(const cv::Mat& left, const cv::Mat& right, const cv::Mat& mas
           const int drl = std::max({0, ir - lh[k], ll[k] - ir});
           s2 += std::min(dlr, drl);
         }
-        cost += static_cast<float>(s2) * 0.5f / ch;
+        cost += (s2 + ch) / (2 * ch);
       }
-      if (use_census) cost += static_cast<float>(params.census_weight * __builtin_popcountll(cen_l ^ cen_r[xr]));
-      out[j] = static_cast<std::uint16_t>(std::min<float>(std::lround(cost), trunc));
+      if (use_census) cost += params.census_weight * __builtin_popcountll(cen_l ^ cen_r[xr]);
+      out[j] = static_cast<std::uint16_t>(std::min(cost, trunc));
     }
   }
 
@@ -782,13 +816,19 @@ StereoResult solve(const cv::Mat& left, const cv::Mat& right, const cv::Mat& mas
   std::vector<std::unique_ptr<Workspace>> ws;  // one per strip, then the seam bands'
   for (int k = 0; k < strips; ++k) {
     const int y0 = k == 0 ? 0 : seams[k - 1] + 1, y1 = k + 1 < strips ? seams[k] : pb.height;
-    ws.emplace_back(new Workspace(n, L, row_first[y1] - row_first[y0]));
+    ws.emplace_back(new Workspace(n, L, row_first[y1] - row_first[y0], params.grid_maxflow));
   }
-  if (strips > 1) ws.emplace_back(new Workspace(n, L, (strips - 1) * (2 * kBandRows + 1) * pb.width));
+  if (strips > 1) ws.emplace_back(new Workspace(n, L, (strips - 1) * (2 * kBandRows + 1) * pb.width, params.grid_maxflow));
   std::vector<int> last_change(n, 0);
   int stamp = 0;
   const bool stats = std::getenv("FIV_STEREO_STATS") != nullptr;
-  for (int cycle = 0; cycle < params.max_cycles; ++cycle) {
+  for (auto& w : ws) w->timed = stats;
+  // Levels initialised by a coarser solution start near a minimum: at most
+  // refined_max_cycles cycles there (see the header for the measured cost).
+  const int max_cycles = !lo.empty() && params.refined_max_cycles > 0
+                             ? std::min(params.max_cycles, params.refined_max_cycles)
+                             : params.max_cycles;
+  for (int cycle = 0; cycle < max_cycles; ++cycle) {
     const auto tc = Clock::now();
     long long nodes_before = 0;
     for (const auto& w : ws) nodes_before += w->graph_nodes;
@@ -826,6 +866,12 @@ StereoResult solve(const cv::Mat& left, const cv::Mat& right, const cv::Mat& mas
                    depth, n, L, static_cast<double>(allowed) / n, strips, cycle, nodes, energy, since(tc));
     if (!changed) break;
     if (static_cast<double>(e_before - energy) <= params.convergence_ratio * static_cast<double>(e_before)) break;
+  }
+  if (stats) {
+    double mf = 0;
+    for (const auto& w : ws) mf += w->seconds_maxflow;
+    std::fprintf(stderr, "[gc] level %d: max-flow (%s) %.4f thread-cpu s\n", depth,
+                 params.grid_maxflow ? "grid" : "libmaxflow", mf);
   }
   phase("cycles");
   res.energy_final = pb.energy(lab);

@@ -74,6 +74,7 @@ int main(int argc, char** argv) {
   geti("contrast_threshold", &base.contrast_threshold);
   geti("contrast_factor", &base.contrast_factor);
   geti("max_cycles", &base.max_cycles);
+  geti("refined_max_cycles", &base.refined_max_cycles);
   geti("coarse_radius", &base.coarse_radius);
   geti("coarse_min_labels", &base.coarse_min_labels);
   geti("revisit_radius", &base.revisit_radius);
@@ -82,6 +83,9 @@ int main(int argc, char** argv) {
   geti("gc_threads", &base.threads);
   if (kv.count("candidate_margin")) base.candidate_margin = std::atof(kv["candidate_margin"].c_str());
   if (kv.count("convergence_ratio")) base.convergence_ratio = std::atof(kv["convergence_ratio"].c_str());
+  int grid_mf = base.grid_maxflow;
+  geti("grid_maxflow", &grid_mf);
+  base.grid_maxflow = grid_mf != 0;
   int c2f = base.coarse_to_fine;
   geti("coarse_to_fine", &c2f);
   base.coarse_to_fine = c2f != 0;
