@@ -37,4 +37,17 @@ if(FIV_ONLY_STAGES STREQUAL "" OR "synthetic" IN_LIST FIV_ONLY_STAGES)
   fiv_add_tool(fiv_fluid_synthetic SOURCES src/tools/fluid_bench/fluid_synthetic.cpp LIBS fiv_core_fluid fiv_core_synthetic)
   fiv_add_unit_test(test_fluid_floor_synthetic SOURCES test/unit/fluid/test_floor_synthetic.cpp
     LIBS fiv_core_fluid_floor fiv_core_synthetic)
+  # rostests of the two nodelets, driven by ground-truth meshes of the synthetic scenes ({two_objects,walker}_gt.bag,
+  # made by the synthetic stage's fiv_synthetic_gt) and the fiv_world of bags/{two_objects,walker}.bag.
+  if(CATKIN_ENABLE_TESTING)
+    set(FIV_FLUID_GT_BAG ${CMAKE_BINARY_DIR}/bags/walker_gt.bag)
+    set(FIV_FLUID_ROSTEST_DEPS fiv_synthetic_gt fiv_fluid_nodelet fiv_floor_plane_nodelet ${PROJECT_NAME}_generate_messages_py)
+    if(TARGET tests)
+      add_dependencies(tests ${FIV_FLUID_ROSTEST_DEPS})
+    endif()
+    fiv_add_integration_test(test/unit/fluid/fluid_nodelet.test ARGS gt_bag:=${CMAKE_BINARY_DIR}/bags/two_objects_gt.bag
+      DEPENDENCIES ${FIV_FLUID_ROSTEST_DEPS})
+    fiv_add_integration_test(test/unit/fluid/floor_plane_nodelet.test ARGS gt_bag:=${FIV_FLUID_GT_BAG}
+      DEPENDENCIES ${FIV_FLUID_ROSTEST_DEPS})
+  endif()
 endif()

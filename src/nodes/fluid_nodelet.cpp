@@ -35,6 +35,7 @@
 #include <cstdio>
 #include <memory>
 #include <mutex>
+#include <set>
 #include <sys/stat.h>
 
 namespace fluid_in_video {
@@ -375,13 +376,31 @@ class FluidNodelet : public nodelet::Nodelet {
 
   void onBackground(const fluid_in_video::Mesh::ConstPtr& msg) {
     std::lock_guard<std::mutex> lock(mutex_);
+    pending_background_.reset();
+    applyBackground(msg, true);
+  }
+
+  // The latched background arrives once. When its transform is not on tf yet (fiv_world
+  // estimated by the floor-plane nodelet from this same mesh: it publishes after its RANSAC and
+  // wait_existing, i.e. later than tf_timeout), it is kept and retried before every object mesh
+  // instead of being lost (floor_plane_nodelet.test measures the delay).
+  void applyBackground(const fluid_in_video::Mesh::ConstPtr& msg, bool first_try) {
+    if (!first_try && !tf_buffer_->canTransform(opt_.world_frame, msg->header.frame_id, ros::Time(0))) return;
     fiv::Mesh mesh;
     Eigen::Isometry3d T;
     std::string err;
     if (!toWorld(*msg, &mesh, &T, &err, true)) {
+      if (err.rfind("no transform", 0) == 0) {
+        if (first_try)
+          NODELET_WARN("fluid: /fiv/background/mesh waits for its transform (retried before each object mesh): %s",
+                       err.c_str());
+        pending_background_ = msg;
+        return;
+      }
       NODELET_ERROR("fluid: /fiv/background/mesh ignored: %s", err.c_str());
       return;
     }
+    if (!first_try) NODELET_INFO("fluid: /fiv/background/mesh transform now on tf");
     err = solver_->setStaticSolid(mesh);
     if (!err.empty()) {
       NODELET_ERROR("fluid: /fiv/background/mesh ignored (no static solid but the domain walls): %s", err.c_str());
@@ -389,12 +408,14 @@ class FluidNodelet : public nodelet::Nodelet {
     }
     background_ = mesh;
     have_background_ = true;
+    pending_background_.reset();
     NODELET_INFO("fluid: static solid from /fiv/background/mesh (%zu triangles)", mesh.numTriangles());
   }
 
   void onObject(const fluid_in_video::Mesh::ConstPtr& msg) {
     std::lock_guard<std::mutex> lock(mutex_);
     reporter_.begin();
+    if (pending_background_) applyBackground(pending_background_, false);
     const ros::Time stamp = msg->header.stamp;
     if (have_start_ && stamp <= last_stamp_) {
       if (opt_.reset_on_time_jump && stamp + ros::Duration(1.0) < last_stamp_) {
@@ -436,8 +457,14 @@ class FluidNodelet : public nodelet::Nodelet {
     }
     if (!good) {
       ++bad_meshes_;
-      NODELET_ERROR_THROTTLE(5, "fluid: object mesh at %.3f s rejected (%u so far), keeping the last valid solid: %s",
-                             stamp.toSec(), bad_meshes_, err.c_str());
+      // The first mesh of each kind of fault is logged at once, repeats throttled.
+      const std::string kind = err.substr(0, err.find_first_of("(:0123456789"));
+      if (reject_kinds_.insert(kind).second)
+        NODELET_ERROR("fluid: object mesh at %.3f s rejected (%u so far), keeping the last valid solid: %s",
+                      stamp.toSec(), bad_meshes_, err.c_str());
+      else
+        NODELET_ERROR_THROTTLE(5, "fluid: object mesh at %.3f s rejected (%u so far), keeping the last valid solid: %s",
+                               stamp.toSec(), bad_meshes_, err.c_str());
     }
     const fiv::fluid::StepReport r = solver_->advanceTo(t);
     if (!r.converged)
@@ -547,6 +574,8 @@ class FluidNodelet : public nodelet::Nodelet {
   ros::NodeHandle scene_pnh_;
   fiv::Mesh background_;
   bool have_background_ = false;
+  fluid_in_video::Mesh::ConstPtr pending_background_;  // waiting for its transform
+  std::set<std::string> reject_kinds_;                 // kinds of bad object meshes logged so far
   bool have_start_ = false;
   bool have_camera_tf_ = false;
   bool emitters_enabled_ = true;
