@@ -15,3 +15,5 @@ max_pending: 20                     # stamps waiting for all cameras before the 
 estimate_velocities: true           # per-camera optic flow to the previous frame + its hull (hull_velocity.h), velocity completion for the rest
 max_velocity_gap: 1.0               # s: a larger gap to the previous frame gives zero velocities
 max_hold_gap: 1.0                   # s: a bad frame (empty silhouette in some camera, missing camera_info/tf, hull carved away) keeps the previous shape while the last hull is at most this old, else an empty mesh
+marker_stride: 20                   # every n-th vertex gets a velocity arrow on /fiv/markers/completion
+marker_scale: 0.2                   # s: arrow length = velocity * scale (m)

@@ -11,7 +11,9 @@
 // vertices the cameras see get theirs from per-camera optic flow back to the previous frame and
 // the previous frame's hull (hull_velocity.h, dt < 0: no latency), velocity completion gives the
 // rest, visible = measured; the first frame or a gap over ~max_velocity_gap: zero, logged),
-// /fiv/markers/completion, /fiv/stats.
+// /fiv/markers/completion (only with subscribers: the hull coloured measured green / not
+// measured orange, ns visual_hull, + velocity arrows every ~marker_stride-th vertex, length
+// v * ~marker_scale, ns object_velocity), /fiv/stats.
 // Bad input after the background period (a camera's silhouette empty while others see the
 // object, an image of an unsupported encoding, camera_info or tf missing, a hull that carves to
 // nothing): logged as an error with the reason, counted as dropped, and the previous frame's
@@ -67,6 +69,8 @@ struct VisualHullNodeParams {
   bool estimate_velocities = true;  // flow + previous hull (needs the flow stage at build time)
   double max_velocity_gap = 1.0;  // s: a larger gap to the previous frame gives zero velocities
   double max_hold_gap = 1.0;      // s: a bad frame keeps the previous shape while the last hull is at most this old
+  int marker_stride = 20;         // every n-th vertex gets a velocity arrow on /fiv/markers/completion
+  double marker_scale = 0.2;      // s: arrow length = velocity * scale (m)
   std::string validate() const {
     if (cameras.size() < 2) return "need at least 2 cameras";
     if (background_frames < 1) return "background_frames must be >= 1";
@@ -74,6 +78,7 @@ struct VisualHullNodeParams {
     if (max_misses < 0 || max_misses >= static_cast<int>(cameras.size())) return "max_misses must be in [0, cameras)";
     if (max_pending < 1) return "max_pending must be >= 1";
     if (!(max_hold_gap >= 0)) return "max_hold_gap must be >= 0 s";
+    if (marker_stride < 1) return "marker_stride must be >= 1";
     return "";
   }
 };
@@ -95,6 +100,8 @@ VisualHullNodeParams loadVisualHullParams(const ros::NodeHandle& pnh) {
   pnh.param("estimate_velocities", p.estimate_velocities, p.estimate_velocities);
   pnh.param("max_velocity_gap", p.max_velocity_gap, p.max_velocity_gap);
   pnh.param("max_hold_gap", p.max_hold_gap, p.max_hold_gap);
+  pnh.param("marker_stride", p.marker_stride, p.marker_stride);
+  pnh.param("marker_scale", p.marker_scale, p.marker_scale);
   return p;
 }
 
@@ -295,11 +302,17 @@ class VisualHullNodelet : public nodelet::Nodelet {
     last_mesh_ = msg;
     if (pub_markers_.getNumSubscribers() > 0) {
       visualization_msgs::MarkerArray arr;
-      visualization_msgs::Marker m;
-      fiv::meshToMarker(r.mesh, fiv::MeshColoring::kUniform, 0.3f, 0.9f, 0.3f, 0.9f, 1.f, &m);
+      visualization_msgs::Marker m, arrows;
+      fiv::meshToMarker(r.mesh, fiv::MeshColoring::kVisibility, 1, 1, 1, 0.9f, 1.f, &m);
       m.header = h;
       m.ns = "visual_hull";
+      m.id = 0;
+      fiv::velocitiesToMarker(r.mesh, params_.marker_stride, static_cast<float>(params_.marker_scale), &arrows);
+      arrows.header = h;
+      arrows.ns = "object_velocity";
+      arrows.id = 1;
       arr.markers.push_back(m);
+      arr.markers.push_back(arrows);
       pub_markers_.publish(arr);
     }
     reporter_.done(stamp);

@@ -18,7 +18,10 @@
 #    zero velocities would be 100 %);
 #  - the frame where cam2's silhouette is empty: the previous frame's shape (same positions and
 #    triangles), visible all 0, and an ERROR log line naming the empty silhouette and "previous
-#    shape kept"; the frames after it are carved again.
+#    shape kept"; the frames after it are carved again;
+#  - rviz markers (/fiv/markers/completion): per sphere frame the hull (ns visual_hull) and the
+#    velocity arrows (ns object_velocity, every marker_stride-th vertex, length v * marker_scale),
+#    whose median arrow / marker_scale is within ~max_velocity_error of v after the first frame.
 import json
 import sys
 import time
@@ -30,6 +33,7 @@ import rospy
 import rostest
 from fluid_in_video.msg import Mesh, StageStats
 from rosgraph_msgs.msg import Log
+from visualization_msgs.msg import MarkerArray
 
 
 def closed_and_oriented(tris):
@@ -65,7 +69,10 @@ class VisualHullNodeletTest(unittest.TestCase):
                     tf_msg = m
                 else:
                     by_stamp.setdefault(round(m.header.stamp.to_sec(), 3), []).append((topic, m))
-        meshes, stats, errors = {}, {}, []
+        meshes, stats, errors, markers = {}, {}, [], {}
+        marker_stride, marker_scale = rospy.get_param('~marker_stride', 20), rospy.get_param('~marker_scale', 0.2)
+        rospy.Subscriber('/fiv/markers/completion', MarkerArray,
+                         lambda a: [markers.setdefault(round(m.header.stamp.to_sec(), 3), {}).__setitem__(m.ns, m) for m in a.markers])
         rospy.Subscriber('/fiv/object_mesh', Mesh, lambda m: meshes.setdefault(round(m.header.stamp.to_sec(), 3), []).append(m))
         rospy.Subscriber('/fiv/stats', StageStats,
                          lambda m: stats.setdefault(round(m.header.stamp.to_sec(), 3), m) if m.stage == 'visual_hull' else None)
@@ -144,12 +151,22 @@ class VisualHullNodeletTest(unittest.TestCase):
             self.assertTrue(0.95 < vol_ratio < 1.3, 'stamp %.3f: volume %.3f x the sphere' % (s, vol_ratio))
             self.assertLess(centre_error, max_centre_error, 'stamp %.3f: centroid %s, truth %s' % (s, centroid, fr['centre']))
             self.assertTrue(((extent > 0.58) & (extent < 0.75)).all(), 'stamp %.3f: extent %s' % (s, extent))
+            self.assertIn(s, markers, 'stamp %.3f: no /fiv/markers/completion' % s)
+            self.assertIn('visual_hull', markers[s])
+            self.assertEqual(len(markers[s]['visual_hull'].points), 3 * len(tris), 'stamp %.3f: hull marker' % s)
+            arrows = markers[s].get('object_velocity')
+            self.assertIsNotNone(arrows, 'stamp %.3f: no velocity arrows' % s)
+            self.assertEqual(len(arrows.points), 2 * ((n + marker_stride - 1) // marker_stride), 'stamp %.3f: arrows' % s)
+            ab = np.array([[q.x, q.y, q.z] for q in arrows.points]).reshape(-1, 2, 3)
+            arrow_v = np.median((ab[:, 1] - ab[:, 0]) / marker_scale, axis=0)
             if object_frames == 0:
                 self.assertTrue((v == 0).all(), 'stamp %.3f: the first frame has no previous one: zero velocities' % s)
             else:
                 self.assertGreater(sum(m.visible), n // 4, 'stamp %.3f: %d of %d vertices measured' % (s, sum(m.visible), n))
                 self.assertLess(np.median(err), max_velocity_error,
                                 'stamp %.3f: median velocity error %.1f %% of |v|' % (s, 100 * np.median(err)))
+                self.assertLess(np.linalg.norm(arrow_v - vel) / np.linalg.norm(vel), max_velocity_error,
+                                'stamp %.3f: median arrow %s m/s, truth %s' % (s, arrow_v, vel))
             object_frames += 1
             previous = m
         self.assertGreaterEqual(object_frames, 3)
