@@ -97,7 +97,7 @@ if(CATKIN_ENABLE_TESTING AND TARGET fiv_core_completion_hull)
     OUTPUT ${FIV_VISUAL_HULL_TEST_BAG} ${FIV_VISUAL_HULL_TEST_BAG}.json
     COMMAND ${CMAKE_COMMAND} -E make_directory ${CMAKE_BINARY_DIR}/test_data
     COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/test/unit/completion/make_visual_hull_test_bag.py
-            ${FIV_VISUAL_HULL_TEST_BAG} 3 6
+            ${FIV_VISUAL_HULL_TEST_BAG} 3 7
     DEPENDS ${PROJECT_SOURCE_DIR}/test/unit/completion/make_visual_hull_test_bag.py
     COMMENT "completion: visual-hull rostest bag")
   add_custom_target(visual_hull_test_bag DEPENDS ${FIV_VISUAL_HULL_TEST_BAG})

@@ -16,9 +16,9 @@
 #  - velocities: the first object frame zero (no previous frame); every later one: median
 #    vertex velocity error below ~max_velocity_error of |v| (measured 4.8-9.6 % at 3 cm voxels;
 #    zero velocities would be 100 %);
-#  - the frame where cam2's silhouette is empty: the previous frame's shape (same positions and
-#    triangles), visible all 0, and an ERROR log line naming the empty silhouette and "previous
-#    shape kept"; the frames after it are carved again;
+#  - the frame where cam2's silhouette is empty and the one where cam3's image is 32FC1: the
+#    previous frame's shape (same positions and triangles), visible all 0, and an ERROR log line
+#    naming the cause and "previous shape kept"; the frames after them are carved again;
 #  - rviz markers (/fiv/markers/completion): per sphere frame the hull (ns visual_hull) and the
 #    velocity arrows (ns object_velocity, every marker_stride-th vertex, length v * marker_scale),
 #    whose median arrow / marker_scale is within ~max_velocity_error of v after the first frame.
@@ -136,8 +136,8 @@ class VisualHullNodeletTest(unittest.TestCase):
                 self.assertTrue(np.array_equal(p, np.array(pm.positions, dtype=np.float64).reshape(-1, 3)),
                                 'stamp %.3f: positions differ from the previous shape' % s)
                 self.assertEqual(sum(m.visible), 0, 'stamp %.3f: a kept shape is not measured' % s)
-                hits = [e for e in errors if 'empty silhouette' in e and truth['hold_camera'] in e and 'previous shape kept' in e]
-                self.assertTrue(hits, 'no error log for the empty silhouette; errors: %s' % errors)
+                hits = [e for e in errors if all(w in e for w in fr['error'])]
+                self.assertTrue(hits, 'stamp %.3f: no error log with %s; errors: %s' % (s, fr['error'], errors))
                 rospy.loginfo('visual_hull rostest: %.3f kept the previous shape (%d vertices): "%s"', s, n, hits[0])
                 continue
             vol, centroid = volume_and_centroid(p, tris)

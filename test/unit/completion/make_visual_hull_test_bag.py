@@ -10,10 +10,12 @@
 #   k < BG            empty scene (the nodelet's background model: background_frames = BG)
 #   k = BG            still empty: no object, an empty mesh expected
 #   k = BG+1 ..       the sphere; at k = BG+4 camera cam2 shows the empty scene only (an empty
-#                     silhouette while the others see the sphere): the previous shape expected
+#                     silhouette while the others see the sphere), at k = BG+6 cam3's image is
+#                     32FC1 (an unsupported encoding): both times an error and the previous
+#                     shape expected
 # Writes /camN/image_raw (rgb8), /camN/camera_info, /tf_static (fiv_world -> camN_optical) like
 # fiv_make_multicam_bag, and OUT.bag.json: per stamp the kind of frame and the true sphere.
-# Usage: make_visual_hull_test_bag.py OUT.bag [BG=3] [OBJECT_FRAMES=6]
+# Usage: make_visual_hull_test_bag.py OUT.bag [BG=3] [OBJECT_FRAMES=7]
 import json
 import math
 import sys
@@ -35,7 +37,8 @@ RADIUS = 0.3
 C0 = np.array([0.0, 0.0, 0.6])
 VEL = np.array([0.4, -0.2, 0.1])
 FPS = 10.0
-HOLD_CAMERA = 1  # cam2
+HOLD_CAMERA = 1  # cam2: empty silhouette
+BAD_ENCODING_CAMERA = 2  # cam3: 32FC1 image
 
 
 def look_at(centre):
@@ -90,7 +93,7 @@ def render(R, centre_cam, sphere_centre):
 
 out = sys.argv[1]
 nbg = int(sys.argv[2]) if len(sys.argv) > 2 else 3
-nobj = int(sys.argv[3]) if len(sys.argv) > 3 else 6
+nobj = int(sys.argv[3]) if len(sys.argv) > 3 else 7
 names = ['cam%d' % (i + 1) for i in range(4)]
 cams = []
 background_cache = {}
@@ -101,8 +104,7 @@ for i in range(4):
     cams.append((R, centre))
     background_cache[id(R)] = background(i)
 
-truth = {'radius': RADIUS, 'velocity': VEL.tolist(), 'background_frames': nbg, 'hold_camera': names[HOLD_CAMERA],
-         'frames': []}
+truth = {'radius': RADIUS, 'velocity': VEL.tolist(), 'background_frames': nbg, 'frames': []}
 with rosbag.Bag(out, 'w') as bag:
     t0 = rospy.Time.from_sec(100.0)
     tfm = TFMessage()
@@ -118,14 +120,20 @@ with rosbag.Bag(out, 'w') as bag:
     bag.write('/tf_static', tfm, t0)
     for k in range(nbg + 1 + nobj):
         t = rospy.Time.from_sec(100.0 + k / FPS)
+        error = []  # substrings of the ERROR log line expected for this frame
         if k < nbg:
             kind, sc = 'background', None
         elif k == nbg:
             kind, sc = 'empty', None
         else:
-            kind = 'hold' if k == nbg + 4 else 'object'
+            kind = 'object'
+            if k == nbg + 4:
+                kind, error = 'hold', ['empty silhouette in ' + names[HOLD_CAMERA], 'previous shape kept']
+            elif k == nbg + 6:
+                kind, error = 'hold', [names[BAD_ENCODING_CAMERA] + ' image', 'unsupported encoding 32FC1', 'previous shape kept']
             sc = C0 + ((k - nbg - 1) / FPS) * VEL
-        truth['frames'].append({'stamp': round(t.to_sec(), 3), 'kind': kind, 'centre': None if sc is None else sc.tolist()})
+        truth['frames'].append({'stamp': round(t.to_sec(), 3), 'kind': kind, 'centre': None if sc is None else sc.tolist(),
+                                'error': error})
         for i, (name, (R, centre)) in enumerate(zip(names, cams)):
             ci = CameraInfo()
             ci.header.stamp = t
@@ -135,12 +143,16 @@ with rosbag.Bag(out, 'w') as bag:
             ci.R = [1, 0, 0, 0, 1, 0, 0, 0, 1]
             ci.P = [F, 0, W / 2, 0, 0, F, H / 2, 0, 0, 0, 1, 0]
             bag.write('/%s/camera_info' % name, ci, t)
-            show = sc is not None and not (kind == 'hold' and i == HOLD_CAMERA)
+            show = sc is not None and not (k == nbg + 4 and i == HOLD_CAMERA)
             pixels = render(R, centre, sc) if show else background_cache[id(R)]
             im = Image()
             im.header = ci.header
-            im.height, im.width, im.encoding, im.step = H, W, 'rgb8', 3 * W
-            im.data = pixels.tobytes()
+            if k == nbg + 6 and i == BAD_ENCODING_CAMERA:
+                im.height, im.width, im.encoding, im.step = H, W, '32FC1', 4 * W
+                im.data = pixels[..., 0].astype(np.float32).tobytes()
+            else:
+                im.height, im.width, im.encoding, im.step = H, W, 'rgb8', 3 * W
+                im.data = pixels.tobytes()
             bag.write('/%s/image_raw' % name, im, t)
 with open(out + '.json', 'w') as f:
     json.dump(truth, f, indent=1)
