@@ -257,6 +257,11 @@ inline bool loadParams(const std::string& dir, const std::string& preset, const 
     fl.get("min_substep", &f.min_substep);
     fl.get("pressure_tolerance", &f.pressure_tolerance);
     fl.get("pressure_max_iterations", &f.pressure_max_iterations);
+    std::string solver = "mgpcg";  // as fluid_nodelet.cpp: mgpcg | icpcg
+    fl.get("pressure_solver", &solver);
+    if (solver == "mgpcg") f.pressure_solver = fluid::PressureSolver::kMultigrid;
+    else if (solver == "icpcg") f.pressure_solver = fluid::PressureSolver::kIncompleteCholesky;
+    else return (*err = "pressure_solver '" + solver + "' (mgpcg, icpcg)", false);
     fl.get("flip_ratio", &f.flip_ratio);
     fl.get("viscosity", &f.viscosity);
     fl.get("particles_per_axis", &f.particles_per_axis);

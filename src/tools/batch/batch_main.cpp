@@ -573,8 +573,9 @@ int main(int argc, char** argv) {
     md << line;
   }
   char tail[256];
-  std::snprintf(tail, sizeof(tail), "\nfiv_batch: %d frames in %.2f s (%.2f fps), fluid %s, scene %s\n", done, wall_s,
-                done / std::max(wall_s, 1e-9), fluid.c_str(), scene.c_str());
+  std::snprintf(tail, sizeof(tail), "\nfiv_batch: %d frames in %.2f s (%.2f fps), fluid %s (pressure %s), scene %s\n", done,
+                wall_s, done / std::max(wall_s, 1e-9), fluid.c_str(),
+                P.fluid.pressure_solver == fiv::fluid::PressureSolver::kMultigrid ? "mgpcg" : "icpcg", scene.c_str());
   md << tail;
   md.close();
   std::fprintf(stderr, "%s", tail + 1);
