@@ -49,6 +49,7 @@ struct SgbmParams {
   int speckle_range = 2;       // pixels
   int disp12_max_diff = 1;     // pixels, left-right check (-1 = off)
   bool full_dp = false;        // MODE_HH (8 paths) instead of MODE_SGBM (5 paths)
+  bool three_way = false;      // MODE_SGBM_3WAY: OpenCV's multi-threaded variant (MODE_SGBM runs on one thread)
 };
 // OpenCV StereoSGBM on the whole pair; NaN where SGBM gives no disparity.
 cv::Mat1f computeSgbm(const cv::Mat& left, const cv::Mat& right, const SgbmParams& params);

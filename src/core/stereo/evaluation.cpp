@@ -131,7 +131,8 @@ cv::Mat1f computeSgbm(const cv::Mat& left, const cv::Mat& right, const SgbmParam
   auto sgbm = cv::StereoSGBM::create(p.min_disparity, num, p.block_size, p.p1_per_pixel * cn * area,
                                      p.p2_per_pixel * cn * area, p.disp12_max_diff, 0, p.uniqueness_ratio,
                                      p.speckle_window, p.speckle_range,
-                                     p.full_dp ? cv::StereoSGBM::MODE_HH : cv::StereoSGBM::MODE_SGBM);
+                                     p.full_dp ? cv::StereoSGBM::MODE_HH
+                                               : (p.three_way ? cv::StereoSGBM::MODE_SGBM_3WAY : cv::StereoSGBM::MODE_SGBM));
   cv::Mat raw;
   sgbm->compute(left, right, raw);
   cv::Mat1f out(raw.size());

@@ -43,8 +43,8 @@ struct BTImage {
   std::vector<std::int16_t> value, lo, hi;  // index (y * cols + x) * channels + k
 };
 
-BTImage makeBT(const cv::Mat& img) {
-  BTImage bt;
+void makeBT(const cv::Mat& img, BTImage* bt_out) {
+  BTImage& bt = *bt_out;
   const int ch = img.channels();
   bt.channels = ch;
   bt.cols = img.cols;
@@ -67,10 +67,9 @@ BTImage makeBT(const cv::Mat& img) {
       }
     }
   }
-  return bt;
 }
 
-cv::Mat census(const cv::Mat& img, int window) {
+void census(const cv::Mat& img, int window, cv::Mat* out_mat, cv::Mat* padded_buf) {
   cv::Mat grey;
   if (img.channels() == 3) {
     cv::cvtColor(img, grey, cv::COLOR_BGR2GRAY);  // channel order only changes the weights slightly
@@ -78,9 +77,11 @@ cv::Mat census(const cv::Mat& img, int window) {
     grey = img;
   }
   const int r = window / 2;
-  cv::Mat padded;  // replicated border = the clamped coordinates
+  cv::Mat& padded = *padded_buf;  // replicated border = the clamped coordinates
   cv::copyMakeBorder(grey, padded, r, r, r, r, cv::BORDER_REPLICATE);
-  cv::Mat out(grey.size(), CV_64FC1, cv::Scalar(0));  // bit pattern stored in 64 bits
+  cv::Mat& out = *out_mat;
+  out.create(grey.size(), CV_64FC1);  // bit pattern stored in 64 bits
+  out.setTo(cv::Scalar(0));
   // One window offset at a time over a whole row (the compiler vectorises the inner loop; the
   // per-pixel loop over the window cost 7 % of teddy's instructions in callgrind). Bit order
   // as before: the first offset ends in the highest bit.
@@ -96,7 +97,6 @@ cv::Mat census(const cv::Mat& img, int window) {
       }
     }
   }
-  return out;
 }
 
 // Problem on the active pixels. Each pixel allows a contiguous label range [first, first +
@@ -141,10 +141,22 @@ using Graph = maxflow::Graph<int, int, int>;
 // lets a move skip what cannot change (see expand()).
 struct Workspace {
   Workspace(int n, int labels, int reserve, bool use_grid)
-      : graph(use_grid ? 16 : std::max(reserve, 16), use_grid ? 16 : std::max(2 * reserve, 16)), grid_maxflow(use_grid),
-        node(n, -1), visited(n, 0), last_move(labels, -1), dist(n, 0) {}
+      : graph(use_grid ? 16 : std::max(reserve, 16), use_grid ? 16 : std::max(2 * reserve, 16)) {
+    reinit(n, labels, use_grid);
+  }
+  // For the next solve of the same level (the kept vectors keep their memory).
+  void reinit(int n, int labels, bool use_grid) {
+    grid_maxflow = use_grid;
+    node.assign(n, -1);
+    visited.assign(n, 0);
+    last_move.assign(labels, -1);
+    dist.assign(n, 0);
+    graph_nodes = 0;
+    timed = false;
+    seconds_maxflow = 0;
+  }
   Graph graph;                         // libmaxflow (grid_maxflow = false)
-  bool grid_maxflow;
+  bool grid_maxflow = true;
   GridMaxflow grid;                    // our grid-specialised BK (grid_maxflow = true)
   std::vector<int> node;               // graph node per pixel, -1 = not in the move (all -1 between moves)
   std::vector<char> visited;           // component search marks (all 0 between moves)
@@ -156,6 +168,27 @@ struct Workspace {
   bool timed = false;                  // statistics: time the max-flow calls (FIV_STEREO_STATS)
   double seconds_maxflow = 0;          // their thread CPU time
 };
+
+// Buffers of one pyramid level, kept per thread between calls (thread_local below): first
+// touches of freshly allocated memory (page faults, memset) were 24 % of teddy's CPU samples
+// in perf. Memory kept: ~100 bytes per pixel of each level (teddy: ~25 MB per thread).
+struct LevelBuffers {
+  Problem pb;
+  BTImage bt_left, bt_right;
+  cv::Mat census_left, census_right, padded;
+  cv::Mat l2, r2, m2;
+  cv::Mat1f mm2;
+  cv::Mat1i lo, hi, init;
+  std::vector<int> lab, cand_start, cand, row_first, last_change, ad;
+  std::vector<float> offsets;
+  std::unique_ptr<Workspace> ws;
+};
+
+LevelBuffers& levelBuffers(int depth) {
+  thread_local std::vector<std::unique_ptr<LevelBuffers>> levels;
+  while (static_cast<int>(levels.size()) <= depth) levels.emplace_back(new LevelBuffers);
+  return *levels[depth];
+}
 
 // One expansion move on label a over the pixels that allow it (candidates); returns true when
 // the labelling changed (energy went down). The energy change is computed locally.
@@ -406,19 +439,25 @@ StereoResult solve(const cv::Mat& left, const cv::Mat& right, const cv::Mat& mas
 // initial disparity (NaN = none) at full resolution.
 bool coarseSolve(const cv::Mat& left, const cv::Mat& right, const cv::Mat& mask, const GraphCutStereoParams& params,
                  const cv::Mat& min_disparity_map, int depth, cv::Mat1i* lo, cv::Mat1i* hi, cv::Mat1i* init) {
-  cv::Mat l2, r2;
+  LevelBuffers& buf = levelBuffers(depth);
+  cv::Mat& l2 = buf.l2;
+  cv::Mat& r2 = buf.r2;
   cv::pyrDown(left, l2);
   cv::pyrDown(right, r2);
   cv::Mat m2;
   if (!mask.empty()) {
-    m2 = cv::Mat1b(l2.size(), 0);
+    buf.m2.create(l2.size(), CV_8UC1);
+    buf.m2.setTo(0);
+    m2 = buf.m2;
     for (int y = 0; y < mask.rows; ++y)
       for (int x = 0; x < mask.cols; ++x)
         if (mask.at<std::uint8_t>(y, x) && y / 2 < m2.rows && x / 2 < m2.cols) m2.at<std::uint8_t>(y / 2, x / 2) = 255;
   }
   cv::Mat1f mm2;
   if (!min_disparity_map.empty()) {
-    mm2 = cv::Mat1f(l2.size(), std::numeric_limits<float>::quiet_NaN());
+    buf.mm2.create(l2.size());
+    buf.mm2.setTo(std::numeric_limits<float>::quiet_NaN());
+    mm2 = buf.mm2;
     for (int y = 0; y < min_disparity_map.rows; ++y)
       for (int x = 0; x < min_disparity_map.cols; ++x) {
         const float v = min_disparity_map.at<float>(y, x);
@@ -435,9 +474,15 @@ bool coarseSolve(const cv::Mat& left, const cv::Mat& right, const cv::Mat& mask,
   const StereoResult r2res = solve(l2, r2, m2, p2, mm2, depth + 1);
   if (!r2res.ok) return false;
   const cv::Mat1f& c = r2res.raw_disparity;
-  *lo = cv::Mat1i(left.size(), params.min_disparity);
-  *hi = cv::Mat1i(left.size(), params.max_disparity);
-  *init = cv::Mat1i(left.size(), std::numeric_limits<int>::min());
+  buf.lo.create(left.size());
+  buf.hi.create(left.size());
+  buf.init.create(left.size());
+  buf.lo.setTo(params.min_disparity);
+  buf.hi.setTo(params.max_disparity);
+  buf.init.setTo(std::numeric_limits<int>::min());
+  *lo = buf.lo;
+  *hi = buf.hi;
+  *init = buf.init;
   for (int y = 0; y < left.rows; ++y) {
     for (int x = 0; x < left.cols; ++x) {
       const int cx = std::min(x / 2, c.cols - 1), cy = std::min(y / 2, c.rows - 1);
@@ -467,10 +512,11 @@ bool coarseSolve(const cv::Mat& left, const cv::Mat& right, const cv::Mat& mask,
 // pixel out of view) and the windows sum those (the same sums as summing the window directly,
 // without re-reading the colours for each centre).
 void subpixelOffsets(const cv::Mat& left, const cv::Mat& right, const Problem& pb, const std::vector<int>& lab,
-                     std::vector<float>* offsets) {
+                     std::vector<int>* ad_buf, std::vector<float>* offsets) {
   const int n = static_cast<int>(pb.pixels.size());
   const int ch = left.channels();
-  std::vector<int> ad(5 * static_cast<std::size_t>(n));
+  std::vector<int>& ad = *ad_buf;
+  ad.resize(5 * static_cast<std::size_t>(n));
   for (int i = 0; i < n; ++i) {
     const cv::Point p = pb.pixels[i];
     const int d = pb.dmin + lab[i];
@@ -577,13 +623,16 @@ StereoResult solve(const cv::Mat& left, const cv::Mat& right, const cv::Mat& mas
   res.wta_disparity = cv::Mat1f(left.size(), nan);
   res.ok = true;
 
-  Problem pb;
+  LevelBuffers& buf = levelBuffers(depth);
+  Problem& pb = buf.pb;
+  pb.pixels.clear();
   pb.width = left.cols;
   pb.height = left.rows;
   pb.dmin = params.min_disparity;
   pb.labels = nlabels;
   pb.trunc = params.smoothness_truncation;
-  pb.index = cv::Mat1i(left.size(), -1);
+  pb.index.create(left.size());
+  pb.index.setTo(-1);
   for (int y = 0; y < left.rows; ++y) {
     const std::uint8_t* m = mask.empty() ? nullptr : mask.ptr<std::uint8_t>(y);
     for (int x = 0; x < left.cols; ++x) {
@@ -637,15 +686,17 @@ StereoResult solve(const cv::Mat& left, const cv::Mat& right, const cv::Mat& mas
   // Data costs of the allowed labels.
   const bool use_bt = params.data_term != DataTerm::kCensus;
   const bool use_census = params.data_term != DataTerm::kBirchfieldTomasi;
-  BTImage bl, br;
+  BTImage& bl = buf.bt_left;
+  BTImage& br = buf.bt_right;
   if (use_bt) {
-    bl = makeBT(left);
-    br = makeBT(right);
+    makeBT(left, &bl);
+    makeBT(right, &br);
   }
-  cv::Mat cl, cr;
+  cv::Mat& cl = buf.census_left;
+  cv::Mat& cr = buf.census_right;
   if (use_census) {
-    cl = census(left, params.census_window);
-    cr = census(right, params.census_window);
+    census(left, params.census_window, &cl, &buf.padded);
+    census(right, params.census_window, &cr, &buf.padded);
   }
   phase("bt_census_prep");
   pb.cost.resize(total);
@@ -719,7 +770,8 @@ StereoResult solve(const cv::Mat& left, const cv::Mat& right, const cv::Mat& mas
   // Winner-take-all initialisation (over the allowed labels), replaced by the coarse solution
   // where there is one.
   const auto t1 = Clock::now();
-  std::vector<int> lab(n, 0);
+  std::vector<int>& lab = buf.lab;
+  lab.assign(n, 0);
   for (int i = 0; i < n; ++i) {
     const std::uint16_t* c = pb.cost.data() + pb.offset[i];
     int best = 0;
@@ -778,13 +830,15 @@ StereoResult solve(const cv::Mat& left, const cv::Mat& right, const cv::Mat& mas
   res.energy_initial = energy;
   // Pixels that allow each label, grouped by label (counting sort): cand[cand_start[l] ..
   // cand_start[l + 1]) in pixel order.
-  std::vector<int> cand_start(L + 1, 0);
+  std::vector<int>& cand_start = buf.cand_start;
+  cand_start.assign(L + 1, 0);
   for (int i = 0; i < n; ++i)
     for (int j = 0; j < pb.count[i]; ++j)
       if (pb.cost[pb.offset[i] + j] != kForbidden) ++cand_start[pb.first[i] + j + 1];
   for (int l = 0; l < L; ++l) cand_start[l + 1] += cand_start[l];
   const std::size_t allowed = static_cast<std::size_t>(cand_start[L]);
-  std::vector<int> cand(allowed);
+  std::vector<int>& cand = buf.cand;
+  cand.resize(allowed);
   {
     std::vector<int> fill(cand_start.begin(), cand_start.end() - 1);
     for (int i = 0; i < n; ++i)
@@ -801,7 +855,8 @@ StereoResult solve(const cv::Mat& left, const cv::Mat& right, const cv::Mat& mas
   int strips = params.threads == 0 ? cv::getNumThreads() : params.threads;
   strips = std::max(1, std::min(strips, pb.height / 32));
   constexpr int kBandRows = 4;
-  std::vector<int> row_first(pb.height + 1, n);  // first active pixel index at or after each row
+  std::vector<int>& row_first = buf.row_first;
+  row_first.assign(pb.height + 1, n);  // first active pixel index at or after each row
   for (int i = n - 1; i >= 0; --i) row_first[pb.pixels[i].y] = i;
   for (int y = pb.height - 1; y >= 0; --y) row_first[y] = std::min(row_first[y], row_first[y + 1]);
   std::vector<int> seams;
@@ -813,13 +868,22 @@ StereoResult solve(const cv::Mat& left, const cv::Mat& right, const cv::Mat& mas
     y1 = std::clamp(y1, y0, pb.height);
     return std::make_pair(std::lower_bound(b, e, row_first[y0]), std::lower_bound(b, e, row_first[y1]));
   };
-  std::vector<std::unique_ptr<Workspace>> ws;  // one per strip, then the seam bands'
-  for (int k = 0; k < strips; ++k) {
-    const int y0 = k == 0 ? 0 : seams[k - 1] + 1, y1 = k + 1 < strips ? seams[k] : pb.height;
-    ws.emplace_back(new Workspace(n, L, row_first[y1] - row_first[y0], params.grid_maxflow));
+  std::vector<Workspace*> ws;  // one per strip, then the seam bands'
+  std::vector<std::unique_ptr<Workspace>> strip_ws;
+  if (strips == 1) {  // the kept one
+    if (!buf.ws) buf.ws.reset(new Workspace(n, L, n, params.grid_maxflow));
+    else buf.ws->reinit(n, L, params.grid_maxflow);
+    ws.push_back(buf.ws.get());
+  } else {
+    for (int k = 0; k < strips; ++k) {
+      const int y0 = k == 0 ? 0 : seams[k - 1] + 1, y1 = k + 1 < strips ? seams[k] : pb.height;
+      strip_ws.emplace_back(new Workspace(n, L, row_first[y1] - row_first[y0], params.grid_maxflow));
+    }
+    strip_ws.emplace_back(new Workspace(n, L, (strips - 1) * (2 * kBandRows + 1) * pb.width, params.grid_maxflow));
+    for (auto& w : strip_ws) ws.push_back(w.get());
   }
-  if (strips > 1) ws.emplace_back(new Workspace(n, L, (strips - 1) * (2 * kBandRows + 1) * pb.width, params.grid_maxflow));
-  std::vector<int> last_change(n, 0);
+  std::vector<int>& last_change = buf.last_change;
+  last_change.assign(n, 0);
   int stamp = 0;
   const bool stats = std::getenv("FIV_STEREO_STATS") != nullptr;
   for (auto& w : ws) w->timed = stats;
@@ -837,7 +901,7 @@ StereoResult solve(const cv::Mat& left, const cv::Mat& right, const cv::Mat& mas
     for (int a = 0; a < L; ++a) {
       if (strips == 1) {
         changed |= expand(pb, a, {rowsRange(a, 0, pb.height)}, params.revisit_radius, ++stamp, &lab, &last_change,
-                          ws[0].get(), &energy);
+                          ws[0], &energy);
         continue;
       }
       const int step = ++stamp;
@@ -847,7 +911,7 @@ StereoResult solve(const cv::Mat& left, const cv::Mat& right, const cv::Mat& mas
         for (int k = r.start; k < r.end; ++k) {
           const int y0 = k == 0 ? 0 : seams[k - 1] + 1, y1 = k + 1 < strips ? seams[k] : pb.height;
           strip_changed[k] = expand(pb, a, {rowsRange(a, y0, y1)}, params.revisit_radius, step, &lab, &last_change,
-                                    ws[k].get(), &delta[k]);
+                                    ws[k], &delta[k]);
         }
       }, strips);
       for (int k = 0; k < strips; ++k) {
@@ -856,7 +920,7 @@ StereoResult solve(const cv::Mat& left, const cv::Mat& right, const cv::Mat& mas
       }
       CandidateRanges bands;
       for (int y : seams) bands.push_back(rowsRange(a, y - kBandRows, y + kBandRows + 1));
-      changed |= expand(pb, a, bands, params.revisit_radius, ++stamp, &lab, &last_change, ws.back().get(), &energy);
+      changed |= expand(pb, a, bands, params.revisit_radius, ++stamp, &lab, &last_change, ws.back(), &energy);
     }
     res.cycles = cycle + 1;
     long long nodes = -nodes_before;
@@ -880,8 +944,8 @@ StereoResult solve(const cv::Mat& left, const cv::Mat& right, const cv::Mat& mas
 
   // Sub-pixel refinement and the filter.
   const auto t2 = Clock::now();
-  std::vector<float> offsets;
-  if (params.subpixel) subpixelOffsets(left, right, pb, lab, &offsets);
+  std::vector<float>& offsets = buf.offsets;
+  if (params.subpixel) subpixelOffsets(left, right, pb, lab, &buf.ad, &offsets);
   for (int i = 0; i < n; ++i) {
     const cv::Point p = pb.pixels[i];
     const float d = static_cast<float>(params.min_disparity + lab[i]);

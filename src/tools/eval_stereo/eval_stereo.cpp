@@ -7,7 +7,9 @@
 // method; with out=<dir> the disparities are written as <dir>/<scene>_<method>.pfm and .png.
 // fg_bench=1 also times the graph cut on a centred elliptic mask covering 10 %, 30 % and 100 %
 // of the image (the foreground-only use of §3.3). Keys: every GraphCutStereoParams field
-// (data_term=bt|census|bt_census, smoothness_lambda=..., ...), threshold=1.0, repeat=1.
+// (data_term=bt|census|bt_census, smoothness_lambda=..., grid_maxflow=0|1, ...), threshold=1.0, repeat=1,
+// threads=N (OpenCV's pool), gc_threads=N (strips), sgbm_3way=1 (MODE_SGBM_3WAY). A directory
+// without info.txt is read as a Middlebury 2006 pair (<name>L/R + <name>GT.png, e.g. aloe).
 #include "fluid_in_video/stereo/evaluation.h"
 #include "fluid_in_video/stereo/graph_cut_stereo.h"
 
@@ -97,6 +99,8 @@ int main(int argc, char** argv) {
   geti("fg_bench", &fg_bench);
   geti("repeat", &repeat);
   geti("sgbm_block", &sgbm_block);
+  int sgbm_3way = 0;  // 1: MODE_SGBM_3WAY (parallel) instead of MODE_SGBM
+  geti("sgbm_3way", &sgbm_3way);
   base.subpixel = subpixel != 0;
   if (kv.count("filter_max_diff")) base.filter_max_diff = std::atof(kv["filter_max_diff"].c_str());
   if (kv.count("data_term")) {
@@ -146,6 +150,7 @@ int main(int argc, char** argv) {
     fiv::stereo::SgbmParams sp;
     sp.num_disparities = sc.max_disparity + 1;
     sp.block_size = sgbm_block;
+    sp.three_way = sgbm_3way != 0;
     cv::Mat1f sg;
     double ts = 1e30, tsc = 1e30;
     for (int k = 0; k < repeat; ++k) {
@@ -155,8 +160,9 @@ int main(int argc, char** argv) {
       tsc = std::min(tsc, cpuNow() - c0);
     }
     const auto ss = fiv::stereo::scoreMiddlebury(sg, sc, threshold);
-    std::printf("%-8s %-9s %8.2f %8.2f %8.2f %9.3f  OpenCV StereoSGBM block %d, %d disparities\n", sc.name.c_str(), "sgbm",
-                ss.nonocc, ss.all, ss.disc, ts, sp.block_size, ((sp.num_disparities + 15) / 16) * 16);
+    std::printf("%-8s %-9s %8.2f %8.2f %8.2f %9.3f  OpenCV StereoSGBM block %d, %d disparities, %s\n", sc.name.c_str(),
+                "sgbm", ss.nonocc, ss.all, ss.disc, ts, sp.block_size, ((sp.num_disparities + 15) / 16) * 16,
+                sp.three_way ? "MODE_SGBM_3WAY" : "MODE_SGBM");
     std::printf("%-8s graphcut/sgbm time ratio %.1f (wall %.3f / %.3f s), cpu ratio %.1f (cpu %.3f / %.3f s), opencv threads %d\n",
                 sc.name.c_str(), t / ts, t, ts, tc / tsc, tc, tsc, cv::getNumThreads());
     writeOutputs(out, sc.name + "_graphcut", r.disparity, sc.max_disparity);
