@@ -432,7 +432,7 @@ Array3f FluidSolver::liquidPhiFromParticles(bool mirror_solids) const {
 // linear and non-decreasing in s, solved by bisection over the cells within the cap of the surface
 // (the rest count 0 or 1 whatever s is). A reconstruction fix in the spirit of the volume-
 // preserving surfaces of particle methods: the particles, the velocities and the simulation's
-// free surface are untouched. Measured on the dam break: |s| <= 0.05 dx (see docs/fluid.md).
+// free surface are untouched. Measured on the dam break: |s| <= 0.033 dx (<= 0.052 dx over 8 nearby settings, docs/fluid.md).
 double FluidSolver::isoShift(const Array3f& phi) const {
   if (!params_.volume_matched_surface || px_.empty()) return 0.0;
   const double dx = grid_.dx, cap = std::max(0.0, params_.max_surface_shift);

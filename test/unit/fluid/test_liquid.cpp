@@ -96,10 +96,10 @@ TEST(FluidLiquid, DamBreakConservesVolume) {
   RecordProperty("max_shift_dx", std::to_string(worst_shift));
   // The bound. Measured 0.000 % (the bisection matches the volume to 1e-12 of a cell).
   EXPECT_LE(worst, 0.01);
-  // Measured 0.050 dx (0.034-0.062 dx over cfl 0.9-1.1 and jittered seeds); 0.21 dx with the
+  // Measured 0.033 dx (0.033-0.052 dx over cfl 0.9-1.1 and jittered seeds); 0.21 dx with the
   // density projection off.
   EXPECT_LE(worst_shift, 0.12);
-  // Measured 1.03 % (1.0-1.5 % over the same settings; 1.53 % before the one-sided walls of the
+  // Measured 1.03 % (1.03-1.54 % over the same settings; 1.53 % before the one-sided walls of the
   // density projection, 16 % without the projection).
   EXPECT_LE(worst_raw, 0.025);
 }
