@@ -68,40 +68,53 @@ TEST(FluidLiquid, StillTankWithStaticBlockStaysNearlyStill) {
 // size of the shift it needs (a property of the simulation: 0.21 dx without the density projection,
 // whose unshifted level set then loses 16 %), and the unshifted level set (the free surface of the
 // pressure solve) as the density projection leaves it.
-TEST(FluidLiquid, DamBreakConservesVolume) {
+struct DamBreakResult {
+  double worst = 0, worst_raw = 0, worst_shift = 0, xmax = 0;
+};
+DamBreakResult runDamBreak(double seed_jitter, unsigned seed) {
   FluidParams p = tank(0.8, 0.6, 0.025);
   p.domain_min.y() = -0.1;
   p.domain_max.y() = 0.1;
+  p.seed_jitter = seed_jitter;
+  p.seed = seed;
   FluidSolver s(p);
-  ASSERT_EQ(s.addVolume(box({-0.4, -0.1, 0}, {-0.1, 0.1, 0.45})), "");
+  DamBreakResult res;
+  EXPECT_EQ(s.addVolume(box({-0.4, -0.1, 0}, {-0.1, 0.1, 0.45})), "");
   const double box_volume = 0.3 * 0.2 * 0.45;
   const double v0 = s.liquidVolume(), raw0 = s.rawLiquidVolume(), pv0 = s.particleVolume();
-  EXPECT_NEAR(v0, box_volume, 0.01 * box_volume);  // the level set measures the box
-  EXPECT_NEAR(pv0, box_volume, 1e-9 * box_volume);  // lattice seeding: 8 particles per cell
-  double worst = 0, worst_raw = 0, worst_shift = 0, xmax = 0;
+  EXPECT_NEAR(v0, box_volume, 0.01 * box_volume);   // the level set measures the box
+  EXPECT_NEAR(pv0, box_volume, 1e-9 * box_volume);  // 8 particles per cell (jitter moves, never drops)
   for (int f = 1; f <= 20; ++f) {
     const StepReport r = s.advanceTo(0.1 * f);
     EXPECT_LE(r.max_relative_divergence, 1e-5);
     EXPECT_NEAR(s.particleVolume(), pv0, 1e-12 * pv0);  // no particle lost or made
-    worst = std::max(worst, std::abs(s.liquidVolume() - v0) / v0);
-    worst_raw = std::max(worst_raw, std::abs(s.rawLiquidVolume() - raw0) / raw0);
-    worst_shift = std::max(worst_shift, std::abs(s.surfaceIsoShift()) / p.voxel_size);
+    res.worst = std::max(res.worst, std::abs(s.liquidVolume() - v0) / v0);
+    res.worst_raw = std::max(res.worst_raw, std::abs(s.rawLiquidVolume() - raw0) / raw0);
+    res.worst_shift = std::max(res.worst_shift, std::abs(s.surfaceIsoShift()) / p.voxel_size);
   }
-  for (const auto& q : s.particlePositions()) xmax = std::max(xmax, q.x());
-  EXPECT_GT(xmax, 0.3);  // the column collapsed and ran across the tank
-  std::printf("dam break: worst volume drift of the output level set %.4f %% (iso-shift at most %.4f dx), "
-              "of the unshifted level set %.3f %%\n", 100 * worst, worst_shift, 100 * worst_raw);
-  RecordProperty("drift_percent", std::to_string(100 * worst));
-  RecordProperty("raw_drift_percent", std::to_string(100 * worst_raw));
-  RecordProperty("max_shift_dx", std::to_string(worst_shift));
+  for (const auto& q : s.particlePositions()) res.xmax = std::max(res.xmax, q.x());
+  std::printf("dam break (jitter %.1f, seed %u): worst volume drift of the output level set %.4f %% (iso-shift at "
+              "most %.4f dx), of the unshifted level set %.3f %%\n",
+              seed_jitter, seed, 100 * res.worst, res.worst_shift, 100 * res.worst_raw);
+  return res;
+}
+
+TEST(FluidLiquid, DamBreakConservesVolume) {
+  const DamBreakResult r = runDamBreak(0.0, 1);
+  EXPECT_GT(r.xmax, 0.3);  // the column collapsed and ran across the tank
+  RecordProperty("drift_percent", std::to_string(100 * r.worst));
+  RecordProperty("raw_drift_percent", std::to_string(100 * r.worst_raw));
+  RecordProperty("max_shift_dx", std::to_string(r.worst_shift));
   // The bound. Measured 0.000 % (the bisection matches the volume to 1e-12 of a cell).
-  EXPECT_LE(worst, 0.01);
+  EXPECT_LE(r.worst, 0.01);
   // Measured 0.033 dx (0.033-0.052 dx over cfl 0.9-1.1 and jittered seeds); 0.21 dx with the
   // density projection off.
-  EXPECT_LE(worst_shift, 0.12);
+  EXPECT_LE(r.worst_shift, 0.12);
   // Measured 1.03 % (1.03-1.54 % over the same settings; 1.53 % before the one-sided walls of the
   // density projection, 16 % without the projection).
-  EXPECT_LE(worst_raw, 0.025);
+  EXPECT_LE(r.worst_raw, 0.025);
+  // Neighbouring settings (seed jitter, cfl +-10 %) are measured in docs/fluid.md, not run here:
+  // each is another 10-20 s and the binary must stay under a minute on the loaded machine.
 }
 
 TEST(FluidLiquid, HoneySpreadsSlowerThanWater) {
