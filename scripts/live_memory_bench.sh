@@ -15,6 +15,13 @@
 # (ping-pong: the walker turns round, no jump) with monotonic stamps at the bag's 15 frames/s,
 # 160x120 (about 115 kB per pair, 1.1 GB for 10.5 minutes) in OUT/live_long.bag.
 # Not a CI test: it runs for MINUTES + about a minute.
+#
+# Heap of the manager: unless FIV_MALLOC_PROBE=0, src/tools/malloc_probe/malloc_probe.c is built
+# into OUT and preloaded into fiv_manager (only; the other processes load it and stay idle).
+# OUT/malloc_<pid>.csv then has, every INTERVAL s, VmRSS, the arena count and mallinfo2's heap in
+# use / free-but-retained / mmapped, which tells allocator retention from a growing heap.
+# FIV_MALLOC_PROBE_TRIM=1 also calls malloc_trim(0) before each sample (what trimming returns).
+# Environment such as MALLOC_ARENA_MAX=2 given to this script reaches every process.
 set -euo pipefail
 export PATH=/usr/bin:$PATH
 BUILD=$(cd "${1:?usage: $0 BUILD_DIR [MINUTES] [INTERVAL] [OUT]}" && pwd)
@@ -39,6 +46,13 @@ SYNTH="$BUILD/devel/lib/fluid_in_video/fiv_synth"
 PORT=$((11500 + RANDOM % 400))
 export ROS_MASTER_URI=http://localhost:$PORT
 export ROS_LOG_DIR="$OUT/log"
+if [ "${FIV_MALLOC_PROBE:-1}" != 0 ]; then
+  PROBE_SRC="$(dirname "$0")/../src/tools/malloc_probe/malloc_probe.c"
+  cc -O2 -shared -fPIC -o "$OUT/malloc_probe.so" "$PROBE_SRC" -lpthread
+  rm -f "$OUT"/malloc_*.csv
+  export LD_PRELOAD="$OUT/malloc_probe.so${LD_PRELOAD:+:$LD_PRELOAD}" FIV_MALLOC_PROBE_DIR="$OUT"
+  export FIV_MALLOC_PROBE_MATCH="${FIV_MALLOC_PROBE_MATCH:-__name:=fiv_manager}" FIV_MALLOC_PROBE_INTERVAL="$INTERVAL"
+fi
 
 echo "live_memory_bench: making the long bag ($MINUTES min + 30 s) in $OUT"
 "$SYNTH" --scene walker --seed 4 --width 160 --height 120 --frames 30 --background-frames 5 --compression none \
@@ -164,6 +178,20 @@ with open(os.path.join(out, "rss_summary.md"), "w") as fh:
     total_b = sum(at(n, minutes * 60)[3] for n in names)
     fh.write("| **all** | | %.1f | %.1f | | %+.2f %% |\n" % (total_a / 1024, total_b / 1024,
                                                            100.0 * (total_b - total_a) / total_a))
+    # the malloc probe's samples (t from the manager's start, a few s before the player's)
+    import glob
+    for path in sorted(glob.glob(os.path.join(out, "malloc_*.csv"))):
+        with open(path) as pf:
+            m = [r for r in csv.DictReader(pf)]
+        if not m:
+            continue
+        fh.write("\n%s (MB; arenas = count):\n\n| t (s) | VmRSS | arenas | arena heap | in use | free, retained | mmapped | trim gave back |\n"
+                 "|---|---|---|---|---|---|---|---|\n" % os.path.basename(path))
+        for t in (60, 120, 180, 240, 300, 450, minutes * 60):
+            r = min(m, key=lambda r: abs(float(r["t_s"]) - t))
+            fh.write("| %s | %.1f | %s | %.1f | %.1f | %.1f | %.1f | %.1f |\n" % (
+                r["t_s"], int(r["vmrss_kb"]) / 1024, r["arenas"], int(r["arena_kb"]) / 1024, int(r["inuse_kb"]) / 1024,
+                int(r["free_kb"]) / 1024, int(r["mmap_kb"]) / 1024, int(r["trim_released_kb"]) / 1024))
 print(open(os.path.join(out, "rss_summary.md")).read())
 EOF
 kill -INT $LAUNCH 2>/dev/null || true
