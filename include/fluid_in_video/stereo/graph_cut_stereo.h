@@ -2,7 +2,8 @@
 // integer disparity labels on the pixels of a mask, a robust data term, a contrast-weighted
 // truncated-linear smoothness (Potts when smoothness_truncation = 1), sub-pixel refinement and
 // the iterated 3x3 filter that never mixes disparities `filter_max_diff` levels or more apart.
-// Max-flow: Boykov-Kolmogorov from Debian's libmaxflow. ROS-free.
+// Max-flow: Boykov-Kolmogorov, our grid-specialised implementation (grid_maxflow.h, default) or
+// Debian's libmaxflow (grid_maxflow = false; the same min cuts). ROS-free.
 //
 //   StereoResult computeDisparity(left, right, mask, params [, min_disparity_map])
 //

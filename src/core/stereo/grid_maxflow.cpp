@@ -230,6 +230,27 @@ long long GridMaxflow::maxflow() {
   orphans_.clear();
   orphan_head_ = 0;
   time_ = 0;
+  // Greedy pre-pass (not in libmaxflow): push along every path source -> i -> j -> sink of two
+  // grid nodes before the trees are grown. Any feasible flow is a valid start for BK, so the
+  // max-flow value and the min cut are unchanged (test_stereo_core); on the expansion graphs
+  // most of the flow goes along such paths, which BK finds one tree step at a time, each
+  // saturation making an orphan to adopt.
+  for (int i = 0; i < n; ++i) {
+    Node& v = node_[i];
+    for (int d = 0; d < 4 && v.tr_cap > 0; ++d) {
+      const int j = v.nbr[d];
+      if (j < 0 || v.cap[d] == 0) continue;
+      Node& w = node_[j];
+      if (w.tr_cap >= 0) continue;
+      int f = v.tr_cap < v.cap[d] ? v.tr_cap : v.cap[d];
+      if (f > -w.tr_cap) f = -w.tr_cap;
+      v.tr_cap -= f;
+      v.cap[d] -= f;
+      w.cap[opposite(d)] += f;
+      w.tr_cap += f;
+      flow_ += f;
+    }
+  }
   for (int i = 0; i < n; ++i) {
     Node& v = node_[i];
     v.next = -1;
