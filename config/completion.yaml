@@ -28,6 +28,14 @@ crease_probe_fraction: 0.2      # probe distance inward, fraction of the local s
 crease_max_bend_deg: 5.0        # degrees: median chord bend below this = a straight face
 crease_min_angle_deg: 20.0      # degrees: the visible face at least this far off the ray
 crease_length_factor: 2.0       # hidden face length, in units of the smooth viewing-line length
+# Central-symmetry prior (surface_completion.h symmetryPoints): a point-symmetric silhouette's
+# visible points reflected through the estimated body centre become hidden-side points.
+# NOTE: read by the core (ShapePredictionParams defaults); the nodelet does not read these yet.
+symmetry_prior: true
+symmetry_min_iou: 0.85          # silhouette IoU with its 180-degree rotation needed
+symmetry_weight: 2.0            # reflected point relative to a stereo point
+symmetry_min_behind: 0.01       # m: a reflected point must lie this far behind the visible depth
+symmetry_every_frame: true      # also with a prediction (keeps the hidden side from drifting)
 
 # Shape prediction (§4.3)
 use_prediction: true

@@ -13,6 +13,7 @@ fiv_add_unit_test(test_completion SOURCES
   test/unit/completion/test_surface_completion.cpp
   test/unit/completion/test_shape_prediction.cpp
   test/unit/completion/test_visual_hull.cpp
+  test/unit/completion/test_completion_symmetry.cpp
   LIBS fiv_core_completion)
 
 # Implicit (grid) input, issue 5c.
@@ -42,12 +43,22 @@ if(CGAL_FOUND)
   target_sources(fiv_completion_bench PRIVATE src/tools/completion/cgal_poisson.cpp)
   target_link_libraries(fiv_completion_bench CGAL::CGAL CGAL::Eigen3_support)
   target_compile_definitions(fiv_completion_bench PRIVATE FIV_HAVE_CGAL)
+  # CGAL's mesh checks (manifold, closed, self-intersection, orientation; mesh_checks.h): one
+  # translation unit, its own library, so the core and the nodelet stay CGAL-free.
+  fiv_add_core_library(completion_cgal SOURCES src/core/completion/mesh_checks_cgal.cpp LIBS fiv_core_completion)
+  target_link_libraries(fiv_core_completion_cgal PUBLIC CGAL::CGAL)
+  target_link_libraries(fiv_completion_eval fiv_core_completion_cgal)
+  target_compile_definitions(fiv_completion_eval PRIVATE FIV_HAVE_CGAL_CHECKS)
 endif()
 
 # Accuracy against the synthetic ground truth (needs stage synthetic).
 if(FIV_ONLY_STAGES STREQUAL "" OR "synthetic" IN_LIST FIV_ONLY_STAGES)
   fiv_add_unit_test(test_completion_accuracy SOURCES test/accuracy/test_completion_accuracy.cpp
     LIBS fiv_core_completion fiv_core_synthetic)
+  if(TARGET fiv_core_completion_cgal AND TARGET test_completion_accuracy)
+    target_link_libraries(test_completion_accuracy fiv_core_completion_cgal)
+    target_compile_definitions(test_completion_accuracy PRIVATE FIV_HAVE_CGAL_CHECKS)
+  endif()
 endif()
 
 # Visual hull of the real multi-camera room footage (shared/data/multicam_room).

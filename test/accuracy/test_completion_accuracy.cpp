@@ -4,6 +4,9 @@
 // true mesh; peak speed = fastest true vertex).
 #include "../unit/completion/depth_points.h"
 #include "fluid_in_video/completion/mesh_distance.h"
+#ifdef FIV_HAVE_CGAL_CHECKS
+#include "fluid_in_video/completion/mesh_checks.h"
+#endif
 #include "fluid_in_video/completion/shape_prediction.h"
 #include "fluid_in_video/synthetic/scene.h"
 
@@ -19,6 +22,11 @@ using namespace fiv::completion;
 namespace {
 struct RunFigures {
   int frames = 0, watertight = 0;
+  // CGAL's checks (mesh_checks.h) of every frame's mesh: frames passing all of them (two-manifold,
+  // closed, no self-intersection, every component outward, bounds a volume), intersecting
+  // triangle pairs in all, frames that could not be checked.
+  int cgal_ok = 0, cgal_unchecked = 0;
+  std::size_t cgal_pairs = 0;
   double worst_visible_rel = 0, worst_hidden_rel = 0, worst_velocity_rel = 0, mean_jitter = 0;
   // Per object (scoreObjects: walker = 1, two_objects = crate, ball), worst over frames, of the
   // object's size: visible median, hidden Hausdorff mesh -> truth, truth -> mesh.
@@ -50,6 +58,17 @@ RunFigures run(bool prediction, int frames, const std::string& scene_name = "wal
     if (!out.error.empty()) continue;
     ++fig.frames;
     fig.watertight += analyzeTopology(out.mesh).watertight();
+#ifdef FIV_HAVE_CGAL_CHECKS
+    {
+      const CgalMeshCheck cg = checkMeshCgal(out.mesh);
+      fig.cgal_ok += cg.ok();
+      fig.cgal_unchecked += cg.error.empty() ? 0 : 1;
+      fig.cgal_pairs += cg.intersecting_pairs;
+      EXPECT_TRUE(cg.ok()) << scene_name << " frame " << i << ": " << describe(cg);
+    }
+#else
+    ++fig.cgal_unchecked;
+#endif
     Eigen::Vector3f lo, hi;
     boundingBox(f.object_mesh, &lo, &hi);
     const double size = (hi - lo).maxCoeff();
@@ -98,6 +117,8 @@ RunFigures run(bool prediction, int frames, const std::string& scene_name = "wal
   for (std::size_t o = 0; o < fig.obj_visible.size(); ++o)
     std::printf("%s object %zu: visible median <= %.2f %%, hidden max (mesh -> truth) <= %.1f %%, truth -> mesh <= %.1f %% of its size\n",
                 scene_name.c_str(), o, 100 * fig.obj_visible[o], 100 * fig.obj_hidden[o], 100 * fig.obj_truth_to_mesh[o]);
+  std::printf("%s prediction %s: CGAL checks pass on %d/%d frames (%d unchecked), %zu self-intersecting triangle pairs\n",
+              scene_name.c_str(), prediction ? "on" : "off", fig.cgal_ok, fig.frames, fig.cgal_unchecked, fig.cgal_pairs);
   std::printf("%s prediction %s: %d/%d watertight, visible median <= %.2f %% of size, hidden max <= %.1f %%, hidden velocity "
               "median <= %.1f %% of peak, jitter %.2f mm\n", scene_name.c_str(), prediction ? "on" : "off", fig.watertight, fig.frames,
               100 * fig.worst_visible_rel, 100 * fig.worst_hidden_rel, 100 * fig.worst_velocity_rel, 1e3 * fig.mean_jitter);
@@ -111,6 +132,11 @@ TEST(CompletionAccuracy, WalkerClosedAccurateAndSteadierWithPrediction) {
   ASSERT_EQ(with.frames, 3);
   EXPECT_EQ(with.watertight, with.frames);
   EXPECT_EQ(without.watertight, without.frames);
+  // CGAL: each edge in exactly two triangles, no self-intersection, outward (issue 5), every frame.
+  EXPECT_EQ(with.cgal_unchecked, 0) << "built without CGAL (fiv_core_completion_cgal)";
+  EXPECT_EQ(with.cgal_ok, with.frames);
+  EXPECT_EQ(without.cgal_ok, without.frames);
+  EXPECT_EQ(with.cgal_pairs + without.cgal_pairs, 0u);
   EXPECT_LT(with.worst_visible_rel, 0.01);   // visible side within 1 % of the object's size
   EXPECT_LT(with.worst_hidden_rel, 0.15);    // hidden side within 15 % (Hausdorff, mesh -> truth)
   ASSERT_EQ(with.obj_hidden.size(), 1u);     // the walker's overlapping limbs are one object
@@ -119,17 +145,18 @@ TEST(CompletionAccuracy, WalkerClosedAccurateAndSteadierWithPrediction) {
   EXPECT_LT(with.mean_jitter, without.mean_jitter);  // shape prediction is steadier
 }
 
-// Two separate objects, per object: every frame closed, visible side within 1 % of the object's
-// size, hidden side (Hausdorff mesh -> truth) bounded. The ball is within the issue's 15 %. The
-// crate (a tilted box seen face-on) is NOT: 27.5 % before the crease prior of the viewing lines,
-// 17.9 % with it over 6 frames (docs/completion.md); the bound here is what is reached, 20 %,
-// so that a regression fails; the issue's 15 % stays open.
+// Two separate objects, per object: every frame closed and passing CGAL's checks, visible side
+// within 1 % of the object's size, hidden side (Hausdorff mesh -> truth) within the issue's 15 %
+// for the crate (a tilted box) and the ball (docs/completion.md: central-symmetry prior).
 TEST(CompletionAccuracy, TwoObjectsPerObject) {
   const RunFigures fig = run(true, 3, "two_objects");
   ASSERT_EQ(fig.frames, 3);
   EXPECT_EQ(fig.watertight, fig.frames);
+  EXPECT_EQ(fig.cgal_unchecked, 0) << "built without CGAL (fiv_core_completion_cgal)";
+  EXPECT_EQ(fig.cgal_ok, fig.frames);
+  EXPECT_EQ(fig.cgal_pairs, 0u);
   ASSERT_EQ(fig.obj_visible.size(), 2u);
   for (std::size_t o = 0; o < 2; ++o) EXPECT_LT(fig.obj_visible[o], 0.01) << "object " << o;
-  EXPECT_LT(fig.obj_hidden[0], 0.20);  // crate (issue bound 15 %: not met)
+  EXPECT_LT(fig.obj_hidden[0], 0.15);  // crate
   EXPECT_LT(fig.obj_hidden[1], 0.15);  // ball
 }

@@ -33,6 +33,7 @@ struct ShapePredictionParams {
   bool use_prediction = true;              // false: every frame completed from its own stereo only
   bool carve = true;                       // carve by the left and right silhouettes
   bool viewing_lines_every_frame = false;  // also add viewing-line points when a prediction exists
+  bool symmetry_every_frame = true;        // central-symmetry points (viewing_lines.symmetry_prior) every frame, not only the first
   double predicted_weight = 0.5;           // weight of an advected vertex relative to a stereo point
   double stereo_override_depth = 0.03;     // m: a predicted vertex closer than stereo depth + this is replaced by stereo
   int stereo_override_px = 2;              // pixels: window around a predicted vertex's pixel searched for stereo
@@ -58,7 +59,7 @@ struct CompletionOutput {
   Mesh mesh;                          // closed, outward, normals, velocities, visible flags
   bool predicted_only = false;        // stereo missing / far: this is the advected previous shape
   bool used_prediction = false;       // advected vertices took part in the completion
-  std::size_t stereo_points = 0, viewing_line_points = 0, predicted_points = 0;
+  std::size_t stereo_points = 0, viewing_line_points = 0, predicted_points = 0, symmetry_points = 0;
   long carved_nodes = 0;
   double volume = 0.0;                // m^3 enclosed
   double iso = 0.0;

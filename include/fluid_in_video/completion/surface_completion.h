@@ -63,6 +63,14 @@ struct ViewingLineParams {
   double crease_max_bend_deg = 5.0;    // degrees: chords bending less than this are a straight face
   double crease_min_angle_deg = 20.0;  // visible face at least this far off the ray
   double crease_length_factor = 2.0;   // hidden face length, in units of the smooth line length
+  // Central-symmetry prior (beyond the paper; symmetryPoints): a silhouette that is point
+  // symmetric about its centroid (IoU with its 180-degree rotation >= symmetry_min_iou: boxes,
+  // ellipsoids, cylinders in any pose; not a walking person) is taken as a centrally symmetric
+  // body, and the visible points reflected through its estimated centre become hidden-side points.
+  bool symmetry_prior = true;
+  double symmetry_min_iou = 0.85;   // silhouette point-symmetry needed (IoU with its 180-degree rotation)
+  double symmetry_weight = 2.0;     // weight of a reflected point relative to a stereo point (0.5 / 1 / 2: crate 16.4 / 15.8 / 12.2 %, 2 frames)
+  double symmetry_min_behind = 0.01;  // m: a reflected point must lie this far behind the visible depth at its pixel
   std::string validate() const;
 };
 
@@ -75,6 +83,31 @@ struct ViewingLineParams {
 // within depth_search_px are skipped. Empty mask or no visible point: empty result.
 OrientedPoints viewingLinePoints(const cv::Mat& mask, const StereoCamera& camera, bool right,
                                  const std::vector<Eigen::Vector3f>& visible, const ViewingLineParams& params);
+
+// Central-symmetry prior (beyond the paper). Per outer contour of the left silhouette `mask`:
+// when the silhouette region is point symmetric about its centroid (IoU with its 180-degree
+// rotation >= symmetry_min_iou), the body is taken as centrally symmetric about a centre c on
+// the ray through the 3-D centroid of its rim (the contour points at their visible depth, as
+// for the viewing lines) at the rim's mean depth, each rim point corrected to its body's
+// centre: a crease rim (box edge: the edges that make a box's silhouette are symmetric about
+// its centre) by 0, a smooth rim by rho^2 / z (a sphere of the local half-width rho at depth z
+// is grazed rho^2 / z in front of its centre). Every visible point p (normal n) inside the
+// region gives 2c - p with normal -n when that lands inside the silhouette and at least
+// symmetry_min_behind behind the visible depth there. Exact for a box or an ellipsoid in any
+// pose (their hidden faces are the reflections of the visible ones). `info` (optional): per
+// contour, its IoU, centre and number of points.
+struct SymmetryInfo {
+  double iou = 0.0;
+  Eigen::Vector3f centre = Eigen::Vector3f::Zero();
+  std::size_t points = 0;
+  double rim_depth = 0.0;       // m: mean depth of the rim points (before the per-line correction)
+  double crease_fraction = 0.0; // of the rim lines classified as creases
+  double bound_depth = 0.0;     // m: the smallest centre depth whose reflection does not contradict the view
+  double fit_depth = 0.0;       // m: median centre depth of the smooth rim lines' osculating circles (0: too few)
+  std::size_t smooth_fits = 0;  // rim lines with a usable circle
+};
+OrientedPoints symmetryPoints(const cv::Mat& mask, const StereoCamera& camera, const OrientedPoints& visible,
+                              const ViewingLineParams& params, std::vector<SymmetryInfo>* info = nullptr);
 
 struct PoissonParams {
   int resolution = 72;            // grid cells along the longest side of the solve domain

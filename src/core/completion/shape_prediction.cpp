@@ -142,6 +142,11 @@ CompletionOutput ShapePredictor::process(const CompletionFrame& frame) {
     out.viewing_line_points = vl.size();
     points.append(vl);
   }
+  if (left_ok && P.viewing_lines.symmetry_prior && (!have_prediction || P.symmetry_every_frame)) {
+    const OrientedPoints sym = symmetryPoints(frame.left_mask, frame.camera, stereo, P.viewing_lines);
+    out.symmetry_points = sym.size();
+    points.append(sym);
+  }
   if (have_prediction) {
     // Stereo wins: predicted vertices the left camera would see at or in front of a stereo depth go.
     const StereoCamera& cam = frame.camera;

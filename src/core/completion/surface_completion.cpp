@@ -36,6 +36,9 @@ std::string ViewingLineParams::validate() const {
   else if (!(crease_max_bend_deg >= 0)) err << "crease_max_bend_deg must be >= 0";
   else if (!(crease_min_angle_deg >= 0 && crease_min_angle_deg < 90)) err << "crease_min_angle_deg must be in [0, 90)";
   else if (!(crease_length_factor > 0)) err << "crease_length_factor must be > 0";
+  else if (!(symmetry_min_iou >= 0 && symmetry_min_iou <= 1)) err << "symmetry_min_iou must be in [0, 1]";
+  else if (!(symmetry_weight >= 0)) err << "symmetry_weight must be >= 0";
+  else if (!(symmetry_min_behind >= 0)) err << "symmetry_min_behind must be >= 0";
   return err.str();
 }
 
@@ -54,9 +57,32 @@ std::string PoissonParams::validate() const {
 }
 
 // ---------------------------------------------------------------------------------------------
-OrientedPoints viewingLinePoints(const cv::Mat& mask, const StereoCamera& camera, bool right,
-                                 const std::vector<Eigen::Vector3f>& visible, const ViewingLineParams& params) {
-  OrientedPoints out;
+namespace {
+
+// One sampled contour pixel's viewing line (first pass of viewingLinePoints, shared with
+// symmetryPoints): geometry, local half-width and the crease decision.
+struct Line {
+  Eigen::Vector3d dir, rhat, n3, pc;  // ray (z = 1), unit ray, outward normal perpendicular to it, contour point
+  double zc = 0, length = 0, phi = 0, bend = -1;  // bend < 0: not measurable
+  double radius_m = 0;                  // local silhouette half-width, metres at the contour depth
+  bool crease = false;
+  bool probed = false;                  // p1, p2: visible points at 1 and 2 probe distances inward
+  Eigen::Vector3d p1 = Eigen::Vector3d::Zero(), p2 = Eigen::Vector3d::Zero();
+  Eigen::Vector3d centre_cam = Eigen::Vector3d::Zero();  // camera centre of the line
+  Eigen::Vector3d line_dir = Eigen::Vector3d::Zero(), line_normal = Eigen::Vector3d::Zero();  // the line actually sampled (crease: along the hidden face)
+};
+struct ContourLines {
+  std::vector<cv::Point> contour;
+  std::vector<Line> lines;
+};
+struct SilhouetteLines {
+  std::vector<ContourLines> contours;
+  cv::Mat1f depth;  // nearest visible depth per pixel (inf: none)
+};
+
+SilhouetteLines contourLines(const cv::Mat& mask, const StereoCamera& camera, bool right,
+                             const std::vector<Eigen::Vector3f>& visible, const ViewingLineParams& params) {
+  SilhouetteLines out;
   if (mask.empty() || mask.type() != CV_8UC1 || visible.empty() || !camera.valid() || !params.validate().empty()) return out;
   if (cv::countNonZero(mask) == 0) return out;
   const int w = mask.cols, h = mask.rows;
@@ -74,6 +100,7 @@ OrientedPoints viewingLinePoints(const cv::Mat& mask, const StereoCamera& camera
   cv::Mat1b invalid(h, w);
   for (int v = 0; v < h; ++v)
     for (int u = 0; u < w; ++u) invalid(v, u) = std::isfinite(depth(v, u)) ? 0 : 255;
+  out.depth = depth;
   if (cv::countNonZero(invalid) == w * h) return out;
   cv::Mat dist, labels;
   cv::distanceTransform(invalid, dist, labels, cv::DIST_L2, cv::DIST_MASK_5, cv::DIST_LABEL_PIXEL);
@@ -95,11 +122,9 @@ OrientedPoints viewingLinePoints(const cv::Mat& mask, const StereoCamera& camera
     const int n = static_cast<int>(c.size());
     if (n < 5) continue;
     // First pass: the geometry of every sampled contour pixel's line (and its crease figures).
-    struct Line {
-      Eigen::Vector3d dir, rhat, n3, pc;
-      double zc = 0, length = 0, phi = 0, bend = -1;  // bend < 0: not measurable
-    };
-    std::vector<Line> lines;
+    out.contours.emplace_back();
+    out.contours.back().contour = c;
+    std::vector<Line>& lines = out.contours.back().lines;
     for (int k = 0; k < n; k += params.contour_step) {
       const cv::Point& q = c[k];
       // The image border cuts the object there: not an occluding contour, no viewing line.
@@ -132,9 +157,11 @@ OrientedPoints viewingLinePoints(const cv::Mat& mask, const StereoCamera& camera
         if (d < radius_px - 1.0) break;
         radius_px = std::max(radius_px, d);
       }
-      L.length = params.depth_fraction * radius_px * L.zc / camera.fx;
+      L.radius_m = radius_px * L.zc / camera.fx;
+      L.length = params.depth_fraction * L.radius_m;
       const Eigen::Vector3d centre(ox, 0, 0);
       L.pc = centre + L.zc * L.dir;
+      L.centre_cam = centre;
       if (params.crease_prior) {
         const double probe = std::max(2.0, params.crease_probe_fraction * radius_px);
         auto visibleAt = [&](double d_px, Eigen::Vector3d* out_p) {
@@ -155,6 +182,9 @@ OrientedPoints viewingLinePoints(const cv::Mat& mask, const StereoCamera& camera
           };
           L.phi = angle(L.pc, p2);
           L.bend = std::abs(angle(p1, p2) - angle(L.pc, p1));
+          L.probed = true;
+          L.p1 = p1;
+          L.p2 = p2;
         }
       }
       lines.push_back(L);
@@ -163,7 +193,7 @@ OrientedPoints viewingLinePoints(const cv::Mat& mask, const StereoCamera& camera
     // the contour) is small: a single straight-looking chord pair on a round body is noise.
     const int nl = static_cast<int>(lines.size());
     for (int li = 0; li < nl; ++li) {
-      const Line& L = lines[li];
+      Line& L = lines[li];
       Eigen::Vector3d line_dir = L.rhat, line_normal = L.n3;
       double length = L.length;
       bool crease = false;
@@ -185,8 +215,29 @@ OrientedPoints viewingLinePoints(const cv::Mat& mask, const StereoCamera& camera
           length *= params.crease_length_factor;
           crease = true;
         }
-
       }
+      L.crease = crease;
+      L.line_dir = line_dir;
+      L.line_normal = line_normal;
+      L.length = length;
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
+OrientedPoints viewingLinePoints(const cv::Mat& mask, const StereoCamera& camera, bool right,
+                                 const std::vector<Eigen::Vector3f>& visible, const ViewingLineParams& params) {
+  OrientedPoints out;
+  const SilhouetteLines sl = contourLines(mask, camera, right, visible, params);
+  const double ox = right ? camera.baseline : 0.0;  // camera centre x in the left frame
+  for (const ContourLines& cl : sl.contours) {
+    for (const Line& L : cl.lines) {
+      const bool crease = L.crease;
+      const Eigen::Vector3d& line_dir = L.line_dir;
+      const Eigen::Vector3d& line_normal = L.line_normal;
+      const double length = L.length;
       double spacing = params.contour_step * L.zc / camera.fx * params.spacing_scale;
       int samples = static_cast<int>(std::floor(length / spacing - params.first_offset)) + 1;
       if (samples > params.max_samples) {
@@ -201,6 +252,143 @@ OrientedPoints viewingLinePoints(const cv::Mat& mask, const StereoCamera& camera
         out.weights.push_back(static_cast<float>(params.weight));
       }
     }
+  }
+  return out;
+}
+
+// ---------------------------------------------------------------------------------------------
+OrientedPoints symmetryPoints(const cv::Mat& mask, const StereoCamera& camera, const OrientedPoints& visible,
+                              const ViewingLineParams& params, std::vector<SymmetryInfo>* info) {
+  OrientedPoints out;
+  if (info) info->clear();
+  if (visible.normals.size() != visible.points.size()) return out;
+  const SilhouetteLines sl = contourLines(mask, camera, false, visible.points, params);
+  if (sl.contours.empty()) return out;
+  const int w = mask.cols, h = mask.rows;
+  auto pixel = [&](const Eigen::Vector3f& p, int* u, int* v) {
+    if (!p.allFinite() || p.z() <= 0.f) return false;
+    *u = static_cast<int>(std::lround(camera.fx * p.x() / p.z() + camera.cx));
+    *v = static_cast<int>(std::lround(camera.fy * p.y() / p.z() + camera.cy));
+    return *u >= 0 && *v >= 0 && *u < w && *v < h;
+  };
+  for (const ContourLines& cl : sl.contours) {
+    if (cl.lines.size() < 8) continue;
+    // The silhouette region of this contour (its filled polygon within the mask).
+    cv::Mat1b region = cv::Mat1b::zeros(h, w);
+    cv::drawContours(region, std::vector<std::vector<cv::Point>>{cl.contour}, 0, cv::Scalar(255), cv::FILLED);
+    region &= mask;
+    const cv::Moments mo = cv::moments(region, true);
+    if (mo.m00 < 50) continue;
+    const double uc = mo.m10 / mo.m00, vc = mo.m01 / mo.m00;
+    // Point symmetry of the silhouette about its centroid: IoU with its 180-degree rotation.
+    long area = 0, inter = 0;
+    for (int v = 0; v < h; ++v)
+      for (int u = 0; u < w; ++u) {
+        if (!region(v, u)) continue;
+        ++area;
+        const int ru = static_cast<int>(std::lround(2 * uc - u)), rv = static_cast<int>(std::lround(2 * vc - v));
+        if (ru >= 0 && rv >= 0 && ru < w && rv < h && region(rv, ru)) ++inter;
+      }
+    SymmetryInfo si;
+    si.iou = area > 0 ? static_cast<double>(inter) / (2.0 * area - inter) : 0.0;
+    // Centre c = t * d on the ray d through the silhouette centroid. Its depth: the reflection of
+    // the visible surface must lie behind it (a reflected point in front of the visible depth
+    // at its pixel contradicts the view), which bounds t from below; for a box the bound is
+    // exact (its silhouette-making edges reflect onto each other at the contour). The smallest t
+    // with at most 2 % contradicting points (1 cm tolerance), searched in 2 mm steps from the
+    // rim's mean depth. A smooth rim of local radius rho at depth z leaves a margin: the sphere
+    // it grazes is centred rho^2 / z behind it, so the mean of that over the smooth rim lines is
+    // added (0 for crease lines).
+    Eigen::Vector3d rim = Eigen::Vector3d::Zero();
+    double smooth_corr = 0;
+    for (const Line& L : cl.lines) {
+      rim += L.pc;
+      si.crease_fraction += L.crease ? 1.0 / cl.lines.size() : 0.0;
+      smooth_corr += (L.crease ? 0.0 : L.radius_m * L.radius_m / L.zc) / cl.lines.size();
+    }
+    rim /= static_cast<double>(cl.lines.size());
+    si.rim_depth = rim.z();
+    const Eigen::Vector3f d((uc - camera.cx) / camera.fx, (vc - camera.cy) / camera.fy, 1.f);
+    std::vector<std::size_t> inside;
+    for (std::size_t i = 0; i < visible.size(); ++i) {
+      int u, v;
+      if (pixel(visible.points[i], &u, &v) && region(v, u)) inside.push_back(i);
+    }
+    if (inside.size() < 20) continue;
+    const std::size_t stride = std::max<std::size_t>(1, inside.size() / 1500);
+    double max_radius = 0;
+    for (const Line& L : cl.lines) max_radius = std::max(max_radius, L.radius_m);
+    const float tol = 0.01f;
+    double t = rim.z();
+    for (; t < rim.z() + 3.0 * max_radius; t += 0.002) {
+      const Eigen::Vector3f c = static_cast<float>(t) * d;
+      std::size_t n = 0, bad = 0;
+      for (std::size_t k = 0; k < inside.size(); k += stride) {
+        const Eigen::Vector3f q = 2.f * c - visible.points[inside[k]];
+        int qu, qv;
+        if (!pixel(q, &qu, &qv)) continue;
+        ++n;
+        const float front = sl.depth(qv, qu);
+        if (std::isfinite(front) && q.z() < front - tol) ++bad;
+      }
+      if (n > 0 && bad <= 0.02 * n) break;
+    }
+    si.bound_depth = t;
+    // Smooth rim lines: the circle tangent to the contour ray through the two probed visible
+    // points (in the plane of the ray and the inward contour normal) is the local osculating
+    // circle; for a sphere its centre is the sphere's. Used on a smooth body (under 25 % of the
+    // rim lines are creases; on the crate's faces seen at grazing angles the circles are
+    // meaningless: 46 mm too deep, measured) when at least 30 % of the rim lines give a circle no
+    // larger than twice the local half-width: the median of their centre depths, if deeper
+    // than the bound.
+    std::vector<double> fit_z;
+    for (const Line& L : cl.lines) {
+      if (L.crease || !L.probed) continue;
+      const Eigen::Vector3d u = -L.n3;
+      const double s1 = (L.p1 - L.centre_cam).dot(L.rhat), t1 = (L.p1 - L.centre_cam).dot(u);
+      const double s2 = (L.p2 - L.centre_cam).dot(L.rhat), t2 = (L.p2 - L.centre_cam).dot(u);
+      if (!(t1 > 1e-4 && t2 > t1)) continue;
+      const double k = t2 / t1;
+      const double qa = 1 - k, qb = -2 * (s2 - s1 * k), qc = s2 * s2 + t2 * t2 - k * (s1 * s1 + t1 * t1);
+      double s0;
+      if (std::abs(qa) < 1e-12) { if (std::abs(qb) < 1e-12) continue; s0 = -qc / qb; }
+      else {
+        const double disc = qb * qb - 4 * qa * qc;
+        if (disc < 0) continue;
+        const double r1 = (-qb + std::sqrt(disc)) / (2 * qa), r2 = (-qb - std::sqrt(disc)) / (2 * qa);
+        s0 = std::max(r1, r2);  // the rim (tangent point) lies behind the probed front points
+      }
+      const double R = ((s1 - s0) * (s1 - s0) + t1 * t1) / (2 * t1);
+      if (!(R > 0 && R < 2 * L.radius_m)) continue;
+      fit_z.push_back((L.centre_cam + s0 * L.rhat + R * u).z());
+    }
+    si.smooth_fits = fit_z.size();
+    double depth = t + smooth_corr;
+    if (si.crease_fraction < 0.25 && fit_z.size() >= 0.3 * cl.lines.size()) {
+      std::nth_element(fit_z.begin(), fit_z.begin() + fit_z.size() / 2, fit_z.end());
+      si.fit_depth = fit_z[fit_z.size() / 2];
+      depth = std::max(t, si.fit_depth);
+    }
+    const Eigen::Vector3f centre = static_cast<float>(depth) * d;
+    si.centre = centre;
+    if (si.iou < params.symmetry_min_iou) {
+      if (info) info->push_back(si);
+      continue;
+    }
+    for (std::size_t i = 0; i < visible.size(); ++i) {
+      int u, v;
+      if (!pixel(visible.points[i], &u, &v) || !region(v, u)) continue;
+      const Eigen::Vector3f q = 2.f * centre - visible.points[i];
+      int qu, qv;
+      if (!pixel(q, &qu, &qv) || !mask.at<std::uint8_t>(qv, qu)) continue;  // outside the silhouette: not this body
+      const float front = sl.depth(qv, qu);
+      if (std::isfinite(front) && q.z() < front + static_cast<float>(params.symmetry_min_behind)) continue;  // not hidden
+      out.points.push_back(q);
+      out.normals.push_back(-visible.normals[i]);
+      out.weights.push_back(static_cast<float>(params.symmetry_weight * (visible.weights.empty() ? 1.0 : visible.weights[i])));
+      ++si.points;
+    }
+    if (info) info->push_back(si);
   }
   return out;
 }

@@ -12,6 +12,9 @@
 #include "../../../test/unit/completion/velocity_parts.h"
 #include "fluid_in_video/common/ply_io.h"
 #include "fluid_in_video/completion/mesh_distance.h"
+#ifdef FIV_HAVE_CGAL_CHECKS
+#include "fluid_in_video/completion/mesh_checks.h"
+#endif
 #include "fluid_in_video/completion/shape_prediction.h"
 #include "fluid_in_video/completion/surface_completion.h"
 #ifdef FIV_HAVE_SYNTHETIC
@@ -62,6 +65,14 @@ int runSequence(const std::map<std::string, double>& kv) {
   pp.viewing_lines.depth_fraction = get(kv, "vl", pp.viewing_lines.depth_fraction);
   pp.velocity.laplacian_weight = get(kv, "vlap", pp.velocity.laplacian_weight);
   pp.velocity.tolerance = get(kv, "vtol", pp.velocity.tolerance);
+  pp.poisson.screening = get(kv, "screening", pp.poisson.screening);
+  pp.poisson.hidden_depth = get(kv, "hidden_depth", pp.poisson.hidden_depth);
+  pp.predicted_weight = get(kv, "pw", pp.predicted_weight);
+  pp.viewing_lines_every_frame = get(kv, "vlall", pp.viewing_lines_every_frame ? 1 : 0) != 0;
+  pp.viewing_lines.symmetry_prior = get(kv, "sym", pp.viewing_lines.symmetry_prior ? 1 : 0) != 0;
+  pp.viewing_lines.symmetry_min_iou = get(kv, "symiou", pp.viewing_lines.symmetry_min_iou);
+  pp.viewing_lines.symmetry_weight = get(kv, "symw", pp.viewing_lines.symmetry_weight);
+  pp.symmetry_every_frame = get(kv, "symall", pp.symmetry_every_frame ? 1 : 0) != 0;
   ShapePredictor predictor(pp);
   Mesh prev;
   double prev_t = 0;
@@ -72,7 +83,8 @@ int runSequence(const std::map<std::string, double>& kv) {
   // in the scene's order: walker torso, head, arm_near, leg_near, arm_far, leg_far; two_objects
   // crate, ball).
   std::map<int, std::vector<double>> part_err;
-  int watertight = 0, frames = 0;
+  int watertight = 0, frames = 0, cgal_ok = 0;
+  std::size_t cgal_pairs = 0;
   std::vector<std::array<double, 3>> worst_obj;  // per object: visible median, hidden max, truth->mesh max (of size)
   for (int i = sp.background_frames; i < scene.numFrames(); ++i) {
     const synthetic::Frame f = scene.render(i);
@@ -130,7 +142,36 @@ int runSequence(const std::map<std::string, double>& kv) {
     if (get(kv, "ply", 0) != 0) {  // ply=1: frame meshes for inspection (/tmp/fiv_completion_<frame>_{mesh,truth}.ply)
       writePly("/tmp/fiv_completion_" + std::to_string(i) + "_mesh.ply", out.mesh);
       writePly("/tmp/fiv_completion_" + std::to_string(i) + "_truth.ply", f.object_mesh);
+      // The first frame's input points: stereo (visible 1) and viewing-line points (visible 0).
+      if (i == sp.background_frames) {
+        const OrientedPoints vl = viewingLinePoints(in.left_mask, cam, false, in.stereo.points, pp.viewing_lines);
+        Mesh pts;
+        for (std::size_t k = 0; k < in.stereo.size(); ++k) {
+          pts.positions.push_back(in.stereo.points[k]); pts.normals.push_back(in.stereo.normals[k]); pts.visible.push_back(1);
+        }
+        for (std::size_t k = 0; k < vl.size(); ++k) {
+          pts.positions.push_back(vl.points[k]); pts.normals.push_back(vl.normals[k]); pts.visible.push_back(0);
+        }
+        std::vector<SymmetryInfo> syminfo;
+        const OrientedPoints sym = symmetryPoints(in.left_mask, cam, in.stereo, pp.viewing_lines, &syminfo);
+        for (const SymmetryInfo& si : syminfo)
+          std::printf("  symmetry: contour IoU %.3f centre (%.3f %.3f %.3f) %zu points, rim depth %.3f, bound %.3f, fit %.3f (%zu), creases %.2f\n", si.iou,
+                      si.centre.x(), si.centre.y(), si.centre.z(), si.points, si.rim_depth, si.bound_depth, si.fit_depth,
+                      si.smooth_fits, si.crease_fraction);
+        for (std::size_t k = 0; k < sym.size(); ++k) {
+          pts.positions.push_back(sym.points[k]); pts.normals.push_back(sym.normals[k]); pts.visible.push_back(2);
+        }
+        writePly("/tmp/fiv_completion_" + std::to_string(i) + "_points.ply", pts);
+      }
     }
+#ifdef FIV_HAVE_CGAL_CHECKS
+    {  // CGAL's checks of the published mesh (mesh_checks.h)
+      const CgalMeshCheck cg = checkMeshCgal(out.mesh);
+      cgal_ok += cg.ok();
+      cgal_pairs += cg.intersecting_pairs;
+      std::printf("  cgal: %s\n", describe(cg).c_str());
+    }
+#endif
     // Per object (groups of touching true parts: walker = 1, two_objects = crate, ball).
     const std::vector<ObjectScore> objs = scoreObjects(out.mesh, f.object_mesh);
     if (worst_obj.size() < objs.size()) worst_obj.resize(objs.size(), std::array<double, 3>{0, 0, 0});
@@ -156,6 +197,10 @@ int runSequence(const std::map<std::string, double>& kv) {
     std::printf("part %d: hidden velocity error median %.1f %% p90 %.1f %% of peak (%zu vertex-frames)\n", kv2.first,
                 kv2.second[kv2.second.size() / 2], kv2.second[kv2.second.size() * 9 / 10], kv2.second.size());
   }
+#ifdef FIV_HAVE_CGAL_CHECKS
+  std::printf("cgal: %d/%d frames pass (two-manifold, closed, no self-intersection, every component outward, bound a volume); "
+              "%zu self-intersecting triangle pairs in all\n", cgal_ok, frames, cgal_pairs);
+#endif
   std::printf("summary: %d/%d watertight, visible median %.2f mm, hidden max (mean over frames) %.1f mm, jitter %.2f mm, "
               "hidden velocity error median %.1f %% of peak\n", watertight, frames, 1e3 * mean(vis_med), 1e3 * mean(hid_max),
               1e3 * mean(jit), mean(velerr));
