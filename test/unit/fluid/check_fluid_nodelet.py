@@ -5,13 +5,13 @@ Publishes fiv_world -> stereo_left_optical on /tf_static (the one bags/two_objec
 and the first ground-truth object meshes of the synthetic two_objects scene (two_objects_gt.bag,
 /gt/object_mesh: a turning crate and a ball) on /fiv/object_mesh, one at a time, then four bad
 meshes (open, NaN velocities, empty, outside the domain) and a good mesh again. The scene
-(fluid_nodelet_scene.yaml) is a 0.56 m pool round the crate. (The walker's limbs are thinner than
+(fluid_nodelet_scene.yaml) is a 0.44 m pool round the crate. (The walker's limbs are thinner than
 the two cells of mirror images in the published level set, see liquid_inside: the crate is not.)
 Checks:
   1. exactly one message per object-mesh stamp on /fiv/fluid/surface, /fiv/fluid/volume,
      /fiv/markers/fluid and /fiv/stats (stage fluid), stamped with it, in the documented frames;
   2. no liquid inside the object: of the cells deeper than 2 dx inside the object mesh and below
-     the pool's surface (>= 50 of them, so the check can fail), at most 10 % have liquid
+     the pool's surface (>= 30 of them, so the check can fail), at most 10 % have liquid
      (phi < -dx/2), from the second frame on; in the first (the pool is seeded through the crate
      before any mesh, no step yet) >= 90 % have: the check sees liquid where there is some;
   3. the surface mesh is closed and consistently oriented (each edge used twice, once each way);
@@ -37,7 +37,7 @@ from fluid_test_util import TFMessage
 TOPICS = [('/fiv/fluid/surface', Mesh), ('/fiv/fluid/volume', VoxelGrid), ('/fiv/markers/fluid', Marker),
           ('/fiv/stats', StageStats)]
 DEPTH_CELLS = 2.0  # see liquid_inside
-POOL_TOP = 0.52    # m: below the pool's surface (0.56 m in fluid_nodelet_scene.yaml, minus a cell)
+POOL_TOP = 0.40    # m: below the pool's surface (0.44 m in fluid_nodelet_scene.yaml, minus a cell)
 MAX_WET = 0.1      # fraction of those deep cells that may hold liquid
 BAD = [('open', 'not closed'), ('nan', 'non-finite'), ('empty', 'empty mesh'), ('outside', 'outside the fluid domain')]
 
@@ -143,7 +143,7 @@ class FluidNodelet(unittest.TestCase):
             ntri = self.check_surface(m.header.stamp)
             report.append('good %.3f: liquid %.4f m3, %d of %d submerged cells deep in the object hold liquid, '
                           'surface %d triangles' % (m.header.stamp.to_sec(), total, wet, deep, ntri))
-            self.assertGreaterEqual(deep, 50, 'too few deep submerged cells: the inside check would be empty')
+            self.assertGreaterEqual(deep, 30, 'too few deep submerged cells: the inside check would be empty')
             if m is good[0]:
                 # The pool was seeded before the first mesh, through the crate, and that frame has no
                 # step yet: the check must see that liquid (it can fail).
