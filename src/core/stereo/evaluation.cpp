@@ -51,10 +51,9 @@ bool loadMiddlebury2006Pair(const std::string& dir, const std::string& base, Mid
     if (error) *error = why;
     return false;
   };
-  auto readColour = [&](const std::string& stem) {
-    cv::Mat im = cv::imread(dir + "/" + stem + ".png", cv::IMREAD_COLOR);
-    if (im.empty()) im = cv::imread(dir + "/" + stem + ".jpg", cv::IMREAD_COLOR);
-    return im;
+  auto readColour = [&](const std::string& stem) {  // .png, else .jpg (no imread warning for the absent one)
+    const std::string png = dir + "/" + stem + ".png";
+    return cv::imread(std::ifstream(png) ? png : dir + "/" + stem + ".jpg", cv::IMREAD_COLOR);
   };
   scene->name = base;
   scene->left = readColour(base + "L");
