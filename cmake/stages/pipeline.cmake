@@ -14,12 +14,15 @@ if(CATKIN_ENABLE_TESTING AND (FIV_ONLY_STAGES STREQUAL "" OR ("synthetic" IN_LIS
   set(FIV_ROBUST_DATA ${CMAKE_BINARY_DIR}/robustness)
   set(FIV_ROBUST_BAGS ${FIV_ROBUST_DATA}/robust_walker.bag ${FIV_ROBUST_DATA}/robust_bad_input.bag
       ${FIV_ROBUST_DATA}/robust_leaving.bag ${FIV_ROBUST_DATA}/robust_truncated.bag
-      ${FIV_ROBUST_DATA}/robust_faults.txt ${FIV_ROBUST_DATA}/robust_leaving.txt)
+      ${FIV_ROBUST_DATA}/robust_faults.txt ${FIV_ROBUST_DATA}/robust_leaving.txt
+      ${FIV_ROBUST_DATA}/robust_truncated.txt ${FIV_ROBUST_DATA}/robust_nan_points.bag
+      ${FIV_ROBUST_DATA}/robust_nan_points.txt)
   add_custom_command(
     OUTPUT ${FIV_ROBUST_BAGS}
     COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/test/integration/make_robustness_bags.py
             $<TARGET_FILE:fiv_synth> ${FIV_ROBUST_DATA}
     DEPENDS fiv_synth ${PROJECT_SOURCE_DIR}/test/integration/make_robustness_bags.py
+            ${PROJECT_SOURCE_DIR}/test/integration/make_pointcloud_bag.py
     COMMENT "pipeline: robustness test bags")
   add_custom_target(pipeline_robustness_bags DEPENDS ${FIV_ROBUST_BAGS})
   if(TARGET tests)
@@ -29,7 +32,8 @@ if(CATKIN_ENABLE_TESTING AND (FIV_ONLY_STAGES STREQUAL "" OR ("synthetic" IN_LIS
     fiv_add_integration_test(test/integration/${t}.test
       ARGS bag:=${FIV_ROBUST_DATA}/robust_walker.bag DEPENDENCIES pipeline_robustness_bags)
   endforeach()
-  foreach(t pipeline_bad_input pipeline_bad_input_leaving pipeline_bad_input_truncated)
+  foreach(t pipeline_bad_input pipeline_bad_input_leaving pipeline_bad_input_truncated
+            pipeline_bad_input_nan_points)
     fiv_add_integration_test(test/integration/${t}.test
       ARGS data:=${FIV_ROBUST_DATA} DEPENDENCIES pipeline_robustness_bags)
   endforeach()

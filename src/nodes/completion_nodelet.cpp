@@ -248,9 +248,30 @@ class CompletionNodelet : public nodelet::Nodelet {
     } else {
       try {
         sensor_msgs::PointCloud2ConstIterator<float> x(*cloud, "x"), n(*cloud, "normal_x");
+        std::size_t nan_points = 0, nan_normals = 0;
         for (; x != x.end(); ++x, ++n) {
-          frame.stereo.points.emplace_back(x[0], x[1], x[2]);
-          frame.stereo.normals.emplace_back(n[0], n[1], n[2]);
+          // Depth sensors mark pixels without a return with NaN (is_dense false); the core
+          // rejects a frame with any non-finite point or normal, so such points are dropped here.
+          const Eigen::Vector3f p(x[0], x[1], x[2]), nn(n[0], n[1], n[2]);
+          if (!p.allFinite()) { ++nan_points; continue; }
+          if (!nn.allFinite() || nn.squaredNorm() < 1e-12f) { ++nan_normals; continue; }
+          frame.stereo.points.push_back(p);
+          frame.stereo.normals.push_back(nn);
+        }
+        if (nan_points + nan_normals > 0) {
+          // One line for the first such cloud, for each new kind, then at most every 10 s: a
+          // sensor's clouds usually all carry some.
+          const std::size_t total = frame.stereo.points.size() + nan_points + nan_normals;
+          const std::string kind = frame.stereo.points.empty() ? "all" : nan_points && nan_normals ? "both"
+                                   : nan_points ? "points" : "normals";
+          const ros::WallTime now = ros::WallTime::now();
+          if (kind != nan_kind_ || (now - nan_logged_).toSec() > 10.0) {
+            NODELET_WARN("completion: frame %.3f: /fiv/points has %zu of %zu points with NaN/Inf coordinates and %zu "
+                         "with a NaN/Inf or zero normal: dropped, %zu kept", cloud->header.stamp.toSec(), nan_points,
+                         total, nan_normals, frame.stereo.points.size());
+            nan_kind_ = kind;
+            nan_logged_ = now;
+          }
         }
       } catch (const std::exception& e) {
         why = std::string("unreadable PointCloud2: ") + e.what();
@@ -405,6 +426,8 @@ class CompletionNodelet : public nodelet::Nodelet {
   std::mutex mutex_, count_mutex_;
   unsigned long geometry_received_ = 0, synced_ = 0;
   std::string predicting_reason_;  // why the last frame had no usable stereo ("" = it had)
+  std::string nan_kind_;           // which NaNs the last logged cloud had (points, normals, both, all)
+  ros::WallTime nan_logged_;       // when
   bool have_last_ = false;
   ros::Time last_stamp_;
 };

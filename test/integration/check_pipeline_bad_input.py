@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""rostest checker of the bad-input matrix on the whole pipeline (issue 8), three modes:
+"""rostest checker of the bad-input matrix on the whole pipeline (issue 8), four modes:
 
   mode=matrix     robust_bad_input.bag: faults at the stamps listed in ~faults
                   (make_robustness_bags.py). Per fault kind one test: a WARN/ERROR line on
@@ -8,12 +8,21 @@
                   the video writer. Plus: every good frame comes out, no stage process died.
   mode=leaving    robust_leaving.bag (the walker leaves the view): every frame comes out, no stage
                   died, and once nothing of the object is left a WARN/ERROR line says so.
-  mode=truncated  robust_truncated.bag: the player exits by itself with a FATAL line that calls the
-                  bag truncated, and the rest of the launch stays up.
+  mode=truncated  robust_truncated.bag (cut mid-chunk): the player reindexes a copy and says so in
+                  exactly one WARN that calls the bag truncated and names the number of messages
+                  recovered, which must be those of the complete chunks (~truncated file of
+                  make_robustness_bags.py); no FATAL; exactly the frames of the complete chunks are
+                  written, in order; the player ends by itself, every stage stays up.
+  mode=nan_points robust_nan_points.bag (input:=pointcloud, clouds with NaN points / NaN normals /
+                  all NaN, ~nan file): per NaN cloud one WARN/ERROR line naming the frame and
+                  saying NaN (at most ~max_lines lines naming it); every frame is composited and
+                  written; the clouds that still hold valid points give a non-empty object mesh,
+                  and so do at least ~object_fraction of the other object frames; no stage died.
 
 Private parameters: mode, bag, faults (matrix), log_required (matrix: space-separated fault kinds
-whose log line is asserted; the others are reported only), max_lines (default 4), wait_s
-(default 240), background_frames (default 5).
+whose log line is asserted; the others are reported only), truncated (truncated), nan (nan_points),
+object_fraction (nan_points, default 0.8), max_lines (default 4), wait_s (default 240),
+background_frames (default 5).
 """
 import os
 import re
@@ -42,6 +51,8 @@ FAULT_LOG = {
 }
 STAGE_NODES = ["/fiv_manager", "/segmentation", "/stereo", "/scene_flow", "/completion", "/fiv_fluid", "/compositor",
                "/fiv_video_writer"]
+# input:=pointcloud runs no segmentation / stereo / scene_flow.
+POINTCLOUD_NODES = ["/fiv_manager", "/completion", "/fiv_fluid", "/compositor", "/fiv_video_writer", "/fiv_cloud_player"]
 
 
 def node_alive(name):
@@ -59,13 +70,13 @@ def stamp_texts(ns):
 
 class Run:
     """Everything one pipeline run leaves on the graph."""
-    logs, written, composite = [], [], []
+    logs, written, composite, meshes = [], [], [], {}
     ran = False
     player_seen = False
     alive = {}
 
     @classmethod
-    def record(cls, wait_s):
+    def record(cls, wait_s, nodes):
         if cls.ran:
             return
         cls.ran = True
@@ -75,6 +86,9 @@ class Run:
                          queue_size=1000)
         rospy.Subscriber("/fiv/composite/image", Image, lambda m: cls.composite.append(m.header.stamp.to_nsec()),
                          queue_size=100)
+        from fluid_in_video.msg import Mesh  # generated in the devel space
+        rospy.Subscriber("/fiv/object_mesh", Mesh, lambda m: cls.meshes.__setitem__(
+            m.header.stamp.to_nsec(), (len(m.positions) // 3, len(m.triangles) // 3)), queue_size=100)
         # Last: the player waits for a subscriber here before the first pair (start_topics).
         cls.ready = rospy.Subscriber("/fiv_test/checker_ready", Image, lambda m: None)
         deadline = time.time() + wait_s
@@ -101,7 +115,7 @@ class Run:
                     if m and m.group(3) not in seen:
                         cls.logs.append((levels[m.group(1)], m.group(2), m.group(3)))
         rospy.loginfo("check_pipeline_bad_input: %d log lines (%s %s)", len(cls.logs), path, os.path.exists(path))
-        cls.alive = {n: node_alive(n) for n in STAGE_NODES}
+        cls.alive = {n: node_alive(n) for n in nodes}
         cls.player_alive = node_alive("/fiv_player")
 
 
@@ -112,7 +126,8 @@ class BadInput(unittest.TestCase):
         cls.bag = rospy.get_param("~bag")
         cls.max_lines = int(rospy.get_param("~max_lines", 4))
         cls.background = int(rospy.get_param("~background_frames", 5))
-        Run.record(float(rospy.get_param("~wait_s", 240)))
+        Run.record(float(rospy.get_param("~wait_s", 240)),
+                   POINTCLOUD_NODES if cls.mode == "nan_points" else STAGE_NODES)
         cls.faults = {}
         if cls.mode == "matrix":
             with open(rospy.get_param("~faults")) as fh:
@@ -120,6 +135,11 @@ class BadInput(unittest.TestCase):
                     kind, stamp = line.split()
                     cls.faults[kind] = int(stamp)
             cls.log_required = set(rospy.get_param("~log_required", " ".join(FAULT_LOG)).split())
+        if cls.mode == "nan_points":
+            with open(rospy.get_param("~nan")) as fh:
+                for line in fh:
+                    kind, stamp, bad, total = line.split()
+                    cls.faults[kind] = (int(stamp), int(bad), int(total))
         if cls.mode != "truncated":
             with rosbag.Bag(cls.bag) as bag:
                 cls.stamps = sorted({m.header.stamp.to_nsec() for _, m, _ in bag.read_messages(
@@ -178,8 +198,8 @@ class BadInput(unittest.TestCase):
         self.fault("nan_depth")
 
     def test_every_good_frame_and_no_crash(self):
-        if self.mode == "truncated":
-            self.skipTest("no frames in truncated mode")
+        if self.mode in ("truncated", "nan_points"):
+            self.skipTest("matrix and leaving modes only (test_truncated_bag / test_nan_points check theirs)")
         self.check_stages_alive()
         self.assertTrue(Run.player_seen, "the player never came up")
         self.assertFalse(Run.player_alive, "the player did not end by itself")
@@ -215,13 +235,52 @@ class BadInput(unittest.TestCase):
     def test_truncated_bag(self):
         if self.mode != "truncated":
             self.skipTest("truncated mode only")
+        with open(rospy.get_param("~truncated")) as fh:
+            rows = [line.split() for line in fh]
+        messages = int(next(v for k, v in rows if k == "messages"))
+        frames = [int(v) for k, v in rows if k == "frame"]
         fatal = [m for level, name, m in Run.logs if level >= Log.FATAL and "fiv_player" in name]
-        rospy.loginfo("truncated: %s", fatal)
-        self.assertTrue(any(re.search(r"truncated", m) and self.bag in m for m in fatal),
-                        "no FATAL line from the player calls %s truncated: %s" % (self.bag, fatal))
-        self.assertEqual(len(fatal), 1, "one clear line, not %d" % len(fatal))
-        self.assertFalse(Run.player_alive, "the player did not exit")
+        warn = [m for level, name, m in Run.logs if level == Log.WARN and "fiv_player" in name and
+                re.search(r"truncated", m) and self.bag in m]
+        rospy.loginfo("truncated: WARN %s; FATAL %s; %d of %d recoverable frames written", warn, fatal,
+                      len(Run.written), len(frames))
+        self.assertEqual(fatal, [], "the player gave up on the truncated bag")
+        self.assertEqual(len(warn), 1, "one clear WARN that calls %s truncated, not %d: %s" % (self.bag, len(warn), warn))
+        m = re.search(r"recovered (\d+) messages", warn[0])
+        self.assertTrue(m, "the WARN does not say how many messages were recovered: %s" % warn[0])
+        self.assertEqual(int(m.group(1)), messages, "recovered messages vs those of the complete chunks")
+        self.assertGreater(len(frames), self.background + 2, "too few complete frames in the cut bag")
+        self.assertEqual(Run.written, frames, "written frames vs the complete frames of the cut bag (%d vs %d)" % (
+            len(Run.written), len(frames)))
+        self.assertTrue(Run.player_seen, "the player never came up")
+        self.assertFalse(Run.player_alive, "the player did not end by itself")
         self.check_stages_alive()
+
+    # ---------------------------------------------------------------- nan_points
+    def test_nan_points(self):
+        if self.mode != "nan_points":
+            self.skipTest("nan_points mode only")
+        for kind, (ns, bad, total) in sorted(self.faults.items()):
+            lines = self.lines_naming(ns)
+            said = [l for l in lines if re.search(r"NaN|not finite|non-finite", l[1], re.I)]
+            rospy.loginfo("%s at %.6f (%d of %d points NaN): %s", kind, ns / 1e9, bad, total, lines)
+            self.assertTrue(said, "%s at %.6f: no WARN/ERROR line names the frame and says NaN: %s" % (
+                kind, ns / 1e9, lines))
+            self.assertLessEqual(len(lines), self.max_lines, "%s: a flood of lines for one frame: %s" % (kind, lines))
+            if bad < total:  # the valid points still make the object
+                n = Run.meshes.get(ns, (0, 0))
+                self.assertGreater(n[1], 0, "%s at %.6f: no object mesh from its %d valid points (%s)" % (
+                    kind, ns / 1e9, total - bad, n))
+        self.check_stages_alive()
+        self.assertTrue(Run.player_seen, "the player never came up")
+        self.assertFalse(Run.player_alive, "the player did not end by itself")
+        self.assertEqual(sorted(set(Run.composite)), self.stamps, "composites vs input frames")
+        self.assertEqual(Run.written, self.stamps, "written frames vs input frames")
+        objects = [s for s in self.stamps[self.background:] if s not in {f[0] for f in self.faults.values()}]
+        with_mesh = [s for s in objects if Run.meshes.get(s, (0, 0))[1] > 0]
+        rospy.loginfo("nan_points: %d of %d clean object frames with a mesh", len(with_mesh), len(objects))
+        self.assertGreaterEqual(len(with_mesh), float(rospy.get_param("~object_fraction", 0.8)) * len(objects),
+                                "clean object frames without a mesh")
 
 
 if __name__ == "__main__":

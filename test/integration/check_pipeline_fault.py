@@ -14,6 +14,10 @@ Private parameters:
   background_frames  leading empty-scene pairs (default 5)
   max_lost       frames that may be lost from the killed one on (default 2)
   wait_s         wall seconds for the whole run (default 240)
+  expect_watch   the player's crash watch is on: one WARN of the player names the victim's crash,
+                 and one says it went on after it (default true)
+  max_recovery_s  > 0: the stage's output must be back within this many wall seconds of the kill
+                 (default 0 = not checked)
 """
 import os
 import signal
@@ -31,6 +35,7 @@ import rosgraph
 import rosnode
 import rospy
 import rostest
+from rosgraph_msgs.msg import Log
 from sensor_msgs.msg import Image
 from std_msgs.msg import Header
 
@@ -74,6 +79,10 @@ class PipelineFault(unittest.TestCase):
         kill_after = int(rospy.get_param("~kill_after", 3))
         max_lost = int(rospy.get_param("~max_lost", 2))
         wait_s = float(rospy.get_param("~wait_s", 240))
+        expect_watch = bool(rospy.get_param("~expect_watch", True))
+        max_recovery_s = float(rospy.get_param("~max_recovery_s", 0.0))
+        logs = []
+        rospy.Subscriber("/rosout", Log, lambda m: logs.append((m.level, m.name, m.msg)), queue_size=1000)
         with rosbag.Bag(bag_path) as bag:
             expected = sorted({m.header.stamp.to_nsec() for _, m, _ in bag.read_messages(
                 topics=["/stereo/left/image_raw"])})
@@ -131,10 +140,19 @@ class PipelineFault(unittest.TestCase):
                         "frames lost outside the fault window [%d, %d): %s" % (killed_index, killed_index + max_lost,
                                                                              lost))
         first_back = min(expected.index(s) for s in stage.stamps if stage.wall[s] > kill_wall)
+        back_s = stage.wall[expected[first_back]] - kill_wall
+        player = [m for level, name, m in logs if level >= Log.WARN and "fiv_player" in name]
+        crash = [m for m in player if victim in m and "refuses connections" in m]
+        went_on = [m for m in player if "during a node crash" in m]
         rospy.loginfo("check_pipeline_fault: killed during frame %d; %s back at frame %d, %.1f s after the kill; "
-                      "lost frames %s; %d/%d frames written", killed_index, stage_topic, first_back,
-                      stage.wall[expected[first_back]] - kill_wall, lost, len(written.stamps), len(expected))
+                      "lost frames %s; %d/%d frames written; player: %s", killed_index, stage_topic, first_back,
+                      back_s, lost, len(written.stamps), len(expected), crash[:1] + went_on[:1])
         self.assertLessEqual(first_back - killed_index, max_lost)
+        if expect_watch:
+            self.assertEqual(len(crash), 1, "one WARN of the player names the crash of %s: %s" % (victim, player))
+            self.assertEqual(len(went_on), 1, "one WARN of the player says it went on after the crash: %s" % player)
+        if max_recovery_s > 0:
+            self.assertLess(back_s, max_recovery_s, "%s back %.1f s after the kill" % (stage_topic, back_s))
 
 
 if __name__ == "__main__":

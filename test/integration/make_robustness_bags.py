@@ -10,8 +10,17 @@ OUTDIR/robust_leaving.bag    the walker pasted further right each pair until it 
                              (its gt mask moved on both views, the empty background behind it)
 OUTDIR/robust_leaving.txt    the first stamps of robust_leaving.bag without any object pixel, and with
                              the object cut by the image border
-OUTDIR/robust_truncated.bag  robust_walker.bag cut in the middle of a chunk (no index, no end)
+OUTDIR/robust_truncated.bag  robust_walker.bag cut in the middle of its last chunk (no index, no end):
+                             the complete chunks before it hold background and object pairs
+OUTDIR/robust_truncated.txt  what a reindex can recover: "messages <n>" (the messages of the complete
+                             chunks), then "frame <stamp in ns>" per stamp whose four stereo
+                             messages all lie in complete chunks (from the full bag's chunk index)
 OUTDIR/robust_faults.txt     "<kind> <stamp in ns>" per fault pair (read by the checker)
+OUTDIR/robust_nan_points.bag an `input:=pointcloud` bag (make_pointcloud_bag.py: left image, both
+                             camera_info, gt masks, oriented points on /fiv/points) of the walker, 5
+                             background + NAN_OBJ object frames, where some clouds carry NaNs
+                             (NAN_FAULTS below), as a depth sensor marks pixels without a return
+OUTDIR/robust_nan_points.txt "<kind> <stamp in ns> <NaN points> <points>" per NaN cloud
 
 Faults (object pair index -> kind):
   wrong_encoding   left image published as mono16 (right size, not the rgb8 of the contract)
@@ -21,6 +30,11 @@ Faults (object pair index -> kind):
   all_empty        both images are the empty background (no object at all)
   all_foreground   both images colour-inverted: nothing matches the background model
   nan_depth        both images one flat grey: textureless, every disparity invalid
+
+NaN clouds of robust_nan_points.bag (object frame index -> kind; is_dense false):
+  nan_points       every 3rd point with x, y, z = NaN
+  nan_normals      every 3rd point with a NaN normal
+  all_nan          every point NaN (a frame without any valid depth)
 """
 import os
 import subprocess
@@ -32,6 +46,8 @@ import rospy
 
 W, H, BG, OBJ = 160, 120, 5, 12
 BAD_OBJ = 20
+NAN_OBJ = 8
+NAN_FAULTS = {2: "nan_points", 4: "nan_normals", 6: "all_nan"}
 FAULTS = {2: "wrong_encoding", 4: "mismatched_size", 6: "missing_info", 8: "unsync_stamps",
           10: "all_empty", 12: "all_foreground", 14: "nan_depth"}
 LEFT, RIGHT = "/stereo/left/image_raw", "/stereo/right/image_raw"
@@ -172,6 +188,65 @@ def make_leaving(fiv_synth, outdir):
     os.remove(gt)
 
 
+def truncate(walker, out_bag, out_txt):
+    """Cuts `walker` in the middle of its last chunk and lists what its complete chunks hold."""
+    data = open(walker, "rb").read()
+    with rosbag.Bag(walker) as bag:
+        last = bag._chunk_headers[bag._chunks[-1].pos]
+        cut = last.data_pos + last.compressed_size // 2
+        complete, messages = set(), 0
+        for c in bag._chunks:  # rosbag's own index of the intact bag: chunk position, header, counts
+            h = bag._chunk_headers[c.pos]
+            if h.data_pos + h.compressed_size <= cut:
+                complete.add(c.pos)
+                messages += sum(c.connection_counts.values())
+        assert 0 < len(complete) < len(bag._chunks), "cut not inside the chunks"
+        topics = {}
+        for cid, entries in bag._connection_indexes.items():
+            topic = bag._connections[cid].topic
+            for e in entries:
+                if e.chunk_pos in complete and topic.startswith("/stereo/"):
+                    topics.setdefault(e.time.to_nsec(), set()).add(topic)
+    frames = sorted(s for s, t in topics.items() if t >= {LEFT, RIGHT, LINFO, RINFO})
+    with open(out_bag, "wb") as fh:
+        fh.write(data[:cut])
+    with open(out_txt, "w") as fh:
+        fh.write("messages %d\n" % messages)
+        for s in frames:
+            fh.write("frame %d\n" % s)
+
+
+def make_nan_points(fiv_synth, outdir):
+    src, gt = os.path.join(outdir, "tmp_nan_src.bag"), os.path.join(outdir, "tmp_nan_gt.bag")
+    clean = os.path.join(outdir, "tmp_nan_points.bag")
+    synth(fiv_synth, src, gt, NAN_OBJ)
+    subprocess.run(["/usr/bin/python3", os.path.join(os.path.dirname(os.path.abspath(__file__)), "make_pointcloud_bag.py"),
+                    src, gt, clean, "/fiv/points"], check=True, stdout=subprocess.DEVNULL)
+    with rosbag.Bag(clean) as bag:
+        msgs = list(bag.read_messages(return_connection_header=True))
+    stamps = sorted({m.header.stamp.to_nsec() for topic, m, _, _ in msgs if topic == "/fiv/points"})
+    faults = []
+    with rosbag.Bag(os.path.join(outdir, "robust_nan_points.bag"), "w") as out:
+        for topic, m, t, conn in msgs:
+            if topic == "/fiv/points":
+                kind = NAN_FAULTS.get(stamps.index(m.header.stamp.to_nsec()) - BG)
+                if kind:
+                    pts = np.frombuffer(m.data, np.float32).reshape(-1, 6).copy()
+                    rows = slice(None) if kind == "all_nan" else slice(0, None, 3)
+                    cols = slice(3, 6) if kind == "nan_normals" else slice(0, 3)
+                    pts[rows, cols] = np.nan
+                    m.data = pts.tobytes()
+                    m.is_dense = False
+                    faults.append((kind, m.header.stamp.to_nsec(), len(pts[rows]), len(pts)))
+            out.write(topic, m, t, connection_header=conn if topic == "/tf_static" else None)
+    assert len(faults) == len(NAN_FAULTS), faults
+    with open(os.path.join(outdir, "robust_nan_points.txt"), "w") as fh:
+        for kind, s, bad, n in faults:
+            fh.write("%s %d %d %d\n" % (kind, s, bad, n))
+    for f in (src, gt, clean):
+        os.remove(f)
+
+
 def main():
     fiv_synth, outdir = sys.argv[1], sys.argv[2]
     os.makedirs(outdir, exist_ok=True)
@@ -179,10 +254,9 @@ def main():
     synth(fiv_synth, walker, None, OBJ)
     make_bad_input(fiv_synth, outdir)
     make_leaving(fiv_synth, outdir)
+    make_nan_points(fiv_synth, outdir)
     # A bag cut mid-chunk: the header points at an index that is not there.
-    data = open(walker, "rb").read()
-    with open(os.path.join(outdir, "robust_truncated.bag"), "wb") as fh:
-        fh.write(data[:len(data) // 2 + 1234])
+    truncate(walker, os.path.join(outdir, "robust_truncated.bag"), os.path.join(outdir, "robust_truncated.txt"))
 
 
 if __name__ == "__main__":

@@ -7,9 +7,16 @@
 // Exits when the bag is done, so a launch with required="true" ends by itself.
 // Bad bags: a frame that cannot pass rectification and the stereo sync (an image without its
 // camera_info, one side missing or stamped differently) is logged with the reason and, with
-// ~incomplete = skip (default), not played; a bag that cannot be opened (truncated mid-chunk,
-// never closed, not a bag) exits 1 with the reason; a bag unreadable part way plays the frames
-// read before the damage.
+// ~incomplete = skip (default), not played; a v2.0 bag whose index cannot be read (truncated
+// mid-chunk, never closed) is reindexed into a temporary copy (`rosbag reindex`, ~reindex) and its
+// complete chunks are played after one WARN naming how many messages were recovered; a file that
+// is not a bag (or that reindexing cannot recover) exits 1 with the reason; a bag unreadable part
+// way plays the frames read before the damage.
+// Stage crashes (~watch_nodes): while it waits for an ack the player looks at the master every
+// ~watch_period s. A node whose XML-RPC port refuses connections (its process died) or that
+// registered again under a new URI (restarted) makes the frame in flight lost: once every such
+// node is back (re-registered, subscribing again to all it subscribed before) and ~recovery_settle
+// s have passed without the ack, the player goes on, instead of waiting the whole ~timeout.
 #include "player_utils.h"
 #include "ros/stage_reporter.h"
 
@@ -27,10 +34,18 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include <ros/master.h>
 #include <ros/topic_manager.h>
+#include <xmlrpcpp/XmlRpcException.h>
+#include <xmlrpcpp/XmlRpcValue.h>
+
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <iterator>
 #include <map>
@@ -52,12 +67,18 @@ struct PlayerParams {
   double end_delay = 0.5;          // s (wall) after the last frame before exiting
   int max_consecutive_timeouts = 10;  // give up (exit 1) after this many frames in a row without ack; 0 = never
   std::string incomplete = "skip";    // frames rectify/stereo cannot pair: skip (logged, not played) | play
+  bool reindex = true;                // a truncated / unclosed bag: play what `rosbag reindex` of a copy recovers
+  std::string reindex_dir;            // where that copy goes; empty = $TMPDIR or /tmp (removed at exit)
+  bool watch_nodes = true;            // notice a node crash / restart while waiting for an ack
+  double watch_period = 0.5;          // s (wall) between looks at the master while waiting
+  double recovery_settle = 1.0;       // s (wall) after every crashed node is back before the frame counts as lost
   std::string validate() const {
     if (bag.empty()) return "~bag is not set";
     if (!(timeout > 0)) return "~timeout must be > 0 s";
     if (!(rate > 0)) return "~rate must be > 0";
     if (start_delay < 0 || subscriber_timeout < 0 || end_delay < 0) return "delays must be >= 0 s";
     if (incomplete != "skip" && incomplete != "play") return "~incomplete must be skip or play";
+    if (!(watch_period > 0) || recovery_settle < 0) return "~watch_period must be > 0 s, ~recovery_settle >= 0 s";
     return "";
   }
 };
@@ -74,7 +95,61 @@ PlayerParams loadPlayerParams(const ros::NodeHandle& pnh) {
   pnh.param("end_delay", p.end_delay, p.end_delay);
   pnh.param("max_consecutive_timeouts", p.max_consecutive_timeouts, p.max_consecutive_timeouts);
   pnh.param("incomplete", p.incomplete, p.incomplete);
+  pnh.param("reindex", p.reindex, p.reindex);
+  pnh.param("reindex_dir", p.reindex_dir, p.reindex_dir);
+  pnh.param("watch_nodes", p.watch_nodes, p.watch_nodes);
+  pnh.param("watch_period", p.watch_period, p.watch_period);
+  pnh.param("recovery_settle", p.recovery_settle, p.recovery_settle);
   return p;
+}
+
+bool isBagV2(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  char magic[13] = {0};
+  return f.read(magic, 12) && std::string(magic, 12) == "#ROSBAG V2.0";
+}
+
+// `rosbag reindex --output-dir=<fresh temporary folder> <bag>`: the complete chunks of a bag cut
+// mid-chunk or never closed, in a copy (the original is not touched). rosbag's C++ API cannot
+// reindex; the Python CLI (python3-rosbag, the `rosbag` dependency) can. True with the copy's
+// path; false with the reason.
+bool reindexCopy(const std::string& bag, const std::string& dir_param, std::string* copy, std::string* dir,
+                 std::string* error) {
+  std::string base = dir_param;
+  if (base.empty()) base = std::getenv("TMPDIR") ? std::getenv("TMPDIR") : "/tmp";
+  std::string templ = base + "/fiv_player_reindex_XXXXXX";
+  std::vector<char> buf(templ.begin(), templ.end());
+  buf.push_back('\0');
+  if (!mkdtemp(buf.data())) {
+    *error = "cannot create a folder under " + base + ": " + std::strerror(errno);
+    return false;
+  }
+  *dir = buf.data();
+  const std::string out_arg = "--output-dir=" + *dir;
+  std::vector<std::string> args = {"rosbag", "reindex", "-q", out_arg, bag};
+  std::vector<char*> argv;
+  for (auto& a : args) argv.push_back(&a[0]);
+  argv.push_back(nullptr);
+  pid_t pid = 0;
+  if (posix_spawnp(&pid, "rosbag", nullptr, nullptr, argv.data(), environ) != 0) {
+    *error = std::string("cannot run rosbag reindex: ") + std::strerror(errno);
+    return false;
+  }
+  int status = 0;
+  while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+  }
+  const std::string name = bag.substr(bag.rfind('/') + 1);
+  *copy = *dir + "/" + name;
+  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0 || !std::ifstream(*copy)) {
+    *error = "rosbag reindex failed (exit status " + std::to_string(WIFEXITED(status) ? WEXITSTATUS(status) : -1) + ")";
+    return false;
+  }
+  return true;
+}
+
+void removeReindexCopy(const std::string& copy, const std::string& dir) {
+  if (!copy.empty()) std::remove(copy.c_str());
+  if (!dir.empty()) rmdir(dir.c_str());
 }
 
 // What a file that rosbag cannot open looks like, for the log line.
@@ -104,23 +179,161 @@ void waitForRosout() {
 }
 void afterFatal() { ros::WallDuration(0.5).sleep(); }
 
+// The crash watch: the nodes of the graph as the master lists them (getSystemState), each
+// probed through its XML-RPC port. A SIGKILLed process stays registered with the master until it
+// is restarted, so "registered but refusing connections" means dead; a respawned one registers
+// again under a new URI. Polled only while the player waits for an ack (about 20 nodes: one
+// master call plus one local connect each per look, ~1 ms here).
+class NodeWatch {
+ public:
+  // One look at the master. Logs each crash (once) and each recovery; `frame` names the frame in
+  // flight in those lines.
+  void poll(const ros::Time& frame, double timeout) {
+    XmlRpc::XmlRpcValue req, res, payload;
+    req[0] = ros::this_node::getName();
+    if (!ros::master::execute("getSystemState", req, res, payload, false) || payload.getType() != XmlRpc::XmlRpcValue::TypeArray ||
+        payload.size() < 3)
+      return;
+    std::map<std::string, WatchedNode> now;
+    try {
+      for (int k = 0; k < 3; ++k)  // publishers, subscribers, services: [[name, [node, ...]], ...]
+        for (int i = 0; i < payload[k].size(); ++i) {
+          const std::string topic = payload[k][i][0];
+          for (int j = 0; j < payload[k][i][1].size(); ++j) {
+            const std::string node = payload[k][i][1][j];
+            WatchedNode& n = now[node];
+            if (k == 1) n.subscribed.insert(topic);
+          }
+        }
+    } catch (const XmlRpc::XmlRpcException&) {
+      return;
+    }
+    now.erase(ros::this_node::getName());
+    const ros::WallTime t = ros::WallTime::now();
+    // Crashed nodes: back once registered anew and subscribing again to all they subscribed.
+    for (auto it = crashed_.begin(); it != crashed_.end();) {
+      auto n = now.find(it->first);
+      if (n != now.end() && (n->second.uri = lookup(it->first), nodeBack(it->second.before, n->second))) {
+        ROS_INFO("fiv_lockstep_player: node %s is back %.1f s after it %s (new URI, its %zu subscriptions again)",
+                 it->first.c_str(), (t - it->second.since).toSec(), it->second.how.c_str(),
+                 it->second.before.subscribed.size());
+        alive_[it->first] = n->second;
+        it = crashed_.erase(it);
+      } else {
+        ++it;
+      }
+    }
+    for (auto it = alive_.begin(); it != alive_.end();) {
+      auto n = now.find(it->first);
+      if (n == now.end()) {  // unregistered itself (a clean exit): not a crash
+        it = alive_.erase(it);
+        continue;
+      }
+      if (probeNodeUri(it->second.uri, 0.2) == NodeLiveness::Dead) {
+        const std::string uri = lookup(it->first);
+        const std::string how = uri != it->second.uri && !uri.empty() ? "restarted" : "died";
+        ROS_WARN("fiv_lockstep_player: node %s %s (its XML-RPC port %s refuses connections) with frame %.6f in "
+                 "flight: if that frame is not acked by the time the node is back (respawn), it is given up there "
+                 "instead of after the %.1f s ack timeout", it->first.c_str(), how.c_str(), it->second.uri.c_str(),
+                 frame.toSec(), timeout);
+        crashed_[it->first] = Crash{it->second, t, how};
+        it = alive_.erase(it);
+        continue;
+      }
+      it->second.subscribed = n->second.subscribed;
+      ++it;
+    }
+    for (auto& n : now)
+      if (!alive_.count(n.first) && !crashed_.count(n.first)) {
+        n.second.uri = lookup(n.first);
+        if (!n.second.uri.empty()) alive_[n.first] = n.second;
+      }
+  }
+  bool anyCrashed() const { return !crashed_.empty(); }
+  std::string crashedNames() const {
+    std::string s;
+    for (const auto& c : crashed_) s += (s.empty() ? "" : ", ") + c.first;
+    return s;
+  }
+  // Wall time of the first crash still waited for / of the last one recovered.
+  ros::WallTime firstCrash() const {
+    ros::WallTime t;
+    for (const auto& c : crashed_)
+      if (t.isZero() || c.second.since < t) t = c.second.since;
+    return t;
+  }
+
+ private:
+  static std::string lookup(const std::string& node) {
+    XmlRpc::XmlRpcValue req, res, payload;
+    req[0] = ros::this_node::getName();
+    req[1] = node;
+    if (!ros::master::execute("lookupNode", req, res, payload, false) ||
+        payload.getType() != XmlRpc::XmlRpcValue::TypeString)
+      return "";
+    return static_cast<std::string>(payload);
+  }
+  struct Crash {
+    WatchedNode before;   // its last state seen alive
+    ros::WallTime since;  // when the crash was seen
+    std::string how;      // died | restarted
+  };
+  std::map<std::string, WatchedNode> alive_;
+  std::map<std::string, Crash> crashed_;
+};
+
 class LockstepPlayer {
  public:
   LockstepPlayer(ros::NodeHandle& nh, const PlayerParams& params) : nh_(nh), p_(params) {}
 
+  ~LockstepPlayer() { removeReindexCopy(reindexed_, reindex_dir_); }
+
   int run() {
+    std::string recovered_from;  // why the bag was reindexed (empty: opened as it is)
     try {
       bag_.open(p_.bag, rosbag::bagmode::Read);
     } catch (const rosbag::BagException& e) {
-      waitForRosout();
-      ROS_FATAL("fiv_lockstep_player: cannot open bag '%s' (%s): %s; exiting", p_.bag.c_str(),
-                describeBagFile(p_.bag).c_str(), e.what());
-      afterFatal();
-      return 1;
+      std::string why = describeBagFile(p_.bag) + ": " + e.what(), error;
+      if (!p_.reindex || !isBagV2(p_.bag)) {
+        waitForRosout();
+        ROS_FATAL("fiv_lockstep_player: cannot open bag '%s' (%s); exiting", p_.bag.c_str(), why.c_str());
+        afterFatal();
+        return 1;
+      }
+      ROS_INFO("fiv_lockstep_player: cannot open bag '%s' (%s): reindexing a copy", p_.bag.c_str(), why.c_str());
+      const ros::WallTime t0 = ros::WallTime::now();
+      bool ok = reindexCopy(p_.bag, p_.reindex_dir, &reindexed_, &reindex_dir_, &error);
+      if (ok) {
+        try {
+          bag_.close();  // the failed open keeps the file
+          bag_.open(reindexed_, rosbag::bagmode::Read);
+        } catch (const rosbag::BagException& e2) {
+          ok = false;
+          error = std::string("the reindexed copy does not open either: ") + e2.what();
+        }
+      }
+      if (!ok) {
+        waitForRosout();
+        ROS_FATAL("fiv_lockstep_player: cannot open bag '%s' (%s), and reindexing a copy recovered nothing (%s); "
+                  "exiting", p_.bag.c_str(), why.c_str(), error.c_str());
+        afterFatal();
+        return 1;
+      }
+      recovered_from = e.what();
+      reindex_s_ = (ros::WallTime::now() - t0).toSec();
     }
     if (!index()) {
       afterFatal();
       return 1;
+    }
+    if (!recovered_from.empty()) {
+      // One WARN for the user: what was wrong, how much came back, and that the rest is lost.
+      waitForRosout();
+      ROS_WARN("fiv_lockstep_player: bag '%s' is truncated (cut mid-chunk) or was never closed: its index cannot "
+               "be read (%s); `rosbag reindex` of a copy "
+               "(%.1f s) recovered %zu messages from its complete chunks: playing those %zu frames (%.6f to %.6f), "
+               "the rest of the bag is lost", p_.bag.c_str(), recovered_from.c_str(), reindex_s_, messages_read_,
+               frames_.size(), frames_.begin()->first.toSec(), frames_.rbegin()->first.toSec());
     }
     reporter_.init(nh_, "player");
     clock_pub_ = nh_.advertise<rosgraph_msgs::Clock>("/clock", 10);
@@ -135,7 +348,7 @@ class LockstepPlayer {
              p_.wait_topic.empty() ? ("at rate " + std::to_string(p_.rate)).c_str()
                                    : ("lockstep on " + p_.wait_topic).c_str());
     ros::Time previous;
-    size_t played = 0, timeouts = 0, skipped = 0;
+    size_t played = 0, timeouts = 0, skipped = 0, lost_to_crash = 0;
     int consecutive = 0;
     for (const auto& frame : frames_) {
       if (!ros::ok()) break;
@@ -159,9 +372,16 @@ class LockstepPlayer {
         reporter_.done(frame.first);
         continue;
       }
-      if (waitForAck(frame.first)) {
+      double crash_s = -1.0;
+      if (waitForAck(frame.first, &crash_s)) {
         reporter_.done(frame.first);
         consecutive = 0;
+      } else if (crash_s >= 0) {
+        ++lost_to_crash;
+        reporter_.dropped(frame.first);
+        ROS_WARN("fiv_lockstep_player: frame %zu (%.6f) was in flight during a node crash and is not acked %.1f s "
+                 "after the crashed nodes came back; going on %.1f s after the crash (ack timeout %.1f s)",
+                 played - 1, frame.first.toSec(), p_.recovery_settle, crash_s, p_.timeout);
       } else {
         ++timeouts;
         ++consecutive;
@@ -182,8 +402,8 @@ class LockstepPlayer {
       ros::spinOnce();
       ros::WallDuration(0.01).sleep();
     }
-    ROS_INFO("fiv_lockstep_player: done, %zu of %zu frames played, %zu incomplete skipped, %zu ack timeouts%s", played,
-             frames_.size(), skipped, timeouts,
+    ROS_INFO("fiv_lockstep_player: done, %zu of %zu frames played, %zu incomplete skipped, %zu ack timeouts, %zu "
+             "frames given up after a node crash%s", played, frames_.size(), skipped, timeouts, lost_to_crash,
              decode_errors_ ? (", " + std::to_string(decode_errors_) + " undecodable images").c_str() : "");
     bag_.close();
     return 0;
@@ -199,6 +419,7 @@ class LockstepPlayer {
         indexMessage(m, &ignored);
         ++read;
       }
+      messages_read_ = read;
     } catch (const std::exception& e) {  // rosbag::BagException, or a message that does not deserialize
       if (frames_.empty()) {
         waitForRosout();
@@ -208,6 +429,7 @@ class LockstepPlayer {
       }
       // The frame being read when the damage was hit may be partial: drop the last stamp.
       frames_.erase(std::prev(frames_.end()));
+      messages_read_ = read;
       ROS_ERROR("fiv_lockstep_player: bag '%s' unreadable after %zu messages (%s); playing the %zu frames before "
                 "the damage", p_.bag.c_str(), read, e.what(), frames_.size());
     }
@@ -382,12 +604,32 @@ class LockstepPlayer {
     }
   }
 
-  bool waitForAck(const ros::Time& stamp) {
-    const ros::WallTime deadline = ros::WallTime::now() + ros::WallDuration(p_.timeout);
+  // True when acked. False on the timeout, or (~watch_nodes) ~recovery_settle s after every node
+  // that crashed while this frame was in flight is back (`*crash` = the seconds since the crash).
+  bool waitForAck(const ros::Time& stamp, double* crash) {
+    const ros::WallTime start = ros::WallTime::now();
+    const ros::WallTime deadline = start + ros::WallDuration(p_.timeout);
+    ros::WallTime next_poll = start, back_at, crashed_at;
+    *crash = -1.0;
     while (ros::ok()) {
       ros::spinOnce();
       if (!latest_ack_.isZero() && latest_ack_ >= stamp) return true;
-      if (ros::WallTime::now() > deadline) return false;
+      const ros::WallTime now = ros::WallTime::now();
+      if (now > deadline) return false;
+      if (p_.watch_nodes && now >= next_poll) {
+        next_poll = now + ros::WallDuration(p_.watch_period);
+        watch_.poll(stamp, p_.timeout);
+        if (watch_.anyCrashed()) {
+          if (crashed_at.isZero()) crashed_at = std::max(start, watch_.firstCrash());
+          back_at = ros::WallTime();
+        } else if (!crashed_at.isZero() && back_at.isZero()) {
+          back_at = now;
+        }
+      }
+      if (!back_at.isZero() && (now - back_at).toSec() >= p_.recovery_settle) {
+        *crash = (now - crashed_at).toSec();
+        return false;
+      }
       ros::WallDuration(0.001).sleep();
     }
     return false;
@@ -418,6 +660,10 @@ class LockstepPlayer {
   std::map<ros::Time, std::string> incomplete_;  // stamp -> why rectify/stereo cannot pair it
   size_t incomplete_logged_ = 0;
   StageReporter reporter_;
+  NodeWatch watch_;
+  size_t messages_read_ = 0;            // messages indexed (all topics, /tf_static included)
+  std::string reindexed_, reindex_dir_;  // the reindexed copy of a truncated bag, removed at exit
+  double reindex_s_ = 0.0;
 };
 
 }  // namespace fiv

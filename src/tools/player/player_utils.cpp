@@ -5,6 +5,15 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include <arpa/inet.h>
+#include <fcntl.h>
+#include <netdb.h>
+#include <poll.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
 #include <cstring>
 #include <sstream>
 #include <vector>
@@ -106,6 +115,49 @@ std::string incompleteFrameReason(const std::set<std::string>& present, const st
     if (infos.count(info) && !present.count(info)) add(image + " without " + info);
   }
   return why;
+}
+
+NodeLiveness probeNodeUri(const std::string& uri, double timeout_s) {
+  // "http://host:port/" (roscpp and rospy both register this form)
+  const std::string scheme = "http://";
+  if (uri.compare(0, scheme.size(), scheme) != 0) return NodeLiveness::Unknown;
+  const std::string rest = uri.substr(scheme.size());
+  const size_t colon = rest.rfind(':');
+  if (colon == std::string::npos) return NodeLiveness::Unknown;
+  const std::string host = rest.substr(0, colon);
+  const std::string port = rest.substr(colon + 1, rest.find('/', colon) - colon - 1);
+  addrinfo hints{};
+  hints.ai_family = AF_UNSPEC;
+  hints.ai_socktype = SOCK_STREAM;
+  addrinfo* res = nullptr;
+  if (getaddrinfo(host.c_str(), port.c_str(), &hints, &res) != 0 || !res) return NodeLiveness::Unknown;
+  NodeLiveness out = NodeLiveness::Unknown;
+  for (addrinfo* a = res; a && out == NodeLiveness::Unknown; a = a->ai_next) {
+    const int fd = socket(a->ai_family, a->ai_socktype | SOCK_NONBLOCK | SOCK_CLOEXEC, a->ai_protocol);
+    if (fd < 0) continue;
+    int rc = connect(fd, a->ai_addr, a->ai_addrlen);
+    if (rc == 0) {
+      out = NodeLiveness::Alive;
+    } else if (errno == ECONNREFUSED) {
+      out = NodeLiveness::Dead;
+    } else if (errno == EINPROGRESS) {
+      pollfd p{fd, POLLOUT, 0};
+      if (poll(&p, 1, static_cast<int>(std::max(1.0, timeout_s * 1e3))) == 1) {
+        int err = 0;
+        socklen_t len = sizeof(err);
+        getsockopt(fd, SOL_SOCKET, SO_ERROR, &err, &len);
+        out = err == 0 ? NodeLiveness::Alive : err == ECONNREFUSED ? NodeLiveness::Dead : NodeLiveness::Unknown;
+      }
+    }
+    close(fd);
+  }
+  freeaddrinfo(res);
+  return out;
+}
+
+bool nodeBack(const WatchedNode& before, const WatchedNode& now) {
+  if (now.uri.empty() || now.uri == before.uri) return false;
+  return std::includes(now.subscribed.begin(), now.subscribed.end(), before.subscribed.begin(), before.subscribed.end());
 }
 
 }  // namespace fiv

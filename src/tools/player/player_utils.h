@@ -6,6 +6,7 @@
 #include <sensor_msgs/Image.h>
 #include <topic_tools/shape_shifter.h>
 
+#include <map>
 #include <set>
 #include <string>
 
@@ -29,5 +30,23 @@ bool decompress(const sensor_msgs::CompressedImage& in, sensor_msgs::Image* out,
 // incomplete. Empty when the frame is complete.
 std::string incompleteFrameReason(const std::set<std::string>& present, const std::set<std::string>& images,
                                   const std::set<std::string>& infos);
+
+// Whether a node's XML-RPC server (its URI from the master, "http://host:port/") still accepts
+// connections: Dead when the connection is refused (its process is gone: a SIGKILLed node stays
+// registered with the master until it is restarted), Alive when it connects, Unknown on a timeout
+// (a busy or remote host) or an unparsable URI. `timeout_s` bounds the connect.
+enum class NodeLiveness { Alive, Dead, Unknown };
+NodeLiveness probeNodeUri(const std::string& uri, double timeout_s);
+
+// The master's view of one node, as the lockstep player's crash watch keeps it.
+struct WatchedNode {
+  std::string uri;                 // XML-RPC URI (a restarted node registers a new one)
+  std::set<std::string> subscribed;  // topics it subscribes
+};
+
+// Whether a node that crashed (`before` = its last state seen alive) is back: registered under a
+// new URI and subscribing at least every topic it subscribed before (a nodelet manager respawned
+// without its nodelets subscribes nothing of theirs until the loaders load them again).
+bool nodeBack(const WatchedNode& before, const WatchedNode& now);
 
 }  // namespace fiv
