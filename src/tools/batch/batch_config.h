@@ -267,9 +267,6 @@ inline bool loadParams(const std::string& dir, const std::string& preset, const 
     fl.get("particles_per_axis", &f.particles_per_axis);
     fl.get("seed_jitter", &f.seed_jitter);
     fl.get("density_correction", &f.density_correction);
-    fl.get("density_wall_release", &f.density_wall_release);
-    fl.get("volume_matched_surface", &f.volume_matched_surface);
-    fl.get("max_surface_shift", &f.max_surface_shift);
     fl.get("buoyancy_density", &f.buoyancy_density);
     fl.get("buoyancy_temperature", &f.buoyancy_temperature);
     fl.get("ambient_temperature", &f.ambient_temperature);
