@@ -38,12 +38,13 @@ struct FluidParams {
                                                 // 2019): fraction of the over-density (above 1.05) removed per step (0 = off)
   bool density_wall_release = true;             // the density projection may move particles off the domain walls
                                                 // (one-sided wall constraint; false = zero normal displacement)
-  // Output surface (level set, mesh, .vdb, liquidVolume()): the particle-density level set with one
-  // global iso-shift per output so that its volume equals the particles' volume (count x
-  // (voxel_size / particles_per_axis)^3, exact). A reconstruction fix, not physics: the simulation's
-  // own free surface is the unshifted level set. The shift is capped at max_surface_shift cells.
+  // The liquid surface (the pressure solve's free surface, velocity extrapolation, viscosity and
+  // density projection, and the outputs: level set, mesh, .vdb, liquidVolume()): the particle-density
+  // level set with one global iso-shift so that its volume equals the particles' volume (count x
+  // (voxel_size / particles_per_axis)^3, exact); false = the unshifted level set everywhere.
+  // The shift is capped at max_surface_shift cells.
   bool volume_matched_surface = true;
-  double max_surface_shift = 0.25;              // cells (>= 0); dam break: |shift| <= 0.052 cells measured
+  double max_surface_shift = 0.25;              // cells (>= 0); dam break: |shift| <= 0.046 cells measured
   // Smoke
   double buoyancy_density = 0.05;               // m/s^2 per unit density (pulls down)
   double buoyancy_temperature = 0.6;            // m/s^2 per kelvin above ambient (pushes up)

@@ -93,7 +93,7 @@ class FluidSolver {
   double particleVolume() const;
   double surfaceIsoShift() const;
   // Liquid volume in cells whose centre lies deeper than `depth` inside a solid (m^3), from the
-  // simulation's level set (no iso-shift, no mirror images).
+  // liquid surface (with its iso-shift) read without the mirror images across solids.
   double liquidVolumeInsideSolid(double depth) const;
   const std::vector<Eigen::Vector3d>& particlePositions() const { return px_; }
   const std::vector<Eigen::Vector3d>& particleVelocities() const { return pv_; }
@@ -121,7 +121,7 @@ class FluidSolver {
   // across solid surfaces; phi = (1/2 - rho) dx / 0.75 (zero crossing unbiased for flat surfaces).
   Array3f particleDensity(bool mirror_solids) const;
   Array3f liquidPhiFromParticles(bool mirror_solids = true) const;
-  // Output level set: liquidPhiFromParticles(mirror_solids) minus the volume-matching iso-shift
+  // The liquid surface (simulation and outputs): liquidPhiFromParticles(mirror_solids) minus the volume-matching iso-shift
   // (computed on the mirrored level set over the cells outside solids), *shift set when given.
   Array3f surfacePhi(bool mirror_solids, double* shift = nullptr) const;
   double isoShift(const Array3f& raw_phi) const;

@@ -26,6 +26,8 @@ std::string meshInsideCells(const Mesh& mesh, const GridSpec& grid, Array3<unsig
 
 // Zero iso-surface of a cell-centred level set (negative inside) by OpenVDB volumeToMesh
 // (quads split into triangles), outward oriented, with vertex normals, in the grid's frame.
+// The domain walls are solid: the level set is extended one cell beyond them and the mesh is
+// clamped to the domain box, so liquid against a wall is closed on the wall plane.
 Mesh levelSetToMesh(const Array3f& phi_cells, const GridSpec& grid);
 
 // Re-initializes a cell-centred level set (negative inside) to a signed distance (m) by OpenVDB

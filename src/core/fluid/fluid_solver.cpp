@@ -421,7 +421,7 @@ Array3f FluidSolver::liquidPhiFromParticles(bool mirror_solids) const {
   return rho;
 }
 
-// Volume-matching iso-shift of the output surface. The density level set's volume
+// Volume-matching iso-shift of the liquid surface (the simulation's and the outputs': one surface). The density level set's volume
 // sum_cells clamp((rho - 1/8) / (3/4), 0, 1) is a nonlinear function of the particle density while
 // the particles' volume is sum_cells rho (the splat conserves weight, walls mirror it back): cells
 // above the rest density count as 1, thin sheets and spray (rho < 1/2) count less than rho,
@@ -430,9 +430,11 @@ Array3f FluidSolver::liquidPhiFromParticles(bool mirror_solids) const {
 // unshifted level set, the particle count exact. The output level set is therefore shifted by one
 // global s (phi - s) chosen so that its volume equals the particles' volume: V(s) is piecewise
 // linear and non-decreasing in s, solved by bisection over the cells within the cap of the surface
-// (the rest count 0 or 1 whatever s is). A reconstruction fix in the spirit of the volume-
-// preserving surfaces of particle methods: the particles, the velocities and the simulation's
-// free surface are untouched. Measured on the dam break: |s| <= 0.033 dx (<= 0.052 dx over 8 nearby settings, docs/fluid.md).
+// (the rest count 0 or 1 whatever s is). The pressure solve, the velocity extrapolation, the
+// viscosity and the density projection read this shifted level set too (stepLiquid,
+// correctDensity), so the simulated free surface is the one shown and holds the particles'
+// volume. Measured on the dam break with the one surface: |s| <= 0.037 dx (<= 0.046 dx at cfl
+// 0.9 / 1.1 and with a seed jitter of 0.3; docs/fluid.md), far below the cap.
 double FluidSolver::isoShift(const Array3f& phi) const {
   if (!params_.volume_matched_surface || px_.empty()) return 0.0;
   const double dx = grid_.dx, cap = std::max(0.0, params_.max_surface_shift);
@@ -487,7 +489,7 @@ void FluidSolver::correctDensity(StepReport* rep) {
   // Mirrored at the walls only: mirror images at curved or sharp solid features overlap and
   // would read as a permanent excess that keeps the particles moving.
   const Array3f rho = particleDensity(false);
-  const Array3f phi = liquidPhiFromParticles(true);
+  const Array3f phi = surfacePhi(true);  // the one liquid surface (as the pressure solve)
   Array3f phi_p = phi, target(grid_.n.x(), grid_.n.y(), grid_.n.z(), 0.f);
   bool any = false;
   for (int k = 0; k < grid_.n.z(); ++k)
@@ -743,7 +745,11 @@ void FluidSolver::stepLiquid(double dt, StepReport* rep) {
   for (float& x : w_.a) x += float(g.z());
 
   updateSolid(time_ + dt);
-  const Array3f phi = liquidPhiFromParticles(true);
+  // One liquid surface: the pressure solve's free surface (Dirichlet boundary), the velocity
+  // extrapolation (valid faces follow it) and the viscosity's liquid cells read the same
+  // volume-matched level set as the outputs (surfacePhi: particle-density level set minus the
+  // global iso-shift that gives it the particles' volume).
+  const Array3f phi = surfacePhi(true);
   if (params_.viscosity > 0) applyViscosity(dt, phi);
   // Liquid level set extended into solids (Batty et al.): cells whose centre is inside a solid
   // count as liquid, so that the free surface never appears at a solid wall.
@@ -1055,11 +1061,10 @@ double FluidSolver::surfaceIsoShift() const {
 
 double FluidSolver::liquidVolumeInsideSolid(double depth) const {
   if (!ok() || params_.kind != FluidKind::kLiquid) return 0.0;
-  // The simulation's own (unshifted, unmirrored) level set: a leak is a property of the
-  // simulation, and the output's global iso-shift would count the liquid that an over-dense layer
-  // on a solid lacks elsewhere as liquid inside it (sphere pushed through a tank at 1 / 3
-  // cells/step: 0.13 / 0.15 % unshifted, 0.25 / 0.27 % with the output's shift of 0.17 dx).
-  const Array3f phi = liquidPhiFromParticles(false);
+  // The one liquid surface (the simulation's and the outputs', with its volume-matching shift),
+  // read without the mirror images across solids: the images fill the solid's first cells by
+  // design and would count as a leak.
+  const Array3f phi = surfacePhi(false);
   double v = 0;
   for (int k = 0; k < grid_.n.z(); ++k)
     for (int j = 0; j < grid_.n.y(); ++j)

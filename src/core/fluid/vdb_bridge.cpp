@@ -8,6 +8,7 @@
 #include <openvdb/tools/SignedFloodFill.h>
 #include <openvdb/tools/VolumeToMesh.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <mutex>
@@ -244,13 +245,29 @@ Mesh levelSetToMesh(const Array3f& phi_cells, const GridSpec& grid) {
   bool any_in = false;
   for (float v : phi_cells.a) any_in |= v < 0.f;
   if (!any_in) return m;
-  openvdb::FloatGrid::Ptr g = denseToGrid(phi_cells, grid, true);
+  // The level set lives at the cell centres, so a surface meshed from it alone closes half a cell
+  // inside the domain walls (a half-full box's mesh was 13 % below its volume, and the gap swung
+  // with the wall contact). The walls are solid, not air: the level set is extended one cell beyond
+  // every domain face (a copy of the wall cell), meshed, and the vertices beyond the walls are
+  // moved onto the wall planes, so that liquid against a wall ends on it. The mesh stays closed
+  // (only positions move); the part folded onto a wall plane may hold zero-area triangles.
+  const int nx = phi_cells.nx, ny = phi_cells.ny, nz = phi_cells.nz;
+  Array3f padded(nx + 2, ny + 2, nz + 2, 0.f);
+  for (int k = 0; k < nz + 2; ++k)
+    for (int j = 0; j < ny + 2; ++j)
+      for (int i = 0; i < nx + 2; ++i)
+        padded(i, j, k) = phi_cells(std::clamp(i - 1, 0, nx - 1), std::clamp(j - 1, 0, ny - 1), std::clamp(k - 1, 0, nz - 1));
+  GridSpec pg = grid;
+  pg.n = grid.n + Eigen::Vector3i::Constant(2);
+  pg.origin = grid.origin - Eigen::Vector3d::Constant(grid.dx);
+  openvdb::FloatGrid::Ptr g = denseToGrid(padded, pg, true);
   std::vector<openvdb::Vec3s> pts;
   std::vector<openvdb::Vec3I> tris;
   std::vector<openvdb::Vec4I> quads;
   openvdb::tools::volumeToMesh(*g, pts, tris, quads, 0.0, 0.0, true);
   m.positions.reserve(pts.size());
-  for (const auto& p : pts) m.positions.emplace_back(p[0], p[1], p[2]);
+  const Eigen::Vector3f lo = grid.origin.cast<float>(), hi = grid.maxCorner().cast<float>();
+  for (const auto& p : pts) m.positions.push_back(Eigen::Vector3f(p[0], p[1], p[2]).cwiseMax(lo).cwiseMin(hi));
   for (const auto& t : tris) m.triangles.emplace_back(int(t[0]), int(t[1]), int(t[2]));
   for (const auto& q : quads) {
     m.triangles.emplace_back(int(q[0]), int(q[1]), int(q[2]));

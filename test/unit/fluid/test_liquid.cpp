@@ -1,6 +1,7 @@
 // Liquid physics: hydrostatics, volume conservation, viscosity, emitters, drains, angular momentum.
 #include "fluid_in_video/common/primitives.h"
 #include "fluid_in_video/fluid/fluid_solver.h"
+#include "fluid_in_video/fluid/vdb_bridge.h"
 
 #include <Eigen/Geometry>
 #include <gtest/gtest.h>
@@ -62,12 +63,12 @@ TEST(FluidLiquid, StillTankWithStaticBlockStaysNearlyStill) {
   EXPECT_LE(maxParticleSpeed(s), 2e-3);  // measured 1.2e-3 (1.5e-7 without the block)
 }
 
-// Dam break (32x8x24 cells, 2 s). The output level set is the particle-density level set with a
-// global iso-shift that gives it the particles' volume (FluidParams::volume_matched_surface); the
-// particles' volume is exact (count x (dx/2)^3). Checked here: the output level set's volume, the
-// size of the shift it needs (a property of the simulation: 0.21 dx without the density projection,
-// whose unshifted level set then loses 16 %), and the unshifted level set (the free surface of the
-// pressure solve) as the density projection leaves it.
+// Dam break (32x8x24 cells, 2 s). The liquid surface - the pressure solve's free surface and the
+// output, one level set - is the particle-density level set with a global iso-shift that gives it
+// the particles' volume (FluidParams::volume_matched_surface); the particles' volume is exact
+// (count x (dx/2)^3). Checked here: that surface's volume, the size of the shift it needs (a
+// property of the simulation: 0.21 dx without the density projection, whose unshifted level set
+// then loses 16 %), and the unshifted level set as the density projection leaves it.
 struct DamBreakResult {
   double worst = 0, worst_raw = 0, worst_shift = 0, xmax = 0;
 };
@@ -107,14 +108,52 @@ TEST(FluidLiquid, DamBreakConservesVolume) {
   RecordProperty("max_shift_dx", std::to_string(r.worst_shift));
   // The bound. Measured 0.000 % (the bisection matches the volume to 1e-12 of a cell).
   EXPECT_LE(r.worst, 0.01);
-  // Measured 0.033 dx (0.033-0.052 dx over cfl 0.9-1.1 and jittered seeds); 0.21 dx with the
-  // density projection off.
+  // Measured 0.037 dx with the one surface (0.045-0.046 dx at cfl 0.9 / 1.1 and seed jitter 0.3);
+  // 0.21 dx with the density projection off.
   EXPECT_LE(r.worst_shift, 0.12);
-  // Measured 1.03 % (1.03-1.54 % over the same settings; 1.53 % before the one-sided walls of the
-  // density projection, 16 % without the projection).
+  // Measured 1.01 % with the one surface (1.21-1.46 % at the same settings; 1.53 % before the
+  // one-sided walls of the density projection, 16 % without the projection).
   EXPECT_LE(r.worst_raw, 0.025);
   // Neighbouring settings (seed jitter, cfl +-10 %) are measured in docs/fluid.md, not run here:
   // each is another 10-20 s and the binary must stay under a minute on the loaded machine.
+}
+
+// The output mesh meets the domain walls: liquid against a wall is closed on the wall plane, not
+// half a cell inside it (before: a half-full box's mesh was 13 % below its volume).
+TEST(FluidLiquid, HalfFullBoxMeshMeetsTheWalls) {
+  GridSpec g;
+  g.n = {32, 8, 24};
+  g.dx = 0.025;
+  g.origin = {-0.4, -0.1, 0};
+  for (double h : {0.3, 0.2125}) {  // on a cell centre's level and between two
+    Array3f phi(g.n.x(), g.n.y(), g.n.z());
+    for (int k = 0; k < g.n.z(); ++k)
+      for (int j = 0; j < g.n.y(); ++j)
+        for (int i = 0; i < g.n.x(); ++i) phi(i, j, k) = float((k + 0.5) * g.dx - h);
+    const Mesh m = levelSetToMesh(phi, g);
+    const MeshTopology topo = analyzeTopology(m);
+    EXPECT_TRUE(topo.closed());
+    const double truth = 0.8 * 0.2 * h, vol = signedVolume(m);
+    std::printf("half-full box (h = %.4f m): mesh volume %+.4f %% of the true volume\n", h, 100 * (vol - truth) / truth);
+    EXPECT_NEAR(vol, truth, 1e-3 * truth);
+    for (const auto& p : m.positions) {  // inside the box, the walls reached
+      EXPECT_GE(p.x(), -0.4f - 1e-6f);
+      EXPECT_LE(p.x(), 0.4f + 1e-6f);
+      EXPECT_GE(p.z(), -1e-6f);
+      EXPECT_LE(p.z(), float(h + 1e-3));
+    }
+  }
+  // The solver's own output at t = 0 (particles 2 per axis per cell filling a box against three walls).
+  FluidParams p = tank(0.8, 0.6, 0.025);
+  p.domain_min.y() = -0.1;
+  p.domain_max.y() = 0.1;
+  FluidSolver s(p);
+  ASSERT_EQ(s.addVolume(box({-0.4, -0.1, 0}, {-0.1, 0.1, 0.45})), "");
+  const Mesh m = s.liquidSurface();
+  EXPECT_TRUE(analyzeTopology(m).closed());
+  const double truth = 0.3 * 0.2 * 0.45, vol = signedVolume(m);
+  std::printf("dam-break column at t = 0: mesh volume %+.3f %% of the box\n", 100 * (vol - truth) / truth);
+  EXPECT_NEAR(vol, truth, 0.01 * truth);
 }
 
 TEST(FluidLiquid, HoneySpreadsSlowerThanWater) {
