@@ -44,7 +44,7 @@ struct FluidParams {
   // (voxel_size / particles_per_axis)^3, exact); false = the unshifted level set everywhere.
   // The shift is capped at max_surface_shift cells.
   bool volume_matched_surface = true;
-  double max_surface_shift = 0.25;              // cells (>= 0); dam break: |shift| <= 0.046 cells measured
+  double max_surface_shift = 0.25;              // cells (>= 0); dam break: |shift| <= 0.060 cells measured
   // Smoke
   double buoyancy_density = 0.05;               // m/s^2 per unit density (pulls down)
   double buoyancy_temperature = 0.6;            // m/s^2 per kelvin above ambient (pushes up)
