@@ -30,7 +30,6 @@ crease_min_angle_deg: 20.0      # degrees: the visible face at least this far of
 crease_length_factor: 2.0       # hidden face length, in units of the smooth viewing-line length
 # Central-symmetry prior (surface_completion.h symmetryPoints): a point-symmetric silhouette's
 # visible points reflected through the estimated body centre become hidden-side points.
-# NOTE: read by the core (ShapePredictionParams defaults); the nodelet does not read these yet.
 symmetry_prior: true
 symmetry_min_iou: 0.85          # silhouette IoU with its 180-degree rotation needed
 symmetry_weight: 2.0            # reflected point relative to a stereo point

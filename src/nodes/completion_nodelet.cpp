@@ -124,6 +124,11 @@ CompletionNodeParams loadCompletionParams(const ros::NodeHandle& pnh) {
   pnh.param("crease_max_bend_deg", c.viewing_lines.crease_max_bend_deg, c.viewing_lines.crease_max_bend_deg);
   pnh.param("crease_min_angle_deg", c.viewing_lines.crease_min_angle_deg, c.viewing_lines.crease_min_angle_deg);
   pnh.param("crease_length_factor", c.viewing_lines.crease_length_factor, c.viewing_lines.crease_length_factor);
+  pnh.param("symmetry_prior", c.viewing_lines.symmetry_prior, c.viewing_lines.symmetry_prior);
+  pnh.param("symmetry_min_iou", c.viewing_lines.symmetry_min_iou, c.viewing_lines.symmetry_min_iou);
+  pnh.param("symmetry_weight", c.viewing_lines.symmetry_weight, c.viewing_lines.symmetry_weight);
+  pnh.param("symmetry_min_behind", c.viewing_lines.symmetry_min_behind, c.viewing_lines.symmetry_min_behind);
+  pnh.param("symmetry_every_frame", c.symmetry_every_frame, c.symmetry_every_frame);
   // Implicit input.
   pnh.param("implicit_topic", p.implicit_topic, p.implicit_topic);
   pnh.param("implicit_convention", p.implicit.convention, p.implicit.convention);
