@@ -162,22 +162,34 @@ def at(name, t):
     s = [r for r in rows if r[1] == name]
     return min(s, key=lambda r: abs(r[0] - t)) if s else None
 
+def window_median(name, pid, a, b):
+    """Median VmRSS (kB) of `name` (same pid) over the samples in [a, b] s: one per-frame peak
+    (completion and fluid frames hold 30-50 MB more for a few seconds) does not decide it."""
+    v = sorted(r[3] for r in rows if r[1] == name and r[2] == pid and a <= r[0] <= b)
+    return v[len(v) // 2] if v else None
+
 names = sorted({r[1] for r in rows})
 with open(os.path.join(out, "rss_summary.md"), "w") as fh:
-    fh.write("| process | pid | RSS at 1 min (MB) | RSS at %g min (MB) | max (MB) | growth 1 -> %g min |\n" % (minutes, minutes))
-    fh.write("|---|---|---|---|---|---|\n")
+    end = minutes * 60
+    fh.write("| process | pid | RSS at 1 min (MB) | at %g min | at %g min | max | growth 1 -> %g min | %g -> %g min "
+             "| median of minute 1 / %g / %g (MB) | growth of the medians 1 -> %g min | %g -> %g min |\n"
+             % (minutes / 2, minutes, minutes, minutes / 2, minutes, minutes / 2, minutes, minutes, minutes / 2, minutes))
+    fh.write("|---|---|---|---|---|---|---|---|---|---|---|\n")
     for n in names:
-        a, b = at(n, 60.0), at(n, minutes * 60)
+        a, h, b = at(n, 60.0), at(n, end / 2), at(n, end)
         if a is None or b is None or a[2] != b[2]:
-            fh.write("| %s | (restarted or too short) | | | | |\n" % n)
+            fh.write("| %s | (restarted or too short) | | | | | | | | | |\n" % n)
             continue
         mx = max(r[3] for r in rows if r[1] == n and r[2] == a[2])
-        fh.write("| %s | %d | %.1f | %.1f | %.1f | %+.2f %% |\n" % (n, a[2], a[3] / 1024, b[3] / 1024, mx / 1024,
-                                                                  100.0 * (b[3] - a[3]) / a[3]))
+        # minute 1 = samples in [30, 90] s, the middle and the last minute likewise
+        ma, mh, mb = (window_median(n, a[2], c - 30, c + 30) for c in (60.0, end / 2, end - 30))
+        fh.write("| %s | %d | %.1f | %.1f | %.1f | %.1f | %+.2f %% | %+.2f %% | %.1f / %.1f / %.1f | %+.2f %% | %+.2f %% |\n" % (
+            n, a[2], a[3] / 1024, h[3] / 1024, b[3] / 1024, mx / 1024, 100.0 * (b[3] - a[3]) / a[3],
+            100.0 * (b[3] - h[3]) / h[3], ma / 1024, mh / 1024, mb / 1024, 100.0 * (mb - ma) / ma, 100.0 * (mb - mh) / mh))
     total_a = sum(at(n, 60.0)[3] for n in names)
     total_b = sum(at(n, minutes * 60)[3] for n in names)
-    fh.write("| **all** | | %.1f | %.1f | | %+.2f %% |\n" % (total_a / 1024, total_b / 1024,
-                                                           100.0 * (total_b - total_a) / total_a))
+    fh.write("| **all** | | %.1f | | %.1f | | %+.2f %% | | | | |\n" % (total_a / 1024, total_b / 1024,
+                                                                     100.0 * (total_b - total_a) / total_a))
     # the malloc probe's samples (t from the manager's start, a few s before the player's)
     import glob
     for path in sorted(glob.glob(os.path.join(out, "malloc_*.csv"))):
