@@ -52,10 +52,23 @@
   <arg name="manager_required" default="false"/>
 
   <arg name="manager" default="fiv_manager"/>
+  <!-- glibc malloc of the manager process (docs/robustness.md, "Live memory"). Its heap in use is
+       flat in live mode, but freed per-frame peaks (completion, fluid) stay resident: glibc raises
+       its mmap threshold after freeing a big block (up to 32 MB), so later big buffers come from the
+       arenas and are kept there (10 min: +49 MB retained). A fixed threshold (MALLOC_MMAP_THRESHOLD_,
+       bytes) maps every block of that size or more on its own and returns it on free. Live: 1 MiB
+       (128 KiB bounds it as well but costs the fluid 1.8x CPU in page faults; 1 MiB costs nothing
+       measurable). 0 = glibc's dynamic default. malloc_arena_max: MALLOC_ARENA_MAX (0 = glibc's
+       8 per core; 2 did not help). -->
+  <arg name="malloc_mmap_threshold" default="$(eval 1048576 if live else 0)"/>
+  <arg name="malloc_arena_max" default="0"/>
+  <arg name="manager_prefix" default=""/>                   <!-- launch-prefix of the manager process (e.g. "gdb -batch -ex run -ex bt -args", valgrind; empty: none) -->
   <param name="/use_sim_time" value="true"/>
 
   <node pkg="nodelet" type="nodelet" name="$(arg manager)" args="manager" output="screen"
-        required="$(arg manager_required)">
+        required="$(arg manager_required)" launch-prefix="$(arg manager_prefix)">
+    <env if="$(eval int(malloc_mmap_threshold) > 0)" name="MALLOC_MMAP_THRESHOLD_" value="$(arg malloc_mmap_threshold)"/>
+    <env if="$(eval int(malloc_arena_max) > 0)" name="MALLOC_ARENA_MAX" value="$(arg malloc_arena_max)"/>
     <param name="num_worker_threads" value="4"/>
   </node>
 
