@@ -63,8 +63,8 @@ class GridMaxflow {
   void setActive(int i);
   int nextActive();
   void augment(int i, int d);  // path through arc (i, slot d), i in the source tree
-  void processSourceOrphan(int i);
-  void processSinkOrphan(int i);
+  template <bool kSinkTree>
+  void processOrphan(int i);
   void orphan(int i) {
     node_[i].parent = kOrphan;
     orphans_.push_back(i);

@@ -112,14 +112,19 @@ void GridMaxflow::augment(int s, int d) {
   flow_ += bottleneck;
 }
 
-void GridMaxflow::processSourceOrphan(int i) {
+// Re-attaches orphan i to its tree (the source tree when kSinkTree is false) through the
+// neighbour with the shortest path to the terminal, or frees it (BK 2004, section 3.2.3).
+// The two trees differ only in the arc direction: j -> i for the source tree, i -> j for the sink.
+template <bool kSinkTree>
+void GridMaxflow::processOrphan(int i) {
   Node& v = node_[i];
+  const auto tree_arc = [&](int d) { return kSinkTree ? v.cap[d] : node_[v.nbr[d]].cap[opposite(d)]; };
   int d_min = kInfiniteDist, a_min = -1;
   for (int d = 0; d < 4; ++d) {
     const int j = v.nbr[d];
-    if (j < 0 || node_[j].cap[opposite(d)] == 0) continue;  // arc j -> i
+    if (j < 0 || tree_arc(d) == 0) continue;
     const Node& w = node_[j];
-    if (w.is_sink || w.parent == kFree) continue;
+    if ((w.is_sink != 0) != kSinkTree || w.parent == kFree) continue;
     int dist = 0, k = j;
     for (;;) {  // origin of j
       Node& u = node_[k];
@@ -162,64 +167,8 @@ void GridMaxflow::processSourceOrphan(int i) {
     const int j = v.nbr[d];
     if (j < 0) continue;
     Node& w = node_[j];
-    if (w.is_sink || w.parent == kFree) continue;
-    if (w.cap[opposite(d)]) setActive(j);
-    if (w.parent != kTerminal && w.parent != kOrphan && w.nbr[w.parent] == i) orphan(j);
-  }
-}
-
-void GridMaxflow::processSinkOrphan(int i) {
-  Node& v = node_[i];
-  int d_min = kInfiniteDist, a_min = -1;
-  for (int d = 0; d < 4; ++d) {
-    const int j = v.nbr[d];
-    if (j < 0 || v.cap[d] == 0) continue;  // arc i -> j
-    const Node& w = node_[j];
-    if (!w.is_sink || w.parent == kFree) continue;
-    int dist = 0, k = j;
-    for (;;) {
-      Node& u = node_[k];
-      if (u.ts == time_) {
-        dist += u.dist;
-        break;
-      }
-      const int a = u.parent;
-      ++dist;
-      if (a == kTerminal) {
-        u.ts = time_;
-        u.dist = 1;
-        break;
-      }
-      if (a == kOrphan) {
-        dist = kInfiniteDist;
-        break;
-      }
-      k = u.nbr[a];
-    }
-    if (dist < kInfiniteDist) {
-      if (dist < d_min) {
-        a_min = d;
-        d_min = dist;
-      }
-      for (k = j; node_[k].ts != time_; k = node_[k].nbr[node_[k].parent]) {
-        node_[k].ts = time_;
-        node_[k].dist = dist--;
-      }
-    }
-  }
-  if (a_min >= 0) {
-    v.parent = static_cast<std::uint8_t>(a_min);
-    v.ts = time_;
-    v.dist = d_min + 1;
-    return;
-  }
-  v.parent = kFree;
-  for (int d = 0; d < 4; ++d) {
-    const int j = v.nbr[d];
-    if (j < 0) continue;
-    Node& w = node_[j];
-    if (!w.is_sink || w.parent == kFree) continue;
-    if (v.cap[d]) setActive(j);
+    if ((w.is_sink != 0) != kSinkTree || w.parent == kFree) continue;
+    if (tree_arc(d)) setActive(j);
     if (w.parent != kTerminal && w.parent != kOrphan && w.nbr[w.parent] == i) orphan(j);
   }
 }
@@ -335,8 +284,8 @@ long long GridMaxflow::maxflow() {
     else augment(v.nbr[hit], opposite(hit));
     while (orphan_head_ < orphans_.size()) {
       const int o = orphans_[orphan_head_++];
-      if (node_[o].is_sink) processSinkOrphan(o);
-      else processSourceOrphan(o);
+      if (node_[o].is_sink) processOrphan<true>(o);
+      else processOrphan<false>(o);
     }
     orphans_.clear();
     orphan_head_ = 0;
