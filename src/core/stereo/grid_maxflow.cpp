@@ -230,6 +230,12 @@ long long GridMaxflow::maxflow() {
       if (i < 0) break;
     }
     Node& v = node_[i];
+    // w (v's neighbour in direction d) hangs from v in v's tree, one step further from the terminal.
+    const auto adopt = [&v](Node& w, int d) {
+      w.parent = static_cast<std::uint8_t>(opposite(d));
+      w.ts = v.ts;
+      w.dist = v.dist + 1;
+    };
     int hit = -1;
     if (!v.is_sink) {  // grow the source tree along arcs i -> j
       for (int d = 0; d < 4; ++d) {
@@ -238,17 +244,13 @@ long long GridMaxflow::maxflow() {
         Node& w = node_[j];
         if (w.parent == kFree) {
           w.is_sink = 0;
-          w.parent = static_cast<std::uint8_t>(opposite(d));
-          w.ts = v.ts;
-          w.dist = v.dist + 1;
+          adopt(w, d);
           setActive(j);
         } else if (w.is_sink) {
           hit = d;
           break;
         } else if (w.ts <= v.ts && w.dist > v.dist) {
-          w.parent = static_cast<std::uint8_t>(opposite(d));
-          w.ts = v.ts;
-          w.dist = v.dist + 1;
+          adopt(w, d);
         }
       }
     } else {  // grow the sink tree along arcs j -> i
@@ -259,17 +261,13 @@ long long GridMaxflow::maxflow() {
         if (w.cap[opposite(d)] == 0) continue;
         if (w.parent == kFree) {
           w.is_sink = 1;
-          w.parent = static_cast<std::uint8_t>(opposite(d));
-          w.ts = v.ts;
-          w.dist = v.dist + 1;
+          adopt(w, d);
           setActive(j);
         } else if (!w.is_sink) {
           hit = d;
           break;
         } else if (w.ts <= v.ts && w.dist > v.dist) {
-          w.parent = static_cast<std::uint8_t>(opposite(d));
-          w.ts = v.ts;
-          w.dist = v.dist + 1;
+          adopt(w, d);
         }
       }
     }
