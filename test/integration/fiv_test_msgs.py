@@ -1,5 +1,7 @@
-"""Message builders shared by the segmentation/stereo rostest checkers (imported from the
-checker's own folder): a numpy image as sensor_msgs/Image, a rectified pinhole camera_info."""
+"""Helpers shared by the rostest checkers (imported from the checker's own folder, or through
+sys.path from test/unit/*): a numpy image as sensor_msgs/Image, a rectified pinhole camera_info,
+the edge defects of a triangle mesh."""
+import numpy as np
 from sensor_msgs.msg import CameraInfo, Image
 
 
@@ -25,3 +27,18 @@ def info(right, width, height, fx, baseline):
     c.R = [1, 0, 0, 0, 1, 0, 0, 0, 1]
     c.P = [fx, 0, width / 2, -fx * baseline if right else 0.0, 0, fx, height / 2, 0, 0, 0, 1, 0]
     return c
+
+
+def edge_defects(tris):
+    """(boundary or non-manifold edges, inconsistently oriented edges) of a triangle list: a closed,
+    consistently oriented surface uses every undirected edge exactly twice, once each way."""
+    if len(tris) == 0:
+        return 0, 0
+    e = np.concatenate([tris[:, [0, 1]], tris[:, [1, 2]], tris[:, [2, 0]]])
+    lo, hi = np.minimum(e[:, 0], e[:, 1]), np.maximum(e[:, 0], e[:, 1])
+    key = lo * (int(tris.max()) + 1) + hi
+    _, inv, counts = np.unique(key, return_inverse=True, return_counts=True)
+    open_edges = int(np.sum(counts != 2))
+    forward = np.bincount(inv, weights=(e[:, 0] < e[:, 1]).astype(np.float64), minlength=len(counts))
+    misoriented = int(np.sum((counts == 2) & (forward != 1)))
+    return open_edges, misoriented

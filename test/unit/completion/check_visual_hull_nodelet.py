@@ -23,6 +23,7 @@
 #    velocity arrows (ns object_velocity, every marker_stride-th vertex, length v * marker_scale),
 #    whose median arrow / marker_scale is within ~max_velocity_error of v after the first frame.
 import json
+import os
 import sys
 import time
 import unittest
@@ -35,12 +36,8 @@ from fluid_in_video.msg import Mesh, StageStats
 from rosgraph_msgs.msg import Log
 from visualization_msgs.msg import MarkerArray
 
-
-def closed_and_oriented(tris):
-    e = np.concatenate([tris[:, [0, 1]], tris[:, [1, 2]], tris[:, [2, 0]]])
-    _, undirected = np.unique(np.sort(e, axis=1), axis=0, return_counts=True)
-    _, directed = np.unique(e, axis=0, return_counts=True)
-    return int((undirected != 2).sum()), int((directed != 1).sum())
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), '..', '..', 'integration'))
+from fiv_test_msgs import edge_defects  # noqa: E402
 
 
 def volume_and_centroid(p, tris):
@@ -123,9 +120,9 @@ class VisualHullNodeletTest(unittest.TestCase):
             self.assertGreater(n, 500, 'stamp %.3f: %d vertices' % (s, n))
             p = np.array(m.positions, dtype=np.float64).reshape(-1, 3)
             tris = np.array(m.triangles, dtype=np.int64).reshape(-1, 3)
-            bad_edges, bad_directed = closed_and_oriented(tris)
+            bad_edges, misoriented = edge_defects(tris)
             self.assertEqual(bad_edges, 0, 'stamp %.3f: %d edges not in exactly two triangles' % (s, bad_edges))
-            self.assertEqual(bad_directed, 0, 'stamp %.3f: %d directed edges not exactly once' % (s, bad_directed))
+            self.assertEqual(misoriented, 0, 'stamp %.3f: %d edges used twice in the same direction' % (s, misoriented))
             self.assertEqual(len(m.velocities), 3 * n, 'stamp %.3f: velocities on %d of %d vertices' % (s, len(m.velocities) // 3, n))
             v = np.array(m.velocities, dtype=np.float64).reshape(-1, 3)
             self.assertTrue(np.isfinite(v).all(), 'stamp %.3f: non-finite velocities' % s)

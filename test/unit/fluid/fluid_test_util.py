@@ -1,11 +1,17 @@
 """Helpers of the fluid-stage rostest checkers (check_fluid_nodelet.py, check_floor_plane_nodelet.py):
 ground truth from the synthetic walker bags, mesh <-> message, transforms, closedness and an
 inside test (generalised winding number) in numpy."""
+import os
+import sys
+
 import numpy as np
 import rosbag
 from fluid_in_video.msg import Mesh
 from geometry_msgs.msg import TransformStamped
 from genpy.dynamic import generate_dynamic
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), '..', '..', 'integration'))
+from fiv_test_msgs import edge_defects  # noqa: E402,F401  (re-exported for the fluid checkers)
 
 # tf2_msgs has no Python package on Debian (only C++ headers): the class from its definition
 # (the same md5 as tf2_msgs/TFMessage, so roscpp's tf listener accepts it).
@@ -63,21 +69,6 @@ def to_mesh_msg(m):
 
 def mesh_arrays(m):
     return (np.asarray(m.positions, np.float64).reshape(-1, 3), np.asarray(m.triangles, np.int64).reshape(-1, 3))
-
-
-def edge_defects(tris):
-    """(boundary or non-manifold edges, inconsistently oriented edges) of a triangle list: a closed,
-    consistently oriented surface uses every undirected edge exactly twice, once each way."""
-    if len(tris) == 0:
-        return 0, 0
-    e = np.concatenate([tris[:, [0, 1]], tris[:, [1, 2]], tris[:, [2, 0]]])
-    lo, hi = np.minimum(e[:, 0], e[:, 1]), np.maximum(e[:, 0], e[:, 1])
-    key = lo * (int(tris.max()) + 1) + hi
-    _, inv, counts = np.unique(key, return_inverse=True, return_counts=True)
-    open_edges = int(np.sum(counts != 2))
-    forward = np.bincount(inv, weights=(e[:, 0] < e[:, 1]).astype(np.float64), minlength=len(counts))
-    misoriented = int(np.sum((counts == 2) & (forward != 1)))
-    return open_edges, misoriented
 
 
 def inside_samples(verts, tris, origin, h, shape):
