@@ -70,7 +70,7 @@ class Layers {
   YAML::Node find(const std::string& key) const {
     for (auto it = layers_.rbegin(); it != layers_.rend(); ++it)
       if ((*it)[key]) return (*it)[key];
-    return YAML::Node();
+    return YAML::Node(YAML::NodeType::Undefined);  // absent: false in `if (n)` (YAML::Node() is a defined null)
   }
   template <class T>
   void get(const std::string& key, T* v) const {
@@ -267,6 +267,9 @@ inline bool loadParams(const std::string& dir, const std::string& preset, const 
     fl.get("particles_per_axis", &f.particles_per_axis);
     fl.get("seed_jitter", &f.seed_jitter);
     fl.get("density_correction", &f.density_correction);
+    fl.get("density_wall_release", &f.density_wall_release);
+    fl.get("volume_matched_surface", &f.volume_matched_surface);
+    fl.get("max_surface_shift", &f.max_surface_shift);
     fl.get("buoyancy_density", &f.buoyancy_density);
     fl.get("buoyancy_temperature", &f.buoyancy_temperature);
     fl.get("ambient_temperature", &f.ambient_temperature);
