@@ -23,6 +23,11 @@
       <description>Masks stereo_image_proc's SGBM disparity (/fiv/sgbm/disparity) and publishes the same outputs as fluid_in_video/StereoNodelet with the same triangulation code.</description>
     </class>
   </library>
+  <library path="lib/libfiv_malloc_trim_nodelet">
+    <class name="fluid_in_video/MallocTrim" type="fiv::MallocTrimNodelet" base_class_type="nodelet::Nodelet">
+      <description>Returns the nodelet manager's freed heap memory to the OS (glibc malloc_trim) every ~period seconds and logs its resident memory (live runs: bounded memory).</description>
+    </class>
+  </library>
   <library path="lib/libfiv_mesh_markers_nodelet">
     <class name="fluid_in_video/MeshMarkers" type="fiv::MeshMarkersNodelet" base_class_type="nodelet::Nodelet">
       <description>fluid_in_video/Mesh topics to rviz MarkerArrays on /fiv/markers/NAME (triangles and velocity arrows).</description>

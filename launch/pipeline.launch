@@ -62,6 +62,10 @@
        8 per core; 2 did not help). -->
   <arg name="malloc_mmap_threshold" default="$(eval 1048576 if live else 0)"/>
   <arg name="malloc_arena_max" default="0"/>
+  <!-- malloc_trim(0) in the manager every this many wall seconds (fluid_in_video/MallocTrim): the
+       sub-1 MiB freed blocks the threshold leaves in the arenas go back to the OS. It also logs
+       the manager's resident memory once a minute. Live: 10 s; 0 = not loaded. -->
+  <arg name="malloc_trim_period" default="$(eval 10.0 if live else 0.0)"/>
   <arg name="manager_prefix" default=""/>                   <!-- launch-prefix of the manager process (e.g. "gdb -batch -ex run -ex bt -args", valgrind; empty: none) -->
   <param name="/use_sim_time" value="true"/>
 
@@ -70,6 +74,10 @@
     <env if="$(eval int(malloc_mmap_threshold) > 0)" name="MALLOC_MMAP_THRESHOLD_" value="$(arg malloc_mmap_threshold)"/>
     <env if="$(eval int(malloc_arena_max) > 0)" name="MALLOC_ARENA_MAX" value="$(arg malloc_arena_max)"/>
     <param name="num_worker_threads" value="4"/>
+  </node>
+  <node if="$(eval float(malloc_trim_period) > 0)" pkg="nodelet" type="nodelet" name="malloc_trim"
+        args="load fluid_in_video/MallocTrim $(arg manager)" output="screen">
+    <param name="period" value="$(arg malloc_trim_period)"/>
   </node>
 
   <!-- Rectification (image_proc/rectify, camera_info R and P). Lazy: a side is rectified only

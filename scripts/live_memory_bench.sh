@@ -3,7 +3,9 @@
 # rosbag play --clock at the bag's rate) of a long bag made by looping a small fiv_synth walker,
 # sampling the resident memory (VmRSS) of every node process (and their children, e.g. ffmpeg)
 # every INTERVAL seconds. Writes OUT/rss.csv (wall s, node, pid, VmRSS kB), OUT/rss_summary.md
-# (per process: RSS at minute 1, at the end, growth) and the pipeline's stats.md / composite.mp4.
+# (per process: RSS at minute 1, at the end, growth; one-minute medians and means; the least-squares
+# trend from minute 1 to the end, which one frame's peak does not move) and the pipeline's stats.md /
+# composite.mp4.
 #
 #   scripts/live_memory_bench.sh BUILD_DIR [MINUTES=10] [INTERVAL=10] [OUT=/tmp/fiv_live_memory] [ARG:=VALUE ...]
 #
@@ -168,6 +170,24 @@ def window_median(name, pid, a, b):
     v = sorted(r[3] for r in rows if r[1] == name and r[2] == pid and a <= r[0] <= b)
     return v[len(v) // 2] if v else None
 
+def trend(name, pid, a, b):
+    """Least-squares line through the samples of `name` (same pid) in [a, b] s: its values at a
+    and b (kB). The resident memory swings +-5 % with the frames in flight (a completion or fluid
+    frame holds 30-50 MB for a few seconds), so single samples, and even one-minute medians of 6
+    samples, move the growth figure by several %; the fitted line is what grows."""
+    s = [(r[0], r[3]) for r in rows if r[1] == name and r[2] == pid and a <= r[0] <= b]
+    if len(s) < 3:
+        return None
+    mt = sum(t for t, _ in s) / len(s)
+    mv = sum(v for _, v in s) / len(s)
+    den = sum((t - mt) ** 2 for t, _ in s)
+    slope = sum((t - mt) * (v - mv) for t, v in s) / den if den > 0 else 0.0
+    return mv + slope * (a - mt), mv + slope * (b - mt)
+
+def window_mean(name, pid, a, b):
+    v = [r[3] for r in rows if r[1] == name and r[2] == pid and a <= r[0] <= b]
+    return sum(v) / len(v) if v else None
+
 names = sorted({r[1] for r in rows})
 with open(os.path.join(out, "rss_summary.md"), "w") as fh:
     end = minutes * 60
@@ -190,6 +210,20 @@ with open(os.path.join(out, "rss_summary.md"), "w") as fh:
     total_b = sum(at(n, minutes * 60)[3] for n in names)
     fh.write("| **all** | | %.1f | | %.1f | | %+.2f %% | | | | |\n" % (total_a / 1024, total_b / 1024,
                                                                      100.0 * (total_b - total_a) / total_a))
+    fh.write("\nTrend of each process from minute 1 to the end (least squares over every sample in [60 s, end]),"
+             " and the mean of minute 1 ([60, 120] s) against the mean of the last minute:\n\n"
+             "| process | fitted at 1 min (MB) | fitted at the end | trend growth | mean of minute 1 | of the last minute | growth of the means |\n"
+             "|---|---|---|---|---|---|---|\n")
+    for n in names:
+        a, b = at(n, 60.0), at(n, end)
+        if a is None or b is None or a[2] != b[2]:
+            continue
+        tr = trend(n, a[2], 60.0, end)
+        m1, m2 = window_mean(n, a[2], 60.0, 120.0), window_mean(n, a[2], end - 60, end)
+        if tr is None or not m1 or not m2:
+            continue
+        fh.write("| %s | %.1f | %.1f | %+.2f %% | %.1f | %.1f | %+.2f %% |\n" % (
+            n, tr[0] / 1024, tr[1] / 1024, 100.0 * (tr[1] - tr[0]) / tr[0], m1 / 1024, m2 / 1024, 100.0 * (m2 - m1) / m1))
     # the malloc probe's samples (t from the manager's start, a few s before the player's)
     import glob
     for path in sorted(glob.glob(os.path.join(out, "malloc_*.csv"))):

@@ -1,0 +1,93 @@
+// fluid_in_video/MallocTrim: returns the nodelet manager's freed heap memory to the OS every
+// `period` seconds (glibc malloc_trim(0)) and logs the manager's resident memory once per
+// `log_period`.
+//
+// Why (docs/robustness.md, "Live memory"): in a live run the heap in use of fiv_manager is flat,
+// but glibc keeps the freed per-frame peaks of completion and the fluid in its 16 arenas, so the
+// resident memory rises for minutes to the arenas' high-water mark (10 min at a fixed 1 MiB mmap
+// threshold: freed-but-kept 20.7 -> 38 MB, +7 % resident). malloc_trim(0) gives the whole free
+// pages of every arena back (madvise), so the kept memory is bounded by what is freed between two
+// trims. Trimming once per period costs a page fault per reused page instead of a map / unmap per
+// allocation (a 128 KiB mmap threshold does the latter and costs the fluid 1.8x CPU).
+//
+// Load it into the manager whose memory it should trim (it acts on its own process):
+//   <node pkg="nodelet" type="nodelet" name="malloc_trim" args="load fluid_in_video/MallocTrim fiv_manager"/>
+// Parameters (private):
+//   period      (double, 10 s wall)  time between two trims; <= 0 = never trim (only the log)
+//   log_period  (double, 60 s wall)  one INFO line: resident memory, heap in use, returned memory
+#include <malloc.h>
+#include <nodelet/nodelet.h>
+#include <pluginlib/class_list_macros.hpp>
+#include <ros/ros.h>
+
+#include <fstream>
+#include <string>
+
+namespace fiv {
+
+namespace {
+
+// VmRSS of this process in kB from /proc/self/status; -1 when unreadable.
+long residentKb() {
+  std::ifstream status("/proc/self/status");
+  std::string key;
+  while (status >> key) {
+    if (key == "VmRSS:") {
+      long kb = -1;
+      status >> kb;
+      return kb;
+    }
+    status.ignore(4096, '\n');
+  }
+  return -1;
+}
+
+}  // namespace
+
+class MallocTrimNodelet : public nodelet::Nodelet {
+ private:
+  void onInit() override {
+    ros::NodeHandle& pnh = getPrivateNodeHandle();
+    double period = 10.0, log_period = 60.0;
+    pnh.param("period", period, period);
+    pnh.param("log_period", log_period, log_period);
+    if (!(log_period > 0)) {
+      NODELET_WARN("malloc_trim: log_period %.3f s is not > 0; using 60 s", log_period);
+      log_period = 60.0;
+    }
+    trim_ = period > 0;
+    // Wall timers: a paused or slowed bag clock must not stop the trimming.
+    if (trim_) timer_ = pnh.createWallTimer(ros::WallDuration(period), &MallocTrimNodelet::onTrim, this);
+    log_timer_ = pnh.createWallTimer(ros::WallDuration(log_period), &MallocTrimNodelet::onLog, this);
+    NODELET_INFO("malloc_trim: %s, resident memory logged every %.0f s",
+                 trim_ ? ("returning freed heap memory to the OS every " + std::to_string(period) + " s").c_str()
+                       : "not trimming (period <= 0)",
+                 log_period);
+  }
+
+  void onTrim(const ros::WallTimerEvent&) {
+    const long before = residentKb();
+    malloc_trim(0);
+    const long after = residentKb();
+    if (before >= 0 && after >= 0 && before > after) returned_kb_ += before - after;
+    ++trims_;
+  }
+
+  void onLog(const ros::WallTimerEvent&) {
+    const struct mallinfo2 mi = mallinfo2();
+    NODELET_INFO("malloc_trim: resident %.1f MB, heap in use %.1f MB, free kept by malloc %.1f MB, "
+                 "%d trims returned %.1f MB since the last line",
+                 residentKb() / 1024.0, mi.uordblks / 1048576.0, mi.fordblks / 1048576.0, trims_, returned_kb_ / 1024.0);
+    trims_ = 0;
+    returned_kb_ = 0;
+  }
+
+  bool trim_ = true;
+  ros::WallTimer timer_, log_timer_;
+  int trims_ = 0;
+  long returned_kb_ = 0;
+};
+
+}  // namespace fiv
+
+PLUGINLIB_EXPORT_CLASS(fiv::MallocTrimNodelet, nodelet::Nodelet)
