@@ -21,10 +21,13 @@ contrast_threshold: 8          # grey levels: closer neighbours get lambda * con
 contrast_factor: 3
 max_cycles: 4                  # expansion cycles (stops earlier at convergence)
 revisit_radius: 2              # px: after the first cycle a move revisits only pixels this close to a label change (< 0: exact)
-threads: 1                     # expansion moves on this many horizontal strips in parallel (0 = all cores)
+refined_max_cycles: 1          # cycles at a level initialised by a coarser one (0 = max_cycles)
+grid_maxflow: true             # max-flow: our grid Boykov-Kolmogorov (false: Debian's libmaxflow, the same cuts, slower)
+threads: 1                     # strips solved in parallel and threads of the per-pixel phases (0 = all cores); 1 here: the other stages share the cores
 coarse_to_fine: true           # half-resolution solve first when >= coarse_min_labels labels
 coarse_radius: 1               # labels around the coarse solution (docs/stereo.md: 2 is 1.4x slower for 0.8 % fewer bad pixels on teddy)
 coarse_min_labels: 20          # fewer labels are searched in full
+coarse_level_min_labels: 16    # a half-resolution (or coarser) level with this many labels gets a coarser level too
 subpixel: true                 # parabola fit of a 5x5 SAD
 filter_iterations: 4           # iterated 3x3 filter (paper 3.3), 0 = off
 filter_max_diff: 3.0           # labels: neighbours this far apart never mix

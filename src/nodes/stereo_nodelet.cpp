@@ -125,7 +125,10 @@ StereoNodeParams loadStereoParams(const ros::NodeHandle& pnh) {
   pnh.param("coarse_to_fine", g.coarse_to_fine, g.coarse_to_fine);
   pnh.param("coarse_radius", g.coarse_radius, g.coarse_radius);
   pnh.param("coarse_min_labels", g.coarse_min_labels, g.coarse_min_labels);
+  pnh.param("coarse_level_min_labels", g.coarse_level_min_labels, g.coarse_level_min_labels);
   pnh.param("revisit_radius", g.revisit_radius, g.revisit_radius);
+  pnh.param("refined_max_cycles", g.refined_max_cycles, g.refined_max_cycles);
+  pnh.param("grid_maxflow", g.grid_maxflow, g.grid_maxflow);
   pnh.param("threads", g.threads, g.threads);
   pnh.param("subpixel", g.subpixel, g.subpixel);
   pnh.param("filter_iterations", g.filter_iterations, g.filter_iterations);

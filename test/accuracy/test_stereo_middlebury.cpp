@@ -1,6 +1,6 @@
 // Middlebury v2 accuracy of the graph-cut stereo on the whole image (bad-1.0 %, nonocc), with
 // OpenCV SGBM on the same pair as the reference. Bounds: the targets (tsukuba 1.9,
-// venus 1.7; BVZ published 1.94 / 1.79) for the graph-cut labels; the final sub-pixel +
+// venus 1.7, teddy 14.0; BVZ published 1.94 / 1.79 / 16.5) for the graph-cut labels; the final sub-pixel +
 // filtered output is bounded by what was measured here plus a margin (see docs/stereo.md: on
 // tsukuba's integer ground truth the sub-pixel values lose to the rounded labels).
 #include "fluid_in_video/stereo/evaluation.h"
@@ -17,6 +17,7 @@ struct Case {
   const char* scene;
   double max_raw_nonocc;    // bound on the integer graph-cut labels
   double max_final_nonocc;  // bound on the sub-pixel, filtered output
+  int threads;              // GraphCutStereoParams::threads (2: the parallel strips on real data)
 };
 
 class Middlebury : public ::testing::TestWithParam<Case> {};
@@ -30,6 +31,7 @@ TEST_P(Middlebury, GraphCutBad1Nonocc) {
   ASSERT_TRUE(fiv::stereo::loadMiddleburyScene(dir, &sc, &err)) << err;
   fiv::stereo::GraphCutStereoParams p;
   p.max_disparity = sc.max_disparity;
+  p.threads = c.threads;
   const auto r = fiv::stereo::computeDisparity(sc.left, sc.right, cv::Mat(), p);
   ASSERT_TRUE(r.ok) << r.error;
   const auto raw = fiv::stereo::scoreMiddlebury(r.raw_disparity, sc);
@@ -46,7 +48,8 @@ TEST_P(Middlebury, GraphCutBad1Nonocc) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Scenes, Middlebury,
-                         ::testing::Values(Case{"tsukuba", 1.9, 6.5}, Case{"venus", 1.7, 1.2}),
+                         ::testing::Values(Case{"tsukuba", 1.9, 6.5, 1}, Case{"venus", 1.7, 1.2, 1},
+                                           Case{"teddy", 14.0, 14.0, 2}),
                          [](const ::testing::TestParamInfo<Case>& i) { return std::string(i.param.scene); });
 
 }  // namespace

@@ -48,11 +48,16 @@ struct GraphCutStereoParams {
   bool coarse_to_fine = true;       // solve at half resolution first (when >= coarse_min_labels), then
   int coarse_radius = 1;            // labels: allow [2 min, 2 max] +- this around the coarse 3x3 labels
   int coarse_min_labels = 20;       // labels: fewer are searched in full (measured: tsukuba's 16 lose 0.3 %)
+  int coarse_level_min_labels = 16; // labels: a coarse level with this many or more gets a coarser one too (its +-1
+                                    // errors are corrected by the finer levels' windows). Teddy (60 labels: 4 levels
+                                    // instead of 3): -13 % time, bad-1.0 9.29 -> 10.29 %
   int candidate_labels = 0;         // labels: below the coarsest level keep this many best per pixel (0 = all in the window)
   double candidate_margin = 0;      // cost units: ... and drop labels whose aggregated cost exceeds the best by more (0 = off)
   int candidate_window = 3;         // px, odd: window of the aggregated data cost that ranks them
   bool grid_maxflow = true;         // max-flow: our grid-specialised BK (grid_maxflow.h) instead of libmaxflow's
-  int threads = 1;                  // expansion moves on this many horizontal strips in parallel (0 = OpenCV's thread count)
+  int threads = 1;                  // horizontal strips solved in parallel, and threads of the per-pixel phases (cost,
+                                    // neighbours, sub-pixel, filter); 0 = OpenCV's thread count. Teddy on 2 cores:
+                                    // 0.127 s wall against 0.206 s with 1 (docs/stereo.md)
   bool subpixel = true;             // parabola fit of a 5x5 colour SAD at d-1, d, d+1
   int filter_iterations = 4;        // iterations of the 3x3 discontinuity-preserving filter (0 = off)
   double filter_max_diff = 3.0;     // labels: neighbours this far apart or more never mix
@@ -81,8 +86,9 @@ StereoResult computeDisparity(const cv::Mat& left, const cv::Mat& right, const c
 
 // The iterated filter of §3.3 alone (used by computeDisparity): `iterations` passes of a 3x3
 // weighted mean (centre 4, edges 2, corners 1) over valid (finite) neighbours whose disparity
-// differs from the centre's by less than max_diff. NaN pixels stay NaN.
-void discontinuityPreservingFilter(cv::Mat1f* disparity, int iterations, double max_diff);
+// differs from the centre's by less than max_diff. NaN pixels stay NaN. threads > 1: rows on
+// OpenCV's pool (the same result).
+void discontinuityPreservingFilter(cv::Mat1f* disparity, int iterations, double max_diff, int threads = 1);
 
 }  // namespace stereo
 }  // namespace fiv

@@ -99,6 +99,17 @@ void census(const cv::Mat& img, int window, cv::Mat* out_mat, cv::Mat* padded_bu
   }
 }
 
+// f(begin, end) over [0, n): in one call when threads <= 1, else on OpenCV's pool in `threads`
+// ranges (per-pixel loops whose iterations write only their own pixel's entries).
+template <class F>
+void forRanges(int n, int threads, F f) {
+  if (threads <= 1) {
+    f(0, n);
+    return;
+  }
+  cv::parallel_for_(cv::Range(0, n), [&](const cv::Range& r) { f(r.start, r.end); }, threads);
+}
+
 // Problem on the active pixels. Each pixel allows a contiguous label range [first, first +
 // count) (the coarse-to-fine window, the lower bound); data costs are stored for that range
 // only (measured on teddy: the dense 60-label volume took 0.29 s, 7x SGBM's whole run, while a
@@ -181,7 +192,7 @@ struct LevelBuffers {
   cv::Mat1i lo, hi, init;
   std::vector<int> lab, cand_start, cand, row_first, last_change, ad;
   std::vector<float> offsets;
-  std::unique_ptr<Workspace> ws;
+  std::vector<std::unique_ptr<Workspace>> ws;  // [0]: threads = 1; else one per strip, then the seam bands'
 };
 
 LevelBuffers& levelBuffers(int depth) {
@@ -352,6 +363,30 @@ bool expand(const Problem& pb, int a, const CandidateRanges& ranges, int radius,
   return true;
 }
 
+// Expansion cycles over every label on the candidates range_of(a), until no move changes the
+// labelling, a cycle lowers the energy by convergence_ratio * reference_energy or less, or
+// max_cycles. Returns the cycles run. Stamps (for the revisits) are taken from *stamp.
+template <class RangeOf>
+int expansionCycles(const Problem& pb, RangeOf range_of, int max_cycles, int radius, double convergence_ratio,
+                    double reference_energy, int* stamp, std::vector<int>* lab, std::vector<int>* last_change,
+                    Workspace* ws, long long* energy, const char* stats_tag) {
+  int cycles = 0;
+  for (int cycle = 0; cycle < max_cycles; ++cycle) {
+    const auto tc = Clock::now();
+    const long long nodes_before = ws->graph_nodes, e_before = *energy;
+    bool changed = false;
+    for (int a = 0; a < pb.labels; ++a)
+      changed |= expand(pb, a, range_of(a), radius, ++*stamp, lab, last_change, ws, energy);
+    cycles = cycle + 1;
+    if (stats_tag)
+      std::fprintf(stderr, "[gc] %s cycle %d: %lld graph nodes, energy change %lld, %.3f s\n", stats_tag, cycle,
+                   ws->graph_nodes - nodes_before, *energy - e_before, since(tc));
+    if (!changed) break;
+    if (static_cast<double>(e_before - *energy) <= convergence_ratio * reference_energy) break;
+  }
+  return cycles;
+}
+
 }  // namespace
 
 DataTerm dataTermFromString(const std::string& name, bool* ok) {
@@ -391,12 +426,13 @@ std::string GraphCutStereoParams::validate() const {
   else if (!(convergence_ratio >= 0 && convergence_ratio < 1)) s << "convergence_ratio must be in [0, 1)";
   else if (coarse_radius < 0) s << "coarse_radius must be >= 0";
   else if (coarse_min_labels < 2) s << "coarse_min_labels must be >= 2";
+  else if (coarse_level_min_labels < 2) s << "coarse_level_min_labels must be >= 2";
   else if (filter_iterations < 0) s << "filter_iterations must be >= 0";
   else if (!(filter_max_diff > 0)) s << "filter_max_diff must be > 0";
   return s.str();
 }
 
-void discontinuityPreservingFilter(cv::Mat1f* disparity, int iterations, double max_diff) {
+void discontinuityPreservingFilter(cv::Mat1f* disparity, int iterations, double max_diff, int threads) {
   cv::Mat1f& d = *disparity;
   static const float kW[3][3] = {{1, 2, 1}, {2, 4, 2}, {1, 2, 1}};
   cv::Mat1f next = d.clone();
@@ -404,7 +440,8 @@ void discontinuityPreservingFilter(cv::Mat1f* disparity, int iterations, double 
   // (the same sums in the same order as the bounds-checked loop it replaced, which was 5 % of
   // teddy's instructions in callgrind).
   for (int it = 0; it < iterations; ++it) {
-    for (int y = 0; y < d.rows; ++y) {
+    forRanges(d.rows, d.total() >= 4096 ? threads : 1, [&](int y0, int y1) {
+    for (int y = y0; y < y1; ++y) {
       const float* rows[3] = {y > 0 ? d.ptr<float>(y - 1) : nullptr, d.ptr<float>(y),
                               y + 1 < d.rows ? d.ptr<float>(y + 1) : nullptr};
       float* out = next.ptr<float>(y);
@@ -426,6 +463,7 @@ void discontinuityPreservingFilter(cv::Mat1f* disparity, int iterations, double 
         out[x] = sum / sw;
       }
     }
+    });
     next.copyTo(d);
   }
 }
@@ -512,12 +550,13 @@ bool coarseSolve(const cv::Mat& left, const cv::Mat& right, const cv::Mat& mask,
 // pixel out of view) and the windows sum those (the same sums as summing the window directly,
 // without re-reading the colours for each centre).
 void subpixelOffsets(const cv::Mat& left, const cv::Mat& right, const Problem& pb, const std::vector<int>& lab,
-                     std::vector<int>* ad_buf, std::vector<float>* offsets) {
+                     int threads, std::vector<int>* ad_buf, std::vector<float>* offsets) {
   const int n = static_cast<int>(pb.pixels.size());
   const int ch = left.channels();
   std::vector<int>& ad = *ad_buf;
   ad.resize(5 * static_cast<std::size_t>(n));
-  for (int i = 0; i < n; ++i) {
+  forRanges(n, threads, [&](int i0, int i1) {
+  for (int i = i0; i < i1; ++i) {
     const cv::Point p = pb.pixels[i];
     const int d = pb.dmin + lab[i];
     const std::uint8_t* pl = left.ptr<std::uint8_t>(p.y) + p.x * ch;
@@ -532,8 +571,10 @@ void subpixelOffsets(const cv::Mat& left, const cv::Mat& right, const Problem& p
       ad[5 * static_cast<std::size_t>(i) + m + 2] = s;
     }
   }
+  });
   offsets->assign(n, 0.f);
-  for (int i = 0; i < n; ++i) {
+  forRanges(n, threads, [&](int i0, int i1) {
+  for (int i = i0; i < i1; ++i) {
     const cv::Point p = pb.pixels[i];
     const int l = lab[i];
     long long c[3] = {0, 0, 0};  // SAD at d-1, d, d+1
@@ -561,6 +602,7 @@ void subpixelOffsets(const cv::Mat& left, const cv::Mat& right, const Problem& p
     if (den <= 0) continue;
     (*offsets)[i] = static_cast<float>(std::clamp((c[0] - c[2]) / (2 * den), -0.5, 0.5));
   }
+  });
 }
 
 StereoResult solve(const cv::Mat& left, const cv::Mat& right, const cv::Mat& mask, const GraphCutStereoParams& params,
@@ -592,6 +634,8 @@ StereoResult solve(const cv::Mat& left, const cv::Mat& right, const cv::Mat& mas
     return res;
   }
   const auto t0 = Clock::now();
+  // Threads of the per-pixel phases and strips of the moves (below).
+  const int threads = std::max(1, params.threads == 0 ? cv::getNumThreads() : params.threads);
   // FIV_STEREO_PHASES=1 prints the CPU time of each phase (profiling aid of fiv_eval_stereo).
   const bool phase_stats = std::getenv("FIV_STEREO_PHASES") != nullptr;
   auto cpu = [] {
@@ -607,7 +651,8 @@ StereoResult solve(const cv::Mat& left, const cv::Mat& right, const cv::Mat& mas
   };
   cv::Mat1i lo, hi, init;
   const int nlabels = params.max_disparity - params.min_disparity + 1;
-  if (params.coarse_to_fine && nlabels >= params.coarse_min_labels && depth < 4 && left.cols >= 64 && left.rows >= 64 &&
+  const int min_labels = depth == 0 ? params.coarse_min_labels : params.coarse_level_min_labels;
+  if (params.coarse_to_fine && nlabels >= min_labels && depth < 4 && left.cols >= 64 && left.rows >= 64 &&
       (mask.empty() || cv::countNonZero(mask) > 0)) {
     if (!coarseSolve(left, right, mask, params, min_disparity_map, depth, &lo, &hi, &init)) {
       lo.release();
@@ -643,6 +688,7 @@ StereoResult solve(const cv::Mat& left, const cv::Mat& right, const cv::Mat& mas
     }
   }
   const int n = static_cast<int>(pb.pixels.size());
+  const int par = n >= 4096 ? threads : 1;  // threads of the per-pixel loops (small levels: not worth the pool)
   res.active_pixels = n;
   if (n == 0) return res;
   const int L = pb.labels;
@@ -700,7 +746,8 @@ StereoResult solve(const cv::Mat& left, const cv::Mat& right, const cv::Mat& mas
   }
   phase("bt_census_prep");
   pb.cost.resize(total);
-  for (int i = 0; i < n; ++i) {
+  forRanges(n, par, [&](int i0, int i1) {
+  for (int i = i0; i < i1; ++i) {
     const int x = pb.pixels[i].x, y = pb.pixels[i].y;
     std::uint16_t* out = pb.cost.data() + pb.offset[i];
     const std::uint64_t cen_l = use_census ? cl.ptr<std::uint64_t>(y)[x] : 0;
@@ -737,6 +784,7 @@ StereoResult solve(const cv::Mat& left, const cv::Mat& right, const cv::Mat& mas
       out[j] = static_cast<std::uint16_t>(std::min(cost, trunc));
     }
   }
+  });
 
   phase("cost");
   // Neighbourhood and contrast weights.
@@ -744,26 +792,26 @@ StereoResult solve(const cv::Mat& left, const cv::Mat& right, const cv::Mat& mas
   pb.w.assign(4 * static_cast<std::size_t>(n), 0);
   pb.w_sum.assign(n, 0);
   const int w_smooth = params.smoothness_lambda, w_flat = params.smoothness_lambda * params.contrast_factor;
-  for (int i = 0; i < n; ++i) {
-    const cv::Point p = pb.pixels[i];
-    const std::uint8_t* a = left.ptr<std::uint8_t>(p.y) + p.x * ch;
-    for (int dir = 0; dir < 2; ++dir) {  // right, down
-      const int qx = p.x + (dir == 0), qy = p.y + (dir == 1);
-      if (qx >= pb.width || qy >= pb.height) continue;
-      const int j = pb.index(qy, qx);
-      if (j < 0) continue;
-      const std::uint8_t* b = left.ptr<std::uint8_t>(qy) + qx * ch;
-      int diff = 0;
-      for (int k = 0; k < ch; ++k) diff = std::max(diff, std::abs(a[k] - b[k]));
-      const int wt = diff < params.contrast_threshold ? w_flat : w_smooth;
-      pb.nb[4 * i + dir] = j;
-      pb.w[4 * i + dir] = wt;
-      pb.nb[4 * j + dir + 2] = i;
-      pb.w[4 * j + dir + 2] = wt;
-      pb.w_sum[i] += static_cast<long long>(wt) * pb.trunc;
-      pb.w_sum[j] += static_cast<long long>(wt) * pb.trunc;
+  forRanges(n, par, [&](int i0, int i1) {  // each pixel fills its own 4 slots (the weight is symmetric)
+    static const int kDx[4] = {1, 0, -1, 0}, kDy[4] = {0, 1, 0, -1};
+    for (int i = i0; i < i1; ++i) {
+      const cv::Point p = pb.pixels[i];
+      const std::uint8_t* a = left.ptr<std::uint8_t>(p.y) + p.x * ch;
+      for (int dir = 0; dir < 4; ++dir) {  // right, down, left, up
+        const int qx = p.x + kDx[dir], qy = p.y + kDy[dir];
+        if (qx < 0 || qy < 0 || qx >= pb.width || qy >= pb.height) continue;
+        const int j = pb.index(qy, qx);
+        if (j < 0) continue;
+        const std::uint8_t* b = left.ptr<std::uint8_t>(qy) + qx * ch;
+        int diff = 0;
+        for (int k = 0; k < ch; ++k) diff = std::max(diff, std::abs(a[k] - b[k]));
+        const int wt = diff < params.contrast_threshold ? w_flat : w_smooth;
+        pb.nb[4 * i + dir] = j;
+        pb.w[4 * i + dir] = wt;
+        pb.w_sum[i] += static_cast<long long>(wt) * pb.trunc;
+      }
     }
-  }
+  });
   res.seconds_cost = since(t0) - seconds_coarse;
 
   phase("neighbours");
@@ -847,13 +895,14 @@ StereoResult solve(const cv::Mat& left, const cv::Mat& right, const cv::Mat& mas
   }
 
   // Parallel moves (threads > 1): the image is cut into horizontal strips separated by one
-  // seam row. Each strip's part of a move is solved on its own thread with the seam rows held
-  // fixed; strips are then never adjacent, so together they are exactly the expansion move
-  // restricted to the non-seam pixels. A second, sequential move on the same label then
-  // re-optimises the bands of kBandRows rows around the seams. Every move lowers the energy, so
-  // the result is a local minimum of the same kind (not the same labels as threads = 1).
-  int strips = params.threads == 0 ? cv::getNumThreads() : params.threads;
-  strips = std::max(1, std::min(strips, pb.height / 32));
+  // seam row. Each strip runs all its expansion cycles on its own thread with the seam rows held
+  // fixed (strips are never adjacent, so every strip move is an exact expansion move of the whole
+  // labelling restricted to that strip); then one sequential pass of cycles re-optimises the bands
+  // of kBandRows rows around the seams. Every move lowers the energy, so the result is a local
+  // minimum of the same kind (not the same labels as threads = 1). One synchronisation per level:
+  // strips synchronised per label sat idle, because a label's pixels cluster in one part of the
+  // image (teddy: far labels at the top, near ones at the bottom).
+  const int strips = std::max(1, std::min(threads, pb.height / 32));
   constexpr int kBandRows = 4;
   std::vector<int>& row_first = buf.row_first;
   row_first.assign(pb.height + 1, n);  // first active pixel index at or after each row
@@ -868,72 +917,70 @@ StereoResult solve(const cv::Mat& left, const cv::Mat& right, const cv::Mat& mas
     y1 = std::clamp(y1, y0, pb.height);
     return std::make_pair(std::lower_bound(b, e, row_first[y0]), std::lower_bound(b, e, row_first[y1]));
   };
-  std::vector<Workspace*> ws;  // one per strip, then the seam bands'
-  std::vector<std::unique_ptr<Workspace>> strip_ws;
-  if (strips == 1) {  // the kept one
-    if (!buf.ws) buf.ws.reset(new Workspace(n, L, n, params.grid_maxflow));
-    else buf.ws->reinit(n, L, params.grid_maxflow);
-    ws.push_back(buf.ws.get());
-  } else {
-    for (int k = 0; k < strips; ++k) {
-      const int y0 = k == 0 ? 0 : seams[k - 1] + 1, y1 = k + 1 < strips ? seams[k] : pb.height;
-      strip_ws.emplace_back(new Workspace(n, L, row_first[y1] - row_first[y0], params.grid_maxflow));
-    }
-    strip_ws.emplace_back(new Workspace(n, L, (strips - 1) * (2 * kBandRows + 1) * pb.width, params.grid_maxflow));
-    for (auto& w : strip_ws) ws.push_back(w.get());
+  auto stripRows = [&](int k) {
+    return std::make_pair(k == 0 ? 0 : seams[k - 1] + 1, k + 1 < strips ? seams[k] : pb.height);
+  };
+  // Workspaces kept with the level's buffers (fresh ones cost page faults on every call).
+  std::vector<std::unique_ptr<Workspace>>& ws = buf.ws;
+  const int n_ws = strips == 1 ? 1 : strips + 1;
+  ws.resize(std::max<std::size_t>(ws.size(), n_ws));
+  for (int k = 0; k < n_ws; ++k) {
+    if (!ws[k]) ws[k].reset(new Workspace(n, L, n, params.grid_maxflow));
+    else ws[k]->reinit(n, L, params.grid_maxflow);
   }
   std::vector<int>& last_change = buf.last_change;
   last_change.assign(n, 0);
   int stamp = 0;
   const bool stats = std::getenv("FIV_STEREO_STATS") != nullptr;
-  for (auto& w : ws) w->timed = stats;
+  for (int k = 0; k < n_ws; ++k) ws[k]->timed = stats;
   // Levels initialised by a coarser solution start near a minimum: at most
   // refined_max_cycles cycles there (see the header for the measured cost).
   const int max_cycles = !lo.empty() && params.refined_max_cycles > 0
                              ? std::min(params.max_cycles, params.refined_max_cycles)
                              : params.max_cycles;
-  for (int cycle = 0; cycle < max_cycles; ++cycle) {
-    const auto tc = Clock::now();
-    long long nodes_before = 0;
-    for (const auto& w : ws) nodes_before += w->graph_nodes;
-    const long long e_before = energy;
-    bool changed = false;
-    for (int a = 0; a < L; ++a) {
-      if (strips == 1) {
-        changed |= expand(pb, a, {rowsRange(a, 0, pb.height)}, params.revisit_radius, ++stamp, &lab, &last_change,
-                          ws[0], &energy);
-        continue;
+  char tag[96];
+  auto statsTag = [&](const char* part, int k) -> const char* {
+    if (!stats) return nullptr;
+    std::snprintf(tag, sizeof(tag), "level %d: %d px, %d labels, %.2f allowed/px, %s %d:", depth, n, L,
+                  static_cast<double>(allowed) / n, part, k);
+    return tag;
+  };
+  if (strips == 1) {
+    res.cycles = expansionCycles(pb, [&](int a) { return CandidateRanges{rowsRange(a, 0, pb.height)}; }, max_cycles,
+                                 params.revisit_radius, params.convergence_ratio, static_cast<double>(energy), &stamp,
+                                 &lab, &last_change, ws[0].get(), &energy, statsTag("strip", 0));
+  } else {
+    std::vector<long long> delta(strips, 0);
+    std::vector<int> strip_stamp(strips, 0), strip_cycles(strips, 0);
+    cv::parallel_for_(cv::Range(0, strips), [&](const cv::Range& r) {
+      for (int k = r.start; k < r.end; ++k) {
+        const auto rows = stripRows(k);
+        char strip_tag[96];
+        if (stats) std::snprintf(strip_tag, sizeof(strip_tag), "level %d: strip %d of %d (rows %d-%d):", depth, k, strips,
+                                 rows.first, rows.second - 1);
+        strip_cycles[k] = expansionCycles(
+            pb, [&](int a) { return CandidateRanges{rowsRange(a, rows.first, rows.second)}; }, max_cycles,
+            params.revisit_radius, params.convergence_ratio,
+            static_cast<double>(energy) * (row_first[rows.second] - row_first[rows.first]) / n, &strip_stamp[k], &lab,
+            &last_change, ws[k].get(), &delta[k], stats ? strip_tag : nullptr);
       }
-      const int step = ++stamp;
-      std::vector<long long> delta(strips, 0);
-      std::vector<char> strip_changed(strips, 0);
-      cv::parallel_for_(cv::Range(0, strips), [&](const cv::Range& r) {
-        for (int k = r.start; k < r.end; ++k) {
-          const int y0 = k == 0 ? 0 : seams[k - 1] + 1, y1 = k + 1 < strips ? seams[k] : pb.height;
-          strip_changed[k] = expand(pb, a, {rowsRange(a, y0, y1)}, params.revisit_radius, step, &lab, &last_change,
-                                    ws[k], &delta[k]);
-        }
-      }, strips);
-      for (int k = 0; k < strips; ++k) {
-        energy += delta[k];
-        changed |= strip_changed[k] != 0;
-      }
-      CandidateRanges bands;
-      for (int y : seams) bands.push_back(rowsRange(a, y - kBandRows, y + kBandRows + 1));
-      changed |= expand(pb, a, bands, params.revisit_radius, ++stamp, &lab, &last_change, ws.back(), &energy);
+    }, strips);
+    for (int k = 0; k < strips; ++k) {
+      energy += delta[k];
+      stamp = std::max(stamp, strip_stamp[k]);
+      res.cycles = std::max(res.cycles, strip_cycles[k]);
     }
-    res.cycles = cycle + 1;
-    long long nodes = -nodes_before;
-    for (const auto& w : ws) nodes += w->graph_nodes;
-    if (stats)
-      std::fprintf(stderr, "[gc] level %d: %d px, %d labels, %.2f allowed/px, %d strips, cycle %d: %lld graph nodes, E %lld, %.3f s\n",
-                   depth, n, L, static_cast<double>(allowed) / n, strips, cycle, nodes, energy, since(tc));
-    if (!changed) break;
-    if (static_cast<double>(e_before - energy) <= params.convergence_ratio * static_cast<double>(e_before)) break;
+    expansionCycles(pb, [&](int a) {
+                      CandidateRanges bands;
+                      for (int y : seams) bands.push_back(rowsRange(a, y - kBandRows, y + kBandRows + 1));
+                      return bands;
+                    },
+                    max_cycles, params.revisit_radius, params.convergence_ratio, static_cast<double>(energy), &stamp,
+                    &lab, &last_change, ws[strips].get(), &energy, statsTag("seam bands", strips - 1));
   }
   if (stats) {
     double mf = 0;
-    for (const auto& w : ws) mf += w->seconds_maxflow;
+    for (int k = 0; k < n_ws; ++k) mf += ws[k]->seconds_maxflow;
     std::fprintf(stderr, "[gc] level %d: max-flow (%s) %.4f thread-cpu s\n", depth,
                  params.grid_maxflow ? "grid" : "libmaxflow", mf);
   }
@@ -945,7 +992,7 @@ StereoResult solve(const cv::Mat& left, const cv::Mat& right, const cv::Mat& mas
   // Sub-pixel refinement and the filter.
   const auto t2 = Clock::now();
   std::vector<float>& offsets = buf.offsets;
-  if (params.subpixel) subpixelOffsets(left, right, pb, lab, &buf.ad, &offsets);
+  if (params.subpixel) subpixelOffsets(left, right, pb, lab, par, &buf.ad, &offsets);
   for (int i = 0; i < n; ++i) {
     const cv::Point p = pb.pixels[i];
     const float d = static_cast<float>(params.min_disparity + lab[i]);
@@ -953,7 +1000,7 @@ StereoResult solve(const cv::Mat& left, const cv::Mat& right, const cv::Mat& mas
     res.disparity(p) = params.subpixel ? d + offsets[i] : d;
   }
   if (params.filter_iterations > 0) {
-    discontinuityPreservingFilter(&res.disparity, params.filter_iterations, params.filter_max_diff);
+    discontinuityPreservingFilter(&res.disparity, params.filter_iterations, params.filter_max_diff, par);
   }
   phase("refine");
   res.seconds_refine = since(t2);

@@ -169,7 +169,10 @@ inline bool loadParams(const std::string& dir, const std::string& preset, const 
     st.get("coarse_to_fine", &g.coarse_to_fine);
     st.get("coarse_radius", &g.coarse_radius);
     st.get("coarse_min_labels", &g.coarse_min_labels);
+    st.get("coarse_level_min_labels", &g.coarse_level_min_labels);
     st.get("revisit_radius", &g.revisit_radius);
+    st.get("refined_max_cycles", &g.refined_max_cycles);
+    st.get("grid_maxflow", &g.grid_maxflow);
     st.get("threads", &g.threads);
     st.get("subpixel", &g.subpixel);
     st.get("filter_iterations", &g.filter_iterations);

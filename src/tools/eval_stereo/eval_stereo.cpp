@@ -79,6 +79,7 @@ int main(int argc, char** argv) {
   geti("refined_max_cycles", &base.refined_max_cycles);
   geti("coarse_radius", &base.coarse_radius);
   geti("coarse_min_labels", &base.coarse_min_labels);
+  geti("coarse_level_min_labels", &base.coarse_level_min_labels);
   geti("revisit_radius", &base.revisit_radius);
   geti("candidate_labels", &base.candidate_labels);
   geti("candidate_window", &base.candidate_window);
