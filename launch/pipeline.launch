@@ -66,6 +66,10 @@
        sub-1 MiB freed blocks the threshold leaves in the arenas go back to the OS. It also logs
        the manager's resident memory once a minute. Live: 10 s; 0 = not loaded. -->
   <arg name="malloc_trim_period" default="$(eval 10.0 if live else 0.0)"/>
+  <!-- rosconsole levels of the manager's nodelets from a log4cxx file (e.g. log4j.logger.ros.fluid_in_video=DEBUG):
+       on Debian 12 `rosconsole set` / rqt_logger_level crash every roscpp process (liblog4cxx 1.0.0 in
+       LogManager::getLoggerLS, also a bare `nodelet manager`; docs/robustness.md), so set levels at start. -->
+  <arg name="rosconsole_config" default=""/>
   <arg name="manager_prefix" default=""/>                   <!-- launch-prefix of the manager process (e.g. "gdb -batch -ex run -ex bt -args", valgrind; empty: none) -->
   <param name="/use_sim_time" value="true"/>
 
@@ -73,6 +77,7 @@
         required="$(arg manager_required)" launch-prefix="$(arg manager_prefix)">
     <env if="$(eval int(malloc_mmap_threshold) > 0)" name="MALLOC_MMAP_THRESHOLD_" value="$(arg malloc_mmap_threshold)"/>
     <env if="$(eval int(malloc_arena_max) > 0)" name="MALLOC_ARENA_MAX" value="$(arg malloc_arena_max)"/>
+    <env if="$(eval rosconsole_config != '')" name="ROSCONSOLE_CONFIG_FILE" value="$(arg rosconsole_config)"/>
     <param name="num_worker_threads" value="4"/>
   </node>
   <node if="$(eval float(malloc_trim_period) > 0)" pkg="nodelet" type="nodelet" name="malloc_trim"

@@ -3,6 +3,7 @@ fiv_add_tool(fiv_stats_summary SOURCES src/tools/stats/stats_summary.cpp)
 
 # Returns the manager's freed heap memory to the OS in live runs (issue 8, docs/robustness.md).
 fiv_add_nodelet(fiv_malloc_trim_nodelet CLASS fluid_in_video/MallocTrim SOURCES src/nodes/malloc_trim_nodelet.cpp)
+fiv_add_integration_test(test/integration/malloc_trim.test DEPENDENCIES fiv_malloc_trim_nodelet)
 
 # The whole pipeline on the bundled sample bag (every frame out, closed meshes, visible fluid).
 fiv_add_integration_test(test/integration/pipeline_walker.test

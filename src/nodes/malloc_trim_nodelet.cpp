@@ -16,10 +16,13 @@
 //   period      (double, 10 s wall)  time between two trims; <= 0 = never trim (only the log)
 //   log_period  (double, 60 s wall)  one INFO line: resident memory, heap in use, returned memory
 #include <malloc.h>
+#include <sys/resource.h>
 #include <nodelet/nodelet.h>
 #include <pluginlib/class_list_macros.hpp>
 #include <ros/ros.h>
 
+#include <algorithm>
+#include <chrono>
 #include <fstream>
 #include <string>
 
@@ -59,33 +62,50 @@ class MallocTrimNodelet : public nodelet::Nodelet {
     // Wall timers: a paused or slowed bag clock must not stop the trimming.
     if (trim_) timer_ = pnh.createWallTimer(ros::WallDuration(period), &MallocTrimNodelet::onTrim, this);
     log_timer_ = pnh.createWallTimer(ros::WallDuration(log_period), &MallocTrimNodelet::onLog, this);
-    NODELET_INFO("malloc_trim: %s, resident memory logged every %.0f s",
-                 trim_ ? ("returning freed heap memory to the OS every " + std::to_string(period) + " s").c_str()
-                       : "not trimming (period <= 0)",
-                 log_period);
+    if (trim_)
+      NODELET_INFO("malloc_trim: returning freed heap memory to the OS every %.1f s, resident memory logged every %.0f s",
+                   period, log_period);
+    else
+      NODELET_INFO("malloc_trim: not trimming (period <= 0), resident memory logged every %.0f s", log_period);
   }
 
   void onTrim(const ros::WallTimerEvent&) {
     const long before = residentKb();
+    const auto t0 = std::chrono::steady_clock::now();
     malloc_trim(0);
+    const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     const long after = residentKb();
     if (before >= 0 && after >= 0 && before > after) returned_kb_ += before - after;
     ++trims_;
+    trim_ms_ += ms;
+    trim_ms_max_ = std::max(trim_ms_max_, ms);
+  }
+
+  // Minor page faults of the process so far (each page given back and used again costs one).
+  static long minorFaults() {
+    rusage ru{};
+    return getrusage(RUSAGE_SELF, &ru) == 0 ? ru.ru_minflt : 0;
   }
 
   void onLog(const ros::WallTimerEvent&) {
     const struct mallinfo2 mi = mallinfo2();
-    NODELET_INFO("malloc_trim: resident %.1f MB, heap in use %.1f MB, free kept by malloc %.1f MB, "
-                 "%d trims returned %.1f MB since the last line",
-                 residentKb() / 1024.0, mi.uordblks / 1048576.0, mi.fordblks / 1048576.0, trims_, returned_kb_ / 1024.0);
+    const long faults = minorFaults();
+    NODELET_INFO("malloc_trim: resident %.1f MB, heap in use %.1f MB, free in malloc's arenas %.1f MB (given-back pages "
+                 "included); since the last line %d trims returned %.1f MB in %.1f ms (longest %.1f ms), "
+                 "%ld minor page faults in the process",
+                 residentKb() / 1024.0, mi.uordblks / 1048576.0, mi.fordblks / 1048576.0, trims_, returned_kb_ / 1024.0,
+                 trim_ms_, trim_ms_max_, faults - faults_);
+    faults_ = faults;
     trims_ = 0;
     returned_kb_ = 0;
+    trim_ms_ = trim_ms_max_ = 0;
   }
 
   bool trim_ = true;
   ros::WallTimer timer_, log_timer_;
   int trims_ = 0;
-  long returned_kb_ = 0;
+  long returned_kb_ = 0, faults_ = minorFaults();
+  double trim_ms_ = 0, trim_ms_max_ = 0;
 };
 
 }  // namespace fiv
