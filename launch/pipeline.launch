@@ -39,6 +39,11 @@
                                              '/stereo/left/image_raw /stereo/right/image_raw'))"/>  <!-- need a subscriber before the first pair -->
   <arg name="start_delay" default="1.0"/>                    <!-- s (wall) before the first pair (live: rosbag play delay) -->
   <arg name="subscriber_timeout" default="10.0"/>            <!-- s (wall) the lockstep player waits for the start topics' subscribers and the ack's publisher -->
+  <!-- Lockstep player (launch/play_bag.launch); empty = the player's default. -->
+  <arg name="reindex" default=""/>                           <!-- true: a truncated bag plays its complete chunks (default true) -->
+  <arg name="watch_nodes" default=""/>                       <!-- true: notice a stage crash / restart while waiting for an ack (default true) -->
+  <arg name="watch_period" default=""/>                      <!-- s (wall) between looks at the master while waiting (default 0.5) -->
+  <arg name="recovery_settle" default=""/>                   <!-- s (wall) after the crashed nodes are back before the frame counts as lost (default 1.0) -->
 
   <!-- Stage selection, passed through to the stage launch files (include points below). -->
   <arg name="segmentation" default="background_cut"/>        <!-- background_cut | mog2 -->
@@ -223,6 +228,10 @@
     <arg name="start_delay" value="$(arg start_delay)"/>
     <arg name="subscriber_timeout" value="$(arg subscriber_timeout)"/>
     <arg name="required" value="$(arg player_required)"/>
+    <arg name="reindex" value="$(arg reindex)"/>
+    <arg name="watch_nodes" value="$(arg watch_nodes)"/>
+    <arg name="watch_period" value="$(arg watch_period)"/>
+    <arg name="recovery_settle" value="$(arg recovery_settle)"/>
   </include>
 
   <!-- rviz: Mesh topics become MarkerArrays on /fiv/markers/{background_mesh,visible_mesh,object_mesh,fluid_surface}. -->

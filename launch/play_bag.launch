@@ -15,6 +15,11 @@
   <arg name="subscriber_timeout" default="10.0"/>     <!-- s (wall) to wait for those subscribers -->
   <arg name="max_consecutive_timeouts" default="10"/>  <!-- lockstep: exit 1 after this many frames in a row without ack; 0 = never -->
   <arg name="required" default="true"/>               <!-- the launch ends when the player exits -->
+  <!-- Lockstep player only; empty = the player's default (src/tools/player/lockstep_player.cpp). -->
+  <arg name="reindex" default=""/>                    <!-- true: a truncated bag plays what `rosbag reindex` of a copy recovers (default true) -->
+  <arg name="watch_nodes" default=""/>                <!-- true: notice a stage crash / restart while waiting for an ack (default true) -->
+  <arg name="watch_period" default=""/>               <!-- s (wall) between looks at the master while waiting (default 0.5) -->
+  <arg name="recovery_settle" default=""/>            <!-- s (wall) after every crashed node is back before the frame counts as lost (default 1.0) -->
   <arg name="name" default="fiv_player"/>
 
   <arg name="use_fiv_player" value="$(eval not arg('live') or arg('live_player') == 'fiv')"/>
@@ -29,6 +34,10 @@
     <param name="subscriber_timeout" value="$(arg subscriber_timeout)"/>
     <param name="end_delay" value="0.5"/>
     <param name="max_consecutive_timeouts" value="$(arg max_consecutive_timeouts)"/>
+    <param if="$(eval arg('reindex') != '')" name="reindex" value="$(arg reindex)"/>
+    <param if="$(eval arg('watch_nodes') != '')" name="watch_nodes" value="$(arg watch_nodes)"/>
+    <param if="$(eval arg('watch_period') != '')" name="watch_period" value="$(arg watch_period)"/>
+    <param if="$(eval arg('recovery_settle') != '')" name="recovery_settle" value="$(arg recovery_settle)"/>
   </node>
 
   <node unless="$(arg use_fiv_player)" pkg="rosbag" type="play" name="$(arg name)" required="$(arg required)" output="screen"
