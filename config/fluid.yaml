@@ -29,11 +29,9 @@ viscosity: 0.0                # m^2/s kinematic; > 0: implicit viscosity solve
 particles_per_axis: 2         # 2^3 particles per cell when seeding volumes
 seed_jitter: 0.0              # of the particle spacing (0: lattice)
 density_correction: 1.0       # implicit density projection of the particles (0 = off)
-# Also read by the nodelet when set (not set here, so the C++ defaults of fluid_params.h apply;
-# fiv_batch does not read them):
-#   density_wall_release (true: the density projection may move particles off the domain walls),
-#   volume_matched_surface (true: output surface iso-shifted to the particles' volume),
-#   max_surface_shift (cells, cap of that shift)
+density_wall_release: true    # the density projection may move particles off the domain walls
+volume_matched_surface: true  # the liquid surface (simulation and outputs) iso-shifted to the particles' volume
+max_surface_shift: 0.25       # cells, cap of that shift
 buoyancy_density: 0.05        # smoke: m/s^2 down per unit density
 buoyancy_temperature: 0.6     # smoke: m/s^2 up per kelvin above ambient
 ambient_temperature: 0.0      # K

@@ -164,10 +164,14 @@ def at(name, t):
     s = [r for r in rows if r[1] == name]
     return min(s, key=lambda r: abs(r[0] - t)) if s else None
 
+def window(name, pid, a, b):
+    """(t s, VmRSS kB) of the samples of `name` (same pid) in [a, b] s."""
+    return [(r[0], r[3]) for r in rows if r[1] == name and r[2] == pid and a <= r[0] <= b]
+
 def window_median(name, pid, a, b):
-    """Median VmRSS (kB) of `name` (same pid) over the samples in [a, b] s: one per-frame peak
-    (completion and fluid frames hold 30-50 MB more for a few seconds) does not decide it."""
-    v = sorted(r[3] for r in rows if r[1] == name and r[2] == pid and a <= r[0] <= b)
+    """Median VmRSS (kB) over window(): one per-frame peak (completion and fluid frames hold
+    30-50 MB more for a few seconds) does not decide it."""
+    v = sorted(r for _, r in window(name, pid, a, b))
     return v[len(v) // 2] if v else None
 
 def trend(name, pid, a, b):
@@ -175,7 +179,7 @@ def trend(name, pid, a, b):
     and b (kB). The resident memory swings +-5 % with the frames in flight (a completion or fluid
     frame holds 30-50 MB for a few seconds), so single samples, and even one-minute medians of 6
     samples, move the growth figure by several %; the fitted line is what grows."""
-    s = [(r[0], r[3]) for r in rows if r[1] == name and r[2] == pid and a <= r[0] <= b]
+    s = window(name, pid, a, b)
     if len(s) < 3:
         return None
     mt = sum(t for t, _ in s) / len(s)
@@ -185,7 +189,7 @@ def trend(name, pid, a, b):
     return mv + slope * (a - mt), mv + slope * (b - mt)
 
 def window_mean(name, pid, a, b):
-    v = [r[3] for r in rows if r[1] == name and r[2] == pid and a <= r[0] <= b]
+    v = [r for _, r in window(name, pid, a, b)]
     return sum(v) / len(v) if v else None
 
 names = sorted({r[1] for r in rows})

@@ -237,7 +237,6 @@ class FluidNodelet : public nodelet::Nodelet {
     pnh.param("particles_per_axis", params_.particles_per_axis, params_.particles_per_axis);
     pnh.param("seed_jitter", params_.seed_jitter, params_.seed_jitter);
     pnh.param("density_correction", params_.density_correction, params_.density_correction);
-    // Absent from config/fluid.yaml: the C++ defaults (fluid_params.h) apply unless set.
     pnh.param("density_wall_release", params_.density_wall_release, params_.density_wall_release);
     pnh.param("volume_matched_surface", params_.volume_matched_surface, params_.volume_matched_surface);
     pnh.param("max_surface_shift", params_.max_surface_shift, params_.max_surface_shift);

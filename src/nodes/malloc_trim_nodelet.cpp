@@ -58,11 +58,11 @@ class MallocTrimNodelet : public nodelet::Nodelet {
       NODELET_WARN("malloc_trim: log_period %.3f s is not > 0; using 60 s", log_period);
       log_period = 60.0;
     }
-    trim_ = period > 0;
+    const bool trim = period > 0;
     // Wall timers: a paused or slowed bag clock must not stop the trimming.
-    if (trim_) timer_ = pnh.createWallTimer(ros::WallDuration(period), &MallocTrimNodelet::onTrim, this);
+    if (trim) timer_ = pnh.createWallTimer(ros::WallDuration(period), &MallocTrimNodelet::onTrim, this);
     log_timer_ = pnh.createWallTimer(ros::WallDuration(log_period), &MallocTrimNodelet::onLog, this);
-    if (trim_)
+    if (trim)
       NODELET_INFO("malloc_trim: returning freed heap memory to the OS every %.1f s, resident memory logged every %.0f s",
                    period, log_period);
     else
@@ -101,7 +101,6 @@ class MallocTrimNodelet : public nodelet::Nodelet {
     trim_ms_ = trim_ms_max_ = 0;
   }
 
-  bool trim_ = true;
   ros::WallTimer timer_, log_timer_;
   int trims_ = 0;
   long returned_kb_ = 0, faults_ = minorFaults();

@@ -255,7 +255,7 @@ class NodeWatch {
     for (const auto& c : crashed_) s += (s.empty() ? "" : ", ") + c.first;
     return s;
   }
-  // Wall time of the first crash still waited for / of the last one recovered.
+  // Wall time of the first crash still waited for.
   ros::WallTime firstCrash() const {
     ros::WallTime t;
     for (const auto& c : crashed_)

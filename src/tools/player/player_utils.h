@@ -6,7 +6,6 @@
 #include <sensor_msgs/Image.h>
 #include <topic_tools/shape_shifter.h>
 
-#include <map>
 #include <set>
 #include <string>
 
