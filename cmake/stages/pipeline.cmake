@@ -5,9 +5,25 @@ fiv_add_tool(fiv_stats_summary SOURCES src/tools/stats/stats_summary.cpp)
 fiv_add_nodelet(fiv_malloc_trim_nodelet CLASS fluid_in_video/MallocTrim SOURCES src/nodes/malloc_trim_nodelet.cpp)
 fiv_add_integration_test(test/integration/malloc_trim.test DEPENDENCIES fiv_malloc_trim_nodelet)
 
-# The whole pipeline on the bundled sample bag (every frame out, closed meshes, visible fluid).
-fiv_add_integration_test(test/integration/pipeline_walker.test
-  ARGS bag:=${PROJECT_SOURCE_DIR}/bags/walker.bag)
+# The whole pipeline on the bundled sample bag (every frame out, closed meshes, visible fluid),
+# copied with /fiv_test/start (test/integration/add_start_topic.py) so that the player waits for
+# the checker: without it the checker, started last, missed the first pair once under CI load.
+if(CATKIN_ENABLE_TESTING)
+  set(FIV_WALKER_START_BAG ${CMAKE_BINARY_DIR}/test_data/walker_start.bag)
+  add_custom_command(
+    OUTPUT ${FIV_WALKER_START_BAG}
+    COMMAND ${CMAKE_COMMAND} -E make_directory ${CMAKE_BINARY_DIR}/test_data
+    COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/test/integration/add_start_topic.py
+            ${PROJECT_SOURCE_DIR}/bags/walker.bag ${FIV_WALKER_START_BAG}
+    DEPENDS ${PROJECT_SOURCE_DIR}/bags/walker.bag ${PROJECT_SOURCE_DIR}/test/integration/add_start_topic.py
+    COMMENT "pipeline: bags/walker.bag with /fiv_test/start")
+  add_custom_target(pipeline_walker_bag DEPENDS ${FIV_WALKER_START_BAG})
+  if(TARGET tests)
+    add_dependencies(tests pipeline_walker_bag)
+  endif()
+  fiv_add_integration_test(test/integration/pipeline_walker.test
+    ARGS bag:=${FIV_WALKER_START_BAG} DEPENDENCIES pipeline_walker_bag)
+endif()
 
 # Robustness (issue 8): fault test (a stage's process killed mid-bag) and the bad-input matrix on
 # the whole pipeline, over small walker bags (160x120) made at build time by
