@@ -44,6 +44,7 @@
   <arg name="watch_nodes" default=""/>                       <!-- true: notice a stage crash / restart while waiting for an ack (default true) -->
   <arg name="watch_period" default=""/>                      <!-- s (wall) between looks at the master while waiting (default 0.5) -->
   <arg name="recovery_settle" default=""/>                   <!-- s (wall) after the crashed nodes are back before the frame counts as lost (default 1.0) -->
+  <arg name="dead_after" default=""/>                        <!-- s (wall) a crashed stage may stay away before it counts as gone: then unacked frames go on after recovery_settle (default 30) -->
 
   <!-- Stage selection, passed through to the stage launch files (include points below). -->
   <arg name="segmentation" default="background_cut"/>        <!-- background_cut | mog2 -->
@@ -112,6 +113,7 @@
   <!-- ===== The stages (one nodelet manager; each stage launch file documents its parameters) ===== -->
   <arg name="stages" default="true"/>                       <!-- false: only play, rectify and record (transport tests) -->
   <arg name="isolate" default="none"/>                      <!-- none | scene_flow | completion: run that stage in its own respawning process (fault isolation, test/integration/pipeline_fault.test) -->
+  <arg name="isolate_respawn" default="true"/>              <!-- false: the isolated stage's process is not respawned (pipeline_fault_gone.test) -->
   <arg name="background_frames" default="5"/>               <!-- leading pairs of the empty scene (§3.1) -->
   <arg name="frame_period" default="0.0"/>                  <!-- s between pairs for the background period, 0 = from the stamps -->
   <group if="$(arg stages)">
@@ -131,16 +133,16 @@
   </include>
   <include file="$(find fluid_in_video)/launch/scene_flow.launch">
     <arg name="manager" value="$(eval 'fiv_scene_flow_manager' if isolate == 'scene_flow' else manager)"/>
-    <arg name="respawn" value="$(eval isolate == 'scene_flow')"/>
+    <arg name="respawn" value="$(eval isolate == 'scene_flow' and isolate_respawn)"/>
     <arg name="flow_method" value="$(arg flow)"/>
   </include>
   <include file="$(find fluid_in_video)/launch/completion.launch">
     <arg name="manager" value="$(eval 'fiv_completion_manager' if isolate == 'completion' else manager)"/>
-    <arg name="respawn" value="$(eval isolate == 'completion')"/>
+    <arg name="respawn" value="$(eval isolate == 'completion' and isolate_respawn)"/>
   </include>
   <!-- isolate:=<stage>: that stage's own manager process, respawned (its loader too) when it dies -->
   <node if="$(eval isolate in ('scene_flow', 'completion'))" pkg="nodelet" type="nodelet"
-        name="fiv_$(arg isolate)_manager" args="manager" respawn="true" output="screen"/>
+        name="fiv_$(arg isolate)_manager" args="manager" respawn="$(arg isolate_respawn)" output="screen"/>
   </group>
   <!-- input:=multicam: the visual hull of all cameras (it segments each camera itself against
        the median of its first background_frames images, config/visual_hull.yaml) -->
@@ -232,6 +234,7 @@
     <arg name="watch_nodes" value="$(arg watch_nodes)"/>
     <arg name="watch_period" value="$(arg watch_period)"/>
     <arg name="recovery_settle" value="$(arg recovery_settle)"/>
+    <arg name="dead_after" value="$(arg dead_after)"/>
   </include>
 
   <!-- rviz: Mesh topics become MarkerArrays on /fiv/markers/{background_mesh,visible_mesh,object_mesh,fluid_surface}. -->

@@ -20,6 +20,7 @@
   <arg name="watch_nodes" default=""/>                <!-- true: notice a stage crash / restart while waiting for an ack (default true) -->
   <arg name="watch_period" default=""/>               <!-- s (wall) between looks at the master while waiting (default 0.5) -->
   <arg name="recovery_settle" default=""/>            <!-- s (wall) after every crashed node is back before the frame counts as lost (default 1.0) -->
+  <arg name="dead_after" default=""/>                 <!-- s (wall) a crashed node may stay away before it counts as gone: then unacked frames go on after recovery_settle (default 30) -->
   <arg name="name" default="fiv_player"/>
 
   <arg name="use_fiv_player" value="$(eval not arg('live') or arg('live_player') == 'fiv')"/>
@@ -38,6 +39,7 @@
     <param if="$(eval arg('watch_nodes') != '')" name="watch_nodes" value="$(arg watch_nodes)"/>
     <param if="$(eval arg('watch_period') != '')" name="watch_period" value="$(arg watch_period)"/>
     <param if="$(eval arg('recovery_settle') != '')" name="recovery_settle" value="$(arg recovery_settle)"/>
+    <param if="$(eval arg('dead_after') != '')" name="dead_after" value="$(arg dead_after)"/>
   </node>
 
   <node unless="$(arg use_fiv_player)" pkg="rosbag" type="play" name="$(arg name)" required="$(arg required)" output="screen"

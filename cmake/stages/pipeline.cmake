@@ -48,7 +48,7 @@ if(CATKIN_ENABLE_TESTING AND (FIV_ONLY_STAGES STREQUAL "" OR ("synthetic" IN_LIS
   if(TARGET tests)
     add_dependencies(tests pipeline_robustness_bags)
   endif()
-  foreach(t pipeline_fault pipeline_fault_completion)
+  foreach(t pipeline_fault pipeline_fault_completion pipeline_fault_gone)
     fiv_add_integration_test(test/integration/${t}.test
       ARGS bag:=${FIV_ROBUST_DATA}/robust_walker.bag DEPENDENCIES pipeline_robustness_bags)
   endforeach()

@@ -18,6 +18,10 @@ Private parameters:
                  and one says it went on after it (default true)
   max_recovery_s  > 0: the stage's output must be back within this many wall seconds of the kill
                  (default 0 = not checked)
+  expect_respawn false: the victim is not respawned (pipeline_fault_gone.test). Then the checker
+                 asserts instead: the victim stays dead, every frame before the kill is written,
+                 the player logs one ERROR that the victim is gone and ends by itself within
+                 max_gone_run_s (default 90) wall seconds of the kill (default true)
 """
 import os
 import signal
@@ -81,6 +85,7 @@ class PipelineFault(unittest.TestCase):
         wait_s = float(rospy.get_param("~wait_s", 240))
         expect_watch = bool(rospy.get_param("~expect_watch", True))
         max_recovery_s = float(rospy.get_param("~max_recovery_s", 0.0))
+        expect_respawn = bool(rospy.get_param("~expect_respawn", True))
         logs = []
         rospy.Subscriber("/rosout", Log, lambda m: logs.append((m.level, m.name, m.msg)), queue_size=1000)
         with rosbag.Bag(bag_path) as bag:
@@ -110,6 +115,9 @@ class PipelineFault(unittest.TestCase):
         kill_wall = time.time()
         killed_index = background + kill_after
         rospy.loginfo("check_pipeline_fault: SIGKILL %s (pid %d) with frame %d in flight", victim, pid, killed_index)
+        if not expect_respawn:
+            self.check_gone(victim, kill_wall, killed_index, expected, written, logs, deadline)
+            return
 
         new_pid = None
         while time.time() < deadline and (new_pid is None or new_pid == pid):
@@ -153,6 +161,30 @@ class PipelineFault(unittest.TestCase):
             self.assertEqual(len(went_on), 1, "one WARN of the player says it went on after the crash: %s" % player)
         if max_recovery_s > 0:
             self.assertLess(back_s, max_recovery_s, "%s back %.1f s after the kill" % (stage_topic, back_s))
+
+    def check_gone(self, victim, kill_wall, killed_index, expected, written, logs, deadline):
+        max_run_s = float(rospy.get_param("~max_gone_run_s", 90.0))
+        seen = False
+        while time.time() < deadline:
+            alive = node_alive("/fiv_player")
+            seen |= alive
+            if seen and not alive:
+                break
+            time.sleep(0.3)
+        run_s = time.time() - kill_wall
+        self.assertFalse(node_alive("/fiv_player"), "player still running %.0f s after the kill" % run_s)
+        time.sleep(1.0)
+        self.assertIsNone(node_pid(victim), "%s came back, but it is not respawned here" % victim)
+        before = expected[:killed_index]
+        missing = [i for i, s in enumerate(before) if s not in set(written.stamps)]
+        self.assertEqual(missing, [], "frames before the kill not written (indices)")
+        player = [(level, m) for level, name, m in logs if level >= Log.WARN and "fiv_player" in name]
+        gone = [m for level, m in player if level >= Log.ERROR and victim in m and "is not back" in m]
+        rospy.loginfo("check_pipeline_fault: %s gone; player ended %.1f s after the kill; %d/%d frames written; "
+                      "player: %s", victim, run_s, len(written.stamps), len(expected), gone[:1])
+        self.assertEqual(len(gone), 1, "one ERROR of the player says %s is gone: %s" % (victim, player))
+        self.assertLess(run_s, max_run_s, "the player took %.1f s after the kill for %d frames" % (
+            run_s, len(expected) - killed_index))
 
 
 if __name__ == "__main__":

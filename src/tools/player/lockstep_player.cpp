@@ -17,6 +17,9 @@
 // registered again under a new URI (restarted) makes the frame in flight lost: once every such
 // node is back (re-registered, subscribing again to all it subscribed before) and ~recovery_settle
 // s have passed without the ack, the player goes on, instead of waiting the whole ~timeout.
+// A crashed node not back within ~dead_after s (no respawn) is gone: one ERROR names it, and
+// while it is gone a frame not acked within ~recovery_settle s is given up, so the bag still
+// plays to its end in seconds a frame instead of a whole ~timeout each.
 #include "player_utils.h"
 #include "ros/stage_reporter.h"
 
@@ -72,6 +75,7 @@ struct PlayerParams {
   bool watch_nodes = true;            // notice a node crash / restart while waiting for an ack
   double watch_period = 0.5;          // s (wall) between looks at the master while waiting
   double recovery_settle = 1.0;       // s (wall) after every crashed node is back before the frame counts as lost
+  double dead_after = 30.0;           // s (wall) a crashed node may stay away before it counts as gone (not respawned)
   std::string validate() const {
     if (bag.empty()) return "~bag is not set";
     if (!(timeout > 0)) return "~timeout must be > 0 s";
@@ -79,6 +83,7 @@ struct PlayerParams {
     if (start_delay < 0 || subscriber_timeout < 0 || end_delay < 0) return "delays must be >= 0 s";
     if (incomplete != "skip" && incomplete != "play") return "~incomplete must be skip or play";
     if (!(watch_period > 0) || recovery_settle < 0) return "~watch_period must be > 0 s, ~recovery_settle >= 0 s";
+    if (!(dead_after > 0)) return "~dead_after must be > 0 s";
     return "";
   }
 };
@@ -100,6 +105,7 @@ PlayerParams loadPlayerParams(const ros::NodeHandle& pnh) {
   pnh.param("watch_nodes", p.watch_nodes, p.watch_nodes);
   pnh.param("watch_period", p.watch_period, p.watch_period);
   pnh.param("recovery_settle", p.recovery_settle, p.recovery_settle);
+  pnh.param("dead_after", p.dead_after, p.dead_after);
   return p;
 }
 
@@ -255,6 +261,22 @@ class NodeWatch {
     for (const auto& c : crashed_) s += (s.empty() ? "" : ", ") + c.first;
     return s;
   }
+  // True while a node crashed at least dead_after s ago and is not back; logs one ERROR per such
+  // crash when it is first seen gone.
+  bool anyGone(double dead_after, double recovery_settle) {
+    const ros::WallTime t = ros::WallTime::now();
+    bool any = false;
+    for (auto& c : crashed_) {
+      if ((t - c.second.since).toSec() < dead_after) continue;
+      any = true;
+      if (c.second.gone) continue;
+      c.second.gone = true;
+      ROS_ERROR("fiv_lockstep_player: node %s %s %.1f s ago and is not back (~dead_after %.1f s: is it respawned?): "
+                "while it is gone, a frame not acked within ~recovery_settle %.1f s is given up",
+                c.first.c_str(), c.second.how.c_str(), (t - c.second.since).toSec(), dead_after, recovery_settle);
+    }
+    return any;
+  }
   // Wall time of the first crash still waited for.
   ros::WallTime firstCrash() const {
     ros::WallTime t;
@@ -277,6 +299,7 @@ class NodeWatch {
     WatchedNode before;   // its last state seen alive
     ros::WallTime since;  // when the crash was seen
     std::string how;      // died | restarted
+    bool gone = false;    // not back within dead_after (logged)
   };
   std::map<std::string, WatchedNode> alive_;
   std::map<std::string, Crash> crashed_;
@@ -348,7 +371,7 @@ class LockstepPlayer {
              p_.wait_topic.empty() ? ("at rate " + std::to_string(p_.rate)).c_str()
                                    : ("lockstep on " + p_.wait_topic).c_str());
     ros::Time previous;
-    size_t played = 0, timeouts = 0, skipped = 0, lost_to_crash = 0;
+    size_t played = 0, timeouts = 0, skipped = 0, lost_to_crash = 0, lost_while_gone = 0;
     int consecutive = 0;
     for (const auto& frame : frames_) {
       if (!ros::ok()) break;
@@ -373,9 +396,16 @@ class LockstepPlayer {
         continue;
       }
       double crash_s = -1.0;
-      if (waitForAck(frame.first, &crash_s)) {
+      bool gone = false;
+      if (waitForAck(frame.first, &crash_s, &gone)) {
         reporter_.done(frame.first);
         consecutive = 0;
+      } else if (gone) {
+        ++lost_while_gone;
+        reporter_.dropped(frame.first);
+        ROS_WARN_THROTTLE(10.0, "fiv_lockstep_player: frame %zu (%.6f) not acked within %.1f s while %s is gone; "
+                          "going on (%zu frames so far)", played - 1, frame.first.toSec(), p_.recovery_settle,
+                          watch_.crashedNames().c_str(), lost_while_gone);
       } else if (crash_s >= 0) {
         ++lost_to_crash;
         reporter_.dropped(frame.first);
@@ -403,7 +433,8 @@ class LockstepPlayer {
       ros::WallDuration(0.01).sleep();
     }
     ROS_INFO("fiv_lockstep_player: done, %zu of %zu frames played, %zu incomplete skipped, %zu ack timeouts, %zu "
-             "frames given up after a node crash%s", played, frames_.size(), skipped, timeouts, lost_to_crash,
+             "frames given up after a node crash, %zu while a crashed node was gone%s", played, frames_.size(),
+             skipped, timeouts, lost_to_crash, lost_while_gone,
              decode_errors_ ? (", " + std::to_string(decode_errors_) + " undecodable images").c_str() : "");
     bag_.close();
     return 0;
@@ -605,12 +636,14 @@ class LockstepPlayer {
   }
 
   // True when acked. False on the timeout, or (~watch_nodes) ~recovery_settle s after every node
-  // that crashed while this frame was in flight is back (`*crash` = the seconds since the crash).
-  bool waitForAck(const ros::Time& stamp, double* crash) {
+  // that crashed while this frame was in flight is back (`*crash` = the seconds since the crash),
+  // or ~recovery_settle s into the wait while a crashed node is gone (`*gone`, see anyGone()).
+  bool waitForAck(const ros::Time& stamp, double* crash, bool* gone) {
     const ros::WallTime start = ros::WallTime::now();
     const ros::WallTime deadline = start + ros::WallDuration(p_.timeout);
     ros::WallTime next_poll = start, back_at, crashed_at;
     *crash = -1.0;
+    *gone = false;
     while (ros::ok()) {
       ros::spinOnce();
       if (!latest_ack_.isZero() && latest_ack_ >= stamp) return true;
@@ -628,6 +661,11 @@ class LockstepPlayer {
       }
       if (!back_at.isZero() && (now - back_at).toSec() >= p_.recovery_settle) {
         *crash = (now - crashed_at).toSec();
+        return false;
+      }
+      if (!crashed_at.isZero() && (now - start).toSec() >= p_.recovery_settle && watch_.anyGone(p_.dead_after, p_.recovery_settle)) {
+        *crash = (now - crashed_at).toSec();
+        *gone = true;
         return false;
       }
       ros::WallDuration(0.001).sleep();
