@@ -52,6 +52,8 @@
   <depend>yaml-cpp</depend>
 
   <exec_depend>roslaunch</exec_depend>
+  <!-- roslaunch's remote machines (launch/pipeline_distributed.launch): Debian's python3-roslaunch only recommends it -->
+  <exec_depend>python3-paramiko</exec_depend>
   <exec_depend>stereo_image_proc</exec_depend>
   <exec_depend>rviz</exec_depend>
   <exec_depend>ffmpeg</exec_depend>

@@ -7,6 +7,7 @@ PACKAGES=(
   build-essential make cmake pkg-config time ccache git ca-certificates
   ros-core-dev catkin libroscpp-dev librosbag-dev python3-rosbag python3-roslaunch
   python3-rostest librostest-dev rosbash python3-rostopic python3-rosnode python3-rosparam
+  python3-paramiko  # roslaunch over ssh (pipeline_distributed.launch): python3-roslaunch only recommends it
   python3-rosmsg libtf2-ros-dev libtf2-eigen-dev libtf2-geometry-msgs-dev
   libcv-bridge-dev libimage-transport-dev libimage-geometry-dev image-transport-tools
   libpcl-conversions-dev libpcl-dev libopenvdb-dev libtbb-dev libcgal-dev libgmp-dev libmpfr-dev

@@ -63,6 +63,17 @@ def node_alive(name):
         return False
 
 
+def wait_player_end(deadline):
+    """Until the player, once seen up, is gone (it exits when the bag is done) or the deadline."""
+    seen = False
+    while time.time() < deadline:
+        alive = node_alive("/fiv_player")
+        seen |= alive
+        if seen and not alive:
+            return
+        time.sleep(0.3)
+
+
 class Stamps:
     def __init__(self, topic, msg_type):
         self.stamps, self.wall = [], {}
@@ -128,13 +139,7 @@ class PipelineFault(unittest.TestCase):
         self.assertNotEqual(new_pid, pid, "%s not respawned" % victim)
         rospy.loginfo("check_pipeline_fault: %s respawned as pid %d after %.1f s", victim, new_pid, respawn_s)
 
-        seen = False
-        while time.time() < deadline:
-            alive = node_alive("/fiv_player")
-            seen |= alive
-            if seen and not alive:
-                break
-            time.sleep(0.3)
+        wait_player_end(deadline)
         self.assertFalse(node_alive("/fiv_player"), "player still running after %.0f s" % wait_s)
         time.sleep(1.0)
 
@@ -164,13 +169,7 @@ class PipelineFault(unittest.TestCase):
 
     def check_gone(self, victim, kill_wall, killed_index, expected, written, logs, deadline):
         max_run_s = float(rospy.get_param("~max_gone_run_s", 90.0))
-        seen = False
-        while time.time() < deadline:
-            alive = node_alive("/fiv_player")
-            seen |= alive
-            if seen and not alive:
-                break
-            time.sleep(0.3)
+        wait_player_end(deadline)
         run_s = time.time() - kill_wall
         self.assertFalse(node_alive("/fiv_player"), "player still running %.0f s after the kill" % run_s)
         time.sleep(1.0)
