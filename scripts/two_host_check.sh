@@ -74,12 +74,20 @@ rc=$?
 t1=$(date +%s.%N)
 tx=$(( $(cat "/sys/class/net/$VA/statistics/tx_bytes") - tx0 ))
 rx=$(( $(cat "/sys/class/net/$VA/statistics/rx_bytes") - rx0 ))
-frames=$(/usr/bin/python3 -c "import rosbag,sys; b=rosbag.Bag(sys.argv[1]); print(len({m.header.stamp for _,m,_ in b.read_messages(topics=['/stereo/left/image_raw','/stereo/left/image_raw/compressed'])}))" "$BAG")
+frames=$(/usr/bin/python3 - "$BAG" <<'PY'
+import sys
+import rosbag
+topics = ["/stereo/left/image_raw", "/stereo/left/image_raw/compressed"]
+with rosbag.Bag(sys.argv[1]) as bag:
+    print(len({m.header.stamp for _, m, _ in bag.read_messages(topics=topics)}))
+PY
+)
 written=$(ffprobe -v error -count_frames -select_streams v:0 -show_entries stream=nb_read_frames -of csv=p=0 \
   "$OUT/composite.mp4" 2>/dev/null || echo 0)
 remote=$(grep -c "$REMOTE-0\]: process\[" "$OUT/launch.log")
 grep -E "fiv_lockstep_player: done|RLException|paramiko" "$OUT/launch.log" | sed 's/\x1b\[[0-9;]*m//g'
-echo "two_host_check: roslaunch exit $rc, $remote processes started over ssh on $REMOTE, $(awk -v a="$t0" -v b="$t1" 'BEGIN { printf "%.1f", b - a }') s wall"
+wall=$(awk -v a="$t0" -v b="$t1" 'BEGIN { printf "%.1f", b - a }')
+echo "two_host_check: roslaunch exit $rc, $remote processes started over ssh on $REMOTE, $wall s wall"
 echo "two_host_check: $written of $frames frames in $OUT/composite.mp4; $LOCAL -> $REMOTE $tx bytes" \
   "($((tx / (frames > 0 ? frames : 1))) per frame), back $rx bytes"
 [ "$rc" -eq 0 ] && [ "$remote" -gt 0 ] && [ "$written" = "$frames" ]

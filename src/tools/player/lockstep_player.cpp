@@ -663,7 +663,8 @@ class LockstepPlayer {
         *crash = (now - crashed_at).toSec();
         return false;
       }
-      if (!crashed_at.isZero() && (now - start).toSec() >= p_.recovery_settle && watch_.anyGone(p_.dead_after, p_.recovery_settle)) {
+      if (!crashed_at.isZero() && (now - start).toSec() >= p_.recovery_settle &&
+          watch_.anyGone(p_.dead_after, p_.recovery_settle)) {
         *crash = (now - crashed_at).toSec();
         *gone = true;
         return false;
