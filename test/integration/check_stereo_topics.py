@@ -30,6 +30,9 @@ class StereoTopics(unittest.TestCase):
                 ('/fiv/points', PointCloud2, 'points'), ('/fiv/visible_mesh', Mesh, 'mesh'),
                 ('/fiv/background/mesh', Mesh, 'bgmesh'), ('/fiv/background/disparity', rospy.AnyMsg, 'bgdisp')]
         self.subs = [rospy.Subscriber(t, c, self.cb, k, queue_size=100) for t, c, k in subs]
+        # Last: the bag's /tf_static has no other subscriber, and rosbag play
+        # --wait-for-subscribers starts only when every bag topic has one.
+        self.ready = rospy.Subscriber('/tf_static', rospy.AnyMsg, lambda m: None)
 
     def cb(self, msg, key):
         if isinstance(msg, rospy.AnyMsg):  # stereo_msgs has no Python package here: read the header stamp
