@@ -637,11 +637,13 @@ class LockstepPlayer {
 
   // True when acked. False on the timeout, or (~watch_nodes) ~recovery_settle s after every node
   // that crashed while this frame was in flight is back (`*crash` = the seconds since the crash),
-  // or ~recovery_settle s into the wait while a crashed node is gone (`*gone`, see anyGone()).
+  // or ~recovery_settle s into the wait while a crashed node is gone (`*gone`, see anyGone();
+  // checked at each look at the master, not on every 1 ms turn of the wait).
   bool waitForAck(const ros::Time& stamp, double* crash, bool* gone) {
     const ros::WallTime start = ros::WallTime::now();
     const ros::WallTime deadline = start + ros::WallDuration(p_.timeout);
     ros::WallTime next_poll = start, back_at, crashed_at;
+    bool any_gone = false;  // as of the last look at the master
     *crash = -1.0;
     *gone = false;
     while (ros::ok()) {
@@ -652,6 +654,7 @@ class LockstepPlayer {
       if (p_.watch_nodes && now >= next_poll) {
         next_poll = now + ros::WallDuration(p_.watch_period);
         watch_.poll(stamp, p_.timeout);
+        any_gone = watch_.anyGone(p_.dead_after, p_.recovery_settle);
         if (watch_.anyCrashed()) {
           if (crashed_at.isZero()) crashed_at = std::max(start, watch_.firstCrash());
           back_at = ros::WallTime();
@@ -663,9 +666,7 @@ class LockstepPlayer {
         *crash = (now - crashed_at).toSec();
         return false;
       }
-      if (!crashed_at.isZero() && (now - start).toSec() >= p_.recovery_settle &&
-          watch_.anyGone(p_.dead_after, p_.recovery_settle)) {
-        *crash = (now - crashed_at).toSec();
+      if (any_gone && (now - start).toSec() >= p_.recovery_settle) {
         *gone = true;
         return false;
       }
