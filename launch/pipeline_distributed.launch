@@ -6,8 +6,9 @@
      gpu_host:    fluid, compositor (EGL on the GPU), video writer (output_dir is on that host),
                   stats summary, in fiv_gpu_manager.
      One manager per machine, so everything that crosses machines is a ROS topic over TCP
-     (images, depth, meshes: 1.15 MB per frame of bags/walker.bag, measured, docs/pipeline.md). Both hosts default to localhost: then
-     roslaunch starts everything locally, without ssh (the rostest pipeline_distributed.test).
+     (images, depth, meshes: 1.15 MB per frame of bags/walker.bag, measured, docs/pipeline.md).
+     Both hosts default to localhost: then roslaunch starts everything locally, without ssh (the
+     rostest pipeline_distributed.test); scripts/two_host_check.sh runs it over ssh.
      Remote hosts are started over ssh with scripts/fiv_env_loader.sh (same build path on both).
      Offline lockstep as in pipeline.launch: the player waits for the writer's ack of each frame. -->
 <launch>
