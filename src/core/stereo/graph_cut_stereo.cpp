@@ -190,7 +190,10 @@ struct LevelBuffers {
   cv::Mat l2, r2, m2;
   cv::Mat1f mm2;
   cv::Mat1i lo, hi, init;
-  std::vector<int> lab, cand_start, cand, row_first, last_change, ad;
+  std::vector<int> lab, cand_start, cand, row_first, last_change, lab_image, prune_sum, prune_used;
+  std::vector<std::int16_t> ad_image;
+  std::vector<std::size_t> prune_drop;
+  std::vector<std::pair<float, int>> prune_score;
   std::vector<float> offsets;
   std::vector<std::unique_ptr<Workspace>> ws;  // [0]: threads = 1; else one per strip, then the seam bands'
 };
@@ -548,19 +551,30 @@ bool coarseSolve(const cv::Mat& left, const cv::Mat& right, const cv::Mat& mask,
 // insensitive to half-pixel shifts, so the fit uses plain interpolation-free SAD instead.
 // Each pixel's colour AD at its own disparity + m, m in [-2, 2], is computed once (-1 = right
 // pixel out of view) and the windows sum those (the same sums as summing the window directly,
-// without re-reading the colours for each centre).
+// without re-reading the colours for each centre). Labels and ADs are kept as images with a
+// 2-pixel border (label kNoLabel there and outside the problem), so the window needs no bounds
+// checks or index look-ups (teddy: 11 -> 5 ms).
 void subpixelOffsets(const cv::Mat& left, const cv::Mat& right, const Problem& pb, const std::vector<int>& lab,
-                     int threads, std::vector<int>* ad_buf, std::vector<float>* offsets) {
+                     int threads, std::vector<int>* lab_image, std::vector<std::int16_t>* ad_image,
+                     std::vector<float>* offsets) {
+  constexpr int kNoLabel = std::numeric_limits<int>::min() / 2;  // never within 1 of a label
   const int n = static_cast<int>(pb.pixels.size());
   const int ch = left.channels();
-  std::vector<int>& ad = *ad_buf;
-  ad.resize(5 * static_cast<std::size_t>(n));
+  const int stride = pb.width + 4;
+  const std::size_t cells = static_cast<std::size_t>(stride) * (pb.height + 4);
+  std::vector<int>& lab2 = *lab_image;
+  std::vector<std::int16_t>& ad2 = *ad_image;
+  lab2.assign(cells, kNoLabel);
+  ad2.resize(5 * cells);
+  const auto cell = [stride](cv::Point p) { return static_cast<std::size_t>(p.y + 2) * stride + p.x + 2; };
   forRanges(n, threads, [&](int i0, int i1) {
   for (int i = i0; i < i1; ++i) {
     const cv::Point p = pb.pixels[i];
     const int d = pb.dmin + lab[i];
     const std::uint8_t* pl = left.ptr<std::uint8_t>(p.y) + p.x * ch;
     const std::uint8_t* rr = right.ptr<std::uint8_t>(p.y);
+    lab2[cell(p)] = lab[i];
+    std::int16_t* ad = ad2.data() + 5 * cell(p);
     for (int m = -2; m <= 2; ++m) {
       const int xr = p.x - d - m;
       int s = -1;
@@ -568,7 +582,7 @@ void subpixelOffsets(const cv::Mat& left, const cv::Mat& right, const Problem& p
         s = 0;
         for (int q = 0; q < ch; ++q) s += std::abs(pl[q] - rr[xr * ch + q]);
       }
-      ad[5 * static_cast<std::size_t>(i) + m + 2] = s;
+      ad[m + 2] = static_cast<std::int16_t>(s);
     }
   }
   });
@@ -577,20 +591,18 @@ void subpixelOffsets(const cv::Mat& left, const cv::Mat& right, const Problem& p
   for (int i = i0; i < i1; ++i) {
     const cv::Point p = pb.pixels[i];
     const int l = lab[i];
-    long long c[3] = {0, 0, 0};  // SAD at d-1, d, d+1
+    int c[3] = {0, 0, 0};  // SAD at d-1, d, d+1
     int used = 0;
-    for (int dy = -2; dy <= 2; ++dy) {
-      const int yy = p.y + dy;
-      if (yy < 0 || yy >= pb.height) continue;
-      const int* row = pb.index.ptr<int>(yy);
-      for (int dx = -2; dx <= 2; ++dx) {
-        const int xx = p.x + dx;
-        if (xx < 0 || xx >= pb.width) continue;
-        const int j = row[xx];
-        if (j < 0 || std::abs(lab[j] - l) > 1) continue;
-        // Shift d + s (s = -1, 0, 1) is q's own disparity + (l - lab[j]) + s.
-        const int* a = ad.data() + 5 * static_cast<std::size_t>(j) + 2 + (l - lab[j]);
-        if (a[-1] < 0 || a[0] < 0 || a[1] < 0) continue;
+    const std::size_t top_left = cell(p) - 2 * static_cast<std::size_t>(stride) - 2;
+    for (int dy = 0; dy < 5; ++dy) {
+      const int* lr = lab2.data() + top_left + static_cast<std::size_t>(dy) * stride;
+      const std::int16_t* ar = ad2.data() + 5 * (top_left + static_cast<std::size_t>(dy) * stride);
+      for (int dx = 0; dx < 5; ++dx) {
+        // Shift d + s (s = -1, 0, 1) is q's own disparity + (l - lab[q]) + s.
+        const int delta = l - lr[dx];
+        if (static_cast<unsigned>(delta + 1) > 2u) continue;
+        const std::int16_t* a = ar + 5 * dx + 2 + delta;
+        if ((a[-1] | a[0] | a[1]) < 0) continue;
         c[0] += a[-1];
         c[1] += a[0];
         c[2] += a[1];
@@ -793,23 +805,29 @@ StereoResult solve(const cv::Mat& left, const cv::Mat& right, const cv::Mat& mas
   pb.w_sum.assign(n, 0);
   const int w_smooth = params.smoothness_lambda, w_flat = params.smoothness_lambda * params.contrast_factor;
   forRanges(n, par, [&](int i0, int i1) {  // each pixel fills its own 4 slots (the weight is symmetric)
-    static const int kDx[4] = {1, 0, -1, 0}, kDy[4] = {0, 1, 0, -1};
+    const std::size_t img_step = left.step[0];
+    const std::ptrdiff_t kImgOffset[4] = {ch, static_cast<std::ptrdiff_t>(img_step), -ch,
+                                          -static_cast<std::ptrdiff_t>(img_step)};
     for (int i = i0; i < i1; ++i) {
       const cv::Point p = pb.pixels[i];
       const std::uint8_t* a = left.ptr<std::uint8_t>(p.y) + p.x * ch;
+      const int* idx = pb.index.ptr<int>(p.y) + p.x;
+      const std::ptrdiff_t kIndexOffset[4] = {1, pb.width, -1, -pb.width};
+      const bool inside[4] = {p.x + 1 < pb.width, p.y + 1 < pb.height, p.x > 0, p.y > 0};
+      long long w_sum = 0;
       for (int dir = 0; dir < 4; ++dir) {  // right, down, left, up
-        const int qx = p.x + kDx[dir], qy = p.y + kDy[dir];
-        if (qx < 0 || qy < 0 || qx >= pb.width || qy >= pb.height) continue;
-        const int j = pb.index(qy, qx);
+        if (!inside[dir]) continue;
+        const int j = idx[kIndexOffset[dir]];
         if (j < 0) continue;
-        const std::uint8_t* b = left.ptr<std::uint8_t>(qy) + qx * ch;
+        const std::uint8_t* b = a + kImgOffset[dir];
         int diff = 0;
         for (int k = 0; k < ch; ++k) diff = std::max(diff, std::abs(a[k] - b[k]));
         const int wt = diff < params.contrast_threshold ? w_flat : w_smooth;
         pb.nb[4 * i + dir] = j;
         pb.w[4 * i + dir] = wt;
-        pb.w_sum[i] += static_cast<long long>(wt) * pb.trunc;
+        w_sum += static_cast<long long>(wt) * pb.trunc;
       }
+      pb.w_sum[i] = w_sum;
     }
   });
   res.seconds_cost = since(t0) - seconds_coarse;
@@ -840,35 +858,51 @@ StereoResult solve(const cv::Mat& left, const cv::Mat& right, const cv::Mat& mas
   const float margin = static_cast<float>(params.candidate_margin);
   if ((k_best > 0 || margin > 0) && !lo.empty()) {
     const int r = params.candidate_window / 2;
-    std::vector<std::size_t> drop;  // cost entries to forbid, applied after all are scored
-    std::vector<std::pair<float, int>> score;
+    std::vector<std::size_t>& drop = buf.prune_drop;  // cost entries to forbid, applied after all are scored
+    drop.clear();
+    std::vector<std::pair<float, int>>& score = buf.prune_score;
+    // Each window pixel adds its costs over the labels it shares with the centre pixel into
+    // per-label sums (teddy, margin 5: 20 ms with the window re-walked for every label, 17 ms
+    // with it gathered once, 7 ms so).
+    std::vector<int>& sum = buf.prune_sum;
+    std::vector<int>& used = buf.prune_used;
     for (int i = 0; i < n; ++i) {
-      if (margin <= 0 && pb.count[i] <= k_best) continue;
+      const int count = pb.count[i];
+      if (count <= 1 || (margin <= 0 && count <= k_best)) continue;
       const cv::Point p = pb.pixels[i];
-      score.clear();
-      for (int j = 0; j < pb.count[i]; ++j) {
-        const int l = pb.first[i] + j;
-        int sum = 0, used = 0;
-        for (int dy = -r; dy <= r; ++dy) {
-          const int yy = p.y + dy;
-          if (yy < 0 || yy >= pb.height) continue;
-          const int* row = pb.index.ptr<int>(yy);
-          for (int dx = -r; dx <= r; ++dx) {
-            const int xx = p.x + dx;
-            if (xx < 0 || xx >= pb.width || row[xx] < 0) continue;
-            const std::uint16_t c = pb.D(row[xx], l);
-            if (c == kForbidden) continue;
-            sum += c;
-            ++used;
-          }
+      const int first = pb.first[i];
+      sum.assign(count, 0);
+      used.assign(count, 0);
+      for (int yy = std::max(0, p.y - r); yy <= std::min(pb.height - 1, p.y + r); ++yy) {
+        const int* row = pb.index.ptr<int>(yy);
+        for (int xx = std::max(0, p.x - r); xx <= std::min(pb.width - 1, p.x + r); ++xx) {
+          const int j = row[xx];
+          if (j < 0) continue;
+          const int l0 = std::max(first, pb.first[j]), l1 = std::min(first + count, pb.first[j] + pb.count[j]);
+          const std::uint16_t* c = pb.cost.data() + pb.offset[j] - pb.first[j];
+          for (int l = l0; l < l1; ++l)
+            if (c[l] != kForbidden) {
+              sum[l - first] += c[l];
+              ++used[l - first];
+            }
         }
-        score.emplace_back(static_cast<float>(sum) / used, j);  // used >= 1: the pixel itself
       }
-      std::sort(score.begin(), score.end());
-      for (std::size_t s = 1; s < score.size(); ++s) {
-        const bool out = (k_best > 0 && static_cast<int>(s) >= k_best) || (margin > 0 && score[s].first > score[0].first + margin);
-        const int j = score[s].second;
-        if (out && pb.first[i] + j != lab[i]) drop.push_back(pb.offset[i] + j);
+      score.clear();
+      float best = std::numeric_limits<float>::max();
+      const std::uint16_t* own = pb.cost.data() + pb.offset[i];
+      for (int j = 0; j < count; ++j) {
+        if (own[j] == kForbidden) continue;  // by the lower bound (used >= 1 otherwise)
+        const float s = static_cast<float>(sum[j]) / used[j];
+        best = std::min(best, s);
+        score.emplace_back(s, j);
+      }
+      if (k_best > 0 && static_cast<int>(score.size()) > k_best) {
+        std::nth_element(score.begin(), score.begin() + k_best, score.end());
+        for (std::size_t s = k_best; s < score.size(); ++s) score[s].first = std::numeric_limits<float>::max();
+      }
+      for (const auto& sj : score) {
+        const bool out = sj.first == std::numeric_limits<float>::max() || (margin > 0 && sj.first > best + margin);
+        if (out && pb.first[i] + sj.second != lab[i]) drop.push_back(pb.offset[i] + sj.second);
       }
     }
     for (std::size_t e : drop) pb.cost[e] = kForbidden;
@@ -985,14 +1019,14 @@ StereoResult solve(const cv::Mat& left, const cv::Mat& right, const cv::Mat& mas
                  params.grid_maxflow ? "grid" : "libmaxflow", mf);
   }
   phase("cycles");
-  res.energy_final = pb.energy(lab);
-  if (std::getenv("FIV_STEREO_CHECK_ENERGY") && res.energy_final != energy) std::fprintf(stderr, "energy mismatch %lld %lld\n", res.energy_final, energy);
+  res.energy_final = energy;  // tracked move by move (FIV_STEREO_CHECK_ENERGY recomputes it)
+  if (std::getenv("FIV_STEREO_CHECK_ENERGY") && pb.energy(lab) != energy) std::fprintf(stderr, "energy mismatch %lld %lld\n", pb.energy(lab), energy);
   res.seconds_expansion = since(t1) + seconds_coarse;
 
   // Sub-pixel refinement and the filter.
   const auto t2 = Clock::now();
   std::vector<float>& offsets = buf.offsets;
-  if (params.subpixel) subpixelOffsets(left, right, pb, lab, par, &buf.ad, &offsets);
+  if (params.subpixel) subpixelOffsets(left, right, pb, lab, par, &buf.lab_image, &buf.ad_image, &offsets);
   for (int i = 0; i < n; ++i) {
     const cv::Point p = pb.pixels[i];
     const float d = static_cast<float>(params.min_disparity + lab[i]);
