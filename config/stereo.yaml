@@ -12,10 +12,10 @@ publish_markers: true          # /fiv/markers/stereo
 min_disparity: 0               # px, smallest label
 max_disparity: 64              # px, largest label
 data_term: bt_census           # bt | census | bt_census
-data_truncation: 40            # cost units, truncation of the data cost
+data_truncation: 30            # cost units, truncation of the data cost
 census_window: 5               # px, census window side (3, 5, 7)
 census_weight: 3               # cost units per differing census bit
-smoothness_lambda: 15          # cost units per label step and neighbour pair
+smoothness_lambda: 8           # cost units per label step and neighbour pair
 smoothness_truncation: 2       # labels, truncated-linear smoothness (1 = Potts)
 contrast_threshold: 8          # grey levels: closer neighbours get lambda * contrast_factor
 contrast_factor: 3
@@ -28,6 +28,9 @@ coarse_to_fine: true           # half-resolution solve first when >= coarse_min_
 coarse_radius: 1               # labels around the coarse solution (docs/stereo.md: 2 is 1.4x slower for 0.8 % fewer bad pixels on teddy)
 coarse_min_labels: 20          # fewer labels are searched in full
 coarse_level_min_labels: 16    # a half-resolution (or coarser) level with this many labels gets a coarser level too
+candidate_margin: 5.0          # cost units: at the finest level of coarse-to-fine, drop labels whose 3x3-averaged data cost exceeds the best by more (0 = off)
+candidate_labels: 0            # ... and / or keep only this many best labels per pixel (0 = all)
+candidate_window: 3            # px, odd: window of that average
 subpixel: true                 # parabola fit of a 5x5 SAD
 filter_iterations: 4           # iterated 3x3 filter (paper 3.3), 0 = off
 filter_max_diff: 3.0           # labels: neighbours this far apart never mix

@@ -128,6 +128,9 @@ StereoNodeParams loadStereoParams(const ros::NodeHandle& pnh) {
   pnh.param("coarse_level_min_labels", g.coarse_level_min_labels, g.coarse_level_min_labels);
   pnh.param("revisit_radius", g.revisit_radius, g.revisit_radius);
   pnh.param("refined_max_cycles", g.refined_max_cycles, g.refined_max_cycles);
+  pnh.param("candidate_labels", g.candidate_labels, g.candidate_labels);
+  pnh.param("candidate_margin", g.candidate_margin, g.candidate_margin);
+  pnh.param("candidate_window", g.candidate_window, g.candidate_window);
   pnh.param("grid_maxflow", g.grid_maxflow, g.grid_maxflow);
   pnh.param("threads", g.threads, g.threads);
   pnh.param("subpixel", g.subpixel, g.subpixel);
@@ -166,6 +169,7 @@ void toConfig(const StereoNodeParams& p, StereoConfig* c) {
   c->contrast_factor = g.contrast_factor;
   c->max_cycles = g.max_cycles;
   c->coarse_to_fine = g.coarse_to_fine;
+  c->candidate_margin = g.candidate_margin;
   c->subpixel = g.subpixel;
   c->filter_iterations = g.filter_iterations;
   c->filter_max_diff = g.filter_max_diff;
@@ -191,6 +195,7 @@ StereoNodeParams fromConfig(StereoNodeParams p, const StereoConfig& c, bool tria
   g.contrast_factor = c.contrast_factor;
   g.max_cycles = c.max_cycles;
   g.coarse_to_fine = c.coarse_to_fine;
+  g.candidate_margin = c.candidate_margin;
   g.subpixel = c.subpixel;
   g.filter_iterations = c.filter_iterations;
   g.filter_max_diff = c.filter_max_diff;

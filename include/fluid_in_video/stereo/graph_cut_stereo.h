@@ -32,10 +32,12 @@ struct GraphCutStereoParams {
   int min_disparity = 0;            // pixels, smallest label
   int max_disparity = 63;           // pixels, largest label (inclusive)
   DataTerm data_term = DataTerm::kBTCensus;
-  int data_truncation = 40;         // cost units (grey levels for BT), truncation of the data cost
+  int data_truncation = 30;         // cost units (grey levels for BT), truncation of the data cost
   int census_window = 5;            // pixels, odd, census transform window side
   int census_weight = 3;            // cost units per differing census bit (kCensus / kBTCensus)
-  int smoothness_lambda = 15;       // cost units, smoothness weight per neighbour pair and label step
+  int smoothness_lambda = 8;        // cost units, smoothness weight per neighbour pair and label step (8 and a
+                                    // truncation of 30 instead of 15 / 40: tsukuba / venus / teddy labels bad-1.0
+                                    // 1.70 / 0.55 / 10.29 -> 1.34 / 0.71 / 8.62 %, teddy -12 % time; docs/stereo.md)
   int smoothness_truncation = 2;    // labels, V = lambda * min(|dp - dq|, truncation)
   int contrast_threshold = 8;       // grey levels: neighbours closer than this in colour ...
   int contrast_factor = 3;          // ... get lambda * contrast_factor (BVZ's contrast weighting)
@@ -51,9 +53,12 @@ struct GraphCutStereoParams {
   int coarse_level_min_labels = 16; // labels: a coarse level with this many or more gets a coarser one too (its +-1
                                     // errors are corrected by the finer levels' windows). Teddy (60 labels: 4 levels
                                     // instead of 3): -13 % time, bad-1.0 9.29 -> 10.29 %
-  int candidate_labels = 0;         // labels: below the coarsest level keep this many best per pixel (0 = all in the window)
-  double candidate_margin = 0;      // cost units: ... and drop labels whose aggregated cost exceeds the best by more (0 = off)
-  int candidate_window = 3;         // px, odd: window of the aggregated data cost that ranks them
+  int candidate_labels = 0;         // labels: at the finest level of a coarse-to-fine solve keep this many best per
+                                    // pixel (0 = all in the window) ...
+  double candidate_margin = 5;      // cost units: ... and drop labels whose window-averaged data cost exceeds the
+                                    // best by more (0 = off); the pixel's initial label stays. Teddy: half the graph
+                                    // nodes, -22 % time, bad-1.0 8.62 -> 9.16 % (venus 0.71 -> 1.05 %)
+  int candidate_window = 3;         // px, odd: window of the averaged data cost that ranks them
   bool grid_maxflow = true;         // max-flow: our grid-specialised BK (grid_maxflow.h) instead of libmaxflow's
   int threads = 1;                  // horizontal strips solved in parallel, and threads of the per-pixel phases (cost,
                                     // neighbours, sub-pixel, filter); 0 = OpenCV's thread count. Teddy on 2 cores:

@@ -190,10 +190,9 @@ struct LevelBuffers {
   cv::Mat l2, r2, m2;
   cv::Mat1f mm2;
   cv::Mat1i lo, hi, init;
-  std::vector<int> lab, cand_start, cand, row_first, last_change, lab_image, prune_sum, prune_used;
+  std::vector<int> lab, cand_start, cand, row_first, last_change, lab_image;
   std::vector<std::int16_t> ad_image;
-  std::vector<std::size_t> prune_drop;
-  std::vector<std::pair<float, int>> prune_score;
+  std::vector<std::uint8_t> prune_drop;
   std::vector<float> offsets;
   std::vector<std::unique_ptr<Workspace>> ws;  // [0]: threads = 1; else one per strip, then the seam bands'
 };
@@ -851,22 +850,24 @@ StereoResult solve(const cv::Mat& left, const cv::Mat& right, const cv::Mat& mas
     }
   }
   phase("wta");
-  // Candidate-label pruning (not exact; measured below in docs/stereo.md): below the coarsest
-  // level, a pixel keeps only its `candidate_labels` best labels by the data cost aggregated
-  // over a candidate_window^2 window, plus its initial label.
+  // Candidate-label pruning (not exact; measured in docs/stereo.md): at the finest level of a
+  // coarse-to-fine solve, a pixel keeps only its `candidate_labels` best labels by the data
+  // cost averaged over a candidate_window^2 window, and / or those within `candidate_margin` of
+  // the best, plus its initial label. At the coarser levels it saved no time (teddy) and cost
+  // 0.36 % more bad pixels, so they keep their windows whole.
   const int k_best = params.candidate_labels;
   const float margin = static_cast<float>(params.candidate_margin);
-  if ((k_best > 0 || margin > 0) && !lo.empty()) {
+  if ((k_best > 0 || margin > 0) && !lo.empty() && depth == 0) {
     const int r = params.candidate_window / 2;
-    std::vector<std::size_t>& drop = buf.prune_drop;  // cost entries to forbid, applied after all are scored
-    drop.clear();
-    std::vector<std::pair<float, int>>& score = buf.prune_score;
+    // Scores read the neighbours' unpruned costs, so the drops are flagged first, applied after.
+    std::vector<std::uint8_t>& drop = buf.prune_drop;
+    drop.assign(pb.cost.size(), 0);
+    forRanges(n, par, [&](int i0, int i1) {
     // Each window pixel adds its costs over the labels it shares with the centre pixel into
-    // per-label sums (teddy, margin 5: 20 ms with the window re-walked for every label, 17 ms
-    // with it gathered once, 7 ms so).
-    std::vector<int>& sum = buf.prune_sum;
-    std::vector<int>& used = buf.prune_used;
-    for (int i = 0; i < n; ++i) {
+    // per-label sums (15 % less time than looking up each label of each window pixel).
+    std::vector<int> sum, used;
+    std::vector<std::pair<float, int>> score;
+    for (int i = i0; i < i1; ++i) {
       const int count = pb.count[i];
       if (count <= 1 || (margin <= 0 && count <= k_best)) continue;
       const cv::Point p = pb.pixels[i];
@@ -902,10 +903,12 @@ StereoResult solve(const cv::Mat& left, const cv::Mat& right, const cv::Mat& mas
       }
       for (const auto& sj : score) {
         const bool out = sj.first == std::numeric_limits<float>::max() || (margin > 0 && sj.first > best + margin);
-        if (out && pb.first[i] + sj.second != lab[i]) drop.push_back(pb.offset[i] + sj.second);
+        if (out && first + sj.second != lab[i]) drop[pb.offset[i] + sj.second] = 1;
       }
     }
-    for (std::size_t e : drop) pb.cost[e] = kForbidden;
+    });
+    for (std::size_t e = 0; e < drop.size(); ++e)
+      if (drop[e]) pb.cost[e] = kForbidden;
   }
   phase("prune");
   long long energy = pb.energy(lab);

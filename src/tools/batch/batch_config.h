@@ -172,6 +172,9 @@ inline bool loadParams(const std::string& dir, const std::string& preset, const 
     st.get("coarse_level_min_labels", &g.coarse_level_min_labels);
     st.get("revisit_radius", &g.revisit_radius);
     st.get("refined_max_cycles", &g.refined_max_cycles);
+    st.get("candidate_labels", &g.candidate_labels);
+    st.get("candidate_margin", &g.candidate_margin);
+    st.get("candidate_window", &g.candidate_window);
     st.get("grid_maxflow", &g.grid_maxflow);
     st.get("threads", &g.threads);
     st.get("subpixel", &g.subpixel);
