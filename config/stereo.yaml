@@ -28,7 +28,7 @@ coarse_to_fine: true           # half-resolution solve first when >= coarse_min_
 coarse_radius: 1               # labels around the coarse solution (docs/stereo.md: 2 is 1.4x slower for 0.8 % fewer bad pixels on teddy)
 coarse_min_labels: 20          # fewer labels are searched in full
 coarse_level_min_labels: 16    # a half-resolution (or coarser) level with this many labels gets a coarser level too
-candidate_margin: 5.0          # cost units: at the finest level of coarse-to-fine, drop labels whose 3x3-averaged data cost exceeds the best by more (0 = off)
+candidate_margin: 5.0          # cost units: below the coarsest level of coarse-to-fine, drop labels whose 3x3-averaged data cost exceeds the best by more (0 = off)
 candidate_labels: 0            # ... and / or keep only this many best labels per pixel (0 = all)
 candidate_window: 3            # px, odd: window of that average
 subpixel: true                 # parabola fit of a 5x5 SAD

@@ -8,6 +8,11 @@ fiv_add_core_library(stereo
           src/core/stereo/evaluation.cpp
           src/core/stereo/grid_maxflow.cpp
   LIBS PkgConfig::FIV_MAXFLOW)
+# No value changes (no reassociation, same rounding): it only lets the compiler evaluate both
+# sides of a float select, so that the branch-free discontinuity-preserving filter vectorises.
+if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+  set_source_files_properties(src/core/stereo/graph_cut_stereo.cpp PROPERTIES COMPILE_OPTIONS -fno-trapping-math)
+endif()
 
 fiv_add_tool(fiv_eval_stereo SOURCES src/tools/eval_stereo/eval_stereo.cpp LIBS fiv_core_stereo)
 

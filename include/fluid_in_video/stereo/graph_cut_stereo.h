@@ -53,8 +53,8 @@ struct GraphCutStereoParams {
   int coarse_level_min_labels = 16; // labels: a coarse level with this many or more gets a coarser one too (its +-1
                                     // errors are corrected by the finer levels' windows). Teddy (60 labels: 4 levels
                                     // instead of 3): -13 % time, bad-1.0 9.29 -> 10.29 %
-  int candidate_labels = 0;         // labels: at the finest level of a coarse-to-fine solve keep this many best per
-                                    // pixel (0 = all in the window) ...
+  int candidate_labels = 0;         // labels: below the coarsest level of a coarse-to-fine solve keep this many best
+                                    // per pixel (0 = all in the window) ...
   double candidate_margin = 5;      // cost units: ... and drop labels whose window-averaged data cost exceeds the
                                     // best by more (0 = off); the pixel's initial label stays. Teddy: half the graph
                                     // nodes, -22 % time, bad-1.0 8.62 -> 9.16 % (venus 0.71 -> 1.05 %)

@@ -9,6 +9,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include <algorithm>
+#include <bitset>
 #include <chrono>
 #include <cmath>
 #include <cstdint>
@@ -35,6 +36,20 @@ double threadCpu() {
 }
 
 constexpr std::uint16_t kForbidden = std::numeric_limits<std::uint16_t>::max();
+
+// Set bits of a census difference. Without a popcnt instruction in the target (Debian's x86-64
+// baseline) __builtin_popcountll is a call into libgcc's table loop; the bit-parallel sum is
+// inline and branch-free (teddy: the call was 1.2 % of the instructions).
+inline int bitCount(std::uint64_t x) {
+#if defined(__POPCNT__) || !defined(__GNUC__)
+  return static_cast<int>(std::bitset<64>(x).count());
+#else
+  x -= (x >> 1) & 0x5555555555555555ull;
+  x = (x & 0x3333333333333333ull) + ((x >> 2) & 0x3333333333333333ull);
+  x = (x + (x >> 4)) & 0x0f0f0f0f0f0f0f0full;
+  return static_cast<int>((x * 0x0101010101010101ull) >> 56);
+#endif
+}
 
 // Twice the image and twice the min / max of its half-pixel linear interpolants (BT
 // sampling), interleaved like the image: integers, exact (the interpolants are multiples of 0.5).
@@ -108,6 +123,31 @@ void forRanges(int n, int threads, F f) {
     return;
   }
   cv::parallel_for_(cv::Range(0, n), [&](const cv::Range& r) { f(r.start, r.end); }, threads);
+}
+
+// Images recycled between calls, per thread. A fresh 0.7 MB image pays its page faults again on
+// every call (glibc gives the freed memory back to the system): teddy's result images and the
+// filter's two copies cost 10 ms of its 0.13 s that way. An image is handed out again only once
+// nobody but the pool holds it (reference count 1), so a result the caller keeps is never
+// overwritten. Its contents are not initialised.
+cv::Mat1f recycledImage(int rows, int cols) {
+  constexpr std::size_t kPoolSize = 16;
+  thread_local std::vector<cv::Mat1f> pool;
+  cv::Mat1f* spare = nullptr;  // a free image of another size, to be replaced when the pool is full
+  for (cv::Mat1f& m : pool) {
+    if (m.u == nullptr || CV_XADD(&m.u->refcount, 0) != 1) continue;
+    if (m.rows == rows && m.cols == cols) return m;
+    spare = &m;
+  }
+  if (pool.size() < kPoolSize) {
+    pool.emplace_back(rows, cols);
+    return pool.back();
+  }
+  if (spare) {
+    spare->create(rows, cols);  // the pool held its only reference: reallocated in place
+    return *spare;
+  }
+  return cv::Mat1f(rows, cols);
 }
 
 // Problem on the active pixels. Each pixel allows a contiguous label range [first, first +
@@ -436,38 +476,53 @@ std::string GraphCutStereoParams::validate() const {
 
 void discontinuityPreservingFilter(cv::Mat1f* disparity, int iterations, double max_diff, int threads) {
   cv::Mat1f& d = *disparity;
-  static const float kW[3][3] = {{1, 2, 1}, {2, 4, 2}, {1, 2, 1}};
-  cv::Mat1f next = d.clone();
-  // Row pointers and one comparison per neighbour: !(|q - c| < max_diff) also rejects a NaN q
-  // (the same sums in the same order as the bounds-checked loop it replaced, which was 5 % of
-  // teddy's instructions in callgrind).
+  if (iterations <= 0 || d.empty()) return;
+  // Two copies with a NaN border, swapped between iterations: every pixel reads its 3x3 taps
+  // without bounds checks, and !(|q - c| < max_diff) rejects the border and NaN neighbours
+  // alike. The taps are summed in the same order as before (row by row, left to right), so the
+  // output is bit-identical to the bounds-checked loop (which was 5 % of teddy's instructions).
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  cv::Mat1f src = recycledImage(d.rows + 2, d.cols + 2);
+  cv::Mat1f dst = recycledImage(d.rows + 2, d.cols + 2);
+  src.setTo(nan);
+  d.copyTo(src(cv::Rect(1, 1, d.cols, d.rows)));
+  src.copyTo(dst);  // non-finite pixels never change: both copies keep them
+  // The threshold as the float t with q < t exactly when double(q) < max_diff.
+  float limit = static_cast<float>(max_diff);
+  if (static_cast<double>(limit) < max_diff) limit = std::nextafter(limit, std::numeric_limits<float>::infinity());
   for (int it = 0; it < iterations; ++it) {
     forRanges(d.rows, d.total() >= 4096 ? threads : 1, [&](int y0, int y1) {
     for (int y = y0; y < y1; ++y) {
-      const float* rows[3] = {y > 0 ? d.ptr<float>(y - 1) : nullptr, d.ptr<float>(y),
-                              y + 1 < d.rows ? d.ptr<float>(y + 1) : nullptr};
-      float* out = next.ptr<float>(y);
-      for (int x = 0; x < d.cols; ++x) {
-        const float c = rows[1][x];
-        if (!std::isfinite(c)) continue;
-        const int x0 = x > 0 ? -1 : 0, x1 = x + 1 < d.cols ? 1 : 0;
+      const float* up = src.ptr<float>(y);
+      const float* mid = src.ptr<float>(y + 1);
+      const float* down = src.ptr<float>(y + 2);
+      float* out = dst.ptr<float>(y + 1);
+      // Branch-free (selects instead of skips) so that the compiler vectorises over x.
+      for (int x = 1; x <= d.cols; ++x) {
+        const float c = mid[x];
         float sw = 0, sum = 0;
-        for (int dy = 0; dy < 3; ++dy) {
-          const float* row = rows[dy];
-          if (!row) continue;
-          for (int dx = x0; dx <= x1; ++dx) {
-            const float q = row[x + dx];
-            if (!(static_cast<double>(std::abs(q - c)) < max_diff)) continue;
-            sw += kW[dy][dx + 1];
-            sum += kW[dy][dx + 1] * q;
-          }
-        }
-        out[x] = sum / sw;
+        const auto tap = [&](float q, float w) {
+          const bool near = std::abs(q - c) < limit;  // false for NaN
+          const float wq = w * q;
+          sw += near ? w : 0.f;
+          sum += near ? wq : 0.f;
+        };
+        tap(up[x - 1], 1);
+        tap(up[x], 2);
+        tap(up[x + 1], 1);
+        tap(mid[x - 1], 2);
+        tap(c, 4);
+        tap(mid[x + 1], 2);
+        tap(down[x - 1], 1);
+        tap(down[x], 2);
+        tap(down[x + 1], 1);
+        out[x] = std::isfinite(c) ? sum / sw : c;
       }
     }
     });
-    next.copyTo(d);
+    std::swap(src, dst);
   }
+  src(cv::Rect(1, 1, d.cols, d.rows)).copyTo(d);
 }
 
 namespace {
@@ -674,9 +729,12 @@ StereoResult solve(const cv::Mat& left, const cv::Mat& right, const cv::Mat& mas
   const double seconds_coarse = since(t0);
   phase("coarse");
   const float nan = std::numeric_limits<float>::quiet_NaN();
-  res.disparity = cv::Mat1f(left.size(), nan);
-  res.raw_disparity = cv::Mat1f(left.size(), nan);
-  res.wta_disparity = cv::Mat1f(left.size(), nan);
+  res.disparity = recycledImage(left.rows, left.cols);
+  res.raw_disparity = recycledImage(left.rows, left.cols);
+  res.wta_disparity = recycledImage(left.rows, left.cols);
+  res.disparity.setTo(nan);
+  res.raw_disparity.setTo(nan);
+  res.wta_disparity.setTo(nan);
   res.ok = true;
 
   LevelBuffers& buf = levelBuffers(depth);
@@ -791,7 +849,7 @@ StereoResult solve(const cv::Mat& left, const cv::Mat& right, const cv::Mat& mas
         }
         cost += (s2 + ch) / (2 * ch);
       }
-      if (use_census) cost += params.census_weight * __builtin_popcountll(cen_l ^ cen_r[xr]);
+      if (use_census) cost += params.census_weight * bitCount(cen_l ^ cen_r[xr]);
       out[j] = static_cast<std::uint16_t>(std::min(cost, trunc));
     }
   }
@@ -850,60 +908,92 @@ StereoResult solve(const cv::Mat& left, const cv::Mat& right, const cv::Mat& mas
     }
   }
   phase("wta");
-  // Candidate-label pruning (not exact; measured in docs/stereo.md): at the finest level of a
-  // coarse-to-fine solve, a pixel keeps only its `candidate_labels` best labels by the data
-  // cost averaged over a candidate_window^2 window, and / or those within `candidate_margin` of
-  // the best, plus its initial label. At the coarser levels it saved no time (teddy) and cost
-  // 0.36 % more bad pixels, so they keep their windows whole.
+  // Candidate-label pruning (not exact; measured in docs/stereo.md): below the coarsest level
+  // of a coarse-to-fine solve, a pixel keeps only its `candidate_labels` best labels by the
+  // data cost averaged over a candidate_window^2 window, and / or those within
+  // `candidate_margin` of the best, plus its initial label.
   const int k_best = params.candidate_labels;
   const float margin = static_cast<float>(params.candidate_margin);
-  if ((k_best > 0 || margin > 0) && !lo.empty() && depth == 0) {
+  if ((k_best > 0 || margin > 0) && !lo.empty()) {
     const int r = params.candidate_window / 2;
     // Scores read the neighbours' unpruned costs, so the drops are flagged first, applied after.
     std::vector<std::uint8_t>& drop = buf.prune_drop;
     drop.assign(pb.cost.size(), 0);
-    forRanges(n, par, [&](int i0, int i1) {
-    // Each window pixel adds its costs over the labels it shares with the centre pixel into
-    // per-label sums (15 % less time than looking up each label of each window pixel).
-    std::vector<int> sum, used;
+    const auto needs_score = [&](int j) { return j >= 0 && pb.count[j] > 1 && (margin > 0 || pb.count[j] > k_best); };
+    forRanges(pb.height, par, [&](int y0, int y1) {
+    // Row by row: first each column's sums over the window's rows, for the labels of the
+    // centres that will read the column (the union of their windows), then each centre adds up
+    // its window's columns (teddy: 14 ms when each centre summed its r x r pixels itself).
+    std::vector<int> col_first(pb.width), col_count(pb.width), col_offset(pb.width), sum, used, csum, cused;
     std::vector<std::pair<float, int>> score;
-    for (int i = i0; i < i1; ++i) {
-      const int count = pb.count[i];
-      if (count <= 1 || (margin <= 0 && count <= k_best)) continue;
-      const cv::Point p = pb.pixels[i];
-      const int first = pb.first[i];
-      sum.assign(count, 0);
-      used.assign(count, 0);
-      for (int yy = std::max(0, p.y - r); yy <= std::min(pb.height - 1, p.y + r); ++yy) {
-        const int* row = pb.index.ptr<int>(yy);
-        for (int xx = std::max(0, p.x - r); xx <= std::min(pb.width - 1, p.x + r); ++xx) {
-          const int j = row[xx];
+    for (int y = y0; y < y1; ++y) {
+      const int* centre_row = pb.index.ptr<int>(y);
+      const int ya = std::max(0, y - r), yb = std::min(pb.height - 1, y + r);
+      int total = 0;
+      for (int x = 0; x < pb.width; ++x) {
+        int lo_label = std::numeric_limits<int>::max(), hi_label = std::numeric_limits<int>::min();
+        for (int xc = std::max(0, x - r); xc <= std::min(pb.width - 1, x + r); ++xc) {
+          const int j = centre_row[xc];
+          if (!needs_score(j)) continue;
+          lo_label = std::min(lo_label, pb.first[j]);
+          hi_label = std::max(hi_label, pb.first[j] + pb.count[j]);
+        }
+        col_first[x] = lo_label;
+        col_count[x] = lo_label < hi_label ? hi_label - lo_label : 0;
+        col_offset[x] = total;
+        total += col_count[x];
+      }
+      csum.assign(total, 0);
+      cused.assign(total, 0);
+      for (int x = 0; x < pb.width; ++x) {
+        if (col_count[x] == 0) continue;
+        int* cs = csum.data() + col_offset[x] - col_first[x];
+        int* cu = cused.data() + col_offset[x] - col_first[x];
+        for (int yy = ya; yy <= yb; ++yy) {
+          const int j = pb.index(yy, x);
           if (j < 0) continue;
-          const int l0 = std::max(first, pb.first[j]), l1 = std::min(first + count, pb.first[j] + pb.count[j]);
+          const int l0 = std::max(col_first[x], pb.first[j]);
+          const int l1 = std::min(col_first[x] + col_count[x], pb.first[j] + pb.count[j]);
           const std::uint16_t* c = pb.cost.data() + pb.offset[j] - pb.first[j];
           for (int l = l0; l < l1; ++l)
             if (c[l] != kForbidden) {
-              sum[l - first] += c[l];
-              ++used[l - first];
+              cs[l] += c[l];
+              ++cu[l];
             }
         }
       }
-      score.clear();
-      float best = std::numeric_limits<float>::max();
-      const std::uint16_t* own = pb.cost.data() + pb.offset[i];
-      for (int j = 0; j < count; ++j) {
-        if (own[j] == kForbidden) continue;  // by the lower bound (used >= 1 otherwise)
-        const float s = static_cast<float>(sum[j]) / used[j];
-        best = std::min(best, s);
-        score.emplace_back(s, j);
-      }
-      if (k_best > 0 && static_cast<int>(score.size()) > k_best) {
-        std::nth_element(score.begin(), score.begin() + k_best, score.end());
-        for (std::size_t s = k_best; s < score.size(); ++s) score[s].first = std::numeric_limits<float>::max();
-      }
-      for (const auto& sj : score) {
-        const bool out = sj.first == std::numeric_limits<float>::max() || (margin > 0 && sj.first > best + margin);
-        if (out && first + sj.second != lab[i]) drop[pb.offset[i] + sj.second] = 1;
+      for (int x = 0; x < pb.width; ++x) {
+        const int i = centre_row[x];
+        if (!needs_score(i)) continue;
+        const int count = pb.count[i];
+        const int first = pb.first[i];
+        sum.assign(count, 0);
+        used.assign(count, 0);
+        for (int xx = std::max(0, x - r); xx <= std::min(pb.width - 1, x + r); ++xx) {
+          const int* cs = csum.data() + col_offset[xx] - col_first[xx];  // covers [first, first + count)
+          const int* cu = cused.data() + col_offset[xx] - col_first[xx];
+          for (int j = 0; j < count; ++j) {
+            sum[j] += cs[first + j];
+            used[j] += cu[first + j];
+          }
+        }
+        score.clear();
+        float best = std::numeric_limits<float>::max();
+        const std::uint16_t* own = pb.cost.data() + pb.offset[i];
+        for (int j = 0; j < count; ++j) {
+          if (own[j] == kForbidden) continue;  // by the lower bound (used >= 1 otherwise)
+          const float sc = static_cast<float>(sum[j]) / used[j];
+          best = std::min(best, sc);
+          score.emplace_back(sc, j);
+        }
+        if (k_best > 0 && static_cast<int>(score.size()) > k_best) {
+          std::nth_element(score.begin(), score.begin() + k_best, score.end());
+          for (std::size_t k = k_best; k < score.size(); ++k) score[k].first = std::numeric_limits<float>::max();
+        }
+        for (const auto& sj : score) {
+          const bool out = sj.first == std::numeric_limits<float>::max() || (margin > 0 && sj.first > best + margin);
+          if (out && first + sj.second != lab[i]) drop[pb.offset[i] + sj.second] = 1;
+        }
       }
     }
     });
@@ -1030,6 +1120,7 @@ StereoResult solve(const cv::Mat& left, const cv::Mat& right, const cv::Mat& mas
   const auto t2 = Clock::now();
   std::vector<float>& offsets = buf.offsets;
   if (params.subpixel) subpixelOffsets(left, right, pb, lab, par, &buf.lab_image, &buf.ad_image, &offsets);
+  phase("subpixel");
   for (int i = 0; i < n; ++i) {
     const cv::Point p = pb.pixels[i];
     const float d = static_cast<float>(params.min_disparity + lab[i]);
@@ -1039,7 +1130,7 @@ StereoResult solve(const cv::Mat& left, const cv::Mat& right, const cv::Mat& mas
   if (params.filter_iterations > 0) {
     discontinuityPreservingFilter(&res.disparity, params.filter_iterations, params.filter_max_diff, par);
   }
-  phase("refine");
+  phase("filter");
   res.seconds_refine = since(t2);
   return res;
 }
