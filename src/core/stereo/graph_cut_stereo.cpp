@@ -165,6 +165,7 @@ struct Problem {
   std::vector<int> w;                   // their pair weights (cost units per label step)
   std::vector<long long> w_sum;         // sum of the pair weights around a pixel times truncation
   int trunc = 1;
+  int max_cost = 0;                     // largest data cost of an allowed label (the data truncation)
 
   int V(int a, int b) const { return std::min(std::abs(a - b), trunc); }
   std::uint16_t D(int i, int l) const {
@@ -271,8 +272,10 @@ bool expand(const Problem& pb, int a, const CandidateRanges& ranges, int radius,
     const int i = *c;
     const int fp = (*lab)[i];
     if (fp == a) continue;
-    // Dominance pruning (exact): switching can save at most w_sum in smoothness.
-    if (static_cast<long long>(pb.D(i, a)) - pb.D(i, fp) >= pb.w_sum[i]) continue;
+    // Dominance pruning (exact): switching can save at most w_sum in smoothness, and the data
+    // costs differ by at most the data truncation (teddy's defaults: never for a pixel with all
+    // four neighbours, so the two cost look-ups are skipped there).
+    if (pb.w_sum[i] <= pb.max_cost && static_cast<long long>(pb.D(i, a)) - pb.D(i, fp) >= pb.w_sum[i]) continue;
     node[i] = 0;
     members.push_back(i);
   }
@@ -605,9 +608,11 @@ bool coarseSolve(const cv::Mat& left, const cv::Mat& right, const cv::Mat& mask,
 // insensitive to half-pixel shifts, so the fit uses plain interpolation-free SAD instead.
 // Each pixel's colour AD at its own disparity + m, m in [-2, 2], is computed once (-1 = right
 // pixel out of view) and the windows sum those (the same sums as summing the window directly,
-// without re-reading the colours for each centre). Labels and ADs are kept as images with a
-// 2-pixel border (label kNoLabel there and outside the problem), so the window needs no bounds
-// checks or index look-ups (teddy: 11 -> 5 ms).
+// without re-reading the colours for each centre). Labels and the five AD planes are images
+// with a 2-pixel border (label kNoLabel there and outside the problem), and each row adds up
+// its 25 window offsets one at a time over the whole row with selects instead of branches, so
+// the compiler vectorises it (teddy: 11 ms with a bounds-checked window per pixel, 9.4 ms
+// with the bordered images, 3 ms so).
 void subpixelOffsets(const cv::Mat& left, const cv::Mat& right, const Problem& pb, const std::vector<int>& lab,
                      int threads, std::vector<int>* lab_image, std::vector<std::int16_t>* ad_image,
                      std::vector<float>* offsets) {
@@ -617,9 +622,9 @@ void subpixelOffsets(const cv::Mat& left, const cv::Mat& right, const Problem& p
   const int stride = pb.width + 4;
   const std::size_t cells = static_cast<std::size_t>(stride) * (pb.height + 4);
   std::vector<int>& lab2 = *lab_image;
-  std::vector<std::int16_t>& ad2 = *ad_image;
+  std::vector<std::int16_t>& ad2 = *ad_image;  // plane m (shift m - 2) at m * cells
   lab2.assign(cells, kNoLabel);
-  ad2.resize(5 * cells);
+  ad2.assign(5 * cells, -1);
   const auto cell = [stride](cv::Point p) { return static_cast<std::size_t>(p.y + 2) * stride + p.x + 2; };
   forRanges(n, threads, [&](int i0, int i1) {
   for (int i = i0; i < i1; ++i) {
@@ -627,46 +632,58 @@ void subpixelOffsets(const cv::Mat& left, const cv::Mat& right, const Problem& p
     const int d = pb.dmin + lab[i];
     const std::uint8_t* pl = left.ptr<std::uint8_t>(p.y) + p.x * ch;
     const std::uint8_t* rr = right.ptr<std::uint8_t>(p.y);
-    lab2[cell(p)] = lab[i];
-    std::int16_t* ad = ad2.data() + 5 * cell(p);
+    const std::size_t c = cell(p);
+    lab2[c] = lab[i];
     for (int m = -2; m <= 2; ++m) {
       const int xr = p.x - d - m;
-      int s = -1;
-      if (xr >= 0 && xr < left.cols) {
-        s = 0;
-        for (int q = 0; q < ch; ++q) s += std::abs(pl[q] - rr[xr * ch + q]);
-      }
-      ad[m + 2] = static_cast<std::int16_t>(s);
+      if (xr < 0 || xr >= left.cols) continue;  // stays -1
+      int s = 0;
+      for (int q = 0; q < ch; ++q) s += std::abs(pl[q] - rr[xr * ch + q]);
+      ad2[(m + 2) * cells + c] = static_cast<std::int16_t>(s);
     }
   }
   });
   offsets->assign(n, 0.f);
-  forRanges(n, threads, [&](int i0, int i1) {
-  for (int i = i0; i < i1; ++i) {
-    const cv::Point p = pb.pixels[i];
-    const int l = lab[i];
-    int c[3] = {0, 0, 0};  // SAD at d-1, d, d+1
-    int used = 0;
-    const std::size_t top_left = cell(p) - 2 * static_cast<std::size_t>(stride) - 2;
-    for (int dy = 0; dy < 5; ++dy) {
-      const int* lr = lab2.data() + top_left + static_cast<std::size_t>(dy) * stride;
-      const std::int16_t* ar = ad2.data() + 5 * (top_left + static_cast<std::size_t>(dy) * stride);
-      for (int dx = 0; dx < 5; ++dx) {
-        // Shift d + s (s = -1, 0, 1) is q's own disparity + (l - lab[q]) + s.
-        const int delta = l - lr[dx];
-        if (static_cast<unsigned>(delta + 1) > 2u) continue;
-        const std::int16_t* a = ar + 5 * dx + 2 + delta;
-        if ((a[-1] | a[0] | a[1]) < 0) continue;
-        c[0] += a[-1];
-        c[1] += a[0];
-        c[2] += a[1];
-        ++used;
+  forRanges(pb.height, threads, [&](int y0, int y1) {
+  const int w = pb.width;
+  std::vector<int> c0(w), c1(w), c2(w), used(w);  // SAD at d-1, d, d+1 and the window pixels used
+  for (int y = y0; y < y1; ++y) {
+    std::fill(c0.begin(), c0.end(), 0);
+    std::fill(c1.begin(), c1.end(), 0);
+    std::fill(c2.begin(), c2.end(), 0);
+    std::fill(used.begin(), used.end(), 0);
+    const int* centre = lab2.data() + static_cast<std::size_t>(y + 2) * stride + 2;
+    for (int dy = -2; dy <= 2; ++dy)
+      for (int dx = -2; dx <= 2; ++dx) {
+        const std::size_t o = static_cast<std::size_t>(y + 2 + dy) * stride + 2 + dx;
+        const int* lq = lab2.data() + o;
+        const std::int16_t* a[5];
+        for (int m = 0; m < 5; ++m) a[m] = ad2.data() + m * cells + o;
+        for (int x = 0; x < w; ++x) {
+          // Shift d + s (s = -1, 0, 1) is q's own disparity + delta + s, delta = l - lab[q].
+          const int delta = centre[x] - lq[x];
+          // Masks (all ones or zero) pick the ADs without branches.
+          const int v0 = a[0][x], v1 = a[1][x], v2 = a[2][x], v3 = a[3][x], v4 = a[4][x];
+          const int neg = -static_cast<int>(delta == -1), zero = -static_cast<int>(delta == 0),
+                    pos = -static_cast<int>(delta == 1);
+          const int lo = (v0 & neg) | (v1 & zero) | (v2 & pos);
+          const int mi = (v1 & neg) | (v2 & zero) | (v3 & pos);
+          const int hi = (v2 & neg) | (v3 & zero) | (v4 & pos);
+          const int ok = -static_cast<int>(((neg | zero | pos) & ~(lo | mi | hi)) < 0);  // in range, all >= 0
+          c0[x] += lo & ok;
+          c1[x] += mi & ok;
+          c2[x] += hi & ok;
+          used[x] -= ok;
+        }
       }
+    const int* row_index = pb.index.ptr<int>(y);
+    for (int x = 0; x < w; ++x) {
+      const int i = row_index[x];
+      if (i < 0 || used[x] < 5) continue;
+      const double den = static_cast<double>(c0[x] - 2 * c1[x] + c2[x]);
+      if (den <= 0) continue;
+      (*offsets)[i] = static_cast<float>(std::clamp((c0[x] - c2[x]) / (2 * den), -0.5, 0.5));
     }
-    if (used < 5) continue;
-    const double den = static_cast<double>(c[0] - 2 * c[1] + c[2]);
-    if (den <= 0) continue;
-    (*offsets)[i] = static_cast<float>(std::clamp((c[0] - c[2]) / (2 * den), -0.5, 0.5));
   }
   });
 }
@@ -745,6 +762,7 @@ StereoResult solve(const cv::Mat& left, const cv::Mat& right, const cv::Mat& mas
   pb.dmin = params.min_disparity;
   pb.labels = nlabels;
   pb.trunc = params.smoothness_truncation;
+  pb.max_cost = params.data_truncation;
   pb.index.create(left.size());
   pb.index.setTo(-1);
   for (int y = 0; y < left.rows; ++y) {
@@ -861,31 +879,32 @@ StereoResult solve(const cv::Mat& left, const cv::Mat& right, const cv::Mat& mas
   pb.w.assign(4 * static_cast<std::size_t>(n), 0);
   pb.w_sum.assign(n, 0);
   const int w_smooth = params.smoothness_lambda, w_flat = params.smoothness_lambda * params.contrast_factor;
-  forRanges(n, par, [&](int i0, int i1) {  // each pixel fills its own 4 slots (the weight is symmetric)
+  // Each pixel fills its right and down slots and the mirrored left / up slots of those
+  // neighbours (the weight is symmetric; every slot has one writer), then its own sum.
+  forRanges(n, par, [&](int i0, int i1) {
     const std::size_t img_step = left.step[0];
-    const std::ptrdiff_t kImgOffset[4] = {ch, static_cast<std::ptrdiff_t>(img_step), -ch,
-                                          -static_cast<std::ptrdiff_t>(img_step)};
     for (int i = i0; i < i1; ++i) {
       const cv::Point p = pb.pixels[i];
       const std::uint8_t* a = left.ptr<std::uint8_t>(p.y) + p.x * ch;
       const int* idx = pb.index.ptr<int>(p.y) + p.x;
-      const std::ptrdiff_t kIndexOffset[4] = {1, pb.width, -1, -pb.width};
-      const bool inside[4] = {p.x + 1 < pb.width, p.y + 1 < pb.height, p.x > 0, p.y > 0};
-      long long w_sum = 0;
-      for (int dir = 0; dir < 4; ++dir) {  // right, down, left, up
-        if (!inside[dir]) continue;
-        const int j = idx[kIndexOffset[dir]];
+      const int js[2] = {p.x + 1 < pb.width ? idx[1] : -1, p.y + 1 < pb.height ? idx[pb.width] : -1};
+      const std::uint8_t* bs[2] = {a + ch, a + img_step};
+      for (int dir = 0; dir < 2; ++dir) {  // right, down
+        const int j = js[dir];
         if (j < 0) continue;
-        const std::uint8_t* b = a + kImgOffset[dir];
         int diff = 0;
-        for (int k = 0; k < ch; ++k) diff = std::max(diff, std::abs(a[k] - b[k]));
+        for (int k = 0; k < ch; ++k) diff = std::max(diff, std::abs(a[k] - bs[dir][k]));
         const int wt = diff < params.contrast_threshold ? w_flat : w_smooth;
         pb.nb[4 * i + dir] = j;
         pb.w[4 * i + dir] = wt;
-        w_sum += static_cast<long long>(wt) * pb.trunc;
+        pb.nb[4 * j + dir + 2] = i;
+        pb.w[4 * j + dir + 2] = wt;
       }
-      pb.w_sum[i] = w_sum;
     }
+  });
+  forRanges(n, par, [&](int i0, int i1) {
+    for (int i = i0; i < i1; ++i)
+      pb.w_sum[i] = static_cast<long long>(pb.w[4 * i] + pb.w[4 * i + 1] + pb.w[4 * i + 2] + pb.w[4 * i + 3]) * pb.trunc;
   });
   res.seconds_cost = since(t0) - seconds_coarse;
 
