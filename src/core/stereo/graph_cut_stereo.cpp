@@ -945,6 +945,7 @@ StereoResult solve(const cv::Mat& left, const cv::Mat& right, const cv::Mat& mas
     // its window's columns (teddy: 14 ms when each centre summed its r x r pixels itself).
     std::vector<int> col_first(pb.width), col_count(pb.width), col_offset(pb.width), sum, used, csum, cused;
     std::vector<std::pair<float, int>> score;
+    std::vector<float> mean;
     for (int y = y0; y < y1; ++y) {
       const int* centre_row = pb.index.ptr<int>(y);
       const int ya = std::max(0, y - r), yb = std::min(pb.height - 1, y + r);
@@ -996,23 +997,30 @@ StereoResult solve(const cv::Mat& left, const cv::Mat& right, const cv::Mat& mas
             used[j] += cu[first + j];
           }
         }
-        score.clear();
-        float best = std::numeric_limits<float>::max();
+        constexpr float kOut = std::numeric_limits<float>::max();
+        float best = kOut;
         const std::uint16_t* own = pb.cost.data() + pb.offset[i];
+        std::uint8_t* out = drop.data() + pb.offset[i];
+        mean.resize(count);
         for (int j = 0; j < count; ++j) {
-          if (own[j] == kForbidden) continue;  // by the lower bound (used >= 1 otherwise)
-          const float sc = static_cast<float>(sum[j]) / used[j];
-          best = std::min(best, sc);
-          score.emplace_back(sc, j);
+          // A label the lower bound forbids stays out of the ranking (used >= 1 otherwise).
+          mean[j] = own[j] == kForbidden ? kOut : static_cast<float>(sum[j]) / used[j];
+          best = std::min(best, mean[j]);
         }
-        if (k_best > 0 && static_cast<int>(score.size()) > k_best) {
-          std::nth_element(score.begin(), score.begin() + k_best, score.end());
-          for (std::size_t k = k_best; k < score.size(); ++k) score[k].first = std::numeric_limits<float>::max();
+        if (k_best > 0 && count > k_best) {
+          score.clear();
+          for (int j = 0; j < count; ++j)
+            if (mean[j] != kOut) score.emplace_back(mean[j], j);
+          if (static_cast<int>(score.size()) > k_best) {
+            std::nth_element(score.begin(), score.begin() + k_best, score.end());
+            for (std::size_t k = k_best; k < score.size(); ++k) out[score[k].second] = 1;
+          }
         }
-        for (const auto& sj : score) {
-          const bool out = sj.first == std::numeric_limits<float>::max() || (margin > 0 && sj.first > best + margin);
-          if (out && first + sj.second != lab[i]) drop[pb.offset[i] + sj.second] = 1;
-        }
+        if (margin > 0)
+          for (int j = 0; j < count; ++j)
+            if (mean[j] != kOut && mean[j] > best + margin) out[j] = 1;
+        const int keep = lab[i] - first;  // the initial label always stays
+        if (keep >= 0 && keep < count) out[keep] = 0;
       }
     }
     });
