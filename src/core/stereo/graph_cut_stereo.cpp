@@ -362,8 +362,7 @@ bool expand(const Problem& pb, int a, const CandidateRanges& ranges, int radius,
       if (use_grid) gg.setPair(k, d, nq, cap, 0);  // d: the same 4-neighbour order as GridMaxflow's slots
       else if (cap > 0) g.add_edge(k, nq, cap, 0);
     }
-  }
-  for (int k = 0; k < nodes; ++k) {
+    // k's unary terms are complete: the pairs with lower nodes were added when those were built.
     const long long m = std::min(e0[k], e1[k]);
     // cap_source is paid when the node ends in SINK (x = 1), cap_sink when in SOURCE (x = 0).
     if (use_grid) gg.addTerminal(k, static_cast<int>(e1[k] - m), static_cast<int>(e0[k] - m));
