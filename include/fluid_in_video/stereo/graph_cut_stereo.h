@@ -37,7 +37,7 @@ struct GraphCutStereoParams {
   int census_weight = 3;            // cost units per differing census bit (kCensus / kBTCensus)
   int smoothness_lambda = 8;        // cost units, smoothness weight per neighbour pair and label step (8 and a
                                     // truncation of 30 instead of 15 / 40: tsukuba / venus / teddy labels bad-1.0
-                                    // 1.70 / 0.55 / 10.29 -> 1.34 / 0.71 / 8.62 %, teddy -12 % time; docs/stereo.md)
+                                    // 1.70 / 0.55 / 10.29 -> 1.34 / 0.71 / 8.62 %, teddy -11 % time; docs/stereo.md)
   int smoothness_truncation = 2;    // labels, V = lambda * min(|dp - dq|, truncation)
   int contrast_threshold = 8;       // grey levels: neighbours closer than this in colour ...
   int contrast_factor = 3;          // ... get lambda * contrast_factor (BVZ's contrast weighting)
@@ -57,12 +57,12 @@ struct GraphCutStereoParams {
                                     // per pixel (0 = all in the window) ...
   double candidate_margin = 5;      // cost units: ... and drop labels whose window-averaged data cost exceeds the
                                     // best by more (0 = off); the pixel's initial label stays. Teddy: half the graph
-                                    // nodes, -22 % time, bad-1.0 8.62 -> 9.16 % (venus 0.71 -> 1.05 %)
+                                    // nodes, -20 % time, bad-1.0 8.62 -> 9.52 % (venus 0.71 -> 1.05 %)
   int candidate_window = 3;         // px, odd: window of the averaged data cost that ranks them
   bool grid_maxflow = true;         // max-flow: our grid-specialised BK (grid_maxflow.h) instead of libmaxflow's
   int threads = 1;                  // horizontal strips solved in parallel, and threads of the per-pixel phases (cost,
                                     // neighbours, sub-pixel, filter); 0 = OpenCV's thread count. Teddy on 2 cores:
-                                    // 0.127 s wall against 0.206 s with 1 (docs/stereo.md)
+                                    // 0.08-0.09 s wall against 0.115-0.125 s with 1 (docs/stereo.md)
   bool subpixel = true;             // parabola fit of a 5x5 colour SAD at d-1, d, d+1
   int filter_iterations = 4;        // iterations of the 3x3 discontinuity-preserving filter (0 = off)
   double filter_max_diff = 3.0;     // labels: neighbours this far apart or more never mix
