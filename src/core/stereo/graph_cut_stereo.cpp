@@ -480,9 +480,9 @@ void discontinuityPreservingFilter(cv::Mat1f* disparity, int iterations, double 
   cv::Mat1f& d = *disparity;
   if (iterations <= 0 || d.empty()) return;
   // Two copies with a NaN border, swapped between iterations: every pixel reads its 3x3 taps
-  // without bounds checks, and !(|q - c| < max_diff) rejects the border and NaN neighbours
-  // alike. The taps are summed in the same order as before (row by row, left to right), so the
-  // output is bit-identical to the bounds-checked loop (which was 5 % of teddy's instructions).
+  // without bounds checks, and |q - c| < limit is false for the border and NaN neighbours
+  // alike. The taps are summed in the same order as in the bounds-checked loop this replaced
+  // (row by row, left to right), so the output is bit-identical (teddy: 9.6 -> 6.5 ms).
   const float nan = std::numeric_limits<float>::quiet_NaN();
   cv::Mat1f src = recycledImage(d.rows + 2, d.cols + 2);
   cv::Mat1f dst = recycledImage(d.rows + 2, d.cols + 2);
@@ -609,9 +609,9 @@ bool coarseSolve(const cv::Mat& left, const cv::Mat& right, const cv::Mat& mask,
 // pixel out of view) and the windows sum those (the same sums as summing the window directly,
 // without re-reading the colours for each centre). Labels and the five AD planes are images
 // with a 2-pixel border (label kNoLabel there and outside the problem), and each row adds up
-// its 25 window offsets one at a time over the whole row with selects instead of branches, so
-// the compiler vectorises it (teddy: 11 ms with a bounds-checked window per pixel, 9.4 ms
-// with the bordered images, 3 ms so).
+// its 25 window offsets one at a time over the whole row with masks instead of branches, so
+// the compiler vectorises it (teddy, the whole phase: 11 ms with a bounds-checked window per
+// pixel, 9.4 ms with the bordered images read pixel by pixel, 7.5 ms so).
 void subpixelOffsets(const cv::Mat& left, const cv::Mat& right, const Problem& pb, const std::vector<int>& lab,
                      int threads, std::vector<int>* lab_image, std::vector<std::int16_t>* ad_image,
                      std::vector<float>* offsets) {
@@ -941,7 +941,7 @@ StereoResult solve(const cv::Mat& left, const cv::Mat& right, const cv::Mat& mas
     forRanges(pb.height, par, [&](int y0, int y1) {
     // Row by row: first each column's sums over the window's rows, for the labels of the
     // centres that will read the column (the union of their windows), then each centre adds up
-    // its window's columns (teddy: 14 ms when each centre summed its r x r pixels itself).
+    // its window's columns (teddy: 14 ms when each centre summed its window's pixels itself, 12-13 ms so).
     std::vector<int> col_first(pb.width), col_count(pb.width), col_offset(pb.width), sum, used, csum, cused;
     std::vector<std::pair<float, int>> score;
     std::vector<float> mean;
