@@ -7,7 +7,8 @@
 // method; with out=<dir> the disparities are written as <dir>/<scene>_<method>.pfm and .png.
 // fg_bench=1 also times the graph cut on a centred elliptic mask covering 10 %, 30 % and 100 %
 // of the image (the foreground-only use of §3.3). Keys: every GraphCutStereoParams field
-// (data_term=bt|census|bt_census, smoothness_lambda=..., grid_maxflow=0|1, ...), threshold=1.0, repeat=1,
+// (data_term=bt|census|bt_census, smoothness_lambda=..., grid_maxflow=0|1, ...; the label range
+// is the scene's, 0 .. its max_disparity, unless given), threshold=1.0, repeat=1,
 // threads=N (OpenCV's pool), gc_threads=N (strips), sgbm_3way=1 (MODE_SGBM_3WAY). A directory
 // without info.txt is read as a Middlebury 2006 pair (<name>L/R + <name>GT.png, e.g. aloe).
 #include "fluid_in_video/stereo/evaluation.h"
@@ -124,8 +125,9 @@ int main(int argc, char** argv) {
       return 1;
     }
     fiv::stereo::GraphCutStereoParams p = base;
-    p.min_disparity = 0;
-    p.max_disparity = sc.max_disparity;
+    // The scene's range unless given (e.g. max_disparity=63: teddy with SGBM's 64 labels).
+    if (!kv.count("min_disparity")) p.min_disparity = 0;
+    if (!kv.count("max_disparity")) p.max_disparity = sc.max_disparity;
     fiv::stereo::StereoResult r;
     double t = 1e30, tc = 1e30;
     for (int k = 0; k < repeat; ++k) {
