@@ -175,7 +175,8 @@ class PipelineFault(unittest.TestCase):
         time.sleep(1.0)
         self.assertIsNone(node_pid(victim), "%s came back, but it is not respawned here" % victim)
         before = expected[:killed_index]
-        missing = [i for i, s in enumerate(before) if s not in set(written.stamps)]
+        written_stamps = set(written.stamps)
+        missing = [i for i, s in enumerate(before) if s not in written_stamps]
         self.assertEqual(missing, [], "frames before the kill not written (indices)")
         player = [(level, m) for level, name, m in logs if level >= Log.WARN and "fiv_player" in name]
         gone = [m for level, m in player if level >= Log.ERROR and victim in m and "is not back" in m]

@@ -486,8 +486,7 @@ void discontinuityPreservingFilter(cv::Mat1f* disparity, int iterations, double 
   const float nan = std::numeric_limits<float>::quiet_NaN();
   cv::Mat1f src = recycledImage(d.rows + 2, d.cols + 2);
   cv::Mat1f dst = recycledImage(d.rows + 2, d.cols + 2);
-  src.setTo(nan);
-  d.copyTo(src(cv::Rect(1, 1, d.cols, d.rows)));
+  cv::copyMakeBorder(d, src, 1, 1, 1, 1, cv::BORDER_CONSTANT, cv::Scalar(nan));  // fills the pool image in place
   src.copyTo(dst);  // non-finite pixels never change: both copies keep them
   // The threshold as the float t with q < t exactly when double(q) < max_diff.
   float limit = static_cast<float>(max_diff);
@@ -876,7 +875,7 @@ StereoResult solve(const cv::Mat& left, const cv::Mat& right, const cv::Mat& mas
   // Neighbourhood and contrast weights.
   pb.nb.assign(4 * static_cast<std::size_t>(n), -1);
   pb.w.assign(4 * static_cast<std::size_t>(n), 0);
-  pb.w_sum.assign(n, 0);
+  pb.w_sum.resize(n);  // every entry is set below
   const int w_smooth = params.smoothness_lambda, w_flat = params.smoothness_lambda * params.contrast_factor;
   // Each pixel fills its right and down slots and the mirrored left / up slots of those
   // neighbours (the weight is symmetric; every slot has one writer), then its own sum.
