@@ -74,6 +74,12 @@ if(TARGET ${PROJECT_NAME}_gencfg)
   add_dependencies(fiv_ros ${PROJECT_NAME}_gencfg)
 endif()
 
+# One command-line parser for every tool (--help, unknown flags exit 2): linked by fiv_add_tool.
+find_package(Boost REQUIRED COMPONENTS program_options)
+add_library(fiv_cli STATIC src/tools/common/cli.cpp)
+target_include_directories(fiv_cli PUBLIC ${PROJECT_SOURCE_DIR}/src)
+target_link_libraries(fiv_cli PUBLIC Boost::program_options)
+
 # Every gtest target gets this main (catkin_add_gtest links gtest, not gtest_main).
 set(FIV_GTEST_MAIN ${PROJECT_SOURCE_DIR}/test/unit/gtest_main.cpp)
 set(FIV_SHARED_DATA_DIR "${PROJECT_SOURCE_DIR}/../shared/data" CACHE PATH "Real data with ground truth")
@@ -83,6 +89,8 @@ if(CATKIN_ENABLE_TESTING)
   catkin_add_gtest(test_common ${FIV_GTEST_MAIN} test/unit/common/test_mesh.cpp test/unit/common/test_ply_io.cpp
                    test/unit/common/test_stereo_camera.cpp)
   target_link_libraries(test_common fiv_core_common)
+  catkin_add_gtest(test_cli ${FIV_GTEST_MAIN} test/unit/tools/test_cli.cpp)
+  target_link_libraries(test_cli fiv_cli)
   catkin_add_gtest(test_conversions ${FIV_GTEST_MAIN} test/unit/ros/test_conversions.cpp)
   target_link_libraries(test_conversions fiv_ros)
 endif()

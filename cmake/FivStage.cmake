@@ -6,7 +6,7 @@
 #       Nodelet library <target> (links fiv_ros); with NODE, a standalone executable that loads
 #       the same nodelet in-process (rosrun fluid_in_video <exe>). Register the class in
 #       nodelet_plugins.xml.
-#   fiv_add_tool(<exe> SOURCES ... [LIBS ...])
+#   fiv_add_tool(<exe> SOURCES ... [LIBS ...])            links fiv_cli (src/tools/common/cli.h)
 #   fiv_add_unit_test(<name> SOURCES ... [LIBS ...])      gtest, no roscore
 #   fiv_add_integration_test(<file.test> [ARGS ...] [DEPENDENCIES ...])   rostest
 
@@ -39,7 +39,7 @@ endfunction()
 function(fiv_add_tool exe)
   cmake_parse_arguments(A "" "" "SOURCES;LIBS" ${ARGN})
   add_executable(${exe} ${A_SOURCES})
-  target_link_libraries(${exe} fiv_ros ${A_LIBS})
+  target_link_libraries(${exe} fiv_ros fiv_cli ${A_LIBS})
   add_dependencies(${exe} ${PROJECT_NAME}_generate_messages_cpp)
   install(TARGETS ${exe} RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 endfunction()

@@ -7,7 +7,6 @@
 
 #include <opencv2/core.hpp>
 
-#include <map>
 #include <string>
 #include <vector>
 
@@ -69,20 +68,6 @@ struct BagSummary {
 // frame counts or sizes, a calibration that does not parse or does not match the images.
 bool makeStereoBag(const StereoBagOptions& options, BagSummary* summary, std::string* error);
 bool makeMulticamBag(const MulticamBagOptions& options, BagSummary* summary, std::string* error);
-
-// Minimal "--key value" command-line parser (keys may repeat; "--flag" alone gives "1").
-class Args {
- public:
-  bool parse(int argc, char** argv, std::string* error);
-  bool has(const std::string& key) const { return values_.count(key) > 0; }
-  std::string get(const std::string& key, const std::string& def = "") const;
-  std::vector<std::string> all(const std::string& key) const;
-  bool getDouble(const std::string& key, double* value, std::string* error) const;
-  bool getInt(const std::string& key, int* value, std::string* error) const;
-
- private:
-  std::multimap<std::string, std::string> values_;
-};
 
 }  // namespace bagtools
 }  // namespace fiv

@@ -1,23 +1,14 @@
 // fiv_make_bag: left/right video files or image folders + calibration -> contract bag.
 #include "bag_maker.h"
+#include "tools/common/cli.h"
 
 #include <cstdio>
 
 namespace {
 
-const char* kUsage = R"(usage: fiv_make_bag --left L --right R --output out.bag
-         (--left_info left.yaml --right_info right.yaml | --stereo_calibration stereo.yml)
-         [--left_background LB --right_background RB] [--fps F] [--start_time S] [--max_frames N]
-         [--image_compression none|png|jpeg] [--jpeg_quality Q] [--bag_compression none|lz4|bz2]
-         [--alpha A] [--translation_scale K] [--camera_height H] [--camera_pitch_deg P]
-  L, R, LB, RB: video files (anything OpenCV decodes) or folders of images (sorted by name).
-  --left_info/--right_info: ROS camera_info YAML (camera_calibration_parsers format), rectified
-      (right P[3] = -fx*baseline).
-  --stereo_calibration: OpenCV stereoCalibrate YAML/XML (K1 D1 K2 D2 R T, image size);
-      rectified here with cv::stereoRectify (--alpha, default 0; --translation_scale, default 1
-      = T in metres, 0.001 for mm).
-  --fps: stamps' frame rate (default: the video's, else 15). --start_time: first stamp (s, 1).
-  --camera_height (m, 1.5) / --camera_pitch_deg (deg down, 0): fiv_world -> stereo_left_optical.
+const char* kSynopsis = R"(usage: fiv_make_bag --left L --right R --output out.bag
+         (--left_info left.yaml --right_info right.yaml | --stereo_calibration stereo.yml) [options]
+  L, R (and the backgrounds): video files (anything OpenCV decodes) or folders of images (sorted by name).
 Writes /stereo/{left,right}/image_raw (rgb8, or <topic>/compressed), /stereo/{left,right}/camera_info,
 /tf_static (latched). Exit status 0 on success, 1 on bad input (reason on stderr), 2 on usage.
 )";
@@ -25,34 +16,38 @@ Writes /stereo/{left,right}/image_raw (rgb8, or <topic>/compressed), /stereo/{le
 }  // namespace
 
 int main(int argc, char** argv) {
-  fiv::bagtools::Args args;
-  std::string error;
-  if (!args.parse(argc, argv, &error) || argc == 1 || args.has("help")) {
-    if (!error.empty()) std::fprintf(stderr, "fiv_make_bag: %s\n", error.c_str());
-    std::fprintf(stderr, "%s", kUsage);
-    return args.has("help") && error.empty() ? 0 : 2;
-  }
+  namespace po = fiv::cli::po;
   fiv::bagtools::StereoBagOptions o;
-  o.left = args.get("left");
-  o.right = args.get("right");
-  o.left_background = args.get("left_background");
-  o.right_background = args.get("right_background");
-  o.left_info = args.get("left_info");
-  o.right_info = args.get("right_info");
-  o.stereo_calibration = args.get("stereo_calibration");
-  o.out.output = args.get("output");
-  o.out.image_compression = args.get("image_compression", "none");
-  o.out.bag_compression = args.get("bag_compression", "none");
-  if (!args.getDouble("fps", &o.out.fps, &error) || !args.getDouble("start_time", &o.out.start_time, &error) ||
-      !args.getInt("max_frames", &o.out.max_frames, &error) ||
-      !args.getInt("jpeg_quality", &o.out.jpeg_quality, &error) || !args.getDouble("alpha", &o.rectify.alpha, &error) ||
-      !args.getDouble("translation_scale", &o.rectify.translation_scale, &error) ||
-      !args.getDouble("camera_height", &o.camera_height, &error) ||
-      !args.getDouble("camera_pitch_deg", &o.camera_pitch_deg, &error)) {
-    std::fprintf(stderr, "fiv_make_bag: %s\n", error.c_str());
-    return 2;
-  }
+  fiv::cli::Parser cli("fiv_make_bag", kSynopsis);
+  cli.add()
+      ("left", po::value(&o.left)->required(), "left video file or image folder")
+      ("right", po::value(&o.right)->required(), "right video file or image folder")
+      ("output", po::value(&o.out.output)->required(), "bag to write (replaced)")
+      ("left_info", po::value(&o.left_info), "left ROS camera_info YAML (camera_calibration_parsers format), rectified")
+      ("right_info", po::value(&o.right_info), "right camera_info YAML, rectified (P[3] = -fx*baseline)")
+      ("stereo_calibration", po::value(&o.stereo_calibration),
+       "OpenCV stereoCalibrate YAML/XML (K1 D1 K2 D2 R T, image size), rectified here with cv::stereoRectify")
+      ("left_background", po::value(&o.left_background), "empty-scene clip of the left camera, played first")
+      ("right_background", po::value(&o.right_background), "empty-scene clip of the right camera")
+      ("fps", po::value(&o.out.fps)->default_value(o.out.fps), "stamps' frame rate (0: the video's, else 15)")
+      ("start_time", po::value(&o.out.start_time)->default_value(o.out.start_time), "first stamp (s)")
+      ("max_frames", po::value(&o.out.max_frames)->default_value(o.out.max_frames),
+       "at most this many non-background pairs (0: all)")
+      ("image_compression", po::value(&o.out.image_compression)->default_value(o.out.image_compression),
+       "none | png | jpeg (sensor_msgs/CompressedImage on <topic>/compressed)")
+      ("jpeg_quality", po::value(&o.out.jpeg_quality)->default_value(o.out.jpeg_quality), "1..100")
+      ("bag_compression", po::value(&o.out.bag_compression)->default_value(o.out.bag_compression),
+       "none | lz4 | bz2")
+      ("alpha", po::value(&o.rectify.alpha)->default_value(o.rectify.alpha), "cv::stereoRectify alpha")
+      ("translation_scale", po::value(&o.rectify.translation_scale)->default_value(o.rectify.translation_scale),
+       "T of --stereo_calibration times this is metres (0.001 for mm)")
+      ("camera_height", po::value(&o.camera_height)->default_value(o.camera_height),
+       "m, fiv_world origin below the left camera")
+      ("camera_pitch_deg", po::value(&o.camera_pitch_deg)->default_value(o.camera_pitch_deg),
+       "deg, camera tilted down from horizontal");
+  if (const int rc = cli.parse(argc, argv); rc >= 0) return rc;
   fiv::bagtools::BagSummary s;
+  std::string error;
   if (!fiv::bagtools::makeStereoBag(o, &s, &error)) {
     std::fprintf(stderr, "fiv_make_bag: error: %s\n", error.c_str());
     return 1;

@@ -1,5 +1,6 @@
 // fiv_make_multicam_bag: N calibrated cameras (video + config.xml each) -> /camN/* bag.
 #include "bag_maker.h"
+#include "tools/common/cli.h"
 
 #include <algorithm>
 #include <cstdio>
@@ -8,17 +9,12 @@
 
 namespace {
 
-const char* kUsage = R"(usage: fiv_make_multicam_bag --output out.bag
+const char* kSynopsis = R"(usage: fiv_make_multicam_bag --output out.bag
          (--camera VIDEO,CONFIG[,BACKGROUND] ... | --root DIR [--video video.avi] [--background background.avi])
-         [--translation_scale K] [--world_up auto|+z|-z] [--truncate] [--fps F] [--start_time S]
-         [--max_frames N] [--image_compression none|png|jpeg] [--jpeg_quality Q] [--bag_compression none|lz4|bz2]
-  --camera: one per camera, in order (cam1, cam2, ...); VIDEO/BACKGROUND: video files or image folders.
-  --root: every DIR/cam*/ folder holding config.xml, with VIDEO (default video.avi) and, when present,
-      BACKGROUND (default background.avi; --background none to skip).
+         [options]
+  VIDEO/BACKGROUND: video files or image folders.
   CONFIG: OpenCV FileStorage with CameraMatrix, DistortionCoeffs, Rotation (Rodrigues, world->camera),
       Translation (times --translation_scale to metres; default 0.001, i.e. mm).
-  --world_up: which calibration axis is up (auto: the sign that puts the cameras above z = 0).
-  --truncate: cut to the shortest camera instead of failing on different frame counts.
 Writes /camN/image_raw, /camN/camera_info and /tf_static (fiv_world -> camN_optical, latched).
 Exit status 0 on success, 1 on bad input (reason on stderr), 2 on usage.
 )";
@@ -27,31 +23,48 @@ Exit status 0 on success, 1 on bad input (reason on stderr), 2 on usage.
 
 int main(int argc, char** argv) {
   namespace fs = std::filesystem;
-  fiv::bagtools::Args args;
-  std::string error;
-  if (!args.parse(argc, argv, &error) || argc == 1 || args.has("help")) {
-    if (!error.empty()) std::fprintf(stderr, "fiv_make_multicam_bag: %s\n", error.c_str());
-    std::fprintf(stderr, "%s", kUsage);
-    return args.has("help") && error.empty() ? 0 : 2;
-  }
+  namespace po = fiv::cli::po;
   fiv::bagtools::MulticamBagOptions o;
-  for (const std::string& spec : args.all("camera")) {
+  std::vector<std::string> camera_specs;
+  std::string root, video = "video.avi", bg = "background.avi";
+  fiv::cli::Parser cli("fiv_make_multicam_bag", kSynopsis);
+  cli.add()
+      ("output", po::value(&o.out.output)->required(), "bag to write (replaced)")
+      ("camera", po::value(&camera_specs), "VIDEO,CONFIG[,BACKGROUND] of one camera; repeat, in order (cam1, cam2, ...)")
+      ("root", po::value(&root), "every DIR/cam*/ folder holding config.xml, with --video and, when present, --background")
+      ("video", po::value(&video)->default_value(video), "with --root: the video file name in each camera folder")
+      ("background", po::value(&bg)->default_value(bg), "with --root: the empty-scene clip's name (none: skip)")
+      ("translation_scale", po::value(&o.translation_scale)->default_value(o.translation_scale),
+       "config Translation units to metres")
+      ("world_up", po::value(&o.world_up)->default_value(o.world_up),
+       "auto | +z | -z: which calibration axis is up (auto: the sign that puts the cameras above z = 0)")
+      ("truncate", po::bool_switch(&o.truncate), "cut to the shortest camera instead of failing on different frame counts")
+      ("fps", po::value(&o.out.fps)->default_value(o.out.fps), "stamps' frame rate (0: the video's, else 15)")
+      ("start_time", po::value(&o.out.start_time)->default_value(o.out.start_time), "first stamp (s)")
+      ("max_frames", po::value(&o.out.max_frames)->default_value(o.out.max_frames),
+       "at most this many non-background frames (0: all)")
+      ("image_compression", po::value(&o.out.image_compression)->default_value(o.out.image_compression),
+       "none | png | jpeg")
+      ("jpeg_quality", po::value(&o.out.jpeg_quality)->default_value(o.out.jpeg_quality), "1..100")
+      ("bag_compression", po::value(&o.out.bag_compression)->default_value(o.out.bag_compression),
+       "none | lz4 | bz2");
+  if (const int rc = cli.parse(argc, argv); rc >= 0) return rc;
+  if (camera_specs.empty() && root.empty()) return cli.usageError("give --camera ... or --root DIR");
+  std::string error;
+  for (const std::string& spec : camera_specs) {
     std::stringstream ss(spec);
     std::string part;
     std::vector<std::string> parts;
     while (std::getline(ss, part, ',')) parts.push_back(part);
-    if (parts.size() < 2 || parts.size() > 3) {
-      std::fprintf(stderr, "fiv_make_multicam_bag: --camera needs VIDEO,CONFIG[,BACKGROUND], got '%s'\n", spec.c_str());
-      return 2;
-    }
+    if (parts.size() < 2 || parts.size() > 3)
+      return cli.usageError("--camera needs VIDEO,CONFIG[,BACKGROUND], got '" + spec + "'");
     fiv::bagtools::MulticamInput in;
     in.video = parts[0];
     in.config = parts[1];
     if (parts.size() == 3) in.background = parts[2];
     o.cameras.push_back(in);
   }
-  if (args.has("root")) {
-    const fs::path root = args.get("root");
+  if (!root.empty()) {
     std::error_code ec;
     std::vector<fs::path> dirs;
     for (const auto& e : fs::directory_iterator(root, ec))
@@ -62,7 +75,6 @@ int main(int argc, char** argv) {
       return 1;
     }
     std::sort(dirs.begin(), dirs.end());
-    const std::string video = args.get("video", "video.avi"), bg = args.get("background", "background.avi");
     for (const auto& d : dirs) {
       fiv::bagtools::MulticamInput in;
       in.name = d.filename().string();
@@ -71,18 +83,6 @@ int main(int argc, char** argv) {
       if (bg != "none" && fs::exists(d / bg)) in.background = (d / bg).string();
       o.cameras.push_back(in);
     }
-  }
-  o.out.output = args.get("output");
-  o.out.image_compression = args.get("image_compression", "none");
-  o.out.bag_compression = args.get("bag_compression", "none");
-  o.world_up = args.get("world_up", "auto");
-  o.truncate = args.has("truncate");
-  if (!args.getDouble("fps", &o.out.fps, &error) || !args.getDouble("start_time", &o.out.start_time, &error) ||
-      !args.getInt("max_frames", &o.out.max_frames, &error) ||
-      !args.getInt("jpeg_quality", &o.out.jpeg_quality, &error) ||
-      !args.getDouble("translation_scale", &o.translation_scale, &error)) {
-    std::fprintf(stderr, "fiv_make_multicam_bag: %s\n", error.c_str());
-    return 2;
   }
   fiv::bagtools::BagSummary s;
   if (!fiv::bagtools::makeMulticamBag(o, &s, &error)) {

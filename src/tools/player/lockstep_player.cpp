@@ -22,6 +22,7 @@
 // plays to its end in seconds a frame instead of a whole ~timeout each.
 #include "player_utils.h"
 #include "ros/stage_reporter.h"
+#include "tools/common/cli.h"
 
 #include <ros/ros.h>
 #include <rosbag/bag.h>
@@ -708,8 +709,22 @@ class LockstepPlayer {
 
 }  // namespace fiv
 
+namespace {
+
+const char* kSynopsis = R"(usage: rosrun fluid_in_video fiv_lockstep_player _bag:=/abs/file.bag [_wait_topic:=/stamped/topic] [_param:=value ...]
+  Plays a contract bag frame by frame (launch/play_bag.launch starts it). Its settings are private ROS
+  parameters (~bag, ~wait_topic, ~timeout, ~rate, ~start_topics, ~start_delay, ~subscriber_timeout,
+  ~end_delay, ~max_consecutive_timeouts, ~incomplete, ~reindex, ~reindex_dir, ~watch_nodes, ~watch_period,
+  ~recovery_settle, ~dead_after; see docs/bagtools.md), not flags.
+Exit status 0 when the bag is done, 1 on a bag it cannot play or a stalled pipeline, 2 on usage.
+)";
+
+}  // namespace
+
 int main(int argc, char** argv) {
-  ros::init(argc, argv, "fiv_lockstep_player");
+  ros::init(argc, argv, "fiv_lockstep_player");  // removes the name:=value remappings from argv
+  fiv::cli::Parser cli("fiv_lockstep_player", kSynopsis);
+  if (const int rc = cli.parse(argc, argv); rc >= 0) return rc;
   ros::NodeHandle nh, pnh("~");
   const fiv::PlayerParams params = fiv::loadPlayerParams(pnh);
   const std::string invalid = params.validate();

@@ -1,5 +1,7 @@
 // Collects /fiv/stats (fluid_in_video/StageStats) during a run and, at shutdown, prints a
 // per-stage table (frames, drops, mean/max ms per frame) and writes it to ~output_file.
+#include "tools/common/cli.h"
+
 #include <fluid_in_video/StageStats.h>
 #include <ros/ros.h>
 
@@ -76,7 +78,12 @@ class StatsSummary {
 }  // namespace
 
 int main(int argc, char** argv) {
-  ros::init(argc, argv, "fiv_stats_summary");
+  ros::init(argc, argv, "fiv_stats_summary");  // removes the name:=value remappings from argv
+  fiv::cli::Parser cli("fiv_stats_summary",
+                       "usage: rosrun fluid_in_video fiv_stats_summary [_output_file:=stats.md]\n"
+                       "  Collects /fiv/stats during a run; at shutdown prints the per-stage table and writes it to\n"
+                       "  ~output_file (pipeline.launch starts it).\n");
+  if (const int rc = cli.parse(argc, argv); rc >= 0) return rc;
   ros::NodeHandle nh, pnh("~");
   std::string output_file;
   pnh.param<std::string>("output_file", output_file, "");
