@@ -6,6 +6,7 @@ find_package(OpenVDB REQUIRED)
 
 fiv_add_core_library(fluid
   SOURCES src/core/fluid/fluid_params.cpp src/core/fluid/pressure.cpp src/core/fluid/multigrid.cpp src/core/fluid/fluid_solver.cpp
+          src/core/fluid/fluid_liquid.cpp src/core/fluid/fluid_smoke.cpp src/core/fluid/fluid_solids.cpp
           src/core/fluid/surface_shell.cpp src/core/fluid/vdb_bridge.cpp
   LIBS OpenVDB::openvdb TBB::tbb Eigen3::Eigen)
 
