@@ -18,11 +18,13 @@ shininess: 300.0            # Phong exponent
 max_trace_steps: 512        # sphere-tracing / in-liquid steps per ray
 min_step_voxels: 0.25       # [voxels] smallest sphere-tracing step
 max_internal_bounces: 3     # total internal reflections followed inside the liquid
+extend_faces: [true, true, true, true, false, false]  # grid faces (x-, x+, y-, y+, z-, z+; fiv_world: z up) across which the liquid's edge cells continue (open sides of the domain)
 # --- ray / scene depth map intersection ---
-march_step_px: 2.0          # [px] step along reflected / refracted rays: the projection moves this much
-march_step: 0.1             # [m] longest such step (rays running along the view direction)
-max_march_steps: 400        # steps per secondary ray
-bisection_steps: 10         # bisection refinements of a hit
+hierarchical_march: true    # exact per-pixel march over a min-depth pyramid; false: the fixed steps below + bisection
+march_step_px: 2.0          # [px] fixed march: the projection moves this much per step
+march_step: 0.1             # [m] fixed march: longest step (rays running along the view direction)
+max_march_steps: 400        # march steps per secondary ray
+bisection_steps: 6          # refinements of a surface crossing (false position) or of a fixed-march hit (bisection)
 discontinuity_bias: true    # at a depth discontinuity take the colour of the far side
 discontinuity_threshold: 0.1  # [m] depth jump treated as a discontinuity
 far_side_offset_px: 1.5     # [px] how far into the far side the colour is fetched

@@ -8,15 +8,19 @@
 //   Compositor::render()  frame + scene depth + camera + fluid grid -> composite frame.
 //
 // Liquid: sphere tracing of the level set (3D texture, trilinear, background value outside the
-// grid, so the surface is the same one VoxelGrid::sample() sees). At the surface: Fresnel
-// (exact dielectric, unpolarised) mix of a reflected and a refracted ray (Snell, index `ior`);
-// the refracted ray is followed through the liquid (second refraction where it leaves it, total
+// grid, so the surface is the same one VoxelGrid::sample() sees; across the faces named in
+// extend_faces the grid's edge cells continue instead, so that liquid filling the domain up to an
+// open side reads as going on past it, not as a wall of water). At the surface: Fresnel (exact
+// dielectric, unpolarised) mix of a reflected and a refracted ray (Snell, index `ior`); the
+// refracted ray is followed through the liquid (second refraction where it leaves it, total
 // internal reflection handled) with Beer-Lambert absorption per colour channel. Reflected and
-// refracted rays are intersected with the scene as the paper does: march along the ray, compare
-// the point's projective depth with the scene depth map, refine by bisection; where the
-// bisection converges onto a depth discontinuity instead of a surface, the colour is taken from
-// the far side of it (bias to the background, not to a foreground edge). Colours are fetched
-// from the video frame. Where the scene is nearer than the liquid the video pixel stays as is.
+// refracted rays meet the scene as the paper does: march along the ray and compare the point's
+// projective depth with the scene depth map, either exactly per pixel (each pixel a column of
+// constant depth) and hierarchically over blocks of pixels (a min-depth pyramid), or in fixed
+// screen-space steps refined by bisection; where the hit lands on a depth discontinuity instead
+// of a surface, the colour is taken from the far side of it (bias to the background, not to a
+// foreground edge). Colours are fetched from the video frame. Where the scene is nearer than the
+// liquid the video pixel stays as is.
 //
 // Smoke: ray marching through the density grid (extinction = smoke_extinction * density, 1/m),
 // single scattering of one directional light whose transmittance through the smoke is computed
@@ -31,6 +35,7 @@
 #include <Eigen/Core>
 #include <opencv2/core.hpp>
 
+#include <array>
 #include <memory>
 #include <string>
 
@@ -47,11 +52,18 @@ struct CompositorParams {
   int max_trace_steps = 512;                                // sphere-tracing / in-liquid steps per ray
   float min_step_voxels = 0.25f;                            // voxels, smallest sphere-tracing step
   int max_internal_bounces = 3;                             // total internal reflections followed inside the liquid
+  // Faces of the grid (grid frame: x-, x+, y-, y+, z-, z+) across which the liquid's edge cells
+  // continue: the sides of a domain in fiv_world (z up), so that liquid filling the domain up to
+  // an open side goes on past it (a real wall or floor there hides the continuation by its depth).
+  std::array<bool, 6> extend_faces{{true, true, true, true, false, false}};
   // --- ray / scene-depth-map intersection (paper §6) ---
-  float march_step_px = 2.f;                                // px, step along reflected/refracted rays: the projection moves this much
-  float march_step = 0.1f;                                  // m, longest such step (rays moving along the view direction)
-  int max_march_steps = 400;                                // steps per ray (then: colour where the ray left)
-  int bisection_steps = 10;                                 // bisection refinements of a hit
+  bool hierarchical_march = true;                           // exact per-pixel march over a min-depth pyramid; false: the
+                                                            // fixed steps below, each hit refined by bisection
+  float march_step_px = 2.f;                                // px, fixed march: the projection moves this much per step
+  float march_step = 0.1f;                                  // m, fixed march: longest step (rays along the view direction)
+  int max_march_steps = 400;                                // steps per secondary ray (then: colour where the ray left)
+  int bisection_steps = 6;                                  // refinements of a surface crossing (false position) and of a
+                                                            // fixed-march hit (bisection)
   bool discontinuity_bias = true;                           // take the far side's colour at depth discontinuities
   float discontinuity_threshold = 0.1f;                     // m, depth jump treated as a discontinuity
   float far_side_offset_px = 1.5f;                          // px, how far into the far side the colour is fetched
@@ -119,6 +131,12 @@ class Compositor {
   bool render(const cv::Mat& frame_rgb, const cv::Mat& scene_depth, const StereoCamera& camera,
               const FluidVolume& fluid, const CompositorParams& params, cv::Mat* composite,
               std::string* error = nullptr);
+  // The same, and *fluid_depth (CV_32FC1, frame size; null = not wanted): z (m, left camera) of the
+  // first liquid surface each pixel sees in front of the scene, NaN where it sees none (and
+  // everywhere for smoke, or when no fluid was drawn).
+  bool render(const cv::Mat& frame_rgb, const cv::Mat& scene_depth, const StereoCamera& camera,
+              const FluidVolume& fluid, const CompositorParams& params, cv::Mat* composite, cv::Mat* fluid_depth,
+              std::string* error);
 
  private:
   struct Impl;

@@ -10,6 +10,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <mutex>
 #include <sstream>
 #include <vector>
@@ -98,10 +99,10 @@ struct Compositor::Impl {
   std::mutex mutex;
   GLuint liquid = 0, smoke = 0, light = 0;
   GLuint vao = 0, fbo = 0;
-  GLuint tex_frame = 0, tex_depth = 0, tex_grid = 0, tex_light = 0, tex_out = 0;
+  GLuint tex_frame = 0, tex_depth = 0, tex_grid = 0, tex_light = 0, tex_out = 0, tex_out_depth = 0;
   int out_w = 0, out_h = 0;
   Eigen::Vector3i light_dims = Eigen::Vector3i::Zero();
-  std::vector<float> depth_buf;
+  std::vector<std::vector<float>> depth_levels;  // min-depth pyramid, level 0 = the padded depth map
 
   bool init(std::string* error) {
     std::string log;
@@ -120,19 +121,20 @@ struct Compositor::Impl {
     }
     glGenVertexArrays(1, &vao);
     glGenFramebuffers(1, &fbo);
-    GLuint t[5];
-    glGenTextures(5, t);
-    tex_frame = t[0], tex_depth = t[1], tex_grid = t[2], tex_light = t[3], tex_out = t[4];
+    GLuint t[6];
+    glGenTextures(6, t);
+    tex_frame = t[0], tex_depth = t[1], tex_grid = t[2], tex_light = t[3], tex_out = t[4], tex_out_depth = t[5];
     auto params2d = [](GLuint tex, GLint filter) {
       glBindTexture(GL_TEXTURE_2D, tex);
       glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, filter);
-      glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, filter);
+      glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, filter == GL_LINEAR ? GL_LINEAR : GL_NEAREST);
       glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
       glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
     };
     params2d(tex_frame, GL_LINEAR);
-    params2d(tex_depth, GL_NEAREST);
+    params2d(tex_depth, GL_NEAREST_MIPMAP_NEAREST);
     params2d(tex_out, GL_NEAREST);
+    params2d(tex_out_depth, GL_NEAREST);
     // The grid is clamped to its border (= background, as VoxelGrid::sample does); the light
     // volume to its edge cells (a border value would leak unshadowed light into the faces).
     for (GLuint tex : {tex_grid, tex_light}) {
@@ -152,8 +154,9 @@ struct Compositor::Impl {
     return true;
   }
 
+  void uploadDepth(const cv::Mat& depth, int w, int h);
   bool draw(const cv::Mat& frame, const cv::Mat& depth, const StereoCamera& cam, const FluidVolume& fluid,
-            const CompositorParams& p, bool is_smoke, cv::Mat* out, std::string* error);
+            const CompositorParams& p, bool is_smoke, cv::Mat* out, cv::Mat* fluid_depth, std::string* error);
 };
 
 Compositor::Compositor(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
@@ -162,8 +165,9 @@ Compositor::~Compositor() {
   if (!impl_ || !impl_->egl) return;
   std::string ignored;
   if (impl_->egl->makeCurrent(&ignored)) {
-    GLuint t[5] = {impl_->tex_frame, impl_->tex_depth, impl_->tex_grid, impl_->tex_light, impl_->tex_out};
-    glDeleteTextures(5, t);
+    GLuint t[6] = {impl_->tex_frame, impl_->tex_depth, impl_->tex_grid, impl_->tex_light, impl_->tex_out,
+                   impl_->tex_out_depth};
+    glDeleteTextures(6, t);
     glDeleteFramebuffers(1, &impl_->fbo);
     glDeleteVertexArrays(1, &impl_->vao);
     glDeleteProgram(impl_->liquid);
@@ -195,9 +199,18 @@ const BackendInfo& Compositor::backend() const { return impl_->egl->info(); }
 bool Compositor::render(const cv::Mat& frame_rgb, const cv::Mat& scene_depth, const StereoCamera& camera,
                         const FluidVolume& fluid, const CompositorParams& params, cv::Mat* composite,
                         std::string* error) {
+  return render(frame_rgb, scene_depth, camera, fluid, params, composite, nullptr, error);
+}
+
+bool Compositor::render(const cv::Mat& frame_rgb, const cv::Mat& scene_depth, const StereoCamera& camera,
+                        const FluidVolume& fluid, const CompositorParams& params, cv::Mat* composite,
+                        cv::Mat* fluid_depth, std::string* error) {
+  if (fluid_depth && !frame_rgb.empty())
+    fluid_depth->create(frame_rgb.size(), CV_32FC1), fluid_depth->setTo(std::numeric_limits<float>::quiet_NaN());
   auto fail = [&](const std::string& why) {
     if (error) *error = why;
     if (!frame_rgb.empty() && composite) frame_rgb.copyTo(*composite);
+    if (fluid_depth && !frame_rgb.empty()) fluid_depth->setTo(std::numeric_limits<float>::quiet_NaN());
     return false;
   };
   if (!composite) return fail("no output Mat");
@@ -241,36 +254,95 @@ bool Compositor::render(const cv::Mat& frame_rgb, const cv::Mat& scene_depth, co
   std::lock_guard<std::mutex> lock(impl_->mutex);
   std::string err;
   if (!impl_->egl->makeCurrent(&err)) return fail(err);
-  const bool ok = impl_->draw(frame_rgb, scene_depth, camera, fluid, params, is_smoke, composite, &err);
+  const bool ok = impl_->draw(frame_rgb, scene_depth, camera, fluid, params, is_smoke, composite, fluid_depth, &err);
   impl_->egl->release();
   if (!ok) return fail(err);
   return true;
 }
 
-bool Compositor::Impl::draw(const cv::Mat& frame, const cv::Mat& depth, const StereoCamera& cam,
-                            const FluidVolume& fluid, const CompositorParams& p, bool is_smoke, cv::Mat* out,
-                            std::string* error) {
-  const VoxelGrid& g = *fluid.grid;
-  const int w = frame.cols, h = frame.rows;
-  glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
-  glPixelStorei(GL_PACK_ALIGNMENT, 1);
-
-  // Frame (RGB -> RGBA8) and scene depth (unknown -> 1e30).
-  const cv::Mat rgb = frame.isContinuous() ? frame : frame.clone();
-  glActiveTexture(GL_TEXTURE0);
-  glBindTexture(GL_TEXTURE_2D, tex_frame);
-  glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA8, w, h, 0, GL_RGB, GL_UNSIGNED_BYTE, rgb.data);
-  depth_buf.assign(static_cast<std::size_t>(w) * h, 1e30f);
+// Level 0: the depth map (unknown -> 1e30) padded to whole blocks of the coarsest level; level L:
+// the minimum over 2^L x 2^L pixels, so that a ray in front of a level-L texel is in front of
+// every pixel it covers.
+void Compositor::Impl::uploadDepth(const cv::Mat& depth, int w, int h) {
+  const int levels = std::clamp(int(std::floor(std::log2(double(std::max(w, h))))) - 3, 0, 7);
+  const int block = 1 << levels;
+  const int w0 = (w + block - 1) / block * block, h0 = (h + block - 1) / block * block;
+  depth_levels.resize(levels + 1);
+  depth_levels[0].assign(static_cast<std::size_t>(w0) * h0, 1e30f);
   if (!depth.empty())
     for (int y = 0; y < h; ++y) {
       const float* z = depth.ptr<float>(y);
-      float* dst = depth_buf.data() + static_cast<std::size_t>(y) * w;
+      float* dst = depth_levels[0].data() + static_cast<std::size_t>(y) * w0;
       for (int x = 0; x < w; ++x)
         if (std::isfinite(z[x]) && z[x] > 0.f) dst[x] = z[x];
     }
   glActiveTexture(GL_TEXTURE1);
   glBindTexture(GL_TEXTURE_2D, tex_depth);
-  glTexImage2D(GL_TEXTURE_2D, 0, GL_R32F, w, h, 0, GL_RED, GL_FLOAT, depth_buf.data());
+  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAX_LEVEL, levels);
+  glTexImage2D(GL_TEXTURE_2D, 0, GL_R32F, w0, h0, 0, GL_RED, GL_FLOAT, depth_levels[0].data());
+  for (int l = 1; l <= levels; ++l) {
+    const int pw = w0 >> (l - 1), lw = w0 >> l, lh = h0 >> l;
+    const std::vector<float>& src = depth_levels[l - 1];
+    std::vector<float>& dst = depth_levels[l];
+    dst.resize(static_cast<std::size_t>(lw) * lh);
+    for (int y = 0; y < lh; ++y)
+      for (int x = 0; x < lw; ++x) {
+        const float* a = src.data() + static_cast<std::size_t>(2 * y) * pw + 2 * x;
+        dst[static_cast<std::size_t>(y) * lw + x] = std::min(std::min(a[0], a[1]), std::min(a[pw], a[pw + 1]));
+      }
+    glTexImage2D(GL_TEXTURE_2D, l, GL_R32F, lw, lh, 0, GL_RED, GL_FLOAT, dst.data());
+  }
+}
+
+namespace {
+
+// Grid-frame box outside which the liquid level set is air (unbounded across a continued face):
+// one voxel around the cells at or below zero, where the trilinear field can reach zero. False
+// when no cell is liquid (and the background is air: nothing to draw).
+bool liquidBox(const VoxelGrid& g, const std::array<bool, 6>& extend, Eigen::Vector3f* lo, Eigen::Vector3f* hi) {
+  if (g.background <= 0.f) {  // liquid outside the grid: the whole box, continued or not
+    *lo = g.origin - Eigen::Vector3f::Constant(g.voxel_size);
+    *hi = g.origin + g.voxel_size * g.dims.cast<float>();
+    return true;
+  }
+  Eigen::Vector3i mn = g.dims, mx = Eigen::Vector3i::Constant(-1);
+  for (int z = 0; z < g.dims.z(); ++z)
+    for (int y = 0; y < g.dims.y(); ++y) {
+      const float* row = g.data.data() + g.index(0, y, z);
+      for (int x = 0; x < g.dims.x(); ++x)
+        if (row[x] <= 0.f) mn = mn.cwiseMin(Eigen::Vector3i(x, y, z)), mx = mx.cwiseMax(Eigen::Vector3i(x, y, z));
+    }
+  if (mx.x() < 0) return false;
+  *lo = g.origin + g.voxel_size * (mn.cast<float>() - Eigen::Vector3f::Ones());
+  *hi = g.origin + g.voxel_size * (mx.cast<float>() + Eigen::Vector3f::Ones());
+  for (int a = 0; a < 3; ++a) {
+    if (extend[2 * a] && mn[a] == 0) (*lo)[a] = -1e30f;
+    if (extend[2 * a + 1] && mx[a] == g.dims[a] - 1) (*hi)[a] = 1e30f;
+  }
+  return true;
+}
+
+}  // namespace
+
+bool Compositor::Impl::draw(const cv::Mat& frame, const cv::Mat& depth, const StereoCamera& cam,
+                            const FluidVolume& fluid, const CompositorParams& p, bool is_smoke, cv::Mat* out,
+                            cv::Mat* fluid_depth, std::string* error) {
+  const VoxelGrid& g = *fluid.grid;
+  const int w = frame.cols, h = frame.rows;
+  Eigen::Vector3f box_lo, box_hi;
+  if (!is_smoke && !liquidBox(g, p.extend_faces, &box_lo, &box_hi)) {  // no liquid: the frame itself
+    frame.copyTo(*out);
+    return true;
+  }
+  glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
+  glPixelStorei(GL_PACK_ALIGNMENT, 1);
+
+  // Frame (RGB -> RGBA8) and scene depth.
+  const cv::Mat rgb = frame.isContinuous() ? frame : frame.clone();
+  glActiveTexture(GL_TEXTURE0);
+  glBindTexture(GL_TEXTURE_2D, tex_frame);
+  glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA8, w, h, 0, GL_RGB, GL_UNSIGNED_BYTE, rgb.data);
+  uploadDepth(depth, w, h);
 
   // Fluid grid, border = background so that it matches VoxelGrid::sample().
   glActiveTexture(GL_TEXTURE2);
@@ -279,12 +351,17 @@ bool Compositor::Impl::draw(const cv::Mat& frame, const cv::Mat& depth, const St
   glTexParameterfv(GL_TEXTURE_3D, GL_TEXTURE_BORDER_COLOR, border);
   glTexImage3D(GL_TEXTURE_3D, 0, GL_R32F, g.dims.x(), g.dims.y(), g.dims.z(), 0, GL_RED, GL_FLOAT, g.data.data());
 
-  // Output target.
+  // Output targets: colour and the liquid's depth.
   if (out_w != w || out_h != h) {
     glBindTexture(GL_TEXTURE_2D, tex_out);
     glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA8, w, h, 0, GL_RGBA, GL_UNSIGNED_BYTE, nullptr);
+    glBindTexture(GL_TEXTURE_2D, tex_out_depth);
+    glTexImage2D(GL_TEXTURE_2D, 0, GL_R32F, w, h, 0, GL_RED, GL_FLOAT, nullptr);
     glBindFramebuffer(GL_FRAMEBUFFER, fbo);
     glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, tex_out, 0);
+    glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT1, GL_TEXTURE_2D, tex_out_depth, 0);
+    const GLenum bufs[2] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1};
+    glDrawBuffers(2, bufs);
     if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) {
       *error = "framebuffer incomplete";
       out_w = out_h = 0;
@@ -323,6 +400,9 @@ bool Compositor::Impl::draw(const cv::Mat& frame, const cv::Mat& depth, const St
     glMemoryBarrier(GL_TEXTURE_FETCH_BARRIER_BIT);
     glActiveTexture(GL_TEXTURE3);
     glBindTexture(GL_TEXTURE_3D, tex_light);
+    // Trilinear samples differ from the background up to one voxel beyond the outer centres.
+    box_lo = g.origin - Eigen::Vector3f::Constant(g.voxel_size);
+    box_hi = g.origin + g.voxel_size * dims;
   }
 
   const GLuint prog = is_smoke ? smoke : liquid;
@@ -330,6 +410,7 @@ bool Compositor::Impl::draw(const cv::Mat& frame, const cv::Mat& depth, const St
   Uniforms u{prog};
   u.i("uFrame", 0);
   u.i("uDepth", 1);
+  u.i("uMaxLevel", int(depth_levels.size()) - 1);
   u.i("uGrid", 2);
   u.v4("uIntr", float(cam.fx), float(cam.fy), float(cam.cx), float(cam.cy));
   u.v2("uSize", float(w), float(h));
@@ -339,9 +420,16 @@ bool Compositor::Impl::draw(const cv::Mat& frame, const cv::Mat& depth, const St
   u.v3("uOrigin", g.origin);
   u.f("uVoxel", g.voxel_size);
   u.v3("uDims", dims);
-  // Trilinear samples differ from the background up to one voxel beyond the outer centres.
-  u.v3("uBoxMin", g.origin - Eigen::Vector3f::Constant(g.voxel_size));
-  u.v3("uBoxMax", g.origin + g.voxel_size * dims);
+  u.v3("uBoxMin", box_lo);
+  u.v3("uBoxMax", box_hi);
+  // A continued face clamps the texture coordinate to its edge cells' centres.
+  Eigen::Vector3f tc_lo = Eigen::Vector3f::Constant(-1e30f), tc_hi = Eigen::Vector3f::Constant(1e30f);
+  for (int a = 0; a < 3 && !is_smoke; ++a) {
+    if (p.extend_faces[2 * a]) tc_lo[a] = 0.5f / dims[a];
+    if (p.extend_faces[2 * a + 1]) tc_hi[a] = 1.f - 0.5f / dims[a];
+  }
+  u.v3("uTcLo", tc_lo);
+  u.v3("uTcHi", tc_hi);
   u.f("uNear", p.near_plane);
   u.v3("uLightDir", light_cam);
   u.v3("uLightRGB", p.light_rgb);
@@ -362,6 +450,7 @@ bool Compositor::Impl::draw(const cv::Mat& frame, const cv::Mat& depth, const St
     u.f("uMinStep", p.min_step_voxels * g.voxel_size);
     u.f("uEps", 0.05f * g.voxel_size);
     u.i("uMaxBounces", p.max_internal_bounces);
+    u.i("uHiZ", p.hierarchical_march ? 1 : 0);
     u.f("uMarchStep", p.march_step);
     u.f("uMarchPx", p.march_step_px);
     u.i("uMaxMarch", p.max_march_steps);
@@ -377,7 +466,15 @@ bool Compositor::Impl::draw(const cv::Mat& frame, const cv::Mat& depth, const St
   glBindVertexArray(vao);
   glDrawArrays(GL_TRIANGLES, 0, 3);
   out->create(h, w, CV_8UC3);
+  glReadBuffer(GL_COLOR_ATTACHMENT0);
   glReadPixels(0, 0, w, h, GL_RGB, GL_UNSIGNED_BYTE, out->data);
+  if (fluid_depth && !is_smoke) {
+    cv::Mat1f z(h, w);
+    glReadBuffer(GL_COLOR_ATTACHMENT1);
+    glReadPixels(0, 0, w, h, GL_RED, GL_FLOAT, z.data);
+    z.setTo(std::numeric_limits<float>::quiet_NaN(), z <= 0.f);
+    *fluid_depth = z;
+  }
   const GLenum e = glGetError();
   if (e != GL_NO_ERROR) {
     std::ostringstream s;

@@ -20,7 +20,9 @@ void main() {
 // Declarations and helpers shared by the liquid and smoke fragment shaders.
 constexpr const char* kCommon = R"GLSL(#version 430 core
 uniform sampler2D uFrame;    // RGBA8, bilinear
-uniform sampler2D uDepth;    // R32F scene depth (m), 1e30 where nothing is known
+uniform sampler2D uDepth;    // R32F scene depth (m), 1e30 where nothing is known; level L > 0 holds the
+                             // minimum over blocks of 2^L x 2^L pixels (image padded with 1e30)
+uniform int uMaxLevel;       // coarsest level of uDepth
 uniform sampler3D uGrid;     // R32F fluid grid, trilinear, border = the grid's background value
 uniform vec4 uIntr;          // fx fy cx cy (pixels)
 uniform vec2 uSize;          // width height (pixels)
@@ -30,12 +32,15 @@ uniform mat3 uG2C;           // grid -> camera rotation
 uniform vec3 uOrigin;        // centre of voxel (0,0,0), grid frame
 uniform float uVoxel;        // voxel edge (m)
 uniform vec3 uDims;          // nx ny nz
-uniform vec3 uBoxMin;        // grid frame: outside [uBoxMin, uBoxMax] the field is the background
+uniform vec3 uBoxMin;        // grid frame: outside [uBoxMin, uBoxMax] nothing is drawn
 uniform vec3 uBoxMax;
+uniform vec3 uTcLo;          // texture coordinates are clamped to [uTcLo, uTcHi]: the edge cells of a face whose
+uniform vec3 uTcHi;          // limit is inside [0, 1] continue beyond it (an open side of the domain)
 uniform float uNear;         // m
 uniform vec3 uLightDir;      // camera frame, unit, towards the light
 uniform vec3 uLightRGB;
-out vec4 fragColor;
+layout(location = 0) out vec4 fragColor;
+layout(location = 1) out float fragFluidDepth;  // z (m) of the first liquid surface seen, 0 = none
 
 vec2 project(vec3 p) { return vec2(uIntr.x * p.x / p.z + uIntr.z, uIntr.y * p.y / p.z + uIntr.w); }
 bool onScreen(vec2 uv) { return all(greaterThanEqual(uv, vec2(-0.5))) && all(lessThan(uv, uSize - vec2(0.5))); }
@@ -44,7 +49,7 @@ float sceneDepth(vec2 uv) {
   ivec2 ij = clamp(ivec2(floor(uv + vec2(0.5))), ivec2(0), ivec2(uSize) - ivec2(1));
   return texelFetch(uDepth, ij, 0).r;
 }
-vec3 gridTexcoord(vec3 pc) { return ((uC2G * pc + uC2Gt - uOrigin) / uVoxel + vec3(0.5)) / uDims; }
+vec3 gridTexcoord(vec3 pc) { return clamp(((uC2G * pc + uC2Gt - uOrigin) / uVoxel + vec3(0.5)) / uDims, uTcLo, uTcHi); }
 float field(vec3 pc) { return textureLod(uGrid, gridTexcoord(pc), 0.0).r; }
 // Parameter interval of the camera ray o + t d (camera frame) inside the grid's box.
 vec2 boxInterval(vec3 oc, vec3 dc) {
@@ -74,36 +79,66 @@ uniform int uMaxTrace;
 uniform float uMinStep;      // m
 uniform float uEps;          // m, offset of secondary ray origins from the surface
 uniform int uMaxBounces;
-uniform float uMarchStep;    // m, longest step along secondary rays
-uniform float uMarchPx;      // px, screen-space advance per step
-uniform int uMaxMarch;
-uniform int uBisect;
+uniform int uHiZ;            // 1: hierarchical per-pixel march; 0: fixed screen-space steps + bisection
+uniform float uMarchStep;    // m, longest step of the fixed march
+uniform float uMarchPx;      // px, screen-space advance per step of the fixed march
+uniform int uMaxMarch;       // march steps per secondary ray
+uniform int uBisect;         // refinements of a hit
 uniform int uBias;
 uniform float uDiscThr;      // m
 uniform float uFarOffset;    // px
 
-// Outward unit normal of the level set at pc (camera frame); zero where the gradient vanishes.
+// Outward unit normal of the level set at pc (camera frame): tetrahedral differences one voxel
+// apart (four samples); zero where the gradient vanishes.
 vec3 surfaceNormal(vec3 pc) {
   vec3 tc = gridTexcoord(pc);
   vec3 h = vec3(1.0) / uDims;
-  vec3 g = vec3(textureLod(uGrid, tc + vec3(h.x, 0, 0), 0.0).r - textureLod(uGrid, tc - vec3(h.x, 0, 0), 0.0).r,
-                textureLod(uGrid, tc + vec3(0, h.y, 0), 0.0).r - textureLod(uGrid, tc - vec3(0, h.y, 0), 0.0).r,
-                textureLod(uGrid, tc + vec3(0, 0, h.z), 0.0).r - textureLod(uGrid, tc - vec3(0, 0, h.z), 0.0).r);
+  const vec2 k = vec2(1.0, -1.0);
+  vec3 g = k.xyy * textureLod(uGrid, clamp(tc + k.xyy * h, uTcLo, uTcHi), 0.0).r +
+           k.yyx * textureLod(uGrid, clamp(tc + k.yyx * h, uTcLo, uTcHi), 0.0).r +
+           k.yxy * textureLod(uGrid, clamp(tc + k.yxy * h, uTcLo, uTcHi), 0.0).r +
+           k.xxx * textureLod(uGrid, clamp(tc + k.xxx * h, uTcLo, uTcHi), 0.0).r;
   float l = length(g);
   return l > 1e-20 ? uG2C * (g / l) : vec3(0.0);
 }
 
-// Step along o + t d at p that moves the projection by about uMarchPx pixels (depth-map
-// resolution), within [1 mm, uMarchStep].
+// Zero of the field on o + t d between ta (value fa) and tb (value fb, other sign): false
+// position with the Illinois correction.
+float refineCrossing(vec3 o, vec3 d, float ta, float fa, float tb, float fb) {
+  int side = 0;
+  for (int k = 0; k < uBisect; ++k) {
+    float tm = fb != fa ? (ta * fb - tb * fa) / (fb - fa) : 0.5 * (ta + tb);
+    float fm = field(o + tm * d);
+    if ((fm > 0.0) == (fa > 0.0)) {
+      ta = tm; fa = fm;
+      if (side == -1) fb *= 0.5;
+      side = -1;
+    } else {
+      tb = tm; fb = fm;
+      if (side == 1) fa *= 0.5;
+      side = 1;
+    }
+  }
+  return fb != fa ? (ta * fb - tb * fa) / (fb - fa) : 0.5 * (ta + tb);
+}
+
+// Where a secondary ray met the scene: the video colour to take.
+struct SceneHit {
+  float t;    // ray parameter of the hit
+  vec2 uv;    // pixel whose colour is taken (the far side of a depth discontinuity with the bias)
+};
+
+// Step of the fixed march at p along d: moves the projection by about uMarchPx pixels, within
+// [1 mm, uMarchStep].
 float sceneStep(vec3 p, vec3 d) {
   float z = max(p.z, uNear);
   vec2 rate = uIntr.xy * abs(d.xy * z - p.xy * d.z) / (z * z);
   return clamp(uMarchPx / max(max(rate.x, rate.y), 1e-6), 0.001, uMarchStep);
 }
 
-// The ray o + t d is in front of the scene at lo and behind it at hi: bisection, then the
-// video colour at the hit, or at the far side when the hit is a depth discontinuity.
-vec3 resolveHit(vec3 o, vec3 d, float lo, float hi) {
+// Fixed march: o + t d is in front of the scene at lo and behind it at hi: bisection, then the
+// hit, or the far side when the bracket ends on a depth discontinuity.
+SceneHit resolveBracket(vec3 o, vec3 d, float lo, float hi) {
   for (int k = 0; k < uBisect; ++k) {
     float m = 0.5 * (lo + hi);
     vec3 p = o + m * d;
@@ -112,85 +147,174 @@ vec3 resolveHit(vec3 o, vec3 d, float lo, float hi) {
   vec3 pl = o + lo * d, ph = o + hi * d;
   vec2 ul = project(pl), uh = project(ph);
   float zl = sceneDepth(ul), zh = sceneDepth(uh);
+  SceneHit h;
+  h.t = hi;
+  h.uv = uh;
   if (uBias != 0 && (ph.z - zh) > uDiscThr && (zl - zh) > uDiscThr) {
-    // The ray passes behind a nearer surface's edge: not a surface hit. Bias to the far side.
     vec2 s = uh - ul;
     float ls = length(s);
-    s = ls > 1e-9 ? s / ls : vec2(0.0);
-    return frameColour(ul - s * uFarOffset);
+    h.uv = ul - (ls > 1e-9 ? s / ls : vec2(0.0)) * uFarOffset;
   }
-  return frameColour(uh);
+  return h;
 }
 
-// Colour seen along o + t d (camera frame, in air): march against the scene depth map.
-vec3 traceScene(vec3 o, vec3 d) {
-  float tPrev = 0.0;
-  vec2 last = o.z > uNear ? project(o) : uSize * 0.5;
-  for (int i = 1; i <= uMaxMarch; ++i) {
-    float t = tPrev + sceneStep(o + tPrev * d, d);
-    vec3 p = o + t * d;
-    if (p.z <= uNear) break;
-    vec2 uv = project(p);
-    if (!onScreen(uv)) break;
-    if (p.z >= sceneDepth(uv)) return resolveHit(o, d, tPrev, t);
-    last = uv;
-    tPrev = t;
+// First point of o + t d, t in [t0, t1], at or behind the scene depth map. Returns 1 with *h, 0
+// when there is none in the interval, 2 when the ray left the view (or the march budget ran
+// out) first, h.t then being where. *last: the projection where the ray was last seen in front
+// of the scene.
+//
+// Hierarchical (uHiZ): the segment is walked in screen space (its projection is a line along
+// which 1/z is linear). Every pixel is a column of constant depth, so the hit inside a pixel is
+// exact; a block of 2^L x 2^L pixels is crossed in one step when the segment stays in front of
+// the block's minimum depth over its whole passage.
+int marchScene(vec3 o, vec3 d, float t0, float t1, inout int budget, inout vec2 last, out SceneHit h) {
+  h.t = t1;
+  h.uv = last;
+  if (uHiZ == 0) {
+    float tPrev = t0;
+    h.t = t0;
+    while (budget > 0) {
+      --budget;
+      float t = min(tPrev + sceneStep(o + tPrev * d, d), t1);
+      vec3 p = o + t * d;
+      if (p.z <= uNear) return 2;
+      vec2 uv = project(p);
+      if (!onScreen(uv)) return 2;
+      if (p.z >= sceneDepth(uv)) {
+        h = resolveBracket(o, d, tPrev, t);
+        return 1;
+      }
+      last = uv;
+      tPrev = t;
+      h.t = t;
+      if (t >= t1) return 0;
+    }
+    return 2;
   }
+  vec3 A = o + t0 * d;
+  h.t = t0;
+  if (A.z <= uNear) return 2;
+  bool ends_near = false;  // the segment is cut where it reaches the near plane
+  if (o.z + t1 * d.z < uNear) {
+    t1 = (uNear - o.z) / d.z;
+    ends_near = true;
+  }
+  vec3 B = o + t1 * d;
+  vec2 a = project(A), ab = project(B) - a;
+  if (!onScreen(a)) return 2;
+  float ia = 1.0 / A.z, dia = 1.0 / B.z - ia;
+  // Where the projection leaves the image.
+  float sEnd = 1.0;
+  bool leaves = ends_near;
+  for (int k = 0; k < 2; ++k) {
+    if (ab[k] == 0.0) continue;
+    float se = ((ab[k] > 0.0 ? uSize[k] - 0.5 : -0.5) - a[k]) / ab[k];
+    if (se < sEnd) {
+      sEnd = max(se, 0.0);
+      leaves = true;
+    }
+  }
+  float len = length(ab);
+  vec2 dir = len > 0.0 ? ab / len : vec2(0.0);
+  float sEps = len > 0.0 ? 0.01 / len : 1.0;  // a hundredth of a pixel past a block's edge
+  int level = 0;
+  float s = 0.0;
+  while (budget > 0) {
+    --budget;
+    vec2 uv = a + s * ab;
+    float z = 1.0 / (ia + s * dia);
+    ivec2 cell = clamp(ivec2(floor(uv + vec2(0.5))), ivec2(0), ivec2(uSize) - ivec2(1)) >> level;
+    float size = float(1 << level);
+    float se = sEnd;
+    for (int k = 0; k < 2; ++k) {
+      if (ab[k] == 0.0) continue;
+      float edge = float(ab[k] > 0.0 ? cell[k] + 1 : cell[k]) * size - 0.5;
+      se = min(se, (edge - a[k]) / ab[k]);
+    }
+    se = max(se, s);
+    float zs = texelFetch(uDepth, cell, level).r;
+    if (max(z, 1.0 / (ia + se * dia)) < zs) {  // in front of the whole block
+      last = a + se * ab;
+      if (se >= sEnd) {
+        float ze = 1.0 / (ia + se * dia);
+        h.t = t0 + (t1 - t0) * (B.z != A.z ? (ze - A.z) / (B.z - A.z) : se);
+        return leaves ? 2 : 0;
+      }
+      s = se + sEps;
+      level = min(level + 1, uMaxLevel);
+      continue;
+    }
+    if (level > 0) {
+      --level;
+      continue;
+    }
+    // This pixel's depth is reached within [s, se].
+    bool entered_behind = z >= zs;
+    float sh = entered_behind || dia == 0.0 ? s : clamp((1.0 / zs - ia) / dia, s, se);
+    float zh = 1.0 / (ia + sh * dia);
+    h.t = t0 + (t1 - t0) * (B.z != A.z ? (zh - A.z) / (B.z - A.z) : sh);
+    h.uv = a + sh * ab;
+    // Behind the pixel by more than the threshold on entering it, coming from a much farther
+    // pixel: the ray passed behind a nearer surface's edge. Bias to the far side.
+    if (uBias != 0 && entered_behind && s > 0.0 && z - zs > uDiscThr && sceneDepth(uv - 0.5 * dir) - zs > uDiscThr)
+      h.uv = uv - dir * uFarOffset;
+    return 1;
+  }
+  return 2;
+}
+
+// Colour seen along o + t d (camera frame, in air).
+vec3 traceScene(vec3 o, vec3 d) {
+  vec2 last = o.z > uNear ? project(o) : uSize * 0.5;
+  int budget = uMaxMarch;
+  SceneHit h;
+  if (marchScene(o, d, 0.0, 1e3, budget, last, h) == 1) return frameColour(h.uv);
   // Left the view (or ran out of steps): the colour where it was last seen.
   return frameColour(clamp(last, vec2(0.0), uSize - vec2(1.0)));
 }
 
 // Colour seen along o + t d from just inside the liquid: the ray meets the scene inside the
 // liquid, or leaves it (Snell out into the air, or total internal reflection). pathLen: length
-// travelled inside the liquid (for the absorption).
+// travelled inside the liquid (for the absorption). Per straight piece: where the ray meets the
+// scene (or leaves the view), then sphere tracing inside the liquid up to there.
 vec3 traceLiquid(vec3 o, vec3 d, out float pathLen) {
   pathLen = 0.0;
-  int bounces = 0;
-  float t = 0.0;
-  float phi = field(o);
-  for (int i = 0; i < uMaxTrace; ++i) {
-    float tn = t + min(max(-phi * 0.9, uMinStep), sceneStep(o + t * d, d));
-    vec3 pn = o + tn * d;
-    if (pn.z <= uNear) break;
-    vec2 uv = project(pn);
-    if (!onScreen(uv)) break;
-    bool behind = pn.z >= sceneDepth(uv);
-    float phin = field(pn);
-    if (phin <= 0.0) {
-      if (behind) {  // meets the scene inside the liquid
-        pathLen += tn;
-        return resolveHit(o, d, t, tn);
+  for (int bounces = 0;; ++bounces) {
+    int budget = uMaxMarch;
+    vec2 last = o.z > uNear ? project(o) : uSize * 0.5;
+    SceneHit h;
+    int status = marchScene(o, d, 0.0, 1e3, budget, last, h);
+    float tEnd = h.t;
+    float t = 0.0, phi = field(o);
+    bool exits = false;
+    float tn = 0.0, phin = phi;
+    for (int i = 0; i < uMaxTrace && t < tEnd; ++i) {
+      tn = min(t + max(-phi * 0.9, uMinStep), tEnd);
+      phin = field(o + tn * d);
+      if (phin > 0.0) {
+        exits = true;
+        break;
       }
       t = tn;
       phi = phin;
-      continue;
     }
-    // Leaves the liquid in (t, tn]: find the surface.
-    float lo = t, hi = tn;
-    for (int k = 0; k < uBisect + 4; ++k) {
-      float m = 0.5 * (lo + hi);
-      if (field(o + m * d) > 0.0) hi = m; else lo = m;
+    if (!exits) {  // meets the scene inside the liquid, or leaves the view
+      pathLen += tEnd;
+      return status == 1 ? frameColour(h.uv) : frameColour(clamp(last, vec2(0.0), uSize - vec2(1.0)));
     }
-    vec3 pe = o + lo * d;
-    if (behind && pe.z >= sceneDepth(project(pe))) {  // the scene comes first
-      pathLen += lo;
-      return resolveHit(o, d, t, lo);
-    }
-    pathLen += lo;
+    float te = refineCrossing(o, d, t, phi, tn, phin);
+    vec3 pe = o + te * d;
+    pathLen += te;
     vec3 n = surfaceNormal(pe);
     if (dot(n, n) < 0.5) n = d;
     if (dot(n, d) < 0.0) n = -n;
     vec3 dout = refract(d, -n, uIor);
     if (dot(dout, dout) > 0.0 || bounces >= uMaxBounces)
       return traceScene(pe + n * (2.0 * uEps), dot(dout, dout) > 0.0 ? dout : d);
-    // Total internal reflection: continue inside.
-    ++bounces;
+    // Total internal reflection: a new piece inside.
     o = pe - n * uEps;
     d = reflect(d, -n);
-    t = 0.0;
-    phi = field(o);
   }
-  return traceScene(o + t * d, d);
 }
 
 void main() {
@@ -201,6 +325,7 @@ void main() {
   vec2 box = boxInterval(vec3(0.0), d);
   float t0 = max(box.x, uNear / d.z), t1 = min(box.y, tScene);
   fragColor = vec4(src, 1.0);
+  fragFluidDepth = 0.0;
   if (!(t0 < t1)) return;
   // Sphere tracing to the first zero crossing before the scene.
   float t = t0;
@@ -212,12 +337,7 @@ void main() {
       float tn = min(t + max(phi * 0.9, uMinStep), t1);
       float pn = field(tn * d);
       if (pn <= 0.0) {
-        float lo = t, hi = tn;
-        for (int k = 0; k < uBisect + 4; ++k) {
-          float m = 0.5 * (lo + hi);
-          if (field(m * d) <= 0.0) hi = m; else lo = m;
-        }
-        t = hi;
+        t = refineCrossing(vec3(0.0), d, t, phi, tn, pn);
         hit = true;
         break;
       }
@@ -227,6 +347,7 @@ void main() {
     if (!hit) return;
   }
   vec3 p = t * d;
+  fragFluidDepth = p.z;
   float pathLen;
   if (inside) {
     vec3 c = traceLiquid(p, d, pathLen);
@@ -277,6 +398,7 @@ void main() {
   vec2 box = boxInterval(vec3(0.0), d);
   float t0 = max(box.x, uNear / d.z), t1 = min(box.y, tScene);
   fragColor = vec4(src, 1.0);
+  fragFluidDepth = 0.0;
   if (!(t0 < t1)) return;
   int n = clamp(int(ceil((t1 - t0) / uStep)), 1, 8192);
   float dt = (t1 - t0) / float(n);

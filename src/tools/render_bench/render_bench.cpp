@@ -113,7 +113,8 @@ int main(int argc, char** argv) {
   }
   std::printf("backend: %s\n", compositor->backend().summary().c_str());
   std::printf("%-8s %-6s %-6s %10s %10s\n", "size", "grid", "fluid", "ms/frame", "min ms");
-  const fiv::render::CompositorParams params;
+  fiv::render::CompositorParams params;
+  params.extend_faces.fill(false);  // the grid is in the camera frame here: no side of it is a domain side
   std::stringstream ss(sizes);
   std::string size;
   while (std::getline(ss, size, ',')) {
