@@ -8,7 +8,8 @@ fiv_add_core_library(fluid
   SOURCES src/core/fluid/fluid_params.cpp src/core/fluid/pressure.cpp src/core/fluid/multigrid.cpp src/core/fluid/fluid_solver.cpp
           src/core/fluid/fluid_liquid.cpp src/core/fluid/fluid_smoke.cpp src/core/fluid/fluid_solids.cpp
           src/core/fluid/surface_shell.cpp src/core/fluid/vdb_bridge.cpp
-  LIBS OpenVDB::openvdb TBB::tbb Eigen3::Eigen)
+          src/core/fluid/scene_anchors.cpp src/core/fluid/anchored_scene.cpp
+  LIBS OpenVDB::openvdb TBB::tbb Eigen3::Eigen fiv_core_fluid_floor)
 
 # Floor plane -> gravity / fiv_world (PCL RANSAC); its own library so that PCL stays out of the solver.
 find_package(PCL 1.13 REQUIRED COMPONENTS common sample_consensus)
@@ -32,6 +33,7 @@ fiv_add_unit_test(test_fluid_liquid SOURCES test/unit/fluid/test_liquid.cpp LIBS
 fiv_add_unit_test(test_fluid_smoke SOURCES test/unit/fluid/test_smoke.cpp LIBS fiv_core_fluid)
 fiv_add_unit_test(test_fluid_floor SOURCES test/unit/fluid/test_floor_plane.cpp LIBS fiv_core_fluid_floor)
 fiv_add_unit_test(test_fluid_solids SOURCES test/unit/fluid/test_solids.cpp LIBS fiv_core_fluid)
+fiv_add_unit_test(test_fluid_anchored_scene SOURCES test/unit/fluid/test_anchored_scene.cpp LIBS fiv_core_fluid)
 
 # The synthetic scene's exact meshes drive the solver for stills (needs stage synthetic).
 if(FIV_ONLY_STAGES STREQUAL "" OR "synthetic" IN_LIST FIV_ONLY_STAGES)
