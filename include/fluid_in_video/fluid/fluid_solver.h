@@ -25,6 +25,8 @@ struct StepReport {
   int pressure_iterations_max = 0;       // over the sub-steps
   double pressure_ms = 0.0;              // total
   double pressure_cg_ms = 0.0;           // of which in the iterations of the velocity projection (build of the preconditioner excluded)
+  double pressure_assemble_ms = 0.0;     // of which assembling the systems (labels, stencil, right-hand side, null spaces)
+  double pressure_iteration_bytes = 0.0;  // bytes one MGPCG iteration of the last velocity projection streams (bandwidth model)
   int pressure_unknowns = 0;             // of the last velocity projection
   int pressure_levels = 0;               // multigrid levels (0: IC-PCG)
   double max_relative_divergence = 0.0;  // max|div u| dx / max|u| after the last projection
@@ -160,6 +162,7 @@ class FluidSolver {
   std::vector<unsigned char> emitter_on_;  // per emitter, 1 = emitting
   std::vector<Drain> drains_;
   bool emitters_enabled_ = true;
+  PressureWorkspace pressure_ws_;  // buffers of the pressure solves, kept between steps
   std::mt19937 rng_;
 };
 

@@ -8,6 +8,8 @@
 #include "fluid_in_video/fluid/fluid_params.h"
 #include "fluid_in_video/fluid/mac_grid.h"
 
+#include <memory>
+
 namespace fiv {
 namespace fluid {
 
@@ -37,12 +39,29 @@ struct PressureStats {
   double max_divergence_before = 0.0;  // max over fluid cells of |div(w u + (1-w) u_solid)| * dx, m/s
   double max_divergence_after = 0.0;
   double solve_ms = 0.0;      // whole call (assembly, preconditioner, iterations, velocity update)
+  double assemble_ms = 0.0;   // cell labels, stencil, right-hand side and null spaces
   double iterate_ms = 0.0;    // the CG iterations alone
   double precond_ms = 0.0;    // building the preconditioner (IC factor or multigrid levels)
+  double iteration_bytes = 0.0;  // MGPCG: bytes one iteration streams (V-cycle + CG vectors; the bandwidth model of fiv_fluid_bench)
   bool converged = false;
   bool multigrid = false;  // solved by MGPCG (else IC-PCG or its fallback)
   int levels = 0;          // multigrid levels
   bool fallback = false;  // MGPCG failed (IC-PCG used) or the incomplete-Cholesky factor broke down (Jacobi-PCG used)
+};
+
+// Buffers of the pressure solve (stencil, right-hand side, multigrid levels, CG vectors), kept
+// between calls on the same grid so that a step allocates nothing. Copying gives a fresh one.
+class PressureWorkspace {
+ public:
+  PressureWorkspace();
+  ~PressureWorkspace();
+  PressureWorkspace(const PressureWorkspace&);
+  PressureWorkspace& operator=(const PressureWorkspace&);
+  struct Impl;
+  Impl& impl() { return *impl_; }
+
+ private:
+  std::unique_ptr<Impl> impl_;
 };
 
 // Makes (u, v, w) discretely divergence-free in the fluid cells, with the solid's velocity on
@@ -56,9 +75,11 @@ PressureStats projectPressure(const GridSpec& grid, const FaceWeights& weights, 
                               const Array3f* liquid_phi, bool open_top, const PressureParams& params,
                               Array3f* u, Array3f* v, Array3f* w, Array3<unsigned char>* valid_u = nullptr,
                               Array3<unsigned char>* valid_v = nullptr, Array3<unsigned char>* valid_w = nullptr,
-                              Array3f* pressure = nullptr, const Array3f* target_divergence = nullptr);
+                              Array3f* pressure = nullptr, const Array3f* target_divergence = nullptr,
+                              PressureWorkspace* workspace = nullptr);
 // target_divergence (optional, cells): the divergence * dx each fluid cell should end up with
-// instead of 0 (used by the implicit density projection of the particles).
+// instead of 0 (used by the implicit density projection of the particles). workspace (optional):
+// buffers reused from the last call (a temporary one without it).
 
 // max over fluid cells of |div(w u + (1-w) u_solid)| * dx (m/s), fluid as in projectPressure.
 double maxDivergence(const GridSpec& grid, const FaceWeights& weights, const SolidField& solid,

@@ -204,8 +204,9 @@ void FluidSolver::correctDensity(StepReport* rep) {
   pp.max_iterations = params_.pressure_max_iterations;
   pp.solver = params_.pressure_solver;
   const PressureStats st = projectPressure(grid_, weights_, still, &phi_p, params_.open_top, pp, &du, &dv, &dw, nullptr,
-                                           nullptr, nullptr, nullptr, &target);
+                                           nullptr, nullptr, nullptr, &target, &pressure_ws_);
   rep->pressure_ms += st.solve_ms;
+  rep->pressure_assemble_ms += st.assemble_ms;
   // Walls are a one-sided constraint for a position correction: a particle may be moved away from
   // a domain wall, never into it. The solve above has zero normal displacement on the wall faces,
   // so a particle pressed against a wall moves by only (its distance / dx) of the first interior

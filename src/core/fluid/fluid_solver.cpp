@@ -184,6 +184,8 @@ StepReport FluidSolver::advanceTo(double t) {
     total.pressure_iterations_max = std::max(total.pressure_iterations_max, r.pressure_iterations_max);
     total.pressure_ms += r.pressure_ms;
     total.pressure_cg_ms += r.pressure_cg_ms;
+    total.pressure_assemble_ms += r.pressure_assemble_ms;
+    total.pressure_iteration_bytes = r.pressure_iteration_bytes;
     total.pressure_unknowns = r.pressure_unknowns;
     total.pressure_levels = r.pressure_levels;
     total.max_relative_divergence = r.max_relative_divergence;
@@ -219,10 +221,13 @@ void FluidSolver::project(double dt, const Array3f* phi, StepReport* rep, Array3
   pp.tolerance = params_.pressure_tolerance;
   pp.max_iterations = params_.pressure_max_iterations;
   pp.solver = params_.pressure_solver;
-  const PressureStats st = projectPressure(grid_, weights_, solid_, phi, params_.open_top, pp, &u_, &v_, &w_, vu, vv, vw);
+  const PressureStats st = projectPressure(grid_, weights_, solid_, phi, params_.open_top, pp, &u_, &v_, &w_, vu, vv, vw,
+                                           nullptr, nullptr, &pressure_ws_);
   rep->pressure_iterations_max = std::max(rep->pressure_iterations_max, st.iterations);
   rep->pressure_ms += st.solve_ms;
   rep->pressure_cg_ms += st.iterate_ms;
+  rep->pressure_assemble_ms += st.assemble_ms;
+  rep->pressure_iteration_bytes = st.iteration_bytes;
   rep->pressure_unknowns = st.unknowns;
   rep->pressure_levels = st.levels;
   rep->converged = rep->converged && (st.converged || st.unknowns == 0);

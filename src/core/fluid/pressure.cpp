@@ -2,17 +2,24 @@
 
 #include "fluid_in_video/fluid/multigrid.h"
 
+#include "parallel.h"
+
 #include <Eigen/IterativeLinearSolvers>
 #include <Eigen/SparseCore>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <cmath>
+#include <numeric>
 #include <vector>
 
 namespace fiv {
 namespace fluid {
+
+using detail::parallelFor;
+using detail::parallelMax;
 
 float fractionInside(float a, float b) {
   if (a < 0 && b < 0) return 1.f;
@@ -58,30 +65,36 @@ float fractionInside(float phi_bl, float phi_br, float phi_tr, float phi_tl) {
 
 void computeFaceWeights(const GridSpec& g, const SolidField& s, bool open_top, FaceWeights* fw) {
   const int nx = g.n.x(), ny = g.n.y(), nz = g.n.z();
-  fw->u.resize(nx + 1, ny, nz, 1.f);
-  fw->v.resize(nx, ny + 1, nz, 1.f);
-  fw->w.resize(nx, ny, nz + 1, 1.f);
+  // Every face is written below: only the shapes are set here.
+  const auto shape = [](Array3f* a, int x, int y, int z) {
+    if (a->nx != x || a->ny != y || a->nz != z) a->resize(x, y, z, 0.f);
+  };
+  shape(&fw->u, nx + 1, ny, nz);
+  shape(&fw->v, nx, ny + 1, nz);
+  shape(&fw->w, nx, ny, nz + 1);
   const auto& p = s.phi;
   const auto clean = [](float f) {
     f = std::clamp(1.f - f, 0.f, 1.f);
     return f < 1e-3f ? 0.f : f;
   };
-  for (int k = 0; k < nz; ++k)
-    for (int j = 0; j < ny; ++j)
-      for (int i = 0; i <= nx; ++i)
-        fw->u(i, j, k) = (i == 0 || i == nx) ? 0.f
-                         : clean(fractionInside(p(i, j, k), p(i, j + 1, k), p(i, j + 1, k + 1), p(i, j, k + 1)));
-  for (int k = 0; k < nz; ++k)
-    for (int j = 0; j <= ny; ++j)
-      for (int i = 0; i < nx; ++i)
-        fw->v(i, j, k) = (j == 0 || j == ny) ? 0.f
-                         : clean(fractionInside(p(i, j, k), p(i + 1, j, k), p(i + 1, j, k + 1), p(i, j, k + 1)));
-  for (int k = 0; k <= nz; ++k)
+  parallelFor(nz + 1, [&](std::ptrdiff_t kk) {
+    const int k = int(kk);
+    if (k < nz) {
+      for (int j = 0; j < ny; ++j)
+        for (int i = 0; i <= nx; ++i)
+          fw->u(i, j, k) = (i == 0 || i == nx) ? 0.f
+                           : clean(fractionInside(p(i, j, k), p(i, j + 1, k), p(i, j + 1, k + 1), p(i, j, k + 1)));
+      for (int j = 0; j <= ny; ++j)
+        for (int i = 0; i < nx; ++i)
+          fw->v(i, j, k) = (j == 0 || j == ny) ? 0.f
+                           : clean(fractionInside(p(i, j, k), p(i + 1, j, k), p(i + 1, j, k + 1), p(i, j, k + 1)));
+    }
     for (int j = 0; j < ny; ++j)
       for (int i = 0; i < nx; ++i) {
         const float f = clean(fractionInside(p(i, j, k), p(i + 1, j, k), p(i + 1, j + 1, k), p(i, j + 1, k)));
         fw->w(i, j, k) = k == 0 ? 0.f : (k == nz ? (open_top ? f : 0.f) : f);
       }
+  });
 }
 
 namespace {
@@ -131,188 +144,319 @@ struct Ctx {
 double maxDivergence(const GridSpec& grid, const FaceWeights& fw, const SolidField& solid, const Array3f* liquid_phi,
                      const Array3f& u, const Array3f& v, const Array3f& w) {
   Ctx c(grid, fw, solid, liquid_phi, const_cast<Array3f*>(&u), const_cast<Array3f*>(&v), const_cast<Array3f*>(&w));
-  double m = 0;
-  for (int k = 0; k < c.nz; ++k)
+  return parallelMax(c.nz, 0.0, [&](std::ptrdiff_t kk) {
+    const int k = int(kk);
+    double m = 0;
     for (int j = 0; j < c.ny; ++j)
       for (int i = 0; i < c.nx; ++i)
         if (c.fluid(i, j, k)) m = std::max(m, std::abs(c.divergence(i, j, k)));
-  return m;
+    return m;
+  });
 }
 
-PressureStats projectPressure(const GridSpec& grid, const FaceWeights& fw, const SolidField& solid,
-                              const Array3f* liquid_phi, bool open_top, const PressureParams& params, Array3f* u,
-                              Array3f* v, Array3f* w, Array3<unsigned char>* valid_u, Array3<unsigned char>* valid_v,
-                              Array3<unsigned char>* valid_w, Array3f* pressure, const Array3f* target) {
-  const auto t0 = std::chrono::steady_clock::now();
-  PressureStats st;
-  Ctx c(grid, fw, solid, liquid_phi, u, v, w);
+// ------------------------------------------------------------------------------------------
+// projectPressure, in passes: cell labels, stencil and right-hand side, null spaces, solve,
+// velocity update. The system is never assembled as a sparse matrix (the IC-PCG baseline and
+// fallback build one from the stencil).
+
+struct PressureWorkspace::Impl {
+  CellStencil A;
+  std::vector<double> b, q;            // padded like A
+  std::vector<unsigned char> label;    // per cell, unpadded: kMgFluid / kMgAir / kMgSolid
+  std::vector<unsigned char> dirichlet;  // per cell, padded: the row has a Dirichlet term (air, open top)
+  std::vector<int> seg;                // per cell, padded: segment of the null-space analysis
+  std::vector<int> row_segments;       // per grid row: first segment id
+  std::vector<int> parent;             // union-find over segments
+  MultigridPreconditioner mg;
+  MgpcgVectors cg;
+};
+
+PressureWorkspace::PressureWorkspace() : impl_(std::make_unique<Impl>()) {}
+PressureWorkspace::~PressureWorkspace() = default;
+PressureWorkspace::PressureWorkspace(const PressureWorkspace&) : impl_(std::make_unique<Impl>()) {}
+PressureWorkspace& PressureWorkspace::operator=(const PressureWorkspace&) { return *this; }
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double msSince(Clock::time_point t) { return std::chrono::duration<double, std::milli>(Clock::now() - t).count(); }
+
+// theta: fraction of the centre-to-centre distance from fluid cell to the free surface.
+inline double theta(float pc, float pn) { return std::max(double(pc / (pc - pn)), 0.01); }
+
+// Pass 1: a cell is fluid when it is liquid (or smoke: any cell) with an open face; air when
+// the liquid level set is >= 0 there; else solid. Returns the number of fluid cells.
+int labelCells(const Ctx& c, std::vector<unsigned char>* label) {
+  label->resize(std::size_t(c.nx) * c.ny * c.nz);
+  std::vector<int> count(std::size_t(c.nz), 0);
+  parallelFor(c.nz, [&](std::ptrdiff_t kk) {
+    const int k = int(kk);
+    int n = 0;
+    for (int j = 0; j < c.ny; ++j)
+      for (int i = 0; i < c.nx; ++i) {
+        const std::size_t q = std::size_t(i) + std::size_t(c.nx) * (std::size_t(j) + std::size_t(c.ny) * k);
+        unsigned char l = kMgSolid;
+        if (c.fluid(i, j, k)) {
+          l = kMgFluid;
+          ++n;
+        } else if (c.phi && (*c.phi)(i, j, k) >= 0.f) {
+          l = kMgAir;
+        }
+        (*label)[q] = l;
+      }
+    count[std::size_t(k)] = n;
+  });
+  return std::accumulate(count.begin(), count.end(), 0);
+}
+
+// Pass 2: the variational operator (Batty 2007: face weights as coefficients, ghost fluid at the
+// free surface, p = 0 on an open top face half a cell away) and b = -(divergence - target).
+// Returns max |divergence - target| over the fluid cells.
+double assembleStencil(const Ctx& c, const Array3f* target, PressureWorkspace::Impl* ws) {
+  CellStencil& A = ws->A;
+  const std::vector<unsigned char>& label = ws->label;
   const int nx = c.nx, ny = c.ny, nz = c.nz;
-  Array3<int> id(nx, ny, nz, -1);
-  int n = 0;
-  for (int k = 0; k < nz; ++k)
-    for (int j = 0; j < ny; ++j)
-      for (int i = 0; i < nx; ++i)
-        if (c.fluid(i, j, k)) id(i, j, k) = n++;
-  st.unknowns = n;
-
-  // theta: fraction of the centre-to-centre distance from fluid cell to the free surface.
-  const auto theta = [&](float pc, float pn) { return std::max(double(pc / (pc - pn)), 0.01); };
-
-  std::vector<Eigen::Triplet<double>> trip;
-  trip.reserve(std::size_t(n) * 7);
-  Eigen::VectorXd b(n);
-  bool has_dirichlet = false;
-  for (int k = 0; k < nz; ++k)
+  const auto lab = [&](int i, int j, int k) { return label[std::size_t(i) + std::size_t(nx) * (std::size_t(j) + std::size_t(ny) * k)]; };
+  return parallelMax(nz, 0.0, [&](std::ptrdiff_t kk) {
+    const int k = int(kk);
+    double m = 0;
     for (int j = 0; j < ny; ++j)
       for (int i = 0; i < nx; ++i) {
-        const int r = id(i, j, k);
-        if (r < 0) continue;
+        const std::size_t q = A.at(i, j, k);
+        A.ox[q] = A.oy[q] = A.oz[q] = 0.f;
+        if (lab(i, j, k) != kMgFluid) {
+          A.diag[q] = 0.0;
+          ws->b[q] = 0.0;
+          ws->dirichlet[q] = 0;
+          continue;
+        }
         const double d = c.divergence(i, j, k) - (target ? double((*target)(i, j, k)) : 0.0);
-        st.max_divergence_before = std::max(st.max_divergence_before, std::abs(d));
-        b[r] = -d;
+        m = std::max(m, std::abs(d));
+        ws->b[q] = -d;
         double diag = 0;
+        bool dir = false;
         for (int a = 0; a < 3; ++a)
           for (int side = 0; side < 2; ++side) {
             int fi = i, fj = j, fk = k;  // face index
             if (side == 1) Ctx::off(a, fi, fj, fk);
-            const double wf = (*c.wt[a])(fi, fj, fk);
+            const float wf = (*c.wt[a])(fi, fj, fk);
             if (wf <= 0) continue;
             int ni = i, nj = j, nk = k;
             (a == 0 ? ni : a == 1 ? nj : nk) += side == 1 ? 1 : -1;
             if (!c.inGrid(ni, nj, nk)) {  // open top: p = 0 on the face
               diag += wf / 0.5;
-              has_dirichlet = true;
-            } else if (id(ni, nj, nk) >= 0) {
+              dir = true;
+            } else if (lab(ni, nj, nk) == kMgFluid) {
               diag += wf;
-              trip.emplace_back(r, id(ni, nj, nk), -wf);
-            } else if (liquid_phi && (*liquid_phi)(ni, nj, nk) >= 0.f) {
-              diag += wf / theta((*liquid_phi)(i, j, k), (*liquid_phi)(ni, nj, nk));
-              has_dirichlet = true;
+              if (side == 1) (a == 0 ? A.ox : a == 1 ? A.oy : A.oz)[q] = wf;
+            } else if (lab(ni, nj, nk) == kMgAir) {
+              diag += wf / theta((*c.phi)(i, j, k), (*c.phi)(ni, nj, nk));
+              dir = true;
             }
           }
-        trip.emplace_back(r, r, diag);
+        A.diag[q] = diag;
+        ws->dirichlet[q] = dir;
       }
-  (void)has_dirichlet;
-  Eigen::VectorXd q = Eigen::VectorXd::Zero(n);
-  if (n > 0) {
-    Eigen::SparseMatrix<double> A(n, n);
-    A.setFromTriplets(trip.begin(), trip.end());
-    // Connected components of the fluid cells. One that touches no free surface (a closed tank, a
-    // pocket inside a moving solid) has a constant null space: remove the mean of its right-hand
-    // side (compatibility) and shift its diagonal slightly so that CG and IC stay defined.
-    std::vector<int> comp(n, -1), stack;
-    std::vector<char> dirichlet_row(n, 0);
-    Eigen::VectorXd diag = A.diagonal();
-    for (int r = 0; r < n; ++r) {
-      double off = 0;
-      for (Eigen::SparseMatrix<double>::InnerIterator it(A, r); it; ++it)
-        if (it.row() != r) off -= it.value();
-      dirichlet_row[r] = diag[r] - off > 1e-9 * diag[r];
-    }
-    int ncomp = 0;
-    for (int r0 = 0; r0 < n; ++r0) {
-      if (comp[r0] >= 0) continue;
-      std::vector<int> members;
-      bool dir = false;
-      comp[r0] = ncomp;
-      stack.push_back(r0);
-      while (!stack.empty()) {
-        const int r = stack.back();
-        stack.pop_back();
-        members.push_back(r);
-        dir = dir || dirichlet_row[r];
-        for (Eigen::SparseMatrix<double>::InnerIterator it(A, r); it; ++it)
-          if (comp[it.row()] < 0) {
-            comp[it.row()] = ncomp;
-            stack.push_back(int(it.row()));
-          }
-      }
-      if (!dir) {
-        double mean = 0;
-        for (int r : members) mean += b[r];
-        mean /= double(members.size());
-        for (int r : members) {
-          b[r] -= mean;
-          A.coeffRef(r, r) += 1e-9 * diag[r] + 1e-12;
-        }
-      }
-      ++ncomp;
-    }
-    bool done = false;
-    if (params.solver == PressureSolver::kMultigrid && nx >= 2 && ny >= 2 && nz >= 2) {
-      // MGPCG: cell labels (fluid / air = Dirichlet / solid) and the Batty face fractions
-      // are what the coarse levels are built from.
-      std::vector<int> cell_of(n);
-      std::vector<unsigned char> label(std::size_t(nx) * ny * nz, kMgSolid);
-      for (int k = 0; k < nz; ++k)
-        for (int j = 0; j < ny; ++j)
-          for (int i = 0; i < nx; ++i) {
-            const std::size_t cq = id.idx(i, j, k);
-            if (id(i, j, k) >= 0) {
-              cell_of[id(i, j, k)] = int(cq);
-              label[cq] = kMgFluid;
-            } else if (liquid_phi && (*liquid_phi)(i, j, k) >= 0.f) {
-              label[cq] = kMgAir;
-            }
-          }
-      const auto tb = std::chrono::steady_clock::now();
-      MultigridPreconditioner mg;
-      mg.build(grid.n, cell_of, label, fw.u.a, fw.v.a, fw.w.a, open_top, A);
-      const auto ti = std::chrono::steady_clock::now();
-      const MgpcgResult mr = solveMgpcg(A, b, mg, params.tolerance, params.max_iterations, &q);
-      st.precond_ms = std::chrono::duration<double, std::milli>(ti - tb).count();
-      st.iterate_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - ti).count();
-      st.multigrid = true;
-      st.levels = mg.levels();
-      st.iterations = mr.iterations;
-      st.relative_residual = mr.relative_residual;
-      st.converged = mr.converged;
-      done = mr.converged && q.allFinite();
-      if (!done) st.fallback = true;  // IC-PCG below
-    }
-    Eigen::ConjugateGradient<Eigen::SparseMatrix<double>, Eigen::Lower | Eigen::Upper,
-                             Eigen::IncompleteCholesky<double, Eigen::Lower, Eigen::NaturalOrdering<int>>>
-        cg;
-    if (!done) {
-      cg.setTolerance(params.tolerance);
-      cg.setMaxIterations(params.max_iterations);
-      const auto tb = std::chrono::steady_clock::now();
-      cg.compute(A);
-      const auto ti = std::chrono::steady_clock::now();
-      st.precond_ms = std::chrono::duration<double, std::milli>(ti - tb).count();
-      if (cg.info() == Eigen::Success) {
-        q = cg.solve(b);
-        st.iterate_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - ti).count();
-        st.iterations = int(cg.iterations());
-        st.relative_residual = cg.error();
-        st.converged = cg.info() == Eigen::Success;
-      }
-    }
-    if (!done && (cg.info() != Eigen::Success || !q.allFinite())) {
-      // Incomplete-Cholesky breakdown (tiny fractional faces can make the factor indefinite):
-      // fall back to Jacobi-preconditioned CG on the same system.
-      Eigen::ConjugateGradient<Eigen::SparseMatrix<double>, Eigen::Lower | Eigen::Upper> jcg;
-      jcg.setTolerance(params.tolerance);
-      jcg.setMaxIterations(4 * params.max_iterations);
-      jcg.compute(A);
-      q = jcg.solve(b);
-      st.iterations = int(jcg.iterations());
-      st.relative_residual = jcg.error();
-      st.converged = jcg.info() == Eigen::Success && q.allFinite();
-      st.fallback = true;
-      if (!q.allFinite()) q.setZero();
-    }
-  }
-  const auto Q = [&](int i, int j, int k) { return id(i, j, k) >= 0 ? q[id(i, j, k)] : 0.0; };
+    return m;
+  });
+}
 
-  // Velocity update on every face.
-  Array3<unsigned char>* valid[3] = {valid_u, valid_v, valid_w};
+int findRoot(std::vector<int>& parent, int a) {
+  while (parent[std::size_t(a)] != a) {
+    parent[std::size_t(a)] = parent[std::size_t(parent[std::size_t(a)])];
+    a = parent[std::size_t(a)];
+  }
+  return a;
+}
+
+// Pass 3: connected components of the fluid cells. One that touches no free surface (a closed
+// tank, a pocket inside a moving solid) has a constant null space: remove the mean of its
+// right-hand side (compatibility) and shift its diagonal slightly so that CG and IC stay defined.
+// Components are found on row segments (runs of cells coupled along x), joined by union-find.
+void fixNullSpaces(PressureWorkspace::Impl* ws) {
+  CellStencil& A = ws->A;
+  const int nrows = A.ny * A.nz;
+  ws->row_segments.resize(std::size_t(nrows) + 1);
+  ws->seg.resize(A.size());
+  int* seg = ws->seg.data();
+  // Segments per row (a segment starts at a fluid cell not coupled to its -x neighbour).
+  parallelFor(nrows, [&](std::ptrdiff_t r) {
+    const std::size_t q0 = A.pad + std::size_t(A.nx) * std::size_t(r);
+    int n = 0;
+    for (int i = 0; i < A.nx; ++i) {
+      const std::size_t q = q0 + i;
+      if (A.diag[q] > 0 && !(i > 0 && A.ox[q - 1] > 0)) ++n;
+    }
+    ws->row_segments[std::size_t(r) + 1] = n;
+  });
+  ws->row_segments[0] = 0;
+  for (int r = 0; r < nrows; ++r) ws->row_segments[std::size_t(r) + 1] += ws->row_segments[std::size_t(r)];
+  const int nseg = ws->row_segments[std::size_t(nrows)];
+  if (nseg == 0) return;
+  std::vector<char> seg_dir(std::size_t(nseg), 0);
+  parallelFor(nrows, [&](std::ptrdiff_t r) {
+    const std::size_t q0 = A.pad + std::size_t(A.nx) * std::size_t(r);
+    int s = ws->row_segments[std::size_t(r)] - 1;
+    for (int i = 0; i < A.nx; ++i) {
+      const std::size_t q = q0 + i;
+      if (!(A.diag[q] > 0)) continue;
+      if (!(i > 0 && A.ox[q - 1] > 0)) ++s;
+      seg[q] = s;
+      if (ws->dirichlet[q]) seg_dir[std::size_t(s)] = 1;
+    }
+  });
+  std::vector<int>& parent = ws->parent;
+  parent.resize(std::size_t(nseg));
+  std::iota(parent.begin(), parent.end(), 0);
+  for (const GridRow& g : A.rows)
+    for (std::size_t q = g.q0 + g.i0; q < g.q0 + g.i1; ++q) {
+      if (A.oy[q] > 0) {
+        const int a = findRoot(parent, seg[q]), b = findRoot(parent, seg[q + A.sy]);
+        if (a != b) parent[std::size_t(std::max(a, b))] = std::min(a, b);
+      }
+      if (A.oz[q] > 0) {
+        const int a = findRoot(parent, seg[q]), b = findRoot(parent, seg[q + A.sz]);
+        if (a != b) parent[std::size_t(std::max(a, b))] = std::min(a, b);
+      }
+    }
+  std::vector<char> root_dir(std::size_t(nseg), 0);
+  bool closed = false;
+  for (int s = 0; s < nseg; ++s) root_dir[std::size_t(findRoot(parent, s))] |= seg_dir[std::size_t(s)];
+  for (int s = 0; s < nseg; ++s)
+    if (findRoot(parent, s) == s && !root_dir[std::size_t(s)]) closed = true;
+  if (!closed) return;
+  // Mean of b over each closed component, in cell order (deterministic), then the fix.
+  std::vector<double> sum(std::size_t(nseg), 0.0);
+  std::vector<long> cnt(std::size_t(nseg), 0);
+  for (const GridRow& g : A.rows)
+    for (std::size_t q = g.q0 + g.i0; q < g.q0 + g.i1; ++q)
+      if (A.diag[q] > 0) {
+        const int root = parent[std::size_t(seg[q])];
+        if (root_dir[std::size_t(root)]) continue;
+        sum[std::size_t(root)] += ws->b[q];
+        ++cnt[std::size_t(root)];
+      }
+  for (const GridRow& g : A.rows)
+    for (std::size_t q = g.q0 + g.i0; q < g.q0 + g.i1; ++q)
+      if (A.diag[q] > 0) {
+        const int root = parent[std::size_t(seg[q])];
+        if (root_dir[std::size_t(root)]) continue;
+        ws->b[q] -= sum[std::size_t(root)] / double(cnt[std::size_t(root)]);
+        A.diag[q] += 1e-9 * A.diag[q] + 1e-12;
+      }
+}
+
+// IC-PCG (the baseline) on the stencil as a sparse matrix over the fluid cells, with a
+// Jacobi-PCG fallback when the incomplete-Cholesky factor breaks down (tiny fractional faces can
+// make it indefinite). Returns false when even that fails (q set to 0).
+void solveIncompleteCholesky(const PressureParams& params, PressureWorkspace::Impl* ws, PressureStats* st) {
+  const CellStencil& A = ws->A;
+  std::vector<int> id(A.size(), -1);
+  std::vector<std::size_t> cell;
+  for (const GridRow& g : A.rows)
+    for (std::size_t q = g.q0 + g.i0; q < g.q0 + g.i1; ++q)
+      if (A.diag[q] > 0) {
+        id[q] = int(cell.size());
+        cell.push_back(q);
+      }
+  const int n = int(cell.size());
+  std::vector<Eigen::Triplet<double>> trip;
+  trip.reserve(std::size_t(n) * 7);
+  Eigen::VectorXd b(n);
+  for (int r = 0; r < n; ++r) {
+    const std::size_t q = cell[std::size_t(r)];
+    b[r] = ws->b[q];
+    trip.emplace_back(r, r, A.diag[q]);
+    const std::size_t nb[3] = {q + 1, q + A.sy, q + A.sz};
+    const float o[3] = {A.ox[q], A.oy[q], A.oz[q]};
+    for (int a = 0; a < 3; ++a)
+      if (o[a] > 0) {
+        trip.emplace_back(r, id[nb[a]], -double(o[a]));
+        trip.emplace_back(id[nb[a]], r, -double(o[a]));
+      }
+  }
+  Eigen::SparseMatrix<double> M(n, n);
+  M.setFromTriplets(trip.begin(), trip.end());
+  Eigen::VectorXd x;
+  Eigen::ConjugateGradient<Eigen::SparseMatrix<double>, Eigen::Lower | Eigen::Upper,
+                           Eigen::IncompleteCholesky<double, Eigen::Lower, Eigen::NaturalOrdering<int>>>
+      cg;
+  cg.setTolerance(params.tolerance);
+  cg.setMaxIterations(params.max_iterations);
+  const auto tb = Clock::now();
+  cg.compute(M);
+  st->precond_ms = msSince(tb);
+  const auto ti = Clock::now();
+  bool ok = false;
+  if (cg.info() == Eigen::Success) {
+    x = cg.solve(b);
+    st->iterate_ms = msSince(ti);
+    st->iterations = int(cg.iterations());
+    st->relative_residual = cg.error();
+    st->converged = cg.info() == Eigen::Success;
+    ok = cg.info() == Eigen::Success && x.allFinite();
+  }
+  if (!ok) {
+    Eigen::ConjugateGradient<Eigen::SparseMatrix<double>, Eigen::Lower | Eigen::Upper> jcg;
+    jcg.setTolerance(params.tolerance);
+    jcg.setMaxIterations(4 * params.max_iterations);
+    jcg.compute(M);
+    x = jcg.solve(b);
+    st->iterations = int(jcg.iterations());
+    st->relative_residual = jcg.error();
+    st->converged = jcg.info() == Eigen::Success && x.allFinite();
+    st->fallback = true;
+    if (!x.allFinite()) x.setZero();
+  }
+  ws->q.assign(A.size(), 0.0);
+  for (int r = 0; r < n; ++r) ws->q[cell[std::size_t(r)]] = x[r];
+}
+
+// Pass 4: MGPCG (IC-PCG if asked for or if MGPCG fails).
+void solveSystem(const GridSpec& grid, const FaceWeights& fw, const PressureParams& params, PressureWorkspace::Impl* ws,
+                 PressureStats* st) {
+  bool done = false;
+  if (params.solver == PressureSolver::kMultigrid && grid.n.minCoeff() >= 2) {
+    // The cell labels (fluid / air = Dirichlet / solid) and the Batty face fractions are what
+    // the coarse levels are built from.
+    const auto tb = Clock::now();
+    ws->mg.build(ws->A, ws->label, fw.u.a.data(), fw.v.a.data(), fw.w.a.data());
+    st->precond_ms = msSince(tb);
+    const auto ti = Clock::now();
+    const MgpcgResult mr = solveMgpcg(ws->A, ws->b, ws->mg, params.tolerance, params.max_iterations, &ws->cg, &ws->q);
+    st->iterate_ms = msSince(ti);
+    st->multigrid = true;
+    st->levels = ws->mg.levels();
+    // CG's own passes over the row cells (8-byte values): A p with p.Ap (p, diag, 3 couplings
+    // of 4 bytes, Ap), x/r update with |r|^2 (x, p, r, Ap, writing x, r and the V-cycle's float
+    // b), r.z (r, float z), p = z + beta p.
+    double row_cells = 0;
+    for (const GridRow& g : ws->A.rows) row_cells += g.i1 - g.i0;
+    st->iteration_bytes = ws->mg.bytesPerVcycle() + row_cells * (36 + 52 + 12 + 20);
+    st->iterations = mr.iterations;
+    st->relative_residual = mr.relative_residual;
+    st->converged = mr.converged;
+    done = mr.converged && std::all_of(ws->q.begin(), ws->q.end(), [](double v) { return std::isfinite(v); });
+    if (!done) st->fallback = true;  // IC-PCG below
+  }
+  if (!done) solveIncompleteCholesky(params, ws, st);
+}
+
+// Pass 5: u -= grad q on every open face next to a fluid cell (ghost fluid at the free surface,
+// q = -q_inside beyond an open top); covered faces take the solid velocity.
+void updateVelocities(const Ctx& c, const PressureWorkspace::Impl& ws, Array3<unsigned char>* valid[3]) {
+  const CellStencil& A = ws.A;
+  const auto fluid = [&](int i, int j, int k) {
+    return c.inGrid(i, j, k) && ws.label[std::size_t(i) + std::size_t(c.nx) * (std::size_t(j) + std::size_t(c.ny) * k)] == kMgFluid;
+  };
+  const auto Q = [&](int i, int j, int k) { return ws.q[A.at(i, j, k)]; };
   for (int a = 0; a < 3; ++a) {
     Array3f& ua = *c.vel[a];
     const Array3f& wa = *c.wt[a];
     const Array3f& sa = *c.us[a];
     if (valid[a]) valid[a]->resize(ua.nx, ua.ny, ua.nz, 0);
-    for (int k = 0; k < ua.nz; ++k)
+    parallelFor(ua.nz, [&](std::ptrdiff_t kk) {
+      const int k = int(kk);
       for (int j = 0; j < ua.ny; ++j)
         for (int i = 0; i < ua.nx; ++i) {
           if (wa(i, j, k) <= 0.f) {
@@ -321,8 +465,7 @@ PressureStats projectPressure(const GridSpec& grid, const FaceWeights& fw, const
           }
           int li = i, lj = j, lk = k;  // low cell
           (a == 0 ? li : a == 1 ? lj : lk) -= 1;
-          const bool lin = c.inGrid(li, lj, lk), hin = c.inGrid(i, j, k);
-          const bool lf = lin && id(li, lj, lk) >= 0, hf = hin && id(i, j, k) >= 0;
+          const bool lf = fluid(li, lj, lk), hf = fluid(i, j, k);
           if (!lf && !hf) continue;
           double ql, qh;
           if (lf && hf) {
@@ -330,36 +473,72 @@ PressureStats projectPressure(const GridSpec& grid, const FaceWeights& fw, const
             qh = Q(i, j, k);
           } else if (lf) {
             ql = Q(li, lj, lk);
-            if (!hin) qh = -ql;  // open top
+            if (!c.inGrid(i, j, k)) qh = -ql;  // open top
             else {
-              const double th = theta((*liquid_phi)(li, lj, lk), (*liquid_phi)(i, j, k));
+              const double th = theta((*c.phi)(li, lj, lk), (*c.phi)(i, j, k));
               qh = (th - 1.0) / th * ql;
             }
           } else {
             qh = Q(i, j, k);
-            const double th = theta((*liquid_phi)(i, j, k), (*liquid_phi)(li, lj, lk));
+            const double th = theta((*c.phi)(i, j, k), (*c.phi)(li, lj, lk));
             ql = (th - 1.0) / th * qh;
           }
           ua(i, j, k) = float(ua(i, j, k) - (qh - ql));
           if (valid[a]) (*valid[a])(i, j, k) = 1;
         }
+    });
   }
+}
+
+}  // namespace
+
+PressureStats projectPressure(const GridSpec& grid, const FaceWeights& fw, const SolidField& solid,
+                              const Array3f* liquid_phi, bool open_top, const PressureParams& params, Array3f* u,
+                              Array3f* v, Array3f* w, Array3<unsigned char>* valid_u, Array3<unsigned char>* valid_v,
+                              Array3<unsigned char>* valid_w, Array3f* pressure, const Array3f* target,
+                              PressureWorkspace* workspace) {
+  (void)open_top;  // carried by the top-face weights
+  const auto t0 = Clock::now();
+  PressureWorkspace local;
+  PressureWorkspace::Impl& ws = (workspace ? *workspace : local).impl();
+  PressureStats st;
+  Ctx c(grid, fw, solid, liquid_phi, u, v, w);
+  const int nx = c.nx, ny = c.ny, nz = c.nz;
+  if (ws.A.nx != nx || ws.A.ny != ny || ws.A.nz != nz || ws.A.size() == 0) {
+    ws.A.resize(grid.n);
+    ws.b.assign(ws.A.size(), 0.0);
+    ws.dirichlet.assign(ws.A.size(), 0);
+  }
+  st.unknowns = labelCells(c, &ws.label);
+  st.max_divergence_before = assembleStencil(c, target, &ws);
+  ws.A.findRows();
+  fixNullSpaces(&ws);
+  st.assemble_ms = msSince(t0);
+  if (st.unknowns > 0) solveSystem(grid, fw, params, &ws, &st);
+  else ws.q.assign(ws.A.size(), 0.0);
+
+  Array3<unsigned char>* valid[3] = {valid_u, valid_v, valid_w};
+  updateVelocities(c, ws, valid);
   if (pressure) {
     pressure->resize(nx, ny, nz, 0.f);
-    for (int k = 0; k < nz; ++k)
+    parallelFor(nz, [&](std::ptrdiff_t k) {
       for (int j = 0; j < ny; ++j)
-        for (int i = 0; i < nx; ++i) (*pressure)(i, j, k) = float(Q(i, j, k));
+        for (int i = 0; i < nx; ++i) (*pressure)(i, j, int(k)) = float(ws.q[ws.A.at(i, j, int(k))]);
+    });
   }
-  for (int k = 0; k < nz; ++k)
+  st.max_divergence_after = parallelMax(nz, 0.0, [&](std::ptrdiff_t kk) {
+    const int k = int(kk);
+    double m = 0;
     for (int j = 0; j < ny; ++j)
       for (int i = 0; i < nx; ++i)
-        if (id(i, j, k) >= 0)
-          st.max_divergence_after = std::max(
-              st.max_divergence_after, std::abs(c.divergence(i, j, k) - (target ? double((*target)(i, j, k)) : 0.0)));
-  st.solve_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+        if (ws.label[std::size_t(i) + std::size_t(nx) * (std::size_t(j) + std::size_t(ny) * k)] == kMgFluid)
+          m = std::max(m, std::abs(c.divergence(i, j, k) - (target ? double((*target)(i, j, k)) : 0.0)));
+    return m;
+  });
+  st.solve_ms = msSince(t0);
   if (std::getenv("FIV_PRESSURE_DEBUG"))
-    std::fprintf(stderr, "pressure: n=%d total %.1f ms, precond %.1f ms, iterate %.1f ms, %d it, target %d\n", n, st.solve_ms,
-                 st.precond_ms, st.iterate_ms, st.iterations, target != nullptr);
+    std::fprintf(stderr, "pressure: n=%d total %.1f ms, assemble %.1f ms, precond %.1f ms, iterate %.1f ms, %d it, target %d\n",
+                 st.unknowns, st.solve_ms, st.assemble_ms, st.precond_ms, st.iterate_ms, st.iterations, target != nullptr);
   return st;
 }
 

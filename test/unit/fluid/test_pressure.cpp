@@ -204,7 +204,9 @@ TEST(FluidPressure, MultigridVCycleIsSymmetricPositiveDefinite) {
     mg.apply(x, &Mx);
     mg.apply(y, &My);
     const double a = y.dot(Mx), b = x.dot(My);
-    EXPECT_NEAR(a, b, 1e-10 * (std::abs(a) + std::abs(b)) + 1e-12);  // symmetric
+    // Symmetric up to rounding: the V-cycle runs in float (measured 4.5e-9 relative; an
+    // unsymmetric cycle, e.g. post-smoothing in the pre-smoothing order, is off by ~1e-2).
+    EXPECT_NEAR(a, b, 1e-6 * (std::abs(a) + std::abs(b)) + 1e-12);
     EXPECT_GT(x.dot(Mx), 0.0);                                      // positive
     EXPECT_GT(y.dot(My), 0.0);
   }

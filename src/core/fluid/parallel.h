@@ -1,0 +1,76 @@
+// Loops of the fluid core on both cores, private to src/core/fluid. TBB (already linked through
+// OpenVDB) rather than OpenMP: on a loaded machine an OpenMP region ends at a barrier that waits
+// for every thread, so a descheduled worker stalls each of the hundreds of regions of a step
+// (measured 2 threads 5x slower than 1 at load 7), while a TBB loop only waits for the chunks that
+// were taken; small fixed chunks (simple_partitioner) keep that wait short.
+// Sums are taken per item and added in item order afterwards, so that results do not depend on
+// the number of threads or on who ran which chunk (the solver is deterministic for a given input).
+#pragma once
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#include <tbb/parallel_reduce.h>
+#include <tbb/partitioner.h>
+
+#include <algorithm>
+#include <cstddef>
+#include <vector>
+
+namespace fiv {
+namespace fluid {
+namespace detail {
+
+// Items per chunk so that a loop of n items has about 64 chunks (at least min_grain items each).
+inline std::ptrdiff_t grainFor(std::ptrdiff_t n, std::ptrdiff_t min_grain) {
+  return std::max<std::ptrdiff_t>(min_grain, (n + 63) / 64);
+}
+
+// f(i) for i in [0, n); on the calling thread alone when n < 2 * min_grain.
+template <typename F>
+void parallelFor(std::ptrdiff_t n, F&& f, std::ptrdiff_t min_grain = 4) {
+  if (n <= 0) return;
+  if (n < 2 * min_grain) {
+    for (std::ptrdiff_t i = 0; i < n; ++i) f(i);
+    return;
+  }
+  tbb::parallel_for(
+      tbb::blocked_range<std::ptrdiff_t>(0, n, grainFor(n, min_grain)),
+      [&](const tbb::blocked_range<std::ptrdiff_t>& r) {
+        for (std::ptrdiff_t i = r.begin(); i != r.end(); ++i) f(i);
+      },
+      tbb::simple_partitioner());
+}
+
+// Sum over i in [0, n) of f(i) (a double), in a fixed order: partial[i] = f(i) on the threads,
+// then added in index order. partial is scratch (resized, kept between calls).
+template <typename F>
+double orderedSum(std::ptrdiff_t n, std::vector<double>* partial, F&& f, std::ptrdiff_t min_grain = 4) {
+  partial->resize(std::size_t(std::max<std::ptrdiff_t>(n, 0)));
+  double* s = partial->data();
+  parallelFor(n, [&](std::ptrdiff_t i) { s[i] = f(i); }, min_grain);
+  double t = 0;
+  for (std::ptrdiff_t i = 0; i < n; ++i) t += s[i];
+  return t;
+}
+
+// Max over i in [0, n) of f(i) and init; a max does not depend on the order.
+template <typename F>
+double parallelMax(std::ptrdiff_t n, double init, F&& f, std::ptrdiff_t min_grain = 4) {
+  if (n <= 0) return init;
+  if (n < 2 * min_grain) {
+    double m = init;
+    for (std::ptrdiff_t i = 0; i < n; ++i) m = std::max(m, double(f(i)));
+    return m;
+  }
+  return tbb::parallel_reduce(
+      tbb::blocked_range<std::ptrdiff_t>(0, n, grainFor(n, min_grain)), init,
+      [&](const tbb::blocked_range<std::ptrdiff_t>& r, double m) {
+        for (std::ptrdiff_t i = r.begin(); i != r.end(); ++i) m = std::max(m, double(f(i)));
+        return m;
+      },
+      [](double a, double b) { return std::max(a, b); }, tbb::simple_partitioner());
+}
+
+}  // namespace detail
+}  // namespace fluid
+}  // namespace fiv
