@@ -42,15 +42,24 @@ struct SgbmParams {
   int min_disparity = 0;       // pixels
   int num_disparities = 64;    // pixels, rounded up to a multiple of 16
   int block_size = 5;          // pixels, odd
-  int p1_per_pixel = 8;        // P1 = p1_per_pixel * channels * block_size^2
-  int p2_per_pixel = 32;       // P2 = p2_per_pixel * channels * block_size^2
+  int p1_per_pixel = 8;        // P1 = p1_per_pixel * channels * block_size^2 (unless p1 > 0)
+  int p2_per_pixel = 32;       // P2 = p2_per_pixel * channels * block_size^2 (unless p2 > 0)
+  int p1 = 0, p2 = 0;          // absolute penalties when > 0 (stereo_image_proc sets them so)
   int uniqueness_ratio = 10;   // percent
   int speckle_window = 100;    // pixels (0 = off)
   int speckle_range = 2;       // pixels
   int disp12_max_diff = 1;     // pixels, left-right check (-1 = off)
+  int pre_filter_cap = 0;      // OpenCV's preFilterCap (0: OpenCV's own minimum, 15)
+  bool grey = false;           // match the grey images (stereo_image_proc gets mono8)
   bool full_dp = false;        // MODE_HH (8 paths) instead of MODE_SGBM (5 paths)
   bool three_way = false;      // MODE_SGBM_3WAY: OpenCV's multi-threaded variant (MODE_SGBM runs on one thread)
 };
+// The strongest OpenCV configuration measured on Middlebury v2 (issue 15): colour, block 3,
+// P1 = 8*3*9, P2 = 32*3*9, uniqueness 10, speckle 100 / 2, MODE_HH.
+SgbmParams strongSgbmParams(int num_disparities);
+// What launch/stereo.launch gives stereo_image_proc (stereo:=sgbm): mono8, block 5, P1 200,
+// P2 800, uniqueness 10, speckle 100 / 2, disp12MaxDiff 1, preFilterCap 31 (its default), MODE_SGBM.
+SgbmParams stereoImageProcSgbmParams(int num_disparities);
 // OpenCV StereoSGBM on the whole pair; NaN where SGBM gives no disparity.
 cv::Mat1f computeSgbm(const cv::Mat& left, const cv::Mat& right, const SgbmParams& params);
 

@@ -123,17 +123,41 @@ BadPixelScore scoreMiddlebury(const cv::Mat1f& disparity, const MiddleburyScene&
   return s;
 }
 
+SgbmParams strongSgbmParams(int num_disparities) {
+  SgbmParams p;
+  p.num_disparities = num_disparities;
+  p.block_size = 3;
+  p.full_dp = true;
+  return p;
+}
+
+SgbmParams stereoImageProcSgbmParams(int num_disparities) {
+  SgbmParams p;
+  p.num_disparities = num_disparities;
+  p.block_size = 5;
+  p.p1 = 200;
+  p.p2 = 800;
+  p.pre_filter_cap = 31;
+  p.grey = true;
+  return p;
+}
+
 cv::Mat1f computeSgbm(const cv::Mat& left, const cv::Mat& right, const SgbmParams& p) {
   const int num = ((p.num_disparities + 15) / 16) * 16;
-  const int cn = left.channels();
+  cv::Mat l = left, r = right;
+  if (p.grey && left.channels() == 3) {
+    cv::cvtColor(left, l, cv::COLOR_BGR2GRAY);
+    cv::cvtColor(right, r, cv::COLOR_BGR2GRAY);
+  }
+  const int cn = l.channels();
   const int area = p.block_size * p.block_size;
-  auto sgbm = cv::StereoSGBM::create(p.min_disparity, num, p.block_size, p.p1_per_pixel * cn * area,
-                                     p.p2_per_pixel * cn * area, p.disp12_max_diff, 0, p.uniqueness_ratio,
-                                     p.speckle_window, p.speckle_range,
+  auto sgbm = cv::StereoSGBM::create(p.min_disparity, num, p.block_size, p.p1 > 0 ? p.p1 : p.p1_per_pixel * cn * area,
+                                     p.p2 > 0 ? p.p2 : p.p2_per_pixel * cn * area, p.disp12_max_diff,
+                                     p.pre_filter_cap, p.uniqueness_ratio, p.speckle_window, p.speckle_range,
                                      p.full_dp ? cv::StereoSGBM::MODE_HH
                                                : (p.three_way ? cv::StereoSGBM::MODE_SGBM_3WAY : cv::StereoSGBM::MODE_SGBM));
   cv::Mat raw;
-  sgbm->compute(left, right, raw);
+  sgbm->compute(l, r, raw);
   cv::Mat1f out(raw.size());
   const int invalid = (p.min_disparity - 1) * 16;
   for (int y = 0; y < raw.rows; ++y) {

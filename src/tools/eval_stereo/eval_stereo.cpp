@@ -2,14 +2,18 @@
 //
 //   fiv_eval_stereo <scene_dir> [<scene_dir> ...] [key=value ...]
 //
-// For each scene: our graph-cut stereo on the whole image (no segmentation) and StereoSGBM on
-// the same pair, bad-1.0 % over nonocc / all / disc and the time of each, one table row per
-// method; with out=<dir> the disparities are written as <dir>/<scene>_<method>.pfm and .png.
+// For each scene: our graph-cut stereo on the whole image (no segmentation) and three StereoSGBM
+// configurations on the same pair and label range (sgbm_hh: the strongest, MODE_HH; sgbm: its
+// parameters in MODE_SGBM; sgbm_sip: stereo_image_proc's of launch/stereo.launch), bad-1.0 %
+// over nonocc / all / disc and the time of each, one table row per method (graphcut: the final
+// published disparity, gc_raw: its integer labels); the time ratio is against the faster
+// MODE_SGBM row. With out=<dir> the disparities are written as <dir>/<scene>_<method>.pfm and .png.
 // fg_bench=1 also times the graph cut on a centred elliptic mask covering 10 %, 30 % and 100 %
 // of the image (the foreground-only use of §3.3). Keys: every GraphCutStereoParams field
 // (data_term=bt|census|bt_census, smoothness_lambda=..., grid_maxflow=0|1, ...; the label range
 // is the scene's, 0 .. its max_disparity, unless given), threshold=1.0, repeat=1,
-// threads=N (OpenCV's pool), gc_threads=N (strips), sgbm_3way=1 (MODE_SGBM_3WAY). A directory
+// threads=N (OpenCV's pool), gc_threads=N (strips), sgbm_3way=1 (the sgbm row in MODE_SGBM_3WAY),
+// sgbm_block=N (its block size). A directory
 // without info.txt is read as a Middlebury 2006 pair (<name>L/R + <name>GT.png, e.g. aloe).
 #include "fluid_in_video/stereo/evaluation.h"
 #include "fluid_in_video/stereo/graph_cut_stereo.h"
@@ -94,7 +98,7 @@ int main(int argc, char** argv) {
   geti("coarse_to_fine", &c2f);
   base.coarse_to_fine = c2f != 0;
   geti("filter_iterations", &base.filter_iterations);
-  int subpixel = base.subpixel, fg_bench = 0, repeat = 1, sgbm_block = 5, threads = 0;
+  int subpixel = base.subpixel, fg_bench = 0, repeat = 1, sgbm_block = 0, threads = 0;
   geti("threads", &threads);
   if (threads > 0) cv::setNumThreads(threads);  // OpenCV's pool (SGBM and ours)
   geti("subpixel", &subpixel);
@@ -150,26 +154,48 @@ int main(int argc, char** argv) {
                 sr.nonocc, sr.all, sr.disc, "-");
     std::printf("%-8s %-9s %8.2f %8.2f %8.2f %9s  winner-take-all of the data term\n", sc.name.c_str(), "wta", sw.nonocc,
                 sw.all, sw.disc, "-");
-    fiv::stereo::SgbmParams sp;
-    sp.num_disparities = sc.max_disparity + 1;
-    sp.block_size = sgbm_block;
-    sp.three_way = sgbm_3way != 0;
-    cv::Mat1f sg;
+    // Baselines on the same pair and label range (SGBM rounds it up to a multiple of 16):
+    // sgbm_hh, the strongest OpenCV configuration (accuracy); sgbm, the same parameters in
+    // MODE_SGBM (5 paths; MODE_SGBM_3WAY with sgbm_3way=1); sgbm_sip, stereo_image_proc's
+    // configuration of launch/stereo.launch. The time ratio is against the faster MODE_SGBM run.
+    struct Baseline {
+      Baseline(const char* n, const fiv::stereo::SgbmParams& sp) : name(n), params(sp) {}
+      const char* name;
+      fiv::stereo::SgbmParams params;
+      cv::Mat1f disparity;
+      double wall = 1e30, cpu = 1e30;
+    };
+    std::vector<Baseline> baselines = {
+        {"sgbm_hh", fiv::stereo::strongSgbmParams(p.max_disparity + 1)},
+        {"sgbm", fiv::stereo::strongSgbmParams(p.max_disparity + 1)},
+        {"sgbm_sip", fiv::stereo::stereoImageProcSgbmParams(p.max_disparity + 1)}};
+    baselines[1].params.full_dp = false;
+    baselines[1].params.three_way = sgbm_3way != 0;
+    if (sgbm_block > 0) baselines[1].params.block_size = sgbm_block;
+    for (int k = 0; k < repeat; ++k)
+      for (Baseline& b : baselines) {
+        const double t0 = now(), c0 = cpuNow();
+        b.disparity = fiv::stereo::computeSgbm(sc.left, sc.right, b.params);
+        b.wall = std::min(b.wall, now() - t0);
+        b.cpu = std::min(b.cpu, cpuNow() - c0);
+      }
     double ts = 1e30, tsc = 1e30;
-    for (int k = 0; k < repeat; ++k) {
-      const double t0 = now(), c0 = cpuNow();
-      sg = fiv::stereo::computeSgbm(sc.left, sc.right, sp);
-      ts = std::min(ts, now() - t0);
-      tsc = std::min(tsc, cpuNow() - c0);
+    for (const Baseline& b : baselines) {
+      const auto ss = fiv::stereo::scoreMiddlebury(b.disparity, sc, threshold);
+      const auto& bp = b.params;
+      std::printf("%-8s %-9s %8.2f %8.2f %8.2f %9.3f  OpenCV StereoSGBM %s, block %d, %d disparities, %s, cpu %.3f s\n",
+                  sc.name.c_str(), b.name, ss.nonocc, ss.all, ss.disc, b.wall, bp.grey ? "grey" : "colour",
+                  bp.block_size, ((bp.num_disparities + 15) / 16) * 16,
+                  bp.full_dp ? "MODE_HH" : (bp.three_way ? "MODE_SGBM_3WAY" : "MODE_SGBM"), b.cpu);
+      if (!bp.full_dp && b.cpu < tsc) {
+        ts = b.wall;
+        tsc = b.cpu;
+      }
+      writeOutputs(out, sc.name + "_" + b.name, b.disparity, sc.max_disparity);
     }
-    const auto ss = fiv::stereo::scoreMiddlebury(sg, sc, threshold);
-    std::printf("%-8s %-9s %8.2f %8.2f %8.2f %9.3f  OpenCV StereoSGBM block %d, %d disparities, %s\n", sc.name.c_str(),
-                "sgbm", ss.nonocc, ss.all, ss.disc, ts, sp.block_size, ((sp.num_disparities + 15) / 16) * 16,
-                sp.three_way ? "MODE_SGBM_3WAY" : "MODE_SGBM");
     std::printf("%-8s graphcut/sgbm time ratio %.1f (wall %.3f / %.3f s), cpu ratio %.1f (cpu %.3f / %.3f s), opencv threads %d\n",
                 sc.name.c_str(), t / ts, t, ts, tc / tsc, tc, tsc, cv::getNumThreads());
     writeOutputs(out, sc.name + "_graphcut", r.disparity, sc.max_disparity);
-    writeOutputs(out, sc.name + "_sgbm", sg, sc.max_disparity);
     if (fg_bench) {
       for (double frac : {0.1, 0.3, 1.0}) {
         cv::Mat1b mask(sc.left.size(), 0);
