@@ -8,6 +8,8 @@
 //   StereoResult computeDisparity(left, right, mask, params [, min_disparity_map])
 //
 // Images are rectified, same size, CV_8UC3 (any channel order, both the same) or CV_8UC1.
+// The sub-pixel step fits a parabola to a window SAD of the clipped horizontal gradients by
+// default: they ignore a gain / offset between the cameras, which biased the colour SAD.
 // Disparity convention: u_right = u_left - d (left reference), as stereo_msgs/DisparityImage
 // with zero principal-point offset. Degenerate input: an empty mask gives an all-NaN disparity
 // and ok = true; bad sizes / types / params give ok = false with the reason in `error`.
@@ -63,7 +65,9 @@ struct GraphCutStereoParams {
   int threads = 1;                  // horizontal strips solved in parallel, and threads of the per-pixel phases (cost,
                                     // neighbours, sub-pixel, filter); 0 = OpenCV's thread count. Teddy on 2 cores:
                                     // 0.08-0.09 s wall against 0.115-0.125 s with 1 (docs/stereo.md)
-  bool subpixel = true;             // parabola fit of a 5x5 colour SAD at d-1, d, d+1
+  bool subpixel = true;             // parabola fit of a 5x5 SAD at d-1, d, d+1 ...
+  int subpixel_prefilter_cap = 31;  // grey levels: ... of the horizontal Sobel clipped to +-cap (OpenCV SGBM's
+                                    // prefilter; 31 is stereo_image_proc's default cap), 0 = of the colours
   int filter_iterations = 4;        // iterations of the 3x3 discontinuity-preserving filter (0 = off)
   double filter_max_diff = 3.0;     // labels: neighbours this far apart or more never mix
   std::string validate() const;     // empty when usable

@@ -114,6 +114,21 @@ void census(const cv::Mat& img, int window, cv::Mat* out_mat, cv::Mat* padded_bu
   }
 }
 
+// OpenCV SGBM's prefilter: the horizontal Sobel of the grey image clipped to [-cap, cap],
+// shifted to [0, 2 cap] (CV_8UC1).
+void gradientPrefilter(const cv::Mat& img, int cap, cv::Mat* out, cv::Mat* sobel) {
+  cv::Mat grey;
+  if (img.channels() == 3) cv::cvtColor(img, grey, cv::COLOR_BGR2GRAY);
+  else grey = img;
+  cv::Sobel(grey, *sobel, CV_16S, 1, 0, 3, 1, 0, cv::BORDER_REFLECT_101);
+  out->create(grey.size(), CV_8UC1);
+  for (int y = 0; y < grey.rows; ++y) {
+    const std::int16_t* s = sobel->ptr<std::int16_t>(y);
+    std::uint8_t* o = out->ptr<std::uint8_t>(y);
+    for (int x = 0; x < grey.cols; ++x) o[x] = static_cast<std::uint8_t>(std::clamp<int>(s[x], -cap, cap) + cap);
+  }
+}
+
 // f(begin, end) over [0, n): in one call when threads <= 1, else on OpenCV's pool in `threads`
 // ranges (per-pixel loops whose iterations write only their own pixel's entries).
 template <class F>
@@ -228,6 +243,7 @@ struct LevelBuffers {
   Problem pb;
   BTImage bt_left, bt_right;
   cv::Mat census_left, census_right, padded;
+  cv::Mat grad_left, grad_right, sobel;  // sub-pixel prefilter
   cv::Mat l2, r2, m2;
   cv::Mat1f mm2;
   cv::Mat1i lo, hi, init;
@@ -471,6 +487,7 @@ std::string GraphCutStereoParams::validate() const {
   else if (coarse_radius < 0) s << "coarse_radius must be >= 0";
   else if (coarse_min_labels < 2) s << "coarse_min_labels must be >= 2";
   else if (coarse_level_min_labels < 2) s << "coarse_level_min_labels must be >= 2";
+  else if (subpixel_prefilter_cap < 0 || subpixel_prefilter_cap > 127) s << "subpixel_prefilter_cap must be in [0, 127]";
   else if (filter_iterations < 0) s << "filter_iterations must be >= 0";
   else if (!(filter_max_diff > 0)) s << "filter_max_diff must be > 0";
   return s.str();
@@ -601,16 +618,14 @@ bool coarseSolve(const cv::Mat& left, const cv::Mat& right, const cv::Mat& mask,
   return true;
 }
 
-// Sub-pixel offsets in [-0.5, 0.5] by a parabola through the 5x5 colour SAD at d-1, d, d+1
-// (over neighbours on the same surface: label within 1). BT/census costs are by design
-// insensitive to half-pixel shifts, so the fit uses plain interpolation-free SAD instead.
-// Each pixel's colour AD at its own disparity + m, m in [-2, 2], is computed once (-1 = right
-// pixel out of view) and the windows sum those (the same sums as summing the window directly,
-// without re-reading the colours for each centre). Labels and the five AD planes are images
-// with a 2-pixel border (label kNoLabel there and outside the problem), and each row adds up
-// its 25 window offsets one at a time over the whole row with masks instead of branches, so
-// the compiler vectorises it (teddy, the whole phase: 11 ms with a bounds-checked window per
-// pixel, 9.4 ms with the bordered images read pixel by pixel, 7.5 ms so).
+// Sub-pixel offsets in [-0.5, 0.5] by a parabola through the 5x5 SAD at d-1, d, d+1 of the
+// given images (the prefiltered gradients or the colours; over neighbours on the same surface:
+// label within 1). BT/census costs are by design insensitive to half-pixel shifts, so the fit
+// uses plain interpolation-free SAD instead. Each pixel's AD at its own disparity + m, m in
+// [-2, 2], is computed once (-1 = right pixel out of view) and the windows sum those. Labels and
+// the five AD planes are images with a 2-pixel border (label kNoLabel there and outside the
+// problem); each row adds up its 25 window offsets one at a time over the whole row with masks
+// instead of branches, so that the compiler vectorises it.
 void subpixelOffsets(const cv::Mat& left, const cv::Mat& right, const Problem& pb, const std::vector<int>& lab,
                      int threads, std::vector<int>* lab_image, std::vector<std::int16_t>* ad_image,
                      std::vector<float>* offsets) {
@@ -1144,7 +1159,15 @@ StereoResult solve(const cv::Mat& left, const cv::Mat& right, const cv::Mat& mas
   // Sub-pixel refinement and the filter.
   const auto t2 = Clock::now();
   std::vector<float>& offsets = buf.offsets;
-  if (params.subpixel) subpixelOffsets(left, right, pb, lab, par, &buf.lab_image, &buf.ad_image, &offsets);
+  if (params.subpixel) {
+    if (params.subpixel_prefilter_cap > 0) {
+      gradientPrefilter(left, params.subpixel_prefilter_cap, &buf.grad_left, &buf.sobel);
+      gradientPrefilter(right, params.subpixel_prefilter_cap, &buf.grad_right, &buf.sobel);
+      subpixelOffsets(buf.grad_left, buf.grad_right, pb, lab, par, &buf.lab_image, &buf.ad_image, &offsets);
+    } else {
+      subpixelOffsets(left, right, pb, lab, par, &buf.lab_image, &buf.ad_image, &offsets);
+    }
+  }
   phase("subpixel");
   for (int i = 0; i < n; ++i) {
     const cv::Point p = pb.pixels[i];

@@ -98,6 +98,7 @@ int main(int argc, char** argv) {
   geti("coarse_to_fine", &c2f);
   base.coarse_to_fine = c2f != 0;
   geti("filter_iterations", &base.filter_iterations);
+  geti("subpixel_prefilter_cap", &base.subpixel_prefilter_cap);
   int subpixel = base.subpixel, fg_bench = 0, repeat = 1, sgbm_block = 0, threads = 0;
   geti("threads", &threads);
   if (threads > 0) cv::setNumThreads(threads);  // OpenCV's pool (SGBM and ours)
