@@ -14,7 +14,7 @@ fiv_add_core_library(fluid
 # Floor plane -> gravity / fiv_world (PCL RANSAC); its own library so that PCL stays out of the solver.
 find_package(PCL 1.13 REQUIRED COMPONENTS common sample_consensus)
 fiv_add_core_library(fluid_floor
-  SOURCES src/core/fluid/floor_plane.cpp
+  SOURCES src/core/fluid/floor_plane.cpp src/core/fluid/world_frame.cpp
   LIBS ${PCL_COMMON_LIBRARIES} ${PCL_SAMPLE_CONSENSUS_LIBRARIES} Eigen3::Eigen)
 target_include_directories(fiv_core_fluid_floor SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 
@@ -33,6 +33,7 @@ fiv_add_unit_test(test_fluid_liquid SOURCES test/unit/fluid/test_liquid.cpp LIBS
 fiv_add_unit_test(test_fluid_smoke SOURCES test/unit/fluid/test_smoke.cpp LIBS fiv_core_fluid)
 fiv_add_unit_test(test_fluid_floor SOURCES test/unit/fluid/test_floor_plane.cpp LIBS fiv_core_fluid_floor)
 fiv_add_unit_test(test_fluid_solids SOURCES test/unit/fluid/test_solids.cpp LIBS fiv_core_fluid)
+fiv_add_unit_test(test_fluid_world_frame SOURCES test/unit/fluid/test_world_frame.cpp LIBS fiv_core_fluid_floor)
 fiv_add_unit_test(test_fluid_anchored_scene SOURCES test/unit/fluid/test_anchored_scene.cpp LIBS fiv_core_fluid)
 
 # The synthetic scene's exact meshes drive the solver for stills (needs stage synthetic).
