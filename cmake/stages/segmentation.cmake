@@ -6,12 +6,16 @@ find_package(OpenCV REQUIRED COMPONENTS video)
 fiv_add_core_library(segmentation
   SOURCES src/core/segmentation/background_model.cpp
           src/core/segmentation/segmenter.cpp
+          src/core/segmentation/background_check.cpp
   LIBS PkgConfig::FIV_MAXFLOW opencv_video)
 
 # Accuracy against the synthetic ground truth (needs the synthetic stage configured).
 if(FIV_ONLY_STAGES STREQUAL "" OR "synthetic" IN_LIST FIV_ONLY_STAGES)
   fiv_add_unit_test(test_segmentation_synthetic
     SOURCES test/accuracy/test_segmentation_synthetic.cpp
+    LIBS fiv_core_segmentation fiv_core_synthetic)
+  fiv_add_unit_test(test_segmentation_background_check
+    SOURCES test/unit/segmentation/test_background_check.cpp
     LIBS fiv_core_segmentation fiv_core_synthetic)
 endif()
 
