@@ -23,6 +23,11 @@
       <description>Masks stereo_image_proc's SGBM disparity (/fiv/sgbm/disparity) and publishes the same outputs as fluid_in_video/StereoNodelet with the same triangulation code.</description>
     </class>
   </library>
+  <library path="lib/libfiv_camera_info_relay_nodelet">
+    <class name="fluid_in_video/CameraInfoRelay" type="fluid_in_video::CameraInfoRelayNodelet" base_class_type="nodelet::Nodelet">
+      <description>Republishes a camera_info with the frame_id of a reference camera_info (stereo:=sgbm: stock stereo_image_proc asserts when the left and right camera_info frames differ, as a stereo driver records them).</description>
+    </class>
+  </library>
   <library path="lib/libfiv_malloc_trim_nodelet">
     <class name="fluid_in_video/MallocTrim" type="fiv::MallocTrimNodelet" base_class_type="nodelet::Nodelet">
       <description>Returns the nodelet manager's freed heap memory to the OS (glibc malloc_trim) every ~period seconds and logs its resident memory (live runs: bounded memory).</description>

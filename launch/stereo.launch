@@ -15,6 +15,11 @@
   <arg name="frame_period" default="0.0"/>                      <!-- s between frames, 0 = from the stamps (live sources that drop at start: set it) -->
   <arg name="max_disparity" default="64"/>                      <!-- pixels, largest disparity searched -->
   <arg name="respawn" default="false"/>
+  <!-- sgbm: the stock nodes in their own respawning manager process (false: in `manager`) -->
+  <arg name="sgbm_isolated" default="true"/>
+  <arg name="sgbm_manager" default="fiv_sgbm_manager"/>
+  <arg name="sgbm_manager_used" value="$(eval sgbm_manager if sgbm_isolated else manager)"/>
+  <arg name="sgbm_respawn" value="$(eval sgbm_isolated or respawn)"/>
 
   <node if="$(arg standalone)" pkg="nodelet" type="nodelet" name="$(arg manager)" args="manager" output="screen"/>
 
@@ -29,22 +34,35 @@
   </group>
 
   <group if="$(eval method == 'sgbm')">
-    <node pkg="nodelet" type="nodelet" name="sgbm_mono_left" args="load image_proc/debayer $(arg manager)" output="screen">
+    <!-- The stock nodes run in their own process (an assert there cannot take our stages down),
+         respawned with their loaders, and get the right camera_info in the left's frame (a driver
+         stamps it with its own; image_geometry asserts on that). -->
+    <node if="$(arg sgbm_isolated)" pkg="nodelet" type="nodelet" name="$(arg sgbm_manager)" args="manager"
+          output="screen" respawn="true"/>
+    <node pkg="nodelet" type="nodelet" name="sgbm_right_info" args="load fluid_in_video/CameraInfoRelay $(arg sgbm_manager_used)"
+          output="screen" respawn="$(arg sgbm_respawn)">
+      <remap from="reference" to="/stereo/left/camera_info"/>
+      <remap from="in" to="/stereo/right/camera_info"/>
+      <remap from="out" to="/fiv/sgbm/right/camera_info"/>
+    </node>
+    <node pkg="nodelet" type="nodelet" name="sgbm_mono_left" args="load image_proc/debayer $(arg sgbm_manager_used)" output="screen"
+          respawn="$(arg sgbm_respawn)">
       <remap from="image_raw" to="/stereo/left/image_rect_color"/>
       <remap from="image_mono" to="/fiv/sgbm/left/image_rect"/>
       <remap from="image_color" to="/fiv/sgbm/left/image_rect_color_unused"/>
     </node>
-    <node pkg="nodelet" type="nodelet" name="sgbm_mono_right" args="load image_proc/debayer $(arg manager)" output="screen">
+    <node pkg="nodelet" type="nodelet" name="sgbm_mono_right" args="load image_proc/debayer $(arg sgbm_manager_used)" output="screen"
+          respawn="$(arg sgbm_respawn)">
       <remap from="image_raw" to="/stereo/right/image_rect_color"/>
       <remap from="image_mono" to="/fiv/sgbm/right/image_rect"/>
       <remap from="image_color" to="/fiv/sgbm/right/image_rect_color_unused"/>
     </node>
-    <node pkg="nodelet" type="nodelet" name="sgbm_disparity" args="load stereo_image_proc/disparity $(arg manager)"
-          output="screen" respawn="$(arg respawn)">
+    <node pkg="nodelet" type="nodelet" name="sgbm_disparity" args="load stereo_image_proc/disparity $(arg sgbm_manager_used)"
+          output="screen" respawn="$(arg sgbm_respawn)">
       <remap from="left/image_rect" to="/fiv/sgbm/left/image_rect"/>
       <remap from="right/image_rect" to="/fiv/sgbm/right/image_rect"/>
       <remap from="left/camera_info" to="/stereo/left/camera_info"/>
-      <remap from="right/camera_info" to="/stereo/right/camera_info"/>
+      <remap from="right/camera_info" to="/fiv/sgbm/right/camera_info"/>
       <remap from="disparity" to="/fiv/sgbm/disparity"/>
       <!-- stock nodelet settings (dynamic_reconfigure names of stereo_image_proc/Disparity) -->
       <param name="stereo_algorithm" value="1"/>                <!-- 1 = StereoSGBM -->

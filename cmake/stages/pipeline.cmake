@@ -57,6 +57,25 @@ if(CATKIN_ENABLE_TESTING AND (FIV_ONLY_STAGES STREQUAL "" OR ("synthetic" IN_LIS
     fiv_add_integration_test(test/integration/${t}.test
       ARGS data:=${FIV_ROBUST_DATA} DEPENDENCIES pipeline_robustness_bags)
   endforeach()
+  # Input conventions and bad input (issue 15): bags of test/integration/make_input_bags.py, one
+  # pipeline.launch run each (pipeline_input.test, check_pipeline_input.py).
+  set(FIV_INPUT_DATA ${CMAKE_BINARY_DIR}/input_bags)
+  set(FIV_INPUT_CASES driver driver_sgbm unrectified bgr8 zero_baseline)
+  add_custom_command(
+    OUTPUT ${FIV_INPUT_DATA}/input_bags.txt
+    COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/test/integration/make_input_bags.py
+            $<TARGET_FILE:fiv_synth> ${FIV_INPUT_DATA}
+    DEPENDS fiv_synth ${PROJECT_SOURCE_DIR}/test/integration/make_input_bags.py
+            ${PROJECT_SOURCE_DIR}/test/integration/make_robustness_bags.py
+    COMMENT "pipeline: input-convention test bags")
+  add_custom_target(pipeline_input_bags DEPENDS ${FIV_INPUT_DATA}/input_bags.txt)
+  if(TARGET tests)
+    add_dependencies(tests pipeline_input_bags)
+  endif()
+  foreach(c ${FIV_INPUT_CASES})
+    fiv_add_integration_test(test/integration/pipeline_input_${c}.test
+      ARGS data:=${FIV_INPUT_DATA} DEPENDENCIES pipeline_input_bags fiv_camera_info_relay_nodelet)
+  endforeach()
 endif()
 
 # Swap tests (issue 8): the whole pipeline once per swap argument on small bags made here into

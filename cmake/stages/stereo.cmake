@@ -37,6 +37,9 @@ fiv_add_nodelet(fiv_stereo_nodelet CLASS fluid_in_video/StereoNodelet
   SOURCES src/nodes/stereo_nodelet.cpp
   LIBS fiv_core_stereo
   NODE stereo_node)
+# stereo:=sgbm: the right camera_info relayed in the left's frame for stock stereo_image_proc.
+fiv_add_nodelet(fiv_camera_info_relay_nodelet CLASS fluid_in_video/CameraInfoRelay
+  SOURCES src/nodes/camera_info_relay_nodelet.cpp)
 
 # Integration: the same topics from stereo:=graphcut and stereo:=sgbm on the committed bag.
 if(FIV_ONLY_STAGES STREQUAL "" OR "segmentation" IN_LIST FIV_ONLY_STAGES)
