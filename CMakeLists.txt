@@ -57,6 +57,8 @@ add_library(fiv_core_common SHARED
   src/core/common/primitives.cpp)
 target_include_directories(fiv_core_common PUBLIC ${PROJECT_SOURCE_DIR}/include ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(fiv_core_common PUBLIC Eigen3::Eigen ${OpenCV_LIBS})
+# Input signatures of saved backgrounds (issue 15).
+target_sources(fiv_core_common PRIVATE src/core/common/input_signature.cpp)
 
 add_library(fiv_core INTERFACE)
 target_link_libraries(fiv_core INTERFACE fiv_core_common)

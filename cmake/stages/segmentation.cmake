@@ -17,6 +17,9 @@ if(FIV_ONLY_STAGES STREQUAL "" OR "synthetic" IN_LIST FIV_ONLY_STAGES)
   fiv_add_unit_test(test_segmentation_background_check
     SOURCES test/unit/segmentation/test_background_check.cpp
     LIBS fiv_core_segmentation fiv_core_synthetic)
+  fiv_add_unit_test(test_input_signature
+    SOURCES test/unit/segmentation/test_input_signature.cpp
+    LIBS fiv_core_synthetic)
 endif()
 
 fiv_add_nodelet(fiv_segmentation_nodelet CLASS fluid_in_video/SegmentationNodelet
