@@ -9,6 +9,8 @@
 //   codec       (string, "h264")      h264 (ffmpeg libx264 pipe) | mp4v (cv::VideoWriter)
 //   crf         (int, 18)             libx264 quality (0 lossless .. 51)
 //   png_dir     (string, "")          also write PNG frames there when set
+//   fit_other_sizes (bool, true)      a frame of another size than the first is scaled into the
+//                                     video (one WARN), false: not written
 //   queue_size  (int, 100)            subscriber queue (offline runs use the lockstep player)
 #include "fluid_in_video/video/video_file_writer.h"
 #include "ros/stage_reporter.h"
@@ -42,6 +44,7 @@ VideoWriterNodeParams loadVideoWriterParams(const ros::NodeHandle& pnh) {
   pnh.param("codec", p.writer.codec, p.writer.codec);
   pnh.param("crf", p.writer.crf, p.writer.crf);
   pnh.param("png_dir", p.writer.png_dir, p.writer.png_dir);
+  pnh.param("fit_other_sizes", p.writer.fit_other_sizes, p.writer.fit_other_sizes);
   pnh.param("queue_size", p.queue_size, p.queue_size);
   return p;
 }
@@ -114,9 +117,9 @@ class VideoWriterNodelet : public nodelet::Nodelet {
       reporter_.dropped(msg->header.stamp);
       return;
     }
-    if (!writer_->lastWarning().empty() && !warned_) {
-      NODELET_WARN("video_writer: %s", writer_->lastWarning().c_str());
-      warned_ = true;
+    if (writer_->lastWarning() != warned_) {  // each new warning once
+      warned_ = writer_->lastWarning();
+      NODELET_WARN("video_writer: frame %.6f: %s", msg->header.stamp.toSec(), warned_.c_str());
     }
     std_msgs::Header ack = msg->header;
     written_pub_.publish(ack);
@@ -130,7 +133,7 @@ class VideoWriterNodelet : public nodelet::Nodelet {
   ros::Publisher written_pub_;
   StageReporter reporter_;
   std::mutex mutex_;
-  bool warned_ = false;
+  std::string warned_;
 };
 
 }  // namespace fiv

@@ -21,6 +21,10 @@ struct VideoWriterParams {
   int crf = 18;                // libx264 constant rate factor (0 = lossless .. 51), h264 only
   std::string png_dir;         // when not empty, every frame also as png_dir/frame_000000.png
   std::string ffmpeg = "ffmpeg";  // executable (searched in PATH)
+  // A frame of another size than the first (the input's image size changed mid-sequence): true =
+  // scaled into the video's size, aspect kept, black bars (said once in lastWarning()); false =
+  // refused. Every frame reaches the video either way or the caller is told.
+  bool fit_other_sizes = true;
   std::string validate() const;   // empty when usable
 };
 
@@ -31,9 +35,10 @@ class VideoFileWriter {
   VideoFileWriter(const VideoFileWriter&) = delete;
   VideoFileWriter& operator=(const VideoFileWriter&) = delete;
 
-  // Appends one CV_8UC3 RGB frame. The first frame fixes the size; a frame of another size or
-  // type is refused (false, reason in *error), nothing is written for it. The file is opened on
-  // the first frame (false when it cannot be).
+  // Appends one CV_8UC3 RGB frame. The first frame fixes the size; a frame of another size is
+  // fitted into it (fit_other_sizes) or refused; a frame of another type is refused (false,
+  // reason in *error), nothing is written for it. The file is opened on the first frame (false
+  // when it cannot be).
   bool write(const cv::Mat& rgb, std::string* error);
 
   // Finishes the file (ffmpeg writes the mp4 index when its input closes). True when it was
@@ -54,6 +59,7 @@ class VideoFileWriter {
   cv::Size size_;
   int frames_ = 0;
   bool failed_ = false;
+  bool told_size_change_ = false;
   int pipe_fd_ = -1;
   pid_t ffmpeg_pid_ = -1;
   cv::VideoWriter cv_writer_;

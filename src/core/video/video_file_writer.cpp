@@ -178,9 +178,23 @@ bool VideoFileWriter::write(const cv::Mat& rgb, std::string* error) {
     }
   }
   if (rgb.size() != size_) {
-    *error = "frame is " + std::to_string(rgb.cols) + "x" + std::to_string(rgb.rows) + ", the video is " +
-             std::to_string(size_.width) + "x" + std::to_string(size_.height);
-    return false;
+    const std::string sizes = "frame is " + std::to_string(rgb.cols) + "x" + std::to_string(rgb.rows) +
+                              ", the video is " + std::to_string(size_.width) + "x" + std::to_string(size_.height);
+    if (!params_.fit_other_sizes) {
+      *error = sizes;
+      return false;
+    }
+    if (!told_size_change_) {
+      warning_ = sizes + ": the input's image size changed; such frames are scaled into the video (aspect kept)";
+      told_size_change_ = true;
+    }
+    const double scale = std::min(double(size_.width) / rgb.cols, double(size_.height) / rgb.rows);
+    const cv::Size inner(std::max(1, int(std::lround(rgb.cols * scale))), std::max(1, int(std::lround(rgb.rows * scale))));
+    cv::Mat fitted(size_, CV_8UC3, cv::Scalar::all(0)), scaled;
+    cv::resize(rgb, scaled, inner, 0, 0, scale < 1 ? cv::INTER_AREA : cv::INTER_LINEAR);
+    scaled.copyTo(fitted(cv::Rect((size_.width - inner.width) / 2, (size_.height - inner.height) / 2, inner.width,
+                                  inner.height)));
+    return write(fitted, error);
   }
   if (!params_.png_dir.empty()) {
     char name[32];

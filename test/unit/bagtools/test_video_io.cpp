@@ -117,9 +117,13 @@ TEST_P(VideoWriterCodec, EveryFrameWrittenAndReadable) {
   {
     VideoFileWriter w(p);
     std::string error;
-    for (int i = 0; i < 12; ++i) ASSERT_TRUE(w.write(makeFrame(i, size), &error)) << error;
-    EXPECT_FALSE(w.write(makeFrame(0, cv::Size(32, 32)), &error));  // size change refused
-    EXPECT_NE(error.find("32x32"), std::string::npos) << error;
+    for (int i = 0; i < 11; ++i) ASSERT_TRUE(w.write(makeFrame(i, size), &error)) << error;
+    // A size change is fitted into the video (said once): frame 11 at twice the size (each pixel
+    // a 2x2 block) comes back exactly.
+    cv::Mat big;
+    cv::resize(makeFrame(11, size), big, cv::Size(132, 100), 0, 0, cv::INTER_NEAREST);
+    ASSERT_TRUE(w.write(big, &error)) << error;
+    EXPECT_NE(w.lastWarning().find("frame is 132x100, the video is 66x50"), std::string::npos) << w.lastWarning();
     EXPECT_EQ(w.frames(), 12);
     EXPECT_EQ(w.backend(), GetParam());
     EXPECT_TRUE(w.close(&error)) << error;
@@ -147,6 +151,35 @@ TEST_P(VideoWriterCodec, EveryFrameWrittenAndReadable) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Backends, VideoWriterCodec, ::testing::Values("h264", "mp4v"));
+
+TEST(VideoWriter, OtherSizesAreFittedOrRefused) {
+  TempDir tmp;
+  VideoWriterParams p;
+  p.path = tmp / "fit.mp4";
+  p.png_dir = tmp / "fit_png";
+  {
+    VideoFileWriter w(p);
+    std::string error;
+    ASSERT_TRUE(w.write(makeFrame(0, cv::Size(40, 30)), &error)) << error;
+    ASSERT_TRUE(w.write(cv::Mat(cv::Size(80, 30), CV_8UC3, cv::Scalar(200, 100, 50)), &error)) << error;
+    EXPECT_TRUE(w.close(&error)) << error;
+  }
+  // The wide frame (aspect 8:3) in 40x30: scaled to 40x15, centred, black above and below.
+  const cv::Mat f = cv::imread(tmp / "fit_png/frame_000001.png");
+  ASSERT_EQ(f.size(), cv::Size(40, 30));
+  EXPECT_EQ(f.at<cv::Vec3b>(15, 20), cv::Vec3b(50, 100, 200));  // BGR on disk
+  EXPECT_EQ(f.at<cv::Vec3b>(2, 20), cv::Vec3b(0, 0, 0));
+  EXPECT_EQ(f.at<cv::Vec3b>(27, 20), cv::Vec3b(0, 0, 0));
+  p.fit_other_sizes = false;
+  p.path = tmp / "refuse.mp4";
+  p.png_dir.clear();
+  VideoFileWriter w(p);
+  std::string error;
+  ASSERT_TRUE(w.write(makeFrame(0, cv::Size(40, 30)), &error)) << error;
+  EXPECT_FALSE(w.write(makeFrame(0, cv::Size(32, 32)), &error));
+  EXPECT_NE(error.find("32x32"), std::string::npos) << error;
+  EXPECT_EQ(w.frames(), 1);
+}
 
 TEST(VideoWriter, OddSizeIsPaddedForH264) {
   TempDir tmp;
