@@ -1,7 +1,10 @@
 // Synthetic rectified binocular scenes with exact ground truth (ROS-free): a textured static
-// background (floor, wall, a box) and moving articulated foreground objects made of rigid
-// parts, each textured in its own local coordinates. Deterministic for a given seed.
+// room (floor, walls, a box, a lamp) and moving articulated foreground objects made of rigid
+// parts, each textured in its own local coordinates, lit by a light that casts shadows (scene
+// dependent), seen by two cameras whose exposure may flicker. Deterministic for a given seed.
 // Used by the fiv_synth tool (bags) and directly by unit/accuracy tests of every stage.
+// The scene's geometry is public (castRay, light): a renderer of other things into the same
+// scene (e.g. a fluid surface) uses the very surfaces, shading and shadows rendered here.
 #pragma once
 
 #include "fluid_in_video/common/mesh.h"
@@ -9,14 +12,24 @@
 
 #include <opencv2/core.hpp>
 
+#include <Eigen/Core>
+
 #include <memory>
 #include <string>
+#include <vector>
 
 namespace fiv {
 namespace synthetic {
 
+// Scene names accepted by SceneParams::scene (see docs/synthetic.md):
+//  "walker", "two_objects": the first samples (directional light, no shadows, camera pitched only);
+//  "lamp_walker", "hall_objects", "creature_box": rooms lit by a lamp that casts the objects'
+//  shadows on the floor and the walls, exposure flickering by +-5 %, cameras pitched and yawed,
+//  three layouts and scales.
+std::vector<std::string> sceneNames();
+
 struct SceneParams {
-  std::string scene = "walker";  // "walker" (one articulated figure) or "two_objects"
+  std::string scene = "walker";  // one of sceneNames()
   int width = 320;                // pixels
   int height = 240;               // pixels
   double fx = 300.0;              // pixels (fy = fx), principal point at the image centre
@@ -30,7 +43,10 @@ struct SceneParams {
   double speed = 1.0;             // multiplies every motion (faster scenes for stress tests)
   unsigned seed = 1;
   int supersample = 2;            // colour samples per pixel side (2 = 2x2, box filter); GT uses pixel centres
-  double ambient = 0.65;          // share of light that does not depend on the normal (0..1)
+  double ambient = -1.0;          // share of light that does not depend on the normal (0..1); < 0: the scene's own
+  double exposure_flicker = -1.0; // +- fraction: each camera's exposure in each frame is 1 + u * this, u uniform in
+                                  // [-1, 1] (hashed from seed, frame, camera); < 0: the scene's own (0 or 0.05)
+  int shadows = -1;               // 1: shadow rays towards the light, 0: none, < 0: the scene's own
   std::string validate() const;   // empty when usable
 };
 
@@ -48,8 +64,41 @@ struct Frame {
   cv::Mat left_flow, right_flow;      // CV_32FC2, exact flow t -> t+1 (pixels); NaN where the point is hidden at t+1
   cv::Mat right_depth;                // CV_32FC1, z in the right camera's frame of what the right camera sees
   cv::Mat right_velocity;             // CV_32FC3, like left_velocity for what the right camera sees (m/s)
+  cv::Mat right_disparity;            // CV_32FC1, fx*B/z of right_depth (pixels): the left match of right pixel x is x + d
+  cv::Mat left_shadow, right_shadow;  // CV_8UC1, 255 where the pixel centre sees static background that the light
+                                      // reaches without the objects and not with them (the objects' cast shadow)
+  double left_exposure = 1.0;         // exposure factors of this frame (radiance multiplied before noise)
+  double right_exposure = 1.0;
   Mesh object_mesh;                   // closed, outward, with per-vertex velocities (m/s), left camera frame; empty on background frames
   Mesh background_mesh;               // closed static background geometry (floor, wall, box), left camera frame
+};
+
+// Where a ray first meets the scene (left camera frame, metres).
+struct RayHit {
+  bool hit = false;
+  double distance = 0.0;              // along the unit direction
+  Eigen::Vector3d point = Eigen::Vector3d::Zero();
+  Eigen::Vector3d normal = Eigen::Vector3d::Zero();  // unit, outward
+  bool object = false;                // a moving foreground part (else static background)
+  std::string part;                   // the solid's name ("floor", "torso", ...)
+  Eigen::Vector3d albedo = Eigen::Vector3d::Zero();    // RGB 0..1
+  Eigen::Vector3d radiance = Eigen::Vector3d::Zero();  // RGB grey levels as the left camera records it at
+                                                       // exposure 1, noise-free: albedo x light, shadows included
+};
+
+// The scene's light, left camera frame. Radiance = 255 albedo (ambient ambient_colour +
+// (1 - ambient) colour max(0, n.l) visibility falloff); falloff = (reference_distance / r)^2
+// for a point light, 1 for a directional one.
+struct SceneLight {
+  bool point = false;                 // point light (a lamp) or directional
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();   // point light: where it is
+  Eigen::Vector3d direction = Eigen::Vector3d::Zero();  // directional: unit, towards the light
+  double radius = 0.0;                // m, point light: its disc (soft shadow edges)
+  double reference_distance = 1.0;    // m, point light: distance of full intensity
+  Eigen::Vector3d colour = Eigen::Vector3d::Ones();          // RGB
+  Eigen::Vector3d ambient_colour = Eigen::Vector3d::Ones();  // RGB
+  double ambient = 0.65;              // 0..1
+  bool shadows = false;               // shadow rays are cast
 };
 
 class SceneRenderer {
@@ -74,6 +123,11 @@ class SceneRenderer {
   Mesh objectMeshAt(double time) const;
   // Transform from stereo_left_optical to a gravity-aligned world (z up) : p_world = R p + t.
   void cameraToWorld(Eigen::Matrix3d* rotation, Eigen::Vector3d* translation) const;
+  // First surface along the ray origin + s direction (s > 0; left camera frame, direction
+  // normalised here) at `time` (seconds), the objects included when with_objects; a miss gives
+  // hit = false (every ray from inside the room hits something).
+  RayHit castRay(double time, bool with_objects, const Eigen::Vector3d& origin, const Eigen::Vector3d& direction) const;
+  SceneLight light() const;
 
  private:
   struct Impl;

@@ -25,14 +25,14 @@ struct SelfCheckParams {
 struct SelfCheckReport {
   int frames_checked = 0;
   int object_frames_checked = 0;
-  // disparity == fx*B/z (pixels)
+  // disparity == fx*B/z (pixels), left and right
   double disparity_max_error = 0;
   // left depth unprojected, distance to the mesh it should lie on (m)
   double object_depth_to_mesh_max = 0, object_depth_to_mesh_mean = 0;
   double background_depth_to_mesh_max = 0;
   // per-pixel velocity vs barycentric interpolation of the mesh's vertex velocities (m/s)
   double velocity_vs_mesh_max = 0;
-  // stereo: left colour vs the right image sampled at x - d (noise-free, gain/offset undone)
+  // stereo: left colour vs the right image sampled at x - d (noise-free, gain/offset and exposures undone)
   double colour_mean_error = 0, colour_p95_error = 0;
   double colour_shifted_mean_error = 0;  // control: the same with a disparity 2 px off
   long colour_samples = 0;

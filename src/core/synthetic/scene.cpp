@@ -4,6 +4,9 @@
 // Foreground parts hang off each other through joints whose motions are sums of linear and
 // sinusoidal terms, so poses AND their time derivatives are exact: velocities are analytic,
 // flows come from moving the very surface point (in the part's local frame) to t + dt.
+// Lighting: a directional light or a point light (a lamp) with shadow rays; each colour
+// sample of a pixel aims its shadow ray at its own point of the lamp's square emitter, so
+// shadow edges get a penumbra.
 #include "fluid_in_video/synthetic/scene.h"
 
 #include "fluid_in_video/common/primitives.h"
@@ -99,6 +102,24 @@ struct Part {
   Joint joint;
   Texture texture;
   bool object = false;  // foreground (moves, in the mask and the object mesh)
+  bool casts_shadow = true;  // false for the lamp's own post and shade (they hold the light)
+};
+
+// Camera, light and defaults of a scene (world frame).
+struct Layout {
+  Vector3d camera_position = Vector3d(0, 0, 1.42);
+  double pitch_deg = 17.0;  // down from horizontal
+  double yaw_deg = 0.0;     // about world z, counter-clockwise seen from above (0 = looking along +y)
+  double roll_deg = 0.0;    // about the optical axis, clockwise in the image
+  bool point_light = false;
+  Vector3d light_direction = Vector3d(-0.35, -0.55, 0.76);  // directional: towards the light
+  Vector3d light_position = Vector3d::Zero();               // point light
+  double light_radius = 0.0;                                // m, half side of the square emitter
+  double light_reference_distance = 1.0;                    // m
+  Vector3d light_colour = Vector3d::Ones(), ambient_colour = Vector3d::Ones();
+  double ambient = 0.65;
+  double flicker = 0.0;
+  bool shadows = false;
 };
 
 struct Hit {
@@ -228,9 +249,10 @@ void addBackground(std::vector<Part>* parts) {
                              makeTexture({0.80, 0.50, 0.20}, {0.45, 0.30, 0.55}, {0.85, 0.80, 0.70}, 0.09, 0.04, 303)));
 }
 
-// Walker: torso (root, walks along +x past the camera), head, two arms, two legs.
-void addWalker(std::vector<Part>* parts) {
-  const double s = 0.92;                // figure scale
+// Walker: torso (root, walks along +x past the camera), head, two arms, two legs. `at` is the
+// torso's floor position at motion time 0, `s` the figure scale, `heading` its turn (rad).
+void addWalker(std::vector<Part>* parts, const Vector3d& at = Vector3d(0.0, 2.0, 0.0), double s = 0.92,
+               double heading = -0.8, double pace = 0.30) {
   const double gait = 2.0 * kPi * 0.6;  // rad/s
   const double hip_z = 0.69 * s + 0.03;
   const int base = static_cast<int>(parts->size());
@@ -238,13 +260,13 @@ void addWalker(std::vector<Part>* parts) {
   torso.name = "torso";
   torso.object = true;
   torso.half = s * Vector3d(0.13, 0.20, 0.30);
-  torso.joint.pos0 = Vector3d(0.0, 2.0, hip_z);
+  torso.joint.pos0 = Vector3d(at.x(), at.y(), hip_z);
   torso.joint.dir_a = Vector3d::UnitX();
-  torso.joint.wave_a = linear(0.30);
+  torso.joint.wave_a = linear(pace);
   torso.joint.dir_b = Vector3d::UnitZ();
   torso.joint.wave_b = sine(0.012, 2.0 * gait, 0.5 * kPi);
   torso.joint.axis1 = Vector3d::UnitZ();
-  torso.joint.angle1 = sine(0.12, gait, 0.0, -0.8);  // turned 46 deg towards the camera
+  torso.joint.angle1 = sine(0.12, gait, 0.0, heading);  // walker: turned 46 deg towards the camera
   torso.joint.axis2 = Vector3d::UnitX();
   torso.joint.angle2 = sine(0.04, gait, 0.3);  // side sway
   torso.joint.offset = Vector3d(0, 0, 0.30 * s);
@@ -298,17 +320,18 @@ void addWalker(std::vector<Part>* parts) {
 
 // Two separate bodies: a slowly drifting, turning crate and a faster spinning ball that
 // passes in front of it.
-void addTwoObjects(std::vector<Part>* parts) {
+// `k` scales sizes, positions and speeds about the world origin, `shift` moves both.
+void addTwoObjects(std::vector<Part>* parts, double k = 1.0, const Vector3d& shift = Vector3d::Zero()) {
   Part crate;
   crate.name = "crate";
   crate.object = true;
   crate.shape = Shape::kBox;
-  crate.half = Vector3d(0.27, 0.27, 0.27);
-  crate.joint.pos0 = Vector3d(-0.28, 2.35, 0.56);
+  crate.half = k * Vector3d(0.27, 0.27, 0.27);
+  crate.joint.pos0 = k * Vector3d(-0.28, 2.35, 0.56) + shift;
   crate.joint.dir_a = Vector3d::UnitX();
-  crate.joint.wave_a = linear(0.12);
+  crate.joint.wave_a = linear(k * 0.12);
   crate.joint.dir_b = Vector3d::UnitZ();
-  crate.joint.wave_b = sine(0.03, 2.0 * kPi * 0.5);
+  crate.joint.wave_b = sine(k * 0.03, 2.0 * kPi * 0.5);
   crate.joint.axis1 = Vector3d::UnitZ();
   crate.joint.angle1 = linear(0.55);
   crate.joint.angle1.c0 = 0.5;
@@ -320,12 +343,12 @@ void addTwoObjects(std::vector<Part>* parts) {
   Part ball;
   ball.name = "ball";
   ball.object = true;
-  ball.half = Vector3d(0.25, 0.25, 0.23);
-  ball.joint.pos0 = Vector3d(0.15, 1.6, 0.72);
+  ball.half = k * Vector3d(0.25, 0.25, 0.23);
+  ball.joint.pos0 = k * Vector3d(0.15, 1.6, 0.72) + shift;
   ball.joint.dir_a = Vector3d(-1.0, 0.0, 0.0);  // parallel to the image plane: never reaches the crate
-  ball.joint.wave_a = linear(0.55);
+  ball.joint.wave_a = linear(k * 0.55);
   ball.joint.dir_b = Vector3d::UnitZ();
-  ball.joint.wave_b = sine(0.08, 2.0 * kPi * 0.7);
+  ball.joint.wave_b = sine(k * 0.08, 2.0 * kPi * 0.7);
   ball.joint.axis1 = Vector3d::UnitY();
   ball.joint.angle1 = linear(2.2);
   ball.joint.axis2 = Vector3d::UnitZ();
@@ -334,12 +357,206 @@ void addTwoObjects(std::vector<Part>* parts) {
   parts->push_back(ball);
 }
 
+// A room of the lamp scenes: floor, back wall at y = back, a side wall at x = side (its inner
+// face), a box on the floor and a standing lamp (post and shade; they hold the light, so they
+// cast no shadow). Sizes in metres; textures differ from the first samples' background.
+struct RoomSpec {
+  double back = 4.0, side = -2.2, height = 3.5;
+  Vector3d box_lo, box_hi;
+  Vector3d lamp_foot;      // floor point under the lamp
+  double lamp_height = 1.8;
+  std::uint64_t seed = 500;
+};
+
+void addRoom(std::vector<Part>* parts, const RoomSpec& r) {
+  const double far = 12.0;  // the floor and walls reach beyond every view
+  const double side_out = r.side < 0 ? r.side - 0.2 : r.side + 0.2;
+  parts->push_back(staticBox("floor", Vector3d(-far, -far, -0.2), Vector3d(far, r.back, 0.0),
+                             makeTexture({0.36, 0.30, 0.24}, {0.58, 0.48, 0.36}, {0.26, 0.22, 0.20}, 0.30, 0.08, r.seed + 1, 0.45, 0.25)));
+  parts->push_back(staticBox("wall", Vector3d(-far, r.back, -0.2), Vector3d(far, r.back + 0.2, r.height),
+                             makeTexture({0.74, 0.72, 0.66}, {0.60, 0.66, 0.62}, {0.80, 0.76, 0.70}, 0.40, 0.14, r.seed + 2, 0.25, 0.15)));
+  parts->push_back(staticBox("side_wall", Vector3d(std::min(r.side, side_out), -far, -0.2),
+                             Vector3d(std::max(r.side, side_out), r.back, r.height),
+                             makeTexture({0.66, 0.70, 0.76}, {0.52, 0.56, 0.66}, {0.74, 0.74, 0.78}, 0.35, 0.12, r.seed + 3, 0.3, 0.15)));
+  parts->push_back(staticBox("box", r.box_lo, r.box_hi,
+                             makeTexture({0.30, 0.55, 0.70}, {0.85, 0.75, 0.45}, {0.20, 0.25, 0.40}, 0.08, 0.04, r.seed + 4)));
+  const Vector3d f = r.lamp_foot;
+  Part post = staticBox("lamp_post", f + Vector3d(-0.02, -0.02, 0.0), f + Vector3d(0.02, 0.02, r.lamp_height),
+                        makeTexture({0.15, 0.15, 0.16}, {0.30, 0.30, 0.32}, {0.10, 0.10, 0.10}, 0.05, 0.03, r.seed + 5));
+  post.casts_shadow = false;
+  parts->push_back(post);
+  Part shade = staticBox("lamp_shade", f + Vector3d(-0.14, -0.14, r.lamp_height), f + Vector3d(0.14, 0.14, r.lamp_height + 0.22),
+                         makeTexture({0.95, 0.90, 0.78}, {0.90, 0.84, 0.70}, {0.98, 0.95, 0.88}, 0.06, 0.04, r.seed + 6, 0.2, 0.1));
+  shade.casts_shadow = false;
+  parts->push_back(shade);
+}
+
+// A four-legged creature (about 0.33 m tall): body, head, tail, four legs in a trot, walking
+// along `direction` on the floor and turning slowly. `at` is its floor position at motion time 0.
+void addCreature(std::vector<Part>* parts, const Vector3d& at, const Vector3d& direction, double pace) {
+  const double gait = 2.0 * kPi * 1.1;  // rad/s
+  const int base = static_cast<int>(parts->size());
+  const Vector3d dir = direction.normalized();
+  Part body;
+  body.name = "body";
+  body.object = true;
+  body.half = Vector3d(0.17, 0.085, 0.075);  // long axis along the local x
+  body.joint.pos0 = Vector3d(at.x(), at.y(), 0.235);
+  body.joint.dir_a = dir;
+  body.joint.wave_a = linear(pace);
+  body.joint.dir_b = Vector3d::UnitZ();
+  body.joint.wave_b = sine(0.008, 2.0 * gait, 0.3);
+  body.joint.axis1 = Vector3d::UnitZ();
+  body.joint.angle1 = sine(0.25, 0.9, 0.0, std::atan2(dir.y(), dir.x()));  // heading along the path, weaving
+  body.joint.axis2 = Vector3d::UnitX();
+  body.joint.angle2 = sine(0.05, gait, 0.7);  // roll
+  body.texture = makeTexture({0.55, 0.38, 0.22}, {0.88, 0.80, 0.62}, {0.25, 0.15, 0.08}, 0.035, 0.022, 61);
+  parts->push_back(body);
+
+  Part head;
+  head.name = "head";
+  head.object = true;
+  head.half = Vector3d(0.075, 0.06, 0.06);
+  head.joint.parent = base;
+  head.joint.pos0 = Vector3d(0.19, 0.0, 0.06);
+  head.joint.axis1 = Vector3d::UnitZ();
+  head.joint.angle1 = sine(0.35, 1.3, 0.4);  // looks around
+  head.joint.axis2 = Vector3d::UnitY();
+  head.joint.angle2 = sine(0.12, 2.1, 0.0, -0.15);
+  head.joint.offset = Vector3d(0.05, 0, 0);
+  head.texture = makeTexture({0.62, 0.44, 0.26}, {0.92, 0.86, 0.70}, {0.15, 0.10, 0.06}, 0.025, 0.018, 62);
+  parts->push_back(head);
+
+  Part tail;
+  tail.name = "tail";
+  tail.object = true;
+  tail.half = Vector3d(0.10, 0.022, 0.022);
+  tail.joint.parent = base;
+  tail.joint.pos0 = Vector3d(-0.16, 0.0, 0.03);
+  tail.joint.axis1 = Vector3d::UnitZ();
+  tail.joint.angle1 = sine(0.45, 3.0);  // wags
+  tail.joint.axis2 = Vector3d::UnitY();
+  tail.joint.angle2 = sine(0.0, 0.0, 0.0, -0.5);  // raised
+  tail.joint.offset = Vector3d(-0.09, 0, 0);
+  tail.texture = makeTexture({0.30, 0.20, 0.12}, {0.80, 0.70, 0.55}, {0.10, 0.06, 0.04}, 0.03, 0.02, 63);
+  parts->push_back(tail);
+
+  for (int k = 0; k < 4; ++k) {
+    const double sx = k < 2 ? 1.0 : -1.0, sy = (k % 2) ? 1.0 : -1.0;
+    const double phase = (k == 0 || k == 3) ? 0.0 : kPi;  // trot: diagonal pairs together
+    Part leg;
+    leg.name = std::string(k < 2 ? "front" : "hind") + ((k % 2) ? "_left" : "_right") + "_leg";
+    leg.object = true;
+    leg.half = Vector3d(0.025, 0.025, 0.085);
+    leg.joint.parent = base;
+    leg.joint.pos0 = Vector3d(sx * 0.11, sy * 0.05, -0.04);
+    leg.joint.axis1 = Vector3d::UnitY();
+    leg.joint.angle1 = sine(0.35, gait, phase);
+    leg.joint.offset = Vector3d(0, 0, -0.085);
+    leg.texture = makeTexture({0.35, 0.24, 0.14}, {0.75, 0.66, 0.50}, {0.12, 0.08, 0.05}, 0.025, 0.018, 64 + k);
+    parts->push_back(leg);
+  }
+}
+
+// Parts and layout of a scene by name; false for an unknown name.
+bool buildScene(const std::string& name, std::vector<Part>* parts, Layout* layout) {
+  *layout = Layout();
+  if (name == "walker" || name == "two_objects") {
+    addBackground(parts);
+    if (name == "walker") addWalker(parts);
+    else addTwoObjects(parts);
+    return true;
+  }
+  // The lamp scenes: warm lamp, cooler ambient light (shadows are bluer), soft shadow edges.
+  layout->point_light = true;
+  layout->shadows = true;
+  layout->flicker = 0.05;
+  layout->light_colour = Vector3d(1.0, 0.94, 0.84);
+  layout->ambient_colour = Vector3d(0.86, 0.93, 1.0);
+  layout->light_radius = 0.04;
+  RoomSpec room;
+  if (name == "lamp_walker") {
+    // A living room: the walker crosses in front of a box; the lamp stands to the right, so
+    // the walker's shadow falls to its left on the floor and on the side wall.
+    room.back = 4.2;
+    room.side = -2.3;
+    room.box_lo = Vector3d(-1.35, 2.9, 0.0);
+    room.box_hi = Vector3d(-0.80, 3.45, 0.50);
+    room.lamp_foot = Vector3d(1.75, 1.6, 0.0);
+    room.lamp_height = 1.55;
+    room.seed = 510;
+    addRoom(parts, room);
+    addWalker(parts, Vector3d(-0.25, 2.25, 0.0), 0.92, -0.5, 0.30);
+    layout->camera_position = Vector3d(0.55, -0.15, 1.45);
+    layout->pitch_deg = 21.0;
+    layout->yaw_deg = 14.0;
+    layout->roll_deg = 3.0;
+    layout->light_position = room.lamp_foot + Vector3d(0, 0, room.lamp_height - 0.03);
+    layout->light_reference_distance = 2.4;
+    layout->ambient = 0.32;
+    return true;
+  }
+  if (name == "hall_objects") {
+    // A larger hall, seen from higher up: the crate and the ball of two_objects at 1.5x size,
+    // 3-4 m away, lit from the front left: their shadows fall back and right, onto the floor
+    // and the back wall.
+    room.back = 6.0;
+    room.side = 3.4;
+    room.height = 4.5;
+    room.box_lo = Vector3d(1.2, 4.6, 0.0);
+    room.box_hi = Vector3d(2.0, 5.4, 0.8);
+    room.lamp_foot = Vector3d(-1.9, 2.0, 0.0);
+    room.lamp_height = 2.1;
+    room.seed = 520;
+    addRoom(parts, room);
+    addTwoObjects(parts, 1.5, Vector3d(0.25, 0.4, -0.0));
+    layout->camera_position = Vector3d(-0.35, -0.6, 2.3);
+    layout->pitch_deg = 26.0;
+    layout->yaw_deg = -10.0;
+    layout->roll_deg = -4.0;
+    layout->light_position = room.lamp_foot + Vector3d(0, 0, room.lamp_height - 0.03);
+    layout->light_reference_distance = 3.5;
+    layout->ambient = 0.30;
+    return true;
+  }
+  if (name == "creature_box") {
+    // A small room seen from low down: a creature trots past a box; the lamp on the left casts
+    // its shadow to the right, on the floor and the right-hand wall.
+    room.back = 2.4;
+    room.side = 1.2;
+    room.height = 2.5;
+    room.box_lo = Vector3d(-0.35, 1.65, 0.0);
+    room.box_hi = Vector3d(0.0, 2.0, 0.35);
+    room.lamp_foot = Vector3d(-0.9, 0.95, 0.0);
+    room.lamp_height = 0.75;
+    room.seed = 530;
+    addRoom(parts, room);
+    addCreature(parts, Vector3d(0.55, 1.3, 0.0), Vector3d(1.0, 0.25, 0.0), 0.20);
+    layout->camera_position = Vector3d(-0.1, 0.0, 0.85);
+    layout->pitch_deg = 27.0;
+    layout->yaw_deg = -28.0;
+    layout->roll_deg = 2.5;
+    layout->light_position = room.lamp_foot + Vector3d(0, 0, room.lamp_height - 0.03);
+    layout->light_reference_distance = 1.4;
+    layout->ambient = 0.30;
+    return true;
+  }
+  return false;
+}
+
 }  // namespace
+
+std::vector<std::string> sceneNames() { return {"walker", "two_objects", "lamp_walker", "hall_objects", "creature_box"}; }
 
 // ------------------------------------------------------------------------------------------
 std::string SceneParams::validate() const {
   std::ostringstream e;
-  if (scene != "walker" && scene != "two_objects") e << "unknown scene '" << scene << "' (walker, two_objects)";
+  const std::vector<std::string> names = sceneNames();
+  if (std::find(names.begin(), names.end(), scene) == names.end()) {
+    e << "unknown scene '" << scene << "' (";
+    for (std::size_t i = 0; i < names.size(); ++i) e << (i ? ", " : "") << names[i];
+    e << ")";
+  }
   else if (width < 16 || height < 16) e << "image size " << width << "x" << height << " is below 16x16";
   else if (!(fx > 0.0)) e << "fx must be > 0";
   else if (!(baseline > 0.0)) e << "baseline must be > 0";
@@ -351,7 +568,8 @@ std::string SceneParams::validate() const {
   else if (!(std::abs(right_offset) < 128.0)) e << "right_offset must be within (-128, 128)";
   else if (!(speed >= 0.0)) e << "speed must be >= 0";
   else if (supersample < 1 || supersample > 4) e << "supersample must be 1..4";
-  else if (!(ambient >= 0.0 && ambient <= 1.0)) e << "ambient must be in [0, 1]";
+  else if (!(ambient <= 1.0)) e << "ambient must be in [0, 1] (or < 0: the scene's own)";
+  else if (!(exposure_flicker < 0.5)) e << "exposure_flicker must be below 0.5 (or < 0: the scene's own)";
   return e.str();
 }
 
@@ -359,9 +577,12 @@ struct SceneRenderer::Impl {
   SceneParams p;
   StereoCamera cam;
   std::vector<Part> parts;
+  Layout layout;
   Matrix3d R_cw;  // camera (left optical) to world
   Vector3d t_cw;
-  Vector3d light;  // unit, towards the light, world
+  Vector3d light;  // directional: unit, towards the light, world
+  double ambient = 0.65, flicker = 0.0;
+  bool shadows = false;
   Mesh background_mesh;
 
   // Poses of every part at time t (seconds); object parts only when with_object.
@@ -389,24 +610,91 @@ struct SceneRenderer::Impl {
     return out;
   }
 
+  // Bounding-sphere cull (conservative: same hits as without it).
+  bool culled(std::size_t i, const std::vector<Pose>& poses, const Vector3d& o, const Vector3d& d, double max_lambda) const {
+    const double r = bound_radius[i];
+    const Vector3d oc = poses[i].t - o;
+    const double along = oc.dot(d);
+    return along < -r || along - r >= max_lambda || (oc - along * d).squaredNorm() > r * r;
+  }
+
   Hit cast(const std::vector<Pose>& poses, bool with_object, const Vector3d& o, const Vector3d& d) const {
     Hit h;
     for (std::size_t i = 0; i < parts.size(); ++i) {
       if (parts[i].object && !with_object) continue;
-      // Bounding-sphere cull (conservative: same hits as without it).
-      const double r = bound_radius[i];
-      const Vector3d oc = poses[i].t - o;
-      const double along = oc.dot(d);
-      if (along < -r || along - r >= h.lambda || (oc - along * d).squaredNorm() > r * r) continue;
+      if (culled(i, poses, o, d, h.lambda)) continue;
       if (intersect(parts[i], poses[i], o, d, &h)) h.part = static_cast<int>(i);
     }
     return h;
   }
   std::vector<double> bound_radius;  // per part, around its shape frame's origin (m)
 
-  Vector3d shade(const Hit& h) const {
-    const double lambert = std::max(0.0, h.normal.dot(light));
-    return 255.0 * albedo(parts[static_cast<std::size_t>(h.part)].texture, h.q) * (p.ambient + (1.0 - p.ambient) * lambert);
+  // True when a shadow-casting solid (objects only when with_object; `which`: 0 all, 1 static
+  // only, 2 objects only) lies on the ray o + s d, 0 < s < max_lambda.
+  bool blocked(const std::vector<Pose>& poses, bool with_object, int which, const Vector3d& o, const Vector3d& d,
+               double max_lambda) const {
+    for (std::size_t i = 0; i < parts.size(); ++i) {
+      const Part& part = parts[i];
+      if (!part.casts_shadow || (part.object && !with_object)) continue;
+      if ((which == 1 && part.object) || (which == 2 && !part.object)) continue;
+      if (culled(i, poses, o, d, max_lambda)) continue;
+      Hit h;
+      h.lambda = max_lambda;
+      if (intersect(part, poses[i], o, d, &h)) return true;
+    }
+    return false;
+  }
+
+  // Point of the lamp's emitter aimed at by colour sample (sx, sy) of ss x ss (centre for ss = 1).
+  Vector3d lampSample(int sx, int sy, int ss) const {
+    if (ss <= 1) return layout.light_position;
+    const double u = 2.0 * (sx + 0.5) / ss - 1.0, v = 2.0 * (sy + 0.5) / ss - 1.0;
+    return layout.light_position + layout.light_radius * Vector3d(u, v, 0.0);
+  }
+
+  // Radiance (grey levels, exposure 1) of the surface point pw of hit h, the light aimed at lamp.
+  Vector3d shade(const Hit& h, const Vector3d& pw, const std::vector<Pose>& poses, bool with_object,
+                 const Vector3d& lamp) const {
+    const Vector3d a = albedo(parts[static_cast<std::size_t>(h.part)].texture, h.q);
+    if (!layout.point_light && !shadows) {
+      const double lambert = std::max(0.0, h.normal.dot(light));
+      return 255.0 * a * (ambient + (1.0 - ambient) * lambert);
+    }
+    Vector3d l = light;
+    double dist = kInf, falloff = 1.0;
+    if (layout.point_light) {
+      l = lamp - pw;
+      dist = l.norm();
+      l /= dist;
+      falloff = std::pow(layout.light_reference_distance / dist, 2);
+    }
+    double lambert = std::max(0.0, h.normal.dot(l));
+    // Shadow ray from just outside the surface (10 um along the normal).
+    if (lambert > 0.0 && shadows && blocked(poses, with_object, 0, pw + 1e-5 * h.normal, l, dist)) lambert = 0.0;
+    return 255.0 * a.cwiseProduct(ambient * layout.ambient_colour + ((1.0 - ambient) * lambert * falloff) * layout.light_colour);
+  }
+
+  // Static background point pw (normal n) in the objects' cast shadow: the lamp's centre is
+  // reached without the objects and not with them.
+  bool inObjectShadow(const Vector3d& pw, const Vector3d& n, const std::vector<Pose>& poses) const {
+    if (!shadows) return false;
+    Vector3d l = light;
+    double dist = kInf;
+    if (layout.point_light) {
+      l = layout.light_position - pw;
+      dist = l.norm();
+      l /= dist;
+    }
+    if (n.dot(l) <= 0.0) return false;
+    const Vector3d o = pw + 1e-5 * n;
+    return !blocked(poses, true, 1, o, l, dist) && blocked(poses, true, 2, o, l, dist);
+  }
+
+  // Exposure factor of a camera in a frame: 1 + flicker * u, u uniform in [-1, 1].
+  double exposure(int index, int side) const {
+    if (!(flicker > 0.0)) return 1.0;
+    const double u = latticeValue(index, side, 7, mix64(p.seed) ^ 0xF11C4E5ull);
+    return 1.0 + flicker * (2.0 * u - 1.0);
   }
 
   Mesh meshAt(double t) const {
@@ -443,17 +731,21 @@ SceneRenderer::SceneRenderer(const SceneParams& params) : impl_(new Impl) {
   m.cam.baseline = params.baseline;
   m.cam.width = params.width;
   m.cam.height = params.height;
-  // Camera 1.42 m above the floor, looking along +y, pitched down 17 degrees. Columns of R_cw
-  // are the optical axes (x right, y down, z forward) in the world.
-  const double pitch = 17.0 * kPi / 180.0;
+  buildScene(params.scene, &m.parts, &m.layout);
+  const Layout& L = m.layout;
+  // Columns of R_cw are the optical axes (x right, y down, z forward) in the world: looking
+  // along +y pitched down, then turned about the vertical by the yaw.
+  const double pitch = L.pitch_deg * kPi / 180.0;
   m.R_cw.col(0) = Vector3d(1, 0, 0);
   m.R_cw.col(1) = Vector3d(0, -std::sin(pitch), -std::cos(pitch));
   m.R_cw.col(2) = Vector3d(0, std::cos(pitch), -std::sin(pitch));
-  m.t_cw = Vector3d(0, 0, 1.42);
-  m.light = Vector3d(-0.35, -0.55, 0.76).normalized();
-  addBackground(&m.parts);
-  if (params.scene == "walker") addWalker(&m.parts);
-  else addTwoObjects(&m.parts);
+  if (L.yaw_deg != 0.0) m.R_cw = rotation(Vector3d::UnitZ(), L.yaw_deg * kPi / 180.0) * m.R_cw;
+  if (L.roll_deg != 0.0) m.R_cw = m.R_cw * rotation(Vector3d::UnitZ(), L.roll_deg * kPi / 180.0);
+  m.t_cw = L.camera_position;
+  m.light = L.light_direction.normalized();
+  m.ambient = params.ambient >= 0.0 ? params.ambient : L.ambient;
+  m.flicker = params.exposure_flicker >= 0.0 ? params.exposure_flicker : L.flicker;
+  m.shadows = params.shadows >= 0 ? params.shadows > 0 : L.shadows;
   for (const Part& part : m.parts)
     m.bound_radius.push_back((part.shape == Shape::kBox ? part.half.norm() : part.half.maxCoeff()) * (1.0 + 1e-9) + 1e-9);
   for (const Part& part : m.parts) {
@@ -483,6 +775,44 @@ void SceneRenderer::cameraToWorld(Eigen::Matrix3d* rotation, Eigen::Vector3d* tr
   if (translation) *translation = impl_->t_cw;
 }
 
+RayHit SceneRenderer::castRay(double time, bool with_objects, const Eigen::Vector3d& origin,
+                              const Eigen::Vector3d& direction) const {
+  const Impl& m = *impl_;
+  RayHit out;
+  const double len = direction.norm();
+  if (!(len > 0.0)) return out;
+  const Vector3d o = m.R_cw * origin + m.t_cw, d = m.R_cw * (direction / len);
+  const std::vector<Pose> ps = m.poses(time);
+  const Hit h = m.cast(ps, with_objects, o, d);
+  if (h.part < 0) return out;
+  const Part& part = m.parts[static_cast<std::size_t>(h.part)];
+  const Vector3d pw = o + h.lambda * d;
+  out.hit = true;
+  out.distance = h.lambda;
+  out.point = m.R_cw.transpose() * (pw - m.t_cw);
+  out.normal = m.R_cw.transpose() * h.normal;
+  out.object = part.object;
+  out.part = part.name;
+  out.albedo = albedo(part.texture, h.q);
+  out.radiance = m.shade(h, pw, ps, with_objects, m.layout.light_position);
+  return out;
+}
+
+SceneLight SceneRenderer::light() const {
+  const Impl& m = *impl_;
+  SceneLight l;
+  l.point = m.layout.point_light;
+  l.position = m.R_cw.transpose() * (m.layout.light_position - m.t_cw);
+  l.direction = m.R_cw.transpose() * m.light;
+  l.radius = m.layout.light_radius;
+  l.reference_distance = m.layout.light_reference_distance;
+  l.colour = m.layout.light_colour;
+  l.ambient_colour = m.layout.ambient_colour;
+  l.ambient = m.ambient;
+  l.shadows = m.shadows;
+  return l;
+}
+
 Frame SceneRenderer::render(int index) const { return render(index, true); }
 
 Frame SceneRenderer::render(int index, bool add_noise) const {
@@ -502,10 +832,11 @@ Frame SceneRenderer::render(int index, bool add_noise) const {
     const double cx = side == 0 ? cam.cx : cam.cx_right;
     const Vector3d o = m.R_cw * origin_cam + m.t_cw;
     cv::Mat rgb(h, w, CV_8UC3), mask(h, w, CV_8UC1, cv::Scalar(0)), depth(h, w, CV_32FC1), flow(h, w, CV_32FC2);
-    cv::Mat velocity(h, w, CV_32FC3, cv::Scalar(0, 0, 0));
+    cv::Mat velocity(h, w, CV_32FC3, cv::Scalar(0, 0, 0)), shadow(h, w, CV_8UC1, cv::Scalar(0));
     std::mt19937_64 rng(mix64(mix64(p.seed) ^ (static_cast<std::uint64_t>(index) * 2 + static_cast<std::uint64_t>(side))));
     std::normal_distribution<double> noise(0.0, p.noise_sigma > 0 ? p.noise_sigma : 1.0);
-    const double gain = side == 0 ? 1.0 : p.right_gain, offset = side == 0 ? 0.0 : p.right_offset;
+    const double exposure = m.exposure(index, side);
+    const double gain = (side == 0 ? 1.0 : p.right_gain) * exposure, offset = side == 0 ? 0.0 : p.right_offset;
     auto rayDir = [&](double u, double v) {
       return (m.R_cw * Vector3d((u - cx) / cam.fx, (v - cam.cy) / cam.fy, 1.0)).normalized();
     };
@@ -525,6 +856,8 @@ Frame SceneRenderer::render(int index, bool add_noise) const {
             mask.at<std::uint8_t>(y, x) = 255;
             const Vector3d vc = m.R_cw.transpose() * pose.velocity(hit.q);
             velocity.at<cv::Vec3f>(y, x) = cv::Vec3f(static_cast<float>(vc.x()), static_cast<float>(vc.y()), static_cast<float>(vc.z()));
+          } else if (obj_now && m.inObjectShadow(pw, hit.normal, now)) {
+            shadow.at<std::uint8_t>(y, x) = 255;
           }
           // The same material point at t + dt (static parts stay; objects vanish if the next
           // frame has none, which only happens before the object appears: then it stays too).
@@ -546,16 +879,17 @@ Frame SceneRenderer::render(int index, bool add_noise) const {
         }
         flow.at<cv::Vec2f>(y, x) = fl;
 
-        // Colour: box filter over ss x ss samples.
+        // Colour: box filter over ss x ss samples, each aiming at its own point of the lamp.
         Vector3d c = Vector3d::Zero();
         if (ss == 1) {
-          if (hit.part >= 0) c = m.shade(hit);
+          if (hit.part >= 0) c = m.shade(hit, o + hit.lambda * d, now, obj_now, m.lampSample(0, 0, 1));
         } else {
           for (int sy = 0; sy < ss; ++sy) {
             for (int sx = 0; sx < ss; ++sx) {
               const double u = x + (sx + 0.5) / ss - 0.5, v = y + (sy + 0.5) / ss - 0.5;
-              const Hit hs = m.cast(now, obj_now, o, rayDir(u, v));
-              if (hs.part >= 0) c += m.shade(hs);
+              const Vector3d ds = rayDir(u, v);
+              const Hit hs = m.cast(now, obj_now, o, ds);
+              if (hs.part >= 0) c += m.shade(hs, o + hs.lambda * ds, now, obj_now, m.lampSample(sx, sy, ss));
             }
           }
           c /= ss * ss;
@@ -570,15 +904,19 @@ Frame SceneRenderer::render(int index, bool add_noise) const {
     }
     if (side == 0) {
       f.left_rgb = rgb; f.left_mask = mask; f.left_depth = depth; f.left_flow = flow; f.left_velocity = velocity;
+      f.left_shadow = shadow; f.left_exposure = exposure;
     } else {
       f.right_rgb = rgb; f.right_mask = mask; f.right_depth = depth; f.right_flow = flow; f.right_velocity = velocity;
+      f.right_shadow = shadow; f.right_exposure = exposure;
     }
   }
   f.left_disparity = cv::Mat(h, w, CV_32FC1);
+  f.right_disparity = cv::Mat(h, w, CV_32FC1);
   for (int y = 0; y < h; ++y)
     for (int x = 0; x < w; ++x) {
-      const float z = f.left_depth.at<float>(y, x);
+      const float z = f.left_depth.at<float>(y, x), zr = f.right_depth.at<float>(y, x);
       f.left_disparity.at<float>(y, x) = std::isfinite(z) ? static_cast<float>(cam.disparityFromDepth(z)) : kNaN;
+      f.right_disparity.at<float>(y, x) = std::isfinite(zr) ? static_cast<float>(cam.disparityFromDepth(zr)) : kNaN;
     }
   if (obj_now) f.object_mesh = m.meshAt(f.time);
   f.background_mesh = m.background_mesh;

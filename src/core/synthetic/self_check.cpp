@@ -80,6 +80,17 @@ class MeshIndex {
     if (barycentric) *barycentric = best_b;
     return best;
   }
+  // Calls fn(triangle, barycentric, distance) for every triangle within `radius` of p.
+  template <typename Fn>
+  void within(const Vector3d& p, double radius, Fn fn) const {
+    for (std::size_t i = 0; i < centres_.size(); ++i) {
+      if ((p - centres_[i]).norm() - radii_[i] > radius) continue;
+      const Eigen::Vector3i& t = mesh_.triangles[i];
+      Vector3d bary;
+      const double d = (p - closestOnTriangle(p, vertex(t[0]), vertex(t[1]), vertex(t[2]), &bary)).norm();
+      if (d <= radius) fn(static_cast<int>(i), bary, d);
+    }
+  }
   Vector3d vertex(int i) const { return mesh_.positions[static_cast<std::size_t>(i)].cast<double>(); }
 
  private:
@@ -161,12 +172,13 @@ SelfCheckReport runChecks(const SceneRenderer& renderer, const SelfCheckParams& 
     ++rep.frames_checked;
     const int w = cam.width, h = cam.height;
 
-    // 1. disparity = fx * B / z, every pixel.
+    // 1. disparity = fx * B / z, every pixel, both cameras.
     for (int y = 0; y < h; ++y)
       for (int x = 0; x < w; ++x) {
-        const double z = f.left_depth.at<float>(y, x);
+        const double z = f.left_depth.at<float>(y, x), zr = f.right_depth.at<float>(y, x);
         const double e = std::abs(f.left_disparity.at<float>(y, x) - cam.fx * cam.baseline / z);
-        rep.disparity_max_error = std::max(rep.disparity_max_error, std::isfinite(e) ? e : 1e9);
+        const double er = std::abs(f.right_disparity.at<float>(y, x) - cam.fx * cam.baseline / zr);
+        rep.disparity_max_error = std::max({rep.disparity_max_error, std::isfinite(e) ? e : 1e9, std::isfinite(er) ? er : 1e9});
       }
     const double frac = cv::countNonZero(f.left_mask) / static_cast<double>(w * h);
 
@@ -182,7 +194,7 @@ SelfCheckReport runChecks(const SceneRenderer& renderer, const SelfCheckParams& 
     }
     if (analyzeTopology(f.background_mesh).watertight() == false || signedVolume(f.background_mesh) <= 0) ++rep.non_watertight_meshes;
 
-    // 3. stereo colour consistency (noise-free), every pixel whose right neighbourhood sees
+    // 3. stereo colour consistency (noise-free, exposures undone), every pixel whose right neighbourhood sees
     //    the same surface (right depth within 1 % of the left depth on both bilinear taps).
     cv::Mat inner;
     cv::erode(f.left_mask, inner, cv::Mat(), cv::Point(-1, -1), 2);
@@ -205,7 +217,8 @@ SelfCheckReport runChecks(const SceneRenderer& renderer, const SelfCheckParams& 
           const cv::Vec3d right = bilinear(f.right_rgb, ur, y);
           const cv::Vec3b& left = f.left_rgb.at<cv::Vec3b>(y, x);
           double e = 0;
-          for (int k = 0; k < 3; ++k) e += std::abs(left[k] - (right[k] - sp.right_offset) / sp.right_gain);
+          for (int k = 0; k < 3; ++k)
+            e += std::abs(left[k] / f.left_exposure - (right[k] - sp.right_offset) / (sp.right_gain * f.right_exposure));
           *err = e / 3.0;
           return true;
         };
@@ -273,9 +286,23 @@ SelfCheckReport runChecks(const SceneRenderer& renderer, const SelfCheckParams& 
                                 bary[2] * mesh.velocities[t[2]].cast<double>();
         // Rigid motion: velocity is affine in space, so the mesh interpolant differs from the
         // surface point's velocity by at most omega * (distance to the triangle).
-        const double verr = (v - v_mesh).norm();
+        double verr = (v - v_mesh).norm();
+        if (verr > omega_max * dist + 1e-4) {
+          // Where parts overlap at a joint the nearest triangle can be the other part's: the
+          // pixel's velocity must then match a triangle (of its own part) within the tessellation bound.
+          bool matched = false;
+          now_index.within(p, params.tessellation_bound, [&](int k, const Vector3d& b, double dk) {
+            const Eigen::Vector3i& tk = mesh.triangles[static_cast<std::size_t>(k)];
+            const Vector3d vk = b[0] * mesh.velocities[tk[0]].cast<double>() + b[1] * mesh.velocities[tk[1]].cast<double>() +
+                                b[2] * mesh.velocities[tk[2]].cast<double>();
+            if ((v - vk).norm() <= omega_max * dk + 1e-4) {
+              matched = true;
+              verr = std::min(verr, (v - vk).norm());
+            }
+          });
+          if (!matched) ++rejected_velocity;
+        }
         rep.velocity_vs_mesh_max = std::max(rep.velocity_vs_mesh_max, verr);
-        if (verr > omega_max * dist + 1e-4) ++rejected_velocity;
         const Vector3d pa = p + dt * v;
         const double da = next_index.query(pa, nullptr, nullptr);
         advect_sum += da;

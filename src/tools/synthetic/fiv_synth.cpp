@@ -3,6 +3,7 @@
 // ground truth (--self-check) and writing PNG previews.
 //
 //   fiv_synth --scene walker --seed 1 --out bags/walker.bag --gt bags/walker_gt.bag
+//   (scenes: walker, two_objects, lamp_walker, hall_objects, creature_box)
 //             [--width 320 --height 240 --frames 30 --background-frames 5 --fps 15 --speed 1
 //              --noise 1.5 --compression bz2|lz4|none --start-time 1000 --png-dir DIR --self-check]
 #include "fluid_in_video/synthetic/scene.h"
@@ -33,10 +34,12 @@
 namespace {
 
 const char* kUsage =
-    "usage: fiv_synth --scene walker|two_objects [--seed N] [--out input.bag] [--gt gt.bag]\n"
+    "usage: fiv_synth --scene walker|two_objects|lamp_walker|hall_objects|creature_box [--seed N]\n"
+    "                 [--out input.bag] [--gt gt.bag]\n"
     "                 [--width 320] [--height 240] [--frames 30] [--background-frames 5] [--fps 15]\n"
     "                 [--speed 1] [--noise 1.5] [--compression bz2|lz4|none] [--start-time 1000]\n"
-    "                 [--png-dir DIR] [--self-check]\n"
+    "                 [--png-dir DIR] [--self-check] [--flicker F] [--shadows 0|1] [--ambient A]\n"
+    "                 (the last three: default = the scene's own)\n"
     "Writes the input contract bag (/stereo/{left,right}/{image_raw,camera_info}, /tf_static)\n"
     "and the ground-truth bag (/gt/...); --self-check verifies the ground truth and exits 1\n"
     "when a check fails.\n";
@@ -72,6 +75,9 @@ bool parse(int argc, char** argv, Options* o, std::string* error) {
       else if (a == "--fps") o->scene.fps = std::stod(v);
       else if (a == "--speed") o->scene.speed = std::stod(v);
       else if (a == "--noise") o->scene.noise_sigma = std::stod(v);
+      else if (a == "--flicker") o->scene.exposure_flicker = std::stod(v);
+      else if (a == "--shadows") o->scene.shadows = std::stoi(v);
+      else if (a == "--ambient") o->scene.ambient = std::stod(v);
       else if (a == "--compression") o->compression = v;
       else if (a == "--start-time") o->start_time = std::stod(v);
       else if (a == "--png-dir") o->png_dir = v;
@@ -143,6 +149,8 @@ void writePreviews(const fiv::synthetic::Frame& f, const std::string& dir) {
   cv::imwrite(dir + name, bgr);
   std::snprintf(name, sizeof(name), "/mask_%03d.png", f.index);
   cv::imwrite(dir + name, f.left_mask);
+  std::snprintf(name, sizeof(name), "/shadow_%03d.png", f.index);
+  cv::imwrite(dir + name, f.left_shadow);
 }
 
 }  // namespace
@@ -218,6 +226,8 @@ int main(int argc, char** argv) {
       }
       gt_bag.write("/gt/left/mask", stamp, toImage(lh, "mono8", f.left_mask));
       gt_bag.write("/gt/right/mask", stamp, toImage(rh, "mono8", f.right_mask));
+      gt_bag.write("/gt/left/shadow", stamp, toImage(lh, "mono8", f.left_shadow));
+      gt_bag.write("/gt/right/shadow", stamp, toImage(rh, "mono8", f.right_shadow));
       gt_bag.write("/gt/left/depth", stamp, toImage(lh, "32FC1", f.left_depth));
       gt_bag.write("/gt/right/depth", stamp, toImage(rh, "32FC1", f.right_depth));
       stereo_msgs::DisparityImage disp;

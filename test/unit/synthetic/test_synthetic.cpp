@@ -1,12 +1,14 @@
 // Unit tests of the synthetic ground-truth renderer: the self-check figures (the same code as
-// `fiv_synth --self-check`) on both scenes, plus exact properties of the GT layout, the
-// noise model, the gravity frame, occlusion in the flow and the speed parameter.
+// `fiv_synth --self-check`) on every scene, plus exact properties of the GT layout, the
+// noise model, the gravity frame, occlusion in the flow, the speed parameter, and of the lamp
+// scenes: camera pose, cast shadows, exposure flicker, the public ray query.
 #include "fluid_in_video/synthetic/scene.h"
 #include "fluid_in_video/synthetic/self_check.h"
 
 #include <Eigen/LU>
 #include <gtest/gtest.h>
 #include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -311,7 +313,158 @@ TEST_P(SyntheticSelfCheck, DetectsCorruptedGroundTruthIndependently) {
   EXPECT_LT(fiv::synthetic::pointToMeshDistance(m, m.positions[front].cast<double>()), 1e-6);
 }
 
-INSTANTIATE_TEST_SUITE_P(Scenes, SyntheticSelfCheck, ::testing::Values("walker", "two_objects"));
+INSTANTIATE_TEST_SUITE_P(Scenes, SyntheticSelfCheck,
+                         ::testing::Values("walker", "two_objects", "lamp_walker", "hall_objects", "creature_box"));
+
+class LampScene : public ::testing::TestWithParam<std::string> {};
+
+// Cameras pitched and yawed: no plane of the room is axis-aligned in the camera frame.
+TEST_P(LampScene, CameraPitchedAndYawed) {
+  const SceneRenderer r(params(GetParam()));
+  Eigen::Matrix3d R;
+  Eigen::Vector3d t;
+  r.cameraToWorld(&R, &t);
+  EXPECT_NEAR((R.transpose() * R - Eigen::Matrix3d::Identity()).norm(), 0.0, 1e-12);
+  EXPECT_NEAR(R.determinant(), 1.0, 1e-12);
+  const Eigen::Vector3d axis = R.col(2);                 // optical axis in the world
+  EXPECT_LT(axis.z(), -std::sin(15.0 * M_PI / 180.0));    // pitched down by more than 15 deg
+  EXPECT_GT(std::abs(axis.x()), std::sin(8.0 * M_PI / 180.0));  // yawed by more than 8 deg
+  const Eigen::Vector3d floor_normal = R.transpose() * Eigen::Vector3d::UnitZ();  // camera frame
+  const Eigen::Vector3d wall_normal = R.transpose() * Eigen::Vector3d::UnitY();
+  for (const Eigen::Vector3d& n : {floor_normal, wall_normal})
+    for (int k = 0; k < 3; ++k) EXPECT_GT(std::abs(n[k]), 0.03) << GetParam() << " axis " << k;  // > ~2 deg off every axis
+  // Closed room: every pixel sees something; the background mesh is closed.
+  const Frame f = r.render(12, false);
+  EXPECT_EQ(cv::countNonZero(f.left_depth == f.left_depth), 320 * 240);
+  EXPECT_EQ(cv::countNonZero(f.right_depth == f.right_depth), 320 * 240);
+  EXPECT_TRUE(fiv::analyzeTopology(f.background_mesh).watertight());
+}
+
+// The objects' cast shadows: GT shadow pixels are background, lie on the floor and on a wall,
+// are darker than the empty room by the lamp's share of the light, and the rest of the
+// background (away from shadows and objects) is the empty room's colour, exposures undone.
+TEST_P(LampScene, CastShadowsOnFloorAndWall) {
+  const SceneRenderer r(params(GetParam()));
+  const fiv::synthetic::SceneLight light = r.light();
+  ASSERT_TRUE(light.point);
+  ASSERT_TRUE(light.shadows);
+  const Frame bg = r.render(0, false);
+  EXPECT_EQ(cv::countNonZero(bg.left_shadow), 0);
+  int floor_px = 0, wall_px = 0, frames = 0;
+  const fiv::StereoCamera cam = r.camera();
+  for (int index : {6, 12, 20}) {
+    const Frame f = r.render(index, false);
+    for (int side = 0; side < 2; ++side) {
+      const cv::Mat& shadow = side ? f.right_shadow : f.left_shadow;
+      const cv::Mat& mask = side ? f.right_mask : f.left_mask;
+      const cv::Mat& rgb = side ? f.right_rgb : f.left_rgb;
+      const cv::Mat& empty = side ? bg.right_rgb : bg.left_rgb;
+      const double e = side ? f.right_exposure : f.left_exposure, e0 = side ? bg.right_exposure : bg.left_exposure;
+      const double offset = side ? r.params().right_offset : 0.0;
+      ASSERT_EQ(cv::countNonZero(shadow & mask), 0);
+      cv::Mat near;
+      cv::dilate(shadow | mask, near, cv::Mat(), cv::Point(-1, -1), 3);
+      double ratio_sum = 0, lit_err = 0;
+      long ratio_n = 0, lit_n = 0, lit_bad = 0;
+      for (int y = 0; y < 240; ++y)
+        for (int x = 0; x < 320; ++x) {
+          const cv::Vec3b a = rgb.at<cv::Vec3b>(y, x), b = empty.at<cv::Vec3b>(y, x);
+          double sa = 0, sb = 0;
+          for (int k = 0; k < 3; ++k) { sa += (a[k] - offset) / e; sb += (b[k] - offset) / e0; }
+          bool clipped = false;
+          for (int k = 0; k < 3; ++k) clipped = clipped || a[k] >= 250 || b[k] >= 250;
+          if (clipped) continue;
+          if (shadow.at<std::uint8_t>(y, x)) {
+            if (sb > 60) { ratio_sum += sa / sb; ++ratio_n; }
+            if (side == 0) {
+              const Eigen::Vector3d dir((x - cam.cx) / cam.fx, (y - cam.cy) / cam.fy, 1.0);
+              const std::string part = r.castRay(f.time, true, Eigen::Vector3d::Zero(), dir).part;
+              floor_px += part == "floor";
+              wall_px += part == "wall" || part == "side_wall";
+            }
+          } else if (!near.at<std::uint8_t>(y, x)) {
+            for (int k = 0; k < 3; ++k) {
+              const double d = std::abs((a[k] - offset) / e - (b[k] - offset) / e0);
+              lit_err += d;
+              lit_bad += d > 1.5;  // two roundings of at most 0.5 / 0.95
+            }
+            lit_n += 3;
+          }
+        }
+      ASSERT_GT(ratio_n, 100) << GetParam() << " frame " << index << " side " << side;
+      // In shadow only the ambient share is left (the lamp adds (1 - ambient) at best).
+      EXPECT_LT(ratio_sum / ratio_n, 0.85) << GetParam();
+      EXPECT_GT(ratio_sum / ratio_n, 0.1) << GetParam();  // not black: the ambient light stays
+      EXPECT_LT(lit_err / lit_n, 0.5) << GetParam();
+      EXPECT_LT(static_cast<double>(lit_bad) / lit_n, 0.002) << GetParam();
+    }
+    ++frames;
+  }
+  EXPECT_GT(floor_px, 300) << GetParam();
+  EXPECT_GT(wall_px, 100) << GetParam();
+}
+
+// Exposure flickers within +-5 %, independently per camera and frame, and scales the image.
+TEST_P(LampScene, ExposureFlickersByFivePercent) {
+  SceneParams p = params(GetParam());
+  p.supersample = 1;
+  const SceneRenderer r(p);
+  const Frame a = r.render(0, false);
+  double lo = 2, hi = 0;
+  int differ = 0;
+  for (int i : {0, 1, 2, 3, 4, 9, 19, 29}) {
+    const Frame f = r.render(i, false);
+    for (double e : {f.left_exposure, f.right_exposure}) {
+      lo = std::min(lo, e);
+      hi = std::max(hi, e);
+    }
+    differ += f.left_exposure != f.right_exposure;
+    if (i == 0 || !f.background_only) continue;
+    // An empty frame is the first one scaled by the exposure ratio (where nothing clips).
+    double err = 0;
+    long n = 0;
+    for (int y = 0; y < 240; y += 2)
+      for (int x = 0; x < 320; x += 2)
+        for (int k = 0; k < 3; ++k) {
+          const int c = a.left_rgb.at<cv::Vec3b>(y, x)[k];
+          if (c < 5 || c > 240) continue;
+          err += std::abs(f.left_rgb.at<cv::Vec3b>(y, x)[k] - c * f.left_exposure / a.left_exposure);
+          ++n;
+        }
+    EXPECT_LT(err / n, 0.6) << "frame " << i;
+  }
+  EXPECT_GE(lo, 0.95);
+  EXPECT_LE(hi, 1.05);
+  EXPECT_GT(hi - lo, 0.05);
+  EXPECT_GT(differ, 0);
+}
+
+// The public ray query is the renderer's own: with one sample per pixel (no box filter) the
+// noise-free image is the ray's radiance times the exposure, and its depth the ray's.
+TEST_P(LampScene, CastRayIsWhatTheRendererDraws) {
+  SceneParams p = params(GetParam());
+  p.supersample = 1;
+  const SceneRenderer r(p);
+  const Frame f = r.render(14, false);
+  const fiv::StereoCamera cam = r.camera();
+  int objects = 0;
+  for (int y = 3; y < 240; y += 11)
+    for (int x = 5; x < 320; x += 13) {
+      const Eigen::Vector3d dir((x - cam.cx) / cam.fx, (y - cam.cy) / cam.fy, 1.0);
+      const fiv::synthetic::RayHit h = r.castRay(f.time, true, Eigen::Vector3d::Zero(), dir);
+      ASSERT_TRUE(h.hit);
+      EXPECT_NEAR(h.point.z(), f.left_depth.at<float>(y, x), 1e-5);
+      EXPECT_EQ(h.object, f.left_mask.at<std::uint8_t>(y, x) != 0);
+      objects += h.object;
+      EXPECT_NEAR(h.normal.norm(), 1.0, 1e-9);
+      EXPECT_LT(h.normal.dot(dir), 0.0);  // faces the camera
+      for (int k = 0; k < 3; ++k)
+        EXPECT_NEAR(f.left_rgb.at<cv::Vec3b>(y, x)[k], std::min(255.0, h.radiance[k] * f.left_exposure), 0.5 + 1e-6);
+    }
+  EXPECT_GT(objects, 5);
+}
+
+INSTANTIATE_TEST_SUITE_P(Scenes, LampScene, ::testing::Values("lamp_walker", "hall_objects", "creature_box"));
 
 TEST(SyntheticSelfCheckFrames, EachCheckCatchesItsCorruption) {
   const SceneRenderer r(params("walker"));
