@@ -12,6 +12,7 @@
 #include "fluid_in_video/fluid/mac_grid.h"
 #include "fluid_in_video/fluid/pressure.h"
 
+#include <cstdint>
 #include <random>
 #include <string>
 #include <vector>
@@ -35,6 +36,10 @@ struct StepReport {
   std::size_t particles = 0;
   std::size_t particles_pushed_out = 0;  // liquid particles found inside a solid and moved out
   bool converged = true;
+  // Wall-clock ms of the liquid step's phases (summed over the sub-steps; fiv_fluid_bench --phases).
+  struct Phases {
+    double solid = 0, sort = 0, p2g = 0, surface = 0, pressure = 0, extrapolate = 0, advect = 0, density = 0, rest = 0;
+  } phase_ms;
 };
 
 class FluidSolver {
@@ -119,17 +124,31 @@ class FluidSolver {
   void stepLiquid(double dt, StepReport* rep);
   void stepSmoke(double dt, StepReport* rep);
   void updateSolid(double t);
-  // Particle density splatted to the cells (1 = full), mirrored at walls and, with mirror_solids,
-  // across solid surfaces; phi = (1/2 - rho) dx / 0.75 (zero crossing unbiased for flat surfaces).
-  Array3f particleDensity(bool mirror_solids) const;
+  // Particles sorted by cell, grouped in slabs of kSlabCells cells along y or z (the longer)
+  // (scratch_.slab_start), so that the passes stream through memory and slabs two apart can be
+  // splatted at the same time.
+  void sortParticles();
+  // P2G of the velocity (trilinear, faces marked where some weight arrived) and the particle
+  // density with the mirror images across solids, in one pass over the sorted particles.
+  void particlesToGrid();
+  // Particle density splatted to the cells (1 = full), mirrored at walls, and (images, optional)
+  // the density of the particles' mirror images across nearby solid surfaces. Any particle order:
+  // two halves of the particles are splatted at once, the second into tmp_plain / tmp_images,
+  // and added in that order (the same sums on any number of threads).
+  void particleDensity(Array3f* plain, Array3f* images, Array3f* tmp_plain, Array3f* tmp_images) const;
+  // phi = (1/2 - rho) dx / 0.75 (zero crossing unbiased for flat surfaces).
+  void densityToPhi(Array3f* rho) const;
   Array3f liquidPhiFromParticles(bool mirror_solids = true) const;
   // The liquid surface (simulation and outputs): liquidPhiFromParticles(mirror_solids) minus the volume-matching iso-shift
   // (computed on the mirrored level set over the cells outside solids), *shift set when given.
   Array3f surfacePhi(bool mirror_solids, double* shift = nullptr) const;
-  double isoShift(const Array3f& raw_phi) const;
-  void correctDensity(StepReport* rep);
-  void particlesToGrid(Array3f* u, Array3f* v, Array3f* w, Array3<unsigned char>* mu, Array3<unsigned char>* mv,
-                       Array3<unsigned char>* mw) const;
+  double isoShift(const Array3f& raw_phi, std::vector<double>* band) const;
+  // Moves the particles by the density projection and pushes them out of solids; false when
+  // nothing was to be corrected (nothing moved).
+  bool correctDensity(StepReport* rep);
+  // G2P, RK2 advection, push-out of solids and the density splat of the moved particles (into
+  // scratch_.rho and scratch_.rho_images), in one pass over kDensityChunks chunks of particles.
+  void advectParticles(double dt, StepReport* rep);
   void emitLiquid(double dt);
   void emitSmoke(double dt);
   void applyDrains();
@@ -141,7 +160,7 @@ class FluidSolver {
   double maxFluidSpeed() const;
   Eigen::Vector3d sampleVel(const Array3f& u, const Array3f& v, const Array3f& w, const Eigen::Vector3d& p) const;
   Eigen::Vector3d clampToDomain(const Eigen::Vector3d& p) const;
-  float cellSolidPhi(int i, int j, int k) const;
+  float cellSolidPhi(int i, int j, int k) const { return cell_phi_(i, j, k); }
 
   FluidParams params_;
   std::string error_;
@@ -162,7 +181,36 @@ class FluidSolver {
   std::vector<unsigned char> emitter_on_;  // per emitter, 1 = emitting
   std::vector<Drain> drains_;
   bool emitters_enabled_ = true;
-  PressureWorkspace pressure_ws_;  // buffers of the pressure solves, kept between steps
+  PressureWorkspace pressure_ws_;  // buffers of the velocity projection, kept between steps (its last pressure: the warm start)
+  PressureWorkspace density_ws_;   // the same for the particles' density projection
+  double last_dt_ = 0.0;           // of the last velocity projection (scales its warm start)
+  // Solid of the last updateSolid (recomputed when one of these changes) and, per cell, the mean
+  // and the minimum of its 8 node distances.
+  std::uint64_t solid_version_ = 1;
+  struct {
+    std::uint64_t version;
+    const SolidField *a, *b;
+    double alpha;
+  } solid_cache_{0, nullptr, nullptr, 0.0};
+  Array3f cell_phi_, cell_phi_min_;
+  // Buffers of the liquid step, kept between steps (a step allocates nothing once they are sized).
+  struct Scratch {
+    std::vector<Eigen::Vector3d> px, pv;        // sort targets
+    std::vector<std::uint32_t> key;             // per particle: cell key in slab order
+    std::vector<std::uint32_t> count;           // per sort chunk and key
+    std::vector<std::size_t> slab_start;        // first particle of each slab, and the end
+    std::vector<unsigned char> gone;            // per particle: left through the open top
+    Array3f u_old, v_old, w_old, wu, wv, ww;    // velocity before the forces, P2G weights
+    Array3<unsigned char> mu, mv, mw, next;     // faces with a value (P2G, projection), extrapolation front
+    Array3f rho, rho_images, phi, phi_p, target, du, dv, dw;
+    std::vector<double> band;                   // cells near the surface (iso-shift)
+    std::vector<std::size_t> offsets;           // sort: per key block
+    Array3f rho2, images2;                      // second half of an output's density splat
+    std::vector<Array3f> rho_chunk, images_chunk;  // per particle chunk of the advection pass
+    int slab_axis = 0;
+    std::vector<double> sums;                   // per-block partial sums
+  } scratch_;
+  SolidField still_;  // zero solid velocity (the density projection moves particles, not the solid)
   std::mt19937 rng_;
 };
 

@@ -135,10 +135,12 @@ struct MgpcgResult {
 struct MgpcgVectors {
   std::vector<double> r, p, Ap;
 };
-// Preconditioned CG on A x = b (b, x in the storage of A) with M = one V-cycle; x starts at 0.
-// Stops at |r|_2 <= tolerance |b|_2 (Eigen's criterion) or after max_iterations.
+// Preconditioned CG on A x = b (b, x in the storage of A) with M = one V-cycle. x starts at 0, or
+// with guess at *x (which must then be 0 on the cells that are not unknowns). Stops at
+// |r|_2 <= tolerance |b|_2 (Eigen's criterion) or after max_iterations.
 MgpcgResult solveMgpcg(const CellStencil& A, const std::vector<double>& b, MultigridPreconditioner& M,
-                       double tolerance, int max_iterations, MgpcgVectors* work, std::vector<double>* x);
+                       double tolerance, int max_iterations, MgpcgVectors* work, std::vector<double>* x,
+                       bool guess = false);
 
 }  // namespace fluid
 }  // namespace fiv

@@ -30,6 +30,10 @@ struct PressureParams {
   double tolerance = 1e-7;   // relative residual |r|_2 / |b|_2
   int max_iterations = 2000;
   PressureSolver solver = PressureSolver::kMultigrid;
+  // > 0: MGPCG starts from the workspace's last solution times this (on the cells that are fluid
+  // now; e.g. the ratio of the time steps, q being p dt / (rho dx)); 0: from zero. The answer is the
+  // same to the tolerance; the iterations are fewer when the pressure changes little per step.
+  double warm_start = 0.0;
 };
 
 struct PressureStats {

@@ -1,13 +1,21 @@
 // FluidSolver's liquid step: FLIP/PIC particles, the particle-density level set with its
 // volume-matching iso-shift, the implicit density projection, emitters and viscosity.
+// The particle passes stream through the particles sorted by cell (sortParticles) on the TBB
+// threads; the velocity splat works on slabs of cells two apart at a time (no two threads write
+// the same face), the density splat of the moved particles on two halves added in order.
 #include "fluid_in_video/fluid/fluid_solver.h"
 
+#include "parallel.h"
 #include "solver_util.h"
+
+#include <tbb/task_arena.h>
 
 #include <Eigen/Geometry>
 #include <Eigen/IterativeLinearSolvers>
 #include <Eigen/SparseCore>
 
+#include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -16,86 +24,299 @@ namespace fiv {
 namespace fluid {
 
 using detail::emitOverlap;
-using detail::faceOffset;
+using detail::orderedSum;
+using detail::parallelFor;
+using detail::parallelMax;
 
 namespace {
 
-// Fills faces not marked valid by averaging valid 6-neighbours, `layers` times.
-void extrapolate(Array3f* f, Array3<unsigned char> valid, int layers) {
-  Array3<unsigned char> next = valid;
+// Slab thickness (cells) of the parallel velocity splat: a particle writes within 1 cell of its own
+// and its mirror image within 3, so slabs two apart (16 cells) never write the same entry.
+constexpr int kSlabCells = 8;
+constexpr std::ptrdiff_t kParticleBlock = 2048;  // particles per work item of the gather passes
+constexpr int kDensityChunks = 4;                 // fixed chunks (own buffers) of the advection pass's density splat
+
+std::ptrdiff_t blocks(std::size_t n) { return std::ptrdiff_t((n + kParticleBlock - 1) / kParticleBlock); }
+
+// Fills faces not marked valid by averaging valid 6-neighbours, `layers` times; *valid ends up
+// marking the filled faces too. Within a layer only the faces valid before it count (new ones
+// are marked 2 until the layer is done).
+void extrapolate(Array3f* f, Array3<unsigned char>* valid, int layers) {
+  Array3<unsigned char>& m = *valid;
   for (int l = 0; l < layers; ++l) {
-    bool changed = false;
-    for (int k = 0; k < f->nz; ++k)
+    const double changed = parallelMax(f->nz, 0.0, [&](std::ptrdiff_t kk) {
+      const int k = int(kk);
+      double any = 0;
       for (int j = 0; j < f->ny; ++j)
         for (int i = 0; i < f->nx; ++i) {
-          if (valid(i, j, k)) continue;
+          if (m(i, j, k)) continue;
           double s = 0;
           int c = 0;
           const int nb[6][3] = {{-1, 0, 0}, {1, 0, 0}, {0, -1, 0}, {0, 1, 0}, {0, 0, -1}, {0, 0, 1}};
           for (const auto& d : nb) {
             const int a = i + d[0], b = j + d[1], e = k + d[2];
-            if (valid.inside(a, b, e) && valid(a, b, e)) {
+            if (m.inside(a, b, e) && m(a, b, e) == 1) {
               s += (*f)(a, b, e);
               ++c;
             }
           }
           if (c) {
             (*f)(i, j, k) = float(s / c);
-            next(i, j, k) = 1;
-            changed = true;
+            m(i, j, k) = 2;
+            any = 1;
           }
         }
-    valid = next;
-    if (!changed) break;
+      return any;
+    });
+    if (changed == 0) break;
+    parallelFor(std::ptrdiff_t(m.nz), [&](std::ptrdiff_t k) {
+      unsigned char* p = m.a.data() + std::size_t(k) * m.nx * m.ny;
+      for (int q = 0; q < m.nx * m.ny; ++q) p[q] = p[q] ? 1 : 0;
+    });
   }
+}
+
+// Adds value * weight to the 8 entries around base (i, j, k) with fractions (fx, fy, fz); entries
+// outside the array are skipped (faces beyond a wall), or with clamp, folded back onto the wall
+// cell (the walls are solid: weight beyond one is mirrored into the cell next to it).
+inline void scatter(Array3f& a, Array3f* wsum, int i, int j, int k, double fx, double fy, double fz, float value,
+                    bool clamp) {
+  int x[2] = {i, i + 1}, y[2] = {j, j + 1}, z[2] = {k, k + 1};
+  bool ok[3][2];
+  for (int t = 0; t < 2; ++t) {
+    ok[0][t] = x[t] >= 0 && x[t] < a.nx;
+    ok[1][t] = y[t] >= 0 && y[t] < a.ny;
+    ok[2][t] = z[t] >= 0 && z[t] < a.nz;
+    if (clamp) {
+      x[t] = std::clamp(x[t], 0, a.nx - 1);
+      y[t] = std::clamp(y[t], 0, a.ny - 1);
+      z[t] = std::clamp(z[t], 0, a.nz - 1);
+      ok[0][t] = ok[1][t] = ok[2][t] = true;
+    }
+  }
+  const float wx[2] = {float(1 - fx), float(fx)}, wy[2] = {float(1 - fy), float(fy)}, wz[2] = {float(1 - fz), float(fz)};
+  for (int dk = 0; dk < 2; ++dk) {
+    if (!ok[2][dk]) continue;
+    for (int dj = 0; dj < 2; ++dj) {
+      if (!ok[1][dj]) continue;
+      const float wzy = wz[dk] * wy[dj];
+      const std::size_t row = std::size_t(a.nx) * (std::size_t(y[dj]) + std::size_t(a.ny) * z[dk]);
+      for (int di = 0; di < 2; ++di) {
+        if (!ok[0][di]) continue;
+        const float wgt = wzy * wx[di];
+        const std::size_t q = row + x[di];
+        a.a[q] += wgt * value;
+        if (wsum) wsum->a[q] += wgt;
+      }
+    }
+  }
+}
+
+// Index-space position g split into floor and fraction, for samples at offset 0 and at 0.5.
+struct Split {
+  int i0[3], ih[3];
+  double f0[3], fh[3];
+};
+inline Split split(const Eigen::Vector3d& g) {
+  Split s;
+  for (int a = 0; a < 3; ++a) {
+    s.i0[a] = int(std::floor(g[a]));
+    s.f0[a] = g[a] - s.i0[a];
+    s.ih[a] = int(std::floor(g[a] - 0.5));
+    s.fh[a] = g[a] - 0.5 - s.ih[a];
+  }
+  return s;
 }
 
 }  // namespace
 
 // ------------------------------------------------------------------------------------------
-// Liquid
+// Particle order
 
-Array3f FluidSolver::particleDensity(bool mirror_solids) const {
-  const int nx = grid_.n.x(), ny = grid_.n.y(), nz = grid_.n.z();
-  Array3f rho(nx, ny, nz, 0.f);
-  const double n3 = std::pow(double(params_.particles_per_axis), 3);
-  const auto splat = [&](const Eigen::Vector3d& p) {
-    const Eigen::Vector3d f = (p - grid_.origin) / grid_.dx - Eigen::Vector3d::Constant(0.5);
-    const int i0 = int(std::floor(f.x())), j0 = int(std::floor(f.y())), k0 = int(std::floor(f.z()));
-    const double fx = f.x() - i0, fy = f.y() - j0, fz = f.z() - k0;
-    for (int q = 0; q < 8; ++q) {
-      const int di = q & 1, dj = (q >> 1) & 1, dk = q >> 2;
-      // Weight falling beyond a wall is mirrored back into the wall's cell (the walls are
-      // solid, not air), so a cell against a wall reads as full.
-      const int i = std::clamp(i0 + di, 0, nx - 1), j = std::clamp(j0 + dj, 0, ny - 1), k = std::clamp(k0 + dk, 0, nz - 1);
-      const double wgt = (di ? fx : 1 - fx) * (dj ? fy : 1 - fy) * (dk ? fz : 1 - fz);
-      rho(i, j, k) += float(wgt / n3);
+// Stable counting sort by a cell key in slab order: slab (kSlabCells cells along y or z, the longer)
+// first, then the cell inside the slab with x fastest. Stable, so the order is unique whatever the
+// number of threads: each thread counts and places one contiguous chunk of the particles.
+void FluidSolver::sortParticles() {
+  Scratch& S = scratch_;
+  const std::size_t n = px_.size();
+  const Eigen::Vector3i N = grid_.n;
+  const int a = N.z() > N.y() ? 2 : 1;  // slabs across y or z keep the x rows whole
+  const int nslabs = (N[a] + kSlabCells - 1) / kSlabCells;
+  Eigen::Vector3i L = N;
+  L[a] = kSlabCells;
+  const std::size_t slab_keys = std::size_t(L.x()) * L.y() * L.z(), nkeys = slab_keys * nslabs;
+  S.slab_axis = a;
+  S.key.resize(n);
+  const double inv = 1.0 / grid_.dx;
+  parallelFor(blocks(n), [&](std::ptrdiff_t b) {
+    const std::size_t e = std::min(n, std::size_t(b + 1) * kParticleBlock);
+    for (std::size_t p = std::size_t(b) * kParticleBlock; p < e; ++p) {
+      const Eigen::Vector3d g = (px_[p] - grid_.origin) * inv;
+      int c[3];
+      for (int d = 0; d < 3; ++d) c[d] = std::clamp(int(std::floor(g[d])), 0, N[d] - 1);
+      const int s = c[a] / kSlabCells;
+      c[a] -= s * kSlabCells;
+      S.key[p] = std::uint32_t(std::size_t(s) * slab_keys + std::size_t(c[0]) + std::size_t(L.x()) * (std::size_t(c[1]) + std::size_t(L.y()) * c[2]));
     }
-  };
-  const double h = 0.25 * grid_.dx;
-  for (const auto& p : px_) {
-    splat(p);
-    if (!mirror_solids) continue;
-    // Mirror image across a nearby solid surface: the solid reads as liquid-filled there too,
-    // so that the free surface meets solids without a dip.
-    const double phi = solidPhiAt(p);
-    if (phi < 0 || phi >= grid_.dx) continue;
-    Eigen::Vector3d g(solidPhiAt(p + Eigen::Vector3d(h, 0, 0)) - solidPhiAt(p - Eigen::Vector3d(h, 0, 0)),
-                      solidPhiAt(p + Eigen::Vector3d(0, h, 0)) - solidPhiAt(p - Eigen::Vector3d(0, h, 0)),
-                      solidPhiAt(p + Eigen::Vector3d(0, 0, h)) - solidPhiAt(p - Eigen::Vector3d(0, 0, h)));
-    const double gn = g.norm();
-    if (gn < 1e-12) continue;
-    splat(p - 2 * phi * g / gn);
+  });
+  const int chunks = std::max(1, std::min<int>(tbb::this_task_arena::max_concurrency(), int(n / 4096) + 1));
+  const auto chunkBegin = [&](int c) { return n * std::size_t(c) / std::size_t(chunks); };
+  S.count.assign(std::size_t(chunks) * nkeys, 0);
+  parallelFor(chunks, [&](std::ptrdiff_t c) {
+    std::uint32_t* cnt = S.count.data() + std::size_t(c) * nkeys;
+    for (std::size_t p = chunkBegin(int(c)); p < chunkBegin(int(c) + 1); ++p) ++cnt[S.key[p]];
+  }, 1);
+  // Offsets: key-major, chunk-minor (stable), by blocks of keys.
+  const std::size_t kb = 4096, nb = (nkeys + kb - 1) / kb;
+  S.offsets.resize(nb + 1);
+  parallelFor(std::ptrdiff_t(nb), [&](std::ptrdiff_t b) {
+    std::size_t t = 0;
+    for (std::size_t key = std::size_t(b) * kb; key < std::min(nkeys, std::size_t(b + 1) * kb); ++key)
+      for (int c = 0; c < chunks; ++c) t += S.count[std::size_t(c) * nkeys + key];
+    S.offsets[std::size_t(b) + 1] = t;
+  });
+  S.offsets[0] = 0;
+  for (std::size_t b = 0; b < nb; ++b) S.offsets[b + 1] += S.offsets[b];
+  parallelFor(std::ptrdiff_t(nb), [&](std::ptrdiff_t b) {
+    std::size_t run = S.offsets[std::size_t(b)];
+    for (std::size_t key = std::size_t(b) * kb; key < std::min(nkeys, std::size_t(b + 1) * kb); ++key)
+      for (int c = 0; c < chunks; ++c) {
+        std::uint32_t& x = S.count[std::size_t(c) * nkeys + key];
+        const std::uint32_t t = x;
+        x = std::uint32_t(run);
+        run += t;
+      }
+  });
+  S.slab_start.resize(std::size_t(nslabs) + 1);
+  for (int s = 0; s < nslabs; ++s) S.slab_start[std::size_t(s)] = S.count[std::size_t(s) * slab_keys];
+  S.slab_start[std::size_t(nslabs)] = n;
+  S.px.resize(n);
+  S.pv.resize(n);
+  parallelFor(chunks, [&](std::ptrdiff_t c) {
+    std::uint32_t* off = S.count.data() + std::size_t(c) * nkeys;
+    for (std::size_t p = chunkBegin(int(c)); p < chunkBegin(int(c) + 1); ++p) {
+      const std::uint32_t dst = off[S.key[p]]++;
+      S.px[dst] = px_[p];
+      S.pv[dst] = pv_[p];
+    }
+  }, 1);
+  px_.swap(S.px);
+  pv_.swap(S.pv);
+}
+
+// ------------------------------------------------------------------------------------------
+// Particles to grid
+
+void FluidSolver::particlesToGrid() {
+  const detail::GridMap gm(grid_);
+  Scratch& S = scratch_;
+  const int nx = grid_.n.x(), ny = grid_.n.y(), nz = grid_.n.z();
+  Array3f* comp[3] = {&u_, &v_, &w_};
+  Array3f* wsum[3] = {&S.wu, &S.wv, &S.ww};
+  Array3<unsigned char>* mark[3] = {&S.mu, &S.mv, &S.mw};
+  for (int a = 0; a < 3; ++a) {
+    comp[a]->fill(0.f);
+    wsum[a]->resize(comp[a]->nx, comp[a]->ny, comp[a]->nz, 0.f);
+    mark[a]->resize(comp[a]->nx, comp[a]->ny, comp[a]->nz, 0);
   }
-  return rho;
+  S.rho.resize(nx, ny, nz, 0.f);
+  const double inv = 1.0 / grid_.dx, n3 = std::pow(double(params_.particles_per_axis), 3);
+  const double h = 0.25 * grid_.dx;
+  const auto splatParticle = [&](std::size_t p) {
+    const Eigen::Vector3d& x = px_[p];
+    const Split s = split((x - grid_.origin) * inv);
+    const Eigen::Vector3d& vel = pv_[p];
+    scatter(u_, &S.wu, s.i0[0], s.ih[1], s.ih[2], s.f0[0], s.fh[1], s.fh[2], float(vel.x()), false);
+    scatter(v_, &S.wv, s.ih[0], s.i0[1], s.ih[2], s.fh[0], s.f0[1], s.fh[2], float(vel.y()), false);
+    scatter(w_, &S.ww, s.ih[0], s.ih[1], s.i0[2], s.fh[0], s.fh[1], s.f0[2], float(vel.z()), false);
+    scatter(S.rho, nullptr, s.ih[0], s.ih[1], s.ih[2], s.fh[0], s.fh[1], s.fh[2], float(1.0 / n3), true);
+    // Mirror image across a nearby solid surface: the solid reads as liquid-filled there too, so
+    // that the free surface meets solids without a dip (skipped where the cell is far from solids).
+    if (cell_phi_min_.a[detail::cellIndexOf(gm, x)] >= float(grid_.dx)) return;
+    const double phi = detail::solidPhi(gm, solid_.phi, x);
+    if (phi < 0 || phi >= grid_.dx) return;
+    Eigen::Vector3d g(detail::solidPhi(gm, solid_.phi, x + Eigen::Vector3d(h, 0, 0)) - detail::solidPhi(gm, solid_.phi, x - Eigen::Vector3d(h, 0, 0)),
+                      detail::solidPhi(gm, solid_.phi, x + Eigen::Vector3d(0, h, 0)) - detail::solidPhi(gm, solid_.phi, x - Eigen::Vector3d(0, h, 0)),
+                      detail::solidPhi(gm, solid_.phi, x + Eigen::Vector3d(0, 0, h)) - detail::solidPhi(gm, solid_.phi, x - Eigen::Vector3d(0, 0, h)));
+    const double gn = g.norm();
+    if (gn < 1e-12) return;
+    const Split m = split((x - 2 * phi * g / gn - grid_.origin) * inv);
+    scatter(S.rho, nullptr, m.ih[0], m.ih[1], m.ih[2], m.fh[0], m.fh[1], m.fh[2], float(1.0 / n3), true);
+  };
+  const std::ptrdiff_t nslabs = std::ptrdiff_t(S.slab_start.size()) - 1;
+  for (int phase = 0; phase < 2; ++phase)
+    parallelFor((nslabs - phase + 1) / 2, [&](std::ptrdiff_t t) {
+      const std::size_t s = std::size_t(2 * t + phase);
+      for (std::size_t p = S.slab_start[s]; p < S.slab_start[s + 1]; ++p) splatParticle(p);
+    }, 1);
+  for (int a = 0; a < 3; ++a) {
+    Array3f& f = *comp[a];
+    const Array3f& ws = *wsum[a];
+    Array3<unsigned char>& mk = *mark[a];
+    parallelFor(f.nz, [&](std::ptrdiff_t k) {
+      const std::size_t b = std::size_t(k) * f.nx * f.ny, e = b + std::size_t(f.nx) * f.ny;
+      for (std::size_t q = b; q < e; ++q) {
+        const bool any = ws.a[q] > 1e-6f;
+        f.a[q] = any ? f.a[q] / ws.a[q] : 0.f;
+        mk.a[q] = any;
+      }
+    });
+  }
+}
+
+void FluidSolver::particleDensity(Array3f* plain, Array3f* images, Array3f* tmp_plain, Array3f* tmp_images) const {
+  const detail::GridMap gm(grid_);
+  const int nx = grid_.n.x(), ny = grid_.n.y(), nz = grid_.n.z();
+  const std::size_t n = px_.size();
+  Array3f* P[2] = {plain, tmp_plain};
+  Array3f* I[2] = {images, tmp_images};
+  const double inv = 1.0 / grid_.dx, n3 = std::pow(double(params_.particles_per_axis), 3), h = 0.25 * grid_.dx;
+  parallelFor(2, [&](std::ptrdiff_t half) {
+    Array3f& rho = *P[half];
+    rho.resize(nx, ny, nz, 0.f);
+    if (images) I[half]->resize(nx, ny, nz, 0.f);
+    for (std::size_t p = n * std::size_t(half) / 2; p < n * std::size_t(half + 1) / 2; ++p) {
+      const Eigen::Vector3d& x = px_[p];
+      const Split s = split((x - grid_.origin) * inv);
+      scatter(rho, nullptr, s.ih[0], s.ih[1], s.ih[2], s.fh[0], s.fh[1], s.fh[2], float(1.0 / n3), true);
+      if (!images || cell_phi_min_.a[detail::cellIndexOf(gm, x)] >= float(grid_.dx)) continue;
+      const double phi = detail::solidPhi(gm, solid_.phi, x);
+      if (phi < 0 || phi >= grid_.dx) continue;
+      Eigen::Vector3d g(detail::solidPhi(gm, solid_.phi, x + Eigen::Vector3d(h, 0, 0)) - detail::solidPhi(gm, solid_.phi, x - Eigen::Vector3d(h, 0, 0)),
+                        detail::solidPhi(gm, solid_.phi, x + Eigen::Vector3d(0, h, 0)) - detail::solidPhi(gm, solid_.phi, x - Eigen::Vector3d(0, h, 0)),
+                        detail::solidPhi(gm, solid_.phi, x + Eigen::Vector3d(0, 0, h)) - detail::solidPhi(gm, solid_.phi, x - Eigen::Vector3d(0, 0, h)));
+      const double gn = g.norm();
+      if (gn < 1e-12) continue;
+      const Split m = split((x - 2 * phi * g / gn - grid_.origin) * inv);
+      scatter(*I[half], nullptr, m.ih[0], m.ih[1], m.ih[2], m.fh[0], m.fh[1], m.fh[2], float(1.0 / n3), true);
+    }
+  }, 1);
+  parallelFor(nz, [&](std::ptrdiff_t k) {
+    const std::size_t b = std::size_t(k) * nx * ny, e = b + std::size_t(nx) * ny;
+    for (std::size_t q = b; q < e; ++q) {
+      plain->a[q] += tmp_plain->a[q];
+      if (images) images->a[q] += tmp_images->a[q];
+    }
+  });
+}
+
+void FluidSolver::densityToPhi(Array3f* rho) const {
+  const double dx = grid_.dx;
+  parallelFor(rho->nz, [&](std::ptrdiff_t k) {
+    const std::size_t b = std::size_t(k) * rho->nx * rho->ny, e = b + std::size_t(rho->nx) * rho->ny;
+    for (std::size_t q = b; q < e; ++q) {
+      const double r = std::min(double(rho->a[q]), 1.5);
+      rho->a[q] = float((0.5 - r) * dx / 0.75);
+    }
+  });
 }
 
 Array3f FluidSolver::liquidPhiFromParticles(bool mirror_solids) const {
-  Array3f rho = particleDensity(mirror_solids);
-  for (std::size_t q = 0; q < rho.a.size(); ++q) {
-    const double r = std::min(double(rho.a[q]), 1.5);
-    rho.a[q] = float((0.5 - r) * grid_.dx / 0.75);
-  }
+  Array3f rho, images, t1, t2;
+  particleDensity(&rho, mirror_solids ? &images : nullptr, &t1, &t2);
+  if (mirror_solids)
+    for (std::size_t q = 0; q < rho.a.size(); ++q) rho.a[q] += images.a[q];
+  densityToPhi(&rho);
   return rho;
 }
 
@@ -114,14 +335,15 @@ Array3f FluidSolver::liquidPhiFromParticles(bool mirror_solids) const {
 // volume. Measured on the dam break with the one surface: |s| <= 0.037 dx (<= 0.060 dx over 7
 // nearby settings: cfl 0.9-1.1, seed jitter 0.3 with 3 seeds; docs/fluid.md), far below the cap;
 // cost +0.8 ms per call, about +10 % per sub-step there.
-double FluidSolver::isoShift(const Array3f& phi) const {
+double FluidSolver::isoShift(const Array3f& phi, std::vector<double>* band_out) const {
   if (!params_.volume_matched_surface || px_.empty()) return 0.0;
   const double dx = grid_.dx, cap = std::max(0.0, params_.max_surface_shift);
   if (cap <= 0) return 0.0;
   const double target = particleVolume() / std::pow(dx, 3);  // in cells
   // a = 1/2 - phi/dx is the cell's fill before the shift; with the shift it is clamp(a + s/dx, 0, 1).
   // Cells whose centre is inside a solid are not liquid volume (the mirrored images fill them).
-  std::vector<double> band;
+  std::vector<double>& band = *band_out;
+  band.clear();
   double full = 0;
   for (int k = 0; k < grid_.n.z(); ++k)
     for (int j = 0; j < grid_.n.y(); ++j)
@@ -131,10 +353,15 @@ double FluidSolver::isoShift(const Array3f& phi) const {
         if (a >= 1 + cap) full += 1;
         else band.push_back(a);
       }
+  const std::ptrdiff_t nb = std::ptrdiff_t((band.size() + 4095) / 4096);
+  std::vector<double> partial;
   const auto volume = [&](double t) {  // t = s / dx
-    double v = full;
-    for (double a : band) v += std::clamp(a + t, 0.0, 1.0);
-    return v;
+    return full + orderedSum(nb, &partial, [&](std::ptrdiff_t b) {
+      double v = 0;
+      for (std::size_t q = std::size_t(b) * 4096; q < std::min(band.size(), std::size_t(b + 1) * 4096); ++q)
+        v += std::clamp(band[q] + t, 0.0, 1.0);
+      return v;
+    }, 1);
   };
   if (volume(cap) <= target) return cap * dx;
   if (volume(-cap) >= target) return -cap * dx;
@@ -150,10 +377,18 @@ Array3f FluidSolver::surfacePhi(bool mirror_solids, double* shift) const {
   // The shift is measured on the level set mirrored across solid surfaces: without the images,
   // liquid resting on a solid reads as a free surface there (under-dense) and the shift would grow
   // with the contact area (sphere pushed through a tank: more liquid counted inside the sphere).
-  Array3f phi = liquidPhiFromParticles(true);
-  const double s = isoShift(phi);
+  Array3f rho, images, t1, t2;
+  particleDensity(&rho, &images, &t1, &t2);
+  Array3f phi = rho;
+  for (std::size_t q = 0; q < phi.a.size(); ++q) phi.a[q] += images.a[q];
+  densityToPhi(&phi);
+  std::vector<double> band;
+  const double s = isoShift(phi, &band);
   if (shift) *shift = s;
-  if (!mirror_solids) phi = liquidPhiFromParticles(false);
+  if (!mirror_solids) {
+    phi = rho;
+    densityToPhi(&phi);
+  }
   if (s != 0)
     for (float& x : phi.a) x = float(x - s);
   return phi;
@@ -163,17 +398,32 @@ Array3f FluidSolver::surfacePhi(bool mirror_solids, double* shift) const {
 // above the rest density are spread by a displacement field -grad(psi) whose divergence
 // removes the excess, solved with the same variational operator as the pressure. Keeps the
 // liquid volume that the level set sees constant; the velocity is not touched.
-void FluidSolver::correctDensity(StepReport* rep) {
-  if (params_.density_correction <= 0 || px_.empty()) return;
-  // Mirrored at the walls only: mirror images at curved or sharp solid features overlap and
-  // would read as a permanent excess that keeps the particles moving.
-  const Array3f rho = particleDensity(false);
-  const Array3f phi = surfacePhi(true);  // the one liquid surface (as the pressure solve)
-  Array3f phi_p = phi, target(grid_.n.x(), grid_.n.y(), grid_.n.z(), 0.f);
-  bool any = false;
-  for (int k = 0; k < grid_.n.z(); ++k)
-    for (int j = 0; j < grid_.n.y(); ++j)
-      for (int i = 0; i < grid_.n.x(); ++i) {
+bool FluidSolver::correctDensity(StepReport* rep) {
+  const detail::GridMap gm(grid_);
+  if (params_.density_correction <= 0 || px_.empty()) return false;
+  Scratch& S = scratch_;
+  const int nx = grid_.n.x(), ny = grid_.n.y(), nz = grid_.n.z();
+  // The density of the moved particles comes from advectParticles: mirrored at the walls only
+  // (rho) - mirror images at curved or sharp solid features overlap and would read as a permanent
+  // excess that keeps the particles moving - and the images across solids. The one liquid surface
+  // (as the pressure solve) is the mirrored density's level set with its shift.
+  const Array3f& rho = S.rho;
+  Array3f& phi = S.phi;
+  phi.resize(nx, ny, nz);
+  for (std::size_t q = 0; q < phi.a.size(); ++q) phi.a[q] = rho.a[q] + S.rho_images.a[q];
+  densityToPhi(&phi);
+  const float shift = float(isoShift(phi, &S.band));
+  if (shift != 0)
+    for (float& x : phi.a) x -= shift;
+  Array3f& phi_p = S.phi_p;
+  Array3f& target = S.target;
+  phi_p = phi;
+  target.resize(nx, ny, nz, 0.f);
+  const double any = parallelMax(nz, 0.0, [&](std::ptrdiff_t kk) {
+    const int k = int(kk);
+    double found = 0;
+    for (int j = 0; j < ny; ++j)
+      for (int i = 0; i < nx; ++i) {
         if (cellSolidPhi(i, j, k) < 0) {
           phi_p(i, j, k) = std::min(phi_p(i, j, k), float(-0.5 * grid_.dx));
           continue;
@@ -192,19 +442,26 @@ void FluidSolver::correctDensity(StepReport* rep) {
         if (!interior) excess = std::max(excess, 0.0);
         if (std::abs(excess) > 0.02) {
           target(i, j, k) = float(params_.density_correction * std::clamp(excess, -0.5, 0.5) * grid_.dx);
-          any = true;
+          found = 1;
         }
       }
-  if (!any) return;
-  SolidField still = solid_;
-  for (Array3f* a : {&still.u, &still.v, &still.w}) a->fill(0.f);
-  Array3f du(u_.nx, u_.ny, u_.nz, 0.f), dv(v_.nx, v_.ny, v_.nz, 0.f), dw(w_.nx, w_.ny, w_.nz, 0.f);
+    return found;
+  });
+  if (any == 0) return false;
+  if (still_.u.a.size() != solid_.u.a.size()) still_.clear(grid_, 0.f);
+  Array3f& du = S.du;
+  Array3f& dv = S.dv;
+  Array3f& dw = S.dw;
+  du.resize(u_.nx, u_.ny, u_.nz, 0.f);
+  dv.resize(v_.nx, v_.ny, v_.nz, 0.f);
+  dw.resize(w_.nx, w_.ny, w_.nz, 0.f);
   PressureParams pp;
   pp.tolerance = 1e-4;  // a position correction: no need for the pressure's precision
+  pp.warm_start = 1.0;
   pp.max_iterations = params_.pressure_max_iterations;
   pp.solver = params_.pressure_solver;
-  const PressureStats st = projectPressure(grid_, weights_, still, &phi_p, params_.open_top, pp, &du, &dv, &dw, nullptr,
-                                           nullptr, nullptr, nullptr, &target, &pressure_ws_);
+  const PressureStats st = projectPressure(grid_, weights_, still_, &phi_p, params_.open_top, pp, &du, &dv, &dw, nullptr,
+                                           nullptr, nullptr, nullptr, &target, &density_ws_);
   rep->pressure_ms += st.solve_ms;
   rep->pressure_assemble_ms += st.assemble_ms;
   // Walls are a one-sided constraint for a position correction: a particle may be moved away from
@@ -233,41 +490,18 @@ void FluidSolver::correctDensity(StepReport* rep) {
         if (!params_.open_top) dw(i, j, nz) = std::min(0.f, dw(i, j, nz - 1));
       }
   }
-  for (auto& p : px_) p = clampToDomain(p + sampleVel(du, dv, dw, p));
-}
-
-void FluidSolver::particlesToGrid(Array3f* u, Array3f* v, Array3f* w, Array3<unsigned char>* mu,
-                                  Array3<unsigned char>* mv, Array3<unsigned char>* mw) const {
-  Array3f* comp[3] = {u, v, w};
-  Array3<unsigned char>* mark[3] = {mu, mv, mw};
-  for (int a = 0; a < 3; ++a) {
-    Array3f& f = *comp[a];
-    Array3f wsum(f.nx, f.ny, f.nz, 0.f);
-    f.fill(0.f);
-    const Eigen::Vector3d off = faceOffset(a);
-    for (std::size_t p = 0; p < px_.size(); ++p) {
-      const Eigen::Vector3d x = (px_[p] - grid_.origin) / grid_.dx - off;
-      const int i0 = int(std::floor(x.x())), j0 = int(std::floor(x.y())), k0 = int(std::floor(x.z()));
-      const double fx = x.x() - i0, fy = x.y() - j0, fz = x.z() - k0;
-      for (int q = 0; q < 8; ++q) {
-        const int di = q & 1, dj = (q >> 1) & 1, dk = q >> 2;
-        const int i = i0 + di, j = j0 + dj, k = k0 + dk;
-        if (!f.inside(i, j, k)) continue;
-        const double wgt = (di ? fx : 1 - fx) * (dj ? fy : 1 - fy) * (dk ? fz : 1 - fz);
-        f(i, j, k) += float(wgt * pv_[p][a]);
-        wsum(i, j, k) += float(wgt);
-      }
+  // Move, then push out of solids (a displaced particle may end inside one).
+  rep->particles_pushed_out += std::size_t(orderedSum(blocks(px_.size()), &S.sums, [&](std::ptrdiff_t b) {
+    double pushed = 0;
+    const std::size_t e = std::min(px_.size(), std::size_t(b + 1) * kParticleBlock);
+    for (std::size_t p = std::size_t(b) * kParticleBlock; p < e; ++p) {
+      Eigen::Vector3d& x = px_[p];
+      x = detail::clampToBox(gm, x + detail::macVelocity(du, dv, dw, detail::macSample(gm, x)));
+      pushed += detail::pushOut(gm, solid_.phi, cell_phi_min_, &x);
     }
-    mark[a]->resize(f.nx, f.ny, f.nz, 0);
-    for (std::size_t q = 0; q < f.a.size(); ++q) {
-      if (wsum.a[q] > 1e-6f) {
-        f.a[q] /= wsum.a[q];
-        mark[a]->a[q] = 1;
-      } else {
-        f.a[q] = 0.f;
-      }
-    }
-  }
+    return pushed;
+  }, 1));
+  return true;
 }
 
 void FluidSolver::emitLiquid(double dt) {
@@ -366,76 +600,180 @@ static void dbgCheck(const char* where, const Array3f& u, const Array3f& v, cons
   if (bad || badp) std::fprintf(stderr, "NaN after %s: %d faces, %d particles\n", where, bad, badp);
 }
 
+// G2P (FLIP/PIC blend) and RK2 advection through the divergence-free field; particles that
+// leave through an open top are removed, those that end inside a solid are pushed out; then the
+// density of the moved particles (for the density projection) is splatted in the same pass, each
+// fixed chunk of particles into its own buffers, added in chunk order.
+void FluidSolver::advectParticles(double dt, StepReport* rep) {
+  const detail::GridMap gm(grid_);
+  Scratch& S = scratch_;
+  const double flip = params_.flip_ratio;
+  const double top = grid_.maxCorner().z();
+  const std::size_t n = px_.size();
+  const bool open = params_.open_top;
+  if (open) S.gone.assign(n, 0);
+  const int nx = grid_.n.x(), ny = grid_.n.y(), nz = grid_.n.z();
+  S.rho_chunk.resize(kDensityChunks);
+  S.images_chunk.resize(kDensityChunks);
+  const double inv = 1.0 / grid_.dx, h = 0.25 * grid_.dx;
+  const float n3 = float(1.0 / std::pow(double(params_.particles_per_axis), 3));
+  double counts[kDensityChunks][2] = {};  // pushed out, gone
+  parallelFor(kDensityChunks, [&](std::ptrdiff_t c) {
+    Array3f& rho = S.rho_chunk[std::size_t(c)];
+    Array3f& img = S.images_chunk[std::size_t(c)];
+    rho.resize(nx, ny, nz, 0.f);
+    img.resize(nx, ny, nz, 0.f);
+    for (std::size_t p = n * std::size_t(c) / kDensityChunks; p < n * std::size_t(c + 1) / kDensityChunks; ++p) {
+      const detail::MacSample m = detail::macSample(gm, px_[p]);
+      const Eigen::Vector3d vn = detail::macVelocity(u_, v_, w_, m), vo = detail::macVelocity(S.u_old, S.v_old, S.w_old, m);
+      pv_[p] = flip * (pv_[p] + vn - vo) + (1 - flip) * vn;
+      const Eigen::Vector3d mid = px_[p] + 0.5 * dt * vn;
+      const Eigen::Vector3d x = px_[p] + dt * detail::macVelocity(u_, v_, w_, detail::macSample(gm, mid));
+      if (open && x.z() >= top) {  // left through the open top
+        S.gone[p] = 1;
+        ++counts[c][1];
+        continue;
+      }
+      Eigen::Vector3d& q = px_[p];
+      q = detail::clampToBox(gm, x);
+      counts[c][0] += detail::pushOut(gm, solid_.phi, cell_phi_min_, &q);
+      const Split sp = split((q - grid_.origin) * inv);
+      scatter(rho, nullptr, sp.ih[0], sp.ih[1], sp.ih[2], sp.fh[0], sp.fh[1], sp.fh[2], n3, true);
+      if (cell_phi_min_.a[detail::cellIndexOf(gm, q)] >= float(grid_.dx)) continue;
+      const double phi = detail::solidPhi(gm, solid_.phi, q);
+      if (phi < 0 || phi >= grid_.dx) continue;
+      const auto sd = [&](const Eigen::Vector3d& y) { return detail::solidPhi(gm, solid_.phi, y); };
+      const Eigen::Vector3d g(sd(q + Eigen::Vector3d(h, 0, 0)) - sd(q - Eigen::Vector3d(h, 0, 0)),
+                              sd(q + Eigen::Vector3d(0, h, 0)) - sd(q - Eigen::Vector3d(0, h, 0)),
+                              sd(q + Eigen::Vector3d(0, 0, h)) - sd(q - Eigen::Vector3d(0, 0, h)));
+      const double gn = g.norm();
+      if (gn < 1e-12) continue;
+      const Split mi = split((q - 2 * phi * g / gn - grid_.origin) * inv);
+      scatter(img, nullptr, mi.ih[0], mi.ih[1], mi.ih[2], mi.fh[0], mi.fh[1], mi.fh[2], n3, true);
+    }
+  }, 1);
+  S.rho.resize(nx, ny, nz);
+  S.rho_images.resize(nx, ny, nz);
+  parallelFor(nz, [&](std::ptrdiff_t k) {
+    const std::size_t b = std::size_t(k) * nx * ny, e = b + std::size_t(nx) * ny;
+    for (std::size_t q = b; q < e; ++q) {
+      float r = 0, i = 0;
+      for (int c = 0; c < kDensityChunks; ++c) {
+        r += S.rho_chunk[std::size_t(c)].a[q];
+        i += S.images_chunk[std::size_t(c)].a[q];
+      }
+      S.rho.a[q] = r;
+      S.rho_images.a[q] = i;
+    }
+  });
+  double gone = 0;
+  for (int c = 0; c < kDensityChunks; ++c) {
+    rep->particles_pushed_out += std::size_t(counts[c][0]);
+    gone += counts[c][1];
+  }
+  if (gone == 0) return;
+  std::size_t k = 0;
+  for (std::size_t p = 0; p < n; ++p) {
+    if (S.gone[p]) continue;
+    px_[k] = px_[p];
+    pv_[k] = pv_[p];
+    ++k;
+  }
+  px_.resize(k);
+  pv_.resize(k);
+}
+
 void FluidSolver::stepLiquid(double dt, StepReport* rep) {
+  Scratch& S = scratch_;
+  StepReport::Phases& ph = rep->phase_ms;
+  auto t = std::chrono::steady_clock::now();
+  const auto lap = [&t](double* into) {
+    const auto now = std::chrono::steady_clock::now();
+    *into += std::chrono::duration<double, std::milli>(now - t).count();
+    t = now;
+  };
   dbgCheck("start", u_, v_, w_, px_, pv_);
   emitLiquid(dt);
-  Array3<unsigned char> mu, mv, mw;
-  particlesToGrid(&u_, &v_, &w_, &mu, &mv, &mw);
-  extrapolate(&u_, mu, 2);
-  extrapolate(&v_, mv, 2);
-  extrapolate(&w_, mw, 2);
-  dbgCheck("p2g", u_, v_, w_, px_, pv_);
-  const Array3f u_old = u_, v_old = v_, w_old = w_;
-  const Eigen::Vector3d g = params_.gravity * dt;
-  for (float& x : u_.a) x += float(g.x());
-  for (float& x : v_.a) x += float(g.y());
-  for (float& x : w_.a) x += float(g.z());
-
+  lap(&ph.rest);
+  // The solid boundary of this sub-step is the solid at its end time (the splat's mirror images
+  // already see it; emitLiquid above sees the solid at its start).
   updateSolid(time_ + dt);
+  lap(&ph.solid);
+  sortParticles();
+  lap(&ph.sort);
+  particlesToGrid();
+  lap(&ph.p2g);
+  extrapolate(&u_, &S.mu, 2);
+  extrapolate(&v_, &S.mv, 2);
+  extrapolate(&w_, &S.mw, 2);
+  lap(&ph.extrapolate);
+  dbgCheck("p2g", u_, v_, w_, px_, pv_);
+  S.u_old = u_;
+  S.v_old = v_;
+  S.w_old = w_;
+  const Eigen::Vector3f g = (params_.gravity * dt).cast<float>();
+  for (int a = 0; a < 3; ++a) {
+    Array3f& f = a == 0 ? u_ : a == 1 ? v_ : w_;
+    parallelFor(f.nz, [&](std::ptrdiff_t k) {
+      float* p = f.a.data() + std::size_t(k) * f.nx * f.ny;
+      for (int q = 0; q < f.nx * f.ny; ++q) p[q] += g[a];
+    });
+  }
+  lap(&ph.rest);
+
   // One liquid surface: the pressure solve's free surface (Dirichlet boundary), the velocity
   // extrapolation (valid faces follow it) and the viscosity's liquid cells read the same
-  // volume-matched level set as the outputs (surfacePhi: particle-density level set minus the
-  // global iso-shift that gives it the particles' volume).
-  const Array3f phi = surfacePhi(true);
+  // volume-matched level set as the outputs (the particle-density level set, mirrored across
+  // solids, minus the global iso-shift that gives it the particles' volume).
+  Array3f& phi = S.phi;
+  phi = S.rho;  // the splat's density with the mirror images
+  densityToPhi(&phi);
+  const float shift = float(isoShift(phi, &S.band));
+  if (shift != 0)
+    for (float& x : phi.a) x -= shift;
+  lap(&ph.surface);
   if (params_.viscosity > 0) applyViscosity(dt, phi);
   // Liquid level set extended into solids (Batty et al.): cells whose centre is inside a solid
   // count as liquid, so that the free surface never appears at a solid wall.
-  Array3f phi_p = phi;
-  for (int k = 0; k < grid_.n.z(); ++k)
-    for (int j = 0; j < grid_.n.y(); ++j)
-      for (int i = 0; i < grid_.n.x(); ++i)
+  Array3f& phi_p = S.phi_p;
+  phi_p = phi;
+  const int nx = grid_.n.x(), ny = grid_.n.y(), nz = grid_.n.z();
+  parallelFor(nz, [&](std::ptrdiff_t kk) {
+    const int k = int(kk);
+    for (int j = 0; j < ny; ++j)
+      for (int i = 0; i < nx; ++i)
         if (cellSolidPhi(i, j, k) < 0) phi_p(i, j, k) = std::min(phi_p(i, j, k), float(-0.5 * grid_.dx));
-  Array3<unsigned char> vu, vv, vw;
+  });
   dbgCheck("visc", u_, v_, w_, px_, pv_);
   dbgCheck("solid", solid_.u, solid_.v, solid_.w, px_, pv_);
-  project(dt, &phi_p, rep, &vu, &vv, &vw);
+  lap(&ph.rest);
+  project(dt, &phi_p, rep, &S.mu, &S.mv, &S.mw);
+  lap(&ph.pressure);
   dbgCheck("project", u_, v_, w_, px_, pv_);
   const int layers = int(std::ceil(params_.cfl)) + 3;
-  extrapolate(&u_, vu, layers);
-  extrapolate(&v_, vv, layers);
-  extrapolate(&w_, vw, layers);
+  extrapolate(&u_, &S.mu, layers);
+  extrapolate(&v_, &S.mv, layers);
+  extrapolate(&w_, &S.mw, layers);
   // faces covered by the solid carry its velocity
   for (int a = 0; a < 3; ++a) {
     Array3f& f = a == 0 ? u_ : a == 1 ? v_ : w_;
     const Array3f& wa = a == 0 ? weights_.u : a == 1 ? weights_.v : weights_.w;
     const Array3f& sa = a == 0 ? solid_.u : a == 1 ? solid_.v : solid_.w;
-    for (std::size_t q = 0; q < f.a.size(); ++q)
-      if (wa.a[q] <= 0.f) f.a[q] = sa.a[q];
+    parallelFor(f.nz, [&](std::ptrdiff_t k) {
+      const std::size_t b = std::size_t(k) * f.nx * f.ny, e = b + std::size_t(f.nx) * f.ny;
+      for (std::size_t q = b; q < e; ++q)
+        if (wa.a[q] <= 0.f) f.a[q] = sa.a[q];
+    });
   }
-  // G2P (FLIP/PIC blend) and RK2 advection through the divergence-free field.
-  const double flip = params_.flip_ratio;
-  const double top = grid_.maxCorner().z();
-  std::size_t o = 0;
-  for (std::size_t p = 0; p < px_.size(); ++p) {
-    const Eigen::Vector3d vn = sampleVel(u_, v_, w_, px_[p]);
-    const Eigen::Vector3d vo = sampleVel(u_old, v_old, w_old, px_[p]);
-    pv_[p] = flip * (pv_[p] + vn - vo) + (1 - flip) * vn;
-    const Eigen::Vector3d mid = px_[p] + 0.5 * dt * vn;
-    Eigen::Vector3d x = px_[p] + dt * sampleVel(u_, v_, w_, mid);
-    if (params_.open_top && x.z() >= top) continue;  // left through the open top
-    px_[o] = clampToDomain(x);
-    pv_[o] = pv_[p];
-    ++o;
-  }
-  px_.resize(o);
-  pv_.resize(o);
+  lap(&ph.extrapolate);
+  advectParticles(dt, rep);
   dbgCheck("advect", u_, v_, w_, px_, pv_);
-  pushOutOfSolids(rep);
-  dbgCheck("push", u_, v_, w_, px_, pv_);
-  correctDensity(rep);
+  lap(&ph.advect);
+  if (!correctDensity(rep)) pushOutOfSolids(rep);  // nothing moved: the second push-out alone
   dbgCheck("density", u_, v_, w_, px_, pv_);
-  pushOutOfSolids(rep);
+  lap(&ph.density);
   applyDrains();
+  lap(&ph.rest);
 }
 
 }  // namespace fluid

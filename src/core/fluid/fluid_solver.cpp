@@ -3,6 +3,7 @@
 #include "fluid_in_video/fluid/fluid_solver.h"
 
 #include "fluid_in_video/fluid/vdb_bridge.h"
+#include "parallel.h"
 #include "solver_util.h"
 
 #include <cmath>
@@ -28,8 +29,7 @@ FluidSolver::FluidSolver(const FluidParams& params) : params_(params), rng_(para
     temp_.resize(nx, ny, nz, float(params_.ambient_temperature));
   }
   static_solid_.clear(grid_, kFar);
-  solid_ = static_solid_;
-  computeFaceWeights(grid_, solid_, params_.open_top, &weights_);
+  updateSolid(time_);
 }
 
 std::string FluidSolver::updateParams(const FluidParams& p) {
@@ -137,9 +137,8 @@ std::string FluidSolver::addDrain(const Drain& d) {
 
 Eigen::Vector3d FluidSolver::sampleVel(const Array3f& u, const Array3f& v, const Array3f& w,
                                        const Eigen::Vector3d& p) const {
-  const Eigen::Vector3d f = (p - grid_.origin) / grid_.dx;
-  return {u.lerp(f.x(), f.y() - 0.5, f.z() - 0.5), v.lerp(f.x() - 0.5, f.y(), f.z() - 0.5),
-          w.lerp(f.x() - 0.5, f.y() - 0.5, f.z())};
+  const detail::GridMap gm(grid_);
+  return detail::sampleFaces(gm, u, v, w, p);
 }
 
 Eigen::Vector3d FluidSolver::velocityAt(const Eigen::Vector3d& p) const { return sampleVel(u_, v_, w_, p); }
@@ -151,15 +150,19 @@ Eigen::Vector3d FluidSolver::clampToDomain(const Eigen::Vector3d& p) const {
 }
 
 double FluidSolver::maxFluidSpeed() const {
-  double m = 0;
-  if (params_.kind == FluidKind::kLiquid) {
-    for (const auto& v : pv_) m = std::max(m, v.norm());
-  } else {
-    for (const Array3f* a : {&u_, &v_, &w_})
-      for (float x : a->a) m = std::max(m, double(std::abs(x)));
-    m *= std::sqrt(3.0);
+  const std::ptrdiff_t block = 4096;
+  if (params_.kind == FluidKind::kLiquid) {  // max |v| = sqrt(max |v|^2)
+    const std::ptrdiff_t n = std::ptrdiff_t(pv_.size());
+    return std::sqrt(detail::parallelMax((n + block - 1) / block, 0.0, [&](std::ptrdiff_t b) {
+      double m = 0;
+      for (std::ptrdiff_t p = b * block; p < std::min(n, (b + 1) * block); ++p) m = std::max(m, pv_[std::size_t(p)].squaredNorm());
+      return m;
+    }));
   }
-  return m;
+  double m = 0;
+  for (const Array3f* a : {&u_, &v_, &w_})
+    for (float x : a->a) m = std::max(m, double(std::abs(x)));
+  return m * std::sqrt(3.0);
 }
 
 StepReport FluidSolver::advanceTo(double t) {
@@ -194,6 +197,17 @@ StepReport FluidSolver::advanceTo(double t) {
     total.particles = r.particles;
     total.particles_pushed_out += r.particles_pushed_out;
     total.converged = total.converged && r.converged;
+    StepReport::Phases& a = total.phase_ms;
+    const StepReport::Phases& b = r.phase_ms;
+    a.solid += b.solid;
+    a.sort += b.sort;
+    a.p2g += b.p2g;
+    a.surface += b.surface;
+    a.pressure += b.pressure;
+    a.extrapolate += b.extrapolate;
+    a.advect += b.advect;
+    a.density += b.density;
+    a.rest += b.rest;
   }
   total.substeps = count;
   if (count == 0) total.dt_min = 0;
@@ -216,11 +230,12 @@ StepReport FluidSolver::step(double dt) {
 
 void FluidSolver::project(double dt, const Array3f* phi, StepReport* rep, Array3<unsigned char>* vu,
                           Array3<unsigned char>* vv, Array3<unsigned char>* vw) {
-  (void)dt;
   PressureParams pp;
   pp.tolerance = params_.pressure_tolerance;
   pp.max_iterations = params_.pressure_max_iterations;
   pp.solver = params_.pressure_solver;
+  pp.warm_start = last_dt_ > 0 ? dt / last_dt_ : 0.0;  // q = p dt / (rho dx)
+  last_dt_ = dt;
   const PressureStats st = projectPressure(grid_, weights_, solid_, phi, params_.open_top, pp, &u_, &v_, &w_, vu, vv, vw,
                                            nullptr, nullptr, &pressure_ws_);
   rep->pressure_iterations_max = std::max(rep->pressure_iterations_max, st.iterations);
@@ -336,7 +351,8 @@ double FluidSolver::particleVolume() const {
 
 double FluidSolver::surfaceIsoShift() const {
   if (!ok() || params_.kind != FluidKind::kLiquid) return 0.0;
-  return isoShift(liquidPhiFromParticles(true));
+  std::vector<double> band;
+  return isoShift(liquidPhiFromParticles(true), &band);
 }
 
 double FluidSolver::liquidVolumeInsideSolid(double depth) const {

@@ -564,10 +564,13 @@ double MultigridPreconditioner::bytesPerVcycle() const {
 // CG
 
 MgpcgResult solveMgpcg(const CellStencil& A, const std::vector<double>& b, MultigridPreconditioner& M,
-                       double tolerance, int max_iterations, MgpcgVectors* work, std::vector<double>* xv) {
+                       double tolerance, int max_iterations, MgpcgVectors* work, std::vector<double>* xv, bool guess) {
   MgpcgResult res;
   const std::size_t n = A.size();
-  xv->assign(n, 0.0);
+  if (!guess || xv->size() != n) {
+    xv->assign(n, 0.0);
+    guess = false;
+  }
   std::vector<double>& r = work->r;
   std::vector<double>& p = work->p;
   std::vector<double>& Ap = work->Ap;
@@ -580,18 +583,39 @@ MgpcgResult solveMgpcg(const CellStencil& A, const std::vector<double>& b, Multi
   double* x = xv->data();
   float* mb = M.rhs();
   const float* z = M.solution();
+  const double* d = A.diag.data();
+  const float *ox = A.ox.data(), *oy = A.oy.data(), *oz = A.oz.data();
+  const std::size_t sy = A.sy, sz = A.sz;
   const double bn = std::sqrt(orderedSum(nr, &partial, [&](std::ptrdiff_t t) {
     const GridRow& g = rows[std::size_t(t)];
     double s = 0;
-    for (std::size_t q = g.q0 + g.i0; q < g.q0 + g.i1; ++q) {
-      r[q] = b[q];
-      mb[q] = float(b[q]);
-      s += b[q] * b[q];
-    }
+    for (std::size_t q = g.q0 + g.i0; q < g.q0 + g.i1; ++q) s += b[q] * b[q];
     return s;
   }));
   if (!(bn > 0)) {
+    xv->assign(n, 0.0);
     res.converged = true;
+    return res;
+  }
+  // r = b - A x (x = 0 without a guess).
+  double rn = std::sqrt(orderedSum(nr, &partial, [&](std::ptrdiff_t t) {
+    const GridRow& g = rows[std::size_t(t)];
+    double s = 0;
+    for (std::size_t q = g.q0 + g.i0; q < g.q0 + g.i1; ++q) {
+      double rq = b[q];
+      if (guess)
+        rq -= d[q] * x[q] - (ox[q - 1] * x[q - 1] + ox[q] * x[q + 1] + oy[q - sy] * x[q - sy] + oy[q] * x[q + sy] +
+                             oz[q - sz] * x[q - sz] + oz[q] * x[q + sz]);
+      r[q] = rq;
+      mb[q] = float(rq);
+      s += rq * rq;
+    }
+    return s;
+  }));
+  const double thresh = tolerance * bn;
+  if (rn <= thresh) {
+    res.converged = true;
+    res.relative_residual = rn / bn;
     return res;
   }
   M.vcycle();
@@ -604,11 +628,6 @@ MgpcgResult solveMgpcg(const CellStencil& A, const std::vector<double>& b, Multi
     }
     return s;
   });
-  const double thresh = tolerance * bn;
-  double rn = bn;
-  const double* d = A.diag.data();
-  const float *ox = A.ox.data(), *oy = A.oy.data(), *oz = A.oz.data();
-  const std::size_t sy = A.sy, sz = A.sz;
   for (int it = 1; it <= max_iterations; ++it) {
     const double pAp = orderedSum(nr, &partial, [&](std::ptrdiff_t t) {
       const GridRow& g = rows[std::size_t(t)];

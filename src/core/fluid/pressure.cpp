@@ -423,7 +423,18 @@ void solveSystem(const GridSpec& grid, const FaceWeights& fw, const PressurePara
     ws->mg.build(ws->A, ws->label, fw.u.a.data(), fw.v.a.data(), fw.w.a.data());
     st->precond_ms = msSince(tb);
     const auto ti = Clock::now();
-    const MgpcgResult mr = solveMgpcg(ws->A, ws->b, ws->mg, params.tolerance, params.max_iterations, &ws->cg, &ws->q);
+    // Warm start: the last solution (scaled) on the cells that are unknowns now, 0 elsewhere.
+    const bool guess = params.warm_start > 0 && ws->q.size() == ws->A.size();
+    if (guess) {
+      const double scale = params.warm_start;
+      const std::ptrdiff_t n = std::ptrdiff_t(ws->q.size()), block = 16384;
+      parallelFor((n + block - 1) / block, [&](std::ptrdiff_t b) {
+        for (std::ptrdiff_t q = b * block; q < std::min(n, (b + 1) * block); ++q)
+          ws->q[std::size_t(q)] = ws->A.diag[std::size_t(q)] > 0 ? ws->q[std::size_t(q)] * scale : 0.0;
+      });
+    }
+    const MgpcgResult mr =
+        solveMgpcg(ws->A, ws->b, ws->mg, params.tolerance, params.max_iterations, &ws->cg, &ws->q, guess);
     st->iterate_ms = msSince(ti);
     st->multigrid = true;
     st->levels = ws->mg.levels();

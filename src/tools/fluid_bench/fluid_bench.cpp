@@ -2,8 +2,8 @@
 // relative residual at 32^3, 64^3, 128^3 (or the sizes given), for both pressure solvers in the
 // same run (MGPCG and the IC-PCG baseline), and a STREAM triad measured in the same run, so that
 // the figures are ratios on a loaded machine.
-//   fiv_fluid_bench [--sizes 32,64,128] [--steps 5] [--tolerance 1e-6] [--kind liquid|smoke]
-//                   [--solvers mgpcg,icpcg] [--threads 0] [--stream-mb 256]
+//   fiv_fluid_bench [--sizes 32,64,128] [--steps 5] [--warmup 0] [--tolerance 1e-6] [--kind liquid|smoke]
+//                   [--solvers mgpcg,icpcg] [--threads 0] [--stream-mb 256] [--phases]
 // Columns: iterations of the velocity projection per step; pressure_ms = all pressure solves of a
 // step (velocity projection + the particles' density projection), assemble_% = the share of
 // assembling their systems in it; cg_ms = the CG iterations of the velocity projection alone;
@@ -81,19 +81,22 @@ double streamTriad(int threads, std::size_t mb) {
 
 int main(int argc, char** argv) {
   std::string sizes_arg = "32,64,128", kind = "liquid", solvers_arg = "mgpcg,icpcg";
-  int steps = 5, threads = 0;
+  int steps = 5, threads = 0, warmup = 0;
+  bool phases = false;
   double tol = 1e-6;
   std::size_t stream_mb = 256;
   cli::Parser cli("fiv_fluid_bench",
-                  "usage: fiv_fluid_bench [--sizes 32,64,128] [--steps 5] [--tolerance 1e-6] [--kind liquid|smoke]\n"
-                  "                       [--solvers mgpcg,icpcg] [--threads 0] [--stream-mb 256]");
+                  "usage: fiv_fluid_bench [--sizes 32,64,128] [--steps 5] [--warmup 0] [--tolerance 1e-6] [--kind liquid|smoke]\n"
+                  "                       [--solvers mgpcg,icpcg] [--threads 0] [--stream-mb 256] [--phases]");
   cli.add()("sizes", cli::po::value(&sizes_arg)->default_value(sizes_arg), "grid sizes n (n^3 cells), comma separated")(
       "steps", cli::po::value(&steps)->default_value(steps), "steps per size and solver")(
+      "warmup", cli::po::value(&warmup)->default_value(warmup), "steps before those (not timed; the first sorts the particles)")(
       "tolerance", cli::po::value(&tol)->default_value(tol), "relative residual of the pressure solve")(
       "kind", cli::po::value(&kind)->default_value(kind), "liquid or smoke")(
       "solvers", cli::po::value(&solvers_arg)->default_value(solvers_arg), "mgpcg, icpcg (comma separated)")(
       "threads", cli::po::value(&threads)->default_value(threads), "worker threads (0: every core)")(
-      "stream-mb", cli::po::value(&stream_mb)->default_value(stream_mb), "MiB per STREAM triad array (0: no triad)");
+      "stream-mb", cli::po::value(&stream_mb)->default_value(stream_mb), "MiB per STREAM triad array (0: no triad)")(
+      "phases", cli::po::bool_switch(&phases), "also print the liquid step's phases (ms per step)");
   if (const int rc = cli.parse(argc, argv); rc >= 0) return rc;
   if (kind != "liquid" && kind != "smoke") return cli.usageError("--kind must be liquid or smoke");
   std::vector<int> sizes;
@@ -105,7 +108,7 @@ int main(int argc, char** argv) {
   const std::vector<std::string> solvers = splitCommas(solvers_arg);
   for (const std::string& s : solvers)
     if (s != "mgpcg" && s != "icpcg") return cli.usageError("unknown solver '" + s + "' (mgpcg, icpcg)");
-  if (steps < 1) return cli.usageError("--steps must be >= 1");
+  if (steps < 1 || warmup < 0) return cli.usageError("--steps must be >= 1 and --warmup >= 0");
   if (threads <= 0) threads = tbb::info::default_concurrency();
 
   double triad = 0;
@@ -150,15 +153,17 @@ int main(int argc, char** argv) {
       }
       const double dt = 0.01;
       double step_ms = 0, pressure_ms = 0, assemble_ms = 0, cg_ms = 0, rel = 0, cells_it = 0, bytes = 0;
+      StepReport::Phases ph;
       long iters = 0, unknowns = 0;
       int levels = 0;
-      for (int k = 0; k < steps; ++k) {
+      for (int k = -warmup; k < steps; ++k) {
         const double x = 0.3 + 0.02 * k;
         Mesh m = makeEllipsoid({float(x), 0.5f, 0.45f}, {0.15f, 0.15f, 0.15f});
         m.velocities.assign(m.numVertices(), Eigen::Vector3f(2.f, 0, 0));
         s.addMovingSolidKeyframe(m, s.time() + dt);
         const auto t0 = std::chrono::steady_clock::now();
         const StepReport r = s.step(dt);
+        if (k < 0) continue;
         step_ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
         pressure_ms += r.pressure_ms;
         assemble_ms += r.pressure_assemble_ms;
@@ -169,6 +174,15 @@ int main(int argc, char** argv) {
         bytes += r.pressure_iteration_bytes * r.pressure_iterations_max;
         unknowns += r.pressure_unknowns;
         levels = r.pressure_levels;
+        ph.solid += r.phase_ms.solid;
+        ph.sort += r.phase_ms.sort;
+        ph.p2g += r.phase_ms.p2g;
+        ph.surface += r.phase_ms.surface;
+        ph.pressure += r.phase_ms.pressure;
+        ph.extrapolate += r.phase_ms.extrapolate;
+        ph.advect += r.phase_ms.advect;
+        ph.density += r.phase_ms.density;
+        ph.rest += r.phase_ms.rest;
       }
       const double cells_it_per_s = cg_ms > 0 ? cells_it / (cg_ms / 1000.0) : 0.0;
       // Unknowns x iterations per second if every byte moved at the triad bandwidth.
@@ -177,6 +191,11 @@ int main(int argc, char** argv) {
                   kind.c_str(), solver.c_str(), levels, unknowns / steps, double(iters) / steps, pressure_ms / steps,
                   pressure_ms > 0 ? 100.0 * assemble_ms / pressure_ms : 0.0, cg_ms / steps, step_ms / steps,
                   cells_it_per_s, bound, bound > 0 ? cells_it_per_s / bound : 0.0, rel);
+      if (phases && kind == "liquid")
+        std::printf("      phases, ms/step: solid %.1f  sort %.1f  p2g %.1f  surface %.1f  pressure %.1f  extrapolate %.1f  "
+                    "advect %.1f  density %.1f  rest %.1f\n",
+                    ph.solid / steps, ph.sort / steps, ph.p2g / steps, ph.surface / steps, ph.pressure / steps,
+                    ph.extrapolate / steps, ph.advect / steps, ph.density / steps, ph.rest / steps);
       std::fflush(stdout);
     }
   return 0;
