@@ -1,0 +1,98 @@
+#!/usr/bin/python3
+"""rostest checker for record_pipeline.launch + fiv_score_pipeline (docs/evaluation.md): waits for
+the player to end, stops the recorder (it closes its bag), scores the recording against the
+ground-truth bag and asserts the summary's figures against bounds.
+
+Private parameters:
+  record     the bag record_pipeline.launch writes (its `record` argument)
+  gt         the scene's ground-truth bag (fiv_synth --gt)
+  frames     foreground frames the summary must have scored
+  min, max   dicts {summary key: bound}: each key's value must be >= min / <= max
+  player     player node (default /fiv_player); recorder: default /fiv_eval_recorder
+  wait_s     wall seconds to wait for the player to end (default 300)
+"""
+import os
+import subprocess
+import sys
+import time
+import unittest
+
+import roslib.packages
+import rosnode
+import rospy
+import rostest
+
+
+def node_alive(name):
+    try:
+        return rosnode.rosnode_ping(name, max_count=1, verbose=False)
+    except Exception:  # noqa: BLE001 - rosnode raises several kinds when the node is gone
+        return False
+
+
+def read_summary(text):
+    values = {}
+    for line in text.splitlines():
+        parts = line.split()
+        if len(parts) == 2:
+            try:
+                values[parts[0]] = float(parts[1])
+            except ValueError:
+                pass
+        elif len(parts) == 3 and parts[0] == "missing":
+            values["missing " + parts[1]] = float(parts[2])
+    return values
+
+
+class EvalPipeline(unittest.TestCase):
+    def test_scores_within_bounds(self):
+        record = rospy.get_param("~record")
+        player = rospy.get_param("~player", "/fiv_player")
+        recorder = rospy.get_param("~recorder", "/fiv_eval_recorder")
+        wait_s = float(rospy.get_param("~wait_s", 300.0))
+        deadline = time.time() + wait_s
+        seen_alive = False
+        while time.time() < deadline:
+            alive = node_alive(player)
+            seen_alive |= alive
+            if seen_alive and not alive:
+                break
+            time.sleep(0.5)
+        self.assertTrue(seen_alive, "player %s never came up" % player)
+        self.assertFalse(node_alive(player), "player %s still running after %.0f s" % (player, wait_s))
+        # What roslaunch does when the required player ends: the recorder is shut down and
+        # writes its index.
+        time.sleep(1.0)
+        rosnode.kill_nodes([recorder])
+        deadline = time.time() + 60.0
+        while time.time() < deadline and (os.path.exists(record + ".active") or not os.path.exists(record)):
+            time.sleep(0.2)
+        self.assertTrue(os.path.exists(record), "recorder left no %s" % record)
+
+        summary = record + ".summary.txt"
+        scorer = roslib.packages.find_node("fluid_in_video", "fiv_score_pipeline")
+        self.assertTrue(scorer, "fiv_score_pipeline not built")
+        run = subprocess.run([scorer[0], "--recorded", record, "--gt", rospy.get_param("~gt"),
+                              "--name", "test", "--summary", summary, "--markdown", record + ".report.md"],
+                             capture_output=True, text=True)
+        sys.stdout.write(run.stdout)
+        sys.stderr.write(run.stderr)
+        values = read_summary(run.stdout)
+        self.assertEqual(values.get("frames"), float(rospy.get_param("~frames")),
+                         "foreground frames scored (exit %d: %s)" % (run.returncode, run.stderr[-500:]))
+        missing = {k: v for k, v in values.items() if k.startswith("missing ") and v > 0}
+        self.assertEqual(missing, {}, "frames without an output")
+        self.assertEqual(run.returncode, 0, "fiv_score_pipeline failed")
+        failures = []
+        for key, bound in rospy.get_param("~min", {}).items():
+            if not values.get(key, float("nan")) >= bound:
+                failures.append("%s = %s, below %s" % (key, values.get(key), bound))
+        for key, bound in rospy.get_param("~max", {}).items():
+            if not values.get(key, float("nan")) <= bound:
+                failures.append("%s = %s, above %s" % (key, values.get(key), bound))
+        self.assertEqual(failures, [])
+
+
+if __name__ == "__main__":
+    rospy.init_node("check_eval_pipeline")
+    rostest.rosrun("fluid_in_video", "eval_pipeline", EvalPipeline, sys.argv)
