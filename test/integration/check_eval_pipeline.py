@@ -91,6 +91,7 @@ class EvalPipeline(unittest.TestCase):
             if not values.get(key, float("nan")) <= bound:
                 failures.append("%s = %s, above %s" % (key, values.get(key), bound))
         self.assertEqual(failures, [])
+        os.remove(record)  # 10 MB; kept when a check failed, to look at
 
 
 if __name__ == "__main__":
