@@ -1,7 +1,8 @@
 // A reconstructed closed mesh against the true one, per true object: volume, distances both
 // ways over area-uniform surface samples (p95, Hausdorff), completeness. Objects are groups of
-// the truth's components whose bounding boxes (grown by object_margin) touch: the walker's
-// parts are one object, the crate and the ball two (completion::scoreObjects groups alike).
+// the truth's closed components less than object_gap apart, transitively: the synthetic
+// walker's six parts (gaps up to 3 cm) are one object, the crate and the ball (7 cm or more
+// apart) two.
 #pragma once
 
 #include "fluid_in_video/common/mesh.h"
@@ -17,8 +18,8 @@ struct ShapeParams {
   double sample_spacing = 0.01;           // m between surface samples (surface_samples.h)
   float voxel_size = 0.005f;              // m: the truth's level sets and volume lattice (solid_union.h)
   double completeness_tolerance = 0.05;   // share of the object's size: a true surface point within it of the mesh is covered
-  double object_margin = 0.01;            // m: truth components whose grown boxes touch are one object
   float split_spacing = 0.01f;            // m: lattice that shares the result's volume among several objects
+  double object_gap = 0.05;               // m: true parts nearer than this (surface to surface) are one object
   std::string validate() const;           // empty, or the reason
 };
 

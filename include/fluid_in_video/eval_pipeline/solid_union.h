@@ -1,7 +1,7 @@
-// The solid a ground-truth mesh bounds when it is a union of closed components that may
-// overlap (the synthetic walker's parts interpenetrate at the joints, so signedVolume counts
-// the overlaps twice and the parity of surface crossings is wrong inside them). Inside = inside
-// any component, each component's inside from its own level set (render::meshToLevelSet).
+// The solid a mesh of closed components bounds when the components may overlap (signedVolume
+// would count an overlap twice, and the parity of surface crossings is wrong inside it).
+// Inside = inside any component, each component's inside from its own level set
+// (render::meshToLevelSet).
 #pragma once
 
 #include "fluid_in_video/common/mesh.h"
@@ -19,12 +19,13 @@ class SolidUnion {
   SolidUnion(const Mesh& mesh, float voxel_size);
 
   const std::string& error() const { return error_; }  // empty when every component is closed
+  // Components as vertexComponents numbers them (an isolated vertex is one that bounds nothing).
   int components() const { return static_cast<int>(sets_.size()); }
-  // Component of each vertex (vertexComponents of the mesh).
   const std::vector<int>& vertexComponent() const { return vertex_component_; }
 
-  // Inside the union (a component's trilinear level set < 0), skipping component `except`.
-  bool inside(const Eigen::Vector3f& p, int except = -1) const;
+  // The first component whose trilinear level set is < 0 at p, skipping `except`; -1 if none.
+  int componentAt(const Eigen::Vector3f& p, int except = -1) const;
+  bool inside(const Eigen::Vector3f& p, int except = -1) const { return componentAt(p, except) >= 0; }
   // Volume of the union (m^3): lattice points of voxel_size over the bounds that are inside.
   double volume() const;
   // The inside points of a lattice of `spacing` (m) over the bounds (cell centres).
@@ -34,7 +35,7 @@ class SolidUnion {
   std::string error_;
   float voxel_size_;
   std::vector<VoxelGrid> sets_;
-  std::vector<Eigen::Vector3f> lo_, hi_;  // each level set's sampled bounds
+  std::vector<Eigen::Vector3f> lo_, hi_;            // each level set's sampled bounds
   std::vector<int> vertex_component_;
 };
 

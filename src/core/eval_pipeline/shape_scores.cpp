@@ -6,7 +6,7 @@
 
 #include <Eigen/Geometry>
 
-#include <functional>
+#include <cmath>
 #include <limits>
 #include <memory>
 #include <sstream>
@@ -16,38 +16,70 @@ namespace eval_pipeline {
 
 namespace {
 
-// The truth's components grouped into objects (grown bounding boxes that touch), one mesh each.
-std::vector<Mesh> trueObjects(const Mesh& truth, double margin) {
-  std::vector<int> comp;
-  const int nc = vertexComponents(truth, &comp);
-  std::vector<Eigen::Vector3f> lo(nc, Eigen::Vector3f::Constant(std::numeric_limits<float>::max())),
-      hi(nc, Eigen::Vector3f::Constant(-std::numeric_limits<float>::max()));
-  for (std::size_t i = 0; i < truth.positions.size(); ++i) {
-    lo[comp[i]] = lo[comp[i]].cwiseMin(truth.positions[i]);
-    hi[comp[i]] = hi[comp[i]].cwiseMax(truth.positions[i]);
-  }
-  std::vector<int> parent(nc);
-  for (int c = 0; c < nc; ++c) parent[c] = c;
-  std::function<int(int)> root = [&](int c) { return parent[c] == c ? c : parent[c] = root(parent[c]); };
-  const float m = static_cast<float>(margin);
-  for (int a = 0; a < nc; ++a)
-    for (int b = a + 1; b < nc; ++b)
-      if (((lo[a].array() - m) <= (hi[b].array() + m)).all() && ((lo[b].array() - m) <= (hi[a].array() + m)).all())
-        parent[root(a)] = root(b);
-  std::vector<int> object_of(nc, -1);
-  int no = 0;
-  for (int c = 0; c < nc; ++c)
-    if (object_of[root(c)] < 0) object_of[root(c)] = no++;
-  std::vector<Mesh> objects(no);
+// The truth's closed components, one mesh each (vertexComponents order).
+std::vector<Mesh> parts(const Mesh& truth, const std::vector<int>& vertex_component, int n) {
+  std::vector<Mesh> out(n);
   std::vector<int> remap(truth.positions.size());
   for (std::size_t i = 0; i < truth.positions.size(); ++i) {
-    Mesh& o = objects[object_of[root(comp[i])]];
-    remap[i] = static_cast<int>(o.positions.size());
-    o.positions.push_back(truth.positions[i]);
+    Mesh& m = out[vertex_component[i]];
+    remap[i] = static_cast<int>(m.positions.size());
+    m.positions.push_back(truth.positions[i]);
   }
   for (const Eigen::Vector3i& t : truth.triangles)
-    objects[object_of[root(comp[t[0]])]].triangles.emplace_back(remap[t[0]], remap[t[1]], remap[t[2]]);
-  return objects;
+    out[vertex_component[t[0]]].triangles.emplace_back(remap[t[0]], remap[t[1]], remap[t[2]]);
+  return out;
+}
+
+// Parts nearer than gap (a surface sample of one to the other's surface), transitively, as one
+// object: the object of each part, numbered in the parts' order; *objects = their number.
+std::vector<int> groupParts(const std::vector<Mesh>& part, double gap, double spacing, int* objects) {
+  const int n = static_cast<int>(part.size());
+  std::vector<Eigen::Vector3f> lo(n), hi(n);
+  std::vector<std::unique_ptr<ClosestSurfacePoint>> surface;
+  for (int c = 0; c < n; ++c) {
+    boundingBox(part[c], &lo[c], &hi[c]);
+    surface.emplace_back(new ClosestSurfacePoint(part[c]));
+  }
+  const auto near = [&](int a, int b) {
+    const float g = static_cast<float>(gap);
+    if (((lo[a].array() - g) > hi[b].array()).any() || ((lo[b].array() - g) > hi[a].array()).any()) return false;
+    for (const SurfaceSample& smp : sampleSurface(part[a], spacing))
+      if (surface[b]->distance(smp.position) < gap) return true;
+    return false;
+  };
+  std::vector<int> object(n, -1);
+  *objects = 0;
+  for (int start = 0; start < n; ++start) {
+    if (object[start] >= 0) continue;
+    std::vector<int> todo{start};
+    object[start] = *objects;
+    while (!todo.empty()) {
+      const int a = todo.back();
+      todo.pop_back();
+      for (int b = 0; b < n; ++b)
+        if (object[b] < 0 && near(a, b)) {
+          object[b] = *objects;
+          todo.push_back(b);
+        }
+    }
+    ++*objects;
+  }
+  return object;
+}
+
+// The objects' meshes, and the part of each object vertex.
+std::vector<Mesh> objectMeshes(const std::vector<Mesh>& part, const std::vector<int>& object_of, int objects,
+                               std::vector<std::vector<int>>* part_of_vertex) {
+  std::vector<Mesh> out(objects);
+  part_of_vertex->assign(objects, {});
+  for (std::size_t c = 0; c < part.size(); ++c) {
+    const int o = object_of[c];
+    const int base = static_cast<int>(out[o].positions.size());
+    out[o].positions.insert(out[o].positions.end(), part[c].positions.begin(), part[c].positions.end());
+    for (const Eigen::Vector3i& t : part[c].triangles) out[o].triangles.push_back(t + Eigen::Vector3i::Constant(base));
+    (*part_of_vertex)[o].insert((*part_of_vertex)[o].end(), part[c].positions.size(), static_cast<int>(c));
+  }
+  return out;
 }
 
 }  // namespace
@@ -57,8 +89,8 @@ std::string ShapeParams::validate() const {
   if (!(sample_spacing > 0)) err << "sample_spacing must be > 0 m";
   else if (!(voxel_size > 0)) err << "voxel_size must be > 0 m";
   else if (!(completeness_tolerance > 0)) err << "completeness_tolerance must be > 0";
-  else if (!(object_margin >= 0)) err << "object_margin must be >= 0 m";
   else if (!(split_spacing > 0)) err << "split_spacing must be > 0 m";
+  else if (!(object_gap >= 0)) err << "object_gap must be >= 0 m";
   return err.str();
 }
 
@@ -66,24 +98,29 @@ ShapeScore scoreShape(const Mesh& result, const Mesh& truth, const ShapeParams& 
   ShapeScore s;
   s.error = params.validate();
   if (!s.error.empty()) return s;
-  const std::vector<Mesh> objects = trueObjects(truth, params.object_margin);
-  const int no = static_cast<int>(objects.size());
+  const SolidUnion solid(truth, params.voxel_size);
+  if (!solid.error().empty()) {
+    s.error = "truth: " + solid.error();
+    return s;
+  }
+  const std::vector<Mesh> part = parts(truth, solid.vertexComponent(), solid.components());
+  int no = 0;
+  const std::vector<int> object_of = groupParts(part, params.object_gap, params.sample_spacing, &no);
+  std::vector<std::vector<int>> part_of;  // per object: the truth part of each vertex
+  const std::vector<Mesh> objects = objectMeshes(part, object_of, no, &part_of);
   s.objects.resize(no);
   std::vector<std::unique_ptr<ClosestSurfacePoint>> to_object;
-  std::vector<std::unique_ptr<SolidUnion>> solids;
   for (int o = 0; o < no; ++o) {
-    solids.emplace_back(new SolidUnion(objects[o], params.voxel_size));
-    if (!solids[o]->error().empty()) {
-      s.error = "true object " + std::to_string(o) + ": " + solids[o]->error();
-      return s;
-    }
-    ObjectShape& os = s.objects[o];
-    os.truth_volume = solids[o]->volume();
-    s.truth_volume += os.truth_volume;
     Eigen::Vector3f lo, hi;
     boundingBox(objects[o], &lo, &hi);
-    os.size = (hi - lo).maxCoeff();
+    s.objects[o].size = (hi - lo).maxCoeff();
     to_object.emplace_back(new ClosestSurfacePoint(objects[o]));
+  }
+  // True volumes: the union's inside points, each in the object of the part that holds it.
+  const double cell = std::pow(double(params.voxel_size), 3);
+  for (const Eigen::Vector3f& p : solid.insidePoints(params.voxel_size)) {
+    s.objects[object_of[solid.componentAt(p)]].truth_volume += cell;
+    s.truth_volume += cell;
   }
 
   // Result -> truth: each result sample belongs to the nearest object.
@@ -126,12 +163,12 @@ ShapeScore scoreShape(const Mesh& result, const Mesh& truth, const ShapeParams& 
     ObjectShape& os = s.objects[o];
     os.p95_mesh_to_truth = weightedQuantile(m2t[o], 0.95);
     os.max_mesh_to_truth = m2t[o].empty() ? std::numeric_limits<double>::quiet_NaN() : weightedQuantile(m2t[o], 1.0);
-    const std::vector<int>& vcomp = solids[o]->vertexComponent();
     std::vector<std::pair<double, double>> t2m;
     double covered = 0, total = 0;
     const double tol = params.completeness_tolerance * os.size;
     for (const SurfaceSample& smp : sampleSurface(objects[o], params.sample_spacing)) {
-      if (solids[o]->inside(smp.position, vcomp[objects[o].triangles[smp.triangle][0]])) continue;
+      // On another part's inside (a joint): not the object's outer surface.
+      if (solid.inside(smp.position, part_of[o][objects[o].triangles[smp.triangle][0]])) continue;
       const double d = to_result.distance(smp.position);
       t2m.emplace_back(d, smp.area);
       total += smp.area;

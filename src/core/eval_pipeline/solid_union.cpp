@@ -3,6 +3,7 @@
 #include "fluid_in_video/render/mesh_level_set.h"
 
 #include <cmath>
+#include <limits>
 
 namespace fiv {
 namespace eval_pipeline {
@@ -18,29 +19,32 @@ SolidUnion::SolidUnion(const Mesh& mesh, float voxel_size) : voxel_size_(voxel_s
   }
   for (const Eigen::Vector3i& t : mesh.triangles)
     parts[vertex_component_[t[0]]].triangles.emplace_back(remap[t[0]], remap[t[1]], remap[t[2]]);
+  sets_.resize(nc);
+  lo_.assign(nc, Eigen::Vector3f::Constant(std::numeric_limits<float>::max()));
+  hi_.assign(nc, Eigen::Vector3f::Constant(-std::numeric_limits<float>::max()));
   for (int c = 0; c < nc; ++c) {
-    if (parts[c].triangles.empty()) continue;  // an isolated vertex bounds nothing
-    VoxelGrid g;
+    if (parts[c].triangles.empty()) continue;  // an isolated vertex bounds nothing: empty bounds
     // One voxel of band: only the sign near the surface matters (trilinear zero crossing).
-    const std::string err = render::meshToLevelSet(parts[c], voxel_size, 1, &g, std::size_t(64) << 20);
+    const std::string err = render::meshToLevelSet(parts[c], voxel_size, 1, &sets_[c], std::size_t(64) << 20);
     if (!err.empty()) {
       error_ = "component " + std::to_string(c) + ": " + err;
       sets_.clear();
+      lo_.clear();
+      hi_.clear();
       return;
     }
-    lo_.push_back(g.origin);
-    hi_.push_back(g.origin + voxel_size * (g.dims - Eigen::Vector3i::Ones()).cast<float>());
-    sets_.push_back(std::move(g));
+    lo_[c] = sets_[c].origin;
+    hi_[c] = sets_[c].origin + voxel_size * (sets_[c].dims - Eigen::Vector3i::Ones()).cast<float>();
   }
 }
 
-bool SolidUnion::inside(const Eigen::Vector3f& p, int except) const {
+int SolidUnion::componentAt(const Eigen::Vector3f& p, int except) const {
   for (int c = 0; c < components(); ++c) {
     if (c == except) continue;
     if ((p.array() < lo_[c].array()).any() || (p.array() > hi_[c].array()).any()) continue;
-    if (sets_[c].sample(p) < 0.f) return true;
+    if (sets_[c].sample(p) < 0.f) return c;
   }
-  return false;
+  return -1;
 }
 
 double SolidUnion::volume() const {
@@ -55,6 +59,7 @@ std::vector<Eigen::Vector3f> SolidUnion::insidePoints(float spacing) const {
     lo = lo.cwiseMin(lo_[c]);
     hi = hi.cwiseMax(hi_[c]);
   }
+  if ((hi.array() < lo.array()).any()) return out;
   const Eigen::Vector3i n = ((hi - lo) / spacing).array().ceil().cast<int>();
   for (int z = 0; z < n.z(); ++z)
     for (int y = 0; y < n.y(); ++y)

@@ -72,6 +72,7 @@ TEST(SolidUnion, OverlappingPartsCountOnce) {
   EXPECT_FALSE(u.inside(Vector3f(1.6f, 0.5f, 0.5f)));
   EXPECT_FALSE(u.inside(Vector3f(0.25f, 0.5f, 0.5f), 0));  // only in component 0
   EXPECT_TRUE(u.inside(Vector3f(0.75f, 0.5f, 0.5f), 0));   // also in component 1
+  EXPECT_EQ(u.componentAt(Vector3f(1.4f, 0.5f, 0.5f)), 1);
   Mesh open = makeBox(Vector3f(0, 0, 0), Vector3f(1, 1, 1));
   open.triangles.pop_back();
   EXPECT_FALSE(SolidUnion(open, 0.05f).error().empty());
@@ -149,6 +150,13 @@ TEST(ShapeScore, IdentityScaledAndUnion) {
   EXPECT_DOUBLE_EQ(one.objects[1].completeness, 0.0);
   EXPECT_TRUE(std::isnan(one.objects[1].p95_mesh_to_truth));
   EXPECT_NEAR(one.objects[1].max_truth_to_mesh, 3.0, 1e-3);  // the far face x = 4
+  // Parts 4 cm apart are one object, 10 cm apart two (object_gap 5 cm).
+  Mesh near_parts = makeBox(Vector3f(0, 0, 0), Vector3f(1, 1, 1));
+  appendMesh(makeBox(Vector3f(1.04f, 0, 0), Vector3f(2, 1, 1)), &near_parts);
+  EXPECT_EQ(scoreShape(near_parts, near_parts, coarse).objects.size(), 1u);
+  Mesh far_parts = makeBox(Vector3f(0, 0, 0), Vector3f(1, 1, 1));
+  appendMesh(makeBox(Vector3f(1.1f, 0, 0), Vector3f(2, 1, 1)), &far_parts);
+  EXPECT_EQ(scoreShape(far_parts, far_parts, coarse).objects.size(), 2u);
   // One result blob spanning both: its volume is shared by nearness (x < 2 to the first).
   const ShapeScore merged = scoreShape(makeBox(Vector3f(0, 0, 0), Vector3f(4, 1, 1)), pair, coarse);
   EXPECT_NEAR(merged.objects[0].mesh_volume, 2.0, 0.02);
