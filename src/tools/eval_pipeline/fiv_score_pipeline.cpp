@@ -4,8 +4,8 @@
 //
 //   fiv_score_pipeline --recorded outputs.bag --gt scene_gt.bag [--name walker] [--csv frames.csv]
 //                      [--summary summary.txt] [--markdown report.md] [--spacing 0.01] [--voxel 0.005]
-//                      [--completeness 0.05] [--boundary-tolerance 2] [--disparity-threshold 1]
-//                      [--occlusion-tolerance 0]
+//                      [--completeness 0.05] [--object-gap 0.05] [--boundary-tolerance 2]
+//                      [--disparity-threshold 1] [--occlusion-tolerance 0]
 //
 // Exit 0 when every foreground frame was scored, 1 when a bag cannot be read or a frame lacks
 // an output (the summary says which), 2 on bad options.
@@ -57,7 +57,7 @@ struct Options {
 const char* kUsage =
     "usage: fiv_score_pipeline --recorded outputs.bag --gt scene_gt.bag [--name NAME] [--csv FILE]\n"
     "         [--summary FILE] [--markdown FILE] [--spacing M] [--voxel M] [--completeness SHARE]\n"
-    "         [--boundary-tolerance PX] [--disparity-threshold PX] [--occlusion-tolerance LEVELS]\n";
+    "         [--object-gap M] [--boundary-tolerance PX] [--disparity-threshold PX] [--occlusion-tolerance LEVELS]\n";
 
 bool parse(int argc, char** argv, Options* o, std::string* error) {
   for (int i = 1; i < argc; ++i) {
@@ -74,6 +74,7 @@ bool parse(int argc, char** argv, Options* o, std::string* error) {
       else if (a == "--spacing") o->shape.sample_spacing = std::stod(v);
       else if (a == "--voxel") o->shape.voxel_size = std::stof(v);
       else if (a == "--completeness") o->shape.completeness_tolerance = std::stod(v);
+      else if (a == "--object-gap") o->shape.object_gap = std::stod(v);
       else if (a == "--boundary-tolerance") o->boundary_tolerance = std::stoi(v);
       else if (a == "--disparity-threshold") o->disparity_threshold = std::stod(v);
       else if (a == "--occlusion-tolerance") o->occlusion_tolerance = std::stoi(v);
