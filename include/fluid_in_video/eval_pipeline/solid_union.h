@@ -22,6 +22,8 @@ class SolidUnion {
   // Components as vertexComponents numbers them (an isolated vertex is one that bounds nothing).
   int components() const { return static_cast<int>(sets_.size()); }
   const std::vector<int>& vertexComponent() const { return vertex_component_; }
+  // Each component as a mesh of its own (positions and triangles), in that order.
+  const std::vector<Mesh>& parts() const { return parts_; }
 
   // The first component whose trilinear level set is < 0 at p, skipping `except`; -1 if none.
   int componentAt(const Eigen::Vector3f& p, int except = -1) const;
@@ -37,6 +39,7 @@ class SolidUnion {
   std::vector<VoxelGrid> sets_;
   std::vector<Eigen::Vector3f> lo_, hi_;            // each level set's sampled bounds
   std::vector<int> vertex_component_;
+  std::vector<Mesh> parts_;
 };
 
 }  // namespace eval_pipeline

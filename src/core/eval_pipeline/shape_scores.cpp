@@ -16,20 +16,6 @@ namespace eval_pipeline {
 
 namespace {
 
-// The truth's closed components, one mesh each (vertexComponents order).
-std::vector<Mesh> parts(const Mesh& truth, const std::vector<int>& vertex_component, int n) {
-  std::vector<Mesh> out(n);
-  std::vector<int> remap(truth.positions.size());
-  for (std::size_t i = 0; i < truth.positions.size(); ++i) {
-    Mesh& m = out[vertex_component[i]];
-    remap[i] = static_cast<int>(m.positions.size());
-    m.positions.push_back(truth.positions[i]);
-  }
-  for (const Eigen::Vector3i& t : truth.triangles)
-    out[vertex_component[t[0]]].triangles.emplace_back(remap[t[0]], remap[t[1]], remap[t[2]]);
-  return out;
-}
-
 // Parts nearer than gap (a surface sample of one to the other's surface), transitively, as one
 // object: the object of each part, numbered in the parts' order; *objects = their number.
 std::vector<int> groupParts(const std::vector<Mesh>& part, double gap, double spacing, int* objects) {
@@ -103,7 +89,7 @@ ShapeScore scoreShape(const Mesh& result, const Mesh& truth, const ShapeParams& 
     s.error = "truth: " + solid.error();
     return s;
   }
-  const std::vector<Mesh> part = parts(truth, solid.vertexComponent(), solid.components());
+  const std::vector<Mesh>& part = solid.parts();
   int no = 0;
   const std::vector<int> object_of = groupParts(part, params.object_gap, params.sample_spacing, &no);
   std::vector<std::vector<int>> part_of;  // per object: the truth part of each vertex

@@ -10,22 +10,22 @@ namespace eval_pipeline {
 
 SolidUnion::SolidUnion(const Mesh& mesh, float voxel_size) : voxel_size_(voxel_size) {
   const int nc = vertexComponents(mesh, &vertex_component_);
-  std::vector<Mesh> parts(nc);
+  parts_.resize(nc);
   std::vector<int> remap(mesh.positions.size());
   for (std::size_t i = 0; i < mesh.positions.size(); ++i) {
-    Mesh& part = parts[vertex_component_[i]];
+    Mesh& part = parts_[vertex_component_[i]];
     remap[i] = static_cast<int>(part.positions.size());
     part.positions.push_back(mesh.positions[i]);
   }
   for (const Eigen::Vector3i& t : mesh.triangles)
-    parts[vertex_component_[t[0]]].triangles.emplace_back(remap[t[0]], remap[t[1]], remap[t[2]]);
+    parts_[vertex_component_[t[0]]].triangles.emplace_back(remap[t[0]], remap[t[1]], remap[t[2]]);
   sets_.resize(nc);
   lo_.assign(nc, Eigen::Vector3f::Constant(std::numeric_limits<float>::max()));
   hi_.assign(nc, Eigen::Vector3f::Constant(-std::numeric_limits<float>::max()));
   for (int c = 0; c < nc; ++c) {
-    if (parts[c].triangles.empty()) continue;  // an isolated vertex bounds nothing: empty bounds
+    if (parts_[c].triangles.empty()) continue;  // an isolated vertex bounds nothing: empty bounds
     // One voxel of band: only the sign near the surface matters (trilinear zero crossing).
-    const std::string err = render::meshToLevelSet(parts[c], voxel_size, 1, &sets_[c], std::size_t(64) << 20);
+    const std::string err = render::meshToLevelSet(parts_[c], voxel_size, 1, &sets_[c], std::size_t(64) << 20);
     if (!err.empty()) {
       error_ = "component " + std::to_string(c) + ": " + err;
       sets_.clear();
