@@ -54,7 +54,9 @@ add_library(fiv_core_common SHARED
   src/core/common/ply_io.cpp
   src/core/common/voxel_grid.cpp
   src/core/common/stereo_camera.cpp
-  src/core/common/primitives.cpp)
+  src/core/common/primitives.cpp
+  src/core/common/param_list.cpp
+  src/core/common/stage.cpp)
 target_include_directories(fiv_core_common PUBLIC ${PROJECT_SOURCE_DIR}/include ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(fiv_core_common PUBLIC Eigen3::Eigen ${OpenCV_LIBS})
 # Input signatures of saved backgrounds (issue 15).
@@ -65,10 +67,16 @@ target_link_libraries(fiv_core INTERFACE fiv_core_common)
 
 # ROS glue shared by nodelets and tools: message conversions, parameter loading, markers.
 add_library(fiv_ros SHARED
-  src/ros/conversions.cpp
-  src/ros/camera_conversions.cpp
-  src/ros/stage_reporter.cpp
-  src/ros/xmlrpc_params.cpp)
+  src/fiv_ros/conversions.cpp
+  src/fiv_ros/camera_conversions.cpp
+  src/fiv_ros/stage_reporter.cpp
+  src/fiv_ros/xmlrpc_params.cpp
+  src/fiv_ros/ros_params.cpp
+  src/fiv_ros/node_options.cpp
+  src/fiv_ros/stage_log.cpp
+  src/fiv_ros/image_conversions.cpp
+  src/fiv_ros/stereo_messages.cpp
+  src/fiv_ros/camera_info_cache.cpp)
 target_include_directories(fiv_ros PUBLIC ${PROJECT_SOURCE_DIR}/src ${catkin_INCLUDE_DIRS})
 target_link_libraries(fiv_ros PUBLIC fiv_core_common ${catkin_LIBRARIES})
 add_dependencies(fiv_ros ${PROJECT_NAME}_generate_messages_cpp)

@@ -11,6 +11,7 @@ tf_timeout: 0.5               # s to wait for fiv_world <- mesh frame
 queue_size: 30                # object meshes buffered (offline: every one is simulated; pipeline.launch live:=true sets 1)
 max_frame_sim_time: 0.0       # s simulated per object mesh at most, 0 = the whole stamp gap (pipeline.launch live:=true sets 0.2)
 reset_on_time_jump: true      # stamps jumping back > 1 s (bag loop) restart the simulation
+emitters_enabled: true        # all emitters on / off (live: config/Fluid.cfg)
 background_thickness: 0.3     # m: an open 2.5-D /fiv/background/mesh is extruded this far from the camera
 domain_min: [-1.0, -1.0, 0.0] # m, fiv_world box of the MAC grid
 domain_max: [1.0, 1.0, 2.0]   # m

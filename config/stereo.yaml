@@ -1,4 +1,6 @@
-# fluid_in_video/StereoNodelet and SgbmAdapterNodelet (private parameters). Defaults = the core structs'.
+# The stereo stage (fiv::stereo::StereoStageParams; fluid_in_video/StereoNodelet and SgbmAdapterNodelet,
+# fiv_batch). Defaults = the core structs' (test_param_agreement checks it). SGBM: config/sgbm.yaml.
+method: graphcut               # graphcut | sgbm (OpenCV StereoSGBM, config/sgbm.yaml) | external (the SGBM adapter nodelet)
 background_frames: 5           # frames of the empty scene at the start (background geometry from the mean of the pairs stamped in them)
 frame_period: 0.0              # s between frames, 0 = estimated from the pair and camera_info stamps
 background_duration: 0.0       # s after the first stamp that are background, 0 = background_frames x frame period
@@ -10,7 +12,7 @@ background_margin: 1.5         # px: foreground disparity >= background disparit
 publish_markers: true          # /fiv/markers/stereo
 # Graph cut (alpha expansion); live: rqt_reconfigure (config/Stereo.cfg; the SGBM adapter: triangulation only)
 min_disparity: 0               # px, smallest label
-max_disparity: 64              # px, largest label
+max_disparity: 63              # px, largest label (64 labels with min_disparity 0)
 data_term: bt_census           # bt | census | bt_census
 data_truncation: 30            # cost units, truncation of the data cost
 census_window: 5               # px, census window side (3, 5, 7)

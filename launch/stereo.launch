@@ -4,7 +4,7 @@
                  rectified images (image_proc/debayer turns rgb8 into mono8), and
                  fluid_in_video/SgbmAdapterNodelet, which masks it by /fiv/left/mask and builds
                  the same /fiv/disparity, depth, points, visible_mesh, background topics.
-     Parameters: config/stereo.yaml (both back ends; the stock nodelet's SGBM settings too).
+     Parameters: config/stereo.yaml (both back ends), config/sgbm.yaml (the stock nodelet's SGBM settings).
        roslaunch fluid_in_video stereo.launch standalone:=true stereo:=sgbm -->
 <launch>
   <arg name="manager" default="fiv_manager"/>
@@ -13,7 +13,7 @@
   <arg name="method" default="$(arg stereo)"/>                  <!-- same, the pipeline's name -->
   <arg name="background_frames" default="5"/>                   <!-- frames of the empty scene at the start (by stamp) -->
   <arg name="frame_period" default="0.0"/>                      <!-- s between frames, 0 = from the stamps (live sources that drop at start: set it) -->
-  <arg name="max_disparity" default="64"/>                      <!-- pixels, largest disparity searched -->
+  <arg name="max_disparity" default="63"/>                      <!-- pixels, largest graph-cut label (SGBM: disparity_range in config/sgbm.yaml) -->
   <arg name="respawn" default="false"/>
   <!-- sgbm: the stock nodes in their own respawning manager process (false: in `manager`) -->
   <arg name="sgbm_isolated" default="true"/>
@@ -27,6 +27,7 @@
     <node pkg="nodelet" type="nodelet" name="stereo" args="load fluid_in_video/StereoNodelet $(arg manager)"
           output="screen" respawn="$(arg respawn)">
       <rosparam command="load" file="$(find fluid_in_video)/config/stereo.yaml"/>
+      <rosparam command="load" file="$(find fluid_in_video)/config/sgbm.yaml" ns="sgbm"/>
       <param name="background_frames" value="$(arg background_frames)"/>
       <param name="frame_period" value="$(arg frame_period)"/>
       <param name="max_disparity" value="$(arg max_disparity)"/>
@@ -64,19 +65,7 @@
       <remap from="left/camera_info" to="/stereo/left/camera_info"/>
       <remap from="right/camera_info" to="/fiv/sgbm/right/camera_info"/>
       <remap from="disparity" to="/fiv/sgbm/disparity"/>
-      <!-- stock nodelet settings (dynamic_reconfigure names of stereo_image_proc/Disparity) -->
-      <param name="stereo_algorithm" value="1"/>                <!-- 1 = StereoSGBM -->
-      <param name="min_disparity" value="0"/>
-      <param name="disparity_range" value="$(eval int((int(arg('max_disparity')) + 16) / 16) * 16)"/>
-      <param name="correlation_window_size" value="5"/>
-      <param name="uniqueness_ratio" value="10.0"/>
-      <param name="speckle_size" value="100"/>
-      <param name="speckle_range" value="2"/>
-      <param name="P1" value="200.0"/>                           <!-- 8 * 5^2 (mono) -->
-      <param name="P2" value="800.0"/>                           <!-- 32 * 5^2 -->
-      <param name="disp12MaxDiff" value="1"/>
-      <param name="fullDP" value="false"/>
-      <param name="queue_size" value="10"/>
+      <rosparam command="load" file="$(find fluid_in_video)/config/sgbm.yaml"/>
     </node>
     <node pkg="nodelet" type="nodelet" name="stereo" args="load fluid_in_video/SgbmAdapterNodelet $(arg manager)"
           output="screen" respawn="$(arg respawn)">

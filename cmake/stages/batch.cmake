@@ -1,12 +1,19 @@
-# Batch runner fiv_batch (issue 8 item 3): the whole pipeline on a bag without a ROS master,
-# calling the same core functions as the nodelets. See docs/batch.md.
+# The offline pipeline (include/fluid_in_video/pipeline: the stages composed, threads across
+# frames, parameters from config/*.yaml) and fiv_batch, its front end on a bag without a ROS
+# master. See docs/batch.md. Needs every stage, so only in a full configure.
 if(FIV_ONLY_STAGES STREQUAL "")
   find_package(yaml-cpp QUIET)
+  find_package(Threads REQUIRED)
   if(yaml-cpp_FOUND)
+    fiv_add_core_library(pipeline SOURCES
+      ${PROJECT_SOURCE_DIR}/src/core/pipeline/offline_pipeline.cpp
+      ${PROJECT_SOURCE_DIR}/src/core/pipeline/pipeline_config.cpp
+      LIBS fiv_core_segmentation fiv_core_stereo fiv_core_flow fiv_core_completion fiv_core_fluid fiv_core_render
+           yaml-cpp Threads::Threads)
+
     fiv_add_tool(fiv_batch
-      SOURCES ${PROJECT_SOURCE_DIR}/src/tools/batch/batch_main.cpp
-      LIBS fiv_core_segmentation fiv_core_stereo fiv_core_flow fiv_core_completion fiv_core_fluid
-           fiv_core_render fiv_core_bagtools yaml-cpp ${catkin_LIBRARIES})
+      SOURCES ${PROJECT_SOURCE_DIR}/src/tools/batch/batch_main.cpp ${PROJECT_SOURCE_DIR}/src/tools/batch/bag_frames.cpp
+      LIBS fiv_core_pipeline fiv_core_bagtools ${catkin_LIBRARIES})
     target_compile_definitions(fiv_batch PRIVATE FIV_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")
 
     # fiv_batch on 12 frames of bags/walker.bag: composite.mp4 has 12 frames, stats.md every stage.
@@ -17,6 +24,24 @@ if(FIV_ONLY_STAGES STREQUAL "")
       set_tests_properties(batch_walker_frames PROPERTIES TIMEOUT 120)
     endif()
   else()
-    message(WARNING "fiv_batch not built: yaml-cpp (libyaml-cpp-dev) not found")
+    message(WARNING "fiv_batch and the offline pipeline not built: yaml-cpp (libyaml-cpp-dev) not found")
+  endif()
+endif()
+
+# The stage layer and the offline pipeline (test/unit/pipeline).
+if(FIV_ONLY_STAGES STREQUAL "" AND TARGET fiv_core_pipeline)
+  fiv_add_unit_test(test_pipeline SOURCES
+    test/unit/pipeline/test_param_list.cpp
+    test/unit/pipeline/test_stage_policies.cpp
+    test/unit/pipeline/test_offline_pipeline.cpp
+    LIBS fiv_core_pipeline fiv_core_synthetic)
+endif()
+
+# Structs, config/*.yaml and config/*.cfg agree (test/unit/ros/test_param_agreement.cpp).
+if(FIV_ONLY_STAGES STREQUAL "" AND TARGET fiv_core_pipeline)
+  fiv_add_unit_test(test_param_agreement SOURCES test/unit/ros/test_param_agreement.cpp
+    LIBS fiv_core_pipeline fiv_ros)
+  if(TARGET test_param_agreement AND TARGET ${PROJECT_NAME}_gencfg)
+    add_dependencies(test_param_agreement ${PROJECT_NAME}_gencfg)
   endif()
 endif()

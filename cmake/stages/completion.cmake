@@ -7,6 +7,8 @@ fiv_add_core_library(completion SOURCES
   src/core/completion/shape_prediction.cpp
   src/core/completion/visual_hull.cpp
   src/core/completion/implicit_input.cpp)
+# The stage layer (completion_stage.h): the core functions with their policies over time.
+target_sources(fiv_core_completion PRIVATE src/core/completion/completion_stage.cpp)
 
 fiv_add_unit_test(test_completion SOURCES
   test/unit/completion/test_velocity_completion.cpp

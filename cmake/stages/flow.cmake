@@ -3,6 +3,8 @@ fiv_add_core_library(flow SOURCES
   src/core/flow/optical_flow.cpp
   src/core/flow/flow_io.cpp
   src/core/flow/scene_flow.cpp)
+# The stage layer (scene_flow_stage.h): the core functions with their policies over time.
+target_sources(fiv_core_flow PRIVATE src/core/flow/scene_flow_stage.cpp)
 
 fiv_add_tool(fiv_eval_flow SOURCES src/tools/eval_flow/eval_flow.cpp LIBS fiv_core_flow)
 target_compile_definitions(fiv_eval_flow PRIVATE FIV_SHARED_DATA_DIR="${FIV_SHARED_DATA_DIR}")

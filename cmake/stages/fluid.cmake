@@ -10,6 +10,8 @@ fiv_add_core_library(fluid
           src/core/fluid/surface_shell.cpp src/core/fluid/vdb_bridge.cpp
           src/core/fluid/scene_anchors.cpp src/core/fluid/anchored_scene.cpp
   LIBS OpenVDB::openvdb TBB::tbb Eigen3::Eigen fiv_core_fluid_floor)
+# The stage layer (fluid_stage.h): the solver with its policies over time.
+target_sources(fiv_core_fluid PRIVATE src/core/fluid/fluid_stage.cpp)
 
 # Floor plane -> gravity / fiv_world (PCL RANSAC); its own library so that PCL stays out of the solver.
 find_package(PCL 1.13 REQUIRED COMPONENTS common sample_consensus)

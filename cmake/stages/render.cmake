@@ -10,6 +10,8 @@ fiv_add_core_library(render
     ${PROJECT_SOURCE_DIR}/src/core/render/mesh_level_set.cpp
     ${PROJECT_SOURCE_DIR}/src/core/render/scene_depth.cpp
   LIBS OpenGL::OpenGL OpenGL::EGL)
+# The stage layer (compositor_stage.h).
+target_sources(fiv_core_render PRIVATE ${PROJECT_SOURCE_DIR}/src/core/render/compositor_stage.cpp)
 
 fiv_add_nodelet(fiv_compositor_nodelet
   CLASS fluid_in_video/Compositor

@@ -8,6 +8,8 @@ fiv_add_core_library(segmentation
           src/core/segmentation/segmenter.cpp
           src/core/segmentation/background_check.cpp
   LIBS PkgConfig::FIV_MAXFLOW opencv_video)
+# The stage layer (segmentation_stage.h): the core functions with their policies over time.
+target_sources(fiv_core_segmentation PRIVATE src/core/segmentation/segmentation_stage.cpp)
 
 # Accuracy against the synthetic ground truth (needs the synthetic stage configured).
 if(FIV_ONLY_STAGES STREQUAL "" OR "synthetic" IN_LIST FIV_ONLY_STAGES)
@@ -36,12 +38,9 @@ if(FIV_ONLY_STAGES STREQUAL "" OR "synthetic" IN_LIST FIV_ONLY_STAGES)
     LIBS fiv_core_segmentation fiv_core_synthetic opencv_videoio)
 endif()
 
-# Background period by stamp (src/nodes/background_period.h, header-only, shared with stereo).
+# Background period by stamp (include/fluid_in_video/common/background_period.h, shared with stereo).
 fiv_add_unit_test(test_background_period
-  SOURCES test/unit/segmentation/test_background_period.cpp)
-if(TARGET test_background_period)
-  target_include_directories(test_background_period PRIVATE ${PROJECT_SOURCE_DIR}/src)
-endif()
+  SOURCES test/unit/segmentation/test_background_period.cpp LIBS fiv_core_common)
 
 fiv_add_integration_test(test/integration/segmentation_bad_input.test DEPENDENCIES fiv_segmentation_nodelet)
 # Live conditions: dropped background pairs, dynamic_reconfigure, respawn with a restored model.

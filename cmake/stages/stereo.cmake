@@ -8,6 +8,8 @@ fiv_add_core_library(stereo
           src/core/stereo/evaluation.cpp
           src/core/stereo/grid_maxflow.cpp
   LIBS PkgConfig::FIV_MAXFLOW)
+# The stage layer (stereo_stage.h): graph cut / SGBM with their policies over time.
+target_sources(fiv_core_stereo PRIVATE src/core/stereo/stereo_stage.cpp)
 # No value changes (no reassociation, same rounding): it only lets the compiler evaluate both
 # sides of a float select, so that the branch-free discontinuity-preserving filter vectorises.
 if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")

@@ -11,6 +11,8 @@
 // background is learned again and the record replaced.
 #pragma once
 
+#include "fluid_in_video/common/background_period.h"
+
 #include <ros/ros.h>
 
 #include <cstdlib>
@@ -18,13 +20,6 @@
 #include <string>
 
 namespace fiv {
-
-struct BackgroundRecord {
-  bool valid = false;
-  double start = 0.0, end = 0.0;  // s, header stamps
-  int count = 0;
-  std::string path;               // file prefix
-};
 
 inline BackgroundRecord readBackgroundRecord(const ros::NodeHandle& pnh) {
   BackgroundRecord r;

@@ -19,9 +19,9 @@
 // prediction is published instead, so that every input frame gets an /fiv/object_mesh.
 #include "fluid_in_video/completion/implicit_input.h"
 #include "fluid_in_video/completion/shape_prediction.h"
-#include "ros/camera_conversions.h"
-#include "ros/conversions.h"
-#include "ros/stage_reporter.h"
+#include "fiv_ros/camera_conversions.h"
+#include "fiv_ros/conversions.h"
+#include "fiv_ros/stage_reporter.h"
 
 #include <cv_bridge/cv_bridge.h>
 #include <fluid_in_video/Mesh.h>

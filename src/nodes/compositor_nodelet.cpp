@@ -20,8 +20,8 @@
 #include "fluid_in_video/render/compositor.h"
 #include "fluid_in_video/render/mesh_level_set.h"
 #include "fluid_in_video/render/scene_depth.h"
-#include "ros/conversions.h"
-#include "ros/stage_reporter.h"
+#include "fiv_ros/conversions.h"
+#include "fiv_ros/stage_reporter.h"
 
 #include <cv_bridge/cv_bridge.h>
 #include <dynamic_reconfigure/server.h>

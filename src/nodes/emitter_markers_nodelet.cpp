@@ -8,8 +8,8 @@
 //        /fiv/stats (stage "authoring": one frame per published edit, drops = rejected edits).
 //   interactive marker server: `server_name` (rviz: InteractiveMarkers display, topic
 //        /<server_name>/update).
-#include "ros/xmlrpc_params.h"
-#include "ros/stage_reporter.h"
+#include "fiv_ros/xmlrpc_params.h"
+#include "fiv_ros/stage_reporter.h"
 
 #include <interactive_markers/interactive_marker_server.h>
 #include <interactive_markers/menu_handler.h>

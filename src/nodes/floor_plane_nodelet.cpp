@@ -9,9 +9,9 @@
 // the existing and the estimated up vector is logged. The algorithm is fiv::fluid::
 // estimateFloorPlane (fiv_core_fluid_floor); this file converts and publishes.
 #include "fluid_in_video/fluid/floor_plane.h"
-#include "ros/conversions.h"
-#include "ros/stage_reporter.h"
-#include "ros/xmlrpc_params.h"
+#include "fiv_ros/conversions.h"
+#include "fiv_ros/stage_reporter.h"
+#include "fiv_ros/xmlrpc_params.h"
 
 #include <fluid_in_video/Mesh.h>
 #include <geometry_msgs/TransformStamped.h>

@@ -13,9 +13,9 @@
 #include "fluid_in_video/common/ply_io.h"
 #include "fluid_in_video/fluid/fluid_solver.h"
 #include "fluid_in_video/fluid/surface_shell.h"
-#include "ros/xmlrpc_params.h"
-#include "ros/conversions.h"
-#include "ros/stage_reporter.h"
+#include "fiv_ros/xmlrpc_params.h"
+#include "fiv_ros/conversions.h"
+#include "fiv_ros/stage_reporter.h"
 
 #include <dynamic_reconfigure/server.h>
 #include <fluid_in_video/FluidConfig.h>

@@ -11,8 +11,8 @@
 //   max_speed       (double, 1.0 m/s)   speed colouring saturates here
 //   velocity_stride (int, 4)            one arrow per stride vertices
 //   velocity_scale  (double, 0.1 s)     arrow length = velocity * scale
-#include "ros/conversions.h"
-#include "ros/stage_reporter.h"
+#include "fiv_ros/conversions.h"
+#include "fiv_ros/stage_reporter.h"
 
 #include <fluid_in_video/Mesh.h>
 #include <nodelet/nodelet.h>

@@ -19,9 +19,9 @@
 //     a new pair, or at shutdown.
 #include "fluid_in_video/flow/optical_flow.h"
 #include "fluid_in_video/flow/scene_flow.h"
-#include "ros/camera_conversions.h"
-#include "ros/conversions.h"
-#include "ros/stage_reporter.h"
+#include "fiv_ros/camera_conversions.h"
+#include "fiv_ros/conversions.h"
+#include "fiv_ros/stage_reporter.h"
 
 #include <cv_bridge/cv_bridge.h>
 #include <dynamic_reconfigure/server.h>

@@ -19,9 +19,9 @@
 //   /fiv/left/mask, /fiv/right/mask   mono8, 255 = foreground
 //   /fiv/stats                        StageStats ("segmentation")
 #include "fluid_in_video/segmentation/segmenter.h"
-#include "nodes/background_period.h"
+#include "fluid_in_video/common/background_period.h"
 #include "nodes/background_record.h"
-#include "ros/stage_reporter.h"
+#include "fiv_ros/stage_reporter.h"
 
 #include <cv_bridge/cv_bridge.h>
 #include <dynamic_reconfigure/server.h>

@@ -29,11 +29,11 @@
 //   /fiv/stats        StageStats ("stereo" / "stereo_sgbm")
 #include "fluid_in_video/stereo/graph_cut_stereo.h"
 #include "fluid_in_video/stereo/triangulate.h"
-#include "nodes/background_period.h"
+#include "fluid_in_video/common/background_period.h"
 #include "nodes/background_record.h"
-#include "ros/camera_conversions.h"
-#include "ros/conversions.h"
-#include "ros/stage_reporter.h"
+#include "fiv_ros/camera_conversions.h"
+#include "fiv_ros/conversions.h"
+#include "fiv_ros/stage_reporter.h"
 
 #include <cv_bridge/cv_bridge.h>
 #include <dynamic_reconfigure/server.h>

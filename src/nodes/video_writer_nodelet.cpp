@@ -13,7 +13,7 @@
 //                                     video (one WARN), false: not written
 //   queue_size  (int, 100)            subscriber queue (offline runs use the lockstep player)
 #include "fluid_in_video/video/video_file_writer.h"
-#include "ros/stage_reporter.h"
+#include "fiv_ros/stage_reporter.h"
 
 #include <cv_bridge/cv_bridge.h>
 #include <nodelet/nodelet.h>

@@ -24,8 +24,8 @@
 #ifdef FIV_HAVE_HULL_VELOCITY
 #include "fluid_in_video/completion/hull_velocity.h"
 #endif
-#include "ros/conversions.h"
-#include "ros/stage_reporter.h"
+#include "fiv_ros/conversions.h"
+#include "fiv_ros/stage_reporter.h"
 
 #include <cv_bridge/cv_bridge.h>
 #include <fluid_in_video/Mesh.h>

@@ -1,5 +1,5 @@
 // Rectified stereo pair geometry (pinhole, left camera is the reference), ROS-free.
-// The ROS side fills it from image_geometry::StereoCameraModel (src/ros/camera_conversions.h).
+// The ROS side fills it from image_geometry::StereoCameraModel (src/fiv_ros/camera_conversions.h).
 #pragma once
 
 #include <Eigen/Core>

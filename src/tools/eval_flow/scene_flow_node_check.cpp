@@ -10,8 +10,8 @@
 // With --bad-depth 1 the depth is sent as 16UC1 (mm, a wrong encoding): every stamp must still
 // come back, with no vertex measured.
 #include "fluid_in_video/synthetic/scene.h"
-#include "ros/camera_conversions.h"
-#include "ros/conversions.h"
+#include "fiv_ros/camera_conversions.h"
+#include "fiv_ros/conversions.h"
 
 #include <cv_bridge/cv_bridge.h>
 #include <fluid_in_video/Mesh.h>

@@ -21,7 +21,7 @@
 // while it is gone a frame not acked within ~recovery_settle s is given up, so the bag still
 // plays to its end in seconds a frame instead of a whole ~timeout each.
 #include "player_utils.h"
-#include "ros/stage_reporter.h"
+#include "fiv_ros/stage_reporter.h"
 #include "tools/common/cli.h"
 
 #include <ros/ros.h>

@@ -8,8 +8,8 @@
 //              --noise 1.5 --compression bz2|lz4|none --start-time 1000 --png-dir DIR --self-check]
 #include "fluid_in_video/synthetic/scene.h"
 #include "fluid_in_video/synthetic/self_check.h"
-#include "ros/camera_conversions.h"
-#include "ros/conversions.h"
+#include "fiv_ros/camera_conversions.h"
+#include "fiv_ros/conversions.h"
 
 #include <cv_bridge/cv_bridge.h>
 #include <geometry_msgs/TransformStamped.h>

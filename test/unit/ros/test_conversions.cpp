@@ -1,5 +1,5 @@
-#include "ros/camera_conversions.h"
-#include "ros/conversions.h"
+#include "fiv_ros/camera_conversions.h"
+#include "fiv_ros/conversions.h"
 
 #include "fluid_in_video/common/primitives.h"
 

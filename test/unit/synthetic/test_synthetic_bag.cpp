@@ -2,7 +2,7 @@
 // parameters reproduces their images bit for bit (so ground truth regenerated at test time
 // matches them), and they carry the input contract (stamps, frames, camera_info, tf_static).
 #include "fluid_in_video/synthetic/scene.h"
-#include "ros/camera_conversions.h"
+#include "fiv_ros/camera_conversions.h"
 
 #include <cv_bridge/cv_bridge.h>
 #include <gtest/gtest.h>

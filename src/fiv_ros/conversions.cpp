@@ -1,4 +1,4 @@
-#include "ros/conversions.h"
+#include "fiv_ros/conversions.h"
 
 #include <algorithm>
 #include <sstream>

@@ -1,4 +1,4 @@
-#include "ros/xmlrpc_params.h"
+#include "fiv_ros/xmlrpc_params.h"
 
 namespace fiv {
 

@@ -1,4 +1,4 @@
-#include "ros/stage_reporter.h"
+#include "fiv_ros/stage_reporter.h"
 
 namespace fiv {
 

@@ -1,14 +1,14 @@
 // Which received pairs are the empty scene (paper §3.1), decided by header stamp rather than by
-// counting received pairs (issue 8, live mode). ROS-free, header-only; shared by the
-// segmentation and stereo nodelets (and unit-tested without a master).
+// counting received pairs (live mode: dropped pairs are not replaced by foreground ones).
+// Shared by the segmentation and stereo stages.
 //
 // The background period is the first `frames` frames of the sequence: the stamps in
 // [t0, t0 + (frames - 0.5) * period), t0 being the earliest stamp seen when the first pair
 // arrives (that pair's, or a camera_info's of an earlier, dropped pair), or [t0, t0 + duration)
 // when `duration` > 0. The frame period is `frame_period` when > 0, else estimated as the
 // mean of the one-frame gaps between distinct stamps seen so far: the received pairs' stamps and any
-// other stamp of the sequence fed to observe() (the nodelets feed the camera_info stamps, which
-// are tiny messages and arrive even when the image pairs are dropped by a slow subscriber).
+// other stamp of the sequence fed to observe() (the ROS front end feeds the camera_info stamps,
+// which are tiny messages and arrive even when the image pairs are dropped by a slow subscriber).
 //
 // So when pairs 2 and 3 of 5 are dropped, pairs 1, 4, 5 are background (3 < 5: the caller warns
 // and builds the model from those 3) and pair 6 is foreground. Limitation, documented in
@@ -16,6 +16,8 @@
 // and the k-th is dropped, the only gap seen is k periods and the k-th pair counts as the 2nd;
 // set frame_period (or duration) for live sources that may drop at start-up.
 #pragma once
+
+#include "fluid_in_video/common/param_list.h"
 
 #include <algorithm>
 #include <cmath>
@@ -36,6 +38,25 @@ struct BackgroundPeriodParams {
     if (!(duration >= 0)) return "background_duration must be >= 0";
     return std::string();
   }
+};
+
+inline void describeBackgroundPeriod(BackgroundPeriodParams* p, ParamList* list) {
+  list->add("background_frames", &p->frames, "frames", ParamList::atLeast(1),
+            "frames of the empty scene at the start of the sequence (by stamp)");
+  list->add("frame_period", &p->frame_period, "s", ParamList::atLeast(0),
+            "time between frames, 0 = estimated from the stamps");
+  list->add("background_duration", &p->duration, "s", ParamList::atLeast(0),
+            "time after the first stamp that is background, 0 = background_frames x frame period");
+}
+
+// Where a stage's background survived an earlier instance of it (a respawned node starting
+// mid-sequence must not learn the background from foreground frames): the stamps of the
+// background period and the file prefix of the saved data.
+struct BackgroundRecord {
+  bool valid = false;
+  double start = 0.0, end = 0.0;  // s, first and last background stamp
+  int count = 0;                  // background frames used
+  std::string path;               // file prefix of the saved data
 };
 
 class BackgroundPeriod {
@@ -111,8 +132,8 @@ class BackgroundPeriod {
   int received_ = 0;
 };
 
-// camera_info stamps arrive on another thread than the pairs: they wait here (the camera_info
-// callback never waits for a running stage) and reach the period with the next pair.
+// Stamps that arrive on another thread than the frames (camera_info) wait here (that callback
+// never waits for a running stage) and reach the period with the next frame.
 class CameraStampInbox {
  public:
   void push(double stamp) {

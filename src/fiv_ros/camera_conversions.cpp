@@ -1,4 +1,4 @@
-#include "ros/camera_conversions.h"
+#include "fiv_ros/camera_conversions.h"
 
 #include <sstream>
 

@@ -1,0 +1,352 @@
+#include "fluid_in_video/fluid/fluid_stage.h"
+
+#include "fluid_in_video/common/ply_io.h"
+#include "fluid_in_video/fluid/fluid_solver.h"
+#include "fluid_in_video/fluid/surface_shell.h"
+
+#include <cstdio>
+
+namespace fiv {
+namespace fluid {
+
+namespace {
+
+std::string fmt(const char* f, double a, double b = 0, double c = 0) {
+  char buf[256];
+  std::snprintf(buf, sizeof(buf), f, a, b, c);
+  return buf;
+}
+
+std::string readShape(const ParamValue& m, Shape* s) {
+  const std::string type = m["shape"].kind() == ParamValue::Kind::kString ? m["shape"].asString() : "box";
+  if (type == "box") {
+    s->type = ShapeType::kBox;
+    if (!m.vec3("min", &s->min_corner) || !m.vec3("max", &s->max_corner))
+      return "box needs min: [x, y, z] and max: [x, y, z]";
+  } else if (type == "sphere") {
+    s->type = ShapeType::kSphere;
+    if (!m.vec3("centre", &s->centre)) return "sphere needs centre: [x, y, z]";
+    s->radius = m.number("radius", 0.0);
+  } else if (type == "mesh") {
+    s->type = ShapeType::kMesh;
+    if (m["ply"].kind() != ParamValue::Kind::kString) return "mesh shape needs ply: <file>";
+    std::string err;
+    if (!readPly(m["ply"].asString(), &s->mesh, &err)) return "cannot read ply: " + err;
+  } else {
+    return "unknown shape '" + type + "' (box, sphere, mesh)";
+  }
+  return s->validate();
+}
+
+bool isList(const ParamValue& v) { return v.kind() == ParamValue::Kind::kList; }
+
+}  // namespace
+
+FluidParams presetParams(const std::string& preset, bool* ok) {
+  if (ok) *ok = true;
+  if (preset == "honey") return honeyPreset();
+  if (preset == "smoke") return smokePreset();
+  if (preset != "water" && ok) *ok = false;
+  return waterPreset();
+}
+
+std::string FluidStageParams::validate() const {
+  bool ok = true;
+  presetParams(preset, &ok);
+  if (!ok) return "preset '" + preset + "' (water, honey, smoke)";
+  if (!(max_frame_sim_time >= 0)) return "max_frame_sim_time must be >= 0 (0 = off)";
+  if (!(background_thickness > 0)) return "background_thickness must be > 0";
+  return fluid.validate();
+}
+
+void describe(FluidStageParams* p, ParamList* l) {
+  using R = ParamList::Range;
+  const R nonneg = ParamList::atLeast(0.0);
+  FluidParams& f = p->fluid;
+  l->add("preset", &p->preset, {"water", "honey", "smoke"}, "starting values of every fluid parameter");
+  l->addEnum<FluidKind>("kind", &f.kind, {{"liquid", FluidKind::kLiquid}, {"smoke", FluidKind::kSmoke}},
+                        "liquid or smoke");
+  l->add("world_frame", &p->world_frame, {}, "gravity-aligned frame (z up) of the grid");
+  l->add("background_thickness", &p->background_thickness, "m", R{1e-6, 100.0},
+         "an open 2.5-D background mesh is extruded this far from the camera");
+  l->add("max_frame_sim_time", &p->max_frame_sim_time, "s", nonneg,
+         "simulated per object mesh at most, 0 = the whole stamp gap");
+  l->add("reset_on_time_jump", &p->reset_on_time_jump, "stamps jumping back > 1 s (bag loop) restart the simulation");
+  l->add("emitters_enabled", &p->emitters_enabled, "emitters on/off");
+  l->add("domain_min", &f.domain_min, "m", ParamList::any(), "world box of the MAC grid, min corner");
+  l->add("domain_max", &f.domain_max, "m", ParamList::any(), "world box of the MAC grid, max corner");
+  l->add("voxel_size", &f.voxel_size, "m", R{1e-4, 10.0}, "cubic cells");
+  l->add("gravity", &f.gravity, "m/s^2", ParamList::any(), "gravity in the world frame");
+  l->add("open_top", &f.open_top, "+z face open (p = 0, fluid leaving is deleted)");
+  l->add("density", &f.density, "kg/m^3", R{1e-9, 1e6}, "fluid density (reported pressure scale only)");
+  l->add("cfl", &f.cfl, "cells", R{0.05, 10.0}, "max cells travelled per sub-step");
+  l->add("max_substeps", &f.max_substeps, "", R{1, 1000}, "sub-steps per input frame at most");
+  l->add("min_substep", &f.min_substep, "s", R{1e-9, 1.0}, "smallest sub-step");
+  l->add("pressure_tolerance", &f.pressure_tolerance, "", R{1e-12, 0.1}, "relative residual of the pressure solve");
+  l->add("pressure_max_iterations", &f.pressure_max_iterations, "", ParamList::atLeast(1), "pressure CG iterations");
+  l->addEnum<PressureSolver>("pressure_solver", &f.pressure_solver,
+                             {{"mgpcg", PressureSolver::kMultigrid}, {"icpcg", PressureSolver::kIncompleteCholesky}},
+                             "multigrid-preconditioned CG (McAdams et al. 2010) or incomplete Cholesky (baseline)");
+  l->add("flip_ratio", &f.flip_ratio, "", R{0.0, 1.0}, "FLIP/PIC blend (1 = FLIP, 0 = PIC)");
+  l->add("viscosity", &f.viscosity, "m^2/s", R{0.0, 10.0}, "kinematic viscosity, implicit solve when > 0");
+  l->add("particles_per_axis", &f.particles_per_axis, "", R{1, 4}, "n^3 particles per cell when seeding");
+  l->add("seed_jitter", &f.seed_jitter, "", R{0.0, 1.0}, "of the particle spacing (0: lattice)");
+  l->add("density_correction", &f.density_correction, "", R{0.0, 1.0}, "implicit density projection (0 = off)");
+  l->add("density_wall_release", &f.density_wall_release, "the density projection may move particles off walls");
+  l->add("volume_matched_surface", &f.volume_matched_surface, "liquid surface iso-shifted to the particles' volume");
+  l->add("max_surface_shift", &f.max_surface_shift, "cells", nonneg, "cap of that shift");
+  l->add("buoyancy_density", &f.buoyancy_density, "m/s^2", R{0.0, 100.0}, "smoke: downward acceleration per unit density");
+  l->add("buoyancy_temperature", &f.buoyancy_temperature, "m/s^2/K", R{0.0, 100.0}, "smoke: upward acceleration per kelvin");
+  l->add("ambient_temperature", &f.ambient_temperature, "K", ParamList::any(), "smoke: ambient temperature");
+  l->add("vorticity", &f.vorticity, "", R{0.0, 10.0}, "smoke: vorticity confinement epsilon");
+  l->add("density_dissipation", &f.density_dissipation, "1/s", R{0.0, 100.0}, "smoke density decay rate");
+  l->add("temperature_dissipation", &f.temperature_dissipation, "1/s", R{0.0, 100.0}, "smoke cooling rate");
+  l->add("maccormack", &f.maccormack, "smoke: MacCormack advection of density and temperature");
+  l->add("seed", &f.seed, "", ParamList::atLeast(0), "RNG seed of emitters and jitter");
+}
+
+std::string readFluidScene(const ParamValue& volumes, const ParamValue& emitters, const ParamValue& drains,
+                           FluidScene* scene) {
+  *scene = FluidScene();
+  std::string err;
+  if (!volumes.none() && !isList(volumes)) return "volumes must be a list";
+  if (!emitters.none() && !isList(emitters)) return "emitters must be a list";
+  if (!drains.none() && !isList(drains)) return "drains must be a list";
+  for (std::size_t i = 0; i < volumes.items().size(); ++i) {
+    const ParamValue& m = volumes.items()[i];
+    InitialVolume v;
+    err = readShape(m, &v.shape);
+    if (err.empty() && m.has("velocity") && !m.vec3("velocity", &v.velocity)) err = "velocity: [x, y, z]";
+    v.density = m.number("density", v.density);
+    v.temperature = m.number("temperature", v.temperature);
+    if (!err.empty()) return "volumes[" + std::to_string(i) + "]: " + err;
+    scene->volumes.push_back(v);
+  }
+  for (std::size_t i = 0; i < emitters.items().size(); ++i) {
+    const ParamValue& m = emitters.items()[i];
+    Emitter e;
+    if (m.has("position") && !m.vec3("position", &e.position)) err = "position: [x, y, z]";
+    if (m.has("direction") && !m.vec3("direction", &e.direction)) err = "direction: [x, y, z]";
+    e.radius = m.number("radius", e.radius);
+    e.speed = m.number("speed", e.speed);
+    e.rate = m.number("rate", e.rate);
+    e.temperature = m.number("temperature", e.temperature);
+    e.start = m.number("start", e.start);
+    e.duration = m.number("duration", e.duration);
+    if (err.empty()) err = e.validate();
+    if (!err.empty()) return "emitters[" + std::to_string(i) + "]: " + err;
+    scene->emitters.push_back(e);
+  }
+  for (std::size_t i = 0; i < drains.items().size(); ++i) {
+    Drain d;
+    err = readShape(drains.items()[i], &d.shape);
+    if (!err.empty()) return "drains[" + std::to_string(i) + "]: " + err;
+    scene->drains.push_back(d);
+  }
+  return std::string();
+}
+
+std::string loadFluidStageParams(const ParamSource& source, FluidStageParams* p) {
+  ParamValue v;
+  if (source.lookup("preset", &v)) {
+    if (v.kind() != ParamValue::Kind::kString) return "preset: expected a string, got " + v.str();
+    p->preset = v.asString();
+  }
+  bool ok = true;
+  p->fluid = presetParams(p->preset, &ok);
+  if (!ok) return "preset: '" + p->preset + "' is not one of water, honey, smoke";
+  ParamList list;
+  describe(p, &list);
+  std::string err = list.load(source);
+  if (!err.empty()) return err;
+  ParamValue vol, em, dr;
+  source.lookup("volumes", &vol);
+  source.lookup("emitters", &em);
+  source.lookup("drains", &dr);
+  err = readFluidScene(vol, em, dr, &p->scene);
+  if (!err.empty()) return err;
+  return p->validate();
+}
+
+FluidStage::FluidStage(const FluidStageParams& params) : params_(params) { build(); }
+
+FluidStage::~FluidStage() = default;
+
+bool FluidStage::build() {
+  error_ = params_.validate();
+  solver_ = std::make_unique<FluidSolver>(params_.fluid);
+  if (error_.empty() && !solver_->ok()) error_ = solver_->error();
+  for (std::size_t i = 0; error_.empty() && i < params_.scene.volumes.size(); ++i) {
+    const std::string e = solver_->addVolume(params_.scene.volumes[i]);
+    if (!e.empty()) error_ = "volumes[" + std::to_string(i) + "]: " + e;
+  }
+  for (std::size_t i = 0; error_.empty() && i < params_.scene.emitters.size(); ++i) {
+    const std::string e = solver_->addEmitter(params_.scene.emitters[i]);
+    if (!e.empty()) error_ = "emitters[" + std::to_string(i) + "]: " + e;
+  }
+  for (std::size_t i = 0; error_.empty() && i < params_.scene.drains.size(); ++i) {
+    const std::string e = solver_->addDrain(params_.scene.drains[i]);
+    if (!e.empty()) error_ = "drains[" + std::to_string(i) + "]: " + e;
+  }
+  if (!error_.empty()) return false;
+  solver_->setEmittersEnabled(params_.emitters_enabled);
+  if (!static_solid_.empty()) solver_->setStaticSolid(static_solid_);
+  if (!edits_.empty()) applyEdits(edits_);  // the edits outlive a bag loop
+  have_start_ = false;
+  return true;
+}
+
+void FluidStage::reset() { build(); }
+
+std::string FluidStage::updateParams(const FluidStageParams& params) {
+  FluidStageParams next = params_;
+  FluidParams f = params_.fluid;
+  const FluidParams& g = params.fluid;
+  f.viscosity = g.viscosity;
+  f.flip_ratio = g.flip_ratio;
+  f.buoyancy_density = g.buoyancy_density;
+  f.buoyancy_temperature = g.buoyancy_temperature;
+  f.vorticity = g.vorticity;
+  f.density_dissipation = g.density_dissipation;
+  f.temperature_dissipation = g.temperature_dissipation;
+  f.cfl = g.cfl;
+  f.max_substeps = g.max_substeps;
+  f.pressure_tolerance = g.pressure_tolerance;
+  next.fluid = f;
+  next.emitters_enabled = params.emitters_enabled;
+  next.max_frame_sim_time = params.max_frame_sim_time;
+  const std::string e = ok() ? solver_->updateParams(f) : error_;
+  if (!e.empty()) return e;
+  params_ = next;
+  solver_->setEmittersEnabled(params_.emitters_enabled);
+  return std::string();
+}
+
+std::string FluidStage::applyEdits(const std::vector<EmitterEdit>& edits) {
+  std::string errors;
+  for (const EmitterEdit& ed : edits) {
+    std::string e = solver_->moveEmitter(static_cast<std::size_t>(ed.index), ed.position, ed.direction);
+    if (e.empty()) e = solver_->setEmitterEnabled(static_cast<std::size_t>(ed.index), ed.enabled);
+    if (!e.empty()) errors += (errors.empty() ? "" : "; ") + ("emitter " + std::to_string(ed.index) + ": " + e);
+  }
+  return errors;
+}
+
+std::string FluidStage::editEmitters(const std::vector<EmitterEdit>& edits) {
+  if (!ok()) return error_;
+  const std::size_t n = solver_->emitters().size();
+  for (const EmitterEdit& ed : edits) {
+    if (ed.index < 0 || static_cast<std::size_t>(ed.index) >= n)
+      return "emitter " + std::to_string(ed.index) + " but the scene has " + std::to_string(n) + " emitters";
+    if (!ed.position.allFinite() || !ed.direction.allFinite() || !(ed.direction.norm() > 1e-9))
+      return "non-finite or zero pose of emitter " + std::to_string(ed.index);
+  }
+  // Kept per emitter: the newest edit of each.
+  for (const EmitterEdit& ed : edits) {
+    bool replaced = false;
+    for (EmitterEdit& old : edits_)
+      if (old.index == ed.index) old = ed, replaced = true;
+    if (!replaced) edits_.push_back(ed);
+  }
+  return applyEdits(edits);
+}
+
+void FluidStage::applyBackground(const FluidInput& in, FluidOutput* out) {
+  if (!in.background || in.background == background_) return;
+  background_ = in.background;
+  Mesh mesh = in.background->mesh;
+  if (!mesh.empty() && !analyzeTopology(mesh).closed()) {
+    // The stereo stage's background is a 2.5-D surface in the camera frame: make it a solid.
+    mesh = extrudeAwayFromCamera(mesh, params_.background_thickness);
+    out->info(fmt("open background mesh extruded %.2f m away from the camera", params_.background_thickness));
+  }
+  const Eigen::Isometry3d& T = in.world_from_background;
+  transformMesh(T.rotation().cast<float>(), T.translation().cast<float>(), &mesh);
+  const std::string e = solver_->setStaticSolid(mesh);
+  if (!e.empty()) {
+    out->error("background mesh ignored (no static solid but the domain walls): " + e);
+    return;
+  }
+  static_solid_ = mesh;
+  out->info("static solid from the background mesh (" + std::to_string(mesh.numTriangles()) + " triangles)");
+}
+
+void FluidStage::fillOutputs(const FluidInput& in, FluidOutput* out) const {
+  out->sim_time = last_t_;
+  out->world_from_object = world_from_object_;
+  out->have_object_pose = have_object_pose_;
+  if (in.want_volume)
+    out->volume = params_.fluid.kind == FluidKind::kLiquid ? solver_->liquidLevelSet() : solver_->smokeDensity();
+  if (in.want_surface && params_.fluid.kind == FluidKind::kLiquid) out->surface = solver_->liquidSurface();
+}
+
+FluidOutput FluidStage::process(const FluidInput& in) {
+  FluidOutput out;
+  if (!ok()) {
+    out.drop("invalid fluid parameters or scene: " + error_);
+    return out;
+  }
+  applyBackground(in, &out);
+  const double stamp = in.stamp;
+  if (have_start_ && stamp <= last_stamp_) {
+    if (params_.reset_on_time_jump && stamp + 1.0 < last_stamp_) {
+      out.warn(fmt("object mesh stamps jumped back %.3f s -> %.3f s: restarting the simulation", last_stamp_, stamp));
+      build();
+    } else {
+      out.drop(fmt("object mesh stamp %.6f does not increase (last %.6f): the last state again", stamp, last_stamp_));
+      fillOutputs(in, &out);
+      return out;
+    }
+  }
+  if (!have_start_) {
+    start_ = stamp;
+    have_start_ = true;
+    last_t_ = 0.0;
+  } else if (params_.max_frame_sim_time > 0 && (stamp - start_) - last_t_ > params_.max_frame_sim_time) {
+    // Pairs were dropped upstream (live). Simulating the whole gap would take longer than the
+    // gap itself on a slow machine, so the next gap would be longer still; instead this frame
+    // advances the fluid by max_frame_sim_time (the fluid runs slower than the video).
+    const double gap = (stamp - start_) - last_t_;
+    start_ += gap - params_.max_frame_sim_time;
+    out.warn(fmt("%.3f s since the last object mesh: simulating %.3f s of it (max_frame_sim_time)", gap,
+                 params_.max_frame_sim_time),
+             true);
+  }
+  const double t = stamp - start_;
+  last_t_ = t;
+  std::string err = in.error;
+  if (err.empty()) {
+    world_from_object_ = in.world_from_object;
+    have_object_pose_ = true;
+    Mesh mesh = in.object;
+    transformMesh(in.world_from_object.rotation().cast<float>(), in.world_from_object.translation().cast<float>(),
+                  &mesh);
+    err = solver_->addMovingSolidKeyframe(mesh, t);
+  }
+  std::string rejected;
+  if (!err.empty()) {
+    ++bad_meshes_;
+    rejected = fmt("object mesh at %.3f s rejected (%.0f so far), keeping the last valid solid: ", stamp, bad_meshes_) + err;
+    // The first mesh of each kind of fault is reported at once (the drop reasons are throttled).
+    const std::string kind = err.substr(0, err.find_first_of("(:0123456789"));
+    if (reject_kinds_.insert(kind).second) out.error(rejected);
+  }
+  const StepReport r = solver_->advanceTo(t);
+  out.substeps = r.substeps;
+  out.converged = r.converged;
+  if (!r.converged)
+    out.warn("pressure solve did not converge within " + std::to_string(params_.fluid.pressure_max_iterations) +
+                 " iterations",
+             true);
+  char buf[200];
+  std::snprintf(buf, sizeof(buf), "t=%.3f s, %d sub-steps (dt %.4f..%.4f s), %d pressure iterations max, %zu particles",
+                t, r.substeps, r.dt_min, r.dt_max, r.pressure_iterations_max, r.particles);
+  out.debug(buf);
+  last_stamp_ = stamp;
+  fillOutputs(in, &out);
+  if (!rejected.empty()) out.drop(rejected);
+  return out;
+}
+
+}  // namespace fluid
+}  // namespace fiv

@@ -1,0 +1,275 @@
+#include "fluid_in_video/segmentation/segmentation_stage.h"
+
+#include <opencv2/imgcodecs.hpp>
+
+#include <cstdint>
+#include <cstdio>
+
+namespace fiv {
+namespace segmentation {
+
+namespace {
+
+std::string fmt(const char* f, double a, double b = 0, double c = 0, double d = 0) {
+  char buf[512];
+  std::snprintf(buf, sizeof(buf), f, a, b, c, d);
+  return buf;
+}
+
+// OpenCV's k-means (the colour GMMs' initialisation) draws from its per-thread RNG. A fixed state
+// for each call makes the masks depend on the input only, not on the thread a front end runs the
+// stage on (the nodelet manager's workers, the pipeline's threads) or on what ran there before.
+class FixedCvRng {
+ public:
+  FixedCvRng() : saved_(cv::theRNG().state) { cv::theRNG().state = cv::RNG().state; }
+  ~FixedCvRng() { cv::theRNG().state = saved_; }
+  FixedCvRng(const FixedCvRng&) = delete;
+  FixedCvRng& operator=(const FixedCvRng&) = delete;
+
+ private:
+  std::uint64_t saved_;
+};
+
+}  // namespace
+
+std::string SegmentationStageParams::validate() const {
+  if (backend != "background_cut" && backend != "mog2") return "backend must be background_cut or mog2";
+  std::string e = background.validate();
+  if (!e.empty()) return e;
+  e = bc.validate();
+  if (!e.empty()) return e;
+  return mog2.validate();
+}
+
+void describe(SegmentationStageParams* p, ParamList* l) {
+  using R = ParamList::Range;
+  l->add("backend", &p->backend, {"background_cut", "mog2"}, "foreground extraction back end");
+  describeBackgroundPeriod(&p->background, l);
+  l->add("restore_background", &p->restore_background,
+         "a stage started past its recorded background period restores the saved model");
+  BackgroundCutParams& b = p->bc;
+  l->add("bc_gmm_components", &b.background.gmm_components, "", R{1, 32}, "global background colour GMM components");
+  l->add("bc_gmm_samples", &b.background.gmm_samples, "px", ParamList::atLeast(100),
+         "pixels sampled from the background frames for that GMM");
+  l->add("bc_min_sigma", &b.background.min_sigma, "grey levels", R{0.1, 100.0},
+         "floor of the per-pixel standard deviation");
+  l->add("bc_mix_alpha", &b.mix_alpha, "", R{0.0, 1.0}, "weight of the global GMM in the background likelihood");
+  l->add("bc_fg_components", &b.fg_components, "", R{1, 32}, "foreground GMM components");
+  l->add("bc_fg_min_pixels", &b.fg_min_pixels, "px", R{10, 1000000},
+         "fewer confident foreground pixels: uniform foreground density");
+  l->add("bc_fg_uniform_weight", &b.fg_uniform_weight, "", R{0.001, 1.0},
+         "weight of the uniform density in the foreground likelihood");
+  l->add("bc_lambda", &b.lambda, "-log likelihood", R{0.0, 100.0}, "contrast term weight");
+  l->add("bc_attenuation_k", &b.attenuation_k, "", R{0.0, 100.0}, "background-edge attenuation K");
+  l->add("bc_attenuation_sigma_z", &b.attenuation_sigma_z, "grey levels", R{0.1, 255.0}, "attenuation sigma_z");
+  l->add("bc_min_blob_area", &b.min_blob_area, "px", R{0, 10000000}, "smaller foreground components removed");
+  Mog2Params& m = p->mog2;
+  l->add("mog2_history", &m.history, "frames", R{1, 100000}, "MOG2 model history");
+  l->add("mog2_var_threshold", &m.var_threshold, "", R{0.1, 1000.0}, "squared Mahalanobis distance threshold");
+  l->add("mog2_learning_rate", &m.learning_rate, "", R{-1.0, 1.0},
+         "model update rate after the background frames (0 = frozen, -1 = automatic)");
+  l->add("mog2_open_size", &m.open_size, "px", R{0, 51}, "morphological opening (0 = off)");
+  l->add("mog2_min_blob_area", &m.min_blob_area, "px", R{0, 10000000}, "smaller foreground components removed");
+}
+
+SegmentationStage::SegmentationStage(const SegmentationStageParams& params)
+    : params_(params), period_(params.background) {}
+
+void SegmentationStage::reset() {
+  period_ = BackgroundPeriod(params_.background);
+  bg_left_.clear();
+  bg_right_.clear();
+  last_background_stamp_ = 0.0;
+  left_.reset();
+  right_.reset();
+  rebuild_ = false;
+  saved_ = BackgroundRecord();
+}
+
+std::string SegmentationStage::updateParams(const SegmentationStageParams& p) {
+  const std::string e = p.validate();
+  if (!e.empty()) return e;
+  SegmentationStageParams next = p;
+  next.backend = params_.backend;  // fixed at start
+  next.background = params_.background;
+  params_ = next;
+  if (left_) rebuild_ = true;  // the model exists: rebuilt with the new values at the next pair
+  return std::string();
+}
+
+void SegmentationStage::setBackgroundStore(const std::string& prefix, const BackgroundRecord& saved) {
+  store_prefix_ = prefix;
+  saved_ = saved;
+}
+
+bool SegmentationStage::buildModels(std::string* err) {
+  const FixedCvRng rng;
+  auto l = makeSegmenter(params_.backend, params_.bc, params_.mog2);
+  auto r = makeSegmenter(params_.backend, params_.bc, params_.mog2);
+  if (!l || !r) {
+    *err = "unknown backend " + params_.backend;
+    return false;
+  }
+  for (std::size_t i = 0; i < bg_left_.size(); ++i)
+    if (!l->addBackgroundFrame(bg_left_[i], err) || !r->addBackgroundFrame(bg_right_[i], err)) return false;
+  if (!l->finishBackground(err) || !r->finishBackground(err)) return false;
+  left_ = std::move(l);
+  right_ = std::move(r);
+  return true;
+}
+
+bool SegmentationStage::saveBackground(BackgroundRecord* record, std::string* err) const {
+  for (std::size_t i = 0; i < bg_left_.size(); ++i)
+    if (!cv::imwrite(store_prefix_ + "_bg_left_" + std::to_string(i) + ".png", bg_left_[i]) ||
+        !cv::imwrite(store_prefix_ + "_bg_right_" + std::to_string(i) + ".png", bg_right_[i])) {
+      *err = "writing " + store_prefix_ + "_bg_*.png failed";
+      return false;
+    }
+  record->valid = true;
+  record->start = period_.start();
+  record->end = last_background_stamp_;
+  record->count = static_cast<int>(bg_left_.size());
+  record->path = store_prefix_;
+  return true;
+}
+
+void SegmentationStage::finishBackground(double t, SegmentationOutput* out) {
+  period_.close();
+  std::string err;
+  if (period_.received() == 0) {
+    out->error(fmt("the first pair (%.3f) is past the background period (from %.3f, camera_info stamps): no "
+                   "empty-scene pair was received and none is learned from foreground; no masks (a respawned node "
+                   "restores a saved background, see docs/segmentation.md)",
+                   t, period_.start()));
+    return;
+  }
+  if (period_.received() < params_.background.frames)
+    out->warn(fmt("only %.0f of %.0f background pairs received (the others were dropped); the model uses those %.0f",
+                  period_.received(), params_.background.frames, period_.received()));
+  if (!buildModels(&err)) {
+    out->error(fmt("background model failed at %.3f: ", t) + err + "; no masks until the sequence restarts");
+    return;
+  }
+  out->background_built = true;
+  out->info(fmt("background model ready from %.0f pairs (%.3f..%.3f s)", double(bg_left_.size()), period_.start(),
+                last_background_stamp_));
+  if (store_prefix_.empty()) return;
+  if (!saveBackground(&out->record, &err))
+    out->warn("background pairs not saved (" + err + "): a respawned node could not restore them");
+  else
+    out->record_written = true;
+}
+
+void SegmentationStage::restoreBackground(double t, SegmentationOutput* out) {
+  period_.classify(t);
+  period_.close();
+  const std::string period = fmt("(%.3f..%.3f)", saved_.start, saved_.end);
+  if (!params_.restore_background) {
+    out->error(fmt("first pair at %.3f is after the background period ", t) + period +
+               " of the record and restore_background is false: no model, no masks");
+    return;
+  }
+  bg_left_.clear();
+  bg_right_.clear();
+  std::string err;
+  bool ok = true;
+  for (int i = 0; ok && i < saved_.count; ++i) {
+    const cv::Mat l = cv::imread(saved_.path + "_bg_left_" + std::to_string(i) + ".png", cv::IMREAD_COLOR);
+    const cv::Mat r = cv::imread(saved_.path + "_bg_right_" + std::to_string(i) + ".png", cv::IMREAD_COLOR);
+    if (l.empty() || r.empty()) {
+      err = "cannot read " + saved_.path + "_bg_*_" + std::to_string(i) + ".png";
+      ok = false;
+    }
+    bg_left_.push_back(l);
+    bg_right_.push_back(r);
+  }
+  if (ok) ok = buildModels(&err);
+  if (!ok) {
+    out->error(fmt("first pair at %.3f is after the background period ", t) + period +
+               " but the saved background cannot be restored: " + err +
+               "; no masks (a model learned now would be foreground)");
+    bg_left_.clear();
+    bg_right_.clear();
+    return;
+  }
+  out->background_built = true;
+  out->warn(fmt("started mid-sequence (first pair at %.3f, background %.3f..%.3f): background model restored from "
+                "%.0f saved pairs",
+                t, saved_.start, saved_.end, saved_.count));
+}
+
+SegmentationOutput SegmentationStage::process(const SegmentationInput& in) {
+  SegmentationOutput out;
+  const double t = in.stamp;
+  stamps_.drainInto(&period_);
+  period_.observe(t);  // a stamp of the sequence, even when the pair is refused below
+  if (in.left.empty() || in.right.empty() || in.left.type() != CV_8UC3 || in.right.type() != CV_8UC3) {
+    out.drop("images must be CV_8UC3 (rgb8)");
+    return out;
+  }
+  if (in.left.size() != in.right.size()) {
+    out.drop(fmt("left %.0fx%.0f and right %.0fx%.0f images differ in size", in.left.cols, in.left.rows,
+                 in.right.cols, in.right.rows));
+    return out;
+  }
+  if (!period_.started() && saved_.valid && t > saved_.end + 1e-6) restoreBackground(t, &out);
+  if (!period_.closed()) {
+    if (!bg_left_.empty() && bg_left_.front().size() != in.left.size()) {  // before classify: not counted
+      out.drop(fmt("pair is %.0fx%.0f, the first background pair was %.0fx%.0f", in.left.cols, in.left.rows,
+                   bg_left_.front().cols, bg_left_.front().rows));
+      return out;
+    }
+    if (period_.classify(t) == BackgroundPeriod::Decision::kBackground) {
+      bg_left_.push_back(in.left.clone());
+      bg_right_.push_back(in.right.clone());
+      last_background_stamp_ = t;
+      if (period_.complete()) finishBackground(t, &out);
+      out.status = StageStatus::kBackground;
+      out.left_mask = cv::Mat1b(in.left.size(), static_cast<uchar>(0));
+      out.right_mask = cv::Mat1b(in.left.size(), static_cast<uchar>(0));
+      return out;
+    }
+    finishBackground(t, &out);  // the first pair after the period: model from the received ones
+  }
+  if (rebuild_ && left_) {
+    rebuild_ = false;
+    std::string err;
+    if (!buildModels(&err)) out.error("new parameters not applied, model rebuild failed: " + err);
+    else out.info(fmt("new parameters applied from the pair at %.3f (models rebuilt from %.0f pairs)", t,
+                      double(bg_left_.size())));
+  }
+  if (!left_) {
+    out.drop("no background model (see the error above)");
+    return out;
+  }
+  SegmentationResult rl, rr;
+  {
+    const FixedCvRng rng;
+    rl = left_->segment(in.left);
+  }
+  {
+    const FixedCvRng rng;
+    rr = right_->segment(in.right);
+  }
+  if (!rl.ok || !rr.ok) {
+    out.drop(!rl.ok ? rl.error : rr.error);
+    return out;
+  }
+  const int foreground = cv::countNonZero(rl.mask);
+  if (foreground == 0) {
+    out.debug(fmt("no foreground in the left image at %.3f", t));
+  } else if (foreground > 0.9 * rl.mask.total()) {
+    // Kept (a real close-up can fill the view), but it usually means the background model no
+    // longer fits: lighting change, moved camera, wrong background frames.
+    out.warn(fmt("%.0f %% of the left image is foreground at %.3f: lighting change, moved camera or wrong background "
+                 "frames?",
+                 100.0 * foreground / rl.mask.total(), t),
+             true);
+  }
+  out.left_mask = rl.mask;
+  out.right_mask = rr.mask;
+  return out;
+}
+
+}  // namespace segmentation
+}  // namespace fiv

@@ -1,0 +1,54 @@
+#include "fiv_ros/stereo_messages.h"
+
+#include <cv_bridge/cv_bridge.h>
+#include <sensor_msgs/image_encodings.h>
+#include <sensor_msgs/point_cloud2_iterator.h>
+
+namespace fiv {
+
+stereo_msgs::DisparityImage disparityToMsg(const cv::Mat1f& d, const StereoCamera& cam, int dmin, int dmax,
+                                           const std_msgs::Header& header) {
+  stereo_msgs::DisparityImage msg;
+  msg.header = header;
+  cv_bridge::CvImage(header, sensor_msgs::image_encodings::TYPE_32FC1, d).toImageMsg(msg.image);
+  msg.f = static_cast<float>(cam.fx);
+  msg.T = static_cast<float>(cam.baseline);
+  msg.min_disparity = static_cast<float>(dmin);
+  msg.max_disparity = static_cast<float>(dmax);
+  msg.delta_d = 1.0f / 16.0f;
+  msg.valid_window.x_offset = 0;
+  msg.valid_window.y_offset = 0;
+  msg.valid_window.width = d.cols;
+  msg.valid_window.height = d.rows;
+  return msg;
+}
+
+void meshToPointCloud(const Mesh& mesh, const cv::Mat& rgb, const std::vector<cv::Point>& pix,
+                      sensor_msgs::PointCloud2* cloud) {
+  using sensor_msgs::PointField;
+  sensor_msgs::PointCloud2Modifier mod(*cloud);
+  mod.setPointCloud2Fields(7, "x", 1, PointField::FLOAT32, "y", 1, PointField::FLOAT32, "z", 1, PointField::FLOAT32,
+                           "rgb", 1, PointField::FLOAT32, "normal_x", 1, PointField::FLOAT32, "normal_y", 1,
+                           PointField::FLOAT32, "normal_z", 1, PointField::FLOAT32);
+  mod.resize(mesh.positions.size());
+  cloud->height = 1;
+  cloud->width = static_cast<std::uint32_t>(mesh.positions.size());
+  cloud->is_dense = true;
+  sensor_msgs::PointCloud2Iterator<float> x(*cloud, "x"), nx(*cloud, "normal_x");
+  sensor_msgs::PointCloud2Iterator<std::uint8_t> c(*cloud, "rgb");
+  for (std::size_t i = 0; i < mesh.positions.size(); ++i, ++x, ++nx, ++c) {
+    x[0] = mesh.positions[i].x();
+    x[1] = mesh.positions[i].y();
+    x[2] = mesh.positions[i].z();
+    nx[0] = mesh.normals[i].x();
+    nx[1] = mesh.normals[i].y();
+    nx[2] = mesh.normals[i].z();
+    const cv::Vec3b v = rgb.at<cv::Vec3b>(pix[i]);
+    c[0] = v[2];  // packed rgb float: b g r (little endian)
+    c[1] = v[1];
+    c[2] = v[0];
+    c[3] = 0;
+  }
+}
+
+}  // namespace fiv

@@ -1,0 +1,131 @@
+// The offline pipeline (pipeline/offline_pipeline.h): every frame out, in order, through every
+// stage; the threaded run gives the same results as the one-thread run.
+#include "fluid_in_video/pipeline/offline_pipeline.h"
+#include "fluid_in_video/pipeline/pipeline_config.h"
+#include "fluid_in_video/synthetic/scene.h"
+
+#include <gtest/gtest.h>
+
+#include <cstring>
+
+namespace {
+
+using fiv::pipeline::FrameResult;
+
+fiv::pipeline::PipelineParams smallParams() {
+  fiv::pipeline::PipelineParams p;
+  p.stereo.gc.max_disparity = 30;
+  p.completion.core.poisson.resolution = 40;
+  fiv::fluid::FluidParams& f = p.fluid.fluid;
+  // A coarse pool under the walker (synthetic camera: 1.42 m above the floor, looking along +y).
+  f.domain_min = Eigen::Vector3d(-1.2, 1.4, 0.0);
+  f.domain_max = Eigen::Vector3d(1.2, 2.6, 0.8);
+  f.voxel_size = 0.1;
+  fiv::fluid::InitialVolume pool;
+  pool.shape.min_corner = Eigen::Vector3d(-1.2, 1.4, 0.0);
+  pool.shape.max_corner = Eigen::Vector3d(1.2, 2.6, 0.2);
+  p.fluid.scene.volumes.push_back(pool);
+  return p;
+}
+
+std::vector<FrameResult> run(bool threads, const fiv::synthetic::SceneRenderer& scene) {
+  Eigen::Matrix3d R;
+  Eigen::Vector3d t;
+  scene.cameraToWorld(&R, &t);
+  Eigen::Isometry3d world = Eigen::Isometry3d::Identity();
+  world.linear() = R;
+  world.translation() = t;
+  fiv::pipeline::PipelineOptions options;
+  options.threads = threads;
+  std::vector<FrameResult> out;
+  fiv::pipeline::OfflinePipeline pipe(smallParams(), world, options, [&](FrameResult&& r) { out.push_back(std::move(r)); });
+  EXPECT_EQ(pipe.error(), "");
+  for (int i = 0; i < scene.numFrames(); ++i) {
+    const auto f = scene.render(i);
+    fiv::pipeline::PipelineFrame frame;
+    frame.stamp = 100.0 + f.time;
+    frame.left = f.left_rgb;
+    frame.right = f.right_rgb;
+    frame.camera = scene.camera();
+    if (i == 7) frame.error = "test: unusable pair";  // every stage drops it, the video still gets it
+    pipe.push(std::move(frame));
+  }
+  pipe.finish();
+  return out;
+}
+
+bool sameMat(const cv::Mat& a, const cv::Mat& b) {
+  if (a.size() != b.size() || a.type() != b.type()) return false;
+  if (a.empty()) return true;
+  return std::memcmp(a.data, b.data, a.total() * a.elemSize()) == 0;
+}
+
+TEST(OfflinePipeline, ThreadedRunEqualsTheOneThreadRun) {
+  fiv::synthetic::SceneParams sp;
+  sp.width = 160;
+  sp.height = 120;
+  sp.fx = 150.0;
+  sp.frames = 5;
+  const fiv::synthetic::SceneRenderer scene(sp);
+  const std::vector<FrameResult> serial = run(false, scene), threaded = run(true, scene);
+  ASSERT_EQ(serial.size(), std::size_t(scene.numFrames()));
+  ASSERT_EQ(threaded.size(), serial.size());
+  int objects = 0;
+  for (std::size_t i = 0; i < serial.size(); ++i) {
+    const FrameResult& a = serial[i];
+    const FrameResult& b = threaded[i];
+    EXPECT_EQ(a.index, i);
+    EXPECT_EQ(b.index, i);  // in order, none dropped
+    EXPECT_DOUBLE_EQ(a.stamp, b.stamp);
+    ASSERT_EQ(a.stages.size(), 6u);
+    for (std::size_t s = 0; s < a.stages.size(); ++s) {
+      EXPECT_EQ(a.stages[s].status, b.stages[s].status) << a.stages[s].stage << " frame " << i;
+      EXPECT_EQ(a.stages[s].ran, b.stages[s].ran) << a.stages[s].stage << " frame " << i;
+    }
+    EXPECT_TRUE(sameMat(a.composite, b.composite)) << "composite of frame " << i;
+    EXPECT_TRUE(sameMat(a.disparity, b.disparity)) << "disparity of frame " << i;
+    EXPECT_EQ(a.have_object, b.have_object);
+    EXPECT_EQ(a.object_mesh.positions, b.object_mesh.positions) << "object mesh of frame " << i;
+    objects += a.have_object;
+    EXPECT_FALSE(a.composite.empty());
+  }
+  // Background pairs: no object; foreground pairs: a closed object mesh, except the unusable one.
+  EXPECT_EQ(serial[0].stages[0].status, fiv::StageStatus::kBackground);
+  EXPECT_EQ(serial[7].stages[0].status, fiv::StageStatus::kDropped);
+  EXPECT_FALSE(serial[7].stages[1].ran);
+  EXPECT_EQ(objects, 4);
+  EXPECT_TRUE(fiv::analyzeTopology(serial[9].object_mesh).closed());
+  // The fluid is rendered: the last composite differs from the input frame.
+  const cv::Mat input = scene.render(9).left_rgb;
+  cv::Mat diff;
+  cv::absdiff(serial[9].composite, input, diff);
+  EXPECT_GT(cv::countNonZero(diff.reshape(1) > 30), 100);
+}
+
+TEST(OfflinePipeline, RefusesWhatItCannotRun) {
+  fiv::pipeline::PipelineParams p = smallParams();
+  p.scene_flow.difference = "forward";
+  EXPECT_NE(p.validate().find("backward"), std::string::npos);
+  p = smallParams();
+  p.stereo.method = "external";
+  EXPECT_NE(p.validate().find("external"), std::string::npos);
+}
+
+TEST(PipelineConfig, ReadsEveryConfigFile) {
+  fiv::pipeline::PipelineConfig c;
+  c.config_dir = FIV_SOURCE_DIR "/config";
+  c.stereo = "sgbm";
+  c.fluid = "honey";
+  fiv::pipeline::PipelineParams p;
+  ASSERT_EQ(fiv::pipeline::loadPipelineParams(c, &p), "");
+  EXPECT_EQ(p.stereo.method, "sgbm");
+  EXPECT_EQ(p.stereo.sgbm.disparity_range, 64);          // config/sgbm.yaml
+  EXPECT_DOUBLE_EQ(p.fluid.fluid.viscosity, 0.05);        // config/honey.yaml over fluid.yaml
+  EXPECT_FALSE(p.fluid.scene.emitters.empty());           // config/scene_walker_hose.yaml
+  EXPECT_TRUE(p.completion.core.viewing_lines.crease_prior);
+  EXPECT_DOUBLE_EQ(p.completion.core.viewing_lines.crease_probe_fraction, 0.2);
+  c.segmentation = "watershed";
+  EXPECT_NE(fiv::pipeline::loadPipelineParams(c, &p).find("segmentation: backend"), std::string::npos);
+}
+
+}  // namespace
