@@ -34,6 +34,7 @@ candidate_margin: 5.0          # cost units: below the coarsest level of coarse-
 candidate_labels: 0            # ... and / or keep only this many best labels per pixel (0 = all)
 candidate_window: 3            # px, odd: window of that average
 subpixel: true                 # parabola fit of a 5x5 SAD
+subpixel_prefilter_cap: 31     # grey levels: that SAD on the horizontal Sobel clipped to +-cap (0 = on the colours)
 filter_iterations: 4           # iterated 3x3 filter (paper 3.3), 0 = off
 filter_max_diff: 3.0           # labels: neighbours this far apart never mix
 # Triangulation

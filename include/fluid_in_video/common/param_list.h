@@ -17,6 +17,7 @@
 
 #include <Eigen/Core>
 
+#include <array>
 #include <functional>
 #include <limits>
 #include <map>
@@ -78,7 +79,7 @@ class ParamSource {
 };
 
 struct ParamInfo {
-  enum class Type { kBool, kInt, kDouble, kString, kVector3 };
+  enum class Type { kBool, kInt, kDouble, kString, kVector3, kBoolList };
   std::string name;
   Type type = Type::kDouble;
   std::string unit;                  // "m", "px", "s", ... ("" = dimensionless)
@@ -112,6 +113,8 @@ class ParamList {
                  const std::string& doc);
   ParamList& add(const std::string& name, Eigen::Vector3f* field, const std::string& unit, Range range,
                  const std::string& doc);
+  // A fixed-size list of flags ([true, false, ...] in YAML).
+  ParamList& add(const std::string& name, std::array<bool, 6>* field, const std::string& doc);
   // An enum field given by name.
   template <class E>
   ParamList& addEnum(const std::string& name, E* field, const std::vector<std::pair<std::string, E>>& names,

@@ -270,6 +270,29 @@ ParamList& ParamList::add(const std::string& name, Eigen::Vector3f* field, const
   return push(std::move(info), set, [field]() { return vectorValue(*field); });
 }
 
+ParamList& ParamList::add(const std::string& name, std::array<bool, 6>* field, const std::string& doc) {
+  ParamInfo info;
+  info.name = name;
+  info.type = ParamInfo::Type::kBoolList;
+  info.doc = doc;
+  auto get = [field]() {
+    ParamValue v = ParamValue::list();
+    for (bool b : *field) v.push(ParamValue::boolean(b));
+    return v;
+  };
+  info.default_value = get();
+  return push(std::move(info),
+              [field, name](const ParamValue& v) -> std::string {
+                if (v.kind() != ParamValue::Kind::kList || v.items().size() != field->size())
+                  return name + ": expected a list of " + std::to_string(field->size()) + " booleans, got " + v.str();
+                for (const ParamValue& b : v.items())
+                  if (b.kind() != ParamValue::Kind::kBool) return name + ": expected booleans, got " + v.str();
+                for (std::size_t i = 0; i < field->size(); ++i) (*field)[i] = v.items()[i].asBool();
+                return std::string();
+              },
+              get);
+}
+
 const ParamInfo* ParamList::find(const std::string& name) const {
   for (const ParamInfo& i : infos_)
     if (i.name == name) return &i;

@@ -35,10 +35,15 @@ void describe(CompositorStageParams* p, ParamList* l) {
   l->add("max_trace_steps", &r.max_trace_steps, "", R{1, 4096}, "sphere-tracing / in-liquid steps per ray");
   l->add("min_step_voxels", &r.min_step_voxels, "voxels", R{0.01, 2.0}, "smallest sphere-tracing step");
   l->add("max_internal_bounces", &r.max_internal_bounces, "", R{0, 16}, "total internal reflections followed");
-  l->add("march_step_px", &r.march_step_px, "px", R{0.1, 20.0}, "screen-space advance per step along secondary rays");
-  l->add("march_step", &r.march_step, "m", R{0.001, 1.0}, "longest step along secondary rays");
-  l->add("max_march_steps", &r.max_march_steps, "", R{1, 10000}, "steps per secondary ray");
-  l->add("bisection_steps", &r.bisection_steps, "", R{0, 40}, "bisection refinements of a hit");
+  l->add("extend_faces", &r.extend_faces,
+         "grid faces (x-, x+, y-, y+, z-, z+) across which the liquid's edge cells continue (open sides)");
+  l->add("hierarchical_march", &r.hierarchical_march,
+         "exact per-pixel march over a min-depth pyramid; false: the fixed steps + bisection");
+  l->add("march_step_px", &r.march_step_px, "px", R{0.1, 20.0}, "fixed march: screen-space advance per step");
+  l->add("march_step", &r.march_step, "m", R{0.001, 1.0}, "fixed march: longest step");
+  l->add("max_march_steps", &r.max_march_steps, "", R{1, 10000}, "march steps per secondary ray");
+  l->add("bisection_steps", &r.bisection_steps, "", R{0, 40},
+         "refinements of a surface crossing (false position) or of a fixed-march hit (bisection)");
   l->add("discontinuity_bias", &r.discontinuity_bias, "take the far side's colour at depth discontinuities");
   l->add("discontinuity_threshold", &r.discontinuity_threshold, "m", R{0.001, 10.0}, "depth jump treated as a discontinuity");
   l->add("far_side_offset_px", &r.far_side_offset_px, "px", R{0.0, 10.0}, "how far into the far side the colour is fetched");

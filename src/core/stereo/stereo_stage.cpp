@@ -128,6 +128,8 @@ void describe(StereoStageParams* p, ParamList* l) {
   l->add("candidate_labels", &g.candidate_labels, "labels", R{0, 1025}, "keep only this many best labels (0 = all)");
   l->add("candidate_window", &g.candidate_window, "px", R{1, 9}, "odd window of that average");
   l->add("subpixel", &g.subpixel, "parabola fit sub-pixel refinement");
+  l->add("subpixel_prefilter_cap", &g.subpixel_prefilter_cap, "grey levels", R{0, 127},
+         "sub-pixel SAD of the horizontal Sobel clipped to +-cap (0 = of the colours)");
   l->add("filter_iterations", &g.filter_iterations, "", R{0, 100},
          "iterations of the 3x3 discontinuity-preserving filter (0 = off)");
   l->add("filter_max_diff", &g.filter_max_diff, "labels", R{0.0, 100.0}, "neighbours this far apart never mix");
