@@ -18,7 +18,7 @@
 #include "fluid_in_video/eval_pipeline/surface_samples.h"
 #include "fluid_in_video/eval_pipeline/closest_surface_point.h"
 #include "fluid_in_video/segmentation/segmenter.h"
-#include "ros/conversions.h"
+#include "fiv_ros/conversions.h"
 
 #include <cv_bridge/cv_bridge.h>
 #include <fluid_in_video/Mesh.h>
