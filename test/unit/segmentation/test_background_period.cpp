@@ -1,4 +1,4 @@
-// Background period by stamp (src/nodes/background_period.h, issue 8 live mode): which received
+// Background period by stamp (include/fluid_in_video/common/background_period.h, issue 8 live mode): which received
 // pairs build the background model when pairs are dropped during the empty-scene frames.
 #include "fluid_in_video/common/background_period.h"
 
