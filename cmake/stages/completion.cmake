@@ -3,12 +3,23 @@
 fiv_add_core_library(completion SOURCES
   src/core/completion/velocity_completion.cpp
   src/core/completion/surface_completion.cpp
+  src/core/completion/poisson_multigrid.cpp
   src/core/completion/mesh_distance.cpp
   src/core/completion/shape_prediction.cpp
   src/core/completion/visual_hull.cpp
   src/core/completion/implicit_input.cpp)
 # The stage layer (completion_stage.h): the core functions with their policies over time.
 target_sources(fiv_core_completion PRIVATE src/core/completion/completion_stage.cpp)
+
+# SuiteSparse CHOLMOD (libsuitesparse-dev) for the direct velocity solve, through Eigen's CholmodSupport.
+find_path(FIV_CHOLMOD_INCLUDE_DIR cholmod.h PATH_SUFFIXES suitesparse)
+find_library(FIV_CHOLMOD_LIBRARY cholmod)
+find_library(FIV_SUITESPARSECONFIG_LIBRARY suitesparseconfig)
+if(FIV_CHOLMOD_INCLUDE_DIR AND FIV_CHOLMOD_LIBRARY AND FIV_SUITESPARSECONFIG_LIBRARY)
+  target_include_directories(fiv_core_completion SYSTEM PRIVATE ${FIV_CHOLMOD_INCLUDE_DIR})
+  target_link_libraries(fiv_core_completion PRIVATE ${FIV_CHOLMOD_LIBRARY} ${FIV_SUITESPARSECONFIG_LIBRARY})
+  set_source_files_properties(src/core/completion/velocity_completion.cpp PROPERTIES COMPILE_DEFINITIONS FIV_HAVE_CHOLMOD)
+endif()
 
 fiv_add_unit_test(test_completion SOURCES
   test/unit/completion/test_velocity_completion.cpp
@@ -39,6 +50,11 @@ fiv_add_nodelet(fiv_completion_nodelet CLASS fluid_in_video/CompletionNodelet
 # Benchmarks: velocity completion and surface completion timings; CGAL's Poisson, measured
 # side by side, lives in the benchmark only (cgal_poisson.cpp, the one file with CGAL headers).
 fiv_add_tool(fiv_completion_bench SOURCES src/tools/completion/fiv_completion_bench.cpp LIBS fiv_core_completion)
+if(FIV_ONLY_STAGES STREQUAL "" OR "synthetic" IN_LIST FIV_ONLY_STAGES)
+  # fiv_completion_bench sequence: ShapePredictor::process timed alone on a synthetic sequence.
+  target_link_libraries(fiv_completion_bench fiv_core_synthetic)
+  target_compile_definitions(fiv_completion_bench PRIVATE FIV_HAVE_SYNTHETIC)
+endif()
 find_package(CGAL QUIET)
 if(CGAL_FOUND)
   include(CGAL_Eigen3_support)

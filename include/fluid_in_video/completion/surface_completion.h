@@ -115,6 +115,8 @@ struct PoissonParams {
   double hidden_depth = 0.6;      // extra domain depth behind the points (away from the camera), fraction of their lateral extent
   double screening = 4.0;         // alpha, screening weight (Kazhdan & Hoppe use 4)
   double cg_tolerance = 1e-5;     // relative residual per level
+  bool multigrid = true;          // CG preconditioned by a geometric multigrid V-cycle (false: by Jacobi, the first version)
+  int threads = 1;                // threads of the multigrid's grid loops (0 = OpenCV's count)
   int cg_max_iterations = 400;    // per level
   int coarse_levels = 2;          // coarse-to-fine levels below the finest (each halves the resolution)
   std::size_t min_points = 20;    // fewer oriented points: error

@@ -34,6 +34,8 @@ enum class VelocitySolver {
   kJacobiCg,     // CG + diagonal preconditioner (the first version; iterations ~ sqrt(n))
   kIncompleteCholeskyCg,  // CG + Eigen IncompleteCholesky
   kDirect,       // Eigen SimplicialLDLT (AMD ordering): no iterations; comparison line
+  kCholmod,      // SuiteSparse CHOLMOD supernodal Cholesky (through Eigen's CholmodSupport), when built with it
+  kBlockJacobiCg,  // CG + the inverses of the 3x3 diagonal blocks
 };
 
 struct VelocityCompletionParams {

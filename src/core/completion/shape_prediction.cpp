@@ -242,7 +242,7 @@ CompletionOutput ShapePredictor::process(const CompletionFrame& frame) {
   if (have_prediction) {
     fallback.assign(n, Eigen::Vector3f::Zero());
     const float r = 4.f * pr.indicator.voxel_size;
-    const PointIndex prev_index(predicted.positions, allIds(predicted.positions.size()), r);
+    const PointIndex prev_index(predicted.positions, allIds(predicted.positions.size()), r, pr.indicator.voxel_size);
     for (std::size_t i = 0; i < n; ++i) {
       const int j = prev_index.nearest(mesh.positions[i]);
       if (j >= 0) fallback[i] = predicted.velocities[j];

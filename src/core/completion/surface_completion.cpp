@@ -1,6 +1,9 @@
 #include "fluid_in_video/completion/surface_completion.h"
 
+#include "poisson_multigrid.h"
+
 #include <Eigen/Eigenvalues>
+#include <opencv2/core/utility.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include <algorithm>
@@ -53,6 +56,7 @@ std::string PoissonParams::validate() const {
   else if (coarse_levels < 0 || (resolution >> coarse_levels) < 8) err << "coarse_levels leaves fewer than 8 cells (got " << coarse_levels << ")";
   else if (min_points < 4) err << "min_points must be >= 4 (got " << min_points << ")";
   else if (!(planarity_ratio >= 0)) err << "planarity_ratio must be >= 0";
+  else if (threads < 0 || threads > 64) err << "threads must be in [0, 64] (got " << threads << ")";
   return err.str();
 }
 
@@ -627,7 +631,18 @@ PoissonResult solvePoissonIndicator(const OrientedPoints& input, const Eigen::Ve
           }
     }
     double rel = 0.0;
-    res.iterations += solveCG(P, b, &x, params.cg_tolerance, params.cg_max_iterations, &rel);
+    if (params.multigrid) {
+      internal::PoissonGrid grid;
+      grid.dims = L.dims;
+      grid.h = L.h;
+      grid.origin = L.origin;
+      // One solver per thread, kept: its buffers are reused by the next solve.
+      thread_local internal::ScreenedPoissonSolver solver;
+      solver.setup(grid, input.points, P.sw, params.threads == 0 ? cv::getNumThreads() : params.threads);
+      res.iterations += solver.solve(b, &x, params.cg_tolerance, params.cg_max_iterations, &rel);
+    } else {
+      res.iterations += solveCG(P, b, &x, params.cg_tolerance, params.cg_max_iterations, &rel);
+    }
     res.residual = rel;
     // Iso-value: weighted mean chi at the samples.
     double num = 0.0, den = 0.0;

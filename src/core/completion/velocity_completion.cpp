@@ -1,5 +1,9 @@
 #include "fluid_in_video/completion/velocity_completion.h"
 
+#ifdef FIV_HAVE_CHOLMOD
+#include <Eigen/CholmodSupport>
+#endif
+
 #include <Eigen/IterativeLinearSolvers>
 #include <Eigen/SparseCholesky>
 #include <Eigen/SparseCore>
@@ -369,6 +373,92 @@ class AmgPreconditioner {
   const SmoothedAggregationAmg* amg_ = nullptr;
 };
 
+// Eigen ConjugateGradient preconditioner: the inverses of the 3x3 diagonal blocks (one per free
+// vertex), set before the solve. The rigidity term d d^T + lambda I makes each block strongly
+// anisotropic, which the scalar diagonal ignores.
+class BlockJacobiPreconditioner {
+ public:
+  using Scalar = double;
+  using StorageIndex = int;
+  BlockJacobiPreconditioner() = default;
+  template <typename M> explicit BlockJacobiPreconditioner(const M&) {}
+  template <typename M> BlockJacobiPreconditioner& analyzePattern(const M&) { return *this; }
+  template <typename M> BlockJacobiPreconditioner& factorize(const M&) { return *this; }
+  template <typename M> BlockJacobiPreconditioner& compute(const M&) { return *this; }
+  void setBlocks(const std::vector<Eigen::Matrix3d>& diagonal) {
+    inverse_.resize(diagonal.size());
+    for (std::size_t u = 0; u < diagonal.size(); ++u) inverse_[u] = diagonal[u].inverse();
+  }
+  template <typename Rhs> Eigen::VectorXd solve(const Eigen::MatrixBase<Rhs>& b) const {
+    Eigen::VectorXd x(b.size());
+    for (std::size_t u = 0; u < inverse_.size(); ++u) x.segment<3>(3 * u) = inverse_[u] * b.template segment<3>(3 * u);
+    return x;
+  }
+  Eigen::ComputationInfo info() const { return Eigen::Success; }
+
+ private:
+  std::vector<Eigen::Matrix3d> inverse_;
+};
+
+// The system as 3x3 blocks in compressed block rows (one column index per block instead of
+// nine), for the block-Jacobi CG below.
+struct BlockRows {
+  std::vector<int> start;                // m + 1
+  std::vector<int> col;                  // block column per block
+  std::vector<Eigen::Matrix3d> block;
+
+  void multiply(const Eigen::VectorXd& x, Eigen::VectorXd* y) const {
+    const int m = static_cast<int>(start.size()) - 1;
+    for (int u = 0; u < m; ++u) {
+      Eigen::Vector3d acc = Eigen::Vector3d::Zero();
+      for (int k = start[u]; k < start[u + 1]; ++k) acc.noalias() += block[k] * x.segment<3>(3 * col[k]);
+      y->segment<3>(3 * u) = acc;
+    }
+  }
+};
+
+// Conjugate gradients preconditioned by the inverses of the diagonal blocks (BlockJacobiPreconditioner's
+// operator), stopping as Eigen's ConjugateGradient does: |r| <= tolerance |b|.
+int blockJacobiCg(const BlockRows& A, const std::vector<Eigen::Matrix3d>& inverse_diagonal, const Eigen::VectorXd& b,
+                  Eigen::VectorXd* x_io, double tolerance, int max_iterations, bool* converged) {
+  Eigen::VectorXd& x = *x_io;
+  const Eigen::Index n = b.size();
+  const int m = static_cast<int>(n / 3);
+  Eigen::VectorXd r(n), z(n), p(n), q(n);
+  const auto precondition = [&]() {
+    for (int u = 0; u < m; ++u) z.segment<3>(3 * u).noalias() = inverse_diagonal[u] * r.segment<3>(3 * u);
+  };
+  A.multiply(x, &q);
+  r = b - q;
+  const double threshold = tolerance * tolerance * b.squaredNorm();
+  double rr = r.squaredNorm();
+  *converged = true;
+  if (b.squaredNorm() == 0.0) {
+    x.setZero();
+    return 0;
+  }
+  if (rr < threshold) return 0;
+  precondition();
+  p = z;
+  double rz = r.dot(z);
+  int it = 0;
+  while (it < max_iterations) {
+    A.multiply(p, &q);
+    const double alpha = rz / p.dot(q);
+    x += alpha * p;
+    r -= alpha * q;
+    ++it;
+    rr = r.squaredNorm();
+    if (rr < threshold) return it;
+    precondition();
+    const double rz_new = r.dot(z);
+    p = z + (rz_new / rz) * p;
+    rz = rz_new;
+  }
+  *converged = false;
+  return it;
+}
+
 }  // namespace
 
 std::string VelocityCompletionParams::validate() const {
@@ -605,11 +695,47 @@ VelocityCompletionResult completeVelocities(const Mesh& mesh, const std::vector<
     }
     res.ms_setup = msSince(t_setup);
     runCg(cg);
+  } else if (solver == VelocitySolver::kBlockJacobiCg) {
+    BlockRows A;
+    A.start = nb_count;
+    A.col.resize(adj.size());
+    A.block.resize(adj.size());
+    for (std::size_t k = 0; k < adj.size(); ++k) {
+      A.col[k] = adj[k].first;
+      A.block[k] = adj[k].second < 0 ? diag[A.col[k]] : off[adj[k].second];
+    }
+    std::vector<Eigen::Matrix3d> inverse(m);
+    for (int u = 0; u < m; ++u) inverse[u] = diag[u].inverse();
+    res.ms_setup = msSince(t_setup);
+    const Clock::time_point t_solve = Clock::now();
+    x = x0;
+    res.iterations = blockJacobiCg(A, inverse, rhs, &x, params.tolerance, params.max_iterations, &res.converged);
+    res.ms_solve = msSince(t_solve);
   } else if (solver == VelocitySolver::kJacobiCg) {
     Eigen::ConjugateGradient<RowMat, Eigen::Lower | Eigen::Upper> cg;
     cg.compute(H);
     res.ms_setup = msSince(t_setup);
     runCg(cg);
+  } else if (solver == VelocitySolver::kCholmod) {
+#ifdef FIV_HAVE_CHOLMOD
+    const Eigen::SparseMatrix<double> Hc(H);
+    Eigen::CholmodSupernodalLLT<Eigen::SparseMatrix<double>, Eigen::Lower> llt(Hc);
+    if (llt.info() != Eigen::Success) {
+      res.error = "CHOLMOD factorisation failed";
+      res.converged = false;
+      return res;
+    }
+    res.ms_setup = msSince(t_setup);
+    const Clock::time_point t_solve = Clock::now();
+    x = llt.solve(rhs);
+    res.ms_solve = msSince(t_solve);
+    res.iterations = 0;
+    res.converged = llt.info() == Eigen::Success;
+#else
+    res.error = "built without CHOLMOD (libsuitesparse-dev)";
+    res.converged = false;
+    return res;
+#endif
   } else {
     Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> ldlt(H);  // lower triangle, AMD ordering
     if (ldlt.info() != Eigen::Success) {

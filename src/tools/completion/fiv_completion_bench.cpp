@@ -2,14 +2,22 @@
 //   fiv_completion_bench velocity              velocity completion on 5k / 20k / 80k vertices
 //   fiv_completion_bench surface [res=R]       our grid Poisson on 10k / 50k / 200k points
 //   fiv_completion_bench cgal                  CGAL's Poisson on the same points (when built with CGAL)
+//   fiv_completion_bench sequence [scene=walker|two_objects] [frames=N] [repeat=R] [solver=S]
+//                                              ShapePredictor::process alone, per frame (CPU and wall ms, phases),
+//                                              on the synthetic scene's ground-truth stereo and scene flow
 // Points: the camera-facing half of an ellipsoid (+ its viewing-line points); scored against
 // the closed ellipsoid.
 #include "../../../test/unit/completion/completion_fixtures.h"
+#include "../../../test/unit/completion/depth_points.h"
+#include "fluid_in_video/completion/shape_prediction.h"
 #include "fluid_in_video/completion/mesh_distance.h"
 #include "fluid_in_video/completion/surface_completion.h"
 #include "fluid_in_video/completion/velocity_completion.h"
 
 #include <Eigen/Geometry>
+#ifdef FIV_HAVE_SYNTHETIC
+#include "fluid_in_video/synthetic/scene.h"
+#endif
 
 #include <chrono>
 #include <cmath>
@@ -54,8 +62,80 @@ void scoreAndPrint(const char* name, std::size_t npts, const Mesh& m, const comp
 }
 }  // namespace
 
+#ifdef FIV_HAVE_SYNTHETIC
+double cpuMs() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return 1e3 * ts.tv_sec + 1e-6 * ts.tv_nsec;
+}
+
+// The completion stage alone over a synthetic sequence: frames rendered first, then each
+// repetition runs a fresh ShapePredictor over all of them (the first frame has no prediction).
+int runSequence(int argc, char** argv) {
+  synthetic::SceneParams sp;
+  int repeat = 3, solver = -1, multigrid = -1, threads = -1;
+  for (int i = 2; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a.rfind("scene=", 0) == 0) sp.scene = a.substr(6);
+    if (a.rfind("frames=", 0) == 0) sp.frames = std::atoi(a.c_str() + 7);
+    if (a.rfind("repeat=", 0) == 0) repeat = std::atoi(a.c_str() + 7);
+    if (a.rfind("solver=", 0) == 0) solver = std::atoi(a.c_str() + 7);
+    if (a.rfind("multigrid=", 0) == 0) multigrid = std::atoi(a.c_str() + 10);
+    if (a.rfind("threads=", 0) == 0) threads = std::atoi(a.c_str() + 8);
+  }
+  if (sp.frames == synthetic::SceneParams().frames) sp.frames = 10;
+  const synthetic::SceneRenderer scene(sp);
+  std::vector<CompletionFrame> frames;
+  for (int i = sp.background_frames; i < scene.numFrames(); ++i) {
+    const synthetic::Frame f = scene.render(i);
+    CompletionFrame in;
+    in.stamp = f.time;
+    in.camera = scene.camera();
+    in.left_mask = f.left_mask;
+    in.right_mask = f.right_mask;
+    completion_test::depthToPoints(f.left_depth, f.left_mask, f.left_velocity, in.camera, &in.stereo, &in.scene_flow);
+    frames.push_back(in);
+  }
+  ShapePredictionParams pp;
+  if (solver >= 0) pp.velocity.solver = static_cast<VelocitySolver>(solver);
+  if (multigrid >= 0) pp.poisson.multigrid = multigrid != 0;
+  if (threads >= 0) pp.poisson.threads = threads;
+  std::vector<double> best_wall(frames.size(), 1e30), best_cpu(frames.size(), 1e30);
+  std::vector<CompletionOutput> last(frames.size());
+  for (int r = 0; r < repeat; ++r) {
+    ShapePredictor predictor(pp);
+    for (std::size_t k = 0; k < frames.size(); ++k) {
+      const Clock::time_point t0 = Clock::now();
+      const double c0 = cpuMs();
+      last[k] = predictor.process(frames[k]);
+      best_wall[k] = std::min(best_wall[k], ms(t0));
+      best_cpu[k] = std::min(best_cpu[k], cpuMs() - c0);
+    }
+  }
+  double sum_wall = 0, sum_cpu = 0;
+  std::size_t later = 0;
+  for (std::size_t k = 0; k < frames.size(); ++k) {
+    const CompletionOutput& o = last[k];
+    std::printf("frame %2zu  %5zu points  %5zu vertices  wall %6.1f ms  cpu %6.1f ms  (poisson %6.1f, velocity %6.1f ms wall; "
+                "%d poisson its, %d velocity its, volume %.4f m^3)%s%s\n", k, o.stereo_points, o.mesh.numVertices(), best_wall[k],
+                best_cpu[k], o.ms_poisson, o.ms_velocity, o.poisson_iterations, o.velocity.iterations, o.volume,
+                o.error.empty() ? "" : "  error: ", o.error.c_str());
+    if (k > 0) {  // frames with a prediction: the steady state
+      sum_wall += best_wall[k];
+      sum_cpu += best_cpu[k];
+      ++later;
+    }
+  }
+  if (later) std::printf("mean over frames 1..%zu (best of %d): wall %.1f ms, cpu %.1f ms\n", later, repeat, sum_wall / later, sum_cpu / later);
+  return 0;
+}
+#endif
+
 int main(int argc, char** argv) {
   const std::string mode = argc > 1 ? argv[1] : "velocity";
+#ifdef FIV_HAVE_SYNTHETIC
+  if (mode == "sequence") return runSequence(argc, argv);
+#endif
   int res = 72;
   for (int i = 2; i < argc; ++i) if (std::string(argv[i]).rfind("res=", 0) == 0) res = std::atoi(argv[i] + 4);
   if (mode == "velocity") {
@@ -84,7 +164,8 @@ int main(int argc, char** argv) {
         {"Jacobi/0", VelocitySolver::kJacobiCg, true},          {"IC/0", VelocitySolver::kIncompleteCholeskyCg, true},
         {"Jacobi/fit", VelocitySolver::kJacobiCg, false},       {"AMG/0", VelocitySolver::kMultigridCg, true},
         {"AMG/fit", VelocitySolver::kMultigridCg, false},       {"AMGa/0", VelocitySolver::kMultigridCg, true},
-        {"AMGa/fit", VelocitySolver::kMultigridCg, false},      {"AMGt/0", VelocitySolver::kMultigridCg, true},       {"LDLT", VelocitySolver::kDirect, false}};
+        {"AMGa/fit", VelocitySolver::kMultigridCg, false},      {"AMGt/0", VelocitySolver::kMultigridCg, true},       {"LDLT", VelocitySolver::kDirect, false},
+        {"CHOLMOD", VelocitySolver::kCholmod, false},   {"BJacobi/0", VelocitySolver::kBlockJacobiCg, true}};
     for (int stacks : {50, 100, 200, 400}) {
       const Mesh m = makeEllipsoid(kCentre, kRadii, stacks, 2 * stacks);
       if (static_cast<int>(m.numVertices()) > max_vertices) break;
