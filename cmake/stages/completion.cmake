@@ -11,16 +11,6 @@ fiv_add_core_library(completion SOURCES
 # The stage layer (completion_stage.h): the core functions with their policies over time.
 target_sources(fiv_core_completion PRIVATE src/core/completion/completion_stage.cpp)
 
-# SuiteSparse CHOLMOD (libsuitesparse-dev) for the direct velocity solve, through Eigen's CholmodSupport.
-find_path(FIV_CHOLMOD_INCLUDE_DIR cholmod.h PATH_SUFFIXES suitesparse)
-find_library(FIV_CHOLMOD_LIBRARY cholmod)
-find_library(FIV_SUITESPARSECONFIG_LIBRARY suitesparseconfig)
-if(FIV_CHOLMOD_INCLUDE_DIR AND FIV_CHOLMOD_LIBRARY AND FIV_SUITESPARSECONFIG_LIBRARY)
-  target_include_directories(fiv_core_completion SYSTEM PRIVATE ${FIV_CHOLMOD_INCLUDE_DIR})
-  target_link_libraries(fiv_core_completion PRIVATE ${FIV_CHOLMOD_LIBRARY} ${FIV_SUITESPARSECONFIG_LIBRARY})
-  set_source_files_properties(src/core/completion/velocity_completion.cpp PROPERTIES COMPILE_DEFINITIONS FIV_HAVE_CHOLMOD)
-endif()
-
 fiv_add_unit_test(test_completion SOURCES
   test/unit/completion/test_velocity_completion.cpp
   test/unit/completion/test_surface_completion.cpp

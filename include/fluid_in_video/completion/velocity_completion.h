@@ -4,12 +4,13 @@
 // plus a weak regulariser  lambda * sum_edges |(v_b - v_a) - (g_b - g_a)|^2  (a uniform Laplacian
 // of the deviation from g, the least-squares rigid motion of the component's measured
 // vertices, so that rigid fields cost nothing), with the measured
-// vertices as hard constraints (eliminated from the system). Solved per call with Eigen's
-// ConjugateGradient, preconditioned by one V-cycle of our smoothed-aggregation algebraic
+// vertices as hard constraints (eliminated from the system). Solved per call by
+// conjugate gradients, preconditioned by the inverses of the 3x3 diagonal blocks (the default
+// below 100k unknowns, where it is fastest) or by one V-cycle of our smoothed-aggregation algebraic
 // multigrid (rigid-motion near-null space, symmetric Gauss-Seidel; iterations nearly flat in the
-// mesh size; the default from 20k unknowns) or by Jacobi (iterations grow like sqrt(n); the
-// default below, where it is faster), incomplete Cholesky, or solved directly (Eigen
-// SimplicialLDLT, for comparison); warm-started from the
+// mesh size; the default from there), or by Jacobi or incomplete Cholesky, or solved directly
+// (Eigen SimplicialLDLT, for comparison; SuiteSparse CHOLMOD was measured slower, docs/completion.md);
+// warm-started from the
 // fallback velocities, else from the rigid fit. ROS-free.
 //
 // Why a regulariser: the rigidity cost alone has a null space beyond the rigid motions (a vertex
@@ -29,13 +30,12 @@ namespace completion {
 
 // How the linear system is solved (docs/completion.md, "Velocity completion", has the timings).
 enum class VelocitySolver {
-  kAuto,         // default: kJacobiCg below amg_min_unknowns, kMultigridCg from there (measured crossover)
+  kAuto,         // default: kBlockJacobiCg below amg_min_unknowns, kMultigridCg from there (measured crossover)
   kMultigridCg,  // CG + smoothed-aggregation AMG V-cycle (iterations flat; pays a setup)
   kJacobiCg,     // CG + diagonal preconditioner (the first version; iterations ~ sqrt(n))
   kIncompleteCholeskyCg,  // CG + Eigen IncompleteCholesky
   kDirect,       // Eigen SimplicialLDLT (AMD ordering): no iterations; comparison line
-  kCholmod,      // SuiteSparse CHOLMOD supernodal Cholesky (through Eigen's CholmodSupport), when built with it
-  kBlockJacobiCg,  // CG + the inverses of the 3x3 diagonal blocks
+  kBlockJacobiCg,  // CG on 3x3 block rows + the inverses of the diagonal blocks
 };
 
 struct VelocityCompletionParams {
@@ -43,11 +43,9 @@ struct VelocityCompletionParams {
   double tolerance = 1e-6;          // relative residual |r|/|b| at which CG stops
   int max_iterations = 2000;        // CG iterations per component (per call: all components at once)
   VelocitySolver solver = VelocitySolver::kAuto;
-  // kAuto: from this many scalar unknowns (3 per free vertex) the multigrid solve is used. Cold
-  // solves measured (CPU time, loaded machine): Jacobi 86 / 524 / 4795 ms, multigrid (defaults
-  // below) 78 / 440 / 2115 ms at 7.5k / 30k / 120k unknowns: crossover near 10k;
-  // 20k keeps Jacobi where warm starts (previous frame) make it cheaper still.
-  int amg_min_unknowns = 20000;
+  // kAuto: from this many scalar unknowns (3 per free vertex) the multigrid solve is used
+  // (measured crossover with block Jacobi near 100k; docs/completion.md).
+  int amg_min_unknowns = 100000;
   bool incomplete_cholesky = false; // kept for old callers: true selects kIncompleteCholeskyCg
   // Multigrid (kMultigridCg) only:
   int amg_coarse_size = 600;        // unknowns (scalars) at which coarsening stops (direct solve there)

@@ -28,10 +28,12 @@ struct ScreenedPoissonSolver::Level {
   std::size_t n = 0, sy = 0, sz = 0;
   double lap = 1.0;  // Laplacian coefficient: 2 per coarsening
   std::vector<std::array<int, 8>> idx;  // screening samples' nodes ...
-  std::vector<std::array<double, 8>> w;  // ... and weights (0 on border nodes, which hold x = 0)
+  std::vector<std::array<float, 8>> w;  // ... and weights (0 on border nodes, which hold x = 0)
   std::vector<double> sw;
-  std::vector<double> inv_diag;
-  std::vector<double> x, b, r;  // V-cycle: correction, right-hand side, residual
+  // The V-cycle in float (the preconditioner needs no more; half the memory traffic of the
+  // grid sweeps), CG itself in double.
+  std::vector<float> inv_diag;
+  std::vector<float> x, b, r;  // V-cycle: correction, right-hand side, residual
   bool coarsest = false;
   std::vector<int> unknown;  // coarsest: interior node -> unknown of the factorisation, -1 = border
   bool dense = true;
@@ -57,12 +59,13 @@ void forSlabs(const Level& L, int threads, F f) {
 }
 
 // y's border entries set to 0 (y is reused between grids of different shapes).
-void zeroBorder(const Level& L, std::vector<double>* y_out) {
-  std::vector<double>& y = *y_out;
+template <class T>
+void zeroBorder(const Level& L, std::vector<T>* y_out) {
+  std::vector<T>& y = *y_out;
   std::fill(y.begin(), y.begin() + L.sz, 0.0);
   std::fill(y.end() - L.sz, y.end(), 0.0);
   for (int k = 1; k < L.nz - 1; ++k) {
-    double* slab = y.data() + k * L.sz;
+    T* slab = y.data() + k * L.sz;
     std::fill(slab, slab + L.sy, 0.0);
     std::fill(slab + L.sz - L.sy, slab + L.sz, 0.0);
     for (int j = 1; j < L.ny - 1; ++j) slab[j * L.sy] = slab[j * L.sy + L.nx - 1] = 0.0;
@@ -70,26 +73,28 @@ void zeroBorder(const Level& L, std::vector<double>* y_out) {
 }
 
 // y = A x (y's border is 0).
-void apply(const Level& L, const std::vector<double>& x, std::vector<double>* y_out, int threads) {
-  std::vector<double>& y = *y_out;
-  if (y.size() != L.n) y.assign(L.n, 0.0);
+template <class T>
+void apply(const Level& L, const std::vector<T>& x, std::vector<T>* y_out, int threads) {
+  std::vector<T>& y = *y_out;
+  if (y.size() != L.n) y.assign(L.n, T(0));
   zeroBorder(L, &y);
   forSlabs(L, threads, [&](int k0, int k1) {
     for (int k = k0; k < k1; ++k)
       for (int j = 1; j < L.ny - 1; ++j) {
         const std::size_t row = k * L.sz + j * L.sy;
-        const double* xc = x.data() + row;
-        double* yr = y.data() + row;
+        const T* xc = x.data() + row;
+        T* yr = y.data() + row;
+        const T lap = static_cast<T>(L.lap);
         for (int i = 1; i < L.nx - 1; ++i)
-          yr[i] = L.lap * (6.0 * xc[i] - xc[i - 1] - xc[i + 1] - xc[i - L.sy] - xc[i + L.sy] - xc[i - L.sz] - xc[i + L.sz]);
+          yr[i] = lap * (T(6) * xc[i] - xc[i - 1] - xc[i + 1] - xc[i - L.sy] - xc[i + L.sy] - xc[i - L.sz] - xc[i + L.sz]);
       }
   });
   for (std::size_t s = 0; s < L.sw.size(); ++s) {
     const auto& id = L.idx[s];
     const auto& ws = L.w[s];
-    double v = 0.0;
+    T v = 0;
     for (int c = 0; c < 8; ++c) v += ws[c] * x[id[c]];
-    v *= L.sw[s];
+    v *= static_cast<T>(L.sw[s]);
     for (int c = 0; c < 8; ++c) y[id[c]] += ws[c] * v;
   }
 }
@@ -97,7 +102,7 @@ void apply(const Level& L, const std::vector<double>& x, std::vector<double>* y_
 // Trilinear stencil of p on the grid (origin, h, dims), weight 0 on border nodes (they hold x =
 // 0); false when p's cell is not inside the grid.
 bool stencil(const Eigen::Vector3f& origin, float h, int nx, int ny, int nz, const Eigen::Vector3f& p,
-             std::array<int, 8>* idx, std::array<double, 8>* w) {
+             std::array<int, 8>* idx, std::array<float, 8>* w) {
   const Eigen::Vector3f g = (p - origin) / h;
   const int x = static_cast<int>(std::floor(g.x())), y = static_cast<int>(std::floor(g.y())),
             z = static_cast<int>(std::floor(g.z()));
@@ -108,7 +113,7 @@ bool stencil(const Eigen::Vector3f& origin, float h, int nx, int ny, int nz, con
     const int i = x + dx, j = y + dy, k = z + dz;
     (*idx)[c] = i + nx * (j + ny * k);
     const bool border = i == 0 || j == 0 || k == 0 || i == nx - 1 || j == ny - 1 || k == nz - 1;
-    (*w)[c] = border ? 0.0 : (dx ? fx : 1 - fx) * (dy ? fy : 1 - fy) * (dz ? fz : 1 - fz);
+    (*w)[c] = border ? 0.f : (dx ? fx : 1 - fx) * (dy ? fy : 1 - fy) * (dz ? fz : 1 - fz);
   }
   return true;
 }
@@ -145,19 +150,21 @@ void ScreenedPoissonSolver::setup(const PoissonGrid& grid, const std::vector<Eig
     for (std::size_t s = 0; s < points.size(); ++s) {
       if (sw[s] == 0.0) continue;
       std::array<int, 8> id;
-      std::array<double, 8> ws;
+      std::array<float, 8> ws;
       if (!stencil(grid.origin, h, L->nx, L->ny, L->nz, points[s], &id, &ws)) continue;
       L->idx.push_back(id);
       L->w.push_back(ws);
       L->sw.push_back(sw[s]);
     }
-    L->inv_diag.assign(L->n, 6.0 * lap);
+    std::vector<double>& diag = diag_;
+    diag.assign(L->n, 6.0 * lap);
     for (std::size_t s = 0; s < L->sw.size(); ++s)
-      for (int c = 0; c < 8; ++c) L->inv_diag[L->idx[s][c]] += L->sw[s] * L->w[s][c] * L->w[s][c];
-    for (std::size_t p = 0; p < L->n; ++p) L->inv_diag[p] = 1.0 / L->inv_diag[p];
-    L->x.assign(L->n, 0.0);
-    L->b.assign(L->n, 0.0);
-    L->r.assign(L->n, 0.0);
+      for (int c = 0; c < 8; ++c) diag[L->idx[s][c]] += L->sw[s] * L->w[s][c] * L->w[s][c];
+    L->inv_diag.resize(L->n);
+    for (std::size_t p = 0; p < L->n; ++p) L->inv_diag[p] = static_cast<float>(1.0 / diag[p]);
+    L->x.assign(L->n, 0.f);
+    L->b.assign(L->n, 0.f);
+    L->r.assign(L->n, 0.f);
     const bool last = dims.minCoeff() < kMinCoarseDim || L->n <= kMinCoarseNodes || levels_.size() >= 10;
     if (last) {
       // The coarsest grid's interior system, factorised.
@@ -170,17 +177,24 @@ void ScreenedPoissonSolver::setup(const PoissonGrid& grid, const std::vector<Eig
             if (!L->border(i, j, k)) L->unknown[i + L->sy * j + L->sz * k] = m++;
       // Dense when small (the usual case: a few hundred interior nodes), else sparse (a thin grid
       // whose smallest dimension stopped the coarsening early).
+      L->dense = m <= kMaxDenseCoarse;
+      Eigen::MatrixXd D;
       std::vector<Eigen::Triplet<double>> t;
-      t.reserve(7 * static_cast<std::size_t>(m) + 64 * L->sw.size());
+      if (L->dense) D = Eigen::MatrixXd::Zero(m, m);
+      else t.reserve(7 * static_cast<std::size_t>(m) + 64 * L->sw.size());
+      const auto add = [&](int u, int v, double a) {
+        if (L->dense) D(u, v) += a;
+        else t.emplace_back(u, v, a);
+      };
       const int offsets[6] = {1, -1, static_cast<int>(L->sy), -static_cast<int>(L->sy), static_cast<int>(L->sz),
                               -static_cast<int>(L->sz)};
       for (std::size_t p = 0; p < L->n; ++p) {
         const int u = L->unknown[p];
         if (u < 0) continue;
-        t.emplace_back(u, u, 6.0 * lap);
+        add(u, u, 6.0 * lap);
         for (int o : offsets) {
           const int v = L->unknown[p + o];
-          if (v >= 0) t.emplace_back(u, v, -lap);
+          if (v >= 0) add(u, v, -lap);
         }
       }
       for (std::size_t s = 0; s < L->sw.size(); ++s)
@@ -189,14 +203,11 @@ void ScreenedPoissonSolver::setup(const PoissonGrid& grid, const std::vector<Eig
           if (u < 0) continue;
           for (int c = 0; c < 8; ++c) {
             const int v = L->unknown[L->idx[s][c]];
-            if (v >= 0) t.emplace_back(u, v, L->sw[s] * L->w[s][a] * L->w[s][c]);
+            if (v >= 0) add(u, v, L->sw[s] * double(L->w[s][a]) * double(L->w[s][c]));
           }
         }
-      L->dense = m <= kMaxDenseCoarse;
       if (L->dense) {
-        Eigen::MatrixXd A = Eigen::MatrixXd::Zero(m, m);
-        for (const auto& e : t) A(e.row(), e.col()) += e.value();
-        L->dense_factor.compute(A);
+        L->dense_factor.compute(D);
       } else {
         Eigen::SparseMatrix<double> A(m, m);
         A.setFromTriplets(t.begin(), t.end());
@@ -222,16 +233,17 @@ void ScreenedPoissonSolver::vcycle(int l) {
       if (L.unknown[p] >= 0) L.fb[L.unknown[p]] = L.b[p];
     if (L.dense) L.fx = L.dense_factor.solve(L.fb);
     else L.fx = L.sparse_factor.solve(L.fb);
-    for (std::size_t p = 0; p < L.n; ++p) L.x[p] = L.unknown[p] >= 0 ? L.fx[L.unknown[p]] : 0.0;
+    for (std::size_t p = 0; p < L.n; ++p) L.x[p] = L.unknown[p] >= 0 ? static_cast<float>(L.fx[L.unknown[p]]) : 0.f;
     return;
   }
+  const float omega = static_cast<float>(kJacobiWeight);
   const auto smooth = [&](bool from_zero) {
     if (from_zero) {
-      for (std::size_t p = 0; p < L.n; ++p) L.x[p] = kJacobiWeight * L.b[p] * L.inv_diag[p];
+      for (std::size_t p = 0; p < L.n; ++p) L.x[p] = omega * L.b[p] * L.inv_diag[p];
     } else {
       apply(L, L.x, &L.r, threads_);
       forSlabs(L, threads_, [&](int k0, int k1) {
-        for (std::size_t p = k0 * L.sz; p < k1 * L.sz; ++p) L.x[p] += kJacobiWeight * (L.b[p] - L.r[p]) * L.inv_diag[p];
+        for (std::size_t p = k0 * L.sz; p < k1 * L.sz; ++p) L.x[p] += omega * (L.b[p] - L.r[p]) * L.inv_diag[p];
       });
     }
     // Border entries: b = 0 and r = 0 there, so x stays 0.
@@ -243,25 +255,25 @@ void ScreenedPoissonSolver::vcycle(int l) {
   // Restriction P^T: each coarse interior node gathers the fine nodes within one step of its
   // position (weight 1/2 per axis off it).
   Level& C = *levels_[l + 1];
-  std::fill(C.b.begin(), C.b.end(), 0.0);
+  std::fill(C.b.begin(), C.b.end(), 0.f);
   forSlabs(C, threads_, [&](int k0, int k1) {
     for (int K = k0; K < k1; ++K)
       for (int J = 1; J < C.ny - 1; ++J)
         for (int I = 1; I < C.nx - 1; ++I) {
-          double acc = 0.0;
+          float acc = 0.f;
           for (int dk = -1; dk <= 1; ++dk) {
             const int k = 2 * K + dk;
             if (k >= L.nz) continue;
-            const double wk = dk ? 0.5 : 1.0;
+            const float wk = dk ? 0.5f : 1.f;
             for (int dj = -1; dj <= 1; ++dj) {
               const int j = 2 * J + dj;
               if (j >= L.ny) continue;
-              const double wjk = wk * (dj ? 0.5 : 1.0);
-              const double* rr = L.r.data() + k * L.sz + j * L.sy;
+              const float wjk = wk * (dj ? 0.5f : 1.f);
+              const float* rr = L.r.data() + k * L.sz + j * L.sy;
               for (int di = -1; di <= 1; ++di) {
                 const int i = 2 * I + di;
                 if (i >= L.nx) continue;
-                acc += wjk * (di ? 0.5 : 1.0) * rr[i];
+                acc += wjk * (di ? 0.5f : 1.f) * rr[i];
               }
             }
           }
@@ -275,14 +287,14 @@ void ScreenedPoissonSolver::vcycle(int l) {
       const int K0 = k >> 1, K1 = (k + 1) >> 1;
       for (int j = 1; j < L.ny - 1; ++j) {
         const int J0 = j >> 1, J1 = (j + 1) >> 1;
-        const double* c00 = C.x.data() + K0 * C.sz + J0 * C.sy;
-        const double* c01 = C.x.data() + K0 * C.sz + J1 * C.sy;
-        const double* c10 = C.x.data() + K1 * C.sz + J0 * C.sy;
-        const double* c11 = C.x.data() + K1 * C.sz + J1 * C.sy;
-        double* xr = L.x.data() + k * L.sz + j * L.sy;
+        const float* c00 = C.x.data() + K0 * C.sz + J0 * C.sy;
+        const float* c01 = C.x.data() + K0 * C.sz + J1 * C.sy;
+        const float* c10 = C.x.data() + K1 * C.sz + J0 * C.sy;
+        const float* c11 = C.x.data() + K1 * C.sz + J1 * C.sy;
+        float* xr = L.x.data() + k * L.sz + j * L.sy;
         for (int i = 1; i < L.nx - 1; ++i) {
           const int I0 = i >> 1, I1 = (i + 1) >> 1;
-          xr[i] += 0.125 * (c00[I0] + c00[I1] + c01[I0] + c01[I1] + c10[I0] + c10[I1] + c11[I0] + c11[I1]);
+          xr[i] += 0.125f * (c00[I0] + c00[I1] + c01[I0] + c01[I1] + c10[I0] + c10[I1] + c11[I0] + c11[I1]);
         }
       }
     }
@@ -313,11 +325,11 @@ int ScreenedPoissonSolver::solve(const std::vector<double>& b, std::vector<doubl
     return 0;
   }
   const auto precondition = [&]() {  // F.x = M^-1 r
-    F.b = r;
+    for (std::size_t i = 0; i < n; ++i) F.b[i] = static_cast<float>(r[i]);
     vcycle(0);
   };
   precondition();
-  p = F.x;
+  for (std::size_t i = 0; i < n; ++i) p[i] = F.x[i];
   double rz = 0.0;
   for (std::size_t i = 0; i < n; ++i) rz += r[i] * F.x[i];
   int it = 0;

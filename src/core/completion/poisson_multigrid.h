@@ -51,6 +51,7 @@ class ScreenedPoissonSolver {
   void vcycle(int l);
   std::vector<std::unique_ptr<Level>> levels_;
   std::vector<double> r_, p_, ap_;  // CG vectors
+  std::vector<double> diag_;         // setup scratch
   int threads_ = 1;
 };
 

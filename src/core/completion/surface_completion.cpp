@@ -679,14 +679,16 @@ long carveBySilhouette(const cv::Mat& mask, const StereoCamera& camera, bool rig
   for (int k = 0; k < indicator->dims.z(); ++k)
     for (int j = 0; j < indicator->dims.y(); ++j)
       for (int i = 0; i < indicator->dims.x(); ++i) {
+        float& val = indicator->at(i, j, k);
+        if (!(val > outside_value)) continue;  // carving would not change it: no projection
         const Eigen::Vector3f p = indicator->centre(i, j, k);
         if (p.z() <= 0.f) continue;
         const int u = static_cast<int>(std::lround(camera.fx * (p.x() - ox) / p.z() + cx));
         const int v = static_cast<int>(std::lround(camera.fy * p.y() / p.z() + camera.cy));
         if (u < 0 || v < 0 || u >= mask.cols || v >= mask.rows) continue;
         if (mask.at<std::uint8_t>(v, u) != 0) continue;
-        float& val = indicator->at(i, j, k);
-        if (val > outside_value) { val = outside_value; ++carved; }
+        val = outside_value;
+        ++carved;
       }
   return carved;
 }

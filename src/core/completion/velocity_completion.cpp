@@ -1,9 +1,5 @@
 #include "fluid_in_video/completion/velocity_completion.h"
 
-#ifdef FIV_HAVE_CHOLMOD
-#include <Eigen/CholmodSupport>
-#endif
-
 #include <Eigen/IterativeLinearSolvers>
 #include <Eigen/SparseCholesky>
 #include <Eigen/SparseCore>
@@ -373,33 +369,6 @@ class AmgPreconditioner {
   const SmoothedAggregationAmg* amg_ = nullptr;
 };
 
-// Eigen ConjugateGradient preconditioner: the inverses of the 3x3 diagonal blocks (one per free
-// vertex), set before the solve. The rigidity term d d^T + lambda I makes each block strongly
-// anisotropic, which the scalar diagonal ignores.
-class BlockJacobiPreconditioner {
- public:
-  using Scalar = double;
-  using StorageIndex = int;
-  BlockJacobiPreconditioner() = default;
-  template <typename M> explicit BlockJacobiPreconditioner(const M&) {}
-  template <typename M> BlockJacobiPreconditioner& analyzePattern(const M&) { return *this; }
-  template <typename M> BlockJacobiPreconditioner& factorize(const M&) { return *this; }
-  template <typename M> BlockJacobiPreconditioner& compute(const M&) { return *this; }
-  void setBlocks(const std::vector<Eigen::Matrix3d>& diagonal) {
-    inverse_.resize(diagonal.size());
-    for (std::size_t u = 0; u < diagonal.size(); ++u) inverse_[u] = diagonal[u].inverse();
-  }
-  template <typename Rhs> Eigen::VectorXd solve(const Eigen::MatrixBase<Rhs>& b) const {
-    Eigen::VectorXd x(b.size());
-    for (std::size_t u = 0; u < inverse_.size(); ++u) x.segment<3>(3 * u) = inverse_[u] * b.template segment<3>(3 * u);
-    return x;
-  }
-  Eigen::ComputationInfo info() const { return Eigen::Success; }
-
- private:
-  std::vector<Eigen::Matrix3d> inverse_;
-};
-
 // The system as 3x3 blocks in compressed block rows (one column index per block instead of
 // nine), for the block-Jacobi CG below.
 struct BlockRows {
@@ -417,8 +386,9 @@ struct BlockRows {
   }
 };
 
-// Conjugate gradients preconditioned by the inverses of the diagonal blocks (BlockJacobiPreconditioner's
-// operator), stopping as Eigen's ConjugateGradient does: |r| <= tolerance |b|.
+// Conjugate gradients preconditioned by the inverses of the diagonal blocks (the rigidity term
+// d d^T + lambda I makes each block strongly anisotropic, which a scalar diagonal ignores),
+// stopping as Eigen's ConjugateGradient does: |r| <= tolerance |b|.
 int blockJacobiCg(const BlockRows& A, const std::vector<Eigen::Matrix3d>& inverse_diagonal, const Eigen::VectorXd& b,
                   Eigen::VectorXd* x_io, double tolerance, int max_iterations, bool* converged) {
   Eigen::VectorXd& x = *x_io;
@@ -634,7 +604,7 @@ VelocityCompletionResult completeVelocities(const Mesh& mesh, const std::vector<
   }
   VelocitySolver solver = params.incomplete_cholesky ? VelocitySolver::kIncompleteCholeskyCg : params.solver;
   if (solver == VelocitySolver::kAuto)
-    solver = 3 * m >= params.amg_min_unknowns ? VelocitySolver::kMultigridCg : VelocitySolver::kJacobiCg;
+    solver = 3 * m >= params.amg_min_unknowns ? VelocitySolver::kMultigridCg : VelocitySolver::kBlockJacobiCg;
   Eigen::VectorXd x;
   auto runCg = [&](auto& cg) {
     cg.setTolerance(params.tolerance);
@@ -716,26 +686,6 @@ VelocityCompletionResult completeVelocities(const Mesh& mesh, const std::vector<
     cg.compute(H);
     res.ms_setup = msSince(t_setup);
     runCg(cg);
-  } else if (solver == VelocitySolver::kCholmod) {
-#ifdef FIV_HAVE_CHOLMOD
-    const Eigen::SparseMatrix<double> Hc(H);
-    Eigen::CholmodSupernodalLLT<Eigen::SparseMatrix<double>, Eigen::Lower> llt(Hc);
-    if (llt.info() != Eigen::Success) {
-      res.error = "CHOLMOD factorisation failed";
-      res.converged = false;
-      return res;
-    }
-    res.ms_setup = msSince(t_setup);
-    const Clock::time_point t_solve = Clock::now();
-    x = llt.solve(rhs);
-    res.ms_solve = msSince(t_solve);
-    res.iterations = 0;
-    res.converged = llt.info() == Eigen::Success;
-#else
-    res.error = "built without CHOLMOD (libsuitesparse-dev)";
-    res.converged = false;
-    return res;
-#endif
   } else {
     Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> ldlt(H);  // lower triangle, AMD ordering
     if (ldlt.info() != Eigen::Success) {

@@ -165,7 +165,7 @@ int main(int argc, char** argv) {
         {"Jacobi/fit", VelocitySolver::kJacobiCg, false},       {"AMG/0", VelocitySolver::kMultigridCg, true},
         {"AMG/fit", VelocitySolver::kMultigridCg, false},       {"AMGa/0", VelocitySolver::kMultigridCg, true},
         {"AMGa/fit", VelocitySolver::kMultigridCg, false},      {"AMGt/0", VelocitySolver::kMultigridCg, true},       {"LDLT", VelocitySolver::kDirect, false},
-        {"CHOLMOD", VelocitySolver::kCholmod, false},   {"BJacobi/0", VelocitySolver::kBlockJacobiCg, true}};
+        {"BJacobi/0", VelocitySolver::kBlockJacobiCg, true}};
     for (int stacks : {50, 100, 200, 400}) {
       const Mesh m = makeEllipsoid(kCentre, kRadii, stacks, 2 * stacks);
       if (static_cast<int>(m.numVertices()) > max_vertices) break;

@@ -113,6 +113,7 @@ TEST(VelocityCompletion, AllSolversAgree) {
   ASSERT_TRUE(ref.error.empty()) << ref.error;
   EXPECT_LT(ref.residual, 1e-10);
   for (const auto s : {fiv::completion::VelocitySolver::kMultigridCg, fiv::completion::VelocitySolver::kJacobiCg,
+                       fiv::completion::VelocitySolver::kBlockJacobiCg,
                        fiv::completion::VelocitySolver::kIncompleteCholeskyCg, fiv::completion::VelocitySolver::kAuto}) {
     p.solver = s;
     const VelocityCompletionResult r = completeVelocities(m, measured, truth, zero, p);
