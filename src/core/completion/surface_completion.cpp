@@ -506,9 +506,10 @@ int solveCG(const Problem& P, const std::vector<double>& b, std::vector<double>*
 
 }  // namespace
 
-PoissonResult solvePoissonIndicator(const OrientedPoints& input, const Eigen::Vector3f& camera_centre,
-                                    const PoissonParams& params) {
-  PoissonResult res;
+namespace {
+
+// Degenerate input (the reason, or empty); *mean gets the points' mean when usable.
+std::string poissonInputError(const OrientedPoints& input, const PoissonParams& params, Eigen::Vector3d* mean) {
   std::ostringstream err;
   const std::size_t n = input.points.size();
   const std::string perr = params.validate();
@@ -516,144 +517,176 @@ PoissonResult solvePoissonIndicator(const OrientedPoints& input, const Eigen::Ve
   else if (input.normals.size() != n) err << input.normals.size() << " normals for " << n << " points";
   else if (!input.weights.empty() && input.weights.size() != n) err << input.weights.size() << " weights for " << n << " points";
   else if (n < params.min_points) err << "only " << n << " oriented points (need " << params.min_points << ")";
-  if (err.str().empty()) {
-    for (std::size_t i = 0; i < n; ++i) {
-      if (!input.points[i].allFinite()) { err << "point " << i << " is not finite"; break; }
-      if (!input.normals[i].allFinite() || input.normals[i].norm() < 1e-6f) { err << "normal " << i << " is not finite or zero"; break; }
-      if (!input.weights.empty() && !(input.weights[i] >= 0.f && std::isfinite(input.weights[i]))) { err << "weight " << i << " is negative or not finite"; break; }
-    }
+  if (!err.str().empty()) return err.str();
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!input.points[i].allFinite()) { err << "point " << i << " is not finite"; break; }
+    if (!input.normals[i].allFinite() || input.normals[i].norm() < 1e-6f) { err << "normal " << i << " is not finite or zero"; break; }
+    if (!input.weights.empty() && !(input.weights[i] >= 0.f && std::isfinite(input.weights[i]))) { err << "weight " << i << " is negative or not finite"; break; }
   }
-  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-  if (err.str().empty()) {
-    for (const auto& p : input.points) mean += p.cast<double>();
-    mean /= static_cast<double>(n);
-    Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
-    for (const auto& p : input.points) { const Eigen::Vector3d d = p.cast<double>() - mean; cov += d * d.transpose(); }
-    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(cov / static_cast<double>(n));
-    const Eigen::Vector3d ev = es.eigenvalues().cwiseMax(0.0);
-    if (ev(2) <= 0.0) err << "all points coincide";
-    else if (std::sqrt(ev(0) / ev(2)) < params.planarity_ratio) err << "points are coplanar (extent ratio " << std::sqrt(ev(0) / ev(2)) << "): no volume to enclose";
-  }
-  if (!err.str().empty()) { res.error = err.str(); return res; }
+  if (!err.str().empty()) return err.str();
+  *mean = Eigen::Vector3d::Zero();
+  for (const auto& p : input.points) *mean += p.cast<double>();
+  *mean /= static_cast<double>(n);
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  for (const auto& p : input.points) { const Eigen::Vector3d d = p.cast<double>() - *mean; cov += d * d.transpose(); }
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(cov / static_cast<double>(n));
+  const Eigen::Vector3d ev = es.eigenvalues().cwiseMax(0.0);
+  if (ev(2) <= 0.0) err << "all points coincide";
+  else if (std::sqrt(ev(0) / ev(2)) < params.planarity_ratio) err << "points are coplanar (extent ratio " << std::sqrt(ev(0) / ev(2)) << "): no volume to enclose";
+  return err.str();
+}
 
-  // Domain: bounding box, extended away from the camera for the hidden side, then padded.
+// Domain: bounding box, extended away from the camera for the hidden side, then padded.
+void poissonDomain(const OrientedPoints& input, const Eigen::Vector3d& mean, const Eigen::Vector3f& camera_centre,
+                   const PoissonParams& params, Eigen::Vector3f* lo_out, Eigen::Vector3f* hi_out) {
   Eigen::Vector3f lo = input.points[0], hi = input.points[0];
   for (const auto& p : input.points) { lo = lo.cwiseMin(p); hi = hi.cwiseMax(p); }
-  const Eigen::Vector3f extent = hi - lo;
-  const float size = extent.maxCoeff();
+  const float size = (hi - lo).maxCoeff();
   Eigen::Vector3f view = (mean.cast<float>() - camera_centre);
   if (view.norm() > 0) view.normalize();
   const Eigen::Vector3f hidden = static_cast<float>(params.hidden_depth) * size * view;
   for (int k = 0; k < 3; ++k) { if (hidden[k] > 0) hi[k] += hidden[k]; else lo[k] += hidden[k]; }
   const float pad = static_cast<float>(params.padding) * size;
-  lo.array() -= pad;
-  hi.array() += pad;
-  const float side = (hi - lo).maxCoeff();
+  *lo_out = lo.array() - pad;
+  *hi_out = hi.array() + pad;
+}
 
-  std::vector<double> sample_w(n);
-  std::vector<double> chi_prev;
+// Buffers of one solve, kept per thread between solves (fresh ones cost their page faults on
+// every frame: a 72-cell grid has ~230k nodes).
+struct PoissonWorkspace {
+  std::vector<double> sample_w, b, x, chi_prev;
+  std::vector<int> cell_count;
+  std::vector<std::size_t> cell;
+  std::vector<Eigen::Vector3d> V;
+  internal::ScreenedPoissonSolver multigrid;
+};
+
+// Right-hand side of one level: the splatted normal field V = -sum n_i a_i delta / h^3 (chi = 1
+// inside), integrated along the grid edges; *sample_w gets each sample's area / h^2 (its weight
+// over the number of samples in its cell).
+void poissonRhs(const OrientedPoints& input, const Problem& P, PoissonWorkspace* ws) {
+  const Level& L = P.L;
+  const std::size_t n = input.points.size(), N = L.size();
+  ws->cell_count.assign(N, 0);
+  ws->cell.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    ws->cell[i] = P.st[i].idx[0];
+    ++ws->cell_count[ws->cell[i]];
+  }
+  ws->sample_w.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const double wgt = input.weights.empty() ? 1.0 : input.weights[i];
+    ws->sample_w[i] = wgt / ws->cell_count[ws->cell[i]];
+  }
+  std::vector<Eigen::Vector3d>& V = ws->V;
+  V.assign(N, Eigen::Vector3d::Zero());
+  for (std::size_t i = 0; i < n; ++i) {
+    const Eigen::Vector3d nrm = -input.normals[i].cast<double>().normalized() * ws->sample_w[i] / L.h;  // a_i/h^3 = sample_w/h
+    for (int c = 0; c < 8; ++c) V[P.st[i].idx[c]] += P.st[i].w[c] * nrm;
+  }
+  std::vector<double>& b = ws->b;
+  b.assign(N, 0.0);
+  const std::size_t strides[3] = {1, static_cast<std::size_t>(L.dims.x()), static_cast<std::size_t>(L.dims.x()) * L.dims.y()};
+  for (int k = 0; k < L.dims.z(); ++k)
+    for (int j = 0; j < L.dims.y(); ++j)
+      for (int i = 0; i < L.dims.x(); ++i) {
+        const std::size_t p = L.index(i, j, k);
+        const int c3[3] = {i, j, k};
+        for (int a = 0; a < 3; ++a) {
+          if (c3[a] + 1 >= L.dims[a]) continue;
+          const std::size_t q = p + strides[a];
+          const double ve = 0.5 * (V[p][a] + V[q][a]) * L.h;  // (chi_q - chi_p) ~ h V
+          b[q] += ve;
+          b[p] -= ve;
+        }
+      }
+}
+
+// x = the coarser level's solution, trilinearly (0 on the border).
+void prolongSolution(const Level& prev, const std::vector<double>& chi_prev, const Level& L, std::vector<double>* x) {
+  x->assign(L.size(), 0.0);
+  for (int k = 1; k + 1 < L.dims.z(); ++k)
+    for (int j = 1; j + 1 < L.dims.y(); ++j)
+      for (int i = 1; i + 1 < L.dims.x(); ++i) {
+        Stencil s;
+        if (!stencilOf(prev, L.origin + L.h * Eigen::Vector3f(i, j, k), &s)) continue;
+        double v = 0.0;
+        for (int c = 0; c < 8; ++c) v += s.w[c] * chi_prev[s.idx[c]];
+        (*x)[L.index(i, j, k)] = v;
+      }
+}
+
+}  // namespace
+
+PoissonResult solvePoissonIndicator(const OrientedPoints& input, const Eigen::Vector3f& camera_centre,
+                                    const PoissonParams& params) {
+  PoissonResult res;
+  Eigen::Vector3d mean;
+  res.error = poissonInputError(input, params, &mean);
+  if (!res.error.empty()) return res;
+  Eigen::Vector3f lo, hi;
+  poissonDomain(input, mean, camera_centre, params, &lo, &hi);
+  const float side = (hi - lo).maxCoeff();
+  const std::size_t n = input.points.size();
+  thread_local PoissonWorkspace ws;
   Level prev;
   float target = 0.5f;
   bool have_prev = false;
+  // Coarse to fine: each level starts from the coarser solution and is screened towards the
+  // coarser level's iso-value (the coarsest is unscreened).
   for (int level = params.coarse_levels; level >= 0; --level) {
-    const int res_l = params.resolution >> level;
-    Level L;
-    L.h = side / res_l;
+    Problem P;
+    Level& L = P.L;
+    L.h = side / (params.resolution >> level);
     L.dims = (((hi - lo) / L.h).array().ceil().cast<int>() + 1).matrix().cwiseMax(4);
     L.origin = lo;
-    Problem P;
-    P.L = L;
     const std::size_t N = L.size();
-    P.fixed.assign(N, 0);
-    for (int k = 0; k < L.dims.z(); ++k)
-      for (int j = 0; j < L.dims.y(); ++j)
-        for (int i = 0; i < L.dims.x(); ++i) P.fixed[L.index(i, j, k)] = L.border(i, j, k);
-    // Area each sample stands for: h^2 over the number of samples in its cell.
-    std::vector<int> cell_count(N, 0);
-    std::vector<std::size_t> cell(n);
     P.st.resize(n);
-    for (std::size_t i = 0; i < n; ++i) {
-      stencilOf(L, input.points[i], &P.st[i]);  // always inside: the domain is padded
-      cell[i] = P.st[i].idx[0];
-      ++cell_count[cell[i]];
-    }
-    for (std::size_t i = 0; i < n; ++i) {
-      const double wgt = input.weights.empty() ? 1.0 : input.weights[i];
-      sample_w[i] = wgt / cell_count[cell[i]];  // area / h^2
-    }
-    // Vector field V = -sum n_i a_i delta / h^3 (chi = 1 inside); rhs on grid edges.
-    std::vector<Eigen::Vector3d> V(N, Eigen::Vector3d::Zero());
-    for (std::size_t i = 0; i < n; ++i) {
-      const Eigen::Vector3d nrm = -input.normals[i].cast<double>().normalized() * sample_w[i] / L.h;  // a_i/h^3 = sample_w/h
-      for (int c = 0; c < 8; ++c) V[P.st[i].idx[c]] += P.st[i].w[c] * nrm;
-    }
-    std::vector<double> b(N, 0.0);
-    const std::size_t strides[3] = {1, static_cast<std::size_t>(L.dims.x()),
-                                    static_cast<std::size_t>(L.dims.x()) * L.dims.y()};
-    for (int k = 0; k < L.dims.z(); ++k)
-      for (int j = 0; j < L.dims.y(); ++j)
-        for (int i = 0; i < L.dims.x(); ++i) {
-          const std::size_t p = L.index(i, j, k);
-          const int c3[3] = {i, j, k};
-          for (int a = 0; a < 3; ++a) {
-            if (c3[a] + 1 >= L.dims[a]) continue;
-            const std::size_t q = p + strides[a];
-            const double ve = 0.5 * (V[p][a] + V[q][a]) * L.h;  // (chi_q - chi_p) ~ h V
-            b[q] += ve;
-            b[p] -= ve;
-          }
-        }
-    // Screening (not on the coarsest level: its target comes from the unscreened solve).
+    for (std::size_t i = 0; i < n; ++i) stencilOf(L, input.points[i], &P.st[i]);  // always inside: the domain is padded
+    poissonRhs(input, P, &ws);
+    std::vector<double>& b = ws.b;
     P.sw.assign(n, 0.0);
     if (have_prev && params.screening > 0) {
       for (std::size_t i = 0; i < n; ++i) {
-        P.sw[i] = params.screening * sample_w[i];
+        P.sw[i] = params.screening * ws.sample_w[i];
         for (int c = 0; c < 8; ++c) b[P.st[i].idx[c]] += P.st[i].w[c] * P.sw[i] * target;
       }
     }
-    P.diag.assign(N, 6.0);
-    for (std::size_t i = 0; i < n; ++i)
-      for (int c = 0; c < 8; ++c) P.diag[P.st[i].idx[c]] += P.sw[i] * P.st[i].w[c] * P.st[i].w[c];
-    for (std::size_t p = 0; p < N; ++p) if (P.fixed[p]) b[p] = 0.0;
-    // Start from the coarser level, trilinearly.
-    std::vector<double> x(N, 0.0);
-    if (have_prev) {
-      for (int k = 0; k < L.dims.z(); ++k)
-        for (int j = 0; j < L.dims.y(); ++j)
-          for (int i = 0; i < L.dims.x(); ++i) {
-            const std::size_t p = L.index(i, j, k);
-            if (P.fixed[p]) continue;
-            Stencil s;
-            if (!stencilOf(prev, L.origin + L.h * Eigen::Vector3f(i, j, k), &s)) continue;
-            double v = 0.0;
-            for (int c = 0; c < 8; ++c) v += s.w[c] * chi_prev[s.idx[c]];
-            x[p] = v;
-          }
-    }
+    for (int k = 0; k < L.dims.z(); ++k)
+      for (int j = 0; j < L.dims.y(); ++j)
+        for (int i = 0; i < L.dims.x(); ++i)
+          if (L.border(i, j, k)) b[L.index(i, j, k)] = 0.0;
+    if (have_prev) prolongSolution(prev, ws.chi_prev, L, &ws.x);
+    else ws.x.assign(N, 0.0);
     double rel = 0.0;
     if (params.multigrid) {
       internal::PoissonGrid grid;
       grid.dims = L.dims;
       grid.h = L.h;
       grid.origin = L.origin;
-      // One solver per thread, kept: its buffers are reused by the next solve.
-      thread_local internal::ScreenedPoissonSolver solver;
-      solver.setup(grid, input.points, P.sw, params.threads == 0 ? cv::getNumThreads() : params.threads);
-      res.iterations += solver.solve(b, &x, params.cg_tolerance, params.cg_max_iterations, &rel);
+      ws.multigrid.setup(grid, input.points, P.sw, params.threads == 0 ? cv::getNumThreads() : params.threads);
+      res.iterations += ws.multigrid.solve(b, &ws.x, params.cg_tolerance, params.cg_max_iterations, &rel);
     } else {
-      res.iterations += solveCG(P, b, &x, params.cg_tolerance, params.cg_max_iterations, &rel);
+      P.fixed.assign(N, 0);
+      for (int k = 0; k < L.dims.z(); ++k)
+        for (int j = 0; j < L.dims.y(); ++j)
+          for (int i = 0; i < L.dims.x(); ++i) P.fixed[L.index(i, j, k)] = L.border(i, j, k);
+      P.diag.assign(N, 6.0);
+      for (std::size_t i = 0; i < n; ++i)
+        for (int c = 0; c < 8; ++c) P.diag[P.st[i].idx[c]] += P.sw[i] * P.st[i].w[c] * P.st[i].w[c];
+      res.iterations += solveCG(P, b, &ws.x, params.cg_tolerance, params.cg_max_iterations, &rel);
     }
     res.residual = rel;
     // Iso-value: weighted mean chi at the samples.
     double num = 0.0, den = 0.0;
     for (std::size_t i = 0; i < n; ++i) {
       double v = 0.0;
-      for (int c = 0; c < 8; ++c) v += P.st[i].w[c] * x[P.st[i].idx[c]];
-      num += sample_w[i] * v;
-      den += sample_w[i];
+      for (int c = 0; c < 8; ++c) v += P.st[i].w[c] * ws.x[P.st[i].idx[c]];
+      num += ws.sample_w[i] * v;
+      den += ws.sample_w[i];
     }
     target = den > 0 ? static_cast<float>(num / den) : 0.5f;
-    chi_prev.swap(x);
+    ws.chi_prev.swap(ws.x);
     prev = L;
     have_prev = true;
   }
@@ -665,7 +698,7 @@ PoissonResult solvePoissonIndicator(const OrientedPoints& input, const Eigen::Ve
   g.quantity = "indicator";
   g.background = 0.f;
   g.resize(prev.dims, 0.f);
-  for (std::size_t p = 0; p < g.data.size(); ++p) g.data[p] = static_cast<float>(chi_prev[p]);
+  for (std::size_t p = 0; p < g.data.size(); ++p) g.data[p] = static_cast<float>(ws.chi_prev[p]);
   return res;
 }
 

@@ -446,13 +446,13 @@ std::string VelocityCompletionParams::validate() const {
   return err.str();
 }
 
-VelocityCompletionResult completeVelocities(const Mesh& mesh, const std::vector<std::uint8_t>& measured,
-                                            const std::vector<Eigen::Vector3f>& measured_velocities,
-                                            const std::vector<Eigen::Vector3f>& fallback,
-                                            const VelocityCompletionParams& params) {
-  VelocityCompletionResult res;
+namespace {
+
+// Degenerate input: the reason, or empty.
+std::string inputError(const Mesh& mesh, const std::vector<std::uint8_t>& measured,
+                       const std::vector<Eigen::Vector3f>& measured_velocities, const std::vector<Eigen::Vector3f>& fallback,
+                       const VelocityCompletionParams& params) {
   const std::size_t n = mesh.positions.size();
-  res.velocities.assign(n, Eigen::Vector3f::Zero());
   std::ostringstream err;
   const std::string perr = params.validate();
   const std::string merr = mesh.validate();
@@ -461,77 +461,85 @@ VelocityCompletionResult completeVelocities(const Mesh& mesh, const std::vector<
   else if (measured.size() != n) err << "measured mask has " << measured.size() << " entries for " << n << " vertices";
   else if (measured_velocities.size() != n) err << "measured_velocities has " << measured_velocities.size() << " entries for " << n << " vertices";
   else if (!fallback.empty() && fallback.size() != n) err << "fallback has " << fallback.size() << " entries for " << n << " vertices";
-  if (err.str().empty()) {
+  if (!err.str().empty()) return err.str();
+  for (std::size_t i = 0; i < n; ++i) {
+    if (measured[i] && !measured_velocities[i].allFinite()) { err << "measured velocity of vertex " << i << " is not finite"; break; }
+    if (!fallback.empty() && !fallback[i].allFinite()) { err << "fallback velocity of vertex " << i << " is not finite"; break; }
+  }
+  return err.str();
+}
+
+// Per component, the least-squares rigid motion g(r) = w x (r - c) + t of its measured
+// vertices: the regulariser smooths the deviation from it, so rigid fields cost nothing.
+class RigidFits {
+ public:
+  RigidFits(const Mesh& mesh, const std::vector<int>& comp, int components, const std::vector<std::uint8_t>& measured,
+            const std::vector<Eigen::Vector3f>& measured_velocities)
+      : mesh_(mesh), comp_(comp), centroid_(components, Eigen::Vector3d::Zero()),
+        motion_(components, Eigen::Matrix<double, 6, 1>::Zero()) {
+    std::vector<Eigen::Matrix<double, 6, 6>> normal(components, Eigen::Matrix<double, 6, 6>::Zero());
+    std::vector<Eigen::Matrix<double, 6, 1>> normal_rhs(components, Eigen::Matrix<double, 6, 1>::Zero());
+    std::vector<int> count(components, 0);
+    const std::size_t n = mesh.positions.size();
     for (std::size_t i = 0; i < n; ++i) {
-      if (measured[i] && !measured_velocities[i].allFinite()) { err << "measured velocity of vertex " << i << " is not finite"; break; }
-      if (!fallback.empty() && !fallback[i].allFinite()) { err << "fallback velocity of vertex " << i << " is not finite"; break; }
+      if (!measured[i]) continue;
+      centroid_[comp[i]] += mesh.positions[i].cast<double>();
+      ++count[comp[i]];
+    }
+    for (int c = 0; c < components; ++c) if (count[c] > 0) centroid_[c] /= count[c];
+    for (std::size_t i = 0; i < n; ++i) {
+      if (!measured[i]) continue;
+      const int c = comp[i];
+      const Eigen::Vector3d r = mesh.positions[i].cast<double>() - centroid_[c];
+      Eigen::Matrix<double, 3, 6> J;  // v = -[r]x w + t
+      J << 0, r.z(), -r.y(), 1, 0, 0,
+          -r.z(), 0, r.x(), 0, 1, 0,
+           r.y(), -r.x(), 0, 0, 0, 1;
+      normal[c] += J.transpose() * J;
+      normal_rhs[c] += J.transpose() * measured_velocities[i].cast<double>();
+    }
+    for (int c = 0; c < components; ++c) {
+      if (count[c] == 0) continue;
+      // Tiny damping on the rotation: one or collinear measured vertices leave w undetermined.
+      Eigen::Matrix<double, 6, 6> A = normal[c];
+      const double scale = std::max(A.topLeftCorner<3, 3>().trace(), 1e-12);
+      A.topLeftCorner<3, 3>() += 1e-9 * scale * Eigen::Matrix3d::Identity();
+      motion_[c] = A.ldlt().solve(normal_rhs[c]);
     }
   }
-  if (!err.str().empty()) { res.error = err.str(); res.converged = false; return res; }
-  if (n == 0) return res;
-
-  std::vector<int> comp;
-  res.components = vertexComponents(mesh, &comp);
-  std::vector<char> comp_measured(res.components, 0);
-  for (std::size_t i = 0; i < n; ++i) if (measured[i]) comp_measured[comp[i]] = 1;
-  for (int c = 0; c < res.components; ++c) if (!comp_measured[c]) ++res.components_without_measurement;
-  res.used_fallback = res.components_without_measurement > 0 && !fallback.empty();
-
-  // Unknowns: free vertices of components that have at least one measured vertex.
-  std::vector<int> unknown(n, -1);
-  int m = 0;
-  for (std::size_t i = 0; i < n; ++i) {
-    if (measured[i]) res.velocities[i] = measured_velocities[i];
-    else if (comp_measured[comp[i]]) unknown[i] = m++;
-    else if (!fallback.empty()) res.velocities[i] = fallback[i];
+  // The fit's velocity at vertex i.
+  Eigen::Vector3d operator()(int i) const {
+    const int c = comp_[i];
+    const Eigen::Vector3d r = mesh_.positions[i].cast<double>() - centroid_[c];
+    return motion_[c].head<3>().cross(r) + motion_[c].tail<3>();
   }
-  if (m == 0) return res;
 
-  // Per component, the least-squares rigid motion g(r) = w x (r - c) + t of its measured
-  // vertices: the regulariser smooths the deviation from it, so rigid fields cost nothing.
-  std::vector<Eigen::Matrix<double, 6, 6>> normal(res.components, Eigen::Matrix<double, 6, 6>::Zero());
-  std::vector<Eigen::Matrix<double, 6, 1>> normal_rhs(res.components, Eigen::Matrix<double, 6, 1>::Zero());
-  std::vector<Eigen::Vector3d> centroid(res.components, Eigen::Vector3d::Zero());
-  std::vector<int> count(res.components, 0);
-  for (std::size_t i = 0; i < n; ++i) {
-    if (!measured[i]) continue;
-    centroid[comp[i]] += mesh.positions[i].cast<double>();
-    ++count[comp[i]];
-  }
-  for (int c = 0; c < res.components; ++c) if (count[c] > 0) centroid[c] /= count[c];
-  for (std::size_t i = 0; i < n; ++i) {
-    if (!measured[i]) continue;
-    const int c = comp[i];
-    const Eigen::Vector3d r = mesh.positions[i].cast<double>() - centroid[c];
-    Eigen::Matrix<double, 3, 6> J;  // v = -[r]x w + t
-    J << 0, r.z(), -r.y(), 1, 0, 0,
-        -r.z(), 0, r.x(), 0, 1, 0,
-         r.y(), -r.x(), 0, 0, 0, 1;
-    normal[c] += J.transpose() * J;
-    normal_rhs[c] += J.transpose() * measured_velocities[i].cast<double>();
-  }
-  std::vector<Eigen::Matrix<double, 6, 1>> motion(res.components, Eigen::Matrix<double, 6, 1>::Zero());
-  for (int c = 0; c < res.components; ++c) {
-    if (count[c] == 0) continue;
-    // Tiny damping on the rotation: one or collinear measured vertices leave w undetermined.
-    Eigen::Matrix<double, 6, 6> A = normal[c];
-    const double scale = std::max(A.topLeftCorner<3, 3>().trace(), 1e-12);
-    A.topLeftCorner<3, 3>() += 1e-9 * scale * Eigen::Matrix3d::Identity();
-    motion[c] = A.ldlt().solve(normal_rhs[c]);
-  }
-  auto rigid = [&](int i) -> Eigen::Vector3d {
-    const int c = comp[i];
-    const Eigen::Vector3d r = mesh.positions[i].cast<double>() - centroid[c];
-    return motion[c].head<3>().cross(r) + motion[c].tail<3>();
-  };
+ private:
+  const Mesh& mesh_;
+  const std::vector<int>& comp_;
+  std::vector<Eigen::Vector3d> centroid_;
+  std::vector<Eigen::Matrix<double, 6, 1>> motion_;
+};
 
-  const Clock::time_point t_setup = Clock::now();
-  const double lambda = params.laplacian_weight;
+// The linear system H x = rhs over the free vertices' velocities (3 unknowns each): 3x3 blocks
+// in compressed block rows, and the same as a scalar row-major matrix for the Eigen solvers.
+struct VelocitySystem {
+  BlockRows blocks;
+  std::vector<Eigen::Matrix3d> diag;  // diagonal blocks
+  RowMat H;
+  Eigen::VectorXd rhs;
+};
+
+// Assembled straight into compressed rows (3x3 blocks, block columns sorted): measured 2-3x
+// faster than Eigen's setFromTriplets on the ~36 triplets per edge it replaced. velocities:
+// the measured (and fallback) values of the constrained vertices.
+void assembleSystem(const Mesh& mesh, const std::vector<int>& unknown, int m, const std::vector<Eigen::Vector3f>& velocities,
+                    const RigidFits& rigid, double lambda, VelocitySystem* sys) {
   const std::vector<std::array<int, 2>> edges = uniqueEdges(mesh);
-  Eigen::VectorXd rhs = Eigen::VectorXd::Zero(3 * m);
-  // Assembled straight into compressed rows (3x3 blocks, block columns sorted): measured 2-3x
-  // faster than Eigen's setFromTriplets on the ~36 triplets per edge it replaced.
-  std::vector<Eigen::Matrix3d> diag(m, Eigen::Matrix3d::Zero());
+  Eigen::VectorXd& rhs = sys->rhs;
+  rhs = Eigen::VectorXd::Zero(3 * m);
+  std::vector<Eigen::Matrix3d>& diag = sys->diag;
+  diag.assign(m, Eigen::Matrix3d::Zero());
   std::vector<char> has_edge(m, 0);
   std::vector<int> nb_count(m + 1, 0);
   std::vector<Eigen::Matrix3d> off;  // one block per edge between two unknowns
@@ -556,9 +564,9 @@ VelocityCompletionResult completeVelocities(const Mesh& mesh, const std::vector<
       ++nb_count[ua + 1];
       ++nb_count[ub + 1];
     } else if (ua >= 0) {
-      rhs.segment<3>(3 * ua) += blk * res.velocities[b].cast<double>();
+      rhs.segment<3>(3 * ua) += blk * velocities[b].cast<double>();
     } else {
-      rhs.segment<3>(3 * ub) += blk * res.velocities[a].cast<double>();
+      rhs.segment<3>(3 * ub) += blk * velocities[a].cast<double>();
     }
   }
   // A free vertex with only zero-length edges (cannot happen with lambda > 0) keeps a unit
@@ -575,25 +583,169 @@ VelocityCompletionResult completeVelocities(const Mesh& mesh, const std::vector<
       adj[fill[off_edge[k][1]]++] = {off_edge[k][0], static_cast<int>(k)};
     }
   }
-  RowMat H(3 * m, 3 * m);
-  H.resizeNonZeros(static_cast<Eigen::Index>(9) * nb_count[m]);
-  {
-    int* outer = H.outerIndexPtr();
-    int* inner = H.innerIndexPtr();
-    double* val = H.valuePtr();
-    outer[0] = 0;
-    int pos = 0;
-    for (int u = 0; u < m; ++u) {
-      std::sort(adj.begin() + nb_count[u], adj.begin() + nb_count[u + 1]);
-      for (int i = 0; i < 3; ++i) {
-        for (int k = nb_count[u]; k < nb_count[u + 1]; ++k) {
-          const Eigen::Matrix3d& blk = adj[k].second < 0 ? diag[u] : off[adj[k].second];
-          for (int j = 0; j < 3; ++j) { inner[pos] = 3 * adj[k].first + j; val[pos] = blk(i, j); ++pos; }
-        }
-        outer[3 * u + i + 1] = pos;
-      }
+  BlockRows& B = sys->blocks;
+  B.start = nb_count;
+  B.col.resize(adj.size());
+  B.block.resize(adj.size());
+  for (int u = 0; u < m; ++u) {
+    std::sort(adj.begin() + nb_count[u], adj.begin() + nb_count[u + 1]);
+    for (int k = nb_count[u]; k < nb_count[u + 1]; ++k) {
+      B.col[k] = adj[k].first;
+      B.block[k] = adj[k].second < 0 ? diag[u] : off[adj[k].second];
     }
   }
+  RowMat& H = sys->H;
+  H.resize(3 * m, 3 * m);
+  H.resizeNonZeros(static_cast<Eigen::Index>(9) * nb_count[m]);
+  int* outer = H.outerIndexPtr();
+  int* inner = H.innerIndexPtr();
+  double* val = H.valuePtr();
+  outer[0] = 0;
+  int pos = 0;
+  for (int u = 0; u < m; ++u)
+    for (int i = 0; i < 3; ++i) {
+      for (int k = nb_count[u]; k < nb_count[u + 1]; ++k)
+        for (int j = 0; j < 3; ++j) {
+          inner[pos] = 3 * B.col[k] + j;
+          val[pos] = B.block[k](i, j);
+          ++pos;
+        }
+      outer[3 * u + i + 1] = pos;
+    }
+}
+
+// The AMG hierarchy of H: near-null space = rigid motions about the free vertices' centroid.
+bool setupMultigrid(const Mesh& mesh, const std::vector<int>& unknown, int m, const RowMat& H,
+                    const VelocityCompletionParams& params, SmoothedAggregationAmg* amg) {
+  const std::size_t n = mesh.positions.size();
+  Eigen::Vector3d c = Eigen::Vector3d::Zero();
+  for (std::size_t i = 0; i < n; ++i) if (unknown[i] >= 0) c += mesh.positions[i].cast<double>();
+  c /= m;
+  Eigen::MatrixXd B = Eigen::MatrixXd::Zero(3 * m, 6);
+  std::vector<int> node_offset(m + 1);
+  for (int u = 0; u <= m; ++u) node_offset[u] = 3 * u;
+  for (std::size_t i = 0; i < n; ++i) {
+    const int u = unknown[i];
+    if (u < 0) continue;
+    const Eigen::Vector3d r = mesh.positions[i].cast<double>() - c;
+    B.block<3, 3>(3 * u, 0).setIdentity();
+    B.block<3, 3>(3 * u, 3) << 0, r.z(), -r.y(),  // columns: w x r for w = e_x, e_y, e_z
+                               -r.z(), 0, r.x(),
+                               r.y(), -r.x(), 0;
+  }
+  if (!params.amg_rigid_rotations) B = Eigen::MatrixXd(B.leftCols<3>());
+  SmoothedAggregationAmg::Options o;
+  o.coarse_size = params.amg_coarse_size;
+  o.max_levels = params.amg_max_levels;
+  o.strength = params.amg_strength;
+  o.sweeps = params.amg_smoothing_sweeps;
+  o.smoothed_levels = params.amg_smoothed_levels;
+  o.aggressive_levels = params.amg_aggressive_levels;
+  return amg->setup(H, std::move(node_offset), std::move(B), o);
+}
+
+// Solves the system from x0 with the chosen solver; false with res->error when it cannot.
+// Fills the iteration count, convergence and timings of res; the setup clock started at t_setup.
+bool solveSystem(const Mesh& mesh, const std::vector<int>& unknown, int m, const VelocitySystem& sys,
+                 const Eigen::VectorXd& x0, VelocitySolver solver, const VelocityCompletionParams& params,
+                 Clock::time_point t_setup, Eigen::VectorXd* x, VelocityCompletionResult* res) {
+  const RowMat& H = sys.H;
+  const Eigen::VectorXd& rhs = sys.rhs;
+  auto runCg = [&](auto& cg) {
+    cg.setTolerance(params.tolerance);
+    cg.setMaxIterations(params.max_iterations);
+    const Clock::time_point t_solve = Clock::now();
+    *x = cg.solveWithGuess(rhs, x0);
+    res->ms_solve = msSince(t_solve);
+    res->iterations = static_cast<int>(cg.iterations());
+    res->converged = cg.info() == Eigen::Success;
+  };
+  const auto fail = [&](const char* why) {
+    res->error = why;
+    res->converged = false;
+    return false;
+  };
+  if (solver == VelocitySolver::kBlockJacobiCg) {
+    std::vector<Eigen::Matrix3d> inverse(m);
+    for (int u = 0; u < m; ++u) inverse[u] = sys.diag[u].inverse();
+    res->ms_setup = msSince(t_setup);
+    const Clock::time_point t_solve = Clock::now();
+    *x = x0;
+    res->iterations = blockJacobiCg(sys.blocks, inverse, rhs, x, params.tolerance, params.max_iterations, &res->converged);
+    res->ms_solve = msSince(t_solve);
+  } else if (solver == VelocitySolver::kMultigridCg) {
+    SmoothedAggregationAmg amg;
+    if (!setupMultigrid(mesh, unknown, m, H, params, &amg)) return fail("multigrid coarsest-level factorisation failed");
+    res->amg_levels = amg.levels();
+    res->amg_operator_complexity = amg.operatorComplexity();
+    Eigen::ConjugateGradient<RowMat, Eigen::Lower | Eigen::Upper, AmgPreconditioner> cg;
+    cg.compute(H);
+    cg.preconditioner().attach(&amg);
+    res->ms_setup = msSince(t_setup);
+    runCg(cg);
+  } else if (solver == VelocitySolver::kIncompleteCholeskyCg) {
+    const Eigen::SparseMatrix<double> Hc(H);
+    Eigen::ConjugateGradient<Eigen::SparseMatrix<double>, Eigen::Lower | Eigen::Upper,
+                             Eigen::IncompleteCholesky<double>> cg;
+    cg.compute(Hc);
+    if (cg.info() != Eigen::Success) return fail("incomplete Cholesky factorisation failed");
+    res->ms_setup = msSince(t_setup);
+    runCg(cg);
+  } else if (solver == VelocitySolver::kJacobiCg) {
+    Eigen::ConjugateGradient<RowMat, Eigen::Lower | Eigen::Upper> cg;
+    cg.compute(H);
+    res->ms_setup = msSince(t_setup);
+    runCg(cg);
+  } else {
+    Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> ldlt(H);  // lower triangle, AMD ordering
+    if (ldlt.info() != Eigen::Success) return fail("sparse LDLT factorisation failed");
+    res->ms_setup = msSince(t_setup);
+    const Clock::time_point t_solve = Clock::now();
+    *x = ldlt.solve(rhs);
+    res->ms_solve = msSince(t_solve);
+    res->iterations = 0;
+    res->converged = ldlt.info() == Eigen::Success;
+  }
+  return true;
+}
+
+}  // namespace
+
+VelocityCompletionResult completeVelocities(const Mesh& mesh, const std::vector<std::uint8_t>& measured,
+                                            const std::vector<Eigen::Vector3f>& measured_velocities,
+                                            const std::vector<Eigen::Vector3f>& fallback,
+                                            const VelocityCompletionParams& params) {
+  VelocityCompletionResult res;
+  const std::size_t n = mesh.positions.size();
+  res.velocities.assign(n, Eigen::Vector3f::Zero());
+  res.error = inputError(mesh, measured, measured_velocities, fallback, params);
+  if (!res.error.empty()) {
+    res.converged = false;
+    return res;
+  }
+  if (n == 0) return res;
+
+  std::vector<int> comp;
+  res.components = vertexComponents(mesh, &comp);
+  std::vector<char> comp_measured(res.components, 0);
+  for (std::size_t i = 0; i < n; ++i) if (measured[i]) comp_measured[comp[i]] = 1;
+  for (int c = 0; c < res.components; ++c) if (!comp_measured[c]) ++res.components_without_measurement;
+  res.used_fallback = res.components_without_measurement > 0 && !fallback.empty();
+
+  // Unknowns: free vertices of components that have at least one measured vertex.
+  std::vector<int> unknown(n, -1);
+  int m = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (measured[i]) res.velocities[i] = measured_velocities[i];
+    else if (comp_measured[comp[i]]) unknown[i] = m++;
+    else if (!fallback.empty()) res.velocities[i] = fallback[i];
+  }
+  if (m == 0) return res;
+  const RigidFits rigid(mesh, comp, res.components, measured, measured_velocities);
+
+  const Clock::time_point t_setup = Clock::now();
+  VelocitySystem sys;
+  assembleSystem(mesh, unknown, m, res.velocities, rigid, params.laplacian_weight, &sys);
   res.unknowns = 3 * m;
   // Start from the fallback (previous frame) when given, else from the rigid fit, which is the
   // answer for rigid motion and close to it for most others.
@@ -606,102 +758,9 @@ VelocityCompletionResult completeVelocities(const Mesh& mesh, const std::vector<
   if (solver == VelocitySolver::kAuto)
     solver = 3 * m >= params.amg_min_unknowns ? VelocitySolver::kMultigridCg : VelocitySolver::kBlockJacobiCg;
   Eigen::VectorXd x;
-  auto runCg = [&](auto& cg) {
-    cg.setTolerance(params.tolerance);
-    cg.setMaxIterations(params.max_iterations);
-    const Clock::time_point t_solve = Clock::now();
-    x = cg.solveWithGuess(rhs, x0);
-    res.ms_solve = msSince(t_solve);
-    res.iterations = static_cast<int>(cg.iterations());
-    res.converged = cg.info() == Eigen::Success;
-  };
-  if (solver == VelocitySolver::kMultigridCg) {
-    // Near-null space: rigid motions about the centroid of the free vertices.
-    Eigen::Vector3d c = Eigen::Vector3d::Zero();
-    for (std::size_t i = 0; i < n; ++i) if (unknown[i] >= 0) c += mesh.positions[i].cast<double>();
-    c /= m;
-    Eigen::MatrixXd B = Eigen::MatrixXd::Zero(3 * m, 6);
-    std::vector<int> node_offset(m + 1);
-    for (int u = 0; u <= m; ++u) node_offset[u] = 3 * u;
-    for (std::size_t i = 0; i < n; ++i) {
-      const int u = unknown[i];
-      if (u < 0) continue;
-      const Eigen::Vector3d r = mesh.positions[i].cast<double>() - c;
-      B.block<3, 3>(3 * u, 0).setIdentity();
-      B.block<3, 3>(3 * u, 3) << 0, r.z(), -r.y(),  // columns: w x r for w = e_x, e_y, e_z
-                                 -r.z(), 0, r.x(),
-                                 r.y(), -r.x(), 0;
-    }
-    if (!params.amg_rigid_rotations) B = Eigen::MatrixXd(B.leftCols<3>());
-    SmoothedAggregationAmg amg;
-    SmoothedAggregationAmg::Options o;
-    o.coarse_size = params.amg_coarse_size;
-    o.max_levels = params.amg_max_levels;
-    o.strength = params.amg_strength;
-    o.sweeps = params.amg_smoothing_sweeps;
-    o.smoothed_levels = params.amg_smoothed_levels;
-    o.aggressive_levels = params.amg_aggressive_levels;
-    if (!amg.setup(H, std::move(node_offset), std::move(B), o)) {
-      res.error = "multigrid coarsest-level factorisation failed";
-      res.converged = false;
-      return res;
-    }
-    res.amg_levels = amg.levels();
-    res.amg_operator_complexity = amg.operatorComplexity();
-    Eigen::ConjugateGradient<RowMat, Eigen::Lower | Eigen::Upper, AmgPreconditioner> cg;
-    cg.compute(H);
-    cg.preconditioner().attach(&amg);
-    res.ms_setup = msSince(t_setup);
-    runCg(cg);
-  } else if (solver == VelocitySolver::kIncompleteCholeskyCg) {
-    const Eigen::SparseMatrix<double> Hc(H);
-    Eigen::ConjugateGradient<Eigen::SparseMatrix<double>, Eigen::Lower | Eigen::Upper,
-                             Eigen::IncompleteCholesky<double>> cg;
-    cg.compute(Hc);
-    if (cg.info() != Eigen::Success) {
-      res.error = "incomplete Cholesky factorisation failed";
-      res.converged = false;
-      return res;
-    }
-    res.ms_setup = msSince(t_setup);
-    runCg(cg);
-  } else if (solver == VelocitySolver::kBlockJacobiCg) {
-    BlockRows A;
-    A.start = nb_count;
-    A.col.resize(adj.size());
-    A.block.resize(adj.size());
-    for (std::size_t k = 0; k < adj.size(); ++k) {
-      A.col[k] = adj[k].first;
-      A.block[k] = adj[k].second < 0 ? diag[A.col[k]] : off[adj[k].second];
-    }
-    std::vector<Eigen::Matrix3d> inverse(m);
-    for (int u = 0; u < m; ++u) inverse[u] = diag[u].inverse();
-    res.ms_setup = msSince(t_setup);
-    const Clock::time_point t_solve = Clock::now();
-    x = x0;
-    res.iterations = blockJacobiCg(A, inverse, rhs, &x, params.tolerance, params.max_iterations, &res.converged);
-    res.ms_solve = msSince(t_solve);
-  } else if (solver == VelocitySolver::kJacobiCg) {
-    Eigen::ConjugateGradient<RowMat, Eigen::Lower | Eigen::Upper> cg;
-    cg.compute(H);
-    res.ms_setup = msSince(t_setup);
-    runCg(cg);
-  } else {
-    Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> ldlt(H);  // lower triangle, AMD ordering
-    if (ldlt.info() != Eigen::Success) {
-      res.error = "sparse LDLT factorisation failed";
-      res.converged = false;
-      return res;
-    }
-    res.ms_setup = msSince(t_setup);
-    const Clock::time_point t_solve = Clock::now();
-    x = ldlt.solve(rhs);
-    res.ms_solve = msSince(t_solve);
-    res.iterations = 0;
-    res.converged = ldlt.info() == Eigen::Success;
-  }
-  const double bn = rhs.norm();
-  res.residual = bn > 0 ? (rhs - H * x).norm() / bn : 0.0;
+  if (!solveSystem(mesh, unknown, m, sys, x0, solver, params, t_setup, &x, &res)) return res;
+  const double bn = sys.rhs.norm();
+  res.residual = bn > 0 ? (sys.rhs - sys.H * x).norm() / bn : 0.0;
   if (!x.allFinite()) {
     res.error = "solver produced non-finite velocities";
     res.converged = false;
