@@ -5,8 +5,10 @@ find_package(OpenCV REQUIRED COMPONENTS video)
 
 fiv_add_core_library(segmentation
   SOURCES src/core/segmentation/background_model.cpp
+          src/core/segmentation/background_geometry.cpp
           src/core/segmentation/segmenter.cpp
           src/core/segmentation/background_check.cpp
+          src/core/segmentation/stereo_segmenter.cpp
   LIBS PkgConfig::FIV_MAXFLOW opencv_video)
 # The stage layer (segmentation_stage.h): the core functions with their policies over time.
 target_sources(fiv_core_segmentation PRIVATE src/core/segmentation/segmentation_stage.cpp)
@@ -22,6 +24,12 @@ if(FIV_ONLY_STAGES STREQUAL "" OR "synthetic" IN_LIST FIV_ONLY_STAGES)
   fiv_add_unit_test(test_input_signature
     SOURCES test/unit/segmentation/test_input_signature.cpp
     LIBS fiv_core_synthetic)
+  # Cast shadows and flicker, with the background geometry of the stereo stage.
+  if(FIV_ONLY_STAGES STREQUAL "" OR "stereo" IN_LIST FIV_ONLY_STAGES)
+    fiv_add_unit_test(test_segmentation_shadows
+      SOURCES test/accuracy/test_segmentation_shadows.cpp
+      LIBS fiv_core_segmentation fiv_core_synthetic fiv_core_stereo)
+  endif()
 endif()
 
 fiv_add_nodelet(fiv_segmentation_nodelet CLASS fluid_in_video/SegmentationNodelet
@@ -32,10 +40,18 @@ fiv_add_nodelet(fiv_segmentation_nodelet CLASS fluid_in_video/SegmentationNodele
 fiv_add_unit_test(test_segmentation_core
   SOURCES test/unit/segmentation/test_segmentation.cpp
   LIBS fiv_core_segmentation)
+fiv_add_unit_test(test_segmentation_geometry
+  SOURCES test/unit/segmentation/test_background_geometry.cpp
+  LIBS fiv_core_segmentation)
 
 if(FIV_ONLY_STAGES STREQUAL "" OR "synthetic" IN_LIST FIV_ONLY_STAGES)
   fiv_add_tool(fiv_eval_segmentation SOURCES src/tools/eval_stereo/eval_segmentation.cpp
     LIBS fiv_core_segmentation fiv_core_synthetic opencv_videoio)
+  # The background geometry from the pipeline's own stereo (geometry=stereo), when configured.
+  if(FIV_ONLY_STAGES STREQUAL "" OR "stereo" IN_LIST FIV_ONLY_STAGES)
+    target_link_libraries(fiv_eval_segmentation fiv_core_stereo)
+    target_compile_definitions(fiv_eval_segmentation PRIVATE FIV_HAVE_STEREO=1)
+  endif()
 endif()
 
 # Background period by stamp (include/fluid_in_video/common/background_period.h, shared with stereo).

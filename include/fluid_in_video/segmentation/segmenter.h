@@ -4,6 +4,12 @@
 //    data term mixing the global background GMM and the per-pixel model (foreground: a GMM
 //    learned from the previous frame's confident foreground, mixed with a uniform density),
 //    and a contrast term attenuated by background edges.
+//    Lighting changes (shadows, flicker): each frame's exposure is first scaled to the
+//    background's, and the background likelihood mixes in a shadow model (Horprasert, Harwood,
+//    Davis 1999: the background colour scaled by a brightness factor, with a small chromaticity
+//    distortion). Optional geometric evidence (background_geometry.h: does the stereo pair still
+//    match at the background's disparity?) moves each pixel's data term towards background or
+//    foreground; StereoSegmenter (stereo_segmenter.h) computes it for a pair.
 //  - Mog2Segmenter: OpenCV's BackgroundSubtractorMOG2, the baseline.
 // Degenerate input: a wrong type or size gives ok = false and the reason; a frame before
 // finishBackground() is an error as well. An empty result (no foreground) is a valid mask of 0.
@@ -44,6 +50,24 @@ struct BackgroundCutParams {
   double attenuation_k = 5.0;      // Sun et al.'s K: background-edge attenuation strength
   double attenuation_sigma_z = 10.0;  // grey levels: Sun et al.'s sigma_z (hysteresis of the attenuation)
   int min_blob_area = 30;          // pixels: smaller foreground components are removed (0 = keep)
+  // Lighting changes. Shadow model: colour = a * background colour, a in [shadow_min_brightness,
+  // shadow_max_brightness] (uniform), chromaticity distortion Gaussian with a spread of
+  // sqrt(1 + (shadow_chroma * a * |E/sigma|)^2) per-pixel sigmas (a tint of the light).
+  // shadow_weight = change_weight = geometry_weight = 0 and compensate_exposure = false is the
+  // model before shadows were handled; without geometric evidence it is the default.
+  double shadow_weight = 0.4;          // with geometric evidence: prior share of background pixels under changed
+                                       // light (0 = no shadow model)
+  double shadow_weight_appearance_only = 0.0;  // the same without geometric evidence (a shadow model from colour
+                                               // alone also takes dark object parts for shadow: docs/segmentation.md)
+  double shadow_min_brightness = 0.3;  // darkest shadow, fraction of the background brightness
+  double shadow_max_brightness = 1.25; // brightest lighting change
+  double shadow_chroma = 0.06;         // chromaticity tolerance, fraction of the brightness
+  double change_weight = 0.05;         // with geometric evidence: share of background pixels whose colour changed
+                                       // in any way (uniform colour density)
+  double geometry_weight = 5.0;        // -log likelihood units: evidence s in [-1, 1] lowers the background
+                                       // term by geometry_weight * s
+  bool compensate_exposure = true;     // scale each frame (and each background frame) to the first background
+                                       // frame's exposure (median brightness ratio) before the model sees it
   std::string validate() const;
 };
 
@@ -54,15 +78,22 @@ class BackgroundCut : public Segmenter {
   bool finishBackground(std::string* error = nullptr) override;
   bool ready() const override { return model_.ready(); }
   SegmentationResult segment(const cv::Mat& image) override;
+  // The same with geometric evidence (CV_32FC1 in [-1, 1] of the image size, +1 = background
+  // geometry confirmed; empty = none): backgroundGeometryEvidence() of this view.
+  SegmentationResult segment(const cv::Mat& image, const cv::Mat1f& geometry_evidence);
   const BackgroundModel& model() const { return model_; }
+  double lastExposure() const { return last_exposure_; }  // gain applied to the last frame's exposure (1 = none)
 
  private:
-  cv::Mat1b cut(const cv::Mat& image) const;
-  void updateForegroundModel(const cv::Mat& image, const cv::Mat1b& mask);
+  cv::Mat1b cut(const cv::Mat& image, const cv::Mat1f& evidence) const;
+  void updateForegroundModel(const cv::Mat& image, const cv::Mat1b& mask, const cv::Mat1f& evidence);
+  cv::Mat normalizeExposure(const cv::Mat& image, double* gain) const;
   BackgroundCutParams params_;
   BackgroundModel model_;
   ColorGmm fg_gmm_;
   cv::Mat mean8_;
+  cv::Mat1f exposure_reference_;  // channel sum of the first background frame
+  double last_exposure_ = 1.0;
 };
 
 struct Mog2Params {

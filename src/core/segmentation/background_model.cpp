@@ -3,6 +3,7 @@
 #include <opencv2/core.hpp>
 
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <sstream>
 
@@ -20,8 +21,13 @@ bool ColorGmm::fit(const cv::Mat& samples_in, int components, std::string* error
   // k-means++ initialisation (cv::kmeans), then EM with full covariances. OpenCV's ml::EM gives
   // the same model but allocates per sample and was measured 10x slower on 4000 samples.
   cv::Mat labels, centers;
+  // k-means++ draws from OpenCV's (thread's) global RNG: a fixed seed, so that a model does not
+  // depend on what ran before it; the caller's RNG state is put back.
+  const std::uint64_t saved_state = cv::theRNG().state;
+  cv::theRNG().state = 0x5EED5EEDull;
   cv::kmeans(samples, components, labels, cv::TermCriteria(cv::TermCriteria::COUNT + cv::TermCriteria::EPS, 10, 1.0), 1,
              cv::KMEANS_PP_CENTERS, centers);
+  cv::theRNG().state = saved_state;
   const int k = components;
   std::vector<double> weight(k, 0);
   std::vector<cv::Vec3d> mean(k, cv::Vec3d(0, 0, 0));

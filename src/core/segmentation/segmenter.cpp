@@ -7,7 +7,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <sstream>
+#include <vector>
 
 namespace fiv {
 namespace segmentation {
@@ -102,14 +104,62 @@ std::string BackgroundCutParams::validate() const {
   else if (!(attenuation_k >= 0)) s << "attenuation_k must be >= 0";
   else if (!(attenuation_sigma_z > 0)) s << "attenuation_sigma_z must be > 0";
   else if (min_blob_area < 0) s << "min_blob_area must be >= 0";
+  else if (!(shadow_weight >= 0 && change_weight >= 0 && shadow_weight + change_weight < 1))
+    s << "shadow_weight and change_weight must be >= 0 with a sum below 1";
+  else if (!(shadow_weight_appearance_only >= 0 && shadow_weight_appearance_only < 1))
+    s << "shadow_weight_appearance_only must be in [0, 1)";
+  else if (!(shadow_min_brightness > 0 && shadow_min_brightness < 1 && shadow_max_brightness >= 1 && shadow_max_brightness <= 4))
+    s << "shadow brightness range must satisfy 0 < shadow_min_brightness < 1 <= shadow_max_brightness <= 4";
+  else if (!(shadow_chroma >= 0 && shadow_chroma <= 1)) s << "shadow_chroma must be in [0, 1]";
+  else if (!(geometry_weight >= 0 && geometry_weight <= 50)) s << "geometry_weight must be in [0, 50]";
   return s.str();
 }
 
 BackgroundCut::BackgroundCut(const BackgroundCutParams& params) : params_(params), model_(params.background) {}
 
+namespace {
+
+cv::Mat1f channelSum(const cv::Mat& image) {
+  cv::Mat f;
+  image.convertTo(f, CV_32FC3);
+  cv::Mat1f sum;
+  cv::transform(f, sum, cv::Matx13f(1.f, 1.f, 1.f));
+  return sum;
+}
+
+}  // namespace
+
+// Exposure of `image` relative to the reference: the median of the per-pixel brightness ratio
+// over pixels bright enough to measure it (most pixels are unchanged background).
+cv::Mat BackgroundCut::normalizeExposure(const cv::Mat& image, double* gain) const {
+  *gain = 1.0;
+  if (!params_.compensate_exposure || exposure_reference_.empty() || exposure_reference_.size() != image.size()) return image;
+  const cv::Mat1f sum = channelSum(image);
+  std::vector<float> ratios;
+  ratios.reserve(image.total() / 4);
+  for (int y = 0; y < sum.rows; y += 2)
+    for (int x = 0; x < sum.cols; x += 2) {
+      const float ref = exposure_reference_(y, x);
+      if (ref > 60.f && ref < 700.f) ratios.push_back(sum(y, x) / ref);
+    }
+  if (ratios.size() < 100) return image;
+  std::nth_element(ratios.begin(), ratios.begin() + ratios.size() / 2, ratios.end());
+  const double g = ratios[ratios.size() / 2];
+  if (!(g > 0.5 && g < 2.0)) return image;  // not an exposure change: leave it to the model
+  *gain = g;
+  cv::Mat out;
+  image.convertTo(out, CV_8UC3, 1.0 / g);
+  return out;
+}
+
 bool BackgroundCut::addBackgroundFrame(const cv::Mat& image, std::string* error) {
   if (!checkImage(image, cv::Size(), error)) return false;
-  return model_.addFrame(image, error);
+  if (params_.compensate_exposure && exposure_reference_.empty()) {
+    exposure_reference_ = channelSum(image);
+    return model_.addFrame(image, error);
+  }
+  double g = 1.0;
+  return model_.addFrame(normalizeExposure(image, &g), error);
 }
 
 bool BackgroundCut::finishBackground(std::string* error) {
@@ -124,33 +174,83 @@ bool BackgroundCut::finishBackground(std::string* error) {
   return true;
 }
 
-SegmentationResult BackgroundCut::segment(const cv::Mat& image) {
+SegmentationResult BackgroundCut::segment(const cv::Mat& image) { return segment(image, cv::Mat1f()); }
+
+SegmentationResult BackgroundCut::segment(const cv::Mat& image_in, const cv::Mat1f& evidence) {
   SegmentationResult res;
   if (!model_.ready()) {
     res.error = "background model not ready (no background frames yet)";
     return res;
   }
-  if (!checkImage(image, mean8_.size(), &res.error)) return res;
+  if (!checkImage(image_in, mean8_.size(), &res.error)) return res;
+  if (!evidence.empty() && evidence.size() != image_in.size()) {
+    res.error = "geometric evidence size differs from the image";
+    return res;
+  }
+  const cv::Mat image = normalizeExposure(image_in, &last_exposure_);
   // Without a foreground model yet (first frame, or after a frame without foreground), a first
   // cut with the uniform foreground density seeds the GMM and a second cut uses it.
   const bool had_model = !fg_gmm_.empty();
-  res.mask = cut(image);
-  updateForegroundModel(image, res.mask);
+  res.mask = cut(image, evidence);
+  updateForegroundModel(image, res.mask, evidence);
   if (!had_model && !fg_gmm_.empty()) {
-    res.mask = cut(image);
-    updateForegroundModel(image, res.mask);
+    res.mask = cut(image, evidence);
+    updateForegroundModel(image, res.mask, evidence);
   }
   res.ok = true;
   return res;
 }
 
-cv::Mat1b BackgroundCut::cut(const cv::Mat& image) const {
+namespace {
+
+// -log of the shadow model's density at colour c (Horprasert et al.'s brightness and
+// chromaticity distortion in units of the pixel's sigmas; density per unit colour volume).
+float shadowNegLogLikelihood(const cv::Vec3b& c, const cv::Vec3f& mean, const cv::Vec3f& sigma, const BackgroundCutParams& p) {
+  float ue = 0, ee = 0, uu = 0, log_sigma = 0;
+  for (int k = 0; k < 3; ++k) {
+    const float u = c[k] / sigma[k], e = mean[k] / sigma[k];
+    ue += u * e;
+    ee += e * e;
+    uu += u * u;
+    log_sigma += std::log(sigma[k]);
+  }
+  const float norm_e = std::max(1.f, std::sqrt(ee));
+  const float a = ue / std::max(ee, 1e-6f);                  // brightness distortion
+  const float cd2 = std::max(0.f, uu - a * a * ee);          // chromaticity distortion^2
+  const float lo = static_cast<float>(p.shadow_min_brightness), hi = static_cast<float>(p.shadow_max_brightness);
+  const float ac = std::clamp(a, lo, hi);
+  const float along = (a - ac) * norm_e;                    // beyond the brightness range: Gaussian tail
+  const float tau2 = 1.f + std::pow(static_cast<float>(p.shadow_chroma) * ac * norm_e, 2.f);
+  return std::log((hi - lo) * norm_e) + 0.5f * along * along + std::log(2.f * static_cast<float>(M_PI) * tau2) +
+         0.5f * cd2 / tau2 + log_sigma;
+}
+
+// -log(sum_i w_i exp(-e_i)) over the terms with w_i > 0.
+inline float negLogMix3(float w0, float e0, float w1, float e1, float w2, float e2) {
+  float t[3] = {-std::numeric_limits<float>::infinity(), -std::numeric_limits<float>::infinity(),
+                -std::numeric_limits<float>::infinity()};
+  if (w0 > 0) t[0] = std::log(w0) - e0;
+  if (w1 > 0) t[1] = std::log(w1) - e1;
+  if (w2 > 0) t[2] = std::log(w2) - e2;
+  const float m = std::max({t[0], t[1], t[2]});
+  return -(m + std::log(std::exp(t[0] - m) + std::exp(t[1] - m) + std::exp(t[2] - m)));
+}
+
+}  // namespace
+
+cv::Mat1b BackgroundCut::cut(const cv::Mat& image, const cv::Mat1f& evidence) const {
   const int w = image.cols, h = image.rows, n = w * h;
   const float alpha = static_cast<float>(std::clamp(params_.mix_alpha, 1e-6, 1.0 - 1e-6));
   const float uniform_nll = 3.f * std::log(256.f);
   const float wu = static_cast<float>(params_.fg_uniform_weight);
+  const bool geometry = !evidence.empty();
+  const float ws = static_cast<float>(geometry ? params_.shadow_weight : params_.shadow_weight_appearance_only);
+  const float wc = geometry ? static_cast<float>(params_.change_weight) : 0.f;
+  const float wg = geometry ? static_cast<float>(params_.geometry_weight) : 0.f;
 
-  // Data terms: e_fg = -log p(I | fg), e_bg = -log(alpha p_global + (1 - alpha) p_pixel).
+  // Data terms: e_fg = -log p(I | fg); e_bg = -log of the background appearance
+  // alpha p_global + (1 - alpha) p_pixel, mixed with the shadow model (ws) and, with geometry,
+  // a changed colour (wc, uniform), then lowered by geometry_weight * evidence.
   std::vector<float> e_fg(n), e_bg(n), z(n);
   for (int y = 0; y < h; ++y) {
     const cv::Vec3b* row = image.ptr<cv::Vec3b>(y);
@@ -158,7 +258,14 @@ cv::Mat1b BackgroundCut::cut(const cv::Mat& image) const {
     for (int x = 0; x < w; ++x) {
       const int i = y * w + x;
       const cv::Vec3b c = row[x];
-      e_bg[i] = negLogMix(alpha, model_.globalGmm().negLogLikelihood(c), 1.f - alpha, model_.pixelNegLogLikelihood(x, y, c));
+      const float e_app = negLogMix(alpha, model_.globalGmm().negLogLikelihood(c), 1.f - alpha, model_.pixelNegLogLikelihood(x, y, c));
+      if (ws > 0 || wc > 0) {
+        const float e_shadow = ws > 0 ? shadowNegLogLikelihood(c, model_.mean()(y, x), model_.sigma()(y, x), params_) : 0.f;
+        e_bg[i] = negLogMix3(1.f - ws - wc, e_app, ws, e_shadow, wc, uniform_nll);
+      } else {
+        e_bg[i] = e_app;
+      }
+      if (geometry) e_bg[i] -= wg * evidence(y, x);
       e_fg[i] = fg_gmm_.empty() || wu >= 1.f ? uniform_nll
                                              : negLogMix(1.f - wu, fg_gmm_.negLogLikelihood(c), wu, uniform_nll);
       z[i] = std::sqrt(sqDist(c, brow[x]));
@@ -214,11 +321,13 @@ cv::Mat1b BackgroundCut::cut(const cv::Mat& image) const {
   return mask;
 }
 
-void BackgroundCut::updateForegroundModel(const cv::Mat& image, const cv::Mat1b& mask) {
-  // Foreground GMM (for the next frame), from the confident foreground: the mask eroded once.
+void BackgroundCut::updateForegroundModel(const cv::Mat& image, const cv::Mat1b& mask, const cv::Mat1f& evidence) {
+  // Foreground GMM (for the next frame), from the confident foreground: the mask eroded once,
+  // without the pixels whose geometry says background (shadow colours must not teach it).
   const int w = image.cols, h = image.rows;
   cv::Mat1b confident;
   cv::erode(mask, confident, cv::Mat());
+  if (!evidence.empty()) confident.setTo(0, evidence > 0.f);
   std::vector<cv::Vec3b> samples;
   for (int y = 0; y < h; ++y)
     for (int x = 0; x < w; ++x)
