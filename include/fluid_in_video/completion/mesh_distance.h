@@ -9,10 +9,6 @@
 namespace fiv {
 namespace completion {
 
-// Closest point on triangle abc to p (Ericson, Real-Time Collision Detection 5.1.5).
-Eigen::Vector3d closestPointOnTriangle(const Eigen::Vector3d& p, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
-                                       const Eigen::Vector3d& c);
-
 // Unsigned distance queries against a fixed triangle mesh, with a uniform-grid index.
 class MeshDistance {
  public:

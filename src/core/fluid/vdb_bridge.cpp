@@ -1,6 +1,8 @@
 // All OpenVDB use of the fluid stage (one translation unit: OpenVDB headers cost ~1 min each).
 #include "fluid_in_video/fluid/vdb_bridge.h"
 
+#include "fluid_in_video/common/closest_point.h"
+
 #include <openvdb/openvdb.h>
 #include <openvdb/tools/FastSweeping.h>
 #include <openvdb/tools/Interpolation.h>
@@ -21,39 +23,6 @@ namespace {
 void initVdb() {
   static std::once_flag once;
   std::call_once(once, [] { openvdb::initialize(); });
-}
-
-// Closest point on triangle (a,b,c) to p (Ericson, Real-Time Collision Detection 5.1.5), as
-// barycentric weights.
-Eigen::Vector3d closestBarycentric(const Eigen::Vector3d& p, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
-                                   const Eigen::Vector3d& c) {
-  const Eigen::Vector3d ab = b - a, ac = c - a, ap = p - a;
-  const double d1 = ab.dot(ap), d2 = ac.dot(ap);
-  if (d1 <= 0 && d2 <= 0) return {1, 0, 0};
-  const Eigen::Vector3d bp = p - b;
-  const double d3 = ab.dot(bp), d4 = ac.dot(bp);
-  if (d3 >= 0 && d4 <= d3) return {0, 1, 0};
-  const double vc = d1 * d4 - d3 * d2;
-  if (vc <= 0 && d1 >= 0 && d3 <= 0) {
-    const double v = d1 / (d1 - d3);
-    return {1 - v, v, 0};
-  }
-  const Eigen::Vector3d cp = p - c;
-  const double d5 = ab.dot(cp), d6 = ac.dot(cp);
-  if (d6 >= 0 && d5 <= d6) return {0, 0, 1};
-  const double vb = d5 * d2 - d1 * d6;
-  if (vb <= 0 && d2 >= 0 && d6 <= 0) {
-    const double w = d2 / (d2 - d6);
-    return {1 - w, 0, w};
-  }
-  const double va = d3 * d6 - d5 * d4;
-  if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0) {
-    const double w = (d4 - d3) / ((d4 - d3) + (d5 - d6));
-    return {0, 1 - w, w};
-  }
-  const double denom = 1.0 / (va + vb + vc);
-  const double v = vb * denom, w = vc * denom;
-  return {1 - v - w, v, w};
 }
 
 std::string checkMesh(const Mesh& mesh) {
@@ -144,8 +113,10 @@ std::string rasterizeSolid(const Mesh& mesh, const GridSpec& grid, SolidField* o
       if (tri < 0 || tri >= int(mesh.triangles.size())) return openvdb::Vec3f(0.f);
       const Eigen::Vector3i t = mesh.triangles[std::size_t(tri)];
       const Eigen::Vector3d p = grid.origin + dx * Eigen::Vector3d(xyz_index[0], xyz_index[1], xyz_index[2]);
-      Eigen::Vector3d bc = closestBarycentric(p, mesh.positions[t[0]].cast<double>(),
-                                              mesh.positions[t[1]].cast<double>(), mesh.positions[t[2]].cast<double>());
+      Eigen::Vector3d bc;
+      closestPointOnTriangle(p, Eigen::Vector3d(mesh.positions[t[0]].cast<double>()),
+                             Eigen::Vector3d(mesh.positions[t[1]].cast<double>()),
+                             Eigen::Vector3d(mesh.positions[t[2]].cast<double>()), &bc);
       if (!bc.allFinite()) bc = Eigen::Vector3d(1, 0, 0);  // degenerate triangle
       const Eigen::Vector3f v = float(bc[0]) * mesh.velocities[t[0]] + float(bc[1]) * mesh.velocities[t[1]] +
                                 float(bc[2]) * mesh.velocities[t[2]];

@@ -1,5 +1,7 @@
 #include "fluid_in_video/render/mesh_level_set.h"
 
+#include "fluid_in_video/common/closest_point.h"
+
 #include <Eigen/Geometry>
 
 #include <algorithm>
@@ -13,29 +15,6 @@ namespace render {
 namespace {
 
 using Eigen::Vector3f;
-
-// Closest point on triangle abc to p (Ericson, Real-Time Collision Detection, 5.1.5); returns
-// the squared distance.
-float pointTriangleDistance2(const Vector3f& p, const Vector3f& a, const Vector3f& b, const Vector3f& c) {
-  const Vector3f ab = b - a, ac = c - a, ap = p - a;
-  const float d1 = ab.dot(ap), d2 = ac.dot(ap);
-  if (d1 <= 0.f && d2 <= 0.f) return ap.squaredNorm();
-  const Vector3f bp = p - b;
-  const float d3 = ab.dot(bp), d4 = ac.dot(bp);
-  if (d3 >= 0.f && d4 <= d3) return bp.squaredNorm();
-  const float vc = d1 * d4 - d3 * d2;
-  if (vc <= 0.f && d1 >= 0.f && d3 <= 0.f) return (p - (a + ab * (d1 / (d1 - d3)))).squaredNorm();
-  const Vector3f cp = p - c;
-  const float d5 = ab.dot(cp), d6 = ac.dot(cp);
-  if (d6 >= 0.f && d5 <= d6) return cp.squaredNorm();
-  const float vb = d5 * d2 - d1 * d6;
-  if (vb <= 0.f && d2 >= 0.f && d6 <= 0.f) return (p - (a + ac * (d2 / (d2 - d6)))).squaredNorm();
-  const float va = d3 * d6 - d5 * d4;
-  if (va <= 0.f && (d4 - d3) >= 0.f && (d5 - d6) >= 0.f)
-    return (p - (b + (c - b) * ((d4 - d3) / ((d4 - d3) + (d5 - d6))))).squaredNorm();
-  const float denom = 1.f / (va + vb + vc);
-  return (p - (a + ab * (vb * denom) + ac * (vc * denom))).squaredNorm();
-}
 
 }  // namespace
 
@@ -126,7 +105,8 @@ std::string meshToLevelSet(const Mesh& mesh, float voxel_size, int band_voxels, 
     for (int z = i0.z(); z <= i1.z(); ++z)
       for (int y = i0.y(); y <= i1.y(); ++y)
         for (int x = i0.x(); x <= i1.x(); ++x) {
-          const float d2 = pointTriangleDistance2(g.centre(x, y, z), a, b, c);
+          const Vector3f q = g.centre(x, y, z);
+          const float d2 = (q - closestPointOnTriangle(q, a, b, c)).squaredNorm();
           float& bd = best[g.index(x, y, z)];
           if (d2 < bd) bd = d2;
         }

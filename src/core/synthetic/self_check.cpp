@@ -1,5 +1,7 @@
 #include "fluid_in_video/synthetic/self_check.h"
 
+#include "fluid_in_video/common/closest_point.h"
+
 #include <opencv2/imgproc.hpp>
 
 #include <algorithm>
@@ -15,41 +17,6 @@ namespace synthetic {
 namespace {
 
 using Eigen::Vector3d;
-
-// Closest point on triangle abc to p (Ericson, Real-Time Collision Detection, 5.1.5).
-Vector3d closestOnTriangle(const Vector3d& p, const Vector3d& a, const Vector3d& b, const Vector3d& c, Vector3d* bary) {
-  const Vector3d ab = b - a, ac = c - a, ap = p - a;
-  const double d1 = ab.dot(ap), d2 = ac.dot(ap);
-  if (d1 <= 0 && d2 <= 0) { *bary = Vector3d(1, 0, 0); return a; }
-  const Vector3d bp = p - b;
-  const double d3 = ab.dot(bp), d4 = ac.dot(bp);
-  if (d3 >= 0 && d4 <= d3) { *bary = Vector3d(0, 1, 0); return b; }
-  const double vc = d1 * d4 - d3 * d2;
-  if (vc <= 0 && d1 >= 0 && d3 <= 0) {
-    const double v = d1 / (d1 - d3);
-    *bary = Vector3d(1 - v, v, 0);
-    return a + v * ab;
-  }
-  const Vector3d cp = p - c;
-  const double d5 = ab.dot(cp), d6 = ac.dot(cp);
-  if (d6 >= 0 && d5 <= d6) { *bary = Vector3d(0, 0, 1); return c; }
-  const double vb = d5 * d2 - d1 * d6;
-  if (vb <= 0 && d2 >= 0 && d6 <= 0) {
-    const double w = d2 / (d2 - d6);
-    *bary = Vector3d(1 - w, 0, w);
-    return a + w * ac;
-  }
-  const double va = d3 * d6 - d5 * d4;
-  if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0) {
-    const double w = (d4 - d3) / ((d4 - d3) + (d5 - d6));
-    *bary = Vector3d(0, 1 - w, w);
-    return b + w * (c - b);
-  }
-  const double denom = 1.0 / (va + vb + vc);
-  const double v = vb * denom, w = vc * denom;
-  *bary = Vector3d(1 - v - w, v, w);
-  return a + ab * v + ac * w;
-}
 
 // Point-to-mesh queries with per-triangle bounding spheres for culling.
 class MeshIndex {
@@ -72,7 +39,7 @@ class MeshIndex {
       if ((p - centres_[i]).norm() - radii_[i] >= best) continue;
       const Eigen::Vector3i& t = mesh_.triangles[i];
       Vector3d bary;
-      const Vector3d q = closestOnTriangle(p, vertex(t[0]), vertex(t[1]), vertex(t[2]), &bary);
+      const Vector3d q = closestPointOnTriangle(p, vertex(t[0]), vertex(t[1]), vertex(t[2]), &bary);
       const double d = (p - q).norm();
       if (d < best) { best = d; best_t = static_cast<int>(i); best_b = bary; }
     }
@@ -87,7 +54,7 @@ class MeshIndex {
       if ((p - centres_[i]).norm() - radii_[i] > radius) continue;
       const Eigen::Vector3i& t = mesh_.triangles[i];
       Vector3d bary;
-      const double d = (p - closestOnTriangle(p, vertex(t[0]), vertex(t[1]), vertex(t[2]), &bary)).norm();
+      const double d = (p - closestPointOnTriangle(p, vertex(t[0]), vertex(t[1]), vertex(t[2]), &bary)).norm();
       if (d <= radius) fn(static_cast<int>(i), bary, d);
     }
   }
