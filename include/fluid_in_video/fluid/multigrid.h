@@ -121,6 +121,7 @@ class MultigridPreconditioner {
   void vcycle(int l);
 
   std::vector<Level> lv_;
+  mutable std::vector<unsigned char> flags_;  // per cell scratch of the build (distances to air, demoted cells)
   CellStencil compact_;        // the compact build's fine operator
   std::vector<int> cell_of_;   // the compact build's unknown -> cell map
   MultigridParams p_;

@@ -40,12 +40,28 @@ std::ptrdiff_t blocks(std::size_t n) { return std::ptrdiff_t((n + kParticleBlock
 
 // Fills faces not marked valid by averaging valid 6-neighbours, `layers` times; *valid ends up
 // marking the filled faces too. Within a layer only the faces valid before it count (new ones
-// are marked 2 until the layer is done).
+// are marked 2 until the layer is done). Planes (z) with no valid face next to them, or with
+// every face valid, are skipped.
 void extrapolate(Array3f* f, Array3<unsigned char>* valid, int layers) {
   Array3<unsigned char>& m = *valid;
+  const int nz = f->nz;
+  const std::size_t plane = std::size_t(f->nx) * f->ny;
+  std::vector<std::size_t> count(std::size_t(nz), 0);
+  const auto countPlanes = [&] {
+    parallelFor(nz, [&](std::ptrdiff_t k) {
+      const unsigned char* p = m.a.data() + std::size_t(k) * plane;
+      std::size_t c = 0;
+      for (std::size_t q = 0; q < plane; ++q) c += p[q] != 0;
+      count[std::size_t(k)] = c;
+    });
+  };
+  countPlanes();
   for (int l = 0; l < layers; ++l) {
-    const double changed = parallelMax(f->nz, 0.0, [&](std::ptrdiff_t kk) {
+    const double changed = parallelMax(nz, 0.0, [&](std::ptrdiff_t kk) {
       const int k = int(kk);
+      const bool near = count[std::size_t(k)] > 0 || (k > 0 && count[std::size_t(k) - 1] > 0) ||
+                        (k + 1 < nz && count[std::size_t(k) + 1] > 0);
+      if (!near || count[std::size_t(k)] == plane) return 0.0;
       double any = 0;
       for (int j = 0; j < f->ny; ++j)
         for (int i = 0; i < f->nx; ++i) {
@@ -69,9 +85,14 @@ void extrapolate(Array3f* f, Array3<unsigned char>* valid, int layers) {
       return any;
     });
     if (changed == 0) break;
-    parallelFor(std::ptrdiff_t(m.nz), [&](std::ptrdiff_t k) {
-      unsigned char* p = m.a.data() + std::size_t(k) * m.nx * m.ny;
-      for (int q = 0; q < m.nx * m.ny; ++q) p[q] = p[q] ? 1 : 0;
+    parallelFor(nz, [&](std::ptrdiff_t k) {
+      unsigned char* p = m.a.data() + std::size_t(k) * plane;
+      std::size_t c = 0;
+      for (std::size_t q = 0; q < plane; ++q) {
+        p[q] = p[q] ? 1 : 0;
+        c += p[q];
+      }
+      count[std::size_t(k)] = c;
     });
   }
 }
@@ -120,9 +141,9 @@ struct Split {
 inline Split split(const Eigen::Vector3d& g) {
   Split s;
   for (int a = 0; a < 3; ++a) {
-    s.i0[a] = int(std::floor(g[a]));
+    s.i0[a] = detail::floorInt(g[a]);
     s.f0[a] = g[a] - s.i0[a];
-    s.ih[a] = int(std::floor(g[a] - 0.5));
+    s.ih[a] = detail::floorInt(g[a] - 0.5);
     s.fh[a] = g[a] - 0.5 - s.ih[a];
   }
   return s;
@@ -153,7 +174,7 @@ void FluidSolver::sortParticles() {
     for (std::size_t p = std::size_t(b) * kParticleBlock; p < e; ++p) {
       const Eigen::Vector3d g = (px_[p] - grid_.origin) * inv;
       int c[3];
-      for (int d = 0; d < 3; ++d) c[d] = std::clamp(int(std::floor(g[d])), 0, N[d] - 1);
+      for (int d = 0; d < 3; ++d) c[d] = std::clamp(detail::floorInt(g[d]), 0, N[d] - 1);
       const int s = c[a] / kSlabCells;
       c[a] -= s * kSlabCells;
       S.key[p] = std::uint32_t(std::size_t(s) * slab_keys + std::size_t(c[0]) + std::size_t(L.x()) * (std::size_t(c[1]) + std::size_t(L.y()) * c[2]));
@@ -343,16 +364,39 @@ double FluidSolver::isoShift(const Array3f& phi, std::vector<double>* band_out) 
   // a = 1/2 - phi/dx is the cell's fill before the shift; with the shift it is clamp(a + s/dx, 0, 1).
   // Cells whose centre is inside a solid are not liquid volume (the mirrored images fill them).
   std::vector<double>& band = *band_out;
-  band.clear();
-  double full = 0;
-  for (int k = 0; k < grid_.n.z(); ++k)
-    for (int j = 0; j < grid_.n.y(); ++j)
-      for (int i = 0; i < grid_.n.x(); ++i) {
-        const double a = 0.5 - phi(i, j, k) / dx;
-        if (a <= -cap || cellSolidPhi(i, j, k) < 0) continue;
-        if (a >= 1 + cap) full += 1;
-        else band.push_back(a);
+  const int nx = grid_.n.x(), ny = grid_.n.y(), nz = grid_.n.z();
+  // Per plane: the cells counted full, and the band cells (gathered in cell order).
+  std::vector<std::size_t> start(std::size_t(nz) + 1, 0), full_count(std::size_t(nz), 0);
+  const auto classify = [&](int i, int j, int k) {  // 0: none, 1: full, 2: band
+    const double a = 0.5 - phi(i, j, k) / dx;
+    if (a <= -cap || cellSolidPhi(i, j, k) < 0) return 0;
+    return a >= 1 + cap ? 1 : 2;
+  };
+  parallelFor(nz, [&](std::ptrdiff_t kk) {
+    const int k = int(kk);
+    std::size_t b = 0, f = 0;
+    for (int j = 0; j < ny; ++j)
+      for (int i = 0; i < nx; ++i) {
+        const int c = classify(i, j, k);
+        b += c == 2;
+        f += c == 1;
       }
+    start[std::size_t(k) + 1] = b;
+    full_count[std::size_t(k)] = f;
+  });
+  double full = 0;
+  for (int k = 0; k < nz; ++k) {
+    start[std::size_t(k) + 1] += start[std::size_t(k)];
+    full += double(full_count[std::size_t(k)]);
+  }
+  band.resize(start[std::size_t(nz)]);
+  parallelFor(nz, [&](std::ptrdiff_t kk) {
+    const int k = int(kk);
+    std::size_t o = start[std::size_t(k)];
+    for (int j = 0; j < ny; ++j)
+      for (int i = 0; i < nx; ++i)
+        if (classify(i, j, k) == 2) band[o++] = 0.5 - phi(i, j, k) / dx;
+  });
   const std::ptrdiff_t nb = std::ptrdiff_t((band.size() + 4095) / 4096);
   std::vector<double> partial;
   const auto volume = [&](double t) {  // t = s / dx

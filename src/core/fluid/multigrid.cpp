@@ -222,7 +222,8 @@ void MultigridPreconditioner::coarsen(const Level& f, const float* fwu, const fl
   const auto wuc = [&](int i, int j, int k) { return double(c->wu[std::size_t(i) + std::size_t(nx + 1) * (std::size_t(j) + std::size_t(ny) * k)]); };
   const auto wvc = [&](int i, int j, int k) { return double(c->wv[std::size_t(i) + std::size_t(nx) * (std::size_t(j) + std::size_t(ny + 1) * k)]); };
   const auto wwc = [&](int i, int j, int k) { return double(c->ww[std::size_t(i) + std::size_t(nx) * (std::size_t(j) + std::size_t(ny) * k)]); };
-  std::vector<unsigned char> demote(nc, 0);
+  std::vector<unsigned char>& demote = flags_;
+  demote.assign(nc, 0);
   parallelFor(nz, [&](std::ptrdiff_t kk) {
     const int k = int(kk);
     for (int j = 0; j < ny; ++j)
@@ -323,7 +324,8 @@ void MultigridPreconditioner::findBand(Level* L) const {
   const int nx = L->nx, ny = L->ny, nz = L->nz;
   // Distance (in face steps through fluid cells) from the air cells, up to boundary_width: one
   // pass per layer, each cell looking at its 6 neighbours.
-  std::vector<unsigned char> dist(L->label.size(), 255);
+  std::vector<unsigned char>& dist = flags_;
+  dist.assign(L->label.size(), 255);
   for (std::size_t q = 0; q < L->label.size(); ++q)
     if (L->label[q] == kMgAir) dist[q] = 0;
   for (int d = 1; d <= p_.boundary_width; ++d) {

@@ -33,6 +33,13 @@ inline Eigen::Vector3d faceOffset(int a) {
   return o;
 }
 
+// floor of a double as an int (|x| < 2^31). std::floor is a libm call on the baseline x86-64 target
+// (no SSE4.1 round): ~15 of them per particle and step were a third of the advection pass.
+FIV_INLINE int floorInt(double x) {
+  const int i = int(x);
+  return i - (x < double(i));
+}
+
 // The grid as the per-particle helpers below need it, with the inverse cell size at hand (a local
 // copy in each pass: no division per particle, no aliasing with what the pass writes).
 struct GridMap {
@@ -100,9 +107,9 @@ FIV_INLINE double solidPhi(const GridMap& g, const Array3f& node_phi, const Eige
 // Linear index of the cell holding p (clamped to the grid): its 8 corners are the nodes that
 // solidPhi(p) interpolates, so a bound on them bounds the interpolated distance.
 FIV_INLINE std::size_t cellIndexOf(const GridMap& g, const Eigen::Vector3d& p) {
-  const int i = std::clamp(int(std::floor((p.x() - g.origin.x()) * g.inv)), 0, g.n.x() - 1),
-            j = std::clamp(int(std::floor((p.y() - g.origin.y()) * g.inv)), 0, g.n.y() - 1),
-            k = std::clamp(int(std::floor((p.z() - g.origin.z()) * g.inv)), 0, g.n.z() - 1);
+  const int i = std::clamp(floorInt((p.x() - g.origin.x()) * g.inv), 0, g.n.x() - 1),
+            j = std::clamp(floorInt((p.y() - g.origin.y()) * g.inv), 0, g.n.y() - 1),
+            k = std::clamp(floorInt((p.z() - g.origin.z()) * g.inv), 0, g.n.z() - 1);
   return std::size_t(i) + std::size_t(g.n.x()) * (std::size_t(j) + std::size_t(g.n.y()) * k);
 }
 
@@ -114,14 +121,14 @@ FIV_INLINE Eigen::Vector3d clampToBox(const GridMap& g, const Eigen::Vector3d& p
 // n + 1 entries) or the cells (offset 1/2, n entries). Same clamping and formula as Array3::lerp.
 struct AxisSample {
   int i = 0, next = 0;  // corner and the step to its upper neighbour (0 when clamped at the top)
-  double f = 0;         // fraction
+  float f = 0;          // fraction (float: the values are float, so is the interpolation)
 };
 FIV_INLINE AxisSample axisSample(double g, int n) {
   g = std::clamp(g, 0.0, double(n - 1));
   AxisSample a;
   a.i = std::min(int(g), n - 2 < 0 ? 0 : n - 2);
   a.next = std::min(a.i + 1, n - 1) - a.i;
-  a.f = g - a.i;
+  a.f = float(g - a.i);
   return a;
 }
 struct MacSample {
@@ -147,9 +154,9 @@ FIV_INLINE double macComponent(const Array3f& a, const MacSample& m, int axis) {
   const std::size_t sy = std::size_t(a.nx), sz = std::size_t(a.nx) * a.ny;
   const float* s = a.a.data() + std::size_t(x.i) + sy * std::size_t(y.i) + sz * std::size_t(z.i);
   const std::size_t dx = std::size_t(x.next), dy = sy * std::size_t(y.next), dz = sz * std::size_t(z.next);
-  const double c00 = s[0] * (1 - x.f) + s[dx] * x.f, c10 = s[dy] * (1 - x.f) + s[dy + dx] * x.f;
-  const double c01 = s[dz] * (1 - x.f) + s[dz + dx] * x.f, c11 = s[dz + dy] * (1 - x.f) + s[dz + dy + dx] * x.f;
-  return float((c00 * (1 - y.f) + c10 * y.f) * (1 - z.f) + (c01 * (1 - y.f) + c11 * y.f) * z.f);
+  const float c00 = s[0] * (1 - x.f) + s[dx] * x.f, c10 = s[dy] * (1 - x.f) + s[dy + dx] * x.f;
+  const float c01 = s[dz] * (1 - x.f) + s[dz + dx] * x.f, c11 = s[dz + dy] * (1 - x.f) + s[dz + dy + dx] * x.f;
+  return (c00 * (1 - y.f) + c10 * y.f) * (1 - z.f) + (c01 * (1 - y.f) + c11 * y.f) * z.f;
 }
 FIV_INLINE Eigen::Vector3d macVelocity(const Array3f& u, const Array3f& v, const Array3f& w, const MacSample& m) {
   return {macComponent(u, m, 0), macComponent(v, m, 1), macComponent(w, m, 2)};
