@@ -680,10 +680,14 @@ void FluidSolver::advectParticles(double dt, StepReport* rep) {
       }
       Eigen::Vector3d& q = px_[p];
       q = detail::clampToBox(gm, x);
-      counts[c][0] += detail::pushOut(gm, solid_.phi, cell_phi_min_, &q);
+      float near = cell_phi_min_.a[detail::cellIndexOf(gm, q)];  // the cell's closest solid node
+      if (near < 0.f && detail::pushOut(gm, solid_.phi, cell_phi_min_, &q)) {
+        ++counts[c][0];
+        near = cell_phi_min_.a[detail::cellIndexOf(gm, q)];
+      }
       const Split sp = split((q - grid_.origin) * inv);
       scatter(rho, nullptr, sp.ih[0], sp.ih[1], sp.ih[2], sp.fh[0], sp.fh[1], sp.fh[2], n3, true);
-      if (cell_phi_min_.a[detail::cellIndexOf(gm, q)] >= float(grid_.dx)) continue;
+      if (near >= float(grid_.dx)) continue;
       const double phi = detail::solidPhi(gm, solid_.phi, q);
       if (phi < 0 || phi >= grid_.dx) continue;
       const auto sd = [&](const Eigen::Vector3d& y) { return detail::solidPhi(gm, solid_.phi, y); };
