@@ -209,6 +209,7 @@ class FluidSolver {
     std::vector<Array3f> rho_chunk, images_chunk;  // per particle chunk of the advection pass
     int slab_axis = 0;
     std::vector<double> sums;                   // per-block partial sums
+    std::vector<std::vector<std::size_t>> front, front_next;  // extrapolation: faces filled by the last layer, per plane
   } scratch_;
   SolidField still_;  // zero solid velocity (the density projection moves particles, not the solid)
   std::mt19937 rng_;

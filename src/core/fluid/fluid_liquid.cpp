@@ -40,60 +40,72 @@ std::ptrdiff_t blocks(std::size_t n) { return std::ptrdiff_t((n + kParticleBlock
 
 // Fills faces not marked valid by averaging valid 6-neighbours, `layers` times; *valid ends up
 // marking the filled faces too. Within a layer only the faces valid before it count (new ones
-// are marked 2 until the layer is done). Planes (z) with no valid face next to them, or with
-// every face valid, are skipped.
-void extrapolate(Array3f* f, Array3<unsigned char>* valid, int layers) {
+// are marked 2 until the layer is done). The first layer scans every face; later ones only the
+// neighbours of the faces the layer before filled (front[k]: those of plane k), so the cost
+// follows the liquid's surface, not the domain. Each plane is filled by one task; a mark read in
+// another plane is 1 or not 1 whatever that plane's task does meanwhile (it only turns 0 into 2).
+void extrapolate(Array3f* f, Array3<unsigned char>* valid, int layers, std::vector<std::vector<std::size_t>>* front,
+                 std::vector<std::vector<std::size_t>>* next) {
   Array3<unsigned char>& m = *valid;
-  const int nz = f->nz;
-  const std::size_t plane = std::size_t(f->nx) * f->ny;
-  std::vector<std::size_t> count(std::size_t(nz), 0);
-  const auto countPlanes = [&] {
-    parallelFor(nz, [&](std::ptrdiff_t k) {
-      const unsigned char* p = m.a.data() + std::size_t(k) * plane;
-      std::size_t c = 0;
-      for (std::size_t q = 0; q < plane; ++q) c += p[q] != 0;
-      count[std::size_t(k)] = c;
-    });
+  const int nx = f->nx, ny = f->ny, nz = f->nz;
+  const std::size_t sy = std::size_t(nx), sz = std::size_t(nx) * ny;
+  front->resize(std::size_t(nz));
+  next->resize(std::size_t(nz));
+  unsigned char* mk = m.a.data();
+  const auto load = [&](std::size_t q) { return __atomic_load_n(mk + q, __ATOMIC_RELAXED); };
+  // Fills face q (plane k) from its valid neighbours when it has any.
+  const auto fill = [&](std::size_t q, int i, int j, int k, std::vector<std::size_t>* out) {
+    double s = 0;
+    int c = 0;
+    if (i > 0 && load(q - 1) == 1) s += f->a[q - 1], ++c;
+    if (i + 1 < nx && load(q + 1) == 1) s += f->a[q + 1], ++c;
+    if (j > 0 && load(q - sy) == 1) s += f->a[q - sy], ++c;
+    if (j + 1 < ny && load(q + sy) == 1) s += f->a[q + sy], ++c;
+    if (k > 0 && load(q - sz) == 1) s += f->a[q - sz], ++c;
+    if (k + 1 < nz && load(q + sz) == 1) s += f->a[q + sz], ++c;
+    if (!c) return;
+    f->a[q] = float(s / c);
+    __atomic_store_n(mk + q, (unsigned char)2, __ATOMIC_RELAXED);
+    out->push_back(q);
   };
-  countPlanes();
   for (int l = 0; l < layers; ++l) {
-    const double changed = parallelMax(nz, 0.0, [&](std::ptrdiff_t kk) {
+    parallelFor(nz, [&](std::ptrdiff_t kk) {
       const int k = int(kk);
-      const bool near = count[std::size_t(k)] > 0 || (k > 0 && count[std::size_t(k) - 1] > 0) ||
-                        (k + 1 < nz && count[std::size_t(k) + 1] > 0);
-      if (!near || count[std::size_t(k)] == plane) return 0.0;
-      double any = 0;
-      for (int j = 0; j < f->ny; ++j)
-        for (int i = 0; i < f->nx; ++i) {
-          if (m(i, j, k)) continue;
-          double s = 0;
-          int c = 0;
-          const int nb[6][3] = {{-1, 0, 0}, {1, 0, 0}, {0, -1, 0}, {0, 1, 0}, {0, 0, -1}, {0, 0, 1}};
-          for (const auto& d : nb) {
-            const int a = i + d[0], b = j + d[1], e = k + d[2];
-            if (m.inside(a, b, e) && m(a, b, e) == 1) {
-              s += (*f)(a, b, e);
-              ++c;
-            }
+      std::vector<std::size_t>& out = (*next)[std::size_t(k)];
+      out.clear();
+      if (l == 0) {
+        for (int j = 0; j < ny; ++j)
+          for (int i = 0; i < nx; ++i) {
+            const std::size_t q = std::size_t(i) + sy * j + sz * k;
+            if (!mk[q]) fill(q, i, j, k, &out);
           }
-          if (c) {
-            (*f)(i, j, k) = float(s / c);
-            m(i, j, k) = 2;
-            any = 1;
-          }
-        }
-      return any;
-    });
-    if (changed == 0) break;
-    parallelFor(nz, [&](std::ptrdiff_t k) {
-      unsigned char* p = m.a.data() + std::size_t(k) * plane;
-      std::size_t c = 0;
-      for (std::size_t q = 0; q < plane; ++q) {
-        p[q] = p[q] ? 1 : 0;
-        c += p[q];
+        return;
       }
-      count[std::size_t(k)] = c;
+      // Candidates: the unfilled neighbours in plane k of the faces filled by the last layer.
+      const auto visit = [&](std::size_t q) {
+        if (mk[q]) return;
+        const int i = int(q % sy), j = int((q / sy) % std::size_t(ny));
+        fill(q, i, j, k, &out);
+      };
+      for (std::size_t q : (*front)[std::size_t(k)]) {
+        const int i = int(q % sy), j = int((q / sy) % std::size_t(ny));
+        if (i > 0) visit(q - 1);
+        if (i + 1 < nx) visit(q + 1);
+        if (j > 0) visit(q - sy);
+        if (j + 1 < ny) visit(q + sy);
+      }
+      if (k > 0)
+        for (std::size_t q : (*front)[std::size_t(k) - 1]) visit(q + sz);
+      if (k + 1 < nz)
+        for (std::size_t q : (*front)[std::size_t(k) + 1]) visit(q - sz);
     });
+    std::size_t filled = 0;
+    for (const auto& v : *next) filled += v.size();
+    if (filled == 0) break;
+    parallelFor(nz, [&](std::ptrdiff_t k) {
+      for (std::size_t q : (*next)[std::size_t(k)]) mk[q] = 1;
+    });
+    front->swap(*next);
   }
 }
 
@@ -751,9 +763,9 @@ void FluidSolver::stepLiquid(double dt, StepReport* rep) {
   lap(&ph.sort);
   particlesToGrid();
   lap(&ph.p2g);
-  extrapolate(&u_, &S.mu, 2);
-  extrapolate(&v_, &S.mv, 2);
-  extrapolate(&w_, &S.mw, 2);
+  extrapolate(&u_, &S.mu, 2, &S.front, &S.front_next);
+  extrapolate(&v_, &S.mv, 2, &S.front, &S.front_next);
+  extrapolate(&w_, &S.mw, 2, &S.front, &S.front_next);
   lap(&ph.extrapolate);
   dbgCheck("p2g", u_, v_, w_, px_, pv_);
   S.u_old = u_;
@@ -799,9 +811,9 @@ void FluidSolver::stepLiquid(double dt, StepReport* rep) {
   lap(&ph.pressure);
   dbgCheck("project", u_, v_, w_, px_, pv_);
   const int layers = int(std::ceil(params_.cfl)) + 3;
-  extrapolate(&u_, &S.mu, layers);
-  extrapolate(&v_, &S.mv, layers);
-  extrapolate(&w_, &S.mw, layers);
+  extrapolate(&u_, &S.mu, layers, &S.front, &S.front_next);
+  extrapolate(&v_, &S.mv, layers, &S.front, &S.front_next);
+  extrapolate(&w_, &S.mw, layers, &S.front, &S.front_next);
   // faces covered by the solid carry its velocity
   for (int a = 0; a < 3; ++a) {
     Array3f& f = a == 0 ? u_ : a == 1 ? v_ : w_;
