@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 
@@ -55,21 +56,34 @@ TEST(FluidAuthoringLive, MovedLiquidEmitterDepositsAtTheNewPlace) {
   ASSERT_GT(n0, 150u);  // ~256
   for (const auto& p : s.particlePositions()) ASSERT_LT((p - a).norm(), 0.3) << "particle far from the first place";
 
-  // Move to b and turn it to -x: every new particle is near b, on its -x side.
+  // Move to b and turn it to -x: every new particle is near b, on its -x side. The solver keeps
+  // its particles sorted by cell, so new ones are told apart by place (a and b are 0.5 m apart),
+  // not by index.
   ASSERT_EQ(s.moveEmitter(0, b, {-2, 0, 0}), "");
   EXPECT_NEAR(s.emitters()[0].direction.norm(), 1.0, 1e-12);  // normalized
   EXPECT_NEAR((s.emitters()[0].position - b).norm(), 0.0, 1e-12);
   s.advanceTo(0.4);
   const auto& px = s.particlePositions();
   ASSERT_GT(px.size(), n0 + 150u);
+  // The old particles fall and spread on a's side; every particle on b's side is new and near b.
+  std::size_t a_side = 0, b_side = 0, b_side_far = 0;
   double mean_dx = 0;
-  for (std::size_t i = n0; i < px.size(); ++i) {
-    EXPECT_LT((px[i] - b).norm(), 0.3) << "new particle " << i << " not at the new place";
-    EXPECT_GT((px[i] - a).norm(), 0.2);
-    mean_dx += px[i].x() - b.x();
+  for (const auto& p : px) {
+    if (p.x() < 0.5) {
+      ++a_side;
+      continue;
+    }
+    ++b_side;
+    if ((p - b).norm() >= 0.3) ++b_side_far;
+    mean_dx += p.x() - b.x();
   }
-  mean_dx /= double(px.size() - n0);
-  std::printf("moved emitter: %zu new particles, mean x offset from b %.3f m\n", px.size() - n0, mean_dx);
+  mean_dx /= double(std::max<std::size_t>(b_side, 1));
+  std::printf("moved emitter: %zu new particles, %zu on a's side, %zu on b's side (%zu of them over 0.3 m from b), "
+              "mean x offset from b %.3f m\n",
+              px.size() - n0, a_side, b_side, b_side_far, mean_dx);
+  EXPECT_EQ(a_side, n0);  // the first place gains nothing after the move
+  EXPECT_EQ(b_side, px.size() - n0);
+  EXPECT_EQ(b_side_far, 0u);
   EXPECT_LT(mean_dx, -0.01);  // they travel along the new direction (-x)
 }
 
