@@ -22,6 +22,24 @@ if(FIV_ONLY_STAGES STREQUAL "" OR ("render" IN_LIST FIV_ONLY_STAGES AND "segment
   fiv_add_tool(fiv_score_pipeline SOURCES src/tools/eval_pipeline/fiv_score_pipeline.cpp LIBS fiv_core_eval_pipeline)
 endif()
 
+# The lamp scenes (cast shadows, flicker, turned cameras: docs/synthetic.md) as input and
+# ground-truth bags for the end-to-end table (scripts/fiv_eval_all.sh): make fiv_eval_bags.
+if(FIV_ONLY_STAGES STREQUAL "" OR "synthetic" IN_LIST FIV_ONLY_STAGES)
+  set(FIV_EVAL_BAGS_DIR ${CMAKE_BINARY_DIR}/eval_bags)
+  set(FIV_EVAL_BAG_FILES)
+  foreach(scene lamp_walker hall_objects creature_box)
+    add_custom_command(
+      OUTPUT ${FIV_EVAL_BAGS_DIR}/${scene}.bag ${FIV_EVAL_BAGS_DIR}/${scene}_gt.bag
+      COMMAND ${CMAKE_COMMAND} -E make_directory ${FIV_EVAL_BAGS_DIR}
+      COMMAND $<TARGET_FILE:fiv_synth> --scene ${scene} --seed 1 --frames 24 --noise 1.0
+              --out ${FIV_EVAL_BAGS_DIR}/${scene}.bag --gt ${FIV_EVAL_BAGS_DIR}/${scene}_gt.bag
+      DEPENDS fiv_synth
+      COMMENT "fiv_synth: ${scene} input and ground-truth bags into ${FIV_EVAL_BAGS_DIR}")
+    list(APPEND FIV_EVAL_BAG_FILES ${FIV_EVAL_BAGS_DIR}/${scene}.bag)
+  endforeach()
+  add_custom_target(fiv_eval_bags DEPENDS ${FIV_EVAL_BAG_FILES})
+endif()
+
 # End to end on a short scene (test/integration/eval_pipeline.test): the first 5 + 6 pairs of
 # bags/walker.bag (same renderer settings, so the same images), with /fiv_test/start so that the
 # player waits for the recorder, and their ground truth. Needs every stage.

@@ -16,9 +16,11 @@ namespace eval_pipeline {
 
 struct ShapeParams {
   double sample_spacing = 0.01;           // m between surface samples (surface_samples.h)
+  double max_samples = 200000;            // on the result: a larger surface is sampled more coarsely
   float voxel_size = 0.005f;              // m: the truth's level sets and volume lattice (solid_union.h)
   double completeness_tolerance = 0.05;   // share of the object's size: a true surface point within it of the mesh is covered
   float split_spacing = 0.01f;            // m: lattice that shares the result's volume among several objects
+                                          // (coarser for a result over 0.64 m: 64 cells along its longest side)
   double object_gap = 0.05;               // m: true parts nearer than this (surface to surface) are one object
   std::string validate() const;           // empty, or the reason
 };
@@ -28,7 +30,7 @@ struct ObjectShape {
   double truth_volume = 0;         // m^3: the union of its parts
   double mesh_volume = 0;          // m^3: the result's signed volume times the share of its inside nearest
                                    // this object's true surface (one object: all of it); NaN when the result is
-                                   // not watertight
+                                   // not watertight or its inside cannot be found
   double p95_mesh_to_truth = 0;    // m, area-weighted over the result's samples nearest this object (NaN: none)
   double max_mesh_to_truth = 0;    // m (one-sided Hausdorff over the samples)
   double p95_truth_to_mesh = 0;    // m, over the object's outer true surface

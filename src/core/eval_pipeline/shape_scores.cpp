@@ -6,6 +6,7 @@
 
 #include <Eigen/Geometry>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <memory>
@@ -77,6 +78,7 @@ std::string ShapeParams::validate() const {
   else if (!(completeness_tolerance > 0)) err << "completeness_tolerance must be > 0";
   else if (!(split_spacing > 0)) err << "split_spacing must be > 0 m";
   else if (!(object_gap >= 0)) err << "object_gap must be >= 0 m";
+  else if (!(max_samples >= 1)) err << "max_samples must be >= 1";
   return err.str();
 }
 
@@ -122,7 +124,12 @@ ShapeScore scoreShape(const Mesh& result, const Mesh& truth, const ShapeParams& 
     }
     return best;
   };
-  for (const SurfaceSample& smp : sampleSurface(result, params.sample_spacing)) {
+  // A result that has blown up (metres of surface) is sampled more coarsely, to max_samples.
+  double area = 0;
+  for (const Eigen::Vector3i& t : result.triangles)
+    area += 0.5 * (result.positions[t[1]] - result.positions[t[0]]).cross(result.positions[t[2]] - result.positions[t[0]]).norm();
+  const double spacing = std::max(params.sample_spacing, std::sqrt(2.0 * area / params.max_samples));
+  for (const SurfaceSample& smp : sampleSurface(result, spacing)) {
     double d;
     const int o = nearest(smp.position, &d);
     m2t[o].emplace_back(d, smp.area);
@@ -134,13 +141,21 @@ ShapeScore scoreShape(const Mesh& result, const Mesh& truth, const ShapeParams& 
   } else if (no == 1) {
     s.objects[0].mesh_volume = s.mesh_volume;
   } else if (no > 1 && !result.empty()) {
-    const std::vector<Eigen::Vector3f> pts = SolidUnion(result, params.voxel_size).insidePoints(params.split_spacing);
+    // The shares only: a lattice of at most ~64 cells along the result's longest side.
+    Eigen::Vector3f lo, hi;
+    boundingBox(result, &lo, &hi);
+    const float cell = std::max(params.split_spacing, (hi - lo).maxCoeff() / 64.f);
+    const SolidUnion inside(result, cell);
+    const std::vector<Eigen::Vector3f> pts = inside.insidePoints(cell);
     std::vector<double> share(no, 0.0);
     for (const Eigen::Vector3f& p : pts) {
       double d;
       share[nearest(p, &d)] += 1.0;
     }
-    for (int o = 0; o < no; ++o) s.objects[o].mesh_volume = pts.empty() ? 0.0 : s.mesh_volume * share[o] / pts.size();
+    for (int o = 0; o < no; ++o)
+      s.objects[o].mesh_volume = !inside.error().empty() ? std::numeric_limits<double>::quiet_NaN()
+                                 : pts.empty()           ? 0.0
+                                                         : s.mesh_volume * share[o] / pts.size();
   }
 
   // Truth -> result over each object's outer surface.

@@ -96,7 +96,7 @@ bool parse(int argc, char** argv, Options* o, std::string* error) {
 
 // Every message of one frame that the scores need, from both bags.
 struct Frame {
-  cv::Mat gt_mask[2], gt_depth;  // left, right masks; left depth (m)
+  cv::Mat gt_mask[2], gt_shadow[2], gt_depth;  // left, right masks and cast shadows; left depth (m)
   cv::Mat1f gt_disparity;
   Mesh gt_mesh;
   bool has_gt_mesh = false;
@@ -122,11 +122,14 @@ bool readBags(const Options& o, std::map<ros::Time, Frame>* frames, tf2::BufferC
     rosbag::Bag gt(o.gt);
     for (const rosbag::MessageInstance& m : rosbag::View(gt)) {
       const std::string& t = m.getTopic();
-      if (t == "/gt/left/mask" || t == "/gt/right/mask" || t == "/gt/left/depth") {
+      if (t == "/gt/left/mask" || t == "/gt/right/mask" || t == "/gt/left/depth" || t == "/gt/left/shadow" ||
+          t == "/gt/right/shadow") {
         const auto msg = m.instantiate<sensor_msgs::Image>();
         Frame& f = (*frames)[msg->header.stamp];
+        const bool right = t.rfind("/gt/right/", 0) == 0;
         if (t == "/gt/left/depth") f.gt_depth = image(*msg, "32FC1");
-        else f.gt_mask[t == "/gt/right/mask"] = image(*msg, "mono8");
+        else if (t.size() > 7 && t.compare(t.size() - 7, 7, "/shadow") == 0) f.gt_shadow[right] = image(*msg, "mono8");
+        else f.gt_mask[right] = image(*msg, "mono8");
       } else if (t == "/gt/left/disparity") {
         const auto msg = m.instantiate<stereo_msgs::DisparityImage>();
         (*frames)[msg->header.stamp].gt_disparity = image(msg->image, "32FC1");
@@ -217,6 +220,7 @@ double worstSigned(const std::vector<double>& v) {
 // Per-frame figures gathered over the sequence.
 struct Series {
   std::vector<double> iou[2], bf[2];
+  std::size_t shadow_pixels[2] = {0, 0}, shadow_foreground[2] = {0, 0};  // true cast shadow; of it, masked
   DisparityScore disparity;
   std::vector<std::vector<double>> volume_error, p95_m2t, max_m2t, p95_t2m, max_t2m, completeness;  // per object, share of size
   std::vector<double> object_size;
@@ -285,6 +289,10 @@ int main(int argc, char** argv) {
       const segmentation::MaskScore m = segmentation::scoreMask(f.mask[c], f.gt_mask[c], o.boundary_tolerance);
       s.iou[c].push_back(m.iou);
       s.bf[c].push_back(m.boundary_f);
+      if (!f.gt_shadow[c].empty() && f.gt_shadow[c].size() == f.mask[c].size()) {
+        s.shadow_pixels[c] += cv::countNonZero(f.gt_shadow[c]);
+        s.shadow_foreground[c] += cv::countNonZero(f.gt_shadow[c] & f.mask[c]);
+      }
       row << "," << m.iou << "," << m.boundary_f;
     }
     // Disparity inside the true left mask.
@@ -395,6 +403,8 @@ int main(int argc, char** argv) {
   for (int c = 0; c < 2; ++c) {
     sum << cams[c] << "_iou_min " << minOf(s.iou[c]) << "\n" << cams[c] << "_iou_median " << median(s.iou[c]) << "\n";
     sum << cams[c] << "_bf_min " << minOf(s.bf[c]) << "\n" << cams[c] << "_bf_median " << median(s.bf[c]) << "\n";
+    sum << cams[c] << "_shadow_pixels " << s.shadow_pixels[c] << "\n" << cams[c] << "_shadow_as_foreground_percent "
+        << (s.shadow_pixels[c] ? 100.0 * s.shadow_foreground[c] / s.shadow_pixels[c] : 0.0) << "\n";
   }
   sum << "disparity_bad_percent " << 100 * s.disparity.badFraction() << "\ndisparity_coverage_percent "
       << 100 * s.disparity.coverage() << "\n";
@@ -436,10 +446,13 @@ int main(int argc, char** argv) {
     std::ofstream md(o.markdown);
     char buf[512];
     md << "#### " << o.name << " (" << s.frames << " foreground frames, peak speed " << peak << " m/s)\n\n";
-    md << "| camera | mask IoU min | median | boundary F min | median |\n|---|---|---|---|---|\n";
+    md << "| camera | mask IoU min | median | boundary F min | median | true cast shadow masked |\n"
+          "|---|---|---|---|---|---|\n";
     for (int c = 0; c < 2; ++c) {
-      std::snprintf(buf, sizeof buf, "| %s | %.3f | %.3f | %.3f | %.3f |\n", cams[c], minOf(s.iou[c]), median(s.iou[c]),
-                    minOf(s.bf[c]), median(s.bf[c]));
+      std::snprintf(buf, sizeof buf, "| %s | %.3f | %.3f | %.3f | %.3f | %s |\n", cams[c], minOf(s.iou[c]),
+                    median(s.iou[c]), minOf(s.bf[c]), median(s.bf[c]),
+                    s.shadow_pixels[c] ? (std::to_string(int(std::lround(100.0 * s.shadow_foreground[c] / s.shadow_pixels[c]))) +
+                                          " % of " + std::to_string(s.shadow_pixels[c]) + " px").c_str() : "no shadow");
       md << buf;
     }
     std::snprintf(buf, sizeof buf,

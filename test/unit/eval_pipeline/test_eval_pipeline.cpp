@@ -123,6 +123,9 @@ TEST(ShapeScore, IdentityScaledAndUnion) {
   EXPECT_NEAR(big.objects[0].max_truth_to_mesh, 0.03, 0.002);
   EXPECT_NEAR(big.objects[0].volumeError(), 0.331, 0.01);
   EXPECT_DOUBLE_EQ(big.objects[0].completeness, 1.0);  // 3 cm < 5 % of 0.6 m
+  ShapeParams few;  // a large result surface is sampled more coarsely: the same figures
+  few.max_samples = 2000;
+  EXPECT_NEAR(scoreShape(scaled(sphere, c, 1.1f), sphere, few).objects[0].p95_mesh_to_truth, 0.03, 0.003);
   ShapeParams tight;
   tight.completeness_tolerance = 0.03;  // 1.8 cm
   EXPECT_DOUBLE_EQ(scoreShape(scaled(sphere, c, 1.1f), sphere, tight).objects[0].completeness, 0.0);
