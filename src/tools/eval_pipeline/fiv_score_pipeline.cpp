@@ -41,6 +41,8 @@
 #include <string>
 #include <vector>
 
+#include <unistd.h>
+
 using namespace fiv;
 using namespace fiv::eval_pipeline;
 
@@ -272,6 +274,7 @@ int main(int argc, char** argv) {
            "completeness,vel_visible_median,vel_hidden_median,liquid_cells,liquid_inside,occluded,occluded_changed\n";
   }
   const auto miss = [&](const char* topic) { ++s.missing[topic]; };
+  const bool progress = isatty(STDERR_FILENO);  // a frame counter on a terminal, not in logs
   for (auto& kv : frames) {
     Frame& f = kv.second;
     if (!f.has_gt_mesh) continue;  // background frame
@@ -386,9 +389,9 @@ int main(int argc, char** argv) {
       row << ",,";
     }
     if (csv.is_open()) csv << row.str() << "\n";
-    std::fprintf(stderr, "\rfiv_score_pipeline: %d frames", s.frames);
+    if (progress) std::fprintf(stderr, "\rfiv_score_pipeline: %d frames", s.frames);
   }
-  std::fprintf(stderr, "\n");
+  if (progress) std::fprintf(stderr, "\n");
   if (s.frames == 0) {
     std::fprintf(stderr, "fiv_score_pipeline: no foreground frame (/gt/object_mesh) in %s\n", o.gt.c_str());
     return 1;
