@@ -701,74 +701,29 @@ void subpixelOffsets(const cv::Mat& left, const cv::Mat& right, const Problem& p
   });
 }
 
-StereoResult solve(const cv::Mat& left, const cv::Mat& right, const cv::Mat& mask, const GraphCutStereoParams& params,
-                   const cv::Mat& min_disparity_map, int depth) {
-  StereoResult res;
+// The reason the inputs cannot be solved, "" when they can.
+std::string inputError(const cv::Mat& left, const cv::Mat& right, const cv::Mat& mask, const GraphCutStereoParams& params,
+                       const cv::Mat& min_disparity_map) {
   const std::string perr = params.validate();
-  if (!perr.empty()) {
-    res.error = "invalid parameters: " + perr;
-    return res;
-  }
-  if (left.empty() || right.empty()) {
-    res.error = "empty image";
-    return res;
-  }
-  if (left.size() != right.size()) {
-    res.error = "left and right images differ in size";
-    return res;
-  }
-  if (left.type() != right.type() || (left.type() != CV_8UC3 && left.type() != CV_8UC1)) {
-    res.error = "images must both be CV_8UC3 or both CV_8UC1";
-    return res;
-  }
-  if (!mask.empty() && (mask.size() != left.size() || mask.type() != CV_8UC1)) {
-    res.error = "mask must be CV_8UC1 of the image size";
-    return res;
-  }
-  if (!min_disparity_map.empty() && (min_disparity_map.size() != left.size() || min_disparity_map.type() != CV_32FC1)) {
-    res.error = "min_disparity_map must be CV_32FC1 of the image size";
-    return res;
-  }
-  const auto t0 = Clock::now();
-  // Threads of the per-pixel phases and strips of the moves (below).
-  const int threads = std::max(1, params.threads == 0 ? cv::getNumThreads() : params.threads);
-  // FIV_STEREO_PHASES=1 prints the CPU time of each phase (profiling aid of fiv_eval_stereo).
-  const bool phase_stats = std::getenv("FIV_STEREO_PHASES") != nullptr;
-  auto cpu = [] {
-    timespec ts{};
-    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-    return ts.tv_sec + 1e-9 * ts.tv_nsec;
-  };
-  double tp = cpu();
-  auto phase = [&](const char* name) {
-    if (!phase_stats) return;
-    std::fprintf(stderr, "[gc] level %d phase %-15s %.4f cpu s\n", depth, name, cpu() - tp);
-    tp = cpu();
-  };
-  cv::Mat1i lo, hi, init;
-  const int nlabels = params.max_disparity - params.min_disparity + 1;
-  const int min_labels = depth == 0 ? params.coarse_min_labels : params.coarse_level_min_labels;
-  if (params.coarse_to_fine && nlabels >= min_labels && depth < 4 && left.cols >= 64 && left.rows >= 64 &&
-      (mask.empty() || cv::countNonZero(mask) > 0)) {
-    if (!coarseSolve(left, right, mask, params, min_disparity_map, depth, &lo, &hi, &init)) {
-      lo.release();
-      hi.release();
-      init.release();
-    }
-  }
-  const double seconds_coarse = since(t0);
-  phase("coarse");
-  const float nan = std::numeric_limits<float>::quiet_NaN();
-  res.disparity = recycledImage(left.rows, left.cols);
-  res.raw_disparity = recycledImage(left.rows, left.cols);
-  res.wta_disparity = recycledImage(left.rows, left.cols);
-  res.disparity.setTo(nan);
-  res.raw_disparity.setTo(nan);
-  res.wta_disparity.setTo(nan);
-  res.ok = true;
+  if (!perr.empty())
+    return "invalid parameters: " + perr;
+  if (left.empty() || right.empty())
+    return "empty image";
+  if (left.size() != right.size())
+    return "left and right images differ in size";
+  if (left.type() != right.type() || (left.type() != CV_8UC3 && left.type() != CV_8UC1))
+    return "images must both be CV_8UC3 or both CV_8UC1";
+  if (!mask.empty() && (mask.size() != left.size() || mask.type() != CV_8UC1))
+    return "mask must be CV_8UC1 of the image size";
+  if (!min_disparity_map.empty() && (min_disparity_map.size() != left.size() || min_disparity_map.type() != CV_32FC1))
+    return "min_disparity_map must be CV_32FC1 of the image size";
+  return "";
+}
 
-  LevelBuffers& buf = levelBuffers(depth);
-  Problem& pb = buf.pb;
+// The active pixels (the mask's, or all) and the problem's constants.
+void collectPixels(const cv::Mat& left, const cv::Mat& mask, const GraphCutStereoParams& params, Problem* pb_out) {
+  Problem& pb = *pb_out;
+  const int nlabels = params.max_disparity - params.min_disparity + 1;
   pb.pixels.clear();
   pb.width = left.cols;
   pb.height = left.rows;
@@ -787,16 +742,14 @@ StereoResult solve(const cv::Mat& left, const cv::Mat& right, const cv::Mat& mas
       }
     }
   }
-  const int n = static_cast<int>(pb.pixels.size());
-  const int par = n >= 4096 ? threads : 1;  // threads of the per-pixel loops (small levels: not worth the pool)
-  res.active_pixels = n;
-  if (n == 0) return res;
-  const int L = pb.labels;
-  const int trunc = params.data_truncation;
-  const int ch = left.channels();
+}
 
-  phase("setup");
-  // Allowed label range per pixel: the coarse window, then the lower bound (d >= bound).
+// Allowed label range per pixel: the coarse window, then the lower bound (d >= bound).
+void allowedRanges(const cv::Mat1i& lo, const cv::Mat1i& hi, const cv::Mat& min_disparity_map,
+                   const GraphCutStereoParams& params, Problem* pb_out) {
+  Problem& pb = *pb_out;
+  const int n = static_cast<int>(pb.pixels.size());
+  const int L = pb.labels;
   pb.first.resize(n);
   pb.count.resize(n);
   pb.offset.resize(n);
@@ -827,9 +780,11 @@ StereoResult solve(const cv::Mat& left, const cv::Mat& right, const cv::Mat& mas
     pb.offset[i] = total;
     total += static_cast<std::size_t>(b - a + 1);
   }
+}
 
-  phase("ranges");
-  // Data costs of the allowed labels.
+// The images the data term reads: BT's per-pixel intervals and the census codes.
+void matchingImages(const cv::Mat& left, const cv::Mat& right, const GraphCutStereoParams& params, LevelBuffers* buf_out) {
+  LevelBuffers& buf = *buf_out;
   const bool use_bt = params.data_term != DataTerm::kCensus;
   const bool use_census = params.data_term != DataTerm::kBirchfieldTomasi;
   BTImage& bl = buf.bt_left;
@@ -844,7 +799,22 @@ StereoResult solve(const cv::Mat& left, const cv::Mat& right, const cv::Mat& mas
     census(left, params.census_window, &cl, &buf.padded);
     census(right, params.census_window, &cr, &buf.padded);
   }
-  phase("bt_census_prep");
+}
+
+// Data costs of the allowed labels (matchingImages first).
+void dataCosts(const cv::Mat& left, const GraphCutStereoParams& params, int par, LevelBuffers* buf_out) {
+  LevelBuffers& buf = *buf_out;
+  Problem& pb = buf.pb;
+  const int n = static_cast<int>(pb.pixels.size());
+  const int trunc = params.data_truncation;
+  const int ch = left.channels();
+  const bool use_bt = params.data_term != DataTerm::kCensus;
+  const bool use_census = params.data_term != DataTerm::kBirchfieldTomasi;
+  const BTImage& bl = buf.bt_left;
+  const BTImage& br = buf.bt_right;
+  const cv::Mat& cl = buf.census_left;
+  const cv::Mat& cr = buf.census_right;
+  const std::size_t total = n > 0 ? pb.offset[n - 1] + pb.count[n - 1] : 0;
   pb.cost.resize(total);
   forRanges(n, par, [&](int i0, int i1) {
   for (int i = i0; i < i1; ++i) {
@@ -885,9 +855,13 @@ StereoResult solve(const cv::Mat& left, const cv::Mat& right, const cv::Mat& mas
     }
   }
   });
+}
 
-  phase("cost");
-  // Neighbourhood and contrast weights.
+// Neighbourhood and contrast weights.
+void neighbourWeights(const cv::Mat& left, const GraphCutStereoParams& params, int par, Problem* pb_out) {
+  Problem& pb = *pb_out;
+  const int n = static_cast<int>(pb.pixels.size());
+  const int ch = left.channels();
   pb.nb.assign(4 * static_cast<std::size_t>(n), -1);
   pb.w.assign(4 * static_cast<std::size_t>(n), 0);
   pb.w_sum.resize(n);  // every entry is set below
@@ -919,13 +893,15 @@ StereoResult solve(const cv::Mat& left, const cv::Mat& right, const cv::Mat& mas
     for (int i = i0; i < i1; ++i)
       pb.w_sum[i] = static_cast<long long>(pb.w[4 * i] + pb.w[4 * i + 1] + pb.w[4 * i + 2] + pb.w[4 * i + 3]) * pb.trunc;
   });
-  res.seconds_cost = since(t0) - seconds_coarse;
+}
 
-  phase("neighbours");
-  // Winner-take-all initialisation (over the allowed labels), replaced by the coarse solution
-  // where there is one.
-  const auto t1 = Clock::now();
-  std::vector<int>& lab = buf.lab;
+// Winner-take-all initialisation (over the allowed labels), replaced by the coarse solution
+// where there is one.
+void initialLabels(const Problem& pb, const cv::Mat1i& init, const GraphCutStereoParams& params, std::vector<int>* lab_out,
+                   cv::Mat1f* wta_disparity) {
+  std::vector<int>& lab = *lab_out;
+  const int n = static_cast<int>(pb.pixels.size());
+  const int L = pb.labels;
   lab.assign(n, 0);
   for (int i = 0; i < n; ++i) {
     const std::uint16_t* c = pb.cost.data() + pb.offset[i];
@@ -933,126 +909,130 @@ StereoResult solve(const cv::Mat& left, const cv::Mat& right, const cv::Mat& mas
     for (int j = 1; j < pb.count[i]; ++j)
       if (c[j] < c[best]) best = j;
     lab[i] = pb.first[i] + best;
-    res.wta_disparity(pb.pixels[i]) = static_cast<float>(params.min_disparity + lab[i]);
+    (*wta_disparity)(pb.pixels[i]) = static_cast<float>(params.min_disparity + lab[i]);
     if (!init.empty()) {
       const int l0 = init(pb.pixels[i]) - params.min_disparity;
       if (l0 >= 0 && l0 < L && pb.D(i, l0) != kForbidden) lab[i] = l0;
     }
   }
-  phase("wta");
-  // Candidate-label pruning (not exact; measured in docs/stereo.md): below the coarsest level
-  // of a coarse-to-fine solve, a pixel keeps only its `candidate_labels` best labels by the
-  // data cost averaged over a candidate_window^2 window, and / or those within
-  // `candidate_margin` of the best, plus its initial label.
+}
+
+// Candidate-label pruning (not exact; measured in docs/stereo.md), for the levels below the
+// coarsest of a coarse-to-fine solve: a pixel keeps only its `candidate_labels` best labels by
+// the data cost averaged over a candidate_window^2 window, and / or those within
+// `candidate_margin` of the best, plus its initial label.
+void pruneCandidates(const GraphCutStereoParams& params, int par, const std::vector<int>& lab, LevelBuffers* buf_out) {
+  LevelBuffers& buf = *buf_out;
+  Problem& pb = buf.pb;
   const int k_best = params.candidate_labels;
   const float margin = static_cast<float>(params.candidate_margin);
-  if ((k_best > 0 || margin > 0) && !lo.empty()) {
-    const int r = params.candidate_window / 2;
-    // Scores read the neighbours' unpruned costs, so the drops are flagged first, applied after.
-    std::vector<std::uint8_t>& drop = buf.prune_drop;
-    drop.assign(pb.cost.size(), 0);
-    const auto needs_score = [&](int j) { return j >= 0 && pb.count[j] > 1 && (margin > 0 || pb.count[j] > k_best); };
-    forRanges(pb.height, par, [&](int y0, int y1) {
-    // Row by row: first each column's sums over the window's rows, for the labels of the
-    // centres that will read the column (the union of their windows), then each centre adds up
-    // its window's columns (teddy: 14 ms when each centre summed its window's pixels itself, 12-13 ms so).
-    std::vector<int> col_first(pb.width), col_count(pb.width), col_offset(pb.width), sum, used, csum, cused;
-    std::vector<std::pair<float, int>> score;
-    std::vector<float> mean;
-    for (int y = y0; y < y1; ++y) {
-      const int* centre_row = pb.index.ptr<int>(y);
-      const int ya = std::max(0, y - r), yb = std::min(pb.height - 1, y + r);
-      int total = 0;
-      for (int x = 0; x < pb.width; ++x) {
-        int lo_label = std::numeric_limits<int>::max(), hi_label = std::numeric_limits<int>::min();
-        for (int xc = std::max(0, x - r); xc <= std::min(pb.width - 1, x + r); ++xc) {
-          const int j = centre_row[xc];
-          if (!needs_score(j)) continue;
-          lo_label = std::min(lo_label, pb.first[j]);
-          hi_label = std::max(hi_label, pb.first[j] + pb.count[j]);
-        }
-        col_first[x] = lo_label;
-        col_count[x] = lo_label < hi_label ? hi_label - lo_label : 0;
-        col_offset[x] = total;
-        total += col_count[x];
+  const int r = params.candidate_window / 2;
+  // Scores read the neighbours' unpruned costs, so the drops are flagged first, applied after.
+  std::vector<std::uint8_t>& drop = buf.prune_drop;
+  drop.assign(pb.cost.size(), 0);
+  const auto needs_score = [&](int j) { return j >= 0 && pb.count[j] > 1 && (margin > 0 || pb.count[j] > k_best); };
+  forRanges(pb.height, par, [&](int y0, int y1) {
+  // Row by row: first each column's sums over the window's rows, for the labels of the
+  // centres that will read the column (the union of their windows), then each centre adds up
+  // its window's columns (teddy: 14 ms when each centre summed its window's pixels itself, 12-13 ms so).
+  std::vector<int> col_first(pb.width), col_count(pb.width), col_offset(pb.width), sum, used, csum, cused;
+  std::vector<std::pair<float, int>> score;
+  std::vector<float> mean;
+  for (int y = y0; y < y1; ++y) {
+    const int* centre_row = pb.index.ptr<int>(y);
+    const int ya = std::max(0, y - r), yb = std::min(pb.height - 1, y + r);
+    int total = 0;
+    for (int x = 0; x < pb.width; ++x) {
+      int lo_label = std::numeric_limits<int>::max(), hi_label = std::numeric_limits<int>::min();
+      for (int xc = std::max(0, x - r); xc <= std::min(pb.width - 1, x + r); ++xc) {
+        const int j = centre_row[xc];
+        if (!needs_score(j)) continue;
+        lo_label = std::min(lo_label, pb.first[j]);
+        hi_label = std::max(hi_label, pb.first[j] + pb.count[j]);
       }
-      csum.assign(total, 0);
-      cused.assign(total, 0);
-      for (int x = 0; x < pb.width; ++x) {
-        if (col_count[x] == 0) continue;
-        int* cs = csum.data() + col_offset[x] - col_first[x];
-        int* cu = cused.data() + col_offset[x] - col_first[x];
-        for (int yy = ya; yy <= yb; ++yy) {
-          const int j = pb.index(yy, x);
-          if (j < 0) continue;
-          const int l0 = std::max(col_first[x], pb.first[j]);
-          const int l1 = std::min(col_first[x] + col_count[x], pb.first[j] + pb.count[j]);
-          const std::uint16_t* c = pb.cost.data() + pb.offset[j] - pb.first[j];
-          for (int l = l0; l < l1; ++l)
-            if (c[l] != kForbidden) {
-              cs[l] += c[l];
-              ++cu[l];
-            }
-        }
-      }
-      for (int x = 0; x < pb.width; ++x) {
-        const int i = centre_row[x];
-        if (!needs_score(i)) continue;
-        const int count = pb.count[i];
-        const int first = pb.first[i];
-        sum.assign(count, 0);
-        used.assign(count, 0);
-        for (int xx = std::max(0, x - r); xx <= std::min(pb.width - 1, x + r); ++xx) {
-          const int* cs = csum.data() + col_offset[xx] - col_first[xx];  // covers [first, first + count)
-          const int* cu = cused.data() + col_offset[xx] - col_first[xx];
-          for (int j = 0; j < count; ++j) {
-            sum[j] += cs[first + j];
-            used[j] += cu[first + j];
+      col_first[x] = lo_label;
+      col_count[x] = lo_label < hi_label ? hi_label - lo_label : 0;
+      col_offset[x] = total;
+      total += col_count[x];
+    }
+    csum.assign(total, 0);
+    cused.assign(total, 0);
+    for (int x = 0; x < pb.width; ++x) {
+      if (col_count[x] == 0) continue;
+      int* cs = csum.data() + col_offset[x] - col_first[x];
+      int* cu = cused.data() + col_offset[x] - col_first[x];
+      for (int yy = ya; yy <= yb; ++yy) {
+        const int j = pb.index(yy, x);
+        if (j < 0) continue;
+        const int l0 = std::max(col_first[x], pb.first[j]);
+        const int l1 = std::min(col_first[x] + col_count[x], pb.first[j] + pb.count[j]);
+        const std::uint16_t* c = pb.cost.data() + pb.offset[j] - pb.first[j];
+        for (int l = l0; l < l1; ++l)
+          if (c[l] != kForbidden) {
+            cs[l] += c[l];
+            ++cu[l];
           }
-        }
-        constexpr float kOut = std::numeric_limits<float>::max();
-        float best = kOut;
-        const std::uint16_t* own = pb.cost.data() + pb.offset[i];
-        std::uint8_t* out = drop.data() + pb.offset[i];
-        mean.resize(count);
-        for (int j = 0; j < count; ++j) {
-          // A label the lower bound forbids stays out of the ranking (used >= 1 otherwise).
-          mean[j] = own[j] == kForbidden ? kOut : static_cast<float>(sum[j]) / used[j];
-          best = std::min(best, mean[j]);
-        }
-        if (k_best > 0 && count > k_best) {
-          score.clear();
-          for (int j = 0; j < count; ++j)
-            if (mean[j] != kOut) score.emplace_back(mean[j], j);
-          if (static_cast<int>(score.size()) > k_best) {
-            std::nth_element(score.begin(), score.begin() + k_best, score.end());
-            for (std::size_t k = k_best; k < score.size(); ++k) out[score[k].second] = 1;
-          }
-        }
-        if (margin > 0)
-          for (int j = 0; j < count; ++j)
-            if (mean[j] != kOut && mean[j] > best + margin) out[j] = 1;
-        const int keep = lab[i] - first;  // the initial label always stays
-        if (keep >= 0 && keep < count) out[keep] = 0;
       }
     }
-    });
-    for (std::size_t e = 0; e < drop.size(); ++e)
-      if (drop[e]) pb.cost[e] = kForbidden;
+    for (int x = 0; x < pb.width; ++x) {
+      const int i = centre_row[x];
+      if (!needs_score(i)) continue;
+      const int count = pb.count[i];
+      const int first = pb.first[i];
+      sum.assign(count, 0);
+      used.assign(count, 0);
+      for (int xx = std::max(0, x - r); xx <= std::min(pb.width - 1, x + r); ++xx) {
+        const int* cs = csum.data() + col_offset[xx] - col_first[xx];  // covers [first, first + count)
+        const int* cu = cused.data() + col_offset[xx] - col_first[xx];
+        for (int j = 0; j < count; ++j) {
+          sum[j] += cs[first + j];
+          used[j] += cu[first + j];
+        }
+      }
+      constexpr float kOut = std::numeric_limits<float>::max();
+      float best = kOut;
+      const std::uint16_t* own = pb.cost.data() + pb.offset[i];
+      std::uint8_t* out = drop.data() + pb.offset[i];
+      mean.resize(count);
+      for (int j = 0; j < count; ++j) {
+        // A label the lower bound forbids stays out of the ranking (used >= 1 otherwise).
+        mean[j] = own[j] == kForbidden ? kOut : static_cast<float>(sum[j]) / used[j];
+        best = std::min(best, mean[j]);
+      }
+      if (k_best > 0 && count > k_best) {
+        score.clear();
+        for (int j = 0; j < count; ++j)
+          if (mean[j] != kOut) score.emplace_back(mean[j], j);
+        if (static_cast<int>(score.size()) > k_best) {
+          std::nth_element(score.begin(), score.begin() + k_best, score.end());
+          for (std::size_t k = k_best; k < score.size(); ++k) out[score[k].second] = 1;
+        }
+      }
+      if (margin > 0)
+        for (int j = 0; j < count; ++j)
+          if (mean[j] != kOut && mean[j] > best + margin) out[j] = 1;
+      const int keep = lab[i] - first;  // the initial label always stays
+      if (keep >= 0 && keep < count) out[keep] = 0;
+    }
   }
-  phase("prune");
-  long long energy = pb.energy(lab);
-  res.energy_initial = energy;
-  // Pixels that allow each label, grouped by label (counting sort): cand[cand_start[l] ..
-  // cand_start[l + 1]) in pixel order.
-  std::vector<int>& cand_start = buf.cand_start;
+  });
+  for (std::size_t e = 0; e < drop.size(); ++e)
+    if (drop[e]) pb.cost[e] = kForbidden;
+}
+
+// Pixels that allow each label, grouped by label (counting sort): cand[cand_start[l] ..
+// cand_start[l + 1]) in pixel order.
+void groupCandidates(const Problem& pb, std::vector<int>* cand_start_out, std::vector<int>* cand_out) {
+  const int n = static_cast<int>(pb.pixels.size());
+  const int L = pb.labels;
+  std::vector<int>& cand_start = *cand_start_out;
   cand_start.assign(L + 1, 0);
   for (int i = 0; i < n; ++i)
     for (int j = 0; j < pb.count[i]; ++j)
       if (pb.cost[pb.offset[i] + j] != kForbidden) ++cand_start[pb.first[i] + j + 1];
   for (int l = 0; l < L; ++l) cand_start[l + 1] += cand_start[l];
   const std::size_t allowed = static_cast<std::size_t>(cand_start[L]);
-  std::vector<int>& cand = buf.cand;
+  std::vector<int>& cand = *cand_out;
   cand.resize(allowed);
   {
     std::vector<int> fill(cand_start.begin(), cand_start.end() - 1);
@@ -1060,7 +1040,22 @@ StereoResult solve(const cv::Mat& left, const cv::Mat& right, const cv::Mat& mas
       for (int j = 0; j < pb.count[i]; ++j)
         if (pb.cost[pb.offset[i] + j] != kForbidden) cand[fill[pb.first[i] + j]++] = i;
   }
+}
 
+// The expansion cycles of one level on the grouped candidates; returns the cycles run and
+// updates *energy (tracked move by move).
+int expansionMoves(const GraphCutStereoParams& params, int threads, int depth, int max_cycles, std::vector<int>* lab_out,
+                   long long* energy_out, LevelBuffers* buf_out) {
+  LevelBuffers& buf = *buf_out;
+  const Problem& pb = buf.pb;
+  std::vector<int>& lab = *lab_out;
+  long long& energy = *energy_out;
+  const int n = static_cast<int>(pb.pixels.size());
+  const int L = pb.labels;
+  const std::vector<int>& cand_start = buf.cand_start;
+  const std::vector<int>& cand = buf.cand;
+  const std::size_t allowed = cand.size();
+  int cycles = 0;
   // Parallel moves (threads > 1): the image is cut into horizontal strips separated by one
   // seam row. Each strip runs all its expansion cycles on its own thread with the seam rows held
   // fixed (strips are never adjacent, so every strip move is an exact expansion move of the whole
@@ -1100,11 +1095,6 @@ StereoResult solve(const cv::Mat& left, const cv::Mat& right, const cv::Mat& mas
   int stamp = 0;
   const bool stats = std::getenv("FIV_STEREO_STATS") != nullptr;
   for (int k = 0; k < n_ws; ++k) ws[k]->timed = stats;
-  // Levels initialised by a coarser solution start near a minimum: at most
-  // refined_max_cycles cycles there (see the header for the measured cost).
-  const int max_cycles = !lo.empty() && params.refined_max_cycles > 0
-                             ? std::min(params.max_cycles, params.refined_max_cycles)
-                             : params.max_cycles;
   char tag[96];
   auto statsTag = [&](const char* part, int k) -> const char* {
     if (!stats) return nullptr;
@@ -1113,7 +1103,7 @@ StereoResult solve(const cv::Mat& left, const cv::Mat& right, const cv::Mat& mas
     return tag;
   };
   if (strips == 1) {
-    res.cycles = expansionCycles(pb, [&](int a) { return CandidateRanges{rowsRange(a, 0, pb.height)}; }, max_cycles,
+    cycles = expansionCycles(pb, [&](int a) { return CandidateRanges{rowsRange(a, 0, pb.height)}; }, max_cycles,
                                  params.revisit_radius, params.convergence_ratio, static_cast<double>(energy), &stamp,
                                  &lab, &last_change, ws[0].get(), &energy, statsTag("strip", 0));
   } else {
@@ -1135,7 +1125,7 @@ StereoResult solve(const cv::Mat& left, const cv::Mat& right, const cv::Mat& mas
     for (int k = 0; k < strips; ++k) {
       energy += delta[k];
       stamp = std::max(stamp, strip_stamp[k]);
-      res.cycles = std::max(res.cycles, strip_cycles[k]);
+      cycles = std::max(cycles, strip_cycles[k]);
     }
     expansionCycles(pb, [&](int a) {
                       CandidateRanges bands;
@@ -1151,13 +1141,17 @@ StereoResult solve(const cv::Mat& left, const cv::Mat& right, const cv::Mat& mas
     std::fprintf(stderr, "[gc] level %d: max-flow (%s) %.4f thread-cpu s\n", depth,
                  params.grid_maxflow ? "grid" : "libmaxflow", mf);
   }
-  phase("cycles");
-  res.energy_final = energy;  // tracked move by move (FIV_STEREO_CHECK_ENERGY recomputes it)
-  if (std::getenv("FIV_STEREO_CHECK_ENERGY") && pb.energy(lab) != energy) std::fprintf(stderr, "energy mismatch %lld %lld\n", pb.energy(lab), energy);
-  res.seconds_expansion = since(t1) + seconds_coarse;
+  return cycles;
+}
 
-  // Sub-pixel refinement and the filter.
-  const auto t2 = Clock::now();
+// The published disparities of the labels: sub-pixel offsets (a parabola through the window
+// SAD), then the paper's filter; raw_disparity keeps the integer labels.
+void refine(const cv::Mat& left, const cv::Mat& right, const GraphCutStereoParams& params, int par,
+            const std::vector<int>& lab, LevelBuffers* buf_out, StereoResult* res_out) {
+  LevelBuffers& buf = *buf_out;
+  const Problem& pb = buf.pb;
+  StereoResult& res = *res_out;
+  const int n = static_cast<int>(pb.pixels.size());
   std::vector<float>& offsets = buf.offsets;
   if (params.subpixel) {
     if (params.subpixel_prefilter_cap > 0) {
@@ -1168,7 +1162,6 @@ StereoResult solve(const cv::Mat& left, const cv::Mat& right, const cv::Mat& mas
       subpixelOffsets(left, right, pb, lab, par, &buf.lab_image, &buf.ad_image, &offsets);
     }
   }
-  phase("subpixel");
   for (int i = 0; i < n; ++i) {
     const cv::Point p = pb.pixels[i];
     const float d = static_cast<float>(params.min_disparity + lab[i]);
@@ -1178,7 +1171,92 @@ StereoResult solve(const cv::Mat& left, const cv::Mat& right, const cv::Mat& mas
   if (params.filter_iterations > 0) {
     discontinuityPreservingFilter(&res.disparity, params.filter_iterations, params.filter_max_diff, par);
   }
-  phase("filter");
+}
+
+StereoResult solve(const cv::Mat& left, const cv::Mat& right, const cv::Mat& mask, const GraphCutStereoParams& params,
+                   const cv::Mat& min_disparity_map, int depth) {
+  StereoResult res;
+  res.error = inputError(left, right, mask, params, min_disparity_map);
+  if (!res.error.empty()) return res;
+  const auto t0 = Clock::now();
+  // Threads of the per-pixel phases and strips of the moves (below).
+  const int threads = std::max(1, params.threads == 0 ? cv::getNumThreads() : params.threads);
+  // FIV_STEREO_PHASES=1 prints the CPU time of each phase (profiling aid of fiv_eval_stereo).
+  const bool phase_stats = std::getenv("FIV_STEREO_PHASES") != nullptr;
+  auto cpu = [] {
+    timespec ts{};
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+    return ts.tv_sec + 1e-9 * ts.tv_nsec;
+  };
+  double tp = cpu();
+  auto phase = [&](const char* name) {
+    if (!phase_stats) return;
+    std::fprintf(stderr, "[gc] level %d phase %-15s %.4f cpu s\n", depth, name, cpu() - tp);
+    tp = cpu();
+  };
+  cv::Mat1i lo, hi, init;
+  const int nlabels = params.max_disparity - params.min_disparity + 1;
+  const int min_labels = depth == 0 ? params.coarse_min_labels : params.coarse_level_min_labels;
+  if (params.coarse_to_fine && nlabels >= min_labels && depth < 4 && left.cols >= 64 && left.rows >= 64 &&
+      (mask.empty() || cv::countNonZero(mask) > 0)) {
+    if (!coarseSolve(left, right, mask, params, min_disparity_map, depth, &lo, &hi, &init)) {
+      lo.release();
+      hi.release();
+      init.release();
+    }
+  }
+  const double seconds_coarse = since(t0);
+  phase("coarse");
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  res.disparity = recycledImage(left.rows, left.cols);
+  res.raw_disparity = recycledImage(left.rows, left.cols);
+  res.wta_disparity = recycledImage(left.rows, left.cols);
+  res.disparity.setTo(nan);
+  res.raw_disparity.setTo(nan);
+  res.wta_disparity.setTo(nan);
+  res.ok = true;
+
+  LevelBuffers& buf = levelBuffers(depth);
+  Problem& pb = buf.pb;
+  collectPixels(left, mask, params, &pb);
+  const int n = static_cast<int>(pb.pixels.size());
+  const int par = n >= 4096 ? threads : 1;  // threads of the per-pixel loops (small levels: not worth the pool)
+  res.active_pixels = n;
+  if (n == 0) return res;
+  phase("setup");
+  allowedRanges(lo, hi, min_disparity_map, params, &pb);
+  phase("ranges");
+  matchingImages(left, right, params, &buf);
+  phase("bt_census_prep");
+  dataCosts(left, params, par, &buf);
+  phase("cost");
+  neighbourWeights(left, params, par, &pb);
+  res.seconds_cost = since(t0) - seconds_coarse;
+  phase("neighbours");
+  const auto t1 = Clock::now();
+  std::vector<int>& lab = buf.lab;
+  initialLabels(pb, init, params, &lab, &res.wta_disparity);
+  phase("wta");
+  if ((params.candidate_labels > 0 || params.candidate_margin > 0) && !lo.empty()) pruneCandidates(params, par, lab, &buf);
+  phase("prune");
+  long long energy = pb.energy(lab);
+  res.energy_initial = energy;
+  groupCandidates(pb, &buf.cand_start, &buf.cand);
+  // Levels initialised by a coarser solution start near a minimum: at most
+  // refined_max_cycles cycles there (see the header for the measured cost).
+  const int max_cycles = !lo.empty() && params.refined_max_cycles > 0
+                             ? std::min(params.max_cycles, params.refined_max_cycles)
+                             : params.max_cycles;
+  res.cycles = expansionMoves(params, threads, depth, max_cycles, &lab, &energy, &buf);
+  phase("cycles");
+  res.energy_final = energy;  // tracked move by move (FIV_STEREO_CHECK_ENERGY recomputes it)
+  if (std::getenv("FIV_STEREO_CHECK_ENERGY") && pb.energy(lab) != energy) std::fprintf(stderr, "energy mismatch %lld %lld\n", pb.energy(lab), energy);
+  res.seconds_expansion = since(t1) + seconds_coarse;
+
+  // Sub-pixel refinement and the filter.
+  const auto t2 = Clock::now();
+  refine(left, right, params, par, lab, &buf, &res);
+  phase("refine");
   res.seconds_refine = since(t2);
   return res;
 }
