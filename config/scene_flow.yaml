@@ -1,6 +1,6 @@
 # Parameters of the scene_flow nodelet (fluid_in_video/SceneFlowNodelet); see docs/flow.md.
 # Optical flow (per camera, on the segmented images)
-flow_method: dis_fine        # dis_ultrafast | dis_fast | dis_medium | dis_fine | dis_vr | deepflow | tvl1 | farneback
+flow_method: dis             # dis_ultrafast | dis_fast | dis_medium | dis_fine | dis_vr | dis | sparse_to_dense | rlof | deepflow | tvl1 | farneback
 mask_mode: fill              # none | fill (background replaced by the mean foreground grey) | weight
 mask_dilate: 2               # px, masks dilated before use
 weight_radius: 4             # px, confidence ramp of mask_mode=weight

@@ -49,7 +49,7 @@
   <!-- Stage selection, passed through to the stage launch files (include points below). -->
   <arg name="segmentation" default="background_cut"/>        <!-- background_cut | mog2 -->
   <arg name="stereo" default="graphcut"/>                    <!-- graphcut | sgbm -->
-  <arg name="flow" default="dis_fine"/>                      <!-- optical-flow back end of scene_flow -->
+  <arg name="flow" default="dis"/>                           <!-- optical-flow back end of scene_flow -->
   <arg name="fluid" default="water"/>                        <!-- water | honey | smoke -->
   <arg name="scene" default=""/>                             <!-- YAML of emitters / initial volumes -->
 

@@ -14,7 +14,7 @@
   <!-- pipeline.launch's arguments most runs change -->
   <arg name="segmentation" default="background_cut"/>
   <arg name="stereo" default="graphcut"/>
-  <arg name="flow" default="dis_fine"/>
+  <arg name="flow" default="dis"/>
   <arg name="fluid" default="water"/>
   <arg name="scene" default=""/>
   <arg name="background_frames" default="5"/>

@@ -4,7 +4,7 @@
 <launch>
   <arg name="manager" default="fiv_manager"/>
   <arg name="standalone" default="false"/>
-  <arg name="flow_method" default="dis_fine"/>
+  <arg name="flow_method" default="dis"/>
   <arg name="mask_mode" default="fill"/>
   <arg name="difference" default="backward"/>
   <arg name="respawn" default="false"/>

@@ -25,6 +25,9 @@ if(EXISTS ${PROJECT_SOURCE_DIR}/cmake/stages/synthetic.cmake AND
   # Drives the nodelet over ROS on the synthetic scene and scores what it publishes.
   fiv_add_tool(fiv_scene_flow_node_check SOURCES src/tools/eval_flow/scene_flow_node_check.cpp
                LIBS fiv_core_synthetic)
+  # Leave-one-out choice of the flow back end over Middlebury and large-motion synthetic pairs.
+  fiv_add_tool(fiv_select_flow SOURCES src/tools/eval_flow/select_flow.cpp LIBS fiv_flow_synthetic_eval)
+  target_compile_definitions(fiv_select_flow PRIVATE FIV_SHARED_DATA_DIR="${FIV_SHARED_DATA_DIR}")
 endif()
 
 # Accuracy tests on real data (Middlebury) and on the synthetic ground truth.

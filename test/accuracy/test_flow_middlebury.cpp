@@ -1,6 +1,6 @@
 // Accuracy of the optical-flow back ends on the five Middlebury flow pairs with ground truth
-// (../shared/data/middlebury_flow). Bounds: measured here (docs/flow.md) plus a margin of
-// about 20 %; they fail if a back end or its settings regress.
+// (../shared/data/middlebury_flow; a missing folder fails). Bounds: the issue's, or measured
+// here (docs/flow.md) plus a margin of about 20 %; they fail if a back end or its settings regress.
 #include "fluid_in_video/flow/flow_io.h"
 #include "fluid_in_video/flow/optical_flow.h"
 
@@ -33,13 +33,14 @@ FlowError scorePair(const std::string& seq, const FlowParams& p) {
 class MiddleburyFlow : public ::testing::Test {
  protected:
   void SetUp() override {
-    if (!std::filesystem::is_directory(kDir)) GTEST_SKIP() << "no Middlebury flow data at " << kDir;
+    ASSERT_TRUE(std::filesystem::is_directory(kDir)) << "no Middlebury flow data at " << kDir;
   }
 };
 
-// Issue 4: the default back end reaches mean EPE <= 0.20 px on the five pairs (measured 0.180).
+// Issue 15: the default back end (chosen leave-one-out over these pairs and large-motion
+// synthetic ones, docs/flow.md: held-out mean 0.196 px) stays within the issue's 0.25 px.
 TEST_F(MiddleburyFlow, DefaultBackEndMeanEpeOnFivePairs) {
-  const FlowParams p;  // defaults: dis_fine
+  const FlowParams p;  // defaults: dis, patch 12, stride 4
   double sum = 0;
   for (const char* s : {"Dimetrodon", "Grove2", "Hydrangea", "RubberWhale", "Venus"}) {
     const FlowError e = scorePair(s, p);
@@ -47,7 +48,7 @@ TEST_F(MiddleburyFlow, DefaultBackEndMeanEpeOnFivePairs) {
     std::printf("%s %s: EPE %.3f px, AE %.2f deg\n", p.method.c_str(), s, e.epe, e.angular_deg);
     sum += e.epe;
   }
-  EXPECT_LE(sum / 5, 0.20);
+  EXPECT_LE(sum / 5, 0.25);
 }
 
 // RubberWhale, the bound of the issue: dis_fine measured 0.114 px, DIS-medium 0.220 px.

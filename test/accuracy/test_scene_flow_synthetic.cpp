@@ -57,3 +57,23 @@ TEST(SceneFlowSynthetic, TwoObjectsVelocityError) {
   EXPECT_LE(r.forward.median_error, 0.10 * r.peak_speed);
   EXPECT_GT(r.backward.measured_fraction, 0.5);
 }
+
+// Large motions (issue 15): the walker and two_objects sped up so that the 99th percentile of
+// the objects' flow is ~30 px, flow as the pipeline computes it (ground-truth masks, fill). The
+// default, chosen leave-one-out (docs/flow.md), beats the previous default dis_fine on both;
+// the issue's 1 px is not reached on the walker (its arms move 3-4 times their width).
+TEST(FlowLargeMotion, DefaultBeatsDisFineAtThirtyPixels) {
+  FlowParams fine;
+  fine.method = "dis_fine";
+  double sum = 0;
+  for (const char* scene : {"walker", "two_objects"}) {
+    const LargeMotionPair pair = largeMotionPair(scene, 30.0);
+    const double e = largeMotionEpe(pair, FlowParams()), f = largeMotionEpe(pair, fine);
+    std::printf("%s: object flow p99 %.1f px; EPE default %.3f px, dis_fine %.3f px\n", pair.name.c_str(), pair.p99, e, f);
+    EXPECT_GT(pair.p99, 24.0);
+    EXPECT_LT(e, f) << scene;
+    sum += e;
+  }
+  // Measured 5.71 (walker) and 0.79 px (two_objects), mean 3.25 px; 20 % margin.
+  EXPECT_LT(sum / 2, 3.9);
+}

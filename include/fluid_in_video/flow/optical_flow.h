@@ -21,7 +21,7 @@ namespace flow {
 //            zero on the background: the boundary pixels, where background motion leaks in,
 //            count less downstream.
 struct FlowParams {
-  std::string method = "dis_fine";  // back end, see flowMethods()
+  std::string method = "dis";      // back end, see flowMethods(); chosen leave-one-out (docs/flow.md)
   std::string mask_mode = "fill";  // "none", "fill" or "weight" (see above)
   int mask_dilate = 2;             // pixels: foreground masks are dilated by this before use
   int weight_radius = 4;           // pixels: confidence ramp width of the "weight" mode
@@ -32,11 +32,19 @@ struct FlowParams {
   // resolution (finest scale 0); "dis_vr": dis_fine followed by an extra
   // cv::VariationalRefinement pass at full resolution.
   int vr_iterations = 5;           // outer fixed-point iterations of the extra refinement (dis_vr)
+  // "dis": DIS with the settings below (the dis_* names above are fixed). DIS-medium is
+  // finest 1, patch 8, stride 3, 25 descent and 5 refinement iterations.
+  int dis_finest_scale = 0;           // pyramid level of the output (0 = full resolution)
+  int dis_patch_size = 12;            // px
+  int dis_patch_stride = 4;           // px
+  int dis_gradient_iterations = 25;   // patch inverse-search iterations per scale
+  int dis_refinement_iterations = 5;  // variational refinement iterations per scale (0 = none)
   std::string validate() const;    // empty when usable, else the reason
 };
 
 // Names accepted by FlowParams::method: dis_ultrafast, dis_fast, dis_medium, dis_fine, dis_vr,
-// deepflow, tvl1, farneback.
+// dis (the dis_* fields), sparse_to_dense (cv::optflow's PyrLK on a grid + edge-aware interpolation),
+// rlof (cv::optflow dense RLOF), deepflow, tvl1, farneback.
 std::vector<std::string> flowMethods();
 
 struct FlowResult {

@@ -4,6 +4,7 @@
 
 #include <opencv2/imgproc.hpp>
 #include <opencv2/optflow.hpp>
+#include <opencv2/optflow/rlofflow.hpp>
 #include <opencv2/video/tracking.hpp>
 
 #include <chrono>
@@ -15,7 +16,8 @@ namespace fiv {
 namespace flow {
 
 std::vector<std::string> flowMethods() {
-  return {"dis_ultrafast", "dis_fast", "dis_medium", "dis_fine", "dis_vr", "deepflow", "tvl1", "farneback"};
+  return {"dis_ultrafast", "dis_fast", "dis_medium", "dis_fine", "dis_vr", "dis", "sparse_to_dense", "rlof",
+          "deepflow", "tvl1", "farneback"};
 }
 
 std::string FlowParams::validate() const {
@@ -29,6 +31,11 @@ std::string FlowParams::validate() const {
   if (!(fb_sigma > 0)) return "fb_sigma must be > 0 pixels";
   if (!(fb_max_error > 0)) return "fb_max_error must be > 0 pixels";
   if (vr_iterations < 0 || vr_iterations > 100) return "vr_iterations must be in [0, 100]";
+  if (dis_finest_scale < 0 || dis_finest_scale > 4) return "dis_finest_scale must be in [0, 4]";
+  if (dis_patch_size < 4 || dis_patch_size > 32) return "dis_patch_size must be in [4, 32] px";
+  if (dis_patch_stride < 1 || dis_patch_stride > dis_patch_size) return "dis_patch_stride must be in [1, dis_patch_size] px";
+  if (dis_gradient_iterations < 1 || dis_gradient_iterations > 500) return "dis_gradient_iterations must be in [1, 500]";
+  if (dis_refinement_iterations < 0 || dis_refinement_iterations > 100) return "dis_refinement_iterations must be in [0, 100]";
   return "";
 }
 
@@ -62,6 +69,17 @@ cv::Mat fillBackground(const cv::Mat& gray, const cv::Mat& fg) {
   return out;
 }
 
+// DIS with the "dis" settings of p from `flow` (same size, the initial flow) on prev -> next.
+void runDis(const cv::Mat& prev_gray, const cv::Mat& next_gray, const FlowParams& p, cv::Mat* flow) {
+  cv::Ptr<cv::DISOpticalFlow> dis = cv::DISOpticalFlow::create(cv::DISOpticalFlow::PRESET_MEDIUM);
+  dis->setFinestScale(p.dis_finest_scale);
+  dis->setPatchSize(p.dis_patch_size);
+  dis->setPatchStride(p.dis_patch_stride);
+  dis->setGradientDescentIterations(p.dis_gradient_iterations);
+  dis->setVariationalRefinementIterations(p.dis_refinement_iterations);
+  dis->calc(prev_gray, next_gray, *flow);
+}
+
 }  // namespace
 
 cv::Mat computeRawFlow(const cv::Mat& prev_gray, const cv::Mat& next_gray, const FlowParams& p) {
@@ -84,6 +102,15 @@ cv::Mat computeRawFlow(const cv::Mat& prev_gray, const cv::Mat& next_gray, const
       vr->setSorIterations(5);
       vr->calc(prev_gray, next_gray, flow);
     }
+  } else if (p.method == "dis") {
+    runDis(prev_gray, next_gray, p, &flow);
+  } else if (p.method == "sparse_to_dense") {
+    cv::optflow::calcOpticalFlowSparseToDense(prev_gray, next_gray, flow);
+  } else if (p.method == "rlof") {
+    cv::Mat a, b;  // RLOF wants colour images
+    cv::cvtColor(prev_gray, a, cv::COLOR_GRAY2BGR);
+    cv::cvtColor(next_gray, b, cv::COLOR_GRAY2BGR);
+    cv::optflow::calcOpticalFlowDenseRLOF(a, b, flow);
   } else if (p.method == "deepflow") {
     cv::optflow::createOptFlow_DeepFlow()->calc(prev_gray, next_gray, flow);
   } else if (p.method == "tvl1") {

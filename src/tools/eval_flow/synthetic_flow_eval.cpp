@@ -169,5 +169,69 @@ SyntheticEvalResult evaluateSyntheticSceneFlow(const SyntheticEvalOptions& o) {
   return r;
 }
 
+namespace {
+
+double flowPercentile(const cv::Mat& flow, const cv::Mat& mask, double q) {
+  std::vector<float> m;
+  for (int y = 0; y < flow.rows; ++y)
+    for (int x = 0; x < flow.cols; ++x) {
+      const cv::Vec2f f = flow.at<cv::Vec2f>(y, x);
+      if (mask.at<uchar>(y, x) && std::isfinite(f[0]) && std::abs(f[0]) < 1e9f) m.push_back(std::hypot(f[0], f[1]));
+    }
+  if (m.empty()) return 0;
+  std::sort(m.begin(), m.end());
+  return m[static_cast<std::size_t>(q * (m.size() - 1))];
+}
+
+LargeMotionPair renderPair(const std::string& scene, double speed) {
+  synthetic::SceneParams sp;
+  sp.scene = scene;
+  sp.frames = 12;
+  sp.speed = speed;
+  const synthetic::SceneRenderer r(sp);
+  const int i = sp.background_frames + sp.frames / 2;
+  const synthetic::Frame a = r.render(i), b = r.render(i + 1);
+  LargeMotionPair p;
+  p.speed = speed;
+  p.prev = a.left_rgb;
+  p.next = b.left_rgb;
+  p.mask_prev = a.left_mask;
+  p.mask_next = b.left_mask;
+  p.truth = a.left_flow.clone();
+  for (int y = 0; y < p.truth.rows; ++y)
+    for (int x = 0; x < p.truth.cols; ++x)
+      if (!a.left_mask.at<uchar>(y, x) || !std::isfinite(p.truth.at<cv::Vec2f>(y, x)[0]))
+        p.truth.at<cv::Vec2f>(y, x) = cv::Vec2f(1e10f, 1e10f);
+  p.p99 = flowPercentile(p.truth, p.mask_prev, 0.99);
+  p.max_flow = flowPercentile(p.truth, p.mask_prev, 1.0);
+  char name[96];
+  std::snprintf(name, sizeof(name), "%s@%.1f", scene.c_str(), speed);
+  p.name = name;
+  return p;
+}
+
+}  // namespace
+
+LargeMotionPair largeMotionPair(const std::string& scene, double p99_flow) {
+  // The speed factor also moves the phase of the swinging parts at the rendered frame, so the
+  // flow is not linear in it: a few fixed-point steps, the closest one kept.
+  LargeMotionPair best = renderPair(scene, 1.0);
+  double speed = 1.0;
+  for (int it = 0; it < 5 && std::abs(best.p99 - p99_flow) > 0.1 * p99_flow; ++it) {
+    speed *= p99_flow / std::max(0.1, best.p99);
+    const LargeMotionPair p = renderPair(scene, speed);
+    if (std::abs(p.p99 - p99_flow) < std::abs(best.p99 - p99_flow)) best = p;
+    else speed = best.speed;  // overshot: step again from the best one with its own ratio
+  }
+  return best;
+}
+
+double largeMotionEpe(const LargeMotionPair& pair, const FlowParams& params) {
+  FlowParams q = params;
+  q.mask_mode = "fill";
+  q.forward_backward = false;
+  return evaluateFlow(computeFlow(pair.prev, pair.next, pair.mask_prev, pair.mask_next, q).flow, pair.truth).epe;
+}
+
 }  // namespace flow
 }  // namespace fiv

@@ -50,5 +50,19 @@ struct SyntheticEvalResult {
 
 SyntheticEvalResult evaluateSyntheticSceneFlow(const SyntheticEvalOptions& options);
 
+// A left-camera pair of a synthetic scene (the middle of a 12-frame sequence) with the motion
+// sped up so that the 99th percentile of the objects' flow is p99_flow pixels: the images, the
+// ground-truth masks and the exact flow on the object pixels (elsewhere unknown, 1e10 as in .flo).
+struct LargeMotionPair {
+  std::string name;            // "scene@speed"
+  double speed = 1, p99 = 0, max_flow = 0;  // speed factor; 99th percentile and largest object flow (px)
+  cv::Mat prev, next, mask_prev, mask_next, truth;
+};
+LargeMotionPair largeMotionPair(const std::string& scene, double p99_flow);
+
+// EPE (px) of the flow as the pipeline computes it (computeFlow with the ground-truth masks,
+// mask_mode fill, no backward flow) over the pair's object pixels.
+double largeMotionEpe(const LargeMotionPair& pair, const FlowParams& params);
+
 }  // namespace flow
 }  // namespace fiv

@@ -77,7 +77,41 @@ TEST_P(BackEnd, RecoversSubpixelTranslation) {
 }
 
 INSTANTIATE_TEST_SUITE_P(All, BackEnd, ::testing::Values("dis_ultrafast", "dis_fast", "dis_medium", "dis_fine",
-                                                         "dis_vr", "deepflow", "tvl1", "farneback"));
+                                                         "dis_vr", "dis", "sparse_to_dense", "rlof", "deepflow", "tvl1",
+                                                         "farneback"));
+
+// Texture with structure at several scales (2, 6 and 16 px), as real images have.
+cv::Mat multiscaleTexture(int w, int h, unsigned seed) {
+  cv::Mat sum(h, w, CV_32FC1, cv::Scalar(0));
+  for (double blur : {2.0, 6.0, 16.0}) {
+    cv::Mat t;
+    texture(w, h, seed++, blur).convertTo(t, CV_32FC1);
+    sum += t;
+  }
+  cv::normalize(sum, sum, 10, 245, cv::NORM_MINMAX);
+  cv::Mat out;
+  sum.convertTo(out, CV_8UC1);
+  return out;
+}
+
+// A large motion: a 120x90 textured patch moving (27, -11) px over a static texture (320x240),
+// textured at several scales: the default back end finds it.
+TEST(OpticalFlow, LargeMotionOfAPatch) {
+  const cv::Mat bg = multiscaleTexture(320, 240, 3), fg = multiscaleTexture(320, 240, 15);
+  const cv::Rect at(80, 80, 120, 90), moved(80 + 27, 80 - 11, 120, 90);
+  cv::Mat a = bg.clone(), b = bg.clone();
+  fg(at).copyTo(a(at));
+  fg(at).copyTo(b(moved));
+  cv::Mat truth(a.size(), CV_32FC2, cv::Scalar(1e10, 1e10));
+  truth(cv::Rect(at.x + 10, at.y + 10, at.width - 20, at.height - 20)).setTo(cv::Scalar(27, -11));  // the patch's interior
+  FlowParams p;
+  const double e = evaluateFlow(computeRawFlow(a, b, p), truth).epe;
+  std::printf("27 x -11 px patch: EPE %.3f px (default %s)\n", e, p.method.c_str());
+  EXPECT_LT(e, 0.3);
+  p.method = "dis";
+  p.dis_patch_stride = p.dis_patch_size + 1;  // longer than the patch
+  EXPECT_FALSE(p.validate().empty());
+}
 
 TEST(OpticalFlow, ForwardBackwardErrorExact) {
   cv::Mat f(20, 30, CV_32FC2, cv::Scalar(2, 1)), b(20, 30, CV_32FC2, cv::Scalar(-2, -1));
