@@ -12,6 +12,7 @@
 // algorithms are in fiv_core_fluid; this file converts, transforms and publishes.
 #include "fluid_in_video/common/ply_io.h"
 #include "fluid_in_video/fluid/fluid_solver.h"
+#include "fluid_in_video/fluid/particle_surface.h"
 #include "fluid_in_video/fluid/surface_shell.h"
 #include "fiv_ros/xmlrpc_params.h"
 #include "fiv_ros/conversions.h"
@@ -493,8 +494,17 @@ class FluidNodelet : public nodelet::Nodelet {
   }
 
   void publish(const fluid_in_video::Mesh& in, const Eigen::Isometry3d& world_from_camera, const ros::Time& stamp) {
+    // The liquid the compositor renders: the particles' surface (particle_surface.h); smoke: the density.
+    std::string serr;
+    fiv::VoxelGrid grid = params_.kind == FluidKind::kLiquid
+                              ? fiv::fluid::liquidSurfaceLevelSet(*solver_, fiv::fluid::ParticleSurfaceParams(), &serr)
+                              : solver_->smokeDensity();
+    if (!serr.empty()) {
+      NODELET_ERROR_THROTTLE(10, "fluid: particle surface failed (%s); the solver's level set is published", serr.c_str());
+      grid = solver_->liquidLevelSet();
+    }
     // Surface: in the object mesh's frame (stereo_left_optical) for the compositor.
-    fiv::Mesh surface = solver_->liquidSurface();
+    fiv::Mesh surface = params_.kind == FluidKind::kLiquid ? fiv::fluid::levelSetSurface(grid) : fiv::Mesh();
     std::string frame = opt_.surface_frame.empty() ? in.header.frame_id : opt_.surface_frame;
     if (frame.empty() || !have_camera_tf_) frame = opt_.world_frame;
     if (frame != opt_.world_frame) {
@@ -507,7 +517,6 @@ class FluidNodelet : public nodelet::Nodelet {
     out.header.frame_id = frame;
     pub_surface_.publish(out);
 
-    fiv::VoxelGrid grid = params_.kind == FluidKind::kLiquid ? solver_->liquidLevelSet() : solver_->smokeDensity();
     fluid_in_video::VoxelGrid vol;
     fiv::voxelGridToMsg(grid, &vol);
     vol.header.stamp = stamp;

@@ -2,6 +2,7 @@
 
 #include "fluid_in_video/common/ply_io.h"
 #include "fluid_in_video/fluid/fluid_solver.h"
+#include "fluid_in_video/fluid/particle_surface.h"
 #include "fluid_in_video/fluid/surface_shell.h"
 
 #include <cstdio>
@@ -275,9 +276,20 @@ void FluidStage::fillOutputs(const FluidInput& in, FluidOutput* out) const {
   out->sim_time = last_t_;
   out->world_from_object = world_from_object_;
   out->have_object_pose = have_object_pose_;
-  if (in.want_volume)
-    out->volume = params_.fluid.kind == FluidKind::kLiquid ? solver_->liquidLevelSet() : solver_->smokeDensity();
-  if (in.want_surface && params_.fluid.kind == FluidKind::kLiquid) out->surface = solver_->liquidSurface();
+  if (params_.fluid.kind != FluidKind::kLiquid) {
+    if (in.want_volume) out->volume = solver_->smokeDensity();
+    return;
+  }
+  if (!in.want_volume && !in.want_surface) return;
+  // The liquid the compositor renders: the particles' surface (particle_surface.h).
+  std::string e;
+  VoxelGrid liquid = liquidSurfaceLevelSet(*solver_, ParticleSurfaceParams(), &e);
+  if (!e.empty()) {
+    out->error("particle surface failed, the solver's level set instead: " + e, true);
+    liquid = solver_->liquidLevelSet();
+  }
+  if (in.want_surface) out->surface = levelSetSurface(liquid);
+  if (in.want_volume) out->volume = std::move(liquid);
 }
 
 FluidOutput FluidStage::process(const FluidInput& in) {
