@@ -17,11 +17,15 @@ cv::Mat1f disparityToDepth(const cv::Mat1f& disparity, double f, double baseline
                            double min_disparity = 0.0);
 
 // Scene depth = per-pixel nearest of the background and foreground depths, over the values
-// that are finite and > 0 (NaN where neither is). Either input may be empty (then the other is
-// used alone); both empty gives an empty Mat. Returns false with *error when the non-empty
-// inputs are not CV_32FC1 or differ in size (*scene then is empty).
+// that are finite and > 0 (NaN where neither is). The foreground (a moving object, from this
+// frame's stereo) counts foreground_margin of its depth nearer than measured: the object hides
+// liquid that close behind its measured surface (stereo's depth error there is about 1-2 % at
+// 2 m), so that an object standing in the liquid is never drawn over. Either input may be empty
+// (then the other is used alone); both empty gives an empty Mat. Returns false with *error when
+// the non-empty inputs are not CV_32FC1 or differ in size or the margin is not in [0, 0.5)
+// (*scene then is empty).
 bool combineSceneDepth(const cv::Mat& background_depth, const cv::Mat& foreground_depth, cv::Mat1f* scene,
-                       std::string* error = nullptr);
+                       std::string* error = nullptr, double foreground_margin = 0.02);
 
 }  // namespace render
 }  // namespace fiv

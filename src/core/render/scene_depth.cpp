@@ -23,12 +23,13 @@ cv::Mat1f disparityToDepth(const cv::Mat1f& disparity, double f, double baseline
 }
 
 bool combineSceneDepth(const cv::Mat& background_depth, const cv::Mat& foreground_depth, cv::Mat1f* scene,
-                       std::string* error) {
+                       std::string* error, double foreground_margin) {
   scene->release();
   auto fail = [&](const std::string& why) {
     if (error) *error = why;
     return false;
   };
+  if (!(foreground_margin >= 0.0 && foreground_margin < 0.5)) return fail("foreground_margin must be in [0, 0.5)");
   for (const cv::Mat* m : {&background_depth, &foreground_depth})
     if (!m->empty() && m->type() != CV_32FC1) return fail("scene depth must be 32FC1 (metres)");
   if (!background_depth.empty() && !foreground_depth.empty() && background_depth.size() != foreground_depth.size()) {
@@ -40,6 +41,7 @@ bool combineSceneDepth(const cv::Mat& background_depth, const cv::Mat& foregroun
   const cv::Mat& any = background_depth.empty() ? foreground_depth : background_depth;
   if (any.empty()) return true;
   const float nan = std::numeric_limits<float>::quiet_NaN();
+  const float nearer = float(1.0 - foreground_margin);
   scene->create(any.size());
   for (int y = 0; y < any.rows; ++y) {
     const float* b = background_depth.empty() ? nullptr : background_depth.ptr<float>(y);
@@ -48,7 +50,7 @@ bool combineSceneDepth(const cv::Mat& background_depth, const cv::Mat& foregroun
     for (int x = 0; x < any.cols; ++x) {
       float z = nan;
       if (b && std::isfinite(b[x]) && b[x] > 0.f) z = b[x];
-      if (f && std::isfinite(f[x]) && f[x] > 0.f && !(f[x] >= z)) z = f[x];
+      if (f && std::isfinite(f[x]) && f[x] > 0.f && !(nearer * f[x] >= z)) z = nearer * f[x];
       s[x] = z;
     }
   }

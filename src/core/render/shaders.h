@@ -49,6 +49,17 @@ float sceneDepth(vec2 uv) {
   ivec2 ij = clamp(ivec2(floor(uv + vec2(0.5))), ivec2(0), ivec2(uSize) - ivec2(1));
   return texelFetch(uDepth, ij, 0).r;
 }
+// Scene depth at uv interpolated bilinearly between pixel centres where the four agree within the
+// discontinuity threshold (a smooth surface), else the pixel's own (a depth edge stays sharp).
+float smoothDepth(vec2 uv, float thr) {
+  vec2 p = clamp(uv, vec2(0.0), uSize - vec2(1.0));
+  ivec2 i0 = ivec2(floor(p)), i1 = min(i0 + ivec2(1), ivec2(uSize) - ivec2(1));
+  vec2 f = p - vec2(i0);
+  float a = texelFetch(uDepth, i0, 0).r, b = texelFetch(uDepth, ivec2(i1.x, i0.y), 0).r;
+  float c = texelFetch(uDepth, ivec2(i0.x, i1.y), 0).r, d = texelFetch(uDepth, i1, 0).r;
+  if (max(max(a, b), max(c, d)) - min(min(a, b), min(c, d)) > thr) return sceneDepth(uv);
+  return mix(mix(a, b, f.x), mix(c, d, f.x), f.y);
+}
 vec3 gridTexcoord(vec3 pc) { return clamp(((uC2G * pc + uC2Gt - uOrigin) / uVoxel + vec3(0.5)) / uDims, uTcLo, uTcHi); }
 float field(vec3 pc) { return textureLod(uGrid, gridTexcoord(pc), 0.0).r; }
 // Parameter interval of the camera ray o + t d (camera frame) inside the grid's box.
@@ -251,13 +262,28 @@ int marchScene(vec3 o, vec3 d, float t0, float t1, inout int budget, inout vec2 
     // This pixel's depth is reached within [s, se].
     bool entered_behind = z >= zs;
     float sh = entered_behind || dia == 0.0 ? s : clamp((1.0 / zs - ia) / dia, s, se);
-    float zh = 1.0 / (ia + sh * dia);
-    h.t = t0 + (t1 - t0) * (B.z != A.z ? (zh - A.z) / (B.z - A.z) : sh);
-    h.uv = a + sh * ab;
     // Behind the pixel by more than the threshold on entering it, coming from a much farther
     // pixel: the ray passed behind a nearer surface's edge. Bias to the far side.
-    if (uBias != 0 && entered_behind && s > 0.0 && z - zs > uDiscThr && sceneDepth(uv - 0.5 * dir) - zs > uDiscThr)
-      h.uv = uv - dir * uFarOffset;
+    bool far_side = uBias != 0 && entered_behind && s > 0.0 && z - zs > uDiscThr &&
+                    sceneDepth(uv - 0.5 * dir) - zs > uDiscThr;
+    if (!far_side && uBisect > 0) {
+      // On a smooth surface the hit is refined against the depth interpolated between pixel
+      // centres (a slanted floor is not a staircase of pixel columns): bisection over the pixel
+      // and the one before it, where the ray crosses the interpolated depth.
+      float sa = max(s - sEps * 100.0, 0.0), sb = se;
+      float fa = 1.0 / (ia + sa * dia) - smoothDepth(a + sa * ab, uDiscThr);
+      float fb = 1.0 / (ia + sb * dia) - smoothDepth(a + sb * ab, uDiscThr);
+      if (fa < 0.0 && fb >= 0.0) {
+        for (int k = 0; k < uBisect; ++k) {
+          float sm = 0.5 * (sa + sb);
+          if (1.0 / (ia + sm * dia) - smoothDepth(a + sm * ab, uDiscThr) >= 0.0) sb = sm; else sa = sm;
+        }
+        sh = sb;
+      }
+    }
+    float zh = 1.0 / (ia + sh * dia);
+    h.t = t0 + (t1 - t0) * (B.z != A.z ? (zh - A.z) / (B.z - A.z) : sh);
+    h.uv = far_side ? uv - dir * uFarOffset : a + sh * ab;
     return 1;
   }
   return 2;

@@ -32,12 +32,19 @@ TEST(SceneDepth, NearestOfBackgroundAndForeground) {
   bg << 3.f, 3.f, nan, 3.f;
   fg << nan, 1.5f, 2.f, 4.f;  // a foreground behind the background (4 m) loses
   cv::Mat1f s;
-  ASSERT_TRUE(combineSceneDepth(bg, fg, &s));
+  ASSERT_TRUE(combineSceneDepth(bg, fg, &s, nullptr, 0.0));
   EXPECT_FLOAT_EQ(s(0, 0), 3.f);
   EXPECT_FLOAT_EQ(s(0, 1), 1.5f);
   EXPECT_FLOAT_EQ(s(0, 2), 2.f);
   EXPECT_FLOAT_EQ(s(0, 3), 3.f);
-  ASSERT_TRUE(combineSceneDepth(cv::Mat(), fg, &s));
+  // The foreground counts its margin nearer (default 2 %): 1.5 m -> 1.47 m; 4 m -> 3.92 m still loses.
+  ASSERT_TRUE(combineSceneDepth(bg, fg, &s));
+  EXPECT_FLOAT_EQ(s(0, 1), 1.47f);
+  EXPECT_FLOAT_EQ(s(0, 2), 1.96f);
+  EXPECT_FLOAT_EQ(s(0, 3), 3.f);
+  std::string err;
+  EXPECT_FALSE(combineSceneDepth(bg, fg, &s, &err, 0.7));
+  ASSERT_TRUE(combineSceneDepth(cv::Mat(), fg, &s, nullptr, 0.0));
   EXPECT_FLOAT_EQ(s(0, 3), 4.f);
   EXPECT_TRUE(std::isnan(s(0, 0)));
   ASSERT_TRUE(combineSceneDepth(cv::Mat(), cv::Mat(), &s));
