@@ -35,6 +35,24 @@ if(FIV_ONLY_STAGES STREQUAL "" OR "synthetic" IN_LIST FIV_ONLY_STAGES)
   fiv_add_tool(fiv_render_demo
     SOURCES ${PROJECT_SOURCE_DIR}/src/tools/render_bench/render_demo.cpp
     LIBS fiv_core_render fiv_core_synthetic)
+  # The exact reference render of a liquid mesh in a synthetic scene (CGAL's AABB tree, one
+  # translation unit) and the compositor scored against it (needs the stereo stage too).
+  find_package(CGAL QUIET)
+  if(CGAL_FOUND AND (FIV_ONLY_STAGES STREQUAL "" OR "stereo" IN_LIST FIV_ONLY_STAGES))
+    fiv_add_core_library(synthetic_reference
+      SOURCES ${PROJECT_SOURCE_DIR}/src/core/synthetic/reference_render.cpp
+      LIBS fiv_core_synthetic CGAL::CGAL)
+    set(FIV_REFERENCE_CASE ${PROJECT_SOURCE_DIR}/src/tools/render_bench/reference_case.cpp)
+    fiv_add_tool(fiv_render_reference
+      SOURCES ${PROJECT_SOURCE_DIR}/src/tools/render_bench/render_reference.cpp ${FIV_REFERENCE_CASE}
+      LIBS fiv_core_render fiv_core_synthetic_reference fiv_core_stereo)
+    fiv_add_unit_test(test_reference_render
+      SOURCES ${PROJECT_SOURCE_DIR}/test/unit/render/test_reference_render.cpp ${FIV_REFERENCE_CASE}
+      LIBS fiv_core_render fiv_core_synthetic_reference fiv_core_stereo)
+    if(TARGET test_reference_render)
+      target_include_directories(test_reference_render PRIVATE ${PROJECT_SOURCE_DIR}/src/tools/render_bench)
+    endif()
+  endif()
 endif()
 
 # The nodelet in its own manager (rostest, python checker).

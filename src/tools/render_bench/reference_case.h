@@ -1,0 +1,47 @@
+// One scored frame of the reference-render comparison (fiv_render_reference, test_reference_render):
+// a synthetic scene's frame, a liquid placed in it (a pool on the floor round the object's feet and
+// a ball of water beside it), the pipeline's scene depth for the compositor (our graph-cut stereo on
+// the frame's noisy pair: the background from the mean of the background pairs on the whole image,
+// the object on the ground-truth mask), the compositor's output with the depth-discontinuity bias
+// on and off, the exact reference picture, and the scores on the liquid's pixels.
+#pragma once
+
+#include "fluid_in_video/render/compositor.h"
+#include "fluid_in_video/synthetic/reference_render.h"
+
+#include <string>
+
+namespace fiv {
+namespace render_tools {
+
+struct ReferenceScore {
+  int fluid_pixels = 0;           // pixels whose centre sees the liquid first (reference)
+  double mae = 0.0;               // grey levels, mean |composite - reference| over them and the channels
+  double ssim = 0.0;              // mean SSIM (grey, 11 x 11 Gaussian window, sigma 1.5) over them
+  int occluded_pixels = 0;        // pixels where a moving object stands in front of the liquid
+  int occluded_changed = 0;       // of them, changed in the composite (any channel)
+};
+
+struct ReferenceCase {
+  std::string scene;
+  int frame = 0;
+  cv::Mat input;                  // the compositor's input frame (noisy, as the pipeline sees it)
+  cv::Mat reference;              // exact picture (noise-free)
+  cv::Mat composite_bias, composite_nobias;
+  ReferenceScore bias, nobias;
+  int stereo_background_bad = 0;  // pixels with stereo depth off the truth by > 5 % (background, whole image)
+  double ms_reference = 0.0, ms_composite = 0.0;
+};
+
+// Scores a composite against the reference on the reference's liquid pixels (see ReferenceScore).
+ReferenceScore scoreAgainstReference(const cv::Mat& composite, const cv::Mat& input,
+                                     const synthetic::ReferenceRender& reference);
+
+// Builds and scores `frame` of scene `scene` (sceneNames()) with `compositor`; with exact_depth the
+// compositor gets the scene's exact depth map instead of the stereo's (to tell the renderer's
+// error from the depth's). False with *error.
+bool runReferenceCase(const std::string& scene, int frame, render::Compositor* compositor, ReferenceCase* out,
+                      std::string* error, bool exact_depth = false);
+
+}  // namespace render_tools
+}  // namespace fiv

@@ -1,0 +1,69 @@
+// fiv_render_reference: the compositor against the exact reference render (issue 18 item 1), per
+// synthetic scene, with the depth-discontinuity bias on and off (paper §6). For each scene: a pool
+// round the object's feet and a ball of water (reference_case.h), the scene depth from our
+// graph-cut stereo on the noisy pair, the reference ray-traced into the scene's true geometry.
+// Prints a markdown table; --save DIR writes input | reference | composite (bias on) sheets.
+//   fiv_render_reference [--scenes walker,two_objects,lamp_walker,hall_objects,creature_box]
+//                        [--frame 15] [--depth stereo|exact] [--save DIR] [--egl auto|device|surfaceless]
+#include "reference_case.h"
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <cstdio>
+#include <cstdlib>
+#include <sstream>
+#include <string>
+
+int main(int argc, char** argv) {
+  std::string scenes = "walker,two_objects,lamp_walker,hall_objects,creature_box", save, egl = "auto";
+  int frame = 15;
+  bool exact_depth = false;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (i + 1 >= argc) {
+      std::fprintf(stderr, "usage: %s [--scenes a,b] [--frame N] [--save DIR] [--egl auto|device|surfaceless]\n", argv[0]);
+      return 2;
+    }
+    const std::string v = argv[++i];
+    if (a == "--scenes") scenes = v;
+    else if (a == "--frame") frame = std::atoi(v.c_str());
+    else if (a == "--save") save = v;
+    else if (a == "--egl") egl = v;
+    else if (a == "--depth") exact_depth = v == "exact";
+    else return std::fprintf(stderr, "unknown option %s\n", a.c_str()), 2;
+  }
+  fiv::render::EglPlatform platform;
+  if (!fiv::render::parseEglPlatform(egl, &platform)) return std::fprintf(stderr, "bad --egl %s\n", egl.c_str()), 2;
+  std::string err;
+  auto compositor = fiv::render::Compositor::create(&err, platform);
+  if (!compositor) return std::fprintf(stderr, "no compositor: %s\n", err.c_str()), 1;
+  std::printf("backend: %s; frame %d after the background frames; scene depth: %s\n\n",
+              compositor->backend().summary().c_str(), frame,
+              exact_depth ? "the scene's exact depth map"
+                          : "graph-cut stereo (background: mean of the background pairs; object: ground-truth mask)");
+  std::printf("| scene | liquid px | MAE bias on | SSIM bias on | MAE bias off | SSIM bias off | occluded px | changed there (on / off) | background stereo > 5 %% off |\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|\n");
+  std::stringstream ss(scenes);
+  std::string scene;
+  int rc = 0;
+  while (std::getline(ss, scene, ',')) {
+    fiv::render_tools::ReferenceCase c;
+    if (!fiv::render_tools::runReferenceCase(scene, frame, compositor.get(), &c, &err, exact_depth)) {
+      std::fprintf(stderr, "%s: %s\n", scene.c_str(), err.c_str());
+      rc = 1;
+      continue;
+    }
+    std::printf("| %s (frame %d) | %d | %.2f | %.3f | %.2f | %.3f | %d | %d / %d | %d |\n", scene.c_str(), c.frame,
+                c.bias.fluid_pixels, c.bias.mae, c.bias.ssim, c.nobias.mae, c.nobias.ssim, c.bias.occluded_pixels,
+                c.bias.occluded_changed, c.nobias.occluded_changed, c.stereo_background_bad);
+    std::fflush(stdout);
+    if (!save.empty()) {
+      cv::Mat sheet, bgr;
+      cv::hconcat(std::vector<cv::Mat>{c.input, c.reference, c.composite_bias}, sheet);
+      cv::cvtColor(sheet, bgr, cv::COLOR_RGB2BGR);
+      cv::imwrite(save + "/reference_" + scene + ".png", bgr);
+    }
+  }
+  return rc;
+}
