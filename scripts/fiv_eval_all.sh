@@ -5,10 +5,11 @@
 #   scripts/fiv_eval_all.sh BUILD OUT_ROOT [pipeline.launch arg:=value ...]
 #
 # Makes the ground-truth and lamp-scene bags first (make fiv_synthetic_gt fiv_eval_bags), leaves
-# OUT_ROOT/<scene>/ (see fiv_eval_pipeline.sh) and OUT_ROOT/report.md, every scene's tables.
+# OUT_ROOT/<scene>/ (see fiv_eval_pipeline.sh), OUT_ROOT/report.md (every scene's tables) and
+# OUT_ROOT/tables.md (the cross-scene tables and the targets: scripts/fiv_eval_table.py).
 set -uo pipefail
 if [ $# -lt 2 ]; then
-  sed -n '2,8p' "$0" >&2
+  sed -n '2,9p' "$0" >&2
   exit 2
 fi
 BUILD=$(cd "$1" && pwd); OUT=$2
@@ -29,4 +30,6 @@ for scene in walker two_objects lamp_walker hall_objects creature_box; do
     echo >> "$OUT/report.md"
   fi
 done
+/usr/bin/python3 "$HERE/fiv_eval_table.py" "$OUT" walker two_objects:crate,ball lamp_walker hall_objects:crate,ball \
+  creature_box > "$OUT/tables.md" || rc=1
 exit $rc
