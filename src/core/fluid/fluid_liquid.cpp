@@ -19,6 +19,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <limits>
 
 namespace fiv {
 namespace fluid {
@@ -410,23 +411,40 @@ double FluidSolver::isoShift(const Array3f& phi, std::vector<double>* band_out) 
         if (classify(i, j, k) == 2) band[o++] = 0.5 - phi(i, j, k) / dx;
   });
   const std::ptrdiff_t nb = std::ptrdiff_t((band.size() + 4095) / 4096);
-  std::vector<double> partial;
+  std::vector<double> partial, partial_slope(std::size_t(nb), 0.0);
+  double slope = 0;  // dV/dt at the last t: the band cells inside their linear range
   const auto volume = [&](double t) {  // t = s / dx
-    return full + orderedSum(nb, &partial, [&](std::ptrdiff_t b) {
-      double v = 0;
-      for (std::size_t q = std::size_t(b) * 4096; q < std::min(band.size(), std::size_t(b + 1) * 4096); ++q)
-        v += std::clamp(band[q] + t, 0.0, 1.0);
+    const double v = full + orderedSum(nb, &partial, [&](std::ptrdiff_t b) {
+      double v = 0, d = 0;
+      for (std::size_t q = std::size_t(b) * 4096; q < std::min(band.size(), std::size_t(b + 1) * 4096); ++q) {
+        const double x = band[q] + t;
+        v += std::clamp(x, 0.0, 1.0);
+        d += x > 0.0 && x < 1.0;
+      }
+      partial_slope[std::size_t(b)] = d;
       return v;
     }, 1);
+    slope = 0;
+    for (const double d : partial_slope) slope += d;
+    return v;
   };
   if (volume(cap) <= target) return cap * dx;
   if (volume(-cap) >= target) return -cap * dx;
-  double lo = -cap, hi = cap;
-  for (int it = 0; it < 40; ++it) {  // 2^-40 of a cell
-    const double mid = 0.5 * (lo + hi);
-    (volume(mid) < target ? lo : hi) = mid;
+  // V is piecewise linear and non-decreasing: Newton steps inside the bracket land on the root
+  // once t is on its linear piece (a few passes over the band instead of 40 halvings); a step
+  // that would leave the bracket, or one after a step that did not halve |V - target|, halves
+  // the bracket instead, so it still closes to 2^-40 of a cell at worst.
+  double lo = -cap, hi = cap, t = 0.0, last = std::numeric_limits<double>::infinity();
+  for (int it = 0; it < 100 && hi - lo > 0x1p-40; ++it) {
+    const double f = volume(t) - target;
+    if (std::abs(f) <= 1e-9) break;  // cells of volume
+    (f < 0 ? lo : hi) = t;
+    const double next = slope > 0 ? t - f / slope : lo - 1.0;
+    const bool progress = std::abs(f) < 0.5 * last;
+    last = std::abs(f);
+    t = progress && next > lo && next < hi ? next : 0.5 * (lo + hi);
   }
-  return 0.5 * (lo + hi) * dx;
+  return t * dx;
 }
 
 Array3f FluidSolver::surfacePhi(bool mirror_solids, double* shift) const {
