@@ -24,7 +24,7 @@ set(Python3_EXECUTABLE ${PYTHON_EXECUTABLE} CACHE FILEPATH "")
 
 set(FIV_CATKIN_COMPONENTS
   roscpp rosbag nodelet std_msgs geometry_msgs sensor_msgs stereo_msgs shape_msgs
-  visualization_msgs diagnostic_msgs tf2 tf2_ros tf2_eigen tf2_geometry_msgs cv_bridge
+  visualization_msgs diagnostic_msgs diagnostic_updater tf2 tf2_ros tf2_eigen tf2_geometry_msgs cv_bridge
   image_transport image_geometry message_filters pcl_conversions dynamic_reconfigure topic_tools
   message_generation)
 find_package(catkin REQUIRED COMPONENTS ${FIV_CATKIN_COMPONENTS})
@@ -76,7 +76,9 @@ add_library(fiv_ros SHARED
   src/fiv_ros/stage_log.cpp
   src/fiv_ros/image_conversions.cpp
   src/fiv_ros/stereo_messages.cpp
-  src/fiv_ros/camera_info_cache.cpp)
+  src/fiv_ros/camera_info_cache.cpp
+  src/fiv_ros/stage_front_end.cpp
+  src/fiv_ros/stage_diagnostics.cpp)
 target_include_directories(fiv_ros PUBLIC ${PROJECT_SOURCE_DIR}/src ${catkin_INCLUDE_DIRS})
 target_link_libraries(fiv_ros PUBLIC fiv_core_common ${catkin_LIBRARIES})
 add_dependencies(fiv_ros ${PROJECT_NAME}_generate_messages_cpp)

@@ -11,15 +11,15 @@
     </class>
   </library>
   <library path="lib/libfiv_segmentation_nodelet">
-    <class name="fluid_in_video/SegmentationNodelet" type="fluid_in_video::SegmentationNodelet" base_class_type="nodelet::Nodelet">
+    <class name="fluid_in_video/SegmentationNodelet" type="fiv::SegmentationNodelet" base_class_type="nodelet::Nodelet">
       <description>Segmentation (paper 3.1-3.2): per-camera background model from the first background_frames pairs, then Background Cut (or MOG2) masks on /fiv/left/mask and /fiv/right/mask.</description>
     </class>
   </library>
   <library path="lib/libfiv_stereo_nodelet">
-    <class name="fluid_in_video/StereoNodelet" type="fluid_in_video::StereoNodelet" base_class_type="nodelet::Nodelet">
+    <class name="fluid_in_video/StereoNodelet" type="fiv::StereoNodelet" base_class_type="nodelet::Nodelet">
       <description>Graph-cut stereo (paper 3.3) on the foreground, background geometry once; publishes /fiv/disparity, /fiv/depth, /fiv/points, /fiv/visible_mesh, /fiv/background/{disparity,mesh}.</description>
     </class>
-    <class name="fluid_in_video/SgbmAdapterNodelet" type="fluid_in_video::SgbmAdapterNodelet" base_class_type="nodelet::Nodelet">
+    <class name="fluid_in_video/SgbmAdapterNodelet" type="fiv::SgbmAdapterNodelet" base_class_type="nodelet::Nodelet">
       <description>Masks stereo_image_proc's SGBM disparity (/fiv/sgbm/disparity) and publishes the same outputs as fluid_in_video/StereoNodelet with the same triangulation code.</description>
     </class>
   </library>
@@ -49,12 +49,12 @@
     </class>
   </library>
   <library path="lib/libfiv_completion_nodelet">
-    <class name="fluid_in_video/CompletionNodelet" type="fluid_in_video::CompletionNodelet" base_class_type="nodelet::Nodelet">
+    <class name="fluid_in_video/CompletionNodelet" type="fiv::CompletionNodelet" base_class_type="nodelet::Nodelet">
       <description>Completion (paper 3.4, 4.2, 4.3): screened Poisson completion of the visible surface with viewing-line points, shape prediction (advect, merge, carve by both silhouettes), velocity completion; publishes the closed /fiv/object_mesh with velocities and /fiv/markers/completion.</description>
     </class>
   </library>
   <library path="lib/libfiv_scene_flow_nodelet">
-    <class name="fluid_in_video/SceneFlowNodelet" type="fluid_in_video::SceneFlowNodelet" base_class_type="nodelet::Nodelet">
+    <class name="fluid_in_video/SceneFlowNodelet" type="fiv::SceneFlowNodelet" base_class_type="nodelet::Nodelet">
       <description>Partial scene flow (paper 4.1): optical flow per camera on the segmented images, lifted to vertex velocities of /fiv/visible_mesh with the depth maps; publishes /fiv/{left,right}/flow and /fiv/scene_flow.</description>
     </class>
   </library>

@@ -4,7 +4,7 @@
      input:=multicam loads fluid_in_video/VisualHullNodelet instead (paper §7: /camN/image_raw,
      /camN/camera_info, /tf_static of fiv_make_multicam_bag; config/visual_hull.yaml).
      input:=implicit subscribes a fluid_in_video/VoxelGrid (indicator or signed distance) on
-     ~implicit_topic (default /fiv/object_field) and needs no masks or camera_info. -->
+     ~implicit_topic (default fiv/object_field) and needs no masks or camera_info. -->
 <launch>
   <arg name="manager" default="fiv_manager"/>
   <arg name="standalone" default="false"/>

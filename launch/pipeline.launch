@@ -208,6 +208,13 @@
     <param name="output_file" value="$(arg output_dir)/stats.md"/>
   </node>
 
+  <!-- Every stage's rate, drops and time budget on /diagnostics (stage_diagnostics.h), grouped on
+       /diagnostics_agg by config/diagnostics.yaml. -->
+  <arg name="diagnostics" default="true"/>
+  <node if="$(arg diagnostics)" pkg="diagnostic_aggregator" type="aggregator_node" name="fiv_diagnostic_aggregator">
+    <rosparam command="load" file="$(find fluid_in_video)/config/diagnostics.yaml"/>
+  </node>
+
   <!-- Offline lockstep also on the stages that nothing downstream waits for (scripts/fiv_lockstep_gate.py):
        the visual hull (no output on background frames) and the points' completion. -->
   <arg name="lockstep_stages" default="$(eval {'multicam': 'visual_hull', 'pointcloud': 'completion'}.get(arg('input'), ''))"/>

@@ -15,6 +15,7 @@ PACKAGES=(
   libopencv-dev libopencv-contrib-dev
   libsensor-msgs-dev libstereo-msgs-dev libshape-msgs-dev libvisualization-msgs-dev
   libgeometry-msgs-dev libstd-msgs-dev libdiagnostic-msgs-dev
+  libdiagnostic-updater-dev libdiagnostic-aggregator-dev libdiagnostic-aggregator-tools python3-diagnostic-msgs  # /diagnostics, config/diagnostics.yaml
   ros-message-generation ros-message-runtime libmessage-filters-dev
   libgtest-dev googletest python3-rospkg python3-catkin-pkg
   rviz xvfb python3-numpy python3-opencv python3-cv-bridge

@@ -9,8 +9,9 @@ namespace enc = sensor_msgs::image_encodings;
 
 cv::Mat imageToRgb(const sensor_msgs::ImageConstPtr& msg, std::string* why) {
   const std::string& e = msg->encoding;
-  if (e != enc::RGB8 && e != enc::BGR8 && e != enc::RGBA8 && e != enc::BGRA8) {
-    *why = "encoding '" + e + "' (need rgb8, bgr8, rgba8 or bgra8)";
+  // mono8 (a monochrome stereo camera) becomes grey rgb8.
+  if (e != enc::RGB8 && e != enc::BGR8 && e != enc::RGBA8 && e != enc::BGRA8 && e != enc::MONO8) {
+    *why = "encoding '" + e + "' (need rgb8, bgr8, rgba8, bgra8 or mono8)";
     return cv::Mat();
   }
   try {

@@ -9,7 +9,7 @@
 
 namespace fiv {
 
-// CV_8UC3 RGB of an rgb8 / bgr8 / rgba8 / bgra8 image (shares the message's buffer when it is
+// CV_8UC3 RGB of an rgb8 / bgr8 / rgba8 / bgra8 / mono8 image (shares the message's buffer when it is
 // rgb8: copy it to keep it past the message); empty with *why otherwise.
 cv::Mat imageToRgb(const sensor_msgs::ImageConstPtr& msg, std::string* why);
 // CV_8UC1 of a mono8 / 8UC1 mask (shared); empty with *why otherwise.

@@ -6,8 +6,13 @@
 
 #include "fluid_in_video/common/param_list.h"
 
+#include <boost/thread/recursive_mutex.hpp>
 #include <dynamic_reconfigure/Config.h>
+#include <dynamic_reconfigure/server.h>
+#include <ros/node_handle.h>
 
+#include <functional>
+#include <memory>
 #include <string>
 
 namespace fiv {
@@ -72,5 +77,51 @@ std::string reconfigure(const Params& current, Config* config, Apply apply) {
   }
   return e;
 }
+
+// A stage's live parameters on the private handle's dynamic_reconfigure server: it starts from
+// the loaded params, and every change goes through reconfigure() to apply(); a refused change is
+// put back and given to refused().
+//   live_.start(pnh, params, [this](const Params& p) { lock; return stage_->updateParams(p); },
+//               [this](const std::string& why) { NODELET_ERROR(...); });
+template <class Config, class Params>
+class LiveParams {
+ public:
+  using Apply = std::function<std::string(const Params&)>;
+  using Refused = std::function<void(const std::string&)>;
+
+  void start(const ros::NodeHandle& pnh, const Params& initial, Apply apply, Refused refused) {
+    current_ = initial;
+    apply_ = std::move(apply);
+    refused_ = std::move(refused);
+    server_ = std::make_unique<dynamic_reconfigure::Server<Config>>(mutex_, pnh);
+    Config config;
+    Params p = initial;
+    ParamList list;
+    describe(&p, &list);
+    listToConfig(list, &config);
+    server_->updateConfig(config);
+    server_->setCallback([this](Config& c, uint32_t) { change(&c); });  // calls back once: ignored
+    started_ = true;
+  }
+  const Params& current() const { return current_; }
+
+ private:
+  void change(Config* config) {
+    if (!started_) return;
+    const std::string e = reconfigure(current_, config, [this](const Params& p) {
+      const std::string r = apply_(p);
+      if (r.empty()) current_ = p;
+      return r;
+    });
+    if (!e.empty() && refused_) refused_(e);
+  }
+
+  boost::recursive_mutex mutex_;
+  std::unique_ptr<dynamic_reconfigure::Server<Config>> server_;
+  Params current_;
+  Apply apply_;
+  Refused refused_;
+  bool started_ = false;
+};
 
 }  // namespace fiv

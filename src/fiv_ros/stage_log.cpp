@@ -33,6 +33,4 @@ void StageLog::log(const StageReport& report, double stamp) {
   }
 }
 
-void StageLog::error(const std::string& text, bool repeats) { write(StageNote::Level::kError, repeats, text); }
-
 }  // namespace fiv

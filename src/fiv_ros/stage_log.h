@@ -22,7 +22,8 @@ class StageLog {
   }
   // Logs the notes and, when dropped, the reason with the frame's stamp.
   void log(const StageReport& report, double stamp);
-  void error(const std::string& text, bool repeats = true);  // a front-end problem (conversion)
+  // A line of the front end itself (conversion, missing input).
+  void note(StageNote::Level level, const std::string& text, bool repeats = false) { write(level, repeats, text); }
 
  private:
   void write(StageNote::Level level, bool repeats, const std::string& text);

@@ -15,8 +15,9 @@ StageReporter::~StageReporter() {
 
 void StageReporter::begin() { start_ = std::chrono::steady_clock::now(); }
 
-void StageReporter::done(const ros::Time& stamp) {
+void StageReporter::done(const ros::Time& stamp, float* ms_out) {
   const float ms = std::chrono::duration<float, std::milli>(std::chrono::steady_clock::now() - start_).count();
+  if (ms_out) *ms_out = ms;
   ++processed_;
   total_ms_ += ms;
   publish(stamp, ms);

@@ -18,7 +18,7 @@ class StageReporter {
 
   // Call when a frame starts / has been published.
   void begin();
-  void done(const ros::Time& stamp);
+  void done(const ros::Time& stamp, float* ms = nullptr);  // *ms: its processing time
   // A frame that was not processed: counted, reported; the caller logs the reason.
   void dropped(const ros::Time& stamp);
 

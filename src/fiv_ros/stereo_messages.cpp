@@ -51,4 +51,37 @@ void meshToPointCloud(const Mesh& mesh, const cv::Mat& rgb, const std::vector<cv
   }
 }
 
+bool pointCloudToOrientedPoints(const sensor_msgs::PointCloud2& cloud, std::vector<Eigen::Vector3f>* points,
+                                std::vector<Eigen::Vector3f>* normals, CloudRead* read, std::string* why) {
+  points->clear();
+  normals->clear();
+  *read = CloudRead();
+  bool has_normals = false;
+  for (const auto& f : cloud.fields) has_normals |= f.name == "normal_x";
+  if (!has_normals) {
+    *why = "PointCloud2 without normal_x/normal_y/normal_z fields";
+    return false;
+  }
+  try {
+    sensor_msgs::PointCloud2ConstIterator<float> x(cloud, "x"), n(cloud, "normal_x");
+    for (; x != x.end(); ++x, ++n) {
+      const Eigen::Vector3f p(x[0], x[1], x[2]), nn(n[0], n[1], n[2]);
+      if (!p.allFinite()) {
+        ++read->nan_points;
+      } else if (!nn.allFinite() || nn.squaredNorm() < 1e-12f) {
+        ++read->nan_normals;
+      } else {
+        points->push_back(p);
+        normals->push_back(nn);
+      }
+    }
+  } catch (const std::exception& e) {
+    points->clear();
+    normals->clear();
+    *why = std::string("unreadable PointCloud2: ") + e.what();
+    return false;
+  }
+  return true;
+}
+
 }  // namespace fiv

@@ -1,4 +1,5 @@
-// The stereo stage's outputs as messages: the disparity image and the coloured point cloud.
+// The stereo stage's outputs as messages (the disparity image, the coloured point cloud) and an
+// oriented point cloud back to points and normals (completion's input:=points).
 #pragma once
 
 #include "fluid_in_video/common/mesh.h"
@@ -9,6 +10,9 @@
 #include <std_msgs/Header.h>
 #include <stereo_msgs/DisparityImage.h>
 
+#include <Eigen/Core>
+
+#include <string>
 #include <vector>
 
 namespace fiv {
@@ -21,5 +25,15 @@ stereo_msgs::DisparityImage disparityToMsg(const cv::Mat1f& disparity, const Ste
 // vertex's pixel (vertex_pixels, one per vertex).
 void meshToPointCloud(const Mesh& mesh, const cv::Mat& rgb, const std::vector<cv::Point>& vertex_pixels,
                       sensor_msgs::PointCloud2* cloud);
+
+// x y z + normal_x normal_y normal_z of a cloud. Points with a non-finite coordinate and points
+// with a non-finite or zero normal (a depth sensor's pixels without a return, is_dense false) are
+// left out and counted. False with the reason when the cloud has no normals or cannot be read.
+struct CloudRead {
+  std::size_t nan_points = 0;   // left out: a coordinate NaN / Inf
+  std::size_t nan_normals = 0;  // left out: the normal NaN / Inf / zero
+};
+bool pointCloudToOrientedPoints(const sensor_msgs::PointCloud2& cloud, std::vector<Eigen::Vector3f>* points,
+                                std::vector<Eigen::Vector3f>* normals, CloudRead* read, std::string* why);
 
 }  // namespace fiv

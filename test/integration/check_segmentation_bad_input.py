@@ -59,8 +59,8 @@ class BadInput(unittest.TestCase):
         self.assertEqual((s.frames_processed, s.frames_dropped), (2, 0))
         # Refused pairs come after the background: the background period is decided by stamp,
         # so refused empty-scene pairs before it would leave it without pairs (no model).
-        grey = self.bg[:, :, 0].copy()
-        self.send(grey, grey, 'mono8')                                  # 3: wrong encoding
+        grey = self.bg[:, :, 0].astype(np.uint16) * 256                # mono8 is taken (grey rgb8)
+        self.send(grey, grey, 'mono16')                                 # 3: wrong encoding
         self.assertEqual(self.wait_stats(3).frames_dropped, 1)
         self.send(self.bg, self.bg[:40].copy())                         # 4: sizes differ
         self.assertEqual(self.wait_stats(4).frames_dropped, 2)

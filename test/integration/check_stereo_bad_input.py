@@ -69,8 +69,8 @@ class BadInput(unittest.TestCase):
         self.send(self.left, self.right, full)                       # 2: background pair (bgr/rgb alike)
         s = self.wait_stats(2)
         self.assertEqual((s.frames_processed, s.frames_dropped), (1, 1))
-        grey = self.left[:, :, 0].copy()
-        self.send(grey, grey, full, 'mono8', 'mono8')                # 3: wrong encoding
+        grey = self.left[:, :, 0].astype(np.uint16) * 256            # mono8 is taken (grey rgb8)
+        self.send(grey, grey, full, 'mono16', 'mono16')              # 3: wrong encoding
         s = self.wait_stats(3)
         self.assertEqual(s.frames_dropped, 2)
         self.send(self.left, self.right[:, :60].copy(), full)         # 4: sizes differ

@@ -1,5 +1,7 @@
 #include "fluid_in_video/segmentation/segmentation_stage.h"
 
+#include "fluid_in_video/segmentation/background_check.h"
+
 #include <opencv2/imgcodecs.hpp>
 
 #include <cstdint>
@@ -153,6 +155,14 @@ void SegmentationStage::finishBackground(double t, SegmentationOutput* out) {
   out->background_built = true;
   out->info(fmt("background model ready from %.0f pairs (%.3f..%.3f s)", double(bg_left_.size()), period_.start(),
                 last_background_stamp_));
+  // §3.1 learns the background from an empty scene: an object there from the first pair moves.
+  const BackgroundCheck check = checkBackgroundFrames(bg_left_, BackgroundCheckParams());
+  if (!check.empty_scene)
+    out->error(fmt("the background pairs %.3f..%.3f are not the empty scene: ", period_.start(), last_background_stamp_) +
+               check.line + fmt(" (the object is there from the first pair?). The background model needs %.0f pairs "
+                                "of the empty scene at the start of the bag (background_frames): record them before "
+                                "anything enters; the masks of this run are unreliable",
+                                params_.background.frames));
   if (store_prefix_.empty()) return;
   if (!saveBackground(&out->record, &err))
     out->warn("background pairs not saved (" + err + "): a respawned node could not restore them");
