@@ -49,6 +49,11 @@ if(FIV_ONLY_STAGES STREQUAL "" OR "synthetic" IN_LIST FIV_ONLY_STAGES)
     fiv_add_unit_test(test_reference_render
       SOURCES ${PROJECT_SOURCE_DIR}/test/unit/render/test_reference_render.cpp ${FIV_REFERENCE_CASE}
       LIBS fiv_core_render fiv_core_synthetic_reference fiv_core_stereo)
+    if(TARGET fiv_core_fluid)  # the hose scene's liquid, before / after issue 18
+      fiv_add_tool(fiv_liquid_look
+        SOURCES ${PROJECT_SOURCE_DIR}/src/tools/render_bench/liquid_look.cpp
+        LIBS fiv_core_render fiv_core_synthetic fiv_core_fluid)
+    endif()
     if(TARGET test_reference_render)
       target_include_directories(test_reference_render PRIVATE ${PROJECT_SOURCE_DIR}/src/tools/render_bench)
     endif()

@@ -6,8 +6,12 @@
 //                    [--grids 64,128] [--save DIR]
 // The scene: a textured wall at 3 m with a near box (a depth discontinuity), a liquid blob
 // resting in a pool (level set), or a smoke plume (density), both in a 1.6 m cube in front of
-// the camera, upload of frame, depth and grid included in every frame's time.
+// the camera, upload of frame, depth and grid included in every frame's time. Liquid rows also
+// time the fixed 2-px march (hierarchical_march false, the path before the min-depth pyramid),
+// its frames interleaved with the default's: "ratio" = fixed / default, a same-run ratio (wall and
+// process CPU time).
 #include "fluid_in_video/render/compositor.h"
+#include "tools/common/cli.h"
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -17,6 +21,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <ctime>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -25,6 +30,14 @@ namespace {
 
 using fiv::StereoCamera;
 using fiv::VoxelGrid;
+
+// CPU time of the whole process (llvmpipe's threads included), ms: less sensitive than the wall
+// time to other processes on a shared machine.
+double cpuMs() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
+}
 
 std::vector<int> parseList(const std::string& s, char sep) {
   std::vector<int> v;
@@ -81,25 +94,16 @@ VoxelGrid makeGrid(int n, bool smoke) {
 int main(int argc, char** argv) {
   int frames = 5;
   std::string egl = "auto", sizes = "320x240,640x480", grids = "64,128", save;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    auto next = [&]() -> std::string {
-      if (i + 1 >= argc) {
-        std::fprintf(stderr, "%s needs a value\n", a.c_str());
-        std::exit(2);
-      }
-      return argv[++i];
-    };
-    if (a == "--frames") frames = std::max(1, std::atoi(next().c_str()));
-    else if (a == "--egl") egl = next();
-    else if (a == "--sizes") sizes = next();
-    else if (a == "--grids") grids = next();
-    else if (a == "--save") save = next();
-    else {
-      std::fprintf(stderr, "usage: %s [--frames N] [--egl auto|device|surfaceless] [--sizes WxH,...] [--grids N,...] [--save DIR]\n", argv[0]);
-      return 2;
-    }
-  }
+  fiv::cli::Parser cli("fiv_render_bench",
+                       "usage: fiv_render_bench [--frames N] [--egl auto|device|surfaceless] [--sizes 320x240,640x480]\n"
+                       "                        [--grids 64,128] [--save DIR]");
+  cli.add()("frames", fiv::cli::po::value(&frames)->default_value(frames), "timed frames per case")(
+      "egl", fiv::cli::po::value(&egl)->default_value(egl), "EGL platform: auto, device or surfaceless")(
+      "sizes", fiv::cli::po::value(&sizes)->default_value(sizes), "frame sizes WxH, comma separated")(
+      "grids", fiv::cli::po::value(&grids)->default_value(grids), "grid sizes n (n^3 cells), comma separated")(
+      "save", fiv::cli::po::value(&save), "folder for the composited frames");
+  if (const int rc = cli.parse(argc, argv); rc >= 0) return rc;
+  frames = std::max(1, frames);
   fiv::render::EglPlatform platform;
   if (!fiv::render::parseEglPlatform(egl, &platform)) {
     std::fprintf(stderr, "--egl must be auto, device or surfaceless\n");
@@ -112,9 +116,12 @@ int main(int argc, char** argv) {
     return 1;
   }
   std::printf("backend: %s\n", compositor->backend().summary().c_str());
-  std::printf("%-8s %-6s %-6s %10s %10s\n", "size", "grid", "fluid", "ms/frame", "min ms");
+  std::printf("%-8s %-6s %-6s %10s %10s %10s %16s %6s %10s %6s\n", "size", "grid", "fluid", "ms/frame", "min ms", "cpu ms",
+              "fixed march ms", "ratio", "fixed cpu", "ratio");
   fiv::render::CompositorParams params;
   params.extend_faces.fill(false);  // the grid is in the camera frame here: no side of it is a domain side
+  fiv::render::CompositorParams fixed_march = params;  // the march before the min-depth pyramid (eb9e92d)
+  fixed_march.hierarchical_march = false;
   std::stringstream ss(sizes);
   std::string size;
   while (std::getline(ss, size, ',')) {
@@ -143,15 +150,31 @@ int main(int argc, char** argv) {
           std::fprintf(stderr, "render failed: %s\n", err.c_str());
           return 1;
         }
-        double total = 0, best = 1e30;
+        // Frames of the two marches interleaved, so that both see the same load.
+        double total = 0, best = 1e30, total_fixed = 0, cpu = 0, cpu_fixed = 0;
         for (int f = 0; f < frames; ++f) {
-          const auto t0 = std::chrono::steady_clock::now();
+          auto t0 = std::chrono::steady_clock::now();
+          double c0 = cpuMs();
           compositor->render(frame, depth, cam, fluid, params, &out, &err);
           const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+          cpu += cpuMs() - c0;
           total += ms;
           best = std::min(best, ms);
+          if (smoke) continue;  // the march is the liquid's
+          cv::Mat other;
+          t0 = std::chrono::steady_clock::now();
+          c0 = cpuMs();
+          compositor->render(frame, depth, cam, fluid, fixed_march, &other, &err);
+          total_fixed += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+          cpu_fixed += cpuMs() - c0;
         }
-        std::printf("%-8s %-6d %-6s %10.1f %10.1f\n", size.c_str(), n, smoke ? "smoke" : "liquid", total / frames, best);
+        if (smoke)
+          std::printf("%-8s %-6d %-6s %10.1f %10.1f %10.1f %16s %6s %10s %6s\n", size.c_str(), n, "smoke", total / frames,
+                      best, cpu / frames, "-", "-", "-", "-");
+        else
+          std::printf("%-8s %-6d %-6s %10.1f %10.1f %10.1f %16.1f %6.2f %10.1f %6.2f\n", size.c_str(), n, "liquid",
+                      total / frames, best, cpu / frames, total_fixed / frames, total_fixed / total, cpu_fixed / frames,
+                      cpu_fixed / cpu);
         std::fflush(stdout);
         if (!save.empty()) {
           cv::Mat bgr;

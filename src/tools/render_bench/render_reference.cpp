@@ -6,6 +6,7 @@
 //   fiv_render_reference [--scenes walker,two_objects,lamp_walker,hall_objects,creature_box]
 //                        [--frame 15] [--depth stereo|exact] [--save DIR] [--egl auto|device|surfaceless]
 #include "reference_case.h"
+#include "tools/common/cli.h"
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -19,20 +20,18 @@ int main(int argc, char** argv) {
   std::string scenes = "walker,two_objects,lamp_walker,hall_objects,creature_box", save, egl = "auto";
   int frame = 15;
   bool exact_depth = false;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (i + 1 >= argc) {
-      std::fprintf(stderr, "usage: %s [--scenes a,b] [--frame N] [--save DIR] [--egl auto|device|surfaceless]\n", argv[0]);
-      return 2;
-    }
-    const std::string v = argv[++i];
-    if (a == "--scenes") scenes = v;
-    else if (a == "--frame") frame = std::atoi(v.c_str());
-    else if (a == "--save") save = v;
-    else if (a == "--egl") egl = v;
-    else if (a == "--depth") exact_depth = v == "exact";
-    else return std::fprintf(stderr, "unknown option %s\n", a.c_str()), 2;
-  }
+  std::string depth = "stereo";
+  fiv::cli::Parser cli("fiv_render_reference",
+                       "usage: fiv_render_reference [--scenes walker,two_objects,lamp_walker,hall_objects,creature_box]\n"
+                       "                            [--frame 15] [--depth stereo|exact] [--save DIR] [--egl auto|device|surfaceless]");
+  cli.add()("scenes", fiv::cli::po::value(&scenes)->default_value(scenes), "synthetic scenes, comma separated")(
+      "frame", fiv::cli::po::value(&frame)->default_value(frame), "frame after the background frames")(
+      "depth", fiv::cli::po::value(&depth)->default_value(depth), "scene depth: stereo (graph-cut) or exact")(
+      "save", fiv::cli::po::value(&save), "folder for input | reference | composite sheets")(
+      "egl", fiv::cli::po::value(&egl)->default_value(egl), "EGL platform: auto, device or surfaceless");
+  if (const int rc = cli.parse(argc, argv); rc >= 0) return rc;
+  if (depth != "stereo" && depth != "exact") return cli.usageError("--depth is stereo or exact");
+  exact_depth = depth == "exact";
   fiv::render::EglPlatform platform;
   if (!fiv::render::parseEglPlatform(egl, &platform)) return std::fprintf(stderr, "bad --egl %s\n", egl.c_str()), 2;
   std::string err;

@@ -1,0 +1,223 @@
+// fiv_liquid_look: what the rendered liquid looks like on the synthetic hose scene, before and
+// after issue 18 (items 2-4). The walker scene's exact object meshes push the fluid solver with
+// the hose scene of config/scene_walker_hose.yaml (pool 0.16 m, the hose aimed at the chest);
+// at each chosen frame the liquid is composited into the frame (scene depth: the exact depth
+// map) twice: "before" = the solver's 4 cm level set with no face continued (the old output),
+// "after" = the particles' surface (particle_surface.h) with the domain's sides continued.
+// Per frame it prints:
+//   jet coverage: along the jet's visible path (the ballistic path from the nozzle, until it
+//     meets the scene), the share of the pixels across its projected width (2 x nozzle radius)
+//     that see liquid (and, for "after", that share in 8 bins across the jet);
+//   open-face pixels: liquid pixels whose surface lies on an open face of the domain (within
+//     half a voxel of a side or the top, its normal (from the liquid's depth) within 37 degrees
+//     of the face's): a wall of water.
+// --save DIR writes before | after sheets.
+//   fiv_liquid_look [--frames 10,16,24] [--save DIR] [--droplet-radius 0.02] [--spray-neighbours 6]
+//                   [--max-stretch 4]   (the particle surface's parameters, particle_surface.h)
+#include "fluid_in_video/fluid/fluid_solver.h"
+#include "fluid_in_video/fluid/particle_surface.h"
+#include "fluid_in_video/render/compositor.h"
+#include "fluid_in_video/synthetic/scene.h"
+#include "tools/common/cli.h"
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <Eigen/Geometry>
+
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <set>
+#include <sstream>
+#include <string>
+
+namespace {
+
+using Eigen::Vector3d;
+
+struct Look {
+  double jet_coverage = 0.0;  // 0..1
+  int jet_samples = 0;
+  std::array<int, 8> across_covered{}, across_total{};  // by offset across the jet, -r..r in 8 bins
+  int open_face_pixels = 0;
+  int liquid_pixels = 0;
+};
+
+// The hose of config/scene_walker_hose.yaml.
+const Vector3d kNozzle(-1.0, 2.0, 0.95), kAim(1.0, 0.0, 0.3);
+constexpr double kNozzleRadius = 0.06, kSpeed = 3.0;
+
+Look measure(const cv::Mat1f& liquid_depth, const cv::Mat1f& scene_depth, const fiv::StereoCamera& cam,
+             const Eigen::Matrix3d& R_cw, const Eigen::Vector3d& t_cw, const fiv::fluid::GridSpec& domain, double voxel) {
+  Look look;
+  const Eigen::Matrix3d R_wc = R_cw.transpose();
+  const Vector3d t_wc = -(R_wc * t_cw);
+  // Jet: ballistic path from the nozzle.
+  const Vector3d v0 = kSpeed * kAim.normalized(), g(0, 0, -9.81);
+  int covered = 0, total = 0;
+  for (double t = 0.0; t < 1.0; t += 0.002) {
+    const Vector3d pw = kNozzle + v0 * t + 0.5 * g * t * t;
+    if (pw.z() < 0.0) break;
+    const Vector3d pc = R_wc * pw + t_wc;
+    if (pc.z() <= 0.1) continue;
+    const Eigen::Vector2d uv = cam.project(pc);
+    if (uv.x() < 1 || uv.y() < 1 || uv.x() > cam.width - 2 || uv.y() > cam.height - 2) continue;
+    const double zs = scene_depth(int(std::lround(uv.y())), int(std::lround(uv.x())));
+    if (std::isfinite(zs) && zs < pc.z() - 0.05) break;  // the jet meets the scene (the walker)
+    const Vector3d vel = R_wc * (v0 + g * t);
+    const Eigen::Vector2d along = (cam.project(pc + 0.01 * vel.normalized()) - uv).normalized();
+    const Eigen::Vector2d across(-along.y(), along.x());
+    const double half = kNozzleRadius * cam.fx / pc.z();
+    for (double s = -half; s <= half; s += 0.5) {
+      const Eigen::Vector2d q = uv + s * across;
+      const int x = int(std::lround(q.x())), y = int(std::lround(q.y()));
+      if (x < 0 || y < 0 || x >= cam.width || y >= cam.height) continue;
+      const bool hit = std::isfinite(liquid_depth(y, x));
+      const int bin = std::min(7, int((s + half) / (2 * half) * 8));
+      ++total;
+      covered += hit;
+      ++look.across_total[bin];
+      look.across_covered[bin] += hit;
+    }
+    ++look.jet_samples;
+  }
+  look.jet_coverage = total ? double(covered) / total : 0.0;
+  // Open faces: the sides and the top (the floor is a real surface).
+  const Vector3d lo = domain.origin, hi = domain.maxCorner();
+  for (int y = 1; y + 1 < cam.height; ++y)
+    for (int x = 1; x + 1 < cam.width; ++x) {
+      const float z = liquid_depth(y, x);
+      if (!std::isfinite(z)) continue;
+      ++look.liquid_pixels;
+      const auto at = [&](int u, int v) {
+        const double zz = liquid_depth(v, u);
+        return Vector3d((u - cam.cx) / cam.fx * zz, (v - cam.cy) / cam.fy * zz, zz);
+      };
+      const Vector3d p = at(x, y);
+      const Vector3d dx = at(x + 1, y) - at(x - 1, y), dy = at(x, y + 1) - at(x, y - 1);
+      if (!dx.allFinite() || !dy.allFinite()) continue;
+      const Vector3d n = R_cw * dx.cross(dy).normalized();
+      const Vector3d pw = R_cw * p + t_cw;
+      for (int f = 0; f < 6; ++f) {
+        if (f == 4) continue;  // the floor
+        const int a = f / 2;
+        const double plane = f % 2 ? hi[a] : lo[a];
+        bool on = std::abs(pw[a] - plane) < 0.5 * voxel && std::abs(n[a]) > 0.8;
+        for (int b = 0; b < 3 && on; ++b)
+          if (b != a) on = pw[b] > lo[b] - voxel && pw[b] < hi[b] + voxel;
+        if (on) {
+          ++look.open_face_pixels;
+          break;
+        }
+      }
+    }
+  return look;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string frames_arg = "10,16,24", save;
+  fiv::fluid::ParticleSurfaceParams surface;
+  fiv::cli::Parser cli("fiv_liquid_look", "usage: fiv_liquid_look [--frames 10,16,24] [--save DIR]");
+  cli.add()("frames", fiv::cli::po::value(&frames_arg)->default_value(frames_arg),
+            "frames after the background frames, comma separated")(
+      "save", fiv::cli::po::value(&save), "folder for the before | after sheets")(
+      "droplet-radius", fiv::cli::po::value(&surface.droplet_radius)->default_value(surface.droplet_radius),
+      "m, a spray particle's drop")(
+      "spray-neighbours", fiv::cli::po::value(&surface.spray_neighbours)->default_value(surface.spray_neighbours),
+      "fewer neighbours: spray")(
+      "max-stretch", fiv::cli::po::value(&surface.max_stretch)->default_value(surface.max_stretch),
+      "longest / shortest axis of a kernel");
+  if (const int rc = cli.parse(argc, argv); rc >= 0) return rc;
+  std::set<int> wanted;
+  {
+    std::stringstream ss(frames_arg);
+    std::string item;
+    while (std::getline(ss, item, ',')) wanted.insert(std::atoi(item.c_str()));
+  }
+  std::string err;
+  auto compositor = fiv::render::Compositor::create(&err);
+  if (!compositor) return std::fprintf(stderr, "no compositor: %s\n", err.c_str()), 1;
+
+  fiv::synthetic::SceneParams sp;
+  sp.frames = *wanted.rbegin() + 1;
+  const fiv::synthetic::SceneRenderer ren(sp);
+  const fiv::StereoCamera cam = ren.camera();
+  Eigen::Matrix3d R_cw;
+  Eigen::Vector3d t_cw;
+  ren.cameraToWorld(&R_cw, &t_cw);
+  fiv::fluid::FluidParams fp = fiv::fluid::waterPreset();
+  fp.domain_min = {-1.2, 1.4, 0.0};
+  fp.domain_max = {1.2, 2.6, 1.2};
+  fp.voxel_size = 0.04;
+  fiv::fluid::FluidSolver solver(fp);
+  fiv::fluid::InitialVolume pool;
+  pool.shape.min_corner = {-1.2, 1.4, 0.0};
+  pool.shape.max_corner = {1.2, 2.6, 0.16};
+  solver.addVolume(pool);
+  fiv::fluid::Emitter hose;
+  hose.position = kNozzle;
+  hose.direction = kAim;
+  hose.radius = kNozzleRadius;
+  hose.speed = kSpeed;
+  hose.rate = 0.034;
+  solver.addEmitter(hose);
+  const auto toWorld = [&](fiv::Mesh m) {
+    fiv::transformMesh(R_cw.cast<float>(), t_cw.cast<float>(), &m);
+    return m;
+  };
+  const Eigen::Matrix3f R_wc = R_cw.transpose().cast<float>();
+  const Eigen::Vector3f t_wc = (-(R_cw.transpose() * t_cw)).cast<float>();
+
+  std::printf("backend: %s\n\n", compositor->backend().summary().c_str());
+  std::printf("| frame | jet coverage before | after | open-face pixels before | after | liquid pixels before | after | particle surface ms |\n");
+  std::printf("|---|---|---|---|---|---|---|---|\n");
+  const double t0 = ren.frameTime(sp.background_frames);
+  for (int i = sp.background_frames; i < ren.numFrames(); ++i) {
+    const fiv::synthetic::Frame f = ren.render(i);
+    if (i == sp.background_frames) solver.setStaticSolid(toWorld(f.background_mesh));
+    solver.addMovingSolidKeyframe(toWorld(f.object_mesh), f.time - t0);
+    solver.advanceTo(f.time - t0);
+    const int k = i - sp.background_frames;
+    if (!wanted.count(k)) continue;
+    const auto c0 = std::chrono::steady_clock::now();
+    const fiv::VoxelGrid after = fiv::fluid::liquidSurfaceLevelSet(solver, surface);
+    const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - c0).count();
+    const fiv::VoxelGrid before = solver.liquidLevelSet();
+    cv::Mat out[2];
+    Look looks[2];
+    for (int which = 0; which < 2; ++which) {
+      fiv::render::CompositorParams p;
+      if (which == 0) p.extend_faces.fill(false);
+      fiv::render::FluidVolume vol;
+      vol.grid = which == 0 ? &before : &after;
+      vol.rotation = R_wc;
+      vol.translation = t_wc;
+      cv::Mat depth;
+      if (!compositor->render(f.left_rgb, f.left_depth, cam, vol, p, &out[which], &depth, &err))
+        return std::fprintf(stderr, "render: %s\n", err.c_str()), 1;
+      looks[which] = measure(depth, f.left_depth, cam, R_cw, t_cw, solver.grid(), vol.grid->voxel_size);
+    }
+    std::printf("| %d (%.2f s) | %.1f %% | %.1f %% | %d | %d | %d | %d | %.0f |\n", i, f.time - t0,
+                100 * looks[0].jet_coverage, 100 * looks[1].jet_coverage, looks[0].open_face_pixels,
+                looks[1].open_face_pixels, looks[0].liquid_pixels, looks[1].liquid_pixels, ms);
+    std::printf("|   after, coverage across the jet (-r..r, 8 bins):");
+    for (int b = 0; b < 8; ++b)
+      std::printf(" %.0f", 100.0 * looks[1].across_covered[b] / std::max(1, looks[1].across_total[b]));
+    std::printf(" %% |\n");
+    std::fflush(stdout);
+    if (!save.empty()) {
+      cv::Mat sheet, bgr;
+      cv::hconcat(std::vector<cv::Mat>{out[0], out[1]}, sheet);
+      cv::cvtColor(sheet, bgr, cv::COLOR_RGB2BGR);
+      char name[64];
+      std::snprintf(name, sizeof(name), "/look_walker_hose_%02d.png", i);
+      cv::imwrite(save + name, bgr);
+    }
+  }
+  return 0;
+}
