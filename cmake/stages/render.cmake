@@ -30,7 +30,7 @@ fiv_add_unit_test(test_render
     ${PROJECT_SOURCE_DIR}/test/unit/render/test_mesh_level_set.cpp
   LIBS fiv_core_render)
 
-# Pictures for docs/render/ from the synthetic walker scene (needs the synthetic stage).
+# An analytic demo of the shaders on the synthetic walker scene (needs the synthetic stage).
 if(FIV_ONLY_STAGES STREQUAL "" OR "synthetic" IN_LIST FIV_ONLY_STAGES)
   fiv_add_tool(fiv_render_demo
     SOURCES ${PROJECT_SOURCE_DIR}/src/tools/render_bench/render_demo.cpp

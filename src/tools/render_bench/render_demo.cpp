@@ -1,7 +1,8 @@
 // fiv_render_demo: composites a liquid (a shallow pool on the floor plus a ball of water behind
 // the walker) and a smoke plume into frames of the synthetic walker scene, using the scene's
 // exact left depth map as the scene depth, and writes input | water | smoke montages (JPEG).
-// Used for the pictures in docs/render/. Usage:
+// An analytic demo of the shaders (exact depth, analytic fluid), not pipeline output: the pictures
+// in docs/render/ come from fiv_batch and fiv_render_reference. Usage:
 //   fiv_render_demo OUT_DIR [frame indices, default 12 24]
 #include "fluid_in_video/render/compositor.h"
 #include "fluid_in_video/synthetic/scene.h"
