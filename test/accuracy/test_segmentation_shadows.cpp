@@ -19,6 +19,7 @@ using namespace fiv::segmentation;
 
 struct Scores {
   double min_iou[2] = {1, 1}, mean_iou[2] = {0, 0};
+  double min_iou_later[2] = {1, 1};  // over the object frames after the first
   double shadow_fg[2] = {0, 0};  // share of the objects' cast-shadow pixels labelled foreground
 };
 
@@ -73,6 +74,7 @@ Scores run(const std::vector<fiv::synthetic::Frame>& frames, const StereoSegment
       const cv::Mat1b m = c ? r.right_mask : r.left_mask, gt = c ? f.right_mask : f.left_mask, sh = c ? f.right_shadow : f.left_shadow;
       const double iou = scoreMask(m, gt).iou;
       s.min_iou[c] = std::min(s.min_iou[c], iou);
+      if (n > 0) s.min_iou_later[c] = std::min(s.min_iou_later[c], iou);
       s.mean_iou[c] += iou;
       s.shadow_fg[c] += cv::countNonZero(sh & m);
       shadow_px[c] += cv::countNonZero(sh);
@@ -98,12 +100,12 @@ StereoSegmenterParams oldModel() {
 
 void print(const char* scene, const char* model, const Scores& s) {
   for (int c = 0; c < 2; ++c)
-    std::printf("[shadows] %-12s %-8s %-5s IoU min %.4f mean %.4f  cast shadow -> foreground %.3f\n", scene, model,
-                c ? "right" : "left", s.min_iou[c], s.mean_iou[c], s.shadow_fg[c]);
+    std::printf("[shadows] %-12s %-8s %-5s IoU min %.4f (after the first frame %.4f) mean %.4f  cast shadow -> foreground %.3f\n",
+                scene, model, c ? "right" : "left", s.min_iou[c], s.min_iou_later[c], s.mean_iou[c], s.shadow_fg[c]);
 }
 
 // A tuning scene: the bound of the issue, IoU >= 0.95 on every object frame in both cameras
-// (measured over these 8 frames: min 0.954 / 0.958 left / right; the model without shadow
+// (measured over these 8 frames: min 0.962 / 0.964 left / right; the model without shadow
 // handling min 0.60 / 0.64, mean 0.73 / 0.75, half of the cast shadow taken as foreground).
 TEST(SegmentationShadows, LampWalkerEveryFrameAtLeast095) {
   const auto frames = renderScene("lamp_walker", 8);
@@ -121,8 +123,9 @@ TEST(SegmentationShadows, LampWalkerEveryFrameAtLeast095) {
 
 // The held-out scene (not used to choose any default): a small creature, coloured much like the
 // floor, with thin legs. The issue's 0.95 is NOT reached here (measured over these 8 frames: min
-// 0.751 / 0.746, mean 0.861 / 0.862; the old model mean 0.49 / 0.48); the bounds below guard
-// what is reached.
+// 0.728 / 0.731 on the first object frame, where the seeded foreground model lacks the
+// creature's dark side, 0.861 / 0.931 after it; mean 0.894 / 0.912; the old model mean
+// 0.49 / 0.48); the bounds below guard what is reached.
 TEST(SegmentationShadows, HeldOutCreatureBox) {
   const auto frames = renderScene("creature_box", 8);
   const cv::Mat1f bg = backgroundStereo(frames);
@@ -131,7 +134,8 @@ TEST(SegmentationShadows, HeldOutCreatureBox) {
   print("creature_box", "old", old);
   for (int c = 0; c < 2; ++c) {
     EXPECT_GE(s.min_iou[c], 0.70) << "camera " << c;
-    EXPECT_GE(s.mean_iou[c], 0.84) << "camera " << c;
+    EXPECT_GE(s.min_iou_later[c], 0.83) << "camera " << c;
+    EXPECT_GE(s.mean_iou[c], 0.87) << "camera " << c;
     EXPECT_LT(s.shadow_fg[c], 0.03) << "camera " << c;
     EXPECT_GT(s.mean_iou[c], old.mean_iou[c] + 0.3) << "camera " << c;
   }

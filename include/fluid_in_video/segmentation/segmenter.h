@@ -66,6 +66,9 @@ struct BackgroundCutParams {
                                        // in any way (uniform colour density)
   double geometry_weight = 5.0;        // -log likelihood units: evidence s in [-1, 1] lowers the background
                                        // term by geometry_weight * s
+  double fg_seed_evidence = 0.0;       // with geometric evidence, when the foreground GMM is seeded (no model yet):
+                                       // pixels with evidence below -this (their region eroded by 2 px) teach it
+                                       // too (0 = only the first cut's mask does)
   bool compensate_exposure = true;     // scale each frame (and each background frame) to the first background
                                        // frame's exposure (median brightness ratio) before the model sees it
   std::string validate() const;
@@ -86,7 +89,7 @@ class BackgroundCut : public Segmenter {
 
  private:
   cv::Mat1b cut(const cv::Mat& image, const cv::Mat1f& evidence) const;
-  void updateForegroundModel(const cv::Mat& image, const cv::Mat1b& mask, const cv::Mat1f& evidence);
+  void updateForegroundModel(const cv::Mat& image, const cv::Mat1b& mask, const cv::Mat1f& evidence, bool seeding);
   cv::Mat normalizeExposure(const cv::Mat& image, double* gain) const;
   BackgroundCutParams params_;
   BackgroundModel model_;

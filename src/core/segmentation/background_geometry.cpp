@@ -48,6 +48,8 @@ cv::Mat census(const cv::Mat& gray, int window) {
 std::string GeometryEvidenceParams::validate() const {
   std::ostringstream s;
   if (census_window < 3 || census_window > 7 || census_window % 2 == 0) s << "census_window must be 3, 5 or 7";
+  else if (fine_census_window != 0 && (fine_census_window < 3 || fine_census_window > census_window || fine_census_window % 2 == 0))
+    s << "fine_census_window must be 0 or odd in [3, census_window]";
   else if (aggregation_radius < 0 || aggregation_radius > 10) s << "aggregation_radius must be in [0, 10] px";
   else if (!(disparity_margin >= 0.5 && disparity_margin <= 10)) s << "disparity_margin must be in [0.5, 10] px";
   else if (max_disparity < 1 || max_disparity > 1024) s << "max_disparity must be in [1, 1024] px";
@@ -56,16 +58,15 @@ std::string GeometryEvidenceParams::validate() const {
   return s.str();
 }
 
-cv::Mat1f backgroundGeometryEvidence(const cv::Mat& reference, const cv::Mat& other, const cv::Mat1f& background_disparity,
-                                     bool reference_is_left, const GeometryEvidenceParams& p) {
+namespace {
+
+// The evidence with census windows of side `window` (input checked by the caller).
+cv::Mat1f evidenceWithWindow(const cv::Mat& reference, const cv::Mat& other, const cv::Mat1f& background_disparity,
+                             bool reference_is_left, const GeometryEvidenceParams& p, int window) {
   cv::Mat1f evidence(reference.size(), 0.f);
-  if (reference.empty() || other.size() != reference.size() || background_disparity.size() != reference.size() ||
-      (reference.type() != CV_8UC3 && reference.type() != CV_8UC1) || other.type() != reference.type() ||
-      !p.validate().empty())
-    return evidence;
   const int w = reference.cols, h = reference.rows;
-  const cv::Mat cr = census(toGray(reference), p.census_window), co = census(toGray(other), p.census_window);
-  const float bits = static_cast<float>(p.census_window * p.census_window - 1);
+  const cv::Mat cr = census(toGray(reference), window), co = census(toGray(other), window);
+  const float bits = static_cast<float>(window * window - 1);
   const float kInf = std::numeric_limits<float>::infinity();
 
   // Running minima of the aggregated cost at the background's disparities and at nearer ones,
@@ -131,6 +132,25 @@ cv::Mat1f backgroundGeometryEvidence(const cv::Mat& reference, const cv::Mat& ot
       const float distinct = std::clamp((mean - std::min(b, n)) / texture, 0.f, 1.f);
       evidence(y, x) = distinct * std::clamp((n - b) / scale, -1.f, 1.f);
     }
+  return evidence;
+}
+
+}  // namespace
+
+cv::Mat1f backgroundGeometryEvidence(const cv::Mat& reference, const cv::Mat& other, const cv::Mat1f& background_disparity,
+                                     bool reference_is_left, const GeometryEvidenceParams& p) {
+  if (reference.empty() || other.size() != reference.size() || background_disparity.size() != reference.size() ||
+      (reference.type() != CV_8UC3 && reference.type() != CV_8UC1) || other.type() != reference.type() ||
+      !p.validate().empty())
+    return cv::Mat1f(reference.size(), 0.f);
+  cv::Mat1f evidence = evidenceWithWindow(reference, other, background_disparity, reference_is_left, p, p.census_window);
+  if (p.fine_census_window > 0) {
+    // Multiple windows: next to an object a wide census window also compares object pixels,
+    // and the background between thin parts (legs, a neck) looks nearer than it is; the
+    // background counts as confirmed where either window confirms it.
+    const cv::Mat1f fine = evidenceWithWindow(reference, other, background_disparity, reference_is_left, p, p.fine_census_window);
+    evidence = cv::max(evidence, fine);
+  }
   return evidence;
 }
 

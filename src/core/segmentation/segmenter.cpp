@@ -112,6 +112,7 @@ std::string BackgroundCutParams::validate() const {
     s << "shadow brightness range must satisfy 0 < shadow_min_brightness < 1 <= shadow_max_brightness <= 4";
   else if (!(shadow_chroma >= 0 && shadow_chroma <= 1)) s << "shadow_chroma must be in [0, 1]";
   else if (!(geometry_weight >= 0 && geometry_weight <= 50)) s << "geometry_weight must be in [0, 50]";
+  else if (!(fg_seed_evidence >= 0 && fg_seed_evidence <= 1)) s << "fg_seed_evidence must be in [0, 1]";
   return s.str();
 }
 
@@ -192,10 +193,10 @@ SegmentationResult BackgroundCut::segment(const cv::Mat& image_in, const cv::Mat
   // cut with the uniform foreground density seeds the GMM and a second cut uses it.
   const bool had_model = !fg_gmm_.empty();
   res.mask = cut(image, evidence);
-  updateForegroundModel(image, res.mask, evidence);
+  updateForegroundModel(image, res.mask, evidence, !had_model);
   if (!had_model && !fg_gmm_.empty()) {
     res.mask = cut(image, evidence);
-    updateForegroundModel(image, res.mask, evidence);
+    updateForegroundModel(image, res.mask, evidence, false);
   }
   res.ok = true;
   return res;
@@ -321,13 +322,24 @@ cv::Mat1b BackgroundCut::cut(const cv::Mat& image, const cv::Mat1f& evidence) co
   return mask;
 }
 
-void BackgroundCut::updateForegroundModel(const cv::Mat& image, const cv::Mat1b& mask, const cv::Mat1f& evidence) {
+void BackgroundCut::updateForegroundModel(const cv::Mat& image, const cv::Mat1b& mask, const cv::Mat1f& evidence,
+                                          bool seeding) {
   // Foreground GMM (for the next frame), from the confident foreground: the mask eroded once,
   // without the pixels whose geometry says background (shadow colours must not teach it).
   const int w = image.cols, h = image.rows;
   cv::Mat1b confident;
   cv::erode(mask, confident, cv::Mat());
-  if (!evidence.empty()) confident.setTo(0, evidence > 0.f);
+  if (!evidence.empty()) {
+    confident.setTo(0, evidence > 0.f);
+    if (seeding && params_.fg_seed_evidence > 0) {
+      // What the geometry calls foreground seeds it too: dark object parts that the first cut
+      // (uniform foreground density) gave to the shadow model are not left out of the model
+      // (the region is eroded past the evidence windows' fattening at the object's edges).
+      cv::Mat1b near_obj = evidence < static_cast<float>(-params_.fg_seed_evidence);
+      cv::erode(near_obj, near_obj, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(5, 5)));
+      confident.setTo(255, near_obj);
+    }
+  }
   std::vector<cv::Vec3b> samples;
   for (int y = 0; y < h; ++y)
     for (int x = 0; x < w; ++x)

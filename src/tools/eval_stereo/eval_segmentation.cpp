@@ -62,8 +62,9 @@ bool setParam(StereoSegmenterParams* p, const std::string& key, const std::strin
       {"shadow_min_brightness", &b.shadow_min_brightness}, {"shadow_max_brightness", &b.shadow_max_brightness},
       {"shadow_chroma", &b.shadow_chroma}, {"lambda", &b.lambda}, {"mix_alpha", &b.mix_alpha},
       {"fg_uniform_weight", &b.fg_uniform_weight}, {"min_sigma", &b.background.min_sigma},
-      {"attenuation_k", &b.attenuation_k}, {"cost_scale", &g.cost_scale}, {"texture_scale", &g.texture_scale}, {"disparity_margin", &g.disparity_margin}};
-  const std::map<std::string, int*> ints = {{"census_window", &g.census_window}, {"aggregation_radius", &g.aggregation_radius},
+      {"attenuation_k", &b.attenuation_k}, {"cost_scale", &g.cost_scale}, {"texture_scale", &g.texture_scale}, {"disparity_margin", &g.disparity_margin},
+      {"fg_seed_evidence", &b.fg_seed_evidence}};
+  const std::map<std::string, int*> ints = {{"census_window", &g.census_window}, {"fine_census_window", &g.fine_census_window}, {"aggregation_radius", &g.aggregation_radius},
                                             {"max_disparity", &g.max_disparity}, {"min_blob_area", &b.min_blob_area},
                                             {"fg_components", &b.fg_components}, {"gmm_components", &b.background.gmm_components}};
   if (doubles.count(key)) *doubles.at(key) = v;

@@ -88,6 +88,11 @@ TEST(BackgroundGeometry, EvidenceSeparatesBackgroundFromNearerObject) {
   GeometryEvidenceParams bad;
   bad.census_window = 4;
   EXPECT_FALSE(bad.validate().empty());
+  bad.census_window = 5;
+  bad.fine_census_window = 7;  // the second window must not be wider
+  EXPECT_FALSE(bad.validate().empty());
+  bad.fine_census_window = 0;  // one window only
+  EXPECT_TRUE(bad.validate().empty());
 }
 
 TEST(BackgroundGeometry, WarpToRightKeepsTheNearerSurface) {
