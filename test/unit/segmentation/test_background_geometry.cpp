@@ -95,6 +95,38 @@ TEST(BackgroundGeometry, EvidenceSeparatesBackgroundFromNearerObject) {
   EXPECT_TRUE(bad.validate().empty());
 }
 
+// Two textured bars 3 px in front of the plane with a 6 px gap between them, seen in both views:
+// the 5x5 census of a gap pixel also compares bar pixels, the 3x3 one fewer; with both windows
+// the gap leans to background.
+TEST(BackgroundGeometry, SecondWindowKeepsAThinGapBackground) {
+  constexpr int kDbar = kD + 3, kGap0 = 46, kGap1 = 52;  // gap columns [kGap0, kGap1) in the left image
+  const cv::Rect bars(34, 16, 30, 40);
+  const cv::Mat b = texture(3, kW + kDbar + 2), t = texture(11, kW + kDbar + 2);
+  auto onBar = [&](int x, int y) { return bars.contains(cv::Point(x, y)) && (x < kGap0 || x >= kGap1); };
+  cv::Mat l(kH, kW, CV_8UC3), r(kH, kW, CV_8UC3);
+  for (int y = 0; y < kH; ++y)
+    for (int x = 0; x < kW; ++x) {
+      l.at<cv::Vec3b>(y, x) = onBar(x, y) ? t.at<cv::Vec3b>(y, x) : b.at<cv::Vec3b>(y, x);
+      r.at<cv::Vec3b>(y, x) = onBar(x + kDbar, y) ? t.at<cv::Vec3b>(y, x + kDbar) : b.at<cv::Vec3b>(y, x + kD);
+    }
+  l = addNoise(l, 5);
+  r = addNoise(r, 1005);
+  const cv::Mat1f disp(kH, kW, static_cast<float>(kD));
+  GeometryEvidenceParams one;
+  one.fine_census_window = 0;
+  const GeometryEvidenceParams both;  // default: 5x5 and 3x3
+  // The gap's columns whose background the right view sees too (left x + 3 on the gap there).
+  const cv::Rect gap(kGap0, bars.y + 4, kGap1 - kGap0 - 3, bars.height - 8);
+  const double e_one = meanIn(backgroundGeometryEvidence(l, r, disp, true, one), gap);
+  const double e_both = meanIn(backgroundGeometryEvidence(l, r, disp, true, both), gap);
+  std::printf("thin gap: evidence 5x5 %.3f, 5x5 + 3x3 %.3f\n", e_one, e_both);
+  const cv::Rect bar(bars.x + 3, bars.y + 4, kGap0 - bars.x - 6, bars.height - 8);
+  EXPECT_LT(meanIn(backgroundGeometryEvidence(l, r, disp, true, both), bar), -0.5);  // the bars stay nearer
+  // Measured -0.229 and +0.103 (fixed seeds): one window calls the gap nearer, both do not.
+  EXPECT_LT(e_one, -0.1);
+  EXPECT_GT(e_both, 0.05);
+}
+
 TEST(BackgroundGeometry, WarpToRightKeepsTheNearerSurface) {
   cv::Mat1f left(kH, kW, static_cast<float>(kD));
   left(kSquare).setTo(static_cast<float>(kDsq));
