@@ -13,11 +13,13 @@
   <arg name="png_dir" default=""/>                 <!-- also PNG frames there when set -->
   <arg name="fps" default="15.0"/>
   <arg name="respawn" default="false"/>
+  <arg name="preset" default="water"/>             <!-- honey: also config/compositor_honey.yaml (its colour) -->
 
   <node if="$(arg standalone)" pkg="nodelet" type="nodelet" name="$(arg manager)" args="manager" output="screen"/>
   <node pkg="nodelet" type="nodelet" name="compositor" args="load fluid_in_video/Compositor $(arg manager)"
         output="screen" respawn="$(arg respawn)">
     <rosparam command="load" file="$(find fluid_in_video)/config/compositor.yaml"/>
+    <rosparam if="$(eval preset == 'honey')" command="load" file="$(find fluid_in_video)/config/compositor_honey.yaml"/>
     <param name="egl_platform" value="$(arg egl_platform)"/>
     <param name="ior" value="$(arg ior)"/>
     <param name="wait_for_fluid" value="$(arg wait_for_fluid)"/>

@@ -178,6 +178,7 @@
     <remap if="$(eval input == 'multicam')" from="/stereo/left/camera_info" to="/$(arg multicam_camera)/camera_info"/>
     <include file="$(find fluid_in_video)/launch/compositor.launch">
       <arg name="manager" value="$(arg manager)"/>
+      <arg name="preset" value="$(arg fluid)"/>
       <!-- offline: wait for this frame's fluid as long as the player waits; live: 5 s -->
       <arg name="sync_timeout" value="$(eval 5.0 if live else timeout)"/>
     </include>

@@ -99,6 +99,7 @@
     </include>
     <include file="$(find fluid_in_video)/launch/compositor.launch">
       <arg name="manager" value="$(arg gpu_manager)"/>
+      <arg name="preset" value="$(arg fluid)"/>
       <arg name="sync_timeout" value="$(arg timeout)"/>
     </include>
     <node machine="gpu" pkg="nodelet" type="nodelet" name="fiv_video_writer" args="load fluid_in_video/VideoWriter $(arg gpu_manager)"

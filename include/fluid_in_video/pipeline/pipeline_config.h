@@ -3,7 +3,7 @@
 //   segmentation <- config/segmentation.yaml        stereo     <- config/stereo.yaml, sgbm/ <- config/sgbm.yaml
 //   scene_flow   <- config/scene_flow.yaml          completion <- config/completion.yaml
 //   fluid        <- config/fluid.yaml, config/<fluid>.yaml, the scene (later files override)
-//   compositor   <- config/compositor.yaml
+//   compositor   <- config/compositor.yaml, config/compositor_<fluid>.yaml where there is one
 // then the launch arguments' equivalents (segmentation, stereo, flow). Each stage reads every
 // key of its description (param_list.h); the keys only the nodelets use (queue sizes, topics,
 // markers) are left to them.

@@ -5,6 +5,7 @@
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
+#include <fstream>
 
 namespace fiv {
 namespace pipeline {
@@ -106,6 +107,9 @@ std::string loadPipelineParams(const PipelineConfig& c, PipelineParams* p) {
       !(e = addFile(dir + "/fluid.yaml", &fl)).empty() || !(e = addFile(dir + "/" + c.fluid + ".yaml", &fl)).empty() ||
       !(e = addFile(sceneFile(c), &fl)).empty() || !(e = addFile(dir + "/compositor.yaml", &cp)).empty())
     return e;
+  // A preset's own look (config/compositor_honey.yaml: its colour), where the preset has one.
+  const std::string look = dir + "/compositor_" + c.fluid + ".yaml";
+  if (std::ifstream(look).good() && !(e = addFile(look, &cp)).empty()) return e;
   ParamValue sgbm;  // config/sgbm.yaml: the stereo stage's sgbm/<key>
   if (!(e = readYamlFile(dir + "/sgbm.yaml", &sgbm)).empty()) return e;
   ParamValue nested = ParamValue::map();

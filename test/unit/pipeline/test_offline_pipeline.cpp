@@ -121,6 +121,7 @@ TEST(PipelineConfig, ReadsEveryConfigFile) {
   EXPECT_EQ(p.stereo.method, "sgbm");
   EXPECT_EQ(p.stereo.sgbm.disparity_range, 64);          // config/sgbm.yaml
   EXPECT_DOUBLE_EQ(p.fluid.fluid.viscosity, 0.05);        // config/honey.yaml over fluid.yaml
+  EXPECT_FLOAT_EQ(p.compositor.render.absorption.z(), 9.f);  // config/compositor_honey.yaml: amber
   EXPECT_FALSE(p.fluid.scene.emitters.empty());           // config/scene_walker_hose.yaml
   EXPECT_TRUE(p.completion.core.viewing_lines.crease_prior);
   EXPECT_DOUBLE_EQ(p.completion.core.viewing_lines.crease_probe_fraction, 0.2);
