@@ -4,6 +4,8 @@ background_frames: 5           # frames of the empty scene at the start (models 
 frame_period: 0.0              # s between frames, 0 = estimated from the pair and camera_info stamps (set it for live sources that drop at start)
 background_duration: 0.0       # s after the first stamp that are background, 0 = background_frames x frame period
 restore_background: true       # a (re)started node whose first pair is past the recorded background restores the saved model
+use_geometry: true             # background_cut: the background's disparity (graph-cut stereo of the mean background pair) as evidence: cast shadows and flicker stay background (false = colour only)
+geometry_max_disparity: 63     # px, largest disparity of that background stereo (the stereo stage's max_disparity)
 background_cache_dir: ""       # where the background pairs are saved, "" = this run's ROS log folder (~/.ros/log/<run_id>/fluid_in_video)
 queue_size: 10                 # synchroniser queue, pairs
 approximate_sync: false        # a pair has identical stamps

@@ -10,8 +10,14 @@ fiv_add_core_library(segmentation
           src/core/segmentation/background_check.cpp
           src/core/segmentation/stereo_segmenter.cpp
   LIBS PkgConfig::FIV_MAXFLOW opencv_video)
-# The stage layer (segmentation_stage.h): the core functions with their policies over time.
+# The stage layer (segmentation_stage.h): the core functions with their policies over time. It
+# computes the background geometry with the stereo stage's graph cut (no cycle: fiv_core_stereo
+# does not link segmentation).
+if(NOT FIV_ONLY_STAGES STREQUAL "" AND NOT "stereo" IN_LIST FIV_ONLY_STAGES)
+  message(FATAL_ERROR "the segmentation stage needs the stereo stage: -DFIV_ONLY_STAGES=\"stereo;segmentation;...\"")
+endif()
 target_sources(fiv_core_segmentation PRIVATE src/core/segmentation/segmentation_stage.cpp)
+target_link_libraries(fiv_core_segmentation PRIVATE fiv_core_stereo)
 
 # Accuracy against the synthetic ground truth (needs the synthetic stage configured).
 if(FIV_ONLY_STAGES STREQUAL "" OR "synthetic" IN_LIST FIV_ONLY_STAGES)
@@ -30,6 +36,10 @@ if(FIV_ONLY_STAGES STREQUAL "" OR "synthetic" IN_LIST FIV_ONLY_STAGES)
       SOURCES test/accuracy/test_segmentation_shadows.cpp
       LIBS fiv_core_segmentation fiv_core_synthetic fiv_core_stereo)
   endif()
+  # The stage (fiv_batch's, the nodelet's) computes that geometry itself: held-out creature_box.
+  fiv_add_unit_test(test_segmentation_stage_shadows
+    SOURCES test/accuracy/test_segmentation_stage_shadows.cpp
+    LIBS fiv_core_segmentation fiv_core_synthetic)
 endif()
 
 fiv_add_nodelet(fiv_segmentation_nodelet CLASS fluid_in_video/SegmentationNodelet

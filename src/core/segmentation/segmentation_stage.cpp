@@ -1,9 +1,13 @@
 #include "fluid_in_video/segmentation/segmentation_stage.h"
 
 #include "fluid_in_video/segmentation/background_check.h"
+#include "fluid_in_video/stereo/graph_cut_stereo.h"
 
 #include <opencv2/imgcodecs.hpp>
 
+#include <algorithm>
+#include <chrono>
+#include <cmath>
 #include <cstdint>
 #include <cstdio>
 
@@ -36,6 +40,7 @@ class FixedCvRng {
 
 std::string SegmentationStageParams::validate() const {
   if (backend != "background_cut" && backend != "mog2") return "backend must be background_cut or mog2";
+  if (geometry_max_disparity < 1 || geometry_max_disparity > 1024) return "geometry_max_disparity must be in [1, 1024]";
   std::string e = background.validate();
   if (!e.empty()) return e;
   e = bc.validate();
@@ -49,6 +54,11 @@ void describe(SegmentationStageParams* p, ParamList* l) {
   describeBackgroundPeriod(&p->background, l);
   l->add("restore_background", &p->restore_background,
          "a stage started past its recorded background period restores the saved model");
+  l->add("use_geometry", &p->use_geometry,
+         "background_cut: the background's disparity (graph-cut stereo of the mean background pair) as evidence, so "
+         "that cast shadows and flicker stay background (false = colour only)");
+  l->add("geometry_max_disparity", &p->geometry_max_disparity, "px", R{1, 1024},
+         "largest disparity of that background stereo (the stereo stage's max_disparity)");
   BackgroundCutParams& b = p->bc;
   l->add("bc_gmm_components", &b.background.gmm_components, "", R{1, 32}, "global background colour GMM components");
   l->add("bc_gmm_samples", &b.background.gmm_samples, "px", ParamList::atLeast(100),
@@ -82,8 +92,10 @@ void SegmentationStage::reset() {
   bg_left_.clear();
   bg_right_.clear();
   last_background_stamp_ = 0.0;
-  left_.reset();
-  right_.reset();
+  seg_.reset();
+  bg_disparity_.release();
+  bg_disparity_max_ = -1;
+  geometry_failed_ = false;
   rebuild_ = false;
   saved_ = BackgroundRecord();
 }
@@ -95,7 +107,7 @@ std::string SegmentationStage::updateParams(const SegmentationStageParams& p) {
   next.backend = params_.backend;  // fixed at start
   next.background = params_.background;
   params_ = next;
-  if (left_) rebuild_ = true;  // the model exists: rebuilt with the new values at the next pair
+  if (seg_) rebuild_ = true;  // the model exists: rebuilt with the new values at the next pair
   return std::string();
 }
 
@@ -104,19 +116,64 @@ void SegmentationStage::setBackgroundStore(const std::string& prefix, const Back
   saved_ = saved;
 }
 
-bool SegmentationStage::buildModels(std::string* err) {
-  const FixedCvRng rng;
-  auto l = makeSegmenter(params_.backend, params_.bc, params_.mog2);
-  auto r = makeSegmenter(params_.backend, params_.bc, params_.mog2);
-  if (!l || !r) {
-    *err = "unknown backend " + params_.backend;
+bool SegmentationStage::backgroundGeometry(StageReport* out) {
+  if (!bg_disparity_.empty() && bg_disparity_max_ == params_.geometry_max_disparity) return true;
+  if (geometry_failed_ && bg_disparity_max_ == params_.geometry_max_disparity) return false;  // logged once
+  bg_disparity_.release();
+  bg_disparity_max_ = params_.geometry_max_disparity;
+  // The mean background pair, as the stereo stage matches it (its background geometry).
+  cv::Mat3f acc_l(bg_left_.front().size(), cv::Vec3f(0, 0, 0)), acc_r = acc_l.clone();
+  for (std::size_t i = 0; i < bg_left_.size(); ++i) {
+    cv::Mat3f fl, fr;
+    bg_left_[i].convertTo(fl, CV_32FC3);
+    bg_right_[i].convertTo(fr, CV_32FC3);
+    acc_l += fl;
+    acc_r += fr;
+  }
+  cv::Mat ml, mr;
+  acc_l.convertTo(ml, CV_8UC3, 1.0 / bg_left_.size());
+  acc_r.convertTo(mr, CV_8UC3, 1.0 / bg_left_.size());
+  stereo::GraphCutStereoParams gp;
+  gp.max_disparity = params_.geometry_max_disparity;
+  const auto t0 = std::chrono::steady_clock::now();
+  const stereo::StereoResult r = stereo::computeDisparity(ml, mr, cv::Mat(), gp);
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  std::string why = r.ok ? std::string() : r.error;
+  if (r.ok) {
+    int known = 0;
+    for (int y = 0; y < r.disparity.rows; ++y)
+      for (int x = 0; x < r.disparity.cols; ++x) known += std::isfinite(r.disparity(y, x)) && r.disparity(y, x) > 0;
+    if (known == 0) why = "no pixel has a disparity";
+  }
+  if (!why.empty()) {
+    geometry_failed_ = true;
+    out->warn("background geometry not computed (graph-cut stereo of the mean background pair: " + why +
+              "): segmentation from colour only, cast shadows and flicker may be taken as foreground");
     return false;
   }
+  geometry_failed_ = false;
+  bg_disparity_ = r.disparity;
+  out->info(fmt("background geometry: graph-cut stereo of the mean of %.0f background pairs, 0..%.0f px, %.2f s",
+                double(bg_left_.size()), params_.geometry_max_disparity, seconds));
+  return true;
+}
+
+bool SegmentationStage::buildModels(std::string* err, StageReport* out) {
+  const FixedCvRng rng;
+  StereoSegmenterParams sp;
+  sp.backend = params_.backend;
+  sp.background_cut = params_.bc;
+  sp.mog2 = params_.mog2;
+  sp.use_geometry = params_.use_geometry;
+  sp.geometry.max_disparity = std::max(sp.geometry.max_disparity, params_.geometry_max_disparity);
+  auto seg = std::make_unique<StereoSegmenter>(sp);
   for (std::size_t i = 0; i < bg_left_.size(); ++i)
-    if (!l->addBackgroundFrame(bg_left_[i], err) || !r->addBackgroundFrame(bg_right_[i], err)) return false;
-  if (!l->finishBackground(err) || !r->finishBackground(err)) return false;
-  left_ = std::move(l);
-  right_ = std::move(r);
+    if (!seg->addBackgroundPair(bg_left_[i], bg_right_[i], err)) return false;
+  if (!seg->finishBackground(err)) return false;
+  if (params_.use_geometry && params_.backend == "background_cut" && !bg_left_.empty() && backgroundGeometry(out) &&
+      !seg->setBackgroundDisparity(bg_disparity_, cv::Mat1f(), err))  // the right view's: warped from it
+    return false;
+  seg_ = std::move(seg);
   return true;
 }
 
@@ -148,7 +205,7 @@ void SegmentationStage::finishBackground(double t, SegmentationOutput* out) {
   if (period_.received() < params_.background.frames)
     out->warn(fmt("only %.0f of %.0f background pairs received (the others were dropped); the model uses those %.0f",
                   period_.received(), params_.background.frames, period_.received()));
-  if (!buildModels(&err)) {
+  if (!buildModels(&err, out)) {
     out->error(fmt("background model failed at %.3f: ", t) + err + "; no masks until the sequence restarts");
     return;
   }
@@ -181,6 +238,9 @@ void SegmentationStage::restoreBackground(double t, SegmentationOutput* out) {
   }
   bg_left_.clear();
   bg_right_.clear();
+  bg_disparity_.release();
+  bg_disparity_max_ = -1;
+  geometry_failed_ = false;
   std::string err;
   bool ok = true;
   for (int i = 0; ok && i < saved_.count; ++i) {
@@ -193,7 +253,7 @@ void SegmentationStage::restoreBackground(double t, SegmentationOutput* out) {
     bg_left_.push_back(l);
     bg_right_.push_back(r);
   }
-  if (ok) ok = buildModels(&err);
+  if (ok) ok = buildModels(&err, out);
   if (!ok) {
     out->error(fmt("first pair at %.3f is after the background period ", t) + period +
                " but the saved background cannot be restored: " + err +
@@ -241,43 +301,39 @@ SegmentationOutput SegmentationStage::process(const SegmentationInput& in) {
     }
     finishBackground(t, &out);  // the first pair after the period: model from the received ones
   }
-  if (rebuild_ && left_) {
+  if (rebuild_ && seg_) {
     rebuild_ = false;
     std::string err;
-    if (!buildModels(&err)) out.error("new parameters not applied, model rebuild failed: " + err);
+    if (!buildModels(&err, &out)) out.error("new parameters not applied, model rebuild failed: " + err);
     else out.info(fmt("new parameters applied from the pair at %.3f (models rebuilt from %.0f pairs)", t,
                       double(bg_left_.size())));
   }
-  if (!left_) {
+  if (!seg_) {
     out.drop("no background model (see the error above)");
     return out;
   }
-  SegmentationResult rl, rr;
+  StereoSegmentation r;
   {
     const FixedCvRng rng;
-    rl = left_->segment(in.left);
+    r = seg_->segment(in.left, in.right);
   }
-  {
-    const FixedCvRng rng;
-    rr = right_->segment(in.right);
-  }
-  if (!rl.ok || !rr.ok) {
-    out.drop(!rl.ok ? rl.error : rr.error);
+  if (!r.ok) {
+    out.drop(r.error);
     return out;
   }
-  const int foreground = cv::countNonZero(rl.mask);
+  const int foreground = cv::countNonZero(r.left_mask);
   if (foreground == 0) {
     out.debug(fmt("no foreground in the left image at %.3f", t));
-  } else if (foreground > 0.9 * rl.mask.total()) {
+  } else if (foreground > 0.9 * r.left_mask.total()) {
     // Kept (a real close-up can fill the view), but it usually means the background model no
     // longer fits: lighting change, moved camera, wrong background frames.
     out.warn(fmt("%.0f %% of the left image is foreground at %.3f: lighting change, moved camera or wrong background "
                  "frames?",
-                 100.0 * foreground / rl.mask.total(), t),
+                 100.0 * foreground / r.left_mask.total(), t),
              true);
   }
-  out.left_mask = rl.mask;
-  out.right_mask = rr.mask;
+  out.left_mask = r.left_mask;
+  out.right_mask = r.right_mask;
   return out;
 }
 
