@@ -89,8 +89,8 @@ void print(const char* what, const Scores& s) {
                 c ? "right" : "left", s.min_iou[c], s.mean_iou[c], s.shadow_fg[c]);
 }
 
-// Measured over these 8 frames (320x240), left / right: with the geometry IoU min 0.751 / 0.746,
-// mean 0.861 / 0.862, 1.1 / 1.3 % of the cast shadow foreground; colour only (use_geometry false)
+// Measured over these 8 frames (320x240), left / right: with the geometry IoU min 0.728 / 0.731
+// (the first object frame), mean 0.894 / 0.912, 0.2 / 0.3 % of the cast shadow foreground; colour only (use_geometry false)
 // min 0.378 / 0.373, mean 0.489 / 0.497, 21 / 19 % of the cast shadow foreground. The 0.95 is not reached on this held-out scene
 // (a small creature coloured much like the floor, thin legs); the bounds guard what is reached.
 TEST(SegmentationStageShadows, HeldOutCreatureBoxUsesTheBackgroundGeometry) {
@@ -105,8 +105,8 @@ TEST(SegmentationStageShadows, HeldOutCreatureBoxUsesTheBackgroundGeometry) {
   EXPECT_FALSE(c.geometry_note);
   for (int cam = 0; cam < 2; ++cam) {
     EXPECT_GE(s.min_iou[cam], 0.70) << "camera " << cam;
-    EXPECT_GE(s.mean_iou[cam], 0.84) << "camera " << cam;
-    EXPECT_LT(s.shadow_fg[cam], 0.03) << "camera " << cam;
+    EXPECT_GE(s.mean_iou[cam], 0.86) << "camera " << cam;
+    EXPECT_LT(s.shadow_fg[cam], 0.02) << "camera " << cam;
     EXPECT_GT(s.mean_iou[cam], c.mean_iou[cam] + 0.25) << "camera " << cam;
     EXPECT_GT(c.shadow_fg[cam], 0.1) << "camera " << cam;  // the scene does test shadows
   }
@@ -182,8 +182,8 @@ TEST(SegmentationStageShadows, GeometryAfterRestoreAndRebuild) {
               with.min_iou[0], with.min_iou[1], with.shadow_fg[0], with.shadow_fg[1], without.min_iou[0],
               without.min_iou[1], without.shadow_fg[0], without.shadow_fg[1]);
   for (int c = 0; c < 2; ++c) {
-    EXPECT_GE(with.min_iou[c], 0.70) << "camera " << c;  // measured 0.83 / 0.78
-    EXPECT_LT(with.shadow_fg[c], 0.03) << "camera " << c;  // measured 0.000 / 0.000
+    EXPECT_GE(with.min_iou[c], 0.70) << "camera " << c;  // measured 0.78 / 0.74
+    EXPECT_LT(with.shadow_fg[c], 0.02) << "camera " << c;  // measured 0.000 / 0.000
     EXPECT_GT(without.shadow_fg[c], 0.1) << "camera " << c;  // measured 0.22 / 0.21
   }
   std::filesystem::remove_all(dir);
