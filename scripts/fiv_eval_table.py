@@ -31,6 +31,11 @@ def num(s, key):
         return math.nan
 
 
+def object_count(s):
+    n = num(s, "objects")
+    return 0 if math.isnan(n) else int(n)
+
+
 def pct(v, digits=1, sign=False):
     if math.isnan(v):
         return "n/a"
@@ -42,7 +47,7 @@ def compact_table(scenes):
     done = [(n, l, s) for n, l, s in scenes if s is not None]
 
     def per_object(s, labels, fmt):
-        n = int(num(s, "objects")) if not math.isnan(num(s, "objects")) else 0
+        n = object_count(s)
         parts = [fmt("object%d_" % o) for o in range(n)]
         if n == 1:
             return parts[0]
@@ -133,8 +138,7 @@ def main(argv):
     for name, labels, s in scenes:
         if s is None:
             continue
-        n = int(num(s, "objects")) if not math.isnan(num(s, "objects")) else 0
-        for o in range(n):
+        for o in range(object_count(s)):
             k = "object%d_" % o
             size = num(s, k + "size_m")
             label = labels[o] if o < len(labels) else "object %d" % o
@@ -164,8 +168,7 @@ def main(argv):
 
     # The targets: every frame for masks, volume and p95 (worst frame), medians for velocities.
     def objects(s):
-        n = int(num(s, "objects")) if not math.isnan(num(s, "objects")) else 0
-        return ["object%d_" % o for o in range(n)]
+        return ["object%d_" % o for o in range(object_count(s))]
 
     def verdict(ok, text):
         return ("met: " if ok else "**not met**: ") + text
