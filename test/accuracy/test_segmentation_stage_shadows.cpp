@@ -190,3 +190,35 @@ TEST(SegmentationStageShadows, GeometryAfterRestoreAndRebuild) {
 }
 
 }  // namespace
+
+namespace {
+
+// A background the stereo cannot match (one flat grey: no disparity above 0 anywhere): one
+// warning, and the stage goes on from colour (a bright square on the grey is still found).
+TEST(SegmentationStageShadows, UnmatchableBackgroundFallsBackToColourOnce) {
+  fiv::segmentation::SegmentationStageParams p;
+  p.background.frames = 3;
+  p.background.frame_period = 0.1;
+  fiv::segmentation::SegmentationStage stage(p);
+  const cv::Mat grey(48, 64, CV_8UC3, cv::Scalar(128, 128, 128));
+  cv::Mat object = grey.clone();
+  object(cv::Rect(20, 14, 20, 20)).setTo(cv::Scalar(230, 40, 40));
+  int fallback = 0, geometry = 0;
+  for (int i = 0; i < 6; ++i) {
+    const cv::Mat& img = i < 3 ? grey : object;
+    const auto out = stage.process({0.1 * i, img, img});
+    for (const auto& n : out.notes) {
+      fallback += n.text.find("background geometry not computed") != std::string::npos;
+      geometry += n.text.find("background geometry: graph-cut stereo") != std::string::npos;
+    }
+    if (i < 3) continue;
+    ASSERT_EQ(out.status, fiv::StageStatus::kOk) << out.reason;
+    EXPECT_GE(cv::countNonZero(out.left_mask(cv::Rect(20, 14, 20, 20))), 380) << "pair " << i;
+    EXPECT_LE(cv::countNonZero(out.left_mask), 420) << "pair " << i;
+  }
+  EXPECT_EQ(fallback, 1);
+  EXPECT_EQ(geometry, 0);
+  EXPECT_TRUE(stage.backgroundDisparity().empty());
+}
+
+}  // namespace
