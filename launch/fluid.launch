@@ -9,13 +9,14 @@
   <arg name="manager" default="fiv_manager"/>               <!-- nodelet manager -->
   <arg name="standalone" default="false"/>                  <!-- start its own manager -->
   <arg name="preset" default="water"/>                      <!-- water | honey | smoke -->
-  <arg name="scene" default=""/>                            <!-- scene YAML; "" = scene_walker_hose (liquids) / scene_walker_smoke (smoke) -->
+  <arg name="scene" default=""/>                            <!-- scene YAML; "" = scene_default (liquids) / scene_default_smoke (smoke): placed in the footage -->
   <arg name="output_dir" default=""/>                       <!-- .vdb/.ply per frame there when set -->
   <arg name="respawn" default="false"/>
   <arg name="live" default="false"/>                        <!-- true: keep only the newest object mesh, simulate at most 0.2 s per mesh -->
   <arg name="estimate_gravity" default="false"/>            <!-- true: fiv_world from the floor plane of /fiv/background/mesh (FloorPlaneNodelet) -->
   <arg name="gravity_override" default="false"/>            <!-- with estimate_gravity: publish even when fiv_world is already on tf (e.g. from the bag) -->
-  <arg name="scene_file" value="$(eval arg('scene') if arg('scene') else find('fluid_in_video') + ('/config/scene_walker_smoke.yaml' if arg('preset') == 'smoke' else '/config/scene_walker_hose.yaml'))"/>
+  <arg name="floor_max_angle_deg" default="40.0"/>          <!-- deg: planes whose normal is farther from the down hint are not floors -->
+  <arg name="scene_file" value="$(eval arg('scene') if arg('scene') else find('fluid_in_video') + ('/config/scene_default_smoke.yaml' if arg('preset') == 'smoke' else '/config/scene_default.yaml'))"/>
 
   <node if="$(arg standalone)" pkg="nodelet" type="nodelet" name="$(arg manager)" args="manager" output="screen"/>
   <node pkg="nodelet" type="nodelet" name="fiv_fluid" args="load fluid_in_video/FluidNodelet $(arg manager)"
@@ -31,9 +32,10 @@
         args="load fluid_in_video/FloorPlaneNodelet $(arg manager)" output="screen" respawn="$(arg respawn)">
     <param name="world_frame" value="fiv_world"/>
     <param name="override_existing" value="$(arg gravity_override)"/>
-    <param name="wait_existing" value="1.0"/>              <!-- s to wait for an existing fiv_world before publishing -->
+    <param name="wait_existing" value="0.3"/>              <!-- s (wall) to wait for an existing fiv_world before publishing (the bag's /tf_static came with its first frame) -->
+    <param name="how_to_give" value="pipeline.launch world_transform:=&quot;x y z yaw pitch roll&quot; (fiv_world -&gt; stereo_left_optical, m and rad) or a bag whose /tf_static has fiv_world"/>
     <rosparam param="down_hint">[0.0, 1.0, 0.0]</rosparam> <!-- roughly down in the mesh frame (optical: +y) -->
-    <param name="max_angle_deg" value="40.0"/>             <!-- deg: farther planes are not floors -->
+    <param name="max_angle_deg" value="$(arg floor_max_angle_deg)"/>  <!-- deg: farther planes are not floors -->
     <param name="distance_threshold" value="0.02"/>        <!-- m: RANSAC inlier distance -->
     <param name="max_iterations" value="2000"/>            <!-- RANSAC iterations per plane -->
     <param name="max_planes" value="5"/>                   <!-- planes extracted in turn -->

@@ -51,7 +51,13 @@
   <arg name="stereo" default="graphcut"/>                    <!-- graphcut | sgbm -->
   <arg name="flow" default="dis"/>                           <!-- optical-flow back end of scene_flow -->
   <arg name="fluid" default="water"/>                        <!-- water | honey | smoke -->
-  <arg name="scene" default=""/>                             <!-- YAML of emitters / initial volumes -->
+  <arg name="scene" default=""/>                             <!-- YAML of emitters / initial volumes; "" = config/scene_default*.yaml (placed in the footage) -->
+  <!-- Gravity (fiv_world, z up): from the bag's /tf_static when it has it, else from the
+       background's floor plane (estimate_gravity), else from world_transform; without any, one
+       ERROR and no fluid (every frame still goes to the video). -->
+  <arg name="estimate_gravity" default="true"/>              <!-- no fiv_world in the bag: estimate it from the floor plane -->
+  <arg name="world_transform" default=""/>                   <!-- "x y z yaw pitch roll" (m, rad): fiv_world -> stereo_left_optical, as static_transform_publisher takes it -->
+  <arg name="floor_max_angle_deg" default="40.0"/>           <!-- deg: the floor's normal from the camera's "down" (+y) at most -->
 
   <!-- For tests: keep the graph up when the player / manager exits. -->
   <arg name="player_required" default="true"/>
@@ -171,7 +177,12 @@
     <arg name="preset" value="$(arg fluid)"/>
     <arg name="scene" value="$(arg scene)"/>
     <arg name="live" value="$(arg live)"/>
+    <arg name="estimate_gravity" value="$(arg estimate_gravity)"/>
+    <arg name="floor_max_angle_deg" value="$(arg floor_max_angle_deg)"/>
   </include>
+  <!-- world_transform:="x y z yaw pitch roll": fiv_world -> stereo_left_optical given by hand -->
+  <node if="$(eval world_transform != '')" pkg="tf2_ros" type="static_transform_publisher" name="fiv_world_given"
+        args="$(arg world_transform) fiv_world stereo_left_optical"/>
   <group>
     <!-- multicam: composite into one of the cameras (its raw image and camera_info, tf from /tf_static) -->
     <remap if="$(eval input == 'multicam')" from="/stereo/left/image_rect_color" to="/$(arg multicam_camera)/image_raw"/>

@@ -60,7 +60,8 @@ if(CATKIN_ENABLE_TESTING AND (FIV_ONLY_STAGES STREQUAL "" OR ("synthetic" IN_LIS
   # Input conventions and bad input (issue 15): bags of test/integration/make_input_bags.py, one
   # pipeline.launch run each (pipeline_input.test, check_pipeline_input.py).
   set(FIV_INPUT_DATA ${CMAKE_BINARY_DIR}/input_bags)
-  set(FIV_INPUT_CASES driver driver_sgbm unrectified bgr8 zero_baseline)
+  set(FIV_INPUT_CASES driver driver_sgbm unrectified bgr8 mono8 zero_baseline no_world no_floor size_change
+      no_background)
   add_custom_command(
     OUTPUT ${FIV_INPUT_DATA}/input_bags.txt
     COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/test/integration/make_input_bags.py
@@ -74,7 +75,8 @@ if(CATKIN_ENABLE_TESTING AND (FIV_ONLY_STAGES STREQUAL "" OR ("synthetic" IN_LIS
   endif()
   foreach(c ${FIV_INPUT_CASES})
     fiv_add_integration_test(test/integration/pipeline_input_${c}.test
-      ARGS data:=${FIV_INPUT_DATA} DEPENDENCIES pipeline_input_bags fiv_camera_info_relay_nodelet)
+      ARGS data:=${FIV_INPUT_DATA} DEPENDENCIES pipeline_input_bags fiv_camera_info_relay_nodelet
+        fiv_floor_plane_nodelet fiv_fluid_nodelet fiv_compositor_nodelet fiv_segmentation_nodelet)
   endforeach()
 endif()
 

@@ -15,8 +15,9 @@
 //             The MP4 is written by fluid_in_video/VideoWriter (launch/compositor.launch).
 // Synchronisation: a frame waits for the volume and the foreground depth with its own stamp,
 // but only for streams that have delivered before (so no fluid node = no waiting) and at most
-// ~sync_timeout wall seconds; then it is rendered with the newest older inputs. Frames leave
-// in stamp order. Parameters: config/compositor.yaml (documented there and in docs/render.md).
+// ~sync_timeout wall seconds; then it is rendered with the newest older inputs. A frame that a
+// stage at the head of the chain (~chain_stages: segmentation, stereo) reported dropped on
+// /fiv/stats gets neither depth nor fluid: it stops waiting at once. Frames leave in stamp order. Parameters: config/compositor.yaml (documented there and in docs/render.md).
 #include "fluid_in_video/render/compositor.h"
 #include "fluid_in_video/render/mesh_level_set.h"
 #include "fluid_in_video/render/scene_depth.h"
@@ -27,6 +28,7 @@
 #include <dynamic_reconfigure/server.h>
 #include <fluid_in_video/CompositorConfig.h>
 #include <fluid_in_video/Mesh.h>
+#include <fluid_in_video/StageStats.h>
 #include <fluid_in_video/VoxelGrid.h>
 #include <nodelet/nodelet.h>
 #include <pluginlib/class_list_macros.hpp>
@@ -45,6 +47,7 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <set>
 
 namespace fiv {
 
@@ -206,6 +209,10 @@ class CompositorNodelet : public nodelet::Nodelet {
     sub_bg_depth_ = nh.subscribe("/fiv/background/depth", 1, &CompositorNodelet::onBackgroundDepth, this);
     sub_volume_ = nh.subscribe("/fiv/fluid/volume", q, &CompositorNodelet::onVolume, this);
     sub_surface_ = nh.subscribe("/fiv/fluid/surface", q, &CompositorNodelet::onSurface, this);
+    std::vector<std::string> chain;
+    if (!pnh.getParam("chain_stages", chain)) chain = {"segmentation", "stereo", "stereo_sgbm"};
+    chain_stages_.insert(chain.begin(), chain.end());
+    sub_stats_ = nh.subscribe("/fiv/stats", 100, &CompositorNodelet::onStats, this);
     timer_ = nh.createWallTimer(ros::WallDuration(0.05), [this](const ros::WallTimerEvent&) { flush(); });
   }
 
@@ -223,6 +230,21 @@ class CompositorNodelet : public nodelet::Nodelet {
     camera_frame_ = info->header.frame_id.empty() ? params_.camera_frame : info->header.frame_id;
     have_camera_ = c.fx > 0 && c.fy > 0;
     if (!have_camera_) NODELET_ERROR_THROTTLE(10, "compositor: /stereo/left/camera_info is uncalibrated (P and K zero)");
+  }
+
+  // These stages publish nothing for a frame they drop: nothing downstream comes for it.
+  void onStats(const fluid_in_video::StageStats::ConstPtr& m) {
+    if (!chain_stages_.count(m->stage)) return;
+    auto it = dropped_counts_.find(m->stage);
+    // A dropped frame's report carries no processing time and one more drop.
+    const bool dropped = it == dropped_counts_.end() ? m->frames_dropped > 0 && m->processing_ms == 0.f
+                                                     : m->frames_dropped > it->second;
+    if (dropped) {
+      dropped_upstream_.insert(m->header.stamp);
+      while (dropped_upstream_.size() > 1000) dropped_upstream_.erase(dropped_upstream_.begin());
+      flush();
+    }
+    dropped_counts_[m->stage] = m->frames_dropped;
   }
 
   void onImage(const sensor_msgs::ImageConstPtr& msg) {
@@ -296,7 +318,8 @@ class CompositorNodelet : public nodelet::Nodelet {
         return !wait || !active || m.count(stamp) || (!m.empty() && m.rbegin()->first > stamp);
       };
       const bool timed_out = (ros::WallTime::now() - f.arrival).toSec() > params_.sync_timeout;
-      if (!timed_out && !(ready(params_.wait_for_fluid, volume_active_, volumes_) &&
+      const bool broken = dropped_upstream_.count(stamp) > 0;
+      if (!timed_out && !broken && !(ready(params_.wait_for_fluid, volume_active_, volumes_) &&
                           ready(params_.wait_for_fluid, surface_active_, surfaces_) &&
                           ready(params_.wait_for_depth, depth_active_, depths_)))
         return;
@@ -439,6 +462,10 @@ class CompositorNodelet : public nodelet::Nodelet {
   bool have_camera_ = false;
   cv::Mat background_depth_;
   std::map<ros::Time, cv::Mat> depths_;
+  std::set<std::string> chain_stages_;               // stages whose dropped frames get nothing downstream
+  std::map<std::string, unsigned> dropped_counts_;   // their frames_dropped seen so far
+  std::set<ros::Time> dropped_upstream_;             // stamps one of them dropped
+  ros::Subscriber sub_stats_;
   std::map<ros::Time, std::map<std::string, fluid_in_video::VoxelGridConstPtr>> volumes_;  // stamp -> quantity -> grid
   std::map<ros::Time, fluid_in_video::MeshConstPtr> surfaces_;
   bool depth_active_ = false, volume_active_ = false, surface_active_ = false;

@@ -6,9 +6,12 @@
 //   out: /tf_static  world_frame -> mesh frame; /fiv/stats (stage "floor")
 // When the tf tree already holds world_frame -> mesh frame (a bag that carries it, e.g.
 // bags/walker.bag), nothing is published unless ~override_existing is true; the angle between
-// the existing and the estimated up vector is logged. The algorithm is fiv::fluid::
-// estimateFloorPlane (fiv_core_fluid_floor); this file converts and publishes.
+// the existing and the estimated up vector is logged. One line says where fiv_world comes from
+// (fiv::fluid::decideWorldFrame): the input, the floor plane found, or an ERROR naming the
+// missing frame and the launch arguments that give it (~how_to_give). The algorithm is
+// fiv::fluid::estimateFloorPlane (fiv_core_fluid_floor); this file converts and publishes.
 #include "fluid_in_video/fluid/floor_plane.h"
+#include "fluid_in_video/fluid/world_frame.h"
 #include "fiv_ros/conversions.h"
 #include "fiv_ros/stage_reporter.h"
 #include "fiv_ros/xmlrpc_params.h"
@@ -36,6 +39,7 @@ class FloorPlaneNodelet : public nodelet::Nodelet {
     pnh.param<std::string>("world_frame", world_frame_, world_frame_);
     pnh.param("override_existing", override_existing_, override_existing_);
     pnh.param("wait_existing", wait_existing_, wait_existing_);
+    pnh.param("how_to_give", how_to_give_, how_to_give_);
     XmlRpc::XmlRpcValue v;
     if (pnh.getParam("down_hint", v) && !fiv::readVec3(v, &params_.down_hint)) {
       NODELET_FATAL("floor: down_hint must be a list of 3 numbers; the node does nothing");
@@ -72,28 +76,37 @@ class FloorPlaneNodelet : public nodelet::Nodelet {
       return;
     }
     const std::string frame = msg->header.frame_id;
+    // Is the frame already on tf (the input's /tf_static)? Waited for in wall time: sim time stands
+    // still while the lockstep player waits for this frame.
+    const Eigen::Isometry3d* from_input = nullptr;
+    Eigen::Isometry3d T_input;
+    if (!override_existing_ && !published_) {
+      const ros::WallTime until = ros::WallTime::now() + ros::WallDuration(wait_existing_);
+      while (!tf_buffer_->canTransform(world_frame_, frame, ros::Time(0)) && ros::WallTime::now() < until)
+        ros::WallDuration(0.02).sleep();
+      if (tf_buffer_->canTransform(world_frame_, frame, ros::Time(0))) {
+        T_input = tf2::transformToEigen(tf_buffer_->lookupTransform(world_frame_, frame, ros::Time(0)));
+        from_input = &T_input;
+      }
+    }
     // The camera must be the mesh frame's origin for camera_facing_only: true for the stereo stage.
-    const fiv::fluid::FloorPlaneResult r = fiv::fluid::estimateFloorPlane(mesh, params_);
-    if (!r.ok) {
-      NODELET_ERROR_THROTTLE(5, "floor: no floor plane in /fiv/background/mesh: %s", r.error.c_str());
+    fiv::fluid::WorldFrameParams wp;
+    wp.floor = params_;
+    wp.world_frame = world_frame_;
+    wp.camera_frame = frame;
+    wp.how_to_give = how_to_give_;
+    const fiv::fluid::WorldFrameDecision d = fiv::fluid::decideWorldFrame(from_input, &mesh, wp);
+    if (d.error) {
+      NODELET_ERROR("floor: %s", d.line.c_str());
       reporter_.dropped(stamp);
       return;
     }
-    NODELET_INFO("floor: up (%s) = %.4f %.4f %.4f, %.1f deg from the hint, camera %.3f m above the floor, %d of %d points",
-                 frame.c_str(), r.up.x(), r.up.y(), r.up.z(), r.angle_to_hint_deg, r.camera_height, r.inliers, r.points);
-    if (!override_existing_ && !published_) {
-      std::string tf_err;
-      if (tf_buffer_->canTransform(world_frame_, frame, ros::Time(0), ros::Duration(wait_existing_), &tf_err)) {
-        const Eigen::Isometry3d T = tf2::transformToEigen(tf_buffer_->lookupTransform(world_frame_, frame, ros::Time(0)));
-        const Eigen::Vector3d up_existing = T.linear().transpose() * Eigen::Vector3d::UnitZ();
-        const double ang = std::acos(std::clamp(up_existing.normalized().dot(r.up), -1.0, 1.0)) * 180.0 / M_PI;
-        NODELET_INFO("floor: %s -> %s already on tf (kept; override_existing false); estimated up is %.2f deg from it",
-                     world_frame_.c_str(), frame.c_str(), ang);
-        reporter_.done(stamp);
-        return;
-      }
+    NODELET_INFO("floor: %s", d.line.c_str());
+    if (d.source == fiv::fluid::WorldFrameDecision::Source::kInput) {
+      reporter_.done(stamp);
+      return;
     }
-    geometry_msgs::TransformStamped t = tf2::eigenToTransform(r.world_from_input);
+    geometry_msgs::TransformStamped t = tf2::eigenToTransform(d.world_from_camera);
     t.header.stamp = stamp;
     t.header.frame_id = world_frame_;
     t.child_frame_id = frame;
@@ -104,7 +117,8 @@ class FloorPlaneNodelet : public nodelet::Nodelet {
 
   std::string world_frame_ = "fiv_world";
   bool override_existing_ = false;  // publish even when world_frame -> mesh frame exists
-  double wait_existing_ = 1.0;      // s to wait for an existing transform before publishing ours
+  double wait_existing_ = 1.0;      // s (wall) to wait for an existing transform before publishing ours
+  std::string how_to_give_ = "a fiv_world -> stereo_left_optical transform in the input's /tf_static";
   bool published_ = false;
   fiv::fluid::FloorPlaneParams params_;
   ros::Subscriber sub_;

@@ -8,11 +8,15 @@
 //   in (authoring, optional): /fiv/fluid/emitters (visualization_msgs/MarkerArray from
 //        fluid_in_video/EmitterMarkers): marker id i = emitter i, pose.position = position, the
 //        orientation's x-axis = direction, action DELETE = disabled; applied to the running solver.
-// Simulation time = object-mesh stamp - first stamp; sub-steps by CFL inside the solver. All
+// Simulation time = object-mesh stamp - first stamp; sub-steps by CFL inside the solver. A scene
+// placed in the footage (anchor:, pool:, domain: {fit: true}; anchored_scene.h) is resolved at the
+// first object mesh from the background's floor and extent and the object's box; until then, and
+// for every mesh without a fiv_world transform, the outputs are empty (published at once). All
 // algorithms are in fiv_core_fluid; this file converts, transforms and publishes.
 #include "fluid_in_video/common/ply_io.h"
 #include "fluid_in_video/fluid/fluid_solver.h"
 #include "fluid_in_video/fluid/particle_surface.h"
+#include "fluid_in_video/fluid/scene_placement.h"
 #include "fluid_in_video/fluid/surface_shell.h"
 #include "fiv_ros/xmlrpc_params.h"
 #include "fiv_ros/conversions.h"
@@ -82,6 +86,45 @@ std::string readShape(XmlRpc::XmlRpcValue& m, fiv::fluid::Shape* s) {
   return s->validate();
 }
 
+bool readAnchor(XmlRpc::XmlRpcValue& m, fiv::fluid::Anchor* a, std::string* err) {
+  if (!m.hasMember("anchor")) return true;
+  const std::string name = static_cast<std::string>(m["anchor"]);
+  if (fiv::fluid::parseAnchor(name, a)) return true;
+  *err = "anchor '" + name + "' (world, floor, object_top, object_centre, object_bottom)";
+  return false;
+}
+
+bool readBool(XmlRpc::XmlRpcValue& m, const char* key, bool def) {
+  if (!m.hasMember(key) || m[key].getType() != XmlRpc::XmlRpcValue::TypeBoolean) return def;
+  return static_cast<bool>(m[key]);
+}
+
+// domain: {fit, margin, headroom, max_cells, clip_to_background}; pool: {anchor: floor, depth,
+// around: object_path | background, velocity}. Absent maps keep the defaults (no fit, no pool).
+bool readPlacement(ros::NodeHandle& pnh, fiv::fluid::AnchoredScene* s, std::string* err) {
+  XmlRpc::XmlRpcValue m;
+  if (pnh.getParam("domain", m)) {
+    if (m.getType() != XmlRpc::XmlRpcValue::TypeStruct) return (*err = "domain must be a map", false);
+    s->domain.fit = readBool(m, "fit", true);
+    s->domain.margin = readNum(m, "margin", s->domain.margin);
+    s->domain.headroom = readNum(m, "headroom", s->domain.headroom);
+    s->domain.max_cells = static_cast<long>(readNum(m, "max_cells", double(s->domain.max_cells)));
+    s->domain.clip_to_background = readBool(m, "clip_to_background", s->domain.clip_to_background);
+  }
+  if (pnh.getParam("pool", m)) {
+    if (m.getType() != XmlRpc::XmlRpcValue::TypeStruct) return (*err = "pool must be a map", false);
+    s->pool.enabled = true;
+    if (m.hasMember("anchor") && static_cast<std::string>(m["anchor"]) != "floor")
+      return (*err = "pool: anchor must be floor", false);
+    s->pool.depth = readNum(m, "depth", s->pool.depth);
+    const std::string around = m.hasMember("around") ? static_cast<std::string>(m["around"]) : "object_path";
+    if (around != "object_path" && around != "background") return (*err = "pool: around object_path | background", false);
+    s->pool.around_background = around == "background";
+    if (m.hasMember("velocity") && !readVec3(m["velocity"], &s->pool.velocity)) return (*err = "pool: velocity", false);
+  }
+  return true;
+}
+
 }  // namespace
 
 class FluidNodelet : public nodelet::Nodelet {
@@ -94,21 +137,24 @@ class FluidNodelet : public nodelet::Nodelet {
       NODELET_FATAL("fluid: bad parameter: %s; the node does nothing", err.c_str());
       return;
     }
-    solver_ = std::make_unique<fiv::fluid::FluidSolver>(params_);
-    if (!solver_->ok()) {
-      NODELET_FATAL("fluid: invalid fluid parameters: %s; the node does nothing", solver_->error().c_str());
+    fiv::fluid::AnchoredScene scene;
+    if (!readScene(pnh, &scene, &err)) {
+      NODELET_FATAL("fluid: bad scene (domain/pool/volumes/emitters/drains): %s; the node does nothing", err.c_str());
       return;
     }
-    if (!applyScene(pnh, &err)) {
-      NODELET_FATAL("fluid: bad scene (volumes/emitters/drains): %s; the node does nothing", err.c_str());
-      return;
+    fiv::fluid::AnchorParams anchors;
+    pnh.param("path_horizon", anchors.path_horizon, anchors.path_horizon);
+    pnh.param("anchor_frames", anchors.min_object_frames, anchors.min_object_frames);
+    placement_ = fiv::fluid::ScenePlacement(scene, anchors);
+    if (!scene.anchored()) {
+      if (!buildSolver(&err)) {
+        NODELET_FATAL("fluid: %s; the node does nothing", err.c_str());
+        return;
+      }
+    } else {
+      NODELET_INFO("fluid: %s, scene placed in the footage at the first object mesh (the background's floor and "
+                   "extent, the object's box and path)", params_.kind == FluidKind::kLiquid ? "liquid" : "smoke");
     }
-    const auto& g = solver_->grid();
-    NODELET_INFO("fluid: %s, grid %dx%dx%d of %.3f m over [%.2f %.2f %.2f]..[%.2f %.2f %.2f] in %s, %zu particles",
-                 params_.kind == FluidKind::kLiquid ? "liquid" : "smoke", g.n.x(), g.n.y(), g.n.z(), g.dx,
-                 params_.domain_min.x(), params_.domain_min.y(), params_.domain_min.z(), params_.domain_max.x(),
-                 params_.domain_max.y(), params_.domain_max.z(), opt_.world_frame.c_str(),
-                 solver_->particlePositions().size());
     reporter_.init(nh, "fluid");
     tf_buffer_ = std::make_unique<tf2_ros::Buffer>();
     tf_listener_ = std::make_unique<tf2_ros::TransformListener>(*tf_buffer_);
@@ -273,27 +319,31 @@ class FluidNodelet : public nodelet::Nodelet {
     return true;
   }
 
-  // volumes: [ {shape: box, min: [..], max: [..], velocity: [..], density, temperature}, ... ]
-  // emitters: [ {position, direction, radius, speed, rate, temperature, start, duration}, ... ]
-  // drains: [ {shape: box|sphere, ...}, ... ]
-  bool applyScene(ros::NodeHandle& pnh, std::string* err) {
+  // volumes: [ {shape: box, min: [..], max: [..], velocity: [..], density, temperature, anchor}, ... ]
+  // emitters: [ {position, direction, radius, speed, rate, temperature, start, duration, anchor, follow}, ... ]
+  // drains: [ {shape: box|sphere, ..., anchor}, ... ]; domain: {...}, pool: {...} (readPlacement).
+  // With an anchor, shape coordinates and emitter positions are offsets from it (anchored_scene.h).
+  bool readScene(ros::NodeHandle& pnh, fiv::fluid::AnchoredScene* scene, std::string* err) {
+    if (!readPlacement(pnh, scene, err)) return false;
     XmlRpc::XmlRpcValue list;
     if (pnh.getParam("volumes", list)) {
       if (list.getType() != XmlRpc::XmlRpcValue::TypeArray) return (*err = "volumes must be a list", false);
       for (int i = 0; i < list.size(); ++i) {
-        fiv::fluid::InitialVolume vol;
-        *err = readShape(list[i], &vol.shape);
-        if (list[i].hasMember("velocity") && !readVec3(list[i]["velocity"], &vol.velocity)) *err = "velocity: [x, y, z]";
-        vol.density = readNum(list[i], "density", vol.density);
-        vol.temperature = readNum(list[i], "temperature", vol.temperature);
-        if (err->empty()) *err = solver_->addVolume(vol);
+        fiv::fluid::AnchoredVolume vol;
+        *err = readShape(list[i], &vol.volume.shape);
+        if (list[i].hasMember("velocity") && !readVec3(list[i]["velocity"], &vol.volume.velocity)) *err = "velocity: [x, y, z]";
+        vol.volume.density = readNum(list[i], "density", vol.volume.density);
+        vol.volume.temperature = readNum(list[i], "temperature", vol.volume.temperature);
+        if (err->empty()) readAnchor(list[i], &vol.anchor, err);
         if (!err->empty()) return (*err = "volumes[" + std::to_string(i) + "]: " + *err, false);
+        scene->volumes.push_back(vol);
       }
     }
     if (pnh.getParam("emitters", list)) {
       if (list.getType() != XmlRpc::XmlRpcValue::TypeArray) return (*err = "emitters must be a list", false);
       for (int i = 0; i < list.size(); ++i) {
-        fiv::fluid::Emitter e;
+        fiv::fluid::AnchoredEmitter ae;
+        fiv::fluid::Emitter& e = ae.emitter;
         if (list[i].hasMember("position")) readVec3(list[i]["position"], &e.position);
         if (list[i].hasMember("direction")) readVec3(list[i]["direction"], &e.direction);
         e.radius = readNum(list[i], "radius", e.radius);
@@ -302,22 +352,54 @@ class FluidNodelet : public nodelet::Nodelet {
         e.temperature = readNum(list[i], "temperature", e.temperature);
         e.start = readNum(list[i], "start", e.start);
         e.duration = readNum(list[i], "duration", e.duration);
-        *err = solver_->addEmitter(e);
-        if (!err->empty()) return (*err = "emitters[" + std::to_string(i) + "]: " + *err, false);
+        ae.follow = readBool(list[i], "follow", false);
+        if (!readAnchor(list[i], &ae.anchor, err)) return (*err = "emitters[" + std::to_string(i) + "]: " + *err, false);
+        scene->emitters.push_back(ae);
       }
     }
     if (pnh.getParam("drains", list)) {
       if (list.getType() != XmlRpc::XmlRpcValue::TypeArray) return (*err = "drains must be a list", false);
       for (int i = 0; i < list.size(); ++i) {
-        fiv::fluid::Drain d;
-        *err = readShape(list[i], &d.shape);
-        if (err->empty()) *err = solver_->addDrain(d);
+        fiv::fluid::AnchoredDrain d;
+        *err = readShape(list[i], &d.drain.shape);
+        if (err->empty()) readAnchor(list[i], &d.anchor, err);
         if (!err->empty()) return (*err = "drains[" + std::to_string(i) + "]: " + *err, false);
+        scene->drains.push_back(d);
       }
     }
-    err->clear();
-    // Kept to rebuild the solver when the input restarts (bag loop).
-    scene_pnh_ = pnh;
+    *err = scene->validate();
+    return err->empty();
+  }
+
+  // The solver for the scene as placed now (at init for a scene without anchors, else at the
+  // first object mesh): the fitted domain, the volumes and emitters, the background's solid and
+  // the live emitter edits. False with the reason (no solver).
+  bool buildSolver(std::string* err) {
+    *err = placement_.place(params_);
+    if (!err->empty()) return false;
+    const fiv::fluid::ResolvedScene& r = placement_.resolved();
+    auto solver = std::make_unique<fiv::fluid::FluidSolver>(r.params);
+    if (!solver->ok()) return (*err = "invalid fluid parameters: " + solver->error(), false);
+    *err = fiv::fluid::addScene(r, solver.get());
+    if (!err->empty()) return (*err = "bad scene: " + *err, false);
+    solver_ = std::move(solver);
+    solver_->setEmittersEnabled(emitters_enabled_);
+    if (have_background_) {
+      const std::string e = solver_->setStaticSolid(background_);
+      if (e.empty()) NODELET_INFO("fluid: static solid from /fiv/background/mesh (%zu triangles)", background_.numTriangles());
+      else NODELET_ERROR("fluid: /fiv/background/mesh ignored (no static solid but the domain walls): %s", e.c_str());
+    }
+    if (last_emitters_) applyEmitters(*last_emitters_);  // the edits outlive a bag loop
+    const auto& g = solver_->grid();
+    NODELET_INFO("fluid: %s, grid %dx%dx%d of %.3f m over [%.2f %.2f %.2f]..[%.2f %.2f %.2f] in %s, %zu particles",
+                 params_.kind == FluidKind::kLiquid ? "liquid" : "smoke", g.n.x(), g.n.y(), g.n.z(), g.dx,
+                 r.params.domain_min.x(), r.params.domain_min.y(), r.params.domain_min.z(), r.params.domain_max.x(),
+                 r.params.domain_max.y(), r.params.domain_max.z(), opt_.world_frame.c_str(),
+                 solver_->particlePositions().size());
+    if (placement_.scene().anchored()) {
+      NODELET_INFO("fluid: %s; anchors: %s", r.summary.c_str(), placement_.anchors().describe().c_str());
+      for (const std::string& n : r.notes) NODELET_WARN("fluid: scene placement: %s", n.c_str());
+    }
     return true;
   }
 
@@ -334,14 +416,14 @@ class FluidNodelet : public nodelet::Nodelet {
     p.cfl = c.cfl;
     p.max_substeps = c.max_substeps;
     p.pressure_tolerance = c.pressure_tolerance;
-    const std::string e = solver_ ? solver_->updateParams(p) : std::string("no solver");
+    const std::string e = solver_ ? solver_->updateParams(p) : p.validate();  // no solver yet: used when placed
     if (!e.empty()) {
       NODELET_ERROR("fluid: reconfigure rejected: %s", e.c_str());
       return;
     }
     params_ = p;
     emitters_enabled_ = c.emitters_enabled;
-    solver_->setEmittersEnabled(emitters_enabled_);
+    if (solver_) solver_->setEmittersEnabled(emitters_enabled_);
   }
 
   // Mesh message -> core mesh in the world frame. False with the reason.
@@ -362,16 +444,21 @@ class FluidNodelet : public nodelet::Nodelet {
       world_from_mesh->setIdentity();
       return true;
     }
+    // fiv_world is static (/tf_static): the latest transform is as good as the stamp's. The wait
+    // is in wall time (sim time stands still while the lockstep player waits for this frame) and
+    // only until the transform has been missing once: a bag without it costs nothing per frame.
+    const ros::WallTime until = ros::WallTime::now() + ros::WallDuration(world_missing_ ? 0.0 : opt_.tf_timeout);
+    std::string tf_err;
+    while (!tf_buffer_->canTransform(opt_.world_frame, frame, ros::Time(0), &tf_err) && ros::WallTime::now() < until)
+      ros::WallDuration(0.01).sleep();
     geometry_msgs::TransformStamped tf;
     try {
-      tf = tf_buffer_->lookupTransform(opt_.world_frame, frame, msg.header.stamp, ros::Duration(opt_.tf_timeout));
-    } catch (const tf2::TransformException&) {
-      try {  // fiv_world is static (/tf_static): the latest one is as good
-        tf = tf_buffer_->lookupTransform(opt_.world_frame, frame, ros::Time(0), ros::Duration(opt_.tf_timeout));
-      } catch (const tf2::TransformException& ex) {
-        *err = "no transform " + opt_.world_frame + " <- " + frame + ": " + ex.what();
-        return false;
-      }
+      tf = tf_buffer_->lookupTransform(opt_.world_frame, frame, ros::Time(0));
+      world_missing_ = false;
+    } catch (const tf2::TransformException& ex) {
+      world_missing_ = true;
+      *err = "no transform " + opt_.world_frame + " <- " + frame + ": " + ex.what();
+      return false;
     }
     *world_from_mesh = tf2::transformToEigen(tf);
     fiv::transformMesh(world_from_mesh->rotation().cast<float>(), world_from_mesh->translation().cast<float>(), mesh);
@@ -395,8 +482,8 @@ class FluidNodelet : public nodelet::Nodelet {
     std::string err;
     if (!toWorld(*msg, &mesh, &T, &err, true)) {
       if (err.rfind("no transform", 0) == 0) {
-        if (first_try)
-          NODELET_WARN("fluid: /fiv/background/mesh waits for its transform (retried before each object mesh): %s",
+        if (first_try)  // fiv_world may come from this very mesh (the floor-plane nodelet)
+          NODELET_INFO("fluid: /fiv/background/mesh waits for its transform (retried before each object mesh): %s",
                        err.c_str());
         pending_background_ = msg;
         return;
@@ -405,14 +492,24 @@ class FluidNodelet : public nodelet::Nodelet {
       return;
     }
     if (!first_try) NODELET_INFO("fluid: /fiv/background/mesh transform now on tf");
-    err = solver_->setStaticSolid(mesh);
-    if (!err.empty()) {
-      NODELET_ERROR("fluid: /fiv/background/mesh ignored (no static solid but the domain walls): %s", err.c_str());
-      return;
+    const fluid_in_video::Mesh::ConstPtr keep = msg;  // msg may be pending_background_ itself
+    pending_background_.reset();
+    if (placement_.scene().anchored()) {
+      fiv::Mesh camera_mesh;
+      if (fiv::msgToMesh(*keep, &camera_mesh, &err)) {
+        const std::string why = placement_.setBackground(camera_mesh, T);
+        if (!why.empty()) NODELET_WARN("fluid: scene placement: %s", why.c_str());
+      }
     }
     background_ = mesh;
     have_background_ = true;
-    pending_background_.reset();
+    if (!solver_) return;  // set when the solver is built
+    err = solver_->setStaticSolid(mesh);
+    if (!err.empty()) {
+      NODELET_ERROR("fluid: /fiv/background/mesh ignored (no static solid but the domain walls): %s", err.c_str());
+      have_background_ = false;
+      return;
+    }
     NODELET_INFO("fluid: static solid from /fiv/background/mesh (%zu triangles)", mesh.numTriangles());
   }
 
@@ -421,11 +518,13 @@ class FluidNodelet : public nodelet::Nodelet {
     reporter_.begin();
     if (pending_background_) applyBackground(pending_background_, false);
     const ros::Time stamp = msg->header.stamp;
+    if (!solver_ && !placeScene(*msg)) return;
     if (have_start_ && stamp <= last_stamp_) {
       if (opt_.reset_on_time_jump && stamp + ros::Duration(1.0) < last_stamp_) {
         NODELET_WARN("fluid: object mesh stamps jumped back %.3f s -> %.3f s: restarting the simulation",
                      last_stamp_.toSec(), stamp.toSec());
         restart();
+        if (!solver_ && !placeScene(*msg)) return;
       } else {
         NODELET_ERROR_THROTTLE(5, "fluid: object mesh stamp %.6f does not increase (last %.6f): republishing the last state",
                                stamp.toSec(), last_stamp_.toSec());
@@ -453,6 +552,15 @@ class FluidNodelet : public nodelet::Nodelet {
     Eigen::Isometry3d world_from_mesh = last_world_from_camera_;
     std::string err;
     bool good = toWorld(*msg, &mesh, &world_from_mesh, &err);
+    if (!good && world_missing_) {  // no gravity: no fluid for this frame, said once
+      sayOnce(err, true);
+      publishEmpty(*msg, stamp);
+      reporter_.dropped(stamp);
+      return;
+    }
+    if (good && stamp != anchored_stamp_) placement_.addObject(mesh, stamp.toSec());
+    for (const fiv::fluid::FollowedEmitter& f : placement_.follow())
+      solver_->moveEmitter(f.index, f.position, solver_->emitters()[f.index].direction);
     if (good) {
       last_world_from_camera_ = world_from_mesh;
       have_camera_tf_ = true;
@@ -483,14 +591,69 @@ class FluidNodelet : public nodelet::Nodelet {
   }
 
   void restart() {
-    solver_ = std::make_unique<fiv::fluid::FluidSolver>(params_);
-    std::string err;
-    applyScene(scene_pnh_, &err);
-    solver_->setEmittersEnabled(emitters_enabled_);
-    if (have_background_) solver_->setStaticSolid(background_);
-    if (last_emitters_) applyEmitters(*last_emitters_);  // the edits outlive a bag loop
     have_start_ = false;
     frame_index_ = 0;
+    std::string err;
+    if (placement_.scene().anchored()) {  // placed again at the next object mesh
+      placement_.reset();
+      solver_.reset();
+    } else if (!buildSolver(&err)) {
+      NODELET_ERROR("fluid: restart failed: %s", err.c_str());
+    }
+  }
+
+  // No solver yet (a scene placed in the footage): tracks the anchors and builds the solver once
+  // they are there. False when this mesh got empty outputs (published here).
+  bool placeScene(const fluid_in_video::Mesh& msg) {
+    fiv::Mesh mesh;
+    Eigen::Isometry3d world_from_mesh;
+    std::string why;
+    const bool good = toWorld(msg, &mesh, &world_from_mesh, &why);
+    if (good) {
+      last_world_from_camera_ = world_from_mesh;
+      have_camera_tf_ = true;
+      placement_.addObject(mesh, msg.header.stamp.toSec());
+      anchored_stamp_ = msg.header.stamp;
+      if (placement_.ready()) {
+        if (buildSolver(&why)) {
+          have_start_ = false;  // the simulation starts at this mesh
+          return true;
+        }
+        why = "the scene cannot be placed: " + why;
+      } else {
+        why = "the scene waits for " + placement_.waitingFor();
+      }
+    }
+    // Before the background has come, fiv_world may still be estimated from it: not a warning yet.
+    sayOnce(why, good ? placement_.ready() : (have_background_ || pending_background_ != nullptr));
+    publishEmpty(msg, msg.header.stamp);
+    if (good) reporter_.done(msg.header.stamp);
+    else reporter_.dropped(msg.header.stamp);
+    return false;
+  }
+
+  // A reason for empty outputs, logged when it changes (warnings) or once (waiting).
+  void sayOnce(const std::string& why, bool warn) {
+    if (why == last_empty_reason_) return;
+    last_empty_reason_ = why;
+    if (warn) NODELET_WARN("fluid: no fluid from here on while: %s", why.c_str());
+    else NODELET_INFO("fluid: no fluid yet: %s", why.c_str());
+  }
+
+  // One output of each kind for this stamp, without fluid (the compositor passes the frame on).
+  void publishEmpty(const fluid_in_video::Mesh& in, const ros::Time& stamp) {
+    fluid_in_video::Mesh surface;
+    surface.header.stamp = stamp;
+    surface.header.frame_id = in.header.frame_id.empty() ? opt_.world_frame : in.header.frame_id;
+    pub_surface_.publish(surface);
+    fiv::VoxelGrid grid;
+    grid.voxel_size = float(params_.voxel_size);
+    grid.quantity = params_.kind == FluidKind::kLiquid ? "level_set" : "density";
+    fluid_in_video::VoxelGrid vol;
+    fiv::voxelGridToMsg(grid, &vol);
+    vol.header.stamp = stamp;
+    vol.header.frame_id = opt_.world_frame;
+    pub_volume_.publish(vol);
   }
 
   void publish(const fluid_in_video::Mesh& in, const Eigen::Isometry3d& world_from_camera, const ros::Time& stamp) {
@@ -583,7 +746,10 @@ class FluidNodelet : public nodelet::Nodelet {
   unsigned bad_emitter_edits_ = 0;
   ros::Publisher pub_surface_, pub_volume_, pub_marker_;
   fiv::StageReporter reporter_;
-  ros::NodeHandle scene_pnh_;
+  fiv::fluid::ScenePlacement placement_;
+  bool world_missing_ = false;      // fiv_world <- the mesh frame was not on tf at the last look
+  ros::Time anchored_stamp_;        // the object mesh placeScene() gave the anchors
+  std::string last_empty_reason_;   // why the last empty outputs were published (logged on change)
   fiv::Mesh background_;
   bool have_background_ = false;
   fluid_in_video::Mesh::ConstPtr pending_background_;  // waiting for its transform

@@ -31,8 +31,9 @@ namespace fluid {
 
 // The point a placement is relative to (world frame, z up). kWorld: absolute coordinates.
 // kFloor: x, y absolute, z above the floor (below x, y). kObjectTop / kObjectCentre /
-// kObjectBottom: the centre of the object's box over the frames seen, at its top / middle /
-// lowest z (a following emitter: of the newest frame's box).
+// kObjectBottom: on the object's largest part over the frames seen (a following emitter: in the
+// newest frame), where it is highest at its top z / its box centre / below the centre at its
+// lowest z (SceneAnchors::objectTop ...).
 enum class Anchor { kWorld, kFloor, kObjectTop, kObjectCentre, kObjectBottom };
 const char* toString(Anchor a);
 bool parseAnchor(const std::string& name, Anchor* a);  // world, floor, object_top, object_centre, object_bottom

@@ -36,9 +36,17 @@ struct SceneAnchors {
   // object_box and object_last moved on by object_velocity for path_horizon s, clipped to the
   // background's horizontal extent when known: where the object is expected to go.
   Eigen::AlignedBox3d object_path;
-  Eigen::Vector3d objectTop() const;     // centre of object_box in x, y; its top z
-  Eigen::Vector3d objectCentre() const;  // centre of object_box
-  Eigen::Vector3d objectBottom() const;  // centre in x, y; its lowest z
+  // Its largest part (the connected component with the largest box): the object anchors are
+  // taken on it, so that with several objects (a crate and a ball) a pour lands on one of them.
+  Eigen::AlignedBox3d main_box;        // over the frames seen
+  Eigen::AlignedBox3d main_last;       // in the newest frame
+  Eigen::Vector2d main_top_xy = Eigen::Vector2d::Zero();       // x, y where it is highest (its vertices
+  Eigen::Vector2d main_last_top_xy = Eigen::Vector2d::Zero();  // within 5 cm of its top), highest frame / newest
+  // The anchor points (newest: of the newest frame, else over the frames seen): top = where the
+  // largest part is highest, at its top z; centre = its box centre; bottom = below the centre, at its lowest z.
+  Eigen::Vector3d objectTop(bool newest = false) const;
+  Eigen::Vector3d objectCentre(bool newest = false) const;
+  Eigen::Vector3d objectBottom(bool newest = false) const;
 
   // The background's extent (vertex quantiles, see AnchorParams).
   bool have_background = false;
@@ -49,6 +57,8 @@ struct SceneAnchors {
 
 struct AnchorParams {
   double path_horizon = 2.0;          // s the object's motion is extrapolated past the last frame seen
+  int min_object_frames = 3;          // object frames seen before a scene that needs the object is placed
+                                      // (the first has no measured velocity: its heading needs two boxes)
   double background_quantile = 0.02;  // fraction of the background vertices left out at each end of each axis
   double max_floor_angle_deg = 15.0;  // deg: a floor's normal is at most this far from the world's up
   FloorPlaneParams floor;             // RANSAC settings (down_hint and max_angle_deg are set from the above)

@@ -39,14 +39,13 @@ bool floorZ(const SceneAnchors& a, double x, double y, double* z, std::string* e
   return false;
 }
 
-// The anchor point; `box` is the object box to use (over the frames seen, or the newest one).
-bool anchorPoint(Anchor anchor, const SceneAnchors& a, const Eigen::AlignedBox3d& box, const Eigen::Vector3d& offset,
-                 Eigen::Vector3d* p, std::string* err) {
+// The anchor point; newest: the object anchors of the newest frame (a following emitter).
+bool anchorPoint(Anchor anchor, const SceneAnchors& a, bool newest, const Eigen::Vector3d& offset, Eigen::Vector3d* p,
+                 std::string* err) {
   if (isObjectAnchor(anchor) && !a.have_object) {
     *err = std::string(toString(anchor)) + " needs an object mesh (none seen yet)";
     return false;
   }
-  const Eigen::Vector3d c = isObjectAnchor(anchor) ? Eigen::Vector3d(box.center()) : Eigen::Vector3d::Zero();
   switch (anchor) {
     case Anchor::kWorld:
       *p = offset;
@@ -58,13 +57,13 @@ bool anchorPoint(Anchor anchor, const SceneAnchors& a, const Eigen::AlignedBox3d
       return true;
     }
     case Anchor::kObjectTop:
-      *p = Eigen::Vector3d(c.x(), c.y(), box.max().z()) + offset;
+      *p = a.objectTop(newest) + offset;
       return true;
     case Anchor::kObjectCentre:
-      *p = c + offset;
+      *p = a.objectCentre(newest) + offset;
       return true;
     case Anchor::kObjectBottom:
-      *p = Eigen::Vector3d(c.x(), c.y(), box.min().z()) + offset;
+      *p = a.objectBottom(newest) + offset;
       return true;
   }
   return false;
@@ -88,7 +87,7 @@ bool placeShape(Anchor anchor, const SceneAnchors& a, Shape* s, Eigen::AlignedBo
   }
   // The floor is read below the shape's own x, y; the object anchors do not depend on them.
   Eigen::Vector3d p;
-  if (!anchorPoint(anchor, a, a.object_box, ref, &p, err)) return false;
+  if (!anchorPoint(anchor, a, false, ref, &p, err)) return false;
   const Eigen::Vector3d d = p - ref;
   switch (s->type) {
     case ShapeType::kBox:
@@ -225,27 +224,23 @@ std::string resolveScene(const AnchoredScene& scene, const SceneAnchors& a, cons
   for (std::size_t i = 0; i < scene.emitters.size(); ++i) {
     const AnchoredEmitter& ae = scene.emitters[i];
     Emitter e = ae.emitter;
-    const Eigen::AlignedBox3d& box = ae.follow ? a.object_last : a.object_box;
-    if (!anchorPoint(ae.anchor, a, box, ae.emitter.position, &e.position, &err))
+    if (!anchorPoint(ae.anchor, a, ae.follow, ae.emitter.position, &e.position, &err))
       return "emitters[" + std::to_string(i) + "]: " + err;
     const Eigen::Vector3d r = Eigen::Vector3d::Constant(e.radius);
     content.extend(e.position - r);
     content.extend(e.position + r);
     if (ae.follow) {
-      // Wherever the object goes along its path, the emitter follows it: the newest box's centre
-      // slides over the path box, its height that of the path box.
-      const Eigen::AlignedBox3d& path = a.object_path;
-      Eigen::Vector3d p_lo, p_hi;
-      anchorPoint(ae.anchor, a, path, ae.emitter.position, &p_lo, &err);
-      p_hi = p_lo;
-      for (int ax = 0; ax < 2; ++ax) {
-        const double h = 0.5 * box.sizes()[ax];
-        const double c0 = path.min()[ax] + h, c1 = path.max()[ax] - h;
-        p_lo[ax] = std::min(c0, c1) + ae.emitter.position[ax];
-        p_hi[ax] = std::max(c0, c1) + ae.emitter.position[ax];
+      // Wherever the object goes along its path, the emitter follows it: from here on at its
+      // heading for the path horizon (the path box bounds that), and over the frames seen.
+      Eigen::Vector3d ahead = e.position + (a.object_path.max() - a.object_last.max()).cwiseMax(0.0) +
+                              (a.object_path.min() - a.object_last.min()).cwiseMin(0.0);
+      ahead.z() = e.position.z();
+      Eigen::Vector3d seen;
+      anchorPoint(ae.anchor, a, false, ae.emitter.position, &seen, &err);
+      for (const Eigen::Vector3d& q : {ahead, seen}) {
+        content.extend(q - r);
+        content.extend(q + r);
       }
-      content.extend(p_lo - r);
-      content.extend(p_hi + r);
     }
     out->emitters.push_back(e);
   }
@@ -348,7 +343,7 @@ std::vector<FollowedEmitter> followEmitters(const AnchoredScene& scene, const Sc
     if (!e.follow) continue;
     Eigen::Vector3d q;
     std::string err;
-    if (!anchorPoint(e.anchor, a, a.object_last, e.emitter.position, &q, &err)) continue;
+    if (!anchorPoint(e.anchor, a, true, e.emitter.position, &q, &err)) continue;
     moved.push_back({i, clampInside(q, p.domain_min, p.domain_max, 0.5 * p.voxel_size)});
   }
   return moved;

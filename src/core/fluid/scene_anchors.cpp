@@ -31,6 +31,27 @@ Eigen::AlignedBox3d shifted(const Eigen::AlignedBox3d& b, const Eigen::Vector3d&
   return Eigen::AlignedBox3d(b.min() + d, b.max() + d);
 }
 
+// The largest connected part of a mesh: its box and the x, y where it is highest.
+void largestPart(const Mesh& m, Eigen::AlignedBox3d* box, Eigen::Vector2d* top_xy) {
+  std::vector<int> label;
+  const int n = vertexComponents(m, &label);
+  std::vector<Eigen::AlignedBox3d> boxes(n);
+  for (std::size_t i = 0; i < m.positions.size(); ++i)
+    if (m.positions[i].allFinite()) boxes[label[i]].extend(m.positions[i].cast<double>());
+  int best = 0;
+  for (int c = 1; c < n; ++c)
+    if (!boxes[c].isEmpty() && (boxes[best].isEmpty() || boxes[c].volume() > boxes[best].volume())) best = c;
+  *box = boxes[best];
+  Eigen::Vector2d sum = Eigen::Vector2d::Zero();
+  int k = 0;
+  for (std::size_t i = 0; i < m.positions.size(); ++i)
+    if (label[i] == best && m.positions[i].allFinite() && m.positions[i].z() >= box->max().z() - 0.05) {
+      sum += m.positions[i].head<2>().cast<double>();
+      ++k;
+    }
+  *top_xy = k > 0 ? Eigen::Vector2d(sum / k) : Eigen::Vector2d(box->center().head<2>());
+}
+
 }  // namespace
 
 double SceneAnchors::floorHeightAt(double x, double y) const {
@@ -38,16 +59,17 @@ double SceneAnchors::floorHeightAt(double x, double y) const {
   return -(floor_up.x() * x + floor_up.y() * y + floor_offset) / floor_up.z();
 }
 
-Eigen::Vector3d SceneAnchors::objectTop() const {
-  const Eigen::Vector3d c = object_box.center();
-  return Eigen::Vector3d(c.x(), c.y(), object_box.max().z());
+Eigen::Vector3d SceneAnchors::objectTop(bool newest) const {
+  const Eigen::Vector2d& xy = newest ? main_last_top_xy : main_top_xy;
+  return Eigen::Vector3d(xy.x(), xy.y(), (newest ? main_last : main_box).max().z());
 }
 
-Eigen::Vector3d SceneAnchors::objectCentre() const { return object_box.center(); }
+Eigen::Vector3d SceneAnchors::objectCentre(bool newest) const { return (newest ? main_last : main_box).center(); }
 
-Eigen::Vector3d SceneAnchors::objectBottom() const {
-  const Eigen::Vector3d c = object_box.center();
-  return Eigen::Vector3d(c.x(), c.y(), object_box.min().z());
+Eigen::Vector3d SceneAnchors::objectBottom(bool newest) const {
+  const Eigen::AlignedBox3d& b = newest ? main_last : main_box;
+  const Eigen::Vector3d c = b.center();
+  return Eigen::Vector3d(c.x(), c.y(), b.min().z());
 }
 
 std::string SceneAnchors::describe() const {
@@ -84,6 +106,7 @@ std::string SceneAnchors::describe() const {
 
 std::string AnchorParams::validate() const {
   if (!(path_horizon >= 0)) return "path_horizon must be >= 0 s";
+  if (min_object_frames < 1) return "min_object_frames must be >= 1";
   if (!(background_quantile >= 0 && background_quantile < 0.5)) return "background_quantile must be in [0, 0.5)";
   if (!(max_floor_angle_deg > 0 && max_floor_angle_deg <= 90)) return "max_floor_angle_deg must be in (0, 90]";
   FloorPlaneParams f = floor;
@@ -143,6 +166,10 @@ void AnchorTracker::addObject(const Mesh& world_mesh, double stamp) {
         a_.object_box.extend(box);
       }
       a_.object_last = box;
+      largestPart(world_mesh, &a_.main_last, &a_.main_last_top_xy);
+      if (!a_.have_object || a_.main_last.max().z() >= a_.main_box.max().z()) a_.main_top_xy = a_.main_last_top_xy;
+      if (!a_.have_object) a_.main_box = a_.main_last;
+      else a_.main_box.extend(a_.main_last);
       a_.have_object = true;
       ++a_.object_frames;
       last_stamp_ = stamp;

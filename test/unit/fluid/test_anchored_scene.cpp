@@ -4,6 +4,7 @@
 #include "fluid_in_video/fluid/anchored_scene.h"
 #include "fluid_in_video/fluid/fluid_solver.h"
 #include "fluid_in_video/fluid/scene_anchors.h"
+#include "fluid_in_video/fluid/scene_placement.h"
 
 #include "fluid_in_video/common/primitives.h"
 
@@ -172,6 +173,25 @@ TEST(AnchoredScene, TheFollowingPourStaysAboveTheObjectAlongItsPath) {
   }
 }
 
+TEST(AnchoredScene, ThePourGoesOntoTheLargestPartWhereItIsHighest) {
+  // Two objects: a tall crate and a small ball beside it. The domain holds both; the pour is
+  // above the crate's highest corner region, not above the middle of the two.
+  Mesh both = makeBox(Eigen::Vector3f(0.5f, 2.0f, kFloorZ), Eigen::Vector3f(1.0f, 2.5f, kFloorZ + 0.8f));
+  appendMesh(makeEllipsoid(Eigen::Vector3f(-0.6f, 1.8f, kFloorZ + 0.3f), Eigen::Vector3f(0.15f, 0.15f, 0.15f)), &both);
+  AnchorTracker tracker;
+  ASSERT_EQ(tracker.setBackground(roomInCamera(), worldFromCamera()), "");
+  tracker.addObject(both, 0.0);
+  const SceneAnchors a = tracker.anchors();
+  EXPECT_NEAR(a.main_box.min().x(), 0.5, 1e-5);
+  EXPECT_NEAR(a.objectTop().x(), 0.75, 1e-5);
+  EXPECT_NEAR(a.objectTop().z(), kFloorZ + 0.8, 1e-5);
+  ResolvedScene r;
+  ASSERT_EQ(resolveScene(defaultLikeScene(), a, waterPreset(), &r), "");
+  EXPECT_NEAR(r.emitters[0].position.x(), 0.75, 1e-5);
+  EXPECT_NEAR(r.emitters[0].position.y(), 2.25, 1e-5);
+  EXPECT_LE(r.params.domain_min.x(), -0.75 - 0.4 + 1e-6);  // the ball is inside, with the margin
+}
+
 TEST(AnchoredScene, PoolReachesTheOpenSidesAndStaysOffTheTop) {
   // The pool filling the domain's floor meets the side faces (the compositor continues the
   // liquid across them) and never reaches the top face: after 0.5 s of simulation the bottom
@@ -269,4 +289,38 @@ TEST(AnchoredScene, WorldPlacementsAreKeptAsGiven) {
   scene.volumes[0].anchor = Anchor::kFloor;
   ASSERT_EQ(resolveScene(scene, tracker.anchors(), base, &r), "");
   EXPECT_NEAR(r.volumes[0].shape.centre.z(), 0.5 + kFloorZ, 0.005);
+}
+
+TEST(ScenePlacement, PlacedAfterTheObjectFramesItNeeds) {
+  AnchorParams p;
+  p.min_object_frames = 3;
+  ScenePlacement placement(defaultLikeScene(), p);
+  EXPECT_FALSE(placement.ready());
+  EXPECT_NE(placement.waitingFor().find("3 more object meshes"), std::string::npos) << placement.waitingFor();
+  EXPECT_EQ(placement.setBackground(roomInCamera(), worldFromCamera()), "");
+  placement.addObject(Mesh(), 0.0);  // a background frame's empty mesh counts for nothing
+  for (int i = 0; i < 2; ++i) placement.addObject(objectAt(i / 15.0), i / 15.0);
+  EXPECT_FALSE(placement.ready());
+  EXPECT_NE(placement.place(waterPreset()).find("1 more object mesh"), std::string::npos);
+  placement.addObject(objectAt(2 / 15.0), 2 / 15.0);
+  ASSERT_TRUE(placement.ready());
+  ASSERT_EQ(placement.place(waterPreset()), "");
+  EXPECT_TRUE(placement.placed());
+  // The heading comes from the three boxes: 0.3 m/s along x.
+  EXPECT_NEAR(placement.anchors().object_velocity.x(), 0.3, 1e-4);
+  FluidSolver solver(placement.resolved().params);
+  ASSERT_TRUE(solver.ok());
+  EXPECT_EQ(addScene(placement.resolved(), &solver), "");
+  EXPECT_EQ(solver.emitters().size(), 1u);
+  EXPECT_GT(solver.particleVolume(), 0.0);
+  placement.addObject(objectAt(0.5), 0.5);
+  ASSERT_EQ(placement.follow().size(), 1u);
+  EXPECT_NEAR(placement.follow()[0].position.x(), -0.5 + 0.15, 1e-5);
+  placement.reset();  // a new sequence: placed again from new object frames
+  EXPECT_FALSE(placement.placed());
+  EXPECT_FALSE(placement.ready());
+  // A scene in world coordinates is ready at once.
+  ScenePlacement fixed;
+  EXPECT_TRUE(fixed.ready());
+  EXPECT_EQ(fixed.place(waterPreset()), "");
 }
