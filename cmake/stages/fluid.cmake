@@ -36,7 +36,8 @@ fiv_add_unit_test(test_fluid_smoke SOURCES test/unit/fluid/test_smoke.cpp LIBS f
 fiv_add_unit_test(test_fluid_floor SOURCES test/unit/fluid/test_floor_plane.cpp LIBS fiv_core_fluid_floor)
 fiv_add_unit_test(test_fluid_solids SOURCES test/unit/fluid/test_solids.cpp LIBS fiv_core_fluid)
 fiv_add_unit_test(test_fluid_world_frame SOURCES test/unit/fluid/test_world_frame.cpp LIBS fiv_core_fluid_floor)
-fiv_add_unit_test(test_fluid_anchored_scene SOURCES test/unit/fluid/test_anchored_scene.cpp LIBS fiv_core_fluid)
+fiv_add_unit_test(test_fluid_anchored_scene SOURCES test/unit/fluid/test_anchored_scene.cpp
+  test/unit/fluid/test_fluid_stage_anchored.cpp LIBS fiv_core_fluid)
 
 # The synthetic scene's exact meshes drive the solver for stills (needs stage synthetic).
 if(FIV_ONLY_STAGES STREQUAL "" OR "synthetic" IN_LIST FIV_ONLY_STAGES)

@@ -16,6 +16,10 @@
 //    by background_thickness away from the camera into a closed solid.
 //  - An unusable object mesh (in.error, or rejected by the solver) keeps the last valid solid;
 //    the fluid still advances and the frame is dropped with the reason.
+//  - A scene placed in the footage (anchored: anchor:, follow:, pool:, domain: {fit};
+//    scene_placement.h) is placed at the anchors.min_object_frames-th object mesh: the solver
+//    starts there (simulation time 0), one INFO note says where everything went; until then the
+//    outputs are empty (kOk, a note while waiting). Following emitters move with the object.
 #pragma once
 
 #include "fluid_in_video/common/background_geometry.h"
@@ -25,6 +29,7 @@
 #include "fluid_in_video/common/voxel_grid.h"
 #include "fluid_in_video/fluid/authoring.h"
 #include "fluid_in_video/fluid/fluid_params.h"
+#include "fluid_in_video/fluid/scene_placement.h"
 
 #include <Eigen/Geometry>
 
@@ -49,6 +54,10 @@ struct FluidStageParams {
   std::string preset = "water";       // water | honey | smoke: the starting values of `fluid`
   FluidParams fluid;
   FluidScene scene;
+  // A scene placed in the footage (when anchored.anchored(): it holds every placement, and
+  // `scene` is empty); anchors: how the footage is measured.
+  AnchoredScene anchored;
+  AnchorParams anchors;
   std::string world_frame = "fiv_world";  // gravity-aligned frame (z up) of the grid
   double background_thickness = 0.3;  // m: an open background mesh is extruded this far from the camera
   double max_frame_sim_time = 0.0;    // s simulated per object mesh at most, 0 = the whole stamp gap
@@ -71,8 +80,15 @@ void describe(FluidStageParams* p, ParamList* list);
 std::string readFluidScene(const ParamValue& volumes, const ParamValue& emitters, const ParamValue& drains,
                            FluidScene* scene);
 
+// The scene lists with anchors (anchor:, follow: per entry; world when absent), the maps
+// domain: {fit, margin, headroom, max_cells, clip_to_background} and pool: {anchor: floor, depth,
+// around: object_path | background, velocity}, and path_horizon, anchor_frames (anchored_scene.h).
+// Empty, or the first problem.
+std::string readAnchoredScene(const ParamSource& source, AnchoredScene* scene, AnchorParams* anchors);
+
 // The preset first (key "preset", default p->preset), then every key of the list over it,
-// then the scene lists. Empty, or the first problem.
+// then the scene: into `anchored` when it places anything in the footage, else into `scene`.
+// Empty, or the first problem.
 std::string loadFluidStageParams(const ParamSource& source, FluidStageParams* p);
 
 struct FluidInput {
@@ -112,7 +128,10 @@ class FluidStage {
   bool ok() const { return error_.empty(); }
   const std::string& error() const { return error_; }
   const FluidStageParams& params() const { return params_; }
+  // placed() false: a scene placed in the footage still waits for its anchors (no solver yet).
   const FluidSolver& solver() const { return *solver_; }
+  bool placed() const { return solver_ != nullptr; }
+  const ScenePlacement& placement() const { return placement_; }
 
   FluidOutput process(const FluidInput& in);
   // The live physical parameters (viscosity, flip ratio, buoyancy, cfl, tolerances, emitters on
@@ -122,10 +141,14 @@ class FluidStage {
   // Applied at once and kept (re-applied after a restart). An edit the solver refuses keeps that
   // emitter's state; an index out of range or a non-finite pose changes nothing. Empty, or why.
   std::string editEmitters(const std::vector<EmitterEdit>& edits);
-  std::size_t emitterCount() const { return params_.scene.emitters.size(); }
+  std::size_t emitterCount() const {
+    return params_.anchored.anchored() ? params_.anchored.emitters.size() : params_.scene.emitters.size();
+  }
 
  private:
   bool build();
+  std::string buildSolver();
+  bool place(const FluidInput& in, FluidOutput* out);
   std::string applyEdits(const std::vector<EmitterEdit>& edits);
   void applyBackground(const FluidInput& in, FluidOutput* out);
   void fillOutputs(const FluidInput& in, FluidOutput* out) const;
@@ -134,7 +157,10 @@ class FluidStage {
   std::string error_;
   std::unique_ptr<FluidSolver> solver_;
   BackgroundGeometryPtr background_;       // the one applied
+  Eigen::Isometry3d world_from_background_ = Eigen::Isometry3d::Identity();
   Mesh static_solid_;                      // its closed mesh in the world frame
+  ScenePlacement placement_;
+  std::string waiting_;                    // the last "waits for" note
   std::vector<EmitterEdit> edits_;
   bool have_start_ = false;
   double start_ = 0.0, last_stamp_ = 0.0, last_t_ = 0.0;

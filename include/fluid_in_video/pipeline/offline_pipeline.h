@@ -55,6 +55,12 @@ struct PipelineParams {
 struct PipelineOptions {
   bool threads = true;       // one thread per stage
   int queue_frames = 2;      // frames waiting between two stages at most
+  // false: the input has no world frame (world_from_camera is ignored): it is estimated from the
+  // background's floor plane once the stereo stage has its background (decideWorldFrame, one
+  // note on that frame's fluid record); until then, and for good when no floor is found (an
+  // error note naming the frame), the fluid does not run and the frames get no fluid.
+  bool world_given = true;
+  std::string how_to_give_world = "a fiv_world -> stereo_left_optical transform in the bag's /tf_static";
 };
 
 // One rectified stereo pair in.

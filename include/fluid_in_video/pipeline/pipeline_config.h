@@ -20,7 +20,7 @@ namespace pipeline {
 struct PipelineConfig {
   std::string config_dir;      // folder of the stage YAML files
   std::string fluid = "water"; // preset: config/<fluid>.yaml over config/fluid.yaml
-  std::string scene;           // scene YAML; "" = scene_walker_smoke.yaml (smoke) or scene_walker_hose.yaml
+  std::string scene;           // scene YAML; "" = scene_default_smoke.yaml (smoke) or scene_default.yaml (placed in the footage)
   std::string segmentation;    // background_cut | mog2 ("" = the YAML's backend)
   std::string stereo;          // graphcut | sgbm ("" = graphcut)
   std::string flow;            // optical-flow back end ("" = the YAML's flow_method)

@@ -147,6 +147,79 @@ std::string readFluidScene(const ParamValue& volumes, const ParamValue& emitters
   return std::string();
 }
 
+namespace {
+
+std::string readAnchor(const ParamValue& m, Anchor* a) {
+  if (!m.has("anchor")) return std::string();
+  const std::string name = m["anchor"].kind() == ParamValue::Kind::kString ? m["anchor"].asString() : "";
+  if (parseAnchor(name, a)) return std::string();
+  return "anchor '" + m["anchor"].str() + "' (world, floor, object_top, object_centre, object_bottom)";
+}
+
+bool flag(const ParamValue& m, const std::string& key, bool def) {
+  return m[key].kind() == ParamValue::Kind::kBool ? m[key].asBool() : def;
+}
+
+}  // namespace
+
+std::string readAnchoredScene(const ParamSource& source, AnchoredScene* scene, AnchorParams* anchors) {
+  *scene = AnchoredScene();
+  ParamValue vol, em, dr, m;
+  source.lookup("volumes", &vol);
+  source.lookup("emitters", &em);
+  source.lookup("drains", &dr);
+  FluidScene plain;
+  std::string err = readFluidScene(vol, em, dr, &plain);  // the shapes and emitters as given
+  if (!err.empty()) return err;
+  for (std::size_t i = 0; i < plain.volumes.size(); ++i) {
+    AnchoredVolume v{Anchor::kWorld, plain.volumes[i]};
+    if (!(err = readAnchor(vol.items()[i], &v.anchor)).empty()) return "volumes[" + std::to_string(i) + "]: " + err;
+    scene->volumes.push_back(v);
+  }
+  for (std::size_t i = 0; i < plain.emitters.size(); ++i) {
+    AnchoredEmitter e{Anchor::kWorld, plain.emitters[i], flag(em.items()[i], "follow", false)};
+    if (!(err = readAnchor(em.items()[i], &e.anchor)).empty()) return "emitters[" + std::to_string(i) + "]: " + err;
+    scene->emitters.push_back(e);
+  }
+  for (std::size_t i = 0; i < plain.drains.size(); ++i) {
+    AnchoredDrain d{Anchor::kWorld, plain.drains[i]};
+    if (!(err = readAnchor(dr.items()[i], &d.anchor)).empty()) return "drains[" + std::to_string(i) + "]: " + err;
+    scene->drains.push_back(d);
+  }
+  if (source.lookup("domain", &m)) {
+    if (m.kind() != ParamValue::Kind::kMap) return "domain must be a map";
+    DomainFit& f = scene->domain;
+    f.fit = flag(m, "fit", true);
+    f.margin = m.number("margin", f.margin);
+    f.headroom = m.number("headroom", f.headroom);
+    f.max_cells = static_cast<long>(m.number("max_cells", double(f.max_cells)));
+    f.clip_to_background = flag(m, "clip_to_background", f.clip_to_background);
+  }
+  if (source.lookup("pool", &m)) {
+    if (m.kind() != ParamValue::Kind::kMap) return "pool must be a map";
+    PoolSpec& pool = scene->pool;
+    pool.enabled = true;
+    if (m.has("anchor") && !(m["anchor"].kind() == ParamValue::Kind::kString && m["anchor"].asString() == "floor"))
+      return "pool: anchor must be floor";
+    pool.depth = m.number("depth", pool.depth);
+    const std::string around = m["around"].kind() == ParamValue::Kind::kString ? m["around"].asString() : "object_path";
+    if (around != "object_path" && around != "background") return "pool: around must be object_path or background";
+    pool.around_background = around == "background";
+    if (m.has("velocity") && !m.vec3("velocity", &pool.velocity)) return "pool: velocity: [x, y, z]";
+  }
+  if (source.lookup("path_horizon", &m)) {
+    if (!m.isNumber()) return "path_horizon: expected a number, got " + m.str();
+    anchors->path_horizon = m.asDouble();
+  }
+  if (source.lookup("anchor_frames", &m)) {
+    if (m.kind() != ParamValue::Kind::kInt) return "anchor_frames: expected an integer, got " + m.str();
+    anchors->min_object_frames = static_cast<int>(m.asInt());
+  }
+  err = scene->validate();
+  if (err.empty()) err = anchors->validate();
+  return err;
+}
+
 std::string loadFluidStageParams(const ParamSource& source, FluidStageParams* p) {
   ParamValue v;
   if (source.lookup("preset", &v)) {
@@ -160,12 +233,19 @@ std::string loadFluidStageParams(const ParamSource& source, FluidStageParams* p)
   describe(p, &list);
   std::string err = list.load(source);
   if (!err.empty()) return err;
-  ParamValue vol, em, dr;
-  source.lookup("volumes", &vol);
-  source.lookup("emitters", &em);
-  source.lookup("drains", &dr);
-  err = readFluidScene(vol, em, dr, &p->scene);
+  err = readAnchoredScene(source, &p->anchored, &p->anchors);
   if (!err.empty()) return err;
+  if (p->anchored.anchored()) {
+    p->scene = FluidScene();
+  } else {
+    ParamValue vol, em, dr;
+    source.lookup("volumes", &vol);
+    source.lookup("emitters", &em);
+    source.lookup("drains", &dr);
+    err = readFluidScene(vol, em, dr, &p->scene);
+    if (!err.empty()) return err;
+    p->anchored = AnchoredScene();
+  }
   return p->validate();
 }
 
@@ -175,26 +255,65 @@ FluidStage::~FluidStage() = default;
 
 bool FluidStage::build() {
   error_ = params_.validate();
-  solver_ = std::make_unique<FluidSolver>(params_.fluid);
-  if (error_.empty() && !solver_->ok()) error_ = solver_->error();
-  for (std::size_t i = 0; error_.empty() && i < params_.scene.volumes.size(); ++i) {
-    const std::string e = solver_->addVolume(params_.scene.volumes[i]);
-    if (!e.empty()) error_ = "volumes[" + std::to_string(i) + "]: " + e;
+  if (error_.empty()) error_ = params_.anchored.validate();
+  solver_.reset();
+  have_start_ = false;
+  waiting_.clear();
+  // A scene in world coordinates is placed as given, now; an anchored one when the footage has
+  // shown its anchors (place()).
+  AnchoredScene scene = params_.anchored;
+  if (!scene.anchored()) {
+    for (const InitialVolume& v : params_.scene.volumes) scene.volumes.push_back({Anchor::kWorld, v});
+    for (const Emitter& e : params_.scene.emitters) scene.emitters.push_back({Anchor::kWorld, e, false});
+    for (const Drain& d : params_.scene.drains) scene.drains.push_back({Anchor::kWorld, d});
   }
-  for (std::size_t i = 0; error_.empty() && i < params_.scene.emitters.size(); ++i) {
-    const std::string e = solver_->addEmitter(params_.scene.emitters[i]);
-    if (!e.empty()) error_ = "emitters[" + std::to_string(i) + "]: " + e;
-  }
-  for (std::size_t i = 0; error_.empty() && i < params_.scene.drains.size(); ++i) {
-    const std::string e = solver_->addDrain(params_.scene.drains[i]);
-    if (!e.empty()) error_ = "drains[" + std::to_string(i) + "]: " + e;
-  }
+  placement_ = ScenePlacement(scene, params_.anchors);
+  if (background_ && !background_->mesh.empty()) placement_.setBackground(background_->mesh, world_from_background_);
   if (!error_.empty()) return false;
+  if (!scene.anchored()) error_ = buildSolver();
+  return error_.empty();
+}
+
+std::string FluidStage::buildSolver() {
+  std::string err = placement_.place(params_.fluid);
+  if (!err.empty()) return err;
+  auto solver = std::make_unique<FluidSolver>(placement_.resolved().params);
+  if (!solver->ok()) return solver->error();
+  err = addScene(placement_.resolved(), solver.get());
+  if (!err.empty()) return err;
+  solver_ = std::move(solver);
   solver_->setEmittersEnabled(params_.emitters_enabled);
   if (!static_solid_.empty()) solver_->setStaticSolid(static_solid_);
   if (!edits_.empty()) applyEdits(edits_);  // the edits outlive a bag loop
-  have_start_ = false;
-  return true;
+  return std::string();
+}
+
+// Anchors from this frame; the solver once they are all there. False: no solver yet (the
+// outputs stay empty).
+bool FluidStage::place(const FluidInput& in, FluidOutput* out) {
+  if (in.error.empty()) {
+    Mesh mesh = in.object;
+    transformMesh(in.world_from_object.rotation().cast<float>(), in.world_from_object.translation().cast<float>(),
+                  &mesh);
+    placement_.addObject(mesh, in.stamp);
+  }
+  std::string why = placement_.waitingFor();
+  if (why.empty()) {
+    why = buildSolver();
+    if (why.empty()) {
+      const ResolvedScene& r = placement_.resolved();
+      out->info(r.summary + "; anchors: " + placement_.anchors().describe());
+      for (const std::string& n : r.notes) out->warn("scene placement: " + n);
+      return true;
+    }
+    why = "the scene cannot be placed: " + why;
+    if (why != waiting_) out->error(why);
+  } else {
+    why = "no fluid yet: the scene waits for " + why;
+    if (why != waiting_) out->info(why);
+  }
+  waiting_ = why;
+  return false;
 }
 
 void FluidStage::reset() { build(); }
@@ -216,10 +335,10 @@ std::string FluidStage::updateParams(const FluidStageParams& params) {
   next.fluid = f;
   next.emitters_enabled = params.emitters_enabled;
   next.max_frame_sim_time = params.max_frame_sim_time;
-  const std::string e = ok() ? solver_->updateParams(f) : error_;
+  const std::string e = !ok() ? error_ : solver_ ? solver_->updateParams(f) : f.validate();
   if (!e.empty()) return e;
   params_ = next;
-  solver_->setEmittersEnabled(params_.emitters_enabled);
+  if (solver_) solver_->setEmittersEnabled(params_.emitters_enabled);
   return std::string();
 }
 
@@ -235,7 +354,7 @@ std::string FluidStage::applyEdits(const std::vector<EmitterEdit>& edits) {
 
 std::string FluidStage::editEmitters(const std::vector<EmitterEdit>& edits) {
   if (!ok()) return error_;
-  const std::size_t n = solver_->emitters().size();
+  const std::size_t n = emitterCount();
   for (const EmitterEdit& ed : edits) {
     if (ed.index < 0 || static_cast<std::size_t>(ed.index) >= n)
       return "emitter " + std::to_string(ed.index) + " but the scene has " + std::to_string(n) + " emitters";
@@ -249,7 +368,7 @@ std::string FluidStage::editEmitters(const std::vector<EmitterEdit>& edits) {
       if (old.index == ed.index) old = ed, replaced = true;
     if (!replaced) edits_.push_back(ed);
   }
-  return applyEdits(edits);
+  return solver_ ? applyEdits(edits) : std::string();  // applied when the scene is placed
 }
 
 void FluidStage::applyBackground(const FluidInput& in, FluidOutput* out) {
@@ -262,13 +381,20 @@ void FluidStage::applyBackground(const FluidInput& in, FluidOutput* out) {
     out->info(fmt("open background mesh extruded %.2f m away from the camera", params_.background_thickness));
   }
   const Eigen::Isometry3d& T = in.world_from_background;
+  world_from_background_ = T;
+  if (!in.background->mesh.empty()) {
+    const std::string why = placement_.setBackground(in.background->mesh, T);
+    if (!why.empty() && placement_.scene().anchored()) out->warn("scene placement: " + why);
+  }
   transformMesh(T.rotation().cast<float>(), T.translation().cast<float>(), &mesh);
+  static_solid_ = mesh;
+  if (!solver_) return;  // applied when the scene is placed
   const std::string e = solver_->setStaticSolid(mesh);
   if (!e.empty()) {
+    static_solid_ = Mesh();
     out->error("background mesh ignored (no static solid but the domain walls): " + e);
     return;
   }
-  static_solid_ = mesh;
   out->info("static solid from the background mesh (" + std::to_string(mesh.numTriangles()) + " triangles)");
 }
 
@@ -276,6 +402,7 @@ void FluidStage::fillOutputs(const FluidInput& in, FluidOutput* out) const {
   out->sim_time = last_t_;
   out->world_from_object = world_from_object_;
   out->have_object_pose = have_object_pose_;
+  if (!solver_) return;
   if (params_.fluid.kind != FluidKind::kLiquid) {
     if (in.want_volume) out->volume = solver_->smokeDensity();
     return;
@@ -304,11 +431,23 @@ FluidOutput FluidStage::process(const FluidInput& in) {
     if (params_.reset_on_time_jump && stamp + 1.0 < last_stamp_) {
       out.warn(fmt("object mesh stamps jumped back %.3f s -> %.3f s: restarting the simulation", last_stamp_, stamp));
       build();
+      if (!ok()) {
+        out.drop("the restarted scene cannot be built: " + error_);
+        return out;
+      }
     } else {
       out.drop(fmt("object mesh stamp %.6f does not increase (last %.6f): the last state again", stamp, last_stamp_));
       fillOutputs(in, &out);
       return out;
     }
+  }
+  bool anchors_added = false;
+  if (!solver_) {
+    if (!place(in, &out)) {
+      fillOutputs(in, &out);
+      return out;
+    }
+    anchors_added = true;
   }
   if (!have_start_) {
     start_ = stamp;
@@ -333,6 +472,9 @@ FluidOutput FluidStage::process(const FluidInput& in) {
     Mesh mesh = in.object;
     transformMesh(in.world_from_object.rotation().cast<float>(), in.world_from_object.translation().cast<float>(),
                   &mesh);
+    if (!anchors_added) placement_.addObject(mesh, stamp);
+    for (const FollowedEmitter& f : placement_.follow())
+      solver_->moveEmitter(f.index, f.position, solver_->emitters()[f.index].direction);
     err = solver_->addMovingSolidKeyframe(mesh, t);
   }
   std::string rejected;

@@ -1,5 +1,7 @@
 #include "fluid_in_video/pipeline/offline_pipeline.h"
 
+#include "fluid_in_video/fluid/world_frame.h"
+
 #include <chrono>
 #include <condition_variable>
 #include <deque>
@@ -45,6 +47,10 @@ struct Job {
   Mesh visible, scene_flow;
   BackgroundGeometryPtr background;
   std::shared_ptr<const VoxelGrid> fluid;
+  bool have_world = false;  // world_from_camera known (given, or decided by now)
+  bool world_decided = false;  // the floor was looked at by this frame (no world frame given)
+  Eigen::Isometry3d world_from_camera = Eigen::Isometry3d::Identity();
+  std::vector<StageNote> world_notes;  // the decision, on the frame it was made
 };
 
 // A bounded blocking queue of jobs; a null job ends the stream.
@@ -93,6 +99,7 @@ struct OfflinePipeline::Impl {
         options(o),
         sink(std::move(s)),
         world_from_camera(world),
+        have_world(o.world_given),
         segmentation(p.segmentation),
         stereo(p.stereo),
         scene_flow(p.scene_flow),
@@ -119,6 +126,8 @@ struct OfflinePipeline::Impl {
   PipelineOptions options;
   FrameSink sink;
   Eigen::Isometry3d world_from_camera;
+  bool have_world = true;        // stereo thread: given, or decided
+  bool world_decided = false;    // stereo thread: the floor was looked at (options.world_given false)
   std::string error;
   segmentation::SegmentationStage segmentation;
   stereo::StereoStage stereo;
@@ -185,6 +194,21 @@ void OfflinePipeline::Impl::matchStereo(Job* j) {
     }
   }
   j->background = stereo.background();
+  // No world frame in the input: the background's floor gives it, once (the frames run in order here).
+  if (!have_world && !world_decided && j->background) {
+    world_decided = true;
+    fluid::WorldFrameParams wp;
+    wp.how_to_give = options.how_to_give_world;
+    const fluid::WorldFrameDecision d = fluid::decideWorldFrame(nullptr, &j->background->mesh, wp);
+    j->world_notes.push_back({d.error ? StageNote::Level::kError : StageNote::Level::kInfo, false, d.line});
+    if (!d.error) {
+      world_from_camera = d.world_from_camera;
+      have_world = true;
+    }
+  }
+  j->have_world = have_world;
+  j->world_decided = world_decided;
+  j->world_from_camera = world_from_camera;
 }
 
 void OfflinePipeline::Impl::flowStep(Job* j) {
@@ -220,18 +244,27 @@ void OfflinePipeline::Impl::complete(Job* j) {
 }
 
 void OfflinePipeline::Impl::simulate(Job* j) {
-  if (!j->stopped) {
+  if (!j->have_world && !j->stopped) {  // no gravity (yet): no fluid
+    StageRecord& rec = record(j, kFluid);
+    rec.ran = true;
+    rec.status = StageStatus::kDropped;
+    rec.reason = j->world_decided ? "no world frame (see the error above): no fluid" : "no world frame yet: no fluid";
+    rec.notes = j->world_notes;
+  } else if (!j->stopped) {
     const auto t0 = Clock::now();
     fluid::FluidInput in;
     in.stamp = j->in.stamp;
     in.object = j->result.object_mesh;
-    in.world_from_object = world_from_camera;
+    in.world_from_object = j->world_from_camera;
     in.background = j->background;
-    in.world_from_background = world_from_camera;
+    in.world_from_background = j->world_from_camera;
     in.want_surface = false;
     fluid::FluidOutput out = fluid.process(in);
+    out.notes.insert(out.notes.begin(), j->world_notes.begin(), j->world_notes.end());
     take(out, msSince(t0), &record(j, kFluid));
     if (!out.volume.data.empty()) last_fluid = std::make_shared<const VoxelGrid>(std::move(out.volume));
+  } else {
+    record(j, kFluid).notes = j->world_notes;  // the decision is told even on a frame dropped earlier
   }
   j->fluid = last_fluid;  // a frame the fluid did not see is rendered with the newest state
 }
@@ -259,7 +292,7 @@ void OfflinePipeline::Impl::composite(Job* j) {
     render::FluidLayer layer;
     layer.name = params.fluid.fluid.kind == fluid::FluidKind::kLiquid ? "level_set" : "density";
     layer.grid = *j->fluid;
-    layer.camera_from_fluid = world_from_camera.inverse();
+    layer.camera_from_fluid = j->world_from_camera.inverse();
     in.layers.push_back(std::move(layer));
   }
   render::CompositorOutput out = compositor.process(in);

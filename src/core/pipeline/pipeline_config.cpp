@@ -95,7 +95,7 @@ std::string readYamlFile(const std::string& path, ParamValue* map) {
 
 std::string sceneFile(const PipelineConfig& c) {
   if (!c.scene.empty()) return c.scene;
-  return c.config_dir + (c.fluid == "smoke" ? "/scene_walker_smoke.yaml" : "/scene_walker_hose.yaml");
+  return c.config_dir + (c.fluid == "smoke" ? "/scene_default_smoke.yaml" : "/scene_default.yaml");
 }
 
 std::string loadPipelineParams(const PipelineConfig& c, PipelineParams* p) {

@@ -57,8 +57,9 @@ struct Rectifier {
 
 cv::Mat toRgb(const sensor_msgs::ImageConstPtr& msg, std::string* error) {
   const std::string& e = msg->encoding;
-  if (e != enc::RGB8 && e != enc::BGR8 && e != enc::RGBA8 && e != enc::BGRA8) {
-    *error = "encoding '" + e + "' (need rgb8, bgr8, rgba8 or bgra8)";
+  // mono8 (a monochrome stereo camera) becomes grey rgb8, as in the nodelets.
+  if (e != enc::RGB8 && e != enc::BGR8 && e != enc::RGBA8 && e != enc::BGRA8 && e != enc::MONO8) {
+    *error = "encoding '" + e + "' (need rgb8, bgr8, rgba8, bgra8 or mono8)";
     return cv::Mat();
   }
   try {

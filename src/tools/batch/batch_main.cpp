@@ -87,7 +87,7 @@ int main(int argc, char** argv) {
   cli.add()("bag", po::value(&bag_path)->required(), "contract bag (/stereo/{left,right}/image_raw, camera_info, /tf_static)")
            ("out", po::value(&out_dir)->required(), "output folder (created): composite.mp4, stats.md")
            ("fluid", po::value(&cfg.fluid)->default_value("water"), "fluid preset: water | honey | smoke")
-           ("scene", po::value(&cfg.scene)->default_value(""), "scene YAML (\"\" = scene_walker_hose / _smoke)")
+           ("scene", po::value(&cfg.scene)->default_value(""), "scene YAML (\"\" = scene_default / _smoke: placed in the footage)")
            ("segmentation", po::value(&cfg.segmentation)->default_value(""), "background_cut | mog2 (\"\" = the YAML's)")
            ("stereo", po::value(&cfg.stereo)->default_value(""), "graphcut | sgbm (\"\" = graphcut)")
            ("flow", po::value(&cfg.flow)->default_value(""), "optical-flow back end (\"\" = the YAML's)")
@@ -111,10 +111,9 @@ int main(int argc, char** argv) {
   int total = bag.pairs();
   if (max_frames > 0) total = std::min(total, max_frames);
   if (total == 0) return std::fprintf(stderr, "fiv_batch: no stereo pairs in %s\n", bag_path.c_str()), 1;
-  Eigen::Isometry3d world_from_camera;
-  if (!bag.worldFromCamera(params.fluid.world_frame, &world_from_camera, &err))
-    std::fprintf(stderr, "fiv_batch: no /tf_static %s <- stereo_left_optical (%s): the fluid runs in the camera frame\n",
-                 params.fluid.world_frame.c_str(), err.c_str());
+  Eigen::Isometry3d world_from_camera = Eigen::Isometry3d::Identity();
+  // Without one in the bag, the pipeline estimates it from the background's floor (one line).
+  const bool world_given = bag.worldFromCamera(params.fluid.world_frame, &world_from_camera, &err);
 
   fiv::video::VideoWriterParams vp;
   vp.path = out_dir + "/composite.mp4";
@@ -148,6 +147,8 @@ int main(int argc, char** argv) {
 
   fiv::pipeline::PipelineOptions options;
   options.threads = threads == "on";
+  options.world_given = world_given;
+  options.how_to_give_world = "a bag whose /tf_static has " + params.fluid.world_frame + " -> stereo_left_optical";
   fiv::pipeline::OfflinePipeline pipe(params, world_from_camera, options, sink);
   if (!pipe.error().empty()) std::fprintf(stderr, "fiv_batch: %s\n", pipe.error().c_str());
   if (pipe.compositorBackend().empty())

@@ -102,6 +102,69 @@ TEST(OfflinePipeline, ThreadedRunEqualsTheOneThreadRun) {
   EXPECT_GT(cv::countNonZero(diff.reshape(1) > 30), 100);
 }
 
+// fiv_batch on a bag without fiv_world: the world frame is estimated from the background's floor
+// (one note, on the fluid record of the frame the background was there), the scene is placed in
+// the footage (a pool on that floor, as the default scene), and the fluid reaches the video.
+TEST(OfflinePipeline, NoWorldFrameIsEstimatedFromTheFloor) {
+  fiv::synthetic::SceneParams sp;
+  sp.width = 160;
+  sp.height = 120;
+  sp.fx = 150.0;
+  sp.frames = 4;
+  const fiv::synthetic::SceneRenderer scene(sp);
+  fiv::pipeline::PipelineParams p = smallParams();
+  p.fluid.scene = fiv::fluid::FluidScene();
+  p.fluid.anchored.domain.fit = true;
+  p.fluid.anchored.domain.max_cells = 20000;
+  p.fluid.anchored.pool.enabled = true;
+  p.fluid.anchored.pool.depth = 0.15;
+  p.fluid.anchors.min_object_frames = 2;
+  fiv::pipeline::PipelineOptions options;
+  options.threads = false;
+  options.world_given = false;
+  std::vector<FrameResult> out;
+  fiv::pipeline::OfflinePipeline pipe(p, Eigen::Isometry3d::Identity(), options,
+                                      [&](FrameResult&& r) { out.push_back(std::move(r)); });
+  ASSERT_EQ(pipe.error(), "");
+  for (int i = 0; i < scene.numFrames(); ++i) {
+    const auto f = scene.render(i);
+    fiv::pipeline::PipelineFrame frame;
+    frame.stamp = 100.0 + f.time;
+    frame.left = f.left_rgb;
+    frame.right = f.right_rgb;
+    frame.camera = scene.camera();
+    pipe.push(std::move(frame));
+  }
+  pipe.finish();
+  ASSERT_EQ(out.size(), std::size_t(scene.numFrames()));
+  int estimated = 0, fluid_frames = 0;
+  double height = -1.0;
+  for (const FrameResult& r : out) {
+    const fiv::pipeline::StageRecord& fl = r.stages[4];
+    ASSERT_EQ(fl.stage, "fluid");
+    for (const fiv::StageNote& n : fl.notes) {
+      const std::size_t at = n.text.find("estimated from the background's floor plane");
+      if (at == std::string::npos) continue;
+      ++estimated;
+      EXPECT_EQ(n.level, fiv::StageNote::Level::kInfo);
+      const std::size_t c = n.text.find("camera ");
+      ASSERT_NE(c, std::string::npos) << n.text;
+      height = std::stod(n.text.substr(c + 7));
+    }
+    if (estimated == 0 && fl.ran) EXPECT_NE(fl.reason.find("no world frame yet"), std::string::npos) << fl.reason;
+    fluid_frames += fl.ran && fl.status == fiv::StageStatus::kOk;
+    EXPECT_FALSE(r.composite.empty());
+  }
+  EXPECT_EQ(estimated, 1);             // one line, once
+  EXPECT_NEAR(height, 1.42, 0.1);      // the synthetic camera's height above its floor
+  EXPECT_GE(fluid_frames, 2);
+  // The pool is rendered: the last composite differs from the input frame.
+  const cv::Mat input = scene.render(scene.numFrames() - 1).left_rgb;
+  cv::Mat diff;
+  cv::absdiff(out.back().composite, input, diff);
+  EXPECT_GT(cv::countNonZero(diff.reshape(1) > 30), 100);
+}
+
 TEST(OfflinePipeline, RefusesWhatItCannotRun) {
   fiv::pipeline::PipelineParams p = smallParams();
   p.scene_flow.difference = "forward";
@@ -122,7 +185,10 @@ TEST(PipelineConfig, ReadsEveryConfigFile) {
   EXPECT_EQ(p.stereo.sgbm.disparity_range, 64);          // config/sgbm.yaml
   EXPECT_DOUBLE_EQ(p.fluid.fluid.viscosity, 0.05);        // config/honey.yaml over fluid.yaml
   EXPECT_FLOAT_EQ(p.compositor.render.absorption.z(), 9.f);  // config/compositor_honey.yaml: amber
-  EXPECT_FALSE(p.fluid.scene.emitters.empty());           // config/scene_walker_hose.yaml
+  // config/scene_default.yaml: placed in the footage (the pour onto the object), no world scene.
+  EXPECT_TRUE(p.fluid.anchored.anchored());
+  EXPECT_FALSE(p.fluid.anchored.emitters.empty());
+  EXPECT_TRUE(p.fluid.scene.emitters.empty());
   EXPECT_TRUE(p.completion.core.viewing_lines.crease_prior);
   EXPECT_DOUBLE_EQ(p.completion.core.viewing_lines.crease_probe_fraction, 0.2);
   c.segmentation = "watershed";

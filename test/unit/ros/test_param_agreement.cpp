@@ -257,13 +257,16 @@ TEST(ParamAgreement, Compositor) {
 
 // Every scene file of config/ loads into the fluid stage (domain, volumes, emitters, drains).
 TEST(ParamAgreement, ScenesLoad) {
-  for (const std::string scene : {"scene_walker_hose", "scene_walker_blob", "scene_walker_smoke"}) {
+  for (const std::string scene :
+       {"scene_walker_hose", "scene_walker_blob", "scene_walker_smoke", "scene_default", "scene_default_smoke"}) {
     fiv::pipeline::PipelineConfig c;
     c.config_dir = kConfig;
     c.scene = kConfig + scene + ".yaml";
-    c.fluid = scene == "scene_walker_smoke" ? "smoke" : "water";
+    c.fluid = scene == "scene_walker_smoke" || scene == "scene_default_smoke" ? "smoke" : "water";
     fiv::pipeline::PipelineParams p;
     EXPECT_EQ(fiv::pipeline::loadPipelineParams(c, &p), "") << scene;
+    // The default scenes are placed in the footage; the walker's are in world coordinates.
+    EXPECT_EQ(p.fluid.anchored.anchored(), scene.rfind("scene_default", 0) == 0) << scene;
   }
 }
 
