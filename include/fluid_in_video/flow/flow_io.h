@@ -11,11 +11,13 @@ namespace fiv {
 namespace flow {
 
 // Reads a Middlebury .flo file (float 202021.25 tag, int32 width, int32 height, interleaved
-// u,v float32). Returns a CV_32FC2 image; empty on any error, with the reason in *error.
+// u,v float32) with cv::readOpticalFlow. Returns a CV_32FC2 image; empty on any error (missing
+// file, bad tag, truncated), with the reason in *error.
 // Unknown values (|u| or |v| >= 1e9) are kept as they are: use flowKnownMask().
 cv::Mat readFlo(const std::string& path, std::string* error = nullptr);
 
-// Writes a CV_32FC2 flow as .flo. NaN components are written as 1e10 (unknown). False on error.
+// Writes a CV_32FC2 flow as .flo (cv::writeOpticalFlow). NaN components are written as 1e10
+// (unknown). False on error.
 bool writeFlo(const std::string& path, const cv::Mat& flow, std::string* error = nullptr);
 
 // 255 where both components are finite and below 1e9 in magnitude (Middlebury "known").

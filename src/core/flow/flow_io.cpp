@@ -1,18 +1,20 @@
-// Middlebury .flo I/O, colour coding (Baker et al. 2011, colour wheel of flowIO / colorcode.cpp)
+// Middlebury .flo I/O (OpenCV's readOpticalFlow / writeOpticalFlow), colour coding (Baker et al. 2011, colour wheel of flowIO / colorcode.cpp)
 // and flow error measures.
 #include "fluid_in_video/flow/flow_io.h"
 
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
-#include <fstream>
+#include <filesystem>
+#include <new>
 #include <vector>
+
+#include <opencv2/video/tracking.hpp>
 
 namespace fiv {
 namespace flow {
 
 namespace {
-constexpr float kFloTag = 202021.25f;
 constexpr float kUnknown = 1e9f;
 
 void setError(std::string* error, const std::string& what) {
@@ -38,30 +40,20 @@ std::vector<cv::Vec3f> colorWheel() {
 }  // namespace
 
 cv::Mat readFlo(const std::string& path, std::string* error) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec)) {
     setError(error, "cannot open " + path);
     return cv::Mat();
   }
-  float tag = 0;
-  std::int32_t w = 0, h = 0;
-  in.read(reinterpret_cast<char*>(&tag), 4);
-  in.read(reinterpret_cast<char*>(&w), 4);
-  in.read(reinterpret_cast<char*>(&h), 4);
-  if (!in || tag != kFloTag) {
-    setError(error, path + ": not a .flo file (bad tag)");
-    return cv::Mat();
+  cv::Mat flow;
+  try {
+    flow = cv::readOpticalFlow(path);  // empty for a wrong tag or a truncated file
+  } catch (const cv::Exception&) {     // a corrupt header's size
+    flow.release();
+  } catch (const std::bad_alloc&) {
+    flow.release();
   }
-  if (w <= 0 || h <= 0 || w > 100000 || h > 100000) {
-    setError(error, path + ": implausible size");
-    return cv::Mat();
-  }
-  cv::Mat flow(h, w, CV_32FC2);
-  for (int y = 0; y < h; ++y) in.read(reinterpret_cast<char*>(flow.ptr<float>(y)), 8 * static_cast<std::streamsize>(w));
-  if (!in) {
-    setError(error, path + ": truncated");
-    return cv::Mat();
-  }
+  if (flow.empty()) setError(error, path + ": not a .flo file (bad tag or size) or truncated");
   return flow;
 }
 
@@ -70,23 +62,12 @@ bool writeFlo(const std::string& path, const cv::Mat& flow, std::string* error) 
     setError(error, "writeFlo: flow must be a non-empty CV_32FC2");
     return false;
   }
-  std::ofstream out(path, std::ios::binary);
-  if (!out) {
+  // NaN is written as the Middlebury "unknown" value.
+  cv::Mat out = flow.clone();
+  cv::Mat scalar = out.reshape(1);
+  cv::patchNaNs(scalar, 1e10);
+  if (!cv::writeOpticalFlow(path, out)) {
     setError(error, "cannot write " + path);
-    return false;
-  }
-  const std::int32_t w = flow.cols, h = flow.rows;
-  out.write(reinterpret_cast<const char*>(&kFloTag), 4);
-  out.write(reinterpret_cast<const char*>(&w), 4);
-  out.write(reinterpret_cast<const char*>(&h), 4);
-  std::vector<float> row(2 * w);
-  for (int y = 0; y < h; ++y) {
-    const float* f = flow.ptr<float>(y);
-    for (int i = 0; i < 2 * w; ++i) row[i] = std::isfinite(f[i]) ? f[i] : 1e10f;
-    out.write(reinterpret_cast<const char*>(row.data()), 8 * static_cast<std::streamsize>(w));
-  }
-  if (!out) {
-    setError(error, "write failed: " + path);
     return false;
   }
   return true;

@@ -58,7 +58,16 @@ TEST(FlowIo, ReadRejectsBadFiles) {
   }
   EXPECT_TRUE(readFlo(path, &err).empty());
   EXPECT_NE(err.find("truncated"), std::string::npos);
+  {
+    // Cut inside the last value only: every value but half of one is there.
+    cv::Mat f(2, 3, CV_32FC2, cv::Scalar(1.f, 2.f));
+    ASSERT_TRUE(writeFlo(path, f, &err)) << err;
+    std::filesystem::resize_file(path, 12 + 8 * 6 - 2);
+  }
+  EXPECT_TRUE(readFlo(path, &err).empty());
+  EXPECT_NE(err.find("truncated"), std::string::npos) << err;
   EXPECT_TRUE(readFlo("/nonexistent/x.flo", &err).empty());
+  EXPECT_NE(err.find("cannot open"), std::string::npos) << err;
   std::remove(path.c_str());
 }
 
