@@ -215,9 +215,12 @@
     <param name="queue_size" value="100"/>
   </node>
 
-  <!-- Per-stage time and drop table at the end of the run (output_dir/stats.md). -->
+  <!-- The run summary at the end (frames, frames with fluid, drops by stage and cause, per-stage
+       times, the video; output_dir/summary.txt) and the per-stage table (output_dir/stats.md). -->
   <node pkg="fluid_in_video" type="fiv_stats_summary" name="fiv_stats_summary" output="screen">
     <param name="output_file" value="$(arg output_dir)/stats.md"/>
+    <param name="summary_file" value="$(arg output_dir)/summary.txt"/>
+    <param name="video" value="$(arg output_dir)/$(arg video_name).mp4"/>
   </node>
 
   <!-- Every stage's rate, drops and time budget on /diagnostics (stage_diagnostics.h), grouped on

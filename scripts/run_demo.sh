@@ -1,9 +1,11 @@
 #!/usr/bin/env bash
 # Runs the pipeline headless on a bag and reports the video it wrote.
 #   scripts/run_demo.sh BAG OUTPUT_DIR BUILD_DIR [extra roslaunch args, e.g. video_name:=composite]
-# Sources BUILD/devel/setup.bash, runs `roslaunch fluid_in_video pipeline.launch bag:=BAG
+# BUILD_DIR: a build folder, or a devel / install space (catkin_make install, cmake --install).
+# Sources BUILD/devel/setup.bash (or BUILD/setup.bash), runs `roslaunch fluid_in_video pipeline.launch bag:=BAG
 # output_dir:=OUTPUT gui:=false` (offline lockstep: every pair, the launch ends with the bag),
-# then checks the video exists and prints its frame count (ffprobe) and path. Exit status 1
+# shows the player's progress while it runs and the run summary at the end, then checks the video
+# exists and prints its frame count (ffprobe) and path. Exit status 1
 # when the bag is missing, the launch fails or no video with at least one frame was written.
 set -uo pipefail
 if [ $# -lt 3 ]; then
@@ -20,13 +22,16 @@ if [ ! -f "$BAG" ]; then
   echo "run_demo: no bag at $BAG (make one with fiv_synth or fiv_make_bag)" >&2
   exit 1
 fi
-if [ ! -f "$BUILD/devel/setup.bash" ]; then
-  echo "run_demo: $BUILD/devel/setup.bash not found: build first (scripts/build.sh)" >&2
+# A build folder (BUILD/devel/setup.bash), or a devel or install space (BUILD/setup.bash).
+SETUP=$BUILD/devel/setup.bash
+[ -f "$SETUP" ] || SETUP=$BUILD/setup.bash
+if [ ! -f "$SETUP" ]; then
+  echo "run_demo: neither $BUILD/devel/setup.bash nor $BUILD/setup.bash found: build first (scripts/build.sh)" >&2
   exit 1
 fi
 set +u  # setup.bash is not -u clean
-# shellcheck disable=SC1091
-source "$BUILD/devel/setup.bash"
+# shellcheck disable=SC1090
+source "$SETUP"
 set -u
 mkdir -p "$OUTPUT"
 
@@ -44,10 +49,18 @@ export ROS_MASTER_URI=http://localhost:$PORT
 LOG="$OUTPUT/pipeline.log"
 echo "run_demo: roslaunch fluid_in_video pipeline.launch bag:=$BAG output_dir:=$OUTPUT gui:=false $* (log: $LOG)"
 SECONDS=0
-roslaunch -p "$PORT" fluid_in_video pipeline.launch bag:="$BAG" output_dir:="$OUTPUT" gui:=false "$@" > "$LOG" 2>&1
-rc=$?
+rm -f "$OUTPUT/summary.txt"
+# The whole log to $LOG; the player's progress (frame i/N, fps, ETA every few seconds), errors and
+# the video writer's lines to the terminal as they come.
+roslaunch -p "$PORT" fluid_in_video pipeline.launch bag:="$BAG" output_dir:="$OUTPUT" gui:=false "$@" 2>&1 |
+  tee "$LOG" | sed -u 's/\x1b\[[0-9;]*m//g' |
+  grep --line-buffered -E "fiv_lockstep_player: (frame [0-9]+/|done|[0-9]+ frames from)|video_writer\]|ERROR|FATAL"
+rc=${PIPESTATUS[0]}
 elapsed=$SECONDS
-grep -E "fiv stats|fiv_lockstep_player: done|video_writer\]|ERROR|FATAL" "$LOG" | sed 's/\x1b\[[0-9;]*m//g' | tail -n 20
+if [ -s "$OUTPUT/summary.txt" ]; then
+  echo "run_demo: summary ($OUTPUT/summary.txt)"
+  cat "$OUTPUT/summary.txt"
+fi
 if [ $rc -ne 0 ]; then
   echo "run_demo: roslaunch failed (exit $rc), see $LOG" >&2
   exit 1

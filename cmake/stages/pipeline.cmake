@@ -1,5 +1,9 @@
-# Whole-pipeline tools: the run's per-stage statistics summary.
-fiv_add_tool(fiv_stats_summary SOURCES src/tools/stats/stats_summary.cpp)
+# Whole-pipeline tools: the run summary (frames, fluid, drops by stage and cause, time table, video).
+fiv_add_tool(fiv_stats_summary SOURCES src/tools/stats/stats_summary.cpp src/tools/stats/run_summary.cpp)
+fiv_add_unit_test(test_run_summary SOURCES test/unit/tools/test_run_summary.cpp src/tools/stats/run_summary.cpp)
+if(TARGET test_run_summary)
+  target_include_directories(test_run_summary PRIVATE ${PROJECT_SOURCE_DIR}/src/tools/stats)
+endif()
 
 # Returns the manager's freed heap memory to the OS in live runs (issue 8, docs/robustness.md).
 fiv_add_nodelet(fiv_malloc_trim_nodelet CLASS fluid_in_video/MallocTrim SOURCES src/nodes/malloc_trim_nodelet.cpp)

@@ -16,19 +16,23 @@ StageReporter::~StageReporter() {
 void StageReporter::begin() { start_ = std::chrono::steady_clock::now(); }
 
 void StageReporter::done(const ros::Time& stamp, float* ms_out) {
-  const float ms = std::chrono::duration<float, std::milli>(std::chrono::steady_clock::now() - start_).count();
-  if (ms_out) *ms_out = ms;
+  const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start_).count();
+  if (ms_out) *ms_out = static_cast<float>(ms);
+  done(stamp, ms);
+}
+
+void StageReporter::done(const ros::Time& stamp, double ms) {
   ++processed_;
   total_ms_ += ms;
-  publish(stamp, ms);
+  publish(stamp, static_cast<float>(ms));
 }
 
-void StageReporter::dropped(const ros::Time& stamp) {
+void StageReporter::dropped(const ros::Time& stamp, const std::string& reason) {
   ++dropped_;
-  publish(stamp, 0.f);
+  publish(stamp, 0.f, reason);
 }
 
-void StageReporter::publish(const ros::Time& stamp, float ms) {
+void StageReporter::publish(const ros::Time& stamp, float ms, const std::string& drop_reason) {
   if (!pub_) return;
   fluid_in_video::StageStats msg;
   msg.header.stamp = stamp;
@@ -36,6 +40,7 @@ void StageReporter::publish(const ros::Time& stamp, float ms) {
   msg.processing_ms = ms;
   msg.frames_processed = processed_;
   msg.frames_dropped = dropped_;
+  msg.drop_reason = drop_reason;
   pub_.publish(msg);
 }
 

@@ -19,13 +19,16 @@ class StageReporter {
   // Call when a frame starts / has been published.
   void begin();
   void done(const ros::Time& stamp, float* ms = nullptr);  // *ms: its processing time
-  // A frame that was not processed: counted, reported; the caller logs the reason.
-  void dropped(const ros::Time& stamp);
+  // A frame done whose time the caller measured (work spread over several callbacks).
+  void done(const ros::Time& stamp, double ms);
+  // A frame that was not processed: counted, reported with `reason` (a few words, grouped by the
+  // run summary; empty = "unspecified"); the caller logs the details.
+  void dropped(const ros::Time& stamp, const std::string& reason = "");
 
   unsigned processed() const { return processed_; }
 
  private:
-  void publish(const ros::Time& stamp, float ms);
+  void publish(const ros::Time& stamp, float ms, const std::string& drop_reason = "");
 
   ros::Publisher pub_;
   std::string stage_;

@@ -4,7 +4,8 @@
 // least that stamp arrives on ~wait_topic (any type whose first field is a std_msgs/Header,
 // read through topic_tools::ShapeShifter) or ~timeout wall seconds pass (warned, counted);
 // with an empty ~wait_topic it plays at ~rate instead. /tf_static is published once, latched.
-// Exits when the bag is done, so a launch with required="true" ends by itself.
+// Exits when the bag is done, so a launch with required="true" ends by itself. Every
+// ~progress_period wall seconds it logs "frame i/N, fps, ETA".
 // Bad bags: a frame that cannot pass rectification and the stereo sync (an image without its
 // camera_info, one side missing or stamped differently) is logged with the reason and, with
 // ~incomplete = skip (default), not played; a v2.0 bag whose index cannot be read (truncated
@@ -77,6 +78,7 @@ struct PlayerParams {
   double watch_period = 0.5;          // s (wall) between looks at the master while waiting
   double recovery_settle = 1.0;       // s (wall) after every crashed node is back before the frame counts as lost
   double dead_after = 30.0;           // s (wall) a crashed node may stay away before it counts as gone (not respawned)
+  double progress_period = 5.0;       // s (wall) between progress lines (frame i/N, fps, ETA); 0 = none
   std::string validate() const {
     if (bag.empty()) return "~bag is not set";
     if (!(timeout > 0)) return "~timeout must be > 0 s";
@@ -85,6 +87,7 @@ struct PlayerParams {
     if (incomplete != "skip" && incomplete != "play") return "~incomplete must be skip or play";
     if (!(watch_period > 0) || recovery_settle < 0) return "~watch_period must be > 0 s, ~recovery_settle >= 0 s";
     if (!(dead_after > 0)) return "~dead_after must be > 0 s";
+    if (progress_period < 0) return "~progress_period must be >= 0 s";
     return "";
   }
 };
@@ -107,6 +110,7 @@ PlayerParams loadPlayerParams(const ros::NodeHandle& pnh) {
   pnh.param("watch_period", p.watch_period, p.watch_period);
   pnh.param("recovery_settle", p.recovery_settle, p.recovery_settle);
   pnh.param("dead_after", p.dead_after, p.dead_after);
+  pnh.param("progress_period", p.progress_period, p.progress_period);
   return p;
 }
 
@@ -374,11 +378,20 @@ class LockstepPlayer {
     ros::Time previous;
     size_t played = 0, timeouts = 0, skipped = 0, lost_to_crash = 0, lost_while_gone = 0;
     int consecutive = 0;
+    const ros::WallTime started = ros::WallTime::now();
+    ros::WallTime next_progress = started + ros::WallDuration(p_.progress_period);
+    size_t finished = 0;  // frames done with (acked, given up or skipped)
     for (const auto& frame : frames_) {
       if (!ros::ok()) break;
+      if (p_.progress_period > 0 && finished > 0 && ros::WallTime::now() >= next_progress) {
+        next_progress = ros::WallTime::now() + ros::WallDuration(p_.progress_period);
+        ROS_INFO("fiv_lockstep_player: %s", progressLine(finished, frames_.size(),
+                                                        (ros::WallTime::now() - started).toSec()).c_str());
+      }
+      ++finished;
       if (incomplete_.count(frame.first)) logIncomplete(frame.first);
       if (p_.incomplete == "skip" && incomplete_.count(frame.first)) {
-        reporter_.dropped(frame.first);
+        reporter_.dropped(frame.first, "incomplete frame in the bag");
         ++skipped;
         continue;
       }
@@ -403,20 +416,20 @@ class LockstepPlayer {
         consecutive = 0;
       } else if (gone) {
         ++lost_while_gone;
-        reporter_.dropped(frame.first);
+        reporter_.dropped(frame.first, "not acked while a crashed stage was gone");
         ROS_WARN_THROTTLE(10.0, "fiv_lockstep_player: frame %zu (%.6f) not acked within %.1f s while %s is gone; "
                           "going on (%zu frames so far)", played - 1, frame.first.toSec(), p_.recovery_settle,
                           watch_.crashedNames().c_str(), lost_while_gone);
       } else if (crash_s >= 0) {
         ++lost_to_crash;
-        reporter_.dropped(frame.first);
+        reporter_.dropped(frame.first, "in flight during a stage crash");
         ROS_WARN("fiv_lockstep_player: frame %zu (%.6f) was in flight during a node crash and is not acked %.1f s "
                  "after the crashed nodes came back; going on %.1f s after the crash (ack timeout %.1f s)",
                  played - 1, frame.first.toSec(), p_.recovery_settle, crash_s, p_.timeout);
       } else {
         ++timeouts;
         ++consecutive;
-        reporter_.dropped(frame.first);
+        reporter_.dropped(frame.first, "ack timeout");
         ROS_WARN("fiv_lockstep_player: no message stamped %.6f on %s within %.1f s (frame %zu); going on",
                  frame.first.toSec(), p_.wait_topic.c_str(), p_.timeout, played - 1);
         if (p_.max_consecutive_timeouts > 0 && consecutive >= p_.max_consecutive_timeouts) {
@@ -433,9 +446,11 @@ class LockstepPlayer {
       ros::spinOnce();
       ros::WallDuration(0.01).sleep();
     }
-    ROS_INFO("fiv_lockstep_player: done, %zu of %zu frames played, %zu incomplete skipped, %zu ack timeouts, %zu "
-             "frames given up after a node crash, %zu while a crashed node was gone%s", played, frames_.size(),
-             skipped, timeouts, lost_to_crash, lost_while_gone,
+    const double wall_s = (ros::WallTime::now() - started).toSec();
+    ROS_INFO("fiv_lockstep_player: done, %zu of %zu frames played in %.1f s (%.2f frames/s), %zu incomplete "
+             "skipped, %zu ack timeouts, %zu frames given up after a node crash, %zu while a crashed node was gone%s",
+             played, frames_.size(), wall_s, wall_s > 0 ? played / wall_s : 0.0, skipped, timeouts, lost_to_crash,
+             lost_while_gone,
              decode_errors_ ? (", " + std::to_string(decode_errors_) + " undecodable images").c_str() : "");
     bag_.close();
     return 0;
@@ -715,7 +730,7 @@ const char* kSynopsis = R"(usage: rosrun fluid_in_video fiv_lockstep_player _bag
   Plays a contract bag frame by frame (launch/play_bag.launch starts it). Its settings are private ROS
   parameters (~bag, ~wait_topic, ~timeout, ~rate, ~start_topics, ~start_delay, ~subscriber_timeout,
   ~end_delay, ~max_consecutive_timeouts, ~incomplete, ~reindex, ~reindex_dir, ~watch_nodes, ~watch_period,
-  ~recovery_settle, ~dead_after; see docs/bagtools.md), not flags.
+  ~recovery_settle, ~dead_after, ~progress_period; see docs/bagtools.md), not flags.
 Exit status 0 when the bag is done, 1 on a bag it cannot play or a stalled pipeline, 2 on usage.
 )";
 

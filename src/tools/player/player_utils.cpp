@@ -14,6 +14,8 @@
 
 #include <algorithm>
 #include <cerrno>
+#include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <sstream>
 #include <vector>
@@ -158,6 +160,21 @@ NodeLiveness probeNodeUri(const std::string& uri, double timeout_s) {
 bool nodeBack(const WatchedNode& before, const WatchedNode& now) {
   if (now.uri.empty() || now.uri == before.uri) return false;
   return std::includes(now.subscribed.begin(), now.subscribed.end(), before.subscribed.begin(), before.subscribed.end());
+}
+
+std::string progressLine(size_t done, size_t total, double elapsed_s) {
+  char buf[128];
+  if (done == 0 || !(elapsed_s > 0)) {
+    std::snprintf(buf, sizeof(buf), "frame %zu/%zu, ETA ?", done, total);
+    return buf;
+  }
+  const double fps = done / elapsed_s;
+  const long eta = std::lround((total > done ? total - done : 0) / fps);
+  char eta_s[48];
+  if (eta >= 60) std::snprintf(eta_s, sizeof(eta_s), "%ld min %02ld s", eta / 60, eta % 60);
+  else std::snprintf(eta_s, sizeof(eta_s), "%ld s", eta);
+  std::snprintf(buf, sizeof(buf), "frame %zu/%zu, %.2f frames/s, ETA %s", done, total, fps, eta_s);
+  return buf;
 }
 
 }  // namespace fiv

@@ -48,4 +48,9 @@ struct WatchedNode {
 // without its nodelets subscribes nothing of theirs until the loaders load them again).
 bool nodeBack(const WatchedNode& before, const WatchedNode& now);
 
+// The player's progress line: "frame <done>/<total>, <fps> frames/s, ETA <time>" where fps is
+// done / elapsed_s and the ETA the remaining frames at that rate ("ETA ?" before the first frame
+// is done). Times above a minute read "4 min 05 s".
+std::string progressLine(size_t done, size_t total, double elapsed_s);
+
 }  // namespace fiv

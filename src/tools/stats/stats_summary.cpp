@@ -1,77 +1,74 @@
-// Collects /fiv/stats (fluid_in_video/StageStats) during a run and, at shutdown, prints a
-// per-stage table (frames, drops, mean/max ms per frame) and writes it to ~output_file.
+// Collects a pipeline run's reports and, at shutdown, prints the one-screen run summary
+// (run_summary.h: frames, frames with fluid, drops by stage and cause, the per-stage time table,
+// where the video is), writes the table to ~output_file and the whole summary to ~summary_file.
+// Listens to /fiv/stats (StageStats), /fiv/fluid/volume (VoxelGrid: does it hold fluid) and
+// ~written_topic (the video writer's acks).
+#include "run_summary.h"
 #include "tools/common/cli.h"
 
 #include <fluid_in_video/StageStats.h>
+#include <fluid_in_video/VoxelGrid.h>
 #include <ros/ros.h>
+#include <std_msgs/Header.h>
 
 #include <algorithm>
 #include <chrono>
-#include <cstdio>
 #include <fstream>
 #include <map>
-#include <sstream>
+#include <set>
 #include <string>
 
 namespace {
 
-struct StageTotals {
-  unsigned frames = 0;
-  unsigned dropped = 0;
-  double total_ms = 0.0;
-  double max_ms = 0.0;
-};
-
 class StatsSummary {
  public:
-  explicit StatsSummary(ros::NodeHandle& nh, const std::string& output_file) : output_file_(output_file) {
-    sub_ = nh.subscribe("/fiv/stats", 200, &StatsSummary::onStats, this);
-    start_ = std::chrono::steady_clock::now();
+  StatsSummary(ros::NodeHandle& nh, ros::NodeHandle& pnh) {
+    pnh.param<std::string>("output_file", output_file_, "");
+    pnh.param<std::string>("summary_file", summary_file_, "");
+    pnh.param<std::string>("video", s_.video, "");
+    std::string written_topic, volume_topic;
+    pnh.param<std::string>("written_topic", written_topic, "/fiv_video_writer/written");
+    pnh.param<std::string>("volume_topic", volume_topic, "/fiv/fluid/volume");
+    s_.table_file = output_file_;
+    stats_sub_ = nh.subscribe("/fiv/stats", 200, &StatsSummary::onStats, this);
+    volume_sub_ = nh.subscribe(volume_topic, 5, &StatsSummary::onVolume, this);
+    written_sub_ = nh.subscribe(written_topic, 100, &StatsSummary::onWritten, this);
+    start_ = last_ = std::chrono::steady_clock::now();
   }
 
-  std::string table() const {
-    std::ostringstream out;
-    const double wall_s = std::chrono::duration<double>(last_ - start_).count();
-    out << "| stage | frames | dropped | mean ms/frame | max ms/frame |\n|---|---|---|---|---|\n";
-    for (const auto& kv : stages_) {
-      const StageTotals& t = kv.second;
-      char line[256];
-      std::snprintf(line, sizeof(line), "| %s | %u | %u | %.1f | %.1f |\n", kv.first.c_str(), t.frames, t.dropped,
-                    t.frames ? t.total_ms / t.frames : 0.0, t.max_ms);
-      out << line;
-    }
-    out << "\nwall time from the first to the last report: " << wall_s << " s\n";
-    return out.str();
-  }
-
-  void write() const {
-    const std::string t = table();
-    ROS_INFO_STREAM("[fiv stats] per-stage summary\n" << t);
-    if (output_file_.empty()) return;
-    std::ofstream f(output_file_);
-    if (!f) {
-      ROS_ERROR("stats_summary: cannot write %s", output_file_.c_str());
-      return;
-    }
-    f << t;
+  void write() {
+    s_.wall_s = std::chrono::duration<double>(last_ - start_).count();
+    const std::string summary = fiv::formatRunSummary(s_);
+    ROS_INFO_STREAM("[fiv summary]\n" << summary);
+    if (!output_file_.empty()) writeFile(output_file_, fiv::formatStageTable(s_));
+    if (!summary_file_.empty()) writeFile(summary_file_, summary);
   }
 
  private:
+  static void writeFile(const std::string& path, const std::string& text) {
+    std::ofstream f(path);
+    if (!(f << text)) ROS_ERROR("fiv_stats_summary: cannot write %s", path.c_str());
+  }
   void onStats(const fluid_in_video::StageStats& msg) {
-    StageTotals& t = stages_[msg.stage];
-    // frames_processed / frames_dropped are running counts of the stage: keep the latest.
-    t.frames = std::max(t.frames, msg.frames_processed);
-    t.dropped = std::max(t.dropped, msg.frames_dropped);
-    if (msg.processing_ms > 0.f) {
-      t.total_ms += msg.processing_ms;
-      t.max_ms = std::max(t.max_ms, double(msg.processing_ms));
-    }
+    const bool dropped_now = msg.frames_dropped > dropped_seen_[msg.stage];
+    dropped_seen_[msg.stage] = std::max(dropped_seen_[msg.stage], msg.frames_dropped);
+    s_.addStats(msg.stage, msg.frames_processed, msg.frames_dropped, msg.processing_ms, dropped_now, msg.drop_reason);
     last_ = std::chrono::steady_clock::now();
   }
+  void onVolume(const fluid_in_video::VoxelGrid& msg) {
+    if (!volume_stamps_.insert(msg.header.stamp).second) return;  // one per frame
+    ++s_.fluid_grids;
+    if (fiv::gridHoldsFluid(msg.quantity, msg.data)) ++s_.fluid_frames;
+  }
+  void onWritten(const std_msgs::Header& msg) {
+    if (written_stamps_.insert(msg.stamp).second) ++s_.written;
+  }
 
-  std::string output_file_;
-  ros::Subscriber sub_;
-  std::map<std::string, StageTotals> stages_;
+  std::string output_file_, summary_file_;
+  ros::Subscriber stats_sub_, volume_sub_, written_sub_;
+  fiv::RunSummary s_;
+  std::map<std::string, unsigned> dropped_seen_;
+  std::set<ros::Time> volume_stamps_, written_stamps_;
   std::chrono::steady_clock::time_point start_, last_;
 };
 
@@ -80,14 +77,13 @@ class StatsSummary {
 int main(int argc, char** argv) {
   ros::init(argc, argv, "fiv_stats_summary");  // removes the name:=value remappings from argv
   fiv::cli::Parser cli("fiv_stats_summary",
-                       "usage: rosrun fluid_in_video fiv_stats_summary [_output_file:=stats.md]\n"
-                       "  Collects /fiv/stats during a run; at shutdown prints the per-stage table and writes it to\n"
-                       "  ~output_file (pipeline.launch starts it).\n");
+                       "usage: rosrun fluid_in_video fiv_stats_summary [_output_file:=stats.md] [_summary_file:=summary.txt]"
+                       " [_video:=out.mp4]\n"
+                       "  Collects /fiv/stats, /fiv/fluid/volume and the video writer's acks during a run; at shutdown\n"
+                       "  prints the run summary (pipeline.launch starts it).\n");
   if (const int rc = cli.parse(argc, argv); rc >= 0) return rc;
   ros::NodeHandle nh, pnh("~");
-  std::string output_file;
-  pnh.param<std::string>("output_file", output_file, "");
-  StatsSummary summary(nh, output_file);
+  StatsSummary summary(nh, pnh);
   ros::spin();  // until the launch shuts down (SIGINT)
   summary.write();
   return 0;

@@ -103,3 +103,12 @@ TEST(Decompress, JpegCloseAndBadInputRefused) {
   EXPECT_FALSE(fiv::decompress(compress(bgr, "bayer_rggb8; png compressed bgr8", ".png"), &out, &error));
   EXPECT_NE(error.find("bayer_rggb8"), std::string::npos) << error;
 }
+
+TEST(ProgressLine, RateAndEta) {
+  // 12 of 29 frames in 24 s: 0.5 frames/s, 17 frames left = 34 s.
+  EXPECT_EQ(fiv::progressLine(12, 29, 24.0), "frame 12/29, 0.50 frames/s, ETA 34 s");
+  // 100 of 1000 in 50 s: 2 frames/s, 900 left = 450 s = 7 min 30 s.
+  EXPECT_EQ(fiv::progressLine(100, 1000, 50.0), "frame 100/1000, 2.00 frames/s, ETA 7 min 30 s");
+  EXPECT_EQ(fiv::progressLine(29, 29, 58.0), "frame 29/29, 0.50 frames/s, ETA 0 s");
+  EXPECT_EQ(fiv::progressLine(0, 29, 3.0), "frame 0/29, ETA ?");
+}
