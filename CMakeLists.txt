@@ -22,11 +22,11 @@ if(NOT PYTHON_EXECUTABLE)
 endif()
 set(Python3_EXECUTABLE ${PYTHON_EXECUTABLE} CACHE FILEPATH "")
 
+# What the code includes (scripts/check_package_xml.py compares these with package.xml).
 set(FIV_CATKIN_COMPONENTS
-  roscpp rosbag nodelet std_msgs geometry_msgs sensor_msgs stereo_msgs shape_msgs
-  visualization_msgs diagnostic_msgs diagnostic_updater tf2 tf2_ros tf2_eigen tf2_geometry_msgs cv_bridge
-  image_transport image_geometry message_filters pcl_conversions dynamic_reconfigure topic_tools
-  message_generation)
+  roscpp rosbag nodelet pluginlib std_msgs geometry_msgs sensor_msgs stereo_msgs visualization_msgs
+  diagnostic_msgs diagnostic_updater tf2 tf2_ros tf2_eigen tf2_msgs rosgraph_msgs xmlrpcpp cv_bridge image_geometry
+  message_filters dynamic_reconfigure topic_tools message_generation)
 find_package(catkin REQUIRED COMPONENTS ${FIV_CATKIN_COMPONENTS})
 find_package(Eigen3 REQUIRED NO_MODULE)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs highgui calib3d video videoio optflow ximgproc bgsegm)
@@ -40,11 +40,21 @@ if(FIV_CFG_FILES)
   generate_dynamic_reconfigure_options(${FIV_CFG_FILES})
 endif()
 
+# Exported to packages that find_package(catkin COMPONENTS fluid_in_video): the common and ROS
+# glue libraries and the ROS-free core library of every configured stage (fiv_core_<stage>).
+set(FIV_EXPORTED_LIBRARIES fiv_core_common fiv_ros)
+foreach(stage segmentation stereo flow completion fluid render synthetic bagtools)
+  if(EXISTS ${PROJECT_SOURCE_DIR}/cmake/stages/${stage}.cmake AND
+     ("${FIV_ONLY_STAGES}" STREQUAL "" OR stage IN_LIST FIV_ONLY_STAGES))
+    list(APPEND FIV_EXPORTED_LIBRARIES fiv_core_${stage})
+  endif()
+endforeach()
 catkin_package(
   INCLUDE_DIRS include
-  LIBRARIES fiv_core_common fiv_ros
+  LIBRARIES ${FIV_EXPORTED_LIBRARIES}
   CATKIN_DEPENDS message_runtime roscpp sensor_msgs stereo_msgs std_msgs geometry_msgs visualization_msgs
-  DEPENDS OpenCV)
+                 image_geometry
+  DEPENDS OpenCV EIGEN3)
 
 # ---------------------------------------------------------------------------------------------
 # Core library: ROS-free. fiv_core is the umbrella target; each stage is its own library
@@ -82,6 +92,13 @@ add_library(fiv_ros SHARED
 target_include_directories(fiv_ros PUBLIC ${PROJECT_SOURCE_DIR}/src ${catkin_INCLUDE_DIRS})
 target_link_libraries(fiv_ros PUBLIC fiv_core_common ${catkin_LIBRARIES})
 add_dependencies(fiv_ros ${PROJECT_NAME}_generate_messages_cpp)
+# Its headers are exported as <fluid_in_video/ros/*.h>: installed there, linked there in devel.
+file(GLOB FIV_ROS_HEADERS ${PROJECT_SOURCE_DIR}/src/ros/*.h)
+file(MAKE_DIRECTORY ${CATKIN_DEVEL_PREFIX}/include/fluid_in_video/ros)
+foreach(h ${FIV_ROS_HEADERS})
+  get_filename_component(n ${h} NAME)
+  file(CREATE_LINK ${h} ${CATKIN_DEVEL_PREFIX}/include/fluid_in_video/ros/${n} SYMBOLIC)
+endforeach()
 if(TARGET ${PROJECT_NAME}_gencfg)
   add_dependencies(fiv_ros ${PROJECT_NAME}_gencfg)
 endif()
@@ -127,5 +144,13 @@ install(TARGETS fiv_core_common fiv_ros
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION})
 install(DIRECTORY include/fluid_in_video/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})
+# fiv_ros's headers: <fluid_in_video/ros/conversions.h> (FIV_ROS_HEADERS, linked into devel above).
+install(FILES ${FIV_ROS_HEADERS} DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION}/ros)
 install(DIRECTORY launch config bags DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 install(FILES nodelet_plugins.xml DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+# The scripts the launch files start (node types), with the interpreter catkin found.
+catkin_install_python(PROGRAMS scripts/fiv_cloud_player.py scripts/fiv_lockstep_gate.py scripts/read_mesh_from_bag.py
+  DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+install(PROGRAMS scripts/run_demo.sh DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+# pipeline_distributed.launch's env-loader, $(find fluid_in_video)/scripts/fiv_env_loader.sh.
+install(PROGRAMS scripts/fiv_env_loader.sh DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION}/scripts)

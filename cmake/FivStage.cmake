@@ -9,6 +9,7 @@
 #   fiv_add_tool(<exe> SOURCES ... [LIBS ...])            links fiv_cli (src/tools/common/cli.h)
 #   fiv_add_unit_test(<name> SOURCES ... [LIBS ...])      gtest, no roscore
 #   fiv_add_integration_test(<file.test> [ARGS ...] [DEPENDENCIES ...])   rostest
+#   fiv_find_openvdb()   TBB and OpenVDB (targets TBB::tbb, OpenVDB::openvdb), any architecture
 
 function(fiv_add_core_library stage)
   cmake_parse_arguments(A "" "" "SOURCES;LIBS" ${ARGN})
@@ -62,3 +63,14 @@ function(fiv_add_integration_test file)
   cmake_parse_arguments(A "" "" "ARGS;DEPENDENCIES" ${ARGN})
   add_rostest(${file} ARGS ${A_ARGS} DEPENDENCIES ${A_DEPENDENCIES})
 endfunction()
+
+# Debian puts FindOpenVDB.cmake under the multiarch library folder (lib/<triplet>/cmake/OpenVDB).
+macro(fiv_find_openvdb)
+  find_package(TBB CONFIG REQUIRED)
+  find_path(FIV_OPENVDB_MODULE_DIR FindOpenVDB.cmake
+    PATH_SUFFIXES lib/${CMAKE_LIBRARY_ARCHITECTURE}/cmake/OpenVDB lib/cmake/OpenVDB lib64/cmake/OpenVDB)
+  if(NOT FIV_OPENVDB_MODULE_DIR IN_LIST CMAKE_MODULE_PATH)
+    list(APPEND CMAKE_MODULE_PATH ${FIV_OPENVDB_MODULE_DIR})
+  endif()
+  find_package(OpenVDB REQUIRED)
+endmacro()

@@ -74,6 +74,3 @@ endif()
 # Mesh topics -> MarkerArray for rviz (/fiv/markers/<name>).
 fiv_add_nodelet(fiv_mesh_markers_nodelet CLASS fluid_in_video/MeshMarkers
   SOURCES src/nodes/mesh_markers_nodelet.cpp NODE fiv_mesh_markers)
-
-install(PROGRAMS scripts/read_mesh_from_bag.py scripts/run_demo.sh
-  DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})

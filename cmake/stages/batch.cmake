@@ -14,12 +14,15 @@ if(FIV_ONLY_STAGES STREQUAL "")
     fiv_add_tool(fiv_batch
       SOURCES ${PROJECT_SOURCE_DIR}/src/tools/batch/batch_main.cpp ${PROJECT_SOURCE_DIR}/src/tools/batch/bag_frames.cpp
       LIBS fiv_core_pipeline fiv_core_bagtools ${catkin_LIBRARIES})
-    target_compile_definitions(fiv_batch PRIVATE FIV_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")
+    # config/ is found through the package path (ros::package::getPath), not compiled in.
+    find_package(roslib REQUIRED)
+    target_include_directories(fiv_batch PRIVATE ${roslib_INCLUDE_DIRS})
+    target_link_libraries(fiv_batch ${roslib_LIBRARIES})
 
     # fiv_batch on 12 frames of bags/walker.bag: composite.mp4 has 12 frames, stats.md every stage.
     if(CATKIN_ENABLE_TESTING)
       add_test(NAME batch_walker_frames
-               COMMAND ${PROJECT_SOURCE_DIR}/test/unit/batch/test_batch_walker.sh
+               COMMAND ${CATKIN_DEVEL_PREFIX}/env.sh ${PROJECT_SOURCE_DIR}/test/unit/batch/test_batch_walker.sh
                        $<TARGET_FILE:fiv_batch> ${PROJECT_SOURCE_DIR}/bags/walker.bag 12)
       set_tests_properties(batch_walker_frames PROPERTIES TIMEOUT 120)
     endif()

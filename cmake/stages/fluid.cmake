@@ -1,8 +1,6 @@
 # Stage fluid (issue 6): Eulerian fluid solver pushed by the reconstructed objects (paper §5).
 # OpenVDB lives in src/core/fluid/vdb_bridge.cpp only.
-find_package(TBB CONFIG REQUIRED)
-list(APPEND CMAKE_MODULE_PATH /usr/lib/x86_64-linux-gnu/cmake/OpenVDB)
-find_package(OpenVDB REQUIRED)
+fiv_find_openvdb()
 
 fiv_add_core_library(fluid
   SOURCES src/core/fluid/fluid_params.cpp src/core/fluid/pressure.cpp src/core/fluid/multigrid.cpp src/core/fluid/fluid_solver.cpp

@@ -16,6 +16,8 @@
 #include "fluid_in_video/video/video_file_writer.h"
 #include "tools/common/cli.h"
 
+#include <ros/package.h>
+
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -78,7 +80,9 @@ std::string progressLine(int done, int total, double seconds) {
 int main(int argc, char** argv) {
   namespace po = fiv::cli::po;
   fiv::pipeline::PipelineConfig cfg;
-  cfg.config_dir = FIV_CONFIG_DIR;
+  // The package's config/ through the package path (the source tree in devel, share/ in an install).
+  const std::string package_dir = ros::package::getPath("fluid_in_video");
+  cfg.config_dir = package_dir.empty() ? "" : package_dir + "/config";
   std::string bag_path, out_dir, mesh_dir, png_dir, threads;
   int max_frames = -1;
   fiv::cli::Parser cli("fiv_batch",
@@ -92,12 +96,15 @@ int main(int argc, char** argv) {
            ("stereo", po::value(&cfg.stereo)->default_value(""), "graphcut | sgbm (\"\" = graphcut)")
            ("flow", po::value(&cfg.flow)->default_value(""), "optical-flow back end (\"\" = the YAML's)")
            ("frames", po::value(&max_frames)->default_value(-1), "stop after N stereo pairs (-1 = all)")
-           ("config", po::value(&cfg.config_dir)->default_value(FIV_CONFIG_DIR), "folder of the stage YAML files")
+           ("config", po::value(&cfg.config_dir)->default_value(cfg.config_dir),
+            "folder of the stage YAML files (default: the package's config/, found through ROS_PACKAGE_PATH)")
            ("threads", po::value(&threads)->default_value("on"), "on: one thread per stage across frames | off")
            ("meshes", po::value(&mesh_dir)->default_value(""), "also each frame's object mesh as DIR/object_NNNNNN.ply")
            ("png", po::value(&png_dir)->default_value(""), "also each composite frame as DIR/composite_NNNNNN.png");
   if (const int rc = cli.parse(argc, argv); rc >= 0) return rc;
   if (threads != "on" && threads != "off") return cli.usageError("--threads must be on or off");
+  if (cfg.config_dir.empty())
+    return cli.usageError("package fluid_in_video not on ROS_PACKAGE_PATH (source its setup.bash) and no --config DIR");
   for (const std::string& d : {out_dir, mesh_dir, png_dir})
     if (!d.empty()) ::mkdir(d.c_str(), 0755);
 
