@@ -17,6 +17,7 @@
 // without info.txt is read as a Middlebury 2006 pair (<name>L/R + <name>GT.png, e.g. aloe).
 #include "fluid_in_video/stereo/evaluation.h"
 #include "fluid_in_video/stereo/graph_cut_stereo.h"
+#include "tools/common/cli.h"
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/core/utility.hpp>
@@ -59,20 +60,35 @@ void writeOutputs(const std::string& out, const std::string& name, const cv::Mat
 }  // namespace
 
 int main(int argc, char** argv) {
+  namespace po = fiv::cli::po;
   std::vector<std::string> scenes;
   std::map<std::string, std::string> kv;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    const auto eq = a.find('=');
-    if (eq == std::string::npos) scenes.push_back(a);
-    else kv[a.substr(0, eq)] = a.substr(eq + 1);
-  }
-  if (scenes.empty()) {
-    std::fprintf(stderr, "usage: %s <middlebury_scene_dir>... [key=value ...]\n", argv[0]);
-    return 2;
-  }
+  // key=value (or --key value): every GraphCutStereoParams field below, and the tool's own keys.
+  const char* kKeys[] = {"data_term", "data_truncation", "census_window", "census_weight", "smoothness_lambda",
+                         "smoothness_truncation", "contrast_threshold", "contrast_factor", "max_cycles",
+                         "refined_max_cycles", "coarse_radius", "coarse_min_labels", "coarse_level_min_labels",
+                         "revisit_radius", "candidate_labels", "candidate_window", "candidate_margin",
+                         "convergence_ratio", "grid_maxflow", "coarse_to_fine", "filter_iterations", "filter_max_diff",
+                         "subpixel", "min_disparity", "max_disparity", "gc_threads", "threads", "fg_bench", "repeat",
+                         "sgbm_block", "sgbm_3way", "threshold", "out"};
+  fiv::cli::Parser cli("fiv_eval_stereo",
+                       "usage: fiv_eval_stereo <middlebury_scene_dir>... [key=value ...]\n"
+                       "  Graph-cut stereo vs OpenCV SGBM on Middlebury scenes: bad-1.0 % and times (see the file's top).\n"
+                       "  Keys: GraphCutStereoParams fields (label range: the scene's unless min/max_disparity given),\n"
+                       "  threads (OpenCV's pool), gc_threads, fg_bench=1, repeat, sgbm_block, sgbm_3way=1, threshold,\n"
+                       "  out=<dir> (disparities as .pfm / .png).\n");
+  cli.add()("scene", po::value(&scenes), "Middlebury scene folder (repeat)");
+  for (const char* k : kKeys) cli.add()(k, po::value<std::string>(), "(key=value)");
+  cli.positional("scene");
+  cli.allowKeyValue();
+  if (const int rc = cli.parse(argc, argv); rc >= 0) return rc;
+  for (const char* k : kKeys)
+    if (cli.given(k)) kv[k] = cli.values()[k].as<std::string>();
+  if (scenes.empty()) return cli.usageError("no scene folder given");
   fiv::stereo::GraphCutStereoParams base;
   auto geti = [&](const char* k, int* v) { if (kv.count(k)) *v = std::atoi(kv[k].c_str()); };
+  geti("min_disparity", &base.min_disparity);
+  geti("max_disparity", &base.max_disparity);
   geti("data_truncation", &base.data_truncation);
   geti("census_window", &base.census_window);
   geti("census_weight", &base.census_weight);
