@@ -25,6 +25,7 @@
 #ifdef FIV_HAVE_STEREO
 #include "fluid_in_video/stereo/graph_cut_stereo.h"
 #endif
+#include "tools/common/cli.h"
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -376,19 +377,26 @@ int video(std::map<std::string, std::string>& kv) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (argc < 2) {
-    std::fprintf(stderr, "usage: %s synthetic|video [key=value ...]\n", argv[0]);
-    return 2;
-  }
+  namespace po = fiv::cli::po;
+  std::string mode;
+  const char* kKeys[] = {"scene", "scenes", "frames", "seed", "width", "height", "shadows", "flicker", "geometry",
+                         "configs", "try", "per_frame", "sheet", "sheet_frame", "background", "video", "out", "scale"};
+  fiv::cli::Parser cli("fiv_eval_segmentation",
+                       "usage: fiv_eval_segmentation synthetic [scenes=walker,two_objects] [frames=12] [seed=1]\n"
+                       "                             [width=320 height=240] [shadows=0|1 flicker=F] [geometry=gt|stereo|none]\n"
+                       "                             [configs=...] [try=\"key=value,...;...\"] [per_frame=1] [sheet=prefix [sheet_frame=N]]\n"
+                       "       fiv_eval_segmentation video background=<bg.avi> video=<video.avi> out=<sheet.png>\n"
+                       "                             [frames=60,160,260,360] [scale=0.5]\n"
+                       "  (see the file's top; key=value or --key value)\n");
+  cli.add()("mode", po::value(&mode)->required(), "synthetic | video");
+  for (const char* k : kKeys) cli.add()(k, po::value<std::string>(), "(key=value)");
+  cli.positional("mode", 1);
+  cli.allowKeyValue();
+  if (const int rc = cli.parse(argc, argv); rc >= 0) return rc;
   std::map<std::string, std::string> kv;
-  for (int i = 2; i < argc; ++i) {
-    const std::string a = argv[i];
-    const auto eq = a.find('=');
-    if (eq != std::string::npos) kv[a.substr(0, eq)] = a.substr(eq + 1);
-  }
-  const std::string mode = argv[1];
+  for (const char* k : kKeys)
+    if (cli.given(k)) kv[k] = cli.values()[k].as<std::string>();
   if (mode == "synthetic") return synthetic(kv);
   if (mode == "video") return video(kv);
-  std::fprintf(stderr, "unknown mode %s\n", mode.c_str());
-  return 2;
+  return cli.usageError("unknown mode " + mode + " (synthetic | video)");
 }
