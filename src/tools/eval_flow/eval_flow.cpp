@@ -7,6 +7,7 @@
 //   fiv_eval_flow --color in.flo out.png               (colour-codes one file)
 #include "fluid_in_video/flow/flow_io.h"
 #include "fluid_in_video/flow/optical_flow.h"
+#include "tools/common/cli.h"
 
 #include <opencv2/imgcodecs.hpp>
 
@@ -30,42 +31,45 @@ static std::vector<std::string> split(const std::string& s) {
   return out;
 }
 
-static int usage() {
-  std::cerr << "usage: fiv_eval_flow [--data DIR] [--methods m1,m2] [--out DIR] [--repeat N]\n"
-               "       fiv_eval_flow --score estimate.flo truth.flo\n"
-               "       fiv_eval_flow --color in.flo out.png\n"
-               "methods: ";
-  for (const auto& m : fiv::flow::flowMethods()) std::cerr << m << ' ';
-  std::cerr << '\n';
-  return 2;
-}
-
 int main(int argc, char** argv) {
+  namespace po = fiv::cli::po;
   std::string data = std::string(FIV_SHARED_DATA_DIR) + "/middlebury_flow";
   std::vector<std::string> methods = fiv::flow::flowMethods();
-  std::string out_dir;
+  std::string out_dir, methods_arg;
   int repeat = 1;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    auto next = [&]() -> std::string { return i + 1 < argc ? argv[++i] : ""; };
-    if (a == "--data") data = next();
-    else if (a == "--methods") methods = split(next());
-    else if (a == "--out") out_dir = next();
-    else if (a == "--repeat") repeat = std::max(1, std::atoi(next().c_str()));
-    else if (a == "--score" && i + 2 < argc) {
-      std::string err;
-      const cv::Mat e = fiv::flow::readFlo(argv[i + 1], &err), t = fiv::flow::readFlo(argv[i + 2], &err);
-      if (e.empty() || t.empty()) { std::cerr << err << '\n'; return 1; }
-      const fiv::flow::FlowError fe = fiv::flow::evaluateFlow(e, t);
-      std::printf("EPE %.4f px  median %.4f px  AE %.3f deg  >3px %.2f %%  (%ld pixels)\n", fe.epe,
-                  fe.epe_median, fe.angular_deg, 100 * fe.outliers_3px, fe.pixels);
-      return fe.pixels > 0 ? 0 : 1;
-    } else if (a == "--color" && i + 2 < argc) {
-      std::string err;
-      const cv::Mat f = fiv::flow::readFlo(argv[i + 1], &err);
-      if (f.empty()) { std::cerr << err << '\n'; return 1; }
-      return cv::imwrite(argv[i + 2], fiv::flow::flowToColor(f)) ? 0 : 1;
-    } else return usage();
+  std::vector<std::string> score, color;
+  std::string all_methods;
+  for (const auto& m : fiv::flow::flowMethods()) all_methods += (all_methods.empty() ? "" : " ") + m;
+  fiv::cli::Parser cli("fiv_eval_flow",
+                       "usage: fiv_eval_flow [--data DIR] [--methods m1,m2] [--out DIR] [--repeat N]\n"
+                       "       fiv_eval_flow --score estimate.flo truth.flo\n"
+                       "       fiv_eval_flow --color in.flo out.png\n"
+                       "methods: " + all_methods + "\n");
+  cli.add()("data", po::value(&data)->default_value(data), "folder of Middlebury sequences (frame10/11.png, flow10.flo)")(
+      "methods", po::value(&methods_arg), "comma separated back ends (default: all)")(
+      "out", po::value(&out_dir), "write the estimated .flo and colour-coded PNGs here")(
+      "repeat", po::value(&repeat)->default_value(repeat), "time each pair this many times (the best counts)")(
+      "score", po::value(&score)->multitoken(), "ESTIMATE.flo TRUTH.flo: score one pair and exit")(
+      "color", po::value(&color)->multitoken(), "IN.flo OUT.png: colour-code one file and exit");
+  if (const int rc = cli.parse(argc, argv); rc >= 0) return rc;
+  if (!methods_arg.empty()) methods = split(methods_arg);
+  repeat = std::max(1, repeat);
+  if (!score.empty()) {
+    if (score.size() != 2) return cli.usageError("--score needs ESTIMATE.flo TRUTH.flo");
+    std::string err;
+    const cv::Mat e = fiv::flow::readFlo(score[0], &err), t = fiv::flow::readFlo(score[1], &err);
+    if (e.empty() || t.empty()) { std::cerr << err << '\n'; return 1; }
+    const fiv::flow::FlowError fe = fiv::flow::evaluateFlow(e, t);
+    std::printf("EPE %.4f px  median %.4f px  AE %.3f deg  >3px %.2f %%  (%ld pixels)\n", fe.epe,
+                fe.epe_median, fe.angular_deg, 100 * fe.outliers_3px, fe.pixels);
+    return fe.pixels > 0 ? 0 : 1;
+  }
+  if (!color.empty()) {
+    if (color.size() != 2) return cli.usageError("--color needs IN.flo OUT.png");
+    std::string err;
+    const cv::Mat f = fiv::flow::readFlo(color[0], &err);
+    if (f.empty()) { std::cerr << err << '\n'; return 1; }
+    return cv::imwrite(color[1], fiv::flow::flowToColor(f)) ? 0 : 1;
   }
   std::vector<fs::path> seqs;
   if (!fs::is_directory(data)) { std::cerr << "no data folder " << data << '\n'; return 1; }
