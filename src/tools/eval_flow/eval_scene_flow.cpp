@@ -6,6 +6,7 @@
 //                       [--mask-mode none|fill|weight] [--speed S] [--stride N]
 //                       [--noise GREY_SIGMA] [--disparity-noise PX] [--depth-fit 0|1] [--radius R]
 #include "synthetic_flow_eval.h"
+#include "tools/common/cli.h"
 
 #include <cstdio>
 #include <cstdlib>
@@ -13,29 +14,27 @@
 #include <string>
 
 int main(int argc, char** argv) {
+  namespace po = fiv::cli::po;
   fiv::flow::SyntheticEvalOptions o;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    const std::string v = i + 1 < argc ? argv[i + 1] : "";
-    if (a == "--scene") o.scene.scene = v;
-    else if (a == "--frames") o.scene.frames = std::atoi(v.c_str());
-    else if (a == "--step") o.frame_step = std::atoi(v.c_str());
-    else if (a == "--method") o.flow.method = v;
-    else if (a == "--mask-mode") o.flow.mask_mode = v;
-    else if (a == "--speed") o.scene.speed = std::atof(v.c_str());
-    else if (a == "--stride") o.vertex_stride = std::atoi(v.c_str());
-    else if (a == "--noise") o.scene.noise_sigma = std::atof(v.c_str());
-    else if (a == "--disparity-noise") o.disparity_noise = std::atof(v.c_str());
-    else if (a == "--depth-fit") o.scene_flow.depth_fit = v != "0";
-    else if (a == "--radius") o.scene_flow.discontinuity_radius = std::atoi(v.c_str());
-    else {
-      std::cerr << "usage: fiv_eval_scene_flow [--scene S] [--frames N] [--step N] [--method M] [--mask-mode X]"
-                   " [--speed S] [--stride N] [--noise SIGMA] [--disparity-noise PX]"
-                   " [--depth-fit 0|1] [--radius R]\n";
-      return 2;
-    }
-    ++i;
-  }
+  fiv::cli::Parser cli("fiv_eval_scene_flow",
+                       "usage: fiv_eval_scene_flow [--scene S] [--frames N] [--step N] [--method M] [--mask-mode X]\n"
+                       "                           [--speed S] [--stride N] [--noise SIGMA] [--disparity-noise PX]\n"
+                       "                           [--depth-fit 0|1] [--radius R]\n"
+                       "  Scene flow against the synthetic ground truth (see the file's top).\n");
+  cli.add()("scene", po::value(&o.scene.scene)->default_value(o.scene.scene), "walker | two_objects")(
+      "frames", po::value(&o.scene.frames)->default_value(o.scene.frames), "frames of the scene")(
+      "step", po::value(&o.frame_step)->default_value(o.frame_step), "evaluate every n-th object frame")(
+      "method", po::value(&o.flow.method)->default_value(o.flow.method), "optical-flow back end")(
+      "mask-mode", po::value(&o.flow.mask_mode)->default_value(o.flow.mask_mode), "none | fill | weight")(
+      "speed", po::value(&o.scene.speed)->default_value(o.scene.speed), "object speed factor")(
+      "stride", po::value(&o.vertex_stride)->default_value(o.vertex_stride), "pixels between visible-mesh vertices")(
+      "noise", po::value(&o.scene.noise_sigma)->default_value(o.scene.noise_sigma), "grey noise sigma of the images")(
+      "disparity-noise", po::value(&o.disparity_noise)->default_value(o.disparity_noise),
+      "px of Gaussian noise on the ground-truth disparities")(
+      "depth-fit", po::value(&o.scene_flow.depth_fit)->default_value(o.scene_flow.depth_fit), "0 | 1")(
+      "radius", po::value(&o.scene_flow.discontinuity_radius)->default_value(o.scene_flow.discontinuity_radius),
+      "discontinuity radius (px)");
+  if (const int rc = cli.parse(argc, argv); rc >= 0) return rc;
   for (const std::string& e : {o.scene.validate(), o.flow.validate(), o.scene_flow.validate()})
     if (!e.empty()) { std::cerr << e << '\n'; return 2; }
   const fiv::flow::SyntheticEvalResult r = fiv::flow::evaluateSyntheticSceneFlow(o);
