@@ -12,6 +12,7 @@
 #include "fluid_in_video/synthetic/scene.h"
 #include "fiv_ros/camera_conversions.h"
 #include "fiv_ros/conversions.h"
+#include "tools/common/cli.h"
 
 #include <cv_bridge/cv_bridge.h>
 #include <fluid_in_video/Mesh.h>
@@ -28,18 +29,21 @@
 #include <vector>
 
 int main(int argc, char** argv) {
-  ros::init(argc, argv, "scene_flow_node_check");
+  namespace po = fiv::cli::po;
+  ros::init(argc, argv, "scene_flow_node_check");  // removes the name:=value remappings from argv
   fiv::synthetic::SceneParams sp;
   sp.frames = 8;
   std::string difference = "backward";
   bool bad_depth = false;
-  for (int i = 1; i + 1 < argc; i += 2) {
-    const std::string a = argv[i], v = argv[i + 1];
-    if (a == "--scene") sp.scene = v;
-    else if (a == "--frames") sp.frames = std::atoi(v.c_str());
-    else if (a == "--difference") difference = v;
-    else if (a == "--bad-depth") bad_depth = v != "0";
-  }
+  fiv::cli::Parser cli("fiv_scene_flow_node_check",
+                       "usage: fiv_scene_flow_node_check [--scene walker] [--frames N] [--difference backward|forward]\n"
+                       "                                 [--bad-depth 1]\n"
+                       "  The scene_flow nodelet over ROS on the synthetic scene (needs a master; see the file's top).\n");
+  cli.add()("scene", po::value(&sp.scene)->default_value(sp.scene), "walker | two_objects")(
+      "frames", po::value(&sp.frames)->default_value(sp.frames), "object frames")(
+      "difference", po::value(&difference)->default_value(difference), "backward | forward")(
+      "bad-depth", po::value(&bad_depth)->default_value(bad_depth), "1: send the depth as 16UC1 (a wrong encoding)");
+  if (const int rc = cli.parse(argc, argv); rc >= 0) return rc;
   ros::NodeHandle nh;
   ros::param::set("/scene_flow/difference", difference);
   // Forward mode publishes frame t when t+1 arrives; rendering a pair here can take longer than
