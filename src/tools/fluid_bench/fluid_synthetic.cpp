@@ -5,6 +5,7 @@
 //                       [--voxel 0.04] [--every 5]
 #include "fluid_in_video/fluid/fluid_solver.h"
 #include "fluid_in_video/synthetic/scene.h"
+#include "tools/common/cli.h"
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -19,22 +20,22 @@ using namespace fiv;
 using namespace fiv::fluid;
 
 int main(int argc, char** argv) {
+  namespace po = fiv::cli::po;
   std::string out, scene = "walker", setup = "blob";
   int frames = 30, every = 5;
   double voxel = 0.04;
-  for (int i = 1; i + 1 < argc; i += 2) {
-    const std::string a = argv[i], v = argv[i + 1];
-    if (a == "--out") out = v;
-    else if (a == "--scene") scene = v;
-    else if (a == "--setup") setup = v;
-    else if (a == "--frames") frames = std::atoi(v.c_str());
-    else if (a == "--every") every = std::atoi(v.c_str());
-    else if (a == "--voxel") voxel = std::atof(v.c_str());
-  }
-  if (out.empty()) {
-    std::fprintf(stderr, "usage: %s --out DIR [--scene walker] [--setup blob|hose|smoke] [--frames 30] [--voxel 0.04] [--every 5]\n", argv[0]);
-    return 2;
-  }
+  fiv::cli::Parser cli("fiv_fluid_synthetic",
+                       "usage: fiv_fluid_synthetic --out DIR [--scene walker] [--setup blob|hose|smoke] [--frames 30]\n"
+                       "                           [--voxel 0.04] [--every 5]\n"
+                       "  The fluid solver driven by the synthetic scene's exact meshes; stills into DIR.\n");
+  cli.add()("out", po::value(&out)->required(), "folder for the stills")(
+      "scene", po::value(&scene)->default_value(scene), "walker | two_objects")(
+      "setup", po::value(&setup)->default_value(setup), "blob | hose | smoke")(
+      "frames", po::value(&frames)->default_value(frames), "object frames")(
+      "every", po::value(&every)->default_value(every), "a still every n-th frame")(
+      "voxel", po::value(&voxel)->default_value(voxel), "fluid voxel size (m)");
+  if (const int rc = cli.parse(argc, argv); rc >= 0) return rc;
+
   synthetic::SceneParams sp;
   sp.scene = scene;
   sp.frames = frames;
