@@ -6,6 +6,7 @@
 //   fiv_render_demo OUT_DIR [frame indices, default 12 24]
 #include "fluid_in_video/render/compositor.h"
 #include "fluid_in_video/synthetic/scene.h"
+#include "tools/common/cli.h"
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -33,13 +34,17 @@ fiv::VoxelGrid worldGrid(const Eigen::Vector3f& lo, const Eigen::Vector3f& hi, f
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (argc < 2) {
-    std::fprintf(stderr, "usage: %s OUT_DIR [frame indices]\n", argv[0]);
-    return 2;
-  }
-  const std::string out_dir = argv[1];
+  namespace po = fiv::cli::po;
+  std::string out_dir;
   std::vector<int> frames;
-  for (int i = 2; i < argc; ++i) frames.push_back(std::atoi(argv[i]));
+  fiv::cli::Parser cli("fiv_render_demo",
+                       "usage: fiv_render_demo OUT_DIR [frame indices, default 12 24]\n"
+                       "  input | water | smoke montages of the synthetic walker scene (JPEG) into OUT_DIR.\n");
+  cli.add()("out_dir", po::value(&out_dir)->required(), "output folder (first bare word)")(
+      "frame", po::value(&frames), "frame index (the bare words after OUT_DIR)");
+  cli.positional("out_dir", 1);
+  cli.positional("frame");
+  if (const int rc = cli.parse(argc, argv); rc >= 0) return rc;
   if (frames.empty()) frames = {12, 24};
 
   fiv::synthetic::SceneParams sp;
