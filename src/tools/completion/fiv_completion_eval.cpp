@@ -12,6 +12,7 @@
 #include "../../../test/unit/completion/velocity_parts.h"
 #include "fluid_in_video/common/ply_io.h"
 #include "fluid_in_video/completion/mesh_distance.h"
+#include "tools/common/cli.h"
 #ifdef FIV_HAVE_CGAL_CHECKS
 #include "fluid_in_video/completion/mesh_checks.h"
 #endif
@@ -33,15 +34,6 @@ using namespace fiv;
 using namespace fiv::completion;
 
 namespace {
-std::map<std::string, double> parseArgs(int argc, char** argv, int first) {
-  std::map<std::string, double> kv;
-  for (int i = first; i < argc; ++i) {
-    const std::string a = argv[i];
-    const auto eq = a.find('=');
-    if (eq != std::string::npos) kv[a.substr(0, eq)] = std::stod(a.substr(eq + 1));
-  }
-  return kv;
-}
 double get(const std::map<std::string, double>& kv, const std::string& k, double d) {
   const auto it = kv.find(k);
   return it == kv.end() ? d : it->second;
@@ -256,8 +248,25 @@ int runParts(const std::map<std::string, double>& kv) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  const std::string mode = argc > 1 ? argv[1] : "ellipsoid";
-  const auto kv = parseArgs(argc, argv, 2);
+  namespace po = fiv::cli::po;
+  std::string mode = "ellipsoid";
+  // key=value (or --key value), numbers; which keys a mode reads: the file's top and docs/completion.md.
+  const char* kKeys[] = {"stacks", "vl", "crease", "res", "screening", "hidden_depth", "scene", "frames", "predict",
+                         "volume", "ply", "probe", "cameras", "join", "vlap", "solver", "bend", "clen", "pw", "sym",
+                         "symall", "symiou", "symw", "vlall", "vtol"};
+  fiv::cli::Parser cli("fiv_completion_eval",
+                       "usage: fiv_completion_eval ellipsoid [key=value ...]\n"
+                       "       fiv_completion_eval sequence [scene=0|1] [frames=N] [predict=0|1] [volume=0|1] [res=R] ...\n"
+                       "       fiv_completion_eval parts [scene=0|1] [frames=N] [cameras=1|2] [join=R] [vlap=L] [solver=0..4]\n"
+                       "  Surface / velocity completion on exact fixtures (see the file's top).\n");
+  cli.add()("mode", po::value(&mode)->default_value(mode), "ellipsoid | sequence | parts");
+  for (const char* k : kKeys) cli.add()(k, po::value<double>(), "(key=value, a number)");
+  cli.positional("mode", 1);
+  cli.allowKeyValue();
+  if (const int rc = cli.parse(argc, argv); rc >= 0) return rc;
+  std::map<std::string, double> kv;
+  for (const char* k : kKeys)
+    if (cli.given(k)) kv[k] = cli.values()[k].as<double>();
   if (mode == "ellipsoid") {
     const auto s = completion_test::makeEllipsoidScene(Eigen::Vector3f(0.05f, -0.02f, 1.5f), Eigen::Vector3f(0.25f, 0.18f, 0.2f),
                                                        static_cast<int>(get(kv, "stacks", 64)));
@@ -296,6 +305,5 @@ int main(int argc, char** argv) {
   if (mode == "sequence") return runSequence(kv);
   if (mode == "parts") return runParts(kv);
 #endif
-  std::fprintf(stderr, "unknown mode %s\n", mode.c_str());
-  return 2;
+  return cli.usageError("unknown mode " + mode);
 }
