@@ -13,6 +13,7 @@
 #include "fluid_in_video/completion/mesh_distance.h"
 #include "fluid_in_video/completion/surface_completion.h"
 #include "fluid_in_video/completion/velocity_completion.h"
+#include "tools/common/cli.h"
 
 #include <Eigen/Geometry>
 #ifdef FIV_HAVE_SYNTHETIC
@@ -71,19 +72,11 @@ double cpuMs() {
 
 // The completion stage alone over a synthetic sequence: frames rendered first, then each
 // repetition runs a fresh ShapePredictor over all of them (the first frame has no prediction).
-int runSequence(int argc, char** argv) {
+// Keys of the sequence mode: scene, frames (0: 10), repeat, solver / multigrid / threads (-1: default).
+int runSequence(const std::string& scene, int frames, int repeat, int solver, int multigrid, int threads) {
   synthetic::SceneParams sp;
-  int repeat = 3, solver = -1, multigrid = -1, threads = -1;
-  for (int i = 2; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (a.rfind("scene=", 0) == 0) sp.scene = a.substr(6);
-    if (a.rfind("frames=", 0) == 0) sp.frames = std::atoi(a.c_str() + 7);
-    if (a.rfind("repeat=", 0) == 0) repeat = std::atoi(a.c_str() + 7);
-    if (a.rfind("solver=", 0) == 0) solver = std::atoi(a.c_str() + 7);
-    if (a.rfind("multigrid=", 0) == 0) multigrid = std::atoi(a.c_str() + 10);
-    if (a.rfind("threads=", 0) == 0) threads = std::atoi(a.c_str() + 8);
-  }
-  if (sp.frames == synthetic::SceneParams().frames) sp.frames = 10;
+  if (!scene.empty()) sp.scene = scene;
+  sp.frames = frames > 0 ? frames : 10;
   const synthetic::SceneRenderer scene(sp);
   std::vector<CompletionFrame> frames;
   for (int i = sp.background_frames; i < scene.numFrames(); ++i) {
@@ -132,12 +125,42 @@ int runSequence(int argc, char** argv) {
 #endif
 
 int main(int argc, char** argv) {
-  const std::string mode = argc > 1 ? argv[1] : "velocity";
-#ifdef FIV_HAVE_SYNTHETIC
-  if (mode == "sequence") return runSequence(argc, argv);
-#endif
+  namespace po = fiv::cli::po;
+  std::string mode = "velocity";
   int res = 72;
-  for (int i = 2; i < argc; ++i) if (std::string(argv[i]).rfind("res=", 0) == 0) res = std::atoi(argv[i] + 4);
+  // velocity mode (see below): max=V, old320k=0|1, only=NAME, sl=N, al=N.
+  int max_vertices = 330000, old320k = 0;
+  std::string only;
+  int smoothed_levels = VelocityCompletionParams().amg_smoothed_levels;
+  int aggressive_levels = 0;
+  // sequence mode: scene=, frames=, repeat=, solver=, multigrid=, threads=.
+  std::string seq_scene;
+  int seq_frames = 0, repeat = 3, solver = -1, multigrid = -1, threads = -1;
+  fiv::cli::Parser cli("fiv_completion_bench",
+                       "usage: fiv_completion_bench velocity [max=V] [old320k=0|1] [only=NAME] [sl=N] [al=N]\n"
+                       "       fiv_completion_bench surface [res=R]\n"
+                       "       fiv_completion_bench cgal [res=R]\n"
+                       "       fiv_completion_bench sequence [scene=S] [frames=N] [repeat=3] [solver=K] [multigrid=0|1] [threads=N]\n"
+                       "  Completion timings and accuracy side by side (see the file's top; key=value or --key value).\n");
+  cli.add()("mode", po::value(&mode)->default_value(mode), "velocity | surface | cgal | sequence")(
+      "res", po::value(&res)->default_value(res), "Poisson grid cells along the longest side")(
+      "max", po::value(&max_vertices)->default_value(max_vertices), "velocity: largest mesh (vertices)")(
+      "old320k", po::value(&old320k)->default_value(old320k), "velocity: 1 = the old solvers above 80k vertices too")(
+      "only", po::value(&only), "velocity: only the variants whose name starts with this")(
+      "sl", po::value(&smoothed_levels)->default_value(smoothed_levels), "velocity: AMG smoothed levels")(
+      "al", po::value(&aggressive_levels)->default_value(aggressive_levels), "velocity: AMG aggressive levels")(
+      "scene", po::value(&seq_scene), "sequence: synthetic scene")(
+      "frames", po::value(&seq_frames)->default_value(seq_frames), "sequence: object frames (0: 10)")(
+      "repeat", po::value(&repeat)->default_value(repeat), "sequence: repetitions (the best counts)")(
+      "solver", po::value(&solver)->default_value(solver), "sequence: VelocitySolver (-1: default)")(
+      "multigrid", po::value(&multigrid)->default_value(multigrid), "sequence: Poisson multigrid 0 | 1 (-1: default)")(
+      "threads", po::value(&threads)->default_value(threads), "sequence: Poisson threads (-1: default)");
+  cli.positional("mode", 1);
+  cli.allowKeyValue();
+  if (const int rc = cli.parse(argc, argv); rc >= 0) return rc;
+#ifdef FIV_HAVE_SYNTHETIC
+  if (mode == "sequence") return runSequence(seq_scene, seq_frames, repeat, solver, multigrid, threads);
+#endif
   if (mode == "velocity") {
     // fiv_completion_bench velocity [max=V] [old320k=0|1] [only=NAME]: every solver on the same meshes, in one
     // run (ratios are what count on a loaded machine). Cold = CG from zero, warm = from the rigid
@@ -146,19 +169,7 @@ int main(int argc, char** argv) {
     // AMGa = AMG with aggressive coarsening of the finest level (amg_aggressive_levels = 1, the
     // default); AMG = plain aggregation on every level (al=0);
     // AMGt = AMG with translations only as near-null space.
-    int max_vertices = 330000;
-    bool old_big = false;
-    std::string only;  // only=NAME: run only the variants whose name starts with NAME
-    int smoothed_levels = VelocityCompletionParams().amg_smoothed_levels;  // sl=N
-    int aggressive_levels = 0;  // al=N for the AMG / AMGt variants
-    for (int i = 2; i < argc; ++i) {
-      const std::string a = argv[i];
-      if (a.rfind("only=", 0) == 0) only = a.substr(5);
-      if (a.rfind("sl=", 0) == 0) smoothed_levels = std::atoi(a.c_str() + 3);
-      if (a.rfind("al=", 0) == 0) aggressive_levels = std::atoi(a.c_str() + 3);
-      if (a.rfind("max=", 0) == 0) max_vertices = std::atoi(a.c_str() + 4);
-      if (a.rfind("old320k=", 0) == 0) old_big = std::atoi(a.c_str() + 8) != 0;
-    }
+    const bool old_big = old320k != 0;
     struct Variant { const char* name; VelocitySolver solver; bool cold; };
     const Variant variants[] = {
         {"Jacobi/0", VelocitySolver::kJacobiCg, true},          {"IC/0", VelocitySolver::kIncompleteCholeskyCg, true},
