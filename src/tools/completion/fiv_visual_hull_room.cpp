@@ -8,6 +8,7 @@
 #include "fluid_in_video/common/ply_io.h"
 #include "fluid_in_video/completion/mesh_distance.h"
 #include "fluid_in_video/completion/visual_hull.h"
+#include "tools/common/cli.h"
 
 #include <Eigen/Geometry>
 
@@ -46,17 +47,22 @@ cv::Mat medianBackground(const std::string& path, int stride) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (argc < 3) {
-    std::fprintf(stderr, "usage: %s <multicam_room dir> <out dir> [first=100] [count=5] [step=20] [voxel=0.03] [threshold=30] [misses=0] [diag=0]\n", argv[0]);
-    return 2;
-  }
-  const std::string dir = argv[1], out_dir = argv[2];
+  namespace po = fiv::cli::po;
+  std::string dir, out_dir;
   std::map<std::string, double> kv = {{"first", 100}, {"count", 5}, {"step", 20}, {"voxel", 0.03}, {"threshold", 30}, {"misses", 0}, {"diag", 0}, {"head", 10}};
-  for (int i = 3; i < argc; ++i) {
-    const std::string a = argv[i];
-    const auto eq = a.find('=');
-    if (eq != std::string::npos) kv[a.substr(0, eq)] = std::stod(a.substr(eq + 1));
-  }
+  fiv::cli::Parser cli("fiv_visual_hull_room",
+                       "usage: fiv_visual_hull_room <multicam_room dir> <out dir> [first=100] [count=5] [step=20] [voxel=0.03]\n"
+                       "                            [threshold=30] [misses=0] [diag=0] [head=10]\n"
+                       "  Visual hull of the real four-camera room footage (see the file's top).\n");
+  cli.add()("data_dir", po::value(&dir)->required(), "shared/data/multicam_room (first bare word)")(
+      "out_dir", po::value(&out_dir)->required(), "output folder (second bare word)");
+  for (const auto& k : kv) cli.add()(k.first.c_str(), po::value<double>(), "(key=value, a number)");
+  cli.positional("data_dir", 1);
+  cli.positional("out_dir", 1);
+  cli.allowKeyValue();
+  if (const int rc = cli.parse(argc, argv); rc >= 0) return rc;
+  for (auto& k : kv)
+    if (cli.given(k.first)) k.second = cli.values()[k.first].as<double>();
   std::vector<CalibratedCamera> cams;
   std::vector<cv::Mat> backgrounds;
   std::vector<cv::VideoCapture> videos;
