@@ -10,6 +10,7 @@
 #include "fluid_in_video/synthetic/self_check.h"
 #include "fiv_ros/camera_conversions.h"
 #include "fiv_ros/conversions.h"
+#include "tools/common/cli.h"
 
 #include <cv_bridge/cv_bridge.h>
 #include <geometry_msgs/TransformStamped.h>
@@ -51,50 +52,39 @@ struct Options {
   bool self_check = false;
 };
 
-bool parse(int argc, char** argv, Options* o, std::string* error) {
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    auto value = [&](std::string* v) {
-      if (i + 1 >= argc) { *error = "missing value after " + a; return false; }
-      *v = argv[++i];
-      return true;
-    };
-    std::string v;
-    try {
-      if (a == "--self-check") o->self_check = true;
-      else if (a == "--help" || a == "-h") { *error = ""; return false; }
-      else if (!value(&v)) return false;
-      else if (a == "--scene") o->scene.scene = v;
-      else if (a == "--seed") o->scene.seed = static_cast<unsigned>(std::stoul(v));
-      else if (a == "--out") o->out = v;
-      else if (a == "--gt") o->gt = v;
-      else if (a == "--width") o->scene.width = std::stoi(v);
-      else if (a == "--height") o->scene.height = std::stoi(v);
-      else if (a == "--frames") o->scene.frames = std::stoi(v);
-      else if (a == "--background-frames") o->scene.background_frames = std::stoi(v);
-      else if (a == "--fps") o->scene.fps = std::stod(v);
-      else if (a == "--speed") o->scene.speed = std::stod(v);
-      else if (a == "--noise") o->scene.noise_sigma = std::stod(v);
-      else if (a == "--flicker") o->scene.exposure_flicker = std::stod(v);
-      else if (a == "--shadows") o->scene.shadows = std::stoi(v);
-      else if (a == "--ambient") o->scene.ambient = std::stod(v);
-      else if (a == "--compression") o->compression = v;
-      else if (a == "--start-time") o->start_time = std::stod(v);
-      else if (a == "--png-dir") o->png_dir = v;
-      else { *error = "unknown option " + a; return false; }
-    } catch (const std::exception&) {
-      *error = "cannot parse the value '" + v + "' of " + a;
-      return false;
-    }
-  }
-  if (o->compression != "bz2" && o->compression != "lz4" && o->compression != "none") {
-    *error = "--compression must be bz2, lz4 or none";
-    return false;
-  }
-  if (!(o->start_time > 0.0)) { *error = "--start-time must be > 0 (ROS time zero means 'unset')"; return false; }
+// The command line into *o (fiv::cli::Parser): -1 to go on, else the exit status.
+int parse(int argc, char** argv, Options* o) {
+  namespace po = fiv::cli::po;
+  fiv::cli::Parser cli("fiv_synth", kUsage);
+  fiv::synthetic::SceneParams& sc = o->scene;
+  cli.add()("scene", po::value(&sc.scene)->default_value(sc.scene),
+            "walker | two_objects | lamp_walker | hall_objects | creature_box")(
+      "seed", po::value(&sc.seed)->default_value(sc.seed), "random seed")(
+      "out", po::value(&o->out), "input contract bag to write")("gt", po::value(&o->gt), "ground-truth bag to write")(
+      "width", po::value(&sc.width)->default_value(sc.width), "pixels")(
+      "height", po::value(&sc.height)->default_value(sc.height), "pixels")(
+      "frames", po::value(&sc.frames)->default_value(sc.frames), "pairs with the object(s)")(
+      "background-frames", po::value(&sc.background_frames)->default_value(sc.background_frames),
+      "pairs of the empty scene first")("fps", po::value(&sc.fps)->default_value(sc.fps), "frames per second")(
+      "speed", po::value(&sc.speed)->default_value(sc.speed), "motion factor")(
+      "noise", po::value(&sc.noise_sigma)->default_value(sc.noise_sigma), "grey levels of sensor noise")(
+      "flicker", po::value(&sc.exposure_flicker)->default_value(sc.exposure_flicker),
+      "exposure flicker per camera and frame (< 0: the scene's own)")(
+      "shadows", po::value(&sc.shadows)->default_value(sc.shadows), "0 | 1 (< 0: the scene's own)")(
+      "ambient", po::value(&sc.ambient)->default_value(sc.ambient), "share of unshaded light (< 0: the scene's own)")(
+      "compression", po::value(&o->compression)->default_value(o->compression), "bz2 | lz4 | none")(
+      "start-time", po::value(&o->start_time)->default_value(o->start_time), "s, first stamp")(
+      "png-dir", po::value(&o->png_dir), "also left/right/mask PNGs here")(
+      "self-check", po::bool_switch(&o->self_check), "verify the ground truth; exit 1 when a check fails");
+  if (const int rc = cli.parse(argc, argv); rc >= 0) return rc;
+  if (o->compression != "bz2" && o->compression != "lz4" && o->compression != "none")
+    return cli.usageError("--compression must be bz2, lz4 or none");
+  if (!(o->start_time > 0.0)) return cli.usageError("--start-time must be > 0 (ROS time zero means 'unset')");
   const std::string problem = o->scene.validate();
-  if (!problem.empty()) { *error = problem; return false; }
-  return true;
+  if (!problem.empty()) return cli.usageError(problem);
+  if (o->out.empty() && o->gt.empty() && !o->self_check && o->png_dir.empty())
+    return cli.usageError("nothing to do (give --out, --gt, --png-dir or --self-check)");
+  return -1;
 }
 
 sensor_msgs::ImagePtr toImage(const std_msgs::Header& header, const std::string& encoding, const cv::Mat& m) {
@@ -157,16 +147,7 @@ void writePreviews(const fiv::synthetic::Frame& f, const std::string& dir) {
 
 int main(int argc, char** argv) {
   Options opt;
-  std::string error;
-  if (!parse(argc, argv, &opt, &error)) {
-    if (!error.empty()) std::cerr << "fiv_synth: " << error << "\n";
-    std::cerr << kUsage;
-    return error.empty() ? 0 : 2;
-  }
-  if (opt.out.empty() && opt.gt.empty() && !opt.self_check && opt.png_dir.empty()) {
-    std::cerr << "fiv_synth: nothing to do (give --out, --gt, --png-dir or --self-check)\n" << kUsage;
-    return 2;
-  }
+  if (const int rc = parse(argc, argv, &opt); rc >= 0) return rc;
   const fiv::synthetic::SceneRenderer renderer(opt.scene);
   const fiv::StereoCamera cam = renderer.camera();
   const std::string left_frame = "stereo_left_optical", right_frame = "stereo_right_optical";
