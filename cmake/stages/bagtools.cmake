@@ -5,7 +5,9 @@
 fiv_add_core_library(bagtools SOURCES
   src/core/video/frame_source.cpp
   src/core/video/calibration.cpp
-  src/core/video/video_file_writer.cpp)
+  src/core/video/video_file_writer.cpp
+  src/core/video/uncalibrated_rectify.cpp
+  LIBS opencv_features2d)
 
 # Bag writing (rosbag, no master): shared by both makers and the unit tests.
 add_library(fiv_bagmaker SHARED src/tools/bag_maker/bag_maker.cpp)
@@ -61,6 +63,12 @@ fiv_add_unit_test(test_bagtools SOURCES
   test/unit/bagtools/test_bag_maker.cpp
   test/unit/bagtools/test_player_utils.cpp
   LIBS fiv_bagmaker fiv_core_bagtools fiv_player_utils)
+
+# fiv_make_bag --uncalibrated on a synthetic pair with a known calibration (needs stage synthetic).
+if(FIV_ONLY_STAGES STREQUAL "" OR "synthetic" IN_LIST FIV_ONLY_STAGES)
+  fiv_add_unit_test(test_uncalibrated SOURCES test/unit/bagtools/test_uncalibrated.cpp
+    LIBS fiv_core_bagtools fiv_core_synthetic)
+endif()
 
 if(CATKIN_ENABLE_TESTING)
   # The checker publishes fluid_in_video/Mesh from Python: needs the generated Python messages.

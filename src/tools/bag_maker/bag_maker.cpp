@@ -171,6 +171,12 @@ std::string StereoBagOptions::validate() const {
   if (left_background.empty() != right_background.empty())
     return "give both --left_background and --right_background, or neither";
   const bool ros_yaml = !left_info.empty() || !right_info.empty();
+  if (uncalibrated) {
+    if (ros_yaml || !stereo_calibration.empty()) return "--uncalibrated takes no calibration file";
+    if (uncalibrated_frames < 1) return "uncalibrated_frames must be >= 1";
+    const std::string u = uncal.validate();
+    return u.empty() ? "" : "--uncalibrated: " + u;
+  }
   if (ros_yaml && !stereo_calibration.empty())
     return "give either --left_info/--right_info or --stereo_calibration, not both";
   if (ros_yaml && (left_info.empty() || right_info.empty())) return "both --left_info and --right_info are needed";
@@ -231,7 +237,44 @@ bool makeStereoBag(const StereoBagOptions& o, BagSummary* summary, std::string* 
   // Calibration -> rectified camera_info pair.
   video::CameraCalibration lc, rc;
   double baseline = 0.0;
-  if (!o.stereo_calibration.empty()) {
+  const bool uncal = o.uncalibrated;
+  video::UncalibratedRectification ur;
+  if (uncal) {
+    // The empty scene: the background clips, else the first pairs of the main clips.
+    video::FrameSource bl, br;
+    const std::string lp = has_bg ? o.left_background : o.left, rp = has_bg ? o.right_background : o.right;
+    if (!openSource(lp, "left", &bl, error) || !openSource(rp, "right", &br, error)) return false;
+    const int n = has_bg ? bl.count() : std::min(o.uncalibrated_frames, bl.count());
+    std::vector<cv::Mat> lf, rf;
+    for (int i = 0; i < n; ++i) {
+      cv::Mat a, b;
+      if (!bl.next(&a, error) || !br.next(&b, error)) return false;
+      lf.push_back(a);
+      rf.push_back(b);
+    }
+    if (!video::estimateUncalibratedRectification(lf, rf, o.uncal, &ur, error)) {
+      *error = "--uncalibrated: " + *error;
+      return false;
+    }
+    for (video::CameraCalibration* c : {&lc, &rc}) {
+      c->image_size = size;
+      c->K = cv::Matx33d(ur.focal, 0, 0.5 * (size.width - 1), 0, ur.focal, 0.5 * (size.height - 1), 0, 0, 1);
+      c->D.assign(5, 0.0);
+      c->R = cv::Matx33d::eye();
+      for (int r = 0; r < 3; ++r)
+        for (int k = 0; k < 3; ++k) c->P(r, k) = c->K(r, k);
+    }
+    rc.P(0, 3) = -ur.focal * ur.baseline;
+    baseline = ur.baseline;
+    summary->uncalibrated = ur;
+    char note[320];
+    std::snprintf(note, sizeof(note),
+                  "uncalibrated: depth is approximate (focal %.1f px from --hfov_deg %.1f, principal point at the "
+                  "centre, no lens distortion, scale from --baseline %.3f m); F from %d inliers of %d matches on %d "
+                  "background pairs, rectified rows differ by %.2f px rms",
+                  ur.focal, o.uncal.hfov_deg, ur.baseline, ur.inliers, ur.matches, n, ur.vertical_rms);
+    summary->warnings.push_back(note);
+  } else if (!o.stereo_calibration.empty()) {
     video::StereoCalibration stereo;
     if (!video::readOpenCvStereoCalibration(o.stereo_calibration, o.rectify, &stereo, error)) return false;
     lc = stereo.left;
@@ -288,6 +331,10 @@ bool makeStereoBag(const StereoBagOptions& o, BagSummary* summary, std::string* 
     h.seq = static_cast<uint32_t>(index);
     h.stamp = t0 + ros::Duration(index / fps);
     h.frame_id = "stereo_left_optical";
+    if (uncal) {  // the bag holds the rectified pair (camera_info: R = I, no distortion)
+      l = video::rectifyUncalibrated(l, ur.H_left);
+      r = video::rectifyUncalibrated(r, ur.H_right);
+    }
     li.header.stamp = ri.header.stamp = h.stamp;
     li.header.seq = ri.header.seq = h.seq;
     if (!writer.writeImage("/stereo/left/image_raw", l, h, error)) {

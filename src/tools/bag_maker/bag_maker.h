@@ -4,6 +4,7 @@
 #pragma once
 
 #include "fluid_in_video/video/calibration.h"
+#include "fluid_in_video/video/uncalibrated_rectify.h"
 
 #include <opencv2/core.hpp>
 
@@ -34,6 +35,12 @@ struct StereoBagOptions {
   video::StereoRectifyParams rectify;             // for stereo_calibration
   double camera_height = 1.5;                     // m, fiv_world origin below the left camera
   double camera_pitch_deg = 0.0;                  // deg, camera tilted down from horizontal
+  // No calibration at all (uncalibrated_rectify.h): rectified from the background frames (the
+  // background clips, else the first uncalibrated_frames pairs), focal from uncal.hfov_deg, scale
+  // from uncal.baseline; the bag holds the rectified images. Depth is approximate.
+  bool uncalibrated = false;
+  video::UncalibratedParams uncal;
+  int uncalibrated_frames = 5;
   std::string validate() const;
 };
 
@@ -61,6 +68,7 @@ struct BagSummary {
   double fps = 0.0;
   double baseline = 0.0;      // m (stereo)
   std::vector<cv::Vec3d> camera_centres;  // m, fiv_world (multicam)
+  video::UncalibratedRectification uncalibrated;  // stereo --uncalibrated: what was estimated
   std::vector<std::string> warnings;
 };
 

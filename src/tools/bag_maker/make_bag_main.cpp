@@ -7,7 +7,8 @@
 namespace {
 
 const char* kSynopsis = R"(usage: fiv_make_bag --left L --right R --output out.bag
-         (--left_info left.yaml --right_info right.yaml | --stereo_calibration stereo.yml) [options]
+         (--left_info left.yaml --right_info right.yaml | --stereo_calibration stereo.yml |
+          --uncalibrated --hfov_deg H --baseline B) [options]
   L, R (and the backgrounds): video files (anything OpenCV decodes) or folders of images (sorted by name).
 Writes /stereo/{left,right}/image_raw (rgb8, or <topic>/compressed), /stereo/{left,right}/camera_info,
 /tf_static (latched). Exit status 0 on success, 1 on bad input (reason on stderr), 2 on usage.
@@ -44,7 +45,14 @@ int main(int argc, char** argv) {
       ("camera_height", po::value(&o.camera_height)->default_value(o.camera_height),
        "m, fiv_world origin below the left camera")
       ("camera_pitch_deg", po::value(&o.camera_pitch_deg)->default_value(o.camera_pitch_deg),
-       "deg, camera tilted down from horizontal");
+       "deg, camera tilted down from horizontal")
+      ("uncalibrated", po::bool_switch(&o.uncalibrated),
+       "no calibration: rectify from feature matches on the background frames (approximate depth)")
+      ("hfov_deg", po::value(&o.uncal.hfov_deg)->default_value(o.uncal.hfov_deg),
+       "--uncalibrated: horizontal field of view of both cameras (deg)")
+      ("baseline", po::value(&o.uncal.baseline), "--uncalibrated: distance between the cameras (m)")
+      ("uncalibrated_frames", po::value(&o.uncalibrated_frames)->default_value(o.uncalibrated_frames),
+       "--uncalibrated without background clips: the first this many pairs show the empty scene");
   if (const int rc = cli.parse(argc, argv); rc >= 0) return rc;
   fiv::bagtools::BagSummary s;
   std::string error;
