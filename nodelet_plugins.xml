@@ -68,4 +68,9 @@
       <description>Compositor (paper 6): renders the liquid level set or smoke density of /fiv/fluid/volume into /stereo/left/image_rect_color with headless OpenGL through EGL (NVIDIA EGL device or Mesa surfaceless); publishes /fiv/composite/image for every frame.</description>
     </class>
   </library>
+  <library path="lib/libfiv_export_nodelet">
+    <class name="fluid_in_video/Exporter" type="fiv::ExportNodelet" base_class_type="nodelet::Nodelet">
+      <description>Export for Blender / Houdini (issue 19): per frame object meshes (PLY, per-vertex velocity), liquid level set (.vdb) and surface (PLY), smoke density (.vdb), camera JSON and image into ~export_dir, in fiv_world; acks each frame on ~written.</description>
+    </class>
+  </library>
 </class_libraries>

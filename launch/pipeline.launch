@@ -21,6 +21,10 @@
   <arg name="video_fps" default="15.0"/>
   <arg name="video_codec" default="h264"/>                   <!-- h264 (ffmpeg libx264) | mp4v (OpenCV) -->
   <arg name="png_dir" default=""/>                           <!-- also PNG frames there when set -->
+  <!-- Export for Blender / Houdini (launch/export.launch, docs/export.md): per frame PLY meshes with
+       velocities, .vdb liquid / smoke, camera JSON and image into this absolute folder; empty = none. -->
+  <arg name="export_dir" default=""/>
+  <arg name="export_images" default="true"/>
   <!-- The player's lockstep ack (any header-stamped topic of the last stage; the writer's is the sink). -->
   <arg name="wait_topic" default="/fiv_video_writer/written"/>
   <!-- Input (see docs/pipeline.md): stereo = the contract bag of shared/DESIGN.md, the whole chain;
@@ -58,6 +62,14 @@
   <arg name="estimate_gravity" default="true"/>              <!-- no fiv_world in the bag: estimate it from the floor plane -->
   <arg name="world_transform" default=""/>                   <!-- "x y z yaw pitch roll" (m, rad): fiv_world -> stereo_left_optical, as static_transform_publisher takes it -->
   <arg name="floor_max_angle_deg" default="40.0"/>           <!-- deg: the floor's normal from the camera's "down" (+y) at most -->
+  <arg name="max_disparity" default=""/>                     <!-- px, stereo's largest disparity; empty = stereo.launch's -->
+  <!-- Per-stage YAML over config/<stage>.yaml (loaded after it, so its keys win); empty = none. -->
+  <arg name="segmentation_config" default=""/>
+  <arg name="stereo_config" default=""/>
+  <arg name="scene_flow_config" default=""/>
+  <arg name="completion_config" default=""/>                 <!-- input:=multicam: over config/visual_hull.yaml -->
+  <arg name="fluid_config" default=""/>
+  <arg name="compositor_config" default=""/>
 
   <!-- For tests: keep the graph up when the player / manager exits. -->
   <arg name="player_required" default="true"/>
@@ -136,6 +148,7 @@
     <arg name="method" value="$(arg stereo)"/>
     <arg name="background_frames" value="$(arg background_frames)"/>
     <arg name="frame_period" value="$(arg frame_period)"/>
+    <arg if="$(eval max_disparity != '')" name="max_disparity" value="$(arg max_disparity)"/>
   </include>
   <include file="$(find fluid_in_video)/launch/scene_flow.launch">
     <arg name="manager" value="$(eval 'fiv_scene_flow_manager' if isolate == 'scene_flow' else manager)"/>
@@ -194,6 +207,13 @@
       <arg name="sync_timeout" value="$(eval 5.0 if live else timeout)"/>
     </include>
   </group>
+  <rosparam if="$(eval segmentation_config != '')" command="load" file="$(arg segmentation_config)" ns="segmentation"/>
+  <rosparam if="$(eval stereo_config != '')" command="load" file="$(arg stereo_config)" ns="stereo"/>
+  <rosparam if="$(eval scene_flow_config != '')" command="load" file="$(arg scene_flow_config)" ns="scene_flow"/>
+  <rosparam if="$(eval completion_config != '')" command="load" file="$(arg completion_config)"
+            ns="$(eval 'visual_hull' if input == 'multicam' else 'completion')"/>
+  <rosparam if="$(eval fluid_config != '')" command="load" file="$(arg fluid_config)" ns="fiv_fluid"/>
+  <rosparam if="$(eval compositor_config != '')" command="load" file="$(arg compositor_config)" ns="compositor"/>
   <!-- Interactive emitters in rviz (move, turn, toggle while the bag plays), paper §8 future work -->
   <arg name="authoring" default="false"/>
   <include if="$(arg authoring)" file="$(find fluid_in_video)/launch/authoring.launch">
@@ -214,6 +234,18 @@
     <param name="png_dir" value="$(arg png_dir)"/>
     <param name="queue_size" value="100"/>
   </node>
+
+  <!-- Export: after the writer's ack of a frame the exporter has written all of it, so the player
+       waits for the exporter's ack instead. -->
+  <arg name="ack_topic" value="$(eval '/fiv_exporter/written' if export_dir else wait_topic)"/>
+  <include if="$(eval export_dir != '')" file="$(find fluid_in_video)/launch/export.launch">
+    <arg name="manager" value="$(arg manager)"/>
+    <arg name="export_dir" value="$(arg export_dir)"/>
+    <arg name="images" value="$(arg export_images)"/>
+    <arg name="frame_done" value="$(arg wait_topic)"/>
+    <arg name="camera_info" value="$(eval '/' + multicam_camera + '/camera_info' if input == 'multicam' else '/stereo/left/camera_info')"/>
+    <arg name="image" value="$(eval '/' + multicam_camera + '/image_raw' if input == 'multicam' else '/stereo/left/image_rect_color')"/>
+  </include>
 
   <!-- The run summary at the end (frames, frames with fluid, drops by stage and cause, per-stage
        times, the video; output_dir/summary.txt) and the per-stage table (output_dir/stats.md). -->
@@ -237,7 +269,7 @@
   <node if="$(arg use_gate)" pkg="fluid_in_video" type="fiv_lockstep_gate.py" name="fiv_lockstep_gate" output="screen">
     <param name="stages" value="$(arg lockstep_stages)"/>
     <param name="stages_once_active" value="fluid"/>
-    <param name="base_topic" value="$(arg wait_topic)"/>
+    <param name="base_topic" value="$(arg ack_topic)"/>
   </node>
 
   <!-- Player: lockstep (offline) or rosbag play (live); required, so the launch ends with the bag. -->
@@ -245,7 +277,7 @@
     <arg name="bag" value="$(arg bag)"/>
     <arg name="live" value="$(arg live)"/>
     <arg name="live_player" value="$(arg live_player)"/>
-    <arg name="wait_topic" value="$(eval '/fiv_lockstep_gate/ack' if arg('use_gate') else arg('wait_topic'))"/>
+    <arg name="wait_topic" value="$(eval '/fiv_lockstep_gate/ack' if arg('use_gate') else arg('ack_topic'))"/>
     <arg name="timeout" value="$(arg timeout)"/>
     <arg name="rate" value="$(arg rate)"/>
     <arg name="start_topics" value="$(arg start_topics)"/>

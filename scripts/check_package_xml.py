@@ -56,7 +56,7 @@ KEEP = {
 # launch file or a test): what they run is not a dependency of the package.
 DEV_SCRIPTS = {'rviz_pipeline_shot.sh', 'two_host_check.sh', 'live_memory_bench.sh', 'headless_ros_env.sh',
                'install_deps.sh', 'build.sh', 'demo.sh', 'test.sh', 'check_install_space.sh',
-               'check_package_xml.py', 'check_doc_commands.py', 'rviz_completion_shot.sh',
+               'check_package_xml.py', 'check_doc_commands.py', 'check_blender_import.sh', 'rviz_completion_shot.sh',
                'rviz_visual_hull_shot.sh', 'blender_import_fiv.py'}
 # Python 2 names imported only as a fallback (try: ... except ImportError).
 PY2_FALLBACKS = {'xmlrpclib'}

@@ -14,3 +14,19 @@ if(CATKIN_ENABLE_TESTING AND FIV_ONLY_STAGES STREQUAL "")
                    ${CMAKE_BINARY_DIR}/install_check stereo)
   set_tests_properties(install_space PROPERTIES TIMEOUT 600)
 endif()
+
+# pipeline.launch's export_dir, max_disparity, estimate_gravity and per-stage config arguments
+# reach the nodes' parameters (roslaunch --dump-params).
+if(CATKIN_ENABLE_TESTING)
+  add_test(NAME pipeline_launch_args
+           COMMAND ${CATKIN_DEVEL_PREFIX}/env.sh ${PROJECT_SOURCE_DIR}/test/integration/check_pipeline_launch_args.sh)
+endif()
+
+# Every command line of README.md and docs/*.md parses (--parse-only), names only flags its tool
+# has, the cheap ones run (scripts/check_doc_commands.py).
+if(CATKIN_ENABLE_TESTING AND FIV_ONLY_STAGES STREQUAL "")
+  add_test(NAME doc_commands
+           COMMAND ${CATKIN_DEVEL_PREFIX}/env.sh /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/check_doc_commands.py
+                   ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+  set_tests_properties(doc_commands PROPERTIES TIMEOUT 300)
+endif()
