@@ -378,17 +378,13 @@ class LockstepPlayer {
     ros::Time previous;
     size_t played = 0, timeouts = 0, skipped = 0, lost_to_crash = 0, lost_while_gone = 0;
     int consecutive = 0;
-    const ros::WallTime started = ros::WallTime::now();
-    ros::WallTime next_progress = started + ros::WallDuration(p_.progress_period);
-    size_t finished = 0;  // frames done with (acked, given up or skipped)
+    started_ = ros::WallTime::now();
+    next_progress_ = started_ + ros::WallDuration(p_.progress_period);
+    size_t position = 0;
     for (const auto& frame : frames_) {
       if (!ros::ok()) break;
-      if (p_.progress_period > 0 && finished > 0 && ros::WallTime::now() >= next_progress) {
-        next_progress = ros::WallTime::now() + ros::WallDuration(p_.progress_period);
-        ROS_INFO("fiv_lockstep_player: %s", progressLine(finished, frames_.size(),
-                                                        (ros::WallTime::now() - started).toSec()).c_str());
-      }
-      ++finished;
+      done_ = position++;
+      logProgress();
       if (incomplete_.count(frame.first)) logIncomplete(frame.first);
       if (p_.incomplete == "skip" && incomplete_.count(frame.first)) {
         reporter_.dropped(frame.first, "incomplete frame in the bag");
@@ -446,7 +442,7 @@ class LockstepPlayer {
       ros::spinOnce();
       ros::WallDuration(0.01).sleep();
     }
-    const double wall_s = (ros::WallTime::now() - started).toSec();
+    const double wall_s = (ros::WallTime::now() - started_).toSec();
     ROS_INFO("fiv_lockstep_player: done, %zu of %zu frames played in %.1f s (%.2f frames/s), %zu incomplete "
              "skipped, %zu ack timeouts, %zu frames given up after a node crash, %zu while a crashed node was gone%s",
              played, frames_.size(), wall_s, wall_s > 0 ? played / wall_s : 0.0, skipped, timeouts, lost_to_crash,
@@ -651,6 +647,14 @@ class LockstepPlayer {
     }
   }
 
+  // The progress line, once per ~progress_period (between frames and while waiting for an ack).
+  void logProgress() {
+    const ros::WallTime now = ros::WallTime::now();
+    if (!(p_.progress_period > 0) || now < next_progress_ || started_.isZero()) return;
+    next_progress_ = now + ros::WallDuration(p_.progress_period);
+    ROS_INFO("fiv_lockstep_player: %s", progressLine(done_, frames_.size(), (now - started_).toSec()).c_str());
+  }
+
   // True when acked. False on the timeout, or (~watch_nodes) ~recovery_settle s after every node
   // that crashed while this frame was in flight is back (`*crash` = the seconds since the crash),
   // or ~recovery_settle s into the wait while a crashed node is gone (`*gone`, see anyGone();
@@ -678,6 +682,7 @@ class LockstepPlayer {
           back_at = now;
         }
       }
+      logProgress();
       if (!back_at.isZero() && (now - back_at).toSec() >= p_.recovery_settle) {
         *crash = (now - crashed_at).toSec();
         return false;
@@ -720,6 +725,8 @@ class LockstepPlayer {
   size_t messages_read_ = 0;            // messages indexed (all topics, /tf_static included)
   std::string reindexed_, reindex_dir_;  // the reindexed copy of a truncated bag, removed at exit
   double reindex_s_ = 0.0;
+  ros::WallTime started_, next_progress_;  // progress lines
+  size_t done_ = 0;                        // frames before the one in flight (acked, given up or skipped)
 };
 
 }  // namespace fiv
