@@ -1,19 +1,23 @@
 #!/usr/bin/env bash
-# The install space on its own: installs a built tree into a fresh prefix, then, in an environment
-# where only PREFIX/setup.bash is sourced (the source tree and the build folder are on no path):
-#   1. rospack finds the package under PREFIX, every node type the launch files start and every
-#      nodelet library of nodelet_plugins.xml is installed, the distributed launch's env loader
-#      finds PREFIX/setup.bash;
+# The install space on its own: installs a built tree into a fresh folder (DESTDIR staging of the
+# build's CMAKE_INSTALL_PREFIX: catkin writes setup.bash & co. to that absolute prefix, which
+# `cmake --install --prefix` does not move, and its setup files are relocatable), then, in an
+# environment where only that prefix's setup.bash is sourced (the source tree and the build
+# folder are on no path):
+#   1. rospack finds the package there, every node type the launch files start and every nodelet
+#      library of nodelet_plugins.xml is installed, the distributed launch's env loader takes the
+#      prefix's setup.bash;
 #   2. fiv_batch finds config/ through the package path (2 frames of the installed walker.bag);
 #   3. a downstream CMake package builds and runs against the exported headers and libraries
 #      (test/install/consumer);
 #   4. for each input in INPUTS, the rostest of that input (test/integration/pipeline_swap_*.test,
-#      its checker from a throwaway package beside the install) runs pipeline.launch from PREFIX:
-#      every input frame gives a composite frame and a video frame, meshes are closed.
-# usage: scripts/check_install_space.sh BUILD_DIR [PREFIX] [INPUTS]
-#   PREFIX: default BUILD_DIR/install_check (replaced); INPUTS: default "stereo pointcloud multicam"
-#   (the test bags come from BUILD_DIR/test_data/swaps: `make tests` makes them; multicam needs
-#   ../shared/data/multicam_room).
+#      its checker from a throwaway package beside the install) runs pipeline.launch from the
+#      prefix: every input frame gives a composite frame and a video frame, meshes are closed.
+# usage: scripts/check_install_space.sh BUILD_DIR [STAGE_DIR] [INPUTS]
+#   STAGE_DIR: default a temporary folder (removed at exit); it must lie outside the source tree
+#   (roslaunch would find the installed launch files next to the source's). INPUTS: default
+#   "stereo pointcloud multicam" (the test bags come from BUILD_DIR/test_data/swaps: `make tests`
+#   makes them; multicam needs ../shared/data/multicam_room).
 # Exit status 0 when every check passes; the last line says how many passed.
 set -uo pipefail
 if [ $# -lt 1 ]; then
@@ -22,19 +26,24 @@ if [ $# -lt 1 ]; then
 fi
 SRC=$(cd "$(dirname "$0")/.." && pwd)
 BUILD=$(realpath "$1")
-PREFIX=$(realpath -m "${2:-$BUILD/install_check}")
-INPUTS=${3:-stereo pointcloud multicam}
-SWAPS=$BUILD/test_data/swaps
 WORK=$(mktemp -d /tmp/fiv_install_check.XXXXXX)
 trap 'rm -rf "$WORK"' EXIT
+STAGE=$(realpath -m "${2:-$WORK/stage}")
+INPUTS=${3:-stereo pointcloud multicam}
+SWAPS=$BUILD/test_data/swaps
+case "$STAGE/" in "$SRC"/*) echo "check_install_space: $STAGE lies inside the source tree $SRC" >&2; exit 2 ;; esac
+INSTALL_PREFIX=$(sed -n 's/^CMAKE_INSTALL_PREFIX:PATH=//p' "$BUILD/CMakeCache.txt")
+PREFIX=$STAGE$INSTALL_PREFIX
 export PATH=/usr/bin:/bin:/usr/sbin:/sbin:$PATH
 passed=0
 fail() { echo "check_install_space: FAIL: $*" >&2; echo "check_install_space: $passed checks passed, then a failure"; exit 1; }
 ok() { passed=$((passed + 1)); echo "check_install_space: ok: $*"; }
 
-rm -rf "$PREFIX"
-cmake --install "$BUILD" --prefix "$PREFIX" > "$WORK/install.log" 2>&1 || { tail -20 "$WORK/install.log"; fail "cmake --install"; }
-ok "cmake --install $BUILD --prefix $PREFIX ($(grep -c Installing "$WORK/install.log") files)"
+rm -rf "$STAGE"
+DESTDIR=$STAGE cmake --install "$BUILD" > "$WORK/install.log" 2>&1 || { tail -20 "$WORK/install.log"; fail "cmake --install"; }
+outside=$(grep -E "^-- (Installing|Up-to-date): " "$WORK/install.log" | grep -v -- " $STAGE/" | head -3)
+[ -z "$outside" ] || fail "files installed outside $STAGE: $outside"
+ok "DESTDIR=$STAGE cmake --install $BUILD: prefix $PREFIX ($(grep -cE '^-- Installing' "$WORK/install.log") files)"
 
 # Runs a command with only the prefix sourced: no ROS_PACKAGE_PATH, CMAKE_PREFIX_PATH,
 # LD_LIBRARY_PATH or PYTHONPATH from this shell, and not from inside the source tree.
@@ -115,4 +124,4 @@ for input in $INPUTS; do
            "$WORK/out_$input/composite.mp4" 2>/dev/null)
   ok "rostest $t (input:=$input) from the prefix: SUCCESS, composite.mp4 $frames frames, ${SECONDS} s"
 done
-echo "check_install_space: all $passed checks passed ($PREFIX)"
+echo "check_install_space: all $passed checks passed (prefix $PREFIX)"
