@@ -163,7 +163,7 @@ class Checker:
                 fixtures(self.tmp)
             rc, out = self.run([self.exe(tool)] + args, timeout=300)
             return rc == 0, 'ran, exit %d: %s' % (rc, out.strip().split('\n')[-1][-200:])
-        if '--parse-only' not in flags:
+        if 'parse-only' not in flags:
             return True, 'flags in --help (the tool has no --parse-only yet)'
         rc, out = self.run([self.exe(tool)] + args + ['--parse-only'], timeout=30)
         if rc != 0 and inline and 'is required but missing' in out:
