@@ -43,7 +43,7 @@ endif()
 # Exported to packages that find_package(catkin COMPONENTS fluid_in_video): the common and ROS
 # glue libraries and the ROS-free core library of every configured stage (fiv_core_<stage>).
 set(FIV_EXPORTED_LIBRARIES fiv_core_common fiv_ros)
-foreach(stage segmentation stereo flow completion fluid render synthetic bagtools)
+foreach(stage segmentation stereo flow completion fluid render synthetic bagtools export)
   if(EXISTS ${PROJECT_SOURCE_DIR}/cmake/stages/${stage}.cmake AND
      ("${FIV_ONLY_STAGES}" STREQUAL "" OR stage IN_LIST FIV_ONLY_STAGES))
     list(APPEND FIV_EXPORTED_LIBRARIES fiv_core_${stage})
