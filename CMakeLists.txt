@@ -92,12 +92,13 @@ add_library(fiv_ros SHARED
 target_include_directories(fiv_ros PUBLIC ${PROJECT_SOURCE_DIR}/src ${catkin_INCLUDE_DIRS})
 target_link_libraries(fiv_ros PUBLIC fiv_core_common ${catkin_LIBRARIES})
 add_dependencies(fiv_ros ${PROJECT_NAME}_generate_messages_cpp)
-# Its headers are exported as <fluid_in_video/ros/*.h>: installed there, linked there in devel.
-file(GLOB FIV_ROS_HEADERS ${PROJECT_SOURCE_DIR}/src/ros/*.h)
-file(MAKE_DIRECTORY ${CATKIN_DEVEL_PREFIX}/include/fluid_in_video/ros)
+# Its headers are exported as <fiv_ros/*.h>, as the package includes them: installed there,
+# linked there in devel.
+file(GLOB FIV_ROS_HEADERS ${PROJECT_SOURCE_DIR}/src/fiv_ros/*.h)
+file(MAKE_DIRECTORY ${CATKIN_DEVEL_PREFIX}/include/fiv_ros)
 foreach(h ${FIV_ROS_HEADERS})
   get_filename_component(n ${h} NAME)
-  file(CREATE_LINK ${h} ${CATKIN_DEVEL_PREFIX}/include/fluid_in_video/ros/${n} SYMBOLIC)
+  file(CREATE_LINK ${h} ${CATKIN_DEVEL_PREFIX}/include/fiv_ros/${n} SYMBOLIC)
 endforeach()
 if(TARGET ${PROJECT_NAME}_gencfg)
   add_dependencies(fiv_ros ${PROJECT_NAME}_gencfg)
@@ -144,8 +145,8 @@ install(TARGETS fiv_core_common fiv_ros
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION})
 install(DIRECTORY include/fluid_in_video/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})
-# fiv_ros's headers: <fluid_in_video/ros/conversions.h> (FIV_ROS_HEADERS, linked into devel above).
-install(FILES ${FIV_ROS_HEADERS} DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION}/ros)
+# fiv_ros's headers: <fiv_ros/conversions.h> (FIV_ROS_HEADERS, linked into devel above).
+install(FILES ${FIV_ROS_HEADERS} DESTINATION ${CATKIN_GLOBAL_INCLUDE_DESTINATION}/fiv_ros)
 install(DIRECTORY launch config bags DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 install(FILES nodelet_plugins.xml DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 # The scripts the launch files start (node types), with the interpreter catkin found.

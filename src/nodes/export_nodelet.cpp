@@ -14,8 +14,8 @@
 // Parameters (private): export_dir (required), world_frame ("fiv_world"), images (true),
 //   vdb_half_width (3 voxels), queue_size (100), tf_timeout (2.0 s, wall).
 #include "fluid_in_video/export/frame_exporter.h"
-#include "ros/conversions.h"
-#include "ros/stage_reporter.h"
+#include "fiv_ros/conversions.h"
+#include "fiv_ros/stage_reporter.h"
 
 #include <cv_bridge/cv_bridge.h>
 #include <fluid_in_video/Mesh.h>

@@ -3,7 +3,7 @@
 #include <fluid_in_video/Mesh.h>
 #include <fluid_in_video/common/mesh.h>
 #include <fluid_in_video/common/primitives.h>
-#include <fluid_in_video/ros/conversions.h>
+#include <fiv_ros/conversions.h>
 #include <fluid_in_video/stereo/graph_cut_stereo.h>
 
 #include <cmath>
