@@ -19,6 +19,7 @@
 #include "fluid_in_video/eval_pipeline/closest_surface_point.h"
 #include "fluid_in_video/segmentation/segmenter.h"
 #include "fiv_ros/conversions.h"
+#include "tools/common/cli.h"
 
 #include <cv_bridge/cv_bridge.h>
 #include <fluid_in_video/Mesh.h>
@@ -61,39 +62,30 @@ const char* kUsage =
     "         [--summary FILE] [--markdown FILE] [--spacing M] [--voxel M] [--completeness SHARE]\n"
     "         [--object-gap M] [--boundary-tolerance PX] [--disparity-threshold PX] [--occlusion-tolerance LEVELS]\n";
 
-bool parse(int argc, char** argv, Options* o, std::string* error) {
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (i + 1 >= argc) { *error = a + " needs a value"; return false; }
-    const std::string v = argv[++i];
-    try {
-      if (a == "--recorded") o->recorded = v;
-      else if (a == "--gt") o->gt = v;
-      else if (a == "--name") o->name = v;
-      else if (a == "--csv") o->csv = v;
-      else if (a == "--summary") o->summary = v;
-      else if (a == "--markdown") o->markdown = v;
-      else if (a == "--spacing") o->shape.sample_spacing = std::stod(v);
-      else if (a == "--voxel") o->shape.voxel_size = std::stof(v);
-      else if (a == "--completeness") o->shape.completeness_tolerance = std::stod(v);
-      else if (a == "--object-gap") o->shape.object_gap = std::stod(v);
-      else if (a == "--boundary-tolerance") o->boundary_tolerance = std::stoi(v);
-      else if (a == "--disparity-threshold") o->disparity_threshold = std::stod(v);
-      else if (a == "--occlusion-tolerance") o->occlusion_tolerance = std::stoi(v);
-      else { *error = "unknown option " + a; return false; }
-    } catch (const std::exception&) {
-      *error = "bad value for " + a + ": " + v;
-      return false;
-    }
-  }
-  if (o->recorded.empty() || o->gt.empty()) { *error = "--recorded and --gt are required"; return false; }
+// The command line into *o (fiv::cli::Parser): -1 to go on, else the exit status.
+int parse(int argc, char** argv, Options* o) {
+  namespace po = fiv::cli::po;
+  fiv::cli::Parser cli("fiv_score_pipeline", kUsage);
+  ShapeParams& sh = o->shape;
+  cli.add()("recorded", po::value(&o->recorded)->required(), "the pipeline's recorded outputs (record_pipeline.launch)")(
+      "gt", po::value(&o->gt)->required(), "fiv_synth's ground-truth bag")(
+      "name", po::value(&o->name)->default_value(o->name), "scene name in the tables")(
+      "csv", po::value(&o->csv), "per-frame scores as CSV")("summary", po::value(&o->summary), "summary file")(
+      "markdown", po::value(&o->markdown), "Markdown table file")(
+      "spacing", po::value(&sh.sample_spacing)->default_value(sh.sample_spacing), "m between surface samples")(
+      "voxel", po::value(&sh.voxel_size)->default_value(sh.voxel_size), "m, the truth's level-set voxel")(
+      "completeness", po::value(&sh.completeness_tolerance)->default_value(sh.completeness_tolerance),
+      "share of the object's size within which a true point counts as covered")(
+      "object-gap", po::value(&sh.object_gap)->default_value(sh.object_gap), "m: true parts nearer are one object")(
+      "boundary-tolerance", po::value(&o->boundary_tolerance)->default_value(o->boundary_tolerance), "px")(
+      "disparity-threshold", po::value(&o->disparity_threshold)->default_value(o->disparity_threshold), "px (bad-1.0)")(
+      "occlusion-tolerance", po::value(&o->occlusion_tolerance)->default_value(o->occlusion_tolerance), "grey levels");
+  if (const int rc = cli.parse(argc, argv); rc >= 0) return rc;
   const std::string s = o->shape.validate();
-  if (!s.empty()) { *error = s; return false; }
-  if (o->boundary_tolerance < 0 || o->occlusion_tolerance < 0 || !(o->disparity_threshold > 0)) {
-    *error = "tolerances must be >= 0 and the disparity threshold > 0";
-    return false;
-  }
-  return true;
+  if (!s.empty()) return cli.usageError(s);
+  if (o->boundary_tolerance < 0 || o->occlusion_tolerance < 0 || !(o->disparity_threshold > 0))
+    return cli.usageError("tolerances must be >= 0 and the disparity threshold > 0");
+  return -1;
 }
 
 // Every message of one frame that the scores need, from both bags.
@@ -240,11 +232,8 @@ struct Series {
 
 int main(int argc, char** argv) {
   Options o;
+  if (const int rc = parse(argc, argv, &o); rc >= 0) return rc;
   std::string error;
-  if (!parse(argc, argv, &o, &error)) {
-    std::fprintf(stderr, "fiv_score_pipeline: %s\n%s", error.c_str(), kUsage);
-    return 2;
-  }
   std::map<ros::Time, Frame> frames;
   tf2::BufferCore tf;
   sensor_msgs::CameraInfo left_info;
