@@ -73,10 +73,10 @@ double cpuMs() {
 // The completion stage alone over a synthetic sequence: frames rendered first, then each
 // repetition runs a fresh ShapePredictor over all of them (the first frame has no prediction).
 // Keys of the sequence mode: scene, frames (0: 10), repeat, solver / multigrid / threads (-1: default).
-int runSequence(const std::string& scene, int frames, int repeat, int solver, int multigrid, int threads) {
+int runSequence(const std::string& scene_name, int object_frames, int repeat, int solver, int multigrid, int threads) {
   synthetic::SceneParams sp;
-  if (!scene.empty()) sp.scene = scene;
-  sp.frames = frames > 0 ? frames : 10;
+  if (!scene_name.empty()) sp.scene = scene_name;
+  sp.frames = object_frames > 0 ? object_frames : 10;
   const synthetic::SceneRenderer scene(sp);
   std::vector<CompletionFrame> frames;
   for (int i = sp.background_frames; i < scene.numFrames(); ++i) {
