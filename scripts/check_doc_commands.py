@@ -165,8 +165,9 @@ class Checker:
             return rc == 0, 'ran, exit %d: %s' % (rc, out.strip().split('\n')[-1][-200:])
         if 'parse-only' not in flags:
             return True, 'flags in --help (the tool has no --parse-only yet)'
-        rc, out = self.run([self.exe(tool)] + args + ['--parse-only'], timeout=30)
-        if rc != 0 and inline and 'is required but missing' in out:
+        # --parse-only first: after a flag that lacks its value it would be taken as that value.
+        rc, out = self.run([self.exe(tool), '--parse-only'] + args, timeout=30)
+        if rc != 0 and inline and re.search(r'is required but missing|required argument for option .* is missing', out):
             return True, 'a partial line in the prose: its flags are in --help'
         return rc == 0, 'parses (--parse-only)' if rc == 0 else 'does not parse: ' + out.strip()[-300:]
 
