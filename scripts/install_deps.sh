@@ -24,6 +24,11 @@ PACKAGES=(
   libdynamic-reconfigure-config-init-mutex-dev python3-dynamic-reconfigure
   libinteractive-markers-dev python3-visualization-msgs ros-image-proc libimage-proc-dev libtopic-tools-dev topic-tools
   ffmpeg imagemagick mesa-utils libyaml-cpp-dev
+  # package.xml's depends that the lines above got only as dependencies of others
+  pluginlib-dev libtf2-dev libtf2-msgs-dev libros-rosgraph-msgs-dev libxmlrpcpp-dev libroslib-dev
+  libboost-program-options-dev python3-rospy python3-rosgraph python3-rosgraph-msgs python3-roslib python3-genpy
+  python3-std-msgs python3-sensor-msgs python3-geometry-msgs
+  libdiagnostic-updater-dev libdiagnostic-aggregator-dev libdiagnostic-aggregator-tools python3-diagnostic-msgs
 )
 
 missing=()
