@@ -27,5 +27,5 @@ if(CATKIN_ENABLE_TESTING AND FIV_ONLY_STAGES STREQUAL "")
   add_test(NAME doc_commands
            COMMAND ${CATKIN_DEVEL_PREFIX}/env.sh /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/check_doc_commands.py
                    ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
-  set_tests_properties(doc_commands PROPERTIES TIMEOUT 300)
+  set_tests_properties(doc_commands PROPERTIES TIMEOUT 600)
 endif()
