@@ -15,7 +15,7 @@ void StageFrontEnd::begin() { reporter_.begin(); }
 bool StageFrontEnd::report(const StageReport& report, const ros::Time& stamp) {
   log_.log(report, stamp.toSec());
   if (report.dropped()) {
-    reporter_.dropped(stamp);
+    reporter_.dropped(stamp, report.reason);
     diagnostics_.dropped(stamp, report.reason);
     return false;
   }
