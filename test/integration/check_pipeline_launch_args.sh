@@ -31,6 +31,8 @@ without=$(dump)
 expect "$without" /fiv_player/wait_topic /fiv_video_writer/written
 expect "$without" /stereo/max_disparity "$(sed -n 's|.*name="max_disparity" default="\([0-9]*\)".*|\1|p' "$(rospack find fluid_in_video)/launch/stereo.launch")"
 echo "$without" | grep -q "^/fiv_exporter/" && { echo "FAIL: an exporter without export_dir"; fail=1; }
-echo "$without" | grep -q "^/fiv_floor_plane/" && { echo "FAIL: the floor plane without estimate_gravity"; fail=1; }
+# estimate_gravity defaults to true (03bfe70): the floor plane runs unless it is turned off.
+echo "$without" | grep -q "^/fiv_floor_plane/" || { echo "FAIL: no floor plane by default"; fail=1; }
+dump estimate_gravity:=false | grep -q "^/fiv_floor_plane/" && { echo "FAIL: the floor plane with estimate_gravity:=false"; fail=1; }
 [ $fail = 0 ] && echo "pipeline launch arguments: all reach their nodes"
 exit $fail
