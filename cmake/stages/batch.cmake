@@ -13,7 +13,7 @@ if(FIV_ONLY_STAGES STREQUAL "")
 
     fiv_add_tool(fiv_batch
       SOURCES ${PROJECT_SOURCE_DIR}/src/tools/batch/batch_main.cpp ${PROJECT_SOURCE_DIR}/src/tools/batch/bag_frames.cpp
-      LIBS fiv_core_pipeline fiv_core_bagtools ${catkin_LIBRARIES})
+      LIBS fiv_core_pipeline fiv_core_bagtools fiv_core_export ${catkin_LIBRARIES})
     # config/ is found through the package path (ros::package::getPath), not compiled in.
     find_package(roslib REQUIRED)
     target_include_directories(fiv_batch PRIVATE ${roslib_INCLUDE_DIRS})

@@ -27,3 +27,11 @@ if(CATKIN_ENABLE_TESTING AND FIV_ONLY_STAGES STREQUAL "")
     add_dependencies(tests fiv_export_nodelet fiv_export_check)
   endif()
 endif()
+
+# fiv_batch --export (no ROS master): the same files, read back by fiv_export_check.
+if(CATKIN_ENABLE_TESTING AND TARGET fiv_batch)
+  add_test(NAME batch_export
+           COMMAND ${CATKIN_DEVEL_PREFIX}/env.sh ${PROJECT_SOURCE_DIR}/test/unit/export/test_batch_export.sh
+                   $<TARGET_FILE:fiv_batch> $<TARGET_FILE:fiv_export_check> ${PROJECT_SOURCE_DIR}/bags/walker.bag 12 6 10)
+  set_tests_properties(batch_export PROPERTIES TIMEOUT 300)
+endif()

@@ -24,6 +24,7 @@
 #include "fluid_in_video/common/mesh.h"
 #include "fluid_in_video/common/stage.h"
 #include "fluid_in_video/common/stereo_camera.h"
+#include "fluid_in_video/common/voxel_grid.h"
 #include "fluid_in_video/completion/completion_stage.h"
 #include "fluid_in_video/flow/scene_flow_stage.h"
 #include "fluid_in_video/fluid/fluid_stage.h"
@@ -61,6 +62,7 @@ struct PipelineOptions {
   // error note naming the frame), the fluid does not run and the frames get no fluid.
   bool world_given = true;
   std::string how_to_give_world = "a fiv_world -> stereo_left_optical transform in the bag's /tf_static";
+  bool fluid_surface = false;  // the fluid also meshes the liquid's surface (FrameResult::fluid_surface)
 };
 
 // One rectified stereo pair in.
@@ -89,6 +91,12 @@ struct FrameResult {
   cv::Mat1f disparity;         // empty when stereo did not run
   Mesh object_mesh;            // the completion's mesh (camera frame); empty when none
   bool have_object = false;    // completion ran and completed the frame
+  cv::Mat left;                // the input left image (CV_8UC3 RGB, rectified)
+  StereoCamera camera;         // its camera
+  bool have_world = false;     // world_from_camera is known at this frame (given, or estimated by now)
+  Eigen::Isometry3d world_from_camera = Eigen::Isometry3d::Identity();
+  std::shared_ptr<const VoxelGrid> fluid_volume;  // the fluid after this frame (world frame); null: it did not step
+  Mesh fluid_surface;          // the liquid's surface (world frame) with options.fluid_surface; empty for smoke
   std::vector<StageRecord> stages;  // in pipeline order
 };
 

@@ -209,6 +209,8 @@ void OfflinePipeline::Impl::matchStereo(Job* j) {
   j->have_world = have_world;
   j->world_decided = world_decided;
   j->world_from_camera = world_from_camera;
+  j->result.have_world = have_world;
+  j->result.world_from_camera = world_from_camera;
 }
 
 void OfflinePipeline::Impl::flowStep(Job* j) {
@@ -258,11 +260,15 @@ void OfflinePipeline::Impl::simulate(Job* j) {
     in.world_from_object = j->world_from_camera;
     in.background = j->background;
     in.world_from_background = j->world_from_camera;
-    in.want_surface = false;
+    in.want_surface = options.fluid_surface;
     fluid::FluidOutput out = fluid.process(in);
     out.notes.insert(out.notes.begin(), j->world_notes.begin(), j->world_notes.end());
     take(out, msSince(t0), &record(j, kFluid));
-    if (!out.volume.data.empty()) last_fluid = std::make_shared<const VoxelGrid>(std::move(out.volume));
+    if (!out.volume.data.empty()) {
+      last_fluid = std::make_shared<const VoxelGrid>(std::move(out.volume));
+      j->result.fluid_volume = last_fluid;
+      j->result.fluid_surface = std::move(out.surface);
+    }
   } else {
     record(j, kFluid).notes = j->world_notes;  // the decision is told even on a frame dropped earlier
   }
@@ -356,6 +362,8 @@ void OfflinePipeline::push(PipelineFrame frame) {
   j->in = std::move(frame);
   j->result.stamp = j->in.stamp;
   j->result.index = impl_->next_index++;
+  j->result.left = j->in.left;
+  j->result.camera = j->in.camera;
   for (const std::string& name : stageNames()) {
     StageRecord r;
     r.stage = name;

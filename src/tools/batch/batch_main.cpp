@@ -2,15 +2,17 @@
 //
 //   fiv_batch --bag bags/walker.bag --out /tmp/out [--fluid water|honey|smoke] [--scene SCENE.yaml]
 //             [--segmentation background_cut|mog2] [--stereo graphcut|sgbm] [--flow METHOD]
-//             [--frames N] [--config DIR] [--threads on|off] [--meshes DIR] [--png DIR]
+//             [--frames N] [--config DIR] [--threads on|off] [--meshes DIR] [--png DIR] [--export DIR]
 //
 // The options mirror pipeline.launch's arguments; the parameters are config/*.yaml
 // (pipeline_config.h). Writes OUT/composite.mp4 and OUT/stats.md (per-stage ms/frame); --meshes:
-// the object mesh of each frame as DIR/object_NNNNNN.ply, --png: each composite frame.
+// the object mesh of each frame as DIR/object_NNNNNN.ply, --png: each composite frame, --export:
+// each frame for Blender / Houdini (docs/export.md; the files of pipeline.launch export_dir:=).
 // One updating progress line on stderr (frames, fps, ETA).
 #include "bag_frames.h"
 
 #include "fluid_in_video/common/ply_io.h"
+#include "fluid_in_video/export/frame_exporter.h"
 #include "fluid_in_video/pipeline/offline_pipeline.h"
 #include "fluid_in_video/pipeline/pipeline_config.h"
 #include "fluid_in_video/video/video_file_writer.h"
@@ -28,6 +30,7 @@
 #include <cstdio>
 #include <fstream>
 #include <map>
+#include <memory>
 #include <string>
 
 namespace {
@@ -75,6 +78,33 @@ std::string progressLine(int done, int total, double seconds) {
   return buf;
 }
 
+// One frame for Blender / Houdini, in the world frame, as the Exporter nodelet writes it:
+// camera and image on every frame, the object mesh when completed, the fluid when it stepped.
+// Before a world frame is estimated (a bag without fiv_world) the world is the camera frame.
+void exportFrame(fiv::exporting::FrameExporter* ex, const fiv::pipeline::FrameResult& r,
+                 const Eigen::Isometry3d& world_from_camera, const std::string& world_frame) {
+  const auto check = [](const char* kind, const std::string& error) {
+    if (!error.empty()) logOnce(std::string("export ") + kind, std::string("export: ") + kind + ": " + error);
+  };
+  fiv::exporting::CameraExport c;
+  c.width = r.camera.width;
+  c.height = r.camera.height;
+  c.K << r.camera.fx, 0, r.camera.cx, 0, r.camera.fy, r.camera.cy, 0, 0, 1;
+  c.world_from_camera = world_from_camera;
+  c.world_frame = world_frame;
+  check("camera", ex->writeCamera(r.stamp, c));
+  if (!r.left.empty()) check("image", ex->writeImage(r.stamp, r.left));
+  if (r.have_object) {
+    fiv::Mesh mesh = r.object_mesh;
+    fiv::transformMesh(world_from_camera.linear().cast<float>(), world_from_camera.translation().cast<float>(), &mesh);
+    check("objects", ex->writeObjects(r.stamp, mesh));
+  }
+  if (r.fluid_volume) {
+    check("fluid", ex->writeFluidGrid(r.stamp, *r.fluid_volume));
+    if (r.fluid_volume->quantity == "level_set") check("liquid surface", ex->writeLiquidSurface(r.stamp, r.fluid_surface));
+  }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -83,7 +113,7 @@ int main(int argc, char** argv) {
   // The package's config/ through the package path (the source tree in devel, share/ in an install).
   const std::string package_dir = ros::package::getPath("fluid_in_video");
   cfg.config_dir = package_dir.empty() ? "" : package_dir + "/config";
-  std::string bag_path, out_dir, mesh_dir, png_dir, threads;
+  std::string bag_path, out_dir, mesh_dir, png_dir, export_dir, threads;
   int max_frames = -1;
   fiv::cli::Parser cli("fiv_batch",
                        "usage: fiv_batch --bag BAG --out DIR [options]\n"
@@ -100,7 +130,9 @@ int main(int argc, char** argv) {
             "folder of the stage YAML files (default: the package's config/, found through ROS_PACKAGE_PATH)")
            ("threads", po::value(&threads)->default_value("on"), "on: one thread per stage across frames | off")
            ("meshes", po::value(&mesh_dir)->default_value(""), "also each frame's object mesh as DIR/object_NNNNNN.ply")
-           ("png", po::value(&png_dir)->default_value(""), "also each composite frame as DIR/composite_NNNNNN.png");
+           ("png", po::value(&png_dir)->default_value(""), "also each composite frame as DIR/composite_NNNNNN.png")
+           ("export", po::value(&export_dir)->default_value(""),
+            "also each frame for Blender / Houdini into DIR: objects PLY, liquid .vdb + PLY, smoke .vdb, camera JSON, image");
   if (const int rc = cli.parse(argc, argv); rc >= 0) return rc;
   if (threads != "on" && threads != "off") return cli.usageError("--threads must be on or off");
   if (cfg.config_dir.empty())
@@ -121,6 +153,15 @@ int main(int argc, char** argv) {
   Eigen::Isometry3d world_from_camera = Eigen::Isometry3d::Identity();
   // Without one in the bag, the pipeline estimates it from the background's floor (one line).
   const bool world_given = bag.worldFromCamera(params.fluid.world_frame, &world_from_camera, &err);
+
+  std::unique_ptr<fiv::exporting::FrameExporter> exporter;
+  if (!export_dir.empty()) {
+    fiv::exporting::ExportParams ep;
+    ep.dir = export_dir;
+    ep.world_frame = params.fluid.world_frame;
+    exporter = std::make_unique<fiv::exporting::FrameExporter>(ep);
+    if (!exporter->ok()) return std::fprintf(stderr, "fiv_batch: --export: %s\n", exporter->error().c_str()), 1;
+  }
 
   fiv::video::VideoWriterParams vp;
   vp.path = out_dir + "/composite.mp4";
@@ -143,6 +184,11 @@ int main(int argc, char** argv) {
     std::snprintf(name, sizeof(name), "%06zu", r.index);
     if (!mesh_dir.empty() && r.have_object && !fiv::writePly(mesh_dir + "/object_" + name + ".ply", r.object_mesh, false, &werr))
       logOnce("meshes", "mesh not written: " + werr);
+    if (exporter) {
+      const auto te = Clock::now();
+      exportFrame(exporter.get(), r, r.world_from_camera, params.fluid.world_frame);
+      stats["export"].add(std::chrono::duration<double, std::milli>(Clock::now() - te).count(), true);
+    }
     if (!png_dir.empty()) {
       cv::Mat bgr;
       cv::cvtColor(r.composite, bgr, cv::COLOR_RGB2BGR);
@@ -156,6 +202,7 @@ int main(int argc, char** argv) {
   options.threads = threads == "on";
   options.world_given = world_given;
   options.how_to_give_world = "a bag whose /tf_static has " + params.fluid.world_frame + " -> stereo_left_optical";
+  options.fluid_surface = exporter != nullptr;
   fiv::pipeline::OfflinePipeline pipe(params, world_from_camera, options, sink);
   if (!pipe.error().empty()) std::fprintf(stderr, "fiv_batch: %s\n", pipe.error().c_str());
   if (pipe.compositorBackend().empty())
