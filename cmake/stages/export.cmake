@@ -28,10 +28,12 @@ if(CATKIN_ENABLE_TESTING AND FIV_ONLY_STAGES STREQUAL "")
   endif()
 endif()
 
-# fiv_batch --export (no ROS master): the same files, read back by fiv_export_check.
+# fiv_batch --export (no ROS master): the same files, read back by fiv_export_check. Of the first
+# 12 walker pairs 7 have an object (5 are background); the default scene is placed at the third
+# object mesh, so 5 frames have liquid.
 if(CATKIN_ENABLE_TESTING AND TARGET fiv_batch)
   add_test(NAME batch_export
            COMMAND ${CATKIN_DEVEL_PREFIX}/env.sh ${PROJECT_SOURCE_DIR}/test/unit/export/test_batch_export.sh
-                   $<TARGET_FILE:fiv_batch> $<TARGET_FILE:fiv_export_check> ${PROJECT_SOURCE_DIR}/bags/walker.bag 12 6 10)
+                   $<TARGET_FILE:fiv_batch> $<TARGET_FILE:fiv_export_check> ${PROJECT_SOURCE_DIR}/bags/walker.bag 12 6 5)
   set_tests_properties(batch_export PROPERTIES TIMEOUT 300)
 endif()
