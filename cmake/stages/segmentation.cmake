@@ -9,6 +9,7 @@ fiv_add_core_library(segmentation
           src/core/segmentation/segmenter.cpp
           src/core/segmentation/background_check.cpp
           src/core/segmentation/stereo_segmenter.cpp
+          src/core/segmentation/view_correlation.cpp
   LIBS PkgConfig::FIV_MAXFLOW opencv_video)
 # The stage layer (segmentation_stage.h): the core functions with their policies over time. It
 # computes the background geometry with the stereo stage's graph cut (no cycle: fiv_core_stereo
@@ -26,6 +27,9 @@ if(FIV_ONLY_STAGES STREQUAL "" OR "synthetic" IN_LIST FIV_ONLY_STAGES)
     LIBS fiv_core_segmentation fiv_core_synthetic)
   fiv_add_unit_test(test_segmentation_background_check
     SOURCES test/unit/segmentation/test_background_check.cpp
+    LIBS fiv_core_segmentation fiv_core_synthetic)
+  fiv_add_unit_test(test_segmentation_view_correlation
+    SOURCES test/unit/segmentation/test_view_correlation.cpp
     LIBS fiv_core_segmentation fiv_core_synthetic)
   fiv_add_unit_test(test_input_signature
     SOURCES test/unit/segmentation/test_input_signature.cpp

@@ -98,6 +98,7 @@ class SegmentationStage {
   std::vector<cv::Mat> bg_left_, bg_right_;  // the background pairs (rgb8), kept for rebuilds
   double last_background_stamp_ = 0.0;
   std::unique_ptr<StereoSegmenter> seg_;
+  cv::Mat1f bg_grey_;              // the left background pairs' mean grey image (view_correlation.h)
   cv::Mat1f bg_disparity_;         // of the kept background pairs, computed once for them
   int bg_disparity_max_ = -1;      // the geometry_max_disparity it was computed with
   bool geometry_failed_ = false;   // it could not be: logged once, appearance only

@@ -1,6 +1,7 @@
 #include "fluid_in_video/segmentation/segmentation_stage.h"
 
 #include "fluid_in_video/segmentation/background_check.h"
+#include "fluid_in_video/segmentation/view_correlation.h"
 #include "fluid_in_video/stereo/graph_cut_stereo.h"
 
 #include <opencv2/imgcodecs.hpp>
@@ -93,6 +94,7 @@ void SegmentationStage::reset() {
   bg_right_.clear();
   last_background_stamp_ = 0.0;
   seg_.reset();
+  bg_grey_.release();
   bg_disparity_.release();
   bg_disparity_max_ = -1;
   geometry_failed_ = false;
@@ -174,6 +176,7 @@ bool SegmentationStage::buildModels(std::string* err, StageReport* out) {
       !seg->setBackgroundDisparity(bg_disparity_, cv::Mat1f(), err))  // the right view's: warped from it
     return false;
   seg_ = std::move(seg);
+  bg_grey_ = backgroundGrey(bg_left_);
   return true;
 }
 
@@ -331,6 +334,16 @@ SegmentationOutput SegmentationStage::process(const SegmentationInput& in) {
                  "frames?",
                  100.0 * foreground / r.left_mask.total(), t),
              true);
+  } else {
+    // The geometry can call a changed view background (census survives a global change): warn
+    // when what was called background no longer looks like it (0.85 or more on the synthetic
+    // scenes' object frames, about -0.9 for an inverted one: test_view_correlation).
+    const double c = viewCorrelation(in.left, bg_grey_, r.left_mask);
+    if (c < 0.5)
+      out.warn(fmt("the left image's background no longer looks like the background frames at %.3f (correlation "
+                   "%.2f): lighting change, moved camera or wrong background frames? the foreground may be missed",
+                   t, c),
+               true);
   }
   out.left_mask = r.left_mask;
   out.right_mask = r.right_mask;
