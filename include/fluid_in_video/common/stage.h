@@ -22,6 +22,9 @@ enum class StageStatus {
 
 const char* toString(StageStatus status);
 
+// A note's text: a printf format with up to four numbers (each passed as a double).
+std::string formatNote(const char* format, double a = 0, double b = 0, double c = 0, double d = 0);
+
 // A line the front end should log (the stage itself never logs).
 struct StageNote {
   enum class Level { kDebug, kInfo, kWarn, kError };

@@ -5,16 +5,6 @@
 namespace fiv {
 namespace completion {
 
-namespace {
-
-std::string fmt(const char* f, double a, double b = 0) {
-  char buf[256];
-  std::snprintf(buf, sizeof(buf), f, a, b);
-  return buf;
-}
-
-}  // namespace
-
 std::string CompletionStageParams::validate() const {
   std::string e = core.validate();
   if (!e.empty()) return e;
@@ -124,7 +114,7 @@ CompletionStageOutput CompletionStage::process(const CompletionInput& in) {
   frame.stamp = in.stamp;
   if (!in.error.empty()) {
     // Unusable geometry: the core sees no stereo points and gives the prediction if any.
-    out.error(fmt("frame %.3f: ", in.stamp) + in.error, true);
+    out.error(formatNote("frame %.3f: ", in.stamp) + in.error, true);
   } else if (!in.geometry.positions.empty()) {
     Mesh mesh = in.geometry;
     // A mesh without normals (a visible mesh from another stereo node): area-weighted ones,
@@ -137,7 +127,7 @@ CompletionStageOutput CompletionStage::process(const CompletionInput& in) {
     frame.stereo = in.points;
   }
   if (have_last_ && (in.stamp < last_stamp_ || in.stamp - last_stamp_ > params_.max_frame_gap)) {
-    out.warn(fmt("stamp jump %.3f -> %.3f s: restarting from stereo only", last_stamp_, in.stamp));
+    out.warn(formatNote("stamp jump %.3f -> %.3f s: restarting from stereo only", last_stamp_, in.stamp));
     predictor_.reset();
   }
   out.details = predictor_.process(frame);
@@ -151,10 +141,10 @@ CompletionStageOutput CompletionStage::process(const CompletionInput& in) {
     // "stereo far from the prediction", then "stereo missing": the object left), is always
     // named; the rest are throttled.
     const std::string reason = r.note.substr(0, r.note.find('('));
-    out.warn(fmt("frame %.3f: ", in.stamp) + r.note, reason == predicting_reason_);
+    out.warn(formatNote("frame %.3f: ", in.stamp) + r.note, reason == predicting_reason_);
     predicting_reason_ = reason;
   } else {
-    if (!r.note.empty()) out.debug(fmt("frame %.3f: ", in.stamp) + r.note);
+    if (!r.note.empty()) out.debug(formatNote("frame %.3f: ", in.stamp) + r.note);
     predicting_reason_.clear();
   }
   char buf[320];
@@ -177,7 +167,7 @@ CompletionStageOutput CompletionStage::processField(const VoxelGrid& grid, doubl
     out.drop("field not completed: " + r.error);
     return out;
   }
-  if (!r.note.empty()) out.note(StageNote::Level::kInfo, fmt("field %.3f: ", stamp) + r.note, true);
+  if (!r.note.empty()) out.note(StageNote::Level::kInfo, formatNote("field %.3f: ", stamp) + r.note, true);
   out.mesh = r.mesh;
   return out;
 }

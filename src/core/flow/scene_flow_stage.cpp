@@ -16,16 +16,6 @@ struct SceneFlowStage::Frame {
   bool emitted = false;
 };
 
-namespace {
-
-std::string fmt(const char* f, double a, double b = 0) {
-  char buf[256];
-  std::snprintf(buf, sizeof(buf), f, a, b);
-  return buf;
-}
-
-}  // namespace
-
 std::string SceneFlowStageParams::validate() const {
   std::string e = flow.validate();
   if (!e.empty()) return e;
@@ -91,7 +81,7 @@ void SceneFlowStage::unmeasured(const Frame& f, const std::string& why, SceneFlo
   out->mesh.velocities.assign(out->mesh.positions.size(), Eigen::Vector3f::Zero());
   out->mesh.visible.assign(out->mesh.positions.size(), 0);
   out->measured = false;
-  out->debug(fmt("%.3f: unmeasured (", f.stamp) + why + ")");
+  out->debug(formatNote("%.3f: unmeasured (", f.stamp) + why + ")");
 }
 
 // Velocities of frame a's mesh from a to b (b later in forward mode, earlier in backward mode);
@@ -102,7 +92,7 @@ void SceneFlowStage::measure(const Frame& a, const Frame& b, bool earlier_is_b, 
     fl = computeFlow(a.left, b.left, a.left_mask, b.left_mask, params_.flow);
     fr = computeFlow(a.right, b.right, a.right_mask, b.right_mask, params_.flow);
   } catch (const std::exception& e) {
-    out->error(fmt("optical flow failed at %.3f: ", a.stamp) + e.what(), true);
+    out->error(formatNote("optical flow failed at %.3f: ", a.stamp) + e.what(), true);
     unmeasured(a, "optical flow failed", out);
     return;
   }
@@ -111,7 +101,7 @@ void SceneFlowStage::measure(const Frame& a, const Frame& b, bool earlier_is_b, 
     out->stats = computePartialSceneFlow(a.camera, a.sf, b.sf, {fl.flow, fl.confidence}, {fr.flow, fr.confidence},
                                          b.stamp - a.stamp, params_.scene, &mesh);
   } catch (const std::exception& e) {
-    out->error(fmt("scene flow failed at %.3f: ", a.stamp) + e.what(), true);
+    out->error(formatNote("scene flow failed at %.3f: ", a.stamp) + e.what(), true);
     unmeasured(a, "scene flow failed", out);
     return;
   }
@@ -161,11 +151,11 @@ SceneFlowOutput SceneFlowStage::process(const SceneFlowInput& in) {
     f->sf.right_mask = f->right_mask;
     prepareSceneFlowFrame(f->camera, &f->sf);
   } else {
-    out.error(fmt("frame %.3f unmeasured: ", in.stamp) + f->error, true);
+    out.error(formatNote("frame %.3f unmeasured: ", in.stamp) + f->error, true);
   }
 
   if (prev_ && !(f->stamp > prev_->stamp)) {
-    out.warn(fmt("stamp %.3f not after the previous %.3f; sequence restarted", f->stamp, prev_->stamp), true);
+    out.warn(formatNote("stamp %.3f not after the previous %.3f; sequence restarted", f->stamp, prev_->stamp), true);
     prev_.reset();
   }
   if (prev_ && f->stamp - prev_->stamp > params_.max_frame_gap) prev_.reset();

@@ -1,4 +1,5 @@
 #include "fluid_in_video/fluid/anchored_scene.h"
+#include "fluid_in_video/common/stage.h"
 
 #include <algorithm>
 #include <cmath>
@@ -18,12 +19,6 @@ const AnchorName kNames[] = {{Anchor::kWorld, "world"},
                              {Anchor::kObjectTop, "object_top"},
                              {Anchor::kObjectCentre, "object_centre"},
                              {Anchor::kObjectBottom, "object_bottom"}};
-
-std::string fmt(const char* f, double a = 0, double b = 0, double c = 0, double d = 0) {
-  char buf[300];
-  std::snprintf(buf, sizeof(buf), f, a, b, c, d);
-  return buf;
-}
 
 // The floor's height below (x, y): the plane, or without one the object's lowest point.
 bool floorZ(const SceneAnchors& a, double x, double y, double* z, std::string* err) {
@@ -280,7 +275,7 @@ std::string resolveScene(const AnchoredScene& scene, const SceneAnchors& a, cons
     if (cells > f.max_cells) {
       dx *= std::cbrt(double(cells) / double(f.max_cells));
       while (cellCount(lo, hi, dx) > f.max_cells) dx *= 1.01;
-      out->notes.push_back(fmt("voxel size %.3f -> %.3f m to keep the fitted domain within max_cells", base.voxel_size,
+      out->notes.push_back(formatNote("voxel size %.3f -> %.3f m to keep the fitted domain within max_cells", base.voxel_size,
                                dx));
     }
     p.domain_min = lo;
@@ -300,7 +295,7 @@ std::string resolveScene(const AnchoredScene& scene, const SceneAnchors& a, cons
     if (!(pool.shape.max_corner.z() > p.domain_min.z())) return "pool: the floor lies below the domain";
     const double cells_deep = (pool.shape.max_corner.z() - p.domain_min.z()) / p.voxel_size;
     if (cells_deep < 2.5)
-      out->notes.push_back(fmt("the pool is only %.1f cells deep (voxel %.3f m): its surface may break up", cells_deep,
+      out->notes.push_back(formatNote("the pool is only %.1f cells deep (voxel %.3f m): its surface may break up", cells_deep,
                                p.voxel_size));
     out->volumes.insert(out->volumes.begin(), pool);
   }
@@ -309,7 +304,7 @@ std::string resolveScene(const AnchoredScene& scene, const SceneAnchors& a, cons
   for (std::size_t i = 0; i < out->emitters.size(); ++i) {
     const Eigen::Vector3d q = clampInside(out->emitters[i].position, p.domain_min, p.domain_max, 0.5 * p.voxel_size);
     if ((q - out->emitters[i].position).norm() > 1e-9) {
-      out->notes.push_back(fmt("emitter %.0f moved %.2f m to lie inside the domain", double(i),
+      out->notes.push_back(formatNote("emitter %.0f moved %.2f m to lie inside the domain", double(i),
                                (q - out->emitters[i].position).norm()));
       out->emitters[i].position = q;
     }
@@ -318,14 +313,14 @@ std::string resolveScene(const AnchoredScene& scene, const SceneAnchors& a, cons
   err = p.validate();
   if (!err.empty()) return "the placed domain is not usable: " + err;
   const Eigen::Vector3i n = p.cells();
-  std::string s = fmt("fluid scene: domain x %.2f..%.2f y %.2f..%.2f", p.domain_min.x(), p.domain_max.x(),
+  std::string s = formatNote("fluid scene: domain x %.2f..%.2f y %.2f..%.2f", p.domain_min.x(), p.domain_max.x(),
                       p.domain_min.y(), p.domain_max.y()) +
-                  fmt(" z %.2f..%.2f m", p.domain_min.z(), p.domain_max.z()) +
-                  fmt(" (%.0f x %.0f x %.0f cells", n.x(), n.y(), n.z()) + fmt(" of %.3f m)", p.voxel_size);
-  if (scene.pool.enabled) s += fmt(", pool %.2f m deep on the floor", scene.pool.depth);
+                  formatNote(" z %.2f..%.2f m", p.domain_min.z(), p.domain_max.z()) +
+                  formatNote(" (%.0f x %.0f x %.0f cells", n.x(), n.y(), n.z()) + formatNote(" of %.3f m)", p.voxel_size);
+  if (scene.pool.enabled) s += formatNote(", pool %.2f m deep on the floor", scene.pool.depth);
   for (std::size_t i = 0; i < out->emitters.size(); ++i) {
     const Eigen::Vector3d& q = out->emitters[i].position;
-    s += fmt(", emitter %.0f at (%.2f, %.2f, %.2f)", double(i), q.x(), q.y(), q.z());
+    s += formatNote(", emitter %.0f at (%.2f, %.2f, %.2f)", double(i), q.x(), q.y(), q.z());
     if (scene.emitters[i].anchor != Anchor::kWorld)
       s += std::string(scene.emitters[i].follow ? " following " : " from ") + toString(scene.emitters[i].anchor);
   }

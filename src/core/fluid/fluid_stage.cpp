@@ -12,12 +12,6 @@ namespace fluid {
 
 namespace {
 
-std::string fmt(const char* f, double a, double b = 0, double c = 0) {
-  char buf[256];
-  std::snprintf(buf, sizeof(buf), f, a, b, c);
-  return buf;
-}
-
 std::string readShape(const ParamValue& m, Shape* s) {
   const std::string type = m["shape"].kind() == ParamValue::Kind::kString ? m["shape"].asString() : "box";
   if (type == "box") {
@@ -378,7 +372,7 @@ void FluidStage::applyBackground(const FluidInput& in, FluidOutput* out) {
   if (!mesh.empty() && !analyzeTopology(mesh).closed()) {
     // The stereo stage's background is a 2.5-D surface in the camera frame: make it a solid.
     mesh = extrudeAwayFromCamera(mesh, params_.background_thickness);
-    out->info(fmt("open background mesh extruded %.2f m away from the camera", params_.background_thickness));
+    out->info(formatNote("open background mesh extruded %.2f m away from the camera", params_.background_thickness));
   }
   const Eigen::Isometry3d& T = in.world_from_background;
   world_from_background_ = T;
@@ -429,14 +423,14 @@ FluidOutput FluidStage::process(const FluidInput& in) {
   const double stamp = in.stamp;
   if (have_start_ && stamp <= last_stamp_) {
     if (params_.reset_on_time_jump && stamp + 1.0 < last_stamp_) {
-      out.warn(fmt("object mesh stamps jumped back %.3f s -> %.3f s: restarting the simulation", last_stamp_, stamp));
+      out.warn(formatNote("object mesh stamps jumped back %.3f s -> %.3f s: restarting the simulation", last_stamp_, stamp));
       build();
       if (!ok()) {
         out.drop("the restarted scene cannot be built: " + error_);
         return out;
       }
     } else {
-      out.drop(fmt("object mesh stamp %.6f does not increase (last %.6f): the last state again", stamp, last_stamp_));
+      out.drop(formatNote("object mesh stamp %.6f does not increase (last %.6f): the last state again", stamp, last_stamp_));
       fillOutputs(in, &out);
       return out;
     }
@@ -459,7 +453,7 @@ FluidOutput FluidStage::process(const FluidInput& in) {
     // advances the fluid by max_frame_sim_time (the fluid runs slower than the video).
     const double gap = (stamp - start_) - last_t_;
     start_ += gap - params_.max_frame_sim_time;
-    out.warn(fmt("%.3f s since the last object mesh: simulating %.3f s of it (max_frame_sim_time)", gap,
+    out.warn(formatNote("%.3f s since the last object mesh: simulating %.3f s of it (max_frame_sim_time)", gap,
                  params_.max_frame_sim_time),
              true);
   }
@@ -480,7 +474,7 @@ FluidOutput FluidStage::process(const FluidInput& in) {
   std::string rejected;
   if (!err.empty()) {
     ++bad_meshes_;
-    rejected = fmt("object mesh at %.3f s rejected (%.0f so far), keeping the last valid solid: ", stamp, bad_meshes_) + err;
+    rejected = formatNote("object mesh at %.3f s rejected (%.0f so far), keeping the last valid solid: ", stamp, bad_meshes_) + err;
     // The first mesh of each kind of fault is reported at once (the drop reasons are throttled).
     const std::string kind = err.substr(0, err.find_first_of("(:0123456789"));
     if (reject_kinds_.insert(kind).second) out.error(rejected);

@@ -17,12 +17,6 @@ namespace segmentation {
 
 namespace {
 
-std::string fmt(const char* f, double a, double b = 0, double c = 0, double d = 0) {
-  char buf[512];
-  std::snprintf(buf, sizeof(buf), f, a, b, c, d);
-  return buf;
-}
-
 // OpenCV's k-means (the colour GMMs' initialisation) draws from its per-thread RNG. A fixed state
 // for each call makes the masks depend on the input only, not on the thread a front end runs the
 // stage on (the nodelet manager's workers, the pipeline's threads) or on what ran there before.
@@ -155,7 +149,7 @@ bool SegmentationStage::backgroundGeometry(StageReport* out) {
   }
   geometry_failed_ = false;
   bg_disparity_ = r.disparity;
-  out->info(fmt("background geometry: graph-cut stereo of the mean of %.0f background pairs, 0..%.0f px, %.2f s",
+  out->info(formatNote("background geometry: graph-cut stereo of the mean of %.0f background pairs, 0..%.0f px, %.2f s",
                 double(bg_left_.size()), params_.geometry_max_disparity, seconds));
   return true;
 }
@@ -199,27 +193,27 @@ void SegmentationStage::finishBackground(double t, SegmentationOutput* out) {
   period_.close();
   std::string err;
   if (period_.received() == 0) {
-    out->error(fmt("the first pair (%.3f) is past the background period (from %.3f, camera_info stamps): no "
+    out->error(formatNote("the first pair (%.3f) is past the background period (from %.3f, camera_info stamps): no "
                    "empty-scene pair was received and none is learned from foreground; no masks (a respawned node "
                    "restores a saved background, see docs/segmentation.md)",
                    t, period_.start()));
     return;
   }
   if (period_.received() < params_.background.frames)
-    out->warn(fmt("only %.0f of %.0f background pairs received (the others were dropped); the model uses those %.0f",
+    out->warn(formatNote("only %.0f of %.0f background pairs received (the others were dropped); the model uses those %.0f",
                   period_.received(), params_.background.frames, period_.received()));
   if (!buildModels(&err, out)) {
-    out->error(fmt("background model failed at %.3f: ", t) + err + "; no masks until the sequence restarts");
+    out->error(formatNote("background model failed at %.3f: ", t) + err + "; no masks until the sequence restarts");
     return;
   }
   out->background_built = true;
-  out->info(fmt("background model ready from %.0f pairs (%.3f..%.3f s)", double(bg_left_.size()), period_.start(),
+  out->info(formatNote("background model ready from %.0f pairs (%.3f..%.3f s)", double(bg_left_.size()), period_.start(),
                 last_background_stamp_));
   // §3.1 learns the background from an empty scene: an object there from the first pair moves.
   const BackgroundCheck check = checkBackgroundFrames(bg_left_, BackgroundCheckParams());
   if (!check.empty_scene)
-    out->error(fmt("the background pairs %.3f..%.3f are not the empty scene: ", period_.start(), last_background_stamp_) +
-               check.line + fmt(" (the object is there from the first pair?). The background model needs %.0f pairs "
+    out->error(formatNote("the background pairs %.3f..%.3f are not the empty scene: ", period_.start(), last_background_stamp_) +
+               check.line + formatNote(" (the object is there from the first pair?). The background model needs %.0f pairs "
                                 "of the empty scene at the start of the bag (background_frames): record them before "
                                 "anything enters; the masks of this run are unreliable",
                                 params_.background.frames));
@@ -233,9 +227,9 @@ void SegmentationStage::finishBackground(double t, SegmentationOutput* out) {
 void SegmentationStage::restoreBackground(double t, SegmentationOutput* out) {
   period_.classify(t);
   period_.close();
-  const std::string period = fmt("(%.3f..%.3f)", saved_.start, saved_.end);
+  const std::string period = formatNote("(%.3f..%.3f)", saved_.start, saved_.end);
   if (!params_.restore_background) {
-    out->error(fmt("first pair at %.3f is after the background period ", t) + period +
+    out->error(formatNote("first pair at %.3f is after the background period ", t) + period +
                " of the record and restore_background is false: no model, no masks");
     return;
   }
@@ -258,7 +252,7 @@ void SegmentationStage::restoreBackground(double t, SegmentationOutput* out) {
   }
   if (ok) ok = buildModels(&err, out);
   if (!ok) {
-    out->error(fmt("first pair at %.3f is after the background period ", t) + period +
+    out->error(formatNote("first pair at %.3f is after the background period ", t) + period +
                " but the saved background cannot be restored: " + err +
                "; no masks (a model learned now would be foreground)");
     bg_left_.clear();
@@ -266,7 +260,7 @@ void SegmentationStage::restoreBackground(double t, SegmentationOutput* out) {
     return;
   }
   out->background_built = true;
-  out->warn(fmt("started mid-sequence (first pair at %.3f, background %.3f..%.3f): background model restored from "
+  out->warn(formatNote("started mid-sequence (first pair at %.3f, background %.3f..%.3f): background model restored from "
                 "%.0f saved pairs",
                 t, saved_.start, saved_.end, saved_.count));
 }
@@ -281,14 +275,14 @@ SegmentationOutput SegmentationStage::process(const SegmentationInput& in) {
     return out;
   }
   if (in.left.size() != in.right.size()) {
-    out.drop(fmt("left %.0fx%.0f and right %.0fx%.0f images differ in size", in.left.cols, in.left.rows,
+    out.drop(formatNote("left %.0fx%.0f and right %.0fx%.0f images differ in size", in.left.cols, in.left.rows,
                  in.right.cols, in.right.rows));
     return out;
   }
   if (!period_.started() && saved_.valid && t > saved_.end + 1e-6) restoreBackground(t, &out);
   if (!period_.closed()) {
     if (!bg_left_.empty() && bg_left_.front().size() != in.left.size()) {  // before classify: not counted
-      out.drop(fmt("pair is %.0fx%.0f, the first background pair was %.0fx%.0f", in.left.cols, in.left.rows,
+      out.drop(formatNote("pair is %.0fx%.0f, the first background pair was %.0fx%.0f", in.left.cols, in.left.rows,
                    bg_left_.front().cols, bg_left_.front().rows));
       return out;
     }
@@ -308,7 +302,7 @@ SegmentationOutput SegmentationStage::process(const SegmentationInput& in) {
     rebuild_ = false;
     std::string err;
     if (!buildModels(&err, &out)) out.error("new parameters not applied, model rebuild failed: " + err);
-    else out.info(fmt("new parameters applied from the pair at %.3f (models rebuilt from %.0f pairs)", t,
+    else out.info(formatNote("new parameters applied from the pair at %.3f (models rebuilt from %.0f pairs)", t,
                       double(bg_left_.size())));
   }
   if (!seg_) {
@@ -326,11 +320,11 @@ SegmentationOutput SegmentationStage::process(const SegmentationInput& in) {
   }
   const int foreground = cv::countNonZero(r.left_mask);
   if (foreground == 0) {
-    out.debug(fmt("no foreground in the left image at %.3f", t));
+    out.debug(formatNote("no foreground in the left image at %.3f", t));
   } else if (foreground > 0.9 * r.left_mask.total()) {
     // Kept (a real close-up can fill the view), but it usually means the background model no
     // longer fits: lighting change, moved camera, wrong background frames.
-    out.warn(fmt("%.0f %% of the left image is foreground at %.3f: lighting change, moved camera or wrong background "
+    out.warn(formatNote("%.0f %% of the left image is foreground at %.3f: lighting change, moved camera or wrong background "
                  "frames?",
                  100.0 * foreground / r.left_mask.total(), t),
              true);
@@ -340,7 +334,7 @@ SegmentationOutput SegmentationStage::process(const SegmentationInput& in) {
     // scenes' object frames, about -0.9 for an inverted one: test_view_correlation).
     const double c = viewCorrelation(in.left, bg_grey_, r.left_mask);
     if (c < 0.5)
-      out.warn(fmt("the left image's background no longer looks like the background frames at %.3f (correlation "
+      out.warn(formatNote("the left image's background no longer looks like the background frames at %.3f (correlation "
                    "%.2f): lighting change, moved camera or wrong background frames? the foreground may be missed",
                    t, c),
                true);

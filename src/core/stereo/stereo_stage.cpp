@@ -18,12 +18,6 @@ namespace {
 
 const float kNaN = std::numeric_limits<float>::quiet_NaN();
 
-std::string fmt(const char* f, double a, double b = 0, double c = 0, double d = 0) {
-  char buf[512];
-  std::snprintf(buf, sizeof(buf), f, a, b, c, d);
-  return buf;
-}
-
 // Share of the mask's pixels without image gradient (Sobel |gx| + |gy| < 8, i.e. under about one
 // grey level per pixel): where stereo has nothing to match.
 double texturelessFraction(const cv::Mat& rgb, const cv::Mat& mask) {
@@ -227,7 +221,7 @@ void StereoStage::finishBackground(const StereoInput& in, StereoOutput* out) {
   period_.close();
   const int n = period_.received();
   if (n < params_.background.frames)
-    out->warn(fmt("only %.0f of %.0f background pairs received (the others were dropped); the background geometry uses "
+    out->warn(formatNote("only %.0f of %.0f background pairs received (the others were dropped); the background geometry uses "
                   "those %.0f",
                   n, params_.background.frames, n));
   cv::Mat1f bg;
@@ -244,7 +238,7 @@ void StereoStage::finishBackground(const StereoInput& in, StereoOutput* out) {
       return;
     }
     bg = r.disparity;
-    out->info(fmt("background geometry from %.0f pairs (%.2f s)", n, r.seconds_cost + r.seconds_expansion + r.seconds_refine));
+    out->info(formatNote("background geometry from %.0f pairs (%.2f s)", n, r.seconds_cost + r.seconds_expansion + r.seconds_refine));
   } else {
     // Per-pixel median of the background disparities.
     bg = cv::Mat1f(history_.front().size(), kNaN);
@@ -261,7 +255,7 @@ void StereoStage::finishBackground(const StereoInput& in, StereoOutput* out) {
     history_.clear();
     dmin = history_dmin_;
     dmax = history_dmax_;
-    out->info(fmt("background geometry: median of %.0f disparities", n));
+    out->info(formatNote("background geometry: median of %.0f disparities", n));
   }
   setBackground(bg, in, in.stamp, dmin, dmax);
   out->background_built = true;
@@ -293,7 +287,7 @@ void StereoStage::restore(const StereoInput& in, StereoOutput* out) {
     else if (d.size() != in.left.size()) why = "size differs";
   }
   if (!why.empty()) {
-    out->error(fmt("started mid-sequence (first pair at %.3f, background %.3f..%.3f) and the saved background is "
+    out->error(formatNote("started mid-sequence (first pair at %.3f, background %.3f..%.3f) and the saved background is "
                    "unusable (",
                    t, saved_.start, saved_.end) +
                why + "): no background bound or geometry (matching a foreground pair would be wrong)");
@@ -303,7 +297,7 @@ void StereoStage::restore(const StereoInput& in, StereoOutput* out) {
   const int dmax = externalDisparity() ? out->max_disparity : params_.gc.max_disparity;
   setBackground(d, in, saved_.start, dmin, dmax);
   out->background_built = true;
-  out->warn(fmt("started mid-sequence (first pair at %.3f, background %.3f..%.3f): background disparity restored", t,
+  out->warn(formatNote("started mid-sequence (first pair at %.3f, background %.3f..%.3f): background disparity restored", t,
                 saved_.start, saved_.end));
 }
 
@@ -375,7 +369,7 @@ StereoOutput StereoStage::process(const StereoInput& in) {
       finishBackground(in, &out);  // the first pair after the period
     } else {
       period_.close();
-      out.error(fmt("the first pair (%.3f) is past the background period (from %.3f): no background geometry (none is "
+      out.error(formatNote("the first pair (%.3f) is past the background period (from %.3f): no background geometry (none is "
                     "matched on foreground); foreground stereo without the background bound",
                     t, period_.start()));
     }
@@ -390,11 +384,11 @@ StereoOutput StereoStage::process(const StereoInput& in) {
     disparity = res.disparity;
     out.active_pixels = res.active_pixels;
     if (res.active_pixels == 0) {
-      out.debug(fmt("empty mask at %.3f", t));
+      out.debug(formatNote("empty mask at %.3f", t));
     } else {
       const int valid = cv::countNonZero(res.disparity == res.disparity);  // NaN != NaN
       if (valid < res.active_pixels / 2) {
-        out.warn(fmt("only %.0f of %.0f foreground pixels got a valid disparity at %.3f (textureless, out of the label "
+        out.warn(formatNote("only %.0f of %.0f foreground pixels got a valid disparity at %.3f (textureless, out of the label "
                      "range or behind the background bound)",
                      valid, res.active_pixels, t),
                  true);
@@ -403,7 +397,7 @@ StereoOutput StereoStage::process(const StereoInput& in) {
         // The smoothness term fills a textureless region with some disparity: kept, but its
         // depth is a guess.
         if (flat > 0.9)
-          out.warn(fmt("%.0f %% of the foreground is textureless at %.3f: its disparity and depth are unreliable",
+          out.warn(formatNote("%.0f %% of the foreground is textureless at %.3f: its disparity and depth are unreliable",
                        100.0 * flat, t),
                    true);
       }
