@@ -269,13 +269,20 @@ void Compositor::Impl::uploadDepth(const cv::Mat& depth, int w, int h) {
   const int w0 = (w + block - 1) / block * block, h0 = (h + block - 1) / block * block;
   depth_levels.resize(levels + 1);
   depth_levels[0].assign(static_cast<std::size_t>(w0) * h0, 1e30f);
-  if (!depth.empty())
+  if (!depth.empty()) {
     for (int y = 0; y < h; ++y) {
       const float* z = depth.ptr<float>(y);
       float* dst = depth_levels[0].data() + static_cast<std::size_t>(y) * w0;
       for (int x = 0; x < w; ++x)
         if (std::isfinite(z[x]) && z[x] > 0.f) dst[x] = z[x];
+      std::fill(dst + w, dst + w0, dst[w - 1]);
     }
+    // The padding repeats the last row and column: a 2x2 gather at the image's edge reads what a
+    // clamped index would, and a block that holds an image pixel keeps its minimum.
+    for (int y = h; y < h0; ++y)
+      std::copy_n(depth_levels[0].data() + static_cast<std::size_t>(h - 1) * w0, w0,
+                  depth_levels[0].data() + static_cast<std::size_t>(y) * w0);
+  }
   glActiveTexture(GL_TEXTURE1);
   glBindTexture(GL_TEXTURE_2D, tex_depth);
   glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAX_LEVEL, levels);

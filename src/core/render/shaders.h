@@ -53,10 +53,11 @@ float sceneDepth(vec2 uv) {
 // discontinuity threshold (a smooth surface), else the pixel's own (a depth edge stays sharp).
 float smoothDepth(vec2 uv, float thr) {
   vec2 p = clamp(uv, vec2(0.0), uSize - vec2(1.0));
-  ivec2 i0 = ivec2(floor(p)), i1 = min(i0 + ivec2(1), ivec2(uSize) - ivec2(1));
-  vec2 f = p - vec2(i0);
-  float a = texelFetch(uDepth, i0, 0).r, b = texelFetch(uDepth, ivec2(i1.x, i0.y), 0).r;
-  float c = texelFetch(uDepth, ivec2(i0.x, i1.y), 0).r, d = texelFetch(uDepth, i1, 0).r;
+  vec2 f = p - floor(p);
+  // The four pixel centres around p in one gather (the padding repeats the image's last row
+  // and column, as a clamp of the index would).
+  vec4 g4 = textureGather(uDepth, (floor(p) + vec2(1.0)) / vec2(textureSize(uDepth, 0)));
+  float a = g4.w, b = g4.z, c = g4.x, d = g4.y;
   if (max(max(a, b), max(c, d)) - min(min(a, b), min(c, d)) > thr) return sceneDepth(uv);
   return mix(mix(a, b, f.x), mix(c, d, f.x), f.y);
 }
@@ -184,23 +185,32 @@ int marchScene(vec3 o, vec3 d, float t0, float t1, inout int budget, inout vec2 
   if (uHiZ == 0) {
     float tPrev = t0;
     h.t = t0;
+    // The loop only finds the bracket; its refinement runs once after it (in SIMD lanes a
+    // refinement inside the loop runs once per iteration in which any lane hits).
+    int status = 2;
+    float tHit = t0;
     while (budget > 0) {
       --budget;
       float t = min(tPrev + sceneStep(o + tPrev * d, d), t1);
       vec3 p = o + t * d;
-      if (p.z <= uNear) return 2;
+      if (p.z <= uNear) break;
       vec2 uv = project(p);
-      if (!onScreen(uv)) return 2;
+      if (!onScreen(uv)) break;
       if (p.z >= sceneDepth(uv)) {
-        h = resolveBracket(o, d, tPrev, t);
-        return 1;
+        status = 1;
+        tHit = t;
+        break;
       }
       last = uv;
       tPrev = t;
       h.t = t;
-      if (t >= t1) return 0;
+      if (t >= t1) {
+        status = 0;
+        break;
+      }
     }
-    return 2;
+    if (status == 1) h = resolveBracket(o, d, tPrev, tHit);
+    return status;
   }
   vec3 A = o + t0 * d;
   h.t = t0;
@@ -229,27 +239,33 @@ int marchScene(vec3 o, vec3 d, float t0, float t1, inout int budget, inout vec2 
   vec2 dir = len > 0.0 ? ab / len : vec2(0.0);
   float sEps = len > 0.0 ? 0.01 / len : 1.0;  // a hundredth of a pixel past a block's edge
   int level = 0;
-  float s = 0.0;
+  float s = 0.0, se = 0.0, zs = 0.0, z = 0.0;
+  vec2 uv = a;
+  // The loop only finds the pixel whose depth is reached; the hit inside it is resolved once
+  // after the loop (in SIMD lanes, work inside the loop runs once per iteration in which any
+  // lane gets there).
+  int status = 2;
+  bool reachedEnd = false;
   while (budget > 0) {
     --budget;
-    vec2 uv = a + s * ab;
-    float z = 1.0 / (ia + s * dia);
+    uv = a + s * ab;
+    z = 1.0 / (ia + s * dia);
     ivec2 cell = clamp(ivec2(floor(uv + vec2(0.5))), ivec2(0), ivec2(uSize) - ivec2(1)) >> level;
     float size = float(1 << level);
-    float se = sEnd;
+    se = sEnd;
     for (int k = 0; k < 2; ++k) {
       if (ab[k] == 0.0) continue;
       float edge = float(ab[k] > 0.0 ? cell[k] + 1 : cell[k]) * size - 0.5;
       se = min(se, (edge - a[k]) / ab[k]);
     }
     se = max(se, s);
-    float zs = texelFetch(uDepth, cell, level).r;
+    zs = texelFetch(uDepth, cell, level).r;
     if (max(z, 1.0 / (ia + se * dia)) < zs) {  // in front of the whole block
       last = a + se * ab;
       if (se >= sEnd) {
-        float ze = 1.0 / (ia + se * dia);
-        h.t = t0 + (t1 - t0) * (B.z != A.z ? (ze - A.z) / (B.z - A.z) : se);
-        return leaves ? 2 : 0;
+        status = leaves ? 2 : 0;
+        reachedEnd = true;
+        break;
       }
       s = se + sEps;
       level = min(level + 1, uMaxLevel);
@@ -259,34 +275,41 @@ int marchScene(vec3 o, vec3 d, float t0, float t1, inout int budget, inout vec2 
       --level;
       continue;
     }
-    // This pixel's depth is reached within [s, se].
-    bool entered_behind = z >= zs;
-    float sh = entered_behind || dia == 0.0 ? s : clamp((1.0 / zs - ia) / dia, s, se);
-    // Behind the pixel by more than the threshold on entering it, coming from a much farther
-    // pixel: the ray passed behind a nearer surface's edge. Bias to the far side.
-    bool far_side = uBias != 0 && entered_behind && s > 0.0 && z - zs > uDiscThr &&
-                    sceneDepth(uv - 0.5 * dir) - zs > uDiscThr;
-    if (!far_side && uBisect > 0) {
-      // On a smooth surface the hit is refined against the depth interpolated between pixel
-      // centres (a slanted floor is not a staircase of pixel columns): bisection over the pixel
-      // and the one before it, where the ray crosses the interpolated depth.
-      float sa = max(s - sEps * 100.0, 0.0), sb = se;
-      float fa = 1.0 / (ia + sa * dia) - smoothDepth(a + sa * ab, uDiscThr);
-      float fb = 1.0 / (ia + sb * dia) - smoothDepth(a + sb * ab, uDiscThr);
-      if (fa < 0.0 && fb >= 0.0) {
-        for (int k = 0; k < uBisect; ++k) {
-          float sm = 0.5 * (sa + sb);
-          if (1.0 / (ia + sm * dia) - smoothDepth(a + sm * ab, uDiscThr) >= 0.0) sb = sm; else sa = sm;
-        }
-        sh = sb;
-      }
-    }
-    float zh = 1.0 / (ia + sh * dia);
-    h.t = t0 + (t1 - t0) * (B.z != A.z ? (zh - A.z) / (B.z - A.z) : sh);
-    h.uv = far_side ? uv - dir * uFarOffset : a + sh * ab;
-    return 1;
+    status = 1;  // this pixel's depth is reached within [s, se]
+    break;
   }
-  return 2;
+  if (status != 1) {
+    if (reachedEnd) {
+      float ze = 1.0 / (ia + se * dia);
+      h.t = t0 + (t1 - t0) * (B.z != A.z ? (ze - A.z) / (B.z - A.z) : se);
+    }
+    return status;
+  }
+  bool entered_behind = z >= zs;
+  float sh = entered_behind || dia == 0.0 ? s : clamp((1.0 / zs - ia) / dia, s, se);
+  // Behind the pixel by more than the threshold on entering it, coming from a much farther
+  // pixel: the ray passed behind a nearer surface's edge. Bias to the far side.
+  bool far_side = uBias != 0 && entered_behind && s > 0.0 && z - zs > uDiscThr &&
+                  sceneDepth(uv - 0.5 * dir) - zs > uDiscThr;
+  if (!far_side && uBisect > 0) {
+    // On a smooth surface the hit is refined against the depth interpolated between pixel
+    // centres (a slanted floor is not a staircase of pixel columns): bisection over the pixel
+    // and the one before it, where the ray crosses the interpolated depth.
+    float sa = max(s - sEps * 100.0, 0.0), sb = se;
+    float fa = 1.0 / (ia + sa * dia) - smoothDepth(a + sa * ab, uDiscThr);
+    float fb = 1.0 / (ia + sb * dia) - smoothDepth(a + sb * ab, uDiscThr);
+    if (fa < 0.0 && fb >= 0.0) {
+      for (int k = 0; k < uBisect; ++k) {
+        float sm = 0.5 * (sa + sb);
+        if (1.0 / (ia + sm * dia) - smoothDepth(a + sm * ab, uDiscThr) >= 0.0) sb = sm; else sa = sm;
+      }
+      sh = sb;
+    }
+  }
+  float zh = 1.0 / (ia + sh * dia);
+  h.t = t0 + (t1 - t0) * (B.z != A.z ? (zh - A.z) / (B.z - A.z) : sh);
+  h.uv = far_side ? uv - dir * uFarOffset : a + sh * ab;
+  return 1;
 }
 
 // Colour seen along o + t d (camera frame, in air).
@@ -359,11 +382,11 @@ void main() {
   bool inside = phi <= 0.0;  // the camera is in the liquid (or the grid's background is liquid)
   bool hit = false;
   if (!inside) {
+    float tn = t, pn = phi;
     for (int i = 0; i < uMaxTrace && t < t1; ++i) {
-      float tn = min(t + max(phi * 0.9, uMinStep), t1);
-      float pn = field(tn * d);
+      tn = min(t + max(phi * 0.9, uMinStep), t1);
+      pn = field(tn * d);
       if (pn <= 0.0) {
-        t = refineCrossing(vec3(0.0), d, t, phi, tn, pn);
         hit = true;
         break;
       }
@@ -371,6 +394,7 @@ void main() {
       phi = pn;
     }
     if (!hit) return;
+    t = refineCrossing(vec3(0.0), d, t, phi, tn, pn);  // after the loop: once per SIMD group
   }
   vec3 p = t * d;
   fragFluidDepth = p.z;
