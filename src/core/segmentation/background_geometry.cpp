@@ -22,22 +22,23 @@ cv::Mat toGray(const cv::Mat& image) {
 }
 
 // Census transform: one bit per window neighbour, set when it is darker than the centre.
-// Pixels whose window leaves the image get no bits compared there (0).
 cv::Mat census(const cv::Mat& gray, int window) {
   const int r = window / 2, w = gray.cols, h = gray.rows;
   cv::Mat out(gray.size(), CV_64FC1);  // 64-bit words stored in a double-sized cell
+  cv::Mat padded;  // the edge replicated: a neighbour outside the image is the nearest edge pixel
+  cv::copyMakeBorder(gray, padded, r, r, r, r, cv::BORDER_REPLICATE);
   for (int y = 0; y < h; ++y) {
     std::uint64_t* o = out.ptr<std::uint64_t>(y);
-    for (int x = 0; x < w; ++x) {
-      const std::uint8_t c = gray.at<std::uint8_t>(y, x);
-      std::uint64_t bits = 0;
-      for (int dy = -r; dy <= r; ++dy)
-        for (int dx = -r; dx <= r; ++dx) {
-          if (dx == 0 && dy == 0) continue;
-          const int yy = std::clamp(y + dy, 0, h - 1), xx = std::clamp(x + dx, 0, w - 1);
-          bits = (bits << 1) | (gray.at<std::uint8_t>(yy, xx) < c ? 1u : 0u);
-        }
-      o[x] = bits;
+    const std::uint8_t* c = padded.ptr<std::uint8_t>(y + r) + r;
+    std::fill(o, o + w, 0);
+    // Neighbours in the same order as before (row by row), one shifted row at a time.
+    for (int dy = -r; dy <= r; ++dy) {
+      const std::uint8_t* row = padded.ptr<std::uint8_t>(y + r + dy) + r;
+      for (int dx = -r; dx <= r; ++dx) {
+        if (dx == 0 && dy == 0) continue;
+        const std::uint8_t* n = row + dx;
+        for (int x = 0; x < w; ++x) o[x] = (o[x] << 1) | (n[x] < c[x] ? 1u : 0u);
+      }
     }
   }
   return out;
@@ -60,7 +61,63 @@ std::string GeometryEvidenceParams::validate() const {
 
 namespace {
 
-// The evidence with census windows of side `window` (input checked by the caller).
+// Sums (is_min false) or minima over the (2r+1)^2 box around each pixel, the image's edge
+// replicated: columns first, then rows through a copy padded by r on each side.
+void boxFilter16(const std::vector<std::uint16_t>& in, int w, int h, int r, bool is_min,
+                 std::vector<std::uint16_t>* col, std::vector<std::uint16_t>* row, std::vector<std::uint16_t>* out) {
+  for (int y = 0; y < h; ++y) {
+    std::uint16_t* o = col->data() + static_cast<std::size_t>(y) * w;
+    std::copy_n(in.data() + static_cast<std::size_t>(std::clamp(y - r, 0, h - 1)) * w, w, o);
+    for (int k = -r + 1; k <= r; ++k) {
+      const std::uint16_t* a = in.data() + static_cast<std::size_t>(std::clamp(y + k, 0, h - 1)) * w;
+      if (is_min)
+        for (int x = 0; x < w; ++x) o[x] = std::min(o[x], a[x]);
+      else
+        for (int x = 0; x < w; ++x) o[x] = static_cast<std::uint16_t>(o[x] + a[x]);
+    }
+  }
+  row->resize(static_cast<std::size_t>(w) + 2 * r);
+  for (int y = 0; y < h; ++y) {
+    const std::uint16_t* c = col->data() + static_cast<std::size_t>(y) * w;
+    std::uint16_t* p = row->data();
+    std::fill(p, p + r, c[0]);
+    std::copy_n(c, w, p + r);
+    std::fill(p + r + w, p + 2 * r + w, c[w - 1]);
+    std::uint16_t* o = out->data() + static_cast<std::size_t>(y) * w;
+    std::copy_n(p, w, o);
+    for (int k = 1; k <= 2 * r; ++k) {
+      const std::uint16_t* a = p + k;
+      if (is_min)
+        for (int x = 0; x < w; ++x) o[x] = std::min(o[x], a[x]);
+      else
+        for (int x = 0; x < w; ++x) o[x] = static_cast<std::uint16_t>(o[x] + a[x]);
+    }
+  }
+}
+
+constexpr int kNone = std::numeric_limits<int>::max();
+
+// One disparity's aggregated costs c into the running minima at the background's disparities
+// (bg_lo <= d <= bg_hi) and at nearer ones (d >= near_lo, not the background's), the sum and the
+// count over every searched disparity (pixels with a known background disparity).
+void accumulate(int d, const float* __restrict c, const int* __restrict known, const int* __restrict bg_lo,
+                const int* __restrict bg_hi, const int* __restrict near_lo, float* __restrict min_bg,
+                float* __restrict min_near, float* __restrict sum, int* __restrict count, int n) {
+  for (int x = 0; x < n; ++x) {  // branch-free, so that it vectorises
+    const int on_bg = (d >= bg_lo[x]) & (d <= bg_hi[x]);
+    const int nearer = (on_bg ^ 1) & (d >= near_lo[x]);
+    const float v = c[x], mb = min_bg[x], mn = min_near[x];
+    min_bg[x] = (on_bg & (v < mb)) ? v : mb;
+    min_near[x] = (nearer & (v < mn)) ? v : mn;
+    sum[x] += known[x] ? v : 0.f;
+    count[x] += known[x];
+  }
+}
+
+// The evidence with census windows of side `window` (input checked by the caller). Also built
+// for CPUs with the popcnt instruction (chosen at run time): the Hamming distances are most of
+// the work, and without it each is a library call.
+__attribute__((target_clones("popcnt", "default")))
 cv::Mat1f evidenceWithWindow(const cv::Mat& reference, const cv::Mat& other, const cv::Mat1f& background_disparity,
                              bool reference_is_left, const GeometryEvidenceParams& p, int window) {
   cv::Mat1f evidence(reference.size(), 0.f);
@@ -81,43 +138,77 @@ cv::Mat1f evidenceWithWindow(const cv::Mat& reference, const cv::Mat& other, con
     }
   if (lo_d > p.max_disparity) return evidence;
   const int d0 = std::max(0, static_cast<int>(std::floor(lo_d - p.disparity_margin)));
+  // Per pixel, the searched disparities that are the background's (|d - bd| <= margin: one
+  // interval [bg_lo, bg_hi], as the float difference grows with d) and from which on they are
+  // nearer (d > bd, not the background's); none (and not known) for an unknown bd.
+  const int d1 = p.max_disparity;
+  std::vector<int> bg_lo(static_cast<std::size_t>(w) * h, kNone), bg_hi(bg_lo.size(), -kNone), near_lo(bg_lo.size(), kNone),
+      known(bg_lo.size(), 0);
+  for (int y = 0; y < h; ++y) {
+    const float* bd = background_disparity.ptr<float>(y);
+    for (int x = 0; x < w; ++x) {
+      const float b = bd[x];
+      if (!(b > 0) || !std::isfinite(b)) continue;
+      auto on_bg = [&](int d) { return std::abs(d - b) <= p.disparity_margin; };
+      const std::size_t i = static_cast<std::size_t>(y) * w + x;
+      known[i] = 1;
+      int lo = std::clamp(static_cast<int>(std::ceil(b - p.disparity_margin)), d0, d1 + 1);
+      while (lo > d0 && on_bg(lo - 1)) --lo;
+      while (lo <= d1 && !on_bg(lo)) ++lo;
+      int n = d0;
+      if (lo <= d1) {
+        int hi = lo;
+        while (hi < d1 && on_bg(hi + 1)) ++hi;
+        bg_lo[i] = lo, bg_hi[i] = hi;
+        n = hi + 1;
+      }
+      while (n <= d1 && !(n > b && !on_bg(n))) ++n;
+      if (n <= d1) near_lo[i] = n;
+    }
+  }
   const int r = p.aggregation_radius;
-  cv::Mat1f slice(h, w), agg;
+  const double inv_area = 1.0 / ((2 * r + 1) * (2 * r + 1));
+  // Per disparity: the census costs, their (2r+1)^2 box sums and (shiftable windows) the least
+  // box sum over the boxes that contain the pixel, in integers (exact; the same values as
+  // OpenCV's normalised boxFilter and erode on the float costs, replicated borders), scaled once.
+  std::vector<std::uint16_t> cost(static_cast<std::size_t>(w) * h), col(cost.size()), box(cost.size()), row;
+  cv::Mat1f agg(h, w);
   for (int d = d0; d <= p.max_disparity; ++d) {
+    const std::uint16_t outside = static_cast<std::uint16_t>(bits);
     for (int y = 0; y < h; ++y) {
       const std::uint64_t* a = cr.ptr<std::uint64_t>(y);
       const std::uint64_t* b = co.ptr<std::uint64_t>(y);
-      float* s = slice.ptr<float>(y);
-      for (int x = 0; x < w; ++x) {
-        const int xo = reference_is_left ? x - d : x + d;
-        s[x] = (xo < 0 || xo >= w) ? bits : static_cast<float>(__builtin_popcountll(a[x] ^ b[xo]));
-      }
+      std::uint16_t* c = cost.data() + static_cast<std::size_t>(y) * w;
+      // Pixels whose match leaves the image: [0, d) of the left view, [w - d, w) of the right.
+      const int x0 = reference_is_left ? std::min(d, w) : 0, x1 = reference_is_left ? w : std::max(w - d, 0);
+      const int shift = reference_is_left ? -d : d;
+      std::fill(c, c + x0, outside);
+      std::fill(c + x1, c + w, outside);
+      for (int x = x0; x < x1; ++x) c[x] = static_cast<std::uint16_t>(__builtin_popcountll(a[x] ^ b[x + shift]));
     }
     if (r > 0) {
-      const cv::Size box(2 * r + 1, 2 * r + 1);
-      cv::boxFilter(slice, agg, CV_32F, box, cv::Point(-1, -1), true, cv::BORDER_REPLICATE);
-      // Shiftable windows: the best of the boxes that contain the pixel, so that a pixel next
-      // to a depth edge is judged by the window on its own side (less fattening).
-      if (p.shiftable_windows) cv::erode(agg, agg, cv::getStructuringElement(cv::MORPH_RECT, box), cv::Point(-1, -1), 1, cv::BORDER_REPLICATE);
+      boxFilter16(cost, w, h, r, false, &col, &row, &box);
+      if (p.shiftable_windows) boxFilter16(box, w, h, r, true, &col, &row, &cost);  // cost now holds the minima
+      const std::vector<std::uint16_t>& v = p.shiftable_windows ? cost : box;
+      for (int y = 0; y < h; ++y) {
+        const std::uint16_t* src = v.data() + static_cast<std::size_t>(y) * w;
+        float* dst = agg.ptr<float>(y);
+        for (int x = 0; x < w; ++x) dst[x] = static_cast<float>(src[x] * inv_area);
+      }
     } else {
-      agg = slice;
+      for (int y = 0; y < h; ++y) {
+        const std::uint16_t* src = cost.data() + static_cast<std::size_t>(y) * w;
+        float* dst = agg.ptr<float>(y);
+        for (int x = 0; x < w; ++x) dst[x] = static_cast<float>(src[x]);
+      }
     }
     for (int y = 0; y < h; ++y) {
-      const float* bd = background_disparity.ptr<float>(y);
-      const float* c = agg.ptr<float>(y);
-      float* mb = c_bg.ptr<float>(y);
-      float* mn = c_near.ptr<float>(y);
-      float* sum = c_sum.ptr<float>(y);
-      int* count = c_count.ptr<int>(y);
-      for (int x = 0; x < w; ++x) {
-        if (!(bd[x] > 0) || !std::isfinite(bd[x])) continue;
-        const int xo = reference_is_left ? x - d : x + d;
-        if (xo < 0 || xo >= w) continue;  // the match leaves the image: no evidence from it
-        if (std::abs(d - bd[x]) <= p.disparity_margin) mb[x] = std::min(mb[x], c[x]);
-        else if (d > bd[x]) mn[x] = std::min(mn[x], c[x]);
-        sum[x] += c[x];
-        ++count[x];
-      }
+      const std::size_t o = static_cast<std::size_t>(y) * w;
+      // Only where the match stays in the image (no evidence from one that leaves it).
+      const int x0 = reference_is_left ? std::min(d, w) : 0, x1 = reference_is_left ? w : std::max(w - d, 0);
+      accumulate(d, agg.ptr<float>(y) + x0, known.data() + o + x0, bg_lo.data() + o + x0, bg_hi.data() + o + x0, near_lo.data() + o + x0,
+                 c_bg.ptr<float>(y) + x0, c_near.ptr<float>(y) + x0, c_sum.ptr<float>(y) + x0, c_count.ptr<int>(y) + x0,
+                 x1 - x0);
     }
   }
   // Where every disparity matches about equally (no texture, noise only), the best of many
