@@ -4,7 +4,7 @@
      Beside a running pipeline (same manager, same preset and scene as the pipeline's fluid):
        roslaunch fluid_in_video pipeline.launch bag:=/abs/file.bag output_dir:=/abs/dir live:=true gui:=true
        roslaunch fluid_in_video authoring.launch
-     In rviz: fixed frame fiv_world, add an InteractiveMarkers display on /fiv_emitters/update.
+     In rviz: fixed frame fiv_world, add an InteractiveMarkers display on /fiv/fiv_emitters/update (under pipeline.launch ns).
      Fluid parameters live: rosrun dynamic_reconfigure dynparam set /fiv_fluid viscosity 0.5
      (or rqt_reconfigure), see docs/authoring.md. -->
 <launch>
@@ -13,7 +13,7 @@
   <arg name="preset" default="water"/>                      <!-- as fluid.launch: picks the default scene -->
   <arg name="scene" default=""/>                            <!-- scene YAML; "" = the fluid stage's default for the preset -->
   <arg name="frame" default="fiv_world"/>                   <!-- frame of the markers (the solver's world frame) -->
-  <arg name="server_name" default="fiv_emitters"/>          <!-- interactive marker server: /<server_name>/update -->
+  <arg name="server_name" default="fiv_emitters"/>          <!-- interactive marker server: <ns>/<server_name>/update -->
   <arg name="scale" default="0.3"/>                         <!-- m, size of the markers' handles -->
   <arg name="clamp_to_domain" default="true"/>              <!-- keep the markers inside domain_min..domain_max of the scene -->
   <arg name="rviz" default="false"/>                        <!-- also start rviz (config/fiv.rviz) -->

@@ -1,6 +1,6 @@
 <!-- Compositor (paper §6). Loads fluid_in_video/Compositor into `manager` (or into its own
      manager when standalone:=true); with output set, also loads fluid_in_video/VideoWriter
-     (the bagtools stage's nodelet) on /fiv/composite/image to write the MP4 (+ PNG frames).
+     (the bagtools stage's nodelet) on composite/image to write the MP4 (+ PNG frames).
      Parameters: config/compositor.yaml, overridable through the args below. -->
 <launch>
   <arg name="manager" default="fiv_manager"/>
@@ -27,7 +27,7 @@
   </node>
   <node unless="$(eval output == '')" pkg="nodelet" type="nodelet" name="composite_writer"
         args="load fluid_in_video/VideoWriter $(arg manager)" output="screen">
-    <remap from="image" to="/fiv/composite/image"/>
+    <remap from="image" to="composite/image"/>
     <param name="output" value="$(arg output)"/>
     <param name="png_dir" value="$(arg png_dir)"/>
     <param name="fps" value="$(arg fps)"/>

@@ -3,7 +3,14 @@
      Offline (default): the lockstep player releases the next pair once the video writer has
      written the previous one (no frame dropped on any machine), and the launch ends by itself
      when the bag is done, leaving output_dir/<video_name>.mp4. live:=true plays with
-     `rosbag play clock` at `rate` instead. -->
+     `rosbag play clock` at `rate` instead.
+     Names: every node and every topic of the pipeline lives under the namespace `ns` (default
+     fiv: /fiv/left/mask, /fiv/object_mesh, /fiv/composite/image, /fiv/stats, nodes /fiv/stereo,
+     /fiv/fiv_video_writer ...); the stages use relative names. The camera topics live under
+     `camera` (default /stereo: /stereo/left/image_raw, camera_info and the rectified
+     image_rect_color); the bag's /stereo/* topics are played there. camera:=stereo and
+     clock:=clock put the camera and the sim clock under ns too. tf (/tf, /tf_static) and
+     /diagnostics stay global. -->
 <launch>
   <!-- Input and output -->
   <arg name="bag"/>                                          <!-- absolute path of a contract bag (shared/DESIGN.md) -->
@@ -14,9 +21,12 @@
   <arg name="rate" default="1.0"/>                           <!-- live playback speed factor -->
   <arg name="transport" default="raw"/>                      <!-- image transport rectify reads; Debian ships only raw: for compressed bags in live mode use live_player:=fiv (our player decodes them) -->
   <arg name="timeout" default="60.0"/>                       <!-- s (wall) the player waits for one frame to come out -->
+  <arg name="ns" default="fiv"/>                             <!-- namespace of the pipeline's nodes and topics -->
+  <arg name="camera" default="/stereo"/>                     <!-- namespace of the camera topics (relative: under ns) -->
+  <arg name="clock" default="/clock"/>                       <!-- sim clock the player publishes and the pipeline reads (relative: under ns) -->
 
   <!-- Video writer: which image topic becomes output_dir/<video_name>.mp4 -->
-  <arg name="video_topic" default="/fiv/composite/image"/>     <!-- what becomes the video -->
+  <arg name="video_topic" default="composite/image"/>         <!-- what becomes the video (relative: under ns) -->
   <arg name="video_name" default="composite"/>
   <arg name="video_fps" default="15.0"/>
   <arg name="video_codec" default="h264"/>                   <!-- h264 (ffmpeg libx264) | mp4v (OpenCV) -->
@@ -26,7 +36,7 @@
   <arg name="export_dir" default=""/>
   <arg name="export_images" default="true"/>
   <!-- The player's lockstep ack (any header-stamped topic of the last stage; the writer's is the sink). -->
-  <arg name="wait_topic" default="/fiv_video_writer/written"/>
+  <arg name="wait_topic" default="fiv_video_writer/written"/>
   <!-- Input (see docs/pipeline.md): stereo = the contract bag of shared/DESIGN.md, the whole chain;
        multicam = /camN/image_raw + /camN/camera_info + /tf_static (fiv_make_multicam_bag): the
        visual hull (completion.launch input:=multicam, its own per-camera background subtraction)
@@ -97,6 +107,24 @@
   <arg name="manager_prefix" default=""/>                   <!-- launch-prefix of the manager process (e.g. "gdb -batch -ex run -ex bt -args", valgrind; empty: none) -->
   <param name="/use_sim_time" value="true"/>
 
+  <arg name="stages" default="true"/>                       <!-- false: only play, rectify and record (transport tests) -->
+  <arg name="isolate" default="none"/>                      <!-- none | scene_flow | completion: run that stage in its own respawning process (fault isolation, test/integration/pipeline_fault.test) -->
+  <arg name="isolate_respawn" default="true"/>              <!-- false: the isolated stage's process is not respawned (pipeline_fault_gone.test) -->
+  <arg name="background_frames" default="5"/>               <!-- leading pairs of the empty scene (§3.1) -->
+  <arg name="frame_period" default="0.0"/>                  <!-- s between pairs for the background period, 0 = from the stamps -->
+  <arg name="authoring" default="false"/>
+  <arg name="diagnostics" default="true"/>
+  <arg name="lockstep_stages" default="$(eval {'multicam': 'visual_hull', 'pointcloud': 'completion'}.get(arg('input'), ''))"/>
+
+  <group ns="$(arg ns)">
+  <!-- The stages read the camera as stereo/{left,right}/{image_rect_color,camera_info}; the bag's
+       topics are played under `camera`, and every node of the pipeline reads `clock`. -->
+  <remap from="stereo/left/image_rect_color" to="$(arg camera)/left/image_rect_color"/>
+  <remap from="stereo/right/image_rect_color" to="$(arg camera)/right/image_rect_color"/>
+  <remap from="stereo/left/camera_info" to="$(arg camera)/left/camera_info"/>
+  <remap from="stereo/right/camera_info" to="$(arg camera)/right/camera_info"/>
+  <remap from="/clock" to="$(arg clock)"/>
+
   <node pkg="nodelet" type="nodelet" name="$(arg manager)" args="manager" output="screen"
         required="$(arg manager_required)" launch-prefix="$(arg manager_prefix)">
     <env if="$(eval int(malloc_mmap_threshold) > 0)" name="MALLOC_MMAP_THRESHOLD_" value="$(arg malloc_mmap_threshold)"/>
@@ -114,26 +142,21 @@
        right: stereo only; multicam renders into the raw camera image (the compositor ignores
        distortion). -->
   <node unless="$(eval input == 'multicam')" pkg="nodelet" type="nodelet" name="rectify_left" args="load image_proc/rectify $(arg manager)" output="screen">
-    <remap from="image_mono" to="/stereo/left/image_raw"/>
-    <remap from="camera_info" to="/stereo/left/camera_info"/>
-    <remap from="image_rect" to="/stereo/left/image_rect_color"/>
+    <remap from="image_mono" to="$(arg camera)/left/image_raw"/>
+    <remap from="camera_info" to="$(arg camera)/left/camera_info"/>
+    <remap from="image_rect" to="$(arg camera)/left/image_rect_color"/>
     <param name="image_transport" value="$(arg transport)"/>
     <param name="queue_size" value="10"/>
   </node>
   <node if="$(eval input == 'stereo')" pkg="nodelet" type="nodelet" name="rectify_right" args="load image_proc/rectify $(arg manager)" output="screen">
-    <remap from="image_mono" to="/stereo/right/image_raw"/>
-    <remap from="camera_info" to="/stereo/right/camera_info"/>
-    <remap from="image_rect" to="/stereo/right/image_rect_color"/>
+    <remap from="image_mono" to="$(arg camera)/right/image_raw"/>
+    <remap from="camera_info" to="$(arg camera)/right/camera_info"/>
+    <remap from="image_rect" to="$(arg camera)/right/image_rect_color"/>
     <param name="image_transport" value="$(arg transport)"/>
     <param name="queue_size" value="10"/>
   </node>
 
   <!-- ===== The stages (one nodelet manager; each stage launch file documents its parameters) ===== -->
-  <arg name="stages" default="true"/>                       <!-- false: only play, rectify and record (transport tests) -->
-  <arg name="isolate" default="none"/>                      <!-- none | scene_flow | completion: run that stage in its own respawning process (fault isolation, test/integration/pipeline_fault.test) -->
-  <arg name="isolate_respawn" default="true"/>              <!-- false: the isolated stage's process is not respawned (pipeline_fault_gone.test) -->
-  <arg name="background_frames" default="5"/>               <!-- leading pairs of the empty scene (§3.1) -->
-  <arg name="frame_period" default="0.0"/>                  <!-- s between pairs for the background period, 0 = from the stamps -->
   <group if="$(arg stages)">
   <!-- input:=stereo: segmentation, stereo, scene flow, completion of the scene-flow mesh -->
   <group if="$(eval input == 'stereo')">
@@ -149,6 +172,7 @@
     <arg name="background_frames" value="$(arg background_frames)"/>
     <arg name="frame_period" value="$(arg frame_period)"/>
     <arg if="$(eval max_disparity != '')" name="max_disparity" value="$(arg max_disparity)"/>
+    <arg name="camera" value="$(arg camera)"/>
   </include>
   <include file="$(find fluid_in_video)/launch/scene_flow.launch">
     <arg name="manager" value="$(eval 'fiv_scene_flow_manager' if isolate == 'scene_flow' else manager)"/>
@@ -171,9 +195,9 @@
   </include>
   <!-- input:=pointcloud: the bag's oriented points (+ its masks) straight into completion -->
   <group if="$(eval input == 'pointcloud')">
-    <remap from="/fiv/points" to="$(arg points_topic)"/>
+    <remap from="points" to="$(arg points_topic)"/>
     <arg name="cloud_player" value="$(eval not live or live_player == 'fiv')"/>  <!-- rosbag play plays the clouds itself -->
-    <remap if="$(arg cloud_player)" from="/stereo/right/camera_info" to="/fiv_cloud_player/stereo/right/camera_info"/>
+    <remap if="$(arg cloud_player)" from="stereo/right/camera_info" to="fiv_cloud_player/stereo/right/camera_info"/>
     <include file="$(find fluid_in_video)/launch/completion.launch">
       <arg name="manager" value="$(arg manager)"/>
       <arg name="input" value="points"/>
@@ -198,6 +222,8 @@
         args="$(arg world_transform) fiv_world stereo_left_optical"/>
   <group>
     <!-- multicam: composite into one of the cameras (its raw image and camera_info, tf from /tf_static) -->
+    <remap if="$(eval input == 'multicam')" from="stereo/left/image_rect_color" to="/$(arg multicam_camera)/image_raw"/>
+    <remap if="$(eval input == 'multicam')" from="stereo/left/camera_info" to="/$(arg multicam_camera)/camera_info"/>
     <remap if="$(eval input == 'multicam')" from="/stereo/left/image_rect_color" to="/$(arg multicam_camera)/image_raw"/>
     <remap if="$(eval input == 'multicam')" from="/stereo/left/camera_info" to="/$(arg multicam_camera)/camera_info"/>
     <include file="$(find fluid_in_video)/launch/compositor.launch">
@@ -215,7 +241,6 @@
   <rosparam if="$(eval fluid_config != '')" command="load" file="$(arg fluid_config)" ns="fiv_fluid"/>
   <rosparam if="$(eval compositor_config != '')" command="load" file="$(arg compositor_config)" ns="compositor"/>
   <!-- Interactive emitters in rviz (move, turn, toggle while the bag plays), paper §8 future work -->
-  <arg name="authoring" default="false"/>
   <include if="$(arg authoring)" file="$(find fluid_in_video)/launch/authoring.launch">
     <arg name="manager" value="$(arg manager)"/>
     <arg name="preset" value="$(arg fluid)"/>
@@ -223,7 +248,7 @@
   </include>
   </group>
 
-  <!-- Video writer (the sink): output_dir/<video_name>.mp4, acks on /fiv_video_writer/written. -->
+  <!-- Video writer (the sink): output_dir/<video_name>.mp4, acks on fiv_video_writer/written. -->
   <node pkg="nodelet" type="nodelet" name="fiv_video_writer" args="load fluid_in_video/VideoWriter $(arg manager)"
         output="screen">
     <remap from="image" to="$(arg video_topic)"/>
@@ -237,14 +262,14 @@
 
   <!-- Export: after the writer's ack of a frame the exporter has written all of it, so the player
        waits for the exporter's ack instead. -->
-  <arg name="ack_topic" value="$(eval '/fiv_exporter/written' if export_dir else wait_topic)"/>
+  <arg name="ack_topic" value="$(eval 'fiv_exporter/written' if export_dir else wait_topic)"/>
   <include if="$(eval export_dir != '')" file="$(find fluid_in_video)/launch/export.launch">
     <arg name="manager" value="$(arg manager)"/>
     <arg name="export_dir" value="$(arg export_dir)"/>
     <arg name="images" value="$(arg export_images)"/>
     <arg name="frame_done" value="$(arg wait_topic)"/>
-    <arg name="camera_info" value="$(eval '/' + multicam_camera + '/camera_info' if input == 'multicam' else '/stereo/left/camera_info')"/>
-    <arg name="image" value="$(eval '/' + multicam_camera + '/image_raw' if input == 'multicam' else '/stereo/left/image_rect_color')"/>
+    <arg name="camera_info" value="$(eval '/' + multicam_camera + '/camera_info' if input == 'multicam' else camera + '/left/camera_info')"/>
+    <arg name="image" value="$(eval '/' + multicam_camera + '/image_raw' if input == 'multicam' else camera + '/left/image_rect_color')"/>
   </include>
 
   <!-- The run summary at the end (frames, frames with fluid, drops by stage and cause, per-stage
@@ -257,14 +282,12 @@
 
   <!-- Every stage's rate, drops and time budget on /diagnostics (stage_diagnostics.h), grouped on
        /diagnostics_agg by config/diagnostics.yaml. -->
-  <arg name="diagnostics" default="true"/>
   <node if="$(arg diagnostics)" pkg="diagnostic_aggregator" type="aggregator_node" name="fiv_diagnostic_aggregator">
     <rosparam command="load" file="$(find fluid_in_video)/config/diagnostics.yaml"/>
   </node>
 
   <!-- Offline lockstep also on the stages that nothing downstream waits for (scripts/fiv_lockstep_gate.py):
        the visual hull (no output on background frames) and the points' completion. -->
-  <arg name="lockstep_stages" default="$(eval {'multicam': 'visual_hull', 'pointcloud': 'completion'}.get(arg('input'), ''))"/>
   <arg name="use_gate" value="$(eval bool(arg('lockstep_stages').strip()) and arg('stages') and not arg('live'))"/>
   <node if="$(arg use_gate)" pkg="fluid_in_video" type="fiv_lockstep_gate.py" name="fiv_lockstep_gate" output="screen">
     <param name="stages" value="$(arg lockstep_stages)"/>
@@ -272,12 +295,18 @@
     <param name="base_topic" value="$(arg ack_topic)"/>
   </node>
 
-  <!-- Player: lockstep (offline) or rosbag play (live); required, so the launch ends with the bag. -->
+  <!-- Player: lockstep (offline) or rosbag play (live); required, so the launch ends with the bag.
+       The bag's camera topics go to `camera`. -->
+  <group>
+  <remap from="/stereo/left/image_raw" to="$(arg camera)/left/image_raw"/>
+  <remap from="/stereo/right/image_raw" to="$(arg camera)/right/image_raw"/>
+  <remap from="/stereo/left/camera_info" to="$(arg camera)/left/camera_info"/>
+  <remap from="/stereo/right/camera_info" to="$(arg camera)/right/camera_info"/>
   <include file="$(find fluid_in_video)/launch/play_bag.launch">
     <arg name="bag" value="$(arg bag)"/>
     <arg name="live" value="$(arg live)"/>
     <arg name="live_player" value="$(arg live_player)"/>
-    <arg name="wait_topic" value="$(eval '/fiv_lockstep_gate/ack' if arg('use_gate') else arg('ack_topic'))"/>
+    <arg name="wait_topic" value="$(eval 'fiv_lockstep_gate/ack' if arg('use_gate') else arg('ack_topic'))"/>
     <arg name="timeout" value="$(arg timeout)"/>
     <arg name="rate" value="$(arg rate)"/>
     <arg name="start_topics" value="$(arg start_topics)"/>
@@ -290,9 +319,12 @@
     <arg name="recovery_settle" value="$(arg recovery_settle)"/>
     <arg name="dead_after" value="$(arg dead_after)"/>
   </include>
+  </group>
 
-  <!-- rviz: Mesh topics become MarkerArrays on /fiv/markers/{background_mesh,visible_mesh,object_mesh,fluid_surface}. -->
+  <!-- rviz: Mesh topics become MarkerArrays on markers/{background_mesh,visible_mesh,object_mesh,fluid_surface}
+       (config/fiv.rviz shows those of ns:=fiv). -->
   <node if="$(arg gui)" pkg="nodelet" type="nodelet" name="fiv_mesh_markers"
         args="load fluid_in_video/MeshMarkers $(arg manager)" output="screen"/>
   <include if="$(arg gui)" file="$(find fluid_in_video)/launch/rviz.launch"/>
+  </group>
 </launch>

@@ -41,11 +41,16 @@
   <arg name="manager_required" default="false"/>
   <arg name="vision_manager" default="fiv_vision_manager"/>
   <arg name="gpu_manager" default="fiv_gpu_manager"/>
+  <arg name="ns" default="fiv"/>                             <!-- namespace of the nodes and topics (pipeline.launch's) -->
 
   <param name="/use_sim_time" value="true"/>
 
   <!-- ===== vision_host ===== -->
-  <group>
+  <group ns="$(arg ns)">
+    <remap from="stereo/left/image_rect_color" to="/stereo/left/image_rect_color"/>
+    <remap from="stereo/right/image_rect_color" to="/stereo/right/image_rect_color"/>
+    <remap from="stereo/left/camera_info" to="/stereo/left/camera_info"/>
+    <remap from="stereo/right/camera_info" to="/stereo/right/camera_info"/>
     <!-- default: the nodes of the included stage launch files below run there -->
     <machine name="vision" address="$(arg vision_host)" user="$(arg vision_user)" env-loader="$(arg env_loader)"
              timeout="$(arg machine_timeout)" default="true"/>
@@ -85,7 +90,11 @@
   </group>
 
   <!-- ===== gpu_host ===== -->
-  <group>
+  <group ns="$(arg ns)">
+    <remap from="stereo/left/image_rect_color" to="/stereo/left/image_rect_color"/>
+    <remap from="stereo/right/image_rect_color" to="/stereo/right/image_rect_color"/>
+    <remap from="stereo/left/camera_info" to="/stereo/left/camera_info"/>
+    <remap from="stereo/right/camera_info" to="/stereo/right/camera_info"/>
     <machine name="gpu" address="$(arg gpu_host)" user="$(arg gpu_user)" env-loader="$(arg env_loader)"
              timeout="$(arg machine_timeout)" default="true"/>
     <node machine="gpu" pkg="nodelet" type="nodelet" name="$(arg gpu_manager)" args="manager" output="screen"
@@ -104,7 +113,7 @@
     </include>
     <node machine="gpu" pkg="nodelet" type="nodelet" name="fiv_video_writer" args="load fluid_in_video/VideoWriter $(arg gpu_manager)"
           output="screen">
-      <remap from="image" to="/fiv/composite/image"/>
+      <remap from="image" to="composite/image"/>
       <param name="output_dir" value="$(arg output_dir)"/>
       <param name="name" value="$(arg video_name)"/>
       <param name="fps" value="$(arg video_fps)"/>
@@ -118,12 +127,12 @@
   </group>
 
   <!-- Player on vision_host (the bag is there), started last; required: the launch ends with the bag. -->
-  <group>
+  <group ns="$(arg ns)">
     <machine name="vision" address="$(arg vision_host)" user="$(arg vision_user)" env-loader="$(arg env_loader)"
              timeout="$(arg machine_timeout)" default="true"/>
     <include file="$(find fluid_in_video)/launch/play_bag.launch">
       <arg name="bag" value="$(arg bag)"/>
-      <arg name="wait_topic" value="/fiv_video_writer/written"/>
+      <arg name="wait_topic" value="fiv_video_writer/written"/>
       <arg name="timeout" value="$(arg timeout)"/>
       <arg name="start_topics" value="$(arg start_topics)"/>
       <arg name="start_delay" value="$(arg start_delay)"/>

@@ -2,8 +2,8 @@
        graphcut: fluid_in_video/StereoNodelet (our alpha-expansion graph cut on the foreground).
        sgbm:     stereo_image_proc/disparity (OpenCV SGBM, stock nodelet) on mono versions of the
                  rectified images (image_proc/debayer turns rgb8 into mono8), and
-                 fluid_in_video/SgbmAdapterNodelet, which masks it by /fiv/left/mask and builds
-                 the same /fiv/disparity, depth, points, visible_mesh, background topics.
+                 fluid_in_video/SgbmAdapterNodelet, which masks it by left/mask and builds
+                 the same disparity, depth, points, visible_mesh, background topics.
      Parameters: config/stereo.yaml (both back ends), config/sgbm.yaml (the stock nodelet's SGBM settings).
        roslaunch fluid_in_video stereo.launch standalone:=true stereo:=sgbm -->
 <launch>
@@ -15,6 +15,7 @@
   <arg name="frame_period" default="0.0"/>                      <!-- s between frames, 0 = from the stamps (live sources that drop at start: set it) -->
   <arg name="max_disparity" default="63"/>                      <!-- pixels, largest graph-cut label (SGBM: disparity_range in config/sgbm.yaml) -->
   <arg name="respawn" default="false"/>
+  <arg name="camera" default="/stereo"/>                        <!-- namespace of the camera topics (pipeline.launch's) -->
   <!-- sgbm: the stock nodes in their own respawning manager process (false: in `manager`) -->
   <arg name="sgbm_isolated" default="true"/>
   <arg name="sgbm_manager" default="fiv_sgbm_manager"/>
@@ -42,29 +43,29 @@
           output="screen" respawn="true"/>
     <node pkg="nodelet" type="nodelet" name="sgbm_right_info" args="load fluid_in_video/CameraInfoRelay $(arg sgbm_manager_used)"
           output="screen" respawn="$(arg sgbm_respawn)">
-      <remap from="reference" to="/stereo/left/camera_info"/>
-      <remap from="in" to="/stereo/right/camera_info"/>
-      <remap from="out" to="/fiv/sgbm/right/camera_info"/>
+      <remap from="reference" to="$(arg camera)/left/camera_info"/>
+      <remap from="in" to="$(arg camera)/right/camera_info"/>
+      <remap from="out" to="sgbm/right/camera_info"/>
     </node>
     <node pkg="nodelet" type="nodelet" name="sgbm_mono_left" args="load image_proc/debayer $(arg sgbm_manager_used)" output="screen"
           respawn="$(arg sgbm_respawn)">
-      <remap from="image_raw" to="/stereo/left/image_rect_color"/>
-      <remap from="image_mono" to="/fiv/sgbm/left/image_rect"/>
-      <remap from="image_color" to="/fiv/sgbm/left/image_rect_color_unused"/>
+      <remap from="image_raw" to="$(arg camera)/left/image_rect_color"/>
+      <remap from="image_mono" to="sgbm/left/image_rect"/>
+      <remap from="image_color" to="sgbm/left/image_rect_color_unused"/>
     </node>
     <node pkg="nodelet" type="nodelet" name="sgbm_mono_right" args="load image_proc/debayer $(arg sgbm_manager_used)" output="screen"
           respawn="$(arg sgbm_respawn)">
-      <remap from="image_raw" to="/stereo/right/image_rect_color"/>
-      <remap from="image_mono" to="/fiv/sgbm/right/image_rect"/>
-      <remap from="image_color" to="/fiv/sgbm/right/image_rect_color_unused"/>
+      <remap from="image_raw" to="$(arg camera)/right/image_rect_color"/>
+      <remap from="image_mono" to="sgbm/right/image_rect"/>
+      <remap from="image_color" to="sgbm/right/image_rect_color_unused"/>
     </node>
     <node pkg="nodelet" type="nodelet" name="sgbm_disparity" args="load stereo_image_proc/disparity $(arg sgbm_manager_used)"
           output="screen" respawn="$(arg sgbm_respawn)">
-      <remap from="left/image_rect" to="/fiv/sgbm/left/image_rect"/>
-      <remap from="right/image_rect" to="/fiv/sgbm/right/image_rect"/>
-      <remap from="left/camera_info" to="/stereo/left/camera_info"/>
-      <remap from="right/camera_info" to="/fiv/sgbm/right/camera_info"/>
-      <remap from="disparity" to="/fiv/sgbm/disparity"/>
+      <remap from="left/image_rect" to="sgbm/left/image_rect"/>
+      <remap from="right/image_rect" to="sgbm/right/image_rect"/>
+      <remap from="left/camera_info" to="$(arg camera)/left/camera_info"/>
+      <remap from="right/camera_info" to="sgbm/right/camera_info"/>
+      <remap from="disparity" to="sgbm/disparity"/>
       <rosparam command="load" file="$(find fluid_in_video)/config/sgbm.yaml"/>
     </node>
     <node pkg="nodelet" type="nodelet" name="stereo" args="load fluid_in_video/SgbmAdapterNodelet $(arg manager)"

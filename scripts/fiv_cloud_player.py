@@ -6,7 +6,7 @@ The lockstep player plays images and camera_info only; this node indexes the bag
 ~topic (and the messages of ~extra_topics) by header stamp and, whenever a message arrives on
 ~trigger_topic (default /stereo/left/camera_info, which the player publishes first for every
 frame), publishes the cloud with that stamp on ~topic and each extra topic's message with that
-stamp on /fiv_cloud_player<topic>. So every frame's cloud arrives with its masks and
+stamp on ~<topic> (the node's name + the topic). So every frame's cloud arrives with its masks and
 camera_info and completion's ExactTime synchroniser matches them.
 
 Why the extra topics: the lockstep player advertises a topic only when it first publishes it,
@@ -18,7 +18,7 @@ up before the player starts, they arrive from the first frame on.
 Private parameters:
   bag            the bag (absolute path)
   topic          cloud topic in the bag and the one published (default /fiv/points)
-  extra_topics   space separated bag topics republished under /fiv_cloud_player (default "")
+  extra_topics   space separated bag topics republished under the node's name (default "")
   trigger_topic  stamps to answer (sensor_msgs/CameraInfo; default /stereo/left/camera_info)
   enabled        false: do nothing (live mode with rosbag play, which plays every topic)
 A trigger stamp with no cloud in the bag is logged (throttled) and counted; the summary is
@@ -58,7 +58,7 @@ class CloudPlayer:
                 else:
                     self.extra[topic][msg.header.stamp.to_nsec()] = msg
                     if topic not in self.extra_pubs:
-                        self.extra_pubs[topic] = rospy.Publisher("/fiv_cloud_player" + topic, type(msg), queue_size=10)
+                        self.extra_pubs[topic] = rospy.Publisher(rospy.get_name() + topic, type(msg), queue_size=10)
         if not self.clouds:
             rospy.logerr("fiv_cloud_player: no sensor_msgs/PointCloud2 on %s in %s: completion will get no geometry",
                          self.topic, self.bag_path)

@@ -9,7 +9,7 @@ visual hull on background frames) or is the first slow one (completion before th
 output) is then outrun: measured on a 43-frame multicam bag, the player played every frame in
 ~14 s while the visual hull was still building its background model; 8 frame sets were lost in
 its subscriber queues, the hull published 2 meshes after the launch had ended and the fluid
-never ran. With this gate the player also waits for the stage's /fiv/stats report of the frame
+never ran. With this gate the player also waits for the stage's stats report of the frame
 (fiv::StageReporter: done or dropped, so frames without output count too). Stages that report
 only some frames (the fluid: once per object mesh) go in ~stages_once_active: they hold a frame
 back only once active, i.e. after their first report or after the first frame that a stage of
@@ -18,9 +18,9 @@ bag get their fluid before the player ends the launch (measured: gating on the h
 fluid simulated 1 of the 3 hull meshes before the launch ended; its first step took 2.1 s).
 
 Private parameters:
-  stages       space separated stage names of /fiv/stats (e.g. "visual_hull"); empty = writer only
+  stages       space separated stage names of stats (the pipeline namespace's; e.g. "visual_hull"); empty = writer only
   stages_once_active  stage names that count only after their first report (e.g. "fluid")
-  base_topic   the writer's ack (std_msgs/Header; default /fiv_video_writer/written)
+  base_topic   the writer's ack (std_msgs/Header; default fiv_video_writer/written)
 Publishes ~ack (std_msgs/Header): the newest stamp that the writer and every stage have reached.
 """
 import threading
@@ -34,7 +34,7 @@ from fluid_in_video.msg import StageStats  # generated in the devel space
 class Gate:
     def __init__(self):
         self.stages = rospy.get_param("~stages", "").split()
-        base = rospy.get_param("~base_topic", "/fiv_video_writer/written")
+        base = rospy.get_param("~base_topic", "fiv_video_writer/written")
         self.lock = threading.Lock()
         self.base = None
         self.reached = {s: None for s in self.stages}
@@ -43,8 +43,8 @@ class Gate:
         self.last = None
         self.pub = rospy.Publisher("~ack", Header, queue_size=100)
         self.sub_base = rospy.Subscriber(base, Header, self.on_base, queue_size=100)
-        self.sub_stats = rospy.Subscriber("/fiv/stats", StageStats, self.on_stats, queue_size=1000)
-        rospy.loginfo("fiv_lockstep_gate: ack = %s and /fiv/stats of [%s], once active [%s]", base, " ".join(self.stages),
+        self.sub_stats = rospy.Subscriber("stats", StageStats, self.on_stats, queue_size=1000)
+        rospy.loginfo("fiv_lockstep_gate: ack = %s and stats of [%s], once active [%s]", base, " ".join(self.stages),
                       " ".join(self.once_active))
 
     def on_base(self, msg):

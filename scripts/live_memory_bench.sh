@@ -10,7 +10,7 @@
 #   scripts/live_memory_bench.sh BUILD_DIR [MINUTES=10] [INTERVAL=10] [OUT=/tmp/fiv_live_memory] [ARG:=VALUE ...]
 #
 # ARG:=VALUE are passed to pipeline.launch (e.g. scene:=$(rospack find fluid_in_video)/config/scene_walker_blob.yaml);
-# FIV_BENCH_PARAMS="/scene_flow/queue_size=150 ..." sets private parameters over the launch files'
+# FIV_BENCH_PARAMS="/fiv/scene_flow/queue_size=150 ..." sets private parameters over the launch files'
 # (through a wrapper launch file in OUT).
 #
 # The long bag: the 5 background pairs once, then the object pairs played forward and backward
@@ -138,7 +138,7 @@ with open(os.path.join(out, "rss.csv"), "w", newline="") as fh:
         if not nodes and t0 is not None:
             break
         now = time.time()
-        if nodes and t0 is None and any(n == "/fiv_player" for n in nodes):
+        if nodes and t0 is None and any(n == "/fiv/fiv_player" for n in nodes):
             t0 = now  # the clock starts when the player is up
         if t0 is not None:
             for n in nodes:

@@ -37,7 +37,7 @@ struct CompletionNodeOptions {
   int queue_size = 60;                 // synchroniser queue (frames)
   int marker_stride = 20;
   double marker_scale = 0.2;           // s
-  std::string implicit_topic = "fiv/object_field";   // input implicit: the VoxelGrid topic
+  std::string implicit_topic = "object_field";   // input implicit: the VoxelGrid topic
 };
 void describe(CompletionNodeOptions* o, ParamList* list);
 

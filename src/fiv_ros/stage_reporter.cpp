@@ -4,7 +4,7 @@ namespace fiv {
 
 void StageReporter::init(ros::NodeHandle& nh, const std::string& stage) {
   stage_ = stage;
-  pub_ = nh.advertise<fluid_in_video::StageStats>("/fiv/stats", 50);
+  pub_ = nh.advertise<fluid_in_video::StageStats>("stats", 50);
 }
 
 StageReporter::~StageReporter() {

@@ -3,16 +3,16 @@
 // prediction, the restart on stamp gaps live there).
 //
 // Subscribes (exact-time per stereo pair), the geometry by ~input:
-//   scene_flow (default): fiv/scene_flow    Mesh: visible mesh, normals, velocities, visible = measured
-//   visible_mesh:         fiv/visible_mesh  Mesh with normals (no velocities)
-//   points:               fiv/points        PointCloud2 x y z normal_x normal_y normal_z (NaN points left out)
-//   and fiv/left/mask, fiv/right/mask (mono8), stereo/left/camera_info, stereo/right/camera_info;
+//   scene_flow (default): scene_flow    Mesh: visible mesh, normals, velocities, visible = measured
+//   visible_mesh:         visible_mesh  Mesh with normals (no velocities)
+//   points:               points        PointCloud2 x y z normal_x normal_y normal_z (NaN points left out)
+//   and left/mask, right/mask (mono8), stereo/left/camera_info, stereo/right/camera_info;
 //   implicit:             ~implicit_topic   fluid_in_video/VoxelGrid (indicator or signed distance) alone.
 // Publishes, stamp and frame of the input, one per input frame:
-//   fiv/object_mesh          Mesh: closed, outward, every vertex with a velocity, visible flags; empty
+//   object_mesh          Mesh: closed, outward, every vertex with a velocity, visible flags; empty
 //                            when the frame could not be completed ("no object this frame", logged)
-//   fiv/markers/completion   MarkerArray (mesh + velocity arrows), only while someone subscribes
-//   fiv/stats                StageStats ("completion")
+//   markers/completion   MarkerArray (mesh + velocity arrows), only while someone subscribes
+//   stats                StageStats ("completion")
 // Parameters: config/completion.yaml.
 #include "fiv_ros/camera_conversions.h"
 #include "fiv_ros/conversions.h"
@@ -56,27 +56,27 @@ class CompletionNodelet : public nodelet::Nodelet {
     }
     stage_ = std::make_unique<completion::CompletionStage>(params);
     front_.init(nh, pnh, getName(), "completion");
-    pub_mesh_ = nh.advertise<fluid_in_video::Mesh>("fiv/object_mesh", 5);
-    pub_markers_ = nh.advertise<visualization_msgs::MarkerArray>("fiv/markers/completion", 2);
+    pub_mesh_ = nh.advertise<fluid_in_video::Mesh>("object_mesh", 5);
+    pub_markers_ = nh.advertise<visualization_msgs::MarkerArray>("markers/completion", 2);
     if (options_.input == "implicit") {
       sub_field_ = nh.subscribe(options_.implicit_topic, 5, &CompletionNodelet::fieldCallback, this);
       NODELET_INFO("completion: input implicit (%s)", sub_field_.getTopic().c_str());
       return;
     }
     const uint32_t q = 2;  // the synchroniser's queue is the one that matters
-    sub_left_mask_.subscribe(nh, "fiv/left/mask", q);
-    sub_right_mask_.subscribe(nh, "fiv/right/mask", q);
+    sub_left_mask_.subscribe(nh, "left/mask", q);
+    sub_right_mask_.subscribe(nh, "right/mask", q);
     sub_left_info_.subscribe(nh, "stereo/left/camera_info", q);
     sub_right_info_.subscribe(nh, "stereo/right/camera_info", q);
     const auto count = [this](const auto&) { ++received_; };
     if (options_.input == "points") {
-      sub_cloud_.subscribe(nh, "fiv/points", q);
+      sub_cloud_.subscribe(nh, "points", q);
       sub_cloud_.registerCallback(boost::function<void(const sensor_msgs::PointCloud2ConstPtr&)>(count));
       cloud_sync_ = std::make_unique<message_filters::Synchronizer<CloudPolicy>>(
           CloudPolicy(options_.queue_size), sub_cloud_, sub_left_mask_, sub_right_mask_, sub_left_info_, sub_right_info_);
       cloud_sync_->registerCallback(&CompletionNodelet::cloudCallback, this);
     } else {
-      sub_mesh_.subscribe(nh, options_.input == "scene_flow" ? "fiv/scene_flow" : "fiv/visible_mesh", q);
+      sub_mesh_.subscribe(nh, options_.input == "scene_flow" ? "scene_flow" : "visible_mesh", q);
       sub_mesh_.registerCallback(boost::function<void(const fluid_in_video::MeshConstPtr&)>(count));
       mesh_sync_ = std::make_unique<message_filters::Synchronizer<MeshPolicy>>(
           MeshPolicy(options_.queue_size), sub_mesh_, sub_left_mask_, sub_right_mask_, sub_left_info_, sub_right_info_);
@@ -94,7 +94,7 @@ class CompletionNodelet : public nodelet::Nodelet {
     const long unmatched = static_cast<long>(received_) - static_cast<long>(synced_);
     if (unmatched > options_.queue_size + 2)
       NODELET_WARN_THROTTLE(30, "completion: %ld geometry messages without matching masks / camera_info (exact stamps) "
-                                "so far: check fiv/left/mask, fiv/right/mask and stereo/*/camera_info", unmatched);
+                                "so far: check left/mask, right/mask and stereo/*/camera_info", unmatched);
   }
 
   void meshCallback(const fluid_in_video::MeshConstPtr& mesh, const sensor_msgs::ImageConstPtr& lm,
@@ -118,7 +118,7 @@ class CompletionNodelet : public nodelet::Nodelet {
       const char* kind = kept == 0 ? "all" : read.nan_points && read.nan_normals ? "points and normals"
                                            : read.nan_points ? "points" : "normals";
       char line[256];
-      std::snprintf(line, sizeof(line), "frame %.3f: fiv/points has %zu of %zu points with NaN/Inf coordinates and %zu "
+      std::snprintf(line, sizeof(line), "frame %.3f: points has %zu of %zu points with NaN/Inf coordinates and %zu "
                     "with a NaN/Inf or zero normal (NaN %s): left out, %zu kept", cloud->header.stamp.toSec(),
                     read.nan_points, kept + read.nan_points + read.nan_normals, read.nan_normals, kind, kept);
       front_.warn(line, true);

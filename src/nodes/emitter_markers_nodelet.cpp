@@ -1,13 +1,13 @@
 // Emitter markers (issue 8, interactive authoring): one 6-DOF rviz interactive marker per fluid
 // emitter of the scene YAML (the `emitters` list the fluid nodelet reads, loaded into this
 // nodelet's private namespace), with a context menu entry "enabled" to toggle it.
-//   out: /fiv/fluid/emitters (visualization_msgs/MarkerArray, latched, in `frame`): marker id i =
+//   out: fluid/emitters (visualization_msgs/MarkerArray, latched, in `frame`): marker id i =
 //        emitter i, ns "fiv_emitters", type ARROW, pose.position = emitter position, pose
 //        orientation's x-axis = emitter direction, action ADD = enabled / DELETE = disabled; the
 //        whole set after every edit. The fluid nodelet applies it to its running solver.
-//        /fiv/stats (stage "authoring": one frame per published edit, drops = rejected edits).
+//        stats (stage "authoring": one frame per published edit, drops = rejected edits).
 //   interactive marker server: `server_name` (rviz: InteractiveMarkers display, topic
-//        /<server_name>/update).
+//        <manager namespace>/<server_name>/update).
 #include "fiv_ros/xmlrpc_params.h"
 #include "fiv_ros/stage_reporter.h"
 
@@ -64,7 +64,7 @@ class EmitterMarkersNodelet : public nodelet::Nodelet {
         readVec3(v, &domain_max_))
       have_domain_ = true;
     std::string err = loadEmitters(pnh);
-    pub_ = nh.advertise<visualization_msgs::MarkerArray>("/fiv/fluid/emitters", 1, true);
+    pub_ = nh.advertise<visualization_msgs::MarkerArray>("fluid/emitters", 1, true);
     // Its own spinner thread: feedback does not wait for the manager's queues.
     server_ = std::make_unique<interactive_markers::InteractiveMarkerServer>(server_name_, "", true);
     if (!err.empty()) {

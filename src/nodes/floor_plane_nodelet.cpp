@@ -1,9 +1,9 @@
 // Floor-plane nodelet (issue 6, gravity): estimates gravity from the background's dominant floor
 // plane and publishes it as the gravity-aligned frame fiv_world (z up, origin on the floor below
 // the camera) on /tf_static.
-//   in:  /fiv/background/mesh (fluid_in_video/Mesh, latched; the stereo stage's 2.5-D background
+//   in:  background/mesh (fluid_in_video/Mesh, latched; the stereo stage's 2.5-D background
 //        or any mesh of the static scene), frame = the camera's (stereo_left_optical)
-//   out: /tf_static  world_frame -> mesh frame; /fiv/stats (stage "floor")
+//   out: /tf_static  world_frame -> mesh frame; stats (stage "floor")
 // When the tf tree already holds world_frame -> mesh frame (a bag that carries it, e.g.
 // bags/walker.bag), nothing is published unless ~override_existing is true; the angle between
 // the existing and the estimated up vector is logged. One line says where fiv_world comes from
@@ -59,8 +59,8 @@ class FloorPlaneNodelet : public nodelet::Nodelet {
     reporter_.init(nh, "floor");
     tf_buffer_ = std::make_unique<tf2_ros::Buffer>();
     tf_listener_ = std::make_unique<tf2_ros::TransformListener>(*tf_buffer_);
-    sub_ = nh.subscribe("/fiv/background/mesh", 1, &FloorPlaneNodelet::onMesh, this);
-    NODELET_INFO("floor: estimating %s from /fiv/background/mesh (down hint %.2f %.2f %.2f, override_existing %d)",
+    sub_ = nh.subscribe("background/mesh", 1, &FloorPlaneNodelet::onMesh, this);
+    NODELET_INFO("floor: estimating %s from background/mesh (down hint %.2f %.2f %.2f, override_existing %d)",
                  world_frame_.c_str(), params_.down_hint.x(), params_.down_hint.y(), params_.down_hint.z(),
                  int(override_existing_));
   }
@@ -71,7 +71,7 @@ class FloorPlaneNodelet : public nodelet::Nodelet {
     fiv::Mesh mesh;
     std::string err;
     if (!fiv::msgToMesh(*msg, &mesh, &err) || mesh.empty()) {
-      NODELET_ERROR_THROTTLE(5, "floor: /fiv/background/mesh ignored: %s", err.empty() ? "empty mesh" : err.c_str());
+      NODELET_ERROR_THROTTLE(5, "floor: background/mesh ignored: %s", err.empty() ? "empty mesh" : err.c_str());
       reporter_.dropped(stamp);
       return;
     }

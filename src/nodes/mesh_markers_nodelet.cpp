@@ -1,13 +1,13 @@
 // fluid_in_video/MeshMarkers: rviz cannot show fluid_in_video/Mesh, so this nodelet turns Mesh
-// topics into visualization_msgs/MarkerArray on /fiv/markers/<name> (TRIANGLE_LIST, plus
+// topics into visualization_msgs/MarkerArray on markers/<name> (TRIANGLE_LIST, plus
 // velocity arrows when the mesh has velocities), stamped with the mesh's header.
 // Parameters (private):
 //   meshes          (string list) "<mesh topic>:<marker name>:<coloring>[:latched]", coloring one of
 //                   uniform_grey | uniform_blue | uniform_orange | visibility | speed. Default:
-//                   /fiv/background/mesh:background_mesh:uniform_grey:latched,
-//                   /fiv/visible_mesh:visible_mesh:uniform_orange,
-//                   /fiv/object_mesh:object_mesh:visibility,
-//                   /fiv/fluid/surface:fluid_surface:uniform_blue
+//                   background/mesh:background_mesh:uniform_grey:latched,
+//                   visible_mesh:visible_mesh:uniform_orange,
+//                   object_mesh:object_mesh:visibility,
+//                   fluid/surface:fluid_surface:uniform_blue
 //   max_speed       (double, 1.0 m/s)   speed colouring saturates here
 //   velocity_stride (int, 4)            one arrow per stride vertices
 //   velocity_scale  (double, 0.1 s)     arrow length = velocity * scale
@@ -66,10 +66,10 @@ class MeshMarkersNodelet : public nodelet::Nodelet {
   void onInit() override {
     ros::NodeHandle& nh = getNodeHandle();
     ros::NodeHandle& pnh = getPrivateNodeHandle();
-    std::vector<std::string> specs = {"/fiv/background/mesh:background_mesh:uniform_grey:latched",
-                                      "/fiv/visible_mesh:visible_mesh:uniform_orange",
-                                      "/fiv/object_mesh:object_mesh:visibility",
-                                      "/fiv/fluid/surface:fluid_surface:uniform_blue"};
+    std::vector<std::string> specs = {"background/mesh:background_mesh:uniform_grey:latched",
+                                      "visible_mesh:visible_mesh:uniform_orange",
+                                      "object_mesh:object_mesh:visibility",
+                                      "fluid/surface:fluid_surface:uniform_blue"};
     pnh.param("meshes", specs, specs);
     pnh.param("max_speed", p_.max_speed, p_.max_speed);
     pnh.param("velocity_stride", p_.velocity_stride, p_.velocity_stride);
@@ -87,10 +87,10 @@ class MeshMarkersNodelet : public nodelet::Nodelet {
     }
     for (size_t i = 0; i < channels_.size(); ++i) {
       Channel& c = channels_[i];
-      c.pub = nh.advertise<visualization_msgs::MarkerArray>("/fiv/markers/" + c.spec.name, 2, c.spec.latched);
+      c.pub = nh.advertise<visualization_msgs::MarkerArray>("markers/" + c.spec.name, 2, c.spec.latched);
       c.sub = nh.subscribe<fluid_in_video::Mesh>(c.spec.topic, 2,
                                                  boost::bind(&MeshMarkersNodelet::onMesh, this, i, boost::placeholders::_1));
-      NODELET_INFO("mesh_markers: %s -> /fiv/markers/%s (%s)", c.spec.topic.c_str(), c.spec.name.c_str(),
+      NODELET_INFO("mesh_markers: %s -> markers/%s (%s)", c.spec.topic.c_str(), c.spec.name.c_str(),
                    c.spec.coloring.c_str());
     }
   }

@@ -3,15 +3,15 @@
 // the backward / forward difference and the sequence gaps live there).
 //
 // Subscribes (exact-time, one set per stereo pair): stereo/{left,right}/image_rect_color
-//   (rgb8 / bgr8 / rgba8 / bgra8 / mono8), stereo/{left,right}/camera_info, fiv/{left,right}/mask
-//   (mono8), fiv/depth (32FC1, m, left), fiv/visible_mesh (Mesh).
+//   (rgb8 / bgr8 / rgba8 / bgra8 / mono8), stereo/{left,right}/camera_info, {left,right}/mask
+//   (mono8), depth (32FC1, m, left), visible_mesh (Mesh).
 // Publishes:
-//   fiv/scene_flow        Mesh: the visible mesh, velocities (m/s), visible = measured, one per pair
+//   scene_flow        Mesh: the visible mesh, velocities (m/s), visible = measured, one per pair
 //                         (difference forward: when the next pair is in, or ~flush_timeout wall
 //                         seconds after the last one, or at shutdown, unmeasured)
-//   fiv/left/flow, fiv/right/flow   32FC2, pixels t -> t+1, stamped t
-//   fiv/markers/scene_flow          LINE_LIST velocity arrows, only while someone subscribes
-//   fiv/stats                       StageStats ("scene_flow")
+//   left/flow, right/flow   32FC2, pixels t -> t+1, stamped t
+//   markers/scene_flow          LINE_LIST velocity arrows, only while someone subscribes
+//   stats                       StageStats ("scene_flow")
 // Parameters: config/scene_flow.yaml; live: config/SceneFlow.cfg.
 #include "fiv_ros/camera_conversions.h"
 #include "fiv_ros/conversions.h"
@@ -73,17 +73,17 @@ class SceneFlowNodelet : public nodelet::Nodelet {
           return stage_->updateParams(p);
         },
         [this](const std::string& e) { NODELET_ERROR("scene_flow: reconfigure refused: %s", e.c_str()); });
-    pub_scene_flow_ = nh.advertise<fluid_in_video::Mesh>("fiv/scene_flow", 5);
-    pub_left_flow_ = nh.advertise<Image>("fiv/left/flow", 5);
-    pub_right_flow_ = nh.advertise<Image>("fiv/right/flow", 5);
-    pub_marker_ = nh.advertise<visualization_msgs::Marker>("fiv/markers/scene_flow", 2);
+    pub_scene_flow_ = nh.advertise<fluid_in_video::Mesh>("scene_flow", 5);
+    pub_left_flow_ = nh.advertise<Image>("left/flow", 5);
+    pub_right_flow_ = nh.advertise<Image>("right/flow", 5);
+    pub_marker_ = nh.advertise<visualization_msgs::Marker>("markers/scene_flow", 2);
     const uint32_t q = 2;  // the synchroniser's queue is the one that matters
     sub_left_.subscribe(nh, "stereo/left/image_rect_color", q);
     sub_right_.subscribe(nh, "stereo/right/image_rect_color", q);
-    sub_left_mask_.subscribe(nh, "fiv/left/mask", q);
-    sub_right_mask_.subscribe(nh, "fiv/right/mask", q);
-    sub_depth_.subscribe(nh, "fiv/depth", q);
-    sub_mesh_.subscribe(nh, "fiv/visible_mesh", q);
+    sub_left_mask_.subscribe(nh, "left/mask", q);
+    sub_right_mask_.subscribe(nh, "right/mask", q);
+    sub_depth_.subscribe(nh, "depth", q);
+    sub_mesh_.subscribe(nh, "visible_mesh", q);
     sub_left_info_.subscribe(nh, "stereo/left/camera_info", q);
     sub_right_info_.subscribe(nh, "stereo/right/camera_info", q);
     sync_ = std::make_unique<message_filters::Synchronizer<Policy>>(
@@ -113,7 +113,7 @@ class SceneFlowNodelet : public nodelet::Nodelet {
     flow::SceneFlowInput in;
     in.stamp = stamp.toSec();
     std::string why;
-    if (!msgToMesh(*mesh, &in.mesh, &why)) return front_.drop(stamp, "invalid fiv/visible_mesh: " + why);
+    if (!msgToMesh(*mesh, &in.mesh, &why)) return front_.drop(stamp, "invalid visible_mesh: " + why);
     frame_id_ = mesh->header.frame_id.empty() ? "stereo_left_optical" : mesh->header.frame_id;
     // An unusable input still gives its mesh, unmeasured (the stage says why).
     if (!cameraInfoToStereoCamera(*left_info, *right_info, &in.camera, &why) ||

@@ -6,8 +6,8 @@
 //   stereo/left/image_rect_color, stereo/right/image_rect_color (rgb8 / bgr8 / rgba8 / bgra8),
 //   stereo/left/camera_info (its stamps only: they sharpen the frame period when pairs drop).
 // Publishes, stamped as the input pair, for every pair the stage does not drop:
-//   fiv/left/mask, fiv/right/mask   mono8, 255 = foreground (all zero on background pairs)
-//   fiv/stats                       StageStats ("segmentation")
+//   left/mask, right/mask   mono8, 255 = foreground (all zero on background pairs)
+//   stats                       StageStats ("segmentation")
 // Parameters: config/segmentation.yaml (the stage's keys and SegmentationNodeOptions); live:
 // dynamic_reconfigure (config/Segmentation.cfg), applied from the next pair. The saved
 // background's record is on the parameter server (~background_record/*, background_record.h).
@@ -66,8 +66,8 @@ class SegmentationNodelet : public nodelet::Nodelet {
           return stage_->updateParams(p);
         },
         [this](const std::string& e) { NODELET_ERROR("segmentation: reconfigure refused: %s", e.c_str()); });
-    pub_left_ = nh.advertise<Image>("fiv/left/mask", 5);
-    pub_right_ = nh.advertise<Image>("fiv/right/mask", 5);
+    pub_left_ = nh.advertise<Image>("left/mask", 5);
+    pub_right_ = nh.advertise<Image>("right/mask", 5);
     sub_info_ = nh.subscribe<sensor_msgs::CameraInfo>(
         "stereo/left/camera_info", 100,
         [this](const sensor_msgs::CameraInfoConstPtr& m) { stage_->observeStamp(m->header.stamp.toSec()); });

@@ -3,18 +3,18 @@
 // period, the background geometry, its save / restore live there).
 //
 // stereo (method graphcut): subscribes (exact-time) stereo/left/image_rect_color,
-//   stereo/right/image_rect_color (rgb8 / bgr8 / rgba8 / bgra8), fiv/left/mask (mono8).
-// sgbm_adapter (method external): fiv/sgbm/disparity (stereo_msgs/DisparityImage of
-//   stereo_image_proc/disparity), stereo/left/image_rect_color, fiv/left/mask.
+//   stereo/right/image_rect_color (rgb8 / bgr8 / rgba8 / bgra8), left/mask (mono8).
+// sgbm_adapter (method external): sgbm/disparity (stereo_msgs/DisparityImage of
+//   stereo_image_proc/disparity), stereo/left/image_rect_color, left/mask.
 // Both: stereo/{left,right}/camera_info (the latest pair; frames before one are dropped).
 // Publishes, stamped as the input pair, frame of the left image, for every pair not dropped:
-//   fiv/visible_mesh  fluid_in_video/Mesh (2.5-D, normals, visible = 1)
-//   fiv/disparity     stereo_msgs/DisparityImage (left reference), 32FC1, NaN = invalid  } built only
-//   fiv/depth         32FC1 metres, NaN = invalid                                         } while
-//   fiv/points        PointCloud2 x y z rgb normal_*                                      } someone
-//   fiv/markers/stereo  Marker TRIANGLE_LIST (with ~publish_markers)                      } subscribes
-//   fiv/background/disparity, fiv/background/mesh   latched, once the background is known
-//   fiv/stats         StageStats ("stereo" / "stereo_sgbm")
+//   visible_mesh  fluid_in_video/Mesh (2.5-D, normals, visible = 1)
+//   disparity     stereo_msgs/DisparityImage (left reference), 32FC1, NaN = invalid  } built only
+//   depth         32FC1 metres, NaN = invalid                                         } while
+//   points        PointCloud2 x y z rgb normal_*                                      } someone
+//   markers/stereo  Marker TRIANGLE_LIST (with ~publish_markers)                      } subscribes
+//   background/disparity, background/mesh   latched, once the background is known
+//   stats         StageStats ("stereo" / "stereo_sgbm")
 // Parameters: config/stereo.yaml (+ config/sgbm.yaml under ~sgbm/); live: config/Stereo.cfg.
 #include "fiv_ros/camera_info_cache.h"
 #include "fiv_ros/conversions.h"
@@ -82,19 +82,19 @@ class StereoNodelet : public nodelet::Nodelet {
           return stage_->updateParams(p);
         },
         [this](const std::string& e) { NODELET_ERROR("%s: reconfigure refused: %s", front_.stage().c_str(), e.c_str()); });
-    pub_mesh_ = nh.advertise<fluid_in_video::Mesh>("fiv/visible_mesh", 5);
-    pub_disp_ = nh.advertise<Disparity>("fiv/disparity", 5);
-    pub_depth_ = nh.advertise<Image>("fiv/depth", 5);
-    pub_points_ = nh.advertise<sensor_msgs::PointCloud2>("fiv/points", 5);
-    if (options.publish_markers) pub_marker_ = nh.advertise<visualization_msgs::Marker>("fiv/markers/stereo", 2);
-    pub_bg_disp_ = nh.advertise<Disparity>("fiv/background/disparity", 1, true);
-    pub_bg_mesh_ = nh.advertise<fluid_in_video::Mesh>("fiv/background/mesh", 1, true);
+    pub_mesh_ = nh.advertise<fluid_in_video::Mesh>("visible_mesh", 5);
+    pub_disp_ = nh.advertise<Disparity>("disparity", 5);
+    pub_depth_ = nh.advertise<Image>("depth", 5);
+    pub_points_ = nh.advertise<sensor_msgs::PointCloud2>("points", 5);
+    if (options.publish_markers) pub_marker_ = nh.advertise<visualization_msgs::Marker>("markers/stereo", 2);
+    pub_bg_disp_ = nh.advertise<Disparity>("background/disparity", 1, true);
+    pub_bg_mesh_ = nh.advertise<fluid_in_video::Mesh>("background/mesh", 1, true);
     cameras_.subscribe(nh, [this](double t) { stage_->observeStamp(t); });
     const uint32_t q = static_cast<uint32_t>(options.queue_size);
     sub_left_.subscribe(nh, "stereo/left/image_rect_color", q);
-    sub_mask_.subscribe(nh, "fiv/left/mask", q);
+    sub_mask_.subscribe(nh, "left/mask", q);
     if (external()) {
-      sub_disp_.subscribe(nh, "fiv/sgbm/disparity", q);
+      sub_disp_.subscribe(nh, "sgbm/disparity", q);
       external_ = std::make_shared<message_filters::Synchronizer<ExternalPolicy>>(ExternalPolicy(q), sub_disp_,
                                                                                    sub_left_, sub_mask_);
       external_->registerCallback(&StereoNodelet::externalCallback, this);

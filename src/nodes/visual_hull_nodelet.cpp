@@ -2,18 +2,18 @@
 // per-pixel background subtraction against the median of each camera's first
 // ~background_frames images (the empty room) -> voxel carving (fiv_core_completion
 // visual_hull.h; a coarse pass over the box of the camera centres finds the object, a fine pass
-// carves around it) -> closed mesh on /fiv/object_mesh in ~world_frame.
+// carves around it) -> closed mesh on object_mesh in ~world_frame.
 //
 // Inputs: /<cam>/image_raw (rgb8/bgr8), /<cam>/camera_info (raw K and D) for each name in
 // ~cameras, and /tf(_static) world_frame -> <camera_info frame_id> (fiv_make_multicam_bag writes
 // it). A stamp is processed once every camera's image with that stamp is in.
-// Outputs: /fiv/object_mesh (Mesh: closed, normals, velocities: with ~estimate_velocities the
+// Outputs: object_mesh (Mesh: closed, normals, velocities: with ~estimate_velocities the
 // vertices the cameras see get theirs from per-camera optic flow back to the previous frame and
 // the previous frame's hull (hull_velocity.h, dt < 0: no latency), velocity completion gives the
 // rest, visible = measured; the first frame or a gap over ~max_velocity_gap: zero, logged),
-// /fiv/markers/completion (only with subscribers: the hull coloured measured green / not
+// markers/completion (only with subscribers: the hull coloured measured green / not
 // measured orange, ns visual_hull, + velocity arrows every ~marker_stride-th vertex, length
-// v * ~marker_scale, ns object_velocity), /fiv/stats.
+// v * ~marker_scale, ns object_velocity), stats.
 // Bad input after the background period (a camera's silhouette empty while others see the
 // object, an image of an unsupported encoding, camera_info or tf missing, a hull that carves to
 // nothing): logged as an error with the reason, counted as dropped, and the previous frame's
@@ -69,7 +69,7 @@ struct VisualHullNodeParams {
   bool estimate_velocities = true;  // flow + previous hull (needs the flow stage at build time)
   double max_velocity_gap = 1.0;  // s: a larger gap to the previous frame gives zero velocities
   double max_hold_gap = 1.0;      // s: a bad frame keeps the previous shape while the last hull is at most this old
-  int marker_stride = 20;         // every n-th vertex gets a velocity arrow on /fiv/markers/completion
+  int marker_stride = 20;         // every n-th vertex gets a velocity arrow on markers/completion
   double marker_scale = 0.2;      // s: arrow length = velocity * scale (m)
   std::string validate() const {
     if (cameras.size() < 2) return "need at least 2 cameras";
@@ -118,8 +118,8 @@ class VisualHullNodelet : public nodelet::Nodelet {
     reporter_.init(nh, "visual_hull");
     tf_buffer_ = std::make_unique<tf2_ros::Buffer>();
     tf_listener_ = std::make_unique<tf2_ros::TransformListener>(*tf_buffer_);
-    pub_mesh_ = nh.advertise<fluid_in_video::Mesh>("/fiv/object_mesh", 5);
-    pub_markers_ = nh.advertise<visualization_msgs::MarkerArray>("/fiv/markers/completion", 2);
+    pub_mesh_ = nh.advertise<fluid_in_video::Mesh>("object_mesh", 5);
+    pub_markers_ = nh.advertise<visualization_msgs::MarkerArray>("markers/completion", 2);
     const std::size_t n = params_.cameras.size();
     infos_.resize(n);
     backgrounds_.resize(n);

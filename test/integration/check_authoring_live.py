@@ -22,10 +22,10 @@ class AuthoringLive(unittest.TestCase):
         self.vols, self.sets, self.init = [], [], []
         rospy.Subscriber('/fiv/fluid/volume', VoxelGrid, self.vols.append)
         rospy.Subscriber('/fiv/fluid/emitters', MarkerArray, self.sets.append)
-        rospy.Subscriber('/fiv_emitters/update_full', InteractiveMarkerInit, self.init.append)
+        rospy.Subscriber('/fiv/fiv_emitters/update_full', InteractiveMarkerInit, self.init.append)
         self.pub_mesh = rospy.Publisher('/fiv/object_mesh', Mesh, queue_size=10)
         self.pub_set = rospy.Publisher('/fiv/fluid/emitters', MarkerArray, queue_size=1, latch=True)
-        self.pub_fb = rospy.Publisher('/fiv_emitters/feedback', Feedback, queue_size=10)
+        self.pub_fb = rospy.Publisher('/fiv/fiv_emitters/feedback', Feedback, queue_size=10)
         self.k = 0
         end = time.time() + 30
         while time.time() < end and (self.pub_mesh.get_num_connections() == 0 or not self.sets or not self.init

@@ -8,7 +8,7 @@ Private parameters:
   gt         the scene's ground-truth bag (fiv_synth --gt)
   frames     foreground frames the summary must have scored
   min, max   dicts {summary key: bound}: each key's value must be >= min / <= max
-  player     player node (default /fiv_player); recorder: default /fiv_eval_recorder
+  player     player node (default /fiv/fiv_player); recorder: default /fiv_eval_recorder
   wait_s     wall seconds to wait for the player to end (default 300)
 """
 import os
@@ -47,7 +47,7 @@ def read_summary(text):
 class EvalPipeline(unittest.TestCase):
     def test_scores_within_bounds(self):
         record = rospy.get_param("~record")
-        player = rospy.get_param("~player", "/fiv_player")
+        player = rospy.get_param("~player", "/fiv/fiv_player")
         recorder = rospy.get_param("~recorder", "/fiv_eval_recorder")
         wait_s = float(rospy.get_param("~wait_s", 300.0))
         deadline = time.time() + wait_s

@@ -49,10 +49,10 @@ FAULT_LOG = {
     "all_foreground": r"foreground",
     "nan_depth": r"disparit|textureless|invalid|depth|0 points|stereo missing",
 }
-STAGE_NODES = ["/fiv_manager", "/segmentation", "/stereo", "/scene_flow", "/completion", "/fiv_fluid", "/compositor",
-               "/fiv_video_writer"]
+STAGE_NODES = ["/fiv/fiv_manager", "/fiv/segmentation", "/fiv/stereo", "/fiv/scene_flow", "/fiv/completion", "/fiv/fiv_fluid", "/fiv/compositor",
+               "/fiv/fiv_video_writer"]
 # input:=pointcloud runs no segmentation / stereo / scene_flow.
-POINTCLOUD_NODES = ["/fiv_manager", "/completion", "/fiv_fluid", "/compositor", "/fiv_video_writer", "/fiv_cloud_player"]
+POINTCLOUD_NODES = ["/fiv/fiv_manager", "/fiv/completion", "/fiv/fiv_fluid", "/fiv/compositor", "/fiv/fiv_video_writer", "/fiv/fiv_cloud_player"]
 
 
 def node_alive(name):
@@ -82,7 +82,7 @@ class Run:
         cls.ran = True
         # /rosout itself: rostest starts no rosout node (no /rosout_agg, no rosout.log).
         rospy.Subscriber("/rosout", Log, lambda m: cls.logs.append((m.level, m.name, m.msg)), queue_size=1000)
-        rospy.Subscriber("/fiv_video_writer/written", Header, lambda m: cls.written.append(m.stamp.to_nsec()),
+        rospy.Subscriber("/fiv/fiv_video_writer/written", Header, lambda m: cls.written.append(m.stamp.to_nsec()),
                          queue_size=1000)
         rospy.Subscriber("/fiv/composite/image", Image, lambda m: cls.composite.append(m.header.stamp.to_nsec()),
                          queue_size=100)
@@ -93,7 +93,7 @@ class Run:
         cls.ready = rospy.Subscriber("/fiv_test/checker_ready", Image, lambda m: None)
         deadline = time.time() + wait_s
         while time.time() < deadline:
-            alive = node_alive("/fiv_player")
+            alive = node_alive("/fiv/fiv_player")
             cls.player_seen |= alive
             if cls.player_seen and not alive:
                 break
@@ -116,7 +116,7 @@ class Run:
                         cls.logs.append((levels[m.group(1)], m.group(2), m.group(3)))
         rospy.loginfo("check_pipeline_bad_input: %d log lines (%s %s)", len(cls.logs), path, os.path.exists(path))
         cls.alive = {n: node_alive(n) for n in nodes}
-        cls.player_alive = node_alive("/fiv_player")
+        cls.player_alive = node_alive("/fiv/fiv_player")
 
 
 class BadInput(unittest.TestCase):

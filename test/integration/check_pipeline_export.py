@@ -1,6 +1,6 @@
 #!/usr/bin/python3
 """rostest checker for pipeline.launch export_dir:= (the exporter, launch/export.launch): every
-input frame of the bag is acked by the exporter (/fiv_exporter/written, the player's lockstep ack
+input frame of the bag is acked by the exporter (/fiv/fiv_exporter/written, the player's lockstep ack
 when exporting), the player ends by itself, and fiv_export_check reads every exported file back:
 one camera JSON and one image per frame, closed object meshes with per-vertex velocities on at
 least min_objects frames, a liquid level set with liquid inside on at least min_liquid frames.
@@ -26,14 +26,14 @@ class PipelineExport(unittest.TestCase):
     def test_every_frame_exported_and_read_back(self):
         bag_path = rospy.get_param("~bag")
         export_dir = rospy.get_param("~export_dir")
-        player = rospy.get_param("~player", "/fiv_player")
+        player = rospy.get_param("~player", "/fiv/fiv_player")
         wait_s = float(rospy.get_param("~wait_s", 300.0))
         min_objects = int(rospy.get_param("~min_objects", 1))
         min_liquid = int(rospy.get_param("~min_liquid", 1))
         with rosbag.Bag(bag_path) as bag:
             expected = sorted({m.header.stamp.to_nsec() for _, m, _ in bag.read_messages(topics=["/stereo/left/image_raw"])})
         self.assertGreater(len(expected), 0)
-        acks = Recorder("/fiv_exporter/written", Header)
+        acks = Recorder("/fiv/fiv_exporter/written", Header)
         start_topic = rospy.get_param("~start_topic", "")
         start = Recorder(start_topic, Image) if start_topic else None  # noqa: F841 - the player waits for it
         deadline = time.time() + wait_s

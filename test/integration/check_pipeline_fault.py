@@ -7,7 +7,7 @@ compositor, in order, and the player ends by itself (launch still up).
 
 Private parameters:
   bag            the bag being played
-  victim         node name of the process to kill (default /fiv_scene_flow_manager)
+  victim         node name of the process to kill (default /fiv/fiv_scene_flow_manager)
   stage_topic    an output topic of the killed stage (recovery is also checked there)
   kill_after     object frame (counted from the first pair after the background frames) whose
                  writer ack triggers the kill of the next one (default 3)
@@ -67,7 +67,7 @@ def wait_player_end(deadline):
     """Until the player, once seen up, is gone (it exits when the bag is done) or the deadline."""
     seen = False
     while time.time() < deadline:
-        alive = node_alive("/fiv_player")
+        alive = node_alive("/fiv/fiv_player")
         seen |= alive
         if seen and not alive:
             return
@@ -88,7 +88,7 @@ class Stamps:
 class PipelineFault(unittest.TestCase):
     def test_recovers_after_kill(self):
         bag_path = rospy.get_param("~bag")
-        victim = rospy.get_param("~victim", "/fiv_scene_flow_manager")
+        victim = rospy.get_param("~victim", "/fiv/fiv_scene_flow_manager")
         stage_topic = rospy.get_param("~stage_topic", "/fiv/scene_flow")
         background = int(rospy.get_param("~background_frames", 5))
         kill_after = int(rospy.get_param("~kill_after", 3))
@@ -107,7 +107,7 @@ class PipelineFault(unittest.TestCase):
         from fluid_in_video.msg import Mesh  # generated in the devel space
         stage = Stamps(stage_topic, Mesh)
         composite = Stamps("/fiv/composite/image", Image)
-        written = Stamps("/fiv_video_writer/written", Header)
+        written = Stamps("/fiv/fiv_video_writer/written", Header)
         # Last: the player waits for a subscriber here before the first pair (start_topics).
         self.ready = rospy.Subscriber("/fiv_test/checker_ready", Image, lambda m: None)
 
@@ -140,7 +140,7 @@ class PipelineFault(unittest.TestCase):
         rospy.loginfo("check_pipeline_fault: %s respawned as pid %d after %.1f s", victim, new_pid, respawn_s)
 
         wait_player_end(deadline)
-        self.assertFalse(node_alive("/fiv_player"), "player still running after %.0f s" % wait_s)
+        self.assertFalse(node_alive("/fiv/fiv_player"), "player still running after %.0f s" % wait_s)
         time.sleep(1.0)
 
         after = expected[killed_index + max_lost:]
@@ -171,7 +171,7 @@ class PipelineFault(unittest.TestCase):
         max_run_s = float(rospy.get_param("~max_gone_run_s", 90.0))
         wait_player_end(deadline)
         run_s = time.time() - kill_wall
-        self.assertFalse(node_alive("/fiv_player"), "player still running %.0f s after the kill" % run_s)
+        self.assertFalse(node_alive("/fiv/fiv_player"), "player still running %.0f s after the kill" % run_s)
         time.sleep(1.0)
         self.assertIsNone(node_pid(victim), "%s came back, but it is not respawned here" % victim)
         before = expected[:killed_index]

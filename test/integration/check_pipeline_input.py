@@ -13,7 +13,7 @@ items 1, 2 and 7; bags from make_input_bags.py). Asserts:
   - at least ~min_fluid (default 0) frames have a non-empty /fiv/fluid/surface and at most
     ~max_fluid (default: no bound) do; at least ~min_objects (default 0) a non-empty
     /fiv/object_mesh;
-  - ~kill (a node name, e.g. /fiv_sgbm_manager): that process is SIGKILLed once the writer has
+  - ~kill (a node name, e.g. /fiv/fiv_sgbm_manager): that process is SIGKILLed once the writer has
     acknowledged object frame ~kill_after (default 3); it must come back under a new pid.
 
 Private parameters: bag, output_dir, log_regex, log_level (INFO | WARN | ERROR), log_count,
@@ -39,7 +39,7 @@ from rosgraph_msgs.msg import Log
 from sensor_msgs.msg import Image
 from std_msgs.msg import Header
 
-NODES = "/fiv_manager /segmentation /stereo /scene_flow /completion /fiv_fluid /compositor /fiv_video_writer"
+NODES = "/fiv/fiv_manager /fiv/segmentation /fiv/stereo /fiv/scene_flow /fiv/completion /fiv/fiv_fluid /fiv/compositor /fiv/fiv_video_writer"
 LEVELS = {"DEBUG": Log.DEBUG, "INFO": Log.INFO, "WARN": Log.WARN, "ERROR": Log.ERROR, "FATAL": Log.FATAL}
 FORBID = r"no message stamped .* within|giving up|not written"
 
@@ -77,7 +77,7 @@ class InputCase(unittest.TestCase):
                 topics=["/stereo/left/image_raw"])})
         cls.logs, cls.written, cls.fluid, cls.objects = [], [], {}, {}
         rospy.Subscriber("/rosout", Log, lambda m: cls.logs.append((m.level, m.name, m.msg)), queue_size=1000)
-        rospy.Subscriber("/fiv_video_writer/written", Header, lambda m: cls.written.append(m.stamp.to_nsec()),
+        rospy.Subscriber("/fiv/fiv_video_writer/written", Header, lambda m: cls.written.append(m.stamp.to_nsec()),
                          queue_size=1000)
         from fluid_in_video.msg import Mesh  # generated in the devel space
         rospy.Subscriber("/fiv/fluid/surface", Mesh, lambda m: cls.fluid.__setitem__(
@@ -93,7 +93,7 @@ class InputCase(unittest.TestCase):
         seen = False
         deadline = time.time() + float(rospy.get_param("~wait_s", 240))
         while time.time() < deadline:
-            alive = node_alive("/fiv_player")
+            alive = node_alive("/fiv/fiv_player")
             seen |= alive
             if seen and not alive:
                 break
@@ -120,13 +120,13 @@ class InputCase(unittest.TestCase):
                     if m and m.group(3) not in have:
                         cls.logs.append((LEVELS[m.group(1)], m.group(2), m.group(3)))
         cls.alive = {n: node_alive(n) for n in rospy.get_param("~nodes", NODES).split()}
-        cls.player_alive = node_alive("/fiv_player")
+        cls.player_alive = node_alive("/fiv/fiv_player")
         # Unload the writer (stop its manager): the mp4 is closed then.
-        rosnode.kill_nodes(["/fiv_manager"])
+        rosnode.kill_nodes(["/fiv/fiv_manager"])
         video = os.path.join(rospy.get_param("~output_dir"), "composite.mp4")
         cls.video_frames, deadline = -1, time.time() + 30
         while time.time() < deadline and cls.video_frames < 0:
-            if not node_alive("/fiv_manager"):
+            if not node_alive("/fiv/fiv_manager"):
                 cls.video_frames = ffprobe_frames(video)
             time.sleep(0.5)
         for level, name, msg in cls.logs:

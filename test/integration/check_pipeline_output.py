@@ -6,8 +6,8 @@ closed mp4), in order, and the player ends by itself when the bag is done.
 Private parameters:
   bag           the bag being played (its /stereo/left/image_raw[/compressed] stamps are expected)
   video         the mp4 the writer writes
-  player        player node name (default /fiv_player)
-  manager       nodelet manager (default /fiv_manager); killed at the end so the writer closes the file
+  player        player node name (default /fiv/fiv_player)
+  manager       nodelet manager (default /fiv/fiv_manager); killed at the end so the writer closes the file
   min_fraction  fraction of the pairs that must come out (1.0 = every pair: offline/lockstep;
                 live runs may drop frames but never reorder them)
   wait_s        wall seconds to wait for the player to end (default 60)
@@ -108,8 +108,8 @@ class PipelineOutput(unittest.TestCase):
     def test_every_pair_comes_out(self):
         bag_path = rospy.get_param("~bag")
         video = rospy.get_param("~video")
-        player = rospy.get_param("~player", "/fiv_player")
-        manager = rospy.get_param("~manager", "/fiv_manager")
+        player = rospy.get_param("~player", "/fiv/fiv_player")
+        manager = rospy.get_param("~manager", "/fiv/fiv_manager")
         min_fraction = float(rospy.get_param("~min_fraction", 1.0))
         wait_s = float(rospy.get_param("~wait_s", 60.0))
 
@@ -128,7 +128,7 @@ class PipelineOutput(unittest.TestCase):
             left_images = ImageKeeper(left_topic, keep)
             objects = MeshKeeper(rospy.get_param("~mesh_topic", "/fiv/object_mesh"))
         left = Recorder(left_topic, Image)
-        written = Recorder("/fiv_video_writer/written", Header)
+        written = Recorder("/fiv/fiv_video_writer/written", Header)
         right = Recorder(right_topic, Image) if right_topic else None  # last: the player waits for it
         start_topic = rospy.get_param("~start_topic", "")
         start = Recorder(start_topic, Image) if start_topic else None  # noqa: F841 - the player waits for it

@@ -83,10 +83,10 @@ class Live(unittest.TestCase):
         inside, outside = self.object_fraction(self.mask(6))
         self.assertGreater(inside, 0.9, 'frame 6 is after the background period: its object must be foreground')
         self.assertLess(outside, 20)
-        self.assertEqual(rospy.get_param('/segmentation/background_record/count'), 3, 'model from the 3 received pairs')
+        self.assertEqual(rospy.get_param('/fiv/segmentation/background_record/count'), 3, 'model from the 3 received pairs')
 
         # 2. Live parameter: components smaller than bc_min_blob_area are removed.
-        client = dynamic_reconfigure.client.Client('/segmentation', timeout=20)
+        client = dynamic_reconfigure.client.Client('/fiv/segmentation', timeout=20)
         cfg = client.update_configuration({'bc_min_blob_area': 1000})
         self.assertEqual(cfg['bc_min_blob_area'], 1000)
         self.send(7, self.fg)
@@ -96,9 +96,9 @@ class Live(unittest.TestCase):
         self.assertGreater(self.object_fraction(self.mask(8))[0], 0.9, 'the object must return with bc_min_blob_area 30')
 
         # 3. Respawn mid-sequence.
-        rosnode.kill_nodes(['/segmentation'])
+        rosnode.kill_nodes(['/fiv/segmentation'])
         time.sleep(2.0)
-        rospy.wait_for_service('/segmentation/set_parameters', timeout=30)
+        rospy.wait_for_service('/fiv/segmentation/set_parameters', timeout=30)
         self.wait_connected()
         self.send(12, self.fg)
         inside, outside = self.object_fraction(self.mask(12))

@@ -130,10 +130,10 @@ class Live(unittest.TestCase):
             self.assertEqual(len(self.bg), 1)
             b = disparity(self.bg[0])
         self.assertLess(abs(float(np.nanmedian(b[:, 8:])) - 4.0), 0.5, 'background plane at 4 px')
-        self.assertEqual(rospy.get_param('/stereo/background_record/count'), 3, 'background from the 3 received pairs')
+        self.assertEqual(rospy.get_param('/fiv/stereo/background_record/count'), 3, 'background from the 3 received pairs')
 
         # 2. Live label range, then a refused value.
-        client = dynamic_reconfigure.client.Client('/stereo', timeout=20)
+        client = dynamic_reconfigure.client.Client('/fiv/stereo', timeout=20)
         self.assertEqual(client.update_configuration({'max_disparity': 6})['max_disparity'], 6)
         self.send(7, True)
         v = self.object_disparities(self.result(7))
@@ -148,9 +148,9 @@ class Live(unittest.TestCase):
         client.update_configuration({'max_disparity': 12})
 
         # 3. Respawn mid-sequence.
-        rosnode.kill_nodes(['/stereo'])
+        rosnode.kill_nodes(['/fiv/stereo'])
         time.sleep(2.0)
-        rospy.wait_for_service('/stereo/set_parameters', timeout=30)
+        rospy.wait_for_service('/fiv/stereo/set_parameters', timeout=30)
         self.wait_connected()
         with self.lock:
             self.bg = []

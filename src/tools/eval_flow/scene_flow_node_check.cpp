@@ -45,12 +45,16 @@ int main(int argc, char** argv) {
       "bad-depth", po::value(&bad_depth)->default_value(bad_depth), "1: send the depth as 16UC1 (a wrong encoding)");
   if (const int rc = cli.parse(argc, argv); rc >= 0) return rc;
   ros::NodeHandle nh;
-  ros::param::set("/scene_flow/difference", difference);
+  // The nodelet in the pipeline's namespace /fiv (pipeline.launch), the camera under /stereo.
+  ros::param::set("/fiv/scene_flow/difference", difference);
   // Forward mode publishes frame t when t+1 arrives; rendering a pair here can take longer than
   // the default flush timeout under load, which would flush frames unmeasured.
-  ros::param::set("/scene_flow/flush_timeout", 3.0);
+  ros::param::set("/fiv/scene_flow/flush_timeout", 3.0);
+  nodelet::M_string camera;
+  for (const char* t : {"left/image_rect_color", "right/image_rect_color", "left/camera_info", "right/camera_info"})
+    camera["/fiv/stereo/" + std::string(t)] = "/stereo/" + std::string(t);
   nodelet::Loader loader;
-  if (!loader.load("/scene_flow", "fluid_in_video/SceneFlowNodelet", nodelet::M_string(), nodelet::V_string())) {
+  if (!loader.load("/fiv/scene_flow", "fluid_in_video/SceneFlowNodelet", camera, nodelet::V_string())) {
     std::fprintf(stderr, "could not load fluid_in_video/SceneFlowNodelet\n");
     return 1;
   }

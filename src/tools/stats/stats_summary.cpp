@@ -27,10 +27,10 @@ class StatsSummary {
     pnh.param<std::string>("summary_file", summary_file_, "");
     pnh.param<std::string>("video", s_.video, "");
     std::string written_topic, volume_topic;
-    pnh.param<std::string>("written_topic", written_topic, "/fiv_video_writer/written");
-    pnh.param<std::string>("volume_topic", volume_topic, "/fiv/fluid/volume");
+    pnh.param<std::string>("written_topic", written_topic, "fiv_video_writer/written");
+    pnh.param<std::string>("volume_topic", volume_topic, "fluid/volume");
     s_.table_file = output_file_;
-    stats_sub_ = nh.subscribe("/fiv/stats", 200, &StatsSummary::onStats, this);
+    stats_sub_ = nh.subscribe("stats", 200, &StatsSummary::onStats, this);
     volume_sub_ = nh.subscribe(volume_topic, 5, &StatsSummary::onVolume, this);
     written_sub_ = nh.subscribe(written_topic, 100, &StatsSummary::onWritten, this);
     start_ = last_ = std::chrono::steady_clock::now();
