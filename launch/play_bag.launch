@@ -21,6 +21,7 @@
   <arg name="watch_period" default=""/>               <!-- s (wall) between looks at the master while waiting (default 0.5) -->
   <arg name="recovery_settle" default=""/>            <!-- s (wall) after every crashed node is back before the frame counts as lost (default 1.0) -->
   <arg name="dead_after" default=""/>                 <!-- s (wall) a crashed node may stay away before it counts as gone: then unacked frames go on after recovery_settle (default 30) -->
+  <arg name="max_in_flight" default=""/>              <!-- frames let into the pipeline before the oldest is acked, each still waits for its own ack in order (default 1) -->
   <arg name="name" default="fiv_player"/>
 
   <arg name="use_fiv_player" value="$(eval not arg('live') or arg('live_player') == 'fiv')"/>
@@ -40,6 +41,7 @@
     <param if="$(eval arg('watch_period') != '')" name="watch_period" value="$(arg watch_period)"/>
     <param if="$(eval arg('recovery_settle') != '')" name="recovery_settle" value="$(arg recovery_settle)"/>
     <param if="$(eval arg('dead_after') != '')" name="dead_after" value="$(arg dead_after)"/>
+    <param if="$(eval arg('max_in_flight') != '')" name="max_in_flight" value="$(arg max_in_flight)"/>
   </node>
 
   <node unless="$(arg use_fiv_player)" pkg="rosbag" type="play" name="$(arg name)" required="$(arg required)" output="screen"

@@ -53,6 +53,8 @@ if(CATKIN_ENABLE_TESTING)
     ARGS bag:=${FIV_BAGTOOLS_TEST_DATA}/bagtools_small_png.bag DEPENDENCIES ${FIV_BAGTOOLS_IT_DEPS})
   fiv_add_integration_test(test/integration/lockstep_player.test
     ARGS bag:=${FIV_BAGTOOLS_TEST_DATA}/bagtools_small.bag DEPENDENCIES ${FIV_BAGTOOLS_IT_DEPS})
+  fiv_add_integration_test(test/integration/lockstep_player_window.test
+    ARGS bag:=${FIV_BAGTOOLS_TEST_DATA}/bagtools_small.bag DEPENDENCIES ${FIV_BAGTOOLS_IT_DEPS})
   fiv_add_integration_test(test/integration/bagtools_pipeline_live.test
     ARGS bag:=${FIV_BAGTOOLS_TEST_DATA}/bagtools_small.bag DEPENDENCIES ${FIV_BAGTOOLS_IT_DEPS})
 endif()

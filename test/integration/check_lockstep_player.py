@@ -7,7 +7,11 @@ stage's speed); /clock steps through exactly the pairs' stamps and never runs pa
 being processed; /tf_static is latched; the
 player exits by itself.
 
-Private parameters: bag, work_s (default 0.3), player (default /fiv_player)."""
+With max_in_flight N > 1 (the player's ~max_in_flight): every pair still arrives, in order, and
+the frames published but not yet acknowledged (its /clock steps minus the acks) reach N and never
+exceed it; /clock then runs ahead of the pair in work by design.
+
+Private parameters: bag, work_s (default 0.3), player (default /fiv_player), max_in_flight (default 1)."""
 import sys
 import threading
 import time
@@ -27,17 +31,21 @@ class LockstepPlayer(unittest.TestCase):
         bag_path = rospy.get_param("~bag")
         work_s = float(rospy.get_param("~work_s", 0.3))
         player = rospy.get_param("~player", "/fiv_player")
+        window = int(rospy.get_param("~max_in_flight", 1))
         with rosbag.Bag(bag_path) as bag:
             expected = sorted({m.header.stamp.to_nsec() for _, m, _ in bag.read_messages(
                 topics=["/stereo/left/image_raw", "/stereo/left/image_raw/compressed"])})
 
         lock = threading.Lock()
-        state = {"busy": False, "overlaps": 0, "stamps": [], "clocks": [], "clock_ahead": 0, "tf": []}
+        state = {"busy": False, "overlaps": 0, "stamps": [], "clocks": [], "clock_ahead": 0, "tf": [], "acks": 0,
+                 "in_flight_max": 0}
         ack = rospy.Publisher("/slow_stage/done", Header, queue_size=10)
 
         def on_clock(msg):
             with lock:
                 c = msg.clock.to_nsec()
+                if not state["clocks"] or c != state["clocks"][-1]:
+                    state["in_flight_max"] = max(state["in_flight_max"], len(set(state["clocks"]) | {c}) - state["acks"])
                 state["clocks"].append(c)
                 # While the stage works on a pair, sim time must not run past that pair.
                 if state["busy"] and c > state["stamps"][-1]:
@@ -55,6 +63,7 @@ class LockstepPlayer(unittest.TestCase):
             time.sleep(work_s)  # the slow stage
             with lock:
                 state["busy"] = False
+                state["acks"] += 1
             ack.publish(msg.header)
 
         rospy.Subscriber("/clock", Clock, on_clock, queue_size=10)
@@ -74,7 +83,9 @@ class LockstepPlayer(unittest.TestCase):
         with lock:
             self.assertEqual(state["stamps"], expected)
             self.assertEqual(state["overlaps"], 0, "a pair arrived before the previous one was acknowledged")
-            self.assertEqual(state["clock_ahead"], 0, "/clock ran past a pair still being processed")
+            self.assertEqual(state["in_flight_max"], window, "frames published and not yet acknowledged, at most")
+            if window == 1:
+                self.assertEqual(state["clock_ahead"], 0, "/clock ran past a pair still being processed")
             clocks = state["clocks"]
             self.assertEqual(clocks, sorted(clocks), "/clock went backwards")
             self.assertEqual(sorted(set(clocks)), expected, "/clock did not step through the pairs' stamps")

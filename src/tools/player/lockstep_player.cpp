@@ -4,6 +4,10 @@
 // least that stamp arrives on ~wait_topic (any type whose first field is a std_msgs/Header,
 // read through topic_tools::ShapeShifter) or ~timeout wall seconds pass (warned, counted);
 // with an empty ~wait_topic it plays at ~rate instead. /tf_static is published once, latched.
+// ~max_in_flight > 1 lets that many frames into the pipeline before the oldest is acked (frame
+// k+1 in segmentation and stereo while frame k is in the fluid): every frame still waits for its
+// own ack, in order, before the one max_in_flight later is published, so none is skipped and the
+// stages see them in bag order.
 // Exits when the bag is done, so a launch with required="true" ends by itself. Every
 // ~progress_period wall seconds it logs "frame i/N, fps, ETA".
 // Bad bags: a frame that cannot pass rectification and the stereo sync (an image without its
@@ -15,7 +19,7 @@
 // way plays the frames read before the damage.
 // Stage crashes (~watch_nodes): while it waits for an ack the player looks at the master every
 // ~watch_period s. A node whose XML-RPC port refuses connections (its process died) or that
-// registered again under a new URI (restarted) makes the frame in flight lost: once every such
+// registered again under a new URI (restarted) makes the frames in flight lost: once every such
 // node is back (re-registered, subscribing again to all it subscribed before) and ~recovery_settle
 // s have passed without the ack, the player goes on, instead of waiting the whole ~timeout.
 // A crashed node not back within ~dead_after s (no respawn) is gone: one ERROR names it, and
@@ -51,6 +55,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <deque>
 #include <fstream>
 #include <iterator>
 #include <map>
@@ -79,6 +84,7 @@ struct PlayerParams {
   double recovery_settle = 1.0;       // s (wall) after every crashed node is back before the frame counts as lost
   double dead_after = 30.0;           // s (wall) a crashed node may stay away before it counts as gone (not respawned)
   double progress_period = 5.0;       // s (wall) between progress lines (frame i/N, fps, ETA); 0 = none
+  int max_in_flight = 1;              // frames published before the oldest is acked (1: one at a time)
   std::string validate() const {
     if (bag.empty()) return "~bag is not set";
     if (!(timeout > 0)) return "~timeout must be > 0 s";
@@ -88,6 +94,7 @@ struct PlayerParams {
     if (!(watch_period > 0) || recovery_settle < 0) return "~watch_period must be > 0 s, ~recovery_settle >= 0 s";
     if (!(dead_after > 0)) return "~dead_after must be > 0 s";
     if (progress_period < 0) return "~progress_period must be >= 0 s";
+    if (max_in_flight < 1) return "~max_in_flight must be >= 1";
     return "";
   }
 };
@@ -111,6 +118,7 @@ PlayerParams loadPlayerParams(const ros::NodeHandle& pnh) {
   pnh.param("recovery_settle", p.recovery_settle, p.recovery_settle);
   pnh.param("dead_after", p.dead_after, p.dead_after);
   pnh.param("progress_period", p.progress_period, p.progress_period);
+  pnh.param("max_in_flight", p.max_in_flight, p.max_in_flight);
   return p;
 }
 
@@ -381,6 +389,48 @@ class LockstepPlayer {
     started_ = ros::WallTime::now();
     next_progress_ = started_ + ros::WallDuration(p_.progress_period);
     size_t position = 0;
+    // Frames published and not yet acked, oldest first (at most ~max_in_flight).
+    struct InFlight {
+      ros::Time stamp;
+      size_t index;
+      ros::WallTime published;
+    };
+    std::deque<InFlight> in_flight;
+    // Waits for the oldest frame in flight; false when the pipeline stalled (exit 1).
+    auto settleOldest = [&]() {
+      const InFlight f = in_flight.front();
+      in_flight.pop_front();
+      double crash_s = -1.0;
+      bool gone = false;
+      if (waitForAck(f.stamp, f.published, &crash_s, &gone)) {
+        reporter_.done(f.stamp, (ros::WallTime::now() - f.published).toSec() * 1e3);
+        consecutive = 0;
+      } else if (gone) {
+        ++lost_while_gone;
+        reporter_.dropped(f.stamp, "not acked while a crashed stage was gone");
+        ROS_WARN_THROTTLE(10.0, "fiv_lockstep_player: frame %zu (%.6f) not acked within %.1f s while %s is gone; "
+                          "going on (%zu frames so far)", f.index, f.stamp.toSec(), p_.recovery_settle,
+                          watch_.crashedNames().c_str(), lost_while_gone);
+      } else if (crash_s >= 0) {
+        ++lost_to_crash;
+        reporter_.dropped(f.stamp, "in flight during a stage crash");
+        ROS_WARN("fiv_lockstep_player: frame %zu (%.6f) was in flight during a node crash and is not acked %.1f s "
+                 "after the crashed nodes came back; going on %.1f s after the crash (ack timeout %.1f s)",
+                 f.index, f.stamp.toSec(), p_.recovery_settle, crash_s, p_.timeout);
+      } else {
+        ++timeouts;
+        ++consecutive;
+        reporter_.dropped(f.stamp, "ack timeout");
+        ROS_WARN("fiv_lockstep_player: no message stamped %.6f on %s within %.1f s (frame %zu); going on",
+                 f.stamp.toSec(), p_.wait_topic.c_str(), p_.timeout, f.index);
+        if (p_.max_consecutive_timeouts > 0 && consecutive >= p_.max_consecutive_timeouts) {
+          ROS_FATAL("fiv_lockstep_player: giving up: nothing on %s for %d frames in a row (is the pipeline "
+                    "running, does every image have a camera_info?)", p_.wait_topic.c_str(), consecutive);
+          return false;
+        }
+      }
+      return true;
+    };
     for (const auto& frame : frames_) {
       if (!ros::ok()) break;
       done_ = position++;
@@ -396,47 +446,32 @@ class LockstepPlayer {
         if (dt > 0) ros::WallDuration(dt).sleep();
       }
       previous = frame.first;
-      reporter_.begin();
-      publishClock(frame.first);
-      for (const auto& m : frame.second) publishMessage(m);
-      ++played;
       if (p_.wait_topic.empty()) {
+        reporter_.begin();
+        publishClock(frame.first);
+        for (const auto& m : frame.second) publishMessage(m);
+        ++played;
         ros::spinOnce();
         reporter_.done(frame.first);
         continue;
       }
-      double crash_s = -1.0;
-      bool gone = false;
-      if (waitForAck(frame.first, &crash_s, &gone)) {
-        reporter_.done(frame.first);
-        consecutive = 0;
-      } else if (gone) {
-        ++lost_while_gone;
-        reporter_.dropped(frame.first, "not acked while a crashed stage was gone");
-        ROS_WARN_THROTTLE(10.0, "fiv_lockstep_player: frame %zu (%.6f) not acked within %.1f s while %s is gone; "
-                          "going on (%zu frames so far)", played - 1, frame.first.toSec(), p_.recovery_settle,
-                          watch_.crashedNames().c_str(), lost_while_gone);
-      } else if (crash_s >= 0) {
-        ++lost_to_crash;
-        reporter_.dropped(frame.first, "in flight during a stage crash");
-        ROS_WARN("fiv_lockstep_player: frame %zu (%.6f) was in flight during a node crash and is not acked %.1f s "
-                 "after the crashed nodes came back; going on %.1f s after the crash (ack timeout %.1f s)",
-                 played - 1, frame.first.toSec(), p_.recovery_settle, crash_s, p_.timeout);
-      } else {
-        ++timeouts;
-        ++consecutive;
-        reporter_.dropped(frame.first, "ack timeout");
-        ROS_WARN("fiv_lockstep_player: no message stamped %.6f on %s within %.1f s (frame %zu); going on",
-                 frame.first.toSec(), p_.wait_topic.c_str(), p_.timeout, played - 1);
-        if (p_.max_consecutive_timeouts > 0 && consecutive >= p_.max_consecutive_timeouts) {
-          ROS_FATAL("fiv_lockstep_player: giving up: nothing on %s for %d frames in a row (is the pipeline "
-                    "running, does every image have a camera_info?)", p_.wait_topic.c_str(), consecutive);
+      while (static_cast<int>(in_flight.size()) >= p_.max_in_flight)
+        if (!settleOldest()) {
           bag_.close();
           afterFatal();
           return 1;
         }
-      }
+      const ros::WallTime published = ros::WallTime::now();
+      publishClock(frame.first);
+      for (const auto& m : frame.second) publishMessage(m);
+      in_flight.push_back({frame.first, played++, published});
     }
+    while (!in_flight.empty() && ros::ok())
+      if (!settleOldest()) {
+        bag_.close();
+        afterFatal();
+        return 1;
+      }
     ros::WallTime end = ros::WallTime::now() + ros::WallDuration(p_.end_delay);
     while (ros::ok() && ros::WallTime::now() < end) {
       ros::spinOnce();
@@ -659,10 +694,13 @@ class LockstepPlayer {
   // that crashed while this frame was in flight is back (`*crash` = the seconds since the crash),
   // or ~recovery_settle s into the wait while a crashed node is gone (`*gone`, see anyGone();
   // checked at each look at the master, not on every 1 ms turn of the wait).
-  bool waitForAck(const ros::Time& stamp, double* crash, bool* gone) {
+  bool waitForAck(const ros::Time& stamp, const ros::WallTime& published, double* crash, bool* gone) {
     const ros::WallTime start = ros::WallTime::now();
     const ros::WallTime deadline = start + ros::WallDuration(p_.timeout);
     ros::WallTime next_poll = start, back_at, crashed_at;
+    // Published before a crash that an earlier wait saw end (~max_in_flight > 1): lost as well,
+    // given up recovery_settle after the recovery or after this wait began, whichever is later.
+    if (!last_crash_.isZero() && published <= last_back_) crashed_at = last_crash_, back_at = std::max(last_back_, start);
     bool any_gone = false;  // as of the last look at the master
     *crash = -1.0;
     *gone = false;
@@ -680,6 +718,7 @@ class LockstepPlayer {
           back_at = ros::WallTime();
         } else if (!crashed_at.isZero() && back_at.isZero()) {
           back_at = now;
+          last_crash_ = crashed_at, last_back_ = now;
         }
       }
       logProgress();
@@ -717,6 +756,7 @@ class LockstepPlayer {
   ros::Publisher clock_pub_, tf_pub_;
   ros::Subscriber ack_sub_;
   ros::Time latest_ack_;
+  ros::WallTime last_crash_, last_back_;  // the latest crash a wait saw end, and when all were back
   size_t decode_errors_ = 0;
   std::map<ros::Time, std::string> incomplete_;  // stamp -> why rectify/stereo cannot pair it
   size_t incomplete_logged_ = 0;
@@ -737,7 +777,7 @@ const char* kSynopsis = R"(usage: rosrun fluid_in_video fiv_lockstep_player _bag
   Plays a contract bag frame by frame (launch/play_bag.launch starts it). Its settings are private ROS
   parameters (~bag, ~wait_topic, ~timeout, ~rate, ~start_topics, ~start_delay, ~subscriber_timeout,
   ~end_delay, ~max_consecutive_timeouts, ~incomplete, ~reindex, ~reindex_dir, ~watch_nodes, ~watch_period,
-  ~recovery_settle, ~dead_after, ~progress_period; see docs/bagtools.md), not flags.
+  ~recovery_settle, ~dead_after, ~progress_period, ~max_in_flight; see docs/bagtools.md), not flags.
 Exit status 0 when the bag is done, 1 on a bag it cannot play or a stalled pipeline, 2 on usage.
 )";
 
