@@ -20,6 +20,8 @@ if(FIV_ONLY_STAGES STREQUAL "" OR ("render" IN_LIST FIV_ONLY_STAGES AND "segment
 
   # Scores a bag recorded by launch/record_pipeline.launch against fiv_synth's ground-truth bag.
   fiv_add_tool(fiv_score_pipeline SOURCES src/tools/eval_pipeline/fiv_score_pipeline.cpp LIBS fiv_core_eval_pipeline)
+  # pipeline.launch's recorded outputs against fiv_batch's on the same bag (the parity test).
+  fiv_add_tool(fiv_parity_compare SOURCES src/tools/eval_pipeline/fiv_parity_compare.cpp LIBS fiv_core_eval_pipeline)
 endif()
 
 # The lamp scenes (cast shadows, flicker, turned cameras: docs/synthetic.md) as input and
@@ -60,4 +62,24 @@ if(CATKIN_ENABLE_TESTING AND FIV_ONLY_STAGES STREQUAL "")
   endif()
   fiv_add_integration_test(test/integration/eval_pipeline.test
     ARGS data:=${FIV_EVAL_DATA} DEPENDENCIES eval_pipeline_bags fiv_score_pipeline)
+endif()
+
+# The parity test (issue 16 step 4, test/integration/pipeline_parity.test): the first 12 pairs of
+# bags/walker.bag (5 background, 7 with the walker), with /fiv_test/start, through
+# record_pipeline.launch and fiv_batch at once, compared by fiv_parity_compare. Needs every stage.
+if(CATKIN_ENABLE_TESTING AND FIV_ONLY_STAGES STREQUAL "" AND TARGET fiv_batch)
+  set(FIV_PARITY_BAG ${CMAKE_BINARY_DIR}/test_data/walker_parity.bag)
+  add_custom_command(
+    OUTPUT ${FIV_PARITY_BAG}
+    COMMAND ${CMAKE_COMMAND} -E make_directory ${CMAKE_BINARY_DIR}/test_data
+    COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/test/integration/add_start_topic.py
+            ${PROJECT_SOURCE_DIR}/bags/walker.bag ${FIV_PARITY_BAG} /stereo/left/image_raw --pairs 12
+    DEPENDS ${PROJECT_SOURCE_DIR}/bags/walker.bag ${PROJECT_SOURCE_DIR}/test/integration/add_start_topic.py
+    COMMENT "parity: the first 12 pairs of bags/walker.bag with /fiv_test/start")
+  add_custom_target(pipeline_parity_bag DEPENDS ${FIV_PARITY_BAG})
+  if(TARGET tests)
+    add_dependencies(tests pipeline_parity_bag fiv_parity_compare fiv_batch)
+  endif()
+  fiv_add_integration_test(test/integration/pipeline_parity.test
+    ARGS bag:=${FIV_PARITY_BAG} DEPENDENCIES pipeline_parity_bag fiv_parity_compare fiv_batch)
 endif()

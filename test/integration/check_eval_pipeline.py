@@ -44,30 +44,47 @@ def read_summary(text):
     return values
 
 
+def bound_failures(values, mins, maxs):
+    """What breaks the bounds: {key: bound} of values that must be >= / <= it (a missing key fails)."""
+    failures = []
+    for key, bound in mins.items():
+        if not values.get(key, float("nan")) >= bound:
+            failures.append("%s = %s, below %s" % (key, values.get(key), bound))
+    for key, bound in maxs.items():
+        if not values.get(key, float("nan")) <= bound:
+            failures.append("%s = %s, above %s" % (key, values.get(key), bound))
+    return failures
+
+
+def finish_recording(player, recorder, record, wait_s):
+    """Waits for the player to end, then stops the recorder as roslaunch does when the required
+    player ends (the recorder writes its index). "" once `record` is closed, else the problem."""
+    deadline = time.time() + wait_s
+    seen_alive = False
+    while time.time() < deadline:
+        alive = node_alive(player)
+        seen_alive |= alive
+        if seen_alive and not alive:
+            break
+        time.sleep(0.5)
+    if not seen_alive:
+        return "player %s never came up" % player
+    if node_alive(player):
+        return "player %s still running after %.0f s" % (player, wait_s)
+    time.sleep(1.0)
+    rosnode.kill_nodes([recorder])
+    deadline = time.time() + 60.0
+    while time.time() < deadline and (os.path.exists(record + ".active") or not os.path.exists(record)):
+        time.sleep(0.2)
+    return "" if os.path.exists(record) else "recorder left no %s" % record
+
+
 class EvalPipeline(unittest.TestCase):
     def test_scores_within_bounds(self):
         record = rospy.get_param("~record")
-        player = rospy.get_param("~player", "/fiv/fiv_player")
-        recorder = rospy.get_param("~recorder", "/fiv_eval_recorder")
-        wait_s = float(rospy.get_param("~wait_s", 300.0))
-        deadline = time.time() + wait_s
-        seen_alive = False
-        while time.time() < deadline:
-            alive = node_alive(player)
-            seen_alive |= alive
-            if seen_alive and not alive:
-                break
-            time.sleep(0.5)
-        self.assertTrue(seen_alive, "player %s never came up" % player)
-        self.assertFalse(node_alive(player), "player %s still running after %.0f s" % (player, wait_s))
-        # What roslaunch does when the required player ends: the recorder is shut down and
-        # writes its index.
-        time.sleep(1.0)
-        rosnode.kill_nodes([recorder])
-        deadline = time.time() + 60.0
-        while time.time() < deadline and (os.path.exists(record + ".active") or not os.path.exists(record)):
-            time.sleep(0.2)
-        self.assertTrue(os.path.exists(record), "recorder left no %s" % record)
+        self.assertEqual(finish_recording(rospy.get_param("~player", "/fiv/fiv_player"),
+                                          rospy.get_param("~recorder", "/fiv_eval_recorder"), record,
+                                          float(rospy.get_param("~wait_s", 300.0))), "")
 
         summary = record + ".summary.txt"
         scorer = roslib.packages.find_node("fluid_in_video", "fiv_score_pipeline")
@@ -83,14 +100,7 @@ class EvalPipeline(unittest.TestCase):
         missing = {k: v for k, v in values.items() if k.startswith("missing ") and v > 0}
         self.assertEqual(missing, {}, "frames without an output")
         self.assertEqual(run.returncode, 0, "fiv_score_pipeline failed")
-        failures = []
-        for key, bound in rospy.get_param("~min", {}).items():
-            if not values.get(key, float("nan")) >= bound:
-                failures.append("%s = %s, below %s" % (key, values.get(key), bound))
-        for key, bound in rospy.get_param("~max", {}).items():
-            if not values.get(key, float("nan")) <= bound:
-                failures.append("%s = %s, above %s" % (key, values.get(key), bound))
-        self.assertEqual(failures, [])
+        self.assertEqual(bound_failures(values, rospy.get_param("~min", {}), rospy.get_param("~max", {})), [])
         os.remove(record)  # 10 MB; kept when a check failed, to look at
 
 
