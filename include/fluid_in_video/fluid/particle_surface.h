@@ -51,6 +51,7 @@ struct ParticleSurfaceStats {
   std::size_t particles = 0, mirror_images = 0;
   std::size_t interior = 0, surface = 0, drops = 0;  // kernels: round interior, anisotropic surface; drops (spray)
   double iso_shift = 0.0;                            // m, the volume-matching shift (positive = outwards)
+  double kernels_ms = 0, splat_ms = 0, sdf_ms = 0, total_ms = 0;  // wall time of the phases, for profiling
 };
 
 // Signed distance (m, negative inside, quantity "level_set", background +band) on cell centres

@@ -17,7 +17,6 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <cstdio>
 #include <cstdlib>
 #include <limits>
 
@@ -663,17 +662,6 @@ void FluidSolver::applyViscosity(double dt, const Array3f& phi) {
   }
 }
 
-static void dbgCheck(const char* where, const Array3f& u, const Array3f& v, const Array3f& w,
-                     const std::vector<Eigen::Vector3d>& px, const std::vector<Eigen::Vector3d>& pv) {
-  if (!std::getenv("FIV_FLUID_DEBUG")) return;
-  int bad = 0;
-  for (const Array3f* a : {&u, &v, &w})
-    for (float x : a->a) bad += !std::isfinite(x);
-  int badp = 0;
-  for (std::size_t i = 0; i < px.size(); ++i) badp += !px[i].allFinite() || !pv[i].allFinite();
-  if (bad || badp) std::fprintf(stderr, "NaN after %s: %d faces, %d particles\n", where, bad, badp);
-}
-
 // G2P (FLIP/PIC blend) and RK2 advection through the divergence-free field; particles that
 // leave through an open top are removed, those that end inside a solid are pushed out; then the
 // density of the moved particles (for the density projection) is splatted in the same pass, each
@@ -770,7 +758,6 @@ void FluidSolver::stepLiquid(double dt, StepReport* rep) {
     *into += std::chrono::duration<double, std::milli>(now - t).count();
     t = now;
   };
-  dbgCheck("start", u_, v_, w_, px_, pv_);
   emitLiquid(dt);
   lap(&ph.rest);
   // The solid boundary of this sub-step is the solid at its end time (the splat's mirror images
@@ -785,7 +772,6 @@ void FluidSolver::stepLiquid(double dt, StepReport* rep) {
   extrapolate(&v_, &S.mv, 2, &S.front, &S.front_next);
   extrapolate(&w_, &S.mw, 2, &S.front, &S.front_next);
   lap(&ph.extrapolate);
-  dbgCheck("p2g", u_, v_, w_, px_, pv_);
   S.u_old = u_;
   S.v_old = v_;
   S.w_old = w_;
@@ -822,12 +808,9 @@ void FluidSolver::stepLiquid(double dt, StepReport* rep) {
       for (int i = 0; i < nx; ++i)
         if (cellSolidPhi(i, j, k) < 0) phi_p(i, j, k) = std::min(phi_p(i, j, k), float(-0.5 * grid_.dx));
   });
-  dbgCheck("visc", u_, v_, w_, px_, pv_);
-  dbgCheck("solid", solid_.u, solid_.v, solid_.w, px_, pv_);
   lap(&ph.rest);
   project(dt, &phi_p, rep, &S.mu, &S.mv, &S.mw);
   lap(&ph.pressure);
-  dbgCheck("project", u_, v_, w_, px_, pv_);
   const int layers = int(std::ceil(params_.cfl)) + 3;
   extrapolate(&u_, &S.mu, layers, &S.front, &S.front_next);
   extrapolate(&v_, &S.mv, layers, &S.front, &S.front_next);
@@ -845,10 +828,8 @@ void FluidSolver::stepLiquid(double dt, StepReport* rep) {
   }
   lap(&ph.extrapolate);
   advectParticles(dt, rep);
-  dbgCheck("advect", u_, v_, w_, px_, pv_);
   lap(&ph.advect);
   if (!correctDensity(rep)) pushOutOfSolids(rep);  // nothing moved: the second push-out alone
-  dbgCheck("density", u_, v_, w_, px_, pv_);
   lap(&ph.density);
   applyDrains();
   lap(&ph.rest);

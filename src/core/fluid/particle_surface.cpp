@@ -1,11 +1,11 @@
 // Anisotropic-kernel liquid surface (Yu & Turk 2010) and its mesh; OpenVDB for the distance
 // transform and the meshing (kept in this translation unit).
 #include "fluid_in_video/fluid/particle_surface.h"
+#include "vdb_mesh.h"
 
 #include <openvdb/openvdb.h>
 #include <openvdb/tools/FastSweeping.h>
 #include <openvdb/tools/Morphology.h>
-#include <openvdb/tools/VolumeToMesh.h>
 
 #include <Eigen/Eigenvalues>
 
@@ -15,9 +15,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <cstdio>
 #include <cstdlib>
-#include <mutex>
 #include <sstream>
 
 namespace fiv {
@@ -43,8 +41,7 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kKernelIntegral = 64.0 * kPi / 315.0;  // of (1 - |u|^2)^3 over the unit ball
 
-std::once_flag vdb_once;
-void initVdb() { std::call_once(vdb_once, [] { openvdb::initialize(); }); }
+using detail::initVdb;
 
 // Points sorted into cubic cells of the neighbour radius (counting sort).
 class Buckets {
@@ -234,7 +231,6 @@ VoxelGrid particleLevelSet(const std::vector<Eigen::Vector3d>& positions, double
     return fail("the domain box is empty or not finite");
   for (const auto& x : positions)
     if (!x.allFinite()) return fail("a particle position is not finite");
-  const bool timing = std::getenv("FIV_PARTICLE_SURFACE_TIMING") != nullptr;
   const auto t0 = Clock::now();
 
   const double v = params.voxel_size;
@@ -410,12 +406,10 @@ VoxelGrid particleLevelSet(const std::vector<Eigen::Vector3d>& positions, double
           cell = std::max(std::min(cell, float(v * (Eigen::Vector3d(x, y, z) - c).norm() - rd)), -band);
         }
   }
-  if (timing)
-    std::fprintf(stderr,
-                 "particle surface: %zu particles + %zu images (%zu interior, %zu surface, %zu drops): kernels %.1f ms, "
-                 "splat %.1f, sdf %.1f, total %.1f ms\n",
-                 positions.size(), st.mirror_images, st.interior, st.surface, st.drops, t_kernels, t_splat - t_kernels,
-                 t_sdf - t_splat, msSince(t0));
+  st.kernels_ms = t_kernels;
+  st.splat_ms = t_splat - t_kernels;
+  st.sdf_ms = t_sdf - t_splat;
+  st.total_ms = msSince(t0);
   if (stats) *stats = st;
   return g;
 }
@@ -430,10 +424,9 @@ VoxelGrid liquidSurfaceLevelSet(const FluidSolver& solver, const ParticleSurface
 }
 
 Mesh levelSetSurface(const VoxelGrid& ls) {
-  Mesh m;
   bool any_in = false;
   for (float x : ls.data) any_in |= x < 0.f;
-  if (!any_in) return m;
+  if (!any_in) return Mesh();
   initVdb();
   // Padded by one cell of the background so that the mesh closes at the grid's faces.
   openvdb::FloatGrid::Ptr g = openvdb::FloatGrid::create(ls.background);
@@ -450,21 +443,7 @@ Mesh levelSetSurface(const VoxelGrid& ls) {
         }
   }
   g->setGridClass(openvdb::GRID_LEVEL_SET);
-  std::vector<openvdb::Vec3s> pts;
-  std::vector<openvdb::Vec3I> tris;
-  std::vector<openvdb::Vec4I> quads;
-  openvdb::tools::volumeToMesh(*g, pts, tris, quads, 0.0, 0.0, true);
-  m.positions.reserve(pts.size());
-  for (const auto& p : pts) m.positions.emplace_back(p[0], p[1], p[2]);
-  for (const auto& t : tris) m.triangles.emplace_back(int(t[0]), int(t[1]), int(t[2]));
-  for (const auto& q : quads) {
-    m.triangles.emplace_back(int(q[0]), int(q[1]), int(q[2]));
-    m.triangles.emplace_back(int(q[0]), int(q[2]), int(q[3]));
-  }
-  if (!m.triangles.empty() && signedVolume(m) < 0.0)
-    for (auto& t : m.triangles) std::swap(t[1], t[2]);
-  computeVertexNormals(&m);
-  return m;
+  return detail::meshZeroLevelSet(*g);
 }
 
 }  // namespace fluid

@@ -9,7 +9,6 @@
 
 #include <algorithm>
 #include <chrono>
-#include <cstdio>
 #include <cstdlib>
 #include <cmath>
 #include <numeric>
@@ -547,9 +546,6 @@ PressureStats projectPressure(const GridSpec& grid, const FaceWeights& fw, const
     return m;
   });
   st.solve_ms = msSince(t0);
-  if (std::getenv("FIV_PRESSURE_DEBUG"))
-    std::fprintf(stderr, "pressure: n=%d total %.1f ms, assemble %.1f ms, precond %.1f ms, iterate %.1f ms, %d it, target %d\n",
-                 st.unknowns, st.solve_ms, st.assemble_ms, st.precond_ms, st.iterate_ms, st.iterations, target != nullptr);
   return st;
 }
 

@@ -2,6 +2,7 @@
 #include "fluid_in_video/fluid/vdb_bridge.h"
 
 #include "fluid_in_video/common/closest_point.h"
+#include "vdb_mesh.h"
 
 #include <openvdb/openvdb.h>
 #include <openvdb/tools/FastSweeping.h>
@@ -18,12 +19,41 @@
 
 namespace fiv {
 namespace fluid {
-namespace {
+namespace detail {
 
 void initVdb() {
   static std::once_flag once;
   std::call_once(once, [] { openvdb::initialize(); });
 }
+
+Mesh meshZeroLevelSet(const openvdb::FloatGrid& grid, const Eigen::Vector3f* lo, const Eigen::Vector3f* hi) {
+  std::vector<openvdb::Vec3s> pts;
+  std::vector<openvdb::Vec3I> tris;
+  std::vector<openvdb::Vec4I> quads;
+  openvdb::tools::volumeToMesh(grid, pts, tris, quads, 0.0, 0.0, true);
+  Mesh m;
+  m.positions.reserve(pts.size());
+  for (const auto& p : pts) {
+    Eigen::Vector3f v(p[0], p[1], p[2]);
+    if (lo && hi) v = v.cwiseMax(*lo).cwiseMin(*hi);
+    m.positions.push_back(v);
+  }
+  for (const auto& t : tris) m.triangles.emplace_back(int(t[0]), int(t[1]), int(t[2]));
+  for (const auto& q : quads) {
+    m.triangles.emplace_back(int(q[0]), int(q[1]), int(q[2]));
+    m.triangles.emplace_back(int(q[0]), int(q[2]), int(q[3]));
+  }
+  if (!m.triangles.empty() && signedVolume(m) < 0.0)
+    for (auto& t : m.triangles) std::swap(t[1], t[2]);
+  computeVertexNormals(&m);
+  return m;
+}
+
+}  // namespace detail
+
+namespace {
+
+using detail::initVdb;
 
 std::string checkMesh(const Mesh& mesh) {
   if (mesh.empty()) return "empty mesh (no vertices or no triangles)";
@@ -211,11 +241,9 @@ void redistance(const GridSpec& grid, Array3f* phi, int band_voxels) {
 
 Mesh levelSetToMesh(const Array3f& phi_cells, const GridSpec& grid) {
   initVdb();
-  Mesh m;
-  if (phi_cells.a.empty()) return m;
   bool any_in = false;
   for (float v : phi_cells.a) any_in |= v < 0.f;
-  if (!any_in) return m;
+  if (!any_in) return Mesh();
   // The level set lives at the cell centres, so a surface meshed from it alone closes half a cell
   // inside the domain walls (a half-full box's mesh was 13 % below its volume, and the gap swung
   // with the wall contact). The walls are solid, not air: the level set is extended one cell beyond
@@ -232,22 +260,8 @@ Mesh levelSetToMesh(const Array3f& phi_cells, const GridSpec& grid) {
   pg.n = grid.n + Eigen::Vector3i::Constant(2);
   pg.origin = grid.origin - Eigen::Vector3d::Constant(grid.dx);
   openvdb::FloatGrid::Ptr g = denseToGrid(padded, pg, true);
-  std::vector<openvdb::Vec3s> pts;
-  std::vector<openvdb::Vec3I> tris;
-  std::vector<openvdb::Vec4I> quads;
-  openvdb::tools::volumeToMesh(*g, pts, tris, quads, 0.0, 0.0, true);
-  m.positions.reserve(pts.size());
   const Eigen::Vector3f lo = grid.origin.cast<float>(), hi = grid.maxCorner().cast<float>();
-  for (const auto& p : pts) m.positions.push_back(Eigen::Vector3f(p[0], p[1], p[2]).cwiseMax(lo).cwiseMin(hi));
-  for (const auto& t : tris) m.triangles.emplace_back(int(t[0]), int(t[1]), int(t[2]));
-  for (const auto& q : quads) {
-    m.triangles.emplace_back(int(q[0]), int(q[1]), int(q[2]));
-    m.triangles.emplace_back(int(q[0]), int(q[2]), int(q[3]));
-  }
-  if (!m.triangles.empty() && signedVolume(m) < 0.0)
-    for (auto& t : m.triangles) std::swap(t[1], t[2]);
-  computeVertexNormals(&m);
-  return m;
+  return detail::meshZeroLevelSet(*g, &lo, &hi);
 }
 
 std::string writeVdb(const std::string& path, const GridSpec& grid,
