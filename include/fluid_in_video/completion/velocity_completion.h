@@ -53,7 +53,7 @@ struct VelocityCompletionParams {
   double amg_strength = 0.08;       // strength-of-connection threshold (dimensionless, 0..1)
   int amg_smoothing_sweeps = 1;     // Gauss-Seidel sweeps before (forward) and after (backward)
   int amg_aggressive_levels = 1;    // levels (from the finest) coarsened twice as hard (aggregates of aggregates):
-                                    // measured 2.1 s vs 4.7 s CPU at 80k vertices, 54 vs 23 iterations
+                                    // more but cheaper cycles, less CPU in all (docs/completion.md)
   int amg_smoothed_levels = 12;     // levels (from the finest) with a smoothed prolongator; coarser ones: plain aggregation
   bool amg_rigid_rotations = true;  // near-null space: translations + rotations (else translations only)
   std::string validate() const;     // empty when usable

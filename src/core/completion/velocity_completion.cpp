@@ -24,8 +24,8 @@ double msSince(Clock::time_point t0) { return std::chrono::duration<double, std:
 
 // C = A * B for row-major matrices, Gustavson's row-by-row product with a dense accumulator.
 // Ours because Eigen 3.4's sparse*sparse product (conservative_sparse_sparse_product plus two
-// storage-order conversions to sort the result) made the multigrid setup grow super-linearly:
-// measured 0.65 s at 20k and 6.4 s at 80k vertices, most of it in that product.
+// storage-order conversions to sort the result) made the multigrid setup grow super-linearly
+// (docs/completion.md "Figures behind the code's choices").
 RowMat multiply(const RowMat& A, const RowMat& B) {
   const int n = static_cast<int>(A.rows()), m = static_cast<int>(B.cols());
   std::vector<int> mark(m, -1);
@@ -69,8 +69,7 @@ RowMat multiply(const RowMat& A, const RowMat& B) {
 // Smoothed-aggregation algebraic multigrid (Vanek, Mandel & Brezina 1996) for the 3x3-block
 // rigidity system, written here because Debian ships no AMG library (no AMGCL, no hypre/ML in
 // a form we link) and Jacobi/IC-preconditioned CG needed iterations growing like sqrt(n)
-// (measured 0.39 / 1.19 / 11.9 s at 5k / 20k / 80k vertices; docs/completion.md has the table
-// with this preconditioner). Near-null space: the six rigid motions (three translations, three
+// (docs/completion.md has the table with this preconditioner). Near-null space: the six rigid motions (three translations, three
 // rotations), which cost nothing under the rigidity term and almost nothing under the weak
 // Laplacian; per aggregate they are orthonormalised (modified Gram-Schmidt, dependent columns
 // dropped, so one-vertex aggregates keep 3 coarse unknowns) into the tentative prolongator,
@@ -530,8 +529,8 @@ struct VelocitySystem {
   Eigen::VectorXd rhs;
 };
 
-// Assembled straight into compressed rows (3x3 blocks, block columns sorted): measured 2-3x
-// faster than Eigen's setFromTriplets on the ~36 triplets per edge it replaced. velocities:
+// Assembled straight into compressed rows (3x3 blocks, block columns sorted): faster than
+// Eigen's setFromTriplets on the ~36 triplets per edge it replaced (docs/completion.md). velocities:
 // the measured (and fallback) values of the constrained vertices.
 void assembleSystem(const Mesh& mesh, const std::vector<int>& unknown, int m, const std::vector<Eigen::Vector3f>& velocities,
                     const RigidFits& rigid, double lambda, VelocitySystem* sys) {

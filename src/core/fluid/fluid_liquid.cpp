@@ -365,9 +365,7 @@ Array3f FluidSolver::liquidPhiFromParticles(bool mirror_solids) const {
 // (the rest count 0 or 1 whatever s is). The pressure solve, the velocity extrapolation, the
 // viscosity and the density projection read this shifted level set too (stepLiquid,
 // correctDensity), so the simulated free surface is the one shown and holds the particles'
-// volume. Measured on the dam break with the one surface: |s| <= 0.037 dx (<= 0.060 dx over 7
-// nearby settings: cfl 0.9-1.1, seed jitter 0.3 with 3 seeds; docs/fluid.md), far below the cap;
-// cost +0.8 ms per call, about +10 % per sub-step there.
+// volume. The shift stays far below the cap (figures and cost in docs/fluid.md).
 double FluidSolver::isoShift(const Array3f& phi, std::vector<double>* band_out) const {
   if (!params_.volume_matched_surface || px_.empty()) return 0.0;
   const double dx = grid_.dx, cap = std::max(0.0, params_.max_surface_shift);

@@ -215,8 +215,8 @@ void MultigridPreconditioner::coarsen(const Level& f, const float* fwu, const fl
   });
   // Re-discretised operator: fluid-fluid faces couple, fluid-air faces are Dirichlet with p = 0
   // on the shared face (air_coupling 2: the coarse air cell holds the free surface, which is on
-  // average nearer than its centre; measured 6 / 9 iterations at 32^3 / 64^3 against 7 / 10
-  // with p = 0 at the air cell's centre), an open boundary face is Dirichlet half a cell away.
+  // average nearer than its centre; fewer iterations than p = 0 at the air cell's centre,
+  // docs/fluid.md), an open boundary face is Dirichlet half a cell away.
   // A fluid cell without any open face is demoted to solid (it has no coupling either).
   const double air_factor = p_.air_coupling;
   const auto wuc = [&](int i, int j, int k) { return double(c->wu[std::size_t(i) + std::size_t(nx + 1) * (std::size_t(j) + std::size_t(ny) * k)]); };

@@ -1,8 +1,7 @@
 // Loops of the fluid core on both cores, private to src/core/fluid. TBB (already linked through
 // OpenVDB) rather than OpenMP: on a loaded machine an OpenMP region ends at a barrier that waits
 // for every thread, so a descheduled worker stalls each of the hundreds of regions of a step
-// (measured 2 threads 5x slower than 1 at load 7), while a TBB loop only waits for the chunks that
-// were taken; small fixed chunks (simple_partitioner) keep that wait short.
+// (docs/fluid.md "Speed"), while a TBB loop only waits for the chunks that were taken; small fixed chunks (simple_partitioner) keep that wait short.
 // Sums are taken per item and added in item order afterwards, so that results do not depend on
 // the number of threads or on who ran which chunk (the solver is deterministic for a given input).
 #pragma once

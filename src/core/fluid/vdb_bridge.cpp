@@ -245,8 +245,8 @@ Mesh levelSetToMesh(const Array3f& phi_cells, const GridSpec& grid) {
   for (float v : phi_cells.a) any_in |= v < 0.f;
   if (!any_in) return Mesh();
   // The level set lives at the cell centres, so a surface meshed from it alone closes half a cell
-  // inside the domain walls (a half-full box's mesh was 13 % below its volume, and the gap swung
-  // with the wall contact). The walls are solid, not air: the level set is extended one cell beyond
+  // inside the domain walls (its volume short, by how much swinging with the wall contact;
+  // docs/fluid.md). The walls are solid, not air: the level set is extended one cell beyond
   // every domain face (a copy of the wall cell), meshed, and the vertices beyond the walls are
   // moved onto the wall planes, so that liquid against a wall ends on it. The mesh stays closed
   // (only positions move); the part folded onto a wall plane may hold zero-area triangles.
