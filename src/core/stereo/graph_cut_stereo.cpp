@@ -39,7 +39,7 @@ constexpr std::uint16_t kForbidden = std::numeric_limits<std::uint16_t>::max();
 
 // Set bits of a census difference. Without a popcnt instruction in the target (Debian's x86-64
 // baseline) __builtin_popcountll is a call into libgcc's table loop; the bit-parallel sum is
-// inline and branch-free (teddy: the call was 1.2 % of the instructions).
+// inline and branch-free (the call's share of the instructions: docs/stereo.md).
 inline int bitCount(std::uint64_t x) {
 #if defined(__POPCNT__) || !defined(__GNUC__)
   return static_cast<int>(std::bitset<64>(x).count());
@@ -141,8 +141,8 @@ void forRanges(int n, int threads, F f) {
 }
 
 // Images recycled between calls, per thread. A fresh 0.7 MB image pays its page faults again on
-// every call (glibc gives the freed memory back to the system): teddy's result images and the
-// filter's two copies cost 10 ms of its 0.13 s that way. An image is handed out again only once
+// every call (glibc gives the freed memory back to the system; its cost on teddy is in
+// docs/stereo.md). An image is handed out again only once
 // nobody but the pool holds it (reference count 1), so a result the caller keeps is never
 // overwritten. Its contents are not initialised.
 cv::Mat1f recycledImage(int rows, int cols) {
@@ -167,7 +167,7 @@ cv::Mat1f recycledImage(int rows, int cols) {
 
 // Problem on the active pixels. Each pixel allows a contiguous label range [first, first +
 // count) (the coarse-to-fine window, the lower bound); data costs are stored for that range
-// only (measured on teddy: the dense 60-label volume took 0.29 s, 7x SGBM's whole run, while a
+// only (a dense volume of every label cost several SGBM runs, docs/stereo.md, while a
 // pixel allows 3-6 labels after the coarse level).
 struct Problem {
   int width = 0, height = 0, labels = 0, dmin = 0;
@@ -499,7 +499,7 @@ void discontinuityPreservingFilter(cv::Mat1f* disparity, int iterations, double 
   // Two copies with a NaN border, swapped between iterations: every pixel reads its 3x3 taps
   // without bounds checks, and |q - c| < limit is false for the border and NaN neighbours
   // alike. The taps are summed in the same order as in the bounds-checked loop this replaced
-  // (row by row, left to right), so the output is bit-identical (teddy: 9.6 -> 6.5 ms).
+  // (row by row, left to right), so the output is bit-identical (faster: docs/stereo.md).
   const float nan = std::numeric_limits<float>::quiet_NaN();
   cv::Mat1f src = recycledImage(d.rows + 2, d.cols + 2);
   cv::Mat1f dst = recycledImage(d.rows + 2, d.cols + 2);
@@ -934,7 +934,7 @@ void pruneCandidates(const GraphCutStereoParams& params, int par, const std::vec
   forRanges(pb.height, par, [&](int y0, int y1) {
   // Row by row: first each column's sums over the window's rows, for the labels of the
   // centres that will read the column (the union of their windows), then each centre adds up
-  // its window's columns (teddy: 14 ms when each centre summed its window's pixels itself, 12-13 ms so).
+  // its window's columns (cheaper than each centre summing its window's pixels: docs/stereo.md).
   std::vector<int> col_first(pb.width), col_count(pb.width), col_offset(pb.width), sum, used, csum, cused;
   std::vector<std::pair<float, int>> score;
   std::vector<float> mean;
