@@ -17,7 +17,7 @@ depth_fit: true              # robust plane fit of the depth windows at t and t+
 max_outlier_fraction: 0.1    # window share invalid / off the median before it counts as a discontinuity
 min_confidence: 0.05         # flow confidence below this: camera not used for the vertex
 max_camera_disagreement: 0.02  # m, left/right displacement predictions further apart: unmeasured
-max_speed: 20.0              # m/s, faster: unmeasured (outlier)
+max_speed: 4.0               # m/s, faster: unmeasured (an occlusion artefact: a far object's vertex landing on a near one)
 difference: backward         # backward (t-1 -> t, no latency) | forward (t -> t+1, one frame latency)
 queue_size: 60               # synchroniser queue (pairs): live, the images wait here for the slower masks/depth/mesh (4 s at 15 pairs/s)
 max_frame_gap: 1.0           # s, larger stamp gap: new sequence

@@ -44,18 +44,26 @@ TEST(SceneFlowSynthetic, WalkerVelocityErrorAndBoundary) {
   EXPECT_LT(r.boundary_epe.at("fill"), r.boundary_epe.at("none"));
 }
 
+// Object frames 0, 8, 16: at 16 the ball passes in front of the crate. Crate vertices that land
+// on the ball at t+1 read its depth: 10.2 m/s off with max_speed 20, 0.61 m/s with the default
+// (the worst vertex); the completion then spread them and the liquid was thrown around
+// (docs/flow.md).
 TEST(SceneFlowSynthetic, TwoObjectsVelocityError) {
   SyntheticEvalOptions o;
   o.scene.scene = "two_objects";
-  o.scene.frames = 6;
-  o.frame_step = 2;
+  o.scene.frames = 24;
+  o.frame_step = 8;
   o.mask_modes = {"fill"};
   const SyntheticEvalResult r = evaluateSyntheticSceneFlow(o);
   report("two_objects", r);
-  ASSERT_GE(r.frames, 2);
+  std::printf("two_objects: worst vertex error forward %.2f m/s, backward %.2f m/s\n", r.forward.max_error,
+              r.backward.max_error);
+  ASSERT_GE(r.frames, 3);
   EXPECT_LE(r.backward.median_error, 0.10 * r.peak_speed);
   EXPECT_LE(r.forward.median_error, 0.10 * r.peak_speed);
   EXPECT_GT(r.backward.measured_fraction, 0.5);
+  EXPECT_LE(r.forward.max_error, r.peak_speed);
+  EXPECT_LE(r.backward.max_error, r.peak_speed);
 }
 
 // Large motions (issue 15): the walker and two_objects sped up so that the 99th percentile of

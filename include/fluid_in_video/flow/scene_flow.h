@@ -56,7 +56,10 @@ struct SceneFlowParams {
   double max_outlier_fraction = 0.1;      // fraction of the window
   double min_confidence = 0.05;           // [0,1]: flow confidence below this rejects a camera
   double max_camera_disagreement = 0.02;  // metres: left/right displacement difference limit
-  double max_speed = 20.0;                // m/s: faster predictions are rejected as outliers
+  // m/s: faster predictions are rejected as outliers. Where one object passes in front of another,
+  // a vertex of the far one lands on the near one in frame b: its depth jump reads as 2-13 m/s
+  // (two_objects, truth <= 1.23 m/s); the fastest object of our scenes moves at 1.84 m/s.
+  double max_speed = 4.0;
   std::string validate() const;           // empty when usable, else the reason
 };
 

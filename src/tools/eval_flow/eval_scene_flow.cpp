@@ -19,7 +19,7 @@ int main(int argc, char** argv) {
   fiv::cli::Parser cli("fiv_eval_scene_flow",
                        "usage: fiv_eval_scene_flow [--scene S] [--frames N] [--step N] [--method M] [--mask-mode X]\n"
                        "                           [--speed S] [--stride N] [--noise SIGMA] [--disparity-noise PX]\n"
-                       "                           [--depth-fit 0|1] [--radius R]\n"
+                       "                           [--depth-fit 0|1] [--radius R] [--max-speed V]\n"
                        "  Scene flow against the synthetic ground truth (see the file's top).\n");
   cli.add()("scene", po::value(&o.scene.scene)->default_value(o.scene.scene), "walker | two_objects")(
       "frames", po::value(&o.scene.frames)->default_value(o.scene.frames), "frames of the scene")(
@@ -33,7 +33,9 @@ int main(int argc, char** argv) {
       "px of Gaussian noise on the ground-truth disparities")(
       "depth-fit", po::value(&o.scene_flow.depth_fit)->default_value(o.scene_flow.depth_fit), "0 | 1")(
       "radius", po::value(&o.scene_flow.discontinuity_radius)->default_value(o.scene_flow.discontinuity_radius),
-      "discontinuity radius (px)");
+      "discontinuity radius (px)")(
+      "max-speed", po::value(&o.scene_flow.max_speed)->default_value(o.scene_flow.max_speed),
+      "m/s, faster predictions unmeasured");
   if (const int rc = cli.parse(argc, argv); rc >= 0) return rc;
   for (const std::string& e : {o.scene.validate(), o.flow.validate(), o.scene_flow.validate()})
     if (!e.empty()) { std::cerr << e << '\n'; return 2; }
@@ -41,12 +43,12 @@ int main(int argc, char** argv) {
   std::printf("scene %s, %d frames evaluated, flow %s / mask %s, disparity noise %.2f px, depth fit %d r %d, peak object speed %.3f m/s, "
               "%.1f ms per flow call\n", o.scene.scene.c_str(), r.frames, o.flow.method.c_str(), o.flow.mask_mode.c_str(),
               o.disparity_noise, o.scene_flow.depth_fit ? 1 : 0, o.scene_flow.discontinuity_radius, r.peak_speed, r.flow_ms);
-  std::printf("| difference | measured | median err (m/s) | median err / peak speed | mean err (m/s) | median relative err |\n|---|---|---|---|---|---|\n");
+  std::printf("| difference | measured | median err (m/s) | median err / peak speed | mean err (m/s) | median relative err | p99 / max err (m/s) |\n|---|---|---|---|---|---|---|\n");
   for (const auto& [name, s] : {std::make_pair(std::string("forward t->t+1"), r.forward),
                                 std::make_pair(std::string("backward t->t-1"), r.backward)})
-    std::printf("| %s | %ld / %ld (%.1f %%) | %.4f | %.1f %% | %.4f | %.1f %% |\n", name.c_str(), s.measured, s.vertices,
-                100 * s.measured_fraction, s.median_error, 100 * s.median_error / r.peak_speed, s.mean_error,
-                100 * s.median_relative);
+    std::printf("| %s | %ld / %ld (%.1f %%) | %.4f | %.1f %% | %.4f | %.1f %% | %.2f / %.2f |\n", name.c_str(), s.measured,
+                s.vertices, 100 * s.measured_fraction, s.median_error, 100 * s.median_error / r.peak_speed, s.mean_error,
+                100 * s.median_relative, s.p99_error, s.max_error);
   std::printf("\n| mask mode | boundary EPE (px, <= %d px inside) | confidence-weighted boundary EPE | interior EPE (px) |\n|---|---|---|---|\n",
               o.boundary_band);
   for (const auto& [mode, e] : r.boundary_epe)

@@ -27,6 +27,9 @@ VelocityScore summarize(Collected& c) {
   double sum = 0;
   for (double e : c.err) sum += e;
   s.mean_error = sum / c.err.size();
+  s.max_error = *std::max_element(c.err.begin(), c.err.end());
+  std::nth_element(c.err.begin(), c.err.begin() + c.err.size() * 99 / 100, c.err.end());
+  s.p99_error = c.err[c.err.size() * 99 / 100];
   std::nth_element(c.err.begin(), c.err.begin() + c.err.size() / 2, c.err.end());
   s.median_error = c.err[c.err.size() / 2];
   if (!c.rel.empty()) {

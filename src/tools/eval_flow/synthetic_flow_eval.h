@@ -33,6 +33,7 @@ struct SyntheticEvalOptions {
 struct VelocityScore {
   double median_error = 0;   // m/s over measured vertices
   double mean_error = 0;     // m/s
+  double p99_error = 0, max_error = 0;  // m/s: the gross outliers (a wrong surface at the other frame)
   double median_relative = 0;  // median |v - v_gt| / |v_gt| over measured vertices with |v_gt| > 0.05 m/s
   double measured_fraction = 0;  // measured / vertices
   long measured = 0, vertices = 0;
