@@ -22,12 +22,7 @@ import rosnode
 import rospy
 import rostest
 
-
-def node_alive(name):
-    try:
-        return rosnode.rosnode_ping(name, max_count=1, verbose=False)
-    except Exception:  # noqa: BLE001 - rosnode raises several kinds when the node is gone
-        return False
+from check_pipeline_output import wait_player_end  # this folder
 
 
 def read_summary(text):
@@ -59,18 +54,9 @@ def bound_failures(values, mins, maxs):
 def finish_recording(player, recorder, record, wait_s):
     """Waits for the player to end, then stops the recorder as roslaunch does when the required
     player ends (the recorder writes its index). "" once `record` is closed, else the problem."""
-    deadline = time.time() + wait_s
-    seen_alive = False
-    while time.time() < deadline:
-        alive = node_alive(player)
-        seen_alive |= alive
-        if seen_alive and not alive:
-            break
-        time.sleep(0.5)
-    if not seen_alive:
-        return "player %s never came up" % player
-    if node_alive(player):
-        return "player %s still running after %.0f s" % (player, wait_s)
+    failed = wait_player_end(player, wait_s, 0.5)
+    if failed:
+        return failed
     time.sleep(1.0)
     rosnode.kill_nodes([recorder])
     deadline = time.time() + 60.0

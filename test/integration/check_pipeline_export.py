@@ -19,7 +19,7 @@ import rostest
 from sensor_msgs.msg import Image
 from std_msgs.msg import Header
 
-from check_pipeline_output import Recorder, node_alive
+from check_pipeline_output import Recorder, wait_player_end
 
 
 class PipelineExport(unittest.TestCase):
@@ -36,16 +36,7 @@ class PipelineExport(unittest.TestCase):
         acks = Recorder("/fiv/fiv_exporter/written", Header)
         start_topic = rospy.get_param("~start_topic", "")
         start = Recorder(start_topic, Image) if start_topic else None  # noqa: F841 - the player waits for it
-        deadline = time.time() + wait_s
-        seen_alive = False
-        while time.time() < deadline:
-            alive = node_alive(player)
-            seen_alive |= alive
-            if seen_alive and not alive:
-                break
-            time.sleep(0.2)
-        self.assertTrue(seen_alive, "player %s never came up" % player)
-        self.assertFalse(node_alive(player), "player %s still running after %.0f s" % (player, wait_s))
+        self.assertEqual(wait_player_end(player, wait_s), "")
         time.sleep(1.0)
         self.assertEqual(acks.stamps, expected, "the exporter acked %d of %d frames" % (len(acks.stamps), len(expected)))
         # catkin_find, not rosrun: rosrun skips a devel space that lies inside the package (build/).

@@ -58,6 +58,24 @@ def node_alive(name):
         return False
 
 
+def wait_player_end(player, wait_s, poll=0.2):
+    """Waits (wall time: the graph runs on sim time) until the player has come up and ended by
+    itself: "" then, else what went wrong."""
+    deadline = time.time() + wait_s
+    seen_alive = False
+    while time.time() < deadline:
+        alive = node_alive(player)
+        seen_alive |= alive
+        if seen_alive and not alive:
+            break
+        time.sleep(poll)
+    if not seen_alive:
+        return "player %s never came up" % player
+    if node_alive(player):
+        return "player %s still running after %.0f s" % (player, wait_s)
+    return ""
+
+
 def ffprobe_frames(path):
     out = subprocess.run(["ffprobe", "-v", "error", "-count_frames", "-select_streams", "v:0", "-show_entries",
                           "stream=nb_read_frames", "-of", "csv=p=0", path], capture_output=True, text=True)
@@ -135,16 +153,7 @@ class PipelineOutput(unittest.TestCase):
 
         # The launch must end by itself: the player exits when the bag is done. Wall time
         # (the graph runs on sim time).
-        deadline = time.time() + wait_s
-        seen_alive = False
-        while time.time() < deadline:
-            alive = node_alive(player)
-            seen_alive |= alive
-            if seen_alive and not alive:
-                break
-            time.sleep(0.2)
-        self.assertTrue(seen_alive, "player %s never came up" % player)
-        self.assertFalse(node_alive(player), "player %s still running after %.0f s" % (player, wait_s))
+        self.assertEqual(wait_player_end(player, wait_s), "")
         time.sleep(1.0)  # stragglers in flight
 
         need = int(min_fraction * len(expected) + 0.999)
