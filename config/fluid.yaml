@@ -1,4 +1,4 @@
-# Fluid nodelet (fluid_in_video/FluidNodelet) parameters: the defaults of the C++ code
+# Fluid nodelet (fluid_in_video/Fluid) parameters: the defaults of the C++ code
 # (fiv::fluid::FluidParams, water preset). Loaded first by launch/fluid.launch, then the
 # preset (water|honey|smoke.yaml), then the scene (config/scene_*.yaml: domain, volumes,
 # emitters, drains). Units: metres, seconds, kelvin, kg/m^3.

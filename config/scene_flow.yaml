@@ -1,4 +1,4 @@
-# Parameters of the scene_flow nodelet (fluid_in_video/SceneFlowNodelet); see docs/flow.md.
+# Parameters of the scene_flow nodelet (fluid_in_video/SceneFlow); see docs/flow.md.
 # Optical flow (per camera, on the segmented images)
 flow_method: dis             # dis_ultrafast | dis_fast | dis_medium | dis_fine | dis_vr | dis | sparse_to_dense | rlof | deepflow | tvl1 | farneback
 mask_mode: fill              # none | fill (background replaced by the mean foreground grey) | weight

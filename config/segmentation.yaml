@@ -1,4 +1,4 @@
-# fluid_in_video/SegmentationNodelet (private parameters). Defaults = the core structs'.
+# fluid_in_video/Segmentation (private parameters). Defaults = the core structs'.
 backend: background_cut        # background_cut | mog2
 background_frames: 5           # frames of the empty scene at the start (models trained on the pairs stamped in them)
 frame_period: 0.0              # s between frames, 0 = estimated from the pair and camera_info stamps (set it for live sources that drop at start)

@@ -1,4 +1,4 @@
-# The stereo stage (fiv::stereo::StereoStageParams; fluid_in_video/StereoNodelet and SgbmAdapterNodelet,
+# The stereo stage (fiv::stereo::StereoStageParams; fluid_in_video/Stereo and SgbmAdapter,
 # fiv_batch). Defaults = the core structs' (test_param_agreement checks it). SGBM: config/sgbm.yaml.
 method: graphcut               # graphcut | sgbm (OpenCV StereoSGBM, config/sgbm.yaml) | external (the SGBM adapter nodelet)
 background_frames: 5           # frames of the empty scene at the start (background geometry from the mean of the pairs stamped in them)

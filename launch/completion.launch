@@ -1,7 +1,7 @@
-<!-- Completion (paper §3.4, §4.2, §4.3). Loads fluid_in_video/CompletionNodelet into `manager`
+<!-- Completion (paper §3.4, §4.2, §4.3). Loads fluid_in_video/Completion into `manager`
      (or into its own manager when standalone:=true). Parameters: config/completion.yaml,
      overridable through the args below. Publishes /fiv/object_mesh and /fiv/markers/completion.
-     input:=multicam loads fluid_in_video/VisualHullNodelet instead (paper §7: /camN/image_raw,
+     input:=multicam loads fluid_in_video/VisualHull instead (paper §7: /camN/image_raw,
      /camN/camera_info, /tf_static of fiv_make_multicam_bag; config/visual_hull.yaml).
      input:=implicit subscribes a fluid_in_video/VoxelGrid (indicator or signed distance) on
      ~implicit_topic (default fiv/object_field) and needs no masks or camera_info. -->
@@ -17,12 +17,12 @@
 
   <node if="$(arg standalone)" pkg="nodelet" type="nodelet" name="$(arg manager)" args="manager" output="screen"/>
   <node if="$(eval input == 'multicam')" pkg="nodelet" type="nodelet" name="visual_hull"
-        args="load fluid_in_video/VisualHullNodelet $(arg manager)" output="screen" respawn="$(arg respawn)">
+        args="load fluid_in_video/VisualHull $(arg manager)" output="screen" respawn="$(arg respawn)">
     <rosparam command="load" file="$(find fluid_in_video)/config/visual_hull.yaml"/>
     <rosparam if="$(eval hull_params != '')" subst_value="true">$(arg hull_params)</rosparam>
   </node>
   <node unless="$(eval input == 'multicam')" pkg="nodelet" type="nodelet" name="completion"
-        args="load fluid_in_video/CompletionNodelet $(arg manager)" output="screen" respawn="$(arg respawn)">
+        args="load fluid_in_video/Completion $(arg manager)" output="screen" respawn="$(arg respawn)">
     <rosparam command="load" file="$(find fluid_in_video)/config/completion.yaml"/>
     <param name="input" value="$(arg input)"/>
     <param name="use_prediction" value="$(arg use_prediction)"/>

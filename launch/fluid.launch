@@ -1,4 +1,4 @@
-<!-- Fluid stage (issue 6): loads fluid_in_video/FluidNodelet into `manager`.
+<!-- Fluid stage (issue 6): loads fluid_in_video/Fluid into `manager`.
        <include file="$(find fluid_in_video)/launch/fluid.launch">
          <arg name="manager" value="fiv_manager"/> <arg name="preset" value="water"/></include>
      in:  /fiv/object_mesh, /fiv/background/mesh (latched), tf fiv_world <- stereo_left_optical
@@ -19,7 +19,7 @@
   <arg name="scene_file" value="$(eval arg('scene') if arg('scene') else find('fluid_in_video') + ('/config/scene_default_smoke.yaml' if arg('preset') == 'smoke' else '/config/scene_default.yaml'))"/>
 
   <node if="$(arg standalone)" pkg="nodelet" type="nodelet" name="$(arg manager)" args="manager" output="screen"/>
-  <node pkg="nodelet" type="nodelet" name="fiv_fluid" args="load fluid_in_video/FluidNodelet $(arg manager)"
+  <node pkg="nodelet" type="nodelet" name="fiv_fluid" args="load fluid_in_video/Fluid $(arg manager)"
         output="screen" respawn="$(arg respawn)">
     <rosparam file="$(find fluid_in_video)/config/fluid.yaml" command="load"/>
     <rosparam file="$(find fluid_in_video)/config/$(arg preset).yaml" command="load"/>
@@ -29,7 +29,7 @@
     <param if="$(arg live)" name="max_frame_sim_time" value="0.2"/>
   </node>
   <node if="$(arg estimate_gravity)" pkg="nodelet" type="nodelet" name="fiv_floor_plane"
-        args="load fluid_in_video/FloorPlaneNodelet $(arg manager)" output="screen" respawn="$(arg respawn)">
+        args="load fluid_in_video/FloorPlane $(arg manager)" output="screen" respawn="$(arg respawn)">
     <param name="world_frame" value="fiv_world"/>
     <param name="override_existing" value="$(arg gravity_override)"/>
     <param name="wait_existing" value="0.3"/>              <!-- s (wall) to wait for an existing fiv_world before publishing (the bag's /tf_static came with its first frame) -->

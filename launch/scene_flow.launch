@@ -1,4 +1,4 @@
-<!-- Partial scene flow (paper §4.1). Loads fluid_in_video/SceneFlowNodelet into `manager`
+<!-- Partial scene flow (paper §4.1). Loads fluid_in_video/SceneFlow into `manager`
      (or into its own manager when standalone:=true). Parameters: config/scene_flow.yaml,
      overridable through the args below. -->
 <launch>
@@ -10,7 +10,7 @@
   <arg name="respawn" default="false"/>
 
   <node if="$(arg standalone)" pkg="nodelet" type="nodelet" name="$(arg manager)" args="manager" output="screen"/>
-  <node pkg="nodelet" type="nodelet" name="scene_flow" args="load fluid_in_video/SceneFlowNodelet $(arg manager)"
+  <node pkg="nodelet" type="nodelet" name="scene_flow" args="load fluid_in_video/SceneFlow $(arg manager)"
         output="screen" respawn="$(arg respawn)">
     <rosparam command="load" file="$(find fluid_in_video)/config/scene_flow.yaml"/>
     <param name="flow_method" value="$(arg flow_method)"/>

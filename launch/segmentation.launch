@@ -1,4 +1,4 @@
-<!-- Segmentation (paper 3.1-3.2). Loads fluid_in_video/SegmentationNodelet into `manager`
+<!-- Segmentation (paper 3.1-3.2). Loads fluid_in_video/Segmentation into `manager`
      (or its own manager with standalone:=true). Back end: method (alias segmentation) =
      background_cut | mog2. Parameters: config/segmentation.yaml, overridable by the args below;
      live tuning with rqt_reconfigure (config/Segmentation.cfg).
@@ -13,7 +13,7 @@
   <arg name="respawn" default="false"/>
 
   <node if="$(arg standalone)" pkg="nodelet" type="nodelet" name="$(arg manager)" args="manager" output="screen"/>
-  <node pkg="nodelet" type="nodelet" name="segmentation" args="load fluid_in_video/SegmentationNodelet $(arg manager)"
+  <node pkg="nodelet" type="nodelet" name="segmentation" args="load fluid_in_video/Segmentation $(arg manager)"
         output="screen" respawn="$(arg respawn)">
     <rosparam command="load" file="$(find fluid_in_video)/config/segmentation.yaml"/>
     <param name="backend" value="$(arg method)"/>

@@ -1,8 +1,8 @@
 <!-- Stereo (paper 3.3). method (alias stereo) = graphcut | sgbm:
-       graphcut: fluid_in_video/StereoNodelet (our alpha-expansion graph cut on the foreground).
+       graphcut: fluid_in_video/Stereo (our alpha-expansion graph cut on the foreground).
        sgbm:     stereo_image_proc/disparity (OpenCV SGBM, stock nodelet) on mono versions of the
                  rectified images (image_proc/debayer turns rgb8 into mono8), and
-                 fluid_in_video/SgbmAdapterNodelet, which masks it by left/mask and builds
+                 fluid_in_video/SgbmAdapter, which masks it by left/mask and builds
                  the same disparity, depth, points, visible_mesh, background topics.
      Parameters: config/stereo.yaml (both back ends), config/sgbm.yaml (the stock nodelet's SGBM settings).
        roslaunch fluid_in_video stereo.launch standalone:=true stereo:=sgbm -->
@@ -25,7 +25,7 @@
   <node if="$(arg standalone)" pkg="nodelet" type="nodelet" name="$(arg manager)" args="manager" output="screen"/>
 
   <group if="$(eval method == 'graphcut')">
-    <node pkg="nodelet" type="nodelet" name="stereo" args="load fluid_in_video/StereoNodelet $(arg manager)"
+    <node pkg="nodelet" type="nodelet" name="stereo" args="load fluid_in_video/Stereo $(arg manager)"
           output="screen" respawn="$(arg respawn)">
       <rosparam command="load" file="$(find fluid_in_video)/config/stereo.yaml"/>
       <rosparam command="load" file="$(find fluid_in_video)/config/sgbm.yaml" ns="sgbm"/>
@@ -68,7 +68,7 @@
       <remap from="disparity" to="sgbm/disparity"/>
       <rosparam command="load" file="$(find fluid_in_video)/config/sgbm.yaml"/>
     </node>
-    <node pkg="nodelet" type="nodelet" name="stereo" args="load fluid_in_video/SgbmAdapterNodelet $(arg manager)"
+    <node pkg="nodelet" type="nodelet" name="stereo" args="load fluid_in_video/SgbmAdapter $(arg manager)"
           output="screen" respawn="$(arg respawn)">
       <rosparam command="load" file="$(find fluid_in_video)/config/stereo.yaml"/>
       <param name="background_frames" value="$(arg background_frames)"/>

@@ -34,7 +34,7 @@ if(FIV_ONLY_STAGES STREQUAL "" OR "synthetic" IN_LIST FIV_ONLY_STAGES)
   endif()
 endif()
 
-fiv_add_nodelet(fiv_completion_nodelet CLASS fluid_in_video/CompletionNodelet
+fiv_add_nodelet(fiv_completion_nodelet CLASS fluid_in_video/Completion
   SOURCES src/nodes/completion_nodelet.cpp LIBS fiv_core_completion NODE completion_node)
 
 # Benchmarks: velocity completion and surface completion timings; CGAL's Poisson, measured
@@ -72,7 +72,7 @@ endif()
 # Visual hull of the real multi-camera room footage (shared/data/multicam_room).
 fiv_add_tool(fiv_visual_hull_room SOURCES src/tools/completion/fiv_visual_hull_room.cpp LIBS fiv_core_completion)
 
-fiv_add_nodelet(fiv_visual_hull_nodelet CLASS fluid_in_video/VisualHullNodelet
+fiv_add_nodelet(fiv_visual_hull_nodelet CLASS fluid_in_video/VisualHull
   SOURCES src/nodes/visual_hull_nodelet.cpp LIBS fiv_core_completion NODE visual_hull_node)
 
 # Visual-hull velocities (issue 5a: per-camera optic flow + the other frame's hull) use the flow

@@ -13,7 +13,7 @@ fiv_add_unit_test(test_flow_io SOURCES test/unit/flow/test_flow_io.cpp LIBS fiv_
 fiv_add_unit_test(test_optical_flow SOURCES test/unit/flow/test_optical_flow.cpp LIBS fiv_core_flow)
 fiv_add_unit_test(test_scene_flow SOURCES test/unit/flow/test_scene_flow.cpp LIBS fiv_core_flow)
 
-fiv_add_nodelet(fiv_scene_flow_nodelet CLASS fluid_in_video/SceneFlowNodelet
+fiv_add_nodelet(fiv_scene_flow_nodelet CLASS fluid_in_video/SceneFlow
   SOURCES src/nodes/scene_flow_nodelet.cpp LIBS fiv_core_flow NODE scene_flow_node)
 
 # Scorers against the synthetic ground truth (need stage synthetic).

@@ -18,11 +18,11 @@ fiv_add_core_library(fluid_floor
   LIBS ${PCL_COMMON_LIBRARIES} ${PCL_SAMPLE_CONSENSUS_LIBRARIES} Eigen3::Eigen)
 target_include_directories(fiv_core_fluid_floor SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 
-fiv_add_nodelet(fiv_fluid_nodelet CLASS fluid_in_video/FluidNodelet NODE fluid_node
+fiv_add_nodelet(fiv_fluid_nodelet CLASS fluid_in_video/Fluid NODE fluid_node
   SOURCES src/nodes/fluid_nodelet.cpp
   LIBS fiv_core_fluid)
 
-fiv_add_nodelet(fiv_floor_plane_nodelet CLASS fluid_in_video/FloorPlaneNodelet NODE floor_plane_node
+fiv_add_nodelet(fiv_floor_plane_nodelet CLASS fluid_in_video/FloorPlane NODE floor_plane_node
   SOURCES src/nodes/floor_plane_nodelet.cpp
   LIBS fiv_core_fluid_floor)
 

@@ -46,7 +46,7 @@ if(FIV_ONLY_STAGES STREQUAL "" OR "synthetic" IN_LIST FIV_ONLY_STAGES)
     LIBS fiv_core_segmentation fiv_core_synthetic)
 endif()
 
-fiv_add_nodelet(fiv_segmentation_nodelet CLASS fluid_in_video/SegmentationNodelet
+fiv_add_nodelet(fiv_segmentation_nodelet CLASS fluid_in_video/Segmentation
   SOURCES src/nodes/segmentation_nodelet.cpp
   LIBS fiv_core_segmentation
   NODE segmentation_node)

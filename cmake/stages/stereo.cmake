@@ -35,7 +35,7 @@ if(FIV_ONLY_STAGES STREQUAL "" OR "synthetic" IN_LIST FIV_ONLY_STAGES)
 endif()
 
 # Both stereo nodelets (graph cut, SGBM adapter) share one library and one output path.
-fiv_add_nodelet(fiv_stereo_nodelet CLASS fluid_in_video/StereoNodelet
+fiv_add_nodelet(fiv_stereo_nodelet CLASS fluid_in_video/Stereo
   SOURCES src/nodes/stereo_nodelet.cpp
   LIBS fiv_core_stereo
   NODE stereo_node)

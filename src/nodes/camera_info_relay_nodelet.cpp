@@ -16,7 +16,7 @@
 #include <mutex>
 #include <string>
 
-namespace fluid_in_video {
+namespace fiv {
 
 class CameraInfoRelayNodelet : public nodelet::Nodelet {
  private:
@@ -73,6 +73,6 @@ class CameraInfoRelayNodelet : public nodelet::Nodelet {
   ros::Publisher pub_;
 };
 
-}  // namespace fluid_in_video
+}  // namespace fiv
 
-PLUGINLIB_EXPORT_CLASS(fluid_in_video::CameraInfoRelayNodelet, nodelet::Nodelet)
+PLUGINLIB_EXPORT_CLASS(fiv::CameraInfoRelayNodelet, nodelet::Nodelet)

@@ -28,7 +28,7 @@
 #include <cmath>
 #include <memory>
 
-namespace fluid_in_video {
+namespace fiv {
 
 class FloorPlaneNodelet : public nodelet::Nodelet {
  private:
@@ -128,6 +128,6 @@ class FloorPlaneNodelet : public nodelet::Nodelet {
   fiv::StageReporter reporter_;
 };
 
-}  // namespace fluid_in_video
+}  // namespace fiv
 
-PLUGINLIB_EXPORT_CLASS(fluid_in_video::FloorPlaneNodelet, nodelet::Nodelet)
+PLUGINLIB_EXPORT_CLASS(fiv::FloorPlaneNodelet, nodelet::Nodelet)

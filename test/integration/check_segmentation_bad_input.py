@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""rostest checker: feeds fluid_in_video/SegmentationNodelet bad and degenerate pairs (wrong
+"""rostest checker: feeds fluid_in_video/Segmentation bad and degenerate pairs (wrong
 encoding, different sizes, a frame of another size than the background, an empty scene, an
 all-foreground frame) after the two background pairs and checks /fiv/stats counts and the
 published masks."""

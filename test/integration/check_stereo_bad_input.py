@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""rostest checker: feeds fluid_in_video/StereoNodelet bad and degenerate input directly
+"""rostest checker: feeds fluid_in_video/Stereo bad and degenerate input directly
 (no camera_info, wrong encoding, different sizes, empty mask, all-foreground mask) and checks
 that each bad pair is counted as dropped on /fiv/stats, each good one processed with the right
 (possibly empty) result, and that the nodelet keeps running."""

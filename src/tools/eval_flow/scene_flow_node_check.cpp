@@ -1,5 +1,5 @@
 // End-to-end check of the scene_flow nodelet on the synthetic scene, over ROS: loads
-// fluid_in_video/SceneFlowNodelet in-process (nodelet::Loader), publishes the eight inputs of
+// fluid_in_video/SceneFlow in-process (nodelet::Loader), publishes the eight inputs of
 // each synthetic pair (ground-truth masks, depth and a visible mesh built from them), waits for
 // /fiv/scene_flow of that stamp and scores the measured velocities against the ground truth.
 // Needs a running master (roscore) and the sourced devel space.
@@ -54,8 +54,8 @@ int main(int argc, char** argv) {
   for (const char* t : {"left/image_rect_color", "right/image_rect_color", "left/camera_info", "right/camera_info"})
     camera["/fiv/stereo/" + std::string(t)] = "/stereo/" + std::string(t);
   nodelet::Loader loader;
-  if (!loader.load("/fiv/scene_flow", "fluid_in_video/SceneFlowNodelet", camera, nodelet::V_string())) {
-    std::fprintf(stderr, "could not load fluid_in_video/SceneFlowNodelet\n");
+  if (!loader.load("/fiv/scene_flow", "fluid_in_video/SceneFlow", camera, nodelet::V_string())) {
+    std::fprintf(stderr, "could not load fluid_in_video/SceneFlow\n");
     return 1;
   }
   auto pub_l = nh.advertise<sensor_msgs::Image>("/stereo/left/image_rect_color", 5);

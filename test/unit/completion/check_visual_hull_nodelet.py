@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-# rostest check of fluid_in_video/VisualHullNodelet on make_visual_hull_test_bag.py's synthetic
+# rostest check of fluid_in_video/VisualHull on make_visual_hull_test_bag.py's synthetic
 # four-camera bag (a textured sphere, r 0.3 m, translating at (0.4, -0.2, 0.1) m/s).
 # The checker plays the bag itself, frame by frame (lockstep: each frame's camera_info and
 # images, then it waits for the nodelet's /fiv/stats report of that stamp and, after the

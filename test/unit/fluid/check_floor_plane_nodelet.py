@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""rostest checker of fluid_in_video/FloorPlaneNodelet together with the fluid nodelet
+"""rostest checker of fluid_in_video/FloorPlane together with the fluid nodelet
 (floor_plane_nodelet.test: fluid.launch estimate_gravity:=true, one manager, no fiv_world on tf).
 
 Publishes the synthetic walker's background mesh (walker_gt.bag, /gt/background_mesh) latched on

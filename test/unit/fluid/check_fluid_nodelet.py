@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""rostest checker of fluid_in_video/FluidNodelet (fluid_nodelet.test).
+"""rostest checker of fluid_in_video/Fluid (fluid_nodelet.test).
 
 Publishes fiv_world -> stereo_left_optical on /tf_static (the one bags/two_objects.bag carries)
 and the first ground-truth object meshes of the synthetic two_objects scene (two_objects_gt.bag,
