@@ -31,7 +31,7 @@ cv::Mat census(const cv::Mat& gray, int window) {
     std::uint64_t* o = out.ptr<std::uint64_t>(y);
     const std::uint8_t* c = padded.ptr<std::uint8_t>(y + r) + r;
     std::fill(o, o + w, 0);
-    // Neighbours in the same order as before (row by row), one shifted row at a time.
+    // Neighbours row by row (the bit order both views share), one shifted row at a time.
     for (int dy = -r; dy <= r; ++dy) {
       const std::uint8_t* row = padded.ptr<std::uint8_t>(y + r + dy) + r;
       for (int dx = -r; dx <= r; ++dx) {
