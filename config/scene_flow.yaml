@@ -12,7 +12,7 @@ use_left: true
 use_right: true
 depth_tolerance: 0.03        # fraction of z, vertex-vs-depth visibility test
 discontinuity_threshold: 0.05  # fraction of z, max depth range in the window
-discontinuity_radius: 2      # px, half window (discontinuity test and depth fit); 3 for noisier stereo
+discontinuity_radius: 8      # px, half window (discontinuity test and depth fit): chosen end to end on lamp_walker + walker (docs/flow.md)
 depth_fit: true              # robust plane fit of the depth windows at t and t+-1 (averages stereo noise)
 max_outlier_fraction: 0.1    # window share invalid / off the median before it counts as a discontinuity
 min_confidence: 0.05         # flow confidence below this: camera not used for the vertex

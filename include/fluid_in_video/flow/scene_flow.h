@@ -46,7 +46,9 @@ struct SceneFlowParams {
   bool use_right = true;                  // use the right camera's flow
   double depth_tolerance = 0.03;          // relative (fraction of z): vertex-vs-depth-map visibility test
   double discontinuity_threshold = 0.05;  // relative (fraction of z): max depth range in the window
-  int discontinuity_radius = 2;           // pixels: half size of the depth window (discontinuity test, fit)
+  // pixels: half size of the depth window (discontinuity test, fit); a wide window averages the
+  // stereo's depth noise, which dominates the velocity along the ray (docs/flow.md)
+  int discontinuity_radius = 8;
   // Robust depth: a least-squares plane through the window's inliers (within
   // discontinuity_threshold of the window median), evaluated at the sub-pixel position, gives
   // the depth at a (start point on the camera ray) and at b; the window is a discontinuity when

@@ -175,14 +175,22 @@ TEST(SceneFlow, DepthDiscontinuityLeavesVerticesUnmeasured) {
   SceneFlowParams p;
   p.use_right = false;
   const SceneFlowStats st = computePartialSceneFlow(c, a, b, lf, CameraFlow(), kDt, p, &m);
+  const int r = p.discontinuity_radius;
+  int expected_rejected = 0;
   for (int k = 0; k < static_cast<int>(m.positions.size()); ++k) {
     const int u = 150 + k;
-    // The window [u - r, u + r] holds both sides of the step (159 | 160).
-    const bool near_step = u >= 160 - p.discontinuity_radius && u <= 159 + p.discontinuity_radius;
+    // Columns of the window [u - r, u + r] on the other side of the step (159 | 160): more than
+    // max_outlier_fraction of the window there makes it a discontinuity.
+    const int other = u < 160 ? std::max(0, u + r - 159) : std::max(0, 160 - (u - r));
+    const bool near_step = other > p.max_outlier_fraction * (2 * r + 1);
+    expected_rejected += near_step;
     EXPECT_EQ(m.visible[k], near_step ? 0 : 1) << "u=" << u;
-    if (!near_step) EXPECT_LT(m.velocities[k].norm(), 1e-5f);  // zero flow and equal depth: at rest
+    if (!near_step) {
+      EXPECT_LT(m.velocities[k].norm(), 1e-5f);  // zero flow and equal depth: at rest
+    }
   }
-  EXPECT_EQ(st.rejected_discontinuity, 2 * p.discontinuity_radius);
+  EXPECT_GT(expected_rejected, 0);
+  EXPECT_EQ(st.rejected_discontinuity, expected_rejected);
   // An occluded vertex (behind the near half, seen by no camera) is not visible.
   Mesh hidden;
   hidden.positions.push_back(c.unproject(100, 100, 2.5).cast<float>());
