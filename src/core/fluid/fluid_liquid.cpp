@@ -109,37 +109,66 @@ void extrapolate(Array3f* f, Array3<unsigned char>* valid, int layers, std::vect
   }
 }
 
-// Adds value * weight to the 8 entries around base (i, j, k) with fractions (fx, fy, fz); entries
-// outside the array are skipped (faces beyond a wall), or with clamp, folded back onto the wall
-// cell (the walls are solid: weight beyond one is mirrored into the cell next to it).
-inline void scatter(Array3f& a, Array3f* wsum, int i, int j, int k, double fx, double fy, double fz, float value,
-                    bool clamp) {
-  int x[2] = {i, i + 1}, y[2] = {j, j + 1}, z[2] = {k, k + 1};
-  bool ok[3][2];
-  for (int t = 0; t < 2; ++t) {
-    ok[0][t] = x[t] >= 0 && x[t] < a.nx;
-    ok[1][t] = y[t] >= 0 && y[t] < a.ny;
-    ok[2][t] = z[t] >= 0 && z[t] < a.nz;
-    if (clamp) {
-      x[t] = std::clamp(x[t], 0, a.nx - 1);
-      y[t] = std::clamp(y[t], 0, a.ny - 1);
-      z[t] = std::clamp(z[t], 0, a.nz - 1);
-      ok[0][t] = ok[1][t] = ok[2][t] = true;
-    }
-  }
+// Adds value * weight to the 8 cells around base (i, j, k) with fractions (fx, fy, fz); weight
+// beyond a domain wall is folded back onto the wall cell (the walls are solid: weight beyond one
+// is mirrored into the cell next to it).
+inline void scatter(Array3f& a, int i, int j, int k, double fx, double fy, double fz, float value) {
   const float wx[2] = {float(1 - fx), float(fx)}, wy[2] = {float(1 - fy), float(fy)}, wz[2] = {float(1 - fz), float(fz)};
-  for (int dk = 0; dk < 2; ++dk) {
-    if (!ok[2][dk]) continue;
+  const std::size_t sy = std::size_t(a.nx), sz = sy * std::size_t(a.ny);
+  if (i >= 0 && j >= 0 && k >= 0 && i + 1 < a.nx && j + 1 < a.ny && k + 1 < a.nz) {
+    // The whole block inside (most particles): the same sums in the same order, no folding.
+    float* d = a.a.data() + std::size_t(i) + sy * std::size_t(j) + sz * std::size_t(k);
+    for (int dk = 0; dk < 2; ++dk)
+      for (int dj = 0; dj < 2; ++dj) {
+        const float wzy = wz[dk] * wy[dj];
+        float* row = d + sy * std::size_t(dj) + sz * std::size_t(dk);
+        row[0] += wzy * wx[0] * value;
+        row[1] += wzy * wx[1] * value;
+      }
+    return;
+  }
+  int x[2] = {i, i + 1}, y[2] = {j, j + 1}, z[2] = {k, k + 1};
+  for (int t = 0; t < 2; ++t) {
+    x[t] = std::clamp(x[t], 0, a.nx - 1);
+    y[t] = std::clamp(y[t], 0, a.ny - 1);
+    z[t] = std::clamp(z[t], 0, a.nz - 1);
+  }
+  for (int dk = 0; dk < 2; ++dk)
     for (int dj = 0; dj < 2; ++dj) {
-      if (!ok[1][dj]) continue;
       const float wzy = wz[dk] * wy[dj];
-      const std::size_t row = std::size_t(a.nx) * (std::size_t(y[dj]) + std::size_t(a.ny) * z[dk]);
+      const std::size_t row = sy * std::size_t(y[dj]) + sz * std::size_t(z[dk]);
+      for (int di = 0; di < 2; ++di) a.a[row + std::size_t(x[di])] += wzy * wx[di] * value;
+    }
+}
+
+// P2G of one velocity component: adds (value, 1) * weight to the (weighted sum, weight sum) pair
+// of the 8 faces around base (i, j, k) of a face array of dims nx x ny x nz (acc: the pairs side
+// by side, so that the two faces along x are one 4-float add); faces outside are skipped.
+inline void scatterPair(float* acc, int nx, int ny, int nz, int i, int j, int k, double fx, double fy, double fz,
+                        float value) {
+  const float wx[2] = {float(1 - fx), float(fx)}, wy[2] = {float(1 - fy), float(fy)}, wz[2] = {float(1 - fz), float(fz)};
+  const std::size_t sy = std::size_t(nx), sz = sy * std::size_t(ny);
+  if (i >= 0 && j >= 0 && k >= 0 && i + 1 < nx && j + 1 < ny && k + 1 < nz) {
+    float* d = acc + 2 * (std::size_t(i) + sy * std::size_t(j) + sz * std::size_t(k));
+    for (int dk = 0; dk < 2; ++dk)
+      for (int dj = 0; dj < 2; ++dj) {
+        const float wzy = wz[dk] * wy[dj], w0 = wzy * wx[0], w1 = wzy * wx[1];
+        Eigen::Map<Eigen::Array4f> row(d + 2 * (sy * std::size_t(dj) + sz * std::size_t(dk)));
+        row += Eigen::Array4f(w0 * value, w0, w1 * value, w1);
+      }
+    return;
+  }
+  for (int dk = 0; dk < 2; ++dk) {
+    if (k + dk < 0 || k + dk >= nz) continue;
+    for (int dj = 0; dj < 2; ++dj) {
+      if (j + dj < 0 || j + dj >= ny) continue;
+      const float wzy = wz[dk] * wy[dj];
       for (int di = 0; di < 2; ++di) {
-        if (!ok[0][di]) continue;
+        if (i + di < 0 || i + di >= nx) continue;
         const float wgt = wzy * wx[di];
-        const std::size_t q = row + x[di];
-        a.a[q] += wgt * value;
-        if (wsum) wsum->a[q] += wgt;
+        float* d = acc + 2 * (std::size_t(i + di) + sy * std::size_t(j + dj) + sz * std::size_t(k + dk));
+        d[0] += wgt * value;
+        d[1] += wgt;
       }
     }
   }
@@ -245,24 +274,25 @@ void FluidSolver::particlesToGrid() {
   Scratch& S = scratch_;
   const int nx = grid_.n.x(), ny = grid_.n.y(), nz = grid_.n.z();
   Array3f* comp[3] = {&u_, &v_, &w_};
-  Array3f* wsum[3] = {&S.wu, &S.wv, &S.ww};
   Array3<unsigned char>* mark[3] = {&S.mu, &S.mv, &S.mw};
+  float* acc[3];
   for (int a = 0; a < 3; ++a) {
-    comp[a]->fill(0.f);
-    wsum[a]->resize(comp[a]->nx, comp[a]->ny, comp[a]->nz, 0.f);
-    mark[a]->resize(comp[a]->nx, comp[a]->ny, comp[a]->nz, 0);
+    const Array3f& c = *comp[a];
+    detail::parallelAssign(&S.p2g[a], 2 * c.a.size(), 0.f);
+    acc[a] = S.p2g[a].data();
+    detail::parallelAssign(mark[a], c.nx, c.ny, c.nz, (unsigned char)0);
   }
-  S.rho.resize(nx, ny, nz, 0.f);
+  detail::parallelAssign(&S.rho, nx, ny, nz, 0.f);
   const double inv = 1.0 / grid_.dx, n3 = std::pow(double(params_.particles_per_axis), 3);
   const double h = 0.25 * grid_.dx;
   const auto splatParticle = [&](std::size_t p) {
     const Eigen::Vector3d& x = px_[p];
     const Split s = split((x - grid_.origin) * inv);
     const Eigen::Vector3d& vel = pv_[p];
-    scatter(u_, &S.wu, s.i0[0], s.ih[1], s.ih[2], s.f0[0], s.fh[1], s.fh[2], float(vel.x()), false);
-    scatter(v_, &S.wv, s.ih[0], s.i0[1], s.ih[2], s.fh[0], s.f0[1], s.fh[2], float(vel.y()), false);
-    scatter(w_, &S.ww, s.ih[0], s.ih[1], s.i0[2], s.fh[0], s.fh[1], s.f0[2], float(vel.z()), false);
-    scatter(S.rho, nullptr, s.ih[0], s.ih[1], s.ih[2], s.fh[0], s.fh[1], s.fh[2], float(1.0 / n3), true);
+    scatterPair(acc[0], nx + 1, ny, nz, s.i0[0], s.ih[1], s.ih[2], s.f0[0], s.fh[1], s.fh[2], float(vel.x()));
+    scatterPair(acc[1], nx, ny + 1, nz, s.ih[0], s.i0[1], s.ih[2], s.fh[0], s.f0[1], s.fh[2], float(vel.y()));
+    scatterPair(acc[2], nx, ny, nz + 1, s.ih[0], s.ih[1], s.i0[2], s.fh[0], s.fh[1], s.f0[2], float(vel.z()));
+    scatter(S.rho, s.ih[0], s.ih[1], s.ih[2], s.fh[0], s.fh[1], s.fh[2], float(1.0 / n3));
     // Mirror image across a nearby solid surface: the solid reads as liquid-filled there too, so
     // that the free surface meets solids without a dip (skipped where the cell is far from solids).
     if (cell_phi_min_.a[detail::cellIndexOf(gm, x)] >= float(grid_.dx)) return;
@@ -274,7 +304,7 @@ void FluidSolver::particlesToGrid() {
     const double gn = g.norm();
     if (gn < 1e-12) return;
     const Split m = split((x - 2 * phi * g / gn - grid_.origin) * inv);
-    scatter(S.rho, nullptr, m.ih[0], m.ih[1], m.ih[2], m.fh[0], m.fh[1], m.fh[2], float(1.0 / n3), true);
+    scatter(S.rho, m.ih[0], m.ih[1], m.ih[2], m.fh[0], m.fh[1], m.fh[2], float(1.0 / n3));
   };
   const std::ptrdiff_t nslabs = std::ptrdiff_t(S.slab_start.size()) - 1;
   for (int phase = 0; phase < 2; ++phase)
@@ -284,13 +314,14 @@ void FluidSolver::particlesToGrid() {
     }, 1);
   for (int a = 0; a < 3; ++a) {
     Array3f& f = *comp[a];
-    const Array3f& ws = *wsum[a];
+    const float* sum = acc[a];
     Array3<unsigned char>& mk = *mark[a];
     parallelFor(f.nz, [&](std::ptrdiff_t k) {
       const std::size_t b = std::size_t(k) * f.nx * f.ny, e = b + std::size_t(f.nx) * f.ny;
       for (std::size_t q = b; q < e; ++q) {
-        const bool any = ws.a[q] > 1e-6f;
-        f.a[q] = any ? f.a[q] / ws.a[q] : 0.f;
+        const float ws = sum[2 * q + 1];
+        const bool any = ws > 1e-6f;
+        f.a[q] = any ? sum[2 * q] / ws : 0.f;
         mk.a[q] = any;
       }
     });
@@ -311,7 +342,7 @@ void FluidSolver::particleDensity(Array3f* plain, Array3f* images, Array3f* tmp_
     for (std::size_t p = n * std::size_t(half) / 2; p < n * std::size_t(half + 1) / 2; ++p) {
       const Eigen::Vector3d& x = px_[p];
       const Split s = split((x - grid_.origin) * inv);
-      scatter(rho, nullptr, s.ih[0], s.ih[1], s.ih[2], s.fh[0], s.fh[1], s.fh[2], float(1.0 / n3), true);
+      scatter(rho, s.ih[0], s.ih[1], s.ih[2], s.fh[0], s.fh[1], s.fh[2], float(1.0 / n3));
       if (!images || cell_phi_min_.a[detail::cellIndexOf(gm, x)] >= float(grid_.dx)) continue;
       const double phi = detail::solidPhi(gm, solid_.phi, x);
       if (phi < 0 || phi >= grid_.dx) continue;
@@ -321,7 +352,7 @@ void FluidSolver::particleDensity(Array3f* plain, Array3f* images, Array3f* tmp_
       const double gn = g.norm();
       if (gn < 1e-12) continue;
       const Split m = split((x - 2 * phi * g / gn - grid_.origin) * inv);
-      scatter(*I[half], nullptr, m.ih[0], m.ih[1], m.ih[2], m.fh[0], m.fh[1], m.fh[2], float(1.0 / n3), true);
+      scatter(*I[half], m.ih[0], m.ih[1], m.ih[2], m.fh[0], m.fh[1], m.fh[2], float(1.0 / n3));
     }
   }, 1);
   parallelFor(nz, [&](std::ptrdiff_t k) {
@@ -480,7 +511,7 @@ bool FluidSolver::correctDensity(StepReport* rep) {
   // (as the pressure solve) is the mirrored density's level set with its shift.
   const Array3f& rho = S.rho;
   Array3f& phi = S.phi;
-  phi.resize(nx, ny, nz);
+  detail::reshape(&phi, nx, ny, nz);
   for (std::size_t q = 0; q < phi.a.size(); ++q) phi.a[q] = rho.a[q] + S.rho_images.a[q];
   densityToPhi(&phi);
   const float shift = float(isoShift(phi, &S.band));
@@ -489,7 +520,7 @@ bool FluidSolver::correctDensity(StepReport* rep) {
   Array3f& phi_p = S.phi_p;
   Array3f& target = S.target;
   phi_p = phi;
-  target.resize(nx, ny, nz, 0.f);
+  detail::parallelAssign(&target, nx, ny, nz, 0.f);
   const double any = parallelMax(nz, 0.0, [&](std::ptrdiff_t kk) {
     const int k = int(kk);
     double found = 0;
@@ -523,9 +554,9 @@ bool FluidSolver::correctDensity(StepReport* rep) {
   Array3f& du = S.du;
   Array3f& dv = S.dv;
   Array3f& dw = S.dw;
-  du.resize(u_.nx, u_.ny, u_.nz, 0.f);
-  dv.resize(v_.nx, v_.ny, v_.nz, 0.f);
-  dw.resize(w_.nx, w_.ny, w_.nz, 0.f);
+  detail::parallelAssign(&du, u_.nx, u_.ny, u_.nz, 0.f);
+  detail::parallelAssign(&dv, v_.nx, v_.ny, v_.nz, 0.f);
+  detail::parallelAssign(&dw, w_.nx, w_.ny, w_.nz, 0.f);
   PressureParams pp;
   pp.tolerance = 1e-4;  // a position correction: no need for the pressure's precision
   pp.warm_start = 1.0;
@@ -702,7 +733,7 @@ void FluidSolver::advectParticles(double dt, StepReport* rep) {
         near = cell_phi_min_.a[detail::cellIndexOf(gm, q)];
       }
       const Split sp = split((q - grid_.origin) * inv);
-      scatter(rho, nullptr, sp.ih[0], sp.ih[1], sp.ih[2], sp.fh[0], sp.fh[1], sp.fh[2], n3, true);
+      scatter(rho, sp.ih[0], sp.ih[1], sp.ih[2], sp.fh[0], sp.fh[1], sp.fh[2], n3);
       if (near >= float(grid_.dx)) continue;
       const double phi = detail::solidPhi(gm, solid_.phi, q);
       if (phi < 0 || phi >= grid_.dx) continue;
@@ -713,11 +744,11 @@ void FluidSolver::advectParticles(double dt, StepReport* rep) {
       const double gn = g.norm();
       if (gn < 1e-12) continue;
       const Split mi = split((q - 2 * phi * g / gn - grid_.origin) * inv);
-      scatter(img, nullptr, mi.ih[0], mi.ih[1], mi.ih[2], mi.fh[0], mi.fh[1], mi.fh[2], n3, true);
+      scatter(img, mi.ih[0], mi.ih[1], mi.ih[2], mi.fh[0], mi.fh[1], mi.fh[2], n3);
     }
   }, 1);
-  S.rho.resize(nx, ny, nz);
-  S.rho_images.resize(nx, ny, nz);
+  detail::reshape(&S.rho, nx, ny, nz);
+  detail::reshape(&S.rho_images, nx, ny, nz);
   parallelFor(nz, [&](std::ptrdiff_t k) {
     const std::size_t b = std::size_t(k) * nx * ny, e = b + std::size_t(nx) * ny;
     for (std::size_t q = b; q < e; ++q) {

@@ -16,6 +16,7 @@ namespace fiv {
 namespace fluid {
 
 using detail::orderedSum;
+using detail::parallelAssign;
 using detail::parallelFor;
 
 // ------------------------------------------------------------------------------------------
@@ -72,12 +73,7 @@ void sizeLevel(MultigridPreconditioner::Level* L, int nx, int ny, int nz) {
   L->sz = std::size_t(nx) * ny;
   L->pad = L->sz + 1;
   const std::size_t total = std::size_t(nx) * ny * nz + 2 * L->pad;
-  L->diag.assign(total, 0.f);
-  L->inv_diag.assign(total, 0.f);
-  L->x.assign(total, 0.f);
-  L->b.assign(total, 0.f);
-  L->r.assign(total, 0.f);
-  L->pnorm.assign(total, 0.f);
+  for (std::vector<float>* v : {&L->diag, &L->inv_diag, &L->x, &L->b, &L->r, &L->pnorm}) parallelAssign(v, total, 0.f);
 }
 }  // namespace
 
@@ -183,9 +179,9 @@ void MultigridPreconditioner::coarsen(const Level& f, const float* fwu, const fl
   const auto fw = [](const float* w, int fnx, int fny, int i, int j, int k, int ni, int nj, int nk) {
     return (i < ni && j < nj && k < nk) ? double(w[std::size_t(i) + std::size_t(fnx) * (std::size_t(j) + std::size_t(fny) * k)]) : 0.0;
   };
-  c->wu.assign(std::size_t(nx + 1) * ny * nz, 0.f);
-  c->wv.assign(std::size_t(nx) * (ny + 1) * nz, 0.f);
-  c->ww.assign(std::size_t(nx) * ny * (nz + 1), 0.f);
+  parallelAssign(&c->wu, std::size_t(nx + 1) * ny * nz, 0.f);
+  parallelAssign(&c->wv, std::size_t(nx) * (ny + 1) * nz, 0.f);
+  parallelAssign(&c->ww, std::size_t(nx) * ny * (nz + 1), 0.f);
   parallelFor(nz, [&](std::ptrdiff_t kk) {
     const int k = int(kk);
     for (int j = 0; j < ny; ++j)
@@ -254,9 +250,7 @@ void MultigridPreconditioner::coarsen(const Level& f, const float* fwu, const fl
   });
   for (std::size_t q = 0; q < nc; ++q)
     if (demote[q]) c->label[q] = kMgSolid;
-  c->own_ox.assign(c->diag.size(), 0.f);
-  c->own_oy.assign(c->diag.size(), 0.f);
-  c->own_oz.assign(c->diag.size(), 0.f);
+  for (std::vector<float>* v : {&c->own_ox, &c->own_oy, &c->own_oz}) parallelAssign(v, c->diag.size(), 0.f);
   parallelFor(nz, [&](std::ptrdiff_t kk) {
     const int k = int(kk);
     for (int j = 0; j < ny; ++j)

@@ -6,6 +6,8 @@
 // the number of threads or on who ran which chunk (the solver is deterministic for a given input).
 #pragma once
 
+#include "fluid_in_video/fluid/mac_grid.h"
+
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 #include <tbb/parallel_reduce.h>
@@ -68,6 +70,32 @@ double parallelMax(std::ptrdiff_t n, double init, F&& f, std::ptrdiff_t min_grai
         return m;
       },
       [](double a, double b) { return std::max(a, b); }, tbb::simple_partitioner());
+}
+
+// v holding n copies of x, written on the threads (std::vector::assign fills on one: a step
+// clears some thirty grids and multigrid arrays).
+template <typename T>
+void parallelAssign(std::vector<T>* v, std::size_t n, T x) {
+  if (v->size() != n) v->resize(n);
+  T* d = v->data();
+  constexpr std::size_t kBlock = 16384;
+  parallelFor(std::ptrdiff_t((n + kBlock - 1) / kBlock), [&](std::ptrdiff_t b) {
+    std::fill(d + std::size_t(b) * kBlock, d + std::min(n, std::size_t(b + 1) * kBlock), x);
+  }, 1);
+}
+
+// a shaped nx x ny x nz with every entry x (Array3::resize, on the threads).
+template <typename T>
+void parallelAssign(Array3<T>* a, int nx, int ny, int nz, T x) {
+  a->nx = nx, a->ny = ny, a->nz = nz;
+  parallelAssign(&a->a, std::size_t(nx) * ny * nz, x);
+}
+
+// a shaped nx x ny x nz, its values left as they are (the caller writes every entry).
+template <typename T>
+void reshape(Array3<T>* a, int nx, int ny, int nz) {
+  a->nx = nx, a->ny = ny, a->nz = nz;
+  a->a.resize(std::size_t(nx) * ny * nz);
 }
 
 }  // namespace detail
