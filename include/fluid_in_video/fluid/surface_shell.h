@@ -10,8 +10,8 @@ namespace fluid {
 
 // `surface` in a frame whose origin is the camera centre (e.g. stereo_left_optical). Returns a
 // closed mesh (front, back copy pushed by `thickness` metres along p/|p|, side walls on every
-// boundary edge); velocities are copied to the back copy when present. A surface whose vertices
-// have several boundary fans (bow-tie vertices) stays non-manifold there; the caller checks.
+// boundary edge); velocities are copied to the back copy when present. A vertex where triangles
+// meet only at the vertex (a bow-tie) is split first, one copy per fan, so the walls stay manifold.
 Mesh extrudeAwayFromCamera(const Mesh& surface, double thickness);
 
 }  // namespace fluid

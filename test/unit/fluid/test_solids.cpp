@@ -204,3 +204,36 @@ TEST(FluidSolids, OpenBackgroundSurfaceIsClosedByExtrusion) {
   EXPECT_EQ(rasterizeSolid(solid, g, &f), "");
   EXPECT_NE(rasterizeSolid(patch, g, &f).find("not closed"), std::string::npos);
 }
+
+// A 2.5-D surface whose triangles meet at a vertex only (a bow-tie: two cells of the disparity
+// grid touching at a corner, as the walker's background has one) still extrudes to a closed
+// solid: each fan gets its own copy of the vertex (the walls shared one edge four times).
+TEST(FluidSolids, BowTieVertexOfTheBackgroundIsSplitBeforeExtrusion) {
+  Mesh patch;
+  for (int j = 0; j <= 2; ++j)
+    for (int i = 0; i <= 2; ++i) patch.positions.emplace_back(-0.1f + i * 0.1f, 2.0f, 3.0f + j * 0.1f);
+  patch.velocities.assign(patch.numVertices(), Eigen::Vector3f(0.f, 0.f, 1.f));
+  for (int cell : {0, 4}) {  // cells (0, 0) and (1, 1) of the 2 x 2 grid: they share vertex 4 only
+    const int a = cell;
+    patch.triangles.emplace_back(a, a + 1, a + 4);
+    patch.triangles.emplace_back(a, a + 4, a + 3);
+  }
+  const Mesh solid = extrudeAwayFromCamera(patch, 0.2);
+  const MeshTopology topo = analyzeTopology(solid);
+  EXPECT_TRUE(topo.closed()) << topo.boundary_edges << " boundary, " << topo.non_manifold_edges << " non-manifold edges";
+  EXPECT_EQ(topo.inconsistent_edges, 0u);
+  EXPECT_EQ(topo.components, 2u);
+  EXPECT_EQ(solid.numVertices(), 2u * (patch.numVertices() + 1));
+  ASSERT_TRUE(solid.hasVelocities());
+  for (const Eigen::Vector3f& v : solid.velocities) EXPECT_EQ(v, Eigen::Vector3f(0.f, 0.f, 1.f));
+  // two 0.01 m^2 cells pushed 0.2 m along rays at ~30 degrees to the floor: ~2 x 0.001 m^3
+  const double vol = std::abs(signedVolume(solid));
+  EXPECT_GT(vol, 0.001);
+  EXPECT_LT(vol, 0.004);
+  GridSpec g;
+  g.n = Eigen::Vector3i(16, 16, 16);
+  g.dx = 0.05;
+  g.origin = Eigen::Vector3d(-0.4, 1.6, 2.6);
+  SolidField f;
+  EXPECT_EQ(rasterizeSolid(solid, g, &f), "");
+}
