@@ -7,7 +7,9 @@
 //
 // Policies over time: a stamp jump back, or a gap above max_frame_gap since the last completed
 // frame, restarts from stereo only (the prediction is dropped). Unusable geometry (in.error) is
-// completed from the prediction alone when there is one. A frame that cannot be completed is
+// completed from the prediction alone when there is one. A frame with nothing in view (no
+// foreground in the masks, no points, no shape to predict: the background frames) gives an empty
+// mesh, status ok, said once. Any other frame that cannot be completed is
 // dropped with the reason and an empty mesh ("no object this frame": the front ends still
 // publish it, so that nothing downstream waits for it).
 #pragma once
@@ -71,6 +73,7 @@ class CompletionStage {
   bool have_last_ = false;
   double last_stamp_ = 0.0;
   std::string predicting_reason_;  // why the last frame had no usable stereo ("" = it had)
+  bool said_nothing_in_view_ = false;
 };
 
 }  // namespace completion

@@ -103,6 +103,7 @@ void CompletionStage::reset() {
   implicit_.reset();
   have_last_ = false;
   predicting_reason_.clear();
+  said_nothing_in_view_ = false;
 }
 
 CompletionStageOutput CompletionStage::process(const CompletionInput& in) {
@@ -130,8 +131,18 @@ CompletionStageOutput CompletionStage::process(const CompletionInput& in) {
     out.warn(formatNote("stamp jump %.3f -> %.3f s: restarting from stereo only", last_stamp_, in.stamp));
     predictor_.reset();
   }
+  // Nothing in view (the background frames, an empty scene): no object, not a fault.
+  const auto no_foreground = [](const cv::Mat& m) { return m.empty() || cv::countNonZero(m) == 0; };
+  const bool nothing_in_view = in.error.empty() && frame.stereo.points.empty() && no_foreground(in.left_mask) &&
+                               no_foreground(in.right_mask);
   out.details = predictor_.process(frame);
   const CompletionOutput& r = out.details;
+  if (!r.error.empty() && nothing_in_view) {
+    if (!said_nothing_in_view_)
+      out.info(formatNote("frame %.3f: no object in view yet (no foreground, no stereo points): empty mesh", in.stamp));
+    said_nothing_in_view_ = true;
+    return out;
+  }
   if (!r.error.empty()) {
     out.drop("not completed: " + r.error + (r.note.empty() ? "" : "; " + r.note));
     return out;

@@ -241,7 +241,7 @@ void OfflinePipeline::Impl::complete(Job* j) {
   in.right_mask = j->right_mask;
   completion::CompletionStageOutput out = completion.process(in);
   take(out, msSince(t0), &record(j, kCompletion));
-  j->result.have_object = !out.dropped();
+  j->result.have_object = !out.dropped() && !out.mesh.empty();
   j->result.object_mesh = std::move(out.mesh);  // empty when dropped: the fluid rejects it (as in ROS)
 }
 

@@ -307,6 +307,43 @@ TEST(CompletionStage, GapRestartsFromStereoOnly) {
   EXPECT_TRUE(o.mesh.empty());
 }
 
+// The background frames (no foreground in either mask, no geometry, nothing to predict) are no
+// object, not a fault: an empty mesh, not dropped, one INFO line for the run (the demo logged an
+// ERROR per background frame, throttled).
+TEST(CompletionStage, NothingInViewIsAnEmptyMeshSaidOnce) {
+  const auto scene = walker(8);
+  fiv::completion::CompletionStageParams p;
+  p.core.poisson.resolution = 40;
+  fiv::completion::CompletionStage stage(p);
+  int info = 0, other = 0;
+  for (int i = 0; i < 3; ++i) {
+    const auto f = scene.render(i);
+    fiv::completion::CompletionInput in;
+    in.stamp = scene.frameTime(i);
+    in.camera = scene.camera();
+    in.left_mask = cv::Mat1b(f.left_mask.size(), uchar(0));
+    in.right_mask = cv::Mat1b(f.right_mask.size(), uchar(0));
+    const auto o = stage.process(in);
+    EXPECT_FALSE(o.dropped()) << o.reason;
+    EXPECT_TRUE(o.mesh.empty());
+    for (const auto& n : o.notes) {
+      if (n.level == fiv::StageNote::Level::kDebug) continue;
+      const bool said = n.level == fiv::StageNote::Level::kInfo && n.text.find("no object in view") != std::string::npos;
+      (said ? info : other)++;
+    }
+  }
+  EXPECT_EQ(info, 1);
+  EXPECT_EQ(other, 0);
+  stage.reset();  // a new sequence says it again
+  fiv::completion::CompletionInput in;
+  in.stamp = 0.0;
+  in.camera = scene.camera();
+  const auto o = stage.process(in);
+  EXPECT_FALSE(o.dropped());
+  ASSERT_EQ(o.notes.size(), 1u);
+  EXPECT_EQ(o.notes[0].level, fiv::StageNote::Level::kInfo);
+}
+
 fiv::fluid::FluidStageParams smallFluid() {
   fiv::fluid::FluidStageParams p;
   p.fluid.domain_min = Eigen::Vector3d(0, 0, 0);
