@@ -24,7 +24,10 @@ void StageDiagnostics::init(ros::NodeHandle& nh, ros::NodeHandle& pnh, const std
   updater_->setHardwareID(stage);
   updater_->add("frames", this, &StageDiagnostics::fill);
   // Wall time: under the lockstep player sim time stands still while a stage works.
-  timer_ = nh.createWallTimer(ros::WallDuration(1.0), [this](const ros::WallTimerEvent&) { updater_->force_update(); });
+  // Not before sim time starts: a status stamped 0 makes the aggregator warn "No timestamp set".
+  timer_ = nh.createWallTimer(ros::WallDuration(1.0), [this](const ros::WallTimerEvent&) {
+    if (!ros::Time::now().isZero()) updater_->force_update();
+  });
 }
 
 void StageDiagnostics::done(const ros::Time& stamp, double ms) {

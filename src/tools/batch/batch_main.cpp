@@ -37,13 +37,13 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-// The first few messages per key, then every 10th (a throttle per cause: the key without its
+// The first `first` messages per key, then every 10th (a throttle per cause: the key without its
 // numbers).
-void logOnce(std::string key, const std::string& what) {
+void logOnce(std::string key, const std::string& what, int first = 3) {
   static std::map<std::string, int> seen;
   key.erase(std::remove_if(key.begin(), key.end(), [](char c) { return (c >= '0' && c <= '9') || c == '.'; }), key.end());
   const int n = ++seen[key];
-  if (n <= 3 || n % 10 == 0) std::fprintf(stderr, "\nfiv_batch: %s (%d so far)\n", what.c_str(), n);
+  if (n <= first || n % 10 == 0) std::fprintf(stderr, "\nfiv_batch: %s (%d so far)\n", what.c_str(), n);
 }
 
 // As fiv_stats_summary: frames = processed, dropped counted apart, mean over processed.
@@ -65,7 +65,7 @@ void logStage(const fiv::pipeline::StageRecord& r, double stamp) {
     else std::fprintf(stderr, "\nfiv_batch: %s\n", text.c_str());
   }
   if (r.ran && r.status == fiv::StageStatus::kDropped)
-    logOnce(r.stage + ": dropped: " + r.reason, r.stage + ": frame " + std::to_string(stamp) + " dropped: " + r.reason);
+    logOnce(r.stage + ": dropped: " + r.reason, r.stage + ": frame " + std::to_string(stamp) + " dropped: " + r.reason, 1);
 }
 
 std::string progressLine(int done, int total, double seconds) {
