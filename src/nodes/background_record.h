@@ -6,9 +6,12 @@
 //   ~background_record/start, ~background_record/end   first and last background stamp (s)
 //   ~background_record/count                           background pairs used
 //   ~background_record/path                            file prefix of the saved data (this run's log folder)
-// A node that (re)starts and whose first pair is later than `end` restores from those files.
-// A first pair at or before `end` means the sequence restarted (a new run, a looped bag): the
-// background is learned again and the record replaced.
+//   ~background_record/calibration, ~background_record/thumbnail   the input's signature
+//                                                      (input_signature.h; absent = not compared)
+// A node that (re)starts and whose first pair is later than `end` and of the same input (the
+// signature matches) restores from those files. A first pair at or before `end` means the
+// sequence restarted (a new run, a looped bag), another signature another input (a second bag on
+// the same roscore): the background is learned again and the record replaced.
 #pragma once
 
 #include "fluid_in_video/common/background_period.h"
@@ -18,6 +21,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <string>
+#include <vector>
 
 namespace fiv {
 
@@ -25,6 +29,9 @@ inline BackgroundRecord readBackgroundRecord(const ros::NodeHandle& pnh) {
   BackgroundRecord r;
   r.valid = pnh.getParam("background_record/start", r.start) && pnh.getParam("background_record/end", r.end) &&
             pnh.getParam("background_record/count", r.count) && pnh.getParam("background_record/path", r.path);
+  pnh.getParam("background_record/calibration", r.signature.calibration);
+  std::vector<double> thumbnail;
+  if (pnh.getParam("background_record/thumbnail", thumbnail)) thumbnailFromList(thumbnail, &r.signature.thumbnail);
   return r;
 }
 
@@ -33,6 +40,8 @@ inline void writeBackgroundRecord(const ros::NodeHandle& pnh, const BackgroundRe
   pnh.setParam("background_record/end", r.end);
   pnh.setParam("background_record/count", r.count);
   pnh.setParam("background_record/path", r.path);
+  pnh.setParam("background_record/calibration", r.signature.calibration);
+  pnh.setParam("background_record/thumbnail", thumbnailToList(r.signature.thumbnail));
 }
 
 // File prefix for this node's background data: <dir>/<node name with / as _>. dir "" means

@@ -7,7 +7,10 @@
    mask; set back, it returns;
 3. the node is killed and respawned: its first pair is past the background, so it restores the
    saved model (parameter-server record) and segments the object at once, instead of learning
-   a background from it."""
+   a background from it;
+4. a second input on the same roscore (another room, later stamps: a second bag) after another
+   respawn: the record is of the first input (its signature does not match), so the node learns
+   this input's background from its own empty pairs instead of restoring the first one's."""
 import sys
 import threading
 import time
@@ -44,6 +47,9 @@ class Live(unittest.TestCase):
         self.bg = rng.randint(30, 220, (H, W, 3)).astype(np.uint8)
         self.fg = self.bg.copy()
         self.fg[OBJ] = (255, 0, 255)
+        self.bg2 = np.random.RandomState(12).randint(30, 220, (H, W, 3)).astype(np.uint8)  # the second bag's room
+        self.fg2 = self.bg2.copy()
+        self.fg2[OBJ] = (0, 255, 255)
 
     def on_mask(self, m):
         with self.lock:
@@ -96,14 +102,33 @@ class Live(unittest.TestCase):
         self.assertGreater(self.object_fraction(self.mask(8))[0], 0.9, 'the object must return with bc_min_blob_area 30')
 
         # 3. Respawn mid-sequence.
-        rosnode.kill_nodes(['/fiv/segmentation'])
-        time.sleep(2.0)
-        rospy.wait_for_service('/fiv/segmentation/set_parameters', timeout=30)
-        self.wait_connected()
+        self.respawn()
         self.send(12, self.fg)
         inside, outside = self.object_fraction(self.mask(12))
         self.assertGreater(inside, 0.9, 'the respawned node must restore the model, not learn the object as background')
         self.assertLess(outside, 20)
+        first_record = rospy.get_param('/fiv/segmentation/background_record/start')
+
+        # 4. A second input, later stamps: its own background, learned from its empty pairs.
+        self.respawn()
+        for f in range(30, 35):
+            self.send(f, self.bg2)
+            self.assertEqual(int((self.mask(f) > 0).sum()), 0,
+                             'pair %d of the second input is its background: an empty mask (restoring the first '
+                             'input\'s background makes it all foreground)' % f)
+        self.send(35, self.fg2)
+        inside, outside = self.object_fraction(self.mask(35))
+        self.assertGreater(inside, 0.9, 'the second input\'s object must be foreground against its own background')
+        self.assertLess(outside, 20)
+        self.assertAlmostEqual(rospy.get_param('/fiv/segmentation/background_record/start'), stamp(30).to_sec(), places=3)
+        self.assertNotAlmostEqual(first_record, stamp(30).to_sec(), places=3)
+        self.assertEqual(rospy.get_param('/fiv/segmentation/background_record/count'), 5)
+
+    def respawn(self):
+        rosnode.kill_nodes(['/fiv/segmentation'])
+        time.sleep(2.0)
+        rospy.wait_for_service('/fiv/segmentation/set_parameters', timeout=30)
+        self.wait_connected()
 
 
 if __name__ == '__main__':

@@ -17,6 +17,7 @@
 // set frame_period (or duration) for live sources that may drop at start-up.
 #pragma once
 
+#include "fluid_in_video/common/input_signature.h"
 #include "fluid_in_video/common/param_list.h"
 
 #include <algorithm>
@@ -51,12 +52,15 @@ inline void describeBackgroundPeriod(BackgroundPeriodParams* p, ParamList* list)
 
 // Where a stage's background survived an earlier instance of it (a respawned node starting
 // mid-sequence must not learn the background from foreground frames): the stamps of the
-// background period and the file prefix of the saved data.
+// background period, the file prefix of the saved data and the input it was learned from. A
+// stage restores it only for the same input (a later pair and a matching signature); another
+// input (a second bag on the same roscore, with later stamps) learns its own.
 struct BackgroundRecord {
   bool valid = false;
   double start = 0.0, end = 0.0;  // s, first and last background stamp
   int count = 0;                  // background frames used
   std::string path;               // file prefix of the saved data
+  InputSignature signature;       // of the first background pair (empty parts are not compared)
 };
 
 class BackgroundPeriod {

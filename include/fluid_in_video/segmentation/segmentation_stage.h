@@ -20,7 +20,9 @@
 //    following pairs (they are foreground): every later pair is dropped until reset().
 //  - Restore: with setBackgroundStore(prefix, record), the background pairs are saved under
 //    `prefix` once the model is built (output.record_written); a stage whose first pair is past
-//    record.end restores the model from record.path instead (a respawned node mid-sequence).
+//    record.end and looks like record's input (its signature: the first background view)
+//    restores the model from record.path instead (a respawned node mid-sequence); another
+//    input learns its own.
 //  - Live parameters: updateParams() (tuning values only; backend and the background period are
 //    fixed) rebuilds both segmenters from the kept background pairs at the next pair.
 // Degenerate input: empty or differently sized images are dropped with the reason.

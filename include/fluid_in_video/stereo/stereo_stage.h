@@ -21,7 +21,8 @@
 //    background bound (foreground stereo goes on), and a stage whose first pair is past the
 //    period has none either (unless restored).
 //  - Restore: with setBackgroundStore(prefix, record) the background disparity is saved under
-//    prefix (output.record_written); a stage whose first pair is past record.end restores it.
+//    prefix (output.record_written); a stage whose first pair is past record.end, with the
+//    record's calibration and view (its signature), restores it; another input learns its own.
 // Degenerate input: wrong types or sizes are dropped with the reason; an empty mask gives an
 // all-invalid disparity and an empty mesh.
 #pragma once
@@ -139,6 +140,7 @@ class StereoStage {
   cv::Mat1f lower_;                      // graph cut lower bound: background - margin
   std::string store_prefix_;
   BackgroundRecord saved_;
+  InputSignature signature_;             // of the first background pair (calibration and view)
 };
 
 // Background disparity file: rows, cols as int32, then rows*cols float32 (NaN kept).

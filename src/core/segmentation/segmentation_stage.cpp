@@ -186,6 +186,7 @@ bool SegmentationStage::saveBackground(BackgroundRecord* record, std::string* er
   record->end = last_background_stamp_;
   record->count = static_cast<int>(bg_left_.size());
   record->path = store_prefix_;
+  record->signature = signatureOf({}, bg_left_.front());  // no calibration here: the view only
   return true;
 }
 
@@ -279,7 +280,16 @@ SegmentationOutput SegmentationStage::process(const SegmentationInput& in) {
                  in.right.cols, in.right.rows));
     return out;
   }
-  if (!period_.started() && saved_.valid && t > saved_.end + 1e-6) restoreBackground(t, &out);
+  if (!period_.started() && saved_.valid && t > saved_.end + 1e-6) {
+    const SignatureMatch m = compareSignatures(saved_.signature, signatureOf({}, in.left));
+    if (m.same) {
+      restoreBackground(t, &out);
+    } else {
+      out.info(formatNote("the saved background (%.3f..%.3f) is of another input (", saved_.start, saved_.end) + m.why +
+               "): this input's background is learned");
+      saved_ = BackgroundRecord();
+    }
+  }
   if (!period_.closed()) {
     if (!bg_left_.empty() && bg_left_.front().size() != in.left.size()) {  // before classify: not counted
       out.drop(formatNote("pair is %.0fx%.0f, the first background pair was %.0fx%.0f", in.left.cols, in.left.rows,

@@ -180,6 +180,7 @@ void StereoStage::reset() {
   background_.reset();
   lower_.release();
   saved_ = BackgroundRecord();
+  signature_ = InputSignature();
 }
 
 std::string StereoStage::updateParams(const StereoStageParams& p) {
@@ -271,6 +272,7 @@ void StereoStage::finishBackground(const StereoInput& in, StereoOutput* out) {
   out->record.end = last_background_stamp_;
   out->record.count = n;
   out->record.path = store_prefix_;
+  out->record.signature = signature_;
 }
 
 void StereoStage::restore(const StereoInput& in, StereoOutput* out) {
@@ -332,15 +334,27 @@ StereoOutput StereoStage::process(const StereoInput& in) {
     out.max_disparity = params_.sgbm.min_disparity + params_.sgbm.disparity_range - 1;
   }
 
+  const auto signature = [&] {
+    const StereoCamera& c = in.camera;
+    return signatureOf({c.fx, c.fy, c.cx, c.cy, c.baseline, c.cx_right, double(c.width), double(c.height)}, in.left);
+  };
   if (!period_.started() && saved_.valid && t > saved_.end + 1e-6) {
-    restore(in, &out);
-    out.background = background_;
+    const SignatureMatch m = compareSignatures(saved_.signature, signature());
+    if (m.same) {
+      restore(in, &out);
+      out.background = background_;
+    } else {
+      out.info(formatNote("the saved background (%.3f..%.3f) is of another input (", saved_.start, saved_.end) + m.why +
+               "): this input's background is learned");
+      saved_ = BackgroundRecord();
+    }
   }
   if (!period_.closed()) {
     const bool size_differs = params_.method == "graphcut" ? (!acc_l_.empty() && acc_l_.size() != size)
                                                            : (!history_.empty() && history_.front().size() != size);
     if (size_differs) return out.drop("size differs from the background frames'"), out;
     if (period_.classify(t) == BackgroundPeriod::Decision::kBackground) {
+      if (period_.received() == 1) signature_ = signature();
       if (params_.method == "graphcut") {
         if (acc_l_.empty()) {
           acc_l_ = cv::Mat3f(size, cv::Vec3f(0, 0, 0));
