@@ -56,7 +56,7 @@ velocity_tolerance: 1.0e-6      # relative CG residual
 velocity_max_iterations: 2000
 
 # Implicit input (input: implicit; implicit_input.h)
-implicit_topic: fiv/object_field   # fluid_in_video/VoxelGrid
+implicit_topic: object_field       # fluid_in_video/VoxelGrid
 implicit_convention: auto       # auto (from quantity: level_set/sdf -> sdf, else indicator) | sdf | indicator
 implicit_iso: 0.5               # indicator level (sdf: 0)
 implicit_icp_iterations: 20     # rigid ICP per component against the previous mesh (velocities)

@@ -9,8 +9,10 @@
      /fiv/fiv_video_writer ...); the stages use relative names. The camera topics live under
      `camera` (default /stereo: /stereo/left/image_raw, camera_info and the rectified
      image_rect_color); the bag's /stereo/* topics are played there. camera:=stereo and
-     clock:=clock put the camera and the sim clock under ns too. tf (/tf, /tf_static) and
-     /diagnostics stay global. -->
+     clock:=clock put the camera and the sim clock under ns too: two pipelines side by side are
+     ns:=a camera:=stereo clock:=clock and ns:=b camera:=stereo clock:=clock
+     (test/integration/pipeline_two_namespaces.test). tf (/tf, /tf_static) and /diagnostics stay
+     global. -->
 <launch>
   <!-- Input and output -->
   <arg name="bag"/>                                          <!-- absolute path of a contract bag (shared/DESIGN.md) -->
@@ -125,6 +127,21 @@
   <remap from="stereo/left/camera_info" to="$(arg camera)/left/camera_info"/>
   <remap from="stereo/right/camera_info" to="$(arg camera)/right/camera_info"/>
   <remap from="/clock" to="$(arg clock)"/>
+  <!-- The fluid and compositor nodelets still name their topics absolutely (/fiv/..., /stereo/left/...):
+       mapped into ns and camera here until they use relative names. -->
+  <remap from="/fiv/object_mesh" to="object_mesh"/>
+  <remap from="/fiv/background/mesh" to="background/mesh"/>
+  <remap from="/fiv/background/disparity" to="background/disparity"/>
+  <remap from="/fiv/background/depth" to="background/depth"/>
+  <remap from="/fiv/depth" to="depth"/>
+  <remap from="/fiv/fluid/surface" to="fluid/surface"/>
+  <remap from="/fiv/fluid/volume" to="fluid/volume"/>
+  <remap from="/fiv/fluid/emitters" to="fluid/emitters"/>
+  <remap from="/fiv/markers/fluid" to="markers/fluid"/>
+  <remap from="/fiv/composite/image" to="composite/image"/>
+  <remap from="/fiv/stats" to="stats"/>
+  <remap from="/stereo/left/image_rect_color" to="$(arg camera)/left/image_rect_color"/>
+  <remap from="/stereo/left/camera_info" to="$(arg camera)/left/camera_info"/>
 
   <node pkg="nodelet" type="nodelet" name="$(arg manager)" args="manager" output="screen"
         required="$(arg manager_required)" launch-prefix="$(arg manager_prefix)">

@@ -137,4 +137,7 @@ if(CATKIN_ENABLE_TESTING AND FIV_ONLY_STAGES STREQUAL "")
   endif()
   fiv_add_integration_test(test/integration/pipeline_distributed.test ARGS bag:=${FIV_SWAP_SMALL}
     DEPENDENCIES pipeline_swap_bags)
+  # Two pipelines side by side on one master (ns:=a, ns:=b), the small bag played into each.
+  fiv_add_integration_test(test/integration/pipeline_two_namespaces.test ARGS bag:=${FIV_SWAP_SMALL}
+    DEPENDENCIES pipeline_swap_bags)
 endif()
