@@ -10,14 +10,19 @@
 #   2. fiv_batch finds config/ through the package path (2 frames of the installed walker.bag);
 #   3. a downstream CMake package builds and runs against the exported headers and libraries
 #      (test/install/consumer);
-#   4. for each input in INPUTS, the rostest of that input (test/integration/pipeline_swap_*.test,
-#      its checker from a throwaway package beside the install) runs pipeline.launch from the
-#      prefix: every input frame gives a composite frame and a video frame, meshes are closed.
+#   4. for each alternative in INPUTS, its rostest (test/integration/pipeline_swap_*.test, the
+#      checker from a throwaway package beside the install) runs pipeline.launch from the prefix:
+#      every input frame gives a composite frame and a video frame, meshes are closed;
+#   5. every other alternative is not run (its minutes), but its launch resolves from the prefix
+#      (roslaunch --dump-params: every include, YAML and argument found there).
+# The alternatives: the three input:= values (stereo, pointcloud, multicam) and the stereo input's
+# swaps of pipeline.launch (sgbm: stereo:=sgbm, mog2: segmentation:=mog2, flow: flow:=farneback,
+# honey / smoke: fluid:=...).
 # usage: scripts/check_install_space.sh BUILD_DIR [STAGE_DIR] [INPUTS]
 #   STAGE_DIR: default a temporary folder (removed at exit); it must lie outside the source tree
-#   (roslaunch would find the installed launch files next to the source's). INPUTS: default
-#   "stereo pointcloud multicam" (the test bags come from BUILD_DIR/test_data/swaps: `make tests`
-#   makes them; multicam needs ../shared/data/multicam_room).
+#   (roslaunch would find the installed launch files next to the source's). INPUTS: default all
+#   eight alternatives (the test bags come from BUILD_DIR/test_data/swaps: `make tests` makes
+#   them; multicam needs ../shared/data/multicam_room).
 # Exit status 0 when every check passes; the last line says how many passed.
 set -uo pipefail
 if [ $# -lt 1 ]; then
@@ -29,7 +34,8 @@ BUILD=$(realpath "$1")
 WORK=$(mktemp -d /tmp/fiv_install_check.XXXXXX)
 trap 'rm -rf "$WORK"' EXIT
 STAGE=$(realpath -m "${2:-$WORK/stage}")
-INPUTS=${3:-stereo pointcloud multicam}
+ALTERNATIVES="stereo pointcloud multicam sgbm mog2 flow honey smoke"
+INPUTS=${3:-$ALTERNATIVES}
 SWAPS=$BUILD/test_data/swaps
 case "$STAGE/" in "$SRC"/*) echo "check_install_space: $STAGE lies inside the source tree $SRC" >&2; exit 2 ;; esac
 INSTALL_PREFIX=$(sed -n 's/^CMAKE_INSTALL_PREFIX:PATH=//p' "$BUILD/CMakeCache.txt")
@@ -104,16 +110,20 @@ cat > "$CHECK/package.xml" <<'XML'
 </package>
 XML
 cp "$SRC"/test/integration/*.py "$SRC"/test/integration/*.yaml "$CHECK/"
-declare -A TEST_OF=([stereo]=pipeline_swap_scene [pointcloud]=pipeline_swap_pointcloud [multicam]=pipeline_swap_multicam)
-declare -A BAG_OF=([stereo]=walker_small.bag [pointcloud]=walker_small_points.bag [multicam]=multicam_small.bag)
-for input in $INPUTS; do
-  t=${TEST_OF[$input]:-}
-  [ -n "$t" ] || fail "unknown input '$input' (stereo, pointcloud, multicam)"
-  bag=$SWAPS/${BAG_OF[$input]}
-  [ -f "$bag" ] || fail "no test bag $bag (make -C $BUILD tests; multicam needs ../shared/data/multicam_room)"
+declare -A TEST_OF=([stereo]=pipeline_swap_scene [pointcloud]=pipeline_swap_pointcloud [multicam]=pipeline_swap_multicam
+                   [sgbm]=pipeline_swap_sgbm [mog2]=pipeline_swap_mog2 [flow]=pipeline_swap_flow
+                   [honey]=pipeline_swap_honey [smoke]=pipeline_swap_smoke)
+declare -A BAG_OF=([pointcloud]=walker_small_points.bag [multicam]=multicam_small.bag)
+for input in $ALTERNATIVES; do
   sed -e 's/pkg="fluid_in_video" type="check_/pkg="fluid_in_video_install_check" type="check_/' \
       -e 's|\$(find fluid_in_video)/test/integration/|$(find fluid_in_video_install_check)/|g' \
-      "$SRC/test/integration/$t.test" > "$CHECK/$t.test"
+      "$SRC/test/integration/${TEST_OF[$input]}.test" > "$CHECK/${TEST_OF[$input]}.test"
+done
+for input in $INPUTS; do
+  t=${TEST_OF[$input]:-}
+  [ -n "$t" ] || fail "unknown alternative '$input' ($ALTERNATIVES)"
+  bag=$SWAPS/${BAG_OF[$input]:-walker_small.bag}
+  [ -f "$bag" ] || fail "no test bag $bag (make -C $BUILD tests; multicam needs ../shared/data/multicam_room)"
   SECONDS=0
   ROS_PACKAGE_PATH_EXTRA=$WORK/pkgs in_prefix "rostest --text fluid_in_video_install_check $t.test bag:=$bag \
       output_dir:=$WORK/out_$input" > "$WORK/rostest_$input.log" 2>&1
@@ -122,6 +132,17 @@ for input in $INPUTS; do
     { grep -E "FAIL|ERROR|AssertionError|RESULT" "$WORK/rostest_$input.log" | tail -20; fail "rostest $t (input:=$input) from the prefix"; }
   frames=$(ffprobe -v error -count_frames -select_streams v:0 -show_entries stream=nb_read_frames -of csv=p=0 \
            "$WORK/out_$input/composite.mp4" 2>/dev/null)
-  ok "rostest $t (input:=$input) from the prefix: SUCCESS, composite.mp4 $frames frames, ${SECONDS} s"
+  ok "rostest $t ($input) from the prefix: SUCCESS, composite.mp4 $frames frames, ${SECONDS} s"
+done
+
+# 5. The alternatives not run: their launch resolves from the prefix.
+for input in $ALTERNATIVES; do
+  case " $INPUTS " in *" $input "*) continue ;; esac
+  t=${TEST_OF[$input]}
+  ROS_PACKAGE_PATH_EXTRA=$WORK/pkgs in_prefix "roslaunch --dump-params fluid_in_video_install_check $t.test \
+      bag:=$SWAPS/${BAG_OF[$input]:-walker_small.bag} output_dir:=$WORK/out_$input" > "$WORK/dump_$input.log" 2>&1 ||
+    { tail -5 "$WORK/dump_$input.log"; fail "roslaunch --dump-params $t ($input) from the prefix"; }
+  grep -q "/fiv_player/" "$WORK/dump_$input.log" || fail "$t ($input): no player parameters in the dump"
+  ok "$input: not run here (its rostest runs from the devel space), its launch resolves from the prefix ($t)"
 done
 echo "check_install_space: all $passed checks passed (prefix $PREFIX)"

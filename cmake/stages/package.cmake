@@ -6,12 +6,14 @@ if(CATKIN_ENABLE_TESTING)
 endif()
 
 # The install (DESTDIR staging into a temporary folder) on its own, from that prefix alone: rospack, node types, nodelet
-# libraries, the env loader, fiv_batch's config, a downstream package, and the input:=stereo
-# pipeline rostest (scripts/check_install_space.sh; its other inputs by hand: docs/bagtools.md).
+# libraries, the env loader, fiv_batch's config, a downstream package, the pipeline rostest of each
+# input:= (stereo, pointcloud, multicam), and the launch of each swap of the stereo input (sgbm,
+# mog2, flow, honey, smoke) resolved from the prefix without running it: their rostests run from the
+# devel space, and five more pipeline runs would cost CI about 8 minutes (scripts/check_install_space.sh).
 if(CATKIN_ENABLE_TESTING AND FIV_ONLY_STAGES STREQUAL "")
   add_test(NAME install_space
-           COMMAND ${PROJECT_SOURCE_DIR}/scripts/check_install_space.sh ${CMAKE_BINARY_DIR} "" stereo)
-  set_tests_properties(install_space PROPERTIES TIMEOUT 600)
+           COMMAND ${PROJECT_SOURCE_DIR}/scripts/check_install_space.sh ${CMAKE_BINARY_DIR} "" "stereo pointcloud multicam")
+  set_tests_properties(install_space PROPERTIES TIMEOUT 900)
 endif()
 
 # pipeline.launch's export_dir, max_disparity, estimate_gravity and per-stage config arguments
