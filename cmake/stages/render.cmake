@@ -6,6 +6,7 @@ find_package(OpenGL REQUIRED COMPONENTS OpenGL EGL)
 fiv_add_core_library(render
   SOURCES
     ${PROJECT_SOURCE_DIR}/src/core/render/compositor.cpp
+    ${PROJECT_SOURCE_DIR}/src/core/render/continued_faces.cpp
     ${PROJECT_SOURCE_DIR}/src/core/render/egl_context.cpp
     ${PROJECT_SOURCE_DIR}/src/core/render/mesh_level_set.cpp
     ${PROJECT_SOURCE_DIR}/src/core/render/scene_depth.cpp
@@ -28,6 +29,7 @@ fiv_add_unit_test(test_render
     ${PROJECT_SOURCE_DIR}/test/unit/render/test_compositor.cpp
     ${PROJECT_SOURCE_DIR}/test/unit/render/test_scene_depth.cpp
     ${PROJECT_SOURCE_DIR}/test/unit/render/test_mesh_level_set.cpp
+    ${PROJECT_SOURCE_DIR}/test/unit/render/test_continued_faces.cpp
   LIBS fiv_core_render)
 
 # An analytic demo of the shaders on the synthetic walker scene (needs the synthetic stage).

@@ -54,7 +54,8 @@ struct CompositorParams {
   int max_internal_bounces = 3;                             // total internal reflections followed inside the liquid
   // Faces of the grid (grid frame: x-, x+, y-, y+, z-, z+) across which the liquid's edge cells
   // continue: the sides of a domain in fiv_world (z up), so that liquid filling the domain up to
-  // an open side goes on past it (a real wall or floor there hides the continuation by its depth).
+  // an open side goes on past it (a real wall or floor there hides the continuation by its depth);
+  // across a side face only the liquid resting on the bottom goes on (render/continued_faces.h).
   std::array<bool, 6> extend_faces{{true, true, true, true, false, false}};
   // --- ray / scene-depth-map intersection (paper §6) ---
   bool hierarchical_march = true;                           // exact per-pixel march over a min-depth pyramid; false: the

@@ -1,4 +1,5 @@
 #include "fluid_in_video/render/compositor.h"
+#include "fluid_in_video/render/continued_faces.h"
 
 #include "egl_context.h"
 #include "shaders.h"
@@ -334,7 +335,8 @@ bool liquidBox(const VoxelGrid& g, const std::array<bool, 6>& extend, Eigen::Vec
 bool Compositor::Impl::draw(const cv::Mat& frame, const cv::Mat& depth, const StereoCamera& cam,
                             const FluidVolume& fluid, const CompositorParams& p, bool is_smoke, cv::Mat* out,
                             cv::Mat* fluid_depth, std::string* error) {
-  const VoxelGrid& g = *fluid.grid;
+  VoxelGrid continued;
+  const VoxelGrid& g = !is_smoke && continuedFaceEdges(*fluid.grid, p.extend_faces, &continued) ? continued : *fluid.grid;
   const int w = frame.cols, h = frame.rows;
   Eigen::Vector3f box_lo, box_hi;
   if (!is_smoke && !liquidBox(g, p.extend_faces, &box_lo, &box_hi)) {  // no liquid: the frame itself
