@@ -84,7 +84,8 @@ class EmitterMarkersNodelet : public nodelet::Nodelet {
     for (std::size_t i = 0; i < items_.size(); ++i) insertMarker(i);
     server_->applyChanges();
     publish();  // the initial set (latched), equal to the scene: the fluid nodelet's state is unchanged
-    NODELET_INFO("authoring: %zu emitter markers in %s on /%s", items_.size(), frame_.c_str(), server_name_.c_str());
+    NODELET_INFO("authoring: %zu emitter markers in %s on %s", items_.size(), frame_.c_str(),
+                 ros::names::resolve(server_name_).c_str());
   }
 
   // The fluid nodelet's scene format: emitters: [ {position, direction, radius, speed, ...}, ... ].

@@ -36,6 +36,5 @@ bool continuedFaceEdges(const VoxelGrid& g, const std::array<bool, 6>& extend, V
   return true;
 }
 
-
 }  // namespace render
 }  // namespace fiv
