@@ -34,6 +34,7 @@
 #include <Eigen/Geometry>
 
 #include <memory>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -165,6 +166,7 @@ class FluidStage {
   double start_ = 0.0, last_stamp_ = 0.0, last_t_ = 0.0;
   Eigen::Isometry3d world_from_object_ = Eigen::Isometry3d::Identity();
   bool have_object_pose_ = false;
+  std::set<std::string> reject_kinds_;    // kinds of bad object meshes reported so far
   unsigned bad_meshes_ = 0;
 };
 
