@@ -17,7 +17,6 @@ Private parameters: bag, namespaces ("a b"), wait_s (wall s for both players to 
 background_frames (5), object_fraction (0.5), start_topic (the bag topic the players wait for).
 Wall time throughout: each pipeline runs on its own sim clock (N/clock), this node on none.
 """
-import collections
 import sys
 import time
 import unittest
@@ -30,6 +29,8 @@ import rostest
 from sensor_msgs.msg import Image
 from std_msgs.msg import Header
 
+from check_pipeline_output import boundary_edges
+
 GLOBAL_TOPICS = {"/rosout", "/tf", "/tf_static", "/diagnostics", "/diagnostics_agg", "/diagnostics_toplevel_state"}
 
 
@@ -38,15 +39,6 @@ def node_alive(name):
         return rosnode.rosnode_ping(name, max_count=1, verbose=False)
     except Exception:  # noqa: BLE001 - rosnode raises several kinds when the node is gone
         return False
-
-
-def boundary_edges(triangles):
-    count = collections.Counter()
-    for t in range(0, len(triangles), 3):
-        a, b, c = triangles[t:t + 3]
-        for u, v in ((a, b), (b, c), (c, a)):
-            count[(min(u, v), max(u, v))] += 1
-    return sum(1 for n in count.values() if n != 2)
 
 
 class Outputs:

@@ -168,6 +168,7 @@ class FluidStage {
   bool have_object_pose_ = false;
   std::set<std::string> reject_kinds_;    // kinds of bad object meshes reported so far
   unsigned bad_meshes_ = 0;
+  bool object_in_view_ = false, said_nothing_in_view_ = false;
 };
 
 }  // namespace fluid

@@ -252,6 +252,7 @@ bool FluidStage::build() {
   if (error_.empty()) error_ = params_.anchored.validate();
   solver_.reset();
   have_start_ = false;
+  object_in_view_ = said_nothing_in_view_ = false;
   waiting_.clear();
   // A scene in world coordinates is placed as given, now; an anchored one when the footage has
   // shown its anchors (place()).
@@ -460,7 +461,15 @@ FluidOutput FluidStage::process(const FluidInput& in) {
   const double t = stamp - start_;
   last_t_ = t;
   std::string err = in.error;
-  if (err.empty()) {
+  if (err.empty() && in.object.empty()) {
+    // An empty mesh is completion's "nothing in view" (the background frames) or its drop, which it
+    // logs itself: not a fault of this stage; said once each time the object goes.
+    if (object_in_view_ || !said_nothing_in_view_)
+      out.info(formatNote("no object mesh at %.3f s: the last solid, if any, is kept", stamp));
+    object_in_view_ = false;
+    said_nothing_in_view_ = true;
+  } else if (err.empty()) {
+    object_in_view_ = true;
     world_from_object_ = in.world_from_object;
     have_object_pose_ = true;
     Mesh mesh = in.object;

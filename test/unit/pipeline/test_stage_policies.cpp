@@ -389,13 +389,45 @@ TEST(FluidStage, TimeFollowsTheStampsWithJumpsAndCaps) {
   live.process(fluidInput(0.0));
   o = live.process(fluidInput(2.0));
   EXPECT_NEAR(o.sim_time, 0.05, 1e-9);
-  // An unusable mesh keeps the last solid: dropped with the reason, the fluid still advances.
+  // An unusable (open) mesh keeps the last solid: dropped with the reason, the fluid still advances.
   fiv::fluid::FluidInput bad = fluidInput(2.04);
-  bad.object = fiv::Mesh();
+  bad.object.triangles.pop_back();
   o = live.process(bad);
   EXPECT_TRUE(o.dropped());
   EXPECT_NE(o.reason.find("keeping the last valid solid"), std::string::npos) << o.reason;
   EXPECT_NEAR(o.sim_time, 0.09, 1e-9);
+}
+
+// An empty object mesh is completion's "nothing in view" (the background frames before the object
+// comes, with a scene that needs no object): the fluid runs, nothing is dropped, one INFO line each
+// time the object goes (a fixed scene logged an ERROR per background frame).
+TEST(FluidStage, EmptyObjectMeshIsNoObjectNotAFault) {
+  fiv::fluid::FluidStage stage(smallFluid());
+  ASSERT_TRUE(stage.ok()) << stage.error();
+  int info = 0, other = 0;
+  auto count = [&](const fiv::fluid::FluidOutput& o) {
+    EXPECT_FALSE(o.dropped()) << o.reason;
+    for (const auto& n : o.notes) {
+      if (n.level == fiv::StageNote::Level::kDebug) continue;
+      const bool said = n.level == fiv::StageNote::Level::kInfo && n.text.find("no object mesh") != std::string::npos;
+      (said ? info : other)++;
+    }
+  };
+  fiv::fluid::FluidOutput o;
+  for (int i = 0; i < 3; ++i) {
+    fiv::fluid::FluidInput nothing = fluidInput(10.0 + 0.1 * i);
+    nothing.object = fiv::Mesh();
+    count(o = stage.process(nothing));
+  }
+  EXPECT_EQ(info, 1);
+  EXPECT_NEAR(o.sim_time, 0.2, 1e-9);
+  count(stage.process(fluidInput(10.3)));  // the object comes
+  fiv::fluid::FluidInput gone = fluidInput(10.4);
+  gone.object = fiv::Mesh();
+  count(o = stage.process(gone));  // and goes: said again
+  EXPECT_EQ(info, 2);
+  EXPECT_EQ(other, 0);
+  EXPECT_NEAR(o.sim_time, 0.4, 1e-9);
 }
 
 TEST(FluidStage, EmitterEditsAreCheckedAndKeptOverARestart) {
