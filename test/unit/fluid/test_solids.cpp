@@ -16,6 +16,14 @@ using namespace fiv;
 using namespace fiv::fluid;
 
 namespace {
+// A 5 cm grid of n^3 cells from origin.
+GridSpec grid(int n, const Eigen::Vector3d& origin) {
+  GridSpec g;
+  g.n = Eigen::Vector3i(n, n, n);
+  g.dx = 0.05;
+  g.origin = origin;
+  return g;
+}
 GridSpec grid32() {
   GridSpec g;
   g.n = Eigen::Vector3i(32, 32, 32);
@@ -196,10 +204,7 @@ TEST(FluidSolids, OpenBackgroundSurfaceIsClosedByExtrusion) {
   const double vol = std::abs(signedVolume(solid));
   EXPECT_GT(vol, 0.05);
   EXPECT_LT(vol, 0.2);
-  GridSpec g;
-  g.n = Eigen::Vector3i(24, 24, 24);
-  g.dx = 0.05;
-  g.origin = Eigen::Vector3d(-0.6, 1.5, 2.8);
+  const GridSpec g = grid(24, Eigen::Vector3d(-0.6, 1.5, 2.8));
   SolidField f;
   EXPECT_EQ(rasterizeSolid(solid, g, &f), "");
   EXPECT_NE(rasterizeSolid(patch, g, &f).find("not closed"), std::string::npos);
@@ -230,10 +235,6 @@ TEST(FluidSolids, BowTieVertexOfTheBackgroundIsSplitBeforeExtrusion) {
   const double vol = std::abs(signedVolume(solid));
   EXPECT_GT(vol, 0.001);
   EXPECT_LT(vol, 0.004);
-  GridSpec g;
-  g.n = Eigen::Vector3i(16, 16, 16);
-  g.dx = 0.05;
-  g.origin = Eigen::Vector3d(-0.4, 1.6, 2.6);
   SolidField f;
-  EXPECT_EQ(rasterizeSolid(solid, g, &f), "");
+  EXPECT_EQ(rasterizeSolid(solid, grid(16, Eigen::Vector3d(-0.4, 1.6, 2.6)), &f), "");
 }
