@@ -18,6 +18,8 @@
 #include <opencv2/core.hpp>
 
 #include <string>
+#include <utility>
+#include <vector>
 
 namespace fiv {
 namespace stereo {
@@ -86,12 +88,41 @@ struct StereoResult {
   double seconds_cost = 0, seconds_expansion = 0, seconds_refine = 0;  // wall time per phase
 };
 
+// Where one solve spends its time and what its moves did, per pyramid level (fiv_eval_stereo
+// trace=1 prints it). Asking for it times every max-flow call and recomputes each level's
+// energy once at the end; the labels and disparities are the same.
+struct GraphCutTrace {
+  struct Cycle {
+    std::string part;             // "strip k of n (rows a-b)", "seam bands" or "whole level"
+    int cycle = 0;                // 0-based within its part
+    long long graph_nodes = 0;    // nodes of the cycle's move graphs
+    long long energy_change = 0;  // <= 0: every move lowers the energy or keeps it
+    double seconds = 0;           // wall
+  };
+  struct Level {
+    int depth = 0;                  // 0 = full resolution, 1 = half, ...
+    int pixels = 0, labels = 0;     // active pixels, labels of the level
+    double allowed_per_pixel = 0;   // candidate labels per pixel after the ranges and pruning
+    std::vector<std::pair<std::string, double>> phase_cpu_seconds;  // thread CPU per phase, in order
+    std::vector<Cycle> cycles;
+    double maxflow_cpu_seconds = 0;   // thread CPU of the max-flow calls, all strips together
+    long long energy_tracked = 0;     // the energy updated move by move (StereoResult::energy_final) ...
+    long long energy_recomputed = 0;  // ... and recomputed from the level's final labels
+  };
+  std::vector<Level> levels;  // coarsest first
+  std::string format() const;  // one "[gc] level ..." line per phase, cycle and level
+};
+
 // mask: CV_8UC1, non-zero = compute there (empty Mat = whole image). min_disparity_map:
 // optional CV_32FC1, per-pixel lower bound on the disparity (e.g. the background disparity
 // minus a margin: a foreground object occludes the background); NaN = no bound.
 StereoResult computeDisparity(const cv::Mat& left, const cv::Mat& right, const cv::Mat& mask,
                               const GraphCutStereoParams& params,
                               const cv::Mat& min_disparity_map = cv::Mat());
+// The same, filling *trace (cleared first) when it is not null.
+StereoResult computeDisparity(const cv::Mat& left, const cv::Mat& right, const cv::Mat& mask,
+                              const GraphCutStereoParams& params, const cv::Mat& min_disparity_map,
+                              GraphCutTrace* trace);
 
 // The iterated filter of §3.3 alone (used by computeDisparity): `iterations` passes of a 3x3
 // weighted mean (centre 4, edges 2, corners 1) over valid (finite) neighbours whose disparity

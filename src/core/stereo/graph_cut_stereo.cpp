@@ -232,7 +232,7 @@ struct Workspace {
   std::vector<int> last_move;          // per label: stamp of its last expansion move here, -1 = none yet
   std::vector<int> dist;               // search steps from a changed pixel
   long long graph_nodes = 0;           // statistics: nodes of all the moves' graphs
-  bool timed = false;                  // statistics: time the max-flow calls (FIV_STEREO_STATS)
+  bool timed = false;                  // statistics: time the max-flow calls (GraphCutTrace)
   double seconds_maxflow = 0;          // their thread CPU time
 };
 
@@ -426,10 +426,12 @@ bool expand(const Problem& pb, int a, const CandidateRanges& ranges, int radius,
 // Expansion cycles over every label on the candidates range_of(a), until no move changes the
 // labelling, a cycle lowers the energy by convergence_ratio * reference_energy or less, or
 // max_cycles. Returns the cycles run. Stamps (for the revisits) are taken from *stamp.
+// trace (may be null) gets one entry per cycle, named part.
 template <class RangeOf>
 int expansionCycles(const Problem& pb, RangeOf range_of, int max_cycles, int radius, double convergence_ratio,
                     double reference_energy, int* stamp, std::vector<int>* lab, std::vector<int>* last_change,
-                    Workspace* ws, long long* energy, const char* stats_tag) {
+                    Workspace* ws, long long* energy, const std::string& part,
+                    std::vector<GraphCutTrace::Cycle>* trace) {
   int cycles = 0;
   for (int cycle = 0; cycle < max_cycles; ++cycle) {
     const auto tc = Clock::now();
@@ -438,9 +440,7 @@ int expansionCycles(const Problem& pb, RangeOf range_of, int max_cycles, int rad
     for (int a = 0; a < pb.labels; ++a)
       changed |= expand(pb, a, range_of(a), radius, ++*stamp, lab, last_change, ws, energy);
     cycles = cycle + 1;
-    if (stats_tag)
-      std::fprintf(stderr, "[gc] %s cycle %d: %lld graph nodes, energy change %lld, %.3f s\n", stats_tag, cycle,
-                   ws->graph_nodes - nodes_before, *energy - e_before, since(tc));
+    if (trace) trace->push_back({part, cycle, ws->graph_nodes - nodes_before, *energy - e_before, since(tc)});
     if (!changed) break;
     if (static_cast<double>(e_before - *energy) <= convergence_ratio * reference_energy) break;
   }
@@ -546,12 +546,13 @@ void discontinuityPreservingFilter(cv::Mat1f* disparity, int iterations, double 
 namespace {
 
 StereoResult solve(const cv::Mat& left, const cv::Mat& right, const cv::Mat& mask, const GraphCutStereoParams& params,
-                   const cv::Mat& min_disparity_map, int depth);
+                   const cv::Mat& min_disparity_map, int depth, GraphCutTrace* trace);
 
 // Half-resolution solve; fills per-pixel label bounds lo/hi (absolute disparities) and an
 // initial disparity (NaN = none) at full resolution.
 bool coarseSolve(const cv::Mat& left, const cv::Mat& right, const cv::Mat& mask, const GraphCutStereoParams& params,
-                 const cv::Mat& min_disparity_map, int depth, cv::Mat1i* lo, cv::Mat1i* hi, cv::Mat1i* init) {
+                 const cv::Mat& min_disparity_map, int depth, GraphCutTrace* trace, cv::Mat1i* lo, cv::Mat1i* hi,
+                 cv::Mat1i* init) {
   LevelBuffers& buf = levelBuffers(depth);
   cv::Mat& l2 = buf.l2;
   cv::Mat& r2 = buf.r2;
@@ -584,7 +585,7 @@ bool coarseSolve(const cv::Mat& left, const cv::Mat& right, const cv::Mat& mask,
   p2.max_disparity = static_cast<int>(std::ceil(params.max_disparity / 2.0));
   p2.subpixel = false;
   p2.filter_iterations = 0;
-  const StereoResult r2res = solve(l2, r2, m2, p2, mm2, depth + 1);
+  const StereoResult r2res = solve(l2, r2, m2, p2, mm2, depth + 1, trace);
   if (!r2res.ok) return false;
   const cv::Mat1f& c = r2res.raw_disparity;
   buf.lo.create(left.size());
@@ -1043,9 +1044,9 @@ void groupCandidates(const Problem& pb, std::vector<int>* cand_start_out, std::v
 }
 
 // The expansion cycles of one level on the grouped candidates; returns the cycles run and
-// updates *energy (tracked move by move).
-int expansionMoves(const GraphCutStereoParams& params, int threads, int depth, int max_cycles, std::vector<int>* lab_out,
-                   long long* energy_out, LevelBuffers* buf_out) {
+// updates *energy (tracked move by move). trace (may be null): the cycles and max-flow time.
+int expansionMoves(const GraphCutStereoParams& params, int threads, int max_cycles, std::vector<int>* lab_out,
+                   long long* energy_out, LevelBuffers* buf_out, GraphCutTrace::Level* trace) {
   LevelBuffers& buf = *buf_out;
   const Problem& pb = buf.pb;
   std::vector<int>& lab = *lab_out;
@@ -1093,39 +1094,35 @@ int expansionMoves(const GraphCutStereoParams& params, int threads, int depth, i
   std::vector<int>& last_change = buf.last_change;
   last_change.assign(n, 0);
   int stamp = 0;
-  const bool stats = std::getenv("FIV_STEREO_STATS") != nullptr;
-  for (int k = 0; k < n_ws; ++k) ws[k]->timed = stats;
-  char tag[96];
-  auto statsTag = [&](const char* part, int k) -> const char* {
-    if (!stats) return nullptr;
-    std::snprintf(tag, sizeof(tag), "level %d: %d px, %d labels, %.2f allowed/px, %s %d:", depth, n, L,
-                  static_cast<double>(allowed) / n, part, k);
-    return tag;
-  };
+  for (int k = 0; k < n_ws; ++k) ws[k]->timed = trace != nullptr;
+  if (trace) trace->allowed_per_pixel = static_cast<double>(allowed) / n;
+  std::vector<GraphCutTrace::Cycle>* cycles_trace = trace ? &trace->cycles : nullptr;
   if (strips == 1) {
     cycles = expansionCycles(pb, [&](int a) { return CandidateRanges{rowsRange(a, 0, pb.height)}; }, max_cycles,
                                  params.revisit_radius, params.convergence_ratio, static_cast<double>(energy), &stamp,
-                                 &lab, &last_change, ws[0].get(), &energy, statsTag("strip", 0));
+                                 &lab, &last_change, ws[0].get(), &energy, "whole level", cycles_trace);
   } else {
     std::vector<long long> delta(strips, 0);
     std::vector<int> strip_stamp(strips, 0), strip_cycles(strips, 0);
+    std::vector<std::vector<GraphCutTrace::Cycle>> strip_trace(strips);
     cv::parallel_for_(cv::Range(0, strips), [&](const cv::Range& r) {
       for (int k = r.start; k < r.end; ++k) {
         const auto rows = stripRows(k);
-        char strip_tag[96];
-        if (stats) std::snprintf(strip_tag, sizeof(strip_tag), "level %d: strip %d of %d (rows %d-%d):", depth, k, strips,
-                                 rows.first, rows.second - 1);
+        const std::string part = trace ? "strip " + std::to_string(k) + " of " + std::to_string(strips) + " (rows " +
+                                             std::to_string(rows.first) + "-" + std::to_string(rows.second - 1) + ")"
+                                       : std::string();
         strip_cycles[k] = expansionCycles(
             pb, [&](int a) { return CandidateRanges{rowsRange(a, rows.first, rows.second)}; }, max_cycles,
             params.revisit_radius, params.convergence_ratio,
             static_cast<double>(energy) * (row_first[rows.second] - row_first[rows.first]) / n, &strip_stamp[k], &lab,
-            &last_change, ws[k].get(), &delta[k], stats ? strip_tag : nullptr);
+            &last_change, ws[k].get(), &delta[k], part, trace ? &strip_trace[k] : nullptr);
       }
     }, strips);
     for (int k = 0; k < strips; ++k) {
       energy += delta[k];
       stamp = std::max(stamp, strip_stamp[k]);
       cycles = std::max(cycles, strip_cycles[k]);
+      if (trace) trace->cycles.insert(trace->cycles.end(), strip_trace[k].begin(), strip_trace[k].end());
     }
     expansionCycles(pb, [&](int a) {
                       CandidateRanges bands;
@@ -1133,14 +1130,10 @@ int expansionMoves(const GraphCutStereoParams& params, int threads, int depth, i
                       return bands;
                     },
                     max_cycles, params.revisit_radius, params.convergence_ratio, static_cast<double>(energy), &stamp,
-                    &lab, &last_change, ws[strips].get(), &energy, statsTag("seam bands", strips - 1));
+                    &lab, &last_change, ws[strips].get(), &energy, "seam bands", cycles_trace);
   }
-  if (stats) {
-    double mf = 0;
-    for (int k = 0; k < n_ws; ++k) mf += ws[k]->seconds_maxflow;
-    std::fprintf(stderr, "[gc] level %d: max-flow (%s) %.4f thread-cpu s\n", depth,
-                 params.grid_maxflow ? "grid" : "libmaxflow", mf);
-  }
+  if (trace)
+    for (int k = 0; k < n_ws; ++k) trace->maxflow_cpu_seconds += ws[k]->seconds_maxflow;
   return cycles;
 }
 
@@ -1173,33 +1166,30 @@ void refine(const cv::Mat& left, const cv::Mat& right, const GraphCutStereoParam
   }
 }
 
+// trace (may be null): this level is appended after the coarser ones.
 StereoResult solve(const cv::Mat& left, const cv::Mat& right, const cv::Mat& mask, const GraphCutStereoParams& params,
-                   const cv::Mat& min_disparity_map, int depth) {
+                   const cv::Mat& min_disparity_map, int depth, GraphCutTrace* trace) {
   StereoResult res;
   res.error = inputError(left, right, mask, params, min_disparity_map);
   if (!res.error.empty()) return res;
   const auto t0 = Clock::now();
   // Threads of the per-pixel phases and strips of the moves (below).
   const int threads = std::max(1, params.threads == 0 ? cv::getNumThreads() : params.threads);
-  // FIV_STEREO_PHASES=1 prints the CPU time of each phase (profiling aid of fiv_eval_stereo).
-  const bool phase_stats = std::getenv("FIV_STEREO_PHASES") != nullptr;
-  auto cpu = [] {
-    timespec ts{};
-    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-    return ts.tv_sec + 1e-9 * ts.tv_nsec;
-  };
-  double tp = cpu();
+  GraphCutTrace::Level level;
+  level.depth = depth;
+  double tp = trace ? threadCpu() : 0;
   auto phase = [&](const char* name) {
-    if (!phase_stats) return;
-    std::fprintf(stderr, "[gc] level %d phase %-15s %.4f cpu s\n", depth, name, cpu() - tp);
-    tp = cpu();
+    if (!trace) return;
+    const double now = threadCpu();
+    level.phase_cpu_seconds.emplace_back(name, now - tp);
+    tp = now;
   };
   cv::Mat1i lo, hi, init;
   const int nlabels = params.max_disparity - params.min_disparity + 1;
   const int min_labels = depth == 0 ? params.coarse_min_labels : params.coarse_level_min_labels;
   if (params.coarse_to_fine && nlabels >= min_labels && depth < 4 && left.cols >= 64 && left.rows >= 64 &&
       (mask.empty() || cv::countNonZero(mask) > 0)) {
-    if (!coarseSolve(left, right, mask, params, min_disparity_map, depth, &lo, &hi, &init)) {
+    if (!coarseSolve(left, right, mask, params, min_disparity_map, depth, trace, &lo, &hi, &init)) {
       lo.release();
       hi.release();
       init.release();
@@ -1222,7 +1212,12 @@ StereoResult solve(const cv::Mat& left, const cv::Mat& right, const cv::Mat& mas
   const int n = static_cast<int>(pb.pixels.size());
   const int par = n >= 4096 ? threads : 1;  // threads of the per-pixel loops (small levels: not worth the pool)
   res.active_pixels = n;
-  if (n == 0) return res;
+  level.pixels = n;
+  level.labels = pb.labels;
+  if (n == 0) {
+    if (trace) trace->levels.push_back(level);
+    return res;
+  }
   phase("setup");
   allowedRanges(lo, hi, min_disparity_map, params, &pb);
   phase("ranges");
@@ -1247,10 +1242,14 @@ StereoResult solve(const cv::Mat& left, const cv::Mat& right, const cv::Mat& mas
   const int max_cycles = !lo.empty() && params.refined_max_cycles > 0
                              ? std::min(params.max_cycles, params.refined_max_cycles)
                              : params.max_cycles;
-  res.cycles = expansionMoves(params, threads, depth, max_cycles, &lab, &energy, &buf);
+  res.cycles = expansionMoves(params, threads, max_cycles, &lab, &energy, &buf, trace ? &level : nullptr);
   phase("cycles");
-  res.energy_final = energy;  // tracked move by move (FIV_STEREO_CHECK_ENERGY recomputes it)
-  if (std::getenv("FIV_STEREO_CHECK_ENERGY") && pb.energy(lab) != energy) std::fprintf(stderr, "energy mismatch %lld %lld\n", pb.energy(lab), energy);
+  res.energy_final = energy;  // tracked move by move
+  if (trace) {
+    level.energy_tracked = energy;
+    level.energy_recomputed = pb.energy(lab);
+    tp = threadCpu();  // the recomputation is not a phase of the solve
+  }
   res.seconds_expansion = since(t1) + seconds_coarse;
 
   // Sub-pixel refinement and the filter.
@@ -1258,6 +1257,7 @@ StereoResult solve(const cv::Mat& left, const cv::Mat& right, const cv::Mat& mas
   refine(left, right, params, par, lab, &buf, &res);
   phase("refine");
   res.seconds_refine = since(t2);
+  if (trace) trace->levels.push_back(std::move(level));
   return res;
 }
 
@@ -1265,7 +1265,37 @@ StereoResult solve(const cv::Mat& left, const cv::Mat& right, const cv::Mat& mas
 
 StereoResult computeDisparity(const cv::Mat& left, const cv::Mat& right, const cv::Mat& mask,
                               const GraphCutStereoParams& params, const cv::Mat& min_disparity_map) {
-  return solve(left, right, mask, params, min_disparity_map, 0);
+  return solve(left, right, mask, params, min_disparity_map, 0, nullptr);
+}
+
+StereoResult computeDisparity(const cv::Mat& left, const cv::Mat& right, const cv::Mat& mask,
+                              const GraphCutStereoParams& params, const cv::Mat& min_disparity_map,
+                              GraphCutTrace* trace) {
+  if (trace) trace->levels.clear();
+  return solve(left, right, mask, params, min_disparity_map, 0, trace);
+}
+
+std::string GraphCutTrace::format() const {
+  std::string out;
+  char line[192];
+  for (const Level& l : levels) {
+    for (const auto& ph : l.phase_cpu_seconds) {
+      std::snprintf(line, sizeof(line), "[gc] level %d phase %-15s %.4f cpu s\n", l.depth, ph.first.c_str(), ph.second);
+      out += line;
+    }
+    for (const Cycle& c : l.cycles) {
+      std::snprintf(line, sizeof(line), "[gc] level %d: %s cycle %d: %lld graph nodes, energy change %lld, %.3f s\n",
+                    l.depth, c.part.c_str(), c.cycle, c.graph_nodes, c.energy_change, c.seconds);
+      out += line;
+    }
+    std::snprintf(line, sizeof(line),
+                  "[gc] level %d: %d px, %d labels, %.2f allowed/px, max-flow %.4f thread-cpu s, energy %lld "
+                  "(recomputed %lld)\n",
+                  l.depth, l.pixels, l.labels, l.allowed_per_pixel, l.maxflow_cpu_seconds, l.energy_tracked,
+                  l.energy_recomputed);
+    out += line;
+  }
+  return out;
 }
 
 }  // namespace stereo

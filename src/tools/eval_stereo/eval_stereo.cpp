@@ -70,13 +70,14 @@ int main(int argc, char** argv) {
                          "revisit_radius", "candidate_labels", "candidate_window", "candidate_margin",
                          "convergence_ratio", "grid_maxflow", "coarse_to_fine", "filter_iterations", "filter_max_diff",
                          "subpixel", "min_disparity", "max_disparity", "gc_threads", "threads", "fg_bench", "repeat",
-                         "sgbm_block", "sgbm_3way", "threshold", "out"};
+                         "sgbm_block", "sgbm_3way", "threshold", "out", "trace"};
   fiv::cli::Parser cli("fiv_eval_stereo",
                        "usage: fiv_eval_stereo <middlebury_scene_dir>... [key=value ...]\n"
                        "  Graph-cut stereo vs OpenCV SGBM on Middlebury scenes: bad-1.0 % and times (see the file's top).\n"
                        "  Keys: GraphCutStereoParams fields (label range: the scene's unless min/max_disparity given),\n"
                        "  threads (OpenCV's pool), gc_threads, fg_bench=1, repeat, sgbm_block, sgbm_3way=1, threshold,\n"
-                       "  out=<dir> (disparities as .pfm / .png).\n");
+                       "  out=<dir> (disparities as .pfm / .png), trace=1 (one more graph-cut run after the timed ones:\n"
+                       "  CPU per phase, each cycle's graph nodes and energy change, max-flow CPU per level, on stderr).\n");
   cli.add()("scene", po::value(&scenes), "Middlebury scene folder (repeat)");
   for (const char* k : kKeys) cli.add()(k, po::value<std::string>(), "(key=value)");
   cli.positional("scene");
@@ -124,6 +125,8 @@ int main(int argc, char** argv) {
   geti("sgbm_block", &sgbm_block);
   int sgbm_3way = 0;  // 1: MODE_SGBM_3WAY (parallel) instead of MODE_SGBM
   geti("sgbm_3way", &sgbm_3way);
+  int trace = 0;
+  geti("trace", &trace);
   base.subpixel = subpixel != 0;
   if (kv.count("filter_max_diff")) base.filter_max_diff = std::atof(kv["filter_max_diff"].c_str());
   if (kv.count("data_term")) {
@@ -160,6 +163,11 @@ int main(int argc, char** argv) {
     if (!r.ok) {
       std::fprintf(stderr, "graph cut failed: %s\n", r.error.c_str());
       return 1;
+    }
+    if (trace) {  // not timed: tracing times every max-flow call
+      fiv::stereo::GraphCutTrace tr;
+      fiv::stereo::computeDisparity(sc.left, sc.right, cv::Mat(), p, cv::Mat(), &tr);
+      std::fprintf(stderr, "%s", tr.format().c_str());
     }
     const auto s = fiv::stereo::scoreMiddlebury(r.disparity, sc, threshold);
     const auto sr = fiv::stereo::scoreMiddlebury(r.raw_disparity, sc, threshold);

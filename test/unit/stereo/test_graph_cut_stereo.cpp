@@ -5,6 +5,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include <cmath>
+#include <cstring>
 #include <limits>
 
 namespace {
@@ -172,6 +173,57 @@ TEST(GraphCutStereo, ParallelStripsReachTheSameSolution) {
   EXPECT_NEAR(static_cast<double>(par.energy_final), static_cast<double>(seq.energy_final), 0.01 * seq.energy_final);
   p.threads = -1;
   EXPECT_FALSE(computeDisparity(a, b, cv::Mat(), p).ok);
+}
+
+}  // namespace
+
+namespace {
+
+// Two planes (6 and 22 px) with sensor noise: the winner-take-all labels are noisy, so the
+// moves do change them, at every level of the coarse-to-fine pyramid.
+TEST(GraphCutStereo, TrackedEnergyIsTheRecomputedOneAndTracingChangesNothing) {
+  const cv::Mat left = texture(128, 96, 11);
+  cv::Mat right = left.clone();
+  for (int y = 0; y < left.rows; ++y)
+    for (int x = 0; x < left.cols; ++x)
+      right.at<cv::Vec3b>(y, x) = left.at<cv::Vec3b>(y, std::min(x + (x < 64 ? 6 : 22), left.cols - 1));
+  cv::Mat noise(right.size(), CV_16SC3);
+  cv::RNG(12).fill(noise, cv::RNG::NORMAL, 0, 12);
+  cv::Mat noisy;
+  right.convertTo(noisy, CV_16SC3);
+  noisy += noise;
+  noisy.convertTo(right, CV_8UC3);
+  GraphCutStereoParams p;
+  p.max_disparity = 31;
+  for (int threads : {1, 2}) {
+    p.threads = threads;
+    const auto plain = computeDisparity(left, right, cv::Mat(), p);
+    fiv::stereo::GraphCutTrace trace;
+    const auto traced = computeDisparity(left, right, cv::Mat(), p, cv::Mat(), &trace);
+    ASSERT_TRUE(plain.ok && traced.ok);
+    EXPECT_LT(traced.energy_final, traced.energy_initial) << threads << " threads";
+    ASSERT_GE(trace.levels.size(), 2u) << "coarse-to-fine: a coarser level first";
+    EXPECT_EQ(trace.levels.back().depth, 0);
+    EXPECT_EQ(trace.levels.back().energy_tracked, traced.energy_final);
+    for (const auto& level : trace.levels) {
+      EXPECT_EQ(level.energy_tracked, level.energy_recomputed) << "level " << level.depth << ", " << threads << " threads";
+      EXPECT_GT(level.pixels, 0);
+      EXPECT_FALSE(level.cycles.empty());
+      long long lowered = 0;
+      for (const auto& c : level.cycles) {
+        EXPECT_LE(c.energy_change, 0);
+        lowered -= c.energy_change;
+      }
+      EXPECT_GT(lowered, 0) << "level " << level.depth << ": no move changed the labels";
+    }
+    // The same disparities bit for bit (NaN included).
+    for (const auto& pair : {std::make_pair(plain.disparity, traced.disparity),
+                             std::make_pair(plain.raw_disparity, traced.raw_disparity)}) {
+      ASSERT_TRUE(pair.first.isContinuous() && pair.second.isContinuous());
+      EXPECT_EQ(std::memcmp(pair.first.data, pair.second.data, pair.first.total() * sizeof(float)), 0);
+    }
+    EXPECT_EQ(plain.energy_final, traced.energy_final);
+  }
 }
 
 }  // namespace
