@@ -7,7 +7,7 @@
 // ~max_in_flight > 1 lets that many frames into the pipeline before the oldest is acked (frame
 // k+1 in segmentation and stereo while frame k is in the fluid): every frame still waits for its
 // own ack, in order, before the one max_in_flight later is published, so none is skipped and the
-// stages see them in bag order.
+// stages see them in bag order; while a watched node is down the window is one frame.
 // Exits when the bag is done, so a launch with required="true" ends by itself. Every
 // ~progress_period wall seconds it logs "frame i/N, fps, ETA".
 // Bad bags: a frame that cannot pass rectification and the stereo sync (an image without its
@@ -414,9 +414,14 @@ class LockstepPlayer {
       } else if (crash_s >= 0) {
         ++lost_to_crash;
         reporter_.dropped(f.stamp, "in flight during a stage crash");
-        ROS_WARN("fiv_lockstep_player: frame %zu (%.6f) was in flight during a node crash and is not acked %.1f s "
-                 "after the crashed nodes came back; going on %.1f s after the crash (ack timeout %.1f s)",
-                 f.index, f.stamp.toSec(), p_.recovery_settle, crash_s, p_.timeout);
+        if (lost_crash_ != went_on_crash_)  // one WARN per crash that the player goes on
+          ROS_WARN("fiv_lockstep_player: frame %zu (%.6f) was in flight during a node crash and is not acked %.1f s "
+                   "after the crashed nodes came back; going on %.1f s after the crash (ack timeout %.1f s)",
+                   f.index, f.stamp.toSec(), p_.recovery_settle, crash_s, p_.timeout);
+        else
+          ROS_WARN("fiv_lockstep_player: frame %zu (%.6f) was in flight during that crash as well and is not acked "
+                   "%.1f s after the crashed nodes came back; given up", f.index, f.stamp.toSec(), p_.recovery_settle);
+        went_on_crash_ = lost_crash_;
       } else {
         ++timeouts;
         ++consecutive;
@@ -455,7 +460,7 @@ class LockstepPlayer {
         reporter_.done(frame.first);
         continue;
       }
-      while (static_cast<int>(in_flight.size()) >= p_.max_in_flight)
+      while (windowFull(in_flight.size(), in_flight.empty() ? frame.first : in_flight.back().stamp))
         if (!settleOldest()) {
           bag_.close();
           afterFatal();
@@ -690,6 +695,16 @@ class LockstepPlayer {
     ROS_INFO("fiv_lockstep_player: %s", progressLine(done_, frames_.size(), (now - started_).toSec()).c_str());
   }
 
+  // Whether the next frame must wait for the oldest in flight: the window is full, or (~watch_nodes,
+  // frames in flight) a node is down: a frame published into a crashed stage is lost, so while a
+  // crash is not over the window is one frame, as with ~max_in_flight 1.
+  bool windowFull(size_t in_flight, const ros::Time& newest) {
+    if (static_cast<int>(in_flight) >= p_.max_in_flight) return true;
+    if (in_flight == 0 || !p_.watch_nodes) return false;
+    watch_.poll(newest, p_.timeout);
+    return watch_.anyCrashed();
+  }
+
   // True when acked. False on the timeout, or (~watch_nodes) ~recovery_settle s after every node
   // that crashed while this frame was in flight is back (`*crash` = the seconds since the crash),
   // or ~recovery_settle s into the wait while a crashed node is gone (`*gone`, see anyGone();
@@ -724,6 +739,7 @@ class LockstepPlayer {
       logProgress();
       if (!back_at.isZero() && (now - back_at).toSec() >= p_.recovery_settle) {
         *crash = (now - crashed_at).toSec();
+        lost_crash_ = crashed_at;
         return false;
       }
       if (any_gone && (now - start).toSec() >= p_.recovery_settle) {
@@ -757,6 +773,7 @@ class LockstepPlayer {
   ros::Subscriber ack_sub_;
   ros::Time latest_ack_;
   ros::WallTime last_crash_, last_back_;  // the latest crash a wait saw end, and when all were back
+  ros::WallTime lost_crash_, went_on_crash_;  // the crash of the last frame given up; the one a WARN went on after
   size_t decode_errors_ = 0;
   std::map<ros::Time, std::string> incomplete_;  // stamp -> why rectify/stereo cannot pair it
   size_t incomplete_logged_ = 0;
