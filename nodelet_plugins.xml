@@ -3,10 +3,10 @@
      loadable as aliases of the same class. -->
 <class_libraries>
   <library path="lib/libfiv_fluid_nodelet">
-    <class name="fluid_in_video/Fluid" type="fluid_in_video::FluidNodelet" base_class_type="nodelet::Nodelet">
+    <class name="fluid_in_video/Fluid" type="fiv::FluidNodelet" base_class_type="nodelet::Nodelet">
       <description>Fluid simulation (paper 5): liquid (FLIP) or smoke on a MAC grid in fiv_world, pushed by /fiv/object_mesh (OpenVDB SDF + FastSweeping velocity, variational moving-solid pressure); publishes /fiv/fluid/surface, /fiv/fluid/volume, /fiv/markers/fluid once per object-mesh stamp.</description>
     </class>
-    <class name="fluid_in_video/FluidNodelet" type="fluid_in_video::FluidNodelet" base_class_type="nodelet::Nodelet">
+    <class name="fluid_in_video/FluidNodelet" type="fiv::FluidNodelet" base_class_type="nodelet::Nodelet">
       <description>Old name of fluid_in_video/Fluid, still loadable.</description>
     </class>
   </library>

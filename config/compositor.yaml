@@ -6,6 +6,7 @@ wait_for_fluid: true        # once /fiv/fluid/volume has delivered, a frame wait
 wait_for_depth: true        # once /fiv/depth has delivered, a frame waits for the depth with its stamp
 sync_timeout: 5.0           # [s, wall] longest wait (keep below the lockstep player's timeout, 10 s); then the newest older inputs are used
 queue_size: 10              # subscriber queues (offline runs use the lockstep player)
+chain_stages: "segmentation stereo stereo_sgbm"  # a frame one of these reports dropped on /fiv/stats gets no depth or fluid: it is not waited for
 background_min_disparity: 0.0  # [px] background disparities at or below are unknown
 surface_voxel_size: 0.02    # [m] voxel of the level set made from /fiv/fluid/surface (when it is newer than the level_set volume)
 surface_band_voxels: 3      # [voxels] exact-distance band of that level set

@@ -41,6 +41,21 @@ bool cameraInfoToStereoCamera(const sensor_msgs::CameraInfo& left, const sensor_
   return stereoModelToStereoCamera(model, camera, error);
 }
 
+bool cameraInfoToLeftCamera(const sensor_msgs::CameraInfo& info, StereoCamera* camera) {
+  StereoCamera c;
+  const bool px = info.P[0] != 0.0, py = info.P[5] != 0.0;
+  c.fx = px ? info.P[0] : info.K[0];
+  c.cx = px ? info.P[2] : info.K[2];
+  c.fy = py ? info.P[5] : info.K[4];
+  c.cy = py ? info.P[6] : info.K[5];
+  c.cx_right = c.cx;
+  c.baseline = 1.0;
+  c.width = static_cast<int>(info.width);
+  c.height = static_cast<int>(info.height);
+  *camera = c;
+  return c.fx > 0 && c.fy > 0;
+}
+
 void stereoCameraToCameraInfo(const StereoCamera& camera, sensor_msgs::CameraInfo* left, sensor_msgs::CameraInfo* right) {
   for (int side = 0; side < 2; ++side) {
     sensor_msgs::CameraInfo& info = side == 0 ? *left : *right;

@@ -20,6 +20,10 @@ bool cameraInfoToStereoCamera(const sensor_msgs::CameraInfo& left, const sensor_
 bool stereoModelToStereoCamera(const image_geometry::StereoCameraModel& model, StereoCamera* camera,
                                std::string* error = nullptr);
 
+// The intrinsics of one rectified camera (P, else K; baseline 1, unused). False when fx or fy is
+// not positive.
+bool cameraInfoToLeftCamera(const sensor_msgs::CameraInfo& info, StereoCamera* camera);
+
 // camera_info of a rectified pair for a StereoCamera (plumb_bob, zero distortion, right
 // P[3] = -fx*B), the inverse of cameraInfoToStereoCamera; used by the generator and tools.
 void stereoCameraToCameraInfo(const StereoCamera& camera, sensor_msgs::CameraInfo* left, sensor_msgs::CameraInfo* right);

@@ -131,4 +131,31 @@ void velocitiesToMarker(const Mesh& mesh, int stride, float scale, visualization
   }
 }
 
+void densityToMarker(const VoxelGrid& grid, float threshold, visualization_msgs::Marker* marker) {
+  marker->type = visualization_msgs::Marker::CUBE_LIST;
+  marker->action = visualization_msgs::Marker::ADD;
+  marker->pose.orientation.w = 1.0;
+  marker->scale.x = marker->scale.y = marker->scale.z = grid.voxel_size;
+  marker->color.r = marker->color.g = marker->color.b = 0.8f;
+  marker->color.a = 0.3f;
+  marker->points.clear();
+  marker->colors.clear();
+  for (int k = 0; k < grid.dims.z(); ++k)
+    for (int j = 0; j < grid.dims.y(); ++j)
+      for (int i = 0; i < grid.dims.x(); ++i) {
+        const float d = grid.at(i, j, k);
+        if (d < threshold) continue;
+        const Eigen::Vector3f c = grid.centre(i, j, k);
+        geometry_msgs::Point p;
+        p.x = c.x();
+        p.y = c.y();
+        p.z = c.z();
+        marker->points.push_back(p);
+        std_msgs::ColorRGBA col;
+        col.r = col.g = col.b = 0.85f;
+        col.a = std::min(0.8f, 0.2f * d);
+        marker->colors.push_back(col);
+      }
+}
+
 }  // namespace fiv

@@ -33,4 +33,7 @@ void meshToMarker(const Mesh& mesh, MeshColoring coloring, float r, float g, flo
 // LINE_LIST marker with one arrow shaft per vertex (every stride-th), length = velocity * scale.
 void velocitiesToMarker(const Mesh& mesh, int stride, float scale, visualization_msgs::Marker* marker);
 
+// CUBE_LIST marker of the cells of a density grid above `threshold` (grey, alpha from the density).
+void densityToMarker(const VoxelGrid& grid, float threshold, visualization_msgs::Marker* marker);
+
 }  // namespace fiv

@@ -50,6 +50,8 @@ void describe(CompositorNodeOptions* o, ParamList* l) {
   l->add("wait_for_depth", &o->wait_for_depth, "a frame waits for the depth with its stamp");
   l->add("sync_timeout", &o->sync_timeout, "s", ParamList::atLeast(0), "longest wait (wall), then older inputs");
   l->add("queue_size", &o->queue_size, "frames", kQueue, "subscriber queues");
+  l->add("chain_stages", &o->chain_stages, {},
+         "stages (space-separated) whose dropped frames get nothing downstream: no wait for them");
 }
 
 void describe(SgbmNodeOptions* o, ParamList* l) {

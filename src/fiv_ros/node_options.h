@@ -55,6 +55,9 @@ struct CompositorNodeOptions {
   bool wait_for_depth = true;          // ... and for the depth with its stamp
   double sync_timeout = 5.0;           // s (wall) longest wait
   int queue_size = 10;
+  // Stages at the head of the chain (space-separated): a frame one of them reports dropped on
+  // fiv/stats gets no depth and no fluid, so it stops waiting at once.
+  std::string chain_stages = "segmentation stereo stereo_sgbm";
 };
 void describe(CompositorNodeOptions* o, ParamList* list);
 

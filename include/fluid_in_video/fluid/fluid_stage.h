@@ -34,7 +34,6 @@
 #include <Eigen/Geometry>
 
 #include <memory>
-#include <set>
 #include <string>
 #include <vector>
 
@@ -166,7 +165,6 @@ class FluidStage {
   double start_ = 0.0, last_stamp_ = 0.0, last_t_ = 0.0;
   Eigen::Isometry3d world_from_object_ = Eigen::Isometry3d::Identity();
   bool have_object_pose_ = false;
-  std::set<std::string> reject_kinds_;    // kinds of bad object meshes reported so far
   unsigned bad_meshes_ = 0;
   bool object_in_view_ = false, said_nothing_in_view_ = false;
 };

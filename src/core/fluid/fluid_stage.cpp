@@ -483,10 +483,8 @@ FluidOutput FluidStage::process(const FluidInput& in) {
   std::string rejected;
   if (!err.empty()) {
     ++bad_meshes_;
+    // The drop reason only: a front end logs it (throttled per cause), a second note would say it twice.
     rejected = formatNote("object mesh at %.3f s rejected (%.0f so far), keeping the last valid solid: ", stamp, bad_meshes_) + err;
-    // The first mesh of each kind of fault is reported at once (the drop reasons are throttled).
-    const std::string kind = err.substr(0, err.find_first_of("(:0123456789"));
-    if (reject_kinds_.insert(kind).second) out.error(rejected);
   }
   const StepReport r = solver_->advanceTo(t);
   out.substeps = r.substeps;

@@ -99,8 +99,8 @@ class FloorPlane(unittest.TestCase):
         fluid_stats = [s.header.stamp for s in self.stats if s.stage == 'fluid']
         self.assertEqual(fluid_stats, stamps, 'one /fiv/stats (fluid) per object mesh')
         last = [s for s in self.stats if s.stage == 'fluid'][-1]
-        ignored = [m for _, lv, m in self.logs if 'background/mesh ignored' in m]
-        solid = [(ts, m) for ts, lv, m in self.logs if 'static solid from /fiv/background/mesh' in m]
+        ignored = [m for _, lv, m in self.logs if 'background/mesh ignored' in m or 'background mesh ignored' in m]
+        solid = [(ts, m) for ts, lv, m in self.logs if 'static solid from the background mesh' in m]
         before_objects = [m for ts, lv, m in self.logs if 'static solid from' in m and ts < t_objects]
         waited = [m for _, lv, m in self.logs if 'background/mesh waits for its transform' in m]
         report = ['fiv_world -> stereo_left_optical %.2f s after the mesh: rotation %.4f deg (up %.4f deg), '
