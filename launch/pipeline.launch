@@ -122,26 +122,13 @@
   <group ns="$(arg ns)">
   <!-- The stages read the camera as stereo/{left,right}/{image_rect_color,camera_info}; the bag's
        topics are played under `camera`, and every node of the pipeline reads `clock`. -->
-  <remap from="stereo/left/image_rect_color" to="$(arg camera)/left/image_rect_color"/>
+  <!-- input:=multicam: the fluid is composited into one of the cameras (its raw image and
+       camera_info). One remap per name: a nodelet keeps the first of two remaps of one name. -->
+  <remap from="stereo/left/image_rect_color" to="$(eval '/' + multicam_camera + '/image_raw' if input == 'multicam' else camera + '/left/image_rect_color')"/>
   <remap from="stereo/right/image_rect_color" to="$(arg camera)/right/image_rect_color"/>
-  <remap from="stereo/left/camera_info" to="$(arg camera)/left/camera_info"/>
+  <remap from="stereo/left/camera_info" to="$(eval '/' + multicam_camera + '/camera_info' if input == 'multicam' else camera + '/left/camera_info')"/>
   <remap from="stereo/right/camera_info" to="$(arg camera)/right/camera_info"/>
   <remap from="/clock" to="$(arg clock)"/>
-  <!-- The fluid and compositor nodelets still name their topics absolutely (/fiv/..., /stereo/left/...):
-       mapped into ns and camera here until they use relative names. -->
-  <remap from="/fiv/object_mesh" to="object_mesh"/>
-  <remap from="/fiv/background/mesh" to="background/mesh"/>
-  <remap from="/fiv/background/disparity" to="background/disparity"/>
-  <remap from="/fiv/background/depth" to="background/depth"/>
-  <remap from="/fiv/depth" to="depth"/>
-  <remap from="/fiv/fluid/surface" to="fluid/surface"/>
-  <remap from="/fiv/fluid/volume" to="fluid/volume"/>
-  <remap from="/fiv/fluid/emitters" to="fluid/emitters"/>
-  <remap from="/fiv/markers/fluid" to="markers/fluid"/>
-  <remap from="/fiv/composite/image" to="composite/image"/>
-  <remap from="/fiv/stats" to="stats"/>
-  <remap from="/stereo/left/image_rect_color" to="$(arg camera)/left/image_rect_color"/>
-  <remap from="/stereo/left/camera_info" to="$(arg camera)/left/camera_info"/>
 
   <node pkg="nodelet" type="nodelet" name="$(arg manager)" args="manager" output="screen"
         required="$(arg manager_required)" launch-prefix="$(arg manager_prefix)">
@@ -238,19 +225,12 @@
   <!-- world_transform:="x y z yaw pitch roll": fiv_world -> stereo_left_optical given by hand -->
   <node if="$(eval world_transform != '')" pkg="tf2_ros" type="static_transform_publisher" name="fiv_world_given"
         args="$(arg world_transform) fiv_world stereo_left_optical"/>
-  <group>
-    <!-- multicam: composite into one of the cameras (its raw image and camera_info, tf from /tf_static) -->
-    <remap if="$(eval input == 'multicam')" from="stereo/left/image_rect_color" to="/$(arg multicam_camera)/image_raw"/>
-    <remap if="$(eval input == 'multicam')" from="stereo/left/camera_info" to="/$(arg multicam_camera)/camera_info"/>
-    <remap if="$(eval input == 'multicam')" from="/stereo/left/image_rect_color" to="/$(arg multicam_camera)/image_raw"/>
-    <remap if="$(eval input == 'multicam')" from="/stereo/left/camera_info" to="/$(arg multicam_camera)/camera_info"/>
-    <include file="$(find fluid_in_video)/launch/compositor.launch">
-      <arg name="manager" value="$(arg manager)"/>
-      <arg name="preset" value="$(arg fluid)"/>
-      <!-- offline: wait for this frame's fluid as long as the player waits; live: 5 s -->
-      <arg name="sync_timeout" value="$(eval 5.0 if live else timeout)"/>
-    </include>
-  </group>
+  <include file="$(find fluid_in_video)/launch/compositor.launch">
+    <arg name="manager" value="$(arg manager)"/>
+    <arg name="preset" value="$(arg fluid)"/>
+    <!-- offline: wait for this frame's fluid as long as the player waits; live: 5 s -->
+    <arg name="sync_timeout" value="$(eval 5.0 if live else timeout)"/>
+  </include>
   <rosparam if="$(eval segmentation_config != '')" command="load" file="$(arg segmentation_config)" ns="segmentation"/>
   <rosparam if="$(eval stereo_config != '')" command="load" file="$(arg stereo_config)" ns="stereo"/>
   <rosparam if="$(eval scene_flow_config != '')" command="load" file="$(arg scene_flow_config)" ns="scene_flow"/>
