@@ -65,3 +65,13 @@ endif()
 # The nodelet in its own manager (rostest, python checker).
 fiv_add_integration_test(test/unit/render/compositor_nodelet.test
   DEPENDENCIES fiv_compositor_nodelet ${PROJECT_NAME}_generate_messages_py)
+
+# The liquid drawn over the real object through fiv_batch's pipeline, against fiv_synth's truth.
+if(TARGET fiv_core_pipeline AND TARGET fiv_core_eval_pipeline)
+  fiv_add_tool(fiv_batch_occlusion
+    SOURCES ${PROJECT_SOURCE_DIR}/src/tools/render_bench/batch_occlusion.cpp ${PROJECT_SOURCE_DIR}/src/tools/batch/bag_frames.cpp
+    LIBS fiv_core_pipeline fiv_core_eval_pipeline fiv_core_bagtools ${catkin_LIBRARIES})
+  find_package(roslib REQUIRED)
+  target_include_directories(fiv_batch_occlusion PRIVATE ${roslib_INCLUDE_DIRS})
+  target_link_libraries(fiv_batch_occlusion ${roslib_LIBRARIES})
+endif()

@@ -11,6 +11,7 @@
 
 #include <Eigen/Geometry>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <functional>
@@ -159,6 +160,42 @@ TEST_F(CompositorTest, SceneNearerThanLiquidKeepsTheVideo) {
   cv::Mat changed;
   cv::inRange(diff, cv::Scalar(3, 0, 0), cv::Scalar(255, 255, 255), changed);
   EXPECT_GT(cv::countNonZero(changed), 2000);
+}
+
+// The liquid over a real object (issue 18's occluded pixels; two_objects through fiv_batch from
+// frame 25): a pool (z up) in a domain whose y- side is open and faces the camera 2 m away, and a
+// sheet thrown against that side above the pool; an object (a board at 1.5 m) hides the upper
+// half of the view. The liquid is all behind the board there, so none of its pixels may change;
+// continuing the sheet's edge cells across the open side drew it out towards the camera, in
+// front of the board (the streaks of docs/render.md). The pool below is drawn and goes on.
+TEST_F(CompositorTest, SheetAgainstAnOpenSideIsNotDrawnOverTheObjectInFront) {
+  const cv::Mat frame = rampFrame();
+  const float board = 1.5f;
+  const int board_rows = kH / 2 - 8;  // the pool's surface (0.1 m below the axis) is seen below
+  cv::Mat1f depth(kH, kW, 4.f);
+  depth.rowRange(0, board_rows).setTo(board);
+  // Grid: x 0..1 m, y 0..1.2 m (y = 0 the open side facing the camera), z 0..0.8 m; the pool
+  // below 0.2 m, the sheet 10 cm thick at z 0.6-0.7 m over x 0.4-0.6 m from y = 0 to 0.5 m.
+  const VoxelGrid g = makeGrid({0, 0, 0}, {1.f, 1.2f, 0.8f}, 0.04f, "level_set", 0.12f, [](const Eigen::Vector3f& p) {
+    const float sheet = std::max({std::abs(p.z() - 0.65f) - 0.05f, std::abs(p.x() - 0.5f) - 0.1f, p.y() - 0.5f});
+    return std::clamp(std::min(p.z() - 0.2f, sheet), -0.12f, 0.12f);
+  });
+  Eigen::Matrix3f R;  // grid x -> camera x, grid y -> camera z (away), grid z (up) -> camera -y
+  R << 1, 0, 0, 0, 0, -1, 0, 1, 0;
+  const Eigen::Vector3f t(-0.5f, 0.3f, 2.0f);
+  // Pixels where any channel differs from the input.
+  const auto changed = [&](const cv::Mat& out) {
+    cv::Mat diff, same;
+    cv::absdiff(out, frame, diff);
+    cv::inRange(diff, cv::Scalar(0, 0, 0), cv::Scalar(0, 0, 0), same);
+    return cv::Mat(same == 0);
+  };
+  const cv::Mat with_board = changed(render(frame, depth, &g, CompositorParams(), R, t));
+  EXPECT_EQ(cv::countNonZero(with_board.rowRange(0, board_rows)), 0) << "liquid drawn over the object in front of it";
+  // The pool is drawn below the board, and without the board the sheet is seen above the pool.
+  EXPECT_GT(cv::countNonZero(with_board.rowRange(board_rows, kH)), (kH - board_rows) * kW / 2);
+  const cv::Mat bare = changed(render(frame, cv::Mat1f(kH, kW, 4.f), &g, CompositorParams(), R, t));
+  EXPECT_GT(cv::countNonZero(bare.rowRange(0, board_rows)), 200);
 }
 
 // A water slab z in [1, 1.5] in front of a textured wall at z = 2.5: each ray is displaced
