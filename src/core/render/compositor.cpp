@@ -10,6 +10,7 @@
 #include <Eigen/Dense>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <mutex>
@@ -98,8 +99,8 @@ struct Uniforms {
 struct Compositor::Impl {
   std::unique_ptr<EglContext> egl;
   std::mutex mutex;
-  GLuint liquid = 0, smoke = 0, light = 0;
-  GLuint vao = 0, fbo = 0;
+  GLuint liquid = 0, liquid_fixed = 0, smoke = 0, light = 0;  // liquid: the hierarchical march; liquid_fixed: the fixed one
+  GLuint vao = 0, fbo = 0, fbo_frame = 0;
   GLuint tex_frame = 0, tex_depth = 0, tex_grid = 0, tex_light = 0, tex_out = 0, tex_out_depth = 0;
   int out_w = 0, out_h = 0;
   Eigen::Vector3i light_dims = Eigen::Vector3i::Zero();
@@ -108,20 +109,24 @@ struct Compositor::Impl {
   bool init(std::string* error) {
     std::string log;
     const std::string common = shaders::kCommon;
+    for (bool hierarchical : {true, false}) {
+      GLuint vs = compile(GL_VERTEX_SHADER, shaders::kVertex, &log);
+      const std::string march = std::string("#define FIV_HIERARCHICAL_MARCH ") + (hierarchical ? "1\n" : "0\n");
+      GLuint fl = compile(GL_FRAGMENT_SHADER, common + march + shaders::kLiquid, &log);
+      if (vs && fl) (hierarchical ? liquid : liquid_fixed) = link({vs, fl}, &log);
+    }
     GLuint vs = compile(GL_VERTEX_SHADER, shaders::kVertex, &log);
-    GLuint fl = compile(GL_FRAGMENT_SHADER, common + shaders::kLiquid, &log);
-    if (vs && fl) liquid = link({vs, fl}, &log);
-    vs = compile(GL_VERTEX_SHADER, shaders::kVertex, &log);
     GLuint fs = compile(GL_FRAGMENT_SHADER, common + shaders::kSmoke, &log);
     if (vs && fs) smoke = link({vs, fs}, &log);
     GLuint cs = compile(GL_COMPUTE_SHADER, shaders::kLightCompute, &log);
     if (cs) light = link({cs}, &log);
-    if (!liquid || !smoke || !light) {
+    if (!liquid || !liquid_fixed || !smoke || !light) {
       *error = "shader build failed on " + egl->info().summary() + ": " + log;
       return false;
     }
     glGenVertexArrays(1, &vao);
     glGenFramebuffers(1, &fbo);
+    glGenFramebuffers(1, &fbo_frame);
     GLuint t[6];
     glGenTextures(6, t);
     tex_frame = t[0], tex_depth = t[1], tex_grid = t[2], tex_light = t[3], tex_out = t[4], tex_out_depth = t[5];
@@ -170,8 +175,10 @@ Compositor::~Compositor() {
                    impl_->tex_out_depth};
     glDeleteTextures(6, t);
     glDeleteFramebuffers(1, &impl_->fbo);
+    glDeleteFramebuffers(1, &impl_->fbo_frame);
     glDeleteVertexArrays(1, &impl_->vao);
     glDeleteProgram(impl_->liquid);
+    glDeleteProgram(impl_->liquid_fixed);
     glDeleteProgram(impl_->smoke);
     glDeleteProgram(impl_->light);
     impl_->egl->release();
@@ -330,6 +337,29 @@ bool liquidBox(const VoxelGrid& g, const std::array<bool, 6>& extend, Eigen::Vec
   return true;
 }
 
+// Pixels (x, y, width, height) that hold every pixel whose ray can meet the grid-frame box [lo, hi]:
+// the rectangle around its corners' projections, one pixel wider on each side (rounding of the
+// shader's rays); the whole frame when a corner is not in front of the camera or the box is
+// unbounded (a continued face).
+std::array<int, 4> boxScreenRect(const Eigen::Vector3f& lo, const Eigen::Vector3f& hi, const FluidVolume& fluid,
+                                 const StereoCamera& cam, float near_plane) {
+  const std::array<int, 4> all = {0, 0, cam.width, cam.height};
+  if ((lo.array().abs() > 1e6f).any() || (hi.array().abs() > 1e6f).any()) return all;
+  double u0 = 1e30, u1 = -1e30, v0 = 1e30, v1 = -1e30;
+  for (int c = 0; c < 8; ++c) {
+    const Eigen::Vector3f g((c & 1) ? hi.x() : lo.x(), (c & 2) ? hi.y() : lo.y(), (c & 4) ? hi.z() : lo.z());
+    const Eigen::Vector3d pc = (fluid.rotation * g + fluid.translation).cast<double>();
+    if (!(pc.z() > near_plane)) return all;
+    const double u = cam.fx * pc.x() / pc.z() + cam.cx, v = cam.fy * pc.y() / pc.z() + cam.cy;
+    u0 = std::min(u0, u), u1 = std::max(u1, u), v0 = std::min(v0, v), v1 = std::max(v1, v);
+  }
+  const int x0 = int(std::clamp(std::floor(u0) - 1.0, 0.0, double(cam.width)));
+  const int x1 = int(std::clamp(std::ceil(u1) + 2.0, 0.0, double(cam.width)));
+  const int y0 = int(std::clamp(std::floor(v0) - 1.0, 0.0, double(cam.height)));
+  const int y1 = int(std::clamp(std::ceil(v1) + 2.0, 0.0, double(cam.height)));
+  return {x0, y0, x1 - x0, y1 - y0};
+}
+
 }  // namespace
 
 bool Compositor::Impl::draw(const cv::Mat& frame, const cv::Mat& depth, const StereoCamera& cam,
@@ -414,7 +444,7 @@ bool Compositor::Impl::draw(const cv::Mat& frame, const cv::Mat& depth, const St
     box_hi = g.origin + g.voxel_size * dims;
   }
 
-  const GLuint prog = is_smoke ? smoke : liquid;
+  const GLuint prog = is_smoke ? smoke : p.hierarchical_march ? liquid : liquid_fixed;
   glUseProgram(prog);
   Uniforms u{prog};
   u.i("uFrame", 0);
@@ -459,7 +489,6 @@ bool Compositor::Impl::draw(const cv::Mat& frame, const cv::Mat& depth, const St
     u.f("uMinStep", p.min_step_voxels * g.voxel_size);
     u.f("uEps", 0.05f * g.voxel_size);
     u.i("uMaxBounces", p.max_internal_bounces);
-    u.i("uHiZ", p.hierarchical_march ? 1 : 0);
     u.f("uMarchStep", p.march_step);
     u.f("uMarchPx", p.march_step_px);
     u.i("uMaxMarch", p.max_march_steps);
@@ -468,12 +497,30 @@ bool Compositor::Impl::draw(const cv::Mat& frame, const cv::Mat& depth, const St
     u.f("uDiscThr", p.discontinuity_threshold);
     u.f("uFarOffset", p.far_side_offset_px);
   }
+  // Every pixel first gets the frame and "no liquid" (what the shaders give a ray that misses the
+  // box); the shaders then run only inside the box's screen rectangle (llvmpipe runs every
+  // branch of a shader for every pixel it shades, an early return included).
+  glDisable(GL_SCISSOR_TEST);
+  glBindFramebuffer(GL_READ_FRAMEBUFFER, fbo_frame);
+  glFramebufferTexture2D(GL_READ_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, tex_frame, 0);
+  glReadBuffer(GL_COLOR_ATTACHMENT0);
+  glBindFramebuffer(GL_DRAW_FRAMEBUFFER, fbo);
+  const GLenum colour_only = GL_COLOR_ATTACHMENT0, both[2] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1};
+  glDrawBuffers(1, &colour_only);
+  glBlitFramebuffer(0, 0, w, h, 0, 0, w, h, GL_COLOR_BUFFER_BIT, GL_NEAREST);
+  glDrawBuffers(2, both);
+  const float no_liquid[4] = {0.f, 0.f, 0.f, 0.f};
+  glClearBufferfv(GL_COLOR, 1, no_liquid);
   glBindFramebuffer(GL_FRAMEBUFFER, fbo);
+  const std::array<int, 4> rect = boxScreenRect(box_lo, box_hi, fluid, cam, p.near_plane);
   glViewport(0, 0, w, h);
+  glEnable(GL_SCISSOR_TEST);
+  glScissor(rect[0], rect[1], rect[2], rect[3]);
   glDisable(GL_DEPTH_TEST);
   glDisable(GL_BLEND);
   glBindVertexArray(vao);
-  glDrawArrays(GL_TRIANGLES, 0, 3);
+  if (rect[2] > 0 && rect[3] > 0) glDrawArrays(GL_TRIANGLES, 0, 3);
+  glDisable(GL_SCISSOR_TEST);
   out->create(h, w, CV_8UC3);
   glReadBuffer(GL_COLOR_ATTACHMENT0);
   glReadPixels(0, 0, w, h, GL_RGB, GL_UNSIGNED_BYTE, out->data);

@@ -91,7 +91,6 @@ uniform int uMaxTrace;
 uniform float uMinStep;      // m
 uniform float uEps;          // m, offset of secondary ray origins from the surface
 uniform int uMaxBounces;
-uniform int uHiZ;            // 1: hierarchical per-pixel march; 0: fixed screen-space steps + bisection
 uniform float uMarchStep;    // m, longest step of the fixed march
 uniform float uMarchPx;      // px, screen-space advance per step of the fixed march
 uniform int uMaxMarch;       // march steps per secondary ray
@@ -175,14 +174,16 @@ SceneHit resolveBracket(vec3 o, vec3 d, float lo, float hi) {
 // out) first, h.t then being where. *last: the projection where the ray was last seen in front
 // of the scene.
 //
-// Hierarchical (uHiZ): the segment is walked in screen space (its projection is a line along
+// Hierarchical (FIV_HIERARCHICAL_MARCH, defined 1 or 0 before this source: llvmpipe runs both sides
+// of a branch, so the march not chosen is not compiled in): the segment is walked in screen space (its projection is a line along
 // which 1/z is linear). Every pixel is a column of constant depth, so the hit inside a pixel is
 // exact; a block of 2^L x 2^L pixels is crossed in one step when the segment stays in front of
 // the block's minimum depth over its whole passage.
 int marchScene(vec3 o, vec3 d, float t0, float t1, inout int budget, inout vec2 last, out SceneHit h) {
   h.t = t1;
   h.uv = last;
-  if (uHiZ == 0) {
+#if !FIV_HIERARCHICAL_MARCH
+  {
     float tPrev = t0;
     h.t = t0;
     // The loop only finds the bracket; its refinement runs once after it (in SIMD lanes a
@@ -212,6 +213,7 @@ int marchScene(vec3 o, vec3 d, float t0, float t1, inout int budget, inout vec2 
     if (status == 1) h = resolveBracket(o, d, tPrev, tHit);
     return status;
   }
+#else
   vec3 A = o + t0 * d;
   h.t = t0;
   if (A.z <= uNear) return 2;
@@ -310,6 +312,7 @@ int marchScene(vec3 o, vec3 d, float t0, float t1, inout int budget, inout vec2 
   h.t = t0 + (t1 - t0) * (B.z != A.z ? (zh - A.z) / (B.z - A.z) : sh);
   h.uv = far_side ? uv - dir * uFarOffset : a + sh * ab;
   return 1;
+#endif
 }
 
 // Colour seen along o + t d (camera frame, in air).
@@ -398,33 +401,37 @@ void main() {
   }
   vec3 p = t * d;
   fragFluidDepth = p.z;
-  float pathLen;
-  if (inside) {
-    vec3 c = traceLiquid(p, d, pathLen);
-    fragColor = vec4(c * exp(-uAbsorption * pathLen), 1.0);
-    return;
-  }
-  vec3 n = surfaceNormal(p);
-  if (dot(n, n) < 0.5) n = -d;
-  if (dot(n, d) > 0.0) n = -n;
-  // Exact unpolarised Fresnel reflectance, air (1) -> liquid (uIor).
-  float cosi = clamp(-dot(d, n), 0.0, 1.0);
-  float eta = 1.0 / uIor;
-  float sint2 = eta * eta * (1.0 - cosi * cosi);
+  // One trace inside the liquid, from here when the camera is in it, else along the refracted ray
+  // (inlined once: llvmpipe would run a second copy for every pixel).
+  vec3 colour = vec3(0.0), lo = p, ld = d, r = vec3(0.0);
   float F = 1.0;
-  if (sint2 < 1.0) {
-    float cost = sqrt(1.0 - sint2);
-    float rs = (cosi - uIor * cost) / (cosi + uIor * cost);
-    float rp = (uIor * cosi - cost) / (uIor * cosi + cost);
-    F = 0.5 * (rs * rs + rp * rp);
+  if (!inside) {
+    vec3 n = surfaceNormal(p);
+    if (dot(n, n) < 0.5) n = -d;
+    if (dot(n, d) > 0.0) n = -n;
+    // Exact unpolarised Fresnel reflectance, air (1) -> liquid (uIor).
+    float cosi = clamp(-dot(d, n), 0.0, 1.0);
+    float eta = 1.0 / uIor;
+    float sint2 = eta * eta * (1.0 - cosi * cosi);
+    if (sint2 < 1.0) {
+      float cost = sqrt(1.0 - sint2);
+      float rs = (cosi - uIor * cost) / (cosi + uIor * cost);
+      float rp = (uIor * cosi - cost) / (uIor * cosi + cost);
+      F = 0.5 * (rs * rs + rp * rp);
+    }
+    F = clamp(F * uReflScale, 0.0, 1.0);
+    r = reflect(d, n);
+    if (F > 0.0) colour += F * traceScene(p + n * (2.0 * uEps), r);
+    lo = p - n * uEps;
+    ld = refract(d, n, eta);
   }
-  F = clamp(F * uReflScale, 0.0, 1.0);
-  vec3 r = reflect(d, n);
-  vec3 colour = vec3(0.0);
-  if (F > 0.0) colour += F * traceScene(p + n * (2.0 * uEps), r);
-  if (F < 1.0) {
-    vec3 dt = refract(d, n, eta);
-    vec3 c = traceLiquid(p - n * uEps, dt, pathLen);
+  if (inside || F < 1.0) {
+    float pathLen;
+    vec3 c = traceLiquid(lo, ld, pathLen);
+    if (inside) {
+      fragColor = vec4(c * exp(-uAbsorption * pathLen), 1.0);
+      return;
+    }
     colour += (1.0 - F) * c * exp(-uAbsorption * pathLen);
   }
   if (uSpecular > 0.0) colour += uSpecular * uLightRGB * pow(max(dot(r, uLightDir), 0.0), uShininess);
