@@ -4,7 +4,7 @@ fiv_find_openvdb()
 
 fiv_add_core_library(fluid
   SOURCES src/core/fluid/fluid_params.cpp src/core/fluid/pressure.cpp src/core/fluid/multigrid.cpp src/core/fluid/fluid_solver.cpp
-          src/core/fluid/fluid_liquid.cpp src/core/fluid/fluid_smoke.cpp src/core/fluid/fluid_solids.cpp
+          src/core/fluid/fluid_liquid.cpp src/core/fluid/mac_block.cpp src/core/fluid/fluid_smoke.cpp src/core/fluid/fluid_solids.cpp
           src/core/fluid/surface_shell.cpp src/core/fluid/vdb_bridge.cpp
           src/core/fluid/scene_anchors.cpp src/core/fluid/anchored_scene.cpp src/core/fluid/scene_placement.cpp
   LIBS OpenVDB::openvdb TBB::tbb Eigen3::Eigen fiv_core_fluid_floor)
@@ -31,6 +31,10 @@ fiv_add_tool(fiv_fluid_bench SOURCES src/tools/fluid_bench/fluid_bench.cpp LIBS 
 fiv_add_unit_test(test_fluid_pressure SOURCES test/unit/fluid/test_pressure.cpp LIBS fiv_core_fluid)
 fiv_add_unit_test(test_fluid_liquid SOURCES test/unit/fluid/test_liquid.cpp LIBS fiv_core_fluid)
 fiv_add_unit_test(test_fluid_smoke SOURCES test/unit/fluid/test_smoke.cpp LIBS fiv_core_fluid)
+fiv_add_unit_test(test_fluid_mac_block SOURCES test/unit/fluid/test_mac_block.cpp LIBS fiv_core_fluid TBB::tbb)
+if(TARGET test_fluid_mac_block)
+  target_include_directories(test_fluid_mac_block PRIVATE src/core/fluid)  # the solver's private block sampling
+endif()
 fiv_add_unit_test(test_fluid_floor SOURCES test/unit/fluid/test_floor_plane.cpp LIBS fiv_core_fluid_floor)
 fiv_add_unit_test(test_fluid_solids SOURCES test/unit/fluid/test_solids.cpp LIBS fiv_core_fluid)
 fiv_add_unit_test(test_fluid_world_frame SOURCES test/unit/fluid/test_world_frame.cpp LIBS fiv_core_fluid_floor)

@@ -5,6 +5,7 @@
 // the same face), the density splat of the moved particles on two halves added in order.
 #include "fluid_in_video/fluid/fluid_solver.h"
 
+#include "mac_block.h"
 #include "parallel.h"
 #include "solver_util.h"
 
@@ -24,6 +25,8 @@ namespace fiv {
 namespace fluid {
 
 using detail::emitOverlap;
+using detail::kMacBlock;
+using detail::macVelocityBlock;
 using detail::orderedSum;
 using detail::parallelFor;
 using detail::parallelMax;
@@ -593,13 +596,22 @@ bool FluidSolver::correctDensity(StepReport* rep) {
       }
   }
   // Move, then push out of solids (a displaced particle may end inside one).
+  const Array3f* const disp[1][3] = {{&du, &dv, &dw}};
   rep->particles_pushed_out += std::size_t(orderedSum(blocks(px_.size()), &S.sums, [&](std::ptrdiff_t b) {
     double pushed = 0;
     const std::size_t e = std::min(px_.size(), std::size_t(b + 1) * kParticleBlock);
-    for (std::size_t p = std::size_t(b) * kParticleBlock; p < e; ++p) {
-      Eigen::Vector3d& x = px_[p];
-      x = detail::clampToBox(gm, x + detail::macVelocity(du, dv, dw, detail::macSample(gm, x)));
-      pushed += detail::pushOut(gm, solid_.phi, cell_phi_min_, &x);
+    double pos[3][kMacBlock] = {};
+    float d[1][3][kMacBlock];
+    for (std::size_t p0 = std::size_t(b) * kParticleBlock; p0 < e; p0 += kMacBlock) {
+      const std::size_t nb = std::min<std::size_t>(kMacBlock, e - p0);
+      for (std::size_t q = 0; q < nb; ++q)
+        for (int a = 0; a < 3; ++a) pos[a][q] = px_[p0 + q][a];
+      macVelocityBlock(gm, pos, int(nb), disp, 1, d);
+      for (std::size_t q = 0; q < nb; ++q) {
+        Eigen::Vector3d& x = px_[p0 + q];
+        x = detail::clampToBox(gm, x + Eigen::Vector3d(d[0][0][q], d[0][1][q], d[0][2][q]));
+        pushed += detail::pushOut(gm, solid_.phi, cell_phi_min_, &x);
+      }
     }
     return pushed;
   }, 1));
@@ -709,21 +721,18 @@ void FluidSolver::advectParticles(double dt, StepReport* rep) {
   const double inv = 1.0 / grid_.dx, h = 0.25 * grid_.dx;
   const float n3 = float(1.0 / std::pow(double(params_.particles_per_axis), 3));
   double counts[kDensityChunks][2] = {};  // pushed out, gone
+  const Array3f* const now_old[2][3] = {{&u_, &v_, &w_}, {&S.u_old, &S.v_old, &S.w_old}};
   parallelFor(kDensityChunks, [&](std::ptrdiff_t c) {
     Array3f& rho = S.rho_chunk[std::size_t(c)];
     Array3f& img = S.images_chunk[std::size_t(c)];
     rho.resize(nx, ny, nz, 0.f);
     img.resize(nx, ny, nz, 0.f);
-    for (std::size_t p = n * std::size_t(c) / kDensityChunks; p < n * std::size_t(c + 1) / kDensityChunks; ++p) {
-      const detail::MacSample m = detail::macSample(gm, px_[p]);
-      const Eigen::Vector3d vn = detail::macVelocity(u_, v_, w_, m), vo = detail::macVelocity(S.u_old, S.v_old, S.w_old, m);
-      pv_[p] = flip * (pv_[p] + vn - vo) + (1 - flip) * vn;
-      const Eigen::Vector3d mid = px_[p] + 0.5 * dt * vn;
-      const Eigen::Vector3d x = px_[p] + dt * detail::macVelocity(u_, v_, w_, detail::macSample(gm, mid));
+    // The tail of the pass for particle p at its advected position x.
+    const auto place = [&](std::size_t p, const Eigen::Vector3d& x) {
       if (open && x.z() >= top) {  // left through the open top
         S.gone[p] = 1;
         ++counts[c][1];
-        continue;
+        return;
       }
       Eigen::Vector3d& q = px_[p];
       q = detail::clampToBox(gm, x);
@@ -734,17 +743,36 @@ void FluidSolver::advectParticles(double dt, StepReport* rep) {
       }
       const Split sp = split((q - grid_.origin) * inv);
       scatter(rho, sp.ih[0], sp.ih[1], sp.ih[2], sp.fh[0], sp.fh[1], sp.fh[2], n3);
-      if (near >= float(grid_.dx)) continue;
+      if (near >= float(grid_.dx)) return;
       const double phi = detail::solidPhi(gm, solid_.phi, q);
-      if (phi < 0 || phi >= grid_.dx) continue;
+      if (phi < 0 || phi >= grid_.dx) return;
       const auto sd = [&](const Eigen::Vector3d& y) { return detail::solidPhi(gm, solid_.phi, y); };
       const Eigen::Vector3d g(sd(q + Eigen::Vector3d(h, 0, 0)) - sd(q - Eigen::Vector3d(h, 0, 0)),
                               sd(q + Eigen::Vector3d(0, h, 0)) - sd(q - Eigen::Vector3d(0, h, 0)),
                               sd(q + Eigen::Vector3d(0, 0, h)) - sd(q - Eigen::Vector3d(0, 0, h)));
       const double gn = g.norm();
-      if (gn < 1e-12) continue;
+      if (gn < 1e-12) return;
       const Split mi = split((q - 2 * phi * g / gn - grid_.origin) * inv);
       scatter(img, mi.ih[0], mi.ih[1], mi.ih[2], mi.fh[0], mi.fh[1], mi.fh[2], n3);
+    };
+    // Blocks of particles: G2P (FLIP/PIC) and the RK2 mid-point velocity across the block.
+    const std::size_t end = n * std::size_t(c + 1) / kDensityChunks;
+    double pos[3][kMacBlock] = {};
+    float vel[2][3][kMacBlock];
+    for (std::size_t p0 = n * std::size_t(c) / kDensityChunks; p0 < end; p0 += kMacBlock) {
+      const std::size_t nb = std::min<std::size_t>(kMacBlock, end - p0);
+      for (std::size_t e = 0; e < nb; ++e)
+        for (int a = 0; a < 3; ++a) pos[a][e] = px_[p0 + e][a];
+      macVelocityBlock(gm, pos, int(nb), now_old, 2, vel);
+      for (std::size_t e = 0; e < nb; ++e) {
+        const Eigen::Vector3d vn(vel[0][0][e], vel[0][1][e], vel[0][2][e]), vo(vel[1][0][e], vel[1][1][e], vel[1][2][e]);
+        pv_[p0 + e] = flip * (pv_[p0 + e] + vn - vo) + (1 - flip) * vn;
+        const Eigen::Vector3d mid = px_[p0 + e] + 0.5 * dt * vn;
+        for (int a = 0; a < 3; ++a) pos[a][e] = mid[a];
+      }
+      macVelocityBlock(gm, pos, int(nb), now_old, 1, vel);
+      for (std::size_t e = 0; e < nb; ++e)
+        place(p0 + e, px_[p0 + e] + dt * Eigen::Vector3d(vel[0][0][e], vel[0][1][e], vel[0][2][e]));
     }
   }, 1);
   detail::reshape(&S.rho, nx, ny, nz);
