@@ -368,7 +368,11 @@ OrientedPoints symmetryPoints(const cv::Mat& mask, const StereoCamera& camera, c
     }
     si.smooth_fits = fit_z.size();
     double depth = t + smooth_corr;
-    if (si.crease_fraction < 0.25 && fit_z.size() >= 0.3 * cl.lines.size()) {
+    // The view bounds the centre only when reflecting about the rim itself contradicts it (a
+    // box); a round body's reflection about its rim lies behind the view anyway, so there the
+    // circles are the only depth evidence, also when stereo noise makes its rim look creased.
+    const bool view_bounds = t > rim.z();
+    if ((si.crease_fraction < 0.25 || !view_bounds) && fit_z.size() >= 0.3 * cl.lines.size()) {
       std::nth_element(fit_z.begin(), fit_z.begin() + fit_z.size() / 2, fit_z.end());
       si.fit_depth = fit_z[fit_z.size() / 2];
       depth = std::max(t, si.fit_depth);

@@ -9,6 +9,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <vector>
 
 using namespace fiv;
@@ -40,11 +41,11 @@ struct Check {
   std::size_t points = 0;
 };
 
-Check run(const Mesh& truth, const OrientedPoints& visible) {
+Check run(const Mesh& truth, const OrientedPoints& visible, const ViewingLineParams& params = ViewingLineParams()) {
   const StereoCamera cam = completion_test::testCamera();
   const cv::Mat mask = completion_test::silhouette(truth, cam, false);
   Check c;
-  const OrientedPoints sym = symmetryPoints(mask, cam, visible, ViewingLineParams(), &c.info);
+  const OrientedPoints sym = symmetryPoints(mask, cam, visible, params, &c.info);
   c.points = sym.size();
   const MeshDistance md(truth);
   std::vector<double> d;
@@ -70,6 +71,24 @@ TEST(CompletionSymmetry, EllipsoidHiddenSideFromReflection) {
   EXPECT_GT(c.points, s.visible.size() / 2);
   EXPECT_LT(c.median, 0.01);
   EXPECT_LT(c.p90, 0.025);
+}
+
+TEST(CompletionSymmetry, RoundBodyWithCreasedLookingRimKeepsItsCentre) {
+  // Stereo noise makes part of a round body's rim look straight to the crease test (here: a
+  // looser bend threshold creases half the ellipsoid's rim lines). The reflection about the rim
+  // contradicts nothing on a round body, so the centre must still come from the rim's circles,
+  // not from the rim's depth (two_objects' ball end to end: 6-8 cm too shallow, half its volume).
+  const auto s = completion_test::makeEllipsoidScene(Eigen::Vector3f(0.05f, -0.02f, 1.5f), Eigen::Vector3f(0.25f, 0.18f, 0.2f), 64);
+  ViewingLineParams p;
+  p.crease_max_bend_deg = 18.0;
+  const Check c = run(s.truth, s.visible, p);
+  ASSERT_EQ(c.info.size(), 1u);
+  const SymmetryInfo& si = c.info[0];
+  std::printf("creased rim: %.0f %% creases, rim depth %.3f m, centre depth error %.1f mm\n", 100 * si.crease_fraction, si.rim_depth,
+              1e3 * (si.centre.z() - s.centre.z()));
+  EXPECT_GT(si.crease_fraction, 0.25);
+  EXPECT_LT(std::abs(si.centre.z() - s.centre.z()), 0.015);  // the rim's depth is 53 mm short
+  EXPECT_LT(c.median, 0.015);
 }
 
 TEST(CompletionSymmetry, RotatedBoxHiddenFacesFromReflection) {
