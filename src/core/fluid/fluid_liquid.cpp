@@ -8,6 +8,7 @@
 #include "mac_block.h"
 #include "parallel.h"
 #include "solver_util.h"
+#include "splat_block.h"
 
 #include <tbb/task_arena.h>
 
@@ -288,17 +289,19 @@ void FluidSolver::particlesToGrid() {
   detail::parallelAssign(&S.rho, nx, ny, nz, 0.f);
   const double inv = 1.0 / grid_.dx, n3 = std::pow(double(params_.particles_per_axis), 3);
   const double h = 0.25 * grid_.dx;
-  const auto splatParticle = [&](std::size_t p) {
-    const Eigen::Vector3d& x = px_[p];
-    const Split s = split((x - grid_.origin) * inv);
+  // A particle next to a wall (its blocks fold at the wall), the per-particle way.
+  const auto splatAtWall = [&](std::size_t p) {
+    const Split s = split((px_[p] - grid_.origin) * inv);
     const Eigen::Vector3d& vel = pv_[p];
     scatterPair(acc[0], nx + 1, ny, nz, s.i0[0], s.ih[1], s.ih[2], s.f0[0], s.fh[1], s.fh[2], float(vel.x()));
     scatterPair(acc[1], nx, ny + 1, nz, s.ih[0], s.i0[1], s.ih[2], s.fh[0], s.f0[1], s.fh[2], float(vel.y()));
     scatterPair(acc[2], nx, ny, nz + 1, s.ih[0], s.ih[1], s.i0[2], s.fh[0], s.fh[1], s.f0[2], float(vel.z()));
     scatter(S.rho, s.ih[0], s.ih[1], s.ih[2], s.fh[0], s.fh[1], s.fh[2], float(1.0 / n3));
-    // Mirror image across a nearby solid surface: the solid reads as liquid-filled there too, so
-    // that the free surface meets solids without a dip (skipped where the cell is far from solids).
-    if (cell_phi_min_.a[detail::cellIndexOf(gm, x)] >= float(grid_.dx)) return;
+  };
+  // Mirror image across a nearby solid surface: the solid reads as liquid-filled there too, so
+  // that the free surface meets solids without a dip (skipped where the cell is far from solids).
+  const auto splatMirror = [&](std::size_t p) {
+    const Eigen::Vector3d& x = px_[p];
     const double phi = detail::solidPhi(gm, solid_.phi, x);
     if (phi < 0 || phi >= grid_.dx) return;
     Eigen::Vector3d g(detail::solidPhi(gm, solid_.phi, x + Eigen::Vector3d(h, 0, 0)) - detail::solidPhi(gm, solid_.phi, x - Eigen::Vector3d(h, 0, 0)),
@@ -309,11 +312,48 @@ void FluidSolver::particlesToGrid() {
     const Split m = split((x - 2 * phi * g / gn - grid_.origin) * inv);
     scatter(S.rho, m.ih[0], m.ih[1], m.ih[2], m.fh[0], m.fh[1], m.fh[2], float(1.0 / n3));
   };
+  // Offsets of the rows (dj, dk) of a 2x2x2 block in the pair arrays of u, v, w and in the cells.
+  std::size_t row[4][4];
+  for (int a = 0; a < 4; ++a) {
+    const std::size_t sy = std::size_t(nx + (a == 0)), sz = sy * std::size_t(ny + (a == 1));
+    for (int r = 0; r < 4; ++r) row[a][r] = (a < 3 ? 2 : 1) * (sy * std::size_t(r & 1) + sz * std::size_t(r >> 1));
+  }
+  const float dval = float(1.0 / n3);
   const std::ptrdiff_t nslabs = std::ptrdiff_t(S.slab_start.size()) - 1;
   for (int phase = 0; phase < 2; ++phase)
     parallelFor((nslabs - phase + 1) / 2, [&](std::ptrdiff_t t) {
       const std::size_t s = std::size_t(2 * t + phase);
-      for (std::size_t p = S.slab_start[s]; p < S.slab_start[s + 1]; ++p) splatParticle(p);
+      // Blocks of particles: weights across the block (splatBlock), the adds in particle order.
+      double pos[3][kMacBlock] = {}, vel[3][kMacBlock] = {};
+      detail::SplatBlock blk;
+      for (std::size_t p0 = S.slab_start[s]; p0 < S.slab_start[s + 1]; p0 += kMacBlock) {
+        const std::size_t nb = std::min<std::size_t>(kMacBlock, S.slab_start[s + 1] - p0);
+        for (std::size_t e = 0; e < nb; ++e)
+          for (int a = 0; a < 3; ++a) {
+            pos[a][e] = px_[p0 + e][a];
+            vel[a][e] = pv_[p0 + e][a];
+          }
+        detail::splatBlock(gm, pos, vel, dval, &blk);
+        for (std::size_t e = 0; e < nb; ++e) {
+          if (blk.inside[e]) {
+            for (int c = 0; c < 3; ++c) {
+              float* d = acc[c] + 2 * std::size_t(blk.base[c][e]);
+              for (int r = 0; r < 4; ++r) {
+                float* q = d + row[c][r];
+                for (int t4 = 0; t4 < 4; ++t4) q[t4] += blk.pair[c][r][t4][e];
+              }
+            }
+            float* d = S.rho.a.data() + std::size_t(blk.base[3][e]);
+            for (int r = 0; r < 4; ++r) {
+              d[row[3][r]] += blk.density[r][0][e];
+              d[row[3][r] + 1] += blk.density[r][1][e];
+            }
+          } else {
+            splatAtWall(p0 + e);
+          }
+          if (cell_phi_min_.a[std::size_t(blk.cell[e])] < float(grid_.dx)) splatMirror(p0 + e);
+        }
+      }
     }, 1);
   for (int a = 0; a < 3; ++a) {
     Array3f& f = *comp[a];

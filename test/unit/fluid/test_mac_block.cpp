@@ -1,7 +1,9 @@
-// The particle passes' block sampling of the MAC grid (src/core/fluid/mac_block.h) gives the
-// per-particle sampling's values bit for bit: inside, near and beyond the walls, non-finite.
+// The particle passes' block kernels: the sampling of the MAC grid (src/core/fluid/mac_block.h)
+// gives the per-particle sampling's values bit for bit (inside, near and beyond the walls,
+// non-finite); the P2G weights (splat_block.h) are the trilinear ones of each face and cell.
 #include "mac_block.h"
 #include "solver_util.h"
+#include "splat_block.h"
 
 #include <gtest/gtest.h>
 
@@ -57,4 +59,65 @@ TEST(MacBlock, SameValuesAsThePerParticleSampling) {
   }
   EXPECT_GT(checked, 10000);
   EXPECT_GT(zero, 0);  // non-finite positions were among them (and gave 0)
+}
+
+TEST(SplatBlock, TrilinearWeightsOfTheFacesAndCells) {
+  GridSpec grid;
+  grid.n = Eigen::Vector3i(7, 5, 6);
+  grid.dx = 0.2;
+  grid.origin = Eigen::Vector3d(0.3, -0.5, 0.1);
+  const detail::GridMap gm(grid);
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> t(0.0, 1.0), v(-3.0, 3.0);
+  const float dval = 0.125f;
+  int inside = 0, at_wall = 0;
+  for (int round = 0; round < 100; ++round) {
+    double pos[3][detail::kMacBlock], vel[3][detail::kMacBlock];
+    for (int b = 0; b < detail::kMacBlock; ++b)
+      for (int a = 0; a < 3; ++a) {
+        pos[a][b] = grid.origin[a] + t(rng) * grid.dx * grid.n[a];
+        vel[a][b] = v(rng);
+      }
+    detail::SplatBlock blk;
+    detail::splatBlock(gm, pos, vel, dval, &blk);
+    for (int b = 0; b < detail::kMacBlock; ++b) {
+      const Eigen::Vector3d g = (Eigen::Vector3d(pos[0][b], pos[1][b], pos[2][b]) - grid.origin) / grid.dx;
+      // Inside exactly when every cell-centred sample has both neighbours: half a cell off each wall.
+      bool expect = true;
+      for (int a = 0; a < 3; ++a) expect = expect && g[a] >= 0.5 && g[a] < grid.n[a] - 0.5;
+      ASSERT_EQ(blk.inside[b] != 0, expect) << g.transpose();
+      const Eigen::Vector3i c = g.cast<int>();
+      EXPECT_EQ(blk.cell[b], c.x() + grid.n.x() * (c.y() + grid.n.y() * c.z()));
+      if (!expect) {
+        ++at_wall;
+        continue;
+      }
+      ++inside;
+      for (int k = 0; k < 3; ++k) {
+        // The weights sum to 1 and reproduce the position (linear precision); each pair is (w v, w).
+        Eigen::Vector3i dims = grid.n;
+        dims[k] += 1;
+        const int q = blk.base[k][b];
+        const Eigen::Vector3i corner(q % dims.x(), (q / dims.x()) % dims.y(), q / (dims.x() * dims.y()));
+        double wsum = 0;
+        Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+        for (int r = 0; r < 4; ++r)
+          for (int di = 0; di < 2; ++di) {
+            const float w = blk.pair[k][r][2 * di + 1][b];
+            EXPECT_EQ(blk.pair[k][r][2 * di][b], w * float(vel[k][b]));
+            Eigen::Vector3d at = (corner + Eigen::Vector3i(di, r & 1, r >> 1)).cast<double>() + Eigen::Vector3d::Constant(0.5);
+            at[k] -= 0.5;  // faces of component k sit at integer index along k
+            wsum += w;
+            centroid += w * at;
+          }
+        EXPECT_NEAR(wsum, 1.0, 1e-6);
+        EXPECT_LT((centroid - g).norm(), 1e-5);
+      }
+      double dsum = 0;
+      for (int r = 0; r < 4; ++r) dsum += blk.density[r][0][b] + blk.density[r][1][b];
+      EXPECT_NEAR(dsum, dval, 1e-7);
+    }
+  }
+  EXPECT_GT(inside, 1000);
+  EXPECT_GT(at_wall, 100);
 }
