@@ -369,18 +369,33 @@ class AmgPreconditioner {
 };
 
 // The system as 3x3 blocks in compressed block rows (one column index per block instead of
-// nine), for the block-Jacobi CG below.
+// nine), for the block-Jacobi CG below. Every block is symmetric (lambda I + d d^T and sums of
+// them), so each holds its upper triangle only: xx xy xz yy yz zz (the multiply streams 2/3 of the
+// bytes).
 struct BlockRows {
   std::vector<int> start;                // m + 1
   std::vector<int> col;                  // block column per block
-  std::vector<Eigen::Matrix3d> block;
+  std::vector<std::array<double, 6>> block;
 
+  static std::array<double, 6> pack(const Eigen::Matrix3d& b) {
+    return {b(0, 0), b(0, 1), b(0, 2), b(1, 1), b(1, 2), b(2, 2)};
+  }
+  // The sums in the order of Eigen's acc.noalias() += B * x on 3-vectors (rows 0 and 1: (b0 x0 +
+  // b1 x1) + b2 x2; row 2: b0 x0 + (b1 x1 + b2 x2)), so the products are the same to the bit.
   void multiply(const Eigen::VectorXd& x, Eigen::VectorXd* y) const {
     const int m = static_cast<int>(start.size()) - 1;
+    const double* xp = x.data();
+    double* yp = y->data();
     for (int u = 0; u < m; ++u) {
-      Eigen::Vector3d acc = Eigen::Vector3d::Zero();
-      for (int k = start[u]; k < start[u + 1]; ++k) acc.noalias() += block[k] * x.segment<3>(3 * col[k]);
-      y->segment<3>(3 * u) = acc;
+      double a0 = 0.0, a1 = 0.0, a2 = 0.0;
+      for (int k = start[u]; k < start[u + 1]; ++k) {
+        const double* b = block[k].data();
+        const double* v = xp + 3 * col[k];
+        a0 = a0 + ((b[0] * v[0] + b[1] * v[1]) + b[2] * v[2]);
+        a1 = a1 + ((b[1] * v[0] + b[3] * v[1]) + b[4] * v[2]);
+        a2 = a2 + (b[2] * v[0] + (b[4] * v[1] + b[5] * v[2]));
+      }
+      yp[3 * u] = a0, yp[3 * u + 1] = a1, yp[3 * u + 2] = a2;
     }
   }
 };
@@ -525,15 +540,15 @@ class RigidFits {
 struct VelocitySystem {
   BlockRows blocks;
   std::vector<Eigen::Matrix3d> diag;  // diagonal blocks
-  RowMat H;
+  RowMat H;                           // the same system as scalar rows (not built for the block CG)
   Eigen::VectorXd rhs;
 };
 
 // Assembled straight into compressed rows (3x3 blocks, block columns sorted): faster than
 // Eigen's setFromTriplets on the ~36 triplets per edge it replaced (docs/completion.md). velocities:
-// the measured (and fallback) values of the constrained vertices.
+// the measured (and fallback) values of the constrained vertices. scalar: also sys->H.
 void assembleSystem(const Mesh& mesh, const std::vector<int>& unknown, int m, const std::vector<Eigen::Vector3f>& velocities,
-                    const RigidFits& rigid, double lambda, VelocitySystem* sys) {
+                    const RigidFits& rigid, double lambda, bool scalar, VelocitySystem* sys) {
   const std::vector<std::array<int, 2>> edges = uniqueEdges(mesh);
   Eigen::VectorXd& rhs = sys->rhs;
   rhs = Eigen::VectorXd::Zero(3 * m);
@@ -590,9 +605,10 @@ void assembleSystem(const Mesh& mesh, const std::vector<int>& unknown, int m, co
     std::sort(adj.begin() + nb_count[u], adj.begin() + nb_count[u + 1]);
     for (int k = nb_count[u]; k < nb_count[u + 1]; ++k) {
       B.col[k] = adj[k].first;
-      B.block[k] = adj[k].second < 0 ? diag[u] : off[adj[k].second];
+      B.block[k] = BlockRows::pack(adj[k].second < 0 ? diag[u] : off[adj[k].second]);
     }
   }
+  if (!scalar) return;
   RowMat& H = sys->H;
   H.resize(3 * m, 3 * m);
   H.resizeNonZeros(static_cast<Eigen::Index>(9) * nb_count[m]);
@@ -606,7 +622,7 @@ void assembleSystem(const Mesh& mesh, const std::vector<int>& unknown, int m, co
       for (int k = nb_count[u]; k < nb_count[u + 1]; ++k)
         for (int j = 0; j < 3; ++j) {
           inner[pos] = 3 * B.col[k] + j;
-          val[pos] = B.block[k](i, j);
+          val[pos] = (adj[k].second < 0 ? diag[u] : off[adj[k].second])(i, j);
           ++pos;
         }
       outer[3 * u + i + 1] = pos;
@@ -742,9 +758,13 @@ VelocityCompletionResult completeVelocities(const Mesh& mesh, const std::vector<
   if (m == 0) return res;
   const RigidFits rigid(mesh, comp, res.components, measured, measured_velocities);
 
+  VelocitySolver solver = params.incomplete_cholesky ? VelocitySolver::kIncompleteCholeskyCg : params.solver;
+  if (solver == VelocitySolver::kAuto)
+    solver = 3 * m >= params.amg_min_unknowns ? VelocitySolver::kMultigridCg : VelocitySolver::kBlockJacobiCg;
   const Clock::time_point t_setup = Clock::now();
   VelocitySystem sys;
-  assembleSystem(mesh, unknown, m, res.velocities, rigid, params.laplacian_weight, &sys);
+  assembleSystem(mesh, unknown, m, res.velocities, rigid, params.laplacian_weight,
+                 solver != VelocitySolver::kBlockJacobiCg, &sys);
   res.unknowns = 3 * m;
   // Start from the fallback (previous frame) when given, else from the rigid fit, which is the
   // answer for rigid motion and close to it for most others.
@@ -753,13 +773,12 @@ VelocityCompletionResult completeVelocities(const Mesh& mesh, const std::vector<
     if (unknown[i] < 0) continue;
     x0.segment<3>(3 * unknown[i]) = fallback.empty() ? rigid(static_cast<int>(i)) : fallback[i].cast<double>();
   }
-  VelocitySolver solver = params.incomplete_cholesky ? VelocitySolver::kIncompleteCholeskyCg : params.solver;
-  if (solver == VelocitySolver::kAuto)
-    solver = 3 * m >= params.amg_min_unknowns ? VelocitySolver::kMultigridCg : VelocitySolver::kBlockJacobiCg;
   Eigen::VectorXd x;
   if (!solveSystem(mesh, unknown, m, sys, x0, solver, params, t_setup, &x, &res)) return res;
   const double bn = sys.rhs.norm();
-  res.residual = bn > 0 ? (sys.rhs - sys.H * x).norm() / bn : 0.0;
+  Eigen::VectorXd hx(3 * m);
+  sys.blocks.multiply(x, &hx);
+  res.residual = bn > 0 ? (sys.rhs - hx).norm() / bn : 0.0;
   if (!x.allFinite()) {
     res.error = "solver produced non-finite velocities";
     res.converged = false;
