@@ -3,8 +3,9 @@
 
 Publishes fiv_world -> stereo_left_optical on /tf_static (the one bags/two_objects.bag carries)
 and the first ground-truth object meshes of the synthetic two_objects scene (two_objects_gt.bag,
-/gt/object_mesh: a turning crate and a ball) on /fiv/object_mesh, one at a time, then four bad
-meshes (open, NaN velocities, empty, outside the domain) and a good mesh again. The scene
+/gt/object_mesh: a turning crate and a ball) on /fiv/object_mesh, one at a time, then three bad
+meshes (open, NaN velocities, outside the domain), an empty one (no object in view: a frame, not
+a drop) and a good mesh again. The scene
 (fluid_nodelet_scene.yaml) is a 0.44 m pool round the crate. (The walker's limbs are thinner than
 the two cells of mirror images in the published level set, see liquid_inside: the crate is not.)
 Checks:
@@ -39,7 +40,7 @@ TOPICS = [('/fiv/fluid/surface', Mesh), ('/fiv/fluid/volume', VoxelGrid), ('/fiv
 DEPTH_CELLS = 2.0  # see liquid_inside
 POOL_TOP = 0.40    # m: below the pool's surface (0.44 m in fluid_nodelet_scene.yaml, minus a cell)
 MAX_WET = 0.1      # fraction of those deep cells that may hold liquid
-BAD = [('open', 'not closed'), ('nan', 'non-finite'), ('empty', 'empty mesh'), ('outside', 'outside the fluid domain')]
+BAD = [('open', 'not closed'), ('nan', 'non-finite'), ('outside', 'outside the fluid domain')]
 
 
 class FluidNodelet(unittest.TestCase):
@@ -165,8 +166,6 @@ class FluidNodelet(unittest.TestCase):
             elif kind == 'nan':
                 m.velocities = list(m.velocities)
                 m.velocities[3 * (n // 2) + 1] = float('nan')
-            elif kind == 'empty':
-                m.positions, m.normals, m.velocities, m.visible, m.triangles = [], [], [], [], []
             else:
                 m.positions = [p + (20.0 if k % 3 == 2 else 0.0) for k, p in enumerate(m.positions)]  # 20 m away
             self.send(m)
@@ -184,6 +183,26 @@ class FluidNodelet(unittest.TestCase):
                           (kind, stamp.to_sec(), total, wet, deep, lines[0][:110]))
             self.assertLessEqual(wet, MAX_WET * deep, 'the last valid solid was not kept (%s)' % kind)
             self.check_surface(stamp)
+        # An empty mesh is no object in view (completion's background frames): a frame, not a drop,
+        # one INFO line; the last solid stays.
+        m = fu.to_mesh_msg(self.objects[self.frames])
+        stamp = stamp + dt
+        m.header.stamp = stamp
+        m.positions, m.normals, m.velocities, m.visible, m.triangles = [], [], [], [], []
+        self.send(m)
+        stamps.append(stamp)
+        s = self.last('/fiv/stats', stamp)
+        self.assertEqual((s.frames_processed, s.frames_dropped), (self.frames + 1, len(BAD)), 'empty')
+        t0 = time.time()
+        while not any('no object mesh' in msg for _, msg in self.logs) and time.time() - t0 < 3:
+            time.sleep(0.05)
+        lines = [msg for lv, msg in self.logs if 'no object mesh' in msg]
+        self.assertEqual(len(lines), 1, 'empty mesh: /rosout lines %s' % lines)
+        deep, wet, total = self.liquid_inside(self.last('/fiv/fluid/volume', stamp), last_good)
+        report.append('empty %.3f: liquid %.4f m3, %d of %d deep cells of the last good mesh hold liquid; log "%s"' %
+                      (stamp.to_sec(), total, wet, deep, lines[0][:110]))
+        self.assertLessEqual(wet, MAX_WET * deep, 'the last solid was not kept (empty mesh)')
+        self.check_surface(stamp)
         # Good again.
         m = fu.to_mesh_msg(self.objects[self.frames + 1])
         m.header.stamp = stamp + dt
@@ -192,7 +211,7 @@ class FluidNodelet(unittest.TestCase):
         deep, wet, total = self.liquid_inside(self.last('/fiv/fluid/volume', m.header.stamp), self.world_mesh(m))
         self.assertLessEqual(wet, MAX_WET * deep)
         s = self.last('/fiv/stats', m.header.stamp)
-        self.assertEqual((s.frames_processed, s.frames_dropped), (self.frames + 1, len(BAD)))
+        self.assertEqual((s.frames_processed, s.frames_dropped), (self.frames + 2, len(BAD)))
         time.sleep(1.0)  # duplicates would arrive now
         for topic, _ in TOPICS:
             with self.lock:
