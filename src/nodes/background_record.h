@@ -1,4 +1,4 @@
-// Where a stage's background model survives its own node (issue 8: a respawned node starts
+// Where a stage's background model survives its own node (a respawned node starts
 // mid-sequence and must not learn the background from foreground frames). When a nodelet has
 // built its background (segmentation: the empty pairs; stereo: the background disparity), it
 // writes the data to files under `background_cache_dir` and a record on the parameter server,

@@ -1,4 +1,4 @@
-// CameraInfoRelay (issue 15): republishes a camera_info stamped with the frame_id of another one.
+// CameraInfoRelay: republishes a camera_info stamped with the frame_id of another one.
 // A stereo driver stamps each camera_info with its own optical frame; stock stereo_image_proc
 // asserts in image_geometry::StereoCameraModel that left and right frames are equal, which aborts
 // the whole process. The geometry is all in K/P, so the right info relayed with the left's frame

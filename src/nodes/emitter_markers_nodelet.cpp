@@ -1,4 +1,4 @@
-// Emitter markers (issue 8, interactive authoring): one 6-DOF rviz interactive marker per fluid
+// Emitter markers (interactive authoring): one 6-DOF rviz interactive marker per fluid
 // emitter of the scene YAML (the `emitters` list the fluid nodelet reads, loaded into this
 // nodelet's private namespace), with a context menu entry "enabled" to toggle it.
 //   out: fluid/emitters (visualization_msgs/MarkerArray, latched, in `frame`): marker id i =

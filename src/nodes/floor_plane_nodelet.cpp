@@ -1,4 +1,4 @@
-// Floor-plane nodelet (issue 6, gravity): estimates gravity from the background's dominant floor
+// Floor-plane nodelet (gravity): estimates gravity from the background's dominant floor
 // plane and publishes it as the gravity-aligned frame fiv_world (z up, origin on the floor below
 // the camera) on /tf_static.
 //   in:  background/mesh (fluid_in_video/Mesh, latched; the stereo stage's 2.5-D background

@@ -4,11 +4,10 @@
 //
 // Why (docs/robustness.md, "Live memory"): in a live run the heap in use of fiv_manager is flat,
 // but glibc keeps the freed per-frame peaks of completion and the fluid in its 16 arenas, so the
-// resident memory rises for minutes to the arenas' high-water mark (10 min at a fixed 1 MiB mmap
-// threshold: freed-but-kept 20.7 -> 38 MB, +7 % resident). malloc_trim(0) gives the whole free
-// pages of every arena back (madvise), so the kept memory is bounded by what is freed between two
-// trims. Trimming once per period costs a page fault per reused page instead of a map / unmap per
-// allocation (a 128 KiB mmap threshold does the latter and costs the fluid 1.8x CPU).
+// resident memory rises for minutes to the arenas' high-water mark. malloc_trim(0) gives the whole
+// free pages of every arena back (madvise), so the kept memory is bounded by what is freed between
+// two trims. Trimming once per period costs a page fault per reused page instead of a map / unmap
+// per allocation, which a low mmap threshold would cost (figures in docs/robustness.md).
 //
 // Load it into the manager whose memory it should trim (it acts on its own process):
 //   <node pkg="nodelet" type="nodelet" name="malloc_trim" args="load fluid_in_video/MallocTrim fiv_manager"/>

@@ -1,4 +1,4 @@
-// What ties a saved background to the input it was learned from (issue 15): the cameras'
+// What ties a saved background to the input it was learned from: the cameras'
 // calibration and a coarse picture of the first frame. A stage restarted mid-sequence restores
 // its saved background only when the input it now sees has the same signature; a second bag
 // played on the same roscore, with later stamps, learns its own.

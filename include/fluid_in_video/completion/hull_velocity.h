@@ -1,4 +1,4 @@
-// Velocities of a visual-hull mesh (paper §7, issue 5a): the vertices that a camera sees get
+// Velocities of a visual-hull mesh (paper §7): the vertices that a camera sees get
 // their velocity from that camera's optic flow and the other frame's hull; velocity
 // completion (§4.2) fills in the rest.
 //

@@ -1,4 +1,4 @@
-// Implicit input (paper §2, issue 5c): an indicator or signed-distance field on a grid
+// Implicit input (paper §2): an indicator or signed-distance field on a grid
 // (fluid_in_video/VoxelGrid, fiv::VoxelGrid) -> closed mesh by the same iso-surface extractor as
 // the Poisson path (marching tetrahedra, border outside: always closed, two-manifold,
 // outward) -> object mesh with velocities. Velocities come from the previous frame's mesh:

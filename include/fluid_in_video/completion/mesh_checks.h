@@ -1,5 +1,5 @@
-// CGAL's validity checks of a closed object mesh (issue 5: "each edge in exactly two triangles,
-// no self-intersection — CGAL's checks"). The CGAL headers stay in one translation unit
+// CGAL's validity checks of a closed object mesh: each edge in exactly two triangles, no
+// self-intersection. The CGAL headers stay in one translation unit
 // (src/core/completion/mesh_checks_cgal.cpp, library fiv_core_completion_cgal): this header has
 // a plain signature only.
 #pragma once

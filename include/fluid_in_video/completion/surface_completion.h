@@ -55,9 +55,8 @@ struct ViewingLineParams {
   // contour -> probe and probe -> 2 probe (probe = crease_probe_fraction of the local
   // half-width) bend by less than crease_max_bend_deg (median over +-3 neighbouring lines; a
   // smooth contour's profile steepens like a square root: ~20 deg of bend on a sphere, 0 on a
-  // plane) and the face is at least crease_min_angle_deg off the ray. Measured on two_objects
-  // (6 frames, crate = tilted box seen face-on): crate hidden Hausdorff 27.5 % -> 17.9 % of its
-  // size, ball 9.5 % -> 13.6 %, walker 5.7 % -> 6.4 % (docs/completion.md).
+  // plane) and the face is at least crease_min_angle_deg off the ray. It helps boxes and costs
+  // smooth bodies a little (docs/completion.md).
   bool crease_prior = true;
   double crease_probe_fraction = 0.2;  // probe distance inward, fraction of the local half-width (>= 2 px)
   double crease_max_bend_deg = 5.0;    // degrees: chords bending less than this are a straight face
@@ -69,7 +68,7 @@ struct ViewingLineParams {
   // body, and the visible points reflected through its estimated centre become hidden-side points.
   bool symmetry_prior = true;
   double symmetry_min_iou = 0.85;   // silhouette point-symmetry needed (IoU with its 180-degree rotation)
-  double symmetry_weight = 2.0;     // weight of a reflected point relative to a stereo point (0.5 / 1 / 2: crate 16.4 / 15.8 / 12.2 %, 2 frames)
+  double symmetry_weight = 2.0;     // weight of a reflected point relative to a stereo point (docs/completion.md)
   double symmetry_min_behind = 0.01;  // m: a reflected point must lie this far behind the visible depth at its pixel
   std::string validate() const;
 };

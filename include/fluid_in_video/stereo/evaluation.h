@@ -54,7 +54,7 @@ struct SgbmParams {
   bool full_dp = false;        // MODE_HH (8 paths) instead of MODE_SGBM (5 paths)
   bool three_way = false;      // MODE_SGBM_3WAY: OpenCV's multi-threaded variant (MODE_SGBM runs on one thread)
 };
-// The strongest OpenCV configuration measured on Middlebury v2 (issue 15): colour, block 3,
+// The strongest OpenCV configuration measured on Middlebury v2 (docs/stereo.md): colour, block 3,
 // P1 = 8*3*9, P2 = 32*3*9, uniqueness 10, speckle 100 / 2, MODE_HH.
 SgbmParams strongSgbmParams(int num_disparities);
 // What launch/stereo.launch gives stereo_image_proc (stereo:=sgbm): mono8, block 5, P1 200,

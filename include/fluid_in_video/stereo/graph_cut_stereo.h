@@ -39,34 +39,32 @@ struct GraphCutStereoParams {
   int data_truncation = 30;         // cost units (grey levels for BT), truncation of the data cost
   int census_window = 5;            // pixels, odd, census transform window side
   int census_weight = 3;            // cost units per differing census bit (kCensus / kBTCensus)
-  int smoothness_lambda = 8;        // cost units, smoothness weight per neighbour pair and label step (8 and a
-                                    // truncation of 30 instead of 15 / 40: tsukuba / venus / teddy labels bad-1.0
-                                    // 1.70 / 0.55 / 10.29 -> 1.34 / 0.71 / 8.62 %, teddy -11 % time; docs/stereo.md)
+  int smoothness_lambda = 8;        // cost units, smoothness weight per neighbour pair and label step (with the
+                                    // data truncation, chosen on the three Middlebury scenes: docs/stereo.md)
   int smoothness_truncation = 2;    // labels, V = lambda * min(|dp - dq|, truncation)
   int contrast_threshold = 8;       // grey levels: neighbours closer than this in colour ...
   int contrast_factor = 3;          // ... get lambda * contrast_factor (BVZ's contrast weighting)
   int max_cycles = 4;               // expansion cycles over all labels (stops earlier at convergence)
-  int refined_max_cycles = 1;       // cycles at a level initialised by the coarser level (0 = max_cycles); teddy:
-                                    // 1 instead of 4 = -15 % instructions, bad-1.0 9.13 -> 9.29 %
+  int refined_max_cycles = 1;       // cycles at a level initialised by the coarser level (0 = max_cycles): it
+                                    // starts near a minimum, more cycles cost more than they gain (docs/stereo.md)
   int revisit_radius = 2;           // px: after the first cycle a move only revisits pixels this close to a label change
                                     // since the last move on the same label (< 0: their whole components, exact)
   double convergence_ratio = 0.0;   // stop when a cycle lowers the energy by this fraction or less (0 = only at convergence)
   bool coarse_to_fine = true;       // solve at half resolution first (when >= coarse_min_labels), then
   int coarse_radius = 1;            // labels: allow [2 min, 2 max] +- this around the coarse 3x3 labels
-  int coarse_min_labels = 20;       // labels: fewer are searched in full (measured: tsukuba's 16 lose 0.3 %)
+  int coarse_min_labels = 20;       // labels: fewer are searched in full (a pyramid costs small ranges accuracy)
   int coarse_level_min_labels = 16; // labels: a coarse level with this many or more gets a coarser one too (its +-1
-                                    // errors are corrected by the finer levels' windows). Teddy (60 labels: 4 levels
-                                    // instead of 3): -13 % time, bad-1.0 9.29 -> 10.29 %
+                                    // errors are corrected by the finer levels' windows; faster, a little less
+                                    // accurate: docs/stereo.md)
   int candidate_labels = 0;         // labels: below the coarsest level of a coarse-to-fine solve keep this many best
                                     // per pixel (0 = all in the window) ...
   double candidate_margin = 5;      // cost units: ... and drop labels whose window-averaged data cost exceeds the
-                                    // best by more (0 = off); the pixel's initial label stays. Teddy: half the graph
-                                    // nodes, -20 % time, bad-1.0 8.62 -> 9.52 % (venus 0.71 -> 1.05 %)
+                                    // best by more (0 = off); the pixel's initial label stays. Smaller move graphs
+                                    // for a little accuracy (docs/stereo.md)
   int candidate_window = 3;         // px, odd: window of the averaged data cost that ranks them
   bool grid_maxflow = true;         // max-flow: our grid-specialised BK (grid_maxflow.h) instead of libmaxflow's
   int threads = 1;                  // horizontal strips solved in parallel, and threads of the per-pixel phases (cost,
-                                    // neighbours, sub-pixel, filter); 0 = OpenCV's thread count. Teddy on 2 cores:
-                                    // 0.08-0.09 s wall against 0.115-0.125 s with 1 (docs/stereo.md)
+                                    // neighbours, sub-pixel, filter); 0 = OpenCV's thread count (docs/stereo.md)
   bool subpixel = true;             // parabola fit of a 5x5 SAD at d-1, d, d+1 ...
   int subpixel_prefilter_cap = 31;  // grey levels: ... of the horizontal Sobel clipped to +-cap (OpenCV SGBM's
                                     // prefilter; 31 is stereo_image_proc's default cap), 0 = of the colours

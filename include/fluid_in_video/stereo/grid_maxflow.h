@@ -6,10 +6,8 @@
 // adoption are BK's. Integer capacities. ROS-free.
 //
 // Why our own: on the expansion-move graphs of graph_cut_stereo.cpp it is faster than
-// libmaxflow's Graph<int,int,int> for the same min cuts (teddy, identical labels and energy):
-// thread CPU time of all max-flow calls 0.180 vs 0.202 s (-11 %, 5 interleaved runs, load ~7);
-// with the greedy two-node pre-pass of maxflow() 0.205 vs 0.273 s (-25 %, 4 interleaved runs,
-// load 20-30). Graph building in the moves is cheaper too (no add_edge, no arc lists).
+// libmaxflow's Graph<int,int,int> for the same min cuts (docs/stereo.md), and building the
+// moves' graphs is cheaper too (no add_edge, no arc lists).
 // test_stereo_core checks the flow value and the cut against libmaxflow on random grid graphs.
 //
 //   GridMaxflow g;

@@ -11,9 +11,8 @@
 // Pixels within boundary_erosion of an invalid pixel (the foreground silhouette, holes; not
 // the image border) get no vertex: their footprint mixes the object and what is behind it, so
 // their disparity is unreliable and their triangles would bridge the depth discontinuity of
-// the silhouette (measured on the synthetic two_objects scene: all 62 vertices of the 60
-// bridging triangles lay within 2 px of the mask border, with the disparity of the interior;
-// one pixel of erosion removes every bridge for 5 % of the triangles).
+// the silhouette (the bridging triangles' vertices lie next to the mask border; figures in
+// docs/stereo.md).
 #pragma once
 
 #include "fluid_in_video/common/mesh.h"

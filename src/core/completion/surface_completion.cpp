@@ -299,8 +299,8 @@ OrientedPoints symmetryPoints(const cv::Mat& mask, const StereoCamera& camera, c
     // the visible surface must lie behind it (a reflected point in front of the visible depth
     // at its pixel contradicts the view), which bounds t from below; for a box the bound is
     // exact (its silhouette-making edges reflect onto each other at the contour). The smallest t
-    // with at most 2 % contradicting points (1 cm tolerance), searched in 2 mm steps from the
-    // rim's mean depth. A smooth rim of local radius rho at depth z leaves a margin: the sphere
+    // with few contradicting points (kContradictShare within kContradictTol), searched in kStep
+    // steps from the rim's mean depth. A smooth rim of local radius rho at depth z leaves a margin: the sphere
     // it grazes is centred rho^2 / z behind it, so the mean of that over the smooth rim lines is
     // added (0 for crease lines).
     Eigen::Vector3d rim = Eigen::Vector3d::Zero();
@@ -322,9 +322,11 @@ OrientedPoints symmetryPoints(const cv::Mat& mask, const StereoCamera& camera, c
     const std::size_t stride = std::max<std::size_t>(1, inside.size() / 1500);
     double max_radius = 0;
     for (const Line& L : cl.lines) max_radius = std::max(max_radius, L.radius_m);
-    const float tol = 0.01f;
+    constexpr float kContradictTol = 0.01f;     // m
+    constexpr double kContradictShare = 0.02;   // of the reflected points
+    constexpr double kStep = 0.002;             // m
     double t = rim.z();
-    for (; t < rim.z() + 3.0 * max_radius; t += 0.002) {
+    for (; t < rim.z() + 3.0 * max_radius; t += kStep) {
       const Eigen::Vector3f c = static_cast<float>(t) * d;
       std::size_t n = 0, bad = 0;
       for (std::size_t k = 0; k < inside.size(); k += stride) {
@@ -333,18 +335,17 @@ OrientedPoints symmetryPoints(const cv::Mat& mask, const StereoCamera& camera, c
         if (!pixel(q, &qu, &qv)) continue;
         ++n;
         const float front = sl.depth(qv, qu);
-        if (std::isfinite(front) && q.z() < front - tol) ++bad;
+        if (std::isfinite(front) && q.z() < front - kContradictTol) ++bad;
       }
-      if (n > 0 && bad <= 0.02 * n) break;
+      if (n > 0 && bad <= kContradictShare * n) break;
     }
     si.bound_depth = t;
     // Smooth rim lines: the circle tangent to the contour ray through the two probed visible
     // points (in the plane of the ray and the inward contour normal) is the local osculating
-    // circle; for a sphere its centre is the sphere's. Used on a smooth body (under 25 % of the
-    // rim lines are creases; on the crate's faces seen at grazing angles the circles are
-    // meaningless: 46 mm too deep, measured) when at least 30 % of the rim lines give a circle no
-    // larger than twice the local half-width: the median of their centre depths, if deeper
-    // than the bound.
+    // circle; for a sphere its centre is the sphere's. Used on a smooth body only (few crease
+    // lines: on a box's faces seen at grazing angles the circles are meaningless, docs/
+    // completion.md) when enough rim lines give a circle no larger than twice the local
+    // half-width: the median of their centre depths, if deeper than the bound.
     std::vector<double> fit_z;
     for (const Line& L : cl.lines) {
       if (L.crease || !L.probed) continue;

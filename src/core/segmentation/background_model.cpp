@@ -18,8 +18,8 @@ bool ColorGmm::fit(const cv::Mat& samples_in, int components, std::string* error
     if (error) *error = "too few colour samples for the GMM";
     return false;
   }
-  // k-means++ initialisation (cv::kmeans), then EM with full covariances. OpenCV's ml::EM gives
-  // the same model but allocates per sample and was measured 10x slower on 4000 samples.
+  // k-means++ initialisation (cv::kmeans), then EM with full covariances: OpenCV's ml::EM gives
+  // the same model but allocates per sample, much slower (docs/segmentation.md).
   cv::Mat labels, centers;
   // k-means++ draws from OpenCV's (thread's) global RNG: a fixed seed, so that a model does not
   // depend on what ran before it; the caller's RNG state is put back.

@@ -97,9 +97,8 @@ void census(const cv::Mat& img, int window, cv::Mat* out_mat, cv::Mat* padded_bu
   cv::Mat& out = *out_mat;
   out.create(grey.size(), CV_64FC1);  // bit pattern stored in 64 bits
   out.setTo(cv::Scalar(0));
-  // One window offset at a time over a whole row (the compiler vectorises the inner loop; the
-  // per-pixel loop over the window cost 7 % of teddy's instructions in callgrind). Bit order
-  // as before: the first offset ends in the highest bit.
+  // One window offset at a time over a whole row, so that the compiler vectorises the inner
+  // loop. Bit order: the first offset ends in the highest bit.
   for (int y = 0; y < grey.rows; ++y) {
     auto* o = out.ptr<std::uint64_t>(y);
     const std::uint8_t* centre = padded.ptr<std::uint8_t>(y + r) + r;
@@ -237,8 +236,8 @@ struct Workspace {
 };
 
 // Buffers of one pyramid level, kept per thread between calls (thread_local below): first
-// touches of freshly allocated memory (page faults, memset) were 24 % of teddy's CPU samples
-// in perf. Memory kept: ~100 bytes per pixel of each level (teddy: ~25 MB per thread).
+// touches of freshly allocated memory (page faults, memset) were a large share of the CPU.
+// Memory kept: ~100 bytes per pixel of each level.
 struct LevelBuffers {
   Problem pb;
   BTImage bt_left, bt_right;
@@ -269,10 +268,9 @@ LevelBuffers& levelBuffers(int depth) {
 // for the component under the same conditional energy. With radius < 0 such components are
 // left out (exact). With radius >= 0 a move after the first only takes the members within
 // `radius` steps of a pixel that changed (or whose neighbour changed) since: still a true
-// expansion move, so the energy still only goes down, but not the optimal one over all pixels.
-// Measured on teddy: the cycles after the first took 1.2 s of 2.0 s for a 0.08 % lower energy;
-// exact skipping saved little (a change anywhere makes the whole component dirty), radius 2
-// cuts them to 0.3 s with the same bad-1.0 (8.37 vs 8.34 %).
+// expansion move, so the energy still only goes down, but not the optimal one over all pixels:
+// the later cycles lower the energy little, and exact skipping saves little because a change
+// anywhere makes the whole component dirty (docs/stereo.md).
 using CandidateRanges = std::vector<std::pair<const int*, const int*>>;
 
 bool expand(const Problem& pb, int a, const CandidateRanges& ranges, int radius, int stamp, std::vector<int>* lab,

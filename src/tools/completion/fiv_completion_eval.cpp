@@ -201,7 +201,7 @@ int runSequence(const std::map<std::string, double>& kv) {
 
 // fiv_completion_eval parts [scene=0|1] [frames=N] [cameras=1|2] [join=R] [vlap=L] [solver=0..4]
 // (solver: 0 auto, 1 multigrid, 2 Jacobi, 3 incomplete Cholesky, 4 direct)
-// Velocity completion alone (issue 4) on the true closed meshes: vertices seen by the left (and
+// Velocity completion alone on the true closed meshes: vertices seen by the left (and
 // right, cameras=2) camera are measured with their true velocities, the others completed; the
 // hidden vertices' error is reported per part (connected component of the true mesh). join=R
 // (metres, default 0.03; 0 = off) first joins the parts where they touch (joinParts), so that
