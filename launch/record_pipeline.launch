@@ -2,7 +2,9 @@
      (docs/evaluation.md):
        roslaunch fluid_in_video record_pipeline.launch bag:=/abs/scene.bag output_dir:=/abs/dir
      leaves output_dir/pipeline_outputs.bag (lz4) beside composite.mp4 and stats.md; the launch
-     ends by itself when the bag is done (the recorder closes its bag on the shutdown). -->
+     ends by itself when the bag is done (the recorder closes its bag on the shutdown). ns:= and
+     camera:= are pipeline.launch's: the recording keeps their names (<ns>/left/mask ...), so give
+     fiv_score_pipeline the same ns and camera options. -->
 <launch>
   <arg name="bag"/>                                           <!-- absolute path of a contract bag -->
   <arg name="output_dir"/>                                    <!-- absolute folder: video, stats, recording -->
@@ -21,6 +23,11 @@
   <arg name="timeout" default="60.0"/>
   <arg name="subscriber_timeout" default="10.0"/>
   <arg name="player_required" default="true"/>
+  <arg name="ns" default="fiv"/>                              <!-- namespace of the pipeline's nodes and topics -->
+  <arg name="camera" default="/stereo"/>                      <!-- namespace of the camera topics (relative: under ns) -->
+  <!-- the global names of both, as the recorder (outside ns) needs them -->
+  <arg name="ns_" value="$(eval '/' + arg('ns').strip('/') if arg('ns').strip('/') else '')"/>
+  <arg name="camera_" value="$(eval '/' + arg('camera').strip('/') if arg('camera').startswith('/') else arg('ns_') + '/' + arg('camera').strip('/'))"/>
 
   <include file="$(find fluid_in_video)/launch/pipeline.launch">
     <arg name="bag" value="$(arg bag)"/>
@@ -34,6 +41,8 @@
     <arg name="timeout" value="$(arg timeout)"/>
     <arg name="subscriber_timeout" value="$(arg subscriber_timeout)"/>
     <arg name="player_required" value="$(arg player_required)"/>
+    <arg name="ns" value="$(arg ns)"/>
+    <arg name="camera" value="$(arg camera)"/>
     <arg name="start_topics" value="/stereo/left/image_raw /stereo/right/image_raw $(arg start_topic)"/>
   </include>
 
@@ -43,7 +52,8 @@
        makes it only later. -->
   <node pkg="rosbag" type="record" name="fiv_eval_recorder" output="screen"
         launch-prefix="bash -c 'mkdir -p &quot;${3%/*}&quot; &amp;&amp; exec &quot;$0&quot; &quot;$@&quot;'"
-        args="--lz4 -O $(arg record) /fiv/left/mask /fiv/right/mask /fiv/disparity /fiv/object_mesh
-              /fiv/fluid/volume /fiv/fluid/surface /fiv/composite/image /stereo/left/image_rect_color
-              /stereo/left/camera_info /tf_static /fiv/stats $(arg start_topic)"/>
+        args="--lz4 -O $(arg record) $(arg ns_)/left/mask $(arg ns_)/right/mask $(arg ns_)/disparity
+              $(arg ns_)/object_mesh $(arg ns_)/fluid/volume $(arg ns_)/fluid/surface $(arg ns_)/composite/image
+              $(arg camera_)/left/image_rect_color $(arg camera_)/left/camera_info /tf_static $(arg ns_)/stats
+              $(arg start_topic)"/>
 </launch>

@@ -31,5 +31,10 @@ if [ ! -f "$OUT/pipeline_outputs.bag" ]; then
   echo "fiv_eval_pipeline: $NAME: no recording (see $OUT/launch.log)" >&2
   exit 1
 fi
+# The scorer reads the recording under the launch's ns:= and camera:= (record_pipeline.launch).
+NAMES=()
+for a in "$@"; do
+  case "$a" in ns:=*) NAMES+=(--ns "${a#ns:=}");; camera:=*) NAMES+=(--camera "${a#camera:=}");; esac
+done
 "$BUILD/devel/lib/fluid_in_video/fiv_score_pipeline" --recorded "$OUT/pipeline_outputs.bag" --gt "$GT" --name "$NAME" \
-  --summary "$OUT/summary.txt" --csv "$OUT/frames.csv" --markdown "$OUT/report.md"
+  --summary "$OUT/summary.txt" --csv "$OUT/frames.csv" --markdown "$OUT/report.md" ${NAMES[@]+"${NAMES[@]}"}

@@ -8,7 +8,8 @@ Private parameters:
   gt         the scene's ground-truth bag (fiv_synth --gt)
   frames     foreground frames the summary must have scored
   min, max   dicts {summary key: bound}: each key's value must be >= min / <= max
-  player     player node (default /fiv/fiv_player); recorder: default /fiv_eval_recorder
+  ns, camera record_pipeline.launch's ns:= and camera:= (default /fiv, /stereo), also given to the scorer
+  player     player node (default <ns>/fiv_player); recorder: default /fiv_eval_recorder
   wait_s     wall seconds to wait for the player to end (default 300)
 """
 import os
@@ -22,7 +23,7 @@ import rosnode
 import rospy
 import rostest
 
-from check_pipeline_output import wait_player_end  # this folder
+from check_pipeline_output import pipeline_namespaces, wait_player_end  # this folder
 
 
 def read_summary(text):
@@ -68,7 +69,8 @@ def finish_recording(player, recorder, record, wait_s):
 class EvalPipeline(unittest.TestCase):
     def test_scores_within_bounds(self):
         record = rospy.get_param("~record")
-        self.assertEqual(finish_recording(rospy.get_param("~player", "/fiv/fiv_player"),
+        ns, camera = pipeline_namespaces()
+        self.assertEqual(finish_recording(rospy.get_param("~player", ns + "/fiv_player"),
                                           rospy.get_param("~recorder", "/fiv_eval_recorder"), record,
                                           float(rospy.get_param("~wait_s", 300.0))), "")
 
@@ -76,7 +78,8 @@ class EvalPipeline(unittest.TestCase):
         scorer = roslib.packages.find_node("fluid_in_video", "fiv_score_pipeline")
         self.assertTrue(scorer, "fiv_score_pipeline not built")
         run = subprocess.run([scorer[0], "--recorded", record, "--gt", rospy.get_param("~gt"),
-                              "--name", "test", "--summary", summary, "--markdown", record + ".report.md"],
+                              "--name", "test", "--summary", summary, "--markdown", record + ".report.md",
+                              "--ns", ns, "--camera", camera],
                              capture_output=True, text=True)
         sys.stdout.write(run.stdout)
         sys.stderr.write(run.stderr)
