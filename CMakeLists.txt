@@ -150,8 +150,9 @@ install(FILES ${FIV_ROS_HEADERS} DESTINATION ${CATKIN_GLOBAL_INCLUDE_DESTINATION
 install(DIRECTORY launch config bags DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 install(FILES nodelet_plugins.xml DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 # The scripts the launch files start (node types), with the interpreter catkin found.
-catkin_install_python(PROGRAMS scripts/fiv_cloud_player.py scripts/fiv_lockstep_gate.py scripts/read_mesh_from_bag.py
-  DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
-install(PROGRAMS scripts/run_demo.sh DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+# read_mesh_from_bag.py and run_demo.sh: the old names of the fiv_ ones (symlinks), kept as aliases.
+catkin_install_python(PROGRAMS scripts/fiv_cloud_player.py scripts/fiv_lockstep_gate.py scripts/fiv_read_mesh_from_bag.py
+  scripts/read_mesh_from_bag.py DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+install(PROGRAMS scripts/fiv_run_demo.sh scripts/run_demo.sh DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 # pipeline_distributed.launch's env-loader, $(find fluid_in_video)/scripts/fiv_env_loader.sh.
 install(PROGRAMS scripts/fiv_env_loader.sh DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION}/scripts)

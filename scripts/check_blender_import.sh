@@ -30,7 +30,7 @@ set -u
 if [ $BATCH = 1 ]; then
   "$BUILD/devel/lib/fluid_in_video/fiv_batch" --bag "$BAG" --out "$OUT" --export "$OUT/export" || exit 1
 else
-  bash "$SRC/scripts/run_demo.sh" "$BAG" "$OUT" "$BUILD" export_dir:="$OUT/export" "$@" || exit 1
+  bash "$SRC/scripts/fiv_run_demo.sh" "$BAG" "$OUT" "$BUILD" export_dir:="$OUT/export" "$@" || exit 1
 fi
 "$BUILD/devel/lib/fluid_in_video/fiv_export_check" --dir "$OUT/export" --require camera,image --min_objects 1 || exit 1
 SECONDS=0

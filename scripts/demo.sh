@@ -6,4 +6,4 @@ cd "$(dirname "$0")/.."
 BAG=${1:-$PWD/bags/walker.bag}
 OUTPUT=${2:-$PWD/output}
 bash scripts/build.sh
-bash scripts/run_demo.sh "$BAG" "$OUTPUT" "${BUILD:-build}"
+bash scripts/fiv_run_demo.sh "$BAG" "$OUTPUT" "${BUILD:-build}"

@@ -5,7 +5,7 @@ Needs only rosbag (Debian's python3-rosbag, /usr/bin/python3); the fluid_in_vide
 NOT have to be on the path: rosbag builds the message classes from the definitions stored in
 the bag. Arrays come back as tuples (uint8[] as bytes).
 
-usage: read_mesh_from_bag.py BAG [--topic TOPIC ...] [--max N]
+usage: fiv_read_mesh_from_bag.py BAG [--topic TOPIC ...] [--max N]
 Prints one line per message: stamp, topic, vertices, triangles, whether velocities / normals /
 visibility are present, and whether the mesh is closed (every edge shared by two triangles).
 Exit status 1 when the bag holds no Mesh message or a message is inconsistent.

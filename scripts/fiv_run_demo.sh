@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Runs the pipeline headless on a bag and reports the video it wrote.
-#   scripts/run_demo.sh BAG OUTPUT_DIR BUILD_DIR [extra roslaunch args, e.g. video_name:=composite]
+#   scripts/fiv_run_demo.sh BAG OUTPUT_DIR BUILD_DIR [extra roslaunch args, e.g. video_name:=composite]
 # BUILD_DIR: a build folder, or a devel / install space (catkin_make install, cmake --install).
 # Sources BUILD/devel/setup.bash (or BUILD/setup.bash), runs `roslaunch fluid_in_video pipeline.launch bag:=BAG
 # output_dir:=OUTPUT gui:=false` (offline lockstep: every pair, the launch ends with the bag),

@@ -9,7 +9,7 @@ Xvfb "$DISP" -screen 0 1280x900x24 +extension GLX -nolisten tcp > /dev/null 2>&1
 XPID=$!
 trap 'kill $XPID 2>/dev/null' EXIT
 sleep 2
-DISPLAY=$DISP bash "$(dirname "$0")/run_demo.sh" "$BAG" /tmp/fiv_rviz_shot_run "$BUILD" gui:=true > /tmp/fiv_rviz_shot.log 2>&1 &
+DISPLAY=$DISP bash "$(dirname "$0")/fiv_run_demo.sh" "$BAG" /tmp/fiv_rviz_shot_run "$BUILD" gui:=true > /tmp/fiv_rviz_shot.log 2>&1 &
 RUN=$!
 sleep "$WAIT"
 DISPLAY=$DISP import -window root "$OUT.full.png"

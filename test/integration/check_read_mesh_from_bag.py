@@ -1,6 +1,6 @@
 #!/usr/bin/python3
 """rostest: a Mesh published on /fiv/object_mesh is recorded by `rosbag record` (a node of the
-.test); scripts/read_mesh_from_bag.py, run with /usr/bin/python3 and an environment WITHOUT the
+.test); scripts/fiv_read_mesh_from_bag.py, run with /usr/bin/python3 and an environment WITHOUT the
 package (no ROS_PACKAGE_PATH, no devel python path), prints the right vertex / triangle counts
 and recognises the closed box and the open strip."""
 import glob

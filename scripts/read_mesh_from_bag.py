@@ -1,0 +1,1 @@
+fiv_read_mesh_from_bag.py

@@ -1,0 +1,1 @@
+fiv_run_demo.sh
