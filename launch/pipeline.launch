@@ -47,7 +47,7 @@
        a PointCloud2 with normal_x/y/z on points_topic (played by scripts/fiv_cloud_player.py):
        completion.launch input:=points, no segmentation/stereo/scene_flow, composited on the left. -->
   <arg name="input" default="stereo"/>                       <!-- stereo | multicam | pointcloud -->
-  <arg name="points_topic" default="/fiv/points"/>           <!-- input:=pointcloud: the bag's PointCloud2 topic (stamped like the left image) -->
+  <arg name="points_topic" default="/fiv/points"/>           <!-- input:=pointcloud: the bag's PointCloud2 topic (stamped like the left image), played into ns as points -->
   <arg name="multicam_camera" default="cam1"/>               <!-- input:=multicam: camera the fluid is rendered into (/<name>/image_raw) -->
   <arg name="multicam_cameras" default="cam1 cam2 cam3 cam4"/>  <!-- input:=multicam: cameras the player waits for (config/visual_hull.yaml lists the hull's) -->
   <arg name="start_topics" default="$(eval {'multicam': ' '.join('/' + c + '/image_raw' for c in arg('multicam_cameras').split()),
@@ -200,7 +200,6 @@
   </include>
   <!-- input:=pointcloud: the bag's oriented points (+ its masks) straight into completion -->
   <group if="$(eval input == 'pointcloud')">
-    <remap from="points" to="$(arg points_topic)"/>
     <arg name="cloud_player" value="$(eval not live or live_player == 'fiv')"/>  <!-- rosbag play plays the clouds itself -->
     <remap if="$(arg cloud_player)" from="stereo/right/camera_info" to="fiv_cloud_player/stereo/right/camera_info"/>
     <include file="$(find fluid_in_video)/launch/completion.launch">
@@ -210,6 +209,8 @@
     <node if="$(arg cloud_player)" pkg="fluid_in_video" type="fiv_cloud_player.py" name="fiv_cloud_player" output="screen">
       <param name="bag" value="$(arg bag)"/>
       <param name="topic" value="$(arg points_topic)"/>
+      <param name="output_topic" value="points"/>
+      <param name="trigger_topic" value="$(arg camera)/left/camera_info"/>
       <!-- completion's right camera_info, from the first frame on (see the script) -->
       <param name="extra_topics" value="/stereo/right/camera_info"/>
     </node>
@@ -294,12 +295,16 @@
   </node>
 
   <!-- Player: lockstep (offline) or rosbag play (live); required, so the launch ends with the bag.
-       The bag's camera topics go to `camera`. -->
+       The bag's camera topics go to `camera`; input:=pointcloud: its masks and (rosbag play) its
+       clouds into ns, where completion reads them. -->
   <group>
   <remap from="/stereo/left/image_raw" to="$(arg camera)/left/image_raw"/>
   <remap from="/stereo/right/image_raw" to="$(arg camera)/right/image_raw"/>
   <remap from="/stereo/left/camera_info" to="$(arg camera)/left/camera_info"/>
   <remap from="/stereo/right/camera_info" to="$(arg camera)/right/camera_info"/>
+  <remap if="$(eval input == 'pointcloud')" from="/fiv/left/mask" to="left/mask"/>
+  <remap if="$(eval input == 'pointcloud')" from="/fiv/right/mask" to="right/mask"/>
+  <remap if="$(eval input == 'pointcloud')" from="$(arg points_topic)" to="points"/>
   <include file="$(find fluid_in_video)/launch/play_bag.launch">
     <arg name="bag" value="$(arg bag)"/>
     <arg name="live" value="$(arg live)"/>

@@ -5,7 +5,7 @@ fiv_lockstep_player, for `pipeline.launch input:=pointcloud`.
 The lockstep player plays images and camera_info only; this node indexes the bag's clouds on
 ~topic (and the messages of ~extra_topics) by header stamp and, whenever a message arrives on
 ~trigger_topic (default /stereo/left/camera_info, which the player publishes first for every
-frame), publishes the cloud with that stamp on ~topic and each extra topic's message with that
+frame), publishes the cloud with that stamp on ~output_topic and each extra topic's message with that
 stamp on ~<topic> (the node's name + the topic). So every frame's cloud arrives with its masks and
 camera_info and completion's ExactTime synchroniser matches them.
 
@@ -17,7 +17,8 @@ up before the player starts, they arrive from the first frame on.
 
 Private parameters:
   bag            the bag (absolute path)
-  topic          cloud topic in the bag and the one published (default /fiv/points)
+  topic          cloud topic in the bag (default /fiv/points)
+  output_topic   the topic published (default: ~topic; pipeline.launch: points, under its ns)
   extra_topics   space separated bag topics republished under the node's name (default "")
   trigger_topic  stamps to answer (sensor_msgs/CameraInfo; default /stereo/left/camera_info)
   enabled        false: do nothing (live mode with rosbag play, which plays every topic)
@@ -43,7 +44,8 @@ class CloudPlayer:
         self.last = None
         self.clouds = {}
         self.extra = {t: {} for t in self.extra_topics}
-        self.pub = rospy.Publisher(self.topic, PointCloud2, queue_size=10)
+        self.output_topic = rospy.get_param("~output_topic", self.topic)
+        self.pub = rospy.Publisher(self.output_topic, PointCloud2, queue_size=10)
         self.extra_pubs = {}
         # Subscribed first, so that no trigger is missed while the bag is indexed.
         self.sub = rospy.Subscriber(trigger, CameraInfo, self.on_trigger, queue_size=100)
@@ -63,7 +65,8 @@ class CloudPlayer:
             rospy.logerr("fiv_cloud_player: no sensor_msgs/PointCloud2 on %s in %s: completion will get no geometry",
                          self.topic, self.bag_path)
         else:
-            rospy.loginfo("fiv_cloud_player: %d clouds on %s, played on %s", len(self.clouds), self.topic, trigger)
+            rospy.loginfo("fiv_cloud_player: %d clouds on %s, played on %s at each %s", len(self.clouds), self.topic,
+                          self.pub.resolved_name, trigger)
         for t in self.extra_topics:
             if not self.extra[t]:
                 rospy.logerr("fiv_cloud_player: extra topic %s is not in %s", t, self.bag_path)

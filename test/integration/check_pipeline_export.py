@@ -19,21 +19,22 @@ import rostest
 from sensor_msgs.msg import Image
 from std_msgs.msg import Header
 
-from check_pipeline_output import Recorder, wait_player_end
+from check_pipeline_output import Recorder, pipeline_namespaces, wait_player_end
 
 
 class PipelineExport(unittest.TestCase):
     def test_every_frame_exported_and_read_back(self):
         bag_path = rospy.get_param("~bag")
         export_dir = rospy.get_param("~export_dir")
-        player = rospy.get_param("~player", "/fiv/fiv_player")
+        ns = pipeline_namespaces()[0]
+        player = rospy.get_param("~player", ns + "/fiv_player")
         wait_s = float(rospy.get_param("~wait_s", 300.0))
         min_objects = int(rospy.get_param("~min_objects", 1))
         min_liquid = int(rospy.get_param("~min_liquid", 1))
         with rosbag.Bag(bag_path) as bag:
             expected = sorted({m.header.stamp.to_nsec() for _, m, _ in bag.read_messages(topics=["/stereo/left/image_raw"])})
         self.assertGreater(len(expected), 0)
-        acks = Recorder("/fiv/fiv_exporter/written", Header)
+        acks = Recorder(ns + "/fiv_exporter/written", Header)
         start_topic = rospy.get_param("~start_topic", "")
         start = Recorder(start_topic, Image) if start_topic else None  # noqa: F841 - the player waits for it
         self.assertEqual(wait_player_end(player, wait_s), "")

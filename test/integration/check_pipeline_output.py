@@ -6,22 +6,25 @@ closed mp4), in order, and the player ends by itself when the bag is done.
 Private parameters:
   bag           the bag being played (its /stereo/left/image_raw[/compressed] stamps are expected)
   video         the mp4 the writer writes
-  player        player node name (default /fiv/fiv_player)
-  manager       nodelet manager (default /fiv/fiv_manager); killed at the end so the writer closes the file
+  ns            the pipeline's namespace (pipeline.launch ns:=, default /fiv): the node and topic
+                names below without a default of their own are under it
+  camera        the camera's namespace (pipeline.launch camera:=, default /stereo; relative: under ns)
+  player        player node name (default <ns>/fiv_player)
+  manager       nodelet manager (default <ns>/fiv_manager); killed at the end so the writer closes the file
   min_fraction  fraction of the pairs that must come out (1.0 = every pair: offline/lockstep;
                 live runs may drop frames but never reorder them)
   wait_s        wall seconds to wait for the player to end (default 60)
   full_pipeline when true (the whole pipeline runs): every pair also comes out of the compositor,
-                every non-empty /fiv/object_mesh is closed (each edge in exactly two
+                every non-empty <ns>/object_mesh is closed (each edge in exactly two
                 triangles), at least object_fraction of the object frames have one, and the
                 fluid changes at least min_fluid_frames composite frames (>= 100 pixels more
                 than 30 grey levels away from the rectified input)
   left_topic    the image the compositor reads, recorded and compared (default
-                /stereo/left/image_rect_color; multicam: /camN/image_raw)
-  right_topic   the other image recorded (default /stereo/right/image_rect_color; "" = none)
+                <camera>/left/image_rect_color; multicam: /camN/image_raw)
+  right_topic   the other image recorded (default <camera>/right/image_rect_color; "" = none)
   bag_image_topics  space separated bag topics whose stamps are the expected frames (default
                 "/stereo/left/image_raw /stereo/left/image_raw/compressed")
-  mesh_topic    the closed object meshes (default /fiv/object_mesh)
+  mesh_topic    the closed object meshes (default <ns>/object_mesh)
   start_topic   an Image topic of the bag to subscribe to (default "" = none): when it is one of
                 the player's start_topics, the player waits for this checker
 """
@@ -39,6 +42,15 @@ from sensor_msgs.msg import Image
 from std_msgs.msg import Header
 
 import numpy as np
+
+
+def pipeline_namespaces():
+    """(ns, camera) as global names from the private parameters ~ns (pipeline.launch ns:=, default
+    /fiv) and ~camera (camera:=, default /stereo; a relative camera is under ns)."""
+    ns = "/" + rospy.get_param("~ns", "/fiv").strip("/")
+    camera = rospy.get_param("~camera", "/stereo")
+    camera = "/" + camera.strip("/") if camera.startswith("/") else ns + "/" + camera.strip("/")
+    return ns, camera
 
 
 class Recorder:
@@ -126,13 +138,14 @@ class PipelineOutput(unittest.TestCase):
     def test_every_pair_comes_out(self):
         bag_path = rospy.get_param("~bag")
         video = rospy.get_param("~video")
-        player = rospy.get_param("~player", "/fiv/fiv_player")
-        manager = rospy.get_param("~manager", "/fiv/fiv_manager")
+        ns, camera = pipeline_namespaces()
+        player = rospy.get_param("~player", ns + "/fiv_player")
+        manager = rospy.get_param("~manager", ns + "/fiv_manager")
         min_fraction = float(rospy.get_param("~min_fraction", 1.0))
         wait_s = float(rospy.get_param("~wait_s", 60.0))
 
-        left_topic = rospy.get_param("~left_topic", "/stereo/left/image_rect_color")
-        right_topic = rospy.get_param("~right_topic", "/stereo/right/image_rect_color")
+        left_topic = rospy.get_param("~left_topic", camera + "/left/image_rect_color")
+        right_topic = rospy.get_param("~right_topic", camera + "/right/image_rect_color")
         bag_topics = rospy.get_param("~bag_image_topics",
                                      "/stereo/left/image_raw /stereo/left/image_raw/compressed").split()
         with rosbag.Bag(bag_path) as bag:
@@ -142,11 +155,11 @@ class PipelineOutput(unittest.TestCase):
         full = bool(rospy.get_param("~full_pipeline", False))
         if full:
             keep = int(rospy.get_param("~min_fluid_frames", 5)) > 0
-            composite = ImageKeeper("/fiv/composite/image", keep)
+            composite = ImageKeeper(ns + "/composite/image", keep)
             left_images = ImageKeeper(left_topic, keep)
-            objects = MeshKeeper(rospy.get_param("~mesh_topic", "/fiv/object_mesh"))
+            objects = MeshKeeper(rospy.get_param("~mesh_topic", ns + "/object_mesh"))
         left = Recorder(left_topic, Image)
-        written = Recorder("/fiv/fiv_video_writer/written", Header)
+        written = Recorder(ns + "/fiv_video_writer/written", Header)
         right = Recorder(right_topic, Image) if right_topic else None  # last: the player waits for it
         start_topic = rospy.get_param("~start_topic", "")
         start = Recorder(start_topic, Image) if start_topic else None  # noqa: F841 - the player waits for it
