@@ -342,10 +342,11 @@ OrientedPoints symmetryPoints(const cv::Mat& mask, const StereoCamera& camera, c
     si.bound_depth = t;
     // Smooth rim lines: the circle tangent to the contour ray through the two probed visible
     // points (in the plane of the ray and the inward contour normal) is the local osculating
-    // circle; for a sphere its centre is the sphere's. Used on a smooth body only (few crease
-    // lines: on a box's faces seen at grazing angles the circles are meaningless, docs/
-    // completion.md) when enough rim lines give a circle no larger than twice the local
-    // half-width: the median of their centre depths, if deeper than the bound.
+    // circle; for a sphere its centre is the sphere's. Used on a smooth body (few crease lines:
+    // on a box's faces seen at grazing angles the circles are meaningless, docs/completion.md)
+    // or where the view does not bound the centre (below), when enough rim lines give a circle
+    // no larger than twice the local half-width: the median of their centre depths, if deeper
+    // than the bound.
     std::vector<double> fit_z;
     for (const Line& L : cl.lines) {
       if (L.crease || !L.probed) continue;
