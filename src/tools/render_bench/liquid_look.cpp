@@ -11,9 +11,13 @@
 //   open-face pixels: liquid pixels whose surface lies on an open face of the domain (within
 //     half a voxel of a side or the top, its normal (from the liquid's depth) within 37 degrees
 //     of the face's): a wall of water.
+//   jet particles: the particles within 0.2 m of the ballistic path above the pool, their offset
+//     from it (up, in the vertical plane of the path, and sideways) and speed over the ballistic
+//     speed, as percentiles: where the simulated jet runs against the path the coverage is taken on.
 // --save DIR writes before | after sheets.
 //   fiv_liquid_look [--frames 10,16,24] [--save DIR] [--droplet-radius 0.02] [--spray-neighbours 6]
 //                   [--max-stretch 4]   (the particle surface's parameters, particle_surface.h)
+//                   [--cfl 1]           (the solver's sub-step, fluid_params.h)
 #include "fluid_in_video/fluid/fluid_solver.h"
 #include "fluid_in_video/fluid/particle_surface.h"
 #include "fluid_in_video/render/compositor.h"
@@ -25,6 +29,7 @@
 
 #include <Eigen/Geometry>
 
+#include <algorithm>
 #include <array>
 #include <chrono>
 #include <cmath>
@@ -33,6 +38,7 @@
 #include <set>
 #include <sstream>
 #include <string>
+#include <vector>
 
 namespace {
 
@@ -49,6 +55,11 @@ struct Look {
 // The hose of config/scene_walker_hose.yaml.
 const Vector3d kNozzle(-1.0, 2.0, 0.95), kAim(1.0, 0.0, 0.3);
 constexpr double kNozzleRadius = 0.06, kSpeed = 3.0;
+const Vector3d kGravity(0, 0, -9.81);
+
+// The jet's ballistic path from the nozzle: position and velocity at time t.
+Vector3d ballistic(double t) { return kNozzle + kSpeed * kAim.normalized() * t + 0.5 * kGravity * t * t; }
+Vector3d ballisticVelocity(double t) { return kSpeed * kAim.normalized() + kGravity * t; }
 
 Look measure(const cv::Mat1f& liquid_depth, const cv::Mat1f& scene_depth, const fiv::StereoCamera& cam,
              const Eigen::Matrix3d& R_cw, const Eigen::Vector3d& t_cw, const fiv::fluid::GridSpec& domain, double voxel) {
@@ -56,10 +67,9 @@ Look measure(const cv::Mat1f& liquid_depth, const cv::Mat1f& scene_depth, const 
   const Eigen::Matrix3d R_wc = R_cw.transpose();
   const Vector3d t_wc = -(R_wc * t_cw);
   // Jet: ballistic path from the nozzle.
-  const Vector3d v0 = kSpeed * kAim.normalized(), g(0, 0, -9.81);
   int covered = 0, total = 0;
   for (double t = 0.0; t < 1.0; t += 0.002) {
-    const Vector3d pw = kNozzle + v0 * t + 0.5 * g * t * t;
+    const Vector3d pw = ballistic(t);
     if (pw.z() < 0.0) break;
     const Vector3d pc = R_wc * pw + t_wc;
     if (pc.z() <= 0.1) continue;
@@ -67,7 +77,7 @@ Look measure(const cv::Mat1f& liquid_depth, const cv::Mat1f& scene_depth, const 
     if (uv.x() < 1 || uv.y() < 1 || uv.x() > cam.width - 2 || uv.y() > cam.height - 2) continue;
     const double zs = scene_depth(int(std::lround(uv.y())), int(std::lround(uv.x())));
     if (std::isfinite(zs) && zs < pc.z() - 0.05) break;  // the jet meets the scene (the walker)
-    const Vector3d vel = R_wc * (v0 + g * t);
+    const Vector3d vel = R_wc * ballisticVelocity(t);
     const Eigen::Vector2d along = (cam.project(pc + 0.01 * vel.normalized()) - uv).normalized();
     const Eigen::Vector2d across(-along.y(), along.x());
     const double half = kNozzleRadius * cam.fx / pc.z();
@@ -117,11 +127,49 @@ Look measure(const cv::Mat1f& liquid_depth, const cv::Mat1f& scene_depth, const 
   return look;
 }
 
+// Percentiles of the jet's particles against the ballistic path.
+struct JetParticles {
+  std::size_t count = 0;
+  std::array<double, 3> up{}, side{}, speed{};  // p2 / p50 / p98 (m), p10 / p50 / p90 (ratio)
+};
+
+JetParticles jetParticles(const fiv::fluid::FluidSolver& solver) {
+  std::vector<double> up, side, speed;
+  const auto& x = solver.particlePositions();
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    const Vector3d& q = x[i];
+    if (q.z() < 0.35 || q.x() > 0.0) continue;  // above the pool, before the walker
+    double best = 1e9, bt = 0;
+    for (double t = 0; t < 0.8; t += 0.002) {
+      const double d = (q - ballistic(t)).norm();
+      if (d < best) best = d, bt = t;
+    }
+    if (best > 0.2) continue;
+    const Vector3d on = ballistic(bt), vel = ballisticVelocity(bt);
+    const Vector3d lateral = vel.cross(Vector3d::UnitZ()).normalized(), normal = lateral.cross(vel).normalized();
+    up.push_back((q - on).dot(normal));
+    side.push_back((q - on).dot(lateral));
+    speed.push_back(solver.particleVelocities()[i].norm() / vel.norm());
+  }
+  JetParticles j;
+  j.count = up.size();
+  const auto pct = [](std::vector<double> v, double a, double b, double c) {
+    std::sort(v.begin(), v.end());
+    const auto at = [&](double f) { return v.empty() ? 0.0 : v[std::size_t(f * double(v.size() - 1))]; };
+    return std::array<double, 3>{at(a), at(b), at(c)};
+  };
+  j.up = pct(up, 0.02, 0.5, 0.98);
+  j.side = pct(side, 0.02, 0.5, 0.98);
+  j.speed = pct(speed, 0.1, 0.5, 0.9);
+  return j;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   std::string frames_arg = "10,16,24", save;
   fiv::fluid::ParticleSurfaceParams surface;
+  double cfl = fiv::fluid::waterPreset().cfl;
   fiv::cli::Parser cli("fiv_liquid_look", "usage: fiv_liquid_look [--frames 10,16,24] [--save DIR]");
   cli.add()("frames", fiv::cli::po::value(&frames_arg)->default_value(frames_arg),
             "frames after the background frames, comma separated")(
@@ -131,7 +179,8 @@ int main(int argc, char** argv) {
       "spray-neighbours", fiv::cli::po::value(&surface.spray_neighbours)->default_value(surface.spray_neighbours),
       "fewer neighbours: spray")(
       "max-stretch", fiv::cli::po::value(&surface.max_stretch)->default_value(surface.max_stretch),
-      "longest / shortest axis of a kernel");
+      "longest / shortest axis of a kernel")(
+      "cfl", fiv::cli::po::value(&cfl)->default_value(cfl), "the solver's cells travelled per sub-step");
   if (const int rc = cli.parse(argc, argv); rc >= 0) return rc;
   std::set<int> wanted;
   {
@@ -154,6 +203,7 @@ int main(int argc, char** argv) {
   fp.domain_min = {-1.2, 1.4, 0.0};
   fp.domain_max = {1.2, 2.6, 1.2};
   fp.voxel_size = 0.04;
+  fp.cfl = cfl;
   fiv::fluid::FluidSolver solver(fp);
   fiv::fluid::InitialVolume pool;
   pool.shape.min_corner = {-1.2, 1.4, 0.0};
@@ -209,6 +259,10 @@ int main(int argc, char** argv) {
     for (int b = 0; b < 8; ++b)
       std::printf(" %.0f", 100.0 * looks[1].across_covered[b] / std::max(1, looks[1].across_total[b]));
     std::printf(" %% |\n");
+    const JetParticles j = jetParticles(solver);
+    std::printf("|   jet particles %zu: up p2 / p50 / p98 %.3f / %.3f / %.3f m, sideways %.3f / %.3f / %.3f m, "
+                "speed / ballistic p10 / p50 / p90 %.2f / %.2f / %.2f |\n",
+                j.count, j.up[0], j.up[1], j.up[2], j.side[0], j.side[1], j.side[2], j.speed[0], j.speed[1], j.speed[2]);
     std::fflush(stdout);
     if (!save.empty()) {
       cv::Mat sheet, bgr;

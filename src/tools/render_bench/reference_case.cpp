@@ -68,7 +68,7 @@ ReferenceScore scoreAgainstReference(const cv::Mat& composite, const cv::Mat& in
 }
 
 bool runReferenceCase(const std::string& scene, int frame, render::Compositor* compositor, ReferenceCase* out,
-                      std::string* error, bool exact_depth) {
+                      std::string* error, SceneDepthSource depth) {
   synthetic::SceneParams sp;
   sp.scene = scene;
   sp.frames = frame + 1;
@@ -114,8 +114,8 @@ bool runReferenceCase(const std::string& scene, int frame, render::Compositor* c
   const stereo::StereoResult fg = stereo::computeDisparity(f.left_rgb, f.right_rgb, f.left_mask, gc, lower);
   if (!fg.ok) return (error ? *error = "stereo: " + fg.error : std::string()), false;
   cv::Mat1f scene_depth;
-  if (exact_depth) scene_depth = f.left_depth;
-  else if (!render::combineSceneDepth(background_depth, stereo::disparityToDepth(fg.disparity, cam, stereo::TriangulationParams()),
+  if (depth == SceneDepthSource::kExact) scene_depth = f.left_depth;
+  else if (!render::combineSceneDepth(depth == SceneDepthSource::kExactBackground ? gt_background : background_depth, stereo::disparityToDepth(fg.disparity, cam, stereo::TriangulationParams()),
                                       &scene_depth, error))
     return false;
 

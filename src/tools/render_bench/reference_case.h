@@ -37,11 +37,14 @@ struct ReferenceCase {
 ReferenceScore scoreAgainstReference(const cv::Mat& composite, const cv::Mat& input,
                                      const synthetic::ReferenceRender& reference);
 
-// Builds and scores `frame` of scene `scene` (sceneNames()) with `compositor`; with exact_depth the
-// compositor gets the scene's exact depth map instead of the stereo's (to tell the renderer's
-// error from the depth's). False with *error.
+// Where the compositor's scene depth comes from: the pipeline's stereo (background and object),
+// the scene's exact depth map, or the exact background with the object's stereo depth (to tell
+// the renderer's error from the depth's, and the background's from the object's).
+enum class SceneDepthSource { kStereo, kExact, kExactBackground };
+
+// Builds and scores `frame` of scene `scene` (sceneNames()) with `compositor`. False with *error.
 bool runReferenceCase(const std::string& scene, int frame, render::Compositor* compositor, ReferenceCase* out,
-                      std::string* error, bool exact_depth = false);
+                      std::string* error, SceneDepthSource depth = SceneDepthSource::kStereo);
 
 }  // namespace render_tools
 }  // namespace fiv

@@ -4,7 +4,7 @@
 // graph-cut stereo on the noisy pair, the reference ray-traced into the scene's true geometry.
 // Prints a markdown table; --save DIR writes input | reference | composite (bias on) sheets.
 //   fiv_render_reference [--scenes walker,two_objects,lamp_walker,hall_objects,creature_box]
-//                        [--frame 15] [--depth stereo|exact] [--save DIR] [--egl auto|device|surfaceless]
+//                        [--frame 15] [--depth stereo|exact|exact_background] [--save DIR] [--egl auto|device|surfaceless]
 #include "reference_case.h"
 #include "tools/common/cli.h"
 
@@ -19,19 +19,21 @@
 int main(int argc, char** argv) {
   std::string scenes = "walker,two_objects,lamp_walker,hall_objects,creature_box", save, egl = "auto";
   int frame = 15;
-  bool exact_depth = false;
   std::string depth = "stereo";
   fiv::cli::Parser cli("fiv_render_reference",
                        "usage: fiv_render_reference [--scenes walker,two_objects,lamp_walker,hall_objects,creature_box]\n"
-                       "                            [--frame 15] [--depth stereo|exact] [--save DIR] [--egl auto|device|surfaceless]");
+                       "                            [--frame 15] [--depth stereo|exact|exact_background] [--save DIR] [--egl auto|device|surfaceless]");
   cli.add()("scenes", fiv::cli::po::value(&scenes)->default_value(scenes), "synthetic scenes, comma separated")(
       "frame", fiv::cli::po::value(&frame)->default_value(frame), "frame after the background frames")(
-      "depth", fiv::cli::po::value(&depth)->default_value(depth), "scene depth: stereo (graph-cut) or exact")(
+      "depth", fiv::cli::po::value(&depth)->default_value(depth), "scene depth: stereo (graph-cut), exact, or exact_background (the object's from stereo)")(
       "save", fiv::cli::po::value(&save), "folder for input | reference | composite sheets")(
       "egl", fiv::cli::po::value(&egl)->default_value(egl), "EGL platform: auto, device or surfaceless");
   if (const int rc = cli.parse(argc, argv); rc >= 0) return rc;
-  if (depth != "stereo" && depth != "exact") return cli.usageError("--depth is stereo or exact");
-  exact_depth = depth == "exact";
+  using fiv::render_tools::SceneDepthSource;
+  SceneDepthSource source = SceneDepthSource::kStereo;
+  if (depth == "exact") source = SceneDepthSource::kExact;
+  else if (depth == "exact_background") source = SceneDepthSource::kExactBackground;
+  else if (depth != "stereo") return cli.usageError("--depth is stereo, exact or exact_background");
   fiv::render::EglPlatform platform;
   if (!fiv::render::parseEglPlatform(egl, &platform)) return std::fprintf(stderr, "bad --egl %s\n", egl.c_str()), 2;
   std::string err;
@@ -39,8 +41,10 @@ int main(int argc, char** argv) {
   if (!compositor) return std::fprintf(stderr, "no compositor: %s\n", err.c_str()), 1;
   std::printf("backend: %s; frame %d after the background frames; scene depth: %s\n\n",
               compositor->backend().summary().c_str(), frame,
-              exact_depth ? "the scene's exact depth map"
-                          : "graph-cut stereo (background: mean of the background pairs; object: ground-truth mask)");
+              source == SceneDepthSource::kExact ? "the scene's exact depth map"
+              : source == SceneDepthSource::kExactBackground
+                  ? "the exact background, the object's from graph-cut stereo within the ground-truth mask"
+                  : "graph-cut stereo (background: mean of the background pairs; object: ground-truth mask)");
   std::printf("| scene | liquid px | MAE bias on | SSIM bias on | MAE bias off | SSIM bias off | occluded px | changed there (on / off) | background stereo > 5 %% off |\n");
   std::printf("|---|---|---|---|---|---|---|---|---|\n");
   std::stringstream ss(scenes);
@@ -48,7 +52,7 @@ int main(int argc, char** argv) {
   int rc = 0;
   while (std::getline(ss, scene, ',')) {
     fiv::render_tools::ReferenceCase c;
-    if (!fiv::render_tools::runReferenceCase(scene, frame, compositor.get(), &c, &err, exact_depth)) {
+    if (!fiv::render_tools::runReferenceCase(scene, frame, compositor.get(), &c, &err, source)) {
       std::fprintf(stderr, "%s: %s\n", scene.c_str(), err.c_str());
       rc = 1;
       continue;
