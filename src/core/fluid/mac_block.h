@@ -1,7 +1,7 @@
 // MAC-grid velocities at a block of particle positions, private to src/core/fluid: the same
 // values, bit for bit, as detail::macVelocity(g, u, v, w, detail::macSample(g, p)) per position,
 // with the per-axis work and the interpolation done across the block (structure of arrays), so
-// that the compiler vectorises them. The particle passes' per-particle sampling was scalar code.
+// that the compiler vectorises them (per particle it is scalar code).
 #pragma once
 
 #include "fluid_in_video/fluid/mac_grid.h"
