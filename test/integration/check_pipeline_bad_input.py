@@ -22,7 +22,8 @@
 Private parameters: mode, bag, faults (matrix), log_required (matrix: space-separated fault kinds
 whose log line is asserted; the others are reported only), truncated (truncated), nan (nan_points),
 object_fraction (nan_points, default 0.8), max_lines (default 4), wait_s (default 240),
-background_frames (default 5).
+background_frames (default 5), ns (pipeline.launch ns:=, default /fiv: the nodes and topics are
+under it).
 """
 import os
 import re
@@ -39,6 +40,8 @@ from rosgraph_msgs.msg import Log
 from sensor_msgs.msg import Image
 from std_msgs.msg import Header
 
+from check_pipeline_output import node_alive, pipeline_namespaces  # this folder
+
 # What the line of each fault must say (besides naming the frame).
 FAULT_LOG = {
     "wrong_encoding": r"encoding.*mono16|mono16.*encoding",
@@ -49,17 +52,15 @@ FAULT_LOG = {
     "all_foreground": r"foreground",
     "nan_depth": r"disparit|textureless|invalid|depth|0 points|stereo missing",
 }
-STAGE_NODES = ["/fiv/fiv_manager", "/fiv/segmentation", "/fiv/stereo", "/fiv/scene_flow", "/fiv/completion", "/fiv/fiv_fluid", "/fiv/compositor",
-               "/fiv/fiv_video_writer"]
+STAGE_NODES = ["fiv_manager", "segmentation", "stereo", "scene_flow", "completion", "fiv_fluid", "compositor",
+               "fiv_video_writer"]  # under ~ns
 # input:=pointcloud runs no segmentation / stereo / scene_flow.
-POINTCLOUD_NODES = ["/fiv/fiv_manager", "/fiv/completion", "/fiv/fiv_fluid", "/fiv/compositor", "/fiv/fiv_video_writer", "/fiv/fiv_cloud_player"]
+POINTCLOUD_NODES = ["fiv_manager", "completion", "fiv_fluid", "compositor", "fiv_video_writer", "fiv_cloud_player"]
 
 
-def node_alive(name):
-    try:
-        return rosnode.rosnode_ping(name, max_count=1, verbose=False)
-    except Exception:  # noqa: BLE001 - rosnode raises several kinds when the node is gone
-        return False
+def fiv(name):
+    """name under the pipeline's namespace (~ns, default /fiv: pipeline.launch ns:=)."""
+    return pipeline_namespaces()[0] + "/" + name
 
 
 def stamp_texts(ns):
@@ -82,18 +83,18 @@ class Run:
         cls.ran = True
         # /rosout itself: rostest starts no rosout node (no /rosout_agg, no rosout.log).
         rospy.Subscriber("/rosout", Log, lambda m: cls.logs.append((m.level, m.name, m.msg)), queue_size=1000)
-        rospy.Subscriber("/fiv/fiv_video_writer/written", Header, lambda m: cls.written.append(m.stamp.to_nsec()),
+        rospy.Subscriber(fiv("fiv_video_writer/written"), Header, lambda m: cls.written.append(m.stamp.to_nsec()),
                          queue_size=1000)
-        rospy.Subscriber("/fiv/composite/image", Image, lambda m: cls.composite.append(m.header.stamp.to_nsec()),
+        rospy.Subscriber(fiv("composite/image"), Image, lambda m: cls.composite.append(m.header.stamp.to_nsec()),
                          queue_size=100)
         from fluid_in_video.msg import Mesh  # generated in the devel space
-        rospy.Subscriber("/fiv/object_mesh", Mesh, lambda m: cls.meshes.__setitem__(
+        rospy.Subscriber(fiv("object_mesh"), Mesh, lambda m: cls.meshes.__setitem__(
             m.header.stamp.to_nsec(), (len(m.positions) // 3, len(m.triangles) // 3)), queue_size=100)
         # Last: the player waits for a subscriber here before the first pair (start_topics).
         cls.ready = rospy.Subscriber("/fiv_test/checker_ready", Image, lambda m: None)
         deadline = time.time() + wait_s
         while time.time() < deadline:
-            alive = node_alive("/fiv/fiv_player")
+            alive = node_alive(fiv("fiv_player"))
             cls.player_seen |= alive
             if cls.player_seen and not alive:
                 break
@@ -116,7 +117,7 @@ class Run:
                         cls.logs.append((levels[m.group(1)], m.group(2), m.group(3)))
         rospy.loginfo("check_pipeline_bad_input: %d log lines (%s %s)", len(cls.logs), path, os.path.exists(path))
         cls.alive = {n: node_alive(n) for n in nodes}
-        cls.player_alive = node_alive("/fiv/fiv_player")
+        cls.player_alive = node_alive(fiv("fiv_player"))
 
 
 class BadInput(unittest.TestCase):
@@ -127,7 +128,7 @@ class BadInput(unittest.TestCase):
         cls.max_lines = int(rospy.get_param("~max_lines", 4))
         cls.background = int(rospy.get_param("~background_frames", 5))
         Run.record(float(rospy.get_param("~wait_s", 240)),
-                   POINTCLOUD_NODES if cls.mode == "nan_points" else STAGE_NODES)
+                   [fiv(n) for n in (POINTCLOUD_NODES if cls.mode == "nan_points" else STAGE_NODES)])
         cls.faults = {}
         if cls.mode == "matrix":
             with open(rospy.get_param("~faults")) as fh:

@@ -18,7 +18,8 @@ items 1, 2 and 7; bags from make_input_bags.py). Asserts:
 
 Private parameters: bag, output_dir, log_regex, log_level (INFO | WARN | ERROR), log_count,
 forbid_regex, min_fluid, max_fluid, min_objects, background_frames (5), kill, kill_after, wait_s
-(240), nodes (space-separated stage nodes that must be alive; default the stereo pipeline's).
+(240), nodes (space-separated stage nodes that must be alive; default the stereo pipeline's), ns
+(pipeline.launch ns:=, default /fiv: the /fiv/ names above are under it).
 """
 import os
 import re
@@ -39,16 +40,16 @@ from rosgraph_msgs.msg import Log
 from sensor_msgs.msg import Image
 from std_msgs.msg import Header
 
-NODES = "/fiv/fiv_manager /fiv/segmentation /fiv/stereo /fiv/scene_flow /fiv/completion /fiv/fiv_fluid /fiv/compositor /fiv/fiv_video_writer"
+from check_pipeline_output import node_alive, pipeline_namespaces  # this folder
+
+NODES = "fiv_manager segmentation stereo scene_flow completion fiv_fluid compositor fiv_video_writer"  # under ~ns
 LEVELS = {"DEBUG": Log.DEBUG, "INFO": Log.INFO, "WARN": Log.WARN, "ERROR": Log.ERROR, "FATAL": Log.FATAL}
 FORBID = r"no message stamped .* within|giving up|not written"
 
 
-def node_alive(name):
-    try:
-        return rosnode.rosnode_ping(name, max_count=1, verbose=False)
-    except Exception:  # noqa: BLE001 - rosnode raises several kinds when the node is gone
-        return False
+def fiv(name):
+    """name under the pipeline's namespace (~ns, default /fiv: pipeline.launch ns:=)."""
+    return pipeline_namespaces()[0] + "/" + name
 
 
 def node_pid(name):
@@ -77,12 +78,12 @@ class InputCase(unittest.TestCase):
                 topics=["/stereo/left/image_raw"])})
         cls.logs, cls.written, cls.fluid, cls.objects = [], [], {}, {}
         rospy.Subscriber("/rosout", Log, lambda m: cls.logs.append((m.level, m.name, m.msg)), queue_size=1000)
-        rospy.Subscriber("/fiv/fiv_video_writer/written", Header, lambda m: cls.written.append(m.stamp.to_nsec()),
+        rospy.Subscriber(fiv("fiv_video_writer/written"), Header, lambda m: cls.written.append(m.stamp.to_nsec()),
                          queue_size=1000)
         from fluid_in_video.msg import Mesh  # generated in the devel space
-        rospy.Subscriber("/fiv/fluid/surface", Mesh, lambda m: cls.fluid.__setitem__(
+        rospy.Subscriber(fiv("fluid/surface"), Mesh, lambda m: cls.fluid.__setitem__(
             m.header.stamp.to_nsec(), len(m.triangles) // 3), queue_size=100)
-        rospy.Subscriber("/fiv/object_mesh", Mesh, lambda m: cls.objects.__setitem__(
+        rospy.Subscriber(fiv("object_mesh"), Mesh, lambda m: cls.objects.__setitem__(
             m.header.stamp.to_nsec(), len(m.triangles) // 3), queue_size=100)
         # Last: the player waits for a subscriber here before the first pair (start_topics).
         cls.ready = rospy.Subscriber("/fiv_test/checker_ready", Image, lambda m: None)
@@ -93,7 +94,7 @@ class InputCase(unittest.TestCase):
         seen = False
         deadline = time.time() + float(rospy.get_param("~wait_s", 240))
         while time.time() < deadline:
-            alive = node_alive("/fiv/fiv_player")
+            alive = node_alive(fiv("fiv_player"))
             seen |= alive
             if seen and not alive:
                 break
@@ -119,14 +120,14 @@ class InputCase(unittest.TestCase):
                                  line.rstrip("\n"))
                     if m and m.group(3) not in have:
                         cls.logs.append((LEVELS[m.group(1)], m.group(2), m.group(3)))
-        cls.alive = {n: node_alive(n) for n in rospy.get_param("~nodes", NODES).split()}
-        cls.player_alive = node_alive("/fiv/fiv_player")
+        cls.alive = {n: node_alive(n) for n in rospy.get_param("~nodes", " ".join(fiv(n) for n in NODES.split())).split()}
+        cls.player_alive = node_alive(fiv("fiv_player"))
         # Unload the writer (stop its manager): the mp4 is closed then.
-        rosnode.kill_nodes(["/fiv/fiv_manager"])
+        rosnode.kill_nodes([fiv("fiv_manager")])
         video = os.path.join(rospy.get_param("~output_dir"), "composite.mp4")
         cls.video_frames, deadline = -1, time.time() + 30
         while time.time() < deadline and cls.video_frames < 0:
-            if not node_alive("/fiv/fiv_manager"):
+            if not node_alive(fiv("fiv_manager")):
                 cls.video_frames = ffprobe_frames(video)
             time.sleep(0.5)
         for level, name, msg in cls.logs:
