@@ -32,15 +32,13 @@ import time
 import unittest
 
 import rosbag
-import rosnode
-import rospkg
 import rospy
 import rostest
 from rosgraph_msgs.msg import Log
 from sensor_msgs.msg import Image
 from std_msgs.msg import Header
 
-from check_pipeline_output import node_alive, pipeline_namespaces  # this folder
+from check_pipeline_output import in_pipeline, node_alive, rosout_file_logs  # this folder
 
 # What the line of each fault must say (besides naming the frame).
 FAULT_LOG = {
@@ -56,11 +54,6 @@ STAGE_NODES = ["fiv_manager", "segmentation", "stereo", "scene_flow", "completio
                "fiv_video_writer"]  # under ~ns
 # input:=pointcloud runs no segmentation / stereo / scene_flow.
 POINTCLOUD_NODES = ["fiv_manager", "completion", "fiv_fluid", "compositor", "fiv_video_writer", "fiv_cloud_player"]
-
-
-def fiv(name):
-    """name under the pipeline's namespace (~ns, default /fiv: pipeline.launch ns:=)."""
-    return pipeline_namespaces()[0] + "/" + name
 
 
 def stamp_texts(ns):
@@ -83,18 +76,18 @@ class Run:
         cls.ran = True
         # /rosout itself: rostest starts no rosout node (no /rosout_agg, no rosout.log).
         rospy.Subscriber("/rosout", Log, lambda m: cls.logs.append((m.level, m.name, m.msg)), queue_size=1000)
-        rospy.Subscriber(fiv("fiv_video_writer/written"), Header, lambda m: cls.written.append(m.stamp.to_nsec()),
+        rospy.Subscriber(in_pipeline("fiv_video_writer/written"), Header, lambda m: cls.written.append(m.stamp.to_nsec()),
                          queue_size=1000)
-        rospy.Subscriber(fiv("composite/image"), Image, lambda m: cls.composite.append(m.header.stamp.to_nsec()),
+        rospy.Subscriber(in_pipeline("composite/image"), Image, lambda m: cls.composite.append(m.header.stamp.to_nsec()),
                          queue_size=100)
         from fluid_in_video.msg import Mesh  # generated in the devel space
-        rospy.Subscriber(fiv("object_mesh"), Mesh, lambda m: cls.meshes.__setitem__(
+        rospy.Subscriber(in_pipeline("object_mesh"), Mesh, lambda m: cls.meshes.__setitem__(
             m.header.stamp.to_nsec(), (len(m.positions) // 3, len(m.triangles) // 3)), queue_size=100)
         # Last: the player waits for a subscriber here before the first pair (start_topics).
         cls.ready = rospy.Subscriber("/fiv_test/checker_ready", Image, lambda m: None)
         deadline = time.time() + wait_s
         while time.time() < deadline:
-            alive = node_alive(fiv("fiv_player"))
+            alive = node_alive(in_pipeline("fiv_player"))
             cls.player_seen |= alive
             if cls.player_seen and not alive:
                 break
@@ -103,21 +96,11 @@ class Run:
                 break
             time.sleep(0.3)
         time.sleep(1.5)  # stragglers
-        # With a rosout node (plain roslaunch), lines logged before this node subscribed are in
-        # its file too.
-        seen = {m for _, _, m in cls.logs}
-        path = os.path.join(rospkg.get_log_dir(), rospy.get_param("/run_id", ""), "rosout.log")
-        levels = {"DEBUG": Log.DEBUG, "INFO": Log.INFO, "WARN": Log.WARN, "ERROR": Log.ERROR, "FATAL": Log.FATAL}
-        if os.path.exists(path):
-            with open(path, errors="replace") as fh:
-                for line in fh:
-                    m = re.match(r"^\S+ (DEBUG|INFO|WARN|ERROR|FATAL) (\S+) \[[^\]]*\] \[topics: [^\]]*\] (.*)$",
-                                 line.rstrip("\n"))
-                    if m and m.group(3) not in seen:
-                        cls.logs.append((levels[m.group(1)], m.group(2), m.group(3)))
+        path, logs = rosout_file_logs({m for _, _, m in cls.logs})
+        cls.logs.extend(logs)
         rospy.loginfo("check_pipeline_bad_input: %d log lines (%s %s)", len(cls.logs), path, os.path.exists(path))
         cls.alive = {n: node_alive(n) for n in nodes}
-        cls.player_alive = node_alive(fiv("fiv_player"))
+        cls.player_alive = node_alive(in_pipeline("fiv_player"))
 
 
 class BadInput(unittest.TestCase):
@@ -128,7 +111,7 @@ class BadInput(unittest.TestCase):
         cls.max_lines = int(rospy.get_param("~max_lines", 4))
         cls.background = int(rospy.get_param("~background_frames", 5))
         Run.record(float(rospy.get_param("~wait_s", 240)),
-                   [fiv(n) for n in (POINTCLOUD_NODES if cls.mode == "nan_points" else STAGE_NODES)])
+                   [in_pipeline(n) for n in (POINTCLOUD_NODES if cls.mode == "nan_points" else STAGE_NODES)])
         cls.faults = {}
         if cls.mode == "matrix":
             with open(rospy.get_param("~faults")) as fh:

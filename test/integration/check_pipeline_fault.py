@@ -30,45 +30,22 @@ import sys
 import time
 import unittest
 
-try:
-    from xmlrpc.client import ServerProxy
-except ImportError:  # pragma: no cover
-    from xmlrpclib import ServerProxy
-
 import rosbag
-import rosgraph
-import rosnode
 import rospy
 import rostest
 from rosgraph_msgs.msg import Log
 from sensor_msgs.msg import Image
 from std_msgs.msg import Header
 
-from check_pipeline_output import node_alive, pipeline_namespaces  # this folder
+from check_pipeline_output import in_pipeline, node_alive, node_pid  # this folder
 
-
-def node_pid(name):
-    """The pid of a running node through its XML-RPC API, or None."""
-    try:
-        uri = rosnode.get_api_uri(rosgraph.Master("/check_pipeline_fault"), name, skip_cache=True)
-        if not uri:
-            return None
-        code, _, pid = ServerProxy(uri).getPid("/check_pipeline_fault")
-        return pid if code == 1 else None
-    except Exception:  # noqa: BLE001 - gone / not yet registered
-        return None
-
-
-def fiv(name):
-    """name under the pipeline's namespace (~ns, default /fiv: pipeline.launch ns:=)."""
-    return pipeline_namespaces()[0] + "/" + name
 
 
 def wait_player_end(deadline):
     """Until the player, once seen up, is gone (it exits when the bag is done) or the deadline."""
     seen = False
     while time.time() < deadline:
-        alive = node_alive(fiv("fiv_player"))
+        alive = node_alive(in_pipeline("fiv_player"))
         seen |= alive
         if seen and not alive:
             return
@@ -89,8 +66,8 @@ class Stamps:
 class PipelineFault(unittest.TestCase):
     def test_recovers_after_kill(self):
         bag_path = rospy.get_param("~bag")
-        victim = rospy.get_param("~victim", fiv("fiv_scene_flow_manager"))
-        stage_topic = rospy.get_param("~stage_topic", fiv("scene_flow"))
+        victim = rospy.get_param("~victim", in_pipeline("fiv_scene_flow_manager"))
+        stage_topic = rospy.get_param("~stage_topic", in_pipeline("scene_flow"))
         background = int(rospy.get_param("~background_frames", 5))
         kill_after = int(rospy.get_param("~kill_after", 3))
         max_lost = int(rospy.get_param("~max_lost", 2))
@@ -107,8 +84,8 @@ class PipelineFault(unittest.TestCase):
 
         from fluid_in_video.msg import Mesh  # generated in the devel space
         stage = Stamps(stage_topic, Mesh)
-        composite = Stamps(fiv("composite/image"), Image)
-        written = Stamps(fiv("fiv_video_writer/written"), Header)
+        composite = Stamps(in_pipeline("composite/image"), Image)
+        written = Stamps(in_pipeline("fiv_video_writer/written"), Header)
         # Last: the player waits for a subscriber here before the first pair (start_topics).
         self.ready = rospy.Subscriber("/fiv_test/checker_ready", Image, lambda m: None)
 
@@ -141,7 +118,7 @@ class PipelineFault(unittest.TestCase):
         rospy.loginfo("check_pipeline_fault: %s respawned as pid %d after %.1f s", victim, new_pid, respawn_s)
 
         wait_player_end(deadline)
-        self.assertFalse(node_alive(fiv("fiv_player")), "player still running after %.0f s" % wait_s)
+        self.assertFalse(node_alive(in_pipeline("fiv_player")), "player still running after %.0f s" % wait_s)
         time.sleep(1.0)
 
         after = expected[killed_index + max_lost:]
@@ -172,7 +149,7 @@ class PipelineFault(unittest.TestCase):
         max_run_s = float(rospy.get_param("~max_gone_run_s", 90.0))
         wait_player_end(deadline)
         run_s = time.time() - kill_wall
-        self.assertFalse(node_alive(fiv("fiv_player")), "player still running %.0f s after the kill" % run_s)
+        self.assertFalse(node_alive(in_pipeline("fiv_player")), "player still running %.0f s after the kill" % run_s)
         time.sleep(1.0)
         self.assertIsNone(node_pid(victim), "%s came back, but it is not respawned here" % victim)
         before = expected[:killed_index]

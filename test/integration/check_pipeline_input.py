@@ -28,39 +28,21 @@ import subprocess
 import sys
 import time
 import unittest
-from xmlrpc.client import ServerProxy
 
 import rosbag
-import rosgraph
 import rosnode
-import rospkg
 import rospy
 import rostest
 from rosgraph_msgs.msg import Log
 from sensor_msgs.msg import Image
 from std_msgs.msg import Header
 
-from check_pipeline_output import node_alive, pipeline_namespaces  # this folder
+from check_pipeline_output import (LOG_LEVELS as LEVELS, in_pipeline, node_alive, node_pid,  # this folder
+                                   rosout_file_logs)
 
 NODES = "fiv_manager segmentation stereo scene_flow completion fiv_fluid compositor fiv_video_writer"  # under ~ns
-LEVELS = {"DEBUG": Log.DEBUG, "INFO": Log.INFO, "WARN": Log.WARN, "ERROR": Log.ERROR, "FATAL": Log.FATAL}
 FORBID = r"no message stamped .* within|giving up|not written"
 
-
-def fiv(name):
-    """name under the pipeline's namespace (~ns, default /fiv: pipeline.launch ns:=)."""
-    return pipeline_namespaces()[0] + "/" + name
-
-
-def node_pid(name):
-    try:
-        uri = rosnode.get_api_uri(rosgraph.Master("/check_pipeline_input"), name, skip_cache=True)
-        if not uri:
-            return None
-        code, _, pid = ServerProxy(uri).getPid("/check_pipeline_input")
-        return pid if code == 1 else None
-    except Exception:  # noqa: BLE001 - gone / not yet registered
-        return None
 
 
 def ffprobe_frames(path):
@@ -78,12 +60,12 @@ class InputCase(unittest.TestCase):
                 topics=["/stereo/left/image_raw"])})
         cls.logs, cls.written, cls.fluid, cls.objects = [], [], {}, {}
         rospy.Subscriber("/rosout", Log, lambda m: cls.logs.append((m.level, m.name, m.msg)), queue_size=1000)
-        rospy.Subscriber(fiv("fiv_video_writer/written"), Header, lambda m: cls.written.append(m.stamp.to_nsec()),
+        rospy.Subscriber(in_pipeline("fiv_video_writer/written"), Header, lambda m: cls.written.append(m.stamp.to_nsec()),
                          queue_size=1000)
         from fluid_in_video.msg import Mesh  # generated in the devel space
-        rospy.Subscriber(fiv("fluid/surface"), Mesh, lambda m: cls.fluid.__setitem__(
+        rospy.Subscriber(in_pipeline("fluid/surface"), Mesh, lambda m: cls.fluid.__setitem__(
             m.header.stamp.to_nsec(), len(m.triangles) // 3), queue_size=100)
-        rospy.Subscriber(fiv("object_mesh"), Mesh, lambda m: cls.objects.__setitem__(
+        rospy.Subscriber(in_pipeline("object_mesh"), Mesh, lambda m: cls.objects.__setitem__(
             m.header.stamp.to_nsec(), len(m.triangles) // 3), queue_size=100)
         # Last: the player waits for a subscriber here before the first pair (start_topics).
         cls.ready = rospy.Subscriber("/fiv_test/checker_ready", Image, lambda m: None)
@@ -94,7 +76,7 @@ class InputCase(unittest.TestCase):
         seen = False
         deadline = time.time() + float(rospy.get_param("~wait_s", 240))
         while time.time() < deadline:
-            alive = node_alive(fiv("fiv_player"))
+            alive = node_alive(in_pipeline("fiv_player"))
             seen |= alive
             if seen and not alive:
                 break
@@ -111,23 +93,15 @@ class InputCase(unittest.TestCase):
         cls.player_seen = seen
         time.sleep(1.5)  # stragglers
         # With a rosout node (plain roslaunch) lines logged before this node subscribed are in its file.
-        have = {m for _, _, m in cls.logs}
-        path = os.path.join(rospkg.get_log_dir(), rospy.get_param("/run_id", ""), "rosout.log")
-        if os.path.exists(path):
-            with open(path, errors="replace") as fh:
-                for line in fh:
-                    m = re.match(r"^\S+ (DEBUG|INFO|WARN|ERROR|FATAL) (\S+) \[[^\]]*\] \[topics: [^\]]*\] (.*)$",
-                                 line.rstrip("\n"))
-                    if m and m.group(3) not in have:
-                        cls.logs.append((LEVELS[m.group(1)], m.group(2), m.group(3)))
-        cls.alive = {n: node_alive(n) for n in rospy.get_param("~nodes", " ".join(fiv(n) for n in NODES.split())).split()}
-        cls.player_alive = node_alive(fiv("fiv_player"))
+        cls.logs.extend(rosout_file_logs({m for _, _, m in cls.logs})[1])
+        cls.alive = {n: node_alive(n) for n in rospy.get_param("~nodes", " ".join(in_pipeline(n) for n in NODES.split())).split()}
+        cls.player_alive = node_alive(in_pipeline("fiv_player"))
         # Unload the writer (stop its manager): the mp4 is closed then.
-        rosnode.kill_nodes([fiv("fiv_manager")])
+        rosnode.kill_nodes([in_pipeline("fiv_manager")])
         video = os.path.join(rospy.get_param("~output_dir"), "composite.mp4")
         cls.video_frames, deadline = -1, time.time() + 30
         while time.time() < deadline and cls.video_frames < 0:
-            if not node_alive(fiv("fiv_manager")):
+            if not node_alive(in_pipeline("fiv_manager")):
                 cls.video_frames = ffprobe_frames(video)
             time.sleep(0.5)
         for level, name, msg in cls.logs:

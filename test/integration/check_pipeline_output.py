@@ -29,15 +29,21 @@ Private parameters:
                 the player's start_topics, the player waits for this checker
 """
 import collections
+import os
+import re
 import subprocess
 import sys
 import time
 import unittest
+from xmlrpc.client import ServerProxy
 
 import rosbag
+import rosgraph
 import rosnode
+import rospkg
 import rospy
 import rostest
+from rosgraph_msgs.msg import Log
 from sensor_msgs.msg import Image
 from std_msgs.msg import Header
 
@@ -51,6 +57,42 @@ def pipeline_namespaces():
     camera = rospy.get_param("~camera", "/stereo")
     camera = "/" + camera.strip("/") if camera.startswith("/") else ns + "/" + camera.strip("/")
     return ns, camera
+
+
+def in_pipeline(name):
+    """name under the pipeline's namespace (~ns, default /fiv: pipeline.launch ns:=)."""
+    return pipeline_namespaces()[0] + "/" + name
+
+
+def node_pid(name):
+    """The pid of a running node through its XML-RPC API, or None."""
+    caller = rospy.get_name()
+    try:
+        uri = rosnode.get_api_uri(rosgraph.Master(caller), name, skip_cache=True)
+        if not uri:
+            return None
+        code, _, pid = ServerProxy(uri).getPid(caller)
+        return pid if code == 1 else None
+    except Exception:  # noqa: BLE001 - gone / not yet registered
+        return None
+
+
+LOG_LEVELS = {"DEBUG": Log.DEBUG, "INFO": Log.INFO, "WARN": Log.WARN, "ERROR": Log.ERROR, "FATAL": Log.FATAL}
+
+
+def rosout_file_logs(seen):
+    """(path of this run's rosout.log, its (level, node, text) lines whose text is not in seen): with
+    a rosout node (plain roslaunch) the lines logged before a checker subscribed are only there."""
+    path = os.path.join(rospkg.get_log_dir(), rospy.get_param("/run_id", ""), "rosout.log")
+    logs = []
+    if os.path.exists(path):
+        with open(path, errors="replace") as fh:
+            for line in fh:
+                m = re.match(r"^\S+ (DEBUG|INFO|WARN|ERROR|FATAL) (\S+) \[[^\]]*\] \[topics: [^\]]*\] (.*)$",
+                             line.rstrip("\n"))
+                if m and m.group(3) not in seen:
+                    logs.append((LOG_LEVELS[m.group(1)], m.group(2), m.group(3)))
+    return path, logs
 
 
 class Recorder:
