@@ -123,9 +123,9 @@ TEST(SegmentationShadows, LampWalkerEveryFrameAtLeast095) {
 
 // The held-out scene (not used to choose any default): a small creature, coloured much like the
 // floor, with thin legs. The 0.95 is NOT reached here (measured over these 8 frames: min
-// 0.728 / 0.731 on the first object frame, where the seeded foreground model lacks the
-// creature's dark side, 0.861 / 0.931 after it; mean 0.894 / 0.912; the old model mean
-// 0.49 / 0.48); the bounds below guard what is reached.
+// 0.912 / 0.931, mean 0.925 / 0.939; before the seeding cut kept the shadow model off the nearer
+// surfaces the first object frame was 0.728 / 0.731: the seeded foreground model lacked the
+// creature's dark side; the old model mean 0.49 / 0.48); the bounds below guard what is reached.
 TEST(SegmentationShadows, HeldOutCreatureBox) {
   const auto frames = renderScene("creature_box", 8);
   const cv::Mat1f bg = backgroundStereo(frames);
@@ -133,9 +133,9 @@ TEST(SegmentationShadows, HeldOutCreatureBox) {
   print("creature_box", "default", s);
   print("creature_box", "old", old);
   for (int c = 0; c < 2; ++c) {
-    EXPECT_GE(s.min_iou[c], 0.70) << "camera " << c;
-    EXPECT_GE(s.min_iou_later[c], 0.83) << "camera " << c;
-    EXPECT_GE(s.mean_iou[c], 0.87) << "camera " << c;
+    EXPECT_GE(s.min_iou[c], 0.88) << "camera " << c;
+    EXPECT_GE(s.min_iou_later[c], 0.88) << "camera " << c;
+    EXPECT_GE(s.mean_iou[c], 0.90) << "camera " << c;
     EXPECT_LT(s.shadow_fg[c], 0.03) << "camera " << c;
     EXPECT_GT(s.mean_iou[c], old.mean_iou[c] + 0.3) << "camera " << c;
   }

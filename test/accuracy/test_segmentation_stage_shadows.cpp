@@ -89,8 +89,9 @@ void print(const char* what, const Scores& s) {
                 c ? "right" : "left", s.min_iou[c], s.mean_iou[c], s.shadow_fg[c]);
 }
 
-// Measured over these 8 frames (320x240), left / right: with the geometry IoU min 0.728 / 0.731
-// (the first object frame), mean 0.894 / 0.912, 0.2 / 0.3 % of the cast shadow foreground; colour only (use_geometry false)
+// Measured over these 8 frames (320x240), left / right: with the geometry IoU min 0.912 / 0.931
+// (0.728 / 0.731 on the first object frame before its seeding cut kept the shadow model off the
+// nearer surfaces), mean 0.925 / 0.939, 0.3 / 0.5 % of the cast shadow foreground; colour only (use_geometry false)
 // min 0.378 / 0.373, mean 0.489 / 0.497, 21 / 19 % of the cast shadow foreground. The 0.95 is not reached on this held-out scene
 // (a small creature coloured much like the floor, thin legs); the bounds guard what is reached.
 TEST(SegmentationStageShadows, HeldOutCreatureBoxUsesTheBackgroundGeometry) {
@@ -104,8 +105,8 @@ TEST(SegmentationStageShadows, HeldOutCreatureBoxUsesTheBackgroundGeometry) {
   EXPECT_FALSE(s.fallback_note);
   EXPECT_FALSE(c.geometry_note);
   for (int cam = 0; cam < 2; ++cam) {
-    EXPECT_GE(s.min_iou[cam], 0.70) << "camera " << cam;
-    EXPECT_GE(s.mean_iou[cam], 0.86) << "camera " << cam;
+    EXPECT_GE(s.min_iou[cam], 0.88) << "camera " << cam;
+    EXPECT_GE(s.mean_iou[cam], 0.90) << "camera " << cam;
     EXPECT_LT(s.shadow_fg[cam], 0.02) << "camera " << cam;
     EXPECT_GT(s.mean_iou[cam], c.mean_iou[cam] + 0.25) << "camera " << cam;
     EXPECT_GT(c.shadow_fg[cam], 0.1) << "camera " << cam;  // the scene does test shadows

@@ -248,6 +248,7 @@ cv::Mat1b BackgroundCut::cut(const cv::Mat& image, const cv::Mat1f& evidence) co
   const float ws = static_cast<float>(geometry ? params_.shadow_weight : params_.shadow_weight_appearance_only);
   const float wc = geometry ? static_cast<float>(params_.change_weight) : 0.f;
   const float wg = geometry ? static_cast<float>(params_.geometry_weight) : 0.f;
+  const bool seeding = fg_gmm_.empty() || wu >= 1.f;
 
   // Data terms: e_fg = -log p(I | fg); e_bg = -log of the background appearance
   // alpha p_global + (1 - alpha) p_pixel, mixed with the shadow model (ws) and, with geometry,
@@ -261,8 +262,13 @@ cv::Mat1b BackgroundCut::cut(const cv::Mat& image, const cv::Mat1f& evidence) co
       const cv::Vec3b c = row[x];
       const float e_app = negLogMix(alpha, model_.globalGmm().negLogLikelihood(c), 1.f - alpha, model_.pixelNegLogLikelihood(x, y, c));
       if (ws > 0 || wc > 0) {
-        const float e_shadow = ws > 0 ? shadowNegLogLikelihood(c, model_.mean()(y, x), model_.sigma()(y, x), params_) : 0.f;
-        e_bg[i] = negLogMix3(1.f - ws - wc, e_app, ws, e_shadow, wc, uniform_nll);
+        // Seeding cut (uniform foreground density): a shadow lies on the background's surface,
+        // so where the geometry is confident of a nearer one (s below -0.5, none at -1) a
+        // darkened background colour is no explanation; otherwise an object's dark side goes to
+        // the shadow model and the foreground GMM seeded from this cut lacks its colours.
+        const float wsp = seeding && geometry ? ws * std::clamp(2.f + 2.f * evidence(y, x), 0.f, 1.f) : ws;
+        const float e_shadow = wsp > 0 ? shadowNegLogLikelihood(c, model_.mean()(y, x), model_.sigma()(y, x), params_) : 0.f;
+        e_bg[i] = negLogMix3(1.f - wsp - wc, e_app, wsp, e_shadow, wc, uniform_nll);
       } else {
         e_bg[i] = e_app;
       }
