@@ -57,6 +57,83 @@ void writeOutputs(const std::string& out, const std::string& name, const cv::Mat
   cv::imwrite(out + "/" + name + ".png", png);
 }
 
+// The GraphCutStereoParams fields given as keys over the defaults; false (said on stderr) for an
+// unknown data_term.
+bool graphCutParams(std::map<std::string, std::string>& kv, fiv::stereo::GraphCutStereoParams* out) {
+  fiv::stereo::GraphCutStereoParams& base = *out;
+  auto geti = [&](const char* k, int* v) { if (kv.count(k)) *v = std::atoi(kv[k].c_str()); };
+  geti("min_disparity", &base.min_disparity);
+  geti("max_disparity", &base.max_disparity);
+  geti("data_truncation", &base.data_truncation);
+  geti("census_window", &base.census_window);
+  geti("census_weight", &base.census_weight);
+  geti("smoothness_lambda", &base.smoothness_lambda);
+  geti("smoothness_truncation", &base.smoothness_truncation);
+  geti("contrast_threshold", &base.contrast_threshold);
+  geti("contrast_factor", &base.contrast_factor);
+  geti("max_cycles", &base.max_cycles);
+  geti("refined_max_cycles", &base.refined_max_cycles);
+  geti("coarse_radius", &base.coarse_radius);
+  geti("coarse_min_labels", &base.coarse_min_labels);
+  geti("coarse_level_min_labels", &base.coarse_level_min_labels);
+  geti("revisit_radius", &base.revisit_radius);
+  geti("candidate_labels", &base.candidate_labels);
+  geti("candidate_window", &base.candidate_window);
+  geti("gc_threads", &base.threads);
+  if (kv.count("candidate_margin")) base.candidate_margin = std::atof(kv["candidate_margin"].c_str());
+  if (kv.count("convergence_ratio")) base.convergence_ratio = std::atof(kv["convergence_ratio"].c_str());
+  int grid_mf = base.grid_maxflow;
+  geti("grid_maxflow", &grid_mf);
+  base.grid_maxflow = grid_mf != 0;
+  int c2f = base.coarse_to_fine;
+  geti("coarse_to_fine", &c2f);
+  base.coarse_to_fine = c2f != 0;
+  geti("filter_iterations", &base.filter_iterations);
+  geti("subpixel_prefilter_cap", &base.subpixel_prefilter_cap);
+  int subpixel = base.subpixel;
+  geti("subpixel", &subpixel);
+  base.subpixel = subpixel != 0;
+  if (kv.count("filter_max_diff")) base.filter_max_diff = std::atof(kv["filter_max_diff"].c_str());
+  if (kv.count("data_term")) {
+    bool ok = false;
+    base.data_term = fiv::stereo::dataTermFromString(kv["data_term"], &ok);
+    if (!ok) {
+      std::fprintf(stderr, "unknown data_term %s\n", kv["data_term"].c_str());
+      return false;
+    }
+  }
+  return true;
+}
+
+// fg_bench=1: the graph cut on a centred elliptic mask of 10 %, 30 % and 100 % of the image,
+// against SGBM's whole-image time ts (wall) / tsc (CPU).
+void foregroundBench(const fiv::stereo::MiddleburyScene& sc, const fiv::stereo::GraphCutStereoParams& p, int repeat,
+                     double ts, double tsc) {
+  for (double frac : {0.1, 0.3, 1.0}) {
+    cv::Mat1b mask(sc.left.size(), 0);
+    if (frac >= 1.0) {
+      mask.setTo(255);
+    } else {
+      // Ellipse with the image's aspect ratio: area = pi a b = frac * w * h.
+      const double k = std::sqrt(frac * sc.left.cols * sc.left.rows / (M_PI * sc.left.cols * sc.left.rows / 4.0));
+      cv::ellipse(mask, cv::Point(sc.left.cols / 2, sc.left.rows / 2),
+                  cv::Size(static_cast<int>(k * sc.left.cols / 2), static_cast<int>(k * sc.left.rows / 2)), 0, 0,
+                  360, 255, cv::FILLED);
+    }
+    double tf = 1e30, tfc = 1e30;
+    fiv::stereo::StereoResult rf;
+    for (int k = 0; k < repeat; ++k) {
+      const double t0 = now(), c0 = cpuNow();
+      rf = fiv::stereo::computeDisparity(sc.left, sc.right, mask, p);
+      tf = std::min(tf, now() - t0);
+      tfc = std::min(tfc, cpuNow() - c0);
+    }
+    std::printf("%-8s fg %5.1f%% (%d px): graphcut %.3f s (%.1fx sgbm whole image), cpu %.3f s (%.1fx)\n",
+                sc.name.c_str(), 100.0 * cv::countNonZero(mask) / mask.total(), rf.active_pixels, tf, tf / ts, tfc,
+                tfc / tsc);
+  }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -87,39 +164,11 @@ int main(int argc, char** argv) {
     if (cli.given(k)) kv[k] = cli.values()[k].as<std::string>();
   if (scenes.empty()) return cli.usageError("no scene folder given");
   fiv::stereo::GraphCutStereoParams base;
+  if (!graphCutParams(kv, &base)) return 2;
   auto geti = [&](const char* k, int* v) { if (kv.count(k)) *v = std::atoi(kv[k].c_str()); };
-  geti("min_disparity", &base.min_disparity);
-  geti("max_disparity", &base.max_disparity);
-  geti("data_truncation", &base.data_truncation);
-  geti("census_window", &base.census_window);
-  geti("census_weight", &base.census_weight);
-  geti("smoothness_lambda", &base.smoothness_lambda);
-  geti("smoothness_truncation", &base.smoothness_truncation);
-  geti("contrast_threshold", &base.contrast_threshold);
-  geti("contrast_factor", &base.contrast_factor);
-  geti("max_cycles", &base.max_cycles);
-  geti("refined_max_cycles", &base.refined_max_cycles);
-  geti("coarse_radius", &base.coarse_radius);
-  geti("coarse_min_labels", &base.coarse_min_labels);
-  geti("coarse_level_min_labels", &base.coarse_level_min_labels);
-  geti("revisit_radius", &base.revisit_radius);
-  geti("candidate_labels", &base.candidate_labels);
-  geti("candidate_window", &base.candidate_window);
-  geti("gc_threads", &base.threads);
-  if (kv.count("candidate_margin")) base.candidate_margin = std::atof(kv["candidate_margin"].c_str());
-  if (kv.count("convergence_ratio")) base.convergence_ratio = std::atof(kv["convergence_ratio"].c_str());
-  int grid_mf = base.grid_maxflow;
-  geti("grid_maxflow", &grid_mf);
-  base.grid_maxflow = grid_mf != 0;
-  int c2f = base.coarse_to_fine;
-  geti("coarse_to_fine", &c2f);
-  base.coarse_to_fine = c2f != 0;
-  geti("filter_iterations", &base.filter_iterations);
-  geti("subpixel_prefilter_cap", &base.subpixel_prefilter_cap);
-  int subpixel = base.subpixel, fg_bench = 0, repeat = 1, sgbm_block = 0, threads = 0;
+  int fg_bench = 0, repeat = 1, sgbm_block = 0, threads = 0;
   geti("threads", &threads);
   if (threads > 0) cv::setNumThreads(threads);  // OpenCV's pool (SGBM and ours)
-  geti("subpixel", &subpixel);
   geti("fg_bench", &fg_bench);
   geti("repeat", &repeat);
   geti("sgbm_block", &sgbm_block);
@@ -127,16 +176,6 @@ int main(int argc, char** argv) {
   geti("sgbm_3way", &sgbm_3way);
   int trace = 0;
   geti("trace", &trace);
-  base.subpixel = subpixel != 0;
-  if (kv.count("filter_max_diff")) base.filter_max_diff = std::atof(kv["filter_max_diff"].c_str());
-  if (kv.count("data_term")) {
-    bool ok = false;
-    base.data_term = fiv::stereo::dataTermFromString(kv["data_term"], &ok);
-    if (!ok) {
-      std::fprintf(stderr, "unknown data_term %s\n", kv["data_term"].c_str());
-      return 2;
-    }
-  }
   const double threshold = kv.count("threshold") ? std::atof(kv["threshold"].c_str()) : 1.0;
   const std::string out = kv.count("out") ? kv["out"] : "";
 
@@ -221,31 +260,7 @@ int main(int argc, char** argv) {
     std::printf("%-8s graphcut/sgbm time ratio %.1f (wall %.3f / %.3f s), cpu ratio %.1f (cpu %.3f / %.3f s), opencv threads %d\n",
                 sc.name.c_str(), t / ts, t, ts, tc / tsc, tc, tsc, cv::getNumThreads());
     writeOutputs(out, sc.name + "_graphcut", r.disparity, sc.max_disparity);
-    if (fg_bench) {
-      for (double frac : {0.1, 0.3, 1.0}) {
-        cv::Mat1b mask(sc.left.size(), 0);
-        if (frac >= 1.0) {
-          mask.setTo(255);
-        } else {
-          // Ellipse with the image's aspect ratio: area = pi a b = frac * w * h.
-          const double k = std::sqrt(frac * sc.left.cols * sc.left.rows / (M_PI * sc.left.cols * sc.left.rows / 4.0));
-          cv::ellipse(mask, cv::Point(sc.left.cols / 2, sc.left.rows / 2),
-                      cv::Size(static_cast<int>(k * sc.left.cols / 2), static_cast<int>(k * sc.left.rows / 2)), 0, 0,
-                      360, 255, cv::FILLED);
-        }
-        double tf = 1e30, tfc = 1e30;
-        fiv::stereo::StereoResult rf;
-        for (int k = 0; k < repeat; ++k) {
-          const double t0 = now(), c0 = cpuNow();
-          rf = fiv::stereo::computeDisparity(sc.left, sc.right, mask, p);
-          tf = std::min(tf, now() - t0);
-          tfc = std::min(tfc, cpuNow() - c0);
-        }
-        std::printf("%-8s fg %5.1f%% (%d px): graphcut %.3f s (%.1fx sgbm whole image), cpu %.3f s (%.1fx)\n",
-                    sc.name.c_str(), 100.0 * cv::countNonZero(mask) / mask.total(), rf.active_pixels, tf, tf / ts, tfc,
-                    tfc / tsc);
-      }
-    }
+    if (fg_bench) foregroundBench(sc, p, repeat, ts, tsc);
   }
   return 0;
 }
