@@ -127,7 +127,8 @@
   <remap from="stereo/left/image_rect_color" to="$(eval '/' + multicam_camera + '/image_raw' if input == 'multicam' else camera + '/left/image_rect_color')"/>
   <remap from="stereo/right/image_rect_color" to="$(arg camera)/right/image_rect_color"/>
   <remap from="stereo/left/camera_info" to="$(eval '/' + multicam_camera + '/camera_info' if input == 'multicam' else camera + '/left/camera_info')"/>
-  <remap from="stereo/right/camera_info" to="$(arg camera)/right/camera_info"/>
+  <!-- input:=pointcloud: completion's right camera_info from fiv_cloud_player (from the first frame on) -->
+  <remap from="stereo/right/camera_info" to="$(eval 'fiv_cloud_player/stereo/right/camera_info' if input == 'pointcloud' and (not live or live_player == 'fiv') else camera + '/right/camera_info')"/>
   <remap from="/clock" to="$(arg clock)"/>
 
   <node pkg="nodelet" type="nodelet" name="$(arg manager)" args="manager" output="screen"
@@ -201,7 +202,6 @@
   <!-- input:=pointcloud: the bag's oriented points (+ its masks) straight into completion -->
   <group if="$(eval input == 'pointcloud')">
     <arg name="cloud_player" value="$(eval not live or live_player == 'fiv')"/>  <!-- rosbag play plays the clouds itself -->
-    <remap if="$(arg cloud_player)" from="stereo/right/camera_info" to="fiv_cloud_player/stereo/right/camera_info"/>
     <include file="$(find fluid_in_video)/launch/completion.launch">
       <arg name="manager" value="$(arg manager)"/>
       <arg name="input" value="points"/>
