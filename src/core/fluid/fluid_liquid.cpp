@@ -338,10 +338,8 @@ void FluidSolver::particlesToGrid() {
           if (blk.inside[e]) {
             for (int c = 0; c < 3; ++c) {
               float* d = acc[c] + 2 * std::size_t(blk.base[c][e]);
-              for (int r = 0; r < 4; ++r) {
-                float* q = d + row[c][r];
-                for (int t4 = 0; t4 < 4; ++t4) q[t4] += blk.pair[c][r][t4][e];
-              }
+              for (int r = 0; r < 4; ++r)
+                Eigen::Map<Eigen::Array4f>(d + row[c][r]) += Eigen::Map<const Eigen::Array4f>(blk.pair[c][r][e]);
             }
             float* d = S.rho.a.data() + std::size_t(blk.base[3][e]);
             for (int r = 0; r < 4; ++r) {

@@ -44,14 +44,14 @@ void splatBlock(const GridMap& g, const double (*pos)[kMacBlock], const double (
     const float* wz[2] = {c == 2 ? lo0[2] : loh[2], c == 2 ? hi0[2] : hih[2]};
     for (int dk = 0; dk < 2; ++dk)
       for (int dj = 0; dj < 2; ++dj) {
-        float(*o)[kMacBlock] = out->pair[c][2 * dk + dj];
+        float(*o)[4] = out->pair[c][2 * dk + dj];
         for (int b = 0; b < kMacBlock; ++b) {
           const float v = float(vel[c][b]);
           const float wzy = wz[dk][b] * wy[dj][b], w0 = wzy * wx[0][b], w1 = wzy * wx[1][b];
-          o[0][b] = w0 * v;
-          o[1][b] = w0;
-          o[2][b] = w1 * v;
-          o[3][b] = w1;
+          o[b][0] = w0 * v;
+          o[b][1] = w0;
+          o[b][2] = w1 * v;
+          o[b][3] = w1;
         }
       }
   }

@@ -17,9 +17,9 @@ struct SplatBlock {
   int inside[kMacBlock];
   // Index of the block's first entry in the u, v, w face arrays (nx+1 x ny x nz, ...) and the cells.
   int base[4][kMacBlock];
-  // pair[c][r][t][b]: component c, row r = 2 dk + dj of the block, entries (w0 v, w0, w1 v, w1)
-  // for the faces at x and x + 1 of that row.
-  float pair[3][4][4][kMacBlock];
+  // pair[c][r][b]: component c, row r = 2 dk + dj of the block, the entries (w0 v, w0, w1 v, w1)
+  // for the faces at x and x + 1 of that row, as they lie in the pair array (one 4-float add).
+  float pair[3][4][kMacBlock][4];
   // density[r][t][b]: row r, the weight x value of the cells at x and x + 1 (t = 0, 1).
   float density[4][2][kMacBlock];
   int cell[kMacBlock];  // the particle's cell (clamped to the grid), as cellIndexOf

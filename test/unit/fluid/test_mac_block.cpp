@@ -103,8 +103,8 @@ TEST(SplatBlock, TrilinearWeightsOfTheFacesAndCells) {
         Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
         for (int r = 0; r < 4; ++r)
           for (int di = 0; di < 2; ++di) {
-            const float w = blk.pair[k][r][2 * di + 1][b];
-            EXPECT_EQ(blk.pair[k][r][2 * di][b], w * float(vel[k][b]));
+            const float w = blk.pair[k][r][b][2 * di + 1];
+            EXPECT_EQ(blk.pair[k][r][b][2 * di], w * float(vel[k][b]));
             Eigen::Vector3d at = (corner + Eigen::Vector3i(di, r & 1, r >> 1)).cast<double>() + Eigen::Vector3d::Constant(0.5);
             at[k] -= 0.5;  // faces of component k sit at integer index along k
             wsum += w;
