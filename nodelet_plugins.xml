@@ -61,10 +61,10 @@
     </class>
   </library>
   <library path="lib/libfiv_visual_hull_nodelet">
-    <class name="fluid_in_video/VisualHull" type="fluid_in_video::VisualHullNodelet" base_class_type="nodelet::Nodelet">
-      <description>Multi-camera visual hull (paper 7): background subtraction per camera, voxel carving with N calibrated cameras (camera_info + tf), closed /fiv/object_mesh in the world frame.</description>
+    <class name="fluid_in_video/VisualHull" type="fiv::VisualHullNodelet" base_class_type="nodelet::Nodelet">
+      <description>Multi-camera visual hull (paper 7): the segmentation stage's segmenter per camera, voxel carving with N calibrated cameras (camera_info + tf), closed object_mesh with velocities in the world frame.</description>
     </class>
-    <class name="fluid_in_video/VisualHullNodelet" type="fluid_in_video::VisualHullNodelet" base_class_type="nodelet::Nodelet">
+    <class name="fluid_in_video/VisualHullNodelet" type="fiv::VisualHullNodelet" base_class_type="nodelet::Nodelet">
       <description>Old name of fluid_in_video/VisualHull, still loadable.</description>
     </class>
   </library>

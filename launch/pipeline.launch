@@ -41,7 +41,7 @@
   <arg name="wait_topic" default="fiv_video_writer/written"/>
   <!-- Input (see docs/pipeline.md): stereo = the contract bag of shared/DESIGN.md, the whole chain;
        multicam = /camN/image_raw + /camN/camera_info + /tf_static (fiv_make_multicam_bag): the
-       visual hull (completion.launch input:=multicam, its own per-camera background subtraction)
+       visual hull (completion.launch input:=multicam, the segmentation core per camera)
        replaces segmentation/stereo/scene_flow/completion, the fluid is composited into multicam_camera;
        pointcloud = /stereo/left/image_raw + both camera_info + /fiv/left/mask + /fiv/right/mask +
        a PointCloud2 with normal_x/y/z on points_topic (played by scripts/fiv_cloud_player.py):
@@ -193,8 +193,8 @@
   <node if="$(eval isolate in ('scene_flow', 'completion'))" pkg="nodelet" type="nodelet"
         name="fiv_$(arg isolate)_manager" args="manager" respawn="$(arg isolate_respawn)" output="screen"/>
   </group>
-  <!-- input:=multicam: the visual hull of all cameras (it segments each camera itself against
-       the median of its first background_frames images, config/visual_hull.yaml) -->
+  <!-- input:=multicam: the visual hull of all cameras (one segmenter per camera, learned on its
+       first background_frames images, config/visual_hull.yaml) -->
   <include if="$(eval input == 'multicam')" file="$(find fluid_in_video)/launch/completion.launch">
     <arg name="manager" value="$(arg manager)"/>
     <arg name="input" value="multicam"/>

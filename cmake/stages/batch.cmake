@@ -43,7 +43,7 @@ endif()
 # Structs, config/*.yaml and config/*.cfg agree (test/unit/ros/test_param_agreement.cpp).
 if(FIV_ONLY_STAGES STREQUAL "" AND TARGET fiv_core_pipeline)
   fiv_add_unit_test(test_param_agreement SOURCES test/unit/ros/test_param_agreement.cpp
-    LIBS fiv_core_pipeline fiv_ros)
+    LIBS fiv_core_pipeline fiv_ros fiv_core_completion_hull)
   if(TARGET test_param_agreement AND TARGET ${PROJECT_NAME}_gencfg)
     add_dependencies(test_param_agreement ${PROJECT_NAME}_gencfg)
   endif()

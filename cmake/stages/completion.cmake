@@ -69,22 +69,26 @@ if(FIV_ONLY_STAGES STREQUAL "" OR "synthetic" IN_LIST FIV_ONLY_STAGES)
   endif()
 endif()
 
-# Visual hull of the real multi-camera room footage (shared/data/multicam_room).
-fiv_add_tool(fiv_visual_hull_room SOURCES src/tools/completion/fiv_visual_hull_room.cpp LIBS fiv_core_completion)
-
-fiv_add_nodelet(fiv_visual_hull_nodelet CLASS fluid_in_video/VisualHull
-  SOURCES src/nodes/visual_hull_nodelet.cpp LIBS fiv_core_completion NODE visual_hull_node)
 
 # Visual-hull velocities (issue 5a: per-camera optic flow + the other frame's hull) use the flow
-# stage's core: a library of their own, so fiv_core_completion keeps no flow dependency.
+# stage's core, and the visual-hull stage (visual_hull_stage.h) the segmentation stage's
+# segmenters: a library of their own, so fiv_core_completion keeps no flow / segmentation dependency.
 if(FIV_ONLY_STAGES STREQUAL "" OR "flow" IN_LIST FIV_ONLY_STAGES)
   fiv_add_core_library(completion_hull SOURCES src/core/completion/hull_velocity.cpp
     LIBS fiv_core_completion fiv_core_flow)
   fiv_add_unit_test(test_hull_velocity SOURCES test/unit/completion/test_hull_velocity.cpp
     LIBS fiv_core_completion_hull)
-  # The visual-hull nodelet estimates its velocities with it.
-  target_link_libraries(fiv_visual_hull_nodelet PUBLIC fiv_core_completion_hull)
-  target_compile_definitions(fiv_visual_hull_nodelet PRIVATE FIV_HAVE_HULL_VELOCITY)
+  if(FIV_ONLY_STAGES STREQUAL "" OR "segmentation" IN_LIST FIV_ONLY_STAGES)
+    target_sources(fiv_core_completion_hull PRIVATE src/core/completion/visual_hull_stage.cpp)
+    target_link_libraries(fiv_core_completion_hull PUBLIC fiv_core_segmentation)
+    fiv_add_unit_test(test_visual_hull_stage SOURCES test/unit/completion/test_visual_hull_stage.cpp
+      LIBS fiv_core_completion_hull)
+    # Visual hull of the real multi-camera room footage (shared/data/multicam_room).
+    fiv_add_tool(fiv_visual_hull_room SOURCES src/tools/completion/fiv_visual_hull_room.cpp
+      LIBS fiv_core_completion fiv_core_segmentation)
+    fiv_add_nodelet(fiv_visual_hull_nodelet CLASS fluid_in_video/VisualHull
+      SOURCES src/nodes/visual_hull_nodelet.cpp LIBS fiv_core_completion_hull NODE visual_hull_node)
+  endif()
 endif()
 
 # rostest of the completion nodelet on a small bag (made at build time): one closed
@@ -110,7 +114,7 @@ endif()
 # make_visual_hull_test_bag.py, truth in <bag>.json): one closed /fiv/object_mesh with velocities
 # per processed stamp, sphere size / position / velocity bounds, the empty scene -> an empty mesh,
 # an empty silhouette -> an error and the previous shape. Needs the hull velocities (flow stage).
-if(CATKIN_ENABLE_TESTING AND TARGET fiv_core_completion_hull)
+if(CATKIN_ENABLE_TESTING AND TARGET fiv_visual_hull_nodelet)
   set(FIV_VISUAL_HULL_TEST_BAG ${CMAKE_BINARY_DIR}/test_data/visual_hull_sphere.bag)
   add_custom_command(
     OUTPUT ${FIV_VISUAL_HULL_TEST_BAG} ${FIV_VISUAL_HULL_TEST_BAG}.json

@@ -158,4 +158,19 @@ void densityToMarker(const VoxelGrid& grid, float threshold, visualization_msgs:
       }
 }
 
+visualization_msgs::MarkerArray objectMarkers(const Mesh& mesh, const std_msgs::Header& header,
+                                              const std::string& mesh_ns, int stride, float scale) {
+  visualization_msgs::MarkerArray arr;
+  arr.markers.resize(2);
+  meshToMarker(mesh, MeshColoring::kVisibility, 1, 1, 1, 0.9f, 1.0f, &arr.markers[0]);
+  velocitiesToMarker(mesh, stride, scale, &arr.markers[1]);
+  const std::string ns[] = {mesh_ns, "object_velocity"};
+  for (int i = 0; i < 2; ++i) {
+    arr.markers[i].header = header;
+    arr.markers[i].ns = ns[i];
+    arr.markers[i].id = i;
+  }
+  return arr;
+}
+
 }  // namespace fiv

@@ -6,7 +6,9 @@
 
 #include <fluid_in_video/Mesh.h>
 #include <fluid_in_video/VoxelGrid.h>
+#include <std_msgs/Header.h>
 #include <visualization_msgs/Marker.h>
+#include <visualization_msgs/MarkerArray.h>
 
 #include <string>
 
@@ -35,5 +37,10 @@ void velocitiesToMarker(const Mesh& mesh, int stride, float scale, visualization
 
 // CUBE_LIST marker of the cells of a density grid above `threshold` (grey, alpha from the density).
 void densityToMarker(const VoxelGrid& grid, float threshold, visualization_msgs::Marker* marker);
+
+// An object mesh for rviz (completion, visual hull): the mesh coloured by visibility (ns
+// `mesh_ns`, id 0) and its velocity arrows (ns object_velocity, id 1), both stamped `header`.
+visualization_msgs::MarkerArray objectMarkers(const Mesh& mesh, const std_msgs::Header& header,
+                                              const std::string& mesh_ns, int stride, float scale);
 
 }  // namespace fiv

@@ -37,6 +37,15 @@ void describe(CompletionNodeOptions* o, ParamList* l) {
   l->add("implicit_topic", &o->implicit_topic, {}, "input implicit: the fluid_in_video/VoxelGrid topic");
 }
 
+void describe(VisualHullNodeOptions* o, ParamList* l) {
+  l->add("world_frame", &o->world_frame, {}, "tf frame of the output mesh (z up)");
+  l->add("camera_namespace", &o->camera_namespace, {},
+         "namespace of the <camera>/image_raw and camera_info topics: \"\" = the nodelet's, / = the root");
+  l->add("max_pending", &o->max_pending, "stamps", kQueue, "stamps waiting for all cameras before the oldest is dropped");
+  l->add("marker_stride", &o->marker_stride, "", ParamList::atLeast(1), "every n-th vertex gets a velocity arrow");
+  l->add("marker_scale", &o->marker_scale, "s", ParamList::atLeast(0), "arrow length = velocity * this");
+}
+
 void describe(FluidNodeOptions* o, ParamList* l) {
   l->add("surface_frame", &o->surface_frame, {}, "frame of fluid/surface, \"\" = the object mesh's");
   l->add("output_dir", &o->output_dir, {}, "fluid_NNNNNN.vdb (+ .ply) per frame there when set");

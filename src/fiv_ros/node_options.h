@@ -41,6 +41,15 @@ struct CompletionNodeOptions {
 };
 void describe(CompletionNodeOptions* o, ParamList* list);
 
+struct VisualHullNodeOptions {
+  std::string world_frame = "fiv_world";  // tf frame of the output mesh (z up)
+  std::string camera_namespace;        // where <camera>/image_raw live: "" = the nodelet's namespace, "/" = the root
+  int max_pending = 20;                // stamps waiting for all cameras before the oldest is dropped
+  int marker_stride = 20;
+  double marker_scale = 0.2;           // s
+};
+void describe(VisualHullNodeOptions* o, ParamList* list);
+
 struct FluidNodeOptions {
   std::string surface_frame;           // frame of fluid/surface; "" = the object mesh's
   std::string output_dir;              // .vdb (+ .ply) per frame there when set

@@ -167,17 +167,8 @@ class CompletionNodelet : public nodelet::Nodelet {
     msg->header = h;
     pub_mesh_.publish(msg);
     if (mesh.empty() || pub_markers_.getNumSubscribers() == 0) return;
-    visualization_msgs::MarkerArray arr;
-    arr.markers.resize(2);
-    meshToMarker(mesh, MeshColoring::kVisibility, 1, 1, 1, 0.9f, 1.0f, &arr.markers[0]);
-    velocitiesToMarker(mesh, options_.marker_stride, static_cast<float>(options_.marker_scale), &arr.markers[1]);
-    const char* ns[] = {"object_mesh", "object_velocity"};
-    for (int i = 0; i < 2; ++i) {
-      arr.markers[i].header = h;
-      arr.markers[i].ns = ns[i];
-      arr.markers[i].id = i;
-    }
-    pub_markers_.publish(arr);
+    pub_markers_.publish(objectMarkers(mesh, h, "object_mesh", options_.marker_stride,
+                                       static_cast<float>(options_.marker_scale)));
   }
 
   std::mutex mutex_;

@@ -79,7 +79,7 @@ class ParamSource {
 };
 
 struct ParamInfo {
-  enum class Type { kBool, kInt, kDouble, kString, kVector3, kBoolList };
+  enum class Type { kBool, kInt, kDouble, kString, kVector3, kBoolList, kStringList };
   std::string name;
   Type type = Type::kDouble;
   std::string unit;                  // "m", "px", "s", ... ("" = dimensionless)
@@ -115,6 +115,8 @@ class ParamList {
                  const std::string& doc);
   // A fixed-size list of flags ([true, false, ...] in YAML).
   ParamList& add(const std::string& name, std::array<bool, 6>* field, const std::string& doc);
+  // A list of strings, at least one ([a, b] in YAML).
+  ParamList& add(const std::string& name, std::vector<std::string>* field, const std::string& doc);
   // An enum field given by name.
   template <class E>
   ParamList& addEnum(const std::string& name, E* field, const std::vector<std::pair<std::string, E>>& names,

@@ -54,11 +54,5 @@ struct VisualHullResult {
 VisualHullResult visualHull(const std::vector<CalibratedCamera>& cameras, const std::vector<cv::Mat>& silhouettes,
                             const VisualHullParams& params);
 
-// Simple per-pixel background subtraction for when no segmentation is at hand: a pixel is
-// foreground when any channel differs from the background image by more than `threshold`
-// grey levels; then a morphological opening and closing of `morph_px` pixels, and the
-// connected components smaller than min_area pixels are dropped.
-cv::Mat subtractBackground(const cv::Mat& background, const cv::Mat& frame, double threshold, int morph_px, int min_area);
-
 }  // namespace completion
 }  // namespace fiv

@@ -56,6 +56,8 @@ struct SegmentationStageParams {
 // Keys: backend, background_frames, frame_period, background_duration, restore_background,
 // use_geometry, geometry_max_disparity, bc_* (Background Cut), mog2_* (MOG2).
 void describe(SegmentationStageParams* p, ParamList* list);
+// The segmenters' keys (backend, bc_*, mog2_*), also the visual hull's (completion/visual_hull_stage.h).
+void describeSegmenters(std::string* backend, BackgroundCutParams* bc, Mog2Params* mog2, ParamList* list);
 
 struct SegmentationInput {
   double stamp = 0.0;  // s

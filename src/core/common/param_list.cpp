@@ -293,6 +293,30 @@ ParamList& ParamList::add(const std::string& name, std::array<bool, 6>* field, c
               get);
 }
 
+ParamList& ParamList::add(const std::string& name, std::vector<std::string>* field, const std::string& doc) {
+  ParamInfo info;
+  info.name = name;
+  info.type = ParamInfo::Type::kStringList;
+  info.doc = doc;
+  auto get = [field]() {
+    ParamValue v = ParamValue::list();
+    for (const std::string& s : *field) v.push(ParamValue::string(s));
+    return v;
+  };
+  info.default_value = get();
+  return push(std::move(info),
+              [field, name](const ParamValue& v) -> std::string {
+                if (v.kind() != ParamValue::Kind::kList || v.items().empty())
+                  return name + ": expected a list of strings, got " + v.str();
+                for (const ParamValue& s : v.items())
+                  if (s.kind() != ParamValue::Kind::kString) return name + ": expected strings, got " + v.str();
+                field->clear();
+                for (const ParamValue& s : v.items()) field->push_back(s.asString());
+                return std::string();
+              },
+              get);
+}
+
 const ParamInfo* ParamList::find(const std::string& name) const {
   for (const ParamInfo& i : infos_)
     if (i.name == name) return &i;

@@ -148,31 +148,5 @@ VisualHullResult visualHull(const std::vector<CalibratedCamera>& cameras, const 
   return res;
 }
 
-cv::Mat subtractBackground(const cv::Mat& background, const cv::Mat& frame, double threshold, int morph_px, int min_area) {
-  if (background.empty() || frame.empty() || background.size() != frame.size() || background.type() != frame.type()) return cv::Mat();
-  cv::Mat diff;
-  cv::absdiff(background, frame, diff);
-  std::vector<cv::Mat> ch;
-  cv::split(diff, ch);
-  cv::Mat maxdiff = ch[0].clone();
-  for (std::size_t c = 1; c < ch.size(); ++c) maxdiff = cv::max(maxdiff, ch[c]);
-  cv::Mat mask = maxdiff > threshold;
-  if (morph_px > 0) {
-    const cv::Mat k = cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * morph_px + 1, 2 * morph_px + 1));
-    cv::morphologyEx(mask, mask, cv::MORPH_OPEN, k);
-    cv::morphologyEx(mask, mask, cv::MORPH_CLOSE, k);
-  }
-  if (min_area > 0) {
-    cv::Mat labels, stats, centroids;
-    const int nl = cv::connectedComponentsWithStats(mask, labels, stats, centroids, 8, CV_32S);
-    for (int y = 0; y < mask.rows; ++y)
-      for (int x = 0; x < mask.cols; ++x) {
-        const int l = labels.at<int>(y, x);
-        if (l > 0 && l < nl && stats.at<int>(l, cv::CC_STAT_AREA) < min_area) mask.at<std::uint8_t>(y, x) = 0;
-      }
-  }
-  return mask;
-}
-
 }  // namespace completion
 }  // namespace fiv

@@ -45,7 +45,6 @@ std::string SegmentationStageParams::validate() const {
 
 void describe(SegmentationStageParams* p, ParamList* l) {
   using R = ParamList::Range;
-  l->add("backend", &p->backend, {"background_cut", "mog2"}, "foreground extraction back end");
   describeBackgroundPeriod(&p->background, l);
   l->add("restore_background", &p->restore_background,
          "a stage started past its recorded background period restores the saved model");
@@ -54,7 +53,13 @@ void describe(SegmentationStageParams* p, ParamList* l) {
          "that cast shadows and flicker stay background (false = colour only)");
   l->add("geometry_max_disparity", &p->geometry_max_disparity, "px", R{1, 1024},
          "largest disparity of that background stereo (the stereo stage's max_disparity)");
-  BackgroundCutParams& b = p->bc;
+  describeSegmenters(&p->backend, &p->bc, &p->mog2, l);
+}
+
+void describeSegmenters(std::string* backend, BackgroundCutParams* bc, Mog2Params* mog2, ParamList* l) {
+  using R = ParamList::Range;
+  l->add("backend", backend, {"background_cut", "mog2"}, "foreground extraction back end");
+  BackgroundCutParams& b = *bc;
   l->add("bc_gmm_components", &b.background.gmm_components, "", R{1, 32}, "global background colour GMM components");
   l->add("bc_gmm_samples", &b.background.gmm_samples, "px", ParamList::atLeast(100),
          "pixels sampled from the background frames for that GMM");
@@ -70,7 +75,7 @@ void describe(SegmentationStageParams* p, ParamList* l) {
   l->add("bc_attenuation_k", &b.attenuation_k, "", R{0.0, 100.0}, "background-edge attenuation K");
   l->add("bc_attenuation_sigma_z", &b.attenuation_sigma_z, "grey levels", R{0.1, 255.0}, "attenuation sigma_z");
   l->add("bc_min_blob_area", &b.min_blob_area, "px", R{0, 10000000}, "smaller foreground components removed");
-  Mog2Params& m = p->mog2;
+  Mog2Params& m = *mog2;
   l->add("mog2_history", &m.history, "frames", R{1, 100000}, "MOG2 model history");
   l->add("mog2_var_threshold", &m.var_threshold, "", R{0.1, 1000.0}, "squared Mahalanobis distance threshold");
   l->add("mog2_learning_rate", &m.learning_rate, "", R{-1.0, 1.0},

@@ -1,13 +1,16 @@
 // Visual hull of the real four-camera room footage (shared/data/multicam_room):
-//   fiv_visual_hull_room <data_dir> <out_dir> [first=100] [count=5] [step=20] [voxel=0.03] [threshold=30] [misses=0] [diag=0]
-// Background model per camera: per-pixel median of background.avi (every 5th frame). Silhouettes
-// by per-pixel background subtraction (subtractBackground). Carving bounds: a coarse pass over
-// the box spanned by the camera centres finds the person, a fine pass at `voxel` carves around
-// it. Writes hull_<frame>.ply, one overlay PNG per frame (the hull's edges projected into
-// camera 1) and prints per-frame figures (watertight, components, volume, time).
+//   fiv_visual_hull_room <data_dir> <out_dir> [first=100] [count=5] [step=20] [voxel=0.03] [misses=0] [diag=0]
+//                        [backend=background_cut]
+// Silhouettes: one segmentation-stage segmenter per camera (background_cut or mog2, default
+// parameters) learned on every 5th frame of its background.avi, components under 400 px
+// dropped (as the visual-hull stage does). Carving bounds: a coarse pass over the box spanned by
+// the camera centres finds the person, a fine pass at `voxel` carves around it. Writes
+// hull_<frame>.ply, one overlay PNG per frame (the hull's edges projected into camera 1) and
+// prints per-frame figures (watertight, components, volume, time).
 #include "fluid_in_video/common/ply_io.h"
 #include "fluid_in_video/completion/mesh_distance.h"
 #include "fluid_in_video/completion/visual_hull.h"
+#include "fluid_in_video/segmentation/segmenter.h"
 #include "tools/common/cli.h"
 
 #include <Eigen/Geometry>
@@ -21,42 +24,49 @@
 #include <chrono>
 #include <cstdio>
 #include <map>
+#include <memory>
 #include <string>
 
 using namespace fiv;
 using namespace fiv::completion;
 
 namespace {
-cv::Mat medianBackground(const std::string& path, int stride) {
+// A segmenter learned on every `stride`-th frame of the clip at `path`; frame size in *size.
+std::unique_ptr<segmentation::Segmenter> learnBackground(const std::string& path, int stride, const std::string& backend,
+                                                         cv::Size* size, std::string* err) {
+  auto seg = segmentation::makeSegmenter(backend, segmentation::BackgroundCutParams(), segmentation::Mog2Params());
+  if (!seg) {
+    *err = "unknown backend " + backend;
+    return nullptr;
+  }
   cv::VideoCapture cap(path);
-  std::vector<cv::Mat> frames;
   cv::Mat f;
-  for (int i = 0; cap.read(f); ++i) if (i % stride == 0) frames.push_back(f.clone());
-  if (frames.empty()) return cv::Mat();
-  cv::Mat out(frames[0].size(), frames[0].type());
-  std::vector<std::uint8_t> v(frames.size());
-  const int ch = frames[0].channels();
-  for (int y = 0; y < out.rows; ++y)
-    for (int x = 0; x < out.cols * ch; ++x) {
-      for (std::size_t k = 0; k < frames.size(); ++k) v[k] = frames[k].ptr<std::uint8_t>(y)[x];
-      std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
-      out.ptr<std::uint8_t>(y)[x] = v[v.size() / 2];
-    }
-  return out;
+  for (int i = 0; cap.read(f); ++i) {
+    if (i % stride) continue;
+    *size = f.size();
+    if (!seg->addBackgroundFrame(f, err)) return nullptr;
+  }
+  if (size->area() == 0) {
+    *err = "cannot read " + path;
+    return nullptr;
+  }
+  if (!seg->finishBackground(err)) return nullptr;
+  return seg;
 }
 }  // namespace
 
 int main(int argc, char** argv) {
   namespace po = fiv::cli::po;
-  std::string dir, out_dir;
-  std::map<std::string, double> kv = {{"first", 100}, {"count", 5}, {"step", 20}, {"voxel", 0.03}, {"threshold", 30}, {"misses", 0}, {"diag", 0}, {"head", 10}};
+  std::string dir, out_dir, backend = "background_cut";
+  std::map<std::string, double> kv = {{"first", 100}, {"count", 5}, {"step", 20}, {"voxel", 0.03}, {"misses", 0}, {"diag", 0}, {"head", 10}};
   fiv::cli::Parser cli("fiv_visual_hull_room",
                        "usage: fiv_visual_hull_room <multicam_room dir> <out dir> [first=100] [count=5] [step=20] [voxel=0.03]\n"
-                       "                            [threshold=30] [misses=0] [diag=0] [head=10]\n"
+                       "                            [misses=0] [diag=0] [head=10] [backend=background_cut|mog2]\n"
                        "  Visual hull of the real four-camera room footage (see the file's top).\n");
   cli.add()("data_dir", po::value(&dir)->required(), "shared/data/multicam_room (first bare word)")(
       "out_dir", po::value(&out_dir)->required(), "output folder (second bare word)");
   for (const auto& k : kv) cli.add()(k.first.c_str(), po::value<double>(), "(key=value, a number)");
+  cli.add()("backend", po::value(&backend), "silhouettes: background_cut (default) or mog2");
   cli.positional("data_dir", 1);
   cli.positional("out_dir", 1);
   cli.allowKeyValue();
@@ -64,19 +74,19 @@ int main(int argc, char** argv) {
   for (auto& k : kv)
     if (cli.given(k.first)) k.second = cli.values()[k.first].as<double>();
   std::vector<CalibratedCamera> cams;
-  std::vector<cv::Mat> backgrounds;
+  std::vector<std::unique_ptr<segmentation::Segmenter>> segmenters;
   std::vector<cv::VideoCapture> videos;
   for (int c = 1; c <= 4; ++c) {
     const std::string cd = dir + "/cam" + std::to_string(c);
-    cv::Mat bg = medianBackground(cd + "/background.avi", 5);
-    if (bg.empty()) { std::fprintf(stderr, "cannot read %s/background.avi\n", cd.c_str()); return 1; }
-    CalibratedCamera cam;
+    cv::Size size;
     std::string err;
-    if (!readCameraConfig(cd + "/config.xml", 1000.0, bg.cols, bg.rows, &cam, &err)) { std::fprintf(stderr, "%s\n", err.c_str()); return 1; }
+    segmenters.push_back(learnBackground(cd + "/background.avi", 5, backend, &size, &err));
+    if (!segmenters.back()) { std::fprintf(stderr, "cam%d: %s\n", c, err.c_str()); return 1; }
+    CalibratedCamera cam;
+    if (!readCameraConfig(cd + "/config.xml", 1000.0, size.width, size.height, &cam, &err)) { std::fprintf(stderr, "%s\n", err.c_str()); return 1; }
     const Eigen::Vector3d cc = cam.centre();
     std::printf("cam%d centre %.2f %.2f %.2f m, %dx%d\n", c, cc.x(), cc.y(), cc.z(), cam.width, cam.height);
     cams.push_back(cam);
-    backgrounds.push_back(bg);
     videos.emplace_back(cd + "/video.avi");
   }
   // Bounds: the box of the camera centres (they stand in the room's corners), floor z in [.., ..].
@@ -96,7 +106,12 @@ int main(int argc, char** argv) {
     if (!ok) { std::printf("video ended before frame %d\n", target); break; }
     const auto t0 = std::chrono::steady_clock::now();
     std::vector<cv::Mat> masks(4);
-    for (int c = 0; c < 4; ++c) masks[c] = subtractBackground(backgrounds[c], frames[c], kv["threshold"], 2, 400);
+    for (int c = 0; c < 4; ++c) {
+      segmentation::SegmentationResult sr = segmenters[c]->segment(frames[c]);
+      if (!sr.ok) { std::fprintf(stderr, "%d cam%d: %s\n", target, c + 1, sr.error.c_str()); return 1; }
+      segmentation::removeSmallBlobs(&sr.mask, 400);
+      masks[c] = sr.mask;
+    }
     VisualHullParams coarse;
     coarse.min_corner = Eigen::Vector3f(lo.x(), lo.y(), std::min(lo.z(), -2.5f));
     coarse.max_corner = Eigen::Vector3f(hi.x(), hi.y(), std::max(hi.z(), 0.2f));

@@ -18,7 +18,7 @@ sed -e 's/Fixed Frame: stereo_left_optical/Fixed Frame: fiv_world/' -e 's/Plane:
     -e 's/Distance: 1.6/Distance: 2.2/' -e 's/Pitch: -0.5/Pitch: 0.45/' \
     -e 's/Name: object_mesh (green measured, orange completed) + velocity arrows/Name: visual hull (green measured, orange not) + velocity arrows/' \
     "$HERE/../../../config/completion.rviz" > "$RVIZ"
-"$BUILD/devel/lib/fluid_in_video/visual_hull_node" __name:=visual_hull __ns:=fiv _background_frames:=3 _marker_scale:=${FIV_SHOT_SCALE:-0.5} \
+"$BUILD/devel/lib/fluid_in_video/visual_hull_node" __name:=visual_hull __ns:=fiv _background_frames:=3 _camera_namespace:=/ _marker_scale:=${FIV_SHOT_SCALE:-0.5} \
   > /tmp/fiv_visual_hull_shot_node.log 2>&1 & pids+=($!)
 DISPLAY=$DISP rosrun rviz rviz -d "$RVIZ" > /tmp/fiv_visual_hull_rviz.log 2>&1 & pids+=($!)
 sleep 10

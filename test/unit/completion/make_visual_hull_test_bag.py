@@ -5,7 +5,7 @@
 # (r 0.3 m, centre (0, 0, 0.6) at the first object frame) translates at (0.4, -0.2, 0.1) m/s,
 # 10 frames per second; its surface carries a texture fixed to the sphere (the optic flow needs
 # it) in red/green, blue 230; the background is a static grey pattern (blue <= 80), so the
-# nodelet's background subtraction (any channel > 30 apart) gives the exact silhouette.
+# per-camera segmenter separates them cleanly.
 # Frames (stamps 100 + k/10 s):
 #   k < BG            empty scene (the nodelet's background model: background_frames = BG)
 #   k = BG            still empty: no object, an empty mesh expected
@@ -130,7 +130,7 @@ with rosbag.Bag(out, 'w') as bag:
             if k == nbg + 4:
                 kind, error = 'hold', ['empty silhouette in ' + names[HOLD_CAMERA], 'previous shape kept']
             elif k == nbg + 6:
-                kind, error = 'hold', [names[BAD_ENCODING_CAMERA] + ' image', 'unsupported encoding 32FC1', 'previous shape kept']
+                kind, error = 'hold', [names[BAD_ENCODING_CAMERA] + " image: encoding '32FC1'", 'previous shape kept']
             sc = C0 + ((k - nbg - 1) / FPS) * VEL
         truth['frames'].append({'stamp': round(t.to_sec(), 3), 'kind': kind, 'centre': None if sc is None else sc.tolist(),
                                 'error': error})

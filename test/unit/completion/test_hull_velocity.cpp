@@ -2,6 +2,7 @@
 // cameras, ray-cast exactly; hulls of two frames, per-camera optic flow (flow stage), velocity
 // completion for the unseen vertices. The true velocity is the same on every vertex.
 #include "fluid_in_video/completion/hull_velocity.h"
+#include "look_at_camera.h"
 
 #include <Eigen/Geometry>
 #include <gtest/gtest.h>
@@ -16,23 +17,7 @@ using namespace fiv::completion;
 namespace {
 // A camera at `centre` looking at (0, 0, 0.5) (world z up), 320x240, f = 250 px.
 CalibratedCamera lookAt(const Eigen::Vector3d& centre) {
-  CalibratedCamera c;
-  c.width = 320;
-  c.height = 240;
-  c.K = cv::Matx33d(250, 0, 160, 0, 250, 120, 0, 0, 1);
-  const Eigen::Vector3d z = (Eigen::Vector3d(0, 0, 0.5) - centre).normalized();
-  const Eigen::Vector3d x = z.cross(Eigen::Vector3d::UnitZ()).normalized();
-  const Eigen::Vector3d y = z.cross(x);
-  Eigen::Matrix3d R;
-  R.row(0) = x;
-  R.row(1) = y;
-  R.row(2) = z;
-  const Eigen::Vector3d t = -R * centre;
-  for (int i = 0; i < 3; ++i) {
-    for (int j = 0; j < 3; ++j) c.R(i, j) = R(i, j);
-    c.t[i] = t[i];
-  }
-  return c;
+  return lookAtCamera(centre, Eigen::Vector3d(0, 0, 0.5), 320, 240, 250);
 }
 
 // Grey texture fixed to the sphere (object frame q, metres): wavelengths 4-9 cm, 3-7 px here.

@@ -6,6 +6,7 @@
 //    range; config/sgbm.yaml's keys have stereo_image_proc's Disparity.cfg ranges.
 #include "fiv_ros/node_options.h"
 #include "fluid_in_video/common/param_list.h"
+#include "fluid_in_video/completion/visual_hull_stage.h"
 #include "fluid_in_video/pipeline/offline_pipeline.h"
 #include "fluid_in_video/pipeline/pipeline_config.h"
 
@@ -210,6 +211,14 @@ TEST(ParamAgreement, SceneFlow) {
   lists(&p, &o, &stage, &node);
   checkYaml("scene_flow.yaml", stage, node);
   checkCfg<fluid_in_video::SceneFlowConfig>("SceneFlow.cfg", stage);
+}
+
+TEST(ParamAgreement, VisualHull) {
+  fiv::completion::VisualHullStageParams p;
+  fiv::VisualHullNodeOptions o;
+  ParamList stage, node;
+  lists(&p, &o, &stage, &node);
+  checkYaml("visual_hull.yaml", stage, node);
 }
 
 TEST(ParamAgreement, Completion) {
