@@ -31,4 +31,10 @@ void StageFrontEnd::drop(const ros::Time& stamp, const std::string& why) {
   report(r, stamp);
 }
 
+void StageFrontEnd::noOutput(const StageReport& report, const ros::Time& stamp, const std::string& why) {
+  log_.log(report, stamp.toSec());
+  reporter_.dropped(stamp, why);
+  diagnostics_.done(stamp, 0.0);
+}
+
 }  // namespace fiv

@@ -29,6 +29,10 @@ class StageFrontEnd {
   bool report(const StageReport& report, const ros::Time& stamp);
   // A frame the nodelet could not give to its stage (conversion, missing input).
   void drop(const ros::Time& stamp, const std::string& why);
+  // A frame without output (the visual hull's background frames): its notes logged, reported on
+  // fiv/stats with `why` and not counted as processed (the lockstep gate takes a processed frame
+  // for one with output), no error line.
+  void noOutput(const StageReport& report, const ros::Time& stamp, const std::string& why);
   void info(const std::string& text) { log_.note(StageNote::Level::kInfo, text); }
   void warn(const std::string& text, bool repeats = false) { log_.note(StageNote::Level::kWarn, text, repeats); }
   void error(const std::string& text, bool repeats = false) { log_.note(StageNote::Level::kError, text, repeats); }

@@ -139,6 +139,7 @@ class VisualHullNodelet : public nodelet::Nodelet {
       else if (!camera(c, &in.cameras[c], &why)) in.errors[c] = why;
     }
     const completion::VisualHullOutput out = stage_->process(in);
+    if (out.background_period && !out.dropped()) return front_.noOutput(out, stamp, "background frame");
     front_.report(out, stamp);
     if (out.background_period) return;  // background frames carry no object
     // One mesh per frame, also when dropped (the previous shape or empty), so that nothing

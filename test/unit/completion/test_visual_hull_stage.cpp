@@ -84,16 +84,16 @@ VisualHullInput frame(double stamp, bool sphere, const Eigen::Vector3d& centre, 
 
 Eigen::Vector3d centreAt(int object_frame) { return kCentre0 + (object_frame / kFps) * kVelocity; }
 
-VisualHullStageParams testParams() {
+const VisualHullStageParams kParams = [] {
   VisualHullStageParams p;
-  p.background.frames = 3;
+  p.background.frames = 3;  // the empty frames each test starts with
   return p;
-}
+}();
 
 }  // namespace
 
 TEST(VisualHullStage, BackgroundThenEmptySceneThenSphereWithVelocities) {
-  VisualHullStage stage(testParams());
+  VisualHullStage stage(kParams);
   int k = 0;
   for (; k < 3; ++k) {
     const VisualHullOutput out = stage.process(frame(100 + k / kFps, false, {}, k));
@@ -135,7 +135,7 @@ TEST(VisualHullStage, BackgroundThenEmptySceneThenSphereWithVelocities) {
 }
 
 TEST(VisualHullStage, BadCameraKeepsThePreviousShapeWithinMaxHoldGap) {
-  VisualHullStage stage(testParams());
+  VisualHullStage stage(kParams);
   int k = 0;
   for (; k < 3; ++k) stage.process(frame(100 + k / kFps, false, {}, k));
   const VisualHullOutput good = stage.process(frame(100 + k / kFps, true, centreAt(0), k));
@@ -184,14 +184,14 @@ TEST(VisualHullStage, KeysAndLiveParameters) {
   EXPECT_NE(l.set("cameras", ParamValue::list({ParamValue::integer(1)})).find("cameras: expected strings"),
             std::string::npos);
   EXPECT_NE(l.set("cameras", ParamValue::string("a")).find("cameras: expected a list"), std::string::npos);
-  VisualHullStage stage(testParams());
-  VisualHullStageParams q = testParams();
+  VisualHullStage stage(kParams);
+  VisualHullStageParams q = kParams;
   q.voxel_size = 0.02;
   EXPECT_EQ(stage.updateParams(q), "");
   EXPECT_DOUBLE_EQ(stage.params().voxel_size, 0.02);
   q.cameras.pop_back();
   EXPECT_NE(stage.updateParams(q).find("cameras is fixed"), std::string::npos);
-  q = testParams();
+  q = kParams;
   q.bc.lambda = 4;
   EXPECT_NE(stage.updateParams(q).find("bc_lambda is fixed"), std::string::npos);
 }
