@@ -1,6 +1,7 @@
 #include "fluid_in_video/completion/visual_hull_stage.h"
 
 #include "fluid_in_video/segmentation/segmentation_stage.h"
+#include "fluid_in_video/common/fixed_cv_rng.h"
 
 #include <algorithm>
 
@@ -105,6 +106,7 @@ void VisualHullStage::fail(double t, const std::string& why, VisualHullOutput* o
 }
 
 VisualHullOutput VisualHullStage::process(const VisualHullInput& in) {
+  const FixedCvRng rng;  // the silhouettes' k-means: the same masks on any thread
   VisualHullOutput out;
   const double t = in.stamp;
   const std::size_t n = params_.cameras.size();

@@ -1,5 +1,6 @@
 #include "fluid_in_video/segmentation/segmentation_stage.h"
 
+#include "fluid_in_video/common/fixed_cv_rng.h"
 #include "fluid_in_video/segmentation/background_check.h"
 #include "fluid_in_video/segmentation/view_correlation.h"
 #include "fluid_in_video/stereo/graph_cut_stereo.h"
@@ -14,24 +15,6 @@
 
 namespace fiv {
 namespace segmentation {
-
-namespace {
-
-// OpenCV's k-means (the colour GMMs' initialisation) draws from its per-thread RNG. A fixed state
-// for each call makes the masks depend on the input only, not on the thread a front end runs the
-// stage on (the nodelet manager's workers, the pipeline's threads) or on what ran there before.
-class FixedCvRng {
- public:
-  FixedCvRng() : saved_(cv::theRNG().state) { cv::theRNG().state = cv::RNG().state; }
-  ~FixedCvRng() { cv::theRNG().state = saved_; }
-  FixedCvRng(const FixedCvRng&) = delete;
-  FixedCvRng& operator=(const FixedCvRng&) = delete;
-
- private:
-  std::uint64_t saved_;
-};
-
-}  // namespace
 
 std::string SegmentationStageParams::validate() const {
   if (backend != "background_cut" && backend != "mog2") return "backend must be background_cut or mog2";
