@@ -22,11 +22,14 @@ void StageDiagnostics::init(ros::NodeHandle& nh, ros::NodeHandle& pnh, const std
   window_s_ = window_s;
   updater_ = std::make_unique<diagnostic_updater::Updater>(nh, pnh, node_name);
   updater_->setHardwareID(stage);
-  updater_->add("frames", this, &StageDiagnostics::fill);
   // Wall time: under the lockstep player sim time stands still while a stage works.
-  // Not before sim time starts: a status stamped 0 makes the aggregator warn "No timestamp set".
+  // Nothing before sim time starts: a status stamped 0 makes the aggregator warn "No timestamp
+  // set", and the updater publishes one ("Node starting up") as soon as a task is added.
   timer_ = nh.createWallTimer(ros::WallDuration(1.0), [this](const ros::WallTimerEvent&) {
-    if (!ros::Time::now().isZero()) updater_->force_update();
+    if (ros::Time::now().isZero()) return;
+    if (!task_added_) updater_->add("frames", this, &StageDiagnostics::fill);
+    task_added_ = true;
+    updater_->force_update();
   });
 }
 

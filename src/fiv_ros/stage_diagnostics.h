@@ -38,6 +38,7 @@ class StageDiagnostics {
   std::mutex mutex_;  // frames come on the nodelet's threads, the report on a wall timer
   std::unique_ptr<diagnostic_updater::Updater> updater_;
   ros::WallTimer timer_;
+  bool task_added_ = false;  // on the timer's thread only
   std::string stage_;
   double window_s_ = 10.0;
   std::deque<Frame> frames_;  // the window
