@@ -131,6 +131,23 @@ class FluidNodelet(unittest.TestCase):
         self.assertEqual(len(mk.points), len(tris) * 3)
         return len(tris)
 
+    def check_solid_kept(self, what, stamp, counts, matches, last_good, report):
+        """After a mesh the stage keeps the last solid for: the stats' (processed, dropped), exactly
+        one /rosout line that matches, no liquid inside the last good mesh; returns the line."""
+        s = self.last('/fiv/stats', stamp)
+        self.assertEqual((s.frames_processed, s.frames_dropped), counts, what)
+        t0 = time.time()
+        while not any(matches(msg) for _, msg in self.logs) and time.time() - t0 < 3:
+            time.sleep(0.05)
+        lines = [msg for _, msg in self.logs if matches(msg)]
+        self.assertEqual(len(lines), 1, '%s mesh: /rosout lines %s' % (what, lines))
+        deep, wet, total = self.liquid_inside(self.last('/fiv/fluid/volume', stamp), last_good)
+        report.append('%s %.3f: liquid %.4f m3, %d of %d deep cells of the last good mesh hold liquid; log "%s"' %
+                      (what, stamp.to_sec(), total, wet, deep, lines[0][:110]))
+        self.assertLessEqual(wet, MAX_WET * deep, 'the last valid solid was not kept (%s)' % what)
+        self.check_surface(stamp)
+        return lines[0]
+
     def test_fluid_nodelet(self):
         stamps, report = [], []
         good = self.objects[:self.frames]
@@ -170,19 +187,9 @@ class FluidNodelet(unittest.TestCase):
                 m.positions = [p + (20.0 if k % 3 == 2 else 0.0) for k, p in enumerate(m.positions)]  # 20 m away
             self.send(m)
             stamps.append(stamp)
-            s = self.last('/fiv/stats', stamp)
-            self.assertEqual((s.frames_processed, s.frames_dropped), (self.frames, i + 1), kind)
-            t0 = time.time()
-            while not any(reason in msg and 'rejected' in msg for _, msg in self.logs) and time.time() - t0 < 3:
-                time.sleep(0.05)
-            lines = [msg for lv, msg in self.logs if reason in msg and 'rejected' in msg]
-            self.assertEqual(len(lines), 1, '%s mesh: /rosout lines %s' % (kind, lines))
-            self.assertIn('keeping the last valid solid', lines[0])
-            deep, wet, total = self.liquid_inside(self.last('/fiv/fluid/volume', stamp), last_good)
-            report.append('bad (%s) %.3f: liquid %.4f m3, %d of %d deep cells of the last good mesh hold liquid; log "%s"' %
-                          (kind, stamp.to_sec(), total, wet, deep, lines[0][:110]))
-            self.assertLessEqual(wet, MAX_WET * deep, 'the last valid solid was not kept (%s)' % kind)
-            self.check_surface(stamp)
+            line = self.check_solid_kept('bad (%s)' % kind, stamp, (self.frames, i + 1),
+                                         lambda msg, r=reason: r in msg and 'rejected' in msg, last_good, report)
+            self.assertIn('keeping the last valid solid', line)
         # An empty mesh is no object in view (completion's background frames): a frame, not a drop,
         # one INFO line; the last solid stays.
         m = fu.to_mesh_msg(self.objects[self.frames])
@@ -191,18 +198,8 @@ class FluidNodelet(unittest.TestCase):
         m.positions, m.normals, m.velocities, m.visible, m.triangles = [], [], [], [], []
         self.send(m)
         stamps.append(stamp)
-        s = self.last('/fiv/stats', stamp)
-        self.assertEqual((s.frames_processed, s.frames_dropped), (self.frames + 1, len(BAD)), 'empty')
-        t0 = time.time()
-        while not any('no object mesh' in msg for _, msg in self.logs) and time.time() - t0 < 3:
-            time.sleep(0.05)
-        lines = [msg for lv, msg in self.logs if 'no object mesh' in msg]
-        self.assertEqual(len(lines), 1, 'empty mesh: /rosout lines %s' % lines)
-        deep, wet, total = self.liquid_inside(self.last('/fiv/fluid/volume', stamp), last_good)
-        report.append('empty %.3f: liquid %.4f m3, %d of %d deep cells of the last good mesh hold liquid; log "%s"' %
-                      (stamp.to_sec(), total, wet, deep, lines[0][:110]))
-        self.assertLessEqual(wet, MAX_WET * deep, 'the last solid was not kept (empty mesh)')
-        self.check_surface(stamp)
+        self.check_solid_kept('empty', stamp, (self.frames + 1, len(BAD)), lambda msg: 'no object mesh' in msg,
+                              last_good, report)
         # Good again.
         m = fu.to_mesh_msg(self.objects[self.frames + 1])
         m.header.stamp = stamp + dt
