@@ -39,6 +39,7 @@ namespace {
 constexpr int kSlabCells = 8;
 constexpr std::ptrdiff_t kParticleBlock = 2048;  // particles per work item of the gather passes
 constexpr int kDensityChunks = 4;                 // fixed chunks (own buffers) of the advection pass's density splat
+constexpr float kMinFaceWeight = 1e-6f;           // P2G weight sum above which a face carries the particles' velocity
 
 std::ptrdiff_t blocks(std::size_t n) { return std::ptrdiff_t((n + kParticleBlock - 1) / kParticleBlock); }
 
@@ -361,7 +362,7 @@ void FluidSolver::particlesToGrid() {
       const std::size_t b = std::size_t(k) * f.nx * f.ny, e = b + std::size_t(f.nx) * f.ny;
       for (std::size_t q = b; q < e; ++q) {
         const float ws = sum[2 * q + 1];
-        const bool any = ws > 1e-6f;
+        const bool any = ws > kMinFaceWeight;
         f.a[q] = any ? sum[2 * q] / ws : 0.f;
         mk.a[q] = any;
       }
@@ -906,6 +907,20 @@ void FluidSolver::stepLiquid(double dt, StepReport* rep) {
   lap(&ph.rest);
   project(dt, &phi_p, rep, &S.mu, &S.mv, &S.mw);
   lap(&ph.pressure);
+  // Faces that carry the particles' own velocity (P2G weight) keep it (plus gravity) where the
+  // projection did not set them: particles in air cells (spray, a thin jet below the level set's
+  // density) move ballistically instead of taking the liquid's extrapolated velocity every
+  // sub-step, which bent the hose's jet down by more the more sub-steps it took (docs/fluid.md).
+  Array3<unsigned char>* const marks[3] = {&S.mu, &S.mv, &S.mw};
+  for (int a = 0; a < 3; ++a) {
+    Array3<unsigned char>& mk = *marks[a];
+    const float* sum = S.p2g[std::size_t(a)].data();
+    parallelFor(mk.nz, [&](std::ptrdiff_t k) {
+      const std::size_t b = std::size_t(k) * mk.nx * mk.ny, e = b + std::size_t(mk.nx) * mk.ny;
+      for (std::size_t q = b; q < e; ++q)
+        if (sum[2 * q + 1] > kMinFaceWeight) mk.a[q] = 1;
+    });
+  }
   const int layers = int(std::ceil(params_.cfl)) + 3;
   extrapolate(&u_, &S.mu, layers, &S.front, &S.front_next);
   extrapolate(&v_, &S.mv, layers, &S.front, &S.front_next);

@@ -6,8 +6,10 @@
 #include <Eigen/Geometry>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <vector>
 
 using namespace fiv;
 using namespace fiv::fluid;
@@ -241,4 +243,55 @@ TEST(FluidLiquid, RotatingPaddleImpartsAngularMomentum) {
     EXPECT_GT(Lz * omega, 0.0) << "omega " << omega << " Lz " << Lz;
     EXPECT_GT(std::abs(Lz), 0.01);  // m^2/s per particle
   }
+}
+
+// A free jet (the hose of config/scene_walker_hose.yaml: 3 cells wide, 3 m/s, tilted up) in 1/480 s
+// sub-steps follows the ballistic parabola: the solver adds no vertical impulse beyond gravity
+// (the particles' momentum against the emitted momentum plus g dt per particle and step), and the
+// median height of the particles at a given distance is the parabola's. Before the faces carrying
+// particle velocity were kept through the projection: -0.74 m/s^2 beyond gravity and 2.7 cm below
+// (now -0.001 m/s^2 and 0.35 cm).
+TEST(FluidLiquid, FreeJetFollowsTheBallisticParabola) {
+  FluidParams p = waterPreset();
+  p.domain_min = {-1.2, 1.4, 0.0};
+  p.domain_max = {1.2, 2.6, 1.2};
+  p.voxel_size = 0.04;
+  FluidSolver s(p);
+  Emitter e;
+  e.position = {-1.0, 2.0, 0.95};
+  e.direction = Eigen::Vector3d(1, 0, 0.3).normalized();
+  e.radius = 0.06;
+  e.speed = 3.0;
+  e.rate = M_PI * e.radius * e.radius * e.speed;
+  ASSERT_EQ(s.addEmitter(e), "");
+  const Eigen::Vector3d v0 = e.speed * e.direction, g = p.gravity;
+  const double dt = 1.0 / 480;
+  double residual = 0;  // vertical impulse beyond gravity, summed over the steps after 0.1 s
+  double weight = 0;    // particle-steps in that sum, times dt
+  for (int n = 0; n < 144; ++n) {  // 0.3 s: the jet is still in the air
+    Eigen::Vector3d m0 = Eigen::Vector3d::Zero();
+    for (const auto& v : s.particleVelocities()) m0 += v;
+    const std::size_t n0 = s.particleVelocities().size();
+    s.step(dt);
+    const std::size_t n1 = s.particleVelocities().size();
+    Eigen::Vector3d m1 = Eigen::Vector3d::Zero();
+    for (const auto& v : s.particleVelocities()) m1 += v;
+    if (n * dt < 0.1) continue;
+    residual += (m1 - m0 - double(n1 - n0) * v0 - double(n1) * g * dt).z();
+    weight += double(n1) * dt;
+  }
+  const double accel = residual / weight;
+  std::vector<double> dz;  // particles 0.05-0.25 s downstream: height above the parabola
+  for (const auto& x : s.particlePositions()) {
+    const double t = (x.x() - e.position.x()) / v0.x();
+    if (t < 0.05 || t > 0.25) continue;
+    dz.push_back(x.z() - (e.position.z() + v0.z() * t + 0.5 * g.z() * t * t));
+  }
+  ASSERT_GT(dz.size(), 500u);
+  std::nth_element(dz.begin(), dz.begin() + dz.size() / 2, dz.end());
+  const double median = dz[dz.size() / 2];
+  std::printf("free jet, 1/480 s steps: vertical acceleration beyond gravity %+.4f m/s^2, median height above "
+              "the parabola %+.2f cm (%zu particles)\n", accel, 100 * median, dz.size());
+  EXPECT_LE(std::abs(accel), 0.1);
+  EXPECT_LE(std::abs(median), 0.01);
 }
