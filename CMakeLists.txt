@@ -111,17 +111,17 @@ target_include_directories(fiv_cli PUBLIC ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(fiv_cli PUBLIC Boost::program_options)
 
 # Every gtest target gets this main (catkin_add_gtest links gtest, not gtest_main).
-set(FIV_GTEST_MAIN ${PROJECT_SOURCE_DIR}/test/unit/gtest_main.cpp)
+set(FIV_GTEST_MAIN ${PROJECT_SOURCE_DIR}/test/core/gtest_main.cpp)
 set(FIV_SHARED_DATA_DIR "${PROJECT_SOURCE_DIR}/../shared/data" CACHE PATH "Real data with ground truth")
 if(CATKIN_ENABLE_TESTING)
   find_package(rostest REQUIRED)
   find_package(GTest REQUIRED)
-  catkin_add_gtest(test_common ${FIV_GTEST_MAIN} test/unit/common/test_mesh.cpp test/unit/common/test_ply_io.cpp
-                   test/unit/common/test_stereo_camera.cpp)
+  catkin_add_gtest(test_common ${FIV_GTEST_MAIN} test/core/common/test_mesh.cpp test/core/common/test_ply_io.cpp
+                   test/core/common/test_stereo_camera.cpp)
   target_link_libraries(test_common fiv_core_common)
-  catkin_add_gtest(test_cli ${FIV_GTEST_MAIN} test/unit/tools/test_cli.cpp)
+  catkin_add_gtest(test_cli ${FIV_GTEST_MAIN} test/core/tools/test_cli.cpp)
   target_link_libraries(test_cli fiv_cli)
-  catkin_add_gtest(test_conversions ${FIV_GTEST_MAIN} test/unit/ros/test_conversions.cpp)
+  catkin_add_gtest(test_conversions ${FIV_GTEST_MAIN} test/nodes/test_conversions.cpp)
   target_link_libraries(test_conversions fiv_ros)
 endif()
 

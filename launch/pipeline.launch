@@ -11,7 +11,7 @@
      image_rect_color); the bag's /stereo/* topics are played there. camera:=stereo and
      clock:=clock put the camera and the sim clock under ns too: two pipelines side by side are
      ns:=a camera:=stereo clock:=clock and ns:=b camera:=stereo clock:=clock
-     (test/integration/pipeline_two_namespaces.test). tf (/tf, /tf_static) and /diagnostics stay
+     (test/pipeline/pipeline_two_namespaces.test). tf (/tf, /tf_static) and /diagnostics stay
      global. -->
 <launch>
   <!-- Input and output -->
@@ -111,7 +111,7 @@
   <param name="/use_sim_time" value="true"/>
 
   <arg name="stages" default="true"/>                       <!-- false: only play, rectify and record (transport tests) -->
-  <arg name="isolate" default="none"/>                      <!-- none | scene_flow | completion: run that stage in its own respawning process (fault isolation, test/integration/pipeline_fault.test) -->
+  <arg name="isolate" default="none"/>                      <!-- none | scene_flow | completion: run that stage in its own respawning process (fault isolation, test/pipeline/pipeline_fault.test) -->
   <arg name="isolate_respawn" default="true"/>              <!-- false: the isolated stage's process is not respawned (pipeline_fault_gone.test) -->
   <arg name="background_frames" default="5"/>               <!-- leading pairs of the empty scene (§3.1) -->
   <arg name="frame_period" default="0.0"/>                  <!-- s between pairs for the background period, 0 = from the stamps -->

@@ -9,7 +9,7 @@
   <arg name="bag"/>                                           <!-- absolute path of a contract bag -->
   <arg name="output_dir"/>                                    <!-- absolute folder: video, stats, recording -->
   <arg name="record" default="$(arg output_dir)/pipeline_outputs.bag"/>  <!-- absolute path of the recording -->
-  <!-- A topic of the bag that only the recorder subscribes to (test/integration/add_start_topic.py
+  <!-- A topic of the bag that only the recorder subscribes to (test/pipeline/add_start_topic.py
        adds /fiv_test/start): the player then waits for the recorder before the first pair. Empty:
        none (the recorder, a C++ node, subscribes within the time the stages take to load). -->
   <arg name="start_topic" default=""/>

@@ -10,7 +10,7 @@
 #   2. fiv_batch finds config/ through the package path (2 frames of the installed walker.bag);
 #   3. a downstream CMake package builds and runs against the exported headers and libraries
 #      (test/install/consumer);
-#   4. for each alternative in INPUTS, its rostest (test/integration/pipeline_swap_*.test, the
+#   4. for each alternative in INPUTS, its rostest (test/pipeline/pipeline_swap_*.test, the
 #      checker from a throwaway package beside the install) runs pipeline.launch from the prefix:
 #      every input frame gives a composite frame and a video frame, meshes are closed;
 #   5. every other alternative is not run (its minutes), but its launch resolves from the prefix
@@ -99,7 +99,7 @@ in_prefix "cmake -S $SRC/test/install/consumer -B $WORK/consumer -DCMAKE_BUILD_T
 ok "downstream package: $(tail -n 1 "$WORK/consumer.log")"
 
 # 4. The pipeline rostests from the prefix. Their checker scripts live in the source tree's
-# test/integration; a throwaway package on ROS_PACKAGE_PATH carries copies of them, nothing else.
+# test/pipeline; a throwaway package on ROS_PACKAGE_PATH carries copies of them, nothing else.
 CHECK=$WORK/pkgs/fluid_in_video_install_check
 mkdir -p "$CHECK"
 cat > "$CHECK/package.xml" <<'XML'
@@ -109,15 +109,15 @@ cat > "$CHECK/package.xml" <<'XML'
 <maintainer email="dev@fluid-in-video.invalid">fluid_in_video developers</maintainer><license>GPL-3.0-or-later</license>
 </package>
 XML
-cp "$SRC"/test/integration/*.py "$SRC"/test/integration/*.yaml "$CHECK/"
+cp "$SRC"/test/pipeline/*.py "$SRC"/test/pipeline/*.yaml "$CHECK/"
 declare -A TEST_OF=([stereo]=pipeline_swap_scene [pointcloud]=pipeline_swap_pointcloud [multicam]=pipeline_swap_multicam
                    [sgbm]=pipeline_swap_sgbm [mog2]=pipeline_swap_mog2 [flow]=pipeline_swap_flow
                    [honey]=pipeline_swap_honey [smoke]=pipeline_swap_smoke)
 declare -A BAG_OF=([pointcloud]=walker_small_points.bag [multicam]=multicam_small.bag)
 for input in $ALTERNATIVES; do
   sed -e 's/pkg="fluid_in_video" type="check_/pkg="fluid_in_video_install_check" type="check_/' \
-      -e 's|\$(find fluid_in_video)/test/integration/|$(find fluid_in_video_install_check)/|g' \
-      "$SRC/test/integration/${TEST_OF[$input]}.test" > "$CHECK/${TEST_OF[$input]}.test"
+      -e 's|\$(find fluid_in_video)/test/pipeline/|$(find fluid_in_video_install_check)/|g' \
+      "$SRC/test/pipeline/${TEST_OF[$input]}.test" > "$CHECK/${TEST_OF[$input]}.test"
 done
 for input in $INPUTS; do
   t=${TEST_OF[$input]:-}

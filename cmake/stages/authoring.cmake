@@ -9,9 +9,9 @@ target_include_directories(fiv_emitter_markers_nodelet PRIVATE ${interactive_mar
 
 # The solver's live-emitter API (moveEmitter / setEmitterEnabled) is in the fluid stage.
 if(FIV_ONLY_STAGES STREQUAL "" OR "fluid" IN_LIST FIV_ONLY_STAGES)
-  fiv_add_unit_test(test_fluid_authoring_live SOURCES test/unit/fluid/test_authoring_live.cpp LIBS fiv_core_fluid)
+  fiv_add_unit_test(test_fluid_authoring_live SOURCES test/core/fluid/test_authoring_live.cpp LIBS fiv_core_fluid)
 endif()
 if(FIV_ONLY_STAGES STREQUAL "" OR "fluid" IN_LIST FIV_ONLY_STAGES)
-  fiv_add_integration_test(test/integration/authoring_live.test
+  fiv_add_integration_test(test/pipeline/authoring_live.test
     DEPENDENCIES fiv_emitter_markers_nodelet fiv_fluid_nodelet)
 endif()

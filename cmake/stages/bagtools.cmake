@@ -35,11 +35,11 @@ if(CATKIN_ENABLE_TESTING)
   add_custom_command(
     OUTPUT ${FIV_BAGTOOLS_TEST_DATA}/bagtools_small.bag ${FIV_BAGTOOLS_TEST_DATA}/bagtools_small_png.bag
     COMMAND ${CMAKE_COMMAND} -E make_directory ${FIV_BAGTOOLS_TEST_DATA}
-    COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/test/integration/make_test_bag.py $<TARGET_FILE:fiv_make_bag>
+    COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/test/pipeline/make_test_bag.py $<TARGET_FILE:fiv_make_bag>
             ${FIV_BAGTOOLS_TEST_DATA}/bagtools_small.bag 8 2 none
-    COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/test/integration/make_test_bag.py $<TARGET_FILE:fiv_make_bag>
+    COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/test/pipeline/make_test_bag.py $<TARGET_FILE:fiv_make_bag>
             ${FIV_BAGTOOLS_TEST_DATA}/bagtools_small_png.bag 8 2 png
-    DEPENDS fiv_make_bag ${PROJECT_SOURCE_DIR}/test/integration/make_test_bag.py
+    DEPENDS fiv_make_bag ${PROJECT_SOURCE_DIR}/test/pipeline/make_test_bag.py
     COMMENT "bagtools: integration test bags")
   add_custom_target(bagtools_test_bags
     DEPENDS ${FIV_BAGTOOLS_TEST_DATA}/bagtools_small.bag ${FIV_BAGTOOLS_TEST_DATA}/bagtools_small_png.bag)
@@ -47,34 +47,34 @@ if(CATKIN_ENABLE_TESTING)
     add_dependencies(tests bagtools_test_bags fiv_lockstep_player fiv_video_writer_nodelet)
   endif()
   set(FIV_BAGTOOLS_IT_DEPS bagtools_test_bags fiv_lockstep_player fiv_video_writer_nodelet)
-  fiv_add_integration_test(test/integration/bagtools_pipeline.test
+  fiv_add_integration_test(test/pipeline/bagtools_pipeline.test
     ARGS bag:=${FIV_BAGTOOLS_TEST_DATA}/bagtools_small.bag DEPENDENCIES ${FIV_BAGTOOLS_IT_DEPS})
-  fiv_add_integration_test(test/integration/bagtools_pipeline_compressed.test
+  fiv_add_integration_test(test/pipeline/bagtools_pipeline_compressed.test
     ARGS bag:=${FIV_BAGTOOLS_TEST_DATA}/bagtools_small_png.bag DEPENDENCIES ${FIV_BAGTOOLS_IT_DEPS})
-  fiv_add_integration_test(test/integration/lockstep_player.test
+  fiv_add_integration_test(test/nodes/lockstep_player.test
     ARGS bag:=${FIV_BAGTOOLS_TEST_DATA}/bagtools_small.bag DEPENDENCIES ${FIV_BAGTOOLS_IT_DEPS})
-  fiv_add_integration_test(test/integration/lockstep_player_window.test
+  fiv_add_integration_test(test/nodes/lockstep_player_window.test
     ARGS bag:=${FIV_BAGTOOLS_TEST_DATA}/bagtools_small.bag DEPENDENCIES ${FIV_BAGTOOLS_IT_DEPS})
-  fiv_add_integration_test(test/integration/bagtools_pipeline_live.test
+  fiv_add_integration_test(test/pipeline/bagtools_pipeline_live.test
     ARGS bag:=${FIV_BAGTOOLS_TEST_DATA}/bagtools_small.bag DEPENDENCIES ${FIV_BAGTOOLS_IT_DEPS})
 endif()
 
 fiv_add_unit_test(test_bagtools SOURCES
-  test/unit/bagtools/test_calibration.cpp
-  test/unit/bagtools/test_video_io.cpp
-  test/unit/bagtools/test_bag_maker.cpp
-  test/unit/bagtools/test_player_utils.cpp
+  test/core/bagtools/test_calibration.cpp
+  test/core/bagtools/test_video_io.cpp
+  test/core/bagtools/test_bag_maker.cpp
+  test/core/bagtools/test_player_utils.cpp
   LIBS fiv_bagmaker fiv_core_bagtools fiv_player_utils)
 
 # fiv_make_bag --uncalibrated on a synthetic pair with a known calibration (needs stage synthetic).
 if(FIV_ONLY_STAGES STREQUAL "" OR "synthetic" IN_LIST FIV_ONLY_STAGES)
-  fiv_add_unit_test(test_uncalibrated SOURCES test/unit/bagtools/test_uncalibrated.cpp
+  fiv_add_unit_test(test_uncalibrated SOURCES test/core/bagtools/test_uncalibrated.cpp
     LIBS fiv_core_bagtools fiv_core_synthetic)
 endif()
 
 if(CATKIN_ENABLE_TESTING)
   # The checker publishes fluid_in_video/Mesh from Python: needs the generated Python messages.
-  fiv_add_integration_test(test/integration/read_mesh_from_bag.test
+  fiv_add_integration_test(test/nodes/read_mesh_from_bag.test
     DEPENDENCIES ${PROJECT_NAME}_generate_messages_py)
   if(TARGET tests)
     add_dependencies(tests ${PROJECT_NAME}_generate_messages_py)

@@ -22,7 +22,7 @@ if(FIV_ONLY_STAGES STREQUAL "")
     # fiv_batch on 12 frames of bags/walker.bag: composite.mp4 has 12 frames, stats.md every stage.
     if(CATKIN_ENABLE_TESTING)
       add_test(NAME batch_walker_frames
-               COMMAND ${CATKIN_DEVEL_PREFIX}/env.sh ${PROJECT_SOURCE_DIR}/test/unit/batch/test_batch_walker.sh
+               COMMAND ${CATKIN_DEVEL_PREFIX}/env.sh ${PROJECT_SOURCE_DIR}/test/pipeline/test_batch_walker.sh
                        $<TARGET_FILE:fiv_batch> ${PROJECT_SOURCE_DIR}/bags/walker.bag 12)
       set_tests_properties(batch_walker_frames PROPERTIES TIMEOUT 120)
     endif()
@@ -31,18 +31,18 @@ if(FIV_ONLY_STAGES STREQUAL "")
   endif()
 endif()
 
-# The stage layer and the offline pipeline (test/unit/pipeline).
+# The stage layer and the offline pipeline (test/core/pipeline).
 if(FIV_ONLY_STAGES STREQUAL "" AND TARGET fiv_core_pipeline)
   fiv_add_unit_test(test_pipeline SOURCES
-    test/unit/pipeline/test_param_list.cpp
-    test/unit/pipeline/test_stage_policies.cpp
-    test/unit/pipeline/test_offline_pipeline.cpp
+    test/core/pipeline/test_param_list.cpp
+    test/core/pipeline/test_stage_policies.cpp
+    test/core/pipeline/test_offline_pipeline.cpp
     LIBS fiv_core_pipeline fiv_core_synthetic)
 endif()
 
-# Structs, config/*.yaml and config/*.cfg agree (test/unit/ros/test_param_agreement.cpp).
+# Structs, config/*.yaml and config/*.cfg agree (test/nodes/test_param_agreement.cpp).
 if(FIV_ONLY_STAGES STREQUAL "" AND TARGET fiv_core_pipeline)
-  fiv_add_unit_test(test_param_agreement SOURCES test/unit/ros/test_param_agreement.cpp
+  fiv_add_unit_test(test_param_agreement SOURCES test/nodes/test_param_agreement.cpp
     LIBS fiv_core_pipeline fiv_ros fiv_core_completion_hull)
   if(TARGET test_param_agreement AND TARGET ${PROJECT_NAME}_gencfg)
     add_dependencies(test_param_agreement ${PROJECT_NAME}_gencfg)

@@ -12,15 +12,15 @@ fiv_add_core_library(completion SOURCES
 target_sources(fiv_core_completion PRIVATE src/core/completion/completion_stage.cpp)
 
 fiv_add_unit_test(test_completion SOURCES
-  test/unit/completion/test_velocity_completion.cpp
-  test/unit/completion/test_surface_completion.cpp
-  test/unit/completion/test_shape_prediction.cpp
-  test/unit/completion/test_visual_hull.cpp
-  test/unit/completion/test_completion_symmetry.cpp
+  test/core/completion/test_velocity_completion.cpp
+  test/core/completion/test_surface_completion.cpp
+  test/core/completion/test_shape_prediction.cpp
+  test/core/completion/test_visual_hull.cpp
+  test/core/completion/test_completion_symmetry.cpp
   LIBS fiv_core_completion)
 
 # Implicit (grid) input, issue 5c.
-fiv_add_unit_test(test_implicit_input SOURCES test/unit/completion/test_implicit_input.cpp LIBS fiv_core_completion)
+fiv_add_unit_test(test_implicit_input SOURCES test/core/completion/test_implicit_input.cpp LIBS fiv_core_completion)
 
 fiv_add_tool(fiv_completion_eval SOURCES src/tools/completion/fiv_completion_eval.cpp LIBS fiv_core_completion)
 # The synthetic scene (stage synthetic) gives the sequence mode of the evaluator.
@@ -61,7 +61,7 @@ endif()
 
 # Accuracy against the synthetic ground truth (needs stage synthetic).
 if(FIV_ONLY_STAGES STREQUAL "" OR "synthetic" IN_LIST FIV_ONLY_STAGES)
-  fiv_add_unit_test(test_completion_accuracy SOURCES test/accuracy/test_completion_accuracy.cpp
+  fiv_add_unit_test(test_completion_accuracy SOURCES test/core/accuracy/test_completion_accuracy.cpp
     LIBS fiv_core_completion fiv_core_synthetic)
   if(TARGET fiv_core_completion_cgal AND TARGET test_completion_accuracy)
     target_link_libraries(test_completion_accuracy fiv_core_completion_cgal)
@@ -76,12 +76,12 @@ endif()
 if(FIV_ONLY_STAGES STREQUAL "" OR "flow" IN_LIST FIV_ONLY_STAGES)
   fiv_add_core_library(completion_hull SOURCES src/core/completion/hull_velocity.cpp
     LIBS fiv_core_completion fiv_core_flow)
-  fiv_add_unit_test(test_hull_velocity SOURCES test/unit/completion/test_hull_velocity.cpp
+  fiv_add_unit_test(test_hull_velocity SOURCES test/core/completion/test_hull_velocity.cpp
     LIBS fiv_core_completion_hull)
   if(FIV_ONLY_STAGES STREQUAL "" OR "segmentation" IN_LIST FIV_ONLY_STAGES)
     target_sources(fiv_core_completion_hull PRIVATE src/core/completion/visual_hull_stage.cpp)
     target_link_libraries(fiv_core_completion_hull PUBLIC fiv_core_segmentation)
-    fiv_add_unit_test(test_visual_hull_stage SOURCES test/unit/completion/test_visual_hull_stage.cpp
+    fiv_add_unit_test(test_visual_hull_stage SOURCES test/core/completion/test_visual_hull_stage.cpp
       LIBS fiv_core_completion_hull)
     # Visual hull of the real multi-camera room footage (shared/data/multicam_room).
     fiv_add_tool(fiv_visual_hull_room SOURCES src/tools/completion/fiv_visual_hull_room.cpp
@@ -98,15 +98,15 @@ if(CATKIN_ENABLE_TESTING)
   add_custom_command(
     OUTPUT ${FIV_COMPLETION_TEST_BAG}
     COMMAND ${CMAKE_COMMAND} -E make_directory ${CMAKE_BINARY_DIR}/test_data
-    COMMAND ${CATKIN_DEVEL_PREFIX}/env.sh /usr/bin/python3 ${PROJECT_SOURCE_DIR}/test/unit/completion/make_completion_test_bag.py
+    COMMAND ${CATKIN_DEVEL_PREFIX}/env.sh /usr/bin/python3 ${PROJECT_SOURCE_DIR}/test/nodes/make_completion_test_bag.py
             ${FIV_COMPLETION_TEST_BAG} 5
-    DEPENDS ${PROJECT_SOURCE_DIR}/test/unit/completion/make_completion_test_bag.py ${PROJECT_NAME}_generate_messages_py
+    DEPENDS ${PROJECT_SOURCE_DIR}/test/nodes/make_completion_test_bag.py ${PROJECT_NAME}_generate_messages_py
     COMMENT "completion: rostest bag")
   add_custom_target(completion_test_bag DEPENDS ${FIV_COMPLETION_TEST_BAG})
   if(TARGET tests)
     add_dependencies(tests completion_test_bag fiv_completion_nodelet)
   endif()
-  fiv_add_integration_test(test/unit/completion/completion_nodelet.test
+  fiv_add_integration_test(test/nodes/completion_nodelet.test
     ARGS bag:=${FIV_COMPLETION_TEST_BAG} DEPENDENCIES completion_test_bag fiv_completion_nodelet)
 endif()
 
@@ -119,15 +119,15 @@ if(CATKIN_ENABLE_TESTING AND TARGET fiv_visual_hull_nodelet)
   add_custom_command(
     OUTPUT ${FIV_VISUAL_HULL_TEST_BAG} ${FIV_VISUAL_HULL_TEST_BAG}.json
     COMMAND ${CMAKE_COMMAND} -E make_directory ${CMAKE_BINARY_DIR}/test_data
-    COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/test/unit/completion/make_visual_hull_test_bag.py
+    COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/test/nodes/make_visual_hull_test_bag.py
             ${FIV_VISUAL_HULL_TEST_BAG} 3 7
-    DEPENDS ${PROJECT_SOURCE_DIR}/test/unit/completion/make_visual_hull_test_bag.py
+    DEPENDS ${PROJECT_SOURCE_DIR}/test/nodes/make_visual_hull_test_bag.py
     COMMENT "completion: visual-hull rostest bag")
   add_custom_target(visual_hull_test_bag DEPENDS ${FIV_VISUAL_HULL_TEST_BAG})
   if(TARGET tests)
     add_dependencies(tests visual_hull_test_bag fiv_visual_hull_nodelet ${PROJECT_NAME}_generate_messages_py)
   endif()
-  fiv_add_integration_test(test/unit/completion/visual_hull_nodelet.test
+  fiv_add_integration_test(test/nodes/visual_hull_nodelet.test
     ARGS bag:=${FIV_VISUAL_HULL_TEST_BAG}
     DEPENDENCIES visual_hull_test_bag fiv_visual_hull_nodelet ${PROJECT_NAME}_generate_messages_py)
 endif()

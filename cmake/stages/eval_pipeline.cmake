@@ -15,7 +15,7 @@ if(FIV_ONLY_STAGES STREQUAL "" OR ("render" IN_LIST FIV_ONLY_STAGES AND "segment
     src/core/eval_pipeline/occlusion_check.cpp
     LIBS fiv_core_render fiv_core_segmentation CGAL::CGAL)
 
-  fiv_add_unit_test(test_eval_pipeline SOURCES test/unit/eval_pipeline/test_eval_pipeline.cpp
+  fiv_add_unit_test(test_eval_pipeline SOURCES test/core/eval_pipeline/test_eval_pipeline.cpp
     LIBS fiv_core_eval_pipeline)
 
   # Scores a bag recorded by launch/record_pipeline.launch against fiv_synth's ground-truth bag.
@@ -42,7 +42,7 @@ if(FIV_ONLY_STAGES STREQUAL "" OR "synthetic" IN_LIST FIV_ONLY_STAGES)
   add_custom_target(fiv_eval_bags DEPENDS ${FIV_EVAL_BAG_FILES})
 endif()
 
-# End to end on a short scene (test/integration/eval_pipeline.test): the first 5 + 6 pairs of
+# End to end on a short scene (test/pipeline/eval_pipeline.test): the first 5 + 6 pairs of
 # bags/walker.bag (same renderer settings, so the same images), with /fiv_test/start so that the
 # player waits for the recorder, and their ground truth. Needs every stage.
 if(CATKIN_ENABLE_TESTING AND FIV_ONLY_STAGES STREQUAL "")
@@ -52,19 +52,19 @@ if(CATKIN_ENABLE_TESTING AND FIV_ONLY_STAGES STREQUAL "")
     COMMAND ${CMAKE_COMMAND} -E make_directory ${FIV_EVAL_DATA}
     COMMAND $<TARGET_FILE:fiv_synth> --scene walker --seed 1 --frames 6 --noise 1.0 --compression none
             --out ${FIV_EVAL_DATA}/walker_short_raw.bag --gt ${FIV_EVAL_DATA}/walker_short_gt.bag
-    COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/test/integration/add_start_topic.py
+    COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/test/pipeline/add_start_topic.py
             ${FIV_EVAL_DATA}/walker_short_raw.bag ${FIV_EVAL_DATA}/walker_short.bag
-    DEPENDS fiv_synth ${PROJECT_SOURCE_DIR}/test/integration/add_start_topic.py
+    DEPENDS fiv_synth ${PROJECT_SOURCE_DIR}/test/pipeline/add_start_topic.py
     COMMENT "eval_pipeline: short walker bag and its ground truth")
   add_custom_target(eval_pipeline_bags DEPENDS ${FIV_EVAL_DATA}/walker_short.bag ${FIV_EVAL_DATA}/walker_short_gt.bag)
   if(TARGET tests)
     add_dependencies(tests eval_pipeline_bags fiv_score_pipeline)
   endif()
-  fiv_add_integration_test(test/integration/eval_pipeline.test
+  fiv_add_integration_test(test/pipeline/eval_pipeline.test
     ARGS data:=${FIV_EVAL_DATA} DEPENDENCIES eval_pipeline_bags fiv_score_pipeline)
 endif()
 
-# The parity test (issue 16 step 4, test/integration/pipeline_parity.test): the first 12 pairs of
+# The parity test (issue 16 step 4, test/pipeline/pipeline_parity.test): the first 12 pairs of
 # bags/walker.bag (5 background, 7 with the walker), with /fiv_test/start, through
 # record_pipeline.launch and fiv_batch at once, compared by fiv_parity_compare. Needs every stage.
 if(CATKIN_ENABLE_TESTING AND FIV_ONLY_STAGES STREQUAL "" AND TARGET fiv_batch)
@@ -72,14 +72,14 @@ if(CATKIN_ENABLE_TESTING AND FIV_ONLY_STAGES STREQUAL "" AND TARGET fiv_batch)
   add_custom_command(
     OUTPUT ${FIV_PARITY_BAG}
     COMMAND ${CMAKE_COMMAND} -E make_directory ${CMAKE_BINARY_DIR}/test_data
-    COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/test/integration/add_start_topic.py
+    COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/test/pipeline/add_start_topic.py
             ${PROJECT_SOURCE_DIR}/bags/walker.bag ${FIV_PARITY_BAG} /stereo/left/image_raw --pairs 12
-    DEPENDS ${PROJECT_SOURCE_DIR}/bags/walker.bag ${PROJECT_SOURCE_DIR}/test/integration/add_start_topic.py
+    DEPENDS ${PROJECT_SOURCE_DIR}/bags/walker.bag ${PROJECT_SOURCE_DIR}/test/pipeline/add_start_topic.py
     COMMENT "parity: the first 12 pairs of bags/walker.bag with /fiv_test/start")
   add_custom_target(pipeline_parity_bag DEPENDS ${FIV_PARITY_BAG})
   if(TARGET tests)
     add_dependencies(tests pipeline_parity_bag fiv_parity_compare fiv_batch)
   endif()
-  fiv_add_integration_test(test/integration/pipeline_parity.test
+  fiv_add_integration_test(test/pipeline/pipeline_parity.test
     ARGS bag:=${FIV_PARITY_BAG} DEPENDENCIES pipeline_parity_bag fiv_parity_compare fiv_batch)
 endif()

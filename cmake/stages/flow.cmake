@@ -9,9 +9,9 @@ target_sources(fiv_core_flow PRIVATE src/core/flow/scene_flow_stage.cpp)
 fiv_add_tool(fiv_eval_flow SOURCES src/tools/eval_flow/eval_flow.cpp LIBS fiv_core_flow)
 target_compile_definitions(fiv_eval_flow PRIVATE FIV_SHARED_DATA_DIR="${FIV_SHARED_DATA_DIR}")
 
-fiv_add_unit_test(test_flow_io SOURCES test/unit/flow/test_flow_io.cpp LIBS fiv_core_flow)
-fiv_add_unit_test(test_optical_flow SOURCES test/unit/flow/test_optical_flow.cpp LIBS fiv_core_flow)
-fiv_add_unit_test(test_scene_flow SOURCES test/unit/flow/test_scene_flow.cpp LIBS fiv_core_flow)
+fiv_add_unit_test(test_flow_io SOURCES test/core/flow/test_flow_io.cpp LIBS fiv_core_flow)
+fiv_add_unit_test(test_optical_flow SOURCES test/core/flow/test_optical_flow.cpp LIBS fiv_core_flow)
+fiv_add_unit_test(test_scene_flow SOURCES test/core/flow/test_scene_flow.cpp LIBS fiv_core_flow)
 
 fiv_add_nodelet(fiv_scene_flow_nodelet CLASS fluid_in_video/SceneFlow
   SOURCES src/nodes/scene_flow_nodelet.cpp LIBS fiv_core_flow NODE scene_flow_node)
@@ -31,8 +31,8 @@ if(EXISTS ${PROJECT_SOURCE_DIR}/cmake/stages/synthetic.cmake AND
 endif()
 
 # Accuracy tests on real data (Middlebury) and on the synthetic ground truth.
-fiv_add_unit_test(test_flow_middlebury SOURCES test/accuracy/test_flow_middlebury.cpp LIBS fiv_core_flow)
+fiv_add_unit_test(test_flow_middlebury SOURCES test/core/accuracy/test_flow_middlebury.cpp LIBS fiv_core_flow)
 if(TARGET fiv_flow_synthetic_eval)
-  fiv_add_unit_test(test_scene_flow_synthetic SOURCES test/accuracy/test_scene_flow_synthetic.cpp
+  fiv_add_unit_test(test_scene_flow_synthetic SOURCES test/core/accuracy/test_scene_flow_synthetic.cpp
                     LIBS fiv_flow_synthetic_eval)
 endif()

@@ -29,23 +29,23 @@ fiv_add_nodelet(fiv_floor_plane_nodelet CLASS fluid_in_video/FloorPlane NODE flo
 
 fiv_add_tool(fiv_fluid_bench SOURCES src/tools/fluid_bench/fluid_bench.cpp LIBS fiv_core_fluid)
 
-fiv_add_unit_test(test_fluid_pressure SOURCES test/unit/fluid/test_pressure.cpp LIBS fiv_core_fluid)
-fiv_add_unit_test(test_fluid_liquid SOURCES test/unit/fluid/test_liquid.cpp LIBS fiv_core_fluid)
-fiv_add_unit_test(test_fluid_smoke SOURCES test/unit/fluid/test_smoke.cpp LIBS fiv_core_fluid)
-fiv_add_unit_test(test_fluid_mac_block SOURCES test/unit/fluid/test_mac_block.cpp LIBS fiv_core_fluid TBB::tbb)
+fiv_add_unit_test(test_fluid_pressure SOURCES test/core/fluid/test_pressure.cpp LIBS fiv_core_fluid)
+fiv_add_unit_test(test_fluid_liquid SOURCES test/core/fluid/test_liquid.cpp LIBS fiv_core_fluid)
+fiv_add_unit_test(test_fluid_smoke SOURCES test/core/fluid/test_smoke.cpp LIBS fiv_core_fluid)
+fiv_add_unit_test(test_fluid_mac_block SOURCES test/core/fluid/test_mac_block.cpp LIBS fiv_core_fluid TBB::tbb)
 if(TARGET test_fluid_mac_block)
   target_include_directories(test_fluid_mac_block PRIVATE src/core/fluid)  # the solver's private block sampling
 endif()
-fiv_add_unit_test(test_fluid_floor SOURCES test/unit/fluid/test_floor_plane.cpp LIBS fiv_core_fluid_floor)
-fiv_add_unit_test(test_fluid_solids SOURCES test/unit/fluid/test_solids.cpp LIBS fiv_core_fluid)
-fiv_add_unit_test(test_fluid_world_frame SOURCES test/unit/fluid/test_world_frame.cpp LIBS fiv_core_fluid_floor)
-fiv_add_unit_test(test_fluid_anchored_scene SOURCES test/unit/fluid/test_anchored_scene.cpp
-  test/unit/fluid/test_fluid_stage_anchored.cpp LIBS fiv_core_fluid)
+fiv_add_unit_test(test_fluid_floor SOURCES test/core/fluid/test_floor_plane.cpp LIBS fiv_core_fluid_floor)
+fiv_add_unit_test(test_fluid_solids SOURCES test/core/fluid/test_solids.cpp LIBS fiv_core_fluid)
+fiv_add_unit_test(test_fluid_world_frame SOURCES test/core/fluid/test_world_frame.cpp LIBS fiv_core_fluid_floor)
+fiv_add_unit_test(test_fluid_anchored_scene SOURCES test/core/fluid/test_anchored_scene.cpp
+  test/core/fluid/test_fluid_stage_anchored.cpp LIBS fiv_core_fluid)
 
 # The synthetic scene's exact meshes drive the solver for stills (needs stage synthetic).
 if(FIV_ONLY_STAGES STREQUAL "" OR "synthetic" IN_LIST FIV_ONLY_STAGES)
   fiv_add_tool(fiv_fluid_synthetic SOURCES src/tools/fluid_bench/fluid_synthetic.cpp LIBS fiv_core_fluid fiv_core_synthetic)
-  fiv_add_unit_test(test_fluid_floor_synthetic SOURCES test/unit/fluid/test_floor_synthetic.cpp
+  fiv_add_unit_test(test_fluid_floor_synthetic SOURCES test/core/fluid/test_floor_synthetic.cpp
     LIBS fiv_core_fluid_floor fiv_core_synthetic)
   # rostests of the two nodelets, driven by ground-truth meshes of the synthetic scenes ({two_objects,walker}_gt.bag,
   # made by the synthetic stage's fiv_synthetic_gt) and the fiv_world of bags/{two_objects,walker}.bag.
@@ -55,13 +55,13 @@ if(FIV_ONLY_STAGES STREQUAL "" OR "synthetic" IN_LIST FIV_ONLY_STAGES)
     if(TARGET tests)
       add_dependencies(tests ${FIV_FLUID_ROSTEST_DEPS})
     endif()
-    fiv_add_integration_test(test/unit/fluid/fluid_nodelet.test ARGS gt_bag:=${CMAKE_BINARY_DIR}/bags/two_objects_gt.bag
+    fiv_add_integration_test(test/nodes/fluid_nodelet.test ARGS gt_bag:=${CMAKE_BINARY_DIR}/bags/two_objects_gt.bag
       DEPENDENCIES ${FIV_FLUID_ROSTEST_DEPS})
-    fiv_add_integration_test(test/unit/fluid/floor_plane_nodelet.test ARGS gt_bag:=${FIV_FLUID_GT_BAG}
+    fiv_add_integration_test(test/nodes/floor_plane_nodelet.test ARGS gt_bag:=${FIV_FLUID_GT_BAG}
       DEPENDENCIES ${FIV_FLUID_ROSTEST_DEPS})
   endif()
 endif()
 
 # The rendered liquid surface from the particles (particle_surface.h, anisotropic kernels; issue 18).
 target_sources(fiv_core_fluid PRIVATE src/core/fluid/particle_surface.cpp)
-fiv_add_unit_test(test_particle_surface SOURCES test/unit/fluid/test_particle_surface.cpp LIBS fiv_core_fluid)
+fiv_add_unit_test(test_particle_surface SOURCES test/core/fluid/test_particle_surface.cpp LIBS fiv_core_fluid)

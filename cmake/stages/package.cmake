@@ -20,7 +20,7 @@ endif()
 # reach the nodes' parameters (roslaunch --dump-params).
 if(CATKIN_ENABLE_TESTING)
   add_test(NAME pipeline_launch_args
-           COMMAND ${CATKIN_DEVEL_PREFIX}/env.sh ${PROJECT_SOURCE_DIR}/test/integration/check_pipeline_launch_args.sh)
+           COMMAND ${CATKIN_DEVEL_PREFIX}/env.sh ${PROJECT_SOURCE_DIR}/test/pipeline/check_pipeline_launch_args.sh)
 endif()
 
 # Every command line of README.md and docs/*.md parses (--parse-only), names only flags its tool

@@ -26,10 +26,10 @@ fiv_add_tool(fiv_render_bench
 
 fiv_add_unit_test(test_render
   SOURCES
-    ${PROJECT_SOURCE_DIR}/test/unit/render/test_compositor.cpp
-    ${PROJECT_SOURCE_DIR}/test/unit/render/test_scene_depth.cpp
-    ${PROJECT_SOURCE_DIR}/test/unit/render/test_mesh_level_set.cpp
-    ${PROJECT_SOURCE_DIR}/test/unit/render/test_continued_faces.cpp
+    ${PROJECT_SOURCE_DIR}/test/core/render/test_compositor.cpp
+    ${PROJECT_SOURCE_DIR}/test/core/render/test_scene_depth.cpp
+    ${PROJECT_SOURCE_DIR}/test/core/render/test_mesh_level_set.cpp
+    ${PROJECT_SOURCE_DIR}/test/core/render/test_continued_faces.cpp
   LIBS fiv_core_render)
 
 # An analytic demo of the shaders on the synthetic walker scene (needs the synthetic stage).
@@ -49,7 +49,7 @@ if(FIV_ONLY_STAGES STREQUAL "" OR "synthetic" IN_LIST FIV_ONLY_STAGES)
       SOURCES ${PROJECT_SOURCE_DIR}/src/tools/render_bench/render_reference.cpp ${FIV_REFERENCE_CASE}
       LIBS fiv_core_render fiv_core_synthetic_reference fiv_core_stereo)
     fiv_add_unit_test(test_reference_render
-      SOURCES ${PROJECT_SOURCE_DIR}/test/unit/render/test_reference_render.cpp ${FIV_REFERENCE_CASE}
+      SOURCES ${PROJECT_SOURCE_DIR}/test/core/render/test_reference_render.cpp ${FIV_REFERENCE_CASE}
       LIBS fiv_core_render fiv_core_synthetic_reference fiv_core_stereo)
     if(TARGET fiv_core_fluid)  # the hose scene's liquid, before / after issue 18
       fiv_add_tool(fiv_liquid_look
@@ -63,7 +63,7 @@ if(FIV_ONLY_STAGES STREQUAL "" OR "synthetic" IN_LIST FIV_ONLY_STAGES)
 endif()
 
 # The nodelet in its own manager (rostest, python checker).
-fiv_add_integration_test(test/unit/render/compositor_nodelet.test
+fiv_add_integration_test(test/nodes/compositor_nodelet.test
   DEPENDENCIES fiv_compositor_nodelet ${PROJECT_NAME}_generate_messages_py)
 
 # The liquid drawn over the real object through fiv_batch's pipeline, against fiv_synth's truth.

@@ -23,26 +23,26 @@ target_link_libraries(fiv_core_segmentation PRIVATE fiv_core_stereo)
 # Accuracy against the synthetic ground truth (needs the synthetic stage configured).
 if(FIV_ONLY_STAGES STREQUAL "" OR "synthetic" IN_LIST FIV_ONLY_STAGES)
   fiv_add_unit_test(test_segmentation_synthetic
-    SOURCES test/accuracy/test_segmentation_synthetic.cpp
+    SOURCES test/core/accuracy/test_segmentation_synthetic.cpp
     LIBS fiv_core_segmentation fiv_core_synthetic)
   fiv_add_unit_test(test_segmentation_background_check
-    SOURCES test/unit/segmentation/test_background_check.cpp
+    SOURCES test/core/segmentation/test_background_check.cpp
     LIBS fiv_core_segmentation fiv_core_synthetic)
   fiv_add_unit_test(test_segmentation_view_correlation
-    SOURCES test/unit/segmentation/test_view_correlation.cpp
+    SOURCES test/core/segmentation/test_view_correlation.cpp
     LIBS fiv_core_segmentation fiv_core_synthetic)
   fiv_add_unit_test(test_input_signature
-    SOURCES test/unit/segmentation/test_input_signature.cpp
+    SOURCES test/core/segmentation/test_input_signature.cpp
     LIBS fiv_core_synthetic)
   # Cast shadows and flicker, with the background geometry of the stereo stage.
   if(FIV_ONLY_STAGES STREQUAL "" OR "stereo" IN_LIST FIV_ONLY_STAGES)
     fiv_add_unit_test(test_segmentation_shadows
-      SOURCES test/accuracy/test_segmentation_shadows.cpp
+      SOURCES test/core/accuracy/test_segmentation_shadows.cpp
       LIBS fiv_core_segmentation fiv_core_synthetic fiv_core_stereo)
   endif()
   # The stage (fiv_batch's, the nodelet's) computes that geometry itself: held-out creature_box.
   fiv_add_unit_test(test_segmentation_stage_shadows
-    SOURCES test/accuracy/test_segmentation_stage_shadows.cpp
+    SOURCES test/core/accuracy/test_segmentation_stage_shadows.cpp
     LIBS fiv_core_segmentation fiv_core_synthetic)
 endif()
 
@@ -52,10 +52,10 @@ fiv_add_nodelet(fiv_segmentation_nodelet CLASS fluid_in_video/Segmentation
   NODE segmentation_node)
 
 fiv_add_unit_test(test_segmentation_core
-  SOURCES test/unit/segmentation/test_segmentation.cpp
+  SOURCES test/core/segmentation/test_segmentation.cpp
   LIBS fiv_core_segmentation)
 fiv_add_unit_test(test_segmentation_geometry
-  SOURCES test/unit/segmentation/test_background_geometry.cpp
+  SOURCES test/core/segmentation/test_background_geometry.cpp
   LIBS fiv_core_segmentation)
 
 if(FIV_ONLY_STAGES STREQUAL "" OR "synthetic" IN_LIST FIV_ONLY_STAGES)
@@ -70,8 +70,8 @@ endif()
 
 # Background period by stamp (include/fluid_in_video/common/background_period.h, shared with stereo).
 fiv_add_unit_test(test_background_period
-  SOURCES test/unit/segmentation/test_background_period.cpp LIBS fiv_core_common)
+  SOURCES test/core/segmentation/test_background_period.cpp LIBS fiv_core_common)
 
-fiv_add_integration_test(test/integration/segmentation_bad_input.test DEPENDENCIES fiv_segmentation_nodelet)
+fiv_add_integration_test(test/nodes/segmentation_bad_input.test DEPENDENCIES fiv_segmentation_nodelet)
 # Live conditions: dropped background pairs, dynamic_reconfigure, respawn with a restored model.
-fiv_add_integration_test(test/integration/segmentation_live.test DEPENDENCIES fiv_segmentation_nodelet segmentation_node)
+fiv_add_integration_test(test/nodes/segmentation_live.test DEPENDENCIES fiv_segmentation_nodelet segmentation_node)

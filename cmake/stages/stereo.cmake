@@ -19,18 +19,18 @@ endif()
 fiv_add_tool(fiv_eval_stereo SOURCES src/tools/eval_stereo/eval_stereo.cpp LIBS fiv_core_stereo)
 
 fiv_add_unit_test(test_stereo_core
-  SOURCES test/unit/stereo/test_graph_cut_stereo.cpp
-          test/unit/stereo/test_triangulate.cpp
-          test/unit/stereo/test_grid_maxflow.cpp
+  SOURCES test/core/stereo/test_graph_cut_stereo.cpp
+          test/core/stereo/test_triangulate.cpp
+          test/core/stereo/test_grid_maxflow.cpp
   LIBS fiv_core_stereo)
 
 fiv_add_unit_test(test_stereo_middlebury
-  SOURCES test/accuracy/test_stereo_middlebury.cpp
+  SOURCES test/core/accuracy/test_stereo_middlebury.cpp
   LIBS fiv_core_stereo)
 
 if(FIV_ONLY_STAGES STREQUAL "" OR "synthetic" IN_LIST FIV_ONLY_STAGES)
   fiv_add_unit_test(test_stereo_synthetic
-    SOURCES test/accuracy/test_stereo_synthetic.cpp
+    SOURCES test/core/accuracy/test_stereo_synthetic.cpp
     LIBS fiv_core_stereo fiv_core_synthetic)
 endif()
 
@@ -45,15 +45,15 @@ fiv_add_nodelet(fiv_camera_info_relay_nodelet CLASS fluid_in_video/CameraInfoRel
 
 # Integration: the same topics from stereo:=graphcut and stereo:=sgbm on the committed bag.
 if(FIV_ONLY_STAGES STREQUAL "" OR "segmentation" IN_LIST FIV_ONLY_STAGES)
-  fiv_add_integration_test(test/integration/stereo_topics.test
+  fiv_add_integration_test(test/nodes/stereo_topics.test
     ARGS bag:=${PROJECT_SOURCE_DIR}/bags/walker.bag stereo:=graphcut
     DEPENDENCIES fiv_stereo_nodelet fiv_segmentation_nodelet)
 endif()
 if(FIV_ONLY_STAGES STREQUAL "" OR "segmentation" IN_LIST FIV_ONLY_STAGES)
-  fiv_add_integration_test(test/integration/stereo_topics_sgbm.test
+  fiv_add_integration_test(test/nodes/stereo_topics_sgbm.test
     ARGS bag:=${PROJECT_SOURCE_DIR}/bags/walker.bag
     DEPENDENCIES fiv_stereo_nodelet fiv_segmentation_nodelet)
 endif()
-fiv_add_integration_test(test/integration/stereo_bad_input.test DEPENDENCIES fiv_stereo_nodelet)
+fiv_add_integration_test(test/nodes/stereo_bad_input.test DEPENDENCIES fiv_stereo_nodelet)
 # Live conditions: dropped background pairs, dynamic_reconfigure, respawn with a restored background.
-fiv_add_integration_test(test/integration/stereo_live.test DEPENDENCIES fiv_stereo_nodelet stereo_node)
+fiv_add_integration_test(test/nodes/stereo_live.test DEPENDENCIES fiv_stereo_nodelet stereo_node)

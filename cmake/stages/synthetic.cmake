@@ -6,7 +6,7 @@ fiv_add_core_library(synthetic SOURCES
 
 fiv_add_tool(fiv_synth SOURCES src/tools/synthetic/fiv_synth.cpp LIBS fiv_core_synthetic)
 
-fiv_add_unit_test(test_synthetic SOURCES test/unit/synthetic/test_synthetic.cpp LIBS fiv_core_synthetic)
+fiv_add_unit_test(test_synthetic SOURCES test/core/synthetic/test_synthetic.cpp LIBS fiv_core_synthetic)
 
 # Ground-truth bags of the committed samples (too big to commit): same commands as bags/README.md.
 set(FIV_SYNTH_GT_DIR ${CMAKE_BINARY_DIR}/bags)
@@ -20,4 +20,4 @@ add_custom_command(
 add_custom_target(fiv_synthetic_gt DEPENDS ${FIV_SYNTH_GT_DIR}/walker_gt.bag ${FIV_SYNTH_GT_DIR}/two_objects_gt.bag)
 
 # The committed sample bags match the renderer bit for bit and carry the input contract.
-fiv_add_unit_test(test_synthetic_bag SOURCES test/unit/synthetic/test_synthetic_bag.cpp LIBS fiv_core_synthetic fiv_ros)
+fiv_add_unit_test(test_synthetic_bag SOURCES test/core/synthetic/test_synthetic_bag.cpp LIBS fiv_core_synthetic fiv_ros)

@@ -1,7 +1,7 @@
 // dynamic_reconfigure <-> a ParamList (common/param_list.h), by key: the one mapping every
 // nodelet uses (stereo_image_proc's configCb shape: fix up, then apply through one mapping).
 // The .cfg files list the live keys with the same names, defaults and ranges as the
-// descriptions (test/unit/ros/test_param_agreement.cpp checks it).
+// descriptions (test/nodes/test_param_agreement.cpp checks it).
 #pragma once
 
 #include "fluid_in_video/common/param_list.h"

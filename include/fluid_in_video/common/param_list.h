@@ -3,7 +3,7 @@
 //   - the ROS parameter loader (src/fiv_ros/ros_params.h: a ParamSource over the private handle),
 //   - the YAML loader of fiv_batch (pipeline/yaml_params.h: layered config/*.yaml files),
 //   - the dynamic_reconfigure mapping (src/fiv_ros/reconfigure.h: by key, both ways),
-//   - the agreement test (test/unit/ros/test_param_agreement.cpp: structs = YAML = .cfg).
+//   - the agreement test (test/nodes/test_param_agreement.cpp: structs = YAML = .cfg).
 //
 //   GraphCutStereoParams p;          // defaults
 //   ParamList list;

@@ -1,5 +1,5 @@
 // Verification of a SceneRenderer's ground truth from its public outputs only (ROS-free):
-// used by `fiv_synth --self-check` and by test/unit/synthetic. Every figure is an error
+// used by `fiv_synth --self-check` and by test/core/synthetic. Every figure is an error
 // against an independent computation (unprojection + point-to-mesh distance, stereo
 // reprojection of colours, advection by the velocity field, finite differences).
 #pragma once

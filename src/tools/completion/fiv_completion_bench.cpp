@@ -7,8 +7,8 @@
 //                                              on the synthetic scene's ground-truth stereo and scene flow
 // Points: the camera-facing half of an ellipsoid (+ its viewing-line points); scored against
 // the closed ellipsoid.
-#include "../../../test/unit/completion/completion_fixtures.h"
-#include "../../../test/unit/completion/depth_points.h"
+#include "../../../test/core/completion/completion_fixtures.h"
+#include "../../../test/core/completion/depth_points.h"
 #include "fluid_in_video/completion/shape_prediction.h"
 #include "fluid_in_video/completion/mesh_distance.h"
 #include "fluid_in_video/completion/surface_completion.h"

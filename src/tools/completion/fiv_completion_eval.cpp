@@ -7,9 +7,9 @@
 // ground-truth scene flow, scoring each frame against the true closed object mesh.
 //   fiv_completion_eval parts [scene=0|1] [frames=N] [cameras=1|2] [join=R] [vlap=L] [solver=0..4]
 // velocity completion alone on the true closed meshes, hidden-vertex error per part (runParts).
-#include "../../../test/unit/completion/completion_fixtures.h"
-#include "../../../test/unit/completion/depth_points.h"
-#include "../../../test/unit/completion/velocity_parts.h"
+#include "../../../test/core/completion/completion_fixtures.h"
+#include "../../../test/core/completion/depth_points.h"
+#include "../../../test/core/completion/velocity_parts.h"
 #include "fluid_in_video/common/ply_io.h"
 #include "fluid_in_video/completion/mesh_distance.h"
 #include "tools/common/cli.h"

@@ -10,7 +10,7 @@
 // vertex and triangle counts, the largest distance of a vertex of one to the surface of the other
 // (both ways) and the volume difference. The summary (key value lines) gives the worst of each.
 // Exit 0 when both sides have the same frames, 1 when a file or bag cannot be read or the frame
-// counts differ, 2 on bad options. The bounds are the caller's (test/integration/pipeline_parity.test).
+// counts differ, 2 on bad options. The bounds are the caller's (test/pipeline/pipeline_parity.test).
 #include "fluid_in_video/common/mesh.h"
 #include "fluid_in_video/common/ply_io.h"
 #include "fluid_in_video/eval_pipeline/closest_surface_point.h"

@@ -1,4 +1,4 @@
-// Helpers of fiv_lockstep_player, unit-tested in test/unit/bagtools/test_player_utils.cpp.
+// Helpers of fiv_lockstep_player, unit-tested in test/core/bagtools/test_player_utils.cpp.
 #pragma once
 
 #include <ros/time.h>

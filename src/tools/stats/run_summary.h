@@ -1,6 +1,6 @@
 // What fiv_stats_summary keeps of a pipeline run, and the one-screen summary it prints at the end
 // (frames, frames with fluid, drops by stage and cause, the per-stage time table, where the video is).
-// ROS-free: unit-tested in test/unit/bagtools/test_run_summary.cpp.
+// ROS-free: unit-tested in test/core/tools/test_run_summary.cpp.
 #pragma once
 
 #include <cstddef>
