@@ -150,6 +150,8 @@ class FluidStage {
   bool place(const FluidInput& in, FluidOutput* out);
   std::string applyEdits(const std::vector<EmitterEdit>& edits);
   void applyBackground(const FluidInput& in, FluidOutput* out);
+  // The static solid of static_surface_ for the solver's grid: empty, or why it was refused.
+  std::string setStaticSolid(std::size_t* triangles = nullptr);
   void fillOutputs(const FluidInput& in, FluidOutput* out) const;
 
   FluidStageParams params_;
@@ -157,7 +159,8 @@ class FluidStage {
   std::unique_ptr<FluidSolver> solver_;
   BackgroundGeometryPtr background_;       // the one applied
   Eigen::Isometry3d world_from_background_ = Eigen::Isometry3d::Identity();
-  Mesh static_solid_;                      // its closed mesh in the world frame
+  Mesh static_surface_;                    // its mesh (its frame; empty when refused)
+  bool static_open_ = false;               // that mesh is open (2.5-D): extruded into a solid
   ScenePlacement placement_;
   std::string waiting_;                    // the last "waits for" note
   std::vector<EmitterEdit> edits_;

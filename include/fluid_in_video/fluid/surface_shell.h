@@ -4,6 +4,9 @@
 #pragma once
 
 #include "fluid_in_video/common/mesh.h"
+#include "fluid_in_video/fluid/mac_grid.h"
+
+#include <Eigen/Geometry>
 
 namespace fiv {
 namespace fluid {
@@ -13,6 +16,16 @@ namespace fluid {
 // boundary edge); velocities are copied to the back copy when present. A vertex where triangles
 // meet only at the vertex (a bow-tie) is split first, one copy per fan, so the walls stay manifold.
 Mesh extrudeAwayFromCamera(const Mesh& surface, double thickness);
+
+// The extrusion of `surface` (frame as above) moved into the world frame of `grid`, built from
+// the triangles whose extrusion comes within a margin of the grid only (the stereo background
+// reaches far past the domain: most of the triangles, most of the rasterisation's time). The solid
+// differs from the whole surface's extrusion only beyond that margin (the new side walls stand on
+// the edges of dropped triangles), which exceeds the distances rasterizeSolid keeps at the grid's
+// nodes (band_voxels outside, at most half the thickness inside), so its signed distances there
+// are the same. Empty when no triangle comes near the grid.
+Mesh extrudeNearGrid(const Mesh& surface, double thickness, const Eigen::Isometry3d& world_from_surface,
+                     const GridSpec& grid, int band_voxels = 4);
 
 }  // namespace fluid
 }  // namespace fiv

@@ -278,7 +278,7 @@ std::string FluidStage::buildSolver() {
   if (!err.empty()) return err;
   solver_ = std::move(solver);
   solver_->setEmittersEnabled(params_.emitters_enabled);
-  if (!static_solid_.empty()) solver_->setStaticSolid(static_solid_);
+  if (!static_surface_.empty()) setStaticSolid();
   if (!edits_.empty()) applyEdits(edits_);  // the edits outlive a bag loop
   return std::string();
 }
@@ -369,28 +369,39 @@ std::string FluidStage::editEmitters(const std::vector<EmitterEdit>& edits) {
 void FluidStage::applyBackground(const FluidInput& in, FluidOutput* out) {
   if (!in.background || in.background == background_) return;
   background_ = in.background;
-  Mesh mesh = in.background->mesh;
-  if (!mesh.empty() && !analyzeTopology(mesh).closed()) {
-    // The stereo stage's background is a 2.5-D surface in the camera frame: make it a solid.
-    mesh = extrudeAwayFromCamera(mesh, params_.background_thickness);
+  static_surface_ = in.background->mesh;
+  // The stereo stage's background is a 2.5-D surface in the camera frame: extruded into a solid.
+  static_open_ = !static_surface_.empty() && !analyzeTopology(static_surface_).closed();
+  if (static_open_)
     out->info(formatNote("open background mesh extruded %.2f m away from the camera", params_.background_thickness));
-  }
   const Eigen::Isometry3d& T = in.world_from_background;
   world_from_background_ = T;
-  if (!in.background->mesh.empty()) {
-    const std::string why = placement_.setBackground(in.background->mesh, T);
+  if (!static_surface_.empty()) {
+    const std::string why = placement_.setBackground(static_surface_, T);
     if (!why.empty() && placement_.scene().anchored()) out->warn("scene placement: " + why);
   }
-  transformMesh(T.rotation().cast<float>(), T.translation().cast<float>(), &mesh);
-  static_solid_ = mesh;
   if (!solver_) return;  // applied when the scene is placed
-  const std::string e = solver_->setStaticSolid(mesh);
+  std::size_t triangles = 0;
+  const std::string e = setStaticSolid(&triangles);
   if (!e.empty()) {
-    static_solid_ = Mesh();
     out->error("background mesh ignored (no static solid but the domain walls): " + e);
     return;
   }
-  out->info("static solid from the background mesh (" + std::to_string(mesh.numTriangles()) + " triangles)");
+  out->info("static solid from the background mesh (" + std::to_string(triangles) + " triangles)");
+}
+
+std::string FluidStage::setStaticSolid(std::size_t* triangles) {
+  Mesh mesh;
+  if (static_open_) mesh = extrudeNearGrid(static_surface_, params_.background_thickness, world_from_background_, solver_->grid());
+  if (mesh.empty()) {  // closed, or nowhere near the grid (the solver says why)
+    mesh = static_open_ ? extrudeAwayFromCamera(static_surface_, params_.background_thickness) : static_surface_;
+    transformMesh(world_from_background_.rotation().cast<float>(), world_from_background_.translation().cast<float>(),
+                  &mesh);
+  }
+  if (triangles) *triangles = mesh.numTriangles();
+  const std::string e = solver_->setStaticSolid(mesh);
+  if (!e.empty()) static_surface_ = Mesh();
+  return e;
 }
 
 void FluidStage::fillOutputs(const FluidInput& in, FluidOutput* out) const {

@@ -1,5 +1,6 @@
 #include "fluid_in_video/fluid/surface_shell.h"
 
+#include <algorithm>
 #include <map>
 #include <numeric>
 #include <utility>
@@ -9,6 +10,11 @@ namespace fiv {
 namespace fluid {
 
 namespace {
+
+Eigen::Vector3f awayFromCamera(const Eigen::Vector3f& p, double thickness) {
+  const float len = p.norm();
+  return len > 1e-9f ? Eigen::Vector3f(p * (1.f + float(thickness) / len)) : p;
+}
 
 // Gives every fan of triangles around a vertex but the first its own copy of the vertex (a
 // bow-tie vertex of a 2.5-D surface: triangles that meet there only at the vertex). The
@@ -68,9 +74,7 @@ Mesh extrudeAwayFromCamera(const Mesh& surface, double thickness) {
   m.positions = s.positions;
   m.positions.reserve(2 * n);
   for (std::size_t i = 0; i < n; ++i) {
-    const Eigen::Vector3f p = s.positions[i];
-    const float len = p.norm();
-    m.positions.push_back(len > 1e-9f ? Eigen::Vector3f(p * (1.f + float(thickness) / len)) : p);
+    m.positions.push_back(awayFromCamera(s.positions[i], thickness));
   }
   if (s.hasVelocities()) {
     m.velocities = s.velocities;
@@ -92,6 +96,44 @@ Mesh extrudeAwayFromCamera(const Mesh& surface, double thickness) {
     m.triangles.emplace_back(b, a + off, b + off);
   }
   computeVertexNormals(&m);
+  return m;
+}
+
+Mesh extrudeNearGrid(const Mesh& surface, double thickness, const Eigen::Isometry3d& world_from_surface,
+                     const GridSpec& grid, int band_voxels) {
+  const double margin = grid.dx * std::max(band_voxels + 2.0, 0.5 * thickness / grid.dx + 2.0);
+  const Eigen::Vector3d lo = grid.origin - Eigen::Vector3d::Constant(margin);
+  const Eigen::Vector3d hi = grid.maxCorner() + Eigen::Vector3d::Constant(margin);
+  const std::size_t n = surface.numVertices();
+  std::vector<Eigen::Vector3d> front(n), back(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    front[i] = world_from_surface * surface.positions[i].cast<double>();
+    back[i] = world_from_surface * awayFromCamera(surface.positions[i], thickness).cast<double>();
+  }
+  std::vector<int> index(n, -1);
+  Mesh m;
+  for (const Eigen::Vector3i& t : surface.triangles) {
+    Eigen::Vector3d a = front[t[0]], b = a;
+    for (int k = 0; k < 3; ++k)
+      for (const Eigen::Vector3d& p : {front[t[k]], back[t[k]]}) a = a.cwiseMin(p), b = b.cwiseMax(p);
+    if ((b.array() < lo.array()).any() || (a.array() > hi.array()).any()) continue;
+    Eigen::Vector3i u;
+    for (int k = 0; k < 3; ++k) {
+      int& v = index[t[k]];
+      if (v < 0) {
+        v = int(m.positions.size());
+        m.positions.push_back(surface.positions[t[k]]);
+        if (surface.hasNormals()) m.normals.push_back(surface.normals[t[k]]);
+        if (surface.hasVelocities()) m.velocities.push_back(surface.velocities[t[k]]);
+        if (surface.hasVisibility()) m.visible.push_back(surface.visible[t[k]]);
+      }
+      u[k] = v;
+    }
+    m.triangles.push_back(u);
+  }
+  if (m.triangles.empty()) return Mesh();
+  m = extrudeAwayFromCamera(m, thickness);
+  transformMesh(world_from_surface.rotation().cast<float>(), world_from_surface.translation().cast<float>(), &m);
   return m;
 }
 

@@ -8,6 +8,7 @@
 #include <Eigen/Geometry>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -208,6 +209,51 @@ TEST(FluidSolids, OpenBackgroundSurfaceIsClosedByExtrusion) {
   SolidField f;
   EXPECT_EQ(rasterizeSolid(solid, g, &f), "");
   EXPECT_NE(rasterizeSolid(patch, g, &f).find("not closed"), std::string::npos);
+}
+
+// The stereo background reaches far past the fluid domain: extrudeNearGrid keeps only the
+// triangles near the grid, and the grid's signed distances are those of the whole surface's
+// extrusion (bit-identical here; bound 1e-6 m) from a third of the triangles. A wavy floor with a
+// hole seen from a camera 1.5 m above it (optical frame: y down, z forward), in a world frame
+// with z up, the grid 0.8 m wide in its middle, its floor cells inside the solid.
+TEST(FluidSolids, BackgroundNearTheGridGivesTheSameSolid) {
+  Mesh floor;
+  const int n = 120;  // 4 m x 4 m in 3.3 cm cells
+  for (int j = 0; j <= n; ++j)
+    for (int i = 0; i <= n; ++i) {
+      const float x = -2.f + 4.f * i / n, z = 1.f + 4.f * j / n;
+      floor.positions.emplace_back(x, 1.5f - 0.05f * std::sin(3.f * x) * std::cos(2.f * z), z);
+    }
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) {
+      if (std::abs(i - 90) < 4 && std::abs(j - 60) < 4) continue;  // a hole (no depth)
+      const int a = j * (n + 1) + i;
+      floor.triangles.emplace_back(a, a + 1, a + n + 2);
+      floor.triangles.emplace_back(a, a + n + 2, a + n + 1);
+    }
+  Eigen::Isometry3d world_from_camera = Eigen::Isometry3d::Identity();
+  world_from_camera.linear() = Eigen::AngleAxisd(-0.5 * M_PI, Eigen::Vector3d::UnitX()).toRotationMatrix();
+  world_from_camera.translation() = Eigen::Vector3d(0.0, 0.0, 1.5);  // the floor at world z = 0
+  const GridSpec g = grid(16, Eigen::Vector3d(-0.4, 2.6, -0.2));
+  Mesh whole = extrudeAwayFromCamera(floor, 0.3);
+  transformMesh(world_from_camera.rotation().cast<float>(), world_from_camera.translation().cast<float>(), &whole);
+  const Mesh near = extrudeNearGrid(floor, 0.3, world_from_camera, g);
+  EXPECT_TRUE(analyzeTopology(near).closed());
+  EXPECT_LT(near.numTriangles() * 3, whole.numTriangles());
+  SolidField a, b;
+  ASSERT_EQ(rasterizeSolid(whole, g, &a), "");
+  ASSERT_EQ(rasterizeSolid(near, g, &b), "");
+  double max_diff = 0.0;
+  int inside = 0;
+  for (std::size_t q = 0; q < a.phi.a.size(); ++q) {
+    max_diff = std::max(max_diff, double(std::abs(a.phi.a[q] - b.phi.a[q])));
+    inside += a.phi.a[q] < 0.f;
+  }
+  std::printf("background near the grid: %zu of %zu triangles, max |phi difference| %g m, %d nodes inside\n",
+              near.numTriangles(), whole.numTriangles(), max_diff, inside);
+  EXPECT_LE(max_diff, 1e-6);
+  EXPECT_GT(inside, 17 * 17 * 2);  // the floor's nodes (z <= 0): the solid is there
+  EXPECT_TRUE(extrudeNearGrid(floor, 0.3, world_from_camera, grid(8, Eigen::Vector3d(10.0, 10.0, 10.0))).empty());
 }
 
 // A 2.5-D surface whose triangles meet at a vertex only (a bow-tie: two cells of the disparity
