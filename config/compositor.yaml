@@ -8,6 +8,8 @@ sync_timeout: 5.0           # [s, wall] longest wait (keep below the lockstep pl
 queue_size: 10              # subscriber queues (offline runs use the lockstep player)
 chain_stages: "segmentation stereo stereo_sgbm"  # a frame one of these reports dropped on /fiv/stats gets no depth or fluid: it is not waited for
 background_min_disparity: 0.0  # [px] background disparities at or below are unknown
+planar_background: true     # the background's planes (floor, walls: RANSAC in disparity) take their fitted depth
+planar_background_disparity: 0.3  # [px] a background pixel this close to a plane in disparity is on it
 surface_voxel_size: 0.02    # [m] voxel of the level set made from /fiv/fluid/surface (when it is newer than the level_set volume)
 surface_band_voxels: 3      # [voxels] exact-distance band of that level set
 # --- liquid ---

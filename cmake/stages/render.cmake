@@ -11,6 +11,11 @@ fiv_add_core_library(render
     ${PROJECT_SOURCE_DIR}/src/core/render/mesh_level_set.cpp
     ${PROJECT_SOURCE_DIR}/src/core/render/scene_depth.cpp
   LIBS OpenGL::OpenGL OpenGL::EGL)
+# The background's planes (planar_depth.h: PCL RANSAC in disparity space).
+find_package(PCL 1.13 REQUIRED COMPONENTS common sample_consensus)
+target_sources(fiv_core_render PRIVATE ${PROJECT_SOURCE_DIR}/src/core/render/planar_depth.cpp)
+target_include_directories(fiv_core_render SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+target_link_libraries(fiv_core_render PRIVATE ${PCL_COMMON_LIBRARIES} ${PCL_SAMPLE_CONSENSUS_LIBRARIES})
 # The stage layer (compositor_stage.h).
 target_sources(fiv_core_render PRIVATE ${PROJECT_SOURCE_DIR}/src/core/render/compositor_stage.cpp)
 
@@ -28,6 +33,7 @@ fiv_add_unit_test(test_render
   SOURCES
     ${PROJECT_SOURCE_DIR}/test/core/render/test_compositor.cpp
     ${PROJECT_SOURCE_DIR}/test/core/render/test_scene_depth.cpp
+    ${PROJECT_SOURCE_DIR}/test/core/render/test_planar_depth.cpp
     ${PROJECT_SOURCE_DIR}/test/core/render/test_mesh_level_set.cpp
     ${PROJECT_SOURCE_DIR}/test/core/render/test_continued_faces.cpp
   LIBS fiv_core_render)

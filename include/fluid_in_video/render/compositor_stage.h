@@ -8,7 +8,8 @@
 // display, or a bad input (then status kDropped with the reason: "published without fluid").
 // Scene depth = per-pixel nearest of the background depth (from the background geometry of the
 // input: its depth, or its disparity with z = f B / d where d > max(background_min_disparity,
-// its min_disparity)) and this frame's foreground depth. Layers are rendered in the
+// its min_disparity), made planar where the background is: planar_background) and this frame's
+// foreground depth. Layers are rendered in the
 // given order (liquid first, smoke over it); a layer given as a closed surface mesh is made a
 // level set of surface_voxel_size first.
 #pragma once
@@ -35,12 +36,15 @@ struct CompositorStageParams {
   CompositorParams render;
   std::string egl_platform = "auto";       // auto | device | surfaceless
   double background_min_disparity = 0.0;   // px: background disparities at or below are unknown
+  bool planar_background = true;           // the background's planes take their fitted depth (planar_depth.h)
+  double planar_background_disparity = 0.3;  // px: a pixel this close to a plane in disparity is on it
   double surface_voxel_size = 0.02;        // m: level set made from a surface-mesh layer
   int surface_band_voxels = 3;             // voxels: its exact-distance band
   std::string validate() const;
 };
 
-// Keys: egl_platform, background_min_disparity, surface_voxel_size, surface_band_voxels and the
+// Keys: egl_platform, background_min_disparity, planar_background, planar_background_disparity,
+// surface_voxel_size, surface_band_voxels and the
 // CompositorParams fields (ior ... light_rgb).
 void describe(CompositorStageParams* p, ParamList* list);
 

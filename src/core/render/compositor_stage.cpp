@@ -1,6 +1,7 @@
 #include "fluid_in_video/render/compositor_stage.h"
 
 #include "fluid_in_video/render/mesh_level_set.h"
+#include "fluid_in_video/render/planar_depth.h"
 #include "fluid_in_video/render/scene_depth.h"
 
 #include <algorithm>
@@ -14,6 +15,7 @@ std::string CompositorStageParams::validate() const {
   if (!parseEglPlatform(egl_platform, &platform)) return "egl_platform must be auto, device or surfaceless";
   if (!(surface_voxel_size > 0)) return "surface_voxel_size must be > 0";
   if (surface_band_voxels < 1) return "surface_band_voxels must be >= 1";
+  if (!(planar_background_disparity > 0)) return "planar_background_disparity must be > 0";
   return render.validate();
 }
 
@@ -24,6 +26,10 @@ void describe(CompositorStageParams* p, ParamList* l) {
          "auto: hardware EGL device, then Mesa surfaceless, then a software device");
   l->add("background_min_disparity", &p->background_min_disparity, "px", nonneg,
          "background disparities at or below are unknown");
+  l->add("planar_background", &p->planar_background,
+         "the background's planes (floor, walls: RANSAC in disparity) take their fitted depth");
+  l->add("planar_background_disparity", &p->planar_background_disparity, "px", R{0.01, 10.0},
+         "a background pixel this close to a plane in disparity is on it");
   l->add("surface_voxel_size", &p->surface_voxel_size, "m", R{1e-4, 10.0}, "voxel of the level set made from a surface mesh");
   l->add("surface_band_voxels", &p->surface_band_voxels, "voxels", R{1, 100}, "exact-distance band of that level set");
   CompositorParams& r = p->render;
@@ -122,6 +128,12 @@ CompositorOutput CompositorStage::process(const CompositorInput& in) {
       background_depth_ = disparityToDepth(
           background_->disparity, background_->camera.fx, background_->camera.baseline, 0.0,
           std::max<double>(background_->min_disparity, params_.background_min_disparity));
+    }
+    const double fb = background_ ? background_->camera.fx * background_->camera.baseline : 0.0;
+    if (params_.planar_background && !background_depth_.empty() && fb > 0) {
+      PlanarDepthParams pp;
+      pp.inlier_disparity = params_.planar_background_disparity;
+      background_depth_ = planarizeDepth(background_depth_, fb, pp);
     }
   }
   std::string why;

@@ -2,6 +2,7 @@
 
 #include "fluid_in_video/common/primitives.h"
 #include "fluid_in_video/render/mesh_level_set.h"
+#include "fluid_in_video/render/planar_depth.h"
 #include "fluid_in_video/render/scene_depth.h"
 #include "fluid_in_video/stereo/graph_cut_stereo.h"
 #include "fluid_in_video/stereo/triangulate.h"
@@ -103,7 +104,13 @@ bool runReferenceCase(const std::string& scene, int frame, render::Compositor* c
   acc_r.convertTo(mr, CV_8UC3, 1.0 / sp.background_frames);
   const stereo::StereoResult bg = stereo::computeDisparity(ml, mr, cv::Mat(), gc);
   if (!bg.ok) return (error ? *error = "background stereo: " + bg.error : std::string()), false;
-  const cv::Mat1f background_depth = render::disparityToDepth(bg.disparity, cam.fx, cam.baseline, 0.0, gc.min_disparity);
+  cv::Mat1f background_depth = render::disparityToDepth(bg.disparity, cam.fx, cam.baseline, 0.0, gc.min_disparity);
+  if (depth == SceneDepthSource::kStereoPlanar) {
+    render::PlanarDepthReport pr;
+    background_depth = render::planarizeDepth(background_depth, cam.fx * cam.baseline, render::PlanarDepthParams(), &pr);
+    out->background_planes = pr.planes;
+    out->background_on_planes = pr.pixels_on_planes;
+  }
   for (int y = 0; y < cam.height; ++y)
     for (int x = 0; x < cam.width; ++x) {
       const float z = background_depth(y, x), g = gt_background(y, x);

@@ -30,6 +30,7 @@ struct ReferenceCase {
   cv::Mat composite_bias, composite_nobias;
   ReferenceScore bias, nobias;
   int stereo_background_bad = 0;  // pixels with stereo depth off the truth by > 5 % (background, whole image)
+  int background_planes = 0, background_on_planes = 0;  // kStereoPlanar: planes used, pixels given their depth
   double ms_reference = 0.0, ms_composite = 0.0;
 };
 
@@ -40,7 +41,9 @@ ReferenceScore scoreAgainstReference(const cv::Mat& composite, const cv::Mat& in
 // Where the compositor's scene depth comes from: the pipeline's stereo (background and object),
 // the scene's exact depth map, or the exact background with the object's stereo depth (to tell
 // the renderer's error from the depth's, and the background's from the object's).
-enum class SceneDepthSource { kStereo, kExact, kExactBackground };
+// kStereoPlanar: the stereo with the background's planes (planar_depth.h) as the compositor stage
+// makes it.
+enum class SceneDepthSource { kStereo, kStereoPlanar, kExact, kExactBackground };
 
 // Builds and scores `frame` of scene `scene` (sceneNames()) with `compositor`. False with *error.
 bool runReferenceCase(const std::string& scene, int frame, render::Compositor* compositor, ReferenceCase* out,

@@ -1,10 +1,11 @@
 // fiv_render_reference: the compositor against the exact reference render (issue 18 item 1), per
 // synthetic scene, with the depth-discontinuity bias on and off (paper §6). For each scene: a pool
 // round the object's feet and a ball of water (reference_case.h), the scene depth from our
-// graph-cut stereo on the noisy pair, the reference ray-traced into the scene's true geometry.
+// graph-cut stereo on the noisy pair with the background's planes as the compositor stage makes it
+// (--depth stereo: without the planes), the reference ray-traced into the scene's true geometry.
 // Prints a markdown table; --save DIR writes input | reference | composite (bias on) sheets.
 //   fiv_render_reference [--scenes walker,two_objects,lamp_walker,hall_objects,creature_box]
-//                        [--frame 15] [--depth stereo|exact|exact_background] [--save DIR] [--egl auto|device|surfaceless]
+//                        [--frame 15] [--depth stereo|stereo_planar|exact|exact_background] [--save DIR] [--egl auto|device|surfaceless]
 #include "reference_case.h"
 #include "tools/common/cli.h"
 
@@ -19,13 +20,13 @@
 int main(int argc, char** argv) {
   std::string scenes = "walker,two_objects,lamp_walker,hall_objects,creature_box", save, egl = "auto";
   int frame = 15;
-  std::string depth = "stereo";
+  std::string depth = "stereo_planar";
   fiv::cli::Parser cli("fiv_render_reference",
                        "usage: fiv_render_reference [--scenes walker,two_objects,lamp_walker,hall_objects,creature_box]\n"
-                       "                            [--frame 15] [--depth stereo|exact|exact_background] [--save DIR] [--egl auto|device|surfaceless]");
+                       "                            [--frame 15] [--depth stereo|stereo_planar|exact|exact_background] [--save DIR] [--egl auto|device|surfaceless]");
   cli.add()("scenes", fiv::cli::po::value(&scenes)->default_value(scenes), "synthetic scenes, comma separated")(
       "frame", fiv::cli::po::value(&frame)->default_value(frame), "frame after the background frames")(
-      "depth", fiv::cli::po::value(&depth)->default_value(depth), "scene depth: stereo (graph-cut), exact, or exact_background (the object's from stereo)")(
+      "depth", fiv::cli::po::value(&depth)->default_value(depth), "scene depth: stereo (graph-cut), stereo_planar (with the background's planes), exact, or exact_background (the object's from stereo)")(
       "save", fiv::cli::po::value(&save), "folder for input | reference | composite sheets")(
       "egl", fiv::cli::po::value(&egl)->default_value(egl), "EGL platform: auto, device or surfaceless");
   if (const int rc = cli.parse(argc, argv); rc >= 0) return rc;
@@ -33,7 +34,8 @@ int main(int argc, char** argv) {
   SceneDepthSource source = SceneDepthSource::kStereo;
   if (depth == "exact") source = SceneDepthSource::kExact;
   else if (depth == "exact_background") source = SceneDepthSource::kExactBackground;
-  else if (depth != "stereo") return cli.usageError("--depth is stereo, exact or exact_background");
+  else if (depth == "stereo_planar") source = SceneDepthSource::kStereoPlanar;
+  else if (depth != "stereo") return cli.usageError("--depth is stereo, stereo_planar, exact or exact_background");
   fiv::render::EglPlatform platform;
   if (!fiv::render::parseEglPlatform(egl, &platform)) return std::fprintf(stderr, "bad --egl %s\n", egl.c_str()), 2;
   std::string err;
@@ -44,6 +46,8 @@ int main(int argc, char** argv) {
               source == SceneDepthSource::kExact ? "the scene's exact depth map"
               : source == SceneDepthSource::kExactBackground
                   ? "the exact background, the object's from graph-cut stereo within the ground-truth mask"
+              : source == SceneDepthSource::kStereoPlanar
+                  ? "graph-cut stereo, the background's planes fitted (planar_depth.h)"
                   : "graph-cut stereo (background: mean of the background pairs; object: ground-truth mask)");
   std::printf("| scene | liquid px | MAE bias on | SSIM bias on | MAE bias off | SSIM bias off | occluded px | changed there (on / off) | background stereo > 5 %% off |\n");
   std::printf("|---|---|---|---|---|---|---|---|---|\n");
@@ -57,9 +61,13 @@ int main(int argc, char** argv) {
       rc = 1;
       continue;
     }
-    std::printf("| %s (frame %d) | %d | %.2f | %.3f | %.2f | %.3f | %d | %d / %d | %d |\n", scene.c_str(), c.frame,
+    const std::string planes = source == SceneDepthSource::kStereoPlanar
+                                   ? " (" + std::to_string(c.background_planes) + " planes, " +
+                                         std::to_string(c.background_on_planes) + " px on them)"
+                                   : "";
+    std::printf("| %s (frame %d) | %d | %.2f | %.3f | %.2f | %.3f | %d | %d / %d | %d%s |\n", scene.c_str(), c.frame,
                 c.bias.fluid_pixels, c.bias.mae, c.bias.ssim, c.nobias.mae, c.nobias.ssim, c.bias.occluded_pixels,
-                c.bias.occluded_changed, c.nobias.occluded_changed, c.stereo_background_bad);
+                c.bias.occluded_changed, c.nobias.occluded_changed, c.stereo_background_bad, planes.c_str());
     std::fflush(stdout);
     if (!save.empty()) {
       cv::Mat sheet, bgr;

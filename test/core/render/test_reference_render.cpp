@@ -34,21 +34,25 @@ TEST(ReferenceRender, NoLiquidIsTheNoiseFreeFrame) {
   EXPECT_FALSE(fiv::synthetic::renderReference(ren, f, open, fiv::synthetic::ReferenceRenderParams(), &ref, &err));
 }
 
-TEST(ReferenceRender, CompositorMatchesTheReferenceOnTheWalker) {
+// two_objects, the scene whose floor's stereo depth limited the score (0.838 before the
+// background's planes), with the scene depth as the compositor stage makes it.
+TEST(ReferenceRender, CompositorMatchesTheReferenceOnTwoObjects) {
   std::string err;
   auto compositor = fiv::render::Compositor::create(&err);
   ASSERT_NE(compositor, nullptr) << err;
   ReferenceCase c;
-  ASSERT_TRUE(fiv::render_tools::runReferenceCase("walker", 15, compositor.get(), &c, &err)) << err;
+  ASSERT_TRUE(fiv::render_tools::runReferenceCase("two_objects", 15, compositor.get(), &c, &err,
+                                                  fiv::render_tools::SceneDepthSource::kStereoPlanar))
+      << err;
   ASSERT_GT(c.bias.fluid_pixels, 5000) << "the liquid must fill a good part of the view";
-  ASSERT_GT(c.bias.occluded_pixels, 200) << "the walker must stand in front of some liquid";
+  ASSERT_GT(c.bias.occluded_pixels, 200) << "the objects must stand in front of some liquid";
   EXPECT_LE(c.bias.mae, 6.0);
   EXPECT_GE(c.bias.ssim, 0.85);
   EXPECT_EQ(c.bias.occluded_changed, 0);
-  std::printf("walker frame %d: %d liquid pixels, MAE %.2f / %.2f, SSIM %.3f / %.3f (bias on / off), %d occluded, %d / %d "
-              "changed there\n",
+  std::printf("two_objects frame %d: %d liquid pixels, MAE %.2f / %.2f, SSIM %.3f / %.3f (bias on / off), %d occluded, "
+              "%d / %d changed there; background: %d planes, %d px on them\n",
               c.frame, c.bias.fluid_pixels, c.bias.mae, c.nobias.mae, c.bias.ssim, c.nobias.ssim, c.bias.occluded_pixels,
-              c.bias.occluded_changed, c.nobias.occluded_changed);
+              c.bias.occluded_changed, c.nobias.occluded_changed, c.background_planes, c.background_on_planes);
 }
 
 }  // namespace
