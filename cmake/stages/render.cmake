@@ -8,6 +8,7 @@ fiv_add_core_library(render
     ${PROJECT_SOURCE_DIR}/src/core/render/compositor.cpp
     ${PROJECT_SOURCE_DIR}/src/core/render/continued_faces.cpp
     ${PROJECT_SOURCE_DIR}/src/core/render/egl_context.cpp
+    ${PROJECT_SOURCE_DIR}/src/core/render/light_estimate.cpp
     ${PROJECT_SOURCE_DIR}/src/core/render/mesh_level_set.cpp
     ${PROJECT_SOURCE_DIR}/src/core/render/scene_depth.cpp
   LIBS OpenGL::OpenGL OpenGL::EGL)
@@ -55,7 +56,8 @@ if(FIV_ONLY_STAGES STREQUAL "" OR "synthetic" IN_LIST FIV_ONLY_STAGES)
       SOURCES ${PROJECT_SOURCE_DIR}/src/tools/render_bench/render_reference.cpp ${FIV_REFERENCE_CASE}
       LIBS fiv_core_render fiv_core_synthetic_reference fiv_core_stereo)
     fiv_add_unit_test(test_reference_render
-      SOURCES ${PROJECT_SOURCE_DIR}/test/core/render/test_reference_render.cpp ${FIV_REFERENCE_CASE}
+      SOURCES ${PROJECT_SOURCE_DIR}/test/core/render/test_reference_render.cpp
+              ${PROJECT_SOURCE_DIR}/test/core/render/test_light_estimate.cpp ${FIV_REFERENCE_CASE}
       LIBS fiv_core_render fiv_core_synthetic_reference fiv_core_stereo)
     if(TARGET fiv_core_fluid)  # the hose scene's liquid, before / after issue 18
       fiv_add_tool(fiv_liquid_look

@@ -38,13 +38,16 @@ struct CompositorStageParams {
   double background_min_disparity = 0.0;   // px: background disparities at or below are unknown
   bool planar_background = true;           // the background's planes take their fitted depth (planar_depth.h)
   double planar_background_disparity = 0.3;  // px: a pixel this close to a plane in disparity is on it
+  bool light_from_background = false;      // the highlight's light estimated from the background's shading
+                                           // (light_estimate.h) on the first frame with a background;
+                                           // render.light_direction where that fails
   double surface_voxel_size = 0.02;        // m: level set made from a surface-mesh layer
   int surface_band_voxels = 3;             // voxels: its exact-distance band
   std::string validate() const;
 };
 
 // Keys: egl_platform, background_min_disparity, planar_background, planar_background_disparity,
-// surface_voxel_size, surface_band_voxels and the
+// light_from_background, surface_voxel_size, surface_band_voxels and the
 // CompositorParams fields (ior ... light_rgb).
 void describe(CompositorStageParams* p, ParamList* list);
 
@@ -89,6 +92,9 @@ class CompositorStage {
   std::string egl_error_;
   BackgroundGeometryPtr background_;    // the one background_depth_ was made from
   cv::Mat1f background_depth_;
+  bool light_tried_ = false;            // the light was estimated (or tried) for this background
+  bool have_light_ = false;
+  Eigen::Vector3f light_ = Eigen::Vector3f::Zero();  // the estimate, towards the light (camera frame)
 };
 
 }  // namespace render

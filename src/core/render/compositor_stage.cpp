@@ -1,10 +1,12 @@
 #include "fluid_in_video/render/compositor_stage.h"
 
+#include "fluid_in_video/render/light_estimate.h"
 #include "fluid_in_video/render/mesh_level_set.h"
 #include "fluid_in_video/render/planar_depth.h"
 #include "fluid_in_video/render/scene_depth.h"
 
 #include <algorithm>
+#include <limits>
 #include <sstream>
 
 namespace fiv {
@@ -30,6 +32,8 @@ void describe(CompositorStageParams* p, ParamList* l) {
          "the background's planes (floor, walls: RANSAC in disparity) take their fitted depth");
   l->add("planar_background_disparity", &p->planar_background_disparity, "px", R{0.01, 10.0},
          "a background pixel this close to a plane in disparity is on it");
+  l->add("light_from_background", &p->light_from_background,
+         "the highlight's light estimated from the background's shading on the first frame (else light_direction)");
   l->add("surface_voxel_size", &p->surface_voxel_size, "m", R{1e-4, 10.0}, "voxel of the level set made from a surface mesh");
   l->add("surface_band_voxels", &p->surface_band_voxels, "voxels", R{1, 100}, "exact-distance band of that level set");
   CompositorParams& r = p->render;
@@ -110,7 +114,9 @@ std::string CompositorStage::renderLayer(const CompositorInput& in, const FluidL
   cv::Mat1f scene;
   std::string err;
   if (!combineSceneDepth(background_depth_, in.foreground_depth, &scene, &err)) return "scene depth: " + err;
-  if (!compositor_->render(frame, scene, in.camera, fluid, params_.render, composite, &err)) {
+  CompositorParams rp = params_.render;
+  if (have_light_) rp.light_direction = light_;
+  if (!compositor_->render(frame, scene, in.camera, fluid, rp, composite, &err)) {
     composite->release();
     return err;
   }
@@ -134,6 +140,20 @@ CompositorOutput CompositorStage::process(const CompositorInput& in) {
       PlanarDepthParams pp;
       pp.inlier_disparity = params_.planar_background_disparity;
       background_depth_ = planarizeDepth(background_depth_, fb, pp);
+    }
+    light_tried_ = have_light_ = false;
+  }
+  // The light from the first frame with a background: its shading where no foreground stands.
+  if (params_.light_from_background && !light_tried_ && !background_depth_.empty() &&
+      in.frame.size() == background_depth_.size() && in.frame.type() == CV_8UC3) {
+    light_tried_ = true;
+    cv::Mat1f depth = background_depth_.clone();
+    if (in.foreground_depth.size() == depth.size() && in.foreground_depth.type() == CV_32FC1)
+      depth.setTo(std::numeric_limits<float>::quiet_NaN(), cv::Mat(in.foreground_depth == in.foreground_depth));
+    const LightEstimate e = estimateLight(in.frame, depth, in.camera.fx, in.camera.fy, in.camera.cx, in.camera.cy);
+    if (e.ok) {
+      have_light_ = true;
+      light_ = e.directionFrom(e.centroid).cast<float>();
     }
   }
   std::string why;
