@@ -88,6 +88,7 @@ add_library(fiv_ros SHARED
   src/fiv_ros/stereo_messages.cpp
   src/fiv_ros/camera_info_cache.cpp
   src/fiv_ros/stage_front_end.cpp
+  src/fiv_ros/newest_frame.cpp
   src/fiv_ros/stage_diagnostics.cpp)
 target_include_directories(fiv_ros PUBLIC ${PROJECT_SOURCE_DIR}/src ${catkin_INCLUDE_DIRS})
 target_link_libraries(fiv_ros PUBLIC fiv_core_common ${catkin_LIBRARIES})
@@ -117,7 +118,7 @@ if(CATKIN_ENABLE_TESTING)
   find_package(rostest REQUIRED)
   find_package(GTest REQUIRED)
   catkin_add_gtest(test_common ${FIV_GTEST_MAIN} test/core/common/test_mesh.cpp test/core/common/test_ply_io.cpp
-                   test/core/common/test_stereo_camera.cpp)
+                   test/core/common/test_stereo_camera.cpp test/core/common/test_newest_slot.cpp)
   target_link_libraries(test_common fiv_core_common)
   catkin_add_gtest(test_cli ${FIV_GTEST_MAIN} test/core/tools/test_cli.cpp)
   target_link_libraries(test_cli fiv_cli)

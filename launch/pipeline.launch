@@ -130,6 +130,8 @@
   <!-- input:=pointcloud: completion's right camera_info from fiv_cloud_player (from the first frame on) -->
   <remap from="stereo/right/camera_info" to="$(eval 'fiv_cloud_player/stereo/right/camera_info' if input == 'pointcloud' and (not live or live_player == 'fiv') else camera + '/right/camera_info')"/>
   <remap from="/clock" to="$(arg clock)"/>
+  <!-- live: each stage runs the newest complete frame instead of a backlog (fiv_ros/newest_frame.h) -->
+  <param name="live" value="$(arg live)"/>
 
   <node pkg="nodelet" type="nodelet" name="$(arg manager)" args="manager" output="screen"
         required="$(arg manager_required)" launch-prefix="$(arg manager_prefix)">

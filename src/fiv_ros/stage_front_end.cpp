@@ -31,6 +31,11 @@ void StageFrontEnd::drop(const ros::Time& stamp, const std::string& why) {
   report(r, stamp);
 }
 
+void StageFrontEnd::skipped(const ros::Time& stamp, const std::string& why) {
+  reporter_.dropped(stamp, why);
+  diagnostics_.dropped(stamp, why);
+}
+
 void StageFrontEnd::noOutput(const StageReport& report, const ros::Time& stamp, const std::string& why) {
   log_.log(report, stamp.toSec());
   reporter_.dropped(stamp, why);

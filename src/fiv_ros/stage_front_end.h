@@ -32,6 +32,9 @@ class StageFrontEnd {
   // A frame without output (the visual hull's background frames): its notes logged, reported on
   // fiv/stats with `why` and not counted as processed (the lockstep gate takes a processed frame
   // for one with output), no error line.
+  // A frame not run by choice (live: a newer one replaced it, newest_frame.h): reported dropped on
+  // fiv/stats and /diagnostics with `why`, no error line.
+  void skipped(const ros::Time& stamp, const std::string& why);
   void noOutput(const StageReport& report, const ros::Time& stamp, const std::string& why);
   void info(const std::string& text) { log_.note(StageNote::Level::kInfo, text); }
   void warn(const std::string& text, bool repeats = false) { log_.note(StageNote::Level::kWarn, text, repeats); }

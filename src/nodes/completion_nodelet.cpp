@@ -17,6 +17,7 @@
 #include "fiv_ros/camera_conversions.h"
 #include "fiv_ros/conversions.h"
 #include "fiv_ros/image_conversions.h"
+#include "fiv_ros/newest_frame.h"
 #include "fiv_ros/node_options.h"
 #include "fiv_ros/ros_params.h"
 #include "fiv_ros/stage_front_end.h"
@@ -56,6 +57,7 @@ class CompletionNodelet : public nodelet::Nodelet {
     }
     stage_ = std::make_unique<completion::CompletionStage>(params);
     front_.init(nh, pnh, getName(), "completion");
+    newest_.init(nh, &front_, &mutex_);
     pub_mesh_ = nh.advertise<fluid_in_video::Mesh>("object_mesh", 5);
     pub_markers_ = nh.advertise<visualization_msgs::MarkerArray>("markers/completion", 2);
     if (options_.input == "implicit") {
@@ -63,7 +65,7 @@ class CompletionNodelet : public nodelet::Nodelet {
       NODELET_INFO("completion: input implicit (%s)", sub_field_.getTopic().c_str());
       return;
     }
-    const uint32_t q = 2;  // the synchroniser's queue is the one that matters
+    const uint32_t q = newest_.queueSize(2);  // the synchroniser's queue is the one that matters
     sub_left_mask_.subscribe(nh, "left/mask", q);
     sub_right_mask_.subscribe(nh, "right/mask", q);
     sub_left_info_.subscribe(nh, "stereo/left/camera_info", q);
@@ -100,15 +102,29 @@ class CompletionNodelet : public nodelet::Nodelet {
   void meshCallback(const fluid_in_video::MeshConstPtr& mesh, const sensor_msgs::ImageConstPtr& lm,
                     const sensor_msgs::ImageConstPtr& rm, const sensor_msgs::CameraInfoConstPtr& li,
                     const sensor_msgs::CameraInfoConstPtr& ri) {
+    ++synced_;
+    newest_.submit(mesh->header.stamp, [=] { meshFrame(mesh, lm, rm, li, ri); });
+  }
+
+  void cloudCallback(const sensor_msgs::PointCloud2ConstPtr& cloud, const sensor_msgs::ImageConstPtr& lm,
+                     const sensor_msgs::ImageConstPtr& rm, const sensor_msgs::CameraInfoConstPtr& li,
+                     const sensor_msgs::CameraInfoConstPtr& ri) {
+    ++synced_;
+    newest_.submit(cloud->header.stamp, [=] { cloudFrame(cloud, lm, rm, li, ri); });
+  }
+
+  void meshFrame(const fluid_in_video::MeshConstPtr& mesh, const sensor_msgs::ImageConstPtr& lm,
+                 const sensor_msgs::ImageConstPtr& rm, const sensor_msgs::CameraInfoConstPtr& li,
+                 const sensor_msgs::CameraInfoConstPtr& ri) {
     completion::CompletionInput in;
     std::string why;
     if (!msgToMesh(*mesh, &in.geometry, &why)) in.error = "invalid geometry mesh: " + why;
     process(mesh->header, &in, lm, rm, li, ri);
   }
 
-  void cloudCallback(const sensor_msgs::PointCloud2ConstPtr& cloud, const sensor_msgs::ImageConstPtr& lm,
-                     const sensor_msgs::ImageConstPtr& rm, const sensor_msgs::CameraInfoConstPtr& li,
-                     const sensor_msgs::CameraInfoConstPtr& ri) {
+  void cloudFrame(const sensor_msgs::PointCloud2ConstPtr& cloud, const sensor_msgs::ImageConstPtr& lm,
+                  const sensor_msgs::ImageConstPtr& rm, const sensor_msgs::CameraInfoConstPtr& li,
+                  const sensor_msgs::CameraInfoConstPtr& ri) {
     completion::CompletionInput in;
     CloudRead read;
     std::string why;
@@ -130,7 +146,6 @@ class CompletionNodelet : public nodelet::Nodelet {
                const sensor_msgs::ImageConstPtr& rm, const sensor_msgs::CameraInfoConstPtr& li,
                const sensor_msgs::CameraInfoConstPtr& ri) {
     std::lock_guard<std::mutex> lock(mutex_);
-    ++synced_;
     front_.begin();
     std::string why;
     if (!cameraInfoToStereoCamera(*li, *ri, &in->camera, &why)) {
@@ -185,6 +200,7 @@ class CompletionNodelet : public nodelet::Nodelet {
   std::unique_ptr<message_filters::Synchronizer<CloudPolicy>> cloud_sync_;
   ros::WallTimer watchdog_;
   std::atomic<unsigned long> received_{0}, synced_{0};
+  NewestFrame newest_;  // last: its thread stops first
 };
 
 }  // namespace fiv

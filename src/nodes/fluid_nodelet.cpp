@@ -17,6 +17,7 @@
 // counted dropped. ~output_dir: fluid_NNNNNN.vdb (+ .ply of the liquid) per simulated frame.
 // Parameters: config/fluid.yaml, config/<preset>.yaml, the scene file; live: config/Fluid.cfg.
 #include "fiv_ros/conversions.h"
+#include "fiv_ros/newest_frame.h"
 #include "fiv_ros/node_options.h"
 #include "fiv_ros/reconfigure.h"
 #include "fiv_ros/ros_params.h"
@@ -71,6 +72,7 @@ class FluidNodelet : public nodelet::Nodelet {
                    "extent, the object's box and path)", params.preset.c_str(), kind, params.anchors.min_object_frames);
     }
     front_.init(nh, pnh, getName(), "fluid");
+    newest_.init(nh, &front_, &mutex_);
     tf_listener_ = std::make_unique<tf2_ros::TransformListener>(tf_);
     live_.start(
         pnh, params,
@@ -83,7 +85,9 @@ class FluidNodelet : public nodelet::Nodelet {
     pub_surface_ = nh.advertise<fluid_in_video::Mesh>("fluid/surface", 5);
     pub_marker_ = nh.advertise<visualization_msgs::Marker>("markers/fluid", 5);
     sub_background_ = nh.subscribe("background/mesh", 1, &FluidNodelet::onBackground, this);
-    sub_object_ = nh.subscribe("object_mesh", options_.queue_size, &FluidNodelet::onObject, this);
+    sub_object_ = nh.subscribe<fluid_in_video::Mesh>(
+        "object_mesh", newest_.queueSize(options_.queue_size),
+        [this](const fluid_in_video::Mesh::ConstPtr& m) { newest_.submit(m->header.stamp, [this, m] { onObject(m); }); });
     sub_emitters_ = nh.subscribe("fluid/emitters", 10, &FluidNodelet::onEmitters, this);
   }
 
@@ -242,6 +246,7 @@ class FluidNodelet : public nodelet::Nodelet {
   BackgroundGeometryPtr background_;
   Eigen::Isometry3d world_from_background_ = Eigen::Isometry3d::Identity();
   int frame_index_ = 0;
+  NewestFrame newest_;  // last: its thread stops first
 };
 
 }  // namespace fiv

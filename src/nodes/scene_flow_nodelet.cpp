@@ -16,6 +16,7 @@
 #include "fiv_ros/camera_conversions.h"
 #include "fiv_ros/conversions.h"
 #include "fiv_ros/image_conversions.h"
+#include "fiv_ros/newest_frame.h"
 #include "fiv_ros/node_options.h"
 #include "fiv_ros/reconfigure.h"
 #include "fiv_ros/ros_params.h"
@@ -66,6 +67,7 @@ class SceneFlowNodelet : public nodelet::Nodelet {
     }
     stage_ = std::make_unique<flow::SceneFlowStage>(params);
     front_.init(nh, pnh, getName(), "scene_flow");
+    newest_.init(nh, &front_, &mutex_);
     live_.start(
         pnh, params,
         [this](const Params& p) {
@@ -77,7 +79,7 @@ class SceneFlowNodelet : public nodelet::Nodelet {
     pub_left_flow_ = nh.advertise<Image>("left/flow", 5);
     pub_right_flow_ = nh.advertise<Image>("right/flow", 5);
     pub_marker_ = nh.advertise<visualization_msgs::Marker>("markers/scene_flow", 2);
-    const uint32_t q = 2;  // the synchroniser's queue is the one that matters
+    const uint32_t q = newest_.queueSize(2);  // the synchroniser's queue is the one that matters
     sub_left_.subscribe(nh, "stereo/left/image_rect_color", q);
     sub_right_.subscribe(nh, "stereo/right/image_rect_color", q);
     sub_left_mask_.subscribe(nh, "left/mask", q);
@@ -107,6 +109,14 @@ class SceneFlowNodelet : public nodelet::Nodelet {
                 const sensor_msgs::ImageConstPtr& left_mask, const sensor_msgs::ImageConstPtr& right_mask,
                 const sensor_msgs::ImageConstPtr& depth, const fluid_in_video::MeshConstPtr& mesh,
                 const sensor_msgs::CameraInfoConstPtr& left_info, const sensor_msgs::CameraInfoConstPtr& right_info) {
+    newest_.submit(mesh->header.stamp,
+                   [=] { process(left, right, left_mask, right_mask, depth, mesh, left_info, right_info); });
+  }
+
+  void process(const sensor_msgs::ImageConstPtr& left, const sensor_msgs::ImageConstPtr& right,
+               const sensor_msgs::ImageConstPtr& left_mask, const sensor_msgs::ImageConstPtr& right_mask,
+               const sensor_msgs::ImageConstPtr& depth, const fluid_in_video::MeshConstPtr& mesh,
+               const sensor_msgs::CameraInfoConstPtr& left_info, const sensor_msgs::CameraInfoConstPtr& right_info) {
     std::lock_guard<std::mutex> lock(mutex_);
     front_.begin();
     const ros::Time stamp = mesh->header.stamp;
@@ -180,6 +190,7 @@ class SceneFlowNodelet : public nodelet::Nodelet {
   message_filters::Subscriber<Info> sub_left_info_, sub_right_info_;
   std::unique_ptr<message_filters::Synchronizer<Policy>> sync_;
   ros::WallTimer flush_timer_;
+  NewestFrame newest_;  // last: its thread stops first
 };
 
 }  // namespace fiv
