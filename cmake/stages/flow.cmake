@@ -1,6 +1,7 @@
 # Stage flow: optical flow back ends, partial scene flow (paper §4.1), evaluation tools.
 fiv_add_core_library(flow SOURCES
   src/core/flow/optical_flow.cpp
+  src/core/flow/extrapolate_flow.cpp
   src/core/flow/flow_io.cpp
   src/core/flow/scene_flow.cpp)
 # The stage layer (scene_flow_stage.h): the core functions with their policies over time.

@@ -39,6 +39,11 @@ struct FlowParams {
   int dis_patch_stride = 4;           // px
   int dis_gradient_iterations = 25;   // patch inverse-search iterations per scale
   int dis_refinement_iterations = 5;  // variational refinement iterations per scale (0 = none)
+  // Callers with a previous pair (the scene-flow stage, largeMotionEpe) pass its flow
+  // extrapolated (extrapolate_flow.h) as the initial flow: DIS tries it at every patch and scale
+  // beside its own coarse-to-fine estimate. DIS back ends only (others ignore it); chosen
+  // leave-one-out (docs/flow.md).
+  bool temporal_prior = true;
   std::string validate() const;    // empty when usable, else the reason
 };
 
@@ -57,12 +62,18 @@ struct FlowResult {
 // Flow from `prev` to `next` (CV_8UC3 RGB/BGR or CV_8UC1, same size). Masks are CV_8UC1
 // (nonzero = foreground) or empty (= everything foreground). An empty foreground in both masks
 // in "fill" mode gives zero flow with zero confidence. Throws std::invalid_argument for
-// mismatched sizes/types or invalid params (callers validate first).
+// mismatched sizes/types or invalid params (callers validate first). `initial` (CV_32FC2 of the
+// image size, or empty) is the DIS back ends' initial prev -> next flow; the backward flow starts
+// from its reverse (not from the forward result, so that the two stay independent).
 FlowResult computeFlow(const cv::Mat& prev, const cv::Mat& next, const cv::Mat& mask_prev,
-                       const cv::Mat& mask_next, const FlowParams& params);
+                       const cv::Mat& mask_next, const FlowParams& params, const cv::Mat& initial = cv::Mat());
 
-// Raw back end on grey images (CV_8UC1), no masks, no confidence.
-cv::Mat computeRawFlow(const cv::Mat& prev_gray, const cv::Mat& next_gray, const FlowParams& params);
+// Raw back end on grey images (CV_8UC1), no masks, no confidence; `initial` as above.
+cv::Mat computeRawFlow(const cv::Mat& prev_gray, const cv::Mat& next_gray, const FlowParams& params,
+                       const cv::Mat& initial = cv::Mat());
+
+// The DIS back ends (the ones that take an initial flow).
+bool isDisMethod(const std::string& method);
 
 // Forward-backward error e(x) = |f(x) + b(x + f(x))| (pixels, bilinear lookup of b; +inf
 // where x + f(x) leaves the image), as CV_32FC1.

@@ -40,7 +40,7 @@ struct SceneFlowStageParams {
 };
 
 // Keys: flow_method, mask_mode, mask_dilate, weight_radius, fb_sigma, fb_max_error,
-// vr_iterations, use_left ... max_speed, difference, max_frame_gap.
+// vr_iterations, temporal_prior, use_left ... max_speed, difference, max_frame_gap.
 void describe(SceneFlowStageParams* p, ParamList* list);
 
 struct SceneFlowInput {
@@ -80,7 +80,7 @@ class SceneFlowStage {
 
  private:
   struct Frame;
-  void measure(const Frame& a, const Frame& b, bool earlier_is_b, SceneFlowOutput* out) const;
+  void measure(const Frame& a, const Frame& b, bool earlier_is_b, SceneFlowOutput* out, Frame* later) const;
   static void unmeasured(const Frame& f, const std::string& why, SceneFlowOutput* out);
 
   SceneFlowStageParams params_;

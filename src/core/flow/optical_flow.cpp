@@ -2,6 +2,8 @@
 // forward-backward confidence.
 #include "fluid_in_video/flow/optical_flow.h"
 
+#include "fluid_in_video/flow/extrapolate_flow.h"
+
 #include <opencv2/imgproc.hpp>
 #include <opencv2/optflow.hpp>
 #include <opencv2/optflow/rlofflow.hpp>
@@ -19,6 +21,8 @@ std::vector<std::string> flowMethods() {
   return {"dis_ultrafast", "dis_fast", "dis_medium", "dis_fine", "dis_vr", "dis", "sparse_to_dense", "rlof",
           "deepflow", "tvl1", "farneback"};
 }
+
+bool isDisMethod(const std::string& m) { return m.rfind("dis", 0) == 0; }
 
 std::string FlowParams::validate() const {
   bool known = false;
@@ -82,8 +86,14 @@ void runDis(const cv::Mat& prev_gray, const cv::Mat& next_gray, const FlowParams
 
 }  // namespace
 
-cv::Mat computeRawFlow(const cv::Mat& prev_gray, const cv::Mat& next_gray, const FlowParams& p) {
-  cv::Mat flow(prev_gray.size(), CV_32FC2, cv::Scalar(0, 0));
+cv::Mat computeRawFlow(const cv::Mat& prev_gray, const cv::Mat& next_gray, const FlowParams& p,
+                       const cv::Mat& initial) {
+  if (!initial.empty() && (initial.type() != CV_32FC2 || initial.size() != prev_gray.size()))
+    throw std::invalid_argument("computeRawFlow: the initial flow must be CV_32FC2 of the image size");
+  if (!initial.empty() && !isDisMethod(p.method))
+    throw std::invalid_argument("computeRawFlow: only the DIS back ends take an initial flow");
+  // DIS takes a flow of the image size as its initial flow (zero: none).
+  cv::Mat flow = initial.empty() ? cv::Mat(prev_gray.size(), CV_32FC2, cv::Scalar(0, 0)) : initial.clone();
   if (p.method == "dis_ultrafast" || p.method == "dis_fast" || p.method == "dis_medium") {
     const int preset = p.method == "dis_ultrafast" ? cv::DISOpticalFlow::PRESET_ULTRAFAST
                        : p.method == "dis_fast"    ? cv::DISOpticalFlow::PRESET_FAST
@@ -170,7 +180,7 @@ cv::Mat confidenceFromError(const cv::Mat& fb_error, double sigma, double max_er
 }
 
 FlowResult computeFlow(const cv::Mat& prev, const cv::Mat& next, const cv::Mat& mask_prev,
-                       const cv::Mat& mask_next, const FlowParams& params) {
+                       const cv::Mat& mask_next, const FlowParams& params, const cv::Mat& initial) {
   const std::string problem = params.validate();
   if (!problem.empty()) throw std::invalid_argument("computeFlow: " + problem);
   if (prev.empty() || prev.size() != next.size() || prev.type() != next.type())
@@ -203,9 +213,11 @@ FlowResult computeFlow(const cv::Mat& prev, const cv::Mat& next, const cv::Mat& 
       g0 = fillBackground(g0, fg0);
       g1 = fillBackground(g1, fg1);
     }
-    r.flow = computeRawFlow(g0, g1, params);
+    r.flow = computeRawFlow(g0, g1, params, initial);
     if (params.forward_backward) {
-      r.backward = computeRawFlow(g1, g0, params);
+      // The reverse of the initial flow: each pixel x splatted to x + f(x) with -f(x).
+      const cv::Mat initial_backward = initial.empty() ? cv::Mat() : extrapolateFlow(-initial, -1);
+      r.backward = computeRawFlow(g1, g0, params, initial_backward);
       r.confidence = confidenceFromError(forwardBackwardError(r.flow, r.backward), params.fb_sigma,
                                          params.fb_max_error);
     } else {

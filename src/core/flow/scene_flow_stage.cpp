@@ -1,5 +1,7 @@
 #include "fluid_in_video/flow/scene_flow_stage.h"
 
+#include "fluid_in_video/flow/extrapolate_flow.h"
+
 #include <cstdio>
 #include <stdexcept>
 
@@ -14,6 +16,9 @@ struct SceneFlowStage::Frame {
   StereoCamera camera;
   std::string error;  // empty = usable
   bool emitted = false;
+  // Temporal prior: the predicted a -> b flows of the pair after the one measured with this frame
+  // as its later frame (empty: none, or the prior is off).
+  cv::Mat prior_left, prior_right;
 };
 
 std::string SceneFlowStageParams::validate() const {
@@ -36,6 +41,8 @@ void describe(SceneFlowStageParams* p, ParamList* l) {
   l->add("fb_sigma", &f.fb_sigma, "px", R{0.01, 10.0}, "forward-backward confidence scale");
   l->add("fb_max_error", &f.fb_max_error, "px", R{0.01, 50.0}, "confidence 0 beyond this forward-backward error");
   l->add("vr_iterations", &f.vr_iterations, "", R{0, 100}, "extra variational refinement iterations (dis_vr)");
+  l->add("temporal_prior", &f.temporal_prior,
+         "DIS back ends: the previous pair's flow, extrapolated, as the initial flow");
   SceneFlowParams& s = p->scene;
   l->add("use_left", &s.use_left, "use the left camera's flow");
   l->add("use_right", &s.use_right, "use the right camera's flow");
@@ -85,12 +92,21 @@ void SceneFlowStage::unmeasured(const Frame& f, const std::string& why, SceneFlo
 }
 
 // Velocities of frame a's mesh from a to b (b later in forward mode, earlier in backward mode);
-// the flows out are t -> t+1 of the earlier frame.
-void SceneFlowStage::measure(const Frame& a, const Frame& b, bool earlier_is_b, SceneFlowOutput* out) const {
+// the flows out are t -> t+1 of the earlier frame. The a -> b flows start from the prior the
+// previous pair left on this pair's earlier frame, and leave the next pair's on the later one.
+void SceneFlowStage::measure(const Frame& a, const Frame& b, bool earlier_is_b, SceneFlowOutput* out,
+                             Frame* later) const {
+  const bool prior = params_.flow.temporal_prior && isDisMethod(params_.flow.method);
+  const Frame& start = earlier_is_b ? b : a;  // the frame the previous pair left its prior on
   FlowResult fl, fr;
   try {
-    fl = computeFlow(a.left, b.left, a.left_mask, b.left_mask, params_.flow);
-    fr = computeFlow(a.right, b.right, a.right_mask, b.right_mask, params_.flow);
+    fl = computeFlow(a.left, b.left, a.left_mask, b.left_mask, params_.flow, prior ? start.prior_left : cv::Mat());
+    fr = computeFlow(a.right, b.right, a.right_mask, b.right_mask, params_.flow,
+                     prior ? start.prior_right : cv::Mat());
+    if (prior) {
+      later->prior_left = extrapolateFlow(fl.flow, earlier_is_b ? -1 : 1);
+      later->prior_right = extrapolateFlow(fr.flow, earlier_is_b ? -1 : 1);
+    }
   } catch (const std::exception& e) {
     out->error(formatNote("optical flow failed at %.3f: ", a.stamp) + e.what(), true);
     unmeasured(a, "optical flow failed", out);
@@ -162,12 +178,12 @@ SceneFlowOutput SceneFlowStage::process(const SceneFlowInput& in) {
   const bool pair = prev_ && prev_->error.empty() && f->error.empty() && prev_->camera.width == f->camera.width &&
                     prev_->camera.height == f->camera.height;
   if (params_.difference == "backward") {
-    if (pair) measure(*f, *prev_, /*earlier_is_b=*/true, &out);
+    if (pair) measure(*f, *prev_, /*earlier_is_b=*/true, &out, f.get());
     else unmeasured(*f, prev_ ? "predecessor unusable" : "first frame of a sequence", &out);
     f->emitted = true;
   } else {
     if (pending_ && !pending_->emitted) {
-      if (pair) measure(*pending_, *f, /*earlier_is_b=*/false, &out);
+      if (pair) measure(*pending_, *f, /*earlier_is_b=*/false, &out, f.get());
       else unmeasured(*pending_, "no usable successor", &out);
       pending_->emitted = true;
     }

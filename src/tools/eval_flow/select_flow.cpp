@@ -9,7 +9,9 @@
 // per scene, with the motion sped up so that the 99th percentile of the objects' flow is
 // max-flow and max-flow / 2 pixels (the flow as the pipeline computes it: computeFlow with the
 // ground-truth masks, mask_mode fill; EPE over the object pixels with a known flow).
-// Candidates: the named back ends and a grid of "dis" settings. Time: process CPU time on the
+// Candidates: the named back ends and a grid of "dis" settings, and each DIS one again with the
+// temporal prior (" +prior": the synthetic pairs' kLargeMotionHistory earlier frames run first,
+// as in the scene-flow stage; the Middlebury pairs have no earlier frame). Time: process CPU time on the
 // Middlebury pairs with OpenCV on `threads` threads, as a ratio to DIS-medium's in the same run.
 // Leave-one-out: for each pair, the candidate within 10x DIS-medium's time that minimises
 // mean Middlebury EPE / 0.25 + mean synthetic EPE / 1.0 over the other pairs is run on the
@@ -50,6 +52,7 @@ struct Candidate {
   FlowParams params;
   std::vector<double> epe;  // per pair
   double cpu_ms = 0;        // per Middlebury pair
+  int base = -1;            // temporal-prior variant: the candidate it extends (its Middlebury runs are that one's)
 };
 
 std::vector<std::string> split(const std::string& s) {
@@ -67,6 +70,7 @@ std::vector<Candidate> candidates(const std::string& grid) {
     Candidate c;
     c.name = m;
     c.params.method = m;
+    c.params.temporal_prior = false;
     out.push_back(c);
   }
   const bool full = grid == "full";
@@ -85,11 +89,23 @@ std::vector<Candidate> candidates(const std::string& grid) {
             c.params.dis_patch_stride = st;
             c.params.dis_gradient_iterations = g;
             c.params.dis_refinement_iterations = v;
+            c.params.temporal_prior = false;
             char name[128];
             std::snprintf(name, sizeof(name), "dis f%d p%d s%d g%d v%d", f, ps, st, g, v);
             c.name = name;
             out.push_back(c);
           }
+  // Each DIS candidate again with the temporal prior (the synthetic pairs run their history first;
+  // the Middlebury pairs have none, so they are the base candidate's runs).
+  const std::size_t n = out.size();
+  for (std::size_t k = 0; k < n; ++k) {
+    if (!fiv::flow::isDisMethod(out[k].params.method)) continue;
+    Candidate c = out[k];
+    c.params.temporal_prior = true;
+    c.name += " +prior";
+    c.base = static_cast<int>(k);
+    out.push_back(c);
+  }
   return out;
 }
 
@@ -163,16 +179,30 @@ int main(int argc, char** argv) {
     }
 
   std::vector<Candidate> cands = candidates(grid);
-  if (!only.empty())
-    cands.erase(std::remove_if(cands.begin(), cands.end(),
-                               [&](const Candidate& c) { return c.name != "dis_medium" && c.name.find(only) == std::string::npos; }),
-                cands.end());
+  if (!only.empty()) {
+    std::vector<Candidate> kept;
+    std::vector<int> index(cands.size(), -1);
+    for (std::size_t k = 0; k < cands.size(); ++k) {
+      Candidate c = cands[k];
+      if (c.name != "dis_medium" && c.name.find(only) == std::string::npos) continue;
+      c.base = c.base >= 0 ? index[static_cast<std::size_t>(c.base)] : -1;  // a base not kept: run the pairs
+      index[k] = static_cast<int>(kept.size());
+      kept.push_back(c);
+    }
+    cands = kept;
+  }
   double medium_ms = 0;
   for (Candidate& c : cands) {
     c.epe.resize(pairs.size());
     double cpu = 0;
     int n_mb = 0;
     for (std::size_t i = 0; i < pairs.size(); ++i) {
+      if (c.base >= 0 && !pairs[i].synthetic) {  // no history: the base candidate's run
+        const Candidate& b = cands[static_cast<std::size_t>(c.base)];
+        c.epe[i] = b.epe[i];
+        ++n_mb;
+        continue;
+      }
       const std::clock_t t0 = std::clock();
       c.epe[i] = run(pairs[i], c.params);
       if (!pairs[i].synthetic) {
@@ -180,7 +210,7 @@ int main(int argc, char** argv) {
         ++n_mb;
       }
     }
-    c.cpu_ms = cpu / std::max(1, n_mb);
+    c.cpu_ms = c.base >= 0 ? cands[static_cast<std::size_t>(c.base)].cpu_ms : cpu / std::max(1, n_mb);
     if (c.name == "dis_medium") medium_ms = c.cpu_ms;
     double mb = 0, syn = 0;
     score(c, pairs, -1, &mb, &syn);

@@ -1,5 +1,6 @@
 #include "synthetic_flow_eval.h"
 
+#include "fluid_in_video/flow/extrapolate_flow.h"
 #include "fluid_in_video/flow/flow_io.h"
 
 #include <opencv2/imgproc.hpp>
@@ -200,6 +201,11 @@ LargeMotionPair renderPair(const std::string& scene, double speed) {
   p.next = b.left_rgb;
   p.mask_prev = a.left_mask;
   p.mask_next = b.left_mask;
+  for (int k = i - kLargeMotionHistory; k < i; ++k) {
+    const synthetic::Frame h = r.render(k);
+    p.history.push_back(h.left_rgb);
+    p.history_masks.push_back(h.left_mask);
+  }
   p.truth = a.left_flow.clone();
   for (int y = 0; y < p.truth.rows; ++y)
     for (int x = 0; x < p.truth.cols; ++x)
@@ -233,7 +239,17 @@ double largeMotionEpe(const LargeMotionPair& pair, const FlowParams& params) {
   FlowParams q = params;
   q.mask_mode = "fill";
   q.forward_backward = false;
-  return evaluateFlow(computeFlow(pair.prev, pair.next, pair.mask_prev, pair.mask_next, q).flow, pair.truth).epe;
+  cv::Mat initial;
+  if (q.temporal_prior) {
+    std::vector<cv::Mat> frames = pair.history, masks = pair.history_masks;
+    frames.push_back(pair.prev);
+    masks.push_back(pair.mask_prev);
+    for (std::size_t k = 0; k + 1 < frames.size(); ++k) {
+      const cv::Mat f = computeFlow(frames[k], frames[k + 1], masks[k], masks[k + 1], q, initial).flow;
+      initial = extrapolateFlow(f, 1);
+    }
+  }
+  return evaluateFlow(computeFlow(pair.prev, pair.next, pair.mask_prev, pair.mask_next, q, initial).flow, pair.truth).epe;
 }
 
 }  // namespace flow

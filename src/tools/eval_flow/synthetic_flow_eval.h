@@ -54,15 +54,21 @@ SyntheticEvalResult evaluateSyntheticSceneFlow(const SyntheticEvalOptions& optio
 // A left-camera pair of a synthetic scene (the middle of a 12-frame sequence) with the motion
 // sped up so that the 99th percentile of the objects' flow is p99_flow pixels: the images, the
 // ground-truth masks and the exact flow on the object pixels (elsewhere unknown, 1e10 as in .flo).
+// `history`: the kLargeMotionHistory frames before prev at the same speed (oldest first), for
+// the temporal prior.
+constexpr int kLargeMotionHistory = 3;
 struct LargeMotionPair {
   std::string name;            // "scene@speed"
   double speed = 1, p99 = 0, max_flow = 0;  // speed factor; 99th percentile and largest object flow (px)
   cv::Mat prev, next, mask_prev, mask_next, truth;
+  std::vector<cv::Mat> history, history_masks;
 };
 LargeMotionPair largeMotionPair(const std::string& scene, double p99_flow);
 
 // EPE (px) of the flow as the pipeline computes it (computeFlow with the ground-truth masks,
-// mask_mode fill, no backward flow) over the pair's object pixels.
+// mask_mode fill, no backward flow) over the pair's object pixels. With params.temporal_prior the
+// history's pairs are run first, as the scene-flow stage runs a sequence: the oldest without a
+// prior, each later one from the previous flow extrapolated (extrapolate_flow.h).
 double largeMotionEpe(const LargeMotionPair& pair, const FlowParams& params);
 
 }  // namespace flow

@@ -69,21 +69,28 @@ TEST(SceneFlowSynthetic, TwoObjectsVelocityError) {
 }
 
 // Large motions (issue 15): the walker and two_objects sped up so that the 99th percentile of
-// the objects' flow is ~30 px, flow as the pipeline computes it (ground-truth masks, fill). The
-// default, chosen leave-one-out (docs/flow.md), beats the previous default dis_fine on both;
-// the issue's 1 px is not reached on the walker (its arms move 3-4 times their width).
+// the objects' flow is ~30 px, flow as the pipeline computes it (ground-truth masks, fill; the
+// temporal prior from the pair's three earlier frames, run first as the stage runs a sequence).
+// The default, chosen leave-one-out (docs/flow.md), beats the previous default dis_fine on both,
+// and its prior is what brings the walker (arms moving 3-4 times their width) from 5.7 px to 1.7.
 TEST(FlowLargeMotion, DefaultBeatsDisFineAtThirtyPixels) {
-  FlowParams fine;
+  FlowParams fine, scratch;
   fine.method = "dis_fine";
-  double sum = 0;
+  fine.temporal_prior = false;
+  scratch.temporal_prior = false;  // the default's back end without the temporal prior
+  double sum = 0, sum_scratch = 0;
   for (const char* scene : {"walker", "two_objects"}) {
     const LargeMotionPair pair = largeMotionPair(scene, 30.0);
-    const double e = largeMotionEpe(pair, FlowParams()), f = largeMotionEpe(pair, fine);
-    std::printf("%s: object flow p99 %.1f px; EPE default %.3f px, dis_fine %.3f px\n", pair.name.c_str(), pair.p99, e, f);
+    const double e = largeMotionEpe(pair, FlowParams()), n = largeMotionEpe(pair, scratch), f = largeMotionEpe(pair, fine);
+    std::printf("%s: object flow p99 %.1f px; EPE default %.3f px, without the prior %.3f px, dis_fine %.3f px\n",
+                pair.name.c_str(), pair.p99, e, n, f);
     EXPECT_GT(pair.p99, 24.0);
     EXPECT_LT(e, f) << scene;
     sum += e;
+    sum_scratch += n;
   }
-  // Measured 5.71 (walker) and 0.79 px (two_objects), mean 3.25 px; 20 % margin.
-  EXPECT_LT(sum / 2, 3.9);
+  // Measured 1.69 (walker) and 0.79 px (two_objects), mean 1.24 px (without the prior 5.71 and
+  // 0.79 px, mean 3.25 px); 20 % margin.
+  EXPECT_LT(sum / 2, 1.5);
+  EXPECT_LT(sum, 0.6 * sum_scratch);
 }

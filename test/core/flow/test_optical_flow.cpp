@@ -1,5 +1,6 @@
 // Back ends on an exactly known sub-pixel translation, forward-backward confidence, and the
 // foreground restriction at the boundary of an object moving against a moving background.
+#include "fluid_in_video/flow/extrapolate_flow.h"
 #include "fluid_in_video/flow/flow_io.h"
 #include "fluid_in_video/flow/optical_flow.h"
 
@@ -7,8 +8,10 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <stdexcept>
 
 using namespace fiv::flow;
 
@@ -111,6 +114,80 @@ TEST(OpticalFlow, LargeMotionOfAPatch) {
   p.method = "dis";
   p.dis_patch_stride = p.dis_patch_size + 1;  // longer than the patch
   EXPECT_FALSE(p.validate().empty());
+}
+
+// Largest difference between a CV_32FC2 image and a constant vector.
+double maxDiff(const cv::Mat& flow, cv::Vec2f v) {
+  double d = 0;
+  for (int y = 0; y < flow.rows; ++y)
+    for (int x = 0; x < flow.cols; ++x) d = std::max(d, cv::norm(flow.at<cv::Vec2f>(y, x) - v, cv::NORM_INF));
+  return d;
+}
+
+// A uniform motion is predicted unchanged, forward and backward (the reverse of a flow,
+// extrapolateFlow(-f, -1), too). A block moving (5, 2) px on a still field: where it lands the
+// its flow lands 5 px right, 2 down; where the still pixels beside it land too, the mean (2.5, 1);
+// the place it left, where nothing lands, keeps its flow.
+TEST(OpticalFlow, ExtrapolateFlowMovesTheMotion) {
+  const cv::Mat uniform(40, 80, CV_32FC2, cv::Scalar(5, 2));
+  EXPECT_LT(maxDiff(extrapolateFlow(uniform, 1), {5, 2}), 1e-5);
+  EXPECT_LT(maxDiff(extrapolateFlow(cv::Mat(-uniform), -1), {-5, -2}), 1e-5);
+  const cv::Mat half(40, 80, CV_32FC2, cv::Scalar(0.5, -0.25));  // sub-pixel: bilinear weights, normalised
+  EXPECT_LT(maxDiff(extrapolateFlow(half, 1), {0.5, -0.25}), 1e-5);
+  const cv::Rect block(20, 10, 20, 10);
+  cv::Mat fwd(40, 80, CV_32FC2, cv::Scalar(0, 0));
+  fwd(block).setTo(cv::Scalar(5, 2));
+  const cv::Mat next = extrapolateFlow(fwd, 1);
+  EXPECT_LT(maxDiff(next(cv::Rect(26, 13, 13, 6)), {5, 2}), 1e-6);  // the block's pixels only
+  EXPECT_LT(maxDiff(next(cv::Rect(41, 13, 3, 6)), {2.5, 1}), 1e-6);  // the block's and the still ones
+  EXPECT_LT(maxDiff(next(cv::Rect(20, 10, 4, 1)), {5, 2}), 1e-6);     // left behind, nothing lands
+  EXPECT_LT(maxDiff(next(cv::Rect(60, 0, 20, 40)), {0, 0}), 1e-6);
+  cv::Mat bwd(40, 80, CV_32FC2, cv::Scalar(0, 0));
+  bwd(block).setTo(cv::Scalar(-5, -2));  // the same motion as a backward flow: lands at x + 5
+  const cv::Mat prev = extrapolateFlow(bwd, -1);
+  EXPECT_LT(maxDiff(prev(cv::Rect(26, 13, 13, 6)), {-5, -2}), 1e-6);
+  EXPECT_LT(maxDiff(prev(cv::Rect(41, 13, 3, 6)), {-2.5, -1}), 1e-6);
+  EXPECT_THROW(extrapolateFlow(cv::Mat(4, 4, CV_32FC1), 1), std::invalid_argument);
+  EXPECT_THROW(extrapolateFlow(fwd, 0), std::invalid_argument);
+}
+
+// A 20 px wide textured bar moving 36 px per frame over a still texture, segmented (fill mode,
+// as the scene-flow stage runs): lost from scratch (the pyramid blurs it away before its motion
+// is small); found from the previous pair's flow predicted at constant velocity, that pair run
+// from its true flow (a sequence on track). The initial flow is only tried: zero changes nothing.
+TEST(OpticalFlow, InitialFlowFindsANarrowFastBar) {
+  const cv::Mat bg = multiscaleTexture(320, 240, 5), fg = multiscaleTexture(320, 240, 21);
+  const int width = 20, step = 36;
+  auto bar = [&](int t) { return cv::Rect(40 + step * t, 40, width, 150); };
+  auto frame = [&](int t) {
+    cv::Mat img = bg.clone();
+    fg(bar(0)).copyTo(img(bar(t)));  // the bar carries its texture
+    return img;
+  };
+  auto mask = [&](int t) {
+    cv::Mat m(240, 320, CV_8UC1, cv::Scalar(0));
+    m(bar(t)).setTo(255);
+    return m;
+  };
+  cv::Mat flow1(240, 320, CV_32FC2, cv::Scalar(0, 0));
+  flow1(bar(1)).setTo(cv::Scalar(step, 0));
+  cv::Mat truth(240, 320, CV_32FC2, cv::Scalar(1e10, 1e10));
+  truth(cv::Rect(bar(2).x, 45, width, 140)).setTo(cv::Scalar(step, 0));  // the bar at t = 2, its ends left out
+  FlowParams p;
+  p.forward_backward = false;
+  const cv::Mat previous = computeFlow(frame(1), frame(2), mask(1), mask(2), p, flow1).flow;
+  const cv::Mat a = frame(2), b = frame(3), ma = mask(2), mb = mask(3);
+  const double scratch = evaluateFlow(computeFlow(a, b, ma, mb, p).flow, truth).epe;
+  const double prior = evaluateFlow(computeFlow(a, b, ma, mb, p, extrapolateFlow(previous, 1)).flow, truth).epe;
+  const double zero = evaluateFlow(computeFlow(a, b, ma, mb, p, cv::Mat(240, 320, CV_32FC2, cv::Scalar(0, 0))).flow, truth).epe;
+  std::printf("20 px bar, 36 px: EPE from scratch %.2f px, from the predicted flow %.2f px, from zero %.2f px\n", scratch,
+              prior, zero);
+  EXPECT_GT(scratch, 20.0);
+  EXPECT_LT(prior, 1.5);
+  EXPECT_DOUBLE_EQ(zero, scratch);
+  EXPECT_THROW(computeFlow(a, b, ma, mb, p, cv::Mat(10, 10, CV_32FC2)), std::invalid_argument);
+  p.method = "farneback";
+  EXPECT_THROW(computeRawFlow(a, b, p, flow1), std::invalid_argument);
 }
 
 TEST(OpticalFlow, ForwardBackwardErrorExact) {

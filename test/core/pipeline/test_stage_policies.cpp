@@ -2,6 +2,7 @@
 // policy, save and restore, gap resets, time jumps. Small synthetic frames (synthetic/scene.h).
 #include "fluid_in_video/common/primitives.h"
 #include "fluid_in_video/completion/completion_stage.h"
+#include "fluid_in_video/flow/flow_io.h"
 #include "fluid_in_video/flow/scene_flow_stage.h"
 #include "fluid_in_video/fluid/fluid_solver.h"
 #include "fluid_in_video/fluid/fluid_stage.h"
@@ -267,6 +268,41 @@ TEST(SceneFlowStage, ForwardDifferenceHoldsOneFrame) {
   ASSERT_TRUE(o.emitted);
   EXPECT_DOUBLE_EQ(o.stamp, f6.time);
   EXPECT_FALSE(o.measured);
+}
+
+// The stage carries the temporal prior along a sequence: the walker sped up 7x (its arms move
+// ~25 px a frame, 3-4 times their width; as fiv_select_flow's walker@7.0 pair), frames 9-12: the
+// flow of the third pair (11 -> 12) is nearer the truth with it than without, in both
+// difference modes.
+TEST(SceneFlowStage, TemporalPriorAlongASequence) {
+  fiv::synthetic::SceneParams sp;
+  sp.frames = 12;
+  sp.speed = 7.0;
+  const fiv::synthetic::SceneRenderer scene(sp);
+  const fiv::StereoCamera cam = scene.camera();
+  const auto earlier = scene.render(11);
+  cv::Mat truth = earlier.left_flow.clone();
+  std::vector<cv::Mat> uv;
+  cv::split(truth, uv);
+  truth.setTo(cv::Scalar(1e10, 1e10), (earlier.left_mask == 0) | (uv[0] != uv[0]));  // background, hidden at 12
+  std::vector<fiv::flow::SceneFlowInput> inputs;
+  for (int i = 9; i <= 12; ++i) inputs.push_back(flowInput(scene.render(i), scene.frameTime(i), cam));
+  for (const char* difference : {"backward", "forward"}) {
+    double epe[2];
+    for (int prior = 0; prior < 2; ++prior) {
+      fiv::flow::SceneFlowStageParams p;
+      p.difference = difference;
+      p.flow.temporal_prior = prior == 1;
+      fiv::flow::SceneFlowStage stage(p);
+      fiv::flow::SceneFlowOutput o;
+      for (const auto& in : inputs) o = stage.process(in);
+      ASSERT_TRUE(o.measured);
+      epe[prior] = fiv::flow::evaluateFlow(o.left_flow, truth).epe;  // left_flow: 11 -> 12 in both modes
+    }
+    std::printf("%s: left flow EPE of the third pair without / with the prior %.3f / %.3f px\n", difference, epe[0],
+                epe[1]);
+    EXPECT_LT(epe[1], 0.9 * epe[0]) << difference;
+  }
 }
 
 TEST(CompletionStage, GapRestartsFromStereoOnly) {
