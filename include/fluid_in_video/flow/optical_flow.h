@@ -41,9 +41,10 @@ struct FlowParams {
   int dis_refinement_iterations = 5;  // variational refinement iterations per scale (0 = none)
   // Callers with a previous pair (the scene-flow stage, largeMotionEpe) pass its flow
   // extrapolated (extrapolate_flow.h) as the initial flow: DIS tries it at every patch and scale
-  // beside its own coarse-to-fine estimate. DIS back ends only (others ignore it); chosen
-  // leave-one-out (docs/flow.md).
-  bool temporal_prior = true;
+  // beside its own coarse-to-fine estimate. DIS back ends only (others ignore it). Chosen
+  // leave-one-out, but off by default until the front ends' parity with it is understood
+  // (docs/flow.md).
+  bool temporal_prior = false;
   std::string validate() const;    // empty when usable, else the reason
 };
 

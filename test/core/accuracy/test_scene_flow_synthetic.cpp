@@ -71,18 +71,18 @@ TEST(SceneFlowSynthetic, TwoObjectsVelocityError) {
 // Large motions (issue 15): the walker and two_objects sped up so that the 99th percentile of
 // the objects' flow is ~30 px, flow as the pipeline computes it (ground-truth masks, fill; the
 // temporal prior from the pair's three earlier frames, run first as the stage runs a sequence).
-// The default, chosen leave-one-out (docs/flow.md), beats the previous default dis_fine on both,
-// and its prior is what brings the walker (arms moving 3-4 times their width) from 5.7 px to 1.7.
+// The choice of fiv_select_flow (the default's DIS with the prior, docs/flow.md) beats the
+// previous default dis_fine on both, and its prior is what brings the walker (arms moving 3-4
+// times their width) from 5.7 px to 1.7.
 TEST(FlowLargeMotion, DefaultBeatsDisFineAtThirtyPixels) {
-  FlowParams fine, scratch;
+  FlowParams fine, scratch, prior;
   fine.method = "dis_fine";
-  fine.temporal_prior = false;
-  scratch.temporal_prior = false;  // the default's back end without the temporal prior
+  prior.temporal_prior = true;  // the choice of fiv_select_flow; scratch: the same back end without it
   double sum = 0, sum_scratch = 0;
   for (const char* scene : {"walker", "two_objects"}) {
     const LargeMotionPair pair = largeMotionPair(scene, 30.0);
-    const double e = largeMotionEpe(pair, FlowParams()), n = largeMotionEpe(pair, scratch), f = largeMotionEpe(pair, fine);
-    std::printf("%s: object flow p99 %.1f px; EPE default %.3f px, without the prior %.3f px, dis_fine %.3f px\n",
+    const double e = largeMotionEpe(pair, prior), n = largeMotionEpe(pair, scratch), f = largeMotionEpe(pair, fine);
+    std::printf("%s: object flow p99 %.1f px; EPE with the prior %.3f px, without %.3f px, dis_fine %.3f px\n",
                 pair.name.c_str(), pair.p99, e, n, f);
     EXPECT_GT(pair.p99, 24.0);
     EXPECT_LT(e, f) << scene;
