@@ -37,6 +37,7 @@ fiv_add_unit_test(test_render
     ${PROJECT_SOURCE_DIR}/test/core/render/test_planar_depth.cpp
     ${PROJECT_SOURCE_DIR}/test/core/render/test_mesh_level_set.cpp
     ${PROJECT_SOURCE_DIR}/test/core/render/test_continued_faces.cpp
+    ${PROJECT_SOURCE_DIR}/test/core/render/test_frame_sync.cpp
   LIBS fiv_core_render)
 
 # An analytic demo of the shaders on the synthetic walker scene (needs the synthetic stage).

@@ -4,6 +4,7 @@
 // descriptions (test/nodes/test_param_agreement.cpp checks it).
 #pragma once
 
+#include "fiv_ros/stage_front_end.h"
 #include "fluid_in_video/common/param_list.h"
 
 #include <boost/thread/recursive_mutex.hpp>
@@ -13,6 +14,7 @@
 
 #include <functional>
 #include <memory>
+#include <mutex>
 #include <string>
 
 namespace fiv {
@@ -83,6 +85,9 @@ std::string reconfigure(const Params& current, Config* config, Apply apply) {
 // put back and given to refused().
 //   live_.start(pnh, params, [this](const Params& p) { lock; return stage_->updateParams(p); },
 //               [this](const std::string& why) { NODELET_ERROR(...); });
+// A stage nodelet's usual case, apply = the stage's updateParams under the nodelet's mutex and a
+// refusal logged by its front end ("<stage>: reconfigure refused: why", the nodelet's logger):
+//   live_.start(pnh, params, &mutex_, stage_.get(), &front_);
 template <class Config, class Params>
 class LiveParams {
  public:
@@ -102,6 +107,16 @@ class LiveParams {
     server_->updateConfig(config);
     server_->setCallback([this](Config& c, uint32_t) { change(&c); });  // calls back once: ignored
     started_ = true;
+  }
+  template <class Stage>
+  void start(const ros::NodeHandle& pnh, const Params& initial, std::mutex* mutex, Stage* stage, StageFrontEnd* front) {
+    start(
+        pnh, initial,
+        [mutex, stage](const Params& p) {
+          std::lock_guard<std::mutex> lock(*mutex);
+          return stage->updateParams(p);
+        },
+        [front](const std::string& e) { front->error("reconfigure refused: " + e); });
   }
   const Params& current() const { return current_; }
 

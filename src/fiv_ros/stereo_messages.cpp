@@ -23,6 +23,18 @@ stereo_msgs::DisparityImage disparityToMsg(const cv::Mat1f& d, const StereoCamer
   return msg;
 }
 
+bool msgToBackgroundDisparity(const stereo_msgs::DisparityImage& msg, BackgroundGeometry* g, std::string* why) {
+  if (msg.image.encoding != sensor_msgs::image_encodings::TYPE_32FC1 || !(msg.f > 0) || !(msg.T > 0)) {
+    *why = "encoding " + msg.image.encoding + ", f or T not > 0";
+    return false;
+  }
+  g->disparity = cv_bridge::toCvCopy(msg.image)->image;
+  g->camera.fx = msg.f;
+  g->camera.baseline = msg.T;
+  g->min_disparity = static_cast<int>(msg.min_disparity);
+  return true;
+}
+
 void meshToPointCloud(const Mesh& mesh, const cv::Mat& rgb, const std::vector<cv::Point>& pix,
                       sensor_msgs::PointCloud2* cloud) {
   using sensor_msgs::PointField;

@@ -2,6 +2,7 @@
 // oriented point cloud back to points and normals (completion's input:=points).
 #pragma once
 
+#include "fluid_in_video/common/background_geometry.h"
 #include "fluid_in_video/common/mesh.h"
 #include "fluid_in_video/common/stereo_camera.h"
 
@@ -20,6 +21,9 @@ namespace fiv {
 // 32FC1 left-reference disparity (NaN = invalid) with f, T and the search range.
 stereo_msgs::DisparityImage disparityToMsg(const cv::Mat1f& disparity, const StereoCamera& camera, int min_disparity,
                                            int max_disparity, const std_msgs::Header& header);
+// Back: the disparity (copied), f, T and min_disparity of a 32FC1 message into a background's
+// geometry. False with the reason when the encoding is not 32FC1 or f or T is not > 0.
+bool msgToBackgroundDisparity(const stereo_msgs::DisparityImage& msg, BackgroundGeometry* geometry, std::string* why);
 
 // x y z rgb normal_x normal_y normal_z per mesh vertex; rgb from `rgb` (CV_8UC3, RGB) at each
 // vertex's pixel (vertex_pixels, one per vertex).

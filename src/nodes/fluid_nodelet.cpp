@@ -22,6 +22,7 @@
 #include "fiv_ros/reconfigure.h"
 #include "fiv_ros/ros_params.h"
 #include "fiv_ros/stage_front_end.h"
+#include "fiv_ros/tf_lookup.h"
 #include "fluid_in_video/common/ply_io.h"
 #include "fluid_in_video/fluid/fluid_solver.h"
 #include "fluid_in_video/fluid/fluid_stage.h"
@@ -74,13 +75,7 @@ class FluidNodelet : public nodelet::Nodelet {
     front_.init(nh, pnh, getName(), "fluid");
     newest_.init(nh, &front_, &mutex_);
     tf_listener_ = std::make_unique<tf2_ros::TransformListener>(tf_);
-    live_.start(
-        pnh, params,
-        [this](const Params& p) {
-          std::lock_guard<std::mutex> lock(mutex_);
-          return stage_->updateParams(p);
-        },
-        [this](const std::string& e) { NODELET_ERROR("fluid: reconfigure refused: %s", e.c_str()); });
+    live_.start(pnh, params, &mutex_, stage_.get(), &front_);
     pub_volume_ = nh.advertise<fluid_in_video::VoxelGrid>("fluid/volume", 5);
     pub_surface_ = nh.advertise<fluid_in_video::Mesh>("fluid/surface", 5);
     pub_marker_ = nh.advertise<visualization_msgs::Marker>("markers/fluid", 5);
@@ -93,24 +88,12 @@ class FluidNodelet : public nodelet::Nodelet {
 
   const std::string& world() const { return stage_->params().world_frame; }
 
-  // world <- frame (fiv_world is static: the latest transform is the stamp's). The wait is in wall
-  // time (sim time stands still while the lockstep player waits for this frame) and only until
-  // the transform has been missing once: a bag without it costs nothing per frame.
+  // world <- frame (fiv_world is static: the latest transform is the stamp's). The wait is only
+  // until the transform has been missing once: a bag without it costs nothing per frame.
   bool lookup(const std::string& frame, Eigen::Isometry3d* T, std::string* why) {
-    if (frame.empty()) return (*why = "empty header.frame_id", false);
-    if (frame == world()) return (T->setIdentity(), true);
-    const ros::WallTime until = ros::WallTime::now() + ros::WallDuration(world_missing_ ? 0.0 : options_.tf_timeout);
-    while (!tf_.canTransform(world(), frame, ros::Time(0)) && ros::WallTime::now() < until)
-      ros::WallDuration(0.01).sleep();
-    try {
-      *T = tf2::transformToEigen(tf_.lookupTransform(world(), frame, ros::Time(0)));
-      world_missing_ = false;
-      return true;
-    } catch (const tf2::TransformException& e) {
-      world_missing_ = true;
-      *why = "no transform " + world() + " <- " + frame + ": " + e.what();
-      return false;
-    }
+    if (frame.empty() || frame == world()) return lookupPose(tf_, world(), frame, ros::Time(0), 0.0, T, why);
+    world_missing_ = !lookupPose(tf_, world(), frame, ros::Time(0), world_missing_ ? 0.0 : options_.tf_timeout, T, why);
+    return !world_missing_;
   }
 
   void onBackground(const fluid_in_video::Mesh::ConstPtr& msg) {

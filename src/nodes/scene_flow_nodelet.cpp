@@ -68,13 +68,7 @@ class SceneFlowNodelet : public nodelet::Nodelet {
     stage_ = std::make_unique<flow::SceneFlowStage>(params);
     front_.init(nh, pnh, getName(), "scene_flow");
     newest_.init(nh, &front_, &mutex_);
-    live_.start(
-        pnh, params,
-        [this](const Params& p) {
-          std::lock_guard<std::mutex> lock(mutex_);
-          return stage_->updateParams(p);
-        },
-        [this](const std::string& e) { NODELET_ERROR("scene_flow: reconfigure refused: %s", e.c_str()); });
+    live_.start(pnh, params, &mutex_, stage_.get(), &front_);
     pub_scene_flow_ = nh.advertise<fluid_in_video::Mesh>("scene_flow", 5);
     pub_left_flow_ = nh.advertise<Image>("left/flow", 5);
     pub_right_flow_ = nh.advertise<Image>("right/flow", 5);

@@ -59,13 +59,7 @@ class SegmentationNodelet : public nodelet::Nodelet {
     if (prefix.empty()) NODELET_WARN("segmentation: the background will not be saved (%s)", why.c_str());
     stage_->setBackgroundStore(prefix, record);
     front_.init(nh, pnh, getName(), "segmentation");
-    live_.start(
-        pnh, params,
-        [this](const Params& p) {
-          std::lock_guard<std::mutex> lock(mutex_);
-          return stage_->updateParams(p);
-        },
-        [this](const std::string& e) { NODELET_ERROR("segmentation: reconfigure refused: %s", e.c_str()); });
+    live_.start(pnh, params, &mutex_, stage_.get(), &front_);
     pub_left_ = nh.advertise<Image>("left/mask", 5);
     pub_right_ = nh.advertise<Image>("right/mask", 5);
     sub_info_ = nh.subscribe<sensor_msgs::CameraInfo>(

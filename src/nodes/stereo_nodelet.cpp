@@ -75,13 +75,7 @@ class StereoNodelet : public nodelet::Nodelet {
     if (prefix.empty()) NODELET_WARN("%s: the background will not be saved (%s)", name.c_str(), why.c_str());
     stage_->setBackgroundStore(prefix, readBackgroundRecord(pnh));
     front_.init(nh, pnh, getName(), name);
-    live_.start(
-        pnh, params,
-        [this](const Params& p) {
-          std::lock_guard<std::mutex> lock(mutex_);
-          return stage_->updateParams(p);
-        },
-        [this](const std::string& e) { NODELET_ERROR("%s: reconfigure refused: %s", front_.stage().c_str(), e.c_str()); });
+    live_.start(pnh, params, &mutex_, stage_.get(), &front_);
     pub_mesh_ = nh.advertise<fluid_in_video::Mesh>("visible_mesh", 5);
     pub_disp_ = nh.advertise<Disparity>("disparity", 5);
     pub_depth_ = nh.advertise<Image>("depth", 5);
