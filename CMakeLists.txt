@@ -90,7 +90,8 @@ add_library(fiv_ros SHARED
   src/fiv_ros/stage_front_end.cpp
   src/fiv_ros/newest_frame.cpp
   src/fiv_ros/stage_diagnostics.cpp
-  src/fiv_ros/tf_lookup.cpp)
+  src/fiv_ros/tf_lookup.cpp
+  src/fiv_ros/emitter_messages.cpp)
 target_include_directories(fiv_ros PUBLIC ${PROJECT_SOURCE_DIR}/src ${catkin_INCLUDE_DIRS})
 target_link_libraries(fiv_ros PUBLIC fiv_core_common ${catkin_LIBRARIES})
 add_dependencies(fiv_ros ${PROJECT_NAME}_generate_messages_cpp)

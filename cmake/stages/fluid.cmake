@@ -8,6 +8,7 @@ fiv_add_core_library(fluid
           src/core/fluid/fluid_smoke.cpp src/core/fluid/fluid_solids.cpp
           src/core/fluid/surface_shell.cpp src/core/fluid/vdb_bridge.cpp
           src/core/fluid/scene_anchors.cpp src/core/fluid/anchored_scene.cpp src/core/fluid/scene_placement.cpp
+          src/core/fluid/emitter_authoring.cpp
   LIBS OpenVDB::openvdb TBB::tbb Eigen3::Eigen fiv_core_fluid_floor)
 # The stage layer (fluid_stage.h): the solver with its policies over time.
 target_sources(fiv_core_fluid PRIVATE src/core/fluid/fluid_stage.cpp)

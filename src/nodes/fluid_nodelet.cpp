@@ -17,14 +17,13 @@
 // counted dropped. ~output_dir: fluid_NNNNNN.vdb (+ .ply of the liquid) per simulated frame.
 // Parameters: config/fluid.yaml, config/<preset>.yaml, the scene file; live: config/Fluid.cfg.
 #include "fiv_ros/conversions.h"
+#include "fiv_ros/emitter_messages.h"
 #include "fiv_ros/newest_frame.h"
 #include "fiv_ros/node_options.h"
 #include "fiv_ros/reconfigure.h"
 #include "fiv_ros/ros_params.h"
 #include "fiv_ros/stage_front_end.h"
 #include "fiv_ros/tf_lookup.h"
-#include "fluid_in_video/common/ply_io.h"
-#include "fluid_in_video/fluid/fluid_solver.h"
 #include "fluid_in_video/fluid/fluid_stage.h"
 
 #include <fluid_in_video/FluidConfig.h>
@@ -32,7 +31,6 @@
 #include <fluid_in_video/VoxelGrid.h>
 #include <nodelet/nodelet.h>
 #include <pluginlib/class_list_macros.hpp>
-#include <tf2_eigen/tf2_eigen.h>
 #include <tf2_ros/transform_listener.h>
 #include <visualization_msgs/MarkerArray.h>
 
@@ -62,16 +60,7 @@ class FluidNodelet : public nodelet::Nodelet {
       return;
     }
     if (!options_.output_dir.empty()) std::filesystem::create_directories(options_.output_dir);
-    const char* kind = params.fluid.kind == fluid::FluidKind::kLiquid ? "liquid" : "smoke";
-    if (stage_->placed()) {
-      const auto& g = stage_->solver().grid();
-      NODELET_INFO("fluid: %s %s, grid %dx%dx%d of %.3f m in %s, %zu particles, %zu emitters", params.preset.c_str(),
-                   kind, g.n.x(), g.n.y(), g.n.z(), g.dx, world().c_str(), stage_->solver().particlePositions().size(),
-                   stage_->emitterCount());
-    } else {
-      NODELET_INFO("fluid: %s %s, scene placed in the footage at the %d-th object mesh (the background's floor and "
-                   "extent, the object's box and path)", params.preset.c_str(), kind, params.anchors.min_object_frames);
-    }
+    NODELET_INFO("fluid: %s", stage_->summary().c_str());
     front_.init(nh, pnh, getName(), "fluid");
     newest_.init(nh, &front_, &mutex_);
     tf_listener_ = std::make_unique<tf2_ros::TransformListener>(tf_);
@@ -141,7 +130,11 @@ class FluidNodelet : public nodelet::Nodelet {
     const fluid::FluidOutput out = stage_->process(in);
     front_.report(out, msg->header.stamp);
     publish(out, msg->header);
-    if (!options_.output_dir.empty() && stage_->placed()) exportFrame();
+    if (options_.output_dir.empty() || !stage_->placed()) return;
+    char name[32];
+    std::snprintf(name, sizeof(name), "/fluid_%06d", frame_index_++);
+    const std::string e = stage_->writeFrame(options_.output_dir + name);
+    if (!e.empty()) front_.error("export failed: " + e, true);
   }
 
   void publish(const fluid::FluidOutput& out, const std_msgs::Header& object) {
@@ -149,24 +142,15 @@ class FluidNodelet : public nodelet::Nodelet {
     h.stamp = object.stamp;
     h.frame_id = world();
     auto volume = boost::make_shared<fluid_in_video::VoxelGrid>();
-    VoxelGrid empty;  // no fluid (yet): an empty grid of the right quantity
-    empty.voxel_size = static_cast<float>(stage_->params().fluid.voxel_size);
-    empty.quantity = stage_->params().fluid.kind == fluid::FluidKind::kLiquid ? "level_set" : "density";
-    voxelGridToMsg(out.volume.data.empty() ? empty : out.volume, volume.get());
+    voxelGridToMsg(out.volume.data.empty() ? stage_->emptyVolume() : out.volume, volume.get());
     volume->header = h;
     pub_volume_.publish(volume);
-    // The surface in the object mesh's frame (stereo_left_optical) for the compositor.
-    Mesh surface = out.surface;
-    std::string frame = options_.surface_frame.empty() ? object.frame_id : options_.surface_frame;
-    if (frame.empty() || !out.have_object_pose) frame = world();
-    if (frame != world()) {
-      const Eigen::Isometry3d T = out.world_from_object.inverse();
-      transformMesh(T.rotation().cast<float>(), T.translation().cast<float>(), &surface);
-    }
     auto mesh = boost::make_shared<fluid_in_video::Mesh>();
-    meshToMsg(surface, mesh.get());
     mesh->header = h;
-    mesh->header.frame_id = frame;
+    mesh->header.frame_id = options_.surface_frame.empty() ? object.frame_id : options_.surface_frame;
+    if (mesh->header.frame_id.empty() || !out.have_object_pose) mesh->header.frame_id = world();
+    const Mesh surface = mesh->header.frame_id == world() ? out.surface : fluid::surfaceInObjectFrame(out);
+    meshToMsg(surface, mesh.get());
     pub_surface_.publish(mesh);
     if (!stage_->placed() || pub_marker_.getNumSubscribers() == 0) return;
     visualization_msgs::Marker mk;
@@ -181,17 +165,6 @@ class FluidNodelet : public nodelet::Nodelet {
     pub_marker_.publish(mk);
   }
 
-  void exportFrame() {
-    char name[32];
-    std::snprintf(name, sizeof(name), "/fluid_%06d", frame_index_++);
-    const std::string base = options_.output_dir + name;
-    std::string e = stage_->solver().writeVdb(base + ".vdb");
-    if (e.empty() && stage_->params().fluid.kind == fluid::FluidKind::kLiquid &&
-        !writePly(base + ".ply", stage_->solver().liquidSurface(), false, &e))
-      e = base + ".ply: " + e;
-    if (!e.empty()) front_.error("export failed: " + e, true);
-  }
-
   // Live emitter edits (authoring), each marker's pose into the world frame; applied at once and
   // kept over a restart. A malformed message changes nothing.
   void onEmitters(const visualization_msgs::MarkerArray::ConstPtr& msg) {
@@ -204,11 +177,12 @@ class FluidNodelet : public nodelet::Nodelet {
       e.enabled = m.action != visualization_msgs::Marker::DELETE;
       Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
       if (!m.header.frame_id.empty() && !lookup(m.header.frame_id, &T, &why)) break;
-      tf2::fromMsg(m.pose.position, e.position);
-      Eigen::Quaterniond q;
-      tf2::fromMsg(m.pose.orientation, q);
+      if (!poseToEmitter(m.pose, &e.position, &e.direction)) {
+        why = "marker " + std::to_string(m.id) + ": non-finite pose";
+        break;
+      }
       e.position = T * e.position;
-      e.direction = T.rotation() * ((q.norm() > 1e-9 ? q.normalized() : q) * Eigen::Vector3d::UnitX());
+      e.direction = T.rotation() * e.direction;
       edits.push_back(e);
     }
     if (why.empty()) why = stage_->editEmitters(edits);

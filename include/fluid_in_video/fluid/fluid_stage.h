@@ -111,6 +111,10 @@ struct FluidOutput : StageReport {
   bool have_object_pose = false;          // a valid object pose has been seen
 };
 
+// The output's liquid surface in the object's frame (its last pose inverted): the frame the
+// compositor renders the object's footage in.
+Mesh surfaceInObjectFrame(const FluidOutput& out);
+
 // A live edit of emitter `index` (world frame): new position and direction, on/off.
 struct EmitterEdit {
   int index = 0;
@@ -140,6 +144,14 @@ class FluidStage {
   // Applied at once and kept (re-applied after a restart). An edit the solver refuses keeps that
   // emitter's state; an index out of range or a non-finite pose changes nothing. Empty, or why.
   std::string editEmitters(const std::vector<EmitterEdit>& edits);
+  // What runs, for the start-up line: the preset, kind, grid, particles and emitters, or where
+  // the scene waits to be placed.
+  std::string summary() const;
+  // An empty grid of the stage's quantity (level_set or density) and voxel size: what a frame
+  // without fluid (yet) publishes.
+  VoxelGrid emptyVolume() const;
+  // <base>.vdb of the solver's grids and, for a liquid, <base>.ply of its surface. Empty, or why.
+  std::string writeFrame(const std::string& base) const;
   std::size_t emitterCount() const {
     return params_.anchored.anchored() ? params_.anchored.emitters.size() : params_.scene.emitters.size();
   }

@@ -425,6 +425,44 @@ void FluidStage::fillOutputs(const FluidInput& in, FluidOutput* out) const {
   if (in.want_volume) out->volume = std::move(liquid);
 }
 
+std::string FluidStage::summary() const {
+  const char* kind = params_.fluid.kind == FluidKind::kLiquid ? "liquid" : "smoke";
+  char line[320];
+  if (solver_) {
+    const auto& g = solver_->grid();
+    std::snprintf(line, sizeof(line), "%s %s, grid %dx%dx%d of %.3f m in %s, %zu particles, %zu emitters",
+                  params_.preset.c_str(), kind, g.n.x(), g.n.y(), g.n.z(), g.dx, params_.world_frame.c_str(),
+                  solver_->particlePositions().size(), emitterCount());
+  } else {
+    std::snprintf(line, sizeof(line), "%s %s, scene placed in the footage at the %d-th object mesh (the background's "
+                  "floor and extent, the object's box and path)", params_.preset.c_str(), kind,
+                  params_.anchors.min_object_frames);
+  }
+  return line;
+}
+
+VoxelGrid FluidStage::emptyVolume() const {
+  VoxelGrid g;
+  g.voxel_size = static_cast<float>(params_.fluid.voxel_size);
+  g.quantity = params_.fluid.kind == FluidKind::kLiquid ? "level_set" : "density";
+  return g;
+}
+
+std::string FluidStage::writeFrame(const std::string& base) const {
+  if (!solver_) return "no simulation yet";
+  std::string e = solver_->writeVdb(base + ".vdb");
+  if (e.empty() && params_.fluid.kind == FluidKind::kLiquid && !writePly(base + ".ply", solver_->liquidSurface(), false, &e))
+    e = base + ".ply: " + e;
+  return e;
+}
+
+Mesh surfaceInObjectFrame(const FluidOutput& out) {
+  Mesh surface = out.surface;
+  const Eigen::Isometry3d T = out.world_from_object.inverse();
+  transformMesh(T.rotation().cast<float>(), T.translation().cast<float>(), &surface);
+  return surface;
+}
+
 FluidOutput FluidStage::process(const FluidInput& in) {
   FluidOutput out;
   if (!ok()) {
