@@ -2,10 +2,10 @@
 #
 #   fiv_add_core_library(<stage> SOURCES ... [LIBS ...])
 #       ROS-free library fiv_core_<stage> (links fiv_core_common), added to the fiv_core umbrella.
-#   fiv_add_nodelet(<target> CLASS <pkg/Class> SOURCES ... [LIBS ...] [NODE <exe>])
+#   fiv_add_nodelet(<target> CLASS <pkg/Class> SOURCES ... [LIBS ...] [NODE <exe> [NODE_ALIAS <old>]])
 #       Nodelet library <target> (links fiv_ros); with NODE, a standalone executable that loads
-#       the same nodelet in-process (rosrun fluid_in_video <exe>). Register the class in
-#       nodelet_plugins.xml.
+#       the same nodelet in-process (rosrun fluid_in_video <exe>); NODE_ALIAS, an old name of it
+#       kept as a symlink beside it (devel and install). Register the class in nodelet_plugins.xml.
 #   fiv_add_tool(<exe> SOURCES ... [LIBS ...])            links fiv_cli (src/tools/common/cli.h)
 #   fiv_add_unit_test(<name> SOURCES ... [LIBS ...])      gtest, no roscore
 #   fiv_add_integration_test(<file.test> [ARGS ...] [DEPENDENCIES ...])   rostest
@@ -20,7 +20,7 @@ function(fiv_add_core_library stage)
 endfunction()
 
 function(fiv_add_nodelet target)
-  cmake_parse_arguments(A "" "CLASS;NODE" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(A "" "CLASS;NODE;NODE_ALIAS" "SOURCES;LIBS" ${ARGN})
   add_library(${target} SHARED ${A_SOURCES})
   target_link_libraries(${target} PUBLIC fiv_ros ${A_LIBS})
   add_dependencies(${target} ${PROJECT_NAME}_generate_messages_cpp)
@@ -34,6 +34,12 @@ function(fiv_add_nodelet target)
     target_link_libraries(${A_NODE} fiv_ros fiv_cli ${catkin_LIBRARIES})
     add_dependencies(${A_NODE} ${target})
     install(TARGETS ${A_NODE} RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+  endif()
+  if(A_NODE AND A_NODE_ALIAS)
+    add_custom_command(TARGET ${A_NODE} POST_BUILD
+      COMMAND ${CMAKE_COMMAND} -E create_symlink ${A_NODE} $<TARGET_FILE_DIR:${A_NODE}>/${A_NODE_ALIAS})
+    set(bin "${CMAKE_INSTALL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION}")
+    install(CODE "execute_process(COMMAND \"${CMAKE_COMMAND}\" -E create_symlink ${A_NODE} \"\$ENV{DESTDIR}${bin}/${A_NODE_ALIAS}\")")
   endif()
 endfunction()
 

@@ -27,7 +27,8 @@ install(TARGETS fiv_player_utils LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTIN
 fiv_add_tool(fiv_lockstep_player SOURCES src/tools/player/lockstep_player.cpp LIBS fiv_player_utils)
 
 fiv_add_nodelet(fiv_video_writer_nodelet CLASS fluid_in_video/VideoWriter
-  SOURCES src/nodes/video_writer_nodelet.cpp LIBS fiv_core_bagtools NODE fiv_video_writer)
+  SOURCES src/nodes/video_writer_nodelet.cpp LIBS fiv_core_bagtools
+  NODE video_writer_node NODE_ALIAS fiv_video_writer)
 
 if(CATKIN_ENABLE_TESTING)
   # Small bags for the integration tests, made with fiv_make_bag from generated PNG folders.
@@ -83,4 +84,4 @@ endif()
 
 # Mesh topics -> MarkerArray for rviz (/fiv/markers/<name>).
 fiv_add_nodelet(fiv_mesh_markers_nodelet CLASS fluid_in_video/MeshMarkers
-  SOURCES src/nodes/mesh_markers_nodelet.cpp NODE fiv_mesh_markers)
+  SOURCES src/nodes/mesh_markers_nodelet.cpp NODE mesh_markers_node NODE_ALIAS fiv_mesh_markers)
