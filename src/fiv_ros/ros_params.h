@@ -6,9 +6,11 @@
 
 #include "fluid_in_video/common/param_list.h"
 
+#include <ros/console.h>
 #include <ros/node_handle.h>
 #include <xmlrpcpp/XmlRpcValue.h>
 
+#include <memory>
 #include <string>
 
 namespace fiv {
@@ -36,6 +38,19 @@ std::string loadStageParams(const ParamSource& source, StageParams* params, Node
   std::string e = list.load(source);
   if (e.empty()) e = params->validate();
   return e;
+}
+
+// A stage nodelet's start: its stage built from the private handle's parameters and its own
+// options (loadStageParams), or null after the FATAL line "<stage>: invalid parameter: why; not
+// starting" on the nodelet's logger (its getName()).
+//   if (!(stage_ = makeStage<flow::SceneFlowStage>(pnh, getName(), "scene_flow", &params, &options_))) return;
+template <class Stage, class StageParams, class NodeOptions>
+std::unique_ptr<Stage> makeStage(const ros::NodeHandle& pnh, const std::string& logger, const std::string& stage,
+                                 StageParams* params, NodeOptions* options) {
+  const std::string err = loadStageParams(RosParamSource(pnh), params, options);
+  if (err.empty()) return std::make_unique<Stage>(*params);
+  ROS_FATAL_NAMED(logger, "%s: invalid parameter: %s; not starting", stage.c_str(), err.c_str());
+  return nullptr;
 }
 
 }  // namespace fiv

@@ -50,12 +50,7 @@ class CompletionNodelet : public nodelet::Nodelet {
     ros::NodeHandle& nh = getNodeHandle();
     ros::NodeHandle& pnh = getPrivateNodeHandle();
     completion::CompletionStageParams params;
-    const std::string err = loadStageParams(RosParamSource(pnh), &params, &options_);
-    if (!err.empty()) {
-      NODELET_FATAL("completion: invalid parameter: %s; not starting", err.c_str());
-      return;
-    }
-    stage_ = std::make_unique<completion::CompletionStage>(params);
+    if (!(stage_ = makeStage<completion::CompletionStage>(pnh, getName(), "completion", &params, &options_))) return;
     front_.init(nh, pnh, getName(), "completion");
     newest_.init(nh, &front_, &mutex_);
     pub_mesh_ = nh.advertise<fluid_in_video::Mesh>("object_mesh", 5);

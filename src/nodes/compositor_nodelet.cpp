@@ -1,19 +1,15 @@
 // fluid_in_video/Compositor (fiv::CompositorNodelet): carries messages to and from the
-// compositor stage (paper §6; fluid_in_video/render/compositor_stage.h: the fluid rendered into
-// the left frame through EGL, the scene depth from the background geometry and this frame's depth).
+// compositor stage (paper §6; fluid_in_video/render/compositor_stage.h).
 //
 // Topics relative to the node's namespace (pipeline.launch ns, default fiv; the camera remapped).
-// Subscribes: stereo/left/image_rect_color (rgb8 / bgr8 / mono8 / ...), stereo/left/camera_info,
+// Subscribes: stereo/left/image_rect_color (rgb8, bgr8, rgba8, bgra8, mono8), stereo/left/camera_info,
 //   depth (32FC1, this frame's foreground), background/disparity (DisparityImage, latched)
 //   or background/depth (32FC1, latched), fluid/volume (VoxelGrid: level_set = liquid,
-//   density = smoke; both may share a stamp: liquid first, smoke over it), fluid/surface
-//   (Mesh: the liquid when it is newer than the level_set volume), stats (the drops of
-//   ~chain_stages), tf: the fluid's frame -> the camera frame.
-// Publishes composite/image (rgb8, the input image's header) for every input frame: the frame
-//   itself when there is no fluid (yet), no EGL display or a bad input (logged, counted as dropped
-//   on stats); stats ("compositor"), /diagnostics.
-// Synchronisation (fluid_in_video/render/frame_sync.h): a frame waits for the volume and the
-// depth with its own stamp, at most ~sync_timeout wall seconds; ~chain_stages' drops stop it.
+//   density = smoke, over it), fluid/surface (Mesh: the liquid when newer than the level_set),
+//   stats (the drops of ~chain_stages), tf: the fluid's frame -> the camera frame.
+// Publishes composite/image (rgb8, the input image's header) for every input frame, the frame
+//   itself when there is no fluid (yet), no EGL display or a bad input (counted as dropped);
+//   stats ("compositor"), /diagnostics. Synchronisation by stamp: render/frame_sync.h.
 // Parameters: config/compositor.yaml; live: config/Compositor.cfg.
 #include "fiv_ros/camera_conversions.h"
 #include "fiv_ros/conversions.h"
@@ -37,39 +33,31 @@
 #include <sensor_msgs/image_encodings.h>
 #include <tf2_ros/transform_listener.h>
 
-#include <iterator>
-#include <map>
 #include <memory>
 #include <mutex>
-#include <sstream>
 
 namespace fiv {
 
 class CompositorNodelet : public nodelet::Nodelet {
   using Params = render::CompositorStageParams;
   using ImagePtr = sensor_msgs::ImageConstPtr;
-  using Grids = std::map<std::string, fluid_in_video::VoxelGridConstPtr>;  // quantity -> grid of one stamp
+  using Sync =
+      render::CompositorSync<ImagePtr, cv::Mat, fluid_in_video::VoxelGridConstPtr, fluid_in_video::MeshConstPtr>;
   static render::StampNs ns(const ros::Time& t) { return static_cast<render::StampNs>(t.toNSec()); }
 
   void onInit() override {
     ros::NodeHandle& nh = getNodeHandle();
     ros::NodeHandle& pnh = getPrivateNodeHandle();
     Params params;
-    const std::string err = loadStageParams(RosParamSource(pnh), &params, &options_);
-    if (!err.empty()) {
-      NODELET_FATAL("compositor: invalid parameter: %s; not starting", err.c_str());
-      return;
-    }
-    stage_ = std::make_unique<render::CompositorStage>(params);
+    if (!(stage_ = makeStage<render::CompositorStage>(pnh, getName(), "compositor", &params, &options_))) return;
     if (stage_->backend().empty())
       NODELET_ERROR("compositor: cannot render (%s). Every frame is passed through unchanged to composite/image "
                     "and counted as dropped.", stage_->eglError().c_str());
     else
       NODELET_INFO("compositor: %s", stage_->backend().c_str());
-    std::istringstream chain(options_.chain_stages);
-    std::set<std::string> stages{std::istream_iterator<std::string>(chain), std::istream_iterator<std::string>()};
-    drops_ = render::UpstreamDrops(stages);
-    frames_ = std::make_unique<render::FrameQueue<ImagePtr>>(options_.queue_size, options_.sync_timeout);
+    sync_ = std::make_unique<Sync>(render::CompositorSyncOptions{options_.wait_for_fluid, options_.wait_for_depth,
+                                                                 options_.sync_timeout, std::size_t(options_.queue_size),
+                                                                 options_.chain_stages});
     front_.init(nh, pnh, getName(), "compositor");
     tf_listener_ = std::make_unique<tf2_ros::TransformListener>(tf_, nh);
     live_.start(pnh, params, &mutex_, stage_.get(), &front_);
@@ -84,7 +72,10 @@ class CompositorNodelet : public nodelet::Nodelet {
              nh.subscribe("fluid/volume", q, &Self::onVolume, this),
              nh.subscribe("fluid/surface", q, &Self::onSurface, this),
              nh.subscribe("stats", 100, &Self::onStats, this)};
-    timer_ = nh.createWallTimer(ros::WallDuration(0.05), [this](const ros::WallTimerEvent&) { flush(); });
+    timer_ = nh.createWallTimer(ros::WallDuration(0.05), [this](const ros::WallTimerEvent&) {
+      std::lock_guard<std::mutex> lock(mutex_);
+      flushLocked();
+    });
   }
 
   void onInfo(const sensor_msgs::CameraInfoConstPtr& info) {
@@ -95,12 +86,13 @@ class CompositorNodelet : public nodelet::Nodelet {
 
   void onStats(const fluid_in_video::StageStats::ConstPtr& m) {
     std::lock_guard<std::mutex> lock(mutex_);
-    if (drops_.observe(m->stage, ns(m->header.stamp), m->frames_dropped, m->processing_ms)) flushLocked();
+    if (sync_->drops.observe(m->stage, ns(m->header.stamp), m->frames_dropped, m->processing_ms)) flushLocked();
   }
 
   void onImage(const ImagePtr& msg) {
     std::lock_guard<std::mutex> lock(mutex_);
-    frames_->push(msg, ns(msg->header.stamp), ros::WallTime::now().toSec(), [this](const ImagePtr& m, bool) { process(m); });
+    const auto release = [this](const ImagePtr& m, render::StampNs, bool) { process(m); };
+    sync_->push(msg, ns(msg->header.stamp), ros::WallTime::now().toSec(), release);
     flushLocked();
   }
 
@@ -109,60 +101,49 @@ class CompositorNodelet : public nodelet::Nodelet {
     std::string why;
     const cv::Mat d = imageToFloat(msg, &why);
     if (d.empty()) return front_.error("depth ignored: " + why, true);
-    depths_.add(ns(msg->header.stamp), d.clone());
+    sync_->depths.add(ns(msg->header.stamp), d.clone());
     flushLocked();
   }
 
   void onBackgroundDisparity(const stereo_msgs::DisparityImageConstPtr& msg) {
-    std::lock_guard<std::mutex> lock(mutex_);
     auto g = std::make_shared<BackgroundGeometry>();
     std::string why;
-    if (!msgToBackgroundDisparity(*msg, g.get(), &why)) return front_.error("background/disparity unusable (" + why + ")");
-    background_ = g;
-    front_.info("background depth from background/disparity");
+    msgToBackgroundDisparity(*msg, g.get(), &why);
+    setBackground(g, "background/disparity", why);
   }
 
   void onBackgroundDepth(const ImagePtr& msg) {
-    std::lock_guard<std::mutex> lock(mutex_);
-    std::string why;
-    const cv::Mat d = imageToFloat(msg, &why);
-    if (d.empty()) return front_.error("background/depth unusable: " + why);
     auto g = std::make_shared<BackgroundGeometry>();
-    g->depth = d.clone();
+    std::string why;
+    g->depth = imageToFloat(msg, &why).clone();
+    setBackground(g, "background/depth", why);
+  }
+
+  void setBackground(const BackgroundGeometryPtr& g, const std::string& topic, const std::string& why) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (!why.empty()) return front_.error(topic + " unusable: " + why);
     background_ = g;
-    front_.info("background depth from background/depth");
+    front_.info("background depth from " + topic);
   }
 
   void onVolume(const fluid_in_video::VoxelGridConstPtr& msg) {
     std::lock_guard<std::mutex> lock(mutex_);
     if (msg->quantity != "level_set" && msg->quantity != "density")
       return front_.warn("fluid/volume with quantity '" + msg->quantity + "' ignored (level_set, density)", true);
-    const Grids* known = volumes_.at(ns(msg->header.stamp));  // both quantities may share a stamp
-    Grids grids = known ? *known : Grids();
-    grids[msg->quantity] = msg;
-    volumes_.add(ns(msg->header.stamp), grids);
+    (msg->quantity == "level_set" ? sync_->liquid : sync_->smoke).add(ns(msg->header.stamp), msg);
     flushLocked();
   }
 
   void onSurface(const fluid_in_video::MeshConstPtr& msg) {
     std::lock_guard<std::mutex> lock(mutex_);
-    surfaces_.add(ns(msg->header.stamp), msg);
-    flushLocked();
-  }
-
-  void flush() {
-    std::lock_guard<std::mutex> lock(mutex_);
+    sync_->surfaces.add(ns(msg->header.stamp), msg);
     flushLocked();
   }
 
   // Renders the waiting frames, oldest first, as soon as their inputs are there.
   void flushLocked() {
-    const auto ready = [this](render::StampNs s) {
-      return drops_.dropped(s) || ((!options_.wait_for_fluid || (volumes_.settled(s) && surfaces_.settled(s))) &&
-                                   (!options_.wait_for_depth || depths_.settled(s)));
-    };
-    frames_->flush(ros::WallTime::now().toSec(), ready, [this](const ImagePtr& msg, bool timed_out) {
-      if (timed_out && volumes_.active() && !volumes_.at(ns(msg->header.stamp)))
+    sync_->flush(ros::WallTime::now().toSec(), [this](const ImagePtr& msg, render::StampNs stamp, bool timed_out) {
+      if (timed_out && sync_->volumeMissing(stamp))
         front_.warn(formatNote("no fluid/volume stamped %.3f within %.1f s; using an older one",
                                msg->header.stamp.toSec(), options_.sync_timeout), true);
       process(msg);
@@ -173,56 +154,43 @@ class CompositorNodelet : public nodelet::Nodelet {
     front_.begin();
     const ros::Time stamp = msg->header.stamp;
     render::CompositorInput in;
-    try {
-      in.frame = cv_bridge::toCvShare(msg, sensor_msgs::image_encodings::RGB8)->image;
-    } catch (const std::exception& e) {
-      return front_.drop(stamp, "image with encoding " + msg->encoding + " cannot be converted to rgb8 (" + e.what() + ")");
-    }
+    std::string why;
+    in.frame = imageToRgb(msg, &why);
+    if (in.frame.empty()) return front_.drop(stamp, "image unusable: " + why);
     in.stamp = stamp.toSec();
     in.camera = camera_;
     in.background = background_;
-    if (const cv::Mat* fg = depths_.at(ns(stamp))) in.foreground_depth = *fg;  // this very frame's foreground only
-    const std::string problems = layers(ns(stamp), &in.layers);
-    render::CompositorOutput out = stage_->process(in);
-    if (!problems.empty()) out.drop(out.dropped() ? out.reason + "; " + problems : "published without fluid: " + problems);
+    if (const cv::Mat* fg = sync_->depths.at(ns(stamp))) in.foreground_depth = *fg;  // this frame's own only
+    layers(ns(stamp), &in.layers);
+    const render::CompositorOutput out = stage_->process(in);
     pub_.publish(cv_bridge::CvImage(msg->header, sensor_msgs::image_encodings::RGB8, out.composite).toImageMsg());
     front_.report(out, stamp);
-    // Inputs older than this frame are no longer needed (the newest fluid at or before it stays).
-    depths_.eraseBefore(ns(stamp), false);
-    volumes_.eraseBefore(ns(stamp), true);
-    surfaces_.eraseBefore(ns(stamp), true);
+    sync_->done(ns(stamp));
   }
 
   // The fluid layers of this frame: the newest volume at or before it (the liquid from the surface
-  // mesh when that is newer), then the smoke; empty ones (no fluid yet) left out. Empty, or what
-  // could not be used.
-  std::string layers(render::StampNs stamp, std::vector<render::FluidLayer>* out) {
-    const Grids* grids = volumes_.atOrBefore(stamp);
-    const fluid_in_video::MeshConstPtr* surface = surfaces_.atOrBefore(stamp);
-    std::string problems;
-    for (const char* quantity : {"level_set", "density"}) {
+  // mesh when that is newer), then the smoke. One that cannot be used carries why (the stage
+  // leaves it out and says so).
+  void layers(render::StampNs stamp, std::vector<render::FluidLayer>* out) {
+    const fluid_in_video::MeshConstPtr* surface = sync_->surfaces.atOrBefore(stamp);
+    for (const std::string quantity : {"level_set", "density"}) {
+      const auto* newest = (quantity == "level_set" ? sync_->liquid : sync_->smoke).atOrBefore(stamp);
+      const fluid_in_video::VoxelGrid* grid = newest ? newest->get() : nullptr;
+      const bool mesh = quantity == "level_set" && surface && (!grid || (*surface)->header.stamp > grid->header.stamp);
+      if (!grid && !mesh) continue;
       render::FluidLayer layer;
       layer.name = quantity;
-      std::string why;
-      std_msgs::Header at;
-      const auto it = grids ? grids->find(quantity) : Grids::const_iterator();
-      const bool liquid = layer.name == "level_set";
-      if (grids && it != grids->end() && !(liquid && surface && (*surface)->header.stamp > it->second->header.stamp)) {
-        if (!msgToVoxelGrid(*it->second, &layer.grid, &why)) why = "bad fluid/volume: " + why;
-        at = it->second->header;
-      } else if (liquid && surface) {
-        if (!msgToMesh(**surface, &layer.surface, &why)) why = "bad fluid/surface: " + why;
-        at = (*surface)->header;
-      } else {
-        continue;
-      }
-      if (why.empty() && layer.grid.data.empty() && layer.surface.empty()) continue;
-      const std::string& frame = at.frame_id.empty() ? camera_frame_ : at.frame_id;
-      if (why.empty()) lookupPose(tf_, camera_frame_, frame, at.stamp, 0.0, &layer.camera_from_fluid, &why);
-      if (why.empty()) out->push_back(std::move(layer));
-      else problems += (problems.empty() ? "" : "; ") + layer.name + ": " + why;
+      const std_msgs::Header& at = mesh ? (*surface)->header : grid->header;
+      if (mesh ? !msgToMesh(**surface, &layer.surface, &layer.error)
+               : !msgToVoxelGrid(*grid, &layer.grid, &layer.error))
+        layer.error = (mesh ? "bad fluid/surface: " : "bad fluid/volume: ") + layer.error;
+      // The fluid's frame <- the camera, as published (docs/pipeline.md 'Parity'), inverted here.
+      else if (!(layer.grid.data.empty() && layer.surface.empty()) &&  // empty: no fluid yet
+               lookupPose(tf_, at.frame_id.empty() ? camera_frame_ : at.frame_id, camera_frame_, at.stamp, 0.0,
+                          &layer.camera_from_fluid, &layer.error))
+        layer.camera_from_fluid = layer.camera_from_fluid.inverse();
+      out->push_back(std::move(layer));
     }
-    return problems;
   }
 
   std::mutex mutex_;  // callbacks, the flush timer and reconfigure
@@ -238,11 +206,7 @@ class CompositorNodelet : public nodelet::Nodelet {
   StereoCamera camera_;  // fx = 0 until a usable camera_info
   std::string camera_frame_ = "stereo_left_optical";
   BackgroundGeometryPtr background_;
-  render::StampedInputs<cv::Mat> depths_{30};
-  render::StampedInputs<Grids> volumes_{10};
-  render::StampedInputs<fluid_in_video::MeshConstPtr> surfaces_{10};
-  std::unique_ptr<render::FrameQueue<ImagePtr>> frames_;
-  render::UpstreamDrops drops_;  // frames ~chain_stages dropped: nothing downstream comes for them
+  std::unique_ptr<Sync> sync_;
 };
 
 }  // namespace fiv

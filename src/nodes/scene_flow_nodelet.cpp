@@ -60,12 +60,7 @@ class SceneFlowNodelet : public nodelet::Nodelet {
     ros::NodeHandle& nh = getNodeHandle();
     ros::NodeHandle& pnh = getPrivateNodeHandle();
     Params params;
-    const std::string err = loadStageParams(RosParamSource(pnh), &params, &options_);
-    if (!err.empty()) {
-      NODELET_FATAL("scene_flow: invalid parameter: %s; not starting", err.c_str());
-      return;
-    }
-    stage_ = std::make_unique<flow::SceneFlowStage>(params);
+    if (!(stage_ = makeStage<flow::SceneFlowStage>(pnh, getName(), "scene_flow", &params, &options_))) return;
     front_.init(nh, pnh, getName(), "scene_flow");
     newest_.init(nh, &front_, &mutex_);
     live_.start(pnh, params, &mutex_, stage_.get(), &front_);

@@ -47,12 +47,7 @@ class SegmentationNodelet : public nodelet::Nodelet {
     ros::NodeHandle& pnh = getPrivateNodeHandle();
     Params params;
     SegmentationNodeOptions options;
-    const std::string err = loadStageParams(RosParamSource(pnh), &params, &options);
-    if (!err.empty()) {
-      NODELET_FATAL("segmentation: invalid parameter: %s; not starting", err.c_str());
-      return;
-    }
-    stage_ = std::make_unique<segmentation::SegmentationStage>(params);
+    if (!(stage_ = makeStage<segmentation::SegmentationStage>(pnh, getName(), "segmentation", &params, &options))) return;
     const BackgroundRecord record = readBackgroundRecord(pnh);
     std::string why;
     const std::string prefix = backgroundCachePrefix(options.background_cache_dir, getName(), &why);

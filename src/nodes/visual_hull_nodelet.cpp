@@ -47,12 +47,7 @@ class VisualHullNodelet : public nodelet::Nodelet {
     ros::NodeHandle& nh = getNodeHandle();
     ros::NodeHandle& pnh = getPrivateNodeHandle();
     completion::VisualHullStageParams params;
-    const std::string err = loadStageParams(RosParamSource(pnh), &params, &options_);
-    if (!err.empty()) {
-      NODELET_FATAL("visual_hull: invalid parameter: %s; not starting", err.c_str());
-      return;
-    }
-    stage_ = std::make_unique<completion::VisualHullStage>(params);
+    if (!(stage_ = makeStage<completion::VisualHullStage>(pnh, getName(), "visual_hull", &params, &options_))) return;
     front_.init(nh, pnh, getName(), "visual_hull");
     tf_buffer_ = std::make_unique<tf2_ros::Buffer>();
     tf_listener_ = std::make_unique<tf2_ros::TransformListener>(*tf_buffer_);

@@ -56,6 +56,7 @@ struct FluidLayer {
   VoxelGrid grid;                   // level_set or density; empty: `surface` is used
   Mesh surface;                     // closed liquid surface
   Eigen::Isometry3d camera_from_fluid = Eigen::Isometry3d::Identity();  // the grid's / mesh's frame in the camera
+  std::string error;                // the input could not be used (conversion, no pose): left out, said why
 };
 
 struct CompositorInput {

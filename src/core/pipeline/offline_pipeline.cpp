@@ -1,5 +1,6 @@
 #include "fluid_in_video/pipeline/offline_pipeline.h"
 
+#include "fluid_in_video/common/tf_pose.h"
 #include "fluid_in_video/fluid/world_frame.h"
 
 #include <chrono>
@@ -202,7 +203,7 @@ void OfflinePipeline::Impl::matchStereo(Job* j) {
     const fluid::WorldFrameDecision d = fluid::decideWorldFrame(nullptr, &j->background->mesh, wp);
     j->world_notes.push_back({d.error ? StageNote::Level::kError : StageNote::Level::kInfo, false, d.line});
     if (!d.error) {
-      world_from_camera = d.world_from_camera;
+      world_from_camera = tfPose(d.world_from_camera);  // as the floor nodelet's tf gives it to the nodelets
       have_world = true;
     }
   }

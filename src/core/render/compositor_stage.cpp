@@ -163,7 +163,8 @@ CompositorOutput CompositorStage::process(const CompositorInput& in) {
   } else {
     for (const FluidLayer& layer : in.layers) {
       cv::Mat rendered;
-      const std::string e = renderLayer(in, layer, composite.empty() ? in.frame : composite, &rendered);
+      const std::string e =
+          layer.error.empty() ? renderLayer(in, layer, composite.empty() ? in.frame : composite, &rendered) : layer.error;
       if (!e.empty()) why += (why.empty() ? "" : "; ") + layer.name + ": " + e;
       else if (!rendered.empty()) composite = rendered;
     }

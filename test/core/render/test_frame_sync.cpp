@@ -9,6 +9,8 @@
 
 namespace {
 
+using fiv::render::CompositorSync;
+using fiv::render::CompositorSyncOptions;
 using fiv::render::FrameQueue;
 using fiv::render::StampedInputs;
 using fiv::render::StampNs;
@@ -57,7 +59,7 @@ TEST(FrameSync, EraseBeforeKeepsTheNewestAtOrBeforeOnRequest) {
 TEST(FrameSync, FramesLeaveInOrderWhenReadyOrTimedOut) {
   FrameQueue<int> q(10, 2.0);
   std::vector<std::pair<int, bool>> out;
-  const auto release = [&](int f, bool timed_out) { out.push_back({f, timed_out}); };
+  const auto release = [&](int f, StampNs, bool timed_out) { out.push_back({f, timed_out}); };
   StampedInputs<int> depth(30);
   depth.add(0, 0);  // the stream is active
   const auto ready = [&](StampNs s) { return depth.settled(s); };
@@ -82,7 +84,8 @@ TEST(FrameSync, FramesLeaveInOrderWhenReadyOrTimedOut) {
 TEST(FrameSync, AFullQueueReleasesItsOldestFrames) {
   FrameQueue<int> q(2, 100.0);
   std::vector<int> out;
-  const auto release = [&](int f, bool timed_out) {
+  const auto release = [&](int f, StampNs stamp, bool timed_out) {
+    EXPECT_EQ(stamp, f);
     EXPECT_FALSE(timed_out);
     out.push_back(f);
   };
@@ -92,7 +95,7 @@ TEST(FrameSync, AFullQueueReleasesItsOldestFrames) {
 }
 
 TEST(FrameSync, UpstreamDropsFromTheChainsCounters) {
-  UpstreamDrops d({"segmentation", "stereo"});
+  UpstreamDrops d("segmentation stereo");
   EXPECT_FALSE(d.observe("fluid", 1, 5, 0.0));  // not in the chain
   EXPECT_FALSE(d.observe("stereo", 1, 0, 12.0));
   EXPECT_TRUE(d.observe("stereo", 2, 1, 0.0));  // one more drop
@@ -102,12 +105,52 @@ TEST(FrameSync, UpstreamDropsFromTheChainsCounters) {
   // A first report: a drop when it has drops and no processing time.
   EXPECT_FALSE(d.observe("segmentation", 4, 3, 8.0));
   EXPECT_TRUE(d.observe("segmentation", 5, 4, 0.0));
-  UpstreamDrops late({"segmentation"});
+  UpstreamDrops late("segmentation");
   EXPECT_TRUE(late.observe("segmentation", 6, 2, 0.0));
-  UpstreamDrops few({"stereo"}, 2);  // keeps the newest stamps only
+  UpstreamDrops few("stereo", 2);  // keeps the newest stamps only
   for (StampNs t = 1; t <= 3; ++t) few.observe("stereo", t, unsigned(t), 0.0);
   EXPECT_FALSE(few.dropped(1));
   EXPECT_TRUE(few.dropped(3));
+}
+
+TEST(FrameSync, CompositorFramesWaitForTheirFluidAndDepth) {
+  CompositorSyncOptions o;
+  o.chain_stages = "stereo";
+  CompositorSync<int, int, int, int> sync(o);
+  std::vector<int> out;
+  const auto release = [&](int f, StampNs, bool) { out.push_back(f); };
+  EXPECT_TRUE(sync.ready(10));  // no input stream has delivered: nothing to wait for
+  sync.liquid.add(5, 1);
+  sync.depths.add(5, 1);
+  sync.push(10, 10, 0.0, release);
+  sync.push(20, 20, 0.0, release);
+  sync.flush(0.1, release);
+  EXPECT_TRUE(out.empty());
+  sync.liquid.add(10, 2);
+  EXPECT_FALSE(sync.volumeMissing(10));
+  EXPECT_TRUE(sync.volumeMissing(20));
+  sync.flush(0.1, release);
+  EXPECT_TRUE(out.empty());  // the depth of 10 is still missing
+  sync.depths.add(10, 2);
+  sync.flush(0.1, release);
+  EXPECT_EQ(out, (std::vector<int>{10}));
+  sync.done(10);
+  EXPECT_EQ(sync.depths.size(), 1u);
+  EXPECT_EQ(sync.liquid.size(), 1u);  // the volume of 10 stays for the next frames
+  sync.drops.observe("stereo", 20, 1, 0.0);  // stereo dropped 20: no depth, no fluid will come
+  sync.flush(0.1, release);
+  EXPECT_EQ(out, (std::vector<int>{10, 20}));
+  sync.smoke.add(30, 3);  // liquid and smoke are one stream: a smoke volume of 30 will do
+  sync.depths.add(30, 3);
+  EXPECT_TRUE(sync.ready(30));
+  EXPECT_FALSE(sync.volumeMissing(30));
+  CompositorSyncOptions fluid_only = o;
+  fluid_only.wait_for_depth = false;
+  CompositorSync<int, int, int, int> f(fluid_only);
+  f.depths.add(1, 1);
+  EXPECT_TRUE(f.ready(30));
+  f.surfaces.add(1, 1);
+  EXPECT_FALSE(f.ready(30));
 }
 
 }  // namespace
