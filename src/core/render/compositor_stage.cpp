@@ -130,12 +130,15 @@ CompositorOutput CompositorStage::process(const CompositorInput& in) {
     background_depth_.release();
     if (background_ && !background_->depth.empty()) {
       background_depth_ = background_->depth;
-    } else if (background_ && !background_->disparity.empty()) {
-      background_depth_ = disparityToDepth(
-          background_->disparity, background_->camera.fx, background_->camera.baseline, 0.0,
-          std::max<double>(background_->min_disparity, params_.background_min_disparity));
     }
-    const double fb = background_ ? background_->camera.fx * background_->camera.baseline : 0.0;
+    // f and T as float32, as stereo_msgs/DisparityImage carries them: both front ends get one depth.
+    const double fx = background_ ? static_cast<float>(background_->camera.fx) : 0.0;
+    const double baseline = background_ ? static_cast<float>(background_->camera.baseline) : 0.0;
+    if (background_ && background_->depth.empty() && !background_->disparity.empty()) {
+      background_depth_ = disparityToDepth(background_->disparity, fx, baseline, 0.0,
+                                           std::max<double>(background_->min_disparity, params_.background_min_disparity));
+    }
+    const double fb = fx * baseline;
     if (params_.planar_background && !background_depth_.empty() && fb > 0) {
       PlanarDepthParams pp;
       pp.inlier_disparity = params_.planar_background_disparity;
