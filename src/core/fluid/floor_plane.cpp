@@ -1,9 +1,6 @@
 #include "fluid_in_video/fluid/floor_plane.h"
 
-#include <pcl/point_cloud.h>
-#include <pcl/point_types.h>
-#include <pcl/sample_consensus/ransac.h>
-#include <pcl/sample_consensus/sac_model_plane.h>
+#include "../common/planes_in_turn.h"
 
 #include <algorithm>
 #include <cmath>
@@ -57,57 +54,40 @@ FloorPlaneResult estimateFloorPlane(const std::vector<Eigen::Vector3f>& points, 
   }
   std::srand(params.seed);  // PCL's RANSAC draws samples with std::rand
   const double cos_max = std::cos(params.max_angle_deg * M_PI / 180.0);
-  std::vector<int> remaining(cloud->size());
-  for (std::size_t i = 0; i < remaining.size(); ++i) remaining[i] = int(i);
   double best_score = -1;
   std::ostringstream why;
-  for (int plane = 0; plane < params.max_planes && int(remaining.size()) >= 50; ++plane) {
-    pcl::SampleConsensusModelPlane<pcl::PointXYZ>::Ptr model(
-        new pcl::SampleConsensusModelPlane<pcl::PointXYZ>(cloud, remaining));
-    pcl::RandomSampleConsensus<pcl::PointXYZ> ransac(model, params.distance_threshold);
-    ransac.setMaxIterations(params.max_iterations);
-    if (!ransac.computeModel()) break;
-    std::vector<int> inliers;
-    ransac.getInliers(inliers);
-    Eigen::VectorXf coeff, refined;
-    ransac.getModelCoefficients(coeff);
-    if (inliers.size() < 3) break;
-    model->optimizeModelCoefficients(inliers, coeff, refined);  // least squares on the inliers
-    model->selectWithinDistance(refined, params.distance_threshold, inliers);
-    ++res.planes_tried;
-    Eigen::Vector3d n(refined[0], refined[1], refined[2]);
-    double d = refined[3];
-    const double nn = n.norm();
-    n /= nn;
-    d /= nn;
-    if (n.dot(down) > 0) {  // normal up: against the hint
-      n = -n;
-      d = -d;
-    }
-    const double c = -n.dot(down);
-    const double support = double(inliers.size()) / double(cloud->size());
-    why << (plane ? "; " : "") << "plane " << plane << ": " << std::acos(std::clamp(c, -1.0, 1.0)) * 180 / M_PI
-        << " deg from down, support " << support;
-    if (c >= cos_max && support >= params.min_support) {
-      const double score = support * c;
-      if (score > best_score) {
-        best_score = score;
-        res.ok = true;
-        res.up = n;
-        res.offset = d;
-        res.inliers = int(inliers.size());
-        res.angle_to_hint_deg = std::acos(std::clamp(c, -1.0, 1.0)) * 180 / M_PI;
-      }
-    }
-    // Remove this plane's inliers and look for the next one.
-    std::vector<char> in(cloud->size(), 0);
-    for (int i : inliers) in[i] = 1;
-    std::vector<int> rest;
-    rest.reserve(remaining.size());
-    for (int i : remaining)
-      if (!in[i]) rest.push_back(i);
-    remaining.swap(rest);
-  }
+  int plane = 0;  // planes fitted so far
+  internal::planesInTurn(
+      cloud, params.distance_threshold, params.max_iterations, 50, [&] { return plane < params.max_planes; },
+      [&](const Eigen::VectorXf& refined, const std::vector<int>& inliers) {
+        ++res.planes_tried;
+        Eigen::Vector3d n(refined[0], refined[1], refined[2]);
+        double d = refined[3];
+        const double nn = n.norm();
+        n /= nn;
+        d /= nn;
+        if (n.dot(down) > 0) {  // normal up: against the hint
+          n = -n;
+          d = -d;
+        }
+        const double c = -n.dot(down);
+        const double support = double(inliers.size()) / double(cloud->size());
+        why << (plane ? "; " : "") << "plane " << plane << ": " << std::acos(std::clamp(c, -1.0, 1.0)) * 180 / M_PI
+            << " deg from down, support " << support;
+        if (c >= cos_max && support >= params.min_support) {
+          const double score = support * c;
+          if (score > best_score) {
+            best_score = score;
+            res.ok = true;
+            res.up = n;
+            res.offset = d;
+            res.inliers = int(inliers.size());
+            res.angle_to_hint_deg = std::acos(std::clamp(c, -1.0, 1.0)) * 180 / M_PI;
+          }
+        }
+        ++plane;
+        return params.distance_threshold;  // this plane's inliers leave; look for the next one
+      });
   if (!res.ok) {
     res.error = "no plane within " + std::to_string(params.max_angle_deg) + " deg of down_hint with support >= " +
                 std::to_string(params.min_support) + " (" + why.str() + ")";

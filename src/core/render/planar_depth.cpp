@@ -1,9 +1,6 @@
 #include "fluid_in_video/render/planar_depth.h"
 
-#include <pcl/point_cloud.h>
-#include <pcl/point_types.h>
-#include <pcl/sample_consensus/ransac.h>
-#include <pcl/sample_consensus/sac_model_plane.h>
+#include "../common/planes_in_turn.h"
 
 #include <cmath>
 #include <cstdlib>
@@ -43,36 +40,19 @@ cv::Mat1f planarizeDepth(const cv::Mat1f& depth, double focal_baseline, const Pl
     }
   const std::size_t need = std::size_t(std::ceil(params.min_support * double(cloud->size())));
   std::vector<Eigen::Vector3d> planes;  // disparity = p[0] x + p[1] y + p[2]
-  std::vector<int> remaining(cloud->size());
-  for (std::size_t i = 0; i < remaining.size(); ++i) remaining[i] = int(i);
   std::srand(params.seed);
-  while (int(planes.size()) < params.max_planes && remaining.size() >= std::max<std::size_t>(need, 3)) {
-    pcl::SampleConsensusModelPlane<pcl::PointXYZ>::Ptr model(
-        new pcl::SampleConsensusModelPlane<pcl::PointXYZ>(cloud, remaining));
-    pcl::RandomSampleConsensus<pcl::PointXYZ> ransac(model, params.inlier_disparity);
-    ransac.setMaxIterations(params.max_iterations);
-    if (!ransac.computeModel()) break;
-    std::vector<int> inliers;
-    ransac.getInliers(inliers);
-    if (inliers.size() < 3) break;
-    Eigen::VectorXf coeff, refined;
-    ransac.getModelCoefficients(coeff);
-    model->optimizeModelCoefficients(inliers, coeff, refined);  // least squares on the inliers
-    model->selectWithinDistance(refined, params.inlier_disparity, inliers);
-    if (inliers.size() < need) break;  // the planes come largest first
-    // Only a plane that is a function of (x, y) in disparity (not seen edge-on) gives a depth.
-    if (std::abs(refined[2]) > 0.5f * Eigen::Vector3f(refined[0], refined[1], refined[2]).norm())
-      planes.emplace_back(-refined[0] / refined[2], -refined[1] / refined[2], -refined[3] / refined[2]);
-    // The points this plane explains (twice the inlier distance: no ghost of it from its own
-    // noise's tail) leave the search for the next one.
-    model->selectWithinDistance(refined, 2 * params.inlier_disparity, inliers);
-    std::vector<char> in(cloud->size(), 0);
-    for (int i : inliers) in[std::size_t(i)] = 1;
-    std::vector<int> rest;
-    for (int i : remaining)
-      if (!in[std::size_t(i)]) rest.push_back(i);
-    remaining.swap(rest);
-  }
+  internal::planesInTurn(
+      cloud, params.inlier_disparity, params.max_iterations, std::max<std::size_t>(need, 3),
+      [&] { return int(planes.size()) < params.max_planes; },
+      [&](const Eigen::VectorXf& refined, const std::vector<int>& inliers) {
+        if (inliers.size() < need) return 0.0;  // the planes come largest first
+        // Only a plane that is a function of (x, y) in disparity (not seen edge-on) gives a depth.
+        if (std::abs(refined[2]) > 0.5f * Eigen::Vector3f(refined[0], refined[1], refined[2]).norm())
+          planes.emplace_back(-refined[0] / refined[2], -refined[1] / refined[2], -refined[3] / refined[2]);
+        // The points this plane explains (twice the inlier distance: no ghost of it from its own
+        // noise's tail) leave the search for the next one.
+        return 2 * params.inlier_disparity;
+      });
   int on = 0;
   for (int y = 0; y < depth.rows; ++y)
     for (int x = 0; x < depth.cols; ++x) {
