@@ -14,8 +14,10 @@
 // Parameters (private): export_dir (required), world_frame ("fiv_world"), images (true),
 //   vdb_half_width (3 voxels), queue_size (100), tf_timeout (2.0 s, wall).
 #include "fluid_in_video/export/frame_exporter.h"
+#include "fiv_ros/camera_conversions.h"
 #include "fiv_ros/conversions.h"
 #include "fiv_ros/stage_reporter.h"
+#include "fiv_ros/tf_lookup.h"
 
 #include <cv_bridge/cv_bridge.h>
 #include <fluid_in_video/Mesh.h>
@@ -27,7 +29,6 @@
 #include <sensor_msgs/Image.h>
 #include <sensor_msgs/image_encodings.h>
 #include <std_msgs/Header.h>
-#include <tf2_eigen/tf2_eigen.h>
 #include <tf2_ros/buffer.h>
 #include <tf2_ros/transform_listener.h>
 
@@ -96,20 +97,10 @@ class ExportNodelet : public nodelet::Nodelet {
                  p_.images ? ", with images" : "");
   }
 
-  // world <- frame, from tf (static transforms: the newest).
-  bool worldFrom(const std::string& frame, Eigen::Isometry3d* world_from, std::string* error) {
-    if (frame.empty() || frame == p_.core.world_frame) {
-      world_from->setIdentity();
-      return true;
-    }
-    try {
-      const auto t = tf_buffer_->lookupTransform(p_.core.world_frame, frame, ros::Time(0), ros::Duration(p_.tf_timeout));
-      *world_from = tf2::transformToEigen(t);
-      return true;
-    } catch (const tf2::TransformException& e) {
-      *error = "no transform " + p_.core.world_frame + " <- " + frame + ": " + e.what();
-      return false;
-    }
+  // world <- frame (a frame without a name is taken as the world's).
+  bool worldFrom(const std::string& frame, const ros::Time& stamp, Eigen::Isometry3d* world_from, std::string* error) {
+    if (frame.empty()) return (world_from->setIdentity(), true);
+    return lookupPose(*tf_buffer_, p_.core.world_frame, frame, stamp, p_.tf_timeout, world_from, error);
   }
 
   // A mesh in the world frame; false (logged, counted with `reason`) when it cannot be had.
@@ -120,7 +111,7 @@ class ExportNodelet : public nodelet::Nodelet {
       fail(msg.header.stamp, std::string("invalid ") + what, error);
       return false;
     }
-    if (!worldFrom(msg.header.frame_id, &world_from, &error)) {
+    if (!worldFrom(msg.header.frame_id, msg.header.stamp, &world_from, &error)) {
       fail(msg.header.stamp, "no transform to the world frame", error);
       return false;
     }
@@ -171,15 +162,14 @@ class ExportNodelet : public nodelet::Nodelet {
   void onCameraInfo(const sensor_msgs::CameraInfo::ConstPtr& msg) {
     Timer timer(this, msg->header.stamp);
     exporting::CameraExport c;
-    c.width = static_cast<int>(msg->width);
-    c.height = static_cast<int>(msg->height);
-    // The rectified image's intrinsics (P) when given, as the compositor projects with them.
-    const bool have_p = msg->P[0] != 0.0;
-    c.K << (have_p ? msg->P[0] : msg->K[0]), (have_p ? msg->P[1] : msg->K[1]), (have_p ? msg->P[2] : msg->K[2]),
-        (have_p ? msg->P[4] : msg->K[3]), (have_p ? msg->P[5] : msg->K[4]), (have_p ? msg->P[6] : msg->K[5]), 0, 0, 1;
+    StereoCamera cam;  // the rectified image's intrinsics (P) when given, as the compositor projects with them
+    cameraInfoToLeftCamera(*msg, &cam);
+    c.width = cam.width;
+    c.height = cam.height;
+    c.K << cam.fx, 0, cam.cx, 0, cam.fy, cam.cy, 0, 0, 1;
     c.camera_frame = msg->header.frame_id;
     std::string error;
-    if (!worldFrom(msg->header.frame_id, &c.world_from_camera, &error))
+    if (!worldFrom(msg->header.frame_id, msg->header.stamp, &c.world_from_camera, &error))
       return fail(msg->header.stamp, "no transform to the world frame", error);
     check(msg->header.stamp, exporter_->writeCamera(msg->header.stamp.toSec(), c));
   }
