@@ -321,11 +321,11 @@ VoxelGrid particleLevelSet(const std::vector<Eigen::Vector3d>& positions, double
   }
   const double t_splat = msSince(t0);
 
-  // Signed distance of the iso-surface: OpenVDB fast sweeping over the cells within 2 band + 1
-  // voxels (chessboard) of a crossing (a cell next to one on the other side of the iso value). The
-  // sweep takes that region's far edge for a surface too, so only the cells within the band of a
-  // crossing keep its values (clamped to the band); the others are +-band by their side. The
-  // domain's cells are the output.
+  // Signed distance of the iso-surface: OpenVDB fast sweeping over the cells within band voxels
+  // (chessboard) of a crossing (a cell next to one on the other side of the iso value). The ring
+  // one voxel beyond holds the volume fraction as inactive values, so that the sweep finds no
+  // crossing at the region's edge; only the domain's cells are the output, clamped to the band,
+  // the others +-band by their side.
   const float iso = float(params.iso_value);
   for (int z = 0; z < dims.z(); ++z)
     for (int y = 0; y < dims.y(); ++y)
@@ -357,16 +357,17 @@ VoxelGrid particleLevelSet(const std::vector<Eigen::Vector3d>& positions, double
     openvdb::MaskGrid kept(false);  // the cells within the band of a crossing
     kept.topologyUnion(*fog);
     openvdb::tools::dilateActiveValues(kept.tree(), b, openvdb::tools::NN_FACE_EDGE_VERTEX, openvdb::tools::IGNORE_TILES);
-    openvdb::tools::dilateActiveValues(fog->tree(), 2 * b + 1, openvdb::tools::NN_FACE_EDGE_VERTEX,
+    openvdb::tools::dilateActiveValues(fog->tree(), b + 1, openvdb::tools::NN_FACE_EDGE_VERTEX,
                                        openvdb::tools::IGNORE_TILES);
+    const auto in_band = kept.getConstAccessor();
     for (auto it = fog->beginValueOn(); it; ++it) {
       const openvdb::Coord c = it.getCoord();
       const int x = c.x() + pad, y = c.y() + pad, z = c.z() + pad;
       if (x < 0 || y < 0 || z < 0 || x >= wdims.x() || y >= wdims.y() || z >= wdims.z()) it.setValueOff();
       else it.setValue(rho[windex(x, y, z)]);
+      if (!in_band.isValueOn(c)) it.setValueOff();
     }
     const openvdb::FloatGrid::Ptr sdf = openvdb::tools::fogToSdf(*fog, iso);
-    const auto in_band = kept.getConstAccessor();
     for (auto it = sdf->cbeginValueOn(); it; ++it) {
       const openvdb::Coord c = it.getCoord();
       if (c.x() < 0 || c.y() < 0 || c.z() < 0 || c.x() >= dims.x() || c.y() >= dims.y() || c.z() >= dims.z()) continue;
