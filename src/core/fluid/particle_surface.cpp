@@ -1,11 +1,13 @@
 // Anisotropic-kernel liquid surface (Yu & Turk 2010) and its mesh; OpenVDB for the distance
 // transform and the meshing (kept in this translation unit).
 #include "fluid_in_video/fluid/particle_surface.h"
+#include "parallel.h"
 #include "vdb_mesh.h"
 
 #include <openvdb/openvdb.h>
 #include <openvdb/tools/FastSweeping.h>
 #include <openvdb/tools/Morphology.h>
+#include <openvdb/tree/LeafManager.h>
 
 #include <Eigen/Eigenvalues>
 
@@ -55,21 +57,21 @@ class Buckets {
     std::vector<int> cell_of(pts.size());
     for (std::size_t i = 0; i < pts.size(); ++i) ++start_[(cell_of[i] = index(cellOf(pts[i]))) + 1];
     for (std::size_t c = 1; c < start_.size(); ++c) start_[c] += start_[c - 1];
-    order_.resize(pts.size());
+    sorted_.resize(pts.size());
     std::vector<int> fill(start_.begin(), start_.end() - 1);
-    for (std::size_t i = 0; i < pts.size(); ++i) order_[fill[cell_of[i]]++] = int(i);
+    for (std::size_t i = 0; i < pts.size(); ++i) sorted_[fill[cell_of[i]]++] = pts[i];
   }
-  // Calls f(j) for every point j in the 27 cells around p's.
+  // Calls f(q) for every point q in the 27 cells around p's, bucket by bucket (a row of three
+  // cells along x is one run of the sorted points).
   template <class F>
   void around(const Eigen::Vector3d& p, F&& f) const {
     const Eigen::Vector3i c = cellOf(p);
     const Eigen::Vector3i lo = (c.array() - 1).max(0), hi = (c.array() + 1).min(n_.array() - 1);
     for (int z = lo.z(); z <= hi.z(); ++z)
-      for (int y = lo.y(); y <= hi.y(); ++y)
-        for (int x = lo.x(); x <= hi.x(); ++x) {
-          const int b = index(Eigen::Vector3i(x, y, z));
-          for (int q = start_[b]; q < start_[b + 1]; ++q) f(order_[q]);
-        }
+      for (int y = lo.y(); y <= hi.y(); ++y) {
+        const int row = index(Eigen::Vector3i(0, y, z));
+        for (int q = start_[row + lo.x()], end = start_[row + hi.x() + 1]; q < end; ++q) f(sorted_[q]);
+      }
   }
 
  private:
@@ -80,7 +82,8 @@ class Buckets {
   double cell_;
   Eigen::Vector3d lo_;
   Eigen::Vector3i n_;
-  std::vector<int> start_, order_;
+  std::vector<int> start_;
+  std::vector<Eigen::Vector3d> sorted_;
 };
 
 // Number of points in the 3 x 3 x 3 cells of edge `cell` around each point's cell (a lattice of
@@ -123,7 +126,7 @@ struct Kernel {
 // `smoothing` of the way to the weighted mean.
 std::vector<Kernel> kernels(const std::vector<Eigen::Vector3d>& pts, double spacing, const ParticleSurfaceParams& p,
                             std::vector<Kind>* kinds) {
-  const double r = p.neighbour_radius * spacing, h = p.kernel_radius * spacing;
+  const double r = p.neighbour_radius * spacing, h = p.kernel_radius * spacing, r2 = r * r;
   const int full = int(std::ceil(p.interior_fill * 27.0));
   const std::vector<int> block = blockCounts(pts, spacing);
   const Buckets buckets(pts, r);
@@ -141,9 +144,11 @@ std::vector<Kernel> kernels(const std::vector<Eigen::Vector3d>& pts, double spac
       Eigen::Vector3d mean = Eigen::Vector3d::Zero();
       Eigen::Matrix3d second = Eigen::Matrix3d::Zero();
       int count = -1;  // not the point itself
-      buckets.around(xi, [&](int j) {
-        const Eigen::Vector3d d = pts[j] - xi;
-        const double q2 = d.squaredNorm() / (r * r);
+      buckets.around(xi, [&](const Eigen::Vector3d& xj) {
+        const Eigen::Vector3d d = xj - xi;
+        const double d2 = d.squaredNorm();
+        if (d2 >= r2) return;  // the test below would fail too: no division for most candidates
+        const double q2 = d2 / r2;
         if (q2 >= 1.0) return;
         const double w = 1.0 - q2 * std::sqrt(q2);
         wsum += w;
@@ -301,23 +306,31 @@ VoxelGrid particleLevelSet(const std::vector<Eigen::Vector3d>& positions, double
     }
   });
   std::vector<float> rho = std::move(partial[0]);
-  for (int chunk = 1; chunk < kChunks; ++chunk)
-    for (std::size_t q = 0; q < wsize; ++q) rho[q] += partial[chunk][q];
+  constexpr std::size_t kBlock = 1 << 14;
+  detail::parallelFor(std::ptrdiff_t((wsize + kBlock - 1) / kBlock), [&](std::ptrdiff_t blk) {
+    const std::size_t first = std::size_t(blk) * kBlock, last = std::min(wsize, first + kBlock);
+    for (int chunk = 1; chunk < kChunks; ++chunk)
+      for (std::size_t q = first; q < last; ++q) rho[q] += partial[chunk][q];
+  });
   // Across a mirrored face the padding holds the mirror image of the field, so that the
   // redistancing sees the liquid go on across the face.
   for (int f = 0; f < 6; ++f) {
     if (!params.mirror_faces[f]) continue;
     const int axis = f / 2;
     const int face = f % 2 ? pad + int(std::lround((domain_max[axis] - domain_min[axis]) / v)) : pad;  // first cell past it
-    for (int z = 0; z < wdims.z(); ++z)
-      for (int y = 0; y < wdims.y(); ++y)
-        for (int x = 0; x < wdims.x(); ++x) {
-          const Eigen::Array3i c(x, y, z);
-          if (f % 2 ? c[axis] < face : c[axis] >= face) continue;
-          Eigen::Array3i m = c;
-          m[axis] = 2 * face - 1 - c[axis];
-          if (m[axis] >= 0 && m[axis] < wdims[axis]) rho[windex(x, y, z)] = rho[windex(m.x(), m.y(), m.z())];
+    // The cells beyond the face (c[axis] < face below, >= face above) whose image lies in the grid.
+    Eigen::Array3i first(0, 0, 0), last = wdims.array();
+    if (f % 2) first[axis] = face, last[axis] = std::min(wdims[axis], 2 * face);
+    else first[axis] = std::max(0, 2 * face - wdims[axis]), last[axis] = face;
+    detail::parallelFor(std::max(0, last.z() - first.z()), [&](std::ptrdiff_t dz) {
+      const int z = first.z() + int(dz);
+      for (int y = first.y(); y < last.y(); ++y)
+        for (int x = first.x(); x < last.x(); ++x) {
+          Eigen::Array3i m(x, y, z);
+          m[axis] = 2 * face - 1 - m[axis];
+          rho[windex(x, y, z)] = rho[windex(m.x(), m.y(), m.z())];
         }
+    }, 1);
   }
   const double t_splat = msSince(t0);
 
@@ -327,52 +340,70 @@ VoxelGrid particleLevelSet(const std::vector<Eigen::Vector3d>& positions, double
   // crossing at the region's edge; only the domain's cells are the output, clamped to the band,
   // the others +-band by their side.
   const float iso = float(params.iso_value);
-  for (int z = 0; z < dims.z(); ++z)
+  detail::parallelFor(dims.z(), [&](std::ptrdiff_t z) {
     for (int y = 0; y < dims.y(); ++y)
-      for (int x = 0; x < dims.x(); ++x) g.at(x, y, z) = rho[windex(x + pad, y + pad, z + pad)] > iso ? -band : band;
+      for (int x = 0; x < dims.x(); ++x) g.at(x, y, int(z)) = rho[windex(x + pad, y + pad, int(z) + pad)] > iso ? -band : band;
+  }, 1);
   initVdb();
   openvdb::FloatGrid::Ptr fog = openvdb::FloatGrid::create(0.f);
   auto xform = openvdb::math::Transform::createLinearTransform(v);
   xform->postTranslate(openvdb::Vec3d(g.origin.x(), g.origin.y(), g.origin.z()));
   fog->setTransform(xform);
+  // The crossings per plane on the threads, then into the tree.
+  std::vector<std::vector<openvdb::Coord>> crossings(std::size_t(std::max(0, wdims.z() - 1)));
+  detail::parallelFor(wdims.z() - 1, [&](std::ptrdiff_t zi) {
+    const int z = int(zi);
+    std::vector<openvdb::Coord>& out = crossings[std::size_t(z)];
+    for (int y = 0; y + 1 < wdims.y(); ++y)
+      for (int x = 0; x + 1 < wdims.x(); ++x) {
+        const std::size_t q = windex(x, y, z);
+        const bool in = rho[q] > iso;
+        const std::size_t next[3] = {q + 1, q + std::size_t(wdims.x()), q + std::size_t(wdims.x()) * wdims.y()};
+        for (int a = 0; a < 3; ++a)
+          if ((rho[next[a]] > iso) != in) {
+            out.emplace_back(x - pad, y - pad, z - pad);
+            out.emplace_back(x - pad + (a == 0), y - pad + (a == 1), z - pad + (a == 2));
+          }
+      }
+  }, 1);
   bool any_crossing = false;
   {
     auto acc = fog->getAccessor();
-    for (int z = 0; z + 1 < wdims.z(); ++z)
-      for (int y = 0; y + 1 < wdims.y(); ++y)
-        for (int x = 0; x + 1 < wdims.x(); ++x) {
-          const std::size_t q = windex(x, y, z);
-          const bool in = rho[q] > iso;
-          const std::size_t next[3] = {q + 1, q + std::size_t(wdims.x()), q + std::size_t(wdims.x()) * wdims.y()};
-          for (int a = 0; a < 3; ++a)
-            if ((rho[next[a]] > iso) != in) {
-              acc.setValueOn(openvdb::Coord(x - pad, y - pad, z - pad));
-              acc.setValueOn(openvdb::Coord(x - pad + (a == 0), y - pad + (a == 1), z - pad + (a == 2)));
-              any_crossing = true;
-            }
-        }
+    for (const auto& plane : crossings)
+      for (const openvdb::Coord& c : plane) acc.setValueOn(c), any_crossing = true;
   }
   if (any_crossing) {
     const int b = int(std::ceil(params.band_voxels));
+    openvdb::tools::dilateActiveValues(fog->tree(), b, openvdb::tools::NN_FACE_EDGE_VERTEX, openvdb::tools::IGNORE_TILES);
     openvdb::MaskGrid kept(false);  // the cells within the band of a crossing
     kept.topologyUnion(*fog);
-    openvdb::tools::dilateActiveValues(kept.tree(), b, openvdb::tools::NN_FACE_EDGE_VERTEX, openvdb::tools::IGNORE_TILES);
-    openvdb::tools::dilateActiveValues(fog->tree(), b + 1, openvdb::tools::NN_FACE_EDGE_VERTEX,
-                                       openvdb::tools::IGNORE_TILES);
-    const auto in_band = kept.getConstAccessor();
-    for (auto it = fog->beginValueOn(); it; ++it) {
-      const openvdb::Coord c = it.getCoord();
-      const int x = c.x() + pad, y = c.y() + pad, z = c.z() + pad;
-      if (x < 0 || y < 0 || z < 0 || x >= wdims.x() || y >= wdims.y() || z >= wdims.z()) it.setValueOff();
-      else it.setValue(rho[windex(x, y, z)]);
-      if (!in_band.isValueOn(c)) it.setValueOff();
-    }
+    openvdb::tools::dilateActiveValues(fog->tree(), 1, openvdb::tools::NN_FACE_EDGE_VERTEX, openvdb::tools::IGNORE_TILES);
+    // Every voxel of the region's leaves takes its volume fraction (0 beyond the work grid); only
+    // the band stays active.
+    using FloatLeaf = openvdb::FloatGrid::TreeType::LeafNodeType;
+    openvdb::tree::LeafManager<openvdb::FloatGrid::TreeType> fog_leaves(fog->tree());
+    fog_leaves.foreach([&](FloatLeaf& leaf, std::size_t) {
+      for (auto it = leaf.beginValueAll(); it; ++it) {
+        const openvdb::Coord c = it.getCoord();
+        const int x = c.x() + pad, y = c.y() + pad, z = c.z() + pad;
+        const bool inside = x >= 0 && y >= 0 && z >= 0 && x < wdims.x() && y < wdims.y() && z < wdims.z();
+        it.setValue(inside ? rho[windex(x, y, z)] : 0.f);
+      }
+      const openvdb::MaskGrid::TreeType::LeafNodeType* band_leaf = kept.tree().probeConstLeaf(leaf.origin());
+      if (band_leaf) leaf.setValueMask(band_leaf->getValueMask());
+      else leaf.setValuesOff();
+    });
     const openvdb::FloatGrid::Ptr sdf = openvdb::tools::fogToSdf(*fog, iso);
-    for (auto it = sdf->cbeginValueOn(); it; ++it) {
-      const openvdb::Coord c = it.getCoord();
-      if (c.x() < 0 || c.y() < 0 || c.z() < 0 || c.x() >= dims.x() || c.y() >= dims.y() || c.z() >= dims.z()) continue;
-      if (in_band.isValueOn(c) && std::isfinite(*it)) g.at(c.x(), c.y(), c.z()) = std::clamp(*it, -band, band);
-    }
+    openvdb::tree::LeafManager<const openvdb::FloatGrid::TreeType> sdf_leaves(sdf->tree());
+    sdf_leaves.foreach([&](const FloatLeaf& leaf, std::size_t) {
+      const openvdb::MaskGrid::TreeType::LeafNodeType* band_leaf = kept.tree().probeConstLeaf(leaf.origin());
+      if (!band_leaf) return;
+      for (auto it = leaf.cbeginValueOn(); it; ++it) {
+        const openvdb::Coord c = it.getCoord();
+        if (c.x() < 0 || c.y() < 0 || c.z() < 0 || c.x() >= dims.x() || c.y() >= dims.y() || c.z() >= dims.z()) continue;
+        if (band_leaf->isValueOn(it.pos()) && std::isfinite(*it)) g.at(c.x(), c.y(), c.z()) = std::clamp(*it, -band, band);
+      }
+    });
   }
   const double t_sdf = msSince(t0);
 
