@@ -61,17 +61,20 @@ class Buckets {
     std::vector<int> fill(start_.begin(), start_.end() - 1);
     for (std::size_t i = 0; i < pts.size(); ++i) sorted_[fill[cell_of[i]]++] = pts[i];
   }
-  // Calls f(q) for every point q in the 27 cells around p's, bucket by bucket (a row of three
-  // cells along x is one run of the sorted points).
-  template <class F>
-  void around(const Eigen::Vector3d& p, F&& f) const {
+  // The points in the 27 cells around p's, bucket by bucket, as at most 9 runs of the sorted
+  // points (a row of three cells along x is one run): [runs[2k], runs[2k + 1]). Returns the count.
+  int around(const Eigen::Vector3d& p, const Eigen::Vector3d* runs[18]) const {
     const Eigen::Vector3i c = cellOf(p);
     const Eigen::Vector3i lo = (c.array() - 1).max(0), hi = (c.array() + 1).min(n_.array() - 1);
+    int n = 0;
     for (int z = lo.z(); z <= hi.z(); ++z)
       for (int y = lo.y(); y <= hi.y(); ++y) {
         const int row = index(Eigen::Vector3i(0, y, z));
-        for (int q = start_[row + lo.x()], end = start_[row + hi.x() + 1]; q < end; ++q) f(sorted_[q]);
+        runs[2 * n] = sorted_.data() + start_[row + lo.x()];
+        runs[2 * n + 1] = sorted_.data() + start_[row + hi.x() + 1];
+        ++n;
       }
+    return n;
   }
 
  private:
@@ -140,22 +143,33 @@ std::vector<Kernel> kernels(const std::vector<Eigen::Vector3d>& pts, double spac
       k.axes.setIdentity();
       k.radii.setConstant(h);
       if (block[i] >= full) continue;
-      double wsum = 0.0;
-      Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-      Eigen::Matrix3d second = Eigen::Matrix3d::Zero();
+      // The sums as plain doubles in a plain loop, so that they stay in registers (as Eigen
+      // objects updated through a callback they went to memory at every neighbour); the same
+      // products and sums as mean += w d, second += (w d) d^T.
+      double wsum = 0.0, m[3] = {0, 0, 0}, sm[3][3] = {{0, 0, 0}, {0, 0, 0}, {0, 0, 0}};
       int count = -1;  // not the point itself
-      buckets.around(xi, [&](const Eigen::Vector3d& xj) {
-        const Eigen::Vector3d d = xj - xi;
-        const double d2 = d.squaredNorm();
-        if (d2 >= r2) return;  // the test below would fail too: no division for most candidates
-        const double q2 = d2 / r2;
-        if (q2 >= 1.0) return;
-        const double w = 1.0 - q2 * std::sqrt(q2);
-        wsum += w;
-        mean += w * d;
-        second += w * d * d.transpose();
-        ++count;
-      });
+      const Eigen::Vector3d* runs[18];
+      const int nruns = buckets.around(xi, runs);
+      for (int run = 0; run < nruns; ++run)
+        for (const Eigen::Vector3d* xj = runs[2 * run]; xj != runs[2 * run + 1]; ++xj) {
+          const Eigen::Vector3d d = *xj - xi;
+          const double d2 = d.squaredNorm();
+          if (d2 >= r2) continue;  // the test below would fail too: no division for most candidates
+          const double q2 = d2 / r2;
+          if (q2 >= 1.0) continue;
+          const double w = 1.0 - q2 * std::sqrt(q2);
+          wsum += w;
+          const double wd[3] = {w * d.x(), w * d.y(), w * d.z()};
+          for (int a = 0; a < 3; ++a) {
+            m[a] += wd[a];
+            for (int b = 0; b < 3; ++b) sm[a][b] += wd[a] * d[b];
+          }
+          ++count;
+        }
+      Eigen::Vector3d mean(m[0], m[1], m[2]);
+      Eigen::Matrix3d second;
+      for (int a = 0; a < 3; ++a)
+        for (int b = 0; b < 3; ++b) second(a, b) = sm[a][b];
       if (count < p.spray_neighbours) {
         (*kinds)[i] = Kind::kDrop;
         continue;
