@@ -7,7 +7,7 @@ weight_radius: 4             # px, confidence ramp of mask_mode=weight
 fb_sigma: 0.5                # px, confidence = exp(-e^2 / (2 sigma^2)) of the forward-backward error e
 fb_max_error: 1.5            # px, confidence 0 beyond this
 vr_iterations: 5             # extra variational refinement iterations (dis_vr only)
-temporal_prior: false        # DIS back ends: the previous pair's flow, extrapolated at constant velocity, as the initial flow (chosen leave-one-out; off until pipeline_parity passes with it, docs/flow.md)
+temporal_prior: true         # DIS back ends: the previous pair's flow, extrapolated at constant velocity, as the initial flow (chosen leave-one-out; end to end docs/flow.md)
 # Scene flow
 use_left: true
 use_right: true

@@ -42,9 +42,8 @@ struct FlowParams {
   // Callers with a previous pair (the scene-flow stage, largeMotionEpe) pass its flow
   // extrapolated (extrapolate_flow.h) as the initial flow: DIS tries it at every patch and scale
   // beside its own coarse-to-fine estimate. DIS back ends only (others ignore it). Chosen
-  // leave-one-out, but off by default until the front ends' parity with it is understood
-  // (docs/flow.md).
-  bool temporal_prior = false;
+  // leave-one-out, on by default since it is not worse end to end (docs/flow.md).
+  bool temporal_prior = true;
   std::string validate() const;    // empty when usable, else the reason
 };
 

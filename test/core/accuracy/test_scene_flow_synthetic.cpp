@@ -77,7 +77,9 @@ TEST(SceneFlowSynthetic, TwoObjectsVelocityError) {
 TEST(FlowLargeMotion, DefaultBeatsDisFineAtThirtyPixels) {
   FlowParams fine, scratch, prior;
   fine.method = "dis_fine";
-  prior.temporal_prior = true;  // the choice of fiv_select_flow; scratch: the same back end without it
+  fine.temporal_prior = false;  // the previous default as it was
+  prior.temporal_prior = true;  // the choice of fiv_select_flow (the default)
+  scratch.temporal_prior = false;  // the same back end without it
   double sum = 0, sum_scratch = 0;
   for (const char* scene : {"walker", "two_objects"}) {
     const LargeMotionPair pair = largeMotionPair(scene, 30.0);
