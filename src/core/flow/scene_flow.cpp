@@ -4,11 +4,14 @@
 #include "fluid_in_video/flow/optical_flow.h"
 
 #include <Eigen/Cholesky>
+#include <opencv2/core/utility.hpp>
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <stdexcept>
+#include <vector>
 
 namespace fiv {
 namespace flow {
@@ -70,20 +73,27 @@ bool fitDepth(const cv::Mat& depth, double x, double y, int r, double threshold,
   if (total - n > max_out || n < 3) return false;
   std::nth_element(vals, vals + n / 2, vals + n);
   const double med = vals[n / 2];
-  Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
-  Eigen::Vector3d b = Eigen::Vector3d::Zero();
+  // The normal equations of (1, dx, dy): the six distinct sums of row row^T and of row z, each
+  // in the order of the pixels (the same numbers as the full 3x3 outer products).
+  double s_dx = 0, s_dy = 0, s_xx = 0, s_xy = 0, s_yy = 0, s_z = 0, s_xz = 0, s_yz = 0;
   int inliers = 0;
+  const double limit = threshold * med;
   for (int yy = cy - r; yy <= cy + r; ++yy) {
     const float* d = depth.ptr<float>(yy);
+    const double dy = yy - y;
     for (int xx = cx - r; xx <= cx + r; ++xx) {
-      if (!validDepth(d[xx]) || std::fabs(d[xx] - med) > threshold * med) continue;
-      const Eigen::Vector3d row(1.0, xx - x, yy - y);
-      A += row * row.transpose();
-      b += row * d[xx];
+      if (!validDepth(d[xx]) || std::fabs(d[xx] - med) > limit) continue;
+      const double dx = xx - x, z = d[xx];
+      s_dx += dx, s_dy += dy;
+      s_xx += dx * dx, s_xy += dx * dy, s_yy += dy * dy;
+      s_z += z, s_xz += dx * z, s_yz += dy * z;
       ++inliers;
     }
   }
   if (total - inliers > max_out || inliers < 3) return false;
+  Eigen::Matrix3d A;
+  A << inliers, s_dx, s_dy, s_dx, s_xx, s_xy, s_dy, s_xy, s_yy;
+  const Eigen::Vector3d b(s_z, s_xz, s_yz);
   const Eigen::Vector3d c = A.ldlt().solve(b);
   if (!std::isfinite(c[0]) || c[0] <= 0) return false;
   *z = static_cast<float>(c[0]);
@@ -208,31 +218,45 @@ SceneFlowStats computePartialSceneFlow(const StereoCamera& cam, const SceneFlowF
   st.vertices = static_cast<int>(n);
   mesh->velocities.assign(n, Eigen::Vector3f::Zero());
   mesh->visible.assign(n, 0);
-  for (std::size_t i = 0; i < n; ++i) {
-    const Eigen::Vector3d p = mesh->positions[i].cast<double>();
-    if (!(p.z() > 0) || !p.allFinite()) { ++st.rejected_not_visible; continue; }
-    Eigen::Vector3d pl = Eigen::Vector3d::Zero(), pr = Eigen::Vector3d::Zero();  // displacements
-    double wl = 0, wr = 0;
-    Outcome ol = Outcome::kNotVisible, orr = Outcome::kNotVisible;
-    if (use_left) ol = predict(cam, false, p, a.depth, b.depth, b.left_mask, left, prm, &pl, &wl);
-    if (use_right) orr = predict(cam, true, p, a.right_depth, b.right_depth, b.right_mask, right, prm, &pr, &wr);
-    const bool ml = ol == Outcome::kMeasured, mr = orr == Outcome::kMeasured;
-    if (!ml && !mr) {
-      if (ol == Outcome::kDiscontinuity || orr == Outcome::kDiscontinuity) ++st.rejected_discontinuity;
-      else if (ol == Outcome::kConfidence || orr == Outcome::kConfidence) ++st.rejected_confidence;
-      else ++st.rejected_not_visible;
-      continue;
+  // Each vertex on its own (both cores through OpenCV's pool), its outcome tallied after in order.
+  enum Tally : std::uint8_t { kNotVisible, kDiscontinuity, kConfidence, kDisagreement, kBoth, kLeftOnly, kRightOnly };
+  std::vector<std::uint8_t> tally(n, kNotVisible);
+  cv::parallel_for_(cv::Range(0, static_cast<int>(n)), [&](const cv::Range& range) {
+    for (int i = range.start; i < range.end; ++i) {
+      const Eigen::Vector3d p = mesh->positions[i].cast<double>();
+      if (!(p.z() > 0) || !p.allFinite()) continue;
+      Eigen::Vector3d pl = Eigen::Vector3d::Zero(), pr = Eigen::Vector3d::Zero();  // displacements
+      double wl = 0, wr = 0;
+      Outcome ol = Outcome::kNotVisible, orr = Outcome::kNotVisible;
+      if (use_left) ol = predict(cam, false, p, a.depth, b.depth, b.left_mask, left, prm, &pl, &wl);
+      if (use_right) orr = predict(cam, true, p, a.right_depth, b.right_depth, b.right_mask, right, prm, &pr, &wr);
+      const bool ml = ol == Outcome::kMeasured, mr = orr == Outcome::kMeasured;
+      if (!ml && !mr) {
+        if (ol == Outcome::kDiscontinuity || orr == Outcome::kDiscontinuity) tally[i] = kDiscontinuity;
+        else if (ol == Outcome::kConfidence || orr == Outcome::kConfidence) tally[i] = kConfidence;
+        continue;
+      }
+      if (ml && mr && (pl - pr).norm() > prm.max_camera_disagreement) { tally[i] = kDisagreement; continue; }
+      const Eigen::Vector3d disp = ((ml ? wl : 0.0) * pl + (mr ? wr : 0.0) * pr) / ((ml ? wl : 0.0) + (mr ? wr : 0.0));
+      const Eigen::Vector3d v = disp / dt;
+      if (v.norm() > prm.max_speed) { tally[i] = kDisagreement; continue; }
+      mesh->velocities[i] = v.cast<float>();
+      mesh->visible[i] = 1;
+      tally[i] = ml && mr ? kBoth : ml ? kLeftOnly : kRightOnly;
     }
-    if (ml && mr && (pl - pr).norm() > prm.max_camera_disagreement) { ++st.rejected_disagreement; continue; }
-    const Eigen::Vector3d disp = ((ml ? wl : 0.0) * pl + (mr ? wr : 0.0) * pr) / ((ml ? wl : 0.0) + (mr ? wr : 0.0));
-    const Eigen::Vector3d v = disp / dt;
-    if (v.norm() > prm.max_speed) { ++st.rejected_disagreement; continue; }
-    mesh->velocities[i] = v.cast<float>();
-    mesh->visible[i] = 1;
-    ++st.measured;
-    if (ml && mr) ++st.measured_both;
-    else if (ml) ++st.measured_left_only;
-    else ++st.measured_right_only;
+  });
+  for (const std::uint8_t t : tally) {
+    switch (t) {
+      case kNotVisible: ++st.rejected_not_visible; break;
+      case kDiscontinuity: ++st.rejected_discontinuity; break;
+      case kConfidence: ++st.rejected_confidence; break;
+      case kDisagreement: ++st.rejected_disagreement; break;
+      default:
+        ++st.measured;
+        if (t == kBoth) ++st.measured_both;
+        else if (t == kLeftOnly) ++st.measured_left_only;
+        else ++st.measured_right_only;
+    }
   }
   return st;
 }
