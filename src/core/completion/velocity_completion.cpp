@@ -6,6 +6,7 @@
 
 #include <Eigen/Cholesky>
 #include <Eigen/Geometry>
+#include <opencv2/core/utility.hpp>
 
 #include <algorithm>
 #include <chrono>
@@ -382,21 +383,30 @@ struct BlockRows {
   }
   // The sums in the order of Eigen's acc.noalias() += B * x on 3-vectors (rows 0 and 1: (b0 x0 +
   // b1 x1) + b2 x2; row 2: b0 x0 + (b1 x1 + b2 x2)), so the products are the same to the bit.
+  // The block rows on both cores (each row's sum is the same on any thread).
   void multiply(const Eigen::VectorXd& x, Eigen::VectorXd* y) const {
     const int m = static_cast<int>(start.size()) - 1;
     const double* xp = x.data();
     double* yp = y->data();
-    for (int u = 0; u < m; ++u) {
-      double a0 = 0.0, a1 = 0.0, a2 = 0.0;
-      for (int k = start[u]; k < start[u + 1]; ++k) {
-        const double* b = block[k].data();
-        const double* v = xp + 3 * col[k];
-        a0 = a0 + ((b[0] * v[0] + b[1] * v[1]) + b[2] * v[2]);
-        a1 = a1 + ((b[1] * v[0] + b[3] * v[1]) + b[4] * v[2]);
-        a2 = a2 + (b[2] * v[0] + (b[4] * v[1] + b[5] * v[2]));
+    inRowRanges(m, [&](int u0, int u1) {
+      for (int u = u0; u < u1; ++u) {
+        double a0 = 0.0, a1 = 0.0, a2 = 0.0;
+        for (int k = start[u]; k < start[u + 1]; ++k) {
+          const double* b = block[k].data();
+          const double* v = xp + 3 * col[k];
+          a0 = a0 + ((b[0] * v[0] + b[1] * v[1]) + b[2] * v[2]);
+          a1 = a1 + ((b[1] * v[0] + b[3] * v[1]) + b[4] * v[2]);
+          a2 = a2 + (b[2] * v[0] + (b[4] * v[1] + b[5] * v[2]));
+        }
+        yp[3 * u] = a0, yp[3 * u + 1] = a1, yp[3 * u + 2] = a2;
       }
-      yp[3 * u] = a0, yp[3 * u + 1] = a1, yp[3 * u + 2] = a2;
-    }
+    });
+  }
+  // f(u0, u1) over [0, m) in two ranges of OpenCV's pool; one call below kParallelRows.
+  template <typename F> static void inRowRanges(int m, F f) {
+    constexpr int kParallelRows = 2048;
+    if (m < kParallelRows) return f(0, m);
+    cv::parallel_for_(cv::Range(0, m), [&](const cv::Range& r) { f(r.start, r.end); }, 2);
   }
 };
 
@@ -410,7 +420,9 @@ int blockJacobiCg(const BlockRows& A, const std::vector<Eigen::Matrix3d>& invers
   const int m = static_cast<int>(n / 3);
   Eigen::VectorXd r(n), z(n), p(n), q(n);
   const auto precondition = [&]() {
-    for (int u = 0; u < m; ++u) z.segment<3>(3 * u).noalias() = inverse_diagonal[u] * r.segment<3>(3 * u);
+    BlockRows::inRowRanges(m, [&](int u0, int u1) {
+      for (int u = u0; u < u1; ++u) z.segment<3>(3 * u).noalias() = inverse_diagonal[u] * r.segment<3>(3 * u);
+    });
   };
   A.multiply(x, &q);
   r = b - q;
