@@ -5,7 +5,7 @@
 # every INTERVAL seconds. Writes OUT/rss.csv (wall s, node, pid, VmRSS kB), OUT/rss_summary.md
 # (per process: RSS at minute 1, at the end, growth; one-minute medians and means; the least-squares
 # trend from minute 1 to the end, which one frame's peak does not move) and the pipeline's stats.md /
-# composite.mp4.
+# composite.mp4, and OUT/composites.txt: the frames in and the composites with fluid (live_composites.py).
 #
 #   scripts/live_memory_bench.sh BUILD_DIR [MINUTES=10] [INTERVAL=10] [OUT=/tmp/fiv_live_memory] [ARG:=VALUE ...]
 #
@@ -64,13 +64,15 @@ import struct, sys
 import rosbag, rospy
 src, dst, minutes = sys.argv[1], sys.argv[2], float(sys.argv[3])
 frames, other = {}, []
+# The connection headers are kept: /tf_static must stay latched (without it a node that subscribes
+# after rosbag play's one message never sees fiv_world: docs/robustness.md "Live: composites").
 with rosbag.Bag(src) as b:
-    for topic, raw, t in b.read_messages(raw=True):
+    for topic, raw, t, header in b.read_messages(raw=True, return_connection_header=True):
         if topic.startswith("/stereo/"):
             sec, nsec = struct.unpack_from("<II", raw[1], 4)  # Header: seq, stamp.sec, stamp.nsec
-            frames.setdefault(sec * 10**9 + nsec, []).append((topic, raw))
+            frames.setdefault(sec * 10**9 + nsec, []).append((topic, raw, header))
         else:
-            other.append((topic, raw, t))
+            other.append((topic, raw, t, header))
 stamps = sorted(frames)
 dt = (stamps[-1] - stamps[0]) // (len(stamps) - 1)
 background, objects = stamps[:5], stamps[5:]
@@ -78,15 +80,15 @@ order = list(background)
 while len(order) * dt < (minutes * 60 + 30) * 1e9:
     order += objects + objects[-2:0:-1]
 with rosbag.Bag(dst, "w") as b:
-    for topic, raw, t in other:
-        b.write(topic, raw, t, raw=True)
+    for topic, raw, t, header in other:
+        b.write(topic, raw, t, raw=True, connection_header=header)
     for i, s in enumerate(order):
         ns = stamps[0] + i * dt
         stamp = rospy.Time(ns // 10**9, ns % 10**9)
-        for topic, raw in frames[s]:
+        for topic, raw, header in frames[s]:
             data = bytearray(raw[1])
             struct.pack_into("<II", data, 4, stamp.secs, stamp.nsecs)
-            b.write(topic, (raw[0], bytes(data), raw[2], raw[3], raw[4]), stamp, raw=True)
+            b.write(topic, (raw[0], bytes(data), raw[2], raw[3], raw[4]), stamp, raw=True, connection_header=header)
 print("live_memory_bench: %d pairs, %.1f s at %.1f frames/s" % (len(order), len(order) * dt / 1e9, 1e9 / dt))
 EOF
 
@@ -94,7 +96,10 @@ echo "live_memory_bench: pipeline.launch live:=true on port $PORT for $MINUTES m
 roslaunch -p "$PORT" "$OUT/bench.launch" bag:="$OUT/live_long.bag" output_dir:="$OUT" live:=true \
   gui:=false "$@" > "$OUT/launch.log" 2>&1 &
 LAUNCH=$!
-trap 'kill -INT $LAUNCH 2>/dev/null || true' EXIT
+# Frames in and composites with fluid (scripts/live_composites.py) into OUT/composites.txt.
+/usr/bin/python3 "$(dirname "$0")/live_composites.py" "$OUT/composites.txt" > "$OUT/composites.log" 2>&1 &
+COUNTER=$!
+trap 'kill -INT $LAUNCH $COUNTER 2>/dev/null || true' EXIT
 
 /usr/bin/python3 - "$OUT" "$MINUTES" "$INTERVAL" <<'EOF'
 import csv, os, sys, time
@@ -244,8 +249,11 @@ with open(os.path.join(out, "rss_summary.md"), "w") as fh:
                 int(r["free_kb"]) / 1024, int(r["mmap_kb"]) / 1024, int(r["trim_released_kb"]) / 1024))
 print(open(os.path.join(out, "rss_summary.md")).read())
 EOF
+kill -INT $COUNTER 2>/dev/null || true
+wait $COUNTER 2>/dev/null || true
 kill -INT $LAUNCH 2>/dev/null || true
 wait $LAUNCH 2>/dev/null || true
 trap - EXIT
 [ -f "$OUT/stats.md" ] && cat "$OUT/stats.md"
+[ -f "$OUT/composites.txt" ] && echo "live_memory_bench: $(cat "$OUT/composites.txt")"
 echo "live_memory_bench: samples in $OUT/rss.csv, summary in $OUT/rss_summary.md"

@@ -48,6 +48,8 @@ class CompositorNodelet : public nodelet::Nodelet {
   void onInit() override {
     ros::NodeHandle& nh = getNodeHandle();
     ros::NodeHandle& pnh = getPrivateNodeHandle();
+    // Listening before the EGL set-up (seconds on llvmpipe): a /tf_static sent once meanwhile is kept.
+    tf_listener_ = std::make_unique<tf2_ros::TransformListener>(tf_, nh);
     Params params;
     if (!(stage_ = makeStage<render::CompositorStage>(pnh, getName(), "compositor", &params, &options_))) return;
     if (stage_->backend().empty())
@@ -59,7 +61,6 @@ class CompositorNodelet : public nodelet::Nodelet {
                                                                  options_.sync_timeout, std::size_t(options_.queue_size),
                                                                  options_.chain_stages});
     front_.init(nh, pnh, getName(), "compositor");
-    tf_listener_ = std::make_unique<tf2_ros::TransformListener>(tf_, nh);
     live_.start(pnh, params, &mutex_, stage_.get(), &front_);
     pub_ = nh.advertise<sensor_msgs::Image>("composite/image", 10);
     const uint32_t q = static_cast<uint32_t>(options_.queue_size);
