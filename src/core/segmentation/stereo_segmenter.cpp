@@ -1,5 +1,7 @@
 #include "fluid_in_video/segmentation/stereo_segmenter.h"
 
+#include <opencv2/core/utility.hpp>
+
 namespace fiv {
 namespace segmentation {
 
@@ -56,8 +58,14 @@ StereoSegmentation StereoSegmenter::segment(const cv::Mat& left, const cv::Mat& 
                         right.size() == left.size() && left.type() == right.type();
   SegmentationResult l, r;
   if (geometry) {
-    out.left_evidence = backgroundGeometryEvidence(left, right, bg_left_, true, params_.geometry);
-    out.right_evidence = backgroundGeometryEvidence(right, left, bg_right_, false, params_.geometry);
+    // The two views' evidence at once (no random state in it); the cuts stay in order (k-means
+    // draws from this thread's RNG, left then right).
+    cv::parallel_for_(cv::Range(0, 2), [&](const cv::Range& views) {
+      for (int v = views.start; v < views.end; ++v)
+        (v == 0 ? out.left_evidence : out.right_evidence) =
+            v == 0 ? backgroundGeometryEvidence(left, right, bg_left_, true, params_.geometry)
+                   : backgroundGeometryEvidence(right, left, bg_right_, false, params_.geometry);
+    });
     l = bc_left->segment(left, out.left_evidence);
     r = bc_right->segment(right, out.right_evidence);
   } else {
