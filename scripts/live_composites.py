@@ -11,6 +11,7 @@ has no fluid to draw). Every 10 s and at shutdown OUT_FILE gets one line:
 (unmatched: composites whose input frame was not seen, e.g. dropped by this node's queue).
 Used by scripts/live_memory_bench.sh.
 """
+import signal
 import sys
 import threading
 
@@ -67,11 +68,12 @@ def main():
     rospy.Subscriber(raw_topic, Image, on_raw, queue_size=100, buff_size=1 << 24)
     rospy.Subscriber(comp_topic, Image, on_comp, queue_size=100, buff_size=1 << 24)
     rospy.Timer(rospy.Duration(10.0), write)
-    try:
-        while not rospy.core.is_shutdown():
-            rospy.rostime.wallsleep(0.5)
-    except KeyboardInterrupt:
-        pass
+    # A background job of a script starts with SIGINT ignored: the bench ends this one with SIGTERM.
+    stop = threading.Event()
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(sig, lambda *_: stop.set())
+    while not stop.is_set() and not rospy.core.is_shutdown():
+        stop.wait(0.5)
     write()
 
 

@@ -99,7 +99,7 @@ LAUNCH=$!
 # Frames in and composites with fluid (scripts/live_composites.py) into OUT/composites.txt.
 /usr/bin/python3 "$(dirname "$0")/live_composites.py" "$OUT/composites.txt" > "$OUT/composites.log" 2>&1 &
 COUNTER=$!
-trap 'kill -INT $LAUNCH $COUNTER 2>/dev/null || true' EXIT
+trap 'kill -INT $LAUNCH 2>/dev/null; kill -TERM $COUNTER 2>/dev/null || true' EXIT
 
 /usr/bin/python3 - "$OUT" "$MINUTES" "$INTERVAL" <<'EOF'
 import csv, os, sys, time
@@ -249,7 +249,7 @@ with open(os.path.join(out, "rss_summary.md"), "w") as fh:
                 int(r["free_kb"]) / 1024, int(r["mmap_kb"]) / 1024, int(r["trim_released_kb"]) / 1024))
 print(open(os.path.join(out, "rss_summary.md")).read())
 EOF
-kill -INT $COUNTER 2>/dev/null || true
+kill -TERM $COUNTER 2>/dev/null || true
 wait $COUNTER 2>/dev/null || true
 kill -INT $LAUNCH 2>/dev/null || true
 wait $LAUNCH 2>/dev/null || true
