@@ -60,7 +60,9 @@ class CompletionNodelet : public nodelet::Nodelet {
       NODELET_INFO("completion: input implicit (%s)", sub_field_.getTopic().c_str());
       return;
     }
-    const uint32_t q = newest_.queueSize(2);  // the synchroniser's queue is the one that matters
+    // Offline above the lockstep's frames in flight (pipeline.launch max_in_flight): while the stage
+    // runs a frame in its callback, the later frames' messages wait in these queues.
+    const uint32_t q = newest_.queueSize(10);
     sub_left_mask_.subscribe(nh, "left/mask", q);
     sub_right_mask_.subscribe(nh, "right/mask", q);
     sub_left_info_.subscribe(nh, "stereo/left/camera_info", q);

@@ -68,7 +68,9 @@ class SceneFlowNodelet : public nodelet::Nodelet {
     pub_left_flow_ = nh.advertise<Image>("left/flow", 5);
     pub_right_flow_ = nh.advertise<Image>("right/flow", 5);
     pub_marker_ = nh.advertise<visualization_msgs::Marker>("markers/scene_flow", 2);
-    const uint32_t q = newest_.queueSize(2);  // the synchroniser's queue is the one that matters
+    // Offline above the lockstep's frames in flight (pipeline.launch max_in_flight): while the stage
+    // runs a frame in its callback, the later frames' messages wait in these queues.
+    const uint32_t q = newest_.queueSize(10);
     sub_left_.subscribe(nh, "stereo/left/image_rect_color", q);
     sub_right_.subscribe(nh, "stereo/right/image_rect_color", q);
     sub_left_mask_.subscribe(nh, "left/mask", q);
