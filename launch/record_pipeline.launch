@@ -30,6 +30,7 @@
   <arg name="camera_" value="$(eval '/' + arg('camera').strip('/') if arg('camera').startswith('/') else arg('ns_') + '/' + arg('camera').strip('/'))"/>
   <arg name="max_in_flight" default="3"/>                      <!-- pipeline.launch's: frames in the pipeline at once -->
   <arg name="scene_flow_config" default=""/>                   <!-- a YAML over config/scene_flow.yaml (a held-out check of its keys) -->
+  <arg name="extra_topics" default=""/>                        <!-- more topics to record, e.g. "/fiv/scene_flow /stereo/right/camera_info" (scripts/fiv_completion_inputs.py) -->
 
   <include file="$(find fluid_in_video)/launch/pipeline.launch">
     <arg name="bag" value="$(arg bag)"/>
@@ -59,5 +60,5 @@
         args="--lz4 -O $(arg record) $(arg ns_)/left/mask $(arg ns_)/right/mask $(arg ns_)/disparity
               $(arg ns_)/object_mesh $(arg ns_)/fluid/volume $(arg ns_)/fluid/surface $(arg ns_)/composite/image
               $(arg camera_)/left/image_rect_color $(arg camera_)/left/camera_info /tf_static $(arg ns_)/stats
-              $(arg start_topic)"/>
+              $(arg start_topic) $(arg extra_topics)"/>
 </launch>

@@ -53,7 +53,8 @@ struct ViewingLineParams {
   // the edge at a right angle to the visible face, over crease_length_factor times the usual
   // line length. Detected on the visible depth along the inward contour normal: the chords
   // contour -> probe and probe -> 2 probe (probe = crease_probe_fraction of the local
-  // half-width) bend by less than crease_max_bend_deg (median over +-3 neighbouring lines; a
+  // half-width) bend by less than crease_max_bend_deg (the median of the signed bends over +-3
+  // neighbouring lines: depth noise adds to each |bend|, not to the sign's median; a
   // smooth contour's profile steepens like a square root: ~20 deg of bend on a sphere, 0 on a
   // plane) and the face is at least crease_min_angle_deg off the ray. It helps boxes and costs
   // smooth bodies a little (docs/completion.md).

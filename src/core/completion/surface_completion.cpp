@@ -67,7 +67,7 @@ namespace {
 // symmetryPoints): geometry, local half-width and the crease decision.
 struct Line {
   Eigen::Vector3d dir, rhat, n3, pc;  // ray (z = 1), unit ray, outward normal perpendicular to it, contour point
-  double zc = 0, length = 0, phi = 0, bend = -1;  // bend < 0: not measurable
+  double zc = 0, length = 0, phi = 0, bend = 0;  // bend: signed, inner chord's angle minus outer chord's (probed only)
   double radius_m = 0;                  // local silhouette half-width, metres at the contour depth
   bool crease = false;
   bool probed = false;                  // p1, p2: visible points at 1 and 2 probe distances inward
@@ -185,7 +185,7 @@ SilhouetteLines contourLines(const cv::Mat& mask, const StereoCamera& camera, bo
             return std::atan2(ch.dot(u), -ch.dot(L.rhat));
           };
           L.phi = angle(L.pc, p2);
-          L.bend = std::abs(angle(p1, p2) - angle(L.pc, p1));
+          L.bend = angle(p1, p2) - angle(L.pc, p1);
           L.probed = true;
           L.p1 = p1;
           L.p2 = p2;
@@ -201,15 +201,16 @@ SilhouetteLines contourLines(const cv::Mat& mask, const StereoCamera& camera, bo
       Eigen::Vector3d line_dir = L.rhat, line_normal = L.n3;
       double length = L.length;
       bool crease = false;
-      if (params.crease_prior && L.bend >= 0) {
+      if (params.crease_prior && L.probed) {
         std::vector<double> bends, phis;
         for (int d = -3; d <= 3; ++d) {
           const Line& N = lines[(li + d + nl) % nl];
-          if (N.bend >= 0) { bends.push_back(N.bend); phis.push_back(N.phi); }
+          if (N.probed) { bends.push_back(N.bend); phis.push_back(N.phi); }
         }
         std::nth_element(bends.begin(), bends.begin() + bends.size() / 2, bends.end());
         std::nth_element(phis.begin(), phis.begin() + phis.size() / 2, phis.end());
-        const double bend = bends[bends.size() / 2], phi = phis[phis.size() / 2];
+        // The median of the signed bends: depth noise adds to each |bend| but averages out of the sign.
+        const double bend = std::abs(bends[bends.size() / 2]), phi = phis[phis.size() / 2];
         if (bends.size() >= 4 && phi >= params.crease_min_angle_deg * M_PI / 180.0 && phi <= M_PI / 2 + 0.2 &&
             bend <= params.crease_max_bend_deg * M_PI / 180.0) {
           const double ph = std::min(phi, M_PI / 2);
@@ -371,9 +372,10 @@ OrientedPoints symmetryPoints(const cv::Mat& mask, const StereoCamera& camera, c
     si.smooth_fits = fit_z.size();
     double depth = t + smooth_corr;
     // The view bounds the centre only when reflecting about the rim itself contradicts it (a
-    // box); a round body's reflection about its rim lies behind the view anyway, so there the
-    // circles are the only depth evidence, also when stereo noise makes its rim look creased.
-    const bool view_bounds = t > rim.z();
+    // box); a round body's reflection about its rim lies behind the view anyway (the bound stays
+    // within the smooth rim's own margin, a step or two of stereo noise), so there the circles
+    // are the only depth evidence, also when its rim looks creased on stereo depth.
+    const bool view_bounds = t > rim.z() + smooth_corr;
     if ((si.crease_fraction < 0.25 || !view_bounds) && fit_z.size() >= 0.3 * cl.lines.size()) {
       std::nth_element(fit_z.begin(), fit_z.begin() + fit_z.size() / 2, fit_z.end());
       si.fit_depth = fit_z[fit_z.size() / 2];

@@ -7,6 +7,10 @@
 // ground-truth scene flow, scoring each frame against the true closed object mesh.
 //   fiv_completion_eval parts [scene=0|1] [frames=N] [cameras=1|2] [join=R] [vlap=L] [solver=0..4]
 // velocity completion alone on the true closed meshes, hidden-vertex error per part (runParts).
+//   fiv_completion_eval points --points P.ply --left L.png [--right R.png] --camera C.txt [--truth T.ply] [--out M.ply]
+// one first frame of the completion stage (config/completion.yaml's defaults: no prediction) on
+// oriented points and masks from files (C.txt: fx fy cx cy cx_right baseline width height):
+// the volume, and with a truth mesh its volume and the result's depth behind the truth.
 #include "../../../test/core/completion/completion_fixtures.h"
 #include "../../../test/core/completion/depth_points.h"
 #include "../../../test/core/completion/velocity_parts.h"
@@ -23,6 +27,7 @@
 #endif
 
 #include <Eigen/Geometry>
+#include <opencv2/imgcodecs.hpp>
 
 #include <array>
 #include <chrono>
@@ -245,6 +250,61 @@ int runParts(const std::map<std::string, double>& kv) {
 }
 #endif
 
+// " (a + b ...)": the volumes (l) of a mesh's connected components (objects), when more than one.
+void printComponentVolumes(const Mesh& mesh) {
+  std::vector<int> label;
+  const int nc = vertexComponents(mesh, &label);
+  if (nc < 2) return;
+  std::vector<Mesh> parts(nc);
+  for (const Eigen::Vector3i& t : mesh.triangles) {
+    Mesh& m = parts[label[t[0]]];
+    const int base = static_cast<int>(m.positions.size());
+    for (int k = 0; k < 3; ++k) m.positions.push_back(mesh.positions[t[k]]);
+    m.triangles.emplace_back(base, base + 1, base + 2);
+  }
+  for (int c = 0; c < nc; ++c) std::printf("%s%.2f", c == 0 ? " (" : " + ", 1e3 * signedVolume(parts[c]));
+  std::printf(")");
+}
+
+int runPoints(const std::string& points, const std::string& left, const std::string& right, const std::string& camera,
+              const std::string& truth, const std::string& out_ply, const std::map<std::string, double>& kv) {
+  Mesh pm;
+  std::string err;
+  if (!readPly(points, &pm, &err) || !pm.hasNormals()) { std::fprintf(stderr, "%s: %s\n", points.c_str(), err.empty() ? "no normals" : err.c_str()); return 1; }
+  StereoCamera cam;
+  std::FILE* cf = std::fopen(camera.c_str(), "r");
+  if (!cf || std::fscanf(cf, "%lf %lf %lf %lf %lf %lf %d %d", &cam.fx, &cam.fy, &cam.cx, &cam.cy, &cam.cx_right, &cam.baseline,
+                         &cam.width, &cam.height) != 8) { std::fprintf(stderr, "%s: not 8 numbers\n", camera.c_str()); return 1; }
+  std::fclose(cf);
+  CompletionFrame in;
+  in.camera = cam;
+  in.left_mask = cv::imread(left, cv::IMREAD_GRAYSCALE);
+  if (!right.empty()) in.right_mask = cv::imread(right, cv::IMREAD_GRAYSCALE);
+  if (in.left_mask.empty()) { std::fprintf(stderr, "%s: no image\n", left.c_str()); return 1; }
+  in.stereo.points = pm.positions;
+  in.stereo.normals = pm.normals;
+  ShapePredictionParams pp;
+  pp.viewing_lines.crease_prior = get(kv, "crease", pp.viewing_lines.crease_prior ? 1 : 0) != 0;
+  pp.viewing_lines.symmetry_prior = get(kv, "sym", pp.viewing_lines.symmetry_prior ? 1 : 0) != 0;
+  pp.viewing_lines.depth_fraction = get(kv, "vl", pp.viewing_lines.depth_fraction);
+  ShapePredictor predictor(pp);
+  const CompletionOutput r = predictor.process(in);
+  if (!r.error.empty()) { std::printf("error: %s\n", r.error.c_str()); return 1; }
+  std::printf("points %zu stereo + %zu viewing-line + %zu symmetry, volume %.2f l", r.stereo_points, r.viewing_line_points,
+              r.symmetry_points, 1e3 * r.volume);
+  printComponentVolumes(r.mesh);
+  if (!truth.empty()) {
+    Mesh tm;
+    if (!readPly(truth, &tm, &err)) { std::fprintf(stderr, "%s: %s\n", truth.c_str(), err.c_str()); return 1; }
+    std::printf(", truth %.2f l", 1e3 * signedVolume(tm));
+    printComponentVolumes(tm);
+    std::printf(" (%+.1f %%)", 100.0 * (r.volume / signedVolume(tm) - 1.0));
+  }
+  std::printf("\n");
+  if (!out_ply.empty()) writePly(out_ply, r.mesh);
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -259,7 +319,14 @@ int main(int argc, char** argv) {
                        "       fiv_completion_eval sequence [scene=0|1] [frames=N] [predict=0|1] [volume=0|1] [res=R] ...\n"
                        "       fiv_completion_eval parts [scene=0|1] [frames=N] [cameras=1|2] [join=R] [vlap=L] [solver=0..4]\n"
                        "  Surface / velocity completion on exact fixtures (see the file's top).\n");
-  cli.add()("mode", po::value(&mode)->default_value(mode), "ellipsoid | sequence | parts");
+  std::string points, left, right, camera, truth, out_ply;
+  cli.add()("mode", po::value(&mode)->default_value(mode), "ellipsoid | sequence | parts | points");
+  cli.add()("points", po::value(&points), "points: oriented points (PLY with normals)");
+  cli.add()("left", po::value(&left), "points: left mask (PNG)");
+  cli.add()("right", po::value(&right), "points: right mask (PNG), optional");
+  cli.add()("camera", po::value(&camera), "points: fx fy cx cy cx_right baseline width height (text)");
+  cli.add()("truth", po::value(&truth), "points: true closed mesh (PLY), optional");
+  cli.add()("out", po::value(&out_ply), "points: the completed mesh (PLY), optional");
   for (const char* k : kKeys) cli.add()(k, po::value<double>(), "(key=value, a number)");
   cli.positional("mode", 1);
   cli.allowKeyValue();
@@ -267,6 +334,7 @@ int main(int argc, char** argv) {
   std::map<std::string, double> kv;
   for (const char* k : kKeys)
     if (cli.given(k)) kv[k] = cli.values()[k].as<double>();
+  if (mode == "points") return runPoints(points, left, right, camera, truth, out_ply, kv);
   if (mode == "ellipsoid") {
     const auto s = completion_test::makeEllipsoidScene(Eigen::Vector3f(0.05f, -0.02f, 1.5f), Eigen::Vector3f(0.25f, 0.18f, 0.2f),
                                                        static_cast<int>(get(kv, "stacks", 64)));

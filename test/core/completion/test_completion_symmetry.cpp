@@ -10,6 +10,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <random>
 #include <vector>
 
 using namespace fiv;
@@ -109,6 +110,36 @@ TEST(CompletionSymmetry, RotatedBoxHiddenFacesFromReflection) {
   EXPECT_LT((si.centre - centre).norm(), 0.04);  // of a 0.7 m body
   EXPECT_GT(c.points, vis.size() / 3);
   EXPECT_LT(c.median, 0.03);
+}
+
+// Each point moved along its camera ray by N(0, sigma): the depth noise of stereo at 320x240
+// (0.1 px of disparity is 1.1 cm at 2 m here).
+OrientedPoints withDepthNoise(OrientedPoints p, double sigma) {
+  std::mt19937 rng(7);
+  std::normal_distribution<float> n(0.f, static_cast<float>(sigma));
+  for (auto& q : p.points) q *= 1.f + n(rng) / q.norm();
+  return p;
+}
+
+TEST(CompletionSymmetry, CreaseTestReadsThroughDepthNoise) {
+  // The straight-face test on noisy depth (issue 15: end to end the walker's flat torso was a
+  // crease on exact depth and none on stereo): noise adds to every |bend|, so the median of the
+  // neighbours' signed bends decides. The box keeps its creases, the ellipsoid gets none.
+  const Eigen::Vector3f centre(-0.1f, 0.05f, 2.0f);
+  Mesh box = makeBox(Eigen::Vector3f(-0.25f, -0.2f, -0.225f), Eigen::Vector3f(0.25f, 0.2f, 0.225f));
+  const Eigen::Matrix3f R = (Eigen::AngleAxisf(0.52f, Eigen::Vector3f::UnitY()) * Eigen::AngleAxisf(0.44f, Eigen::Vector3f::UnitX())).toRotationMatrix();
+  for (auto& p : box.positions) p = R * p + centre;
+  const OrientedPoints vis = visibleSamples(box, 0.01f);
+  const auto e = completion_test::makeEllipsoidScene(Eigen::Vector3f(0.05f, -0.02f, 2.0f), Eigen::Vector3f(0.25f, 0.18f, 0.2f), 64);
+  for (const double sigma : {0.0, 0.01}) {
+    const Check b = run(box, withDepthNoise(vis, sigma)), r = run(e.truth, withDepthNoise(e.visible, sigma));
+    ASSERT_EQ(b.info.size(), 1u);
+    ASSERT_EQ(r.info.size(), 1u);
+    std::printf("depth noise %.0f mm: box creases %.2f, ellipsoid creases %.2f\n", 1e3 * sigma, b.info[0].crease_fraction,
+                r.info[0].crease_fraction);
+    EXPECT_GT(b.info[0].crease_fraction, sigma > 0 ? 0.35 : 0.5);  // 0.64 / 0.45 (the median of |bend|: 0.62 / 0.24)
+    EXPECT_LT(r.info[0].crease_fraction, 0.1);
+  }
 }
 
 TEST(CompletionSymmetry, TetrahedronIsNotCentrallySymmetric) {
