@@ -8,9 +8,10 @@
 //   fiv_completion_eval parts [scene=0|1] [frames=N] [cameras=1|2] [join=R] [vlap=L] [solver=0..4]
 // velocity completion alone on the true closed meshes, hidden-vertex error per part (runParts).
 //   fiv_completion_eval points --points P.ply --left L.png [--right R.png] --camera C.txt [--truth T.ply] [--out M.ply]
-// one first frame of the completion stage (config/completion.yaml's defaults: no prediction) on
+// one first frame of the completion stage (the core's defaults, config/completion.yaml's; no prediction) on
 // oriented points and masks from files (C.txt: fx fy cx cy cx_right baseline width height):
-// the volume, and with a truth mesh its volume and the result's depth behind the truth.
+// the volume (per connected component too), and with a truth mesh its volume; keys crease, sym
+// (the priors on / off) and vl (the viewing lines' depth_fraction).
 #include "../../../test/core/completion/completion_fixtures.h"
 #include "../../../test/core/completion/depth_points.h"
 #include "../../../test/core/completion/velocity_parts.h"
@@ -318,7 +319,9 @@ int main(int argc, char** argv) {
                        "usage: fiv_completion_eval ellipsoid [key=value ...]\n"
                        "       fiv_completion_eval sequence [scene=0|1] [frames=N] [predict=0|1] [volume=0|1] [res=R] ...\n"
                        "       fiv_completion_eval parts [scene=0|1] [frames=N] [cameras=1|2] [join=R] [vlap=L] [solver=0..4]\n"
-                       "  Surface / velocity completion on exact fixtures (see the file's top).\n");
+                       "       fiv_completion_eval points --points P.ply --left L.png [--right R.png] --camera C.txt [--truth T.ply]\n"
+                       "                          [--out M.ply] [crease=0|1] [sym=0|1] [vl=F]\n"
+                       "  Surface / velocity completion on exact fixtures, or one first frame on files (see the file's top).\n");
   std::string points, left, right, camera, truth, out_ply;
   cli.add()("mode", po::value(&mode)->default_value(mode), "ellipsoid | sequence | parts | points");
   cli.add()("points", po::value(&points), "points: oriented points (PLY with normals)");
