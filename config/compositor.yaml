@@ -10,7 +10,7 @@ chain_stages: "segmentation stereo stereo_sgbm"  # a frame one of these reports 
 background_min_disparity: 0.0  # [px] background disparities at or below are unknown
 planar_background: true     # the background's planes (floor, walls: RANSAC in disparity) take their fitted depth
 planar_background_disparity: 0.3  # [px] a background pixel this close to a plane in disparity is on it
-light_from_background: false  # the highlight's light estimated from the background's shading on the first frame (else light_direction)
+light_from_background: true   # the highlight's light estimated from the background's shading on the first frame (else light_direction)
 surface_voxel_size: 0.02    # [m] voxel of the level set made from /fiv/fluid/surface (when it is newer than the level_set volume)
 surface_band_voxels: 3      # [voxels] exact-distance band of that level set
 # --- liquid ---

@@ -64,5 +64,5 @@ if(FIV_ONLY_STAGES STREQUAL "" OR "synthetic" IN_LIST FIV_ONLY_STAGES)
 endif()
 
 # The rendered liquid surface from the particles (particle_surface.h, anisotropic kernels; issue 18).
-target_sources(fiv_core_fluid PRIVATE src/core/fluid/particle_surface.cpp)
+target_sources(fiv_core_fluid PRIVATE src/core/fluid/particle_surface.cpp src/core/fluid/free_jet.cpp)
 fiv_add_unit_test(test_particle_surface SOURCES test/core/fluid/test_particle_surface.cpp LIBS fiv_core_fluid)

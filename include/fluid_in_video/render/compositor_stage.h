@@ -21,6 +21,7 @@
 #include "fluid_in_video/common/stereo_camera.h"
 #include "fluid_in_video/common/voxel_grid.h"
 #include "fluid_in_video/render/compositor.h"
+#include "fluid_in_video/render/light_estimate.h"
 
 #include <Eigen/Geometry>
 #include <opencv2/core.hpp>
@@ -38,9 +39,10 @@ struct CompositorStageParams {
   double background_min_disparity = 0.0;   // px: background disparities at or below are unknown
   bool planar_background = true;           // the background's planes take their fitted depth (planar_depth.h)
   double planar_background_disparity = 0.3;  // px: a pixel this close to a plane in disparity is on it
-  bool light_from_background = false;      // the highlight's light estimated from the background's shading
-                                           // (light_estimate.h) on the first frame with a background;
-                                           // render.light_direction where that fails
+  bool light_from_background = true;       // the highlight's light estimated from the background's shading
+                                           // (light_estimate.h) on the first frame with a background, when
+                                           // it is a lamp; render.light_direction where that fails or the
+                                           // best fit is a directional light
   double surface_voxel_size = 0.02;        // m: level set made from a surface-mesh layer
   int surface_band_voxels = 3;             // voxels: its exact-distance band
   std::string validate() const;
@@ -82,6 +84,10 @@ class CompositorStage {
   const std::string& eglError() const { return egl_error_; }
 
   CompositorOutput process(const CompositorInput& in);
+  // light_from_background: the estimate for the current background (ok false before it is made,
+  // or with the reason it failed); a lamp's directionFrom(centroid) is the highlight's light.
+  const LightEstimate& backgroundLight() const { return light_estimate_; }
+  bool takesBackgroundLight() const { return light_estimate_.ok && light_estimate_.point; }
   std::string updateParams(const CompositorStageParams& params);  // render params only
   void reset() {}  // no state over time but the background depth, which follows the input
 
@@ -94,8 +100,7 @@ class CompositorStage {
   BackgroundGeometryPtr background_;    // the one background_depth_ was made from
   cv::Mat1f background_depth_;
   bool light_tried_ = false;            // the light was estimated (or tried) for this background
-  bool have_light_ = false;
-  Eigen::Vector3f light_ = Eigen::Vector3f::Zero();  // the estimate, towards the light (camera frame)
+  LightEstimate light_estimate_;        // camera frame
 };
 
 }  // namespace render

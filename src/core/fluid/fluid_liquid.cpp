@@ -854,10 +854,8 @@ void FluidSolver::stepLiquid(double dt, StepReport* rep) {
     *into += std::chrono::duration<double, std::milli>(now - t).count();
     t = now;
   };
-  emitLiquid(dt);
-  lap(&ph.rest);
   // The solid boundary of this sub-step is the solid at its end time (the splat's mirror images
-  // already see it; emitLiquid above sees the solid at its start).
+  // already see it).
   updateSolid(time_ + dt);
   lap(&ph.solid);
   sortParticles();
@@ -941,6 +939,11 @@ void FluidSolver::stepLiquid(double dt, StepReport* rep) {
   lap(&ph.advect);
   if (!correctDensity(rep)) pushOutOfSolids(rep);  // nothing moved: the second push-out alone
   lap(&ph.density);
+  // Emitted at the end of the sub-step, where the liquid that left the nozzle during it is: the
+  // slab of speed x dt in front of it (emitted before the advection, it was carried one more
+  // sub-step: no liquid within speed x dt of the nozzle at any output time, and a gap where the
+  // sub-step grew).
+  emitLiquid(dt);
   applyDrains();
   lap(&ph.rest);
 }

@@ -115,7 +115,8 @@ std::string CompositorStage::renderLayer(const CompositorInput& in, const FluidL
   std::string err;
   if (!combineSceneDepth(background_depth_, in.foreground_depth, &scene, &err)) return "scene depth: " + err;
   CompositorParams rp = params_.render;
-  if (have_light_) rp.light_direction = light_;
+  if (takesBackgroundLight())
+    rp.light_direction = light_estimate_.directionFrom(light_estimate_.centroid).cast<float>();
   if (!compositor_->render(frame, scene, in.camera, fluid, rp, composite, &err)) {
     composite->release();
     return err;
@@ -144,7 +145,8 @@ CompositorOutput CompositorStage::process(const CompositorInput& in) {
       pp.inlier_disparity = params_.planar_background_disparity;
       background_depth_ = planarizeDepth(background_depth_, fb, pp);
     }
-    light_tried_ = have_light_ = false;
+    light_tried_ = false;
+    light_estimate_ = LightEstimate();
   }
   // The light from the first frame with a background: its shading where no foreground stands.
   if (params_.light_from_background && !light_tried_ && !background_depth_.empty() &&
@@ -153,11 +155,26 @@ CompositorOutput CompositorStage::process(const CompositorInput& in) {
     cv::Mat1f depth = background_depth_.clone();
     if (in.foreground_depth.size() == depth.size() && in.foreground_depth.type() == CV_32FC1)
       depth.setTo(std::numeric_limits<float>::quiet_NaN(), cv::Mat(in.foreground_depth == in.foreground_depth));
-    const LightEstimate e = estimateLight(in.frame, depth, in.camera.fx, in.camera.fy, in.camera.cx, in.camera.cy);
-    if (e.ok) {
-      have_light_ = true;
-      light_ = e.directionFrom(e.centroid).cast<float>();
-    }
+    light_estimate_ = estimateLight(in.frame, depth, in.camera.fx, in.camera.fy, in.camera.cx, in.camera.cy);
+    const LightEstimate& e = light_estimate_;
+    std::ostringstream s;
+    s.precision(3);
+    const auto v = [](const Eigen::Vector3d& x) {
+      std::ostringstream o;
+      o.precision(3);
+      o << "(" << x.x() << ", " << x.y() << ", " << x.z() << ")";
+      return o.str();
+    };
+    s << "light from the background: ";
+    if (!e.ok) s << e.error << "; light_direction kept";
+    else if (!e.point)
+      s << "the best fit is a directional light " << v(e.direction) << " (camera frame), not taken (on flat surfaces a "
+        << "directional light shades each surface with one grey level, not told from its albedo); light_direction kept";
+    else
+      s << "a lamp at " << v(e.position) << " m, towards " << v(e.directionFrom(e.centroid))
+        << " from the background's centroid " << v(e.centroid) << " m, camera frame; " << e.pixels << " px, rms "
+        << e.rms << " grey levels";
+    out.info(s.str());  // not taking it is an expected outcome, not a fault
   }
   std::string why;
   cv::Mat composite;

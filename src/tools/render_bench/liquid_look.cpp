@@ -5,20 +5,25 @@
 // map) twice: "before" = the solver's 4 cm level set with no face continued (the old output),
 // "after" = the particles' surface (particle_surface.h) with the domain's sides continued.
 // Per frame it prints:
-//   jet coverage: along the jet's visible path (the ballistic path from the nozzle, until it
-//     meets the scene), the share of the pixels across its projected width (2 x nozzle radius)
-//     that see liquid (and, for "after", that share in 8 bins across the jet);
+//   jet coverage: along the jet's visible path (the free jet's centre from the nozzle,
+//     free_jet.h, until it meets the scene or the jet's front), the share of the pixels across the free jet's image
+//     (its rim's extent across the path) that see liquid, pixels the scene hides left out; for
+//     "after" also that share in 8 bins across the jet, its top and bottom bins by time along the
+//     path, and in brackets the share across 2 x the nozzle's radius (the measure before 18c: a
+//     jet as thick as the nozzle all along);
 //   open-face pixels: liquid pixels whose surface lies on an open face of the domain (within
 //     half a voxel of a side or the top, its normal (from the liquid's depth) within 37 degrees
 //     of the face's): a wall of water.
-//   jet particles: the particles within 0.2 m of the ballistic path above the pool, their offset
-//     from it (up, in the vertical plane of the path, and sideways) and speed over the ballistic
-//     speed, as percentiles: where the simulated jet runs against the path the coverage is taken on.
+//   jet particles: the particles within 0.2 m of that path above the pool, their offset from it
+//     (up, in the vertical plane of the path, and sideways) and speed over the free jet's, as
+//     percentiles, and up by time beside the free jet's half thickness: where the simulated jet
+//     runs against the one the coverage is taken on.
 // --save DIR writes before | after sheets.
 //   fiv_liquid_look [--frames 10,16,24] [--save DIR] [--droplet-radius 0.02] [--spray-neighbours 6]
 //                   [--max-stretch 4]   (the particle surface's parameters, particle_surface.h)
 //                   [--cfl 1]           (the solver's sub-step, fluid_params.h)
 #include "fluid_in_video/fluid/fluid_solver.h"
+#include "fluid_in_video/fluid/free_jet.h"
 #include "fluid_in_video/fluid/particle_surface.h"
 #include "fluid_in_video/render/compositor.h"
 #include "fluid_in_video/synthetic/scene.h"
@@ -45,31 +50,47 @@ namespace {
 using Eigen::Vector3d;
 
 struct Look {
-  double jet_coverage = 0.0;  // 0..1
+  double jet_coverage = 0.0;    // 0..1, of the free jet's width (free_jet.h)
+  double jet_coverage_2r = 0.0;  // 0..1, of 2 x the nozzle's radius round the centre's path (the old measure)
   int jet_samples = 0;
-  std::array<int, 8> across_covered{}, across_total{};  // by offset across the jet, -r..r in 8 bins
+  std::array<int, 8> across_covered{}, across_total{};  // by offset across the free jet, top to bottom in 8 bins
+  std::array<int, 8> top_covered{}, top_total{}, bottom_covered{}, bottom_total{};  // its top / bottom bin by time
+                                                                                      // along the path (0.05 s bins)
   int open_face_pixels = 0;
   int liquid_pixels = 0;
 };
 
 // The hose of config/scene_walker_hose.yaml.
-const Vector3d kNozzle(-1.0, 2.0, 0.95), kAim(1.0, 0.0, 0.3);
-constexpr double kNozzleRadius = 0.06, kSpeed = 3.0;
-const Vector3d kGravity(0, 0, -9.81);
-
-// The jet's ballistic path from the nozzle: position and velocity at time t.
-Vector3d ballistic(double t) { return kNozzle + kSpeed * kAim.normalized() * t + 0.5 * kGravity * t * t; }
-Vector3d ballisticVelocity(double t) { return kSpeed * kAim.normalized() + kGravity * t; }
+fiv::fluid::Emitter hoseEmitter() {
+  fiv::fluid::Emitter e;
+  e.position = {-1.0, 2.0, 0.95};
+  e.direction = Vector3d(1.0, 0.0, 0.3).normalized();
+  e.radius = 0.06;
+  e.speed = 3.0;
+  e.rate = 0.034;
+  return e;
+}
+const fiv::fluid::FreeJet kJet(hoseEmitter(), Vector3d(0, 0, -9.81));
 
 Look measure(const cv::Mat1f& liquid_depth, const cv::Mat1f& scene_depth, const fiv::StereoCamera& cam,
-             const Eigen::Matrix3d& R_cw, const Eigen::Vector3d& t_cw, const fiv::fluid::GridSpec& domain, double voxel) {
+             const Eigen::Matrix3d& R_cw, const Eigen::Vector3d& t_cw, const fiv::fluid::GridSpec& domain, double voxel,
+             double jet_age) {
   Look look;
   const Eigen::Matrix3d R_wc = R_cw.transpose();
   const Vector3d t_wc = -(R_wc * t_cw);
-  // Jet: ballistic path from the nozzle.
-  int covered = 0, total = 0;
-  for (double t = 0.0; t < 1.0; t += 0.002) {
-    const Vector3d pw = ballistic(t);
+  const double radius = hoseEmitter().radius;
+  // Jet: along the centre's path from the nozzle until it meets the scene, the pixels across the
+  // free jet's image (its rim's extent across the path's image), those the scene hides left out.
+  int covered = 0, total = 0, covered_2r = 0, total_2r = 0;
+  const auto seen = [&](const Eigen::Vector2d& q, double z, bool* hit) {
+    const int x = int(std::lround(q.x())), y = int(std::lround(q.y()));
+    if (x < 0 || y < 0 || x >= cam.width || y >= cam.height) return false;
+    if (std::isfinite(scene_depth(y, x)) && scene_depth(y, x) < z - 0.05) return false;  // the scene in front
+    *hit = std::isfinite(liquid_depth(y, x));
+    return true;
+  };
+  for (double t = 0.0; t < std::min(1.0, jet_age); t += 0.002) {  // the jet's front is jet_age from the nozzle
+    const Vector3d pw = kJet.centre(t);
     if (pw.z() < 0.0) break;
     const Vector3d pc = R_wc * pw + t_wc;
     if (pc.z() <= 0.1) continue;
@@ -77,24 +98,33 @@ Look measure(const cv::Mat1f& liquid_depth, const cv::Mat1f& scene_depth, const 
     if (uv.x() < 1 || uv.y() < 1 || uv.x() > cam.width - 2 || uv.y() > cam.height - 2) continue;
     const double zs = scene_depth(int(std::lround(uv.y())), int(std::lround(uv.x())));
     if (std::isfinite(zs) && zs < pc.z() - 0.05) break;  // the jet meets the scene (the walker)
-    const Vector3d vel = R_wc * ballisticVelocity(t);
+    const Vector3d vel = R_wc * kJet.velocity(t);
     const Eigen::Vector2d along = (cam.project(pc + 0.01 * vel.normalized()) - uv).normalized();
     const Eigen::Vector2d across(-along.y(), along.x());
-    const double half = kNozzleRadius * cam.fx / pc.z();
-    for (double s = -half; s <= half; s += 0.5) {
-      const Eigen::Vector2d q = uv + s * across;
-      const int x = int(std::lround(q.x())), y = int(std::lround(q.y()));
-      if (x < 0 || y < 0 || x >= cam.width || y >= cam.height) continue;
-      const bool hit = std::isfinite(liquid_depth(y, x));
-      const int bin = std::min(7, int((s + half) / (2 * half) * 8));
+    double lo = 1e9, hi = -1e9;
+    for (int k = 0; k < 64; ++k) {
+      const double s = (cam.project(R_wc * kJet.rim(t, 2 * M_PI * k / 64) + t_wc) - uv).dot(across);
+      lo = std::min(lo, s), hi = std::max(hi, s);
+    }
+    bool hit = false;
+    for (double s = lo; s <= hi; s += 0.5) {
+      if (!seen(uv + s * across, pc.z(), &hit)) continue;
+      const int bin = std::min(7, int((s - lo) / (hi - lo) * 8));
       ++total;
       covered += hit;
       ++look.across_total[bin];
       look.across_covered[bin] += hit;
+      const int tb = std::min(7, int(t / 0.05));
+      if (bin == 0) ++look.top_total[tb], look.top_covered[tb] += hit;
+      if (bin == 7) ++look.bottom_total[tb], look.bottom_covered[tb] += hit;
     }
+    const double half = radius * cam.fx / pc.z();
+    for (double s = -half; s <= half; s += 0.5)
+      if (seen(uv + s * across, pc.z(), &hit)) ++total_2r, covered_2r += hit;
     ++look.jet_samples;
   }
   look.jet_coverage = total ? double(covered) / total : 0.0;
+  look.jet_coverage_2r = total_2r ? double(covered_2r) / total_2r : 0.0;
   // Open faces: the sides and the top (the floor is a real surface).
   const Vector3d lo = domain.origin, hi = domain.maxCorner();
   for (int y = 1; y + 1 < cam.height; ++y)
@@ -127,29 +157,41 @@ Look measure(const cv::Mat1f& liquid_depth, const cv::Mat1f& scene_depth, const 
   return look;
 }
 
-// Percentiles of the jet's particles against the ballistic path.
+// Percentiles of the jet's particles against the free jet's centre path: overall, and in the
+// vertical plane by time along the path (0.05 s bins) beside the free jet's own extent there.
 struct JetParticles {
   std::size_t count = 0;
   std::array<double, 3> up{}, side{}, speed{};  // p2 / p50 / p98 (m), p10 / p50 / p90 (ratio)
+  std::array<std::array<double, 3>, 8> up_by_t{};  // p2 / p50 / p98 (m)
+  std::array<double, 8> free_half{};                // the free jet's half thickness there (m, at the bin's middle)
+  std::array<std::size_t, 8> n_by_t{};
 };
 
 JetParticles jetParticles(const fiv::fluid::FluidSolver& solver) {
   std::vector<double> up, side, speed;
+  std::array<std::vector<double>, 8> ut;
+  const auto frame = [](double t, Vector3d* lateral, Vector3d* normal) {
+    const Vector3d vel = kJet.velocity(t);
+    *lateral = vel.cross(Vector3d::UnitZ()).normalized();
+    *normal = lateral->cross(vel).normalized();
+  };
   const auto& x = solver.particlePositions();
   for (std::size_t i = 0; i < x.size(); ++i) {
     const Vector3d& q = x[i];
     if (q.z() < 0.35 || q.x() > 0.0) continue;  // above the pool, before the walker
     double best = 1e9, bt = 0;
     for (double t = 0; t < 0.8; t += 0.002) {
-      const double d = (q - ballistic(t)).norm();
+      const double d = (q - kJet.centre(t)).norm();
       if (d < best) best = d, bt = t;
     }
     if (best > 0.2) continue;
-    const Vector3d on = ballistic(bt), vel = ballisticVelocity(bt);
-    const Vector3d lateral = vel.cross(Vector3d::UnitZ()).normalized(), normal = lateral.cross(vel).normalized();
+    Vector3d lateral, normal;
+    frame(bt, &lateral, &normal);
+    const Vector3d on = kJet.centre(bt);
     up.push_back((q - on).dot(normal));
     side.push_back((q - on).dot(lateral));
-    speed.push_back(solver.particleVelocities()[i].norm() / vel.norm());
+    speed.push_back(solver.particleVelocities()[i].norm() / kJet.velocity(bt).norm());
+    ut[std::min(7, int(bt / 0.05))].push_back(up.back());
   }
   JetParticles j;
   j.count = up.size();
@@ -161,6 +203,15 @@ JetParticles jetParticles(const fiv::fluid::FluidSolver& solver) {
   j.up = pct(up, 0.02, 0.5, 0.98);
   j.side = pct(side, 0.02, 0.5, 0.98);
   j.speed = pct(speed, 0.1, 0.5, 0.9);
+  for (int b = 0; b < 8; ++b) {
+    j.up_by_t[b] = pct(ut[b], 0.02, 0.5, 0.98);
+    j.n_by_t[b] = ut[b].size();
+    const double t = 0.05 * (b + 0.5);
+    Vector3d lateral, normal;
+    frame(t, &lateral, &normal);
+    for (int k = 0; k < 64; ++k)
+      j.free_half[b] = std::max(j.free_half[b], (kJet.rim(t, 2 * M_PI * k / 64) - kJet.centre(t)).dot(normal));
+  }
   return j;
 }
 
@@ -209,13 +260,7 @@ int main(int argc, char** argv) {
   pool.shape.min_corner = {-1.2, 1.4, 0.0};
   pool.shape.max_corner = {1.2, 2.6, 0.16};
   solver.addVolume(pool);
-  fiv::fluid::Emitter hose;
-  hose.position = kNozzle;
-  hose.direction = kAim;
-  hose.radius = kNozzleRadius;
-  hose.speed = kSpeed;
-  hose.rate = 0.034;
-  solver.addEmitter(hose);
+  solver.addEmitter(hoseEmitter());
   const auto toWorld = [&](fiv::Mesh m) {
     fiv::transformMesh(R_cw.cast<float>(), t_cw.cast<float>(), &m);
     return m;
@@ -224,7 +269,7 @@ int main(int argc, char** argv) {
   const Eigen::Vector3f t_wc = (-(R_cw.transpose() * t_cw)).cast<float>();
 
   std::printf("backend: %s\n\n", compositor->backend().summary().c_str());
-  std::printf("| frame | jet coverage before | after | open-face pixels before | after | liquid pixels before | after | particle surface ms |\n");
+  std::printf("| frame | jet coverage before | after (of 2 r) | open-face pixels before | after | liquid pixels before | after | particle surface ms |\n");
   std::printf("|---|---|---|---|---|---|---|---|\n");
   const double t0 = ren.frameTime(sp.background_frames);
   for (int i = sp.background_frames; i < ren.numFrames(); ++i) {
@@ -250,19 +295,31 @@ int main(int argc, char** argv) {
       cv::Mat depth;
       if (!compositor->render(f.left_rgb, f.left_depth, cam, vol, p, &out[which], &depth, &err))
         return std::fprintf(stderr, "render: %s\n", err.c_str()), 1;
-      looks[which] = measure(depth, f.left_depth, cam, R_cw, t_cw, solver.grid(), vol.grid->voxel_size);
+      looks[which] = measure(depth, f.left_depth, cam, R_cw, t_cw, solver.grid(), vol.grid->voxel_size,
+                             f.time - t0 - hoseEmitter().start);
     }
-    std::printf("| %d (%.2f s) | %.1f %% | %.1f %% | %d | %d | %d | %d | %.0f |\n", i, f.time - t0,
-                100 * looks[0].jet_coverage, 100 * looks[1].jet_coverage, looks[0].open_face_pixels,
-                looks[1].open_face_pixels, looks[0].liquid_pixels, looks[1].liquid_pixels, ms);
-    std::printf("|   after, coverage across the jet (-r..r, 8 bins):");
-    for (int b = 0; b < 8; ++b)
-      std::printf(" %.0f", 100.0 * looks[1].across_covered[b] / std::max(1, looks[1].across_total[b]));
-    std::printf(" %% |\n");
+    std::printf("| %d (%.2f s) | %.1f %% | %.1f %% (%.1f %%) | %d | %d | %d | %d | %.0f |\n", i, f.time - t0,
+                100 * looks[0].jet_coverage, 100 * looks[1].jet_coverage, 100 * looks[1].jet_coverage_2r,
+                looks[0].open_face_pixels, looks[1].open_face_pixels, looks[0].liquid_pixels, looks[1].liquid_pixels, ms);
+    const auto shares = [](const std::array<int, 8>& c, const std::array<int, 8>& n) {
+      std::string out;
+      for (int b = 0; b < 8; ++b)
+        out += (b ? " " : "") + (n[b] ? std::to_string(int(std::lround(100.0 * c[b] / n[b]))) : std::string("-"));
+      return out;
+    };
+    const Look& a = looks[1];
+    std::printf("|   after, across the free jet (top to bottom, 8 bins): %s %%; its top bin by time (0.05 s bins): %s %%, "
+                "its bottom bin: %s %% |\n", shares(a.across_covered, a.across_total).c_str(),
+                shares(a.top_covered, a.top_total).c_str(), shares(a.bottom_covered, a.bottom_total).c_str());
     const JetParticles j = jetParticles(solver);
     std::printf("|   jet particles %zu: up p2 / p50 / p98 %.3f / %.3f / %.3f m, sideways %.3f / %.3f / %.3f m, "
-                "speed / ballistic p10 / p50 / p90 %.2f / %.2f / %.2f |\n",
+                "speed / free jet's p10 / p50 / p90 %.2f / %.2f / %.2f |\n",
                 j.count, j.up[0], j.up[1], j.up[2], j.side[0], j.side[1], j.side[2], j.speed[0], j.speed[1], j.speed[2]);
+    std::printf("|   up p2 / p98 by time (cm; the free jet's half thickness):");
+    for (int b = 0; b < 8; ++b)
+      if (j.n_by_t[b] >= 20)
+        std::printf(" %.1f / %.1f (%.1f)", 100 * j.up_by_t[b][0], 100 * j.up_by_t[b][2], 100 * j.free_half[b]);
+    std::printf(" |\n");
     std::fflush(stdout);
     if (!save.empty()) {
       cv::Mat sheet, bgr;

@@ -1,6 +1,7 @@
 #include "reference_case.h"
 
 #include "fluid_in_video/common/primitives.h"
+#include "fluid_in_video/render/compositor_stage.h"
 #include "fluid_in_video/render/mesh_level_set.h"
 #include "fluid_in_video/render/planar_depth.h"
 #include "fluid_in_video/render/scene_depth.h"
@@ -9,8 +10,11 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
+#include <memory>
 
 namespace fiv {
 namespace render_tools {
@@ -68,8 +72,55 @@ ReferenceScore scoreAgainstReference(const cv::Mat& composite, const cv::Mat& in
   return s;
 }
 
+stereo::GraphCutStereoParams pipelineStereoParams() {
+  stereo::GraphCutStereoParams gc;
+  gc.max_disparity = 64;  // config/stereo.yaml
+  return gc;
+}
+
+stereo::StereoResult backgroundStereo(const synthetic::SceneRenderer& ren, int background_frames) {
+  const StereoCamera cam = ren.camera();
+  cv::Mat3f acc_l(cam.height, cam.width, cv::Vec3f(0, 0, 0)), acc_r = acc_l.clone();
+  for (int i = 0; i < background_frames; ++i) {
+    const synthetic::Frame b = ren.render(i);
+    cv::Mat3f fl, fr;
+    b.left_rgb.convertTo(fl, CV_32FC3);
+    b.right_rgb.convertTo(fr, CV_32FC3);
+    acc_l += fl, acc_r += fr;
+  }
+  cv::Mat ml, mr;
+  acc_l.convertTo(ml, CV_8UC3, 1.0 / background_frames);
+  acc_r.convertTo(mr, CV_8UC3, 1.0 / background_frames);
+  return stereo::computeDisparity(ml, mr, cv::Mat(), pipelineStereoParams());
+}
+
+StageLight stageLight(const synthetic::SceneRenderer& ren, int background_frames, const cv::Mat1f& background_disparity) {
+  const StereoCamera cam = ren.camera();
+  const stereo::GraphCutStereoParams gc = pipelineStereoParams();
+  auto geometry = std::make_shared<BackgroundGeometry>();
+  geometry->disparity = background_disparity;
+  geometry->camera = cam;
+  geometry->min_disparity = gc.min_disparity;
+  geometry->max_disparity = gc.max_disparity;
+  render::CompositorStageParams params;
+  params.light_from_background = true;
+  render::CompositorStage stage(params);
+  const synthetic::Frame first = ren.render(background_frames);
+  render::CompositorInput in;
+  in.frame = first.left_rgb;
+  in.camera = cam;
+  in.background = geometry;
+  in.foreground_depth = cv::Mat1f(cam.height, cam.width, std::numeric_limits<float>::quiet_NaN());
+  in.foreground_depth.setTo(1.f, first.left_mask);
+  StageLight l;
+  for (const auto& n : stage.process(in).notes) l.note += n.text;
+  l.estimate = stage.backgroundLight();
+  l.taken = stage.takesBackgroundLight();
+  return l;
+}
+
 bool runReferenceCase(const std::string& scene, int frame, render::Compositor* compositor, ReferenceCase* out,
-                      std::string* error, SceneDepthSource depth) {
+                      std::string* error, SceneDepthSource depth, LightSource light_source) {
   synthetic::SceneParams sp;
   sp.scene = scene;
   sp.frames = frame + 1;
@@ -87,22 +138,9 @@ bool runReferenceCase(const std::string& scene, int frame, render::Compositor* c
   // The pipeline's scene depth: graph-cut stereo (max_disparity as config/stereo.yaml) on the mean
   // of the background pairs (whole image), then on this pair within the ground-truth mask, its
   // disparities bounded below by the background's minus the pipeline's 1.5 px margin.
-  stereo::GraphCutStereoParams gc;
-  gc.max_disparity = 64;
-  cv::Mat3f acc_l(cam.height, cam.width, cv::Vec3f(0, 0, 0)), acc_r = acc_l.clone();
-  cv::Mat1f gt_background;
-  for (int i = 0; i < sp.background_frames; ++i) {
-    const synthetic::Frame b = ren.render(i);
-    cv::Mat3f fl, fr;
-    b.left_rgb.convertTo(fl, CV_32FC3);
-    b.right_rgb.convertTo(fr, CV_32FC3);
-    acc_l += fl, acc_r += fr;
-    if (i == 0) gt_background = b.left_depth;
-  }
-  cv::Mat ml, mr;
-  acc_l.convertTo(ml, CV_8UC3, 1.0 / sp.background_frames);
-  acc_r.convertTo(mr, CV_8UC3, 1.0 / sp.background_frames);
-  const stereo::StereoResult bg = stereo::computeDisparity(ml, mr, cv::Mat(), gc);
+  const stereo::GraphCutStereoParams gc = pipelineStereoParams();
+  const cv::Mat1f gt_background = ren.render(0).left_depth;
+  const stereo::StereoResult bg = backgroundStereo(ren, sp.background_frames);
   if (!bg.ok) return (error ? *error = "background stereo: " + bg.error : std::string()), false;
   cv::Mat1f background_depth = render::disparityToDepth(bg.disparity, cam.fx, cam.baseline, 0.0, gc.min_disparity);
   if (depth == SceneDepthSource::kStereoPlanar) {
@@ -168,7 +206,14 @@ bool runReferenceCase(const std::string& scene, int frame, render::Compositor* c
   synthetic::ReferenceRenderParams rp;
   rp.light_direction = towards.normalized();
   render::CompositorParams cp;
-  cp.light_direction = rp.light_direction.cast<float>();
+  if (light_source == LightSource::kScene) cp.light_direction = rp.light_direction.cast<float>();
+  if (light_source == LightSource::kBackground) {
+    const StageLight l = stageLight(ren, sp.background_frames, bg.disparity);
+    out->light_note = l.note;
+    if (l.taken) cp.light_direction = l.estimate.directionFrom(l.estimate.centroid).cast<float>();
+  }
+  out->light_angle_deg = std::acos(std::clamp(double(cp.light_direction.cast<double>().normalized().dot(rp.light_direction)),
+                                              -1.0, 1.0)) * 180.0 / M_PI;
   cp.extend_faces.fill(false);  // the liquid is this closed mesh, its faces real
   rp.ior = cp.ior, rp.absorption = cp.absorption.cast<double>(), rp.specular = cp.specular, rp.shininess = cp.shininess;
 

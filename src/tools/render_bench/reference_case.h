@@ -7,7 +7,10 @@
 #pragma once
 
 #include "fluid_in_video/render/compositor.h"
+#include "fluid_in_video/render/light_estimate.h"
+#include "fluid_in_video/stereo/graph_cut_stereo.h"
 #include "fluid_in_video/synthetic/reference_render.h"
+#include "fluid_in_video/synthetic/scene.h"
 
 #include <string>
 
@@ -31,6 +34,8 @@ struct ReferenceCase {
   ReferenceScore bias, nobias;
   int stereo_background_bad = 0;  // pixels with stereo depth off the truth by > 5 % (background, whole image)
   int background_planes = 0, background_on_planes = 0;  // kStereoPlanar: planes used, pixels given their depth
+  double light_angle_deg = 0.0;   // the compositor's light against the scene's (at the ball), degrees
+  std::string light_note;         // kBackground: what the stage estimated
   double ms_reference = 0.0, ms_composite = 0.0;
 };
 
@@ -45,9 +50,33 @@ ReferenceScore scoreAgainstReference(const cv::Mat& composite, const cv::Mat& in
 // makes it.
 enum class SceneDepthSource { kStereo, kStereoPlanar, kExact, kExactBackground };
 
+// The compositor's light (the reference always has the scene's own): the scene's (a lamp: towards
+// it from the ball), the configured light_direction (CompositorParams' default), or the one the
+// compositor stage takes with light_from_background (compositor_stage.h: a lamp estimated on the
+// first frame after the background frames from the background's stereo disparity, the foreground
+// left out by the ground-truth mask; else light_direction).
+enum class LightSource { kScene, kConfigured, kBackground };
+
+// The pipeline's graph-cut stereo parameters (config/stereo.yaml's search range).
+stereo::GraphCutStereoParams pipelineStereoParams();
+
+// The background's disparity as the stereo stage makes it: graph-cut on the mean of the first
+// `background_frames` pairs (the whole image).
+stereo::StereoResult backgroundStereo(const synthetic::SceneRenderer& ren, int background_frames);
+
+// What a compositor stage with light_from_background does on the first frame after the background
+// frames with that disparity as its background (the object left out by the ground-truth mask).
+struct StageLight {
+  render::LightEstimate estimate;
+  bool taken = false;  // the highlight uses it (a lamp)
+  std::string note;    // the stage's note
+};
+StageLight stageLight(const synthetic::SceneRenderer& ren, int background_frames, const cv::Mat1f& background_disparity);
+
 // Builds and scores `frame` of scene `scene` (sceneNames()) with `compositor`. False with *error.
 bool runReferenceCase(const std::string& scene, int frame, render::Compositor* compositor, ReferenceCase* out,
-                      std::string* error, SceneDepthSource depth = SceneDepthSource::kStereo);
+                      std::string* error, SceneDepthSource depth = SceneDepthSource::kStereo,
+                      LightSource light = LightSource::kScene);
 
 }  // namespace render_tools
 }  // namespace fiv

@@ -247,10 +247,11 @@ TEST(FluidLiquid, RotatingPaddleImpartsAngularMomentum) {
 
 // A free jet (the hose of config/scene_walker_hose.yaml: 3 cells wide, 3 m/s, tilted up) in 1/480 s
 // sub-steps follows the ballistic parabola: the solver adds no vertical impulse beyond gravity
-// (the particles' momentum against the emitted momentum plus g dt per particle and step), and the
-// median height of the particles at a given distance is the parabola's. Before the faces carrying
-// particle velocity were kept through the projection: -0.74 m/s^2 beyond gravity and 2.7 cm below
-// (now -0.001 m/s^2 and 0.35 cm).
+// (the particles' momentum against the emitted momentum plus g dt per particle that was there at
+// the step's start: the emitted ones leave the nozzle at its end), and the median height of the
+// particles at a given distance is the parabola's. Before the faces carrying particle velocity
+// were kept through the projection: -0.74 m/s^2 beyond gravity and 2.7 cm below (then -0.001 m/s^2
+// and 0.35 cm; emitting at the step's end: -0.0013 m/s^2, 0.31 cm).
 TEST(FluidLiquid, FreeJetFollowsTheBallisticParabola) {
   FluidParams p = waterPreset();
   p.domain_min = {-1.2, 1.4, 0.0};
@@ -277,7 +278,7 @@ TEST(FluidLiquid, FreeJetFollowsTheBallisticParabola) {
     Eigen::Vector3d m1 = Eigen::Vector3d::Zero();
     for (const auto& v : s.particleVelocities()) m1 += v;
     if (n * dt < 0.1) continue;
-    residual += (m1 - m0 - double(n1 - n0) * v0 - double(n1) * g * dt).z();
+    residual += (m1 - m0 - double(n1 - n0) * v0 - double(n0) * g * dt).z();
     weight += double(n1) * dt;
   }
   const double accel = residual / weight;

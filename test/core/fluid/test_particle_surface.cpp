@@ -5,12 +5,16 @@
 #include "fluid_in_video/fluid/particle_surface.h"
 
 #include "fluid_in_video/fluid/fluid_solver.h"
+#include "fluid_in_video/fluid/free_jet.h"
 
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <random>
 
@@ -162,6 +166,67 @@ TEST(ParticleSurface, ThinSheetAndJetKeepTheirVolume) {
   EXPECT_GE(stats.drops, line.size());
   std::printf("volume kept: sheet %.3f, jet %.3f, pool %.3f; inside: sheet %.3f, jet %.3f, single file %.3f (%zu drops)\n",
               v_sheet, v_jet, v_pool, insideShare(g, sheet), insideShare(g, jet), insideShare(g, line), stats.drops);
+}
+
+// The hose's jet of config/scene_walker_hose.yaml in an empty box, 0.35 s after it starts, seen
+// from the side (along y, as the walker's camera sees it; orthographic): along the free jet's
+// centre (free_jet.h) 0.02-0.3 s from the nozzle, the share of the free jet's width in the plane
+// of the bend (its rim's extent across the path, which thins as the path turns) where the line of
+// sight meets the particle surface, in 8 bins from the top edge to the bottom. The old measure's
+// width, 2 x the nozzle's radius all along, is printed beside it: the particles are not there at
+// the top edge (their top follows the free jet's, p98 printed by time).
+TEST(ParticleSurface, FreeJetIsCoveredAcrossItsWidth) {
+  fiv::fluid::FluidParams fp = fiv::fluid::waterPreset();
+  fp.domain_min = {-1.2, 1.4, 0.0};
+  fp.domain_max = {1.2, 2.6, 1.2};
+  fp.voxel_size = 0.04;
+  fiv::fluid::FluidSolver solver(fp);
+  fiv::fluid::Emitter e;
+  e.position = {-1.0, 2.0, 0.95};
+  e.direction = Eigen::Vector3d(1, 0, 0.3).normalized();
+  e.radius = 0.06;
+  e.speed = 3.0;
+  e.rate = 0.034;
+  ASSERT_EQ(solver.addEmitter(e), "");
+  solver.advanceTo(0.35);
+  std::string err;
+  const VoxelGrid g = fiv::fluid::liquidSurfaceLevelSet(solver, ParticleSurfaceParams(), &err);
+  ASSERT_TRUE(err.empty()) << err;
+  const fiv::fluid::FreeJet jet(e, fp.gravity);
+  const auto liquidOnSight = [&](const Eigen::Vector3d& q) {  // along y through q, within the jet's width
+    for (double y = e.position.y() - 1.5 * e.radius; y <= e.position.y() + 1.5 * e.radius; y += 0.005)
+      if (g.sample(Eigen::Vector3f(float(q.x()), float(y), float(q.z()))) < 0.f) return true;
+    return false;
+  };
+  std::array<int, 8> hit{}, n{};
+  int hit_2r = 0, n_2r = 0;
+  for (double t = 0.02; t <= 0.3; t += 0.005) {
+    const Eigen::Vector3d c = jet.centre(t), v = jet.velocity(t);
+    const Eigen::Vector3d up = Eigen::Vector3d(-v.z(), 0, v.x()).normalized();  // in the bend's plane, across the path
+    double lo = 1e9, hi = -1e9;
+    for (int k = 0; k < 64; ++k) {
+      const double s = (jet.rim(t, 2 * kPi * k / 64) - c).dot(up);
+      lo = std::min(lo, s), hi = std::max(hi, s);
+    }
+    for (double s = hi; s >= lo; s -= 0.001) {
+      const int bin = std::min(7, int((hi - s) / (hi - lo) * 8));
+      ++n[bin];
+      hit[bin] += liquidOnSight(c + s * up);
+    }
+    for (double s = e.radius; s >= -e.radius; s -= 0.001) ++n_2r, hit_2r += liquidOnSight(c + s * up);
+  }
+  int all_hit = 0, all_n = 0;
+  std::printf("free jet, side view: covered top to bottom");
+  for (int b = 0; b < 8; ++b) {
+    all_hit += hit[b], all_n += n[b];
+    std::printf(" %.0f", 100.0 * hit[b] / n[b]);
+  }
+  const double share = double(all_hit) / all_n, top = double(hit[0]) / n[0], bottom = double(hit[7]) / n[7];
+  std::printf(" %%, all %.1f %% (of 2 r: %.1f %%)\n", 100 * share, 100.0 * hit_2r / n_2r);
+  EXPECT_GE(share, 0.9);
+  EXPECT_GE(top, 0.6);
+  EXPECT_GE(bottom, 0.6);
+  for (int b = 1; b < 7; ++b) EXPECT_GE(double(hit[b]) / n[b], 0.9) << "bin " << b;
 }
 
 TEST(ParticleSurface, BadInputIsAnError) {

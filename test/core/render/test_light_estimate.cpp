@@ -1,6 +1,11 @@
 // The light from the background's shading (light_estimate.h) on lamp_walker, whose lamp is known:
 // its empty first frame and exact depth (ground-truth geometry input), the direction towards the
-// lamp from the background's centroid.
+// lamp from the background's centroid; and as the compositor stage makes it in the pipeline
+// (light_from_background: the background's graph-cut stereo disparity, made planar, the first
+// frame after the background frames): a lamp is taken, a directional fit (walker) is not.
+#include "reference_case.h"
+
+#include "fluid_in_video/render/compositor_stage.h"
 #include "fluid_in_video/render/light_estimate.h"
 #include "fluid_in_video/synthetic/scene.h"
 
@@ -10,6 +15,7 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <string>
 
 namespace {
 
@@ -33,6 +39,59 @@ TEST(LightEstimate, FindsTheLampOfLampWalker) {
   EXPECT_TRUE(e.point);
   EXPECT_LE(angle, 25.0);  // measured 18.0
   EXPECT_LT(angle, configured_angle);
+}
+
+// The compositor stage's light on `scene` as in the pipeline (reference_case.h: the background's
+// graph-cut disparity from the mean of the background pairs, the first frame after them, the
+// object left out by the ground-truth mask).
+void stageLight(const std::string& scene, fiv::render::LightEstimate* e, bool* taken,
+                fiv::synthetic::SceneLight* truth) {
+  fiv::synthetic::SceneParams sp;
+  sp.scene = scene;
+  sp.frames = 1;
+  const fiv::synthetic::SceneRenderer ren(sp);
+  const fiv::stereo::StereoResult bg = fiv::render_tools::backgroundStereo(ren, sp.background_frames);
+  ASSERT_TRUE(bg.ok) << bg.error;
+  ASSERT_TRUE(fiv::render::CompositorStageParams().light_from_background) << "config/compositor.yaml's default";
+  const fiv::render_tools::StageLight l = fiv::render_tools::stageLight(ren, sp.background_frames, bg.disparity);
+  *e = l.estimate;
+  *taken = l.taken;
+  *truth = ren.light();
+}
+
+TEST(LightEstimate, TheStageFindsTheLampOnStereoDepth) {
+  fiv::render::LightEstimate e;
+  bool taken = false;
+  fiv::synthetic::SceneLight lamp;
+  stageLight("lamp_walker", &e, &taken, &lamp);
+  ASSERT_TRUE(e.ok) << e.error;
+  EXPECT_TRUE(taken);
+  const Eigen::Vector3d truth = (lamp.position - e.centroid).normalized();
+  const double angle = std::acos(std::clamp(truth.dot(e.directionFrom(e.centroid)), -1.0, 1.0)) * 180 / M_PI;
+  const Eigen::Vector3d configured = fiv::render::CompositorParams().light_direction.cast<double>().normalized();
+  const double configured_angle = std::acos(std::clamp(truth.dot(configured), -1.0, 1.0)) * 180 / M_PI;
+  std::printf("lamp_walker through the stage, stereo depth: %s estimated %.1f deg from the lamp's direction (the "
+              "configured light %.1f deg), %d px, rms %.1f grey levels; the lamp at (%.3f, %.3f, %.3f) m, camera frame\n",
+              e.point ? "a lamp" : "a directional light", angle, configured_angle, e.pixels, e.rms, lamp.position.x(),
+              lamp.position.y(), lamp.position.z());
+  EXPECT_LE(angle, 30.0);  // measured 20.7
+  EXPECT_LT(angle, configured_angle);
+}
+
+// The walker's room (a floor, one wall, a box): the best fit is a directional light, which flat
+// surfaces do not fix (each is one grey level, its albedo unknown): the stage keeps light_direction.
+TEST(LightEstimate, TheStageKeepsTheConfiguredLightForADirectionalFit) {
+  fiv::render::LightEstimate e;
+  bool taken = true;
+  fiv::synthetic::SceneLight light;
+  stageLight("walker", &e, &taken, &light);
+  ASSERT_TRUE(e.ok) << e.error;
+  ASSERT_FALSE(light.point);
+  EXPECT_FALSE(e.point);
+  EXPECT_FALSE(taken);
+  const double angle = std::acos(std::clamp(light.direction.normalized().dot(e.direction), -1.0, 1.0)) * 180 / M_PI;
+  std::printf("walker through the stage, stereo depth: the directional fit %.1f deg from the scene's light, not taken\n",
+              angle);
 }
 
 TEST(LightEstimate, RefusesUnusableInput) {
