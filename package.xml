@@ -62,6 +62,7 @@
   <exec_depend>rviz</exec_depend>
   <exec_depend>ffmpeg</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
+  <exec_depend>python3-opencv</exec_depend>
 
   <test_depend>rostest</test_depend>
   <test_depend>gtest</test_depend>
