@@ -105,6 +105,16 @@ class Recorder:
         self.stamps.append(stamp.to_nsec())
 
 
+def wait_connected(recorders, wait_s):
+    """Waits (wall time, up to wait_s) until each subscriber is connected to a publisher: the
+    master has them registered at once, but the connection comes later, and a frame published
+    before it is never seen. Returns the topics still without a publisher."""
+    deadline = time.time() + wait_s
+    while time.time() < deadline and any(r.sub.get_num_connections() == 0 for r in recorders):
+        time.sleep(0.05)
+    return [r.sub.resolved_name for r in recorders if r.sub.get_num_connections() == 0]
+
+
 def node_alive(name):
     try:
         return rosnode.rosnode_ping(name, max_count=1, verbose=False)
@@ -204,6 +214,10 @@ class PipelineOutput(unittest.TestCase):
         written = Recorder(ns + "/fiv_video_writer/written", Header)
         right = Recorder(right_topic, Image) if right_topic else None  # last: the player waits for it
         start_topic = rospy.get_param("~start_topic", "")
+        if start_topic:
+            late = wait_connected([r for r in (left, written, right) if r], 20.0)
+            if late:
+                rospy.logwarn("check_pipeline_output: no publisher yet on %s; starting the player anyway", late)
         start = Recorder(start_topic, Image) if start_topic else None  # noqa: F841 - the player waits for it
 
         # The launch must end by itself: the player exits when the bag is done. Wall time
