@@ -61,7 +61,7 @@
   <arg name="watch_period" default=""/>                      <!-- s (wall) between looks at the master while waiting (default 0.5) -->
   <arg name="recovery_settle" default=""/>                   <!-- s (wall) after the crashed nodes are back before the frame counts as lost (default 1.0) -->
   <arg name="dead_after" default=""/>                        <!-- s (wall) a crashed stage may stay away before it counts as gone: then unacked frames go on after recovery_settle (default 30) -->
-  <arg name="max_in_flight" default="3"/>                    <!-- offline: frames in the pipeline at once (3: frames k+1, k+2 in the stages before the fluid while k is in it); each waits for its own ack, in order -->
+  <arg name="max_in_flight" default="2"/>                    <!-- offline: frames in the pipeline at once (2: frame k+1 in segmentation/stereo while k is in the fluid; 3 makes stock image_proc drop image_rect to outside subscribers, docs/pipeline.md); each waits for its own ack, in order -->
 
   <!-- Stage selection, passed through to the stage launch files (include points below). -->
   <arg name="segmentation" default="background_cut"/>        <!-- background_cut | mog2 -->

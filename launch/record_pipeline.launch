@@ -28,7 +28,7 @@
   <!-- the global names of both, as the recorder (outside ns) needs them -->
   <arg name="ns_" value="$(eval '/' + arg('ns').strip('/') if arg('ns').strip('/') else '')"/>
   <arg name="camera_" value="$(eval '/' + arg('camera').strip('/') if arg('camera').startswith('/') else arg('ns_') + '/' + arg('camera').strip('/'))"/>
-  <arg name="max_in_flight" default="3"/>                      <!-- pipeline.launch's: frames in the pipeline at once -->
+  <arg name="max_in_flight" default="2"/>                      <!-- pipeline.launch's: frames in the pipeline at once -->
   <arg name="scene_flow_config" default=""/>                   <!-- a YAML over config/scene_flow.yaml (a held-out check of its keys) -->
   <arg name="extra_topics" default=""/>                        <!-- more topics to record, e.g. "/fiv/scene_flow /stereo/right/camera_info" (scripts/fiv_completion_inputs.py) -->
 
