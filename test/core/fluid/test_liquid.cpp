@@ -249,9 +249,7 @@ TEST(FluidLiquid, RotatingPaddleImpartsAngularMomentum) {
 // sub-steps follows the ballistic parabola: the solver adds no vertical impulse beyond gravity
 // (the particles' momentum against the emitted momentum plus g dt per particle that was there at
 // the step's start: the emitted ones leave the nozzle at its end), and the median height of the
-// particles at a given distance is the parabola's. Before the faces carrying particle velocity
-// were kept through the projection: -0.74 m/s^2 beyond gravity and 2.7 cm below (then -0.001 m/s^2
-// and 0.35 cm; emitting at the step's end: -0.0013 m/s^2, 0.31 cm).
+// particles at a given distance is the parabola's (figures before and after: docs/fluid.md "Free jets").
 TEST(FluidLiquid, FreeJetFollowsTheBallisticParabola) {
   FluidParams p = waterPreset();
   p.domain_min = {-1.2, 1.4, 0.0};

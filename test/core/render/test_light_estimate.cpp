@@ -74,7 +74,7 @@ TEST(LightEstimate, TheStageFindsTheLampOnStereoDepth) {
               "configured light %.1f deg), %d px, rms %.1f grey levels; the lamp at (%.3f, %.3f, %.3f) m, camera frame\n",
               e.point ? "a lamp" : "a directional light", angle, configured_angle, e.pixels, e.rms, lamp.position.x(),
               lamp.position.y(), lamp.position.z());
-  EXPECT_LE(angle, 30.0);  // measured 20.7
+  EXPECT_LE(angle, 30.0);  // docs/render.md "Light" has the measured angle
   EXPECT_LT(angle, configured_angle);
 }
 
