@@ -32,6 +32,8 @@ if(FIV_ONLY_STAGES STREQUAL "" OR "synthetic" IN_LIST FIV_ONLY_STAGES)
   fiv_add_unit_test(test_stereo_synthetic
     SOURCES test/core/accuracy/test_stereo_synthetic.cpp
     LIBS fiv_core_stereo fiv_core_synthetic)
+  fiv_add_tool(fiv_stereo_foreground_bench SOURCES src/tools/eval_stereo/stereo_foreground_bench.cpp
+    LIBS fiv_core_stereo fiv_core_synthetic)
 endif()
 
 # Both stereo nodelets (graph cut, SGBM adapter) share one library and one output path.
