@@ -600,7 +600,7 @@ bool FluidSolver::correctDensity(StepReport* rep) {
   detail::parallelAssign(&dv, v_.nx, v_.ny, v_.nz, 0.f);
   detail::parallelAssign(&dw, w_.nx, w_.ny, w_.nz, 0.f);
   PressureParams pp;
-  pp.tolerance = 1e-4;  // a position correction: no need for the pressure's precision
+  pp.tolerance = 1e-2;  // a position correction, applied again each step: a rough solve does (docs/fluid.md "Seventh run")
   pp.warm_start = 1.0;
   pp.max_iterations = params_.pressure_max_iterations;
   pp.solver = params_.pressure_solver;
