@@ -51,6 +51,14 @@ inline int bitCount(std::uint64_t x) {
 #endif
 }
 
+// The rows a level reads: per row the first and last column of an active pixel (first > last:
+// none). The per-pixel images below are made only on those rows (a foreground mask is on a part
+// of them); the other rows keep stale values that nothing reads.
+struct RowSpans {
+  std::vector<int> first, last;
+  bool used(int y) const { return first[y] <= last[y]; }
+};
+
 // Twice the image and twice the min / max of its half-pixel linear interpolants (BT
 // sampling), interleaved like the image: integers, exact (the interpolants are multiples of 0.5).
 struct BTImage {
@@ -58,7 +66,7 @@ struct BTImage {
   std::vector<std::int16_t> value, lo, hi;  // index (y * cols + x) * channels + k
 };
 
-void makeBT(const cv::Mat& img, BTImage* bt_out) {
+void makeBT(const cv::Mat& img, const RowSpans& rows, BTImage* bt_out) {
   BTImage& bt = *bt_out;
   const int ch = img.channels();
   bt.channels = ch;
@@ -68,6 +76,7 @@ void makeBT(const cv::Mat& img, BTImage* bt_out) {
   bt.lo.resize(total);
   bt.hi.resize(total);
   for (int y = 0; y < img.rows; ++y) {
+    if (!rows.used(y)) continue;
     const std::uint8_t* r = img.ptr<std::uint8_t>(y);
     const std::size_t row = static_cast<std::size_t>(y) * img.cols * ch;
     for (int x = 0; x < img.cols; ++x) {
@@ -84,7 +93,7 @@ void makeBT(const cv::Mat& img, BTImage* bt_out) {
   }
 }
 
-void census(const cv::Mat& img, int window, cv::Mat* out_mat, cv::Mat* padded_buf) {
+void census(const cv::Mat& img, int window, const RowSpans& rows, cv::Mat* out_mat, cv::Mat* padded_buf) {
   cv::Mat grey;
   if (img.channels() == 3) {
     cv::cvtColor(img, grey, cv::COLOR_BGR2GRAY);  // channel order only changes the weights slightly
@@ -100,6 +109,7 @@ void census(const cv::Mat& img, int window, cv::Mat* out_mat, cv::Mat* padded_bu
   // One window offset at a time over a whole row, so that the compiler vectorises the inner
   // loop. Bit order: the first offset ends in the highest bit.
   for (int y = 0; y < grey.rows; ++y) {
+    if (!rows.used(y)) continue;
     auto* o = out.ptr<std::uint64_t>(y);
     const std::uint8_t* centre = padded.ptr<std::uint8_t>(y + r) + r;
     for (int dy = 0; dy < window; ++dy) {
@@ -115,13 +125,14 @@ void census(const cv::Mat& img, int window, cv::Mat* out_mat, cv::Mat* padded_bu
 
 // OpenCV SGBM's prefilter: the horizontal Sobel of the grey image clipped to [-cap, cap],
 // shifted to [0, 2 cap] (CV_8UC1).
-void gradientPrefilter(const cv::Mat& img, int cap, cv::Mat* out, cv::Mat* sobel) {
+void gradientPrefilter(const cv::Mat& img, int cap, const RowSpans& rows, cv::Mat* out, cv::Mat* sobel) {
   cv::Mat grey;
   if (img.channels() == 3) cv::cvtColor(img, grey, cv::COLOR_BGR2GRAY);
   else grey = img;
   cv::Sobel(grey, *sobel, CV_16S, 1, 0, 3, 1, 0, cv::BORDER_REFLECT_101);
   out->create(grey.size(), CV_8UC1);
   for (int y = 0; y < grey.rows; ++y) {
+    if (!rows.used(y)) continue;
     const std::int16_t* s = sobel->ptr<std::int16_t>(y);
     std::uint8_t* o = out->ptr<std::uint8_t>(y);
     for (int x = 0; x < grey.cols; ++x) o[x] = static_cast<std::uint8_t>(std::clamp<int>(s[x], -cap, cap) + cap);
@@ -170,8 +181,9 @@ cv::Mat1f recycledImage(int rows, int cols) {
 // pixel allows 3-6 labels after the coarse level).
 struct Problem {
   int width = 0, height = 0, labels = 0, dmin = 0;
-  std::vector<cv::Point> pixels;        // active pixel coordinates
+  std::vector<cv::Point> pixels;        // active pixel coordinates (row by row)
   cv::Mat1i index;                      // active index per pixel, -1 outside
+  RowSpans rows;                        // their columns per row
   std::vector<int> first, count;        // allowed label range per pixel
   std::vector<std::size_t> offset;      // start of the pixel's costs in `cost`
   std::vector<std::uint16_t> cost;      // costs of the allowed labels
@@ -506,6 +518,16 @@ void discontinuityPreservingFilter(cv::Mat1f* disparity, int iterations, double 
   // The threshold as the float t with q < t exactly when double(q) < max_diff.
   float limit = static_cast<float>(max_diff);
   if (static_cast<double>(limit) < max_diff) limit = std::nextafter(limit, std::numeric_limits<float>::infinity());
+  // Per row the span of its finite pixels (first > last: none); only those change.
+  std::vector<int> span_first(d.rows, d.cols + 1), span_last(d.rows, 0);
+  for (int y = 0; y < d.rows; ++y) {
+    const float* row = d.ptr<float>(y);
+    for (int x = 0; x < d.cols; ++x)
+      if (std::isfinite(row[x])) {
+        span_first[y] = std::min(span_first[y], x + 1);
+        span_last[y] = x + 1;
+      }
+  }
   for (int it = 0; it < iterations; ++it) {
     forRanges(d.rows, d.total() >= 4096 ? threads : 1, [&](int y0, int y1) {
     for (int y = y0; y < y1; ++y) {
@@ -514,7 +536,7 @@ void discontinuityPreservingFilter(cv::Mat1f* disparity, int iterations, double 
       const float* down = src.ptr<float>(y + 2);
       float* out = dst.ptr<float>(y + 1);
       // Branch-free (selects instead of skips) so that the compiler vectorises over x.
-      for (int x = 1; x <= d.cols; ++x) {
+      for (int x = span_first[y]; x <= span_last[y]; ++x) {
         const float c = mid[x];
         float sw = 0, sum = 0;
         const auto tap = [&](float q, float w) {
@@ -596,7 +618,9 @@ bool coarseSolve(const cv::Mat& left, const cv::Mat& right, const cv::Mat& mask,
   *hi = buf.hi;
   *init = buf.init;
   for (int y = 0; y < left.rows; ++y) {
+    const std::uint8_t* active = mask.empty() ? nullptr : mask.ptr<std::uint8_t>(y);
     for (int x = 0; x < left.cols; ++x) {
+      if (active && !active[x]) continue;  // read only at the active pixels
       const int cx = std::min(x / 2, c.cols - 1), cy = std::min(y / 2, c.rows - 1);
       float mn = std::numeric_limits<float>::infinity(), mx = -mn;
       for (int dy = -1; dy <= 1; ++dy)
@@ -660,10 +684,12 @@ void subpixelOffsets(const cv::Mat& left, const cv::Mat& right, const Problem& p
   const int w = pb.width;
   std::vector<int> c0(w), c1(w), c2(w), used(w);  // SAD at d-1, d, d+1 and the window pixels used
   for (int y = y0; y < y1; ++y) {
-    std::fill(c0.begin(), c0.end(), 0);
-    std::fill(c1.begin(), c1.end(), 0);
-    std::fill(c2.begin(), c2.end(), 0);
-    std::fill(used.begin(), used.end(), 0);
+    if (!pb.rows.used(y)) continue;
+    const int xa = pb.rows.first[y], xb = pb.rows.last[y] + 1;  // the row's active columns
+    std::fill(c0.begin() + xa, c0.begin() + xb, 0);
+    std::fill(c1.begin() + xa, c1.begin() + xb, 0);
+    std::fill(c2.begin() + xa, c2.begin() + xb, 0);
+    std::fill(used.begin() + xa, used.begin() + xb, 0);
     const int* centre = lab2.data() + static_cast<std::size_t>(y + 2) * stride + 2;
     for (int dy = -2; dy <= 2; ++dy)
       for (int dx = -2; dx <= 2; ++dx) {
@@ -671,7 +697,7 @@ void subpixelOffsets(const cv::Mat& left, const cv::Mat& right, const Problem& p
         const int* lq = lab2.data() + o;
         const std::int16_t* a[5];
         for (int m = 0; m < 5; ++m) a[m] = ad2.data() + m * cells + o;
-        for (int x = 0; x < w; ++x) {
+        for (int x = xa; x < xb; ++x) {
           // Shift d + s (s = -1, 0, 1) is q's own disparity + delta + s, delta = l - lab[q].
           const int delta = centre[x] - lq[x];
           // Masks (all ones or zero) pick the ADs without branches.
@@ -689,7 +715,7 @@ void subpixelOffsets(const cv::Mat& left, const cv::Mat& right, const Problem& p
         }
       }
     const int* row_index = pb.index.ptr<int>(y);
-    for (int x = 0; x < w; ++x) {
+    for (int x = xa; x < xb; ++x) {
       const int i = row_index[x];
       if (i < 0 || used[x] < 5) continue;
       const double den = static_cast<double>(c0[x] - 2 * c1[x] + c2[x]);
@@ -732,12 +758,16 @@ void collectPixels(const cv::Mat& left, const cv::Mat& mask, const GraphCutStere
   pb.max_cost = params.data_truncation;
   pb.index.create(left.size());
   pb.index.setTo(-1);
+  pb.rows.first.assign(left.rows, left.cols);
+  pb.rows.last.assign(left.rows, -1);
   for (int y = 0; y < left.rows; ++y) {
     const std::uint8_t* m = mask.empty() ? nullptr : mask.ptr<std::uint8_t>(y);
     for (int x = 0; x < left.cols; ++x) {
       if (!m || m[x]) {
         pb.index(y, x) = static_cast<int>(pb.pixels.size());
         pb.pixels.emplace_back(x, y);
+        pb.rows.first[y] = std::min(pb.rows.first[y], x);
+        pb.rows.last[y] = x;
       }
     }
   }
@@ -783,20 +813,21 @@ void allowedRanges(const cv::Mat1i& lo, const cv::Mat1i& hi, const cv::Mat& min_
 
 // The images the data term reads: BT's per-pixel intervals and the census codes.
 void matchingImages(const cv::Mat& left, const cv::Mat& right, const GraphCutStereoParams& params, LevelBuffers* buf_out) {
+  const RowSpans& rows = buf_out->pb.rows;
   LevelBuffers& buf = *buf_out;
   const bool use_bt = params.data_term != DataTerm::kCensus;
   const bool use_census = params.data_term != DataTerm::kBirchfieldTomasi;
   BTImage& bl = buf.bt_left;
   BTImage& br = buf.bt_right;
   if (use_bt) {
-    makeBT(left, &bl);
-    makeBT(right, &br);
+    makeBT(left, rows, &bl);
+    makeBT(right, rows, &br);
   }
   cv::Mat& cl = buf.census_left;
   cv::Mat& cr = buf.census_right;
   if (use_census) {
-    census(left, params.census_window, &cl, &buf.padded);
-    census(right, params.census_window, &cr, &buf.padded);
+    census(left, params.census_window, rows, &cl, &buf.padded);
+    census(right, params.census_window, rows, &cr, &buf.padded);
   }
 }
 
@@ -1146,8 +1177,8 @@ void refine(const cv::Mat& left, const cv::Mat& right, const GraphCutStereoParam
   std::vector<float>& offsets = buf.offsets;
   if (params.subpixel) {
     if (params.subpixel_prefilter_cap > 0) {
-      gradientPrefilter(left, params.subpixel_prefilter_cap, &buf.grad_left, &buf.sobel);
-      gradientPrefilter(right, params.subpixel_prefilter_cap, &buf.grad_right, &buf.sobel);
+      gradientPrefilter(left, params.subpixel_prefilter_cap, pb.rows, &buf.grad_left, &buf.sobel);
+      gradientPrefilter(right, params.subpixel_prefilter_cap, pb.rows, &buf.grad_right, &buf.sobel);
       subpixelOffsets(buf.grad_left, buf.grad_right, pb, lab, par, &buf.lab_image, &buf.ad_image, &offsets);
     } else {
       subpixelOffsets(left, right, pb, lab, par, &buf.lab_image, &buf.ad_image, &offsets);

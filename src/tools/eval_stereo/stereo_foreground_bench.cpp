@@ -3,14 +3,15 @@
 // SGBM on the whole pair, as stereo:=sgbm runs it, on the same frames and label range, in one run
 // (issue 17's "foreground-only use"; figures in docs/stereo.md).
 //
-//   fiv_stereo_foreground_bench [--scenes walker two_objects ...] [--frames 12] [--repeat 3]
+//   fiv_stereo_foreground_bench [--scenes walker two_objects ...] [--frames 12] [--repeat 3] [--out DIR]
 //
 // Frames: the synthetic scenes' object frames (fiv::synthetic::SceneRenderer, 320x240), with the
 // ground-truth left masks standing in for the segmentation's (said in every line). The
 // background: the mean of the empty pairs matched once on the whole image, as the stage does.
 // Time: process CPU time of each call, the best of `repeat` per frame, summed over the frames.
 // Accuracy: bad-1.0 % over the mask's pixels against the ground-truth disparity (graph cut final
-// disparity; SGBM's invalid pixels count as bad, as in fiv_eval_stereo).
+// disparity; SGBM's invalid pixels count as bad, as in fiv_eval_stereo). --out DIR writes each
+// frame's graph-cut disparity as DIR/<scene>_<frame>.pfm (to compare two builds byte for byte).
 #include "tools/common/cli.h"
 #include "fluid_in_video/stereo/evaluation.h"
 #include "fluid_in_video/stereo/graph_cut_stereo.h"
@@ -63,12 +64,14 @@ long badPixels(const cv::Mat1f& d, const cv::Mat& truth, const cv::Mat& mask, lo
 int main(int argc, char** argv) {
   std::vector<std::string> scenes = fiv::synthetic::sceneNames();
   int frames = 12, repeat = 3;
+  std::string out_dir;
   namespace po = fiv::cli::po;
   fiv::cli::Parser cli("fiv_stereo_foreground_bench",
-                       "usage: fiv_stereo_foreground_bench [--scenes a b ...] [--frames 12] [--repeat 3]");
+                       "usage: fiv_stereo_foreground_bench [--scenes a b ...] [--frames 12] [--repeat 3] [--out DIR]");
   cli.add()("scenes", po::value(&scenes)->multitoken(), "synthetic scenes (default: all)")
            ("frames", po::value(&frames)->default_value(12), "object frames per scene")
-           ("repeat", po::value(&repeat)->default_value(3), "calls per frame and method (the best CPU time counts)");
+           ("repeat", po::value(&repeat)->default_value(3), "calls per frame and method (the best CPU time counts)")
+           ("out", po::value(&out_dir), "folder for the graph cut's disparities (PFM)");
   if (const int rc = cli.parse(argc, argv); rc >= 0) return rc;
   if (frames < 1 || repeat < 1) return cli.usageError("--frames and --repeat must be >= 1");
   cv::setNumThreads(1);  // MODE_SGBM is single-threaded; the graph cut's default is one thread
@@ -114,6 +117,10 @@ int main(int argc, char** argv) {
       t_gc += bestCpu(repeat, [&] { r = fiv::stereo::computeDisparity(f.left_rgb, f.right_rgb, f.left_mask, gc, lower); });
       if (!r.ok) {
         std::fprintf(stderr, "%s frame %d: %s\n", name.c_str(), i, r.error.c_str());
+        return 1;
+      }
+      if (!out_dir.empty() && !fiv::stereo::writePfm(out_dir + "/" + name + "_" + std::to_string(i) + ".pfm", r.disparity)) {
+        std::fprintf(stderr, "cannot write to %s\n", out_dir.c_str());
         return 1;
       }
       cv::Mat1f s_sip, s_b3;
