@@ -57,6 +57,12 @@ inline int bitCount(std::uint64_t x) {
 struct RowSpans {
   std::vector<int> first, last;
   bool used(int y) const { return first[y] <= last[y]; }
+  // The columns row y needs in the view matched at disparities [d0, d1] (x - d of its pixels),
+  // clamped to the image: [*a, *b], empty when *a > *b.
+  void columns(int y, int d0, int d1, int cols, int* a, int* b) const {
+    *a = std::max(0, first[y] - d1);
+    *b = std::min(cols - 1, last[y] - d0);
+  }
 };
 
 // Twice the image and twice the min / max of its half-pixel linear interpolants (BT
@@ -66,7 +72,8 @@ struct BTImage {
   std::vector<std::int16_t> value, lo, hi;  // index (y * cols + x) * channels + k
 };
 
-void makeBT(const cv::Mat& img, const RowSpans& rows, BTImage* bt_out) {
+// Only on the columns the rows' pixels read at disparities [d0, d1] (0, 0: the reference view).
+void makeBT(const cv::Mat& img, const RowSpans& rows, int d0, int d1, BTImage* bt_out) {
   BTImage& bt = *bt_out;
   const int ch = img.channels();
   bt.channels = ch;
@@ -77,9 +84,11 @@ void makeBT(const cv::Mat& img, const RowSpans& rows, BTImage* bt_out) {
   bt.hi.resize(total);
   for (int y = 0; y < img.rows; ++y) {
     if (!rows.used(y)) continue;
+    int xa = 0, xb = 0;
+    rows.columns(y, d0, d1, img.cols, &xa, &xb);
     const std::uint8_t* r = img.ptr<std::uint8_t>(y);
     const std::size_t row = static_cast<std::size_t>(y) * img.cols * ch;
-    for (int x = 0; x < img.cols; ++x) {
+    for (int x = xa; x <= xb; ++x) {
       const int xm = std::max(x - 1, 0), xp = std::min(x + 1, img.cols - 1);
       for (int k = 0; k < ch; ++k) {
         const int c = 2 * r[x * ch + k];
@@ -93,7 +102,8 @@ void makeBT(const cv::Mat& img, const RowSpans& rows, BTImage* bt_out) {
   }
 }
 
-void census(const cv::Mat& img, int window, const RowSpans& rows, cv::Mat* out_mat, cv::Mat* padded_buf) {
+// Only on the columns the rows' pixels read at disparities [d0, d1], as makeBT.
+void census(const cv::Mat& img, int window, const RowSpans& rows, int d0, int d1, cv::Mat* out_mat, cv::Mat* padded_buf) {
   cv::Mat grey;
   if (img.channels() == 3) {
     cv::cvtColor(img, grey, cv::COLOR_BGR2GRAY);  // channel order only changes the weights slightly
@@ -110,6 +120,8 @@ void census(const cv::Mat& img, int window, const RowSpans& rows, cv::Mat* out_m
   // loop. Bit order: the first offset ends in the highest bit.
   for (int y = 0; y < grey.rows; ++y) {
     if (!rows.used(y)) continue;
+    int xa = 0, xb = 0;
+    rows.columns(y, d0, d1, grey.cols, &xa, &xb);
     auto* o = out.ptr<std::uint64_t>(y);
     const std::uint8_t* centre = padded.ptr<std::uint8_t>(y + r) + r;
     for (int dy = 0; dy < window; ++dy) {
@@ -117,7 +129,7 @@ void census(const cv::Mat& img, int window, const RowSpans& rows, cv::Mat* out_m
       for (int dx = 0; dx < window; ++dx) {
         if (dx == r && dy == r) continue;
         const std::uint8_t* q = row + dx;
-        for (int x = 0; x < grey.cols; ++x) o[x] = (o[x] << 1) | static_cast<std::uint64_t>(q[x] < centre[x]);
+        for (int x = xa; x <= xb; ++x) o[x] = (o[x] << 1) | static_cast<std::uint64_t>(q[x] < centre[x]);
       }
     }
   }
@@ -820,14 +832,14 @@ void matchingImages(const cv::Mat& left, const cv::Mat& right, const GraphCutSte
   BTImage& bl = buf.bt_left;
   BTImage& br = buf.bt_right;
   if (use_bt) {
-    makeBT(left, rows, &bl);
-    makeBT(right, rows, &br);
+    makeBT(left, rows, 0, 0, &bl);
+    makeBT(right, rows, params.min_disparity, params.max_disparity, &br);
   }
   cv::Mat& cl = buf.census_left;
   cv::Mat& cr = buf.census_right;
   if (use_census) {
-    census(left, params.census_window, rows, &cl, &buf.padded);
-    census(right, params.census_window, rows, &cr, &buf.padded);
+    census(left, params.census_window, rows, 0, 0, &cl, &buf.padded);
+    census(right, params.census_window, rows, params.min_disparity, params.max_disparity, &cr, &buf.padded);
   }
 }
 
