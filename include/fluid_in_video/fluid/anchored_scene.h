@@ -44,6 +44,9 @@ struct DomainFit {
   double margin = 0.5;            // m, horizontally around the object's path and everything placed
   double headroom = 0.25;         // m above the highest thing placed (emitters, volumes, the object's top)
   long max_cells = 160000;        // the voxel size grows (cubically) when the box would hold more cells
+  int object_cells = 0;           // > 0: the voxel is at most the object's width / object_cells (its largest
+                                  // part's wider horizontal side in the newest frame), max_cells not applied:
+                                  // the contact resolved, at a cost ~ (1 / voxel)^4 (docs/fluid.md)
   bool clip_to_background = true; // horizontally inside the background's extent (the room), never
                                   // inside the object's box over the frames seen
   std::string validate() const;

@@ -144,6 +144,7 @@ std::string DomainFit::validate() const {
   if (!(margin >= 0)) return "domain margin must be >= 0 m";
   if (!(headroom >= 0)) return "domain headroom must be >= 0 m";
   if (max_cells < 64) return "domain max_cells must be >= 64";
+  if (object_cells < 0) return "domain object_cells must be >= 0";
   return std::string();
 }
 
@@ -272,7 +273,16 @@ std::string resolveScene(const AnchoredScene& scene, const SceneAnchors& a, cons
     hi.z() = std::max(hi.z(), bottom + (scene.pool.enabled ? scene.pool.depth : 0.0)) + f.headroom;
     double dx = base.voxel_size;
     const long cells = cellCount(lo, hi, dx);
-    if (cells > f.max_cells) {
+    if (f.object_cells > 0) {
+      const Eigen::Vector3d e = a.main_last.sizes();
+      const double fine = std::max(e.x(), e.y()) / f.object_cells;
+      if (fine < dx) {
+        dx = fine;
+        out->notes.push_back(formatNote("voxel size %.3f -> %.4f m for %.0f cells across the object (%.0f cells in the "
+                                        "domain; max_cells not applied)",
+                                        base.voxel_size, dx, f.object_cells, double(cellCount(lo, hi, dx))));
+      }
+    } else if (cells > f.max_cells) {
       dx *= std::cbrt(double(cells) / double(f.max_cells));
       while (cellCount(lo, hi, dx) > f.max_cells) dx *= 1.01;
       out->notes.push_back(formatNote("voxel size %.3f -> %.3f m to keep the fitted domain within max_cells", base.voxel_size,

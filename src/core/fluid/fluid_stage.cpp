@@ -187,6 +187,7 @@ std::string readAnchoredScene(const ParamSource& source, AnchoredScene* scene, A
     f.margin = m.number("margin", f.margin);
     f.headroom = m.number("headroom", f.headroom);
     f.max_cells = static_cast<long>(m.number("max_cells", double(f.max_cells)));
+    f.object_cells = static_cast<int>(m.number("object_cells", double(f.object_cells)));
     f.clip_to_background = flag(m, "clip_to_background", f.clip_to_background);
   }
   if (source.lookup("pool", &m)) {

@@ -220,7 +220,7 @@ JetParticles jetParticles(const fiv::fluid::FluidSolver& solver) {
 int main(int argc, char** argv) {
   std::string frames_arg = "10,16,24", save;
   fiv::fluid::ParticleSurfaceParams surface;
-  double cfl = fiv::fluid::waterPreset().cfl;
+  fiv::fluid::FluidParams fp = fiv::fluid::waterPreset();
   fiv::cli::Parser cli("fiv_liquid_look", "usage: fiv_liquid_look [--frames 10,16,24] [--save DIR]");
   cli.add()("frames", fiv::cli::po::value(&frames_arg)->default_value(frames_arg),
             "frames after the background frames, comma separated")(
@@ -231,7 +231,10 @@ int main(int argc, char** argv) {
       "fewer neighbours: spray")(
       "max-stretch", fiv::cli::po::value(&surface.max_stretch)->default_value(surface.max_stretch),
       "longest / shortest axis of a kernel")(
-      "cfl", fiv::cli::po::value(&cfl)->default_value(cfl), "the solver's cells travelled per sub-step");
+      "cfl", fiv::cli::po::value(&fp.cfl)->default_value(fp.cfl), "the solver's cells travelled per sub-step")(
+      "flip-ratio", fiv::cli::po::value(&fp.flip_ratio)->default_value(fp.flip_ratio), "the solver's FLIP / PIC blend")(
+      "density-correction", fiv::cli::po::value(&fp.density_correction)->default_value(fp.density_correction),
+      "the solver's density projection (0 = off)");
   if (const int rc = cli.parse(argc, argv); rc >= 0) return rc;
   std::set<int> wanted;
   {
@@ -250,11 +253,9 @@ int main(int argc, char** argv) {
   Eigen::Matrix3d R_cw;
   Eigen::Vector3d t_cw;
   ren.cameraToWorld(&R_cw, &t_cw);
-  fiv::fluid::FluidParams fp = fiv::fluid::waterPreset();
   fp.domain_min = {-1.2, 1.4, 0.0};
   fp.domain_max = {1.2, 2.6, 1.2};
   fp.voxel_size = 0.04;
-  fp.cfl = cfl;
   fiv::fluid::FluidSolver solver(fp);
   fiv::fluid::InitialVolume pool;
   pool.shape.min_corner = {-1.2, 1.4, 0.0};

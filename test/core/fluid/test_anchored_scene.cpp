@@ -268,6 +268,31 @@ TEST(AnchoredScene, VoxelGrowsToKeepTheCellBudget) {
   EXPECT_TRUE(noted);
 }
 
+TEST(AnchoredScene, ObjectCellsSetTheVoxelAcrossTheObject) {
+  AnchorTracker tracker;
+  ASSERT_EQ(tracker.setBackground(roomInCamera(), worldFromCamera()), "");
+  tracker.addObject(objectAt(0.0), 0.0);
+  AnchoredScene scene = defaultLikeScene();
+  scene.domain.max_cells = 20000;
+  scene.domain.object_cells = 40;
+  ResolvedScene r;
+  ASSERT_EQ(resolveScene(scene, tracker.anchors(), waterPreset(), &r), "");
+  // The object is 0.4 m wide along x: 1 cm cells, beyond the cell budget, the same box.
+  EXPECT_NEAR(r.params.voxel_size, 0.4 / 40, 1e-4);
+  EXPECT_GT(r.params.cells().prod(), 20000);
+  EXPECT_NEAR(r.params.domain_min.x(), tracker.anchors().object_path.min().x() - 0.4, 1e-9);
+  bool noted = false;
+  for (const std::string& n : r.notes) noted |= n.find("40 cells across the object") != std::string::npos;
+  EXPECT_TRUE(noted);
+  // Coarser than the preset's voxel: the preset's stays.
+  scene.domain.object_cells = 5;
+  scene.domain.max_cells = 10000000;
+  ASSERT_EQ(resolveScene(scene, tracker.anchors(), waterPreset(), &r), "");
+  EXPECT_DOUBLE_EQ(r.params.voxel_size, waterPreset().voxel_size);
+  scene.domain.object_cells = -1;
+  EXPECT_NE(resolveScene(scene, tracker.anchors(), waterPreset(), &r), "");
+}
+
 TEST(AnchoredScene, WorldPlacementsAreKeptAsGiven) {
   AnchoredScene scene;
   AnchoredVolume ball;
