@@ -8,7 +8,9 @@
 #   - the domain around the object's path (its motion extrapolated path_horizon s ahead) plus
 #     `margin`, inside the room's extent, from the floor to above the pour.
 # The walker scenes (scene_walker_*.yaml) are examples in fixed world coordinates.
-domain: {fit: true, margin: 0.5, headroom: 0.25, max_cells: 120000, clip_to_background: true}
+# object_cells: N > 0 sizes the voxel to N cells across the object instead (max_cells not applied;
+# cost ~ (1/voxel)^4, docs/fluid.md "Resolution for the look").
+domain: {fit: true, margin: 0.5, headroom: 0.25, max_cells: 120000, object_cells: 0, clip_to_background: true}
 pool: {anchor: floor, depth: 0.15}
 path_horizon: 2.0             # s the object's motion is extrapolated when the domain is fitted
 anchor_frames: 3              # object frames seen before the scene is placed (the heading needs two)

@@ -5,6 +5,7 @@
 #include "fluid_in_video/fluid/particle_surface.h"
 #include "fluid_in_video/fluid/surface_shell.h"
 
+#include <algorithm>
 #include <cstdio>
 
 namespace fiv {
@@ -416,8 +417,13 @@ void FluidStage::fillOutputs(const FluidInput& in, FluidOutput* out) const {
   }
   if (!in.want_volume && !in.want_surface) return;
   // The liquid the compositor renders: the particles' surface (particle_surface.h).
+  // Its voxel and drops at most half a simulation cell (the particles' spacing), so that a scene
+  // with finer cells (domain object_cells) keeps its kernels resolved; the default cell gives 2 cm.
+  ParticleSurfaceParams sp;
+  sp.voxel_size = std::min(sp.voxel_size, 0.5 * solver_->params().voxel_size);
+  sp.droplet_radius = std::min(sp.droplet_radius, sp.voxel_size);
   std::string e;
-  VoxelGrid liquid = liquidSurfaceLevelSet(*solver_, ParticleSurfaceParams(), &e);
+  VoxelGrid liquid = liquidSurfaceLevelSet(*solver_, sp, &e);
   if (!e.empty()) {
     out->error("particle surface failed, the solver's level set instead: " + e, true);
     liquid = solver_->liquidLevelSet();

@@ -21,7 +21,7 @@
 // --save DIR writes before | after sheets.
 //   fiv_liquid_look [--frames 10,16,24] [--save DIR] [--droplet-radius 0.02] [--spray-neighbours 6]
 //                   [--max-stretch 4]   (the particle surface's parameters, particle_surface.h)
-//                   [--cfl 1]           (the solver's sub-step, fluid_params.h)
+//                   [--cfl 1] [--flip-ratio 0.95] [--density-correction 1]   (the solver's, fluid_params.h)
 #include "fluid_in_video/fluid/fluid_solver.h"
 #include "fluid_in_video/fluid/free_jet.h"
 #include "fluid_in_video/fluid/particle_surface.h"
