@@ -30,6 +30,7 @@
   <arg name="camera_" value="$(eval '/' + arg('camera').strip('/') if arg('camera').startswith('/') else arg('ns_') + '/' + arg('camera').strip('/'))"/>
   <arg name="max_in_flight" default="2"/>                      <!-- pipeline.launch's: frames in the pipeline at once -->
   <arg name="scene_flow_config" default=""/>                   <!-- a YAML over config/scene_flow.yaml (a held-out check of its keys) -->
+  <arg name="completion_config" default=""/>                   <!-- a YAML over config/completion.yaml -->
   <arg name="extra_topics" default=""/>                        <!-- more topics to record, e.g. "/fiv/scene_flow /stereo/right/camera_info" (scripts/fiv_completion_inputs.py) -->
 
   <include file="$(find fluid_in_video)/launch/pipeline.launch">
@@ -48,6 +49,7 @@
     <arg name="camera" value="$(arg camera)"/>
     <arg name="max_in_flight" value="$(arg max_in_flight)"/>
     <arg name="scene_flow_config" value="$(arg scene_flow_config)"/>
+    <arg name="completion_config" value="$(arg completion_config)"/>
     <arg name="start_topics" value="/stereo/left/image_raw /stereo/right/image_raw $(arg start_topic)"/>
   </include>
 

@@ -25,7 +25,7 @@ struct GeometryEvidenceParams {
   int census_window = 5;          // px, odd, 3..7: census transform window side
   int fine_census_window = 3;     // px: also this smaller window, the evidence the larger of both (0 = off)
   int aggregation_radius = 2;     // px: costs averaged over a (2r+1)^2 box
-  bool shiftable_windows = true;  // the best box containing the pixel instead of the centred one
+  bool shiftable_windows = false; // true: the best box containing the pixel instead of the centred one
   double disparity_margin = 1.0;  // px: disparities within this of the background's are "the background's"
   int max_disparity = 64;         // px: largest disparity searched for a nearer match
   double cost_scale = 2.0;        // census bits (window average): a cost difference this large gives |s| = 1

@@ -95,36 +95,68 @@ TEST(BackgroundGeometry, EvidenceSeparatesBackgroundFromNearerObject) {
   EXPECT_TRUE(bad.validate().empty());
 }
 
-// Two textured bars 3 px in front of the plane with a 6 px gap between them, seen in both views:
-// the 5x5 census of a gap pixel also compares bar pixels, the 3x3 one fewer; with both windows
-// the gap leans to background.
-TEST(BackgroundGeometry, SecondWindowKeepsAThinGapBackground) {
-  constexpr int kDbar = kD + 3, kGap0 = 46, kGap1 = 52;  // gap columns [kGap0, kGap1) in the left image
-  const cv::Rect bars(34, 16, 30, 40);
-  const cv::Mat b = texture(3, kW + kDbar + 2), t = texture(11, kW + kDbar + 2);
-  auto onBar = [&](int x, int y) { return bars.contains(cv::Point(x, y)) && (x < kGap0 || x >= kGap1); };
+// Two textured bars d_bar px (disparity) in front of the plane with a 6 px gap between them,
+// columns [kGap0, kGap1) of the left image.
+constexpr int kGap0 = 46, kGap1 = 52;
+const cv::Rect kBars(34, 16, 30, 40);
+
+void barsPair(int d_bar, cv::Mat* left, cv::Mat* right) {
+  const cv::Mat b = texture(3, kW + d_bar + 2), t = texture(11, kW + d_bar + 2);
+  auto onBar = [&](int x, int y) { return kBars.contains(cv::Point(x, y)) && (x < kGap0 || x >= kGap1); };
   cv::Mat l(kH, kW, CV_8UC3), r(kH, kW, CV_8UC3);
   for (int y = 0; y < kH; ++y)
     for (int x = 0; x < kW; ++x) {
       l.at<cv::Vec3b>(y, x) = onBar(x, y) ? t.at<cv::Vec3b>(y, x) : b.at<cv::Vec3b>(y, x);
-      r.at<cv::Vec3b>(y, x) = onBar(x + kDbar, y) ? t.at<cv::Vec3b>(y, x + kDbar) : b.at<cv::Vec3b>(y, x + kD);
+      r.at<cv::Vec3b>(y, x) = onBar(x + d_bar, y) ? t.at<cv::Vec3b>(y, x + d_bar) : b.at<cv::Vec3b>(y, x + kD);
     }
-  l = addNoise(l, 5);
-  r = addNoise(r, 1005);
+  *left = addNoise(l, 5);
+  *right = addNoise(r, 1005);
+}
+
+// Bars 3 px in front, the gap's background seen in both views: the 5x5 census of a gap pixel
+// also compares bar pixels, the 3x3 one fewer; with both windows the gap leans to background.
+// Shiftable windows (the best box holding the pixel), where the second window was chosen.
+TEST(BackgroundGeometry, SecondWindowKeepsAThinGapBackground) {
+  cv::Mat l, r;
+  barsPair(kD + 3, &l, &r);
   const cv::Mat1f disp(kH, kW, static_cast<float>(kD));
   GeometryEvidenceParams one;
   one.fine_census_window = 0;
-  const GeometryEvidenceParams both;  // default: 5x5 and 3x3
+  one.shiftable_windows = true;
+  GeometryEvidenceParams both;  // 5x5 and 3x3
+  both.shiftable_windows = true;
   // The gap's columns whose background the right view sees too (left x + 3 on the gap there).
-  const cv::Rect gap(kGap0, bars.y + 4, kGap1 - kGap0 - 3, bars.height - 8);
+  const cv::Rect gap(kGap0, kBars.y + 4, kGap1 - kGap0 - 3, kBars.height - 8);
   const double e_one = meanIn(backgroundGeometryEvidence(l, r, disp, true, one), gap);
   const double e_both = meanIn(backgroundGeometryEvidence(l, r, disp, true, both), gap);
   std::printf("thin gap: evidence 5x5 %.3f, 5x5 + 3x3 %.3f\n", e_one, e_both);
-  const cv::Rect bar(bars.x + 3, bars.y + 4, kGap0 - bars.x - 6, bars.height - 8);
+  const cv::Rect bar(kBars.x + 3, kBars.y + 4, kGap0 - kBars.x - 6, kBars.height - 8);
   EXPECT_LT(meanIn(backgroundGeometryEvidence(l, r, disp, true, both), bar), -0.5);  // the bars stay nearer
   // Measured -0.229 and +0.103 (fixed seeds): one window calls the gap nearer, both do not.
   EXPECT_LT(e_one, -0.1);
   EXPECT_GT(e_both, 0.05);
+}
+
+// Bars 8 px in front: the right view sees none of the gap's background (the right bar covers
+// it there), so no disparity matches a gap pixel well. A shiftable box of a gap pixel next to a
+// bar lies mostly on the bar and matches at the bar's disparity; the centred box (default)
+// holds more of the gap's own pixels, so the gap looks less nearer (creature_box's legs,
+// docs/segmentation.md).
+TEST(BackgroundGeometry, CentredWindowsLeanAHiddenGapLessNearer) {
+  cv::Mat l, r;
+  barsPair(kD + 8, &l, &r);
+  const cv::Mat1f disp(kH, kW, static_cast<float>(kD));
+  GeometryEvidenceParams shiftable;
+  shiftable.shiftable_windows = true;
+  const GeometryEvidenceParams centred;
+  ASSERT_FALSE(centred.shiftable_windows);
+  const cv::Rect gap(kGap0, kBars.y + 4, kGap1 - kGap0, kBars.height - 8);
+  const double e_shift = meanIn(backgroundGeometryEvidence(l, r, disp, true, shiftable), gap);
+  const double e_centred = meanIn(backgroundGeometryEvidence(l, r, disp, true, centred), gap);
+  std::printf("hidden gap: evidence shiftable %.3f, centred %.3f\n", e_shift, e_centred);
+  const cv::Rect bar(kBars.x + 3, kBars.y + 4, kGap0 - kBars.x - 6, kBars.height - 8);
+  EXPECT_LT(meanIn(backgroundGeometryEvidence(l, r, disp, true, centred), bar), -0.5);  // the bars stay nearer
+  EXPECT_GT(e_centred, e_shift + 0.1);
 }
 
 TEST(BackgroundGeometry, WarpToRightKeepsTheNearerSurface) {
