@@ -31,7 +31,7 @@ fiv_add_nodelet(fiv_floor_plane_nodelet CLASS fluid_in_video/FloorPlane NODE flo
 fiv_add_tool(fiv_fluid_bench SOURCES src/tools/fluid_bench/fluid_bench.cpp LIBS fiv_core_fluid)
 
 fiv_add_unit_test(test_fluid_pressure SOURCES test/core/fluid/test_pressure.cpp LIBS fiv_core_fluid)
-fiv_add_unit_test(test_fluid_liquid SOURCES test/core/fluid/test_liquid.cpp LIBS fiv_core_fluid)
+fiv_add_unit_test(test_fluid_liquid SOURCES test/core/fluid/test_liquid.cpp LIBS fiv_core_fluid TBB::tbb)
 fiv_add_unit_test(test_fluid_smoke SOURCES test/core/fluid/test_smoke.cpp LIBS fiv_core_fluid)
 fiv_add_unit_test(test_fluid_mac_block SOURCES test/core/fluid/test_mac_block.cpp LIBS fiv_core_fluid TBB::tbb)
 if(TARGET test_fluid_mac_block)

@@ -10,6 +10,7 @@
 #include "fluid_in_video/fluid/authoring.h"
 #include "fluid_in_video/fluid/fluid_params.h"
 #include "fluid_in_video/fluid/mac_grid.h"
+#include "fluid_in_video/fluid/particle_arrays.h"
 #include "fluid_in_video/fluid/pressure.h"
 
 #include <cstdint>
@@ -102,8 +103,11 @@ class FluidSolver {
   // Liquid volume in cells whose centre lies deeper than `depth` inside a solid (m^3), from the
   // liquid surface (with its iso-shift) read without the mirror images across solids.
   double liquidVolumeInsideSolid(double depth) const;
-  const std::vector<Eigen::Vector3d>& particlePositions() const { return px_; }
-  const std::vector<Eigen::Vector3d>& particleVelocities() const { return pv_; }
+  // The liquid's particles (stored as floats: ParticleArrays); the two copies are made per call.
+  const ParticleArrays& particles() const { return particles_; }
+  std::size_t particleCount() const { return particles_.size(); }
+  std::vector<Eigen::Vector3d> particlePositions() const { return particles_.positions(); }
+  std::vector<Eigen::Vector3d> particleVelocities() const { return particles_.velocities(); }
   double totalSmoke() const;  // sum of density * dx^3
   double smokeInsideSolid(double depth) const;
 
@@ -168,7 +172,7 @@ class FluidSolver {
   double time_ = 0.0;
   Array3f u_, v_, w_;
   Array3f dens_, temp_;
-  std::vector<Eigen::Vector3d> px_, pv_;
+  ParticleArrays particles_;
   SolidField static_solid_, solid_;
   struct Key {
     double time;
@@ -195,7 +199,7 @@ class FluidSolver {
   Array3f cell_phi_, cell_phi_min_;
   // Buffers of the liquid step, kept between steps (a step allocates nothing once they are sized).
   struct Scratch {
-    std::vector<Eigen::Vector3d> px, pv;        // sort targets
+    ParticleArrays sorted;                      // sort target
     std::vector<std::uint32_t> key;             // per particle: cell key in slab order
     std::vector<std::uint32_t> count;           // per sort chunk and key
     std::vector<std::size_t> slab_start;        // first particle of each slab, and the end

@@ -205,7 +205,8 @@ inline Split split(const Eigen::Vector3d& g) {
 // number of threads: each thread counts and places one contiguous chunk of the particles.
 void FluidSolver::sortParticles() {
   Scratch& S = scratch_;
-  const std::size_t n = px_.size();
+  ParticleArrays& P = particles_;
+  const std::size_t n = P.size();
   const Eigen::Vector3i N = grid_.n;
   const int a = N.z() > N.y() ? 2 : 1;  // slabs across y or z keep the x rows whole
   const int nslabs = (N[a] + kSlabCells - 1) / kSlabCells;
@@ -218,7 +219,7 @@ void FluidSolver::sortParticles() {
   parallelFor(blocks(n), [&](std::ptrdiff_t b) {
     const std::size_t e = std::min(n, std::size_t(b + 1) * kParticleBlock);
     for (std::size_t p = std::size_t(b) * kParticleBlock; p < e; ++p) {
-      const Eigen::Vector3d g = (px_[p] - grid_.origin) * inv;
+      const Eigen::Vector3d g = (P.position(p) - grid_.origin) * inv;
       int c[3];
       for (int d = 0; d < 3; ++d) c[d] = std::clamp(detail::floorInt(g[d]), 0, N[d] - 1);
       const int s = c[a] / kSlabCells;
@@ -257,18 +258,18 @@ void FluidSolver::sortParticles() {
   S.slab_start.resize(std::size_t(nslabs) + 1);
   for (int s = 0; s < nslabs; ++s) S.slab_start[std::size_t(s)] = S.count[std::size_t(s) * slab_keys];
   S.slab_start[std::size_t(nslabs)] = n;
-  S.px.resize(n);
-  S.pv.resize(n);
+  S.sorted.resize(n);
   parallelFor(chunks, [&](std::ptrdiff_t c) {
     std::uint32_t* off = S.count.data() + std::size_t(c) * nkeys;
     for (std::size_t p = chunkBegin(int(c)); p < chunkBegin(int(c) + 1); ++p) {
       const std::uint32_t dst = off[S.key[p]]++;
-      S.px[dst] = px_[p];
-      S.pv[dst] = pv_[p];
+      for (int d = 0; d < 3; ++d) {
+        S.sorted.x[d][dst] = P.x[d][p];
+        S.sorted.v[d][dst] = P.v[d][p];
+      }
     }
   }, 1);
-  px_.swap(S.px);
-  pv_.swap(S.pv);
+  P.swap(S.sorted);
 }
 
 // ------------------------------------------------------------------------------------------
@@ -292,8 +293,8 @@ void FluidSolver::particlesToGrid() {
   const double h = 0.25 * grid_.dx;
   // A particle next to a wall (its blocks fold at the wall), the per-particle way.
   const auto splatAtWall = [&](std::size_t p) {
-    const Split s = split((px_[p] - grid_.origin) * inv);
-    const Eigen::Vector3d& vel = pv_[p];
+    const Split s = split((particles_.position(p) - grid_.origin) * inv);
+    const Eigen::Vector3d vel = particles_.velocity(p);
     scatterPair(acc[0], nx + 1, ny, nz, s.i0[0], s.ih[1], s.ih[2], s.f0[0], s.fh[1], s.fh[2], float(vel.x()));
     scatterPair(acc[1], nx, ny + 1, nz, s.ih[0], s.i0[1], s.ih[2], s.fh[0], s.f0[1], s.fh[2], float(vel.y()));
     scatterPair(acc[2], nx, ny, nz + 1, s.ih[0], s.ih[1], s.i0[2], s.fh[0], s.fh[1], s.f0[2], float(vel.z()));
@@ -302,7 +303,7 @@ void FluidSolver::particlesToGrid() {
   // Mirror image across a nearby solid surface: the solid reads as liquid-filled there too, so
   // that the free surface meets solids without a dip (skipped where the cell is far from solids).
   const auto splatMirror = [&](std::size_t p) {
-    const Eigen::Vector3d& x = px_[p];
+    const Eigen::Vector3d x = particles_.position(p);
     const double phi = detail::solidPhi(gm, solid_.phi, x);
     if (phi < 0 || phi >= grid_.dx) return;
     Eigen::Vector3d g(detail::solidPhi(gm, solid_.phi, x + Eigen::Vector3d(h, 0, 0)) - detail::solidPhi(gm, solid_.phi, x - Eigen::Vector3d(h, 0, 0)),
@@ -329,10 +330,10 @@ void FluidSolver::particlesToGrid() {
       detail::SplatBlock blk;
       for (std::size_t p0 = S.slab_start[s]; p0 < S.slab_start[s + 1]; p0 += kMacBlock) {
         const std::size_t nb = std::min<std::size_t>(kMacBlock, S.slab_start[s + 1] - p0);
-        for (std::size_t e = 0; e < nb; ++e)
-          for (int a = 0; a < 3; ++a) {
-            pos[a][e] = px_[p0 + e][a];
-            vel[a][e] = pv_[p0 + e][a];
+        for (int a = 0; a < 3; ++a)
+          for (std::size_t e = 0; e < nb; ++e) {
+            pos[a][e] = particles_.x[a][p0 + e];
+            vel[a][e] = particles_.v[a][p0 + e];
           }
         detail::splatBlock(gm, pos, vel, dval, &blk);
         for (std::size_t e = 0; e < nb; ++e) {
@@ -373,7 +374,7 @@ void FluidSolver::particlesToGrid() {
 void FluidSolver::particleDensity(Array3f* plain, Array3f* images, Array3f* tmp_plain, Array3f* tmp_images) const {
   const detail::GridMap gm(grid_);
   const int nx = grid_.n.x(), ny = grid_.n.y(), nz = grid_.n.z();
-  const std::size_t n = px_.size();
+  const std::size_t n = particles_.size();
   Array3f* P[2] = {plain, tmp_plain};
   Array3f* I[2] = {images, tmp_images};
   const double inv = 1.0 / grid_.dx, n3 = std::pow(double(params_.particles_per_axis), 3), h = 0.25 * grid_.dx;
@@ -382,7 +383,7 @@ void FluidSolver::particleDensity(Array3f* plain, Array3f* images, Array3f* tmp_
     rho.resize(nx, ny, nz, 0.f);
     if (images) I[half]->resize(nx, ny, nz, 0.f);
     for (std::size_t p = n * std::size_t(half) / 2; p < n * std::size_t(half + 1) / 2; ++p) {
-      const Eigen::Vector3d& x = px_[p];
+      const Eigen::Vector3d x = particles_.position(p);
       const Split s = split((x - grid_.origin) * inv);
       scatter(rho, s.ih[0], s.ih[1], s.ih[2], s.fh[0], s.fh[1], s.fh[2], float(1.0 / n3));
       if (!images || cell_phi_min_.a[detail::cellIndexOf(gm, x)] >= float(grid_.dx)) continue;
@@ -440,7 +441,7 @@ Array3f FluidSolver::liquidPhiFromParticles(bool mirror_solids) const {
 // correctDensity), so the simulated free surface is the one shown and holds the particles'
 // volume. The shift stays far below the cap (figures and cost in docs/fluid.md).
 double FluidSolver::isoShift(const Array3f& phi, std::vector<double>* band_out) const {
-  if (!params_.volume_matched_surface || px_.empty()) return 0.0;
+  if (!params_.volume_matched_surface || particles_.empty()) return 0.0;
   const double dx = grid_.dx, cap = std::max(0.0, params_.max_surface_shift);
   if (cap <= 0) return 0.0;
   const double target = particleVolume() / std::pow(dx, 3);  // in cells
@@ -544,7 +545,7 @@ Array3f FluidSolver::surfacePhi(bool mirror_solids, double* shift) const {
 // liquid volume that the level set sees constant; the velocity is not touched.
 bool FluidSolver::correctDensity(StepReport* rep) {
   const detail::GridMap gm(grid_);
-  if (params_.density_correction <= 0 || px_.empty()) return false;
+  if (params_.density_correction <= 0 || particles_.empty()) return false;
   Scratch& S = scratch_;
   const int nx = grid_.n.x(), ny = grid_.n.y(), nz = grid_.n.z();
   // The density of the moved particles comes from advectParticles: mirrored at the walls only
@@ -636,20 +637,22 @@ bool FluidSolver::correctDensity(StepReport* rep) {
   }
   // Move, then push out of solids (a displaced particle may end inside one).
   const Array3f* const disp[1][3] = {{&du, &dv, &dw}};
-  rep->particles_pushed_out += std::size_t(orderedSum(blocks(px_.size()), &S.sums, [&](std::ptrdiff_t b) {
+  ParticleArrays& P = particles_;
+  rep->particles_pushed_out += std::size_t(orderedSum(blocks(P.size()), &S.sums, [&](std::ptrdiff_t b) {
     double pushed = 0;
-    const std::size_t e = std::min(px_.size(), std::size_t(b + 1) * kParticleBlock);
+    const std::size_t e = std::min(P.size(), std::size_t(b + 1) * kParticleBlock);
     double pos[3][kMacBlock] = {};
     float d[1][3][kMacBlock];
     for (std::size_t p0 = std::size_t(b) * kParticleBlock; p0 < e; p0 += kMacBlock) {
       const std::size_t nb = std::min<std::size_t>(kMacBlock, e - p0);
-      for (std::size_t q = 0; q < nb; ++q)
-        for (int a = 0; a < 3; ++a) pos[a][q] = px_[p0 + q][a];
+      for (int a = 0; a < 3; ++a)
+        for (std::size_t q = 0; q < nb; ++q) pos[a][q] = P.x[a][p0 + q];
       macVelocityBlock(gm, pos, int(nb), disp, 1, d);
       for (std::size_t q = 0; q < nb; ++q) {
-        Eigen::Vector3d& x = px_[p0 + q];
+        Eigen::Vector3d x(pos[0][q], pos[1][q], pos[2][q]);
         x = detail::clampToBox(gm, x + Eigen::Vector3d(d[0][0][q], d[0][1][q], d[0][2][q]));
         pushed += detail::pushOut(gm, solid_.phi, cell_phi_min_, &x);
+        P.setPosition(p0 + q, x);
       }
     }
     return pushed;
@@ -674,8 +677,7 @@ void FluidSolver::emitLiquid(double dt) {
       const double r = em.radius * std::sqrt(U(rng_)), ang = 2 * M_PI * U(rng_), along = U(rng_) * em.speed * dt;
       const Eigen::Vector3d p = em.position + r * (std::cos(ang) * t1 + std::sin(ang) * t2) + along * d;
       if (solidPhiAt(p) < 0) continue;
-      px_.push_back(clampToDomain(p));
-      pv_.push_back(em.speed * d);
+      particles_.push(clampToDomain(p), em.speed * d);
     }
   }
 }
@@ -751,7 +753,8 @@ void FluidSolver::advectParticles(double dt, StepReport* rep) {
   Scratch& S = scratch_;
   const double flip = params_.flip_ratio;
   const double top = grid_.maxCorner().z();
-  const std::size_t n = px_.size();
+  ParticleArrays& P = particles_;
+  const std::size_t n = P.size();
   const bool open = params_.open_top;
   if (open) S.gone.assign(n, 0);
   const int nx = grid_.n.x(), ny = grid_.n.y(), nz = grid_.n.z();
@@ -773,13 +776,14 @@ void FluidSolver::advectParticles(double dt, StepReport* rep) {
         ++counts[c][1];
         return;
       }
-      Eigen::Vector3d& q = px_[p];
-      q = detail::clampToBox(gm, x);
+      Eigen::Vector3d q = detail::clampToBox(gm, x);
       float near = cell_phi_min_.a[detail::cellIndexOf(gm, q)];  // the cell's closest solid node
       if (near < 0.f && detail::pushOut(gm, solid_.phi, cell_phi_min_, &q)) {
         ++counts[c][0];
         near = cell_phi_min_.a[detail::cellIndexOf(gm, q)];
       }
+      P.setPosition(p, q);
+      q = P.position(p);  // the stored (float) position is the one splatted
       const Split sp = split((q - grid_.origin) * inv);
       scatter(rho, sp.ih[0], sp.ih[1], sp.ih[2], sp.fh[0], sp.fh[1], sp.fh[2], n3);
       if (near >= float(grid_.dx)) return;
@@ -796,22 +800,26 @@ void FluidSolver::advectParticles(double dt, StepReport* rep) {
     };
     // Blocks of particles: G2P (FLIP/PIC) and the RK2 mid-point velocity across the block.
     const std::size_t end = n * std::size_t(c + 1) / kDensityChunks;
-    double pos[3][kMacBlock] = {};
+    double pos[3][kMacBlock] = {}, start[3][kMacBlock];
     float vel[2][3][kMacBlock];
     for (std::size_t p0 = n * std::size_t(c) / kDensityChunks; p0 < end; p0 += kMacBlock) {
       const std::size_t nb = std::min<std::size_t>(kMacBlock, end - p0);
-      for (std::size_t e = 0; e < nb; ++e)
-        for (int a = 0; a < 3; ++a) pos[a][e] = px_[p0 + e][a];
+      for (int a = 0; a < 3; ++a)
+        for (std::size_t e = 0; e < nb; ++e) start[a][e] = pos[a][e] = P.x[a][p0 + e];
       macVelocityBlock(gm, pos, int(nb), now_old, 2, vel);
-      for (std::size_t e = 0; e < nb; ++e) {
-        const Eigen::Vector3d vn(vel[0][0][e], vel[0][1][e], vel[0][2][e]), vo(vel[1][0][e], vel[1][1][e], vel[1][2][e]);
-        pv_[p0 + e] = flip * (pv_[p0 + e] + vn - vo) + (1 - flip) * vn;
-        const Eigen::Vector3d mid = px_[p0 + e] + 0.5 * dt * vn;
-        for (int a = 0; a < 3; ++a) pos[a][e] = mid[a];
+      // FLIP/PIC blend and the RK2 mid-point, per axis across the block (contiguous floats: vectorised).
+      for (int a = 0; a < 3; ++a) {
+        float* v = P.v[a].data() + p0;
+        for (std::size_t e = 0; e < nb; ++e) {
+          const double vn = vel[0][a][e], vo = vel[1][a][e];
+          v[e] = float(flip * (double(v[e]) + vn - vo) + (1 - flip) * vn);
+          pos[a][e] = start[a][e] + 0.5 * dt * vn;
+        }
       }
       macVelocityBlock(gm, pos, int(nb), now_old, 1, vel);
       for (std::size_t e = 0; e < nb; ++e)
-        place(p0 + e, px_[p0 + e] + dt * Eigen::Vector3d(vel[0][0][e], vel[0][1][e], vel[0][2][e]));
+        place(p0 + e, Eigen::Vector3d(start[0][e], start[1][e], start[2][e]) +
+                          dt * Eigen::Vector3d(vel[0][0][e], vel[0][1][e], vel[0][2][e]));
     }
   }, 1);
   detail::reshape(&S.rho, nx, ny, nz);
@@ -837,12 +845,10 @@ void FluidSolver::advectParticles(double dt, StepReport* rep) {
   std::size_t k = 0;
   for (std::size_t p = 0; p < n; ++p) {
     if (S.gone[p]) continue;
-    px_[k] = px_[p];
-    pv_[k] = pv_[p];
+    P.copy(p, k);
     ++k;
   }
-  px_.resize(k);
-  pv_.resize(k);
+  P.resize(k);
 }
 
 void FluidSolver::stepLiquid(double dt, StepReport* rep) {

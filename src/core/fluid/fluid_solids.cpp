@@ -150,11 +150,15 @@ double FluidSolver::maxSolidSpeed() const {
 
 void FluidSolver::pushOutOfSolids(StepReport* rep) {
   const detail::GridMap gm(grid_);
-  const std::ptrdiff_t n = std::ptrdiff_t(px_.size()), block = 2048;
+  const std::ptrdiff_t n = std::ptrdiff_t(particles_.size()), block = 2048;
   rep->particles_pushed_out += std::size_t(detail::orderedSum((n + block - 1) / block, &scratch_.sums, [&](std::ptrdiff_t b) {
     double pushed = 0;
-    for (std::ptrdiff_t q = b * block; q < std::min(n, (b + 1) * block); ++q)
-      pushed += detail::pushOut(gm, solid_.phi, cell_phi_min_, &px_[std::size_t(q)]);
+    for (std::ptrdiff_t q = b * block; q < std::min(n, (b + 1) * block); ++q) {
+      Eigen::Vector3d x = particles_.position(std::size_t(q));
+      if (!detail::pushOut(gm, solid_.phi, cell_phi_min_, &x)) continue;
+      particles_.setPosition(std::size_t(q), x);
+      ++pushed;
+    }
     return pushed;
   }, 1));
 }

@@ -76,8 +76,7 @@ std::string FluidSolver::addVolume(const InitialVolume& vol) {
           const Eigen::Vector3d p = grid_.origin + dx * (Eigen::Vector3d(i, j, k) + off);
           if (vol.shape.type != ShapeType::kMesh && !vol.shape.contains(p)) continue;
           if (solidPhiAt(p) < 0) continue;
-          px_.push_back(p);
-          pv_.push_back(vol.velocity);
+          particles_.push(p, vol.velocity);
           ++added;
         }
       }
@@ -152,10 +151,11 @@ Eigen::Vector3d FluidSolver::clampToDomain(const Eigen::Vector3d& p) const {
 double FluidSolver::maxFluidSpeed() const {
   const std::ptrdiff_t block = 4096;
   if (params_.kind == FluidKind::kLiquid) {  // max |v| = sqrt(max |v|^2)
-    const std::ptrdiff_t n = std::ptrdiff_t(pv_.size());
+    const std::ptrdiff_t n = std::ptrdiff_t(particles_.size());
     return std::sqrt(detail::parallelMax((n + block - 1) / block, 0.0, [&](std::ptrdiff_t b) {
       double m = 0;
-      for (std::ptrdiff_t p = b * block; p < std::min(n, (b + 1) * block); ++p) m = std::max(m, pv_[std::size_t(p)].squaredNorm());
+      for (std::ptrdiff_t p = b * block; p < std::min(n, (b + 1) * block); ++p)
+        m = std::max(m, particles_.velocity(std::size_t(p)).squaredNorm());
       return m;
     }));
   }
@@ -224,7 +224,7 @@ StepReport FluidSolver::step(double dt) {
   time_ += dt;
   rep.max_fluid_speed = maxFluidSpeed();
   rep.max_solid_speed = maxSolidSpeed();
-  rep.particles = px_.size();
+  rep.particles = particles_.size();
   return rep;
 }
 
@@ -256,16 +256,15 @@ void FluidSolver::applyDrains() {
   if (drains_.empty()) return;
   if (params_.kind == FluidKind::kLiquid) {
     std::size_t o = 0;
-    for (std::size_t p = 0; p < px_.size(); ++p) {
+    for (std::size_t p = 0; p < particles_.size(); ++p) {
       bool drained = false;
-      for (const auto& d : drains_) drained = drained || d.shape.contains(px_[p]);
+      const Eigen::Vector3d x = particles_.position(p);
+      for (const auto& d : drains_) drained = drained || d.shape.contains(x);
       if (drained) continue;
-      px_[o] = px_[p];
-      pv_[o] = pv_[p];
+      particles_.copy(p, o);
       ++o;
     }
-    px_.resize(o);
-    pv_.resize(o);
+    particles_.resize(o);
   } else {
     for (int k = 0; k < grid_.n.z(); ++k)
       for (int j = 0; j < grid_.n.y(); ++j)
@@ -346,7 +345,7 @@ double FluidSolver::rawLiquidVolume() const {
 
 double FluidSolver::particleVolume() const {
   if (!ok() || params_.kind != FluidKind::kLiquid) return 0.0;
-  return double(px_.size()) * std::pow(grid_.dx / params_.particles_per_axis, 3);
+  return double(particles_.size()) * std::pow(grid_.dx / params_.particles_per_axis, 3);
 }
 
 double FluidSolver::surfaceIsoShift() const {

@@ -439,7 +439,7 @@ std::string FluidStage::summary() const {
     const auto& g = solver_->grid();
     std::snprintf(line, sizeof(line), "%s %s, grid %dx%dx%d of %.3f m in %s, %zu particles, %zu emitters",
                   params_.preset.c_str(), kind, g.n.x(), g.n.y(), g.n.z(), g.dx, params_.world_frame.c_str(),
-                  solver_->particlePositions().size(), emitterCount());
+                  solver_->particleCount(), emitterCount());
   } else {
     std::snprintf(line, sizeof(line), "%s %s, scene placed in the footage at the %d-th object mesh (the background's "
                   "floor and extent, the object's box and path)", params_.preset.c_str(), kind,

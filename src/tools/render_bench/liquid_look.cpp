@@ -175,7 +175,7 @@ JetParticles jetParticles(const fiv::fluid::FluidSolver& solver) {
     *lateral = vel.cross(Vector3d::UnitZ()).normalized();
     *normal = lateral->cross(vel).normalized();
   };
-  const auto& x = solver.particlePositions();
+  const std::vector<Vector3d> x = solver.particlePositions(), v = solver.particleVelocities();
   for (std::size_t i = 0; i < x.size(); ++i) {
     const Vector3d& q = x[i];
     if (q.z() < 0.35 || q.x() > 0.0) continue;  // above the pool, before the walker
@@ -190,7 +190,7 @@ JetParticles jetParticles(const fiv::fluid::FluidSolver& solver) {
     const Vector3d on = kJet.centre(bt);
     up.push_back((q - on).dot(normal));
     side.push_back((q - on).dot(lateral));
-    speed.push_back(solver.particleVelocities()[i].norm() / kJet.velocity(bt).norm());
+    speed.push_back(v[i].norm() / kJet.velocity(bt).norm());
     ut[std::min(7, int(bt / 0.05))].push_back(up.back());
   }
   JetParticles j;

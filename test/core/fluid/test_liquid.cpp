@@ -5,10 +5,12 @@
 
 #include <Eigen/Geometry>
 #include <gtest/gtest.h>
+#include <tbb/global_control.h>
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <utility>
 #include <vector>
 
 using namespace fiv;
@@ -118,6 +120,62 @@ TEST(FluidLiquid, DamBreakConservesVolume) {
   EXPECT_LE(r.worst_raw, 0.025);
   // Neighbouring settings (seed jitter, cfl +-10 %) are measured in docs/fluid.md, not run here:
   // each is another 10-20 s and the binary must stay under a minute on the loaded machine.
+}
+
+// The particles are stored as floats (ParticleArrays) and were doubles (two Eigen::Vector3d) up to
+// 1c1333c: the float layout rounds every stored position and velocity, so single particles part
+// ways in the splash, but the flow's aggregates must track the double layout's. Reference: the
+// dam break's centre of mass (x, z; m) and its mean speed (m/s) every 0.1 s for 1 s, printed by this
+// test on the double layout (1c1333c's particles with the density tolerance of 1e-2).
+TEST(FluidLiquid, FloatParticlesTrackTheDoubleLayout) {
+  const double ref[10][3] = {
+      {-0.229689, 0.188181, 0.677016}, {-0.170543, 0.132382, 1.089236}, {-0.073911, 0.095965, 1.193040},
+      {0.009353, 0.105425, 1.131135},  {0.070955, 0.130943, 0.942550},  {0.112046, 0.153248, 0.678624},
+      {0.136558, 0.162593, 0.501507},  {0.140691, 0.150477, 0.559804},  {0.115296, 0.120796, 0.773528},
+      {0.060292, 0.099464, 0.899870}};
+  FluidParams p = tank(0.8, 0.6, 0.025);
+  p.domain_min.y() = -0.1;
+  p.domain_max.y() = 0.1;
+  FluidSolver s(p);
+  ASSERT_EQ(s.addVolume(box({-0.4, -0.1, 0}, {-0.1, 0.1, 0.45})), "");
+  double worst_com = 0, worst_speed = 0;
+  for (int f = 1; f <= 10; ++f) {
+    s.advanceTo(0.1 * f);
+    const std::vector<Eigen::Vector3d> x = s.particlePositions(), v = s.particleVelocities();
+    Eigen::Vector3d com = Eigen::Vector3d::Zero();
+    double speed = 0;
+    for (std::size_t i = 0; i < x.size(); ++i) com += x[i], speed += v[i].norm();
+    com /= double(x.size());
+    speed /= double(x.size());
+    std::printf("t = %.1f s: centre of mass x %.6f z %.6f m, mean speed %.6f m/s\n", 0.1 * f, com.x(), com.z(), speed);
+    worst_com = std::max({worst_com, std::abs(com.x() - ref[f - 1][0]), std::abs(com.z() - ref[f - 1][1])});
+    worst_speed = std::max(worst_speed, std::abs(speed - ref[f - 1][2]) / ref[f - 1][2]);
+  }
+  std::printf("float against double layout: centre of mass within %.2e m (%.4f dx), mean speed within %.3f %%\n",
+              worst_com, worst_com / p.voxel_size, 100 * worst_speed);
+  EXPECT_LE(worst_com, 0.1 * p.voxel_size);  // measured 0.035 dx
+  EXPECT_LE(worst_speed, 0.03);  // measured 1.3 %
+}
+
+// The particle passes split their work in fixed chunks (the sort's, P2G's slabs two apart, the
+// advection's density chunks) and add partial sums in order: one and two threads give the same
+// particles bit for bit.
+TEST(FluidLiquid, OneAndTwoThreadsGiveTheSameParticles) {
+  const auto run = [](int threads) {
+    tbb::global_control gc(tbb::global_control::max_allowed_parallelism, std::size_t(threads));
+    FluidParams p = tank(0.8, 0.6, 0.025);
+    p.domain_min.y() = -0.1;
+    p.domain_max.y() = 0.1;
+    FluidSolver s(p);
+    EXPECT_EQ(s.addVolume(box({-0.4, -0.1, 0}, {-0.1, 0.1, 0.45})), "");
+    s.advanceTo(0.3);
+    return std::make_pair(s.particlePositions(), s.particleVelocities());
+  };
+  const auto one = run(1), two = run(2);
+  ASSERT_EQ(one.first.size(), two.first.size());
+  std::size_t differ = 0;
+  for (std::size_t i = 0; i < one.first.size(); ++i) differ += one.first[i] != two.first[i] || one.second[i] != two.second[i];
+  EXPECT_EQ(differ, 0u) << "of " << one.first.size() << " particles";
 }
 
 // The output mesh meets the domain walls: liquid against a wall is closed on the wall plane, not
@@ -234,12 +292,13 @@ TEST(FluidLiquid, RotatingPaddleImpartsAngularMomentum) {
       s.advanceTo(t);
     }
     double Lz = 0;
-    for (std::size_t i = 0; i < s.particlePositions().size(); ++i) {
-      const auto& x = s.particlePositions()[i];
-      const auto& v = s.particleVelocities()[i];
+    const std::vector<Eigen::Vector3d> xs = s.particlePositions(), vs = s.particleVelocities();
+    for (std::size_t i = 0; i < xs.size(); ++i) {
+      const auto& x = xs[i];
+      const auto& v = vs[i];
       Lz += x.x() * v.y() - x.y() * v.x();
     }
-    Lz /= double(s.particlePositions().size());
+    Lz /= double(xs.size());
     EXPECT_GT(Lz * omega, 0.0) << "omega " << omega << " Lz " << Lz;
     EXPECT_GT(std::abs(Lz), 0.01);  // m^2/s per particle
   }

@@ -107,7 +107,8 @@ TEST(ParticleSurface, StillPoolIsFlatAndMeetsTheWallsSquare) {
   solver.advanceTo(1.0);
   std::vector<Eigen::Vector3d> jittered;
   addLattice(lo, Eigen::Vector3d(hi.x(), hi.y(), 0.16), 0.15, 7, [](const Eigen::Vector3d&) { return true; }, &jittered);
-  for (const std::vector<Eigen::Vector3d>* pts : {&solver.particlePositions(), static_cast<const std::vector<Eigen::Vector3d>*>(&jittered)}) {
+  const std::vector<Eigen::Vector3d> simulated = solver.particlePositions();
+  for (const std::vector<Eigen::Vector3d>* pts : {&simulated, static_cast<const std::vector<Eigen::Vector3d>*>(&jittered)}) {
     std::string err;
     const VoxelGrid g = particleLevelSet(*pts, kSpacing, lo, hi, ParticleSurfaceParams(), &err);
     ASSERT_TRUE(err.empty()) << err;
