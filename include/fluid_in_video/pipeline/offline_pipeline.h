@@ -81,6 +81,7 @@ struct StageRecord {
   std::string reason;
   std::vector<StageNote> notes;
   double ms = 0.0;             // wall time in the stage
+  double cpu_ms = 0.0;         // the process's CPU time meanwhile (all its threads: only the stage's own with threads off)
 };
 
 struct FrameResult {

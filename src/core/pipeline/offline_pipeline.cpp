@@ -4,6 +4,7 @@
 #include "fluid_in_video/fluid/world_frame.h"
 
 #include <chrono>
+#include <ctime>
 #include <condition_variable>
 #include <deque>
 #include <mutex>
@@ -92,6 +93,12 @@ void take(const StageReport& r, double ms, StageRecord* rec) {
 
 double msSince(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
 
+double processCpuMs() {
+  timespec t{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return 1e3 * double(t.tv_sec) + 1e-6 * double(t.tv_nsec);
+}
+
 }  // namespace
 
 struct OfflinePipeline::Impl {
@@ -144,6 +151,7 @@ struct OfflinePipeline::Impl {
 };
 
 void OfflinePipeline::Impl::run(Stage s, Job* j) {
+  const double cpu0 = processCpuMs();
   switch (s) {
     case kSegmentation: segment(j); break;
     case kStereo: matchStereo(j); break;
@@ -153,6 +161,7 @@ void OfflinePipeline::Impl::run(Stage s, Job* j) {
     case kCompositor: composite(j); break;
     default: break;
   }
+  record(j, s).cpu_ms = processCpuMs() - cpu0;
 }
 
 void OfflinePipeline::Impl::segment(Job* j) {

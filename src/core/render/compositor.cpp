@@ -99,8 +99,9 @@ struct Uniforms {
 struct Compositor::Impl {
   std::unique_ptr<EglContext> egl;
   std::mutex mutex;
-  GLuint liquid = 0, liquid_fixed = 0, smoke = 0, light = 0;  // liquid: the hierarchical march; liquid_fixed: the fixed one
-  GLuint vao = 0, fbo = 0, fbo_frame = 0;
+  // liquid: the hierarchical march; liquid_fixed: the fixed one; liquid_mask: the pixels whose ray meets the liquid
+  GLuint liquid = 0, liquid_fixed = 0, liquid_mask = 0, smoke = 0, light = 0;
+  GLuint vao = 0, fbo = 0, fbo_frame = 0, rb_stencil = 0;
   GLuint tex_frame = 0, tex_depth = 0, tex_grid = 0, tex_light = 0, tex_out = 0, tex_out_depth = 0;
   int out_w = 0, out_h = 0;
   Eigen::Vector3i light_dims = Eigen::Vector3i::Zero();
@@ -109,24 +110,28 @@ struct Compositor::Impl {
   bool init(std::string* error) {
     std::string log;
     const std::string common = shaders::kCommon;
-    for (bool hierarchical : {true, false}) {
+    for (GLuint* prog : {&liquid, &liquid_fixed, &liquid_mask}) {
       GLuint vs = compile(GL_VERTEX_SHADER, shaders::kVertex, &log);
-      const std::string march = std::string("#define FIV_HIERARCHICAL_MARCH ") + (hierarchical ? "1\n" : "0\n");
-      GLuint fl = compile(GL_FRAGMENT_SHADER, common + march + shaders::kLiquid, &log);
-      if (vs && fl) (hierarchical ? liquid : liquid_fixed) = link({vs, fl}, &log);
+      const bool mask = prog == &liquid_mask;
+      const std::string defines = std::string("#define FIV_HIERARCHICAL_MARCH ") + (prog == &liquid_fixed ? "0" : "1") +
+                                  "\n#define FIV_MASK_PASS " + (mask ? "1" : "0") + "\n#define FIV_MISS " +
+                                  (mask ? "discard" : "return") + "\n";
+      GLuint fl = compile(GL_FRAGMENT_SHADER, common + defines + shaders::kLiquid, &log);
+      if (vs && fl) *prog = link({vs, fl}, &log);
     }
     GLuint vs = compile(GL_VERTEX_SHADER, shaders::kVertex, &log);
     GLuint fs = compile(GL_FRAGMENT_SHADER, common + shaders::kSmoke, &log);
     if (vs && fs) smoke = link({vs, fs}, &log);
     GLuint cs = compile(GL_COMPUTE_SHADER, shaders::kLightCompute, &log);
     if (cs) light = link({cs}, &log);
-    if (!liquid || !liquid_fixed || !smoke || !light) {
+    if (!liquid || !liquid_fixed || !liquid_mask || !smoke || !light) {
       *error = "shader build failed on " + egl->info().summary() + ": " + log;
       return false;
     }
     glGenVertexArrays(1, &vao);
     glGenFramebuffers(1, &fbo);
     glGenFramebuffers(1, &fbo_frame);
+    glGenRenderbuffers(1, &rb_stencil);
     GLuint t[6];
     glGenTextures(6, t);
     tex_frame = t[0], tex_depth = t[1], tex_grid = t[2], tex_light = t[3], tex_out = t[4], tex_out_depth = t[5];
@@ -176,9 +181,11 @@ Compositor::~Compositor() {
     glDeleteTextures(6, t);
     glDeleteFramebuffers(1, &impl_->fbo);
     glDeleteFramebuffers(1, &impl_->fbo_frame);
+    glDeleteRenderbuffers(1, &impl_->rb_stencil);
     glDeleteVertexArrays(1, &impl_->vao);
     glDeleteProgram(impl_->liquid);
     glDeleteProgram(impl_->liquid_fixed);
+    glDeleteProgram(impl_->liquid_mask);
     glDeleteProgram(impl_->smoke);
     glDeleteProgram(impl_->light);
     impl_->egl->release();
@@ -399,6 +406,9 @@ bool Compositor::Impl::draw(const cv::Mat& frame, const cv::Mat& depth, const St
     glBindFramebuffer(GL_FRAMEBUFFER, fbo);
     glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, tex_out, 0);
     glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT1, GL_TEXTURE_2D, tex_out_depth, 0);
+    glBindRenderbuffer(GL_RENDERBUFFER, rb_stencil);
+    glRenderbufferStorage(GL_RENDERBUFFER, GL_DEPTH24_STENCIL8, w, h);
+    glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_STENCIL_ATTACHMENT, GL_RENDERBUFFER, rb_stencil);
     const GLenum bufs[2] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1};
     glDrawBuffers(2, bufs);
     if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) {
@@ -445,58 +455,60 @@ bool Compositor::Impl::draw(const cv::Mat& frame, const cv::Mat& depth, const St
   }
 
   const GLuint prog = is_smoke ? smoke : p.hierarchical_march ? liquid : liquid_fixed;
-  glUseProgram(prog);
-  Uniforms u{prog};
-  u.i("uFrame", 0);
-  u.i("uDepth", 1);
-  u.i("uMaxLevel", int(depth_levels.size()) - 1);
-  u.i("uGrid", 2);
-  u.v4("uIntr", float(cam.fx), float(cam.fy), float(cam.cx), float(cam.cy));
-  u.v2("uSize", float(w), float(h));
-  u.m3("uC2G", c2g);
-  u.v3("uC2Gt", c2gt);
-  u.m3("uG2C", fluid.rotation);
-  u.v3("uOrigin", g.origin);
-  u.f("uVoxel", g.voxel_size);
-  u.v3("uDims", dims);
-  u.v3("uBoxMin", box_lo);
-  u.v3("uBoxMax", box_hi);
-  // A continued face clamps the texture coordinate to its edge cells' centres.
-  Eigen::Vector3f tc_lo = Eigen::Vector3f::Constant(-1e30f), tc_hi = Eigen::Vector3f::Constant(1e30f);
-  for (int a = 0; a < 3 && !is_smoke; ++a) {
-    if (p.extend_faces[2 * a]) tc_lo[a] = 0.5f / dims[a];
-    if (p.extend_faces[2 * a + 1]) tc_hi[a] = 1.f - 0.5f / dims[a];
-  }
-  u.v3("uTcLo", tc_lo);
-  u.v3("uTcHi", tc_hi);
-  u.f("uNear", p.near_plane);
-  u.v3("uLightDir", light_cam);
-  u.v3("uLightRGB", p.light_rgb);
-  if (is_smoke) {
-    u.i("uLight", 3);
-    u.f("uExt", p.smoke_extinction);
-    u.f("uAlbedo", p.smoke_albedo);
-    u.f("uAmbient", p.smoke_ambient);
-    u.f("uStep", p.smoke_step_voxels * g.voxel_size);
-    u.v3("uSmokeRGB", p.smoke_rgb);
-  } else {
-    u.f("uIor", p.ior);
-    u.v3("uAbsorption", p.absorption);
-    u.f("uReflScale", p.reflection_scale);
-    u.f("uSpecular", p.specular);
-    u.f("uShininess", p.shininess);
-    u.i("uMaxTrace", p.max_trace_steps);
-    u.f("uMinStep", p.min_step_voxels * g.voxel_size);
-    u.f("uEps", 0.05f * g.voxel_size);
-    u.i("uMaxBounces", p.max_internal_bounces);
-    u.f("uMarchStep", p.march_step);
-    u.f("uMarchPx", p.march_step_px);
-    u.i("uMaxMarch", p.max_march_steps);
-    u.i("uBisect", p.bisection_steps);
-    u.i("uBias", p.discontinuity_bias ? 1 : 0);
-    u.f("uDiscThr", p.discontinuity_threshold);
-    u.f("uFarOffset", p.far_side_offset_px);
-  }
+  const auto use = [&](GLuint program) {
+    glUseProgram(program);
+    Uniforms u{program};
+    u.i("uFrame", 0);
+    u.i("uDepth", 1);
+    u.i("uMaxLevel", int(depth_levels.size()) - 1);
+    u.i("uGrid", 2);
+    u.v4("uIntr", float(cam.fx), float(cam.fy), float(cam.cx), float(cam.cy));
+    u.v2("uSize", float(w), float(h));
+    u.m3("uC2G", c2g);
+    u.v3("uC2Gt", c2gt);
+    u.m3("uG2C", fluid.rotation);
+    u.v3("uOrigin", g.origin);
+    u.f("uVoxel", g.voxel_size);
+    u.v3("uDims", dims);
+    u.v3("uBoxMin", box_lo);
+    u.v3("uBoxMax", box_hi);
+    // A continued face clamps the texture coordinate to its edge cells' centres.
+    Eigen::Vector3f tc_lo = Eigen::Vector3f::Constant(-1e30f), tc_hi = Eigen::Vector3f::Constant(1e30f);
+    for (int a = 0; a < 3 && !is_smoke; ++a) {
+      if (p.extend_faces[2 * a]) tc_lo[a] = 0.5f / dims[a];
+      if (p.extend_faces[2 * a + 1]) tc_hi[a] = 1.f - 0.5f / dims[a];
+    }
+    u.v3("uTcLo", tc_lo);
+    u.v3("uTcHi", tc_hi);
+    u.f("uNear", p.near_plane);
+    u.v3("uLightDir", light_cam);
+    u.v3("uLightRGB", p.light_rgb);
+    if (is_smoke) {
+      u.i("uLight", 3);
+      u.f("uExt", p.smoke_extinction);
+      u.f("uAlbedo", p.smoke_albedo);
+      u.f("uAmbient", p.smoke_ambient);
+      u.f("uStep", p.smoke_step_voxels * g.voxel_size);
+      u.v3("uSmokeRGB", p.smoke_rgb);
+    } else {
+      u.f("uIor", p.ior);
+      u.v3("uAbsorption", p.absorption);
+      u.f("uReflScale", p.reflection_scale);
+      u.f("uSpecular", p.specular);
+      u.f("uShininess", p.shininess);
+      u.i("uMaxTrace", p.max_trace_steps);
+      u.f("uMinStep", p.min_step_voxels * g.voxel_size);
+      u.f("uEps", 0.05f * g.voxel_size);
+      u.i("uMaxBounces", p.max_internal_bounces);
+      u.f("uMarchStep", p.march_step);
+      u.f("uMarchPx", p.march_step_px);
+      u.i("uMaxMarch", p.max_march_steps);
+      u.i("uBisect", p.bisection_steps);
+      u.i("uBias", p.discontinuity_bias ? 1 : 0);
+      u.f("uDiscThr", p.discontinuity_threshold);
+      u.f("uFarOffset", p.far_side_offset_px);
+    }
+  };
   // Every pixel first gets the frame and "no liquid" (what the shaders give a ray that misses the
   // box); the shaders then run only inside the box's screen rectangle (llvmpipe runs every
   // branch of a shader for every pixel it shades, an early return included).
@@ -519,7 +531,29 @@ bool Compositor::Impl::draw(const cv::Mat& frame, const cv::Mat& depth, const St
   glDisable(GL_DEPTH_TEST);
   glDisable(GL_BLEND);
   glBindVertexArray(vao);
-  if (rect[2] > 0 && rect[3] > 0) glDrawArrays(GL_TRIANGLES, 0, 3);
+  if (rect[2] > 0 && rect[3] > 0 && !is_smoke) {
+    // The pixels whose primary ray meets the liquid set the stencil (the others keep the frame and
+    // "no liquid", what the full shader gives them); only those run the full shader, which on
+    // llvmpipe costs every pixel it shades the same, hit or not.
+    const GLint zero = 0;
+    glStencilMask(0xFF);
+    glClearBufferiv(GL_STENCIL, 0, &zero);
+    glEnable(GL_STENCIL_TEST);
+    glStencilFunc(GL_ALWAYS, 1, 0xFF);
+    glStencilOp(GL_KEEP, GL_KEEP, GL_REPLACE);
+    glColorMask(GL_FALSE, GL_FALSE, GL_FALSE, GL_FALSE);
+    use(liquid_mask);
+    glDrawArrays(GL_TRIANGLES, 0, 3);
+    glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
+    glStencilFunc(GL_EQUAL, 1, 0xFF);
+    glStencilOp(GL_KEEP, GL_KEEP, GL_KEEP);
+    use(prog);
+    glDrawArrays(GL_TRIANGLES, 0, 3);
+    glDisable(GL_STENCIL_TEST);
+  } else if (rect[2] > 0 && rect[3] > 0) {
+    use(prog);
+    glDrawArrays(GL_TRIANGLES, 0, 3);
+  }
   glDisable(GL_SCISSOR_TEST);
   out->create(h, w, CV_8UC3);
   glReadBuffer(GL_COLOR_ATTACHMENT0);

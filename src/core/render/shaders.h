@@ -81,6 +81,8 @@ vec3 primaryRay(out ivec2 ij, out float tScene) {
 }
 )GLSL";
 
+// FIV_MASK_PASS 1 (with FIV_MISS discard) compiles only the primary ray's search: the pixels whose
+// ray meets the liquid survive (they set the stencil); 0 (FIV_MISS return) is the whole shading.
 constexpr const char* kLiquid = R"GLSL(
 uniform float uIor;
 uniform vec3 uAbsorption;    // 1/m
@@ -378,7 +380,7 @@ void main() {
   float t0 = max(box.x, uNear / d.z), t1 = min(box.y, tScene);
   fragColor = vec4(src, 1.0);
   fragFluidDepth = 0.0;
-  if (!(t0 < t1)) return;
+  if (!(t0 < t1)) FIV_MISS;
   // Sphere tracing to the first zero crossing before the scene.
   float t = t0;
   float phi = field(t * d);
@@ -396,9 +398,14 @@ void main() {
       t = tn;
       phi = pn;
     }
-    if (!hit) return;
+    if (!hit) FIV_MISS;
+#if !FIV_MASK_PASS
     t = refineCrossing(vec3(0.0), d, t, phi, tn, pn);  // after the loop: once per SIMD group
+#endif
   }
+#if FIV_MASK_PASS
+}
+#else
   vec3 p = t * d;
   fragFluidDepth = p.z;
   // One trace inside the liquid, from here when the camera is in it, else along the refracted ray
@@ -437,6 +444,7 @@ void main() {
   if (uSpecular > 0.0) colour += uSpecular * uLightRGB * pow(max(dot(r, uLightDir), 0.0), uShininess);
   fragColor = vec4(colour, 1.0);
 }
+#endif
 )GLSL";
 
 constexpr const char* kSmoke = R"GLSL(

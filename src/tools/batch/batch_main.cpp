@@ -49,10 +49,11 @@ void logOnce(std::string key, const std::string& what, int first = 3) {
 // As fiv_stats_summary: frames = processed, dropped counted apart, mean over processed.
 struct StageTime {
   unsigned frames = 0, dropped = 0;
-  double total_ms = 0, max_ms = 0;
-  void add(double ms, bool ok) {
+  double total_ms = 0, max_ms = 0, total_cpu_ms = 0;
+  void add(double ms, bool ok, double cpu_ms = 0) {
     (ok ? frames : dropped)++;
     total_ms += ms;
+    total_cpu_ms += cpu_ms;
     max_ms = std::max(max_ms, ms);
   }
 };
@@ -173,7 +174,7 @@ int main(int argc, char** argv) {
   auto sink = [&](fiv::pipeline::FrameResult&& r) {
     for (const fiv::pipeline::StageRecord& s : r.stages) {
       logStage(s, r.stamp);
-      stats[s.stage].add(s.ms, s.ran && s.status != fiv::StageStatus::kDropped);
+      stats[s.stage].add(s.ms, s.ran && s.status != fiv::StageStatus::kDropped, s.cpu_ms);
     }
     const auto t0 = Clock::now();
     std::string werr;
@@ -219,11 +220,18 @@ int main(int argc, char** argv) {
   if (!writer.close(&err)) std::fprintf(stderr, "fiv_batch: video not closed cleanly: %s\n", err.c_str());
 
   std::ofstream md(out_dir + "/stats.md");
-  md << "| stage | frames | dropped | mean ms/frame | max ms/frame |\n|---|---|---|---|---|\n";
+  // CPU: the process's (every thread's) time in the stage, the stage's own only when one runs at a time.
+  md << "| stage | frames | dropped | mean ms/frame | max ms/frame | CPU ms/frame (threads off) |\n"
+        "|---|---|---|---|---|---|\n";
   for (const auto& kv : stats) {
+    const unsigned all = kv.second.frames + kv.second.dropped;
+    char cpu[32] = "-";
+    if (!options.threads && all && kv.first != "video_writer" && kv.first != "export")
+      std::snprintf(cpu, sizeof(cpu), "%.1f", kv.second.total_cpu_ms / all);
     char line[256];
-    std::snprintf(line, sizeof(line), "| %s | %u | %u | %.1f | %.1f |\n", kv.first.c_str(), kv.second.frames,
-                  kv.second.dropped, kv.second.frames ? kv.second.total_ms / kv.second.frames : 0.0, kv.second.max_ms);
+    std::snprintf(line, sizeof(line), "| %s | %u | %u | %.1f | %.1f | %s |\n", kv.first.c_str(), kv.second.frames,
+                  kv.second.dropped, kv.second.frames ? kv.second.total_ms / kv.second.frames : 0.0, kv.second.max_ms,
+                  cpu);
     md << line;
   }
   char tail[320];
