@@ -8,6 +8,8 @@
 #include <Eigen/Geometry>
 #include <opencv2/core/utility.hpp>
 
+#include <immintrin.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -370,37 +372,65 @@ class AmgPreconditioner {
 };
 
 // The system as 3x3 blocks in compressed block rows (one column index per block instead of
-// nine), for the block-Jacobi CG below. Every block is symmetric (lambda I + d d^T and sums of
-// them), so each holds its upper triangle only: xx xy xz yy yz zz (the multiply streams 2/3 of the
-// bytes).
+// nine). Every block is symmetric (lambda I + d d^T and sums of them): xx xy xz yy yz zz, stored
+// as the coefficients of the three rows' sums lane by lane (rows 0 and 1: (b0 x0 + b1 x1) + b2 x2,
+// row 2: (b4 x1 + b5 x2) + b2 x0, the order of Eigen's acc.noalias() += B * x on 3-vectors, so
+// the products are the same to the bit): [xx xy yz xz | xy yy zz 0].
+struct alignas(64) Block {
+  double c[8];
+};
+
 struct BlockRows {
   std::vector<int> start;                // m + 1
   std::vector<int> col;                  // block column per block
-  std::vector<std::array<double, 6>> block;
+  std::vector<Block> block;
 
-  static std::array<double, 6> pack(const Eigen::Matrix3d& b) {
-    return {b(0, 0), b(0, 1), b(0, 2), b(1, 1), b(1, 2), b(2, 2)};
+  static Block pack(const Eigen::Matrix3d& b) {
+    return {{b(0, 0), b(0, 1), b(1, 2), b(0, 2), b(0, 1), b(1, 1), b(2, 2), 0.0}};
   }
-  // The sums in the order of Eigen's acc.noalias() += B * x on 3-vectors (rows 0 and 1: (b0 x0 +
-  // b1 x1) + b2 x2; row 2: b0 x0 + (b1 x1 + b2 x2)), so the products are the same to the bit.
-  // The block rows on both cores (each row's sum is the same on any thread).
+  // The block rows on both cores above kParallelRows (each row's sum is the same on any thread).
   void multiply(const Eigen::VectorXd& x, Eigen::VectorXd* y) const {
+    static const bool avx2 = __builtin_cpu_supports("avx2");
     const int m = static_cast<int>(start.size()) - 1;
-    const double* xp = x.data();
-    double* yp = y->data();
     inRowRanges(m, [&](int u0, int u1) {
-      for (int u = u0; u < u1; ++u) {
-        double a0 = 0.0, a1 = 0.0, a2 = 0.0;
-        for (int k = start[u]; k < start[u + 1]; ++k) {
-          const double* b = block[k].data();
-          const double* v = xp + 3 * col[k];
-          a0 = a0 + ((b[0] * v[0] + b[1] * v[1]) + b[2] * v[2]);
-          a1 = a1 + ((b[1] * v[0] + b[3] * v[1]) + b[4] * v[2]);
-          a2 = a2 + (b[2] * v[0] + (b[4] * v[1] + b[5] * v[2]));
-        }
-        yp[3 * u] = a0, yp[3 * u + 1] = a1, yp[3 * u + 2] = a2;
-      }
+      if (avx2) multiplyRowsAvx2(u0, u1, x.data(), y->data());
+      else multiplyRows(u0, u1, x.data(), y->data());
     });
+  }
+  void multiplyRows(int u0, int u1, const double* xp, double* yp) const {
+    for (int u = u0; u < u1; ++u) {
+      double a0 = 0.0, a1 = 0.0, a2 = 0.0;
+      for (int k = start[u]; k < start[u + 1]; ++k) {
+        const double* b = block[k].c;
+        const double* v = xp + 3 * col[k];
+        a0 = a0 + ((b[0] * v[0] + b[4] * v[1]) + b[3] * v[2]);
+        a1 = a1 + ((b[1] * v[0] + b[5] * v[1]) + b[2] * v[2]);
+        a2 = a2 + ((b[2] * v[1] + b[6] * v[2]) + b[3] * v[0]);
+      }
+      yp[3 * u] = a0, yp[3 * u + 1] = a1, yp[3 * u + 2] = a2;
+    }
+  }
+  // The same multiplies and adds, the three rows in the lanes of one vector (no FMA: the
+  // products are rounded as above).
+  __attribute__((target("avx2"))) void multiplyRowsAvx2(int u0, int u1, const double* xp, double* yp) const {
+    const __m256i three = _mm256_setr_epi64x(-1, -1, -1, 0);
+    for (int u = u0; u < u1; ++u) {
+      __m256d acc = _mm256_setzero_pd();
+      for (int k = start[u]; k < start[u + 1]; ++k) {
+        const __m256d bx = _mm256_load_pd(block[k].c), by = _mm256_load_pd(block[k].c + 4);
+        const __m256d bz = _mm256_permute4x64_pd(bx, _MM_SHUFFLE(3, 3, 2, 3));  // xz yz xz
+        const __m256d v = _mm256_maskload_pd(xp + 3 * col[k], three);
+        const __m256d vx = _mm256_permute4x64_pd(v, _MM_SHUFFLE(3, 1, 0, 0));  // x0 x0 x1
+        const __m256d vy = _mm256_permute4x64_pd(v, _MM_SHUFFLE(3, 2, 1, 1));  // x1 x1 x2
+        const __m256d vz = _mm256_permute4x64_pd(v, _MM_SHUFFLE(3, 0, 2, 2));  // x2 x2 x0
+        const __m256d sum = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(bx, vx), _mm256_mul_pd(by, vy)),
+                                          _mm256_mul_pd(bz, vz));
+        acc = _mm256_add_pd(acc, sum);
+      }
+      alignas(32) double a[4];
+      _mm256_store_pd(a, acc);
+      yp[3 * u] = a[0], yp[3 * u + 1] = a[1], yp[3 * u + 2] = a[2];
+    }
   }
   // f(u0, u1) over [0, m) in two ranges of OpenCV's pool; one call below kParallelRows.
   template <typename F> static void inRowRanges(int m, F f) {
