@@ -8,7 +8,10 @@
 #include <Eigen/Geometry>
 #include <opencv2/core/utility.hpp>
 
+#if defined(__x86_64__) || defined(__i386__)
+#define FIV_COMPLETION_AVX2 1
 #include <immintrin.h>
+#endif
 
 #include <algorithm>
 #include <chrono>
@@ -390,12 +393,16 @@ struct BlockRows {
   }
   // The block rows on both cores above kParallelRows (each row's sum is the same on any thread).
   void multiply(const Eigen::VectorXd& x, Eigen::VectorXd* y) const {
-    static const bool avx2 = __builtin_cpu_supports("avx2");
     const int m = static_cast<int>(start.size()) - 1;
+#ifdef FIV_COMPLETION_AVX2
+    static const bool avx2 = __builtin_cpu_supports("avx2");
     inRowRanges(m, [&](int u0, int u1) {
       if (avx2) multiplyRowsAvx2(u0, u1, x.data(), y->data());
       else multiplyRows(u0, u1, x.data(), y->data());
     });
+#else
+    inRowRanges(m, [&](int u0, int u1) { multiplyRows(u0, u1, x.data(), y->data()); });
+#endif
   }
   void multiplyRows(int u0, int u1, const double* xp, double* yp) const {
     for (int u = u0; u < u1; ++u) {
@@ -410,6 +417,7 @@ struct BlockRows {
       yp[3 * u] = a0, yp[3 * u + 1] = a1, yp[3 * u + 2] = a2;
     }
   }
+#ifdef FIV_COMPLETION_AVX2
   // The same multiplies and adds, the three rows in the lanes of one vector (no FMA: the
   // products are rounded as above).
   __attribute__((target("avx2"))) void multiplyRowsAvx2(int u0, int u1, const double* xp, double* yp) const {
@@ -432,6 +440,7 @@ struct BlockRows {
       yp[3 * u] = a[0], yp[3 * u + 1] = a[1], yp[3 * u + 2] = a[2];
     }
   }
+#endif
   // f(u0, u1) over [0, m) in two ranges of OpenCV's pool; one call below kParallelRows.
   template <typename F> static void inRowRanges(int m, F f) {
     constexpr int kParallelRows = 2048;
