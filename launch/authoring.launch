@@ -20,7 +20,7 @@
   <arg name="scene_file" value="$(eval arg('scene') if arg('scene') else find('fluid_in_video') + ('/config/scene_walker_smoke.yaml' if arg('preset') == 'smoke' else '/config/scene_walker_hose.yaml'))"/>
 
   <node if="$(arg standalone)" pkg="nodelet" type="nodelet" name="$(arg manager)" args="manager" output="screen"/>
-  <node pkg="nodelet" type="nodelet" name="fiv_emitter_markers" args="load fluid_in_video/EmitterMarkers $(arg manager)"
+  <node pkg="nodelet" type="nodelet" name="fiv_emitter_markers" args="load fluid_in_video/EmitterMarkers $(arg manager) --no-bond"
         output="screen">
     <rosparam file="$(arg scene_file)" command="load"/>
     <param name="frame" value="$(arg frame)"/>

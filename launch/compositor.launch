@@ -13,10 +13,13 @@
   <arg name="png_dir" default=""/>                 <!-- also PNG frames there when set -->
   <arg name="fps" default="15.0"/>
   <arg name="respawn" default="false"/>
+  <!-- the loader's bond only where it is respawned: under heavy load a missed heartbeat (4 s) made
+       the manager unload a stage silently (docs/robustness.md "Bonds") -->
+  <arg name="bond_flag" value="$(eval '' if respawn else '--no-bond')"/>
   <arg name="preset" default="water"/>             <!-- honey: also config/compositor_honey.yaml (its colour) -->
 
   <node if="$(arg standalone)" pkg="nodelet" type="nodelet" name="$(arg manager)" args="manager" output="screen"/>
-  <node pkg="nodelet" type="nodelet" name="compositor" args="load fluid_in_video/Compositor $(arg manager)"
+  <node pkg="nodelet" type="nodelet" name="compositor" args="load fluid_in_video/Compositor $(arg manager) $(arg bond_flag)"
         output="screen" respawn="$(arg respawn)">
     <rosparam command="load" file="$(find fluid_in_video)/config/compositor.yaml"/>
     <rosparam if="$(eval preset == 'honey')" command="load" file="$(find fluid_in_video)/config/compositor_honey.yaml"/>
@@ -26,7 +29,7 @@
     <param name="sync_timeout" value="$(arg sync_timeout)"/>
   </node>
   <node unless="$(eval output == '')" pkg="nodelet" type="nodelet" name="composite_writer"
-        args="load fluid_in_video/VideoWriter $(arg manager)" output="screen">
+        args="load fluid_in_video/VideoWriter $(arg manager) --no-bond" output="screen">
     <remap from="image" to="composite/image"/>
     <param name="output" value="$(arg output)"/>
     <param name="png_dir" value="$(arg png_dir)"/>

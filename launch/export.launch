@@ -12,7 +12,7 @@
   <arg name="image" default="/stereo/left/image_rect_color"/>
   <arg name="frame_done" default="fiv_video_writer/written"/>     <!-- a frame's last message -->
   <arg name="world_frame" default="fiv_world"/>
-  <node pkg="nodelet" type="nodelet" name="fiv_exporter" args="load fluid_in_video/Exporter $(arg manager)" output="screen">
+  <node pkg="nodelet" type="nodelet" name="fiv_exporter" args="load fluid_in_video/Exporter $(arg manager) --no-bond" output="screen">
     <remap from="fluid_surface" to="fluid/surface"/>
     <remap from="fluid_volume" to="fluid/volume"/>
     <remap from="camera_info" to="$(arg camera_info)"/>

@@ -12,6 +12,9 @@
   <arg name="scene" default=""/>                            <!-- scene YAML; "" = scene_default (liquids) / scene_default_smoke (smoke): placed in the footage -->
   <arg name="output_dir" default=""/>                       <!-- .vdb/.ply per frame there when set -->
   <arg name="respawn" default="false"/>
+  <!-- the loader's bond only where it is respawned: under heavy load a missed heartbeat (4 s) made
+       the manager unload a stage silently (docs/robustness.md "Bonds") -->
+  <arg name="bond_flag" value="$(eval '' if respawn else '--no-bond')"/>
   <arg name="live" default="false"/>                        <!-- true: keep only the newest object mesh, simulate at most 0.2 s per mesh -->
   <arg name="estimate_gravity" default="false"/>            <!-- true: fiv_world from the floor plane of /fiv/background/mesh (FloorPlaneNodelet) -->
   <arg name="gravity_override" default="false"/>            <!-- with estimate_gravity: publish even when fiv_world is already on tf (e.g. from the bag) -->
@@ -19,7 +22,7 @@
   <arg name="scene_file" value="$(eval arg('scene') if arg('scene') else find('fluid_in_video') + ('/config/scene_default_smoke.yaml' if arg('preset') == 'smoke' else '/config/scene_default.yaml'))"/>
 
   <node if="$(arg standalone)" pkg="nodelet" type="nodelet" name="$(arg manager)" args="manager" output="screen"/>
-  <node pkg="nodelet" type="nodelet" name="fiv_fluid" args="load fluid_in_video/Fluid $(arg manager)"
+  <node pkg="nodelet" type="nodelet" name="fiv_fluid" args="load fluid_in_video/Fluid $(arg manager) $(arg bond_flag)"
         output="screen" respawn="$(arg respawn)">
     <rosparam file="$(find fluid_in_video)/config/fluid.yaml" command="load"/>
     <rosparam file="$(find fluid_in_video)/config/$(arg preset).yaml" command="load"/>
@@ -29,7 +32,7 @@
     <param if="$(arg live)" name="max_frame_sim_time" value="0.2"/>
   </node>
   <node if="$(arg estimate_gravity)" pkg="nodelet" type="nodelet" name="fiv_floor_plane"
-        args="load fluid_in_video/FloorPlane $(arg manager)" output="screen" respawn="$(arg respawn)">
+        args="load fluid_in_video/FloorPlane $(arg manager) $(arg bond_flag)" output="screen" respawn="$(arg respawn)">
     <param name="world_frame" value="fiv_world"/>
     <param name="override_existing" value="$(arg gravity_override)"/>
     <param name="wait_existing" value="0.3"/>              <!-- s (wall) to wait for an existing fiv_world before publishing (the bag's /tf_static came with its first frame) -->

@@ -141,7 +141,7 @@
     <param name="num_worker_threads" value="4"/>
   </node>
   <node if="$(eval float(malloc_trim_period) > 0)" pkg="nodelet" type="nodelet" name="malloc_trim"
-        args="load fluid_in_video/MallocTrim $(arg manager)" output="screen">
+        args="load fluid_in_video/MallocTrim $(arg manager) --no-bond" output="screen">
     <param name="period" value="$(arg malloc_trim_period)"/>
   </node>
 
@@ -149,14 +149,14 @@
        while something subscribes to its image_rect_color. Left: stereo and pointcloud input;
        right: stereo only; multicam renders into the raw camera image (the compositor ignores
        distortion). -->
-  <node unless="$(eval input == 'multicam')" pkg="nodelet" type="nodelet" name="rectify_left" args="load image_proc/rectify $(arg manager)" output="screen">
+  <node unless="$(eval input == 'multicam')" pkg="nodelet" type="nodelet" name="rectify_left" args="load image_proc/rectify $(arg manager) --no-bond" output="screen">
     <remap from="image_mono" to="$(arg camera)/left/image_raw"/>
     <remap from="camera_info" to="$(arg camera)/left/camera_info"/>
     <remap from="image_rect" to="$(arg camera)/left/image_rect_color"/>
     <param name="image_transport" value="$(arg transport)"/>
     <param name="queue_size" value="10"/>
   </node>
-  <node if="$(eval input == 'stereo')" pkg="nodelet" type="nodelet" name="rectify_right" args="load image_proc/rectify $(arg manager)" output="screen">
+  <node if="$(eval input == 'stereo')" pkg="nodelet" type="nodelet" name="rectify_right" args="load image_proc/rectify $(arg manager) --no-bond" output="screen">
     <remap from="image_mono" to="$(arg camera)/right/image_raw"/>
     <remap from="camera_info" to="$(arg camera)/right/camera_info"/>
     <remap from="image_rect" to="$(arg camera)/right/image_rect_color"/>
@@ -250,7 +250,7 @@
   </group>
 
   <!-- Video writer (the sink): output_dir/<video_name>.mp4, acks on fiv_video_writer/written. -->
-  <node pkg="nodelet" type="nodelet" name="fiv_video_writer" args="load fluid_in_video/VideoWriter $(arg manager)"
+  <node pkg="nodelet" type="nodelet" name="fiv_video_writer" args="load fluid_in_video/VideoWriter $(arg manager) --no-bond"
         output="screen">
     <remap from="image" to="$(arg video_topic)"/>
     <param name="output_dir" value="$(arg output_dir)"/>
@@ -330,7 +330,7 @@
   <!-- rviz: Mesh topics become MarkerArrays on markers/{background_mesh,visible_mesh,object_mesh,fluid_surface}
        (config/fiv.rviz shows those of ns:=fiv). -->
   <node if="$(arg gui)" pkg="nodelet" type="nodelet" name="fiv_mesh_markers"
-        args="load fluid_in_video/MeshMarkers $(arg manager)" output="screen"/>
+        args="load fluid_in_video/MeshMarkers $(arg manager) --no-bond" output="screen"/>
   <include if="$(arg gui)" file="$(find fluid_in_video)/launch/rviz.launch"/>
   </group>
 </launch>

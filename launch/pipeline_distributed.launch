@@ -58,13 +58,13 @@
           required="$(arg manager_required)">
       <param name="num_worker_threads" value="4"/>
     </node>
-    <node machine="vision" pkg="nodelet" type="nodelet" name="rectify_left" args="load image_proc/rectify $(arg vision_manager)" output="screen">
+    <node machine="vision" pkg="nodelet" type="nodelet" name="rectify_left" args="load image_proc/rectify $(arg vision_manager) --no-bond" output="screen">
       <remap from="image_mono" to="/stereo/left/image_raw"/>
       <remap from="camera_info" to="/stereo/left/camera_info"/>
       <remap from="image_rect" to="/stereo/left/image_rect_color"/>
       <param name="queue_size" value="10"/>
     </node>
-    <node machine="vision" pkg="nodelet" type="nodelet" name="rectify_right" args="load image_proc/rectify $(arg vision_manager)" output="screen">
+    <node machine="vision" pkg="nodelet" type="nodelet" name="rectify_right" args="load image_proc/rectify $(arg vision_manager) --no-bond" output="screen">
       <remap from="image_mono" to="/stereo/right/image_raw"/>
       <remap from="camera_info" to="/stereo/right/camera_info"/>
       <remap from="image_rect" to="/stereo/right/image_rect_color"/>
@@ -111,7 +111,7 @@
       <arg name="preset" value="$(arg fluid)"/>
       <arg name="sync_timeout" value="$(arg timeout)"/>
     </include>
-    <node machine="gpu" pkg="nodelet" type="nodelet" name="fiv_video_writer" args="load fluid_in_video/VideoWriter $(arg gpu_manager)"
+    <node machine="gpu" pkg="nodelet" type="nodelet" name="fiv_video_writer" args="load fluid_in_video/VideoWriter $(arg gpu_manager) --no-bond"
           output="screen">
       <remap from="image" to="composite/image"/>
       <param name="output_dir" value="$(arg output_dir)"/>

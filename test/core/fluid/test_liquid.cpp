@@ -110,13 +110,11 @@ TEST(FluidLiquid, DamBreakConservesVolume) {
   RecordProperty("drift_percent", std::to_string(100 * r.worst));
   RecordProperty("raw_drift_percent", std::to_string(100 * r.worst_raw));
   RecordProperty("max_shift_dx", std::to_string(r.worst_shift));
-  // The bound. Measured 0.000 % (the bisection matches the volume to 1e-12 of a cell).
+  // The bound on the output surface (the iso-shift's bisection matches the volume).
   EXPECT_LE(r.worst, 0.01);
-  // Measured 0.037 dx with the one surface (0.040-0.060 dx over cfl 0.9-1.1 and jittered seeds);
-  // 0.21 dx with the density projection off.
+  // The shift that match needs stays a fraction of a cell, and the unshifted density level set
+  // drifts little: the density projection does the work (figures per run: docs/fluid.md).
   EXPECT_LE(r.worst_shift, 0.12);
-  // Measured 1.01 % with the one surface (1.21-1.75 % over the same settings; 1.53 % before the
-  // one-sided walls of the density projection, 16 % without the projection).
   EXPECT_LE(r.worst_raw, 0.025);
   // Neighbouring settings (seed jitter, cfl +-10 %) are measured in docs/fluid.md, not run here:
   // each is another 10-20 s and the binary must stay under a minute on the loaded machine.
