@@ -151,8 +151,8 @@ TEST(FluidLiquid, FloatParticlesTrackTheDoubleLayout) {
   }
   std::printf("float against double layout: centre of mass within %.2e m (%.4f dx), mean speed within %.3f %%\n",
               worst_com, worst_com / p.voxel_size, 100 * worst_speed);
-  EXPECT_LE(worst_com, 0.1 * p.voxel_size);  // measured 0.035 dx
-  EXPECT_LE(worst_speed, 0.03);  // measured 1.3 %
+  EXPECT_LE(worst_com, 0.1 * p.voxel_size);
+  EXPECT_LE(worst_speed, 0.03);
 }
 
 // The particle passes split their work in fixed chunks (the sort's, P2G's slabs two apart, the
