@@ -14,6 +14,7 @@
 #include "fluid_in_video/completion/surface_completion.h"
 #include "fluid_in_video/completion/velocity_completion.h"
 #include "tools/common/cli.h"
+#include "tools/common/cpu_clock.h"
 
 #include <Eigen/Geometry>
 #ifdef FIV_HAVE_SYNTHETIC
@@ -24,7 +25,6 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
-#include <ctime>
 #include <string>
 
 #ifdef FIV_HAVE_CGAL
@@ -64,12 +64,6 @@ void scoreAndPrint(const char* name, std::size_t npts, const Mesh& m, const comp
 }  // namespace
 
 #ifdef FIV_HAVE_SYNTHETIC
-double cpuMs() {
-  timespec ts{};
-  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
-  return 1e3 * ts.tv_sec + 1e-6 * ts.tv_nsec;
-}
-
 // The completion stage alone over a synthetic sequence: frames rendered first, then each
 // repetition runs a fresh ShapePredictor over all of them (the first frame has no prediction).
 // Keys of the sequence mode: scene, frames (0: 10), repeat, solver / multigrid / threads (-1: default).
@@ -99,10 +93,10 @@ int runSequence(const std::string& scene_name, int object_frames, int repeat, in
     ShapePredictor predictor(pp);
     for (std::size_t k = 0; k < frames.size(); ++k) {
       const Clock::time_point t0 = Clock::now();
-      const double c0 = cpuMs();
+      const double c0 = 1e3 * fiv::cli::processCpuSeconds();
       last[k] = predictor.process(frames[k]);
       best_wall[k] = std::min(best_wall[k], ms(t0));
-      best_cpu[k] = std::min(best_cpu[k], cpuMs() - c0);
+      best_cpu[k] = std::min(best_cpu[k], 1e3 * fiv::cli::processCpuSeconds() - c0);
     }
   }
   double sum_wall = 0, sum_cpu = 0;

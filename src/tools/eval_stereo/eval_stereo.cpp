@@ -18,13 +18,13 @@
 #include "fluid_in_video/stereo/evaluation.h"
 #include "fluid_in_video/stereo/graph_cut_stereo.h"
 #include "tools/common/cli.h"
+#include "tools/common/cpu_clock.h"
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/core/utility.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include <chrono>
-#include <ctime>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -36,14 +36,6 @@ namespace {
 
 double now() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
-}
-
-// CPU seconds of the whole process (all threads): less sensitive than wall time to the other
-// jobs of a loaded machine; both are reported.
-double cpuNow() {
-  timespec ts{};
-  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
-  return ts.tv_sec + 1e-9 * ts.tv_nsec;
 }
 
 void writeOutputs(const std::string& out, const std::string& name, const cv::Mat1f& d, int max_disp) {
@@ -123,10 +115,10 @@ void foregroundBench(const fiv::stereo::MiddleburyScene& sc, const fiv::stereo::
     double tf = 1e30, tfc = 1e30;
     fiv::stereo::StereoResult rf;
     for (int k = 0; k < repeat; ++k) {
-      const double t0 = now(), c0 = cpuNow();
+      const double t0 = now(), c0 = fiv::cli::processCpuSeconds();
       rf = fiv::stereo::computeDisparity(sc.left, sc.right, mask, p);
       tf = std::min(tf, now() - t0);
-      tfc = std::min(tfc, cpuNow() - c0);
+      tfc = std::min(tfc, fiv::cli::processCpuSeconds() - c0);
     }
     std::printf("%-8s fg %5.1f%% (%d px): graphcut %.3f s (%.1fx sgbm whole image), cpu %.3f s (%.1fx)\n",
                 sc.name.c_str(), 100.0 * cv::countNonZero(mask) / mask.total(), rf.active_pixels, tf, tf / ts, tfc,
@@ -194,10 +186,10 @@ int main(int argc, char** argv) {
     fiv::stereo::StereoResult r;
     double t = 1e30, tc = 1e30;
     for (int k = 0; k < repeat; ++k) {
-      const double t0 = now(), c0 = cpuNow();
+      const double t0 = now(), c0 = fiv::cli::processCpuSeconds();
       r = fiv::stereo::computeDisparity(sc.left, sc.right, cv::Mat(), p);
       t = std::min(t, now() - t0);
-      tc = std::min(tc, cpuNow() - c0);
+      tc = std::min(tc, fiv::cli::processCpuSeconds() - c0);
     }
     if (!r.ok) {
       std::fprintf(stderr, "graph cut failed: %s\n", r.error.c_str());
@@ -238,10 +230,10 @@ int main(int argc, char** argv) {
     if (sgbm_block > 0) baselines[1].params.block_size = sgbm_block;
     for (int k = 0; k < repeat; ++k)
       for (Baseline& b : baselines) {
-        const double t0 = now(), c0 = cpuNow();
+        const double t0 = now(), c0 = fiv::cli::processCpuSeconds();
         b.disparity = fiv::stereo::computeSgbm(sc.left, sc.right, b.params);
         b.wall = std::min(b.wall, now() - t0);
-        b.cpu = std::min(b.cpu, cpuNow() - c0);
+        b.cpu = std::min(b.cpu, fiv::cli::processCpuSeconds() - c0);
       }
     double ts = 1e30, tsc = 1e30;
     for (const Baseline& b : baselines) {

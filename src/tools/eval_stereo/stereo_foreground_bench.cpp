@@ -13,6 +13,7 @@
 // disparity; SGBM's invalid pixels count as bad, as in fiv_eval_stereo). --out DIR writes each
 // frame's graph-cut disparity as DIR/<scene>_<frame>.pfm (to compare two builds byte for byte).
 #include "tools/common/cli.h"
+#include "tools/common/cpu_clock.h"
 #include "fluid_in_video/stereo/evaluation.h"
 #include "fluid_in_video/stereo/graph_cut_stereo.h"
 #include "fluid_in_video/synthetic/scene.h"
@@ -22,7 +23,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <ctime>
 #include <functional>
 #include <limits>
 #include <string>
@@ -30,19 +30,13 @@
 
 namespace {
 
-double cpuNow() {
-  timespec ts{};
-  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
-  return ts.tv_sec + 1e-9 * ts.tv_nsec;
-}
-
 // Best CPU time of `repeat` calls of f.
 double bestCpu(int repeat, const std::function<void()>& f) {
   double best = std::numeric_limits<double>::infinity();
   for (int k = 0; k < repeat; ++k) {
-    const double t0 = cpuNow();
+    const double t0 = fiv::cli::processCpuSeconds();
     f();
-    best = std::min(best, cpuNow() - t0);
+    best = std::min(best, fiv::cli::processCpuSeconds() - t0);
   }
   return best;
 }

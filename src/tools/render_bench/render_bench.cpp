@@ -12,6 +12,7 @@
 // process CPU time).
 #include "fluid_in_video/render/compositor.h"
 #include "tools/common/cli.h"
+#include "tools/common/cpu_clock.h"
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -21,7 +22,6 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
-#include <ctime>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -30,14 +30,6 @@ namespace {
 
 using fiv::StereoCamera;
 using fiv::VoxelGrid;
-
-// CPU time of the whole process (llvmpipe's threads included), ms: less sensitive than the wall
-// time to other processes on a shared machine.
-double cpuMs() {
-  timespec ts{};
-  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
-  return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
-}
 
 std::vector<int> parseList(const std::string& s, char sep) {
   std::vector<int> v;
@@ -154,19 +146,19 @@ int main(int argc, char** argv) {
         double total = 0, best = 1e30, total_fixed = 0, cpu = 0, cpu_fixed = 0;
         for (int f = 0; f < frames; ++f) {
           auto t0 = std::chrono::steady_clock::now();
-          double c0 = cpuMs();
+          double c0 = 1e3 * fiv::cli::processCpuSeconds();
           compositor->render(frame, depth, cam, fluid, params, &out, &err);
           const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-          cpu += cpuMs() - c0;
+          cpu += 1e3 * fiv::cli::processCpuSeconds() - c0;
           total += ms;
           best = std::min(best, ms);
           if (smoke) continue;  // the march is the liquid's
           cv::Mat other;
           t0 = std::chrono::steady_clock::now();
-          c0 = cpuMs();
+          c0 = 1e3 * fiv::cli::processCpuSeconds();
           compositor->render(frame, depth, cam, fluid, fixed_march, &other, &err);
           total_fixed += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-          cpu_fixed += cpuMs() - c0;
+          cpu_fixed += 1e3 * fiv::cli::processCpuSeconds() - c0;
         }
         if (smoke)
           std::printf("%-8s %-6d %-6s %10.1f %10.1f %10.1f %16s %6s %10s %6s\n", size.c_str(), n, "smoke", total / frames,
