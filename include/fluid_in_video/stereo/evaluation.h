@@ -38,7 +38,9 @@ double badPixelPercent(const cv::Mat1f& disparity, const cv::Mat1f& ground_truth
                        double threshold);
 BadPixelScore scoreMiddlebury(const cv::Mat1f& disparity, const MiddleburyScene& scene, double threshold = 1.0);
 
-struct SgbmParams {
+// cv::StereoSGBM in OpenCV's own terms, for the benchmarks (the stage's stock-node settings are
+// stereo_stage.h's SgbmParams, in stereo_image_proc's terms).
+struct OpenCvSgbmParams {
   int min_disparity = 0;       // pixels
   int num_disparities = 64;    // pixels, rounded up to a multiple of 16
   int block_size = 5;          // pixels, odd
@@ -56,12 +58,12 @@ struct SgbmParams {
 };
 // The strongest OpenCV configuration measured on Middlebury v2 (docs/stereo.md): colour, block 3,
 // P1 = 8*3*9, P2 = 32*3*9, uniqueness 10, speckle 100 / 2, MODE_HH.
-SgbmParams strongSgbmParams(int num_disparities);
+OpenCvSgbmParams strongSgbmParams(int num_disparities);
 // What launch/stereo.launch gives stereo_image_proc (stereo:=sgbm): mono8, block 5, P1 200,
 // P2 800, uniqueness 10, speckle 100 / 2, disp12MaxDiff 1, preFilterCap 31 (its default), MODE_SGBM.
-SgbmParams stereoImageProcSgbmParams(int num_disparities);
+OpenCvSgbmParams stereoImageProcSgbmParams(int num_disparities);
 // OpenCV StereoSGBM on the whole pair; NaN where SGBM gives no disparity.
-cv::Mat1f computeSgbm(const cv::Mat& left, const cv::Mat& right, const SgbmParams& params);
+cv::Mat1f computeSgbm(const cv::Mat& left, const cv::Mat& right, const OpenCvSgbmParams& params);
 
 // Portable float map (little endian, bottom-up rows); NaN written as +inf (Middlebury "unknown").
 bool writePfm(const std::string& path, const cv::Mat1f& image);

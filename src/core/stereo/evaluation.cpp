@@ -123,16 +123,16 @@ BadPixelScore scoreMiddlebury(const cv::Mat1f& disparity, const MiddleburyScene&
   return s;
 }
 
-SgbmParams strongSgbmParams(int num_disparities) {
-  SgbmParams p;
+OpenCvSgbmParams strongSgbmParams(int num_disparities) {
+  OpenCvSgbmParams p;
   p.num_disparities = num_disparities;
   p.block_size = 3;
   p.full_dp = true;
   return p;
 }
 
-SgbmParams stereoImageProcSgbmParams(int num_disparities) {
-  SgbmParams p;
+OpenCvSgbmParams stereoImageProcSgbmParams(int num_disparities) {
+  OpenCvSgbmParams p;
   p.num_disparities = num_disparities;
   p.block_size = 5;
   p.p1 = 200;
@@ -142,7 +142,7 @@ SgbmParams stereoImageProcSgbmParams(int num_disparities) {
   return p;
 }
 
-cv::Mat1f computeSgbm(const cv::Mat& left, const cv::Mat& right, const SgbmParams& p) {
+cv::Mat1f computeSgbm(const cv::Mat& left, const cv::Mat& right, const OpenCvSgbmParams& p) {
   const int num = ((p.num_disparities + 15) / 16) * 16;
   cv::Mat l = left, r = right;
   if (p.grey && left.channels() == 3) {

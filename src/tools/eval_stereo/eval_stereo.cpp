@@ -215,9 +215,9 @@ int main(int argc, char** argv) {
     // MODE_SGBM (5 paths; MODE_SGBM_3WAY with sgbm_3way=1); sgbm_sip, stereo_image_proc's
     // configuration of launch/stereo.launch. The time ratio is against the faster MODE_SGBM run.
     struct Baseline {
-      Baseline(const char* n, const fiv::stereo::SgbmParams& sp) : name(n), params(sp) {}
+      Baseline(const char* n, const fiv::stereo::OpenCvSgbmParams& sp) : name(n), params(sp) {}
       const char* name;
-      fiv::stereo::SgbmParams params;
+      fiv::stereo::OpenCvSgbmParams params;
       cv::Mat1f disparity;
       double wall = 1e30, cpu = 1e30;
     };

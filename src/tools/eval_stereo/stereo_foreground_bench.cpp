@@ -16,6 +16,7 @@
 #include "tools/common/cpu_clock.h"
 #include "fluid_in_video/stereo/evaluation.h"
 #include "fluid_in_video/stereo/graph_cut_stereo.h"
+#include "fluid_in_video/stereo/stereo_stage.h"
 #include "fluid_in_video/synthetic/scene.h"
 
 #include <opencv2/imgproc.hpp>
@@ -71,9 +72,9 @@ int main(int argc, char** argv) {
   cv::setNumThreads(1);  // MODE_SGBM is single-threaded; the graph cut's default is one thread
 
   fiv::stereo::GraphCutStereoParams gc;  // the stage's defaults (config/stereo.yaml gives the same values)
-  const float background_margin = 1.5f;  // config/stereo.yaml
-  const fiv::stereo::SgbmParams sip = fiv::stereo::stereoImageProcSgbmParams(gc.max_disparity - gc.min_disparity + 1);
-  fiv::stereo::SgbmParams block3 = fiv::stereo::strongSgbmParams(gc.max_disparity - gc.min_disparity + 1);
+  const float background_margin = static_cast<float>(fiv::stereo::StereoStageParams().background_margin);
+  const fiv::stereo::OpenCvSgbmParams sip = fiv::stereo::stereoImageProcSgbmParams(gc.max_disparity - gc.min_disparity + 1);
+  fiv::stereo::OpenCvSgbmParams block3 = fiv::stereo::strongSgbmParams(gc.max_disparity - gc.min_disparity + 1);
   block3.full_dp = false;  // MODE_SGBM, as fiv_eval_stereo's "sgbm" row
   std::printf("| scene | frames | foreground | graph cut, mask only | SGBM block 5 (stereo_image_proc), whole pair | ratio | "
               "SGBM block 3, whole pair | ratio | bad-1.0 on the mask: graph cut / block 5 / block 3 |\n"

@@ -38,7 +38,7 @@ TEST_P(Middlebury, GraphCutBad1Nonocc) {
   ASSERT_TRUE(r.ok) << r.error;
   const auto raw = fiv::stereo::scoreMiddlebury(r.raw_disparity, sc);
   const auto fin = fiv::stereo::scoreMiddlebury(r.disparity, sc);
-  const fiv::stereo::SgbmParams sp = fiv::stereo::strongSgbmParams(sc.max_disparity + 1);
+  const fiv::stereo::OpenCvSgbmParams sp = fiv::stereo::strongSgbmParams(sc.max_disparity + 1);
   const auto sg = fiv::stereo::scoreMiddlebury(fiv::stereo::computeSgbm(sc.left, sc.right, sp), sc);
   std::printf("[stereo] %-8s graphcut labels %.2f/%.2f/%.2f  final %.2f/%.2f/%.2f  sgbm %.2f/%.2f/%.2f (nonocc/all/disc)\n",
               c.scene, raw.nonocc, raw.all, raw.disc, fin.nonocc, fin.all, fin.disc, sg.nonocc, sg.all, sg.disc);
