@@ -75,13 +75,7 @@ int runSequence(const std::string& scene_name, int object_frames, int repeat, in
   std::vector<CompletionFrame> frames;
   for (int i = sp.background_frames; i < scene.numFrames(); ++i) {
     const synthetic::Frame f = scene.render(i);
-    CompletionFrame in;
-    in.stamp = f.time;
-    in.camera = scene.camera();
-    in.left_mask = f.left_mask;
-    in.right_mask = f.right_mask;
-    completion_test::depthToPoints(f.left_depth, f.left_mask, f.left_velocity, in.camera, &in.stereo, &in.scene_flow);
-    frames.push_back(in);
+    frames.push_back(completion_test::truthCompletionFrame(f, scene.camera()));
   }
   ShapePredictionParams pp;
   if (solver >= 0) pp.velocity.solver = static_cast<VelocitySolver>(solver);

@@ -86,12 +86,7 @@ int runSequence(const std::map<std::string, double>& kv) {
   std::vector<std::array<double, 3>> worst_obj;  // per object: visible median, hidden max, truth->mesh max (of size)
   for (int i = sp.background_frames; i < scene.numFrames(); ++i) {
     const synthetic::Frame f = scene.render(i);
-    CompletionFrame in;
-    in.stamp = f.time;
-    in.camera = cam;
-    in.left_mask = f.left_mask;
-    in.right_mask = f.right_mask;
-    completion_test::depthToPoints(f.left_depth, f.left_mask, f.left_velocity, cam, &in.stereo, &in.scene_flow);
+    const CompletionFrame in = completion_test::truthCompletionFrame(f, cam);
     const CompletionOutput out = predictor.process(in);
     if (!out.error.empty()) { std::printf("%d error: %s\n", i, out.error.c_str()); continue; }
     ++frames;

@@ -47,12 +47,7 @@ RunFigures run(bool prediction, int frames, const std::string& scene_name = "wal
   int jitter_frames = 0;
   for (int i = sp.background_frames; i < scene.numFrames(); ++i) {
     const synthetic::Frame f = scene.render(i);
-    CompletionFrame in;
-    in.stamp = f.time;
-    in.camera = scene.camera();
-    in.left_mask = f.left_mask;
-    in.right_mask = f.right_mask;
-    completion_test::depthToPoints(f.left_depth, f.left_mask, f.left_velocity, in.camera, &in.stereo, &in.scene_flow);
+    const CompletionFrame in = completion_test::truthCompletionFrame(f, scene.camera());
     const CompletionOutput out = predictor.process(in);
     EXPECT_TRUE(out.error.empty()) << "frame " << i << ": " << out.error;
     if (!out.error.empty()) continue;

@@ -4,7 +4,9 @@
 
 #include "fluid_in_video/common/mesh.h"
 #include "fluid_in_video/common/stereo_camera.h"
+#include "fluid_in_video/completion/shape_prediction.h"
 #include "fluid_in_video/completion/surface_completion.h"
+#include "fluid_in_video/synthetic/scene.h"
 
 #include <Eigen/Geometry>
 #include <opencv2/core.hpp>
@@ -45,6 +47,18 @@ inline void depthToPoints(const cv::Mat& depth, const cv::Mat& mask, const cv::M
         flow->visible.push_back(1);
       }
     }
+}
+
+// A completion input from a rendered synthetic frame, its stereo and scene flow from the true
+// depth and velocity.
+inline completion::CompletionFrame truthCompletionFrame(const synthetic::Frame& f, const StereoCamera& cam) {
+  completion::CompletionFrame in;
+  in.stamp = f.time;
+  in.camera = cam;
+  in.left_mask = f.left_mask;
+  in.right_mask = f.right_mask;
+  depthToPoints(f.left_depth, f.left_mask, f.left_velocity, cam, &in.stereo, &in.scene_flow);
+  return in;
 }
 
 }  // namespace completion_test
