@@ -74,6 +74,8 @@ endif()
 # The nodelet in its own manager (rostest, python checker).
 fiv_add_integration_test(test/nodes/compositor_nodelet.test
   DEPENDENCIES fiv_compositor_nodelet ${PROJECT_NAME}_generate_messages_py)
+fiv_add_integration_test(test/nodes/compositor_live.test
+  DEPENDENCIES fiv_compositor_nodelet ${PROJECT_NAME}_generate_messages_py)
 
 # The liquid drawn over the real object through fiv_batch's pipeline, against fiv_synth's truth.
 if(TARGET fiv_core_pipeline AND TARGET fiv_core_eval_pipeline)

@@ -10,10 +10,14 @@
 // Publishes composite/image (rgb8, the input image's header) for every input frame, the frame
 //   itself when there is no fluid (yet), no EGL display or a bad input (counted as dropped);
 //   stats ("compositor"), /diagnostics. Synchronisation by stamp: render/frame_sync.h.
+// Live (the namespace's `live`): the newest frame renders on its own thread (fiv_ros/newest_frame.h)
+//   with the newest depth and fluid at or before its stamp, without waiting; a frame a newer one
+//   replaced before it ran is reported dropped ("live: a newer frame came in").
 // Parameters: config/compositor.yaml; live: config/Compositor.cfg.
 #include "fiv_ros/camera_conversions.h"
 #include "fiv_ros/conversions.h"
 #include "fiv_ros/image_conversions.h"
+#include "fiv_ros/newest_frame.h"
 #include "fiv_ros/node_options.h"
 #include "fiv_ros/reconfigure.h"
 #include "fiv_ros/ros_params.h"
@@ -61,9 +65,10 @@ class CompositorNodelet : public nodelet::Nodelet {
                                                                  options_.sync_timeout, std::size_t(options_.queue_size),
                                                                  options_.chain_stages});
     front_.init(nh, pnh, getName(), "compositor");
-    live_.start(pnh, params, &mutex_, stage_.get(), &front_);
+    newest_.init(nh, &front_, &mutex_);
+    live_.start(pnh, params, &stage_mutex_, stage_.get(), &front_);
     pub_ = nh.advertise<sensor_msgs::Image>("composite/image", 10);
-    const uint32_t q = static_cast<uint32_t>(options_.queue_size);
+    const uint32_t q = newest_.queueSize(static_cast<uint32_t>(options_.queue_size));
     using Self = CompositorNodelet;
     subs_ = {nh.subscribe("stereo/left/image_rect_color", q, &Self::onImage, this),
              nh.subscribe("stereo/left/camera_info", 2, &Self::onInfo, this),
@@ -91,6 +96,7 @@ class CompositorNodelet : public nodelet::Nodelet {
   }
 
   void onImage(const ImagePtr& msg) {
+    if (newest_.live()) return newest_.submit(msg->header.stamp, [this, msg] { processLive(msg); });
     std::lock_guard<std::mutex> lock(mutex_);
     const auto release = [this](const ImagePtr& m, render::StampNs, bool) { process(m); };
     sync_->push(msg, ns(msg->header.stamp), ros::WallTime::now().toSec(), release);
@@ -151,6 +157,7 @@ class CompositorNodelet : public nodelet::Nodelet {
     });
   }
 
+  // Offline, in the callback under mutex_: every frame, in order.
   void process(const ImagePtr& msg) {
     front_.begin();
     const ros::Time stamp = msg->header.stamp;
@@ -162,39 +169,88 @@ class CompositorNodelet : public nodelet::Nodelet {
     in.camera = camera_;
     in.background = background_;
     if (const cv::Mat* fg = sync_->depths.at(ns(stamp))) in.foreground_depth = *fg;  // this frame's own only
-    layers(ns(stamp), &in.layers);
-    const render::CompositorOutput out = stage_->process(in);
+    layers(layerSources(ns(stamp)), camera_frame_, &in.layers);
+    const render::CompositorOutput out = render(in);
     pub_.publish(cv_bridge::CvImage(msg->header, sensor_msgs::image_encodings::RGB8, out.composite).toImageMsg());
     front_.report(out, stamp);
     sync_->done(ns(stamp));
   }
 
-  // The fluid layers of this frame: the newest volume at or before it (the liquid from the surface
-  // mesh when that is newer), then the smoke. One that cannot be used carries why (the stage
-  // leaves it out and says so).
-  void layers(render::StampNs stamp, std::vector<render::FluidLayer>* out) {
-    const fluid_in_video::MeshConstPtr* surface = sync_->surfaces.atOrBefore(stamp);
+  // Live, on newest_'s thread: mutex_ only to take the inputs and to report, so that the
+  // callbacks (on the manager's shared workers) never wait for a render.
+  void processLive(const ImagePtr& msg) {
+    const ros::Time stamp = msg->header.stamp;
+    render::CompositorInput in;
+    LayerSources sources;
+    std::string camera_frame;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      front_.begin();
+      in.camera = camera_;
+      in.background = background_;
+      camera_frame = camera_frame_;
+      // The depth lags the video by segmentation and stereo: the newest at or before the frame.
+      if (const cv::Mat* fg = sync_->depths.atOrBefore(ns(stamp))) in.foreground_depth = *fg;
+      sources = layerSources(ns(stamp));
+    }
+    std::string why;
+    in.frame = imageToRgb(msg, &why);
+    if (in.frame.empty()) {
+      std::lock_guard<std::mutex> lock(mutex_);
+      return front_.drop(stamp, "image unusable: " + why);
+    }
+    in.stamp = stamp.toSec();
+    layers(sources, camera_frame, &in.layers);
+    const render::CompositorOutput out = render(in);
+    pub_.publish(cv_bridge::CvImage(msg->header, sensor_msgs::image_encodings::RGB8, out.composite).toImageMsg());
+    std::lock_guard<std::mutex> lock(mutex_);
+    front_.report(out, stamp);
+    sync_->done(ns(stamp), /*keep_latest_depth=*/true);
+  }
+
+  render::CompositorOutput render(const render::CompositorInput& in) {
+    std::lock_guard<std::mutex> lock(stage_mutex_);
+    return stage_->process(in);
+  }
+
+  // The messages a frame's fluid comes from: the newest volumes at or before it and the surface.
+  struct LayerSources {
+    fluid_in_video::MeshConstPtr surface;
+    fluid_in_video::VoxelGridConstPtr liquid, smoke;
+  };
+  LayerSources layerSources(render::StampNs stamp) const {
+    LayerSources s;
+    if (const auto* m = sync_->surfaces.atOrBefore(stamp)) s.surface = *m;
+    if (const auto* v = sync_->liquid.atOrBefore(stamp)) s.liquid = *v;
+    if (const auto* v = sync_->smoke.atOrBefore(stamp)) s.smoke = *v;
+    return s;
+  }
+
+  // The fluid layers of a frame: the liquid volume (from the surface mesh when that is newer),
+  // then the smoke. One that cannot be used carries why (the stage leaves it out and says so).
+  void layers(const LayerSources& sources, const std::string& camera_frame, std::vector<render::FluidLayer>* out) {
+    const fluid_in_video::MeshConstPtr& surface = sources.surface;
     for (const std::string quantity : {"level_set", "density"}) {
-      const auto* newest = (quantity == "level_set" ? sync_->liquid : sync_->smoke).atOrBefore(stamp);
-      const fluid_in_video::VoxelGrid* grid = newest ? newest->get() : nullptr;
-      const bool mesh = quantity == "level_set" && surface && (!grid || (*surface)->header.stamp > grid->header.stamp);
+      const fluid_in_video::VoxelGrid* grid = (quantity == "level_set" ? sources.liquid : sources.smoke).get();
+      const bool mesh = quantity == "level_set" && surface && (!grid || surface->header.stamp > grid->header.stamp);
       if (!grid && !mesh) continue;
       render::FluidLayer layer;
       layer.name = quantity;
-      const std_msgs::Header& at = mesh ? (*surface)->header : grid->header;
-      if (mesh ? !msgToMesh(**surface, &layer.surface, &layer.error)
+      const std_msgs::Header& at = mesh ? surface->header : grid->header;
+      if (mesh ? !msgToMesh(*surface, &layer.surface, &layer.error)
                : !msgToVoxelGrid(*grid, &layer.grid, &layer.error))
         layer.error = (mesh ? "bad fluid/surface: " : "bad fluid/volume: ") + layer.error;
       // The fluid's frame <- the camera, as published (docs/pipeline.md 'Parity'), inverted here.
       else if (!(layer.grid.data.empty() && layer.surface.empty()) &&  // empty: no fluid yet
-               lookupPose(tf_, at.frame_id.empty() ? camera_frame_ : at.frame_id, camera_frame_, at.stamp, 0.0,
+               lookupPose(tf_, at.frame_id.empty() ? camera_frame : at.frame_id, camera_frame, at.stamp, 0.0,
                           &layer.camera_from_fluid, &layer.error))
         layer.camera_from_fluid = layer.camera_from_fluid.inverse();
       out->push_back(std::move(layer));
     }
   }
 
-  std::mutex mutex_;  // callbacks, the flush timer and reconfigure
+  std::mutex mutex_;        // callbacks, the flush timer, the sync and the front end
+  std::mutex stage_mutex_;  // the stage: renders and reconfigure (taken after mutex_, never before)
   CompositorNodeOptions options_;
   std::unique_ptr<render::CompositorStage> stage_;
   StageFrontEnd front_;
@@ -208,6 +264,7 @@ class CompositorNodelet : public nodelet::Nodelet {
   std::string camera_frame_ = "stereo_left_optical";
   BackgroundGeometryPtr background_;
   std::unique_ptr<Sync> sync_;
+  NewestFrame newest_;  // last: its thread stops first
 };
 
 }  // namespace fiv

@@ -166,9 +166,10 @@ class CompositorSync {
   void flush(double now_s, Release release) {
     frames_.flush(now_s, [this](StampNs s) { return ready(s); }, release);
   }
-  // A frame is out: the inputs before it are no longer needed (the newest fluid at or before it stays).
-  void done(StampNs stamp) {
-    depths.eraseBefore(stamp, false);
+  // A frame is out: the inputs before it are no longer needed (the newest fluid at or before it
+  // stays; the newest depth too with keep_latest_depth, for a live frame that has none of its own).
+  void done(StampNs stamp, bool keep_latest_depth = false) {
+    depths.eraseBefore(stamp, keep_latest_depth);
     liquid.eraseBefore(stamp, true);
     smoke.eraseBefore(stamp, true);
     surfaces.eraseBefore(stamp, true);

@@ -153,4 +153,18 @@ TEST(FrameSync, CompositorFramesWaitForTheirFluidAndDepth) {
   EXPECT_FALSE(f.ready(30));
 }
 
+TEST(FrameSync, LiveKeepsTheNewestDepthAtOrBeforeTheFrame) {
+  CompositorSync<int, int, int, int> sync;
+  sync.depths.add(5, 1);
+  sync.depths.add(7, 2);
+  sync.depths.add(12, 3);
+  sync.done(10, /*keep_latest_depth=*/true);  // a live frame of 10 drew the depth of 7
+  EXPECT_EQ(sync.depths.size(), 2u);
+  ASSERT_NE(sync.depths.atOrBefore(11), nullptr);
+  EXPECT_EQ(*sync.depths.atOrBefore(11), 2);
+  sync.done(12);  // offline: only the frame's own depth is ever drawn
+  EXPECT_EQ(sync.depths.size(), 1u);
+  EXPECT_EQ(sync.depths.atOrBefore(11), nullptr);
+}
+
 }  // namespace
