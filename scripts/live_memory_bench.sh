@@ -5,7 +5,8 @@
 # every INTERVAL seconds. Writes OUT/rss.csv (wall s, node, pid, VmRSS kB), OUT/rss_summary.md
 # (per process: RSS at minute 1, at the end, growth; one-minute medians and means; the least-squares
 # trend from minute 1 to the end, which one frame's peak does not move) and the pipeline's stats.md /
-# composite.mp4, and OUT/composites.txt: the frames in and the composites with fluid (live_composites.py).
+# composite.mp4, OUT/composites.txt: the frames in and the composites with fluid (live_composites.py),
+# and OUT/threads.md: the manager's CPU by thread name over the run.
 #
 #   scripts/live_memory_bench.sh BUILD_DIR [MINUTES=10] [INTERVAL=10] [OUT=/tmp/fiv_live_memory] [ARG:=VALUE ...]
 #
@@ -129,9 +130,29 @@ def children(pid):
                 pass
     return kids
 
+def thread_cpu(pid):
+    """CPU seconds (user + system) of each thread of pid, summed by thread name."""
+    by_name = {}
+    tick = os.sysconf("SC_CLK_TCK")
+    try:
+        tids = os.listdir("/proc/%d/task" % pid)
+    except OSError:
+        return by_name
+    for tid in tids:
+        try:
+            with open("/proc/%d/task/%s/stat" % (pid, tid)) as f:
+                head, rest = f.read().rsplit(")", 1)
+            name = head.split("(", 1)[1]
+            fields = rest.split()
+            by_name[name] = by_name.get(name, 0.0) + (int(fields[11]) + int(fields[12])) / tick
+        except (OSError, IndexError, ValueError):
+            pass
+    return by_name
+
 master = rosgraph.Master("/live_memory_bench")
 t0 = None
 rows = []
+manager_cpu = {}  # the manager's threads: pid, CPU by thread name at the first and the last sample
 with open(os.path.join(out, "rss.csv"), "w", newline="") as fh:
     w = csv.writer(fh)
     w.writerow(["t_s", "process", "pid", "vmrss_kb"])
@@ -153,6 +174,9 @@ with open(os.path.join(out, "rss.csv"), "w", newline="") as fh:
                     code, _, pid = ServerProxy(rosnode.get_api_uri(master, n, skip_cache=True)).getPid("/live_memory_bench")
                 except Exception:
                     continue
+                if n.endswith("/fiv_manager"):
+                    manager_cpu.setdefault("first", (pid, now - t0, thread_cpu(pid)))
+                    manager_cpu["last"] = (pid, now - t0, thread_cpu(pid))
                 for p, name in [(pid, n)] + [(c, n + "/child:" + open("/proc/%d/comm" % c).read().strip())
                                              for c in children(pid)]:
                     r = rss_kb(p)
@@ -196,6 +220,19 @@ def trend(name, pid, a, b):
 def window_mean(name, pid, a, b):
     v = [r for _, r in window(name, pid, a, b)]
     return sum(v) / len(v) if v else None
+
+# Where the manager's CPU went, by thread name (NewestFrame's threads are fiv:<stage>, Mesa's
+# llvmpipe-N, the nodelet workers and roscpp's own share the process name).
+if "first" in manager_cpu and manager_cpu["first"][0] == manager_cpu["last"][0]:
+    (_, ta, a), (_, tb, b) = manager_cpu["first"], manager_cpu["last"]
+    with open(os.path.join(out, "threads.md"), "w") as fh:
+        fh.write("Manager CPU by thread from %.0f s to %.0f s (%.0f s):\n\n| thread | CPU s | cores |\n|---|---|---|\n"
+                 % (ta, tb, tb - ta))
+        for name in sorted(b, key=lambda k: -(b[k] - a.get(k, 0.0))):
+            d = b[name] - a.get(name, 0.0)
+            fh.write("| %s | %.1f | %.2f |\n" % (name, d, d / max(tb - ta, 1e-9)))
+        d = sum(b.values()) - sum(a.values())
+        fh.write("| **all** | %.1f | %.2f |\n" % (d, d / max(tb - ta, 1e-9)))
 
 names = sorted({r[1] for r in rows})
 with open(os.path.join(out, "rss_summary.md"), "w") as fh:
@@ -255,5 +292,6 @@ kill -INT $LAUNCH 2>/dev/null || true
 wait $LAUNCH 2>/dev/null || true
 trap - EXIT
 [ -f "$OUT/stats.md" ] && cat "$OUT/stats.md"
+[ -f "$OUT/threads.md" ] && cat "$OUT/threads.md"
 [ -f "$OUT/composites.txt" ] && echo "live_memory_bench: $(cat "$OUT/composites.txt")"
 echo "live_memory_bench: samples in $OUT/rss.csv, summary in $OUT/rss_summary.md"

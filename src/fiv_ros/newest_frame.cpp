@@ -1,6 +1,9 @@
 #include "fiv_ros/newest_frame.h"
 
+#include <pthread.h>
+
 #include <algorithm>
+#include <string>
 
 namespace fiv {
 
@@ -21,7 +24,10 @@ void NewestFrame::init(ros::NodeHandle& nh, StageFrontEnd* front, std::mutex* gu
   nh.param("live_queue_size", live_queue_size_, live_queue_size_);
   if (!live_) return;
   front_->info("live: the newest complete frame runs next (a frame that comes in while one waits replaces it)");
-  thread_ = std::thread([this] { loop(); });
+  thread_ = std::thread([this] {
+    pthread_setname_np(pthread_self(), ("fiv:" + front_->stage()).substr(0, 15).c_str());  // at most 15 characters
+    loop();
+  });
 }
 
 uint32_t NewestFrame::queueSize(uint32_t offline) const {

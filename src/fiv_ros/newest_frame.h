@@ -31,6 +31,7 @@ class NewestFrame {
   ~NewestFrame();  // the frame running finishes, the one waiting is not run
   NewestFrame(const NewestFrame&) = delete;
   NewestFrame& operator=(const NewestFrame&) = delete;
+  // Live, the thread is named after the stage (fiv:<stage>: top -H, perf, the live bench's threads.md).
   void init(ros::NodeHandle& nh, StageFrontEnd* front, std::mutex* guard);
   bool live() const { return live_; }
   // A subscriber queue: `offline` as it is; live at least the namespace's `live_queue_size`
