@@ -102,7 +102,7 @@ struct Compositor::Impl {
   // liquid: the hierarchical march; liquid_fixed: the fixed one; liquid_mask: the pixels whose ray meets the liquid
   GLuint liquid = 0, liquid_fixed = 0, liquid_mask = 0, smoke = 0, light = 0;
   GLuint vao = 0, fbo = 0, fbo_frame = 0, rb_stencil = 0;
-  GLuint tex_frame = 0, tex_depth = 0, tex_grid = 0, tex_light = 0, tex_out = 0, tex_out_depth = 0;
+  GLuint tex_frame = 0, tex_depth = 0, tex_grid = 0, tex_light = 0, tex_out = 0, tex_out_depth = 0, tex_hit = 0;
   int out_w = 0, out_h = 0;
   Eigen::Vector3i light_dims = Eigen::Vector3i::Zero();
   std::vector<std::vector<float>> depth_levels;  // min-depth pyramid, level 0 = the padded depth map
@@ -132,9 +132,10 @@ struct Compositor::Impl {
     glGenFramebuffers(1, &fbo);
     glGenFramebuffers(1, &fbo_frame);
     glGenRenderbuffers(1, &rb_stencil);
-    GLuint t[6];
-    glGenTextures(6, t);
+    GLuint t[7];
+    glGenTextures(7, t);
     tex_frame = t[0], tex_depth = t[1], tex_grid = t[2], tex_light = t[3], tex_out = t[4], tex_out_depth = t[5];
+    tex_hit = t[6];
     auto params2d = [](GLuint tex, GLint filter) {
       glBindTexture(GL_TEXTURE_2D, tex);
       glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, filter);
@@ -146,6 +147,7 @@ struct Compositor::Impl {
     params2d(tex_depth, GL_NEAREST_MIPMAP_NEAREST);
     params2d(tex_out, GL_NEAREST);
     params2d(tex_out_depth, GL_NEAREST);
+    params2d(tex_hit, GL_NEAREST);
     // The grid is clamped to its border (= background, as VoxelGrid::sample does); the light
     // volume to its edge cells (a border value would leak unshadowed light into the faces).
     for (GLuint tex : {tex_grid, tex_light}) {
@@ -176,9 +178,9 @@ Compositor::~Compositor() {
   if (!impl_ || !impl_->egl) return;
   std::string ignored;
   if (impl_->egl->makeCurrent(&ignored)) {
-    GLuint t[6] = {impl_->tex_frame, impl_->tex_depth, impl_->tex_grid, impl_->tex_light, impl_->tex_out,
-                   impl_->tex_out_depth};
-    glDeleteTextures(6, t);
+    GLuint t[7] = {impl_->tex_frame, impl_->tex_depth, impl_->tex_grid, impl_->tex_light, impl_->tex_out,
+                   impl_->tex_out_depth, impl_->tex_hit};
+    glDeleteTextures(7, t);
     glDeleteFramebuffers(1, &impl_->fbo);
     glDeleteFramebuffers(1, &impl_->fbo_frame);
     glDeleteRenderbuffers(1, &impl_->rb_stencil);
@@ -403,6 +405,8 @@ bool Compositor::Impl::draw(const cv::Mat& frame, const cv::Mat& depth, const St
     glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA8, w, h, 0, GL_RGBA, GL_UNSIGNED_BYTE, nullptr);
     glBindTexture(GL_TEXTURE_2D, tex_out_depth);
     glTexImage2D(GL_TEXTURE_2D, 0, GL_R32F, w, h, 0, GL_RED, GL_FLOAT, nullptr);
+    glBindTexture(GL_TEXTURE_2D, tex_hit);
+    glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA32F, w, h, 0, GL_RGBA, GL_FLOAT, nullptr);
     glBindFramebuffer(GL_FRAMEBUFFER, fbo);
     glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, tex_out, 0);
     glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT1, GL_TEXTURE_2D, tex_out_depth, 0);
@@ -507,6 +511,7 @@ bool Compositor::Impl::draw(const cv::Mat& frame, const cv::Mat& depth, const St
       u.i("uBias", p.discontinuity_bias ? 1 : 0);
       u.f("uDiscThr", p.discontinuity_threshold);
       u.f("uFarOffset", p.far_side_offset_px);
+      if (program != liquid_mask) u.i("uHit", 4);
     }
   };
   // Every pixel first gets the frame and "no liquid" (what the shaders give a ray that misses the
@@ -535,16 +540,23 @@ bool Compositor::Impl::draw(const cv::Mat& frame, const cv::Mat& depth, const St
     // The pixels whose primary ray meets the liquid set the stencil (the others keep the frame and
     // "no liquid", what the full shader gives them); only those run the full shader, which on
     // llvmpipe costs every pixel it shades the same, hit or not.
+    // The mask pass also keeps where each kept pixel's search ended (tex_hit, attached only for
+    // it: the full pass samples it), so the full shader does not search again.
     const GLint zero = 0;
     glStencilMask(0xFF);
     glClearBufferiv(GL_STENCIL, 0, &zero);
     glEnable(GL_STENCIL_TEST);
     glStencilFunc(GL_ALWAYS, 1, 0xFF);
     glStencilOp(GL_KEEP, GL_KEEP, GL_REPLACE);
-    glColorMask(GL_FALSE, GL_FALSE, GL_FALSE, GL_FALSE);
+    glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT2, GL_TEXTURE_2D, tex_hit, 0);
+    const GLenum hit_only[3] = {GL_NONE, GL_NONE, GL_COLOR_ATTACHMENT2};
+    glDrawBuffers(3, hit_only);
     use(liquid_mask);
     glDrawArrays(GL_TRIANGLES, 0, 3);
-    glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
+    glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT2, GL_TEXTURE_2D, 0, 0);
+    glDrawBuffers(2, both);
+    glActiveTexture(GL_TEXTURE4);
+    glBindTexture(GL_TEXTURE_2D, tex_hit);
     glStencilFunc(GL_EQUAL, 1, 0xFF);
     glStencilOp(GL_KEEP, GL_KEEP, GL_KEEP);
     use(prog);

@@ -82,8 +82,14 @@ vec3 primaryRay(out ivec2 ij, out float tScene) {
 )GLSL";
 
 // FIV_MASK_PASS 1 (with FIV_MISS discard) compiles only the primary ray's search: the pixels whose
-// ray meets the liquid survive (they set the stencil); 0 (FIV_MISS return) is the whole shading.
+// ray meets the liquid survive (they set the stencil) and keep where the search ended in uHit; 0
+// (FIV_MISS return) is the whole shading, from that search's end.
 constexpr const char* kLiquid = R"GLSL(
+#if FIV_MASK_PASS
+layout(location = 2) out vec4 fragHit;  // the search's last step before the crossing: t, phi, tn, pn
+#else
+uniform sampler2D uHit;      // RGBA32F, the mask pass's fragHit
+#endif
 uniform float uIor;
 uniform vec3 uAbsorption;    // 1/m
 uniform float uReflScale;
@@ -388,6 +394,7 @@ void main() {
   bool hit = false;
   if (!inside) {
     float tn = t, pn = phi;
+#if FIV_MASK_PASS
     for (int i = 0; i < uMaxTrace && t < t1; ++i) {
       tn = min(t + max(phi * 0.9, uMinStep), t1);
       pn = field(tn * d);
@@ -399,8 +406,15 @@ void main() {
       phi = pn;
     }
     if (!hit) FIV_MISS;
-#if !FIV_MASK_PASS
-    t = refineCrossing(vec3(0.0), d, t, phi, tn, pn);  // after the loop: once per SIMD group
+    fragHit = vec4(t, phi, tn, pn);
+#else
+    // Only pixels the mask pass kept run here (the stencil): its search, not run twice.
+    vec4 s = texelFetch(uHit, ij, 0);
+    t = s.x;
+    phi = s.y;
+    tn = s.z;
+    pn = s.w;
+    t = refineCrossing(vec3(0.0), d, t, phi, tn, pn);
 #endif
   }
 #if FIV_MASK_PASS
