@@ -205,6 +205,7 @@ class FluidSolver {
     std::vector<std::size_t> slab_start;        // first particle of each slab, and the end
     std::vector<unsigned char> gone;            // per particle: left through the open top
     Array3f u_old, v_old, w_old;                // velocity before the forces
+    Array3f u_acc, v_acc, w_acc;                // velocity the forces added (gravity less the pressure's hold)
     std::vector<float> p2g[3];                  // P2G per face of u, v, w: weighted velocity sum and weight sum side by side
     Array3<unsigned char> mu, mv, mw, next;     // faces with a value (P2G, projection), extrapolation front
     Array3f rho, rho_images, phi, phi_p, target, du, dv, dw;

@@ -764,6 +764,18 @@ void FluidSolver::advectParticles(double dt, StepReport* rep) {
   const float n3 = float(1.0 / std::pow(double(params_.particles_per_axis), 3));
   double counts[kDensityChunks][2] = {};  // pushed out, gone
   const Array3f* const now_old[2][3] = {{&u_, &v_, &w_}, {&S.u_old, &S.v_old, &S.w_old}};
+  const Eigen::Vector3d& gv = params_.gravity;  // u_acc only along gravity's axes (the world frame's: z alone)
+  const Array3f* const now_acc[2][3] = {
+      {&u_, &v_, &w_}, {gv.x() != 0 ? &S.u_acc : nullptr, gv.y() != 0 ? &S.v_acc : nullptr, gv.z() != 0 ? &S.w_acc : nullptr}};
+  // The end-of-sub-step field carries the whole sub-step's gravity, so a freely falling particle
+  // moved by it drops g dt^2 a sub-step instead of 1/2 g dt^2. Half of the gravity the pressure did
+  // not hold at the RK2 mid-point (u_acc along g: about g dt in a jet or a drop, about 0 in a
+  // resting pool) is taken off, ramped in from a quarter of g dt so that the projection's
+  // correction of the P2G field at rest moves nothing; the path is the end field's otherwise
+  // (divergence-free, the solid's condition: averaging in the P2G field stirred a tank at a block).
+  const double g_norm = params_.gravity.norm();
+  const Eigen::Vector3d g_dir = g_norm > 0 ? Eigen::Vector3d(params_.gravity / g_norm) : Eigen::Vector3d::Zero();
+  const double g_step = g_norm * dt;
   parallelFor(kDensityChunks, [&](std::ptrdiff_t c) {
     Array3f& rho = S.rho_chunk[std::size_t(c)];
     Array3f& img = S.images_chunk[std::size_t(c)];
@@ -800,7 +812,7 @@ void FluidSolver::advectParticles(double dt, StepReport* rep) {
     };
     // Blocks of particles: G2P (FLIP/PIC) and the RK2 mid-point velocity across the block.
     const std::size_t end = n * std::size_t(c + 1) / kDensityChunks;
-    double pos[3][kMacBlock] = {}, start[3][kMacBlock];
+    double pos[3][kMacBlock] = {}, start[3][kMacBlock], fall[kMacBlock];
     float vel[2][3][kMacBlock];
     for (std::size_t p0 = n * std::size_t(c) / kDensityChunks; p0 < end; p0 += kMacBlock) {
       const std::size_t nb = std::min<std::size_t>(kMacBlock, end - p0);
@@ -816,10 +828,15 @@ void FluidSolver::advectParticles(double dt, StepReport* rep) {
           pos[a][e] = start[a][e] + 0.5 * dt * vn;
         }
       }
-      macVelocityBlock(gm, pos, int(nb), now_old, 1, vel);
+      macVelocityBlock(gm, pos, int(nb), now_acc, 2, vel);
+      for (std::size_t e = 0; e < nb; ++e) {
+        double gained = 0;
+        for (int a = 0; a < 3; ++a) gained += g_dir[a] * double(vel[1][a][e]);
+        fall[e] = g_step > 0 ? -0.5 * dt * g_step * std::clamp(2 * gained / g_step - 0.5, 0.0, 1.0) : 0.0;
+      }
       for (std::size_t e = 0; e < nb; ++e)
         place(p0 + e, Eigen::Vector3d(start[0][e], start[1][e], start[2][e]) +
-                          dt * Eigen::Vector3d(vel[0][0][e], vel[0][1][e], vel[0][2][e]));
+                          dt * Eigen::Vector3d(vel[0][0][e], vel[0][1][e], vel[0][2][e]) + fall[e] * g_dir);
     }
   }, 1);
   detail::reshape(&S.rho, nx, ny, nz);
@@ -911,6 +928,21 @@ void FluidSolver::stepLiquid(double dt, StepReport* rep) {
   lap(&ph.rest);
   project(dt, &phi_p, rep, &S.mu, &S.mv, &S.mw);
   lap(&ph.pressure);
+  // What the forces added on each face (advectParticles): gravity less the pressure's hold where
+  // the projection set the face, gravity alone where it did not; 0 on faces covered by the solid (below).
+  for (int a = 0; a < 3; ++a) {
+    if (params_.gravity[a] == 0) continue;
+    const Array3f& f = a == 0 ? u_ : a == 1 ? v_ : w_;
+    const Array3f& f0 = a == 0 ? S.u_old : a == 1 ? S.v_old : S.w_old;
+    const Array3<unsigned char>& mk = a == 0 ? S.mu : a == 1 ? S.mv : S.mw;
+    Array3f& acc = a == 0 ? S.u_acc : a == 1 ? S.v_acc : S.w_acc;
+    detail::reshape(&acc, f.nx, f.ny, f.nz);
+    parallelFor(f.nz, [&](std::ptrdiff_t k) {
+      const std::size_t b = std::size_t(k) * f.nx * f.ny, e = b + std::size_t(f.nx) * f.ny;
+      for (std::size_t q = b; q < e; ++q)
+        acc.a[q] = mk.a[q] ? f.a[q] - f0.a[q] : S.p2g[std::size_t(a)][2 * q + 1] > kMinFaceWeight ? g[a] : 0.f;
+    });
+  }
   // Faces that carry the particles' own velocity (P2G weight) keep it (plus gravity) where the
   // projection did not set them: particles in air cells (spray, a thin jet below the level set's
   // density) move ballistically instead of taking the liquid's extrapolated velocity every
@@ -934,10 +966,14 @@ void FluidSolver::stepLiquid(double dt, StepReport* rep) {
     Array3f& f = a == 0 ? u_ : a == 1 ? v_ : w_;
     const Array3f& wa = a == 0 ? weights_.u : a == 1 ? weights_.v : weights_.w;
     const Array3f& sa = a == 0 ? solid_.u : a == 1 ? solid_.v : solid_.w;
+    Array3f& acc = a == 0 ? S.u_acc : a == 1 ? S.v_acc : S.w_acc;
     parallelFor(f.nz, [&](std::ptrdiff_t k) {
       const std::size_t b = std::size_t(k) * f.nx * f.ny, e = b + std::size_t(f.nx) * f.ny;
       for (std::size_t q = b; q < e; ++q)
-        if (wa.a[q] <= 0.f) f.a[q] = sa.a[q];
+        if (wa.a[q] <= 0.f) {
+          f.a[q] = sa.a[q];
+          if (!acc.a.empty()) acc.a[q] = 0.f;
+        }
     });
   }
   lap(&ph.extrapolate);

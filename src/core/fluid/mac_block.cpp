@@ -63,6 +63,11 @@ void macVelocityBlock(const GridMap& g, const double (*pos)[kMacBlock], int n, c
     }
     const float *xs = X.f, *ys = Y.f, *zs = Z.f;
     for (int k = 0; k < nfields; ++k) {
+      float* o = out[k][c];
+      if (!fields[k][c]) {
+        std::fill(o, o + kMacBlock, 0.f);
+        continue;
+      }
       const float* __restrict s = fields[k][c]->a.data();
       float v[kMacBlock];
       for (int b = 0; b < kMacBlock; ++b) {
@@ -73,7 +78,6 @@ void macVelocityBlock(const GridMap& g, const double (*pos)[kMacBlock], int n, c
                     c11 = s[i + z1 + y1] * (1 - xf) + s[i + z1 + y1 + x1] * xf;
         v[b] = (c00 * (1 - yf) + c10 * yf) * (1 - zf) + (c01 * (1 - yf) + c11 * yf) * zf;
       }
-      float* o = out[k][c];
       for (int b = 0; b < kMacBlock; ++b) o[b] = ok[b] ? v[b] : 0.f;
     }
   }

@@ -124,13 +124,14 @@ TEST(FluidLiquid, DamBreakConservesVolume) {
 // 1c1333c: the float layout rounds every stored position and velocity, so single particles part
 // ways in the splash, but the flow's aggregates must track the double layout's. Reference: the
 // dam break's centre of mass (x, z; m) and its mean speed (m/s) every 0.1 s for 1 s, printed by this
-// test on the double layout (1c1333c's particles with the density tolerance of 1e-2).
+// test on the double layout (1c1333c's particles with the density tolerance of 1e-2 and the
+// advection's half gravity step of this layout's advectParticles).
 TEST(FluidLiquid, FloatParticlesTrackTheDoubleLayout) {
   const double ref[10][3] = {
-      {-0.229689, 0.188181, 0.677016}, {-0.170543, 0.132382, 1.089236}, {-0.073911, 0.095965, 1.193040},
-      {0.009353, 0.105425, 1.131135},  {0.070955, 0.130943, 0.942550},  {0.112046, 0.153248, 0.678624},
-      {0.136558, 0.162593, 0.501507},  {0.140691, 0.150477, 0.559804},  {0.115296, 0.120796, 0.773528},
-      {0.060292, 0.099464, 0.899870}};
+      {-0.233472, 0.194379, 0.691419}, {-0.175096, 0.135453, 1.121645}, {-0.076713, 0.096457, 1.218827},
+      {0.007894, 0.106373, 1.153690},  {0.069393, 0.132867, 0.970085},  {0.109685, 0.156109, 0.707173},
+      {0.133974, 0.167716, 0.517220},  {0.140812, 0.158526, 0.561582},  {0.117586, 0.129374, 0.758973},
+      {0.062523, 0.102988, 0.929985}};
   FluidParams p = tank(0.8, 0.6, 0.025);
   p.domain_min.y() = -0.1;
   p.domain_max.y() = 0.1;
@@ -350,4 +351,47 @@ TEST(FluidLiquid, FreeJetFollowsTheBallisticParabola) {
               "the parabola %+.2f cm (%zu particles)\n", accel, 100 * median, dz.size());
   EXPECT_LE(std::abs(accel), 0.1);
   EXPECT_LE(std::abs(median), 0.01);
+}
+
+// The same jet in the solver's own sub-steps (the default CFL, advanced frame by frame as the
+// pipeline does): the sub-step's gravity is integrated, not taken whole at its end, so the jet
+// stays on its parabola and keeps its top edge (before: the particles fell 1/2 g dt per second of
+// flight below it; figures: docs/fluid.md "Free jets").
+TEST(FluidLiquid, FreeJetInFrameStepsKeepsItsTopEdge) {
+  FluidParams p = waterPreset();
+  p.domain_min = {-1.2, 1.4, 0.0};
+  p.domain_max = {1.2, 2.6, 1.2};
+  p.voxel_size = 0.04;
+  FluidSolver s(p);
+  Emitter e;
+  e.position = {-1.0, 2.0, 0.95};
+  e.direction = Eigen::Vector3d(1, 0, 0.3).normalized();
+  e.radius = 0.06;
+  e.speed = 3.0;
+  e.rate = M_PI * e.radius * e.radius * e.speed;
+  ASSERT_EQ(s.addEmitter(e), "");
+  const Eigen::Vector3d v0 = e.speed * e.direction, g = p.gravity;
+  double dt_max = 0;  // of the last frame
+  for (int f = 1; f <= 9; ++f) dt_max = s.advanceTo(f / 30.0).dt_max;  // 0.3 s
+  // At a given x, the free jet's disc (tilted by the nozzle's elevation a) reaches
+  // r (cos a + sin a vz(t) / vx) above the parabola.
+  const double sa = e.direction.z(), ca = std::sqrt(1 - sa * sa);
+  std::vector<double> dz, top;
+  for (const auto& x : s.particlePositions()) {
+    const double t = (x.x() - e.position.x()) / v0.x();
+    if (t < 0.05 || t > 0.25) continue;
+    const double h = x.z() - (e.position.z() + v0.z() * t + 0.5 * g.z() * t * t);
+    dz.push_back(h);
+    top.push_back(h / (e.radius * (ca + sa * (v0.z() + g.z() * t) / v0.x())));
+  }
+  ASSERT_GT(dz.size(), 500u);
+  std::nth_element(dz.begin(), dz.begin() + dz.size() / 2, dz.end());
+  const std::size_t k98 = top.size() * 98 / 100;
+  std::nth_element(top.begin(), top.begin() + k98, top.end());
+  std::printf("free jet, sub-steps up to %.1f ms: median height above the parabola %+.2f cm, top edge (p98) %.2f of "
+              "the free jet's (a uniform disc: 0.87; %zu particles)\n",
+              1e3 * dt_max, 100 * dz[dz.size() / 2], top[k98], dz.size());
+  EXPECT_GT(dt_max, 0.006);  // the CFL's sub-steps, not fine ones
+  EXPECT_LE(std::abs(dz[dz.size() / 2]), 0.003);
+  EXPECT_GE(top[k98], 0.92);
 }
