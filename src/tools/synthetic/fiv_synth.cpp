@@ -4,7 +4,7 @@
 //
 //   fiv_synth --scene walker --seed 1 --out bags/walker.bag --gt bags/walker_gt.bag
 //   (scenes: walker, two_objects, lamp_walker, hall_objects, creature_box)
-//             [--width 320 --height 240 --frames 30 --background-frames 5 --fps 15 --speed 1
+//             [--width 320 --height 240 --fx 300 --frames 30 --background-frames 5 --fps 15 --speed 1
 //              --noise 1.5 --compression bz2|lz4|none --start-time 1000 --png-dir DIR --self-check]
 #include "fluid_in_video/synthetic/scene.h"
 #include "fluid_in_video/synthetic/self_check.h"
@@ -37,7 +37,7 @@ namespace {
 const char* kUsage =
     "usage: fiv_synth --scene walker|two_objects|lamp_walker|hall_objects|creature_box [--seed N]\n"
     "                 [--out input.bag] [--gt gt.bag]\n"
-    "                 [--width 320] [--height 240] [--frames 30] [--background-frames 5] [--fps 15]\n"
+    "                 [--width 320] [--height 240] [--fx 300] [--frames 30] [--background-frames 5] [--fps 15]\n"
     "                 [--speed 1] [--noise 1.5] [--compression bz2|lz4|none] [--start-time 1000]\n"
     "                 [--png-dir DIR] [--self-check] [--flicker F] [--shadows 0|1] [--ambient A]\n"
     "                 (the last three: default = the scene's own)\n"
@@ -63,6 +63,7 @@ int parse(int argc, char** argv, Options* o) {
       "out", po::value(&o->out), "input contract bag to write")("gt", po::value(&o->gt), "ground-truth bag to write")(
       "width", po::value(&sc.width)->default_value(sc.width), "pixels")(
       "height", po::value(&sc.height)->default_value(sc.height), "pixels")(
+      "fx", po::value(&sc.fx)->default_value(sc.fx), "focal length, pixels (600 at 640x480 keeps the 320x240 view)")(
       "frames", po::value(&sc.frames)->default_value(sc.frames), "pairs with the object(s)")(
       "background-frames", po::value(&sc.background_frames)->default_value(sc.background_frames),
       "pairs of the empty scene first")("fps", po::value(&sc.fps)->default_value(sc.fps), "frames per second")(
