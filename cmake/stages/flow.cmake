@@ -2,6 +2,7 @@
 fiv_add_core_library(flow SOURCES
   src/core/flow/optical_flow.cpp
   src/core/flow/extrapolate_flow.cpp
+  src/core/flow/fill_inconsistent_flow.cpp
   src/core/flow/flow_io.cpp
   src/core/flow/scene_flow.cpp)
 # The stage layer (scene_flow_stage.h): the core functions with their policies over time.

@@ -44,6 +44,12 @@ struct FlowParams {
   // beside its own coarse-to-fine estimate. DIS back ends only (others ignore it). Chosen
   // leave-one-out, on by default since it is not worse end to end (docs/flow.md).
   bool temporal_prior = true;
+  // With forward_backward: the forward flow's inconsistent pixels on the (dilated) mask are
+  // interpolated from the consistent ones (fill_inconsistent_flow.h); the confidence stays that
+  // of the flow before the fill, so filled pixels are not measured downstream. Their use is the
+  // published flow and the next pair's prior.
+  bool fb_fill = false;
+  double fb_fill_min_fraction = 0.3;  // fill only where at least this share of the mask is consistent
   std::string validate() const;    // empty when usable, else the reason
 };
 

@@ -3,6 +3,7 @@
 #include "fluid_in_video/flow/optical_flow.h"
 
 #include "fluid_in_video/flow/extrapolate_flow.h"
+#include "fluid_in_video/flow/fill_inconsistent_flow.h"
 
 #include <opencv2/imgproc.hpp>
 #include <opencv2/optflow.hpp>
@@ -35,6 +36,7 @@ std::string FlowParams::validate() const {
   if (!(fb_sigma > 0)) return "fb_sigma must be > 0 pixels";
   if (!(fb_max_error > 0)) return "fb_max_error must be > 0 pixels";
   if (vr_iterations < 0 || vr_iterations > 100) return "vr_iterations must be in [0, 100]";
+  if (!(fb_fill_min_fraction >= 0 && fb_fill_min_fraction <= 1)) return "fb_fill_min_fraction must be in [0, 1]";
   if (dis_finest_scale < 0 || dis_finest_scale > 4) return "dis_finest_scale must be in [0, 4]";
   if (dis_patch_size < 4 || dis_patch_size > 32) return "dis_patch_size must be in [4, 32] px";
   if (dis_patch_stride < 1 || dis_patch_stride > dis_patch_size) return "dis_patch_stride must be in [1, dis_patch_size] px";
@@ -218,8 +220,11 @@ FlowResult computeFlow(const cv::Mat& prev, const cv::Mat& next, const cv::Mat& 
       // The reverse of the initial flow: each pixel x splatted to x + f(x) with -f(x).
       const cv::Mat initial_backward = initial.empty() ? cv::Mat() : extrapolateFlow(-initial, -1);
       r.backward = computeRawFlow(g1, g0, params, initial_backward);
-      r.confidence = confidenceFromError(forwardBackwardError(r.flow, r.backward), params.fb_sigma,
-                                         params.fb_max_error);
+      const cv::Mat fb_error = forwardBackwardError(r.flow, r.backward);
+      r.confidence = confidenceFromError(fb_error, params.fb_sigma, params.fb_max_error);
+      if (params.fb_fill)
+        r.flow = fillInconsistentFlow(r.flow, fb_error, g0, use_masks ? fg0 : cv::Mat(), params.fb_max_error,
+                                      params.fb_fill_min_fraction);
     } else {
       r.confidence = cv::Mat(prev.size(), CV_32FC1, cv::Scalar(1));
     }

@@ -43,6 +43,8 @@ void describe(SceneFlowStageParams* p, ParamList* l) {
   l->add("vr_iterations", &f.vr_iterations, "", R{0, 100}, "extra variational refinement iterations (dis_vr)");
   l->add("temporal_prior", &f.temporal_prior,
          "DIS back ends: the previous pair's flow, extrapolated, as the initial flow");
+  l->add("fb_fill", &f.fb_fill,
+         "forward-backward inconsistent flow on the mask interpolated from the consistent flow (not measured)");
   SceneFlowParams& s = p->scene;
   l->add("use_left", &s.use_left, "use the left camera's flow");
   l->add("use_right", &s.use_right, "use the right camera's flow");

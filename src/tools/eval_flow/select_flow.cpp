@@ -11,8 +11,11 @@
 // ground-truth masks, mask_mode fill; EPE over the object pixels with a known flow).
 // Candidates: the named back ends and a grid of "dis" settings, and each DIS one again with the
 // temporal prior (" +prior": the synthetic pairs' kLargeMotionHistory earlier frames run first,
-// as in the scene-flow stage; the Middlebury pairs have no earlier frame). Time: process CPU time on the
-// Middlebury pairs with OpenCV on `threads` threads, as a ratio to DIS-medium's in the same run.
+// as in the scene-flow stage; the Middlebury pairs have no earlier frame), and each DIS one with and
+// without the prior again with the forward-backward fill (" +fill", fill_inconsistent_flow.h). Time:
+// process CPU time on the Middlebury pairs with OpenCV on `threads` threads, as a ratio to
+// DIS-medium's in the same run; a " +fill" candidate, which needs the backward flow, against
+// DIS-medium with its backward flow (the scene-flow stage computes both for any back end).
 // Leave-one-out: for each pair, the candidate within 10x DIS-medium's time that minimises
 // mean Middlebury EPE / 0.25 + mean synthetic EPE / 1.0 over the other pairs is run on the
 // held-out pair. The default printed last minimises the same score over every pair.
@@ -106,12 +109,26 @@ std::vector<Candidate> candidates(const std::string& grid) {
     c.base = static_cast<int>(k);
     out.push_back(c);
   }
+  // Each DIS candidate, with and without the prior, again with the forward-backward fill: its own
+  // runs on every pair (the fill needs the backward flow).
+  const std::size_t n2 = out.size();
+  for (std::size_t k = 0; k < n2; ++k) {
+    if (!fiv::flow::isDisMethod(out[k].params.method)) continue;
+    Candidate c = out[k];
+    c.params.fb_fill = true;
+    c.name += " +fill";
+    c.base = -1;
+    out.push_back(c);
+  }
   return out;
 }
 
 double run(const Pair& p, const FlowParams& params) {
   if (p.synthetic) return fiv::flow::largeMotionEpe(p.pair, params);
-  return fiv::flow::evaluateFlow(fiv::flow::computeRawFlow(p.prev, p.next, params), p.truth).epe;
+  FlowParams q = params;  // the full frame; the backward flow only where the fill needs it
+  q.mask_mode = "none";
+  q.forward_backward = params.fb_fill;
+  return fiv::flow::evaluateFlow(fiv::flow::computeFlow(p.prev, p.next, cv::Mat(), cv::Mat(), q).flow, p.truth).epe;
 }
 
 // Score of a candidate over the pairs not equal to `skip` (-1: all).
@@ -191,7 +208,7 @@ int main(int argc, char** argv) {
     }
     cands = kept;
   }
-  double medium_ms = 0;
+  double medium_ms = 0, medium_fb_ms = 0;
   for (Candidate& c : cands) {
     c.epe.resize(pairs.size());
     double cpu = 0;
@@ -216,8 +233,27 @@ int main(int argc, char** argv) {
     score(c, pairs, -1, &mb, &syn);
     std::fprintf(stderr, "%-28s MB %.3f  synthetic %.3f  %.0f ms CPU/pair\n", c.name.c_str(), mb, syn, c.cpu_ms);
   }
+  // A candidate that needs the backward flow is timed against DIS-medium with its backward flow:
+  // the scene-flow stage computes both for its confidence whatever the back end. Timed twice, the
+  // second (warm) run kept.
+  for (int pass = 0; pass < 2; ++pass) {
+    FlowParams m;
+    m.method = "dis_medium";
+    m.mask_mode = "none";
+    m.forward_backward = true;
+    int n = 0;
+    const std::clock_t t0 = std::clock();
+    for (const Pair& p : pairs)
+      if (!p.synthetic) {
+        fiv::flow::computeFlow(p.prev, p.next, cv::Mat(), cv::Mat(), m);
+        ++n;
+      }
+    medium_fb_ms = 1e3 * static_cast<double>(std::clock() - t0) / CLOCKS_PER_SEC / std::max(1, n);
+  }
+  std::fprintf(stderr, "dis_medium with its backward flow: %.0f ms CPU/pair\n", medium_fb_ms);
+  auto ratio = [&](const Candidate& c) { return c.cpu_ms / (c.params.fb_fill ? medium_fb_ms : medium_ms); };
   if (table) {
-    std::printf("| candidate | time / DIS-medium | Middlebury mean EPE | synthetic mean EPE |");
+    std::printf("| candidate | time / DIS-medium (the same directions) | Middlebury mean EPE | synthetic mean EPE |");
     for (const Pair& p : pairs) std::printf(" %s |", p.name.c_str());
     std::printf("\n|---|---|---|---|");
     for (std::size_t i = 0; i < pairs.size(); ++i) std::printf("---|");
@@ -225,7 +261,7 @@ int main(int argc, char** argv) {
     for (const Candidate& c : cands) {
       double mb = 0, syn = 0;
       score(c, pairs, -1, &mb, &syn);
-      std::printf("| %s | %.1f | %.3f | %.3f |", c.name.c_str(), c.cpu_ms / medium_ms, mb, syn);
+      std::printf("| %s | %.1f | %.3f | %.3f |", c.name.c_str(), ratio(c), mb, syn);
       for (double e : c.epe) std::printf(" %.3f |", e);
       std::printf("\n");
     }
@@ -236,7 +272,7 @@ int main(int argc, char** argv) {
     int b = -1;
     double bs = std::numeric_limits<double>::infinity();
     for (std::size_t k = 0; k < cands.size(); ++k) {
-      if (cands[k].cpu_ms > 10.0 * medium_ms) continue;
+      if (ratio(cands[k]) > 10.0) continue;
       double mb = 0, syn = 0;
       const double s = score(cands[k], pairs, skip, &mb, &syn);
       if (s < bs) { bs = s; b = static_cast<int>(k); }
@@ -245,7 +281,8 @@ int main(int argc, char** argv) {
   };
   double held_mb = 0, held_syn = 0;
   int n_mb = 0, n_syn = 0;
-  std::printf("\nleave-one-out (candidates within 10x DIS-medium's %.0f ms CPU per Middlebury pair, %d thread(s)):\n", medium_ms, threads);
+  std::printf("\nleave-one-out (candidates within 10x DIS-medium's %.0f ms CPU per Middlebury pair, %.0f ms with its backward flow, "
+              "%d thread(s)):\n", medium_ms, medium_fb_ms, threads);
   std::printf("| held-out pair | chosen on the others | held-out EPE (px) | DIS-medium EPE (px) |\n|---|---|---|---|\n");
   int medium_index = 0;
   for (std::size_t k = 0; k < cands.size(); ++k) if (cands[k].name == "dis_medium") medium_index = static_cast<int>(k);
@@ -263,6 +300,6 @@ int main(int argc, char** argv) {
   double mb = 0, syn = 0;
   score(cands[static_cast<std::size_t>(d)], pairs, -1, &mb, &syn);
   std::printf("default (all pairs): %s: Middlebury %.3f px, synthetic %.3f px, %.1fx DIS-medium's time\n",
-              cands[static_cast<std::size_t>(d)].name.c_str(), mb, syn, cands[static_cast<std::size_t>(d)].cpu_ms / medium_ms);
+              cands[static_cast<std::size_t>(d)].name.c_str(), mb, syn, ratio(cands[static_cast<std::size_t>(d)]));
   return 0;
 }

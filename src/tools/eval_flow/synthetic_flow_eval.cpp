@@ -238,7 +238,7 @@ LargeMotionPair largeMotionPair(const std::string& scene, double p99_flow) {
 double largeMotionEpe(const LargeMotionPair& pair, const FlowParams& params) {
   FlowParams q = params;
   q.mask_mode = "fill";
-  q.forward_backward = false;
+  q.forward_backward = params.fb_fill;  // the fill needs the backward flow
   cv::Mat initial;
   if (q.temporal_prior) {
     std::vector<cv::Mat> frames = pair.history, masks = pair.history_masks;

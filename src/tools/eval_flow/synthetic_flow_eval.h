@@ -66,7 +66,7 @@ struct LargeMotionPair {
 LargeMotionPair largeMotionPair(const std::string& scene, double p99_flow);
 
 // EPE (px) of the flow as the pipeline computes it (computeFlow with the ground-truth masks,
-// mask_mode fill, no backward flow) over the pair's object pixels. With params.temporal_prior the
+// mask_mode fill, the backward flow only where params.fb_fill needs it) over the pair's object pixels. With params.temporal_prior the
 // history's pairs are run first, as the scene-flow stage runs a sequence: the oldest without a
 // prior, each later one from the previous flow extrapolated (extrapolate_flow.h).
 double largeMotionEpe(const LargeMotionPair& pair, const FlowParams& params);

@@ -1,6 +1,7 @@
 // Back ends on an exactly known sub-pixel translation, forward-backward confidence, and the
 // foreground restriction at the boundary of an object moving against a moving background.
 #include "fluid_in_video/flow/extrapolate_flow.h"
+#include "fluid_in_video/flow/fill_inconsistent_flow.h"
 #include "fluid_in_video/flow/flow_io.h"
 #include "fluid_in_video/flow/optical_flow.h"
 
@@ -188,6 +189,71 @@ TEST(OpticalFlow, InitialFlowFindsANarrowFastBar) {
   EXPECT_THROW(computeFlow(a, b, ma, mb, p, cv::Mat(10, 10, CV_32FC2)), std::invalid_argument);
   p.method = "farneback";
   EXPECT_THROW(computeRawFlow(a, b, p, flow1), std::invalid_argument);
+}
+
+// An affine flow over a textured disc with a lost blob inside (a wrong flow, forward-backward
+// inconsistent): the fill brings the blob back to the affine motion from the consistent pixels
+// around it and changes nothing else; too few consistent pixels, and it changes nothing.
+TEST(OpticalFlow, FillInconsistentFlowFromItsNeighbours) {
+  const cv::Mat img = texture(160, 120, 11);
+  cv::Mat disc(120, 160, CV_8UC1, cv::Scalar(0));
+  cv::circle(disc, {80, 60}, 45, cv::Scalar(255), -1);
+  cv::Mat truth(120, 160, CV_32FC2);
+  for (int y = 0; y < 120; ++y)
+    for (int x = 0; x < 160; ++x) truth.at<cv::Vec2f>(y, x) = cv::Vec2f(3.f + 0.02f * x, -1.f + 0.01f * y);
+  cv::Mat lost(120, 160, CV_8UC1, cv::Scalar(0));
+  cv::circle(lost, {90, 55}, 12, cv::Scalar(255), -1);
+  lost.at<uchar>(5, 5) = 255;  // a lost pixel outside the disc stays lost
+  cv::Mat flow = truth.clone(), err(120, 160, CV_32FC1, cv::Scalar(0.1));
+  flow.setTo(cv::Scalar(20, 20), lost);
+  err.setTo(cv::Scalar(5), lost);
+  const cv::Mat filled = fillInconsistentFlow(flow, err, img, disc, 1.5, 0.3);
+  double worst = 0, changed_elsewhere = 0;
+  for (int y = 0; y < 120; ++y)
+    for (int x = 0; x < 160; ++x) {
+      const cv::Vec2f f = filled.at<cv::Vec2f>(y, x);
+      if (lost.at<uchar>(y, x) && disc.at<uchar>(y, x))
+        worst = std::max(worst, cv::norm(f - truth.at<cv::Vec2f>(y, x)));
+      else
+        changed_elsewhere = std::max(changed_elsewhere, cv::norm(f - flow.at<cv::Vec2f>(y, x)));
+    }
+  std::printf("fill: worst filled pixel %.3f px from the affine flow\n", worst);
+  EXPECT_LT(worst, 0.3);
+  EXPECT_EQ(changed_elsewhere, 0.0);
+  const double lost_share = cv::countNonZero(lost & disc) / static_cast<double>(cv::countNonZero(disc));
+  const cv::Mat kept = fillInconsistentFlow(flow, err, img, disc, 1.5, 1.0 - 0.5 * lost_share);
+  EXPECT_EQ(cv::norm(kept, flow, cv::NORM_INF), 0.0);
+  EXPECT_THROW(fillInconsistentFlow(flow, cv::Mat(10, 10, CV_32FC1), img, disc, 1.5, 0.3), std::invalid_argument);
+}
+
+// The fill changes the flow only where it was inconsistent, and not the confidence.
+TEST(OpticalFlow, FillKeepsTheConfidenceAndTheConsistentFlow) {
+  const cv::Mat bg = multiscaleTexture(320, 240, 5), fg = multiscaleTexture(320, 240, 21);
+  auto frame = [&](int dx) {
+    cv::Mat img = bg.clone();
+    fg(cv::Rect(60, 60, 40, 120)).copyTo(img(cv::Rect(60 + dx, 60, 40, 120)));
+    return img;
+  };
+  cv::Mat m0(240, 320, CV_8UC1, cv::Scalar(0)), m1 = m0.clone();
+  m0(cv::Rect(60, 60, 40, 120)).setTo(255);
+  m1(cv::Rect(90, 60, 40, 120)).setTo(255);
+  FlowParams p;
+  const FlowResult plain = computeFlow(frame(0), frame(30), m0, m1, p);
+  p.fb_fill = true;
+  const FlowResult filled = computeFlow(frame(0), frame(30), m0, m1, p);
+  EXPECT_EQ(cv::norm(plain.confidence, filled.confidence, cv::NORM_INF), 0.0);
+  EXPECT_EQ(cv::norm(plain.backward, filled.backward, cv::NORM_INF), 0.0);
+  const cv::Mat consistent = forwardBackwardError(plain.flow, plain.backward) <= p.fb_max_error;
+  double most = 0;
+  int changed = 0;
+  for (int y = 0; y < 240; ++y)
+    for (int x = 0; x < 320; ++x) {
+      const double d = cv::norm(plain.flow.at<cv::Vec2f>(y, x) - filled.flow.at<cv::Vec2f>(y, x));
+      if (consistent.at<uchar>(y, x)) most = std::max(most, d);
+      else changed += d > 0;
+    }
+  EXPECT_EQ(most, 0.0);
+  EXPECT_GT(changed, 0);  // the bar's inconsistent pixels (where it uncovers the background) are filled
 }
 
 TEST(OpticalFlow, ForwardBackwardErrorExact) {
