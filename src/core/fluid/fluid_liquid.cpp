@@ -929,7 +929,8 @@ void FluidSolver::stepLiquid(double dt, StepReport* rep) {
   project(dt, &phi_p, rep, &S.mu, &S.mv, &S.mw);
   lap(&ph.pressure);
   // What the forces added on each face (advectParticles): gravity less the pressure's hold where
-  // the projection set the face, gravity alone where it did not; 0 on faces covered by the solid (below).
+  // the projection set the face, gravity alone where only the particles' weight set it (ballistic),
+  // 0 elsewhere and on faces covered by the solid (below).
   for (int a = 0; a < 3; ++a) {
     if (params_.gravity[a] == 0) continue;
     const Array3f& f = a == 0 ? u_ : a == 1 ? v_ : w_;
