@@ -209,6 +209,13 @@ int main(int argc, char** argv) {
     cands = kept;
   }
   double medium_ms = 0, medium_fb_ms = 0;
+  {  // one untimed DIS-medium pass first: the time reference is the run's first candidate, else timed cold
+    FlowParams m;
+    m.method = "dis_medium";
+    m.temporal_prior = false;
+    for (const Pair& p : pairs)
+      if (!p.synthetic) run(p, m);
+  }
   for (Candidate& c : cands) {
     c.epe.resize(pairs.size());
     double cpu = 0;
@@ -234,9 +241,8 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "%-28s MB %.3f  synthetic %.3f  %.0f ms CPU/pair\n", c.name.c_str(), mb, syn, c.cpu_ms);
   }
   // A candidate that needs the backward flow is timed against DIS-medium with its backward flow:
-  // the scene-flow stage computes both for its confidence whatever the back end. Timed twice, the
-  // second (warm) run kept.
-  for (int pass = 0; pass < 2; ++pass) {
+  // the scene-flow stage computes both for its confidence whatever the back end.
+  {
     FlowParams m;
     m.method = "dis_medium";
     m.mask_mode = "none";
