@@ -138,7 +138,8 @@
     <env if="$(eval int(malloc_mmap_threshold) > 0)" name="MALLOC_MMAP_THRESHOLD_" value="$(arg malloc_mmap_threshold)"/>
     <env if="$(eval int(malloc_arena_max) > 0)" name="MALLOC_ARENA_MAX" value="$(arg malloc_arena_max)"/>
     <env if="$(eval rosconsole_config != '')" name="ROSCONSOLE_CONFIG_FILE" value="$(arg rosconsole_config)"/>
-    <param name="num_worker_threads" value="4"/>
+    <!-- live: more workers, so that the short callbacks (rectify, the compositor's) do not queue behind segmentation's and stereo's frames -->
+    <param name="num_worker_threads" value="$(eval 8 if live else 4)"/>
   </node>
   <node if="$(eval float(malloc_trim_period) > 0)" pkg="nodelet" type="nodelet" name="malloc_trim"
         args="load fluid_in_video/MallocTrim $(arg manager) --no-bond" output="screen">
@@ -154,14 +155,14 @@
     <remap from="camera_info" to="$(arg camera)/left/camera_info"/>
     <remap from="image_rect" to="$(arg camera)/left/image_rect_color"/>
     <param name="image_transport" value="$(arg transport)"/>
-    <param name="queue_size" value="10"/>
+    <param name="queue_size" value="$(eval 30 if live else 10)"/>
   </node>
   <node if="$(eval input == 'stereo')" pkg="nodelet" type="nodelet" name="rectify_right" args="load image_proc/rectify $(arg manager) --no-bond" output="screen">
     <remap from="image_mono" to="$(arg camera)/right/image_raw"/>
     <remap from="camera_info" to="$(arg camera)/right/camera_info"/>
     <remap from="image_rect" to="$(arg camera)/right/image_rect_color"/>
     <param name="image_transport" value="$(arg transport)"/>
-    <param name="queue_size" value="10"/>
+    <param name="queue_size" value="$(eval 30 if live else 10)"/>
   </node>
 
   <!-- ===== The stages (one nodelet manager; each stage launch file documents its parameters) ===== -->
