@@ -4,7 +4,7 @@ fiv_find_openvdb()
 
 fiv_add_core_library(fluid
   SOURCES src/core/fluid/fluid_params.cpp src/core/fluid/pressure.cpp src/core/fluid/multigrid.cpp src/core/fluid/fluid_solver.cpp
-          src/core/fluid/fluid_liquid.cpp src/core/fluid/mac_block.cpp src/core/fluid/splat_block.cpp
+          src/core/fluid/fluid_liquid.cpp src/core/fluid/narrow_band.cpp src/core/fluid/mac_block.cpp src/core/fluid/splat_block.cpp
           src/core/fluid/fluid_smoke.cpp src/core/fluid/fluid_solids.cpp
           src/core/fluid/surface_shell.cpp src/core/fluid/vdb_bridge.cpp
           src/core/fluid/scene_anchors.cpp src/core/fluid/anchored_scene.cpp src/core/fluid/scene_placement.cpp

@@ -45,6 +45,10 @@ struct FluidParams {
   // The shift is capped at max_surface_shift cells.
   bool volume_matched_surface = true;
   double max_surface_shift = 0.25;              // cells (>= 0); dam break: |shift| <= 0.060 cells measured
+  // Narrow-band FLIP (Ferstl et al. 2016): particles only in the cells within narrow_band_cells
+  // cells of the liquid's surface (or of a solid), the deeper interior carried on the grid as
+  // full cells; 0 = off (particles everywhere), else in [2, 16]. Set before the first step.
+  int narrow_band_cells = 0;
   // Smoke
   double buoyancy_density = 0.05;               // m/s^2 per unit density (pulls down)
   double buoyancy_temperature = 0.6;            // m/s^2 per kelvin above ambient (pushes up)

@@ -16,6 +16,7 @@
 #include <cstdint>
 #include <random>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace fiv {
@@ -95,7 +96,8 @@ class FluidSolver {
   double liquidVolume() const;
   // rawLiquidVolume: the same sum over all cells of the simulation's unshifted particle-density
   // level set without the solid mirror images (the old liquidVolume()); particleVolume: count x
-  // (dx / particles_per_axis)^3; surfaceIsoShift: the shift (m, positive = the surface moved
+  // (dx / particles_per_axis)^3, with a narrow band plus the interior's fill x dx^3 and the roundings
+  // of fill carried into air to whole particles (so that the band's conversions keep it); surfaceIsoShift: the shift (m, positive = the surface moved
   // outwards) of the output level set now.
   double rawLiquidVolume() const;
   double particleVolume() const;
@@ -103,11 +105,17 @@ class FluidSolver {
   // Liquid volume in cells whose centre lies deeper than `depth` inside a solid (m^3), from the
   // liquid surface (with its iso-shift) read without the mirror images across solids.
   double liquidVolumeInsideSolid(double depth) const;
-  // The liquid's particles (stored as floats: ParticleArrays); the two copies are made per call.
+  // The liquid's particles (stored as floats: ParticleArrays); the two copies are made per call and,
+  // with a narrow band, also hold the interior's cells as n^3 lattice points each (velocity: the
+  // grid's), so that a surface built from them is not hollow.
   const ParticleArrays& particles() const { return particles_; }
   std::size_t particleCount() const { return particles_.size(); }
-  std::vector<Eigen::Vector3d> particlePositions() const { return particles_.positions(); }
-  std::vector<Eigen::Vector3d> particleVelocities() const { return particles_.velocities(); }
+  std::vector<Eigen::Vector3d> particlePositions() const;
+  std::vector<Eigen::Vector3d> particleVelocities() const;
+  // Narrow band: the interior's fill per cell (the fraction of the cell's volume carried on the grid,
+  // without particles; 0 outside the interior) and the number of cells it covers.
+  const Array3f& interiorFill() const { return interior_; }
+  std::size_t interiorCellCount() const { return interior_cells_; }
   double totalSmoke() const;  // sum of density * dx^3
   double smokeInsideSolid(double depth) const;
 
@@ -153,6 +161,21 @@ class FluidSolver {
   // G2P, RK2 advection, push-out of solids and the density splat of the moved particles (into
   // scratch_.rho and scratch_.rho_images), in one pass over kDensityChunks chunks of particles.
   void advectParticles(double dt, StepReport* rep);
+  // Narrow band (narrow_band.cpp). interiorDensity: the density the interior's fill splats as n^3
+  // lattice particles per full cell (folded at the walls, as the particles' splat), into *out (t1, t2: scratch).
+  // interiorToGrid: the interior's P2G weights per face and its velocity, the last step's field
+  // advected semi-Lagrangian over dt (scratch_.nb_w, nb_u, nb_rho); particlesToGrid adds them.
+  // updateInterior: after the advection, the fill advected in flux form with the projected velocity,
+  // then the particles in the cells deeper than the band below the merged surface turned into fill
+  // and the fill outside them into particles (scratch_.rho updated; the volume is kept).
+  void interiorDensity(const Array3f& fill, Array3f* out, Array3f* t1, Array3f* t2) const;
+  void interiorToGrid(double dt);
+  // The fill moved in flux form (donor cell) through the faces' open fractions by the face field
+  // vel x scale (cells): what leaves a cell enters its neighbour, so its sum is kept; a cell's
+  // outflow is scaled down to its fill where its faces' Courant numbers add up above 1.
+  void advectFill(const Array3f* const vel[3], double scale);
+  void updateInterior(double dt);
+  bool bandActive() const { return params_.narrow_band_cells > 0 && interior_cells_ > 0; }
   void emitLiquid(double dt);
   void emitSmoke(double dt);
   void applyDrains();
@@ -216,7 +239,14 @@ class FluidSolver {
     int slab_axis = 0;
     std::vector<double> sums;                   // per-block partial sums
     std::vector<std::vector<std::size_t>> front, front_next;  // extrapolation: faces filled by the last layer, per plane
+    Array3f nb_w[3], nb_u[3], nb_c[3], nb_rho, nb_t1, nb_t2, nb_t3;  // narrow band: the interior's face weights, velocity, fluxes, density
+    Array3f nb_fill;                                 // narrow band: the fill being advected
+    Array3<unsigned char> nb_deep, nb_liquid;        // narrow band: the cells deeper than the band, the liquid's cells
   } scratch_;
+  Array3f interior_;                  // narrow band: the interior's fill (empty until the first step)
+  std::size_t interior_cells_ = 0;    // cells with fill
+  double interior_volume_ = 0.0;      // sum of the fill (cells)
+  double band_volume_offset_ = 0.0;   // m^3: the roundings of fill left in air to whole particles (particleVolume())
   SolidField still_;  // zero solid velocity (the density projection moves particles, not the solid)
   std::mt19937 rng_;
 };

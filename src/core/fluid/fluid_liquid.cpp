@@ -31,6 +31,9 @@ using detail::macVelocityBlock;
 using detail::orderedSum;
 using detail::parallelFor;
 using detail::parallelMax;
+using detail::scatter;
+using detail::split;
+using detail::Split;
 
 namespace {
 
@@ -114,38 +117,6 @@ void extrapolate(Array3f* f, Array3<unsigned char>* valid, int layers, std::vect
   }
 }
 
-// Adds value * weight to the 8 cells around base (i, j, k) with fractions (fx, fy, fz); weight
-// beyond a domain wall is folded back onto the wall cell (the walls are solid: weight beyond one
-// is mirrored into the cell next to it).
-inline void scatter(Array3f& a, int i, int j, int k, double fx, double fy, double fz, float value) {
-  const float wx[2] = {float(1 - fx), float(fx)}, wy[2] = {float(1 - fy), float(fy)}, wz[2] = {float(1 - fz), float(fz)};
-  const std::size_t sy = std::size_t(a.nx), sz = sy * std::size_t(a.ny);
-  if (i >= 0 && j >= 0 && k >= 0 && i + 1 < a.nx && j + 1 < a.ny && k + 1 < a.nz) {
-    // The whole block inside (most particles): the same sums in the same order, no folding.
-    float* d = a.a.data() + std::size_t(i) + sy * std::size_t(j) + sz * std::size_t(k);
-    for (int dk = 0; dk < 2; ++dk)
-      for (int dj = 0; dj < 2; ++dj) {
-        const float wzy = wz[dk] * wy[dj];
-        float* row = d + sy * std::size_t(dj) + sz * std::size_t(dk);
-        row[0] += wzy * wx[0] * value;
-        row[1] += wzy * wx[1] * value;
-      }
-    return;
-  }
-  int x[2] = {i, i + 1}, y[2] = {j, j + 1}, z[2] = {k, k + 1};
-  for (int t = 0; t < 2; ++t) {
-    x[t] = std::clamp(x[t], 0, a.nx - 1);
-    y[t] = std::clamp(y[t], 0, a.ny - 1);
-    z[t] = std::clamp(z[t], 0, a.nz - 1);
-  }
-  for (int dk = 0; dk < 2; ++dk)
-    for (int dj = 0; dj < 2; ++dj) {
-      const float wzy = wz[dk] * wy[dj];
-      const std::size_t row = sy * std::size_t(y[dj]) + sz * std::size_t(z[dk]);
-      for (int di = 0; di < 2; ++di) a.a[row + std::size_t(x[di])] += wzy * wx[di] * value;
-    }
-}
-
 // P2G of one velocity component: adds (value, 1) * weight to the (weighted sum, weight sum) pair
 // of the 8 faces around base (i, j, k) of a face array of dims nx x ny x nz (acc: the pairs side
 // by side, so that the two faces along x are one 4-float add); faces outside are skipped.
@@ -177,22 +148,6 @@ inline void scatterPair(float* acc, int nx, int ny, int nz, int i, int j, int k,
       }
     }
   }
-}
-
-// Index-space position g split into floor and fraction, for samples at offset 0 and at 0.5.
-struct Split {
-  int i0[3], ih[3];
-  double f0[3], fh[3];
-};
-inline Split split(const Eigen::Vector3d& g) {
-  Split s;
-  for (int a = 0; a < 3; ++a) {
-    s.i0[a] = detail::floorInt(g[a]);
-    s.f0[a] = g[a] - s.i0[a];
-    s.ih[a] = detail::floorInt(g[a] - 0.5);
-    s.fh[a] = g[a] - 0.5 - s.ih[a];
-  }
-  return s;
 }
 
 }  // namespace
@@ -355,6 +310,22 @@ void FluidSolver::particlesToGrid() {
         }
       }
     }, 1);
+  if (bandActive()) {  // the interior's virtual particles (interiorToGrid)
+    for (int a = 0; a < 3; ++a) {
+      const Array3f& W = S.nb_w[a];
+      const Array3f& U = S.nb_u[a];
+      float* pair = acc[a];
+      parallelFor(W.nz, [&](std::ptrdiff_t k) {
+        const std::size_t b = std::size_t(k) * W.nx * W.ny, e = b + std::size_t(W.nx) * W.ny;
+        for (std::size_t q = b; q < e; ++q)
+          if (W.a[q] > 0.f) pair[2 * q] += W.a[q] * U.a[q], pair[2 * q + 1] += W.a[q];
+      });
+    }
+    parallelFor(nz, [&](std::ptrdiff_t k) {
+      const std::size_t b = std::size_t(k) * nx * ny, e = b + std::size_t(nx) * ny;
+      for (std::size_t q = b; q < e; ++q) S.rho.a[q] += S.nb_rho.a[q];
+    });
+  }
   for (int a = 0; a < 3; ++a) {
     Array3f& f = *comp[a];
     const float* sum = acc[a];
@@ -405,6 +376,11 @@ void FluidSolver::particleDensity(Array3f* plain, Array3f* images, Array3f* tmp_
       if (images) images->a[q] += tmp_images->a[q];
     }
   });
+  if (interior_cells_ > 0) {  // narrow band: the interior's fill as its lattice particles
+    Array3f in, t1, t2;
+    interiorDensity(interior_, &in, &t1, &t2);
+    for (std::size_t q = 0; q < in.a.size(); ++q) plain->a[q] += in.a[q];
+  }
 }
 
 void FluidSolver::densityToPhi(Array3f* rho) const {
@@ -634,6 +610,10 @@ bool FluidSolver::correctDensity(StepReport* rep) {
         dw(i, j, 0) = std::max(0.f, dw(i, j, 1));
         if (!params_.open_top) dw(i, j, nz) = std::min(0.f, dw(i, j, nz - 1));
       }
+  }
+  if (interior_cells_ > 0) {  // narrow band: the interior's fill moves with the particles
+    const Array3f* const d3[3] = {&du, &dv, &dw};
+    advectFill(d3, 1.0 / grid_.dx);
   }
   // Move, then push out of solids (a displaced particle may end inside one).
   const Array3f* const disp[1][3] = {{&du, &dv, &dw}};
@@ -883,6 +863,7 @@ void FluidSolver::stepLiquid(double dt, StepReport* rep) {
   lap(&ph.solid);
   sortParticles();
   lap(&ph.sort);
+  if (bandActive()) interiorToGrid(last_dt_ > 0 ? last_dt_ : dt);  // the step that moved the particles
   particlesToGrid();
   lap(&ph.p2g);
   extrapolate(&u_, &S.mu, 2, &S.front, &S.front_next);
@@ -979,6 +960,7 @@ void FluidSolver::stepLiquid(double dt, StepReport* rep) {
   }
   lap(&ph.extrapolate);
   advectParticles(dt, rep);
+  updateInterior(dt);
   lap(&ph.advect);
   if (!correctDensity(rep)) pushOutOfSolids(rep);  // nothing moved: the second push-out alone
   lap(&ph.density);

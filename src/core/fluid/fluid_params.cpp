@@ -35,6 +35,8 @@ std::string FluidParams::validate() const {
   if (!(flip_ratio >= 0 && flip_ratio <= 1)) return "flip_ratio must be in [0, 1]";
   if (!(viscosity >= 0) || !std::isfinite(viscosity)) return "viscosity must be >= 0";
   if (particles_per_axis < 1 || particles_per_axis > 4) return "particles_per_axis must be in [1, 4]";
+  if (narrow_band_cells != 0 && (narrow_band_cells < 2 || narrow_band_cells > 16))
+    return "narrow_band_cells must be 0 (off) or in [2, 16]";
   if (!(seed_jitter >= 0 && seed_jitter <= 1)) return "seed_jitter must be in [0, 1]";
   if (!(density > 0)) return "density must be > 0";
   if (!(density_correction >= 0 && density_correction <= 1)) return "density_correction must be in [0, 1]";

@@ -36,8 +36,9 @@ std::string FluidSolver::updateParams(const FluidParams& p) {
   const std::string e = p.validate();
   if (!e.empty()) return e;
   if (p.kind != params_.kind || p.voxel_size != params_.voxel_size || p.domain_min != params_.domain_min ||
-      p.domain_max != params_.domain_max || p.open_top != params_.open_top)
-    return "kind, domain, voxel_size and open_top cannot change on a running solver";
+      p.domain_max != params_.domain_max || p.open_top != params_.open_top ||
+      p.narrow_band_cells != params_.narrow_band_cells)
+    return "kind, domain, voxel_size, open_top and narrow_band_cells cannot change on a running solver";
   params_ = p;
   return "";
 }
@@ -345,7 +346,8 @@ double FluidSolver::rawLiquidVolume() const {
 
 double FluidSolver::particleVolume() const {
   if (!ok() || params_.kind != FluidKind::kLiquid) return 0.0;
-  return double(particles_.size()) * std::pow(grid_.dx / params_.particles_per_axis, 3);
+  return double(particles_.size()) * std::pow(grid_.dx / params_.particles_per_axis, 3) +
+         interior_volume_ * std::pow(grid_.dx, 3) + band_volume_offset_;
 }
 
 double FluidSolver::surfaceIsoShift() const {

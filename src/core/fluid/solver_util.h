@@ -162,6 +162,54 @@ FIV_INLINE Eigen::Vector3d macVelocity(const Array3f& u, const Array3f& v, const
   return {macComponent(u, m, 0), macComponent(v, m, 1), macComponent(w, m, 2)};
 }
 
+// Index-space position g split into floor and fraction, for samples at offset 0 and at 0.5.
+struct Split {
+  int i0[3], ih[3];
+  double f0[3], fh[3];
+};
+FIV_INLINE Split split(const Eigen::Vector3d& g) {
+  Split s;
+  for (int a = 0; a < 3; ++a) {
+    s.i0[a] = detail::floorInt(g[a]);
+    s.f0[a] = g[a] - s.i0[a];
+    s.ih[a] = detail::floorInt(g[a] - 0.5);
+    s.fh[a] = g[a] - 0.5 - s.ih[a];
+  }
+  return s;
+}
+
+// Adds value * weight to the 8 cells around base (i, j, k) with fractions (fx, fy, fz); weight
+// beyond a domain wall is folded back onto the wall cell (the walls are solid: weight beyond one
+// is mirrored into the cell next to it).
+FIV_INLINE void scatter(Array3f& a, int i, int j, int k, double fx, double fy, double fz, float value) {
+  const float wx[2] = {float(1 - fx), float(fx)}, wy[2] = {float(1 - fy), float(fy)}, wz[2] = {float(1 - fz), float(fz)};
+  const std::size_t sy = std::size_t(a.nx), sz = sy * std::size_t(a.ny);
+  if (i >= 0 && j >= 0 && k >= 0 && i + 1 < a.nx && j + 1 < a.ny && k + 1 < a.nz) {
+    // The whole block inside (most particles): the same sums in the same order, no folding.
+    float* d = a.a.data() + std::size_t(i) + sy * std::size_t(j) + sz * std::size_t(k);
+    for (int dk = 0; dk < 2; ++dk)
+      for (int dj = 0; dj < 2; ++dj) {
+        const float wzy = wz[dk] * wy[dj];
+        float* row = d + sy * std::size_t(dj) + sz * std::size_t(dk);
+        row[0] += wzy * wx[0] * value;
+        row[1] += wzy * wx[1] * value;
+      }
+    return;
+  }
+  int x[2] = {i, i + 1}, y[2] = {j, j + 1}, z[2] = {k, k + 1};
+  for (int t = 0; t < 2; ++t) {
+    x[t] = std::clamp(x[t], 0, a.nx - 1);
+    y[t] = std::clamp(y[t], 0, a.ny - 1);
+    z[t] = std::clamp(z[t], 0, a.nz - 1);
+  }
+  for (int dk = 0; dk < 2; ++dk)
+    for (int dj = 0; dj < 2; ++dj) {
+      const float wzy = wz[dk] * wy[dj];
+      const std::size_t row = sy * std::size_t(y[dj]) + sz * std::size_t(z[dk]);
+      for (int di = 0; di < 2; ++di) a.a[row + std::size_t(x[di])] += wzy * wx[di] * value;
+    }
+}
+
 // Moves a particle found inside a solid out along the distance gradient to margin (up to 4
 // Newton steps, each clamped to the box). cell_min: per cell, the minimum of its 8 node distances
 // (a cell with none negative cannot hold a particle inside). Returns whether it was inside.

@@ -3,19 +3,21 @@
 // same run (MGPCG and the IC-PCG baseline), and a STREAM triad measured in the same run, so that
 // the figures are ratios on a loaded machine.
 //   fiv_fluid_bench [--sizes 32,64,128] [--steps 5] [--warmup 0] [--tolerance 1e-6] [--kind liquid|smoke]
-//                   [--solvers mgpcg,icpcg] [--threads 0] [--stream-mb 256] [--phases]
+//                   [--solvers mgpcg,icpcg] [--threads 0] [--stream-mb 256] [--phases] [--narrow-band 0]
 // Columns: iterations of the velocity projection per step; pressure_ms = all pressure solves of a
 // step (velocity projection + the particles' density projection), assemble_% = the share of
 // assembling their systems in it; cg_ms = the CG iterations of the velocity projection alone;
 // cells*it/s = unknowns x iterations / cg seconds (an MGPCG iteration is one V-cycle plus CG's
 // vector passes); bound = triad bandwidth / bytes per unknown and iteration (the passes the
 // iteration makes over the level arrays, counted in multigrid.cpp / pressure.cpp), of_bound =
-// cells*it/s / bound.
+// cells*it/s / bound; step_cpu_ms = the process's CPU time per step (all threads; less moved by the
+// other jobs of a shared machine than step_ms, the wall time).
 // Scene: a unit box, liquid filling the lower half (or smoke from a source), a sphere moving
 // through it, so that the projection sees free surface and moving-solid faces.
 #include "fluid_in_video/common/primitives.h"
 #include "fluid_in_video/fluid/fluid_solver.h"
 #include "tools/common/cli.h"
+#include "tools/common/cpu_clock.h"
 
 #include <tbb/blocked_range.h>
 #include <tbb/global_control.h>
@@ -81,13 +83,13 @@ double streamTriad(int threads, std::size_t mb) {
 
 int main(int argc, char** argv) {
   std::string sizes_arg = "32,64,128", kind = "liquid", solvers_arg = "mgpcg,icpcg";
-  int steps = 5, threads = 0, warmup = 0;
+  int steps = 5, threads = 0, warmup = 0, narrow_band = 0;
   bool phases = false;
   double tol = 1e-6;
   std::size_t stream_mb = 256;
   cli::Parser cli("fiv_fluid_bench",
                   "usage: fiv_fluid_bench [--sizes 32,64,128] [--steps 5] [--warmup 0] [--tolerance 1e-6] [--kind liquid|smoke]\n"
-                  "                       [--solvers mgpcg,icpcg] [--threads 0] [--stream-mb 256] [--phases]");
+                  "                       [--solvers mgpcg,icpcg] [--threads 0] [--stream-mb 256] [--phases] [--narrow-band 0]");
   cli.add()("sizes", cli::po::value(&sizes_arg)->default_value(sizes_arg), "grid sizes n (n^3 cells), comma separated")(
       "steps", cli::po::value(&steps)->default_value(steps), "steps per size and solver")(
       "warmup", cli::po::value(&warmup)->default_value(warmup), "steps before those (not timed; the first sorts the particles)")(
@@ -96,7 +98,9 @@ int main(int argc, char** argv) {
       "solvers", cli::po::value(&solvers_arg)->default_value(solvers_arg), "mgpcg, icpcg (comma separated)")(
       "threads", cli::po::value(&threads)->default_value(threads), "worker threads (0: every core)")(
       "stream-mb", cli::po::value(&stream_mb)->default_value(stream_mb), "MiB per STREAM triad array (0: no triad)")(
-      "phases", cli::po::bool_switch(&phases), "also print the liquid step's phases (ms per step)");
+      "phases", cli::po::bool_switch(&phases), "also print the liquid step's phases (ms per step)")(
+      "narrow-band", cli::po::value(&narrow_band)->default_value(narrow_band),
+      "liquid: narrow_band_cells (0: particles everywhere)");
   if (const int rc = cli.parse(argc, argv); rc >= 0) return rc;
   if (kind != "liquid" && kind != "smoke") return cli.usageError("--kind must be liquid or smoke");
   std::vector<int> sizes;
@@ -120,9 +124,9 @@ int main(int argc, char** argv) {
   }
   tbb::global_control gc(tbb::global_control::max_allowed_parallelism, std::size_t(threads));
   std::printf("threads %d\n", threads);
-  std::printf("%-5s %-7s %-6s %6s %10s %9s %11s %10s %9s %9s %12s %10s %9s %10s\n", "n", "kind", "solver", "levels",
+  std::printf("%-5s %-7s %-6s %6s %10s %9s %11s %10s %9s %9s %12s %10s %9s %10s %11s\n", "n", "kind", "solver", "levels",
               "unknowns", "pcg_iters", "pressure_ms", "assemble_%", "cg_ms", "step_ms", "cells*it/s", "bound",
-              "of_bound", "rel_div");
+              "of_bound", "rel_div", "step_cpu_ms");
   for (int n : sizes)
     for (const std::string& solver : solvers) {
       FluidParams p = kind == "smoke" ? smokePreset() : waterPreset();
@@ -132,6 +136,7 @@ int main(int argc, char** argv) {
       p.pressure_tolerance = tol;
       p.pressure_max_iterations = 5000;
       p.pressure_solver = solver == "mgpcg" ? PressureSolver::kMultigrid : PressureSolver::kIncompleteCholesky;
+      p.narrow_band_cells = narrow_band;
       FluidSolver s(p);
       if (!s.ok()) {
         std::fprintf(stderr, "%s\n", s.error().c_str());
@@ -152,7 +157,7 @@ int main(int argc, char** argv) {
         s.addVolume(v);
       }
       const double dt = 0.01;
-      double step_ms = 0, pressure_ms = 0, assemble_ms = 0, cg_ms = 0, rel = 0, cells_it = 0, bytes = 0;
+      double step_ms = 0, step_cpu_ms = 0, pressure_ms = 0, assemble_ms = 0, cg_ms = 0, rel = 0, cells_it = 0, bytes = 0;
       StepReport::Phases ph;
       long iters = 0, unknowns = 0;
       int levels = 0;
@@ -162,9 +167,11 @@ int main(int argc, char** argv) {
         m.velocities.assign(m.numVertices(), Eigen::Vector3f(2.f, 0, 0));
         s.addMovingSolidKeyframe(m, s.time() + dt);
         const auto t0 = std::chrono::steady_clock::now();
+        const double c0 = cli::processCpuSeconds();
         const StepReport r = s.step(dt);
         if (k < 0) continue;
         step_ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+        step_cpu_ms += 1000.0 * (cli::processCpuSeconds() - c0);
         pressure_ms += r.pressure_ms;
         assemble_ms += r.pressure_assemble_ms;
         cg_ms += r.pressure_cg_ms;
@@ -187,15 +194,16 @@ int main(int argc, char** argv) {
       const double cells_it_per_s = cg_ms > 0 ? cells_it / (cg_ms / 1000.0) : 0.0;
       // Unknowns x iterations per second if every byte moved at the triad bandwidth.
       const double bound = bytes > 0 && triad > 0 ? triad * 1e9 * cells_it / bytes : 0.0;
-      std::printf("%-5d %-7s %-6s %6d %10ld %9.1f %11.1f %10.1f %9.1f %9.1f %12.3g %10.3g %9.2f %10.2e\n", n,
+      std::printf("%-5d %-7s %-6s %6d %10ld %9.1f %11.1f %10.1f %9.1f %9.1f %12.3g %10.3g %9.2f %10.2e %11.1f\n", n,
                   kind.c_str(), solver.c_str(), levels, unknowns / steps, double(iters) / steps, pressure_ms / steps,
                   pressure_ms > 0 ? 100.0 * assemble_ms / pressure_ms : 0.0, cg_ms / steps, step_ms / steps,
-                  cells_it_per_s, bound, bound > 0 ? cells_it_per_s / bound : 0.0, rel);
+                  cells_it_per_s, bound, bound > 0 ? cells_it_per_s / bound : 0.0, rel, step_cpu_ms / steps);
       if (phases && kind == "liquid")
         std::printf("      phases, ms/step: solid %.1f  sort %.1f  p2g %.1f  surface %.1f  pressure %.1f  extrapolate %.1f  "
-                    "advect %.1f  density %.1f  rest %.1f\n",
+                    "advect %.1f  density %.1f  rest %.1f; particles %zu, interior cells %zu\n",
                     ph.solid / steps, ph.sort / steps, ph.p2g / steps, ph.surface / steps, ph.pressure / steps,
-                    ph.extrapolate / steps, ph.advect / steps, ph.density / steps, ph.rest / steps);
+                    ph.extrapolate / steps, ph.advect / steps, ph.density / steps, ph.rest / steps, s.particleCount(),
+                    s.interiorCellCount());
       std::fflush(stdout);
     }
   return 0;

@@ -75,13 +75,17 @@ TEST(FluidLiquid, StillTankWithStaticBlockStaysNearlyStill) {
 // then loses 16 %), and the unshifted level set as the density projection leaves it.
 struct DamBreakResult {
   double worst = 0, worst_raw = 0, worst_shift = 0, xmax = 0;
+  double fewest_particles = 1;  // the smallest particle count over the frames, as a fraction of the start's
 };
-DamBreakResult runDamBreak(double seed_jitter, unsigned seed) {
+// band: FluidParams::narrow_band_cells (0: particles everywhere). With a band the interior's fill is
+// summed in float, so the carried volume holds to float rounding instead of exactly.
+DamBreakResult runDamBreak(double seed_jitter, unsigned seed, int band = 0) {
   FluidParams p = tank(0.8, 0.6, 0.025);
   p.domain_min.y() = -0.1;
   p.domain_max.y() = 0.1;
   p.seed_jitter = seed_jitter;
   p.seed = seed;
+  p.narrow_band_cells = band;
   FluidSolver s(p);
   DamBreakResult res;
   EXPECT_EQ(s.addVolume(box({-0.4, -0.1, 0}, {-0.1, 0.1, 0.45})), "");
@@ -89,18 +93,20 @@ DamBreakResult runDamBreak(double seed_jitter, unsigned seed) {
   const double v0 = s.liquidVolume(), raw0 = s.rawLiquidVolume(), pv0 = s.particleVolume();
   EXPECT_NEAR(v0, box_volume, 0.01 * box_volume);   // the level set measures the box
   EXPECT_NEAR(pv0, box_volume, 1e-9 * box_volume);  // 8 particles per cell (jitter moves, never drops)
+  const double n0 = double(s.particleCount());
   for (int f = 1; f <= 20; ++f) {
     const StepReport r = s.advanceTo(0.1 * f);
     EXPECT_LE(r.max_relative_divergence, 1e-5);
-    EXPECT_NEAR(s.particleVolume(), pv0, 1e-12 * pv0);  // no particle lost or made
+    EXPECT_NEAR(s.particleVolume(), pv0, (band ? 1e-6 : 1e-12) * pv0);  // no particle (or fill) lost or made
+    res.fewest_particles = std::min(res.fewest_particles, double(s.particleCount()) / n0);
     res.worst = std::max(res.worst, std::abs(s.liquidVolume() - v0) / v0);
     res.worst_raw = std::max(res.worst_raw, std::abs(s.rawLiquidVolume() - raw0) / raw0);
     res.worst_shift = std::max(res.worst_shift, std::abs(s.surfaceIsoShift()) / p.voxel_size);
   }
   for (const auto& q : s.particlePositions()) res.xmax = std::max(res.xmax, q.x());
-  std::printf("dam break (jitter %.1f, seed %u): worst volume drift of the output level set %.4f %% (iso-shift at "
-              "most %.4f dx), of the unshifted level set %.3f %%\n",
-              seed_jitter, seed, 100 * res.worst, res.worst_shift, 100 * res.worst_raw);
+  std::printf("dam break (jitter %.1f, seed %u, band %d): worst volume drift of the output level set %.4f %% (iso-shift "
+              "at most %.4f dx), of the unshifted level set %.3f %%; fewest particles %.3f of the start's\n",
+              seed_jitter, seed, band, 100 * res.worst, res.worst_shift, 100 * res.worst_raw, res.fewest_particles);
   return res;
 }
 
@@ -118,6 +124,35 @@ TEST(FluidLiquid, DamBreakConservesVolume) {
   EXPECT_LE(r.worst_raw, 0.025);
   // Neighbouring settings (seed jitter, cfl +-10 %) are measured in docs/fluid.md, not run here:
   // each is another 10-20 s and the binary must stay under a minute on the loaded machine.
+}
+
+// Narrow-band FLIP (narrow_band_cells 3): the deep interior carried on the grid as fill, particles
+// only in the band; the dam break keeps the same bounds as with particles everywhere, and the band
+// holds fewer particles than the full column (the column is 12 cells wide, 18 high).
+TEST(FluidLiquid, NarrowBandDamBreakConservesVolume) {
+  const DamBreakResult r = runDamBreak(0.0, 1, 3);
+  EXPECT_GT(r.xmax, 0.3);
+  EXPECT_LE(r.worst, 0.01);
+  EXPECT_LE(r.worst_shift, 0.12);
+  EXPECT_LE(r.worst_raw, 0.025);
+  EXPECT_LT(r.fewest_particles, 0.5);
+}
+
+// A still tank with a narrow band: the interior (cells deeper than 3 below the surface) holds no
+// particles and the liquid stays still and keeps its volume.
+TEST(FluidLiquid, NarrowBandStillTankStaysStill) {
+  FluidParams p = tank(0.6, 0.6, 0.025);
+  p.narrow_band_cells = 3;
+  FluidSolver s(p);
+  ASSERT_EQ(s.addVolume(box({-0.3, -0.3, 0}, {0.3, 0.3, 0.3})), "");
+  const double n0 = double(s.particleCount()), v0 = s.liquidVolume(), raw0 = s.rawLiquidVolume();
+  const StepReport r = s.advanceTo(1.0);
+  EXPECT_TRUE(r.converged);
+  EXPECT_GT(s.interiorCellCount(), 0u);
+  EXPECT_LT(double(s.particleCount()), 0.4 * n0);  // 3 of the 12 cell layers and the walls' cells
+  EXPECT_LE(maxParticleSpeed(s), 1e-3);           // the particles' and the interior's (grid) velocities
+  EXPECT_NEAR(s.liquidVolume(), v0, 1e-3 * v0);
+  EXPECT_NEAR(s.rawLiquidVolume(), raw0, 1e-2 * raw0);
 }
 
 // The particles are stored as floats (ParticleArrays) and were doubles (two Eigen::Vector3d) up to
@@ -160,21 +195,24 @@ TEST(FluidLiquid, FloatParticlesTrackTheDoubleLayout) {
 // advection's density chunks) and add partial sums in order: one and two threads give the same
 // particles bit for bit.
 TEST(FluidLiquid, OneAndTwoThreadsGiveTheSameParticles) {
-  const auto run = [](int threads) {
+  const auto run = [](int threads, int band) {
     tbb::global_control gc(tbb::global_control::max_allowed_parallelism, std::size_t(threads));
     FluidParams p = tank(0.8, 0.6, 0.025);
     p.domain_min.y() = -0.1;
     p.domain_max.y() = 0.1;
+    p.narrow_band_cells = band;
     FluidSolver s(p);
     EXPECT_EQ(s.addVolume(box({-0.4, -0.1, 0}, {-0.1, 0.1, 0.45})), "");
     s.advanceTo(0.3);
     return std::make_pair(s.particlePositions(), s.particleVelocities());
   };
-  const auto one = run(1), two = run(2);
-  ASSERT_EQ(one.first.size(), two.first.size());
-  std::size_t differ = 0;
-  for (std::size_t i = 0; i < one.first.size(); ++i) differ += one.first[i] != two.first[i] || one.second[i] != two.second[i];
-  EXPECT_EQ(differ, 0u) << "of " << one.first.size() << " particles";
+  for (int band : {0, 3}) {  // particles everywhere, and a narrow band (its grid passes too)
+    const auto one = run(1, band), two = run(2, band);
+    ASSERT_EQ(one.first.size(), two.first.size()) << "band " << band;
+    std::size_t differ = 0;
+    for (std::size_t i = 0; i < one.first.size(); ++i) differ += one.first[i] != two.first[i] || one.second[i] != two.second[i];
+    EXPECT_EQ(differ, 0u) << "of " << one.first.size() << " particles, band " << band;
+  }
 }
 
 // The output mesh meets the domain walls: liquid against a wall is closed on the wall plane, not
