@@ -33,6 +33,7 @@ density_correction: 1.0       # implicit density projection of the particles (0 
 density_wall_release: true    # the density projection may move particles off the domain walls
 volume_matched_surface: true  # the liquid surface (simulation and outputs) iso-shifted to the particles' volume
 max_surface_shift: 0.25       # cells, cap of that shift
+narrow_band_cells: 0          # narrow-band FLIP: particles within N cells of the surface, the interior on the grid (0 = off; else 2-16)
 buoyancy_density: 0.05        # smoke: m/s^2 down per unit density
 buoyancy_temperature: 0.6     # smoke: m/s^2 up per kelvin above ambient
 ambient_temperature: 0.0      # K

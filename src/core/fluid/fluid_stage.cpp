@@ -91,6 +91,8 @@ void describe(FluidStageParams* p, ParamList* l) {
   l->add("density_wall_release", &f.density_wall_release, "the density projection may move particles off walls");
   l->add("volume_matched_surface", &f.volume_matched_surface, "liquid surface iso-shifted to the particles' volume");
   l->add("max_surface_shift", &f.max_surface_shift, "cells", nonneg, "cap of that shift");
+  l->add("narrow_band_cells", &f.narrow_band_cells, "cells", R{0, 16},
+         "narrow-band FLIP: particles within this many cells of the surface, the interior on the grid (0 = off)");
   l->add("buoyancy_density", &f.buoyancy_density, "m/s^2", R{0.0, 100.0}, "smoke: downward acceleration per unit density");
   l->add("buoyancy_temperature", &f.buoyancy_temperature, "m/s^2/K", R{0.0, 100.0}, "smoke: upward acceleration per kelvin");
   l->add("ambient_temperature", &f.ambient_temperature, "K", ParamList::any(), "smoke: ambient temperature");
