@@ -9,6 +9,7 @@ fb_max_error: 1.5            # px, confidence 0 beyond this
 vr_iterations: 5             # extra variational refinement iterations (dis_vr only)
 temporal_prior: true         # DIS back ends: the previous pair's flow, extrapolated at constant velocity, as the initial flow (chosen leave-one-out; end to end docs/flow.md)
 fb_fill: false               # forward-backward inconsistent flow on the mask interpolated from the consistent flow; the confidence stays 0 there (docs/flow.md)
+fb_fill_scale: 1.0           # fb_fill's interpolation on the image resized by this (0.5: half resolution, cheaper)
 # Scene flow
 use_left: true
 use_right: true

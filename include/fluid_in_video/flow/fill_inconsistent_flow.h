@@ -14,9 +14,10 @@ namespace flow {
 // `region` (CV_8UC1, nonzero = filled where inconsistent; empty = the whole image). A pixel is
 // consistent where fb_error <= max_error. Returns the flow with the region's inconsistent
 // pixels replaced; unchanged when fewer than min_fraction of the region's pixels are consistent
-// (too little to interpolate from: the flow is lost as a whole, not in parts).
+// (too little to interpolate from: the flow is lost as a whole, not in parts). `scale` in (0, 1]:
+// the interpolation runs on the image resized by it (cheaper), the result resized back.
 cv::Mat fillInconsistentFlow(const cv::Mat& flow, const cv::Mat& fb_error, const cv::Mat& image,
-                             const cv::Mat& region, double max_error, double min_fraction);
+                             const cv::Mat& region, double max_error, double min_fraction, double scale = 1.0);
 
 }  // namespace flow
 }  // namespace fiv

@@ -50,6 +50,7 @@ struct FlowParams {
   // published flow and the next pair's prior.
   bool fb_fill = false;
   double fb_fill_min_fraction = 0.3;  // fill only where at least this share of the mask is consistent
+  double fb_fill_scale = 1.0;         // the fill's interpolation on the image resized by this, (0, 1]
   std::string validate() const;    // empty when usable, else the reason
 };
 

@@ -37,6 +37,7 @@ std::string FlowParams::validate() const {
   if (!(fb_max_error > 0)) return "fb_max_error must be > 0 pixels";
   if (vr_iterations < 0 || vr_iterations > 100) return "vr_iterations must be in [0, 100]";
   if (!(fb_fill_min_fraction >= 0 && fb_fill_min_fraction <= 1)) return "fb_fill_min_fraction must be in [0, 1]";
+  if (!(fb_fill_scale > 0 && fb_fill_scale <= 1)) return "fb_fill_scale must be in (0, 1]";
   if (dis_finest_scale < 0 || dis_finest_scale > 4) return "dis_finest_scale must be in [0, 4]";
   if (dis_patch_size < 4 || dis_patch_size > 32) return "dis_patch_size must be in [4, 32] px";
   if (dis_patch_stride < 1 || dis_patch_stride > dis_patch_size) return "dis_patch_stride must be in [1, dis_patch_size] px";
@@ -224,7 +225,7 @@ FlowResult computeFlow(const cv::Mat& prev, const cv::Mat& next, const cv::Mat& 
       r.confidence = confidenceFromError(fb_error, params.fb_sigma, params.fb_max_error);
       if (params.fb_fill)
         r.flow = fillInconsistentFlow(r.flow, fb_error, g0, use_masks ? fg0 : cv::Mat(), params.fb_max_error,
-                                      params.fb_fill_min_fraction);
+                                      params.fb_fill_min_fraction, params.fb_fill_scale);
     } else {
       r.confidence = cv::Mat(prev.size(), CV_32FC1, cv::Scalar(1));
     }

@@ -45,6 +45,7 @@ void describe(SceneFlowStageParams* p, ParamList* l) {
          "DIS back ends: the previous pair's flow, extrapolated, as the initial flow");
   l->add("fb_fill", &f.fb_fill,
          "forward-backward inconsistent flow on the mask interpolated from the consistent flow (not measured)");
+  l->add("fb_fill_scale", &f.fb_fill_scale, "", R{0.1, 1.0}, "fb_fill's interpolation on the image resized by this");
   SceneFlowParams& s = p->scene;
   l->add("use_left", &s.use_left, "use the left camera's flow");
   l->add("use_right", &s.use_right, "use the right camera's flow");

@@ -2,17 +2,18 @@
 // reports the held-out figures (docs/flow.md).
 //
 //   fiv_select_flow [--data DIR] [--scenes walker,two_objects,...] [--max-flow 30] [--grid small|full]
-//                   [--threads 1] [--table] [--only SUBSTRING]
+//                   [--threads 1] [--table] [--only SUBSTRING[,SUBSTRING...]]
 //
 // Pairs: the Middlebury pairs in DIR (frame10, frame11, flow10.flo; full-frame flow of the grey
 // images, as fiv_eval_flow) and synthetic pairs rendered by fiv::synthetic::SceneRenderer, two
 // per scene, with the motion sped up so that the 99th percentile of the objects' flow is
 // max-flow and max-flow / 2 pixels (the flow as the pipeline computes it: computeFlow with the
 // ground-truth masks, mask_mode fill; EPE over the object pixels with a known flow).
-// Candidates: the named back ends and a grid of "dis" settings, and each DIS one again with the
-// temporal prior (" +prior": the synthetic pairs' kLargeMotionHistory earlier frames run first,
-// as in the scene-flow stage; the Middlebury pairs have no earlier frame), and each DIS one with and
-// without the prior again with the forward-backward fill (" +fill", fill_inconsistent_flow.h). Time:
+// Candidates: the named back ends and a grid of "dis" settings (and four cheaper neighbours of the
+// default), and each DIS one again with the temporal prior (" +prior": the synthetic pairs'
+// kLargeMotionHistory earlier frames run first, as in the scene-flow stage; the Middlebury pairs have no earlier frame), and each DIS one with and
+// without the prior again with the forward-backward fill (" +fill", fill_inconsistent_flow.h; the
+// default's also with the fill at half resolution, " +fill half"). Time:
 // process CPU time on the Middlebury pairs with OpenCV on `threads` threads, as a ratio to
 // DIS-medium's in the same run; a " +fill" candidate, which needs the backward flow, against
 // DIS-medium with its backward flow (the scene-flow stage computes both for any back end).
@@ -28,6 +29,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <ctime>
@@ -98,6 +100,23 @@ std::vector<Candidate> candidates(const std::string& grid) {
             c.name = name;
             out.push_back(c);
           }
+  // Cheaper neighbours of the default (f0 p12 s4 g25 v5), whose "+prior +fill" variant is over the
+  // time bound: fewer refinement or descent iterations, a wider patch stride.
+  for (const std::array<int, 3>& sgv : {std::array<int, 3>{4, 25, 3}, std::array<int, 3>{4, 25, 4},
+                                       std::array<int, 3>{4, 16, 5}, std::array<int, 3>{5, 25, 5}}) {
+    Candidate c;
+    c.params.method = "dis";
+    c.params.dis_finest_scale = 0;
+    c.params.dis_patch_size = 12;
+    c.params.dis_patch_stride = sgv[0];
+    c.params.dis_gradient_iterations = sgv[1];
+    c.params.dis_refinement_iterations = sgv[2];
+    c.params.temporal_prior = false;
+    char name[128];
+    std::snprintf(name, sizeof(name), "dis f0 p12 s%d g%d v%d", sgv[0], sgv[1], sgv[2]);
+    c.name = name;
+    out.push_back(c);
+  }
   // Each DIS candidate again with the temporal prior (the synthetic pairs run their history first;
   // the Middlebury pairs have none, so they are the base candidate's runs).
   const std::size_t n = out.size();
@@ -120,6 +139,15 @@ std::vector<Candidate> candidates(const std::string& grid) {
     c.base = -1;
     out.push_back(c);
   }
+  // The default's DIS with the prior and a cheaper fill: its interpolation at half resolution.
+  for (std::size_t k = 0; k < out.size(); ++k)
+    if (out[k].name == "dis f0 p12 s4 g25 v5 +prior +fill") {
+      Candidate c = out[k];
+      c.params.fb_fill_scale = 0.5;
+      c.name += " half";
+      out.push_back(c);
+      break;
+    }
   return out;
 }
 
@@ -153,17 +181,17 @@ int main(int argc, char** argv) {
   double max_flow = 30;
   int threads = 1;
   bool table = false;
-  std::string only, scene_list;  // only: keep the candidates whose name contains this (and DIS-medium, the time reference)
+  std::string only, scene_list;  // only: keep the candidates whose name contains one of these comma-separated substrings (and DIS-medium, the time reference)
   namespace po = fiv::cli::po;
   fiv::cli::Parser cli("fiv_select_flow", "usage: fiv_select_flow [--data DIR] [--scenes a,b] [--max-flow 30] "
-                                          "[--grid small|full] [--threads 1] [--table] [--only SUBSTRING]");
+                                          "[--grid small|full] [--threads 1] [--table] [--only S1,S2]");
   cli.add()("data", po::value(&data), "folder of the Middlebury flow pairs")
            ("scenes", po::value(&scene_list), "synthetic scenes, comma-separated")
            ("max-flow", po::value(&max_flow)->default_value(30.0), "99th percentile of the larger synthetic pairs' flow (px)")
            ("grid", po::value(&grid)->default_value("small"), "grid of dis settings: small or full")
            ("threads", po::value(&threads)->default_value(1), "OpenCV threads")
            ("table", po::bool_switch(&table), "print every candidate's EPE per pair")
-           ("only", po::value(&only), "keep the candidates whose name contains this (and dis_medium)");
+           ("only", po::value(&only), "keep the candidates whose name contains one of these, comma-separated (and dis_medium)");
   if (const int rc = cli.parse(argc, argv); rc >= 0) return rc;
   if (grid != "small" && grid != "full") return cli.usageError("--grid must be small or full");
   if (cli.given("scenes")) scenes = split(scene_list);
@@ -197,11 +225,14 @@ int main(int argc, char** argv) {
 
   std::vector<Candidate> cands = candidates(grid);
   if (!only.empty()) {
+    const std::vector<std::string> onlys = split(only);
     std::vector<Candidate> kept;
     std::vector<int> index(cands.size(), -1);
     for (std::size_t k = 0; k < cands.size(); ++k) {
       Candidate c = cands[k];
-      if (c.name != "dis_medium" && c.name.find(only) == std::string::npos) continue;
+      bool wanted = c.name == "dis_medium";
+      for (const std::string& o : onlys) wanted = wanted || c.name.find(o) != std::string::npos;
+      if (!wanted) continue;
       c.base = c.base >= 0 ? index[static_cast<std::size_t>(c.base)] : -1;  // a base not kept: run the pairs
       index[k] = static_cast<int>(kept.size());
       kept.push_back(c);

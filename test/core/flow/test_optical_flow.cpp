@@ -207,16 +207,20 @@ TEST(OpticalFlow, FillInconsistentFlowFromItsNeighbours) {
   cv::Mat flow = truth.clone(), err(120, 160, CV_32FC1, cv::Scalar(0.1));
   flow.setTo(cv::Scalar(20, 20), lost);
   err.setTo(cv::Scalar(5), lost);
-  const cv::Mat filled = fillInconsistentFlow(flow, err, img, disc, 1.5, 0.3);
+  // The worst filled pixel's distance to the affine flow, and the largest change elsewhere.
+  auto check = [&](const cv::Mat& filled, double* worst, double* changed_elsewhere) {
+    *worst = *changed_elsewhere = 0;
+    for (int y = 0; y < 120; ++y)
+      for (int x = 0; x < 160; ++x) {
+        const cv::Vec2f f = filled.at<cv::Vec2f>(y, x);
+        if (lost.at<uchar>(y, x) && disc.at<uchar>(y, x))
+          *worst = std::max(*worst, cv::norm(f - truth.at<cv::Vec2f>(y, x)));
+        else
+          *changed_elsewhere = std::max(*changed_elsewhere, cv::norm(f - flow.at<cv::Vec2f>(y, x)));
+      }
+  };
   double worst = 0, changed_elsewhere = 0;
-  for (int y = 0; y < 120; ++y)
-    for (int x = 0; x < 160; ++x) {
-      const cv::Vec2f f = filled.at<cv::Vec2f>(y, x);
-      if (lost.at<uchar>(y, x) && disc.at<uchar>(y, x))
-        worst = std::max(worst, cv::norm(f - truth.at<cv::Vec2f>(y, x)));
-      else
-        changed_elsewhere = std::max(changed_elsewhere, cv::norm(f - flow.at<cv::Vec2f>(y, x)));
-    }
+  check(fillInconsistentFlow(flow, err, img, disc, 1.5, 0.3), &worst, &changed_elsewhere);
   std::printf("fill: worst filled pixel %.3f px from the affine flow\n", worst);
   EXPECT_LT(worst, 0.3);
   EXPECT_EQ(changed_elsewhere, 0.0);
@@ -224,6 +228,13 @@ TEST(OpticalFlow, FillInconsistentFlowFromItsNeighbours) {
   const cv::Mat kept = fillInconsistentFlow(flow, err, img, disc, 1.5, 1.0 - 0.5 * lost_share);
   EXPECT_EQ(cv::norm(kept, flow, cv::NORM_INF), 0.0);
   EXPECT_THROW(fillInconsistentFlow(flow, cv::Mat(10, 10, CV_32FC1), img, disc, 1.5, 0.3), std::invalid_argument);
+  // The interpolation at half resolution: the same blob within a bound, nothing else changed.
+  double worst_half = 0, changed_half = 0;
+  check(fillInconsistentFlow(flow, err, img, disc, 1.5, 0.3, 0.5), &worst_half, &changed_half);
+  std::printf("fill at half resolution: worst filled pixel %.3f px from the affine flow\n", worst_half);
+  EXPECT_LT(worst_half, 0.3);
+  EXPECT_EQ(changed_half, 0.0);
+  EXPECT_THROW(fillInconsistentFlow(flow, err, img, disc, 1.5, 0.3, 0.0), std::invalid_argument);
 }
 
 // The fill changes the flow only where it was inconsistent, and not the confidence.
