@@ -42,6 +42,24 @@ double spreadRadius(const FluidSolver& s) {
   for (const auto& p : s.particlePositions()) r2 += p.x() * p.x() + p.y() * p.y();
   return std::sqrt(r2 / double(s.particlePositions().size()));
 }
+// The hose of config/scene_walker_hose.yaml (3 cells wide, 3 m/s, tilted up) in a domain round its
+// flight.
+FluidParams hoseJetDomain() {
+  FluidParams p = waterPreset();
+  p.domain_min = {-1.2, 1.4, 0.0};
+  p.domain_max = {1.2, 2.6, 1.2};
+  p.voxel_size = 0.04;
+  return p;
+}
+Emitter hoseJet() {
+  Emitter e;
+  e.position = {-1.0, 2.0, 0.95};
+  e.direction = Eigen::Vector3d(1, 0, 0.3).normalized();
+  e.radius = 0.06;
+  e.speed = 3.0;
+  e.rate = M_PI * e.radius * e.radius * e.speed;
+  return e;
+}
 }  // namespace
 
 TEST(FluidLiquid, StillTankStaysStill) {
@@ -347,17 +365,9 @@ TEST(FluidLiquid, RotatingPaddleImpartsAngularMomentum) {
 // the step's start: the emitted ones leave the nozzle at its end), and the median height of the
 // particles at a given distance is the parabola's (figures before and after: docs/fluid.md "Free jets").
 TEST(FluidLiquid, FreeJetFollowsTheBallisticParabola) {
-  FluidParams p = waterPreset();
-  p.domain_min = {-1.2, 1.4, 0.0};
-  p.domain_max = {1.2, 2.6, 1.2};
-  p.voxel_size = 0.04;
+  const FluidParams p = hoseJetDomain();
   FluidSolver s(p);
-  Emitter e;
-  e.position = {-1.0, 2.0, 0.95};
-  e.direction = Eigen::Vector3d(1, 0, 0.3).normalized();
-  e.radius = 0.06;
-  e.speed = 3.0;
-  e.rate = M_PI * e.radius * e.radius * e.speed;
+  const Emitter e = hoseJet();
   ASSERT_EQ(s.addEmitter(e), "");
   const Eigen::Vector3d v0 = e.speed * e.direction, g = p.gravity;
   const double dt = 1.0 / 480;
@@ -396,17 +406,9 @@ TEST(FluidLiquid, FreeJetFollowsTheBallisticParabola) {
 // stays on its parabola and keeps its top edge (before: the particles fell 1/2 g dt per second of
 // flight below it; figures: docs/fluid.md "Free jets").
 TEST(FluidLiquid, FreeJetInFrameStepsKeepsItsTopEdge) {
-  FluidParams p = waterPreset();
-  p.domain_min = {-1.2, 1.4, 0.0};
-  p.domain_max = {1.2, 2.6, 1.2};
-  p.voxel_size = 0.04;
+  const FluidParams p = hoseJetDomain();
   FluidSolver s(p);
-  Emitter e;
-  e.position = {-1.0, 2.0, 0.95};
-  e.direction = Eigen::Vector3d(1, 0, 0.3).normalized();
-  e.radius = 0.06;
-  e.speed = 3.0;
-  e.rate = M_PI * e.radius * e.radius * e.speed;
+  const Emitter e = hoseJet();
   ASSERT_EQ(s.addEmitter(e), "");
   const Eigen::Vector3d v0 = e.speed * e.direction, g = p.gravity;
   double dt_max = 0;  // of the last frame
