@@ -24,6 +24,17 @@ from sensor_msgs.msg import CameraInfo, Image
 W, H, F = 160, 120, 120.0
 
 
+def left_info():
+    """The left camera's rectified camera_info, principal point at the pixel grid's centre."""
+    info = CameraInfo()
+    info.header.frame_id = "stereo_left_optical"
+    info.width, info.height = W, H
+    cx, cy = (W - 1) / 2.0, (H - 1) / 2.0
+    info.K = [F, 0, cx, 0, F, cy, 0, 0, 1]
+    info.P = [F, 0, cx, 0, 0, F, cy, 0, 0, 0, 1, 0]
+    return info
+
+
 def make_image(stamp, seed):
     rng = np.random.default_rng(seed)
     img = rng.integers(0, 256, size=(H // 8, W // 8, 3), dtype=np.uint8).repeat(8, 0).repeat(8, 1)
@@ -108,13 +119,7 @@ class CompositorNodeletTest(unittest.TestCase):
         self.volume = rospy.Publisher("/fiv/fluid/volume", VoxelGrid, queue_size=10)
         self.surface = rospy.Publisher("/fiv/fluid/surface", Mesh, queue_size=10)
         self.bg = rospy.Publisher("/fiv/background/depth", Image, queue_size=1, latch=True)
-        info = CameraInfo()
-        info.header.frame_id = "stereo_left_optical"
-        info.width, info.height = W, H
-        cx, cy = (W - 1) / 2.0, (H - 1) / 2.0
-        info.K = [F, 0, cx, 0, F, cy, 0, 0, 1]
-        info.P = [F, 0, cx, 0, 0, F, cy, 0, 0, 0, 1, 0]
-        self.info.publish(info)
+        self.info.publish(left_info())
         bg = Image()
         bg.height, bg.width, bg.encoding, bg.step = H, W, "32FC1", 4 * W
         bg.data = np.full((H, W), 4.0, np.float32).tobytes()

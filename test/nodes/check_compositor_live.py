@@ -16,7 +16,7 @@ import unittest
 import numpy as np
 import rospy
 import rostest
-from check_compositor import F, H, W, ball_volume, make_image
+from check_compositor import F, H, W, ball_volume, left_info, make_image
 from fluid_in_video.msg import StageStats, VoxelGrid
 from sensor_msgs.msg import CameraInfo, Image
 
@@ -34,13 +34,7 @@ class CompositorLiveTest(unittest.TestCase):
         self.volume = rospy.Publisher("/fiv/fluid/volume", VoxelGrid, queue_size=10)
         self.depth = rospy.Publisher("/fiv/depth", Image, queue_size=10)
         self.bg = rospy.Publisher("/fiv/background/depth", Image, queue_size=1, latch=True)
-        info = CameraInfo()
-        info.header.frame_id = "stereo_left_optical"
-        info.width, info.height = W, H
-        cx, cy = (W - 1) / 2.0, (H - 1) / 2.0
-        info.K = [F, 0, cx, 0, F, cy, 0, 0, 1]
-        info.P = [F, 0, cx, 0, 0, F, cy, 0, 0, 0, 1, 0]
-        self.info.publish(info)
+        self.info.publish(left_info())
         self.bg.publish(self.depth_image(np.full((H, W), 4.0, np.float32), rospy.Time(0)))
         deadline = time.time() + 30
         while time.time() < deadline and min(p.get_num_connections() for p in (self.image, self.volume, self.depth)) == 0:
