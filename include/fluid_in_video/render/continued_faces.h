@@ -1,8 +1,8 @@
 // The liquid that goes on across the compositor's continued faces (CompositorParams::extend_faces):
 // across a side face (x or y of the grid, z up) only the liquid resting on the bottom, per column
 // of the face's edge layer the run of liquid cells that starts at the layer's lowest liquid level
-// (+ 1 cell); the rest of that layer becomes air (half a voxel). A pool filling the domain up to
-// an open side goes on past it; a sheet or jet crossing the face above the pool ends there
+// (+ 1 cell); the layer's other liquid cells become air (half a voxel). A pool filling the domain
+// up to an open side goes on past it; a sheet or jet crossing the face above the pool ends there
 // instead of going on to infinity along the face's normal (straight streaks along the view:
 // walker and two_objects through fiv_batch, docs/render.md).
 #pragma once

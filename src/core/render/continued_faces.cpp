@@ -30,7 +30,10 @@ bool continuedFaceEdges(const VoxelGrid& g, const std::array<bool, 6>& extend, V
       while (z < nz && cell(j, z) > 0.f) ++z;
       if (z <= lowest + 1)
         while (z < nz && cell(j, z) <= 0.f) ++z;
-      for (; z < nz; ++z) cell(j, z) = std::max(cell(j, z), air);
+      // Only liquid cells become air: an air cell's distance stays, or the pool's top at the face
+      // would drop below the one inside (a step the normals see).
+      for (; z < nz; ++z)
+        if (cell(j, z) <= 0.f) cell(j, z) = air;
     }
   }
   return true;

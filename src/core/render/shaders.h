@@ -61,7 +61,8 @@ float smoothDepth(vec2 uv, float thr) {
   if (max(max(a, b), max(c, d)) - min(min(a, b), min(c, d)) > thr) return sceneDepth(uv);
   return mix(mix(a, b, f.x), mix(c, d, f.x), f.y);
 }
-vec3 gridTexcoord(vec3 pc) { return clamp(((uC2G * pc + uC2Gt - uOrigin) / uVoxel + vec3(0.5)) / uDims, uTcLo, uTcHi); }
+vec3 gridTexcoordUnclamped(vec3 pc) { return ((uC2G * pc + uC2Gt - uOrigin) / uVoxel + vec3(0.5)) / uDims; }
+vec3 gridTexcoord(vec3 pc) { return clamp(gridTexcoordUnclamped(pc), uTcLo, uTcHi); }
 float field(vec3 pc) { return textureLod(uGrid, gridTexcoord(pc), 0.0).r; }
 // Parameter interval of the camera ray o + t d (camera frame) inside the grid's box.
 vec2 boxInterval(vec3 oc, vec3 dc) {
@@ -108,9 +109,11 @@ uniform float uDiscThr;      // m
 uniform float uFarOffset;    // px
 
 // Outward unit normal of the level set at pc (camera frame): tetrahedral differences one voxel
-// apart (four samples); zero where the gradient vanishes.
+// apart (four samples); zero where the gradient vanishes. The taps are clamped, not the point:
+// beyond a continued face the field is constant along its normal, so that component is 0 there
+// (a clamped point would difference the edge cells against the next ones in).
 vec3 surfaceNormal(vec3 pc) {
-  vec3 tc = gridTexcoord(pc);
+  vec3 tc = gridTexcoordUnclamped(pc);
   vec3 h = vec3(1.0) / uDims;
   const vec2 k = vec2(1.0, -1.0);
   vec3 g = k.xyy * textureLod(uGrid, clamp(tc + k.xyy * h, uTcLo, uTcHi), 0.0).r +

@@ -198,6 +198,60 @@ TEST_F(CompositorTest, SheetAgainstAnOpenSideIsNotDrawnOverTheObjectInFront) {
   EXPECT_GT(cv::countNonZero(bare.rowRange(0, board_rows)), 200);
 }
 
+// A pool continued across two open sides (issue 18, walker through fiv_batch): the walker's camera
+// (1.42 m up, 17 degrees down) sees a 15 cm pool on a floor, a grid of 2 cm cells whose x+ and y+
+// sides are open, so the continued pool fills the right and the far floor to the view's edge. Its
+// edge cells stand 0.4 voxel lower than the rest, as the particle surface's do at the domain's
+// walls. Beyond the faces the pool must look as an exactly flat one does: the normals there come
+// from the continued field (constant along the face's normal), not from the edge cells differenced
+// against the next ones in, which tilted the whole continued pool and showed the floor's
+// reflection there (a dry wedge).
+TEST_F(CompositorTest, ContinuedPoolLooksFlatBeyondTheOpenFaces) {
+  const Eigen::Matrix3f world_from_cam = (Eigen::Matrix3f() << 1, 0, 0, 0, -0.2924f, 0.9563f, 0, -0.9563f, -0.2924f).finished();
+  const Eigen::Vector3f cam_pos(0, 0, 1.42f);
+  const Eigen::Matrix3f R = world_from_cam.transpose();
+  const Eigen::Vector3f t = -(R * cam_pos);
+  const float voxel = 0.02f, level = 0.15f, band = 3 * voxel, x_face = 0.5f, y_face = 2.6f;
+  const auto pool = [&](float dip) {
+    return makeGrid({-1.f, 1.6f, 0.f}, {x_face, y_face, 0.4f}, voxel, "level_set", band, [&](const Eigen::Vector3f& p) {
+      const bool edge = p.x() > x_face - 0.5f * voxel || p.y() > y_face - 0.5f * voxel;
+      return std::clamp(p.z() - level + (edge ? dip : 0.f), -band, band);
+    });
+  };
+  const VoxelGrid dipped = pool(0.4f * voxel), flat = pool(0.f);
+  // The scene: the floor z = 0 and a wall at y = 4 m. Pixels whose ray meets the pool's surface
+  // beyond a face, more than two cells from it (the last cell's slope is the grid's own), and
+  // 0.5 m before the wall (there the reflected rays meet the wall's foot, where the continued
+  // pool's lower level moves them by several pixels).
+  const cv::Mat frame = rampFrame();
+  cv::Mat1f depth(kH, kW);
+  cv::Mat1b beyond(kH, kW, uchar(0));
+  for (int v = 0; v < kH; ++v)
+    for (int u = 0; u < kW; ++u) {
+      const Eigen::Vector3f dc = pixelRay(camera_, u, v).cast<float>(), dw = world_from_cam * dc;
+      float tw = dw.y() > 0 ? (4.f - cam_pos.y()) / dw.y() : 1e9f;
+      if (dw.z() < 0) tw = std::min(tw, -cam_pos.z() / dw.z());
+      depth(v, u) = tw * dc.z();
+      if (dw.z() >= 0) continue;
+      const Eigen::Vector3f s = cam_pos + dw * ((level - cam_pos.z()) / dw.z());
+      beyond(v, u) = (s.x() > x_face + 2 * voxel || s.y() > y_face + 2 * voxel) && s.y() < 3.5f;
+    }
+  const cv::Mat out = render(frame, depth, &dipped, CompositorParams(), R, t);
+  const cv::Mat ref = render(frame, depth, &flat, CompositorParams(), R, t);
+  cv::Mat diff, far, drawn;
+  cv::absdiff(out, ref, diff);
+  cv::inRange(diff, cv::Scalar(0, 0, 0), cv::Scalar(8, 8, 8), far);
+  const int n = cv::countNonZero(beyond), off = cv::countNonZero((far == 0) & beyond);
+  cv::absdiff(ref, frame, diff);
+  cv::inRange(diff, cv::Scalar(0, 0, 0), cv::Scalar(2, 2, 2), drawn);
+  const int ref_drawn = cv::countNonZero((drawn == 0) & beyond);
+  std::printf("continued pool: %d of %d pixels beyond the faces differ from a flat pool by > 8 levels; the flat "
+              "pool changes %d of them\n", off, n, ref_drawn);
+  ASSERT_GT(n, kW * kH / 5) << "the fixture must see the continued pool";
+  EXPECT_GT(ref_drawn, 0.99 * n) << "the flat pool must be drawn there";
+  EXPECT_LE(off, 0.01 * n);
+}
+
 // A water slab z in [1, 1.5] in front of a textured wall at z = 2.5: each ray is displaced
 // parallel to itself by thickness * (tan(theta_i) - tan(theta_t)).
 TEST_F(CompositorTest, SlabShiftsBackgroundAsSnellPredicts) {
