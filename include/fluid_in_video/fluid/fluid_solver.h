@@ -163,12 +163,13 @@ class FluidSolver {
   void advectParticles(double dt, StepReport* rep);
   // Narrow band (narrow_band.cpp). interiorDensity: the density the interior's fill splats as n^3
   // lattice particles per full cell (folded at the walls, as the particles' splat), into *out (t1, t2: scratch).
+  // The band's grid passes run over the slabs near the fill only (interior_z_), zero elsewhere.
   // interiorToGrid: the interior's P2G weights per face and its velocity, the last step's field
   // advected semi-Lagrangian over dt (scratch_.nb_w, nb_u, nb_rho); particlesToGrid adds them.
   // updateInterior: after the advection, the fill advected in flux form with the projected velocity,
   // then the particles in the cells deeper than the band below the merged surface turned into fill
   // and the fill outside them into particles (scratch_.rho updated; the volume is kept).
-  void interiorDensity(const Array3f& fill, Array3f* out, Array3f* t1, Array3f* t2) const;
+  void interiorDensity(Array3f* out, Array3f* t1, Array3f* t2) const;
   void interiorToGrid(double dt);
   // The fill moved in flux form (donor cell) through the faces' open fractions by the face field
   // vel x scale (cells): what leaves a cell enters its neighbour, so its sum is kept; a cell's
@@ -240,12 +241,14 @@ class FluidSolver {
     std::vector<double> sums;                   // per-block partial sums
     std::vector<std::vector<std::size_t>> front, front_next;  // extrapolation: faces filled by the last layer, per plane
     Array3f nb_w[3], nb_u[3], nb_c[3], nb_rho, nb_t1, nb_t2, nb_t3;  // narrow band: the interior's face weights, velocity, fluxes, density
-    Array3f nb_fill;                                 // narrow band: the fill being advected
     Array3<unsigned char> nb_deep, nb_liquid;        // narrow band: the cells deeper than the band, the liquid's cells
+    std::vector<std::size_t> nb_slab_cells;          // narrow band: cells with fill per slab
   } scratch_;
   Array3f interior_;                  // narrow band: the interior's fill (empty until the first step)
   std::size_t interior_cells_ = 0;    // cells with fill
   double interior_volume_ = 0.0;      // sum of the fill (cells)
+  int interior_z_[2] = {0, 0};        // the slabs [z0, z1) that hold fill
+  void countInterior();               // interior_cells_, interior_volume_, interior_z_ from interior_
   double band_volume_offset_ = 0.0;   // m^3: the roundings of fill left in air to whole particles (particleVolume())
   SolidField still_;  // zero solid velocity (the density projection moves particles, not the solid)
   std::mt19937 rng_;

@@ -378,7 +378,7 @@ void FluidSolver::particleDensity(Array3f* plain, Array3f* images, Array3f* tmp_
   });
   if (interior_cells_ > 0) {  // narrow band: the interior's fill as its lattice particles
     Array3f in, t1, t2;
-    interiorDensity(interior_, &in, &t1, &t2);
+    interiorDensity(&in, &t1, &t2);
     for (std::size_t q = 0; q < in.a.size(); ++q) plain->a[q] += in.a[q];
   }
 }

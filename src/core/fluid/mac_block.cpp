@@ -53,7 +53,7 @@ void macVelocityBlock(const GridMap& g, const double (*pos)[kMacBlock], int n, c
     const AxisBlock& X = c == 0 ? face[0] : cell[0];
     const AxisBlock& Y = c == 1 ? face[1] : cell[1];
     const AxisBlock& Z = c == 2 ? face[2] : cell[2];
-    const int sy = fields[0][c]->nx, sz = fields[0][c]->nx * fields[0][c]->ny;
+    const int sy = g.n.x() + (c == 0), sz = sy * (g.n.y() + (c == 1));  // the face array's strides
     int q[kMacBlock], dx[kMacBlock], dy[kMacBlock], dz[kMacBlock];
     for (int b = 0; b < kMacBlock; ++b) {
       q[b] = X.i[b] + sy * Y.i[b] + sz * Z.i[b];

@@ -14,8 +14,8 @@ namespace detail {
 constexpr int kMacBlock = 32;  // positions per call
 
 // pos[a][b]: coordinate a (world, m) of position b < n <= kMacBlock; every lane is read, so all are
-// initialised (those from n on give 0). fields[f]: nfields velocity fields (u, v, w face arrays, all
-// of one shape; from the second field on, a null component is not sampled and gives 0).
+// initialised (those from n on give 0). fields[f]: nfields velocity fields (u, v, w face arrays of
+// the grid g; a null component is not sampled and gives 0).
 // out[f][a][b]: component a of field f at position b, 0 where the position is not finite (as macComponent).
 void macVelocityBlock(const GridMap& g, const double (*pos)[kMacBlock], int n, const Array3f* const (*fields)[3],
                       int nfields, float (*out)[3][kMacBlock]);

@@ -43,15 +43,27 @@ enum class Lobe {
   kFace,        // cells to the faces along the axis (n + 1 of them): half of each cell to each of its two faces
 };
 
-// out = in convolved along `axis` with the lattice lobes (times scale), row by row (x fastest).
-void convolve(const Array3f& in, Array3f* out, int axis, Lobe mode, const float k[3], float scale = 1.f) {
+// out = in convolved along `axis` with the lattice lobes (times scale), row by row (x fastest). in is
+// 0 outside the slabs [z[0], z[1]); out is computed on the slabs where it can be non-zero, set to 0
+// on the others, and z becomes those slabs.
+void convolve(const Array3f& in, Array3f* out, int axis, Lobe mode, const float k[3], int z[2], float scale = 1.f) {
   int d[3] = {in.nx, in.ny, in.nz};
   const int n = d[axis];
   if (mode == Lobe::kFace) ++d[axis];
   detail::reshape(out, d[0], d[1], d[2]);
   const int ox = d[0];
+  int z0 = z[0], z1 = z[1];
+  if (axis == 2) z0 -= mode != Lobe::kFace, z1 += 1;
+  z0 = std::max(z0, 0), z1 = std::min(z1, d[2]);
+  if (z0 >= z1) z0 = z1 = 0;
+  z[0] = z0, z[1] = z1;
   parallelFor(d[2], [&](std::ptrdiff_t kk) {
     const int kz = int(kk);
+    if (kz < z0 || kz >= z1) {
+      float* o = out->a.data() + std::size_t(ox) * std::size_t(d[1]) * kz;
+      std::fill(o, o + std::size_t(ox) * d[1], 0.f);
+      return;
+    }
     for (int j = 0; j < d[1]; ++j) {
       float* o = out->a.data() + std::size_t(ox) * (std::size_t(j) + std::size_t(d[1]) * kz);
       if (axis == 0) {
@@ -110,7 +122,9 @@ Eigen::Vector3d latticeSite(int n, int t) {
       .cwiseMin(1.0 - 1e-3);
 }
 
-// Box sum of `in` over the cube of radius r along each axis (entries beyond the grid count `outside`).
+// Box sum of `in` over the cube of radius r along each axis (entries beyond the grid count `outside`):
+// per axis a window sliding along each line of cells. The entries are small whole numbers, so the
+// sums are exact in any order.
 void boxSum(const Array3f& in, Array3f* out, Array3f* tmp, int r, float outside) {
   const Array3f* src = &in;
   const int nx = in.nx, ny = in.ny, nz = in.nz;
@@ -121,20 +135,23 @@ void boxSum(const Array3f& in, Array3f* out, Array3f* tmp, int r, float outside)
   for (int axis = 0; axis < 3; ++axis) {
     Array3f* o = bufs[(axis + 1) % 2];  // x -> out, y -> tmp, z -> out
     detail::reshape(o, nx, ny, nz);
-    parallelFor(nz, [&](std::ptrdiff_t kk) {
-      int c[3];
-      c[2] = int(kk);
-      for (c[1] = 0; c[1] < ny; ++c[1])
-        for (c[0] = 0; c[0] < nx; ++c[0]) {
-          const int x = c[axis];
-          std::size_t base = 0;
-          for (int a = 0; a < 3; ++a)
-            if (a != axis) base += stride[a] * std::size_t(c[a]);
-          float s = 0;
-          for (int t = x - r; t <= x + r; ++t)
-            s += t < 0 || t >= n[axis] ? outside : src->a[base + stride[axis] * std::size_t(t)];
-          o->a[std::size_t(c[0]) + sy * std::size_t(c[1]) + sz * std::size_t(c[2])] = s;
+    const int m = n[axis];
+    const std::size_t st = stride[axis];
+    // Lines along the axis, numbered by the other two coordinates (the outer one across the threads).
+    const int b = axis == 0 ? 1 : 0, c = axis == 2 ? 1 : 2;
+    parallelFor(n[c], [&](std::ptrdiff_t cc) {
+      for (int bb = 0; bb < n[b]; ++bb) {
+        const std::size_t base = stride[b] * std::size_t(bb) + stride[c] * std::size_t(cc);
+        const float* s = src->a.data() + base;
+        float* d = o->a.data() + base;
+        const auto at = [&](int t) { return t < 0 || t >= m ? outside : s[st * std::size_t(t)]; };
+        float w = 0;
+        for (int t = -r; t <= r; ++t) w += at(t);
+        for (int x = 0; x < m; ++x) {
+          d[st * std::size_t(x)] = w;
+          w += at(x + r + 1) - at(x - r);
         }
+      }
     });
     src = o;
   }
@@ -142,12 +159,36 @@ void boxSum(const Array3f& in, Array3f* out, Array3f* tmp, int r, float outside)
 
 }  // namespace
 
-void FluidSolver::interiorDensity(const Array3f& fill, Array3f* out, Array3f* t1, Array3f* t2) const {
+void FluidSolver::interiorDensity(Array3f* out, Array3f* t1, Array3f* t2) const {
   float k[3];
   latticeLobes(params_.particles_per_axis, k);
-  convolve(fill, t2, 0, Lobe::kCellFolded, k);
-  convolve(*t2, t1, 1, Lobe::kCellFolded, k);
-  convolve(*t1, out, 2, Lobe::kCellFolded, k);
+  int z[2] = {interior_z_[0], interior_z_[1]};
+  convolve(interior_, t2, 0, Lobe::kCellFolded, k, z);
+  convolve(*t2, t1, 1, Lobe::kCellFolded, k, z);
+  convolve(*t1, out, 2, Lobe::kCellFolded, k, z);
+}
+
+void FluidSolver::countInterior() {
+  const int nz = interior_.nz;
+  const std::size_t slab = std::size_t(interior_.nx) * interior_.ny;
+  std::vector<std::size_t>& per = scratch_.nb_slab_cells;
+  per.assign(std::size_t(nz), 0);
+  parallelFor(nz, [&](std::ptrdiff_t k) {
+    std::size_t c = 0;
+    const float* f = interior_.a.data() + slab * std::size_t(k);
+    for (std::size_t q = 0; q < slab; ++q) c += f[q] > 0.f;
+    per[std::size_t(k)] = c;
+  });
+  int z0 = nz, z1 = 0;
+  std::size_t cells = 0;
+  for (int k = 0; k < nz; ++k)
+    if (per[std::size_t(k)] > 0) cells += per[std::size_t(k)], z0 = std::min(z0, k), z1 = k + 1;
+  if (z0 >= z1) z0 = z1 = 0;
+  double volume = 0;  // in storage order, as one sum over the grid
+  for (std::size_t q = slab * std::size_t(z0); q < slab * std::size_t(z1); ++q) volume += interior_.a[q];
+  interior_cells_ = cells;
+  interior_volume_ = volume;
+  interior_z_[0] = z0, interior_z_[1] = z1;
 }
 
 void FluidSolver::interiorToGrid(double dt) {
@@ -158,17 +199,19 @@ void FluidSolver::interiorToGrid(double dt) {
   const float n3 = float(std::pow(double(params_.particles_per_axis), 3));  // a particle's P2G weights sum to 1
   const Array3f* const now[1][3] = {{&u_, &v_, &w_}};
   for (int a = 0; a < 3; ++a) {
+    const Array3f* const own[1][3] = {{a == 0 ? &u_ : nullptr, a == 1 ? &v_ : nullptr, a == 2 ? &w_ : nullptr}};
     const int b1 = (a + 1) % 3, b2 = (a + 2) % 3;
-    convolve(interior_, &S.nb_t2, a, Lobe::kFace, k);
-    convolve(S.nb_t2, &S.nb_t1, b1, Lobe::kCell, k);
+    int z[2] = {interior_z_[0], interior_z_[1]};
+    convolve(interior_, &S.nb_t2, a, Lobe::kFace, k, z);
+    convolve(S.nb_t2, &S.nb_t1, b1, Lobe::kCell, k, z);
     Array3f& W = S.nb_w[a];
-    convolve(S.nb_t1, &W, b2, Lobe::kCell, k, n3);
+    convolve(S.nb_t1, &W, b2, Lobe::kCell, k, z, n3);
     Array3f& U = S.nb_u[a];
     detail::reshape(&U, W.nx, W.ny, W.nz);
     const Eigen::Vector3d off = detail::faceOffset(a);
     // Semi-Lagrangian: the last step's velocity, at each face that gets weight, taken from where it was dt ago.
-    parallelFor(W.nz, [&](std::ptrdiff_t kk) {
-      const int kz = int(kk);
+    parallelFor(z[1] - z[0], [&](std::ptrdiff_t kk) {
+      const int kz = z[0] + int(kk);
       double pos[3][kMacBlock] = {};
       float vel[1][3][kMacBlock];
       for (int j = 0; j < W.ny; ++j)
@@ -185,12 +228,12 @@ void FluidSolver::interiorToGrid(double dt) {
           detail::macVelocityBlock(gm, pos, nb, now, 1, vel);
           for (int e = 0; e < nb; ++e)
             for (int c = 0; c < 3; ++c) pos[c][e] -= dt * vel[0][c][e];
-          detail::macVelocityBlock(gm, pos, nb, now, 1, vel);
+          detail::macVelocityBlock(gm, pos, nb, own, 1, vel);  // only component a is kept
           for (int e = 0; e < nb; ++e) U.a[q0 + e] = vel[0][a][e];
         }
     });
   }
-  interiorDensity(interior_, &S.nb_rho, &S.nb_t1, &S.nb_t2);
+  interiorDensity(&S.nb_rho, &S.nb_t1, &S.nb_t2);
 }
 
 void FluidSolver::advectFill(const Array3f* const vel[3], double scale) {
@@ -199,8 +242,10 @@ void FluidSolver::advectFill(const Array3f* const vel[3], double scale) {
   const int nx = grid_.n.x(), ny = grid_.n.y(), nz = grid_.n.z();
   const std::size_t sy = std::size_t(nx), sz = sy * std::size_t(ny);
   const Array3f* open[3] = {&weights_.u, &weights_.v, &weights_.w};
-  const float* fill = interior_.a.data();
+  float* fill = interior_.a.data();
   const unsigned char* liquid = S.nb_liquid.a.data();
+  // Only the cells with fill and their neighbours can change: the slabs [z0, z1) (z faces up to z1).
+  const int z0 = std::max(0, interior_z_[0] - 1), z1 = std::min(nz, interior_z_[1] + 1);
   // Per face: the Courant number (low cell to high cell), 0 on the domain's walls and where either
   // cell is not liquid (the fill stays in the liquid).
   for (int a = 0; a < 3; ++a) {
@@ -208,8 +253,8 @@ void FluidSolver::advectFill(const Array3f* const vel[3], double scale) {
     Array3f& C = S.nb_c[a];
     detail::reshape(&C, u.nx, u.ny, u.nz);
     const std::size_t step = a == 0 ? 1 : a == 1 ? sy : sz;
-    parallelFor(u.nz, [&](std::ptrdiff_t kk) {
-      const int k = int(kk);
+    parallelFor(z1 + (a == 2) - z0, [&](std::ptrdiff_t kk) {
+      const int k = z0 + int(kk);
       for (int j = 0; j < u.ny; ++j)
         for (int i = 0; i < u.nx; ++i) {
           const std::size_t f = u.idx(i, j, k);
@@ -227,8 +272,8 @@ void FluidSolver::advectFill(const Array3f* const vel[3], double scale) {
   Array3f& limit = S.nb_t3;
   detail::reshape(&limit, nx, ny, nz);
   const Array3f &cu = S.nb_c[0], &cv = S.nb_c[1], &cw = S.nb_c[2];
-  parallelFor(nz, [&](std::ptrdiff_t kk) {
-    const int k = int(kk);
+  parallelFor(z1 - z0, [&](std::ptrdiff_t kk) {
+    const int k = z0 + int(kk);
     for (int j = 0; j < ny; ++j)
       for (int i = 0; i < nx; ++i) {
         const float out = std::max(0.f, -cu(i, j, k)) + std::max(0.f, cu(i + 1, j, k)) + std::max(0.f, -cv(i, j, k)) +
@@ -236,12 +281,13 @@ void FluidSolver::advectFill(const Array3f* const vel[3], double scale) {
         limit(i, j, k) = out > 1.f ? 1.f / out : 1.f;
       }
   });
-  // Per face the signed flux from its donor cell, then each cell's new fill.
+  // Per face the signed flux from its donor cell, then each cell's new fill (in place: the fluxes
+  // hold what the update needs of the old fill).
   for (int a = 0; a < 3; ++a) {
     Array3f& C = S.nb_c[a];
     const std::size_t step = a == 0 ? 1 : a == 1 ? sy : sz;
-    parallelFor(C.nz, [&](std::ptrdiff_t kk) {
-      const int k = int(kk);
+    parallelFor(z1 + (a == 2) - z0, [&](std::ptrdiff_t kk) {
+      const int k = z0 + int(kk);
       for (int j = 0; j < C.ny; ++j)
         for (int i = 0; i < C.nx; ++i) {
           const std::size_t f = C.idx(i, j, k);
@@ -253,23 +299,16 @@ void FluidSolver::advectFill(const Array3f* const vel[3], double scale) {
         }
     });
   }
-  Array3f& F = S.nb_fill;
-  detail::reshape(&F, nx, ny, nz);
-  parallelFor(nz, [&](std::ptrdiff_t kk) {
-    const int k = int(kk);
+  parallelFor(z1 - z0, [&](std::ptrdiff_t kk) {
+    const int k = z0 + int(kk);
     for (int j = 0; j < ny; ++j)
       for (int i = 0; i < nx; ++i) {
         const double f = double(interior_(i, j, k)) + cu(i, j, k) - cu(i + 1, j, k) + cv(i, j, k) - cv(i, j + 1, k) +
                          cw(i, j, k) - cw(i, j, k + 1);
-        F(i, j, k) = float(std::max(0.0, f));
+        interior_(i, j, k) = float(std::max(0.0, f));
       }
   });
-  interior_.a.swap(F.a);
-  std::size_t cells = 0;
-  double volume = 0;
-  for (const float f : interior_.a) cells += f > 0.f, volume += f;
-  interior_cells_ = cells;
-  interior_volume_ = volume;
+  countInterior();
 }
 
 void FluidSolver::updateInterior(double dt) {
@@ -285,20 +324,21 @@ void FluidSolver::updateInterior(double dt) {
   Array3f& F = interior_;
   // The merged liquid: the moved particles' density (with their images across solids) and the
   // advected fill's. Air: a cell outside the solids below half the rest density.
-  interiorDensity(F, &S.nb_rho, &S.nb_t1, &S.nb_t2);
+  interiorDensity(&S.nb_rho, &S.nb_t1, &S.nb_t2);
   Array3f& air = S.nb_t1;
   detail::reshape(&air, nx, ny, nz);
+  Array3<unsigned char>& liquid = S.nb_liquid;
+  detail::reshape(&liquid, nx, ny, nz);
   parallelFor(nz, [&](std::ptrdiff_t kk) {
     const int kz = int(kk);
     for (int j = 0; j < ny; ++j)
       for (int i = 0; i < nx; ++i) {
         const std::size_t q = air.idx(i, j, kz);
-        air.a[q] = cellSolidPhi(i, j, kz) >= 0 && S.rho.a[q] + S.rho_images.a[q] + S.nb_rho.a[q] < 0.5f ? 1.f : 0.f;
+        const bool is_air = cellSolidPhi(i, j, kz) >= 0 && S.rho.a[q] + S.rho_images.a[q] + S.nb_rho.a[q] < 0.5f;
+        air.a[q] = is_air ? 1.f : 0.f;
+        liquid.a[q] = !is_air;
       }
   });
-  Array3<unsigned char>& liquid = S.nb_liquid;
-  detail::reshape(&liquid, nx, ny, nz);
-  for (std::size_t q = 0; q < ncell; ++q) liquid.a[q] = air.a[q] == 0.f;
   Array3f& near_air = S.nb_t2;
   boxSum(air, &near_air, &S.nb_t3, band, 0.f);
   // The interior: liquid cells with no air within the band, no solid within a cell (the particles
@@ -334,9 +374,10 @@ void FluidSolver::updateInterior(double dt) {
     ++kept;
   }
   particles_.resize(kept);
-  // Fill outside the interior becomes particles: whole lattice particles, the grid's velocity.
+  // Fill outside the interior becomes particles: whole lattice particles, the grid's velocity. Such
+  // fill is in the advected fill's slabs (interior_z_) or moved one slab up from them below.
   const double vc = std::pow(grid_.dx, 3);
-  for (int kz = 0; kz < nz; ++kz)
+  for (int kz = interior_z_[0]; kz < std::min(nz, interior_z_[1] + 1); ++kz)
     for (int j = 0; j < ny; ++j)
       for (int i = 0; i < nx; ++i) {
         const std::size_t q = F.idx(i, j, kz);
@@ -374,13 +415,9 @@ void FluidSolver::updateInterior(double dt) {
           detail::scatter(S.rho, s.ih[0], s.ih[1], s.ih[2], s.fh[0], s.fh[1], s.fh[2], n3);
         }
       }
-  std::size_t cells = 0;
-  double volume = 0;
-  for (const float f : interior_.a) cells += f > 0.f, volume += f;
-  interior_cells_ = cells;
-  interior_volume_ = volume;
+  countInterior();
   // The interior's density joins the splat's (the density projection reads the merged liquid).
-  interiorDensity(interior_, &S.nb_rho, &S.nb_t1, &S.nb_t2);
+  interiorDensity(&S.nb_rho, &S.nb_t1, &S.nb_t2);
   parallelFor(nz, [&](std::ptrdiff_t kk) {
     const std::size_t b = std::size_t(kk) * nx * ny, e = b + std::size_t(nx) * ny;
     for (std::size_t q = b; q < e; ++q) S.rho.a[q] += S.nb_rho.a[q];
