@@ -300,7 +300,11 @@ std::string resolveScene(const AnchoredScene& scene, const SceneAnchors& a, cons
     InitialVolume pool;
     pool.shape.type = ShapeType::kBox;
     pool.shape.min_corner = p.domain_min;
-    pool.shape.max_corner = Eigen::Vector3d(p.domain_max.x(), p.domain_max.y(), z0 + scene.pool.depth);
+    // Up to the grid's max corner (the box rounded up to whole cells), not the box's: the strip
+    // between them would start dry, and the pool stays low against those walls (the compositor
+    // continues that layer across the open faces).
+    const Eigen::Vector3d grid_max = p.domain_min + p.voxel_size * p.cells().cast<double>();
+    pool.shape.max_corner = Eigen::Vector3d(grid_max.x(), grid_max.y(), z0 + scene.pool.depth);
     pool.velocity = scene.pool.velocity;
     if (!(pool.shape.max_corner.z() > p.domain_min.z())) return "pool: the floor lies below the domain";
     const double cells_deep = (pool.shape.max_corner.z() - p.domain_min.z()) / p.voxel_size;

@@ -138,10 +138,13 @@ TEST(AnchoredScene, DefaultSceneIsFittedToTheFloorThePathAndThePour) {
   EXPECT_NEAR(p.domain_min.y(), 1.85 - 0.4, 1e-5);
   EXPECT_GE(p.domain_max.z(), kFloorZ + 1.2 + 0.5 + 0.25 - 1e-6);
   EXPECT_LE(p.cells().prod(), scene.domain.max_cells);
-  // The pool covers the domain's floor, 0.12 m deep.
+  // The pool covers the grid's floor (the box rounded up to whole cells), 0.12 m deep.
   ASSERT_EQ(r.volumes.size(), 1u);
   EXPECT_EQ(r.volumes[0].shape.min_corner.head<2>(), p.domain_min.head<2>());
-  EXPECT_EQ(r.volumes[0].shape.max_corner.head<2>(), p.domain_max.head<2>());
+  const Eigen::Vector3d grid_max = p.domain_min + p.voxel_size * p.cells().cast<double>();
+  EXPECT_EQ(r.volumes[0].shape.max_corner.head<2>(), grid_max.head<2>());
+  EXPECT_GE(grid_max.x(), p.domain_max.x());
+  EXPECT_GE(grid_max.y(), p.domain_max.y());
   EXPECT_NEAR(r.volumes[0].shape.max_corner.z(), kFloorZ + 0.12, 0.01);
   // The pour: 0.5 m above the top of the newest box, pointing down.
   ASSERT_EQ(r.emitters.size(), 1u);
