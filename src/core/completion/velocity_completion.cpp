@@ -6,7 +6,6 @@
 
 #include <Eigen/Cholesky>
 #include <Eigen/Geometry>
-#include <opencv2/core/utility.hpp>
 
 #if defined(__x86_64__) || defined(__i386__)
 #define FIV_COMPLETION_AVX2 1
@@ -391,21 +390,35 @@ struct BlockRows {
   static Block pack(const Eigen::Matrix3d& b) {
     return {{b(0, 0), b(0, 1), b(1, 2), b(0, 2), b(0, 1), b(1, 1), b(2, 2), 0.0}};
   }
-  // The block rows on both cores above kParallelRows (each row's sum is the same on any thread).
+  // y = A x on one thread: in the pipeline the other stages keep the other core busy, and the
+  // pool's wake-ups for the ~1000 short loops of a frame cost more CPU than they saved
+  // (docs/completion.md).
   void multiply(const Eigen::VectorXd& x, Eigen::VectorXd* y) const {
     const int m = static_cast<int>(start.size()) - 1;
 #ifdef FIV_COMPLETION_AVX2
     static const bool avx2 = __builtin_cpu_supports("avx2");
-    inRowRanges(m, [&](int u0, int u1) {
-      if (avx2) multiplyRowsAvx2(u0, u1, x.data(), y->data());
-      else multiplyRows(u0, u1, x.data(), y->data());
-    });
-#else
-    inRowRanges(m, [&](int u0, int u1) { multiplyRows(u0, u1, x.data(), y->data()); });
+    if (avx2) return multiplyRowsAvx2(m, x.data(), y->data());
 #endif
+    multiplyRows(m, x.data(), y->data());
   }
-  void multiplyRows(int u0, int u1, const double* xp, double* yp) const {
-    for (int u = u0; u < u1; ++u) {
+  // y_u = D_u x_u for the blocks D_u of one block diagonal (the same products and sums as a
+  // block row of one block).
+  static void multiplyDiagonal(const std::vector<Block>& diagonal, const double* xp, double* yp) {
+    const int m = static_cast<int>(diagonal.size());
+#ifdef FIV_COMPLETION_AVX2
+    static const bool avx2 = __builtin_cpu_supports("avx2");
+    if (avx2) return multiplyDiagonalAvx2(m, diagonal.data(), xp, yp);
+#endif
+    for (int u = 0; u < m; ++u) {
+      const double* b = diagonal[u].c;
+      const double* v = xp + 3 * u;
+      yp[3 * u] = (b[0] * v[0] + b[4] * v[1]) + b[3] * v[2];
+      yp[3 * u + 1] = (b[1] * v[0] + b[5] * v[1]) + b[2] * v[2];
+      yp[3 * u + 2] = (b[2] * v[1] + b[6] * v[2]) + b[3] * v[0];
+    }
+  }
+  void multiplyRows(int m, const double* xp, double* yp) const {
+    for (int u = 0; u < m; ++u) {
       double a0 = 0.0, a1 = 0.0, a2 = 0.0;
       for (int k = start[u]; k < start[u + 1]; ++k) {
         const double* b = block[k].c;
@@ -418,51 +431,62 @@ struct BlockRows {
     }
   }
 #ifdef FIV_COMPLETION_AVX2
-  // The same multiplies and adds, the three rows in the lanes of one vector (no FMA: the
-  // products are rounded as above).
-  __attribute__((target("avx2"))) void multiplyRowsAvx2(int u0, int u1, const double* xp, double* yp) const {
+  // The same multiplies and adds, the three rows of a block in the lanes of one vector (no FMA:
+  // the products are rounded as above), two block rows at a time: each row's sum is one chain
+  // of dependent adds, and two chains keep the adder busy.
+  __attribute__((target("avx2"))) static __m256d blockTimes(const Block& blk, const double* xp) {
     const __m256i three = _mm256_setr_epi64x(-1, -1, -1, 0);
-    for (int u = u0; u < u1; ++u) {
-      __m256d acc = _mm256_setzero_pd();
-      for (int k = start[u]; k < start[u + 1]; ++k) {
-        const __m256d bx = _mm256_load_pd(block[k].c), by = _mm256_load_pd(block[k].c + 4);
-        const __m256d bz = _mm256_permute4x64_pd(bx, _MM_SHUFFLE(3, 3, 2, 3));  // xz yz xz
-        const __m256d v = _mm256_maskload_pd(xp + 3 * col[k], three);
-        const __m256d vx = _mm256_permute4x64_pd(v, _MM_SHUFFLE(3, 1, 0, 0));  // x0 x0 x1
-        const __m256d vy = _mm256_permute4x64_pd(v, _MM_SHUFFLE(3, 2, 1, 1));  // x1 x1 x2
-        const __m256d vz = _mm256_permute4x64_pd(v, _MM_SHUFFLE(3, 0, 2, 2));  // x2 x2 x0
-        const __m256d sum = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(bx, vx), _mm256_mul_pd(by, vy)),
-                                          _mm256_mul_pd(bz, vz));
-        acc = _mm256_add_pd(acc, sum);
+    const __m256d bx = _mm256_load_pd(blk.c), by = _mm256_load_pd(blk.c + 4);
+    const __m256d bz = _mm256_permute4x64_pd(bx, _MM_SHUFFLE(3, 3, 2, 3));  // xz yz xz
+    const __m256d v = _mm256_maskload_pd(xp, three);
+    const __m256d vx = _mm256_permute4x64_pd(v, _MM_SHUFFLE(3, 1, 0, 0));  // x0 x0 x1
+    const __m256d vy = _mm256_permute4x64_pd(v, _MM_SHUFFLE(3, 2, 1, 1));  // x1 x1 x2
+    const __m256d vz = _mm256_permute4x64_pd(v, _MM_SHUFFLE(3, 0, 2, 2));  // x2 x2 x0
+    return _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(bx, vx), _mm256_mul_pd(by, vy)), _mm256_mul_pd(bz, vz));
+  }
+  __attribute__((target("avx2"))) static void storeRow(__m256d acc, double* y) {
+    alignas(32) double a[4];
+    _mm256_store_pd(a, acc);
+    y[0] = a[0], y[1] = a[1], y[2] = a[2];
+  }
+  __attribute__((target("avx2"))) static void multiplyDiagonalAvx2(int m, const Block* diagonal, const double* xp,
+                                                                   double* yp) {
+    for (int u = 0; u < m; ++u) storeRow(blockTimes(diagonal[u], xp + 3 * u), yp + 3 * u);
+  }
+  __attribute__((target("avx2"))) void multiplyRowsAvx2(int m, const double* xp, double* yp) const {
+    int u = 0;
+    for (; u + 1 < m; u += 2) {
+      __m256d acc0 = _mm256_setzero_pd(), acc1 = _mm256_setzero_pd();
+      int k0 = start[u], k1 = start[u + 1];
+      const int e0 = start[u + 1], e1 = start[u + 2];
+      for (; k0 < e0 && k1 < e1; ++k0, ++k1) {
+        acc0 = _mm256_add_pd(acc0, blockTimes(block[k0], xp + 3 * col[k0]));
+        acc1 = _mm256_add_pd(acc1, blockTimes(block[k1], xp + 3 * col[k1]));
       }
-      alignas(32) double a[4];
-      _mm256_store_pd(a, acc);
-      yp[3 * u] = a[0], yp[3 * u + 1] = a[1], yp[3 * u + 2] = a[2];
+      for (; k0 < e0; ++k0) acc0 = _mm256_add_pd(acc0, blockTimes(block[k0], xp + 3 * col[k0]));
+      for (; k1 < e1; ++k1) acc1 = _mm256_add_pd(acc1, blockTimes(block[k1], xp + 3 * col[k1]));
+      storeRow(acc0, yp + 3 * u);
+      storeRow(acc1, yp + 3 * u + 3);
+    }
+    for (; u < m; ++u) {
+      __m256d acc = _mm256_setzero_pd();
+      for (int k = start[u]; k < start[u + 1]; ++k) acc = _mm256_add_pd(acc, blockTimes(block[k], xp + 3 * col[k]));
+      storeRow(acc, yp + 3 * u);
     }
   }
 #endif
-  // f(u0, u1) over [0, m) in two ranges of OpenCV's pool; one call below kParallelRows.
-  template <typename F> static void inRowRanges(int m, F f) {
-    constexpr int kParallelRows = 2048;
-    if (m < kParallelRows) return f(0, m);
-    cv::parallel_for_(cv::Range(0, m), [&](const cv::Range& r) { f(r.start, r.end); }, 2);
-  }
 };
 
 // Conjugate gradients preconditioned by the inverses of the diagonal blocks (the rigidity term
 // d d^T + lambda I makes each block strongly anisotropic, which a scalar diagonal ignores),
-// stopping as Eigen's ConjugateGradient does: |r| <= tolerance |b|.
-int blockJacobiCg(const BlockRows& A, const std::vector<Eigen::Matrix3d>& inverse_diagonal, const Eigen::VectorXd& b,
+// stopping as Eigen's ConjugateGradient does: |r| <= tolerance |b|. inverse_diagonal: the
+// inverses packed as BlockRows' blocks (each inverse of a symmetric block is symmetric).
+int blockJacobiCg(const BlockRows& A, const std::vector<Block>& inverse_diagonal, const Eigen::VectorXd& b,
                   Eigen::VectorXd* x_io, double tolerance, int max_iterations, bool* converged) {
   Eigen::VectorXd& x = *x_io;
   const Eigen::Index n = b.size();
-  const int m = static_cast<int>(n / 3);
   Eigen::VectorXd r(n), z(n), p(n), q(n);
-  const auto precondition = [&]() {
-    BlockRows::inRowRanges(m, [&](int u0, int u1) {
-      for (int u = u0; u < u1; ++u) z.segment<3>(3 * u).noalias() = inverse_diagonal[u] * r.segment<3>(3 * u);
-    });
-  };
+  const auto precondition = [&]() { BlockRows::multiplyDiagonal(inverse_diagonal, r.data(), z.data()); };
   A.multiply(x, &q);
   r = b - q;
   const double threshold = tolerance * tolerance * b.squaredNorm();
@@ -732,8 +756,8 @@ bool solveSystem(const Mesh& mesh, const std::vector<int>& unknown, int m, const
     return false;
   };
   if (solver == VelocitySolver::kBlockJacobiCg) {
-    std::vector<Eigen::Matrix3d> inverse(m);
-    for (int u = 0; u < m; ++u) inverse[u] = sys.diag[u].inverse();
+    std::vector<Block> inverse(m);
+    for (int u = 0; u < m; ++u) inverse[u] = BlockRows::pack(sys.diag[u].inverse());
     res->ms_setup = msSince(t_setup);
     const Clock::time_point t_solve = Clock::now();
     *x = x0;
