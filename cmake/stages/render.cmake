@@ -7,6 +7,7 @@ fiv_add_core_library(render
   SOURCES
     ${PROJECT_SOURCE_DIR}/src/core/render/compositor.cpp
     ${PROJECT_SOURCE_DIR}/src/core/render/continued_faces.cpp
+    ${PROJECT_SOURCE_DIR}/src/core/render/empty_space.cpp
     ${PROJECT_SOURCE_DIR}/src/core/render/egl_context.cpp
     ${PROJECT_SOURCE_DIR}/src/core/render/light_estimate.cpp
     ${PROJECT_SOURCE_DIR}/src/core/render/mesh_level_set.cpp
@@ -37,6 +38,7 @@ fiv_add_unit_test(test_render
     ${PROJECT_SOURCE_DIR}/test/core/render/test_planar_depth.cpp
     ${PROJECT_SOURCE_DIR}/test/core/render/test_mesh_level_set.cpp
     ${PROJECT_SOURCE_DIR}/test/core/render/test_continued_faces.cpp
+    ${PROJECT_SOURCE_DIR}/test/core/render/test_empty_space.cpp
     ${PROJECT_SOURCE_DIR}/test/core/render/test_frame_sync.cpp
   LIBS fiv_core_render)
 

@@ -1,5 +1,6 @@
 #include "fluid_in_video/render/compositor.h"
 #include "fluid_in_video/render/continued_faces.h"
+#include "fluid_in_video/render/empty_space.h"
 
 #include "egl_context.h"
 #include "shaders.h"
@@ -102,7 +103,8 @@ struct Compositor::Impl {
   // liquid: the hierarchical march; liquid_fixed: the fixed one; liquid_mask: the pixels whose ray meets the liquid
   GLuint liquid = 0, liquid_fixed = 0, liquid_mask = 0, smoke = 0, light = 0;
   GLuint vao = 0, fbo = 0, fbo_frame = 0, rb_stencil = 0;
-  GLuint tex_frame = 0, tex_depth = 0, tex_grid = 0, tex_light = 0, tex_out = 0, tex_out_depth = 0, tex_hit = 0;
+  GLuint tex_frame = 0, tex_depth = 0, tex_grid = 0, tex_light = 0, tex_out = 0, tex_out_depth = 0, tex_hit = 0,
+         tex_skip = 0;
   int out_w = 0, out_h = 0;
   Eigen::Vector3i light_dims = Eigen::Vector3i::Zero();
   std::vector<std::vector<float>> depth_levels;  // min-depth pyramid, level 0 = the padded depth map
@@ -132,10 +134,10 @@ struct Compositor::Impl {
     glGenFramebuffers(1, &fbo);
     glGenFramebuffers(1, &fbo_frame);
     glGenRenderbuffers(1, &rb_stencil);
-    GLuint t[7];
-    glGenTextures(7, t);
+    GLuint t[8];
+    glGenTextures(8, t);
     tex_frame = t[0], tex_depth = t[1], tex_grid = t[2], tex_light = t[3], tex_out = t[4], tex_out_depth = t[5];
-    tex_hit = t[6];
+    tex_hit = t[6], tex_skip = t[7];
     auto params2d = [](GLuint tex, GLint filter) {
       glBindTexture(GL_TEXTURE_2D, tex);
       glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, filter);
@@ -157,6 +159,9 @@ struct Compositor::Impl {
       for (GLenum w : {GL_TEXTURE_WRAP_S, GL_TEXTURE_WRAP_T, GL_TEXTURE_WRAP_R})
         glTexParameteri(GL_TEXTURE_3D, w, tex == tex_grid ? GL_CLAMP_TO_BORDER : GL_CLAMP_TO_EDGE);
     }
+    glBindTexture(GL_TEXTURE_3D, tex_skip);  // read by texelFetch only
+    glTexParameteri(GL_TEXTURE_3D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+    glTexParameteri(GL_TEXTURE_3D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
     const GLenum err = glGetError();
     if (err != GL_NO_ERROR) {
       std::ostringstream s;
@@ -178,9 +183,9 @@ Compositor::~Compositor() {
   if (!impl_ || !impl_->egl) return;
   std::string ignored;
   if (impl_->egl->makeCurrent(&ignored)) {
-    GLuint t[7] = {impl_->tex_frame, impl_->tex_depth, impl_->tex_grid, impl_->tex_light, impl_->tex_out,
-                   impl_->tex_out_depth, impl_->tex_hit};
-    glDeleteTextures(7, t);
+    GLuint t[8] = {impl_->tex_frame, impl_->tex_depth, impl_->tex_grid, impl_->tex_light, impl_->tex_out,
+                   impl_->tex_out_depth, impl_->tex_hit, impl_->tex_skip};
+    glDeleteTextures(8, t);
     glDeleteFramebuffers(1, &impl_->fbo);
     glDeleteFramebuffers(1, &impl_->fbo_frame);
     glDeleteRenderbuffers(1, &impl_->rb_stencil);
@@ -542,6 +547,13 @@ bool Compositor::Impl::draw(const cv::Mat& frame, const cv::Mat& depth, const St
     // llvmpipe costs every pixel it shades the same, hit or not.
     // The mask pass also keeps where each kept pixel's search ended (tex_hit, attached only for
     // it: the full pass samples it), so the full shader does not search again.
+    // Its sphere tracing crosses empty space in brick-sized steps (the box is unbounded across a
+    // continued face: every pixel's ray crosses it up to the scene).
+    const EmptySpace skip = emptySpace(g, p.extend_faces);
+    glActiveTexture(GL_TEXTURE5);
+    glBindTexture(GL_TEXTURE_3D, tex_skip);
+    glTexImage3D(GL_TEXTURE_3D, 0, GL_R32F, skip.dims.x(), skip.dims.y(), skip.dims.z(), 0, GL_RED, GL_FLOAT,
+                 skip.distance.data());
     const GLint zero = 0;
     glStencilMask(0xFF);
     glClearBufferiv(GL_STENCIL, 0, &zero);
@@ -552,6 +564,10 @@ bool Compositor::Impl::draw(const cv::Mat& frame, const cv::Mat& depth, const St
     const GLenum hit_only[3] = {GL_NONE, GL_NONE, GL_COLOR_ATTACHMENT2};
     glDrawBuffers(3, hit_only);
     use(liquid_mask);
+    Uniforms{liquid_mask}.i("uSkip", 5);
+    Uniforms{liquid_mask}.f("uSkipBrick", float(skip.brick));
+    Uniforms{liquid_mask}.v3("uSkipLo", skip.lo);
+    Uniforms{liquid_mask}.v3("uSkipHi", skip.hi);
     glDrawArrays(GL_TRIANGLES, 0, 3);
     glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT2, GL_TEXTURE_2D, 0, 0);
     glDrawBuffers(2, both);

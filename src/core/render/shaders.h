@@ -88,6 +88,16 @@ vec3 primaryRay(out ivec2 ij, out float tScene) {
 constexpr const char* kLiquid = R"GLSL(
 #if FIV_MASK_PASS
 layout(location = 2) out vec4 fragHit;  // the search's last step before the crossing: t, phi, tn, pn
+uniform sampler3D uSkip;     // R32F per brick of uSkipBrick^3 voxels: m within which the field has no zero
+uniform float uSkipBrick;
+uniform vec3 uSkipLo;        // the bricks' box in grid coordinates (voxel units)
+uniform vec3 uSkipHi;
+// The empty-space bound at pc (render/empty_space.h), read as emptySpaceDistance() reads it.
+float skipDistance(vec3 pc) {
+  vec3 q = clamp((uC2G * pc + uC2Gt - uOrigin) / uVoxel, uSkipLo, uSkipHi);
+  ivec3 c = min(ivec3((q - uSkipLo) / uSkipBrick), textureSize(uSkip, 0) - ivec3(1));
+  return texelFetch(uSkip, c, 0).r;
+}
 #else
 uniform sampler2D uHit;      // RGBA32F, the mask pass's fragHit
 #endif
@@ -399,7 +409,8 @@ void main() {
     float tn = t, pn = phi;
 #if FIV_MASK_PASS
     for (int i = 0; i < uMaxTrace && t < t1; ++i) {
-      tn = min(t + max(phi * 0.9, uMinStep), t1);
+      // Far from the liquid the brick bound steps farther than the band-clamped field can.
+      tn = min(t + max(max(phi * 0.9, uMinStep), skipDistance(t * d)), t1);
       pn = field(tn * d);
       if (pn <= 0.0) {
         hit = true;
