@@ -18,8 +18,12 @@
 //     (up, in the vertical plane of the path, and sideways) and speed over the free jet's, as
 //     percentiles, and up by time beside the free jet's half thickness: where the simulated jet
 //     runs against the one the coverage is taken on.
-// --save DIR writes before | after sheets.
-//   fiv_liquid_look [--frames 10,16,24] [--save DIR] [--droplet-radius 0.02] [--spray-neighbours 6]
+// --save DIR writes before | after sheets. --pour: instead of the hose, the default scene's pour
+// (config/scene_default.yaml: 7 cm, 1.5 m/s straight down, a full column) held where the fluid
+// stage places it on walker.bag, 0.4 m above the walker's head at the first object frame; its
+// coverage is taken the same way, and also across a coherent stream's width (2 r sqrt(v0 / v):
+// the flux pi r^2 v kept while it speeds up), which a falling column narrows to.
+//   fiv_liquid_look [--frames 10,16,24] [--save DIR] [--pour] [--droplet-radius 0.02] [--spray-neighbours 6]
 //                   [--max-stretch 4]   (the particle surface's parameters, particle_surface.h)
 //                   [--cfl 1] [--flip-ratio 0.95] [--density-correction 1]   (the solver's, fluid_params.h)
 #include "fluid_in_video/fluid/fluid_solver.h"
@@ -51,6 +55,7 @@ using Eigen::Vector3d;
 
 struct Look {
   double jet_coverage = 0.0;    // 0..1, of the free jet's width (free_jet.h)
+  double jet_coverage_stream = 0.0;  // 0..1, of a coherent stream's width (2 r sqrt(v0 / v))
   double jet_coverage_2r = 0.0;  // 0..1, of 2 x the nozzle's radius round the centre's path (the old measure)
   int jet_samples = 0;
   std::array<int, 8> across_covered{}, across_total{};  // by offset across the free jet, top to bottom in 8 bins
@@ -70,7 +75,22 @@ fiv::fluid::Emitter hoseEmitter() {
   e.rate = 0.034;
   return e;
 }
-const fiv::fluid::FreeJet kJet(hoseEmitter(), Vector3d(0, 0, -9.81));
+// The default scene's pour (config/scene_default.yaml) where the fluid stage places it on walker.bag.
+fiv::fluid::Emitter pourEmitter() {
+  fiv::fluid::Emitter e;
+  e.position = {-0.27, 2.01, 1.88};
+  e.direction = Vector3d(0.0, 0.0, -1.0);
+  e.radius = 0.07;
+  e.speed = 1.5;
+  e.rate = 0.0231;
+  return e;
+}
+bool g_pour = false;
+fiv::fluid::Emitter jetEmitter() { return g_pour ? pourEmitter() : hoseEmitter(); }
+const fiv::fluid::FreeJet& jet() {
+  static const fiv::fluid::FreeJet j(jetEmitter(), Vector3d(0, 0, -9.81));
+  return j;
+}
 
 Look measure(const cv::Mat1f& liquid_depth, const cv::Mat1f& scene_depth, const fiv::StereoCamera& cam,
              const Eigen::Matrix3d& R_cw, const Eigen::Vector3d& t_cw, const fiv::fluid::GridSpec& domain, double voxel,
@@ -78,10 +98,11 @@ Look measure(const cv::Mat1f& liquid_depth, const cv::Mat1f& scene_depth, const 
   Look look;
   const Eigen::Matrix3d R_wc = R_cw.transpose();
   const Vector3d t_wc = -(R_wc * t_cw);
-  const double radius = hoseEmitter().radius;
+  const fiv::fluid::FreeJet& kJet = jet();
+  const double radius = jetEmitter().radius, speed0 = jetEmitter().speed;
   // Jet: along the centre's path from the nozzle until it meets the scene, the pixels across the
   // free jet's image (its rim's extent across the path's image), those the scene hides left out.
-  int covered = 0, total = 0, covered_2r = 0, total_2r = 0;
+  int covered = 0, total = 0, covered_2r = 0, total_2r = 0, covered_stream = 0, total_stream = 0;
   const auto seen = [&](const Eigen::Vector2d& q, double z, bool* hit) {
     const int x = int(std::lround(q.x())), y = int(std::lround(q.y()));
     if (x < 0 || y < 0 || x >= cam.width || y >= cam.height) return false;
@@ -121,10 +142,14 @@ Look measure(const cv::Mat1f& liquid_depth, const cv::Mat1f& scene_depth, const 
     const double half = radius * cam.fx / pc.z();
     for (double s = -half; s <= half; s += 0.5)
       if (seen(uv + s * across, pc.z(), &hit)) ++total_2r, covered_2r += hit;
+    const double stream = half * std::sqrt(speed0 / kJet.velocity(t).norm());
+    for (double s = -stream; s <= stream; s += 0.5)
+      if (seen(uv + s * across, pc.z(), &hit)) ++total_stream, covered_stream += hit;
     ++look.jet_samples;
   }
   look.jet_coverage = total ? double(covered) / total : 0.0;
   look.jet_coverage_2r = total_2r ? double(covered_2r) / total_2r : 0.0;
+  look.jet_coverage_stream = total_stream ? double(covered_stream) / total_stream : 0.0;
   // Open faces: the sides and the top (the floor is a real surface).
   const Vector3d lo = domain.origin, hi = domain.maxCorner();
   for (int y = 1; y + 1 < cam.height; ++y)
@@ -168,17 +193,20 @@ struct JetParticles {
 };
 
 JetParticles jetParticles(const fiv::fluid::FluidSolver& solver) {
+  const fiv::fluid::FreeJet& kJet = jet();
   std::vector<double> up, side, speed;
   std::array<std::vector<double>, 8> ut;
-  const auto frame = [](double t, Vector3d* lateral, Vector3d* normal) {
+  const auto frame = [&](double t, Vector3d* lateral, Vector3d* normal) {
     const Vector3d vel = kJet.velocity(t);
-    *lateral = vel.cross(Vector3d::UnitZ()).normalized();
+    // A vertical pour has no plane of its bend: its lateral axis is the world's x.
+    const Vector3d l = vel.cross(Vector3d::UnitZ());
+    *lateral = l.norm() > 1e-6 * vel.norm() ? l.normalized() : Vector3d::UnitX();
     *normal = lateral->cross(vel).normalized();
   };
   const std::vector<Vector3d> x = solver.particlePositions(), v = solver.particleVelocities();
   for (std::size_t i = 0; i < x.size(); ++i) {
     const Vector3d& q = x[i];
-    if (q.z() < 0.35 || q.x() > 0.0) continue;  // above the pool, before the walker
+    if (q.z() < 0.35 || (!g_pour && q.x() > 0.0)) continue;  // above the pool (the hose: before the walker)
     double best = 1e9, bt = 0;
     for (double t = 0; t < 0.8; t += 0.002) {
       const double d = (q - kJet.centre(t)).norm();
@@ -225,6 +253,7 @@ int main(int argc, char** argv) {
   cli.add()("frames", fiv::cli::po::value(&frames_arg)->default_value(frames_arg),
             "frames after the background frames, comma separated")(
       "save", fiv::cli::po::value(&save), "folder for the before | after sheets")(
+      "pour", fiv::cli::po::bool_switch(&g_pour), "the default scene's pour instead of the hose")(
       "droplet-radius", fiv::cli::po::value(&surface.droplet_radius)->default_value(surface.droplet_radius),
       "m, a spray particle's drop")(
       "spray-neighbours", fiv::cli::po::value(&surface.spray_neighbours)->default_value(surface.spray_neighbours),
@@ -254,14 +283,15 @@ int main(int argc, char** argv) {
   Eigen::Vector3d t_cw;
   ren.cameraToWorld(&R_cw, &t_cw);
   fp.domain_min = {-1.2, 1.4, 0.0};
-  fp.domain_max = {1.2, 2.6, 1.2};
+  fp.domain_max = {1.2, 2.6, g_pour ? 2.0 : 1.2};  // the pour starts at 1.88 m
   fp.voxel_size = 0.04;
   fiv::fluid::FluidSolver solver(fp);
   fiv::fluid::InitialVolume pool;
   pool.shape.min_corner = {-1.2, 1.4, 0.0};
   pool.shape.max_corner = {1.2, 2.6, 0.16};
   solver.addVolume(pool);
-  solver.addEmitter(hoseEmitter());
+  if (const std::string e = solver.addEmitter(jetEmitter()); !e.empty())
+    return std::fprintf(stderr, "emitter: %s\n", e.c_str()), 1;
   const auto toWorld = [&](fiv::Mesh m) {
     fiv::transformMesh(R_cw.cast<float>(), t_cw.cast<float>(), &m);
     return m;
@@ -297,7 +327,7 @@ int main(int argc, char** argv) {
       if (!compositor->render(f.left_rgb, f.left_depth, cam, vol, p, &out[which], &depth, &err))
         return std::fprintf(stderr, "render: %s\n", err.c_str()), 1;
       looks[which] = measure(depth, f.left_depth, cam, R_cw, t_cw, solver.grid(), vol.grid->voxel_size,
-                             f.time - t0 - hoseEmitter().start);
+                             f.time - t0 - jetEmitter().start);
     }
     std::printf("| %d (%.2f s) | %.1f %% | %.1f %% (%.1f %%) | %d | %d | %d | %d | %.0f |\n", i, f.time - t0,
                 100 * looks[0].jet_coverage, 100 * looks[1].jet_coverage, 100 * looks[1].jet_coverage_2r,
@@ -309,6 +339,9 @@ int main(int argc, char** argv) {
       return out;
     };
     const Look& a = looks[1];
+    if (g_pour)
+      std::printf("|   a coherent stream's width (2 r sqrt(v0 / v)) covered: before %.1f %%, after %.1f %% |\n",
+                  100 * looks[0].jet_coverage_stream, 100 * a.jet_coverage_stream);
     std::printf("|   after, across the free jet (top to bottom, 8 bins): %s %%; its top bin by time (0.05 s bins): %s %%, "
                 "its bottom bin: %s %% |\n", shares(a.across_covered, a.across_total).c_str(),
                 shares(a.top_covered, a.top_total).c_str(), shares(a.bottom_covered, a.bottom_total).c_str());
@@ -327,7 +360,7 @@ int main(int argc, char** argv) {
       cv::hconcat(std::vector<cv::Mat>{out[0], out[1]}, sheet);
       cv::cvtColor(sheet, bgr, cv::COLOR_RGB2BGR);
       char name[64];
-      std::snprintf(name, sizeof(name), "/look_walker_hose_%02d.png", i);
+      std::snprintf(name, sizeof(name), g_pour ? "/look_walker_pour_%02d.png" : "/look_walker_hose_%02d.png", i);
       cv::imwrite(save + name, bgr);
     }
   }
