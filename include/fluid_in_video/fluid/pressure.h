@@ -34,6 +34,7 @@ struct PressureParams {
   // now; e.g. the ratio of the time steps, q being p dt / (rho dx)); 0: from zero. The answer is the
   // same to the tolerance; the iterations are fewer when the pressure changes little per step.
   double warm_start = 0.0;
+  bool divergence_after = true;  // PressureStats::max_divergence_after (a pass over the fluid cells); false: left 0
 };
 
 struct PressureStats {

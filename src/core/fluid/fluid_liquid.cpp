@@ -37,6 +37,15 @@ using detail::Split;
 
 namespace {
 
+// a -= x, entry by entry on the threads.
+void subtract(Array3f* a, float x) {
+  const std::size_t n = a->a.size(), block = 16384;
+  float* d = a->a.data();
+  detail::parallelFor(std::ptrdiff_t((n + block - 1) / block), [&](std::ptrdiff_t b) {
+    for (std::size_t q = std::size_t(b) * block; q < std::min(n, std::size_t(b + 1) * block); ++q) d[q] -= x;
+  });
+}
+
 // Slab thickness (cells) of the parallel velocity splat: a particle writes within 1 cell of its own
 // and its mirror image within 3, so slabs two apart (16 cells) never write the same entry.
 constexpr int kSlabCells = 8;
@@ -531,11 +540,13 @@ bool FluidSolver::correctDensity(StepReport* rep) {
   const Array3f& rho = S.rho;
   Array3f& phi = S.phi;
   detail::reshape(&phi, nx, ny, nz);
-  for (std::size_t q = 0; q < phi.a.size(); ++q) phi.a[q] = rho.a[q] + S.rho_images.a[q];
+  parallelFor(nz, [&](std::ptrdiff_t k) {
+    const std::size_t b = std::size_t(k) * nx * ny, e = b + std::size_t(nx) * ny;
+    for (std::size_t q = b; q < e; ++q) phi.a[q] = rho.a[q] + S.rho_images.a[q];
+  });
   densityToPhi(&phi);
   const float shift = float(isoShift(phi, &S.band));
-  if (shift != 0)
-    for (float& x : phi.a) x -= shift;
+  if (shift != 0) subtract(&phi, shift);
   Array3f& phi_p = S.phi_p;
   Array3f& target = S.target;
   phi_p = phi;
@@ -581,6 +592,7 @@ bool FluidSolver::correctDensity(StepReport* rep) {
   pp.warm_start = 1.0;
   pp.max_iterations = params_.pressure_max_iterations;
   pp.solver = params_.pressure_solver;
+  pp.divergence_after = false;  // only its timings are reported
   const PressureStats st = projectPressure(grid_, weights_, still_, &phi_p, params_.open_top, pp, &du, &dv, &dw, nullptr,
                                            nullptr, nullptr, nullptr, &target, &density_ws_);
   rep->pressure_ms += st.solve_ms;
@@ -891,8 +903,7 @@ void FluidSolver::stepLiquid(double dt, StepReport* rep) {
   phi = S.rho;  // the splat's density with the mirror images
   densityToPhi(&phi);
   const float shift = float(isoShift(phi, &S.band));
-  if (shift != 0)
-    for (float& x : phi.a) x -= shift;
+  if (shift != 0) subtract(&phi, shift);
   lap(&ph.surface);
   if (params_.viscosity > 0) applyViscosity(dt, phi);
   // Liquid level set extended into solids (Batty et al.): cells whose centre is inside a solid

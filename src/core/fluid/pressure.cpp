@@ -215,47 +215,68 @@ double assembleStencil(const Ctx& c, const Array3f* target, PressureWorkspace::I
   CellStencil& A = ws->A;
   const std::vector<unsigned char>& label = ws->label;
   const int nx = c.nx, ny = c.ny, nz = c.nz;
-  const auto lab = [&](int i, int j, int k) { return label[std::size_t(i) + std::size_t(nx) * (std::size_t(j) + std::size_t(ny) * k)]; };
+  const std::size_t cy = std::size_t(nx), cz = cy * std::size_t(ny);
+  const std::ptrdiff_t step[3] = {1, std::ptrdiff_t(cy), std::ptrdiff_t(cz)};  // to the next cell along each axis
+  float* const off_diag[3] = {A.ox.data(), A.oy.data(), A.oz.data()};
   return parallelMax(nz, 0.0, [&](std::ptrdiff_t kk) {
     const int k = int(kk);
     double m = 0;
-    for (int j = 0; j < ny; ++j)
+    for (int j = 0; j < ny; ++j) {
+      // Per axis the rows of the cells' low and high faces: weights, velocities, solid velocities.
+      const float *wlo[3], *whi[3], *vlo[3], *vhi[3], *slo[3], *shi[3];
+      for (int a = 0; a < 3; ++a) {
+        const Array3f& W = *c.wt[a];
+        const std::size_t lo = W.idx(0, j, k), hi = a == 0 ? lo + 1 : a == 1 ? W.idx(0, j + 1, k) : W.idx(0, j, k + 1);
+        wlo[a] = W.a.data() + lo, whi[a] = W.a.data() + hi;
+        vlo[a] = c.vel[a]->a.data() + lo, vhi[a] = c.vel[a]->a.data() + hi;
+        slo[a] = c.us[a]->a.data() + lo, shi[a] = c.us[a]->a.data() + hi;
+      }
+      const std::size_t c0 = cy * std::size_t(j) + cz * std::size_t(k);
+      const std::size_t q0 = A.at(0, j, k);
       for (int i = 0; i < nx; ++i) {
-        const std::size_t q = A.at(i, j, k);
+        const std::size_t q = q0 + std::size_t(i), cell = c0 + std::size_t(i);
         A.ox[q] = A.oy[q] = A.oz[q] = 0.f;
-        if (lab(i, j, k) != kMgFluid) {
+        if (label[cell] != kMgFluid) {
           A.diag[q] = 0.0;
           ws->b[q] = 0.0;
           ws->dirichlet[q] = 0;
           continue;
         }
-        const double d = c.divergence(i, j, k) - (target ? double((*target)(i, j, k)) : 0.0);
+        double div = 0;  // Ctx::divergence
+        for (int a = 0; a < 3; ++a) {
+          const double wl = wlo[a][i], wh = whi[a][i];
+          div += wh * vhi[a][i] + (1 - wh) * shi[a][i];
+          div -= wl * vlo[a][i] + (1 - wl) * slo[a][i];
+        }
+        const double d = div - (target ? double(target->a[cell]) : 0.0);
         m = std::max(m, std::abs(d));
         ws->b[q] = -d;
         double diag = 0;
         bool dir = false;
+        const int at[3] = {i, j, k}, n[3] = {nx, ny, nz};
         for (int a = 0; a < 3; ++a)
           for (int side = 0; side < 2; ++side) {
-            int fi = i, fj = j, fk = k;  // face index
-            if (side == 1) Ctx::off(a, fi, fj, fk);
-            const float wf = (*c.wt[a])(fi, fj, fk);
+            const float wf = side == 1 ? whi[a][i] : wlo[a][i];
             if (wf <= 0) continue;
-            int ni = i, nj = j, nk = k;
-            (a == 0 ? ni : a == 1 ? nj : nk) += side == 1 ? 1 : -1;
-            if (!c.inGrid(ni, nj, nk)) {  // open top: p = 0 on the face
+            const int t = at[a] + (side == 1 ? 1 : -1);
+            if (t < 0 || t >= n[a]) {  // open top: p = 0 on the face
               diag += wf / 0.5;
               dir = true;
-            } else if (lab(ni, nj, nk) == kMgFluid) {
+              continue;
+            }
+            const std::size_t nb = std::size_t(std::ptrdiff_t(cell) + (side == 1 ? step[a] : -step[a]));
+            if (label[nb] == kMgFluid) {
               diag += wf;
-              if (side == 1) (a == 0 ? A.ox : a == 1 ? A.oy : A.oz)[q] = wf;
-            } else if (lab(ni, nj, nk) == kMgAir) {
-              diag += wf / theta((*c.phi)(i, j, k), (*c.phi)(ni, nj, nk));
+              if (side == 1) off_diag[a][q] = wf;
+            } else if (label[nb] == kMgAir) {
+              diag += wf / theta(c.phi->a[cell], c.phi->a[nb]);
               dir = true;
             }
           }
         A.diag[q] = diag;
         ws->dirichlet[q] = dir;
       }
+    }
     return m;
   });
 }
@@ -456,46 +477,57 @@ void solveSystem(const GridSpec& grid, const FaceWeights& fw, const PressurePara
 // q = -q_inside beyond an open top); covered faces take the solid velocity.
 void updateVelocities(const Ctx& c, const PressureWorkspace::Impl& ws, Array3<unsigned char>* valid[3]) {
   const CellStencil& A = ws.A;
-  const auto fluid = [&](int i, int j, int k) {
-    return c.inGrid(i, j, k) && ws.label[std::size_t(i) + std::size_t(c.nx) * (std::size_t(j) + std::size_t(c.ny) * k)] == kMgFluid;
-  };
-  const auto Q = [&](int i, int j, int k) { return ws.q[A.at(i, j, k)]; };
+  const int nx = c.nx, ny = c.ny, nz = c.nz;
   for (int a = 0; a < 3; ++a) {
     Array3f& ua = *c.vel[a];
     const Array3f& wa = *c.wt[a];
     const Array3f& sa = *c.us[a];
-    if (valid[a]) valid[a]->resize(ua.nx, ua.ny, ua.nz, 0);
+    if (valid[a]) detail::parallelAssign(valid[a], ua.nx, ua.ny, ua.nz, (unsigned char)0);
     parallelFor(ua.nz, [&](std::ptrdiff_t kk) {
       const int k = int(kk);
-      for (int j = 0; j < ua.ny; ++j)
+      for (int j = 0; j < ua.ny; ++j) {
+        // Row pointers: the faces, and the cells on their high (i, j, k) and low (one step down axis a)
+        // sides, each null where that row of cells is outside the grid (x: per face, below).
+        const std::size_t f0 = ua.idx(0, j, k);
+        float* u = ua.a.data() + f0;
+        const float* w = wa.a.data() + f0;
+        const float* us = sa.a.data() + f0;
+        unsigned char* ok = valid[a] ? valid[a]->a.data() + f0 : nullptr;
+        const int hj = j, hk = k, lj = a == 1 ? j - 1 : j, lk = a == 2 ? k - 1 : k;
+        const bool high_row = hj < ny && hk < nz, low_row = lj >= 0 && lk >= 0;
+        const std::size_t hc = std::size_t(nx) * (std::size_t(hj) + std::size_t(ny) * std::size_t(hk));
+        const std::size_t lc = low_row ? std::size_t(nx) * (std::size_t(lj) + std::size_t(ny) * std::size_t(lk)) : 0;
+        const int di = a == 0 ? 1 : 0;  // the low cell's x offset
         for (int i = 0; i < ua.nx; ++i) {
-          if (wa(i, j, k) <= 0.f) {
-            ua(i, j, k) = sa(i, j, k);
+          if (w[i] <= 0.f) {
+            u[i] = us[i];
             continue;
           }
-          int li = i, lj = j, lk = k;  // low cell
-          (a == 0 ? li : a == 1 ? lj : lk) -= 1;
-          const bool lf = fluid(li, lj, lk), hf = fluid(i, j, k);
+          const int li = i - di;
+          const bool hin = high_row && i < nx, lin = low_row && li >= 0;
+          const bool hf = hin && ws.label[hc + std::size_t(i)] == kMgFluid;
+          const bool lf = lin && ws.label[lc + std::size_t(li)] == kMgFluid;
           if (!lf && !hf) continue;
           double ql, qh;
           if (lf && hf) {
-            ql = Q(li, lj, lk);
-            qh = Q(i, j, k);
+            ql = ws.q[A.at(li, lj, lk)];
+            qh = ws.q[A.at(i, hj, hk)];
           } else if (lf) {
-            ql = Q(li, lj, lk);
-            if (!c.inGrid(i, j, k)) qh = -ql;  // open top
+            ql = ws.q[A.at(li, lj, lk)];
+            if (!hin) qh = -ql;  // open top
             else {
-              const double th = theta((*c.phi)(li, lj, lk), (*c.phi)(i, j, k));
+              const double th = theta(c.phi->a[lc + std::size_t(li)], c.phi->a[hc + std::size_t(i)]);
               qh = (th - 1.0) / th * ql;
             }
           } else {
-            qh = Q(i, j, k);
-            const double th = theta((*c.phi)(i, j, k), (*c.phi)(li, lj, lk));
+            qh = ws.q[A.at(i, hj, hk)];
+            const double th = theta(c.phi->a[hc + std::size_t(i)], c.phi->a[lc + std::size_t(li)]);
             ql = (th - 1.0) / th * qh;
           }
-          ua(i, j, k) = float(ua(i, j, k) - (qh - ql));
-          if (valid[a]) (*valid[a])(i, j, k) = 1;
+          u[i] = float(u[i] - (qh - ql));
+          if (ok) ok[i] = 1;
         }
+      }
     });
   }
 }
@@ -536,7 +568,7 @@ PressureStats projectPressure(const GridSpec& grid, const FaceWeights& fw, const
         for (int i = 0; i < nx; ++i) (*pressure)(i, j, int(k)) = float(ws.q[ws.A.at(i, j, int(k))]);
     });
   }
-  st.max_divergence_after = parallelMax(nz, 0.0, [&](std::ptrdiff_t kk) {
+  if (params.divergence_after) st.max_divergence_after = parallelMax(nz, 0.0, [&](std::ptrdiff_t kk) {
     const int k = int(kk);
     double m = 0;
     for (int j = 0; j < ny; ++j)
