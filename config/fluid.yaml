@@ -9,7 +9,10 @@ surface_frame: ""             # frame of /fiv/fluid/surface; "" = the object mes
 output_dir: ""                # when set: fluid_NNNNNN.vdb (+ .ply for liquids) per frame there
 tf_timeout: 0.5               # s to wait for fiv_world <- mesh frame
 queue_size: 30                # object meshes buffered (offline: every one is simulated; pipeline.launch live:=true sets 1)
-max_frame_sim_time: 0.0       # s simulated per object mesh at most, 0 = the whole stamp gap (pipeline.launch live:=true sets 0.2)
+max_frame_sim_time: 0.0       # s simulated per object mesh at most, 0 = the whole stamp gap (pipeline.launch live:=true sets 1.0)
+live_pace_target: 0.0         # live: wall s of stepping per simulated s at most, else a coarser grid (0 = off; live:=true sets 0.5)
+live_max_cell_scale: 3        # live: the coarsest cells, this many times the placed voxel (the simulation restarts at each change)
+live_pace_window: 1.0         # live: s simulated per pace measurement
 reset_on_time_jump: true      # stamps jumping back > 1 s (bag loop) restart the simulation
 emitters_enabled: true        # all emitters on / off (live: config/Fluid.cfg)
 background_thickness: 0.3     # m: an open 2.5-D /fiv/background/mesh is extruded this far from the camera

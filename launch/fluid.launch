@@ -15,7 +15,7 @@
   <!-- the loader's bond only where it is respawned: under heavy load a missed heartbeat (4 s) made
        the manager unload a stage silently (docs/robustness.md "Bonds") -->
   <arg name="bond_flag" value="$(eval '' if respawn else '--no-bond')"/>
-  <arg name="live" default="false"/>                        <!-- true: keep only the newest object mesh, simulate at most 0.2 s per mesh -->
+  <arg name="live" default="false"/>                        <!-- true: keep only the newest object mesh and keep pace with it (below) -->
   <arg name="estimate_gravity" default="false"/>            <!-- true: fiv_world from the floor plane of /fiv/background/mesh (FloorPlaneNodelet) -->
   <arg name="gravity_override" default="false"/>            <!-- with estimate_gravity: publish even when fiv_world is already on tf (e.g. from the bag) -->
   <arg name="floor_max_angle_deg" default="40.0"/>          <!-- deg: planes whose normal is farther from the down hint are not floors -->
@@ -29,7 +29,14 @@
     <rosparam file="$(arg scene_file)" command="load"/>
     <param name="output_dir" value="$(arg output_dir)"/>
     <param if="$(arg live)" name="queue_size" value="1"/>
-    <param if="$(arg live)" name="max_frame_sim_time" value="0.2"/>
+    <!-- live: each state covers the stamp gap since the last (up to 1 s: under load the meshes come about
+         once a second), FLIP at CFL 2 (sub-steps enough for 1 s of an 8 m/s jet on the placed grid), and
+         cells an integer scale coarser when the steps take over 0.5 s of wall time per simulated second
+         (docs/robustness.md "Session 13"); offline: every mesh, the placed grid, CFL 1 -->
+    <param if="$(arg live)" name="max_frame_sim_time" value="1.0"/>
+    <param if="$(arg live)" name="cfl" value="2.0"/>
+    <param if="$(arg live)" name="max_substeps" value="160"/>
+    <param if="$(arg live)" name="live_pace_target" value="0.5"/>
   </node>
   <node if="$(arg estimate_gravity)" pkg="nodelet" type="nodelet" name="fiv_floor_plane"
         args="load fluid_in_video/FloorPlane $(arg manager) $(arg bond_flag)" output="screen" respawn="$(arg respawn)">

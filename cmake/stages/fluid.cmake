@@ -11,7 +11,7 @@ fiv_add_core_library(fluid
           src/core/fluid/emitter_authoring.cpp
   LIBS OpenVDB::openvdb TBB::tbb Eigen3::Eigen fiv_core_fluid_floor)
 # The stage layer (fluid_stage.h): the solver with its policies over time.
-target_sources(fiv_core_fluid PRIVATE src/core/fluid/fluid_stage.cpp)
+target_sources(fiv_core_fluid PRIVATE src/core/fluid/fluid_stage.cpp src/core/fluid/live_pace.cpp)
 
 # Floor plane -> gravity / fiv_world (PCL RANSAC); its own library so that PCL stays out of the solver.
 find_package(PCL 1.13 REQUIRED COMPONENTS common sample_consensus)
@@ -40,6 +40,7 @@ endif()
 fiv_add_unit_test(test_fluid_floor SOURCES test/core/fluid/test_floor_plane.cpp LIBS fiv_core_fluid_floor)
 fiv_add_unit_test(test_fluid_solids SOURCES test/core/fluid/test_solids.cpp LIBS fiv_core_fluid)
 fiv_add_unit_test(test_fluid_world_frame SOURCES test/core/fluid/test_world_frame.cpp LIBS fiv_core_fluid_floor)
+fiv_add_unit_test(test_fluid_live_pace SOURCES test/core/fluid/test_live_pace.cpp LIBS fiv_core_fluid)
 fiv_add_unit_test(test_fluid_anchored_scene SOURCES test/core/fluid/test_anchored_scene.cpp
   test/core/fluid/test_fluid_stage_anchored.cpp LIBS fiv_core_fluid)
 

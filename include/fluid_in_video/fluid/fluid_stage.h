@@ -11,6 +11,11 @@
 //    otherwise the frame is dropped and the last state comes out again.
 //  - max_frame_sim_time > 0: a longer stamp gap (live: pairs dropped upstream) advances the fluid
 //    by that much only, so that a slow machine does not fall further behind each frame.
+//  - live_pace (live_pace.h; off unless its target > 0, live runs only): the wall time of the
+//    solver's steps per simulated second is measured over each window; when it is over the target,
+//    the simulation restarts on a grid of cells an integer scale wider (the same domain and scene,
+//    the surface's voxel scaled with it), said with the figures; so is the first measurement on
+//    each grid that stays. Never finer.
 //  - The static solid comes from the background geometry of the input (the first non-null
 //    one, and again whenever the pointer changes); an open (2.5-D) background mesh is extruded
 //    by background_thickness away from the camera into a closed solid.
@@ -29,6 +34,7 @@
 #include "fluid_in_video/common/voxel_grid.h"
 #include "fluid_in_video/fluid/authoring.h"
 #include "fluid_in_video/fluid/fluid_params.h"
+#include "fluid_in_video/fluid/live_pace.h"
 #include "fluid_in_video/fluid/scene_placement.h"
 
 #include <Eigen/Geometry>
@@ -62,13 +68,15 @@ struct FluidStageParams {
   double max_frame_sim_time = 0.0;    // s simulated per object mesh at most, 0 = the whole stamp gap
   bool reset_on_time_jump = true;     // stamps jumping back > 1 s (bag loop) restart the simulation
   bool emitters_enabled = true;       // all emitters on / off (live)
+  LivePaceParams live_pace;           // live runs: a coarser grid when the steps cannot keep pace (off: target 0)
   std::string validate() const;
 };
 
 FluidParams presetParams(const std::string& preset, bool* ok = nullptr);
 
 // Keys: preset, kind, the FluidParams fields (domain_min ... seed), world_frame,
-// background_thickness, max_frame_sim_time, reset_on_time_jump, emitters_enabled. The scene
+// background_thickness, max_frame_sim_time, reset_on_time_jump, emitters_enabled, live_pace_target,
+// live_max_cell_scale, live_pace_window. The scene
 // (volumes, emitters, drains) are lists of maps, read by readFluidScene.
 void describe(FluidStageParams* p, ParamList* list);
 
@@ -131,6 +139,8 @@ class FluidStage {
   bool ok() const { return error_.empty(); }
   const std::string& error() const { return error_; }
   const FluidStageParams& params() const { return params_; }
+  // The live pace's cell scale: 1, or the integer the voxel was multiplied by (live_pace).
+  int cellScale() const { return cell_scale_; }
   // placed() false: a scene placed in the footage still waits for its anchors (no solver yet).
   const FluidSolver& solver() const { return *solver_; }
   bool placed() const { return solver_ != nullptr; }
@@ -165,6 +175,13 @@ class FluidStage {
   // The static solid of static_surface_ for the solver's grid: empty, or why it was refused.
   std::string setStaticSolid(std::size_t* triangles = nullptr);
   void fillOutputs(const FluidInput& in, FluidOutput* out) const;
+  // Wall s of one state (live_pace): the solver's steps, the object's solid, the outputs, all of it.
+  struct PaceWall {
+    double step = 0, solid = 0, outputs = 0, total = 0;
+  };
+  // live_pace: adds one state (simulated s, its wall times); at the end of a window, a coarser
+  // grid when the steps are over the target.
+  void measurePace(double sim, const PaceWall& wall, FluidOutput* out);
 
   FluidStageParams params_;
   std::string error_;
@@ -182,6 +199,11 @@ class FluidStage {
   bool have_object_pose_ = false;
   unsigned bad_meshes_ = 0;
   bool object_in_view_ = false, said_nothing_in_view_ = false;
+  int cell_scale_ = 1;                     // kept over a restart (the machine's pace, not the scene's)
+  double pace_sim_ = 0.0;                  // simulated s of the window so far, and its wall times
+  PaceWall pace_wall_;
+  int pace_states_ = 0;
+  bool pace_said_ = false;
 };
 
 }  // namespace fluid

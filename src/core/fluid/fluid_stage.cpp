@@ -6,6 +6,7 @@
 #include "fluid_in_video/fluid/surface_shell.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cstdio>
 
 namespace fiv {
@@ -52,6 +53,8 @@ std::string FluidStageParams::validate() const {
   if (!ok) return "preset '" + preset + "' (water, honey, smoke)";
   if (!(max_frame_sim_time >= 0)) return "max_frame_sim_time must be >= 0 (0 = off)";
   if (!(background_thickness > 0)) return "background_thickness must be > 0";
+  const std::string e = live_pace.validate();
+  if (!e.empty()) return e;
   return fluid.validate();
 }
 
@@ -69,6 +72,10 @@ void describe(FluidStageParams* p, ParamList* l) {
          "simulated per object mesh at most, 0 = the whole stamp gap");
   l->add("reset_on_time_jump", &p->reset_on_time_jump, "stamps jumping back > 1 s (bag loop) restart the simulation");
   l->add("emitters_enabled", &p->emitters_enabled, "emitters on/off");
+  l->add("live_pace_target", &p->live_pace.target, "", nonneg,
+         "wall s of stepping per simulated s at most, else a coarser grid (0 = off; live runs)");
+  l->add("live_max_cell_scale", &p->live_pace.max_cell_scale, "", R{1, 8}, "the live pace's coarsest cells, x the placed voxel");
+  l->add("live_pace_window", &p->live_pace.window, "s", R{1e-3, 100.0}, "simulated s per live pace measurement");
   l->add("domain_min", &f.domain_min, "m", ParamList::any(), "world box of the MAC grid, min corner");
   l->add("domain_max", &f.domain_max, "m", ParamList::any(), "world box of the MAC grid, max corner");
   l->add("voxel_size", &f.voxel_size, "m", R{1e-4, 10.0}, "cubic cells");
@@ -258,6 +265,9 @@ bool FluidStage::build() {
   have_start_ = false;
   object_in_view_ = said_nothing_in_view_ = false;
   waiting_.clear();
+  pace_sim_ = 0.0;
+  pace_wall_ = PaceWall();
+  pace_states_ = 0;
   // A scene in world coordinates is placed as given, now; an anchored one when the footage has
   // shown its anchors (place()).
   AnchoredScene scene = params_.anchored;
@@ -276,9 +286,22 @@ bool FluidStage::build() {
 std::string FluidStage::buildSolver() {
   std::string err = placement_.place(params_.fluid);
   if (!err.empty()) return err;
-  auto solver = std::make_unique<FluidSolver>(placement_.resolved().params);
+  ResolvedScene scene = placement_.resolved();
+  FluidParams grid = scene.params;
+  grid.voxel_size *= cell_scale_;  // the same domain and scene, coarser cells (live_pace)
+  if (cell_scale_ > 1) {
+    // A box up to the placed grid's max corner (the pool) goes to the coarser grid's, up to a
+    // coarse cell further: the strip between them would start dry along those walls.
+    const FluidParams& placed = scene.params;
+    const Eigen::Vector3d placed_max = placed.domain_min + placed.voxel_size * placed.cells().cast<double>();
+    const Eigen::Vector3d grid_max = grid.domain_min + grid.voxel_size * grid.cells().cast<double>();
+    for (InitialVolume& v : scene.volumes)
+      for (int a = 0; a < 3 && v.shape.type == ShapeType::kBox; ++a)
+        if (v.shape.max_corner[a] >= placed_max[a] - 1e-9) v.shape.max_corner[a] = grid_max[a];
+  }
+  auto solver = std::make_unique<FluidSolver>(grid);
   if (!solver->ok()) return solver->error();
-  err = addScene(placement_.resolved(), solver.get());
+  err = addScene(scene, solver.get());
   if (!err.empty()) return err;
   solver_ = std::move(solver);
   solver_->setEmittersEnabled(params_.emitters_enabled);
@@ -421,9 +444,10 @@ void FluidStage::fillOutputs(const FluidInput& in, FluidOutput* out) const {
   // The liquid the compositor renders: the particles' surface (particle_surface.h).
   // Its voxel and drops at most half a simulation cell (the particles' spacing), so that a scene
   // with finer cells (domain object_cells) keeps its kernels resolved; the default cell gives 2 cm.
+  // A coarser live grid (live_pace) coarsens the surface with it: its splat and SDF cost per voxel.
   ParticleSurfaceParams sp;
-  sp.voxel_size = std::min(sp.voxel_size, 0.5 * solver_->params().voxel_size);
-  sp.droplet_radius = std::min(sp.droplet_radius, sp.voxel_size);
+  sp.voxel_size = std::min(sp.voxel_size * cell_scale_, 0.5 * solver_->params().voxel_size);
+  sp.droplet_radius = std::min(sp.droplet_radius * cell_scale_, sp.voxel_size);
   std::string e;
   VoxelGrid liquid = liquidSurfaceLevelSet(*solver_, sp, &e);
   if (!e.empty()) {
@@ -472,7 +496,52 @@ Mesh surfaceInObjectFrame(const FluidOutput& out) {
   return surface;
 }
 
+void FluidStage::measurePace(double sim, const PaceWall& wall, FluidOutput* out) {
+  pace_sim_ += sim;
+  pace_wall_.step += wall.step;
+  pace_wall_.solid += wall.solid;
+  pace_wall_.outputs += wall.outputs;
+  pace_wall_.total += wall.total;
+  ++pace_states_;
+  const LivePaceParams& lp = params_.live_pace;
+  if (pace_sim_ < lp.window) return;
+  const double pace = pace_wall_.step / pace_sim_, n = pace_states_;
+  const PaceWall w = pace_wall_;
+  const double sim_s = pace_sim_;
+  pace_sim_ = 0.0;
+  pace_wall_ = PaceWall();
+  pace_states_ = 0;
+  const int scale = chooseCellScale(pace, cell_scale_, lp);
+  const double dx = solver_->params().voxel_size;
+  std::string figures = formatNote("live pace: the steps took %.2f s of wall time per simulated second over %.2f s", pace,
+                                   sim_s) +
+                        formatNote(" in %.0f states (target %.2f); other work per state %.3f s", n, lp.target,
+                                   (w.total - w.step) / n) +
+                        formatNote(" (the object's solid %.3f s, the outputs %.3f s)", w.solid / n, w.outputs / n);
+  if (scale == cell_scale_) {
+    if (!pace_said_) out->info(figures + formatNote(": cells of %.3f m kept", dx));
+    pace_said_ = true;
+    return;
+  }
+  const int was = cell_scale_;
+  cell_scale_ = scale;
+  const std::string why = buildSolver();  // the old solver stays when the coarser one is refused
+  if (!why.empty()) {
+    cell_scale_ = was;
+    out->warn(figures + formatNote(": cells %.0f times the placed voxel refused (", double(scale)) + why + "); kept");
+    return;
+  }
+  have_start_ = false;  // the next object mesh is the new simulation's time 0
+  pace_said_ = false;   // the new grid's first measurement is said too
+  out->info(figures + formatNote(": cells %.3f -> %.3f m (%.0f times the placed voxel), the simulation restarts", dx,
+                                 solver_->params().voxel_size, double(scale)));
+}
+
 FluidOutput FluidStage::process(const FluidInput& in) {
+  using Clock = std::chrono::steady_clock;
+  const Clock::time_point started = Clock::now();
+  const auto seconds = [](Clock::time_point since) { return std::chrono::duration<double>(Clock::now() - since).count(); };
+  PaceWall wall;
   FluidOutput out;
   if (!ok()) {
     out.drop("invalid fluid parameters or scene: " + error_);
@@ -536,7 +605,9 @@ FluidOutput FluidStage::process(const FluidInput& in) {
     if (!anchors_added) placement_.addObject(mesh, stamp);
     for (const FollowedEmitter& f : placement_.follow())
       solver_->moveEmitter(f.index, f.position, solver_->emitters()[f.index].direction);
+    const Clock::time_point solid = Clock::now();
     err = solver_->addMovingSolidKeyframe(mesh, t);
+    wall.solid = seconds(solid);
   }
   std::string rejected;
   if (!err.empty()) {
@@ -544,7 +615,10 @@ FluidOutput FluidStage::process(const FluidInput& in) {
     // The drop reason only: a front end logs it (throttled per cause), a second note would say it twice.
     rejected = formatNote("object mesh at %.3f s rejected (%.0f so far), keeping the last valid solid: ", stamp, bad_meshes_) + err;
   }
+  const double sim_before = solver_->time();
+  const Clock::time_point stepping = Clock::now();
   const StepReport r = solver_->advanceTo(t);
+  wall.step = seconds(stepping);
   out.substeps = r.substeps;
   out.converged = r.converged;
   if (!r.converged)
@@ -556,8 +630,14 @@ FluidOutput FluidStage::process(const FluidInput& in) {
                 t, r.substeps, r.dt_min, r.dt_max, r.pressure_iterations_max, r.particles);
   out.debug(buf);
   last_stamp_ = stamp;
+  const Clock::time_point outputs = Clock::now();
   fillOutputs(in, &out);
+  wall.outputs = seconds(outputs);
   if (!rejected.empty()) out.drop(rejected);
+  if (params_.live_pace.enabled() && t > sim_before) {
+    wall.total = seconds(started);
+    measurePace(t - sim_before, wall, &out);
+  }
   return out;
 }
 

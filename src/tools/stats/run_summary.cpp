@@ -19,6 +19,21 @@ void RunSummary::addStats(const std::string& stage, unsigned processed, unsigned
   if (this_frame_dropped) ++t.drop_reasons[reason.empty() ? "unspecified" : reason];
 }
 
+void RunSummary::fluidPace(double* simulated_s, double* wall_s) const {
+  *simulated_s = *wall_s = 0.0;
+  if (fluid_states.size() < 2) return;
+  std::vector<std::pair<double, double>> by_stamp = fluid_states;
+  std::sort(by_stamp.begin(), by_stamp.end());
+  double first = by_stamp[0].second, last = first;
+  for (std::size_t i = 1; i < by_stamp.size(); ++i) {
+    const double gap = by_stamp[i].first - by_stamp[i - 1].first;
+    *simulated_s += max_frame_sim_time > 0 ? std::min(gap, max_frame_sim_time) : gap;
+    first = std::min(first, by_stamp[i].second);
+    last = std::max(last, by_stamp[i].second);
+  }
+  *wall_s = last - first;
+}
+
 size_t RunSummary::frames() const {
   auto p = stages.find("player");
   if (p != stages.end()) return p->second.frames + p->second.dropped;
@@ -56,6 +71,15 @@ std::string formatRunSummary(const RunSummary& s) {
   if (s.fluid_grids) std::snprintf(line, sizeof(line), "frames with fluid: %zu of %zu\n", s.fluid_frames, frames);
   else std::snprintf(line, sizeof(line), "frames with fluid: none (no fluid grid published)\n");
   out << line;
+  double sim = 0, wall = 0;
+  s.fluidPace(&sim, &wall);
+  if (wall > 0) {
+    std::snprintf(line, sizeof(line),
+                  "fluid simulated: %.1f s in %.1f s of wall time (%.2f simulated s per wall s), %zu states with fluid, "
+                  "one every %.2f s\n",
+                  sim, wall, sim / wall, s.fluid_states.size(), wall / double(s.fluid_states.size() - 1));
+    out << line;
+  }
   unsigned drops = 0;
   for (const auto& kv : s.stages) drops += kv.second.dropped;
   out << "drops: " << (drops ? "" : "none") << "\n";

@@ -6,6 +6,7 @@
 #include <cstddef>
 #include <map>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace fiv {
@@ -26,10 +27,17 @@ struct RunSummary {
   std::string video;        // path of the video file
   std::string table_file;   // where the per-stage table was written (empty: nowhere)
   double wall_s = 0.0;      // first to last report
+  // The fluid's states that hold fluid: (stamp s, wall s when it came), one per stamp. Each state
+  // simulates its stamp gap, at most max_frame_sim_time (the fluid's cap; 0 = none).
+  std::vector<std::pair<double, double>> fluid_states;
+  double max_frame_sim_time = 0.0;
 
   // One StageStats message: running counts, this frame's time, and the drop reason if dropped.
   void addStats(const std::string& stage, unsigned processed, unsigned dropped, double ms, bool this_frame_dropped,
                 const std::string& reason);
+  // Simulated s (the stamp gaps between the fluid's states, each at most max_frame_sim_time) and the
+  // wall s between the first and the last state; both 0 with fewer than two states.
+  void fluidPace(double* simulated_s, double* wall_s) const;
   // Frames of the run: the player's (acked + given up) when it reports, else the largest stage count.
   size_t frames() const;
 };
@@ -40,7 +48,8 @@ bool gridHoldsFluid(const std::string& quantity, const std::vector<float>& data,
 
 // The per-stage Markdown table (stats.md): frames, dropped, mean / max ms per frame, and the wall time.
 std::string formatStageTable(const RunSummary& s);
-// The end-of-run summary: frames, frames with fluid, drops by stage and cause, the table, the video.
+// The end-of-run summary: frames, frames with fluid, the fluid's simulated time per wall time, drops
+// by stage and cause, the table, the video.
 std::string formatRunSummary(const RunSummary& s);
 
 }  // namespace fiv

@@ -1,8 +1,9 @@
 // Collects a pipeline run's reports and, at shutdown, prints the one-screen run summary
 // (run_summary.h: frames, frames with fluid, drops by stage and cause, the per-stage time table,
 // where the video is), writes the table to ~output_file and the whole summary to ~summary_file.
-// Listens to /fiv/stats (StageStats), /fiv/fluid/volume (VoxelGrid: does it hold fluid) and
-// ~written_topic (the video writer's acks).
+// Listens to /fiv/stats (StageStats), /fiv/fluid/volume (VoxelGrid: does it hold fluid; its stamps
+// and arrival times give the fluid's simulated time per wall time, each stamp gap capped by
+// <~fluid_node, default fiv_fluid>/max_frame_sim_time) and ~written_topic (the video writer's acks).
 #include "run_summary.h"
 #include "tools/common/cli.h"
 
@@ -29,6 +30,10 @@ class StatsSummary {
     std::string written_topic, volume_topic;
     pnh.param<std::string>("written_topic", written_topic, "fiv_video_writer/written");
     pnh.param<std::string>("volume_topic", volume_topic, "fluid/volume");
+    // The fluid's cap on the time one state simulates (its private parameter, 0 = none).
+    std::string fluid_node;
+    pnh.param<std::string>("fluid_node", fluid_node, "fiv_fluid");
+    nh.param(fluid_node + "/max_frame_sim_time", s_.max_frame_sim_time, 0.0);
     s_.table_file = output_file_;
     stats_sub_ = nh.subscribe("stats", 200, &StatsSummary::onStats, this);
     volume_sub_ = nh.subscribe(volume_topic, 5, &StatsSummary::onVolume, this);
@@ -58,7 +63,10 @@ class StatsSummary {
   void onVolume(const fluid_in_video::VoxelGrid& msg) {
     if (!volume_stamps_.insert(msg.header.stamp).second) return;  // one per frame
     ++s_.fluid_grids;
-    if (fiv::gridHoldsFluid(msg.quantity, msg.data)) ++s_.fluid_frames;
+    if (!fiv::gridHoldsFluid(msg.quantity, msg.data)) return;
+    ++s_.fluid_frames;
+    s_.fluid_states.emplace_back(msg.header.stamp.toSec(),
+                                 std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count());
   }
   void onWritten(const std_msgs::Header& msg) {
     if (written_stamps_.insert(msg.stamp).second) ++s_.written;

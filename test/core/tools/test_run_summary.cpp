@@ -50,6 +50,32 @@ TEST(RunSummary, NoDropsNoFluid) {
   EXPECT_NE(text.find("frames with fluid: none"), std::string::npos) << text;
 }
 
+// The fluid's simulated time per wall time: the stamp gaps between its states, each at most the
+// fluid's max_frame_sim_time, over the wall time between the first and the last state.
+TEST(RunSummary, FluidSimulatedTimePerWallTime) {
+  fiv::RunSummary s;
+  s.addStats("fluid", 4, 0, 100.0, false, "");
+  // Stamps 10.0, 10.4, 11.4 (a gap over the cap of 0.5), 11.6, arriving over 3 s of wall time (out of order).
+  s.fluid_states = {{10.0, 1.0}, {11.4, 3.0}, {10.4, 2.0}, {11.6, 4.0}};
+  s.max_frame_sim_time = 0.5;
+  double sim = 0, wall = 0;
+  s.fluidPace(&sim, &wall);
+  EXPECT_NEAR(sim, 0.4 + 0.5 + 0.2, 1e-9);
+  EXPECT_NEAR(wall, 3.0, 1e-9);
+  const std::string text = fiv::formatRunSummary(s);
+  EXPECT_NE(text.find("fluid simulated: 1.1 s in 3.0 s of wall time (0.37 simulated s per wall s), 4 states with fluid, "
+                      "one every 1.00 s"),
+            std::string::npos)
+      << text;
+  s.max_frame_sim_time = 0.0;  // no cap: the whole stamp span
+  s.fluidPace(&sim, &wall);
+  EXPECT_NEAR(sim, 1.6, 1e-9);
+  s.fluid_states.resize(1);  // one state: no pace, no line
+  s.fluidPace(&sim, &wall);
+  EXPECT_EQ(sim, 0.0);
+  EXPECT_EQ(fiv::formatRunSummary(s).find("fluid simulated"), std::string::npos);
+}
+
 TEST(GridHoldsFluid, LevelSetAndDensity) {
   EXPECT_TRUE(fiv::gridHoldsFluid("level_set", {0.1f, 0.05f, -0.01f}));
   EXPECT_FALSE(fiv::gridHoldsFluid("level_set", {0.1f, 0.0f, 0.2f}));  // the surface touched, nothing inside
