@@ -33,12 +33,21 @@ EmptySpace emptySpace(const VoxelGrid& g, const std::array<bool, 6>& extend, int
   const auto at = [&](int x, int y, int z) {  // brick (x, y, z), 0-based, inside the border
     return static_cast<std::size_t>(x + 1) + static_cast<std::size_t>(wx) * (y + 1 + static_cast<std::size_t>(wy) * (z + 1));
   };
+  std::vector<int> brick_x(std::size_t(g.dims.x()));
+  for (int x = 0; x < g.dims.x(); ++x) brick_x[std::size_t(x)] = pad_lo.x() + x / b;
   for (int z = 0; z < g.dims.z(); ++z)
     for (int y = 0; y < g.dims.y(); ++y) {
       const float* row = g.data.data() + g.index(0, y, z);
+      const bool row_on_face = (extend[2] && y == 0) || (extend[3] && y == g.dims.y() - 1) || (extend[4] && z == 0) ||
+                               (extend[5] && z == g.dims.z() - 1);
+      const std::size_t row_brick = at(0, pad_lo.y() + y / b, pad_lo.z() + z / b);
       for (int x = 0; x < g.dims.x(); ++x) {
         if (row[x] > 0.f) continue;
-        // Its brick, and on a continued face's edge layer every padding brick beyond it.
+        if (!row_on_face && !(extend[0] && x == 0) && !(extend[1] && x == g.dims.x() - 1)) {
+          k[row_brick + std::size_t(brick_x[std::size_t(x)])] = 0;
+          continue;
+        }
+        // On a continued face's edge layer: its brick and every padding brick beyond it.
         const Eigen::Vector3i c(x, y, z);
         Eigen::Vector3i r0, r1;
         for (int a = 0; a < 3; ++a) {
