@@ -91,11 +91,19 @@ void extrapolate(Array3f* f, Array3<unsigned char>* valid, int layers, std::vect
       std::vector<std::size_t>& out = (*next)[std::size_t(k)];
       out.clear();
       if (l == 0) {
-        for (int j = 0; j < ny; ++j)
+        for (int j = 0; j < ny; ++j) {
+          // fill() only where a neighbour is valid (1): the other faces, most of the air, are passed
+          // over on the marks alone (a mark read as 1 stays 1 while the other planes fill).
+          const bool ym = j > 0, yp = j + 1 < ny, zm = k > 0, zp = k + 1 < nz;
           for (int i = 0; i < nx; ++i) {
             const std::size_t q = std::size_t(i) + sy * j + sz * k;
-            if (!mk[q]) fill(q, i, j, k, &out);
+            if (mk[q]) continue;
+            const bool near = (i > 0 && load(q - 1) == 1) || (i + 1 < nx && load(q + 1) == 1) ||
+                              (ym && load(q - sy) == 1) || (yp && load(q + sy) == 1) || (zm && load(q - sz) == 1) ||
+                              (zp && load(q + sz) == 1);
+            if (near) fill(q, i, j, k, &out);
           }
+        }
         return;
       }
       // Candidates: the unfilled neighbours in plane k of the faces filled by the last layer.
