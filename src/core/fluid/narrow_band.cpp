@@ -347,15 +347,19 @@ void FluidSolver::updateInterior(double dt) {
   Array3<unsigned char>& deep = S.nb_deep;
   detail::reshape(&deep, nx, ny, nz);
   const float dxf = float(grid_.dx);
-  parallelFor(nz, [&](std::ptrdiff_t kk) {
+  const double any_deep = detail::parallelMax(nz, 0.0, [&](std::ptrdiff_t kk) {
     const int kz = int(kk);
+    bool any = false;
     for (int j = 0; j < ny; ++j)
       for (int i = 0; i < nx; ++i) {
         const std::size_t q = deep.idx(i, j, kz);
         deep.a[q] = near_air.a[q] == 0.f && cell_phi_min_.a[q] >= dxf &&
                     S.rho.a[q] + S.rho_images.a[q] + S.nb_rho.a[q] >= 0.5f && !(params_.open_top && kz + band >= nz);
+        any = any || deep.a[q];
       }
+    return any ? 1.0 : 0.0;
   });
+  if (any_deep == 0 && interior_cells_ == 0) return;  // no interior, none to come: the particles stay
   // Particles in the interior become its fill (their density taken back out of the splat).
   const double inv = 1.0 / grid_.dx;
   const int n = params_.particles_per_axis;
