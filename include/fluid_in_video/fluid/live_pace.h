@@ -1,7 +1,7 @@
 // Live pace of the fluid (issue 17): in a live run the fluid must simulate a second of footage in
-// at most a second of wall time, or the liquid in the video moves slower than the footage (with
-// max_frame_sim_time capping each state, it did at 1/22 of real time). The grid's step costs
-// about (cells x CFL sub-steps): cells `scale` times wider cost about scale^-cost_exponent.
+// at most a second of wall time, or the liquid in the video moves slower than the footage
+// (docs/robustness.md "Session 13"). The grid's step costs about (cells x CFL sub-steps): cells
+// `scale` times wider cost about scale^-cost_exponent.
 //
 //   int s = chooseCellScale(step_wall_per_sim_s, current_scale, params);  // >= current_scale
 //
