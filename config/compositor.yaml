@@ -22,6 +22,7 @@ shininess: 300.0            # Phong exponent
 max_trace_steps: 512        # sphere-tracing / in-liquid steps per ray
 min_step_voxels: 0.25       # [voxels] smallest sphere-tracing step
 max_internal_bounces: 3     # total internal reflections followed inside the liquid
+continued_fade: 0.2         # [m] past a continued side face, its edge goes over to a flat pool within this (0 = each column goes on as it is)
 extend_faces: [true, true, true, true, false, false]  # grid faces (x-, x+, y-, y+, z-, z+; fiv_world: z up) across which the liquid's edge cells continue (open sides of the domain)
 # --- ray / scene depth map intersection ---
 hierarchical_march: true    # exact per-pixel march over a min-depth pyramid; false: the fixed steps below + bisection

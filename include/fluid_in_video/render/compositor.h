@@ -57,6 +57,7 @@ struct CompositorParams {
   // an open side goes on past it (a real wall or floor there hides the continuation by its depth);
   // across a side face only the liquid resting on the bottom goes on (render/continued_faces.h).
   std::array<bool, 6> extend_faces{{true, true, true, true, false, false}};
+  float continued_fade = 0.2f;  // m past a continued side face over which its edge goes over to a flat pool (0 = none)
   // --- ray / scene-depth-map intersection (paper §6) ---
   bool hierarchical_march = true;                           // exact per-pixel march over a min-depth pyramid; false: the
                                                             // fixed steps below, each hit refined by bisection

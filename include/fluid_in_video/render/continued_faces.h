@@ -15,9 +15,13 @@ namespace fiv {
 namespace render {
 
 // g: a level set (negative inside), its background air (> 0). extend: x-, x+, y-, y+, z-, z+.
-// Writes the grid to draw into *out and returns true; false (out untouched) when no side face is
-// continued or the background is liquid.
-bool continuedFaceEdges(const VoxelGrid& g, const std::array<bool, 6>& extend, VoxelGrid* out);
+// fade (m) > 0: the grid grows by that much (whole cells) past every continued side face, over which
+// each edge column goes over linearly to a flat pool at the median of the edge columns' pool tops,
+// so that past it a flat pool goes on instead of each column's waves (ridges along the face's
+// normal: the streaks of docs/render.md); a column with no pool (an object across the face) fills.
+// Writes the grid to draw into *out (its origin and dims then differ from g's) and returns true;
+// false (out untouched) when no side face is continued or the background is liquid.
+bool continuedFaceEdges(const VoxelGrid& g, const std::array<bool, 6>& extend, VoxelGrid* out, float fade = 0.f);
 
 }  // namespace render
 }  // namespace fiv

@@ -36,6 +36,7 @@ std::string CompositorParams::validate() const {
   else if (!(discontinuity_threshold > 0.f)) e << "discontinuity_threshold must be > 0 (m)";
   else if (!(far_side_offset_px >= 0.f)) e << "far_side_offset_px must be >= 0";
   else if (!(near_plane > 0.f)) e << "near_plane must be > 0 (m)";
+  else if (!(continued_fade >= 0.f) || !std::isfinite(continued_fade)) e << "continued_fade must be >= 0 (m)";
   else if (!(smoke_extinction >= 0.f) || !std::isfinite(smoke_extinction)) e << "smoke_extinction must be >= 0";
   else if (!(smoke_albedo >= 0.f && smoke_albedo <= 1.f)) e << "smoke_albedo must be in [0,1]";
   else if (!(smoke_ambient >= 0.f) || !finite3(smoke_rgb) || (smoke_rgb.array() < 0.f).any())
@@ -380,7 +381,7 @@ bool Compositor::Impl::draw(const cv::Mat& frame, const cv::Mat& depth, const St
                             const FluidVolume& fluid, const CompositorParams& p, bool is_smoke, cv::Mat* out,
                             cv::Mat* fluid_depth, std::string* error) {
   VoxelGrid continued;
-  const VoxelGrid& g = !is_smoke && continuedFaceEdges(*fluid.grid, p.extend_faces, &continued) ? continued : *fluid.grid;
+  const VoxelGrid& g = !is_smoke && continuedFaceEdges(*fluid.grid, p.extend_faces, &continued, p.continued_fade) ? continued : *fluid.grid;
   const int w = frame.cols, h = frame.rows;
   Eigen::Vector3f box_lo, box_hi;
   if (!is_smoke && !liquidBox(g, p.extend_faces, &box_lo, &box_hi)) {  // no liquid: the frame itself

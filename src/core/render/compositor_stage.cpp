@@ -47,6 +47,8 @@ void describe(CompositorStageParams* p, ParamList* l) {
   l->add("max_internal_bounces", &r.max_internal_bounces, "", R{0, 16}, "total internal reflections followed");
   l->add("extend_faces", &r.extend_faces,
          "grid faces (x-, x+, y-, y+, z-, z+) across which the liquid's edge cells continue (open sides)");
+  l->add("continued_fade", &r.continued_fade, "m", R{0.0, 5.0},
+         "past a continued side face, the distance over which its edge goes over to a flat pool (0 = none)");
   l->add("hierarchical_march", &r.hierarchical_march,
          "exact per-pixel march over a min-depth pyramid; false: the fixed steps + bisection");
   l->add("march_step_px", &r.march_step_px, "px", R{0.1, 20.0}, "fixed march: screen-space advance per step");

@@ -300,6 +300,7 @@ TEST_F(CompositorTest, LargeIorReflectsLikeAMirror) {
   p.ior = 1e4f;
   p.specular = 0.f;
   p.absorption.setZero();
+  p.continued_fade = 0.f;  // this grid's y is the vertical, the fade takes z as up
   const cv::Mat out = render(frame, depth, &pool, p);
   double max_err = 0, max_flip = 0;
   int n = 0;
