@@ -28,8 +28,9 @@ MeshDistance::MeshDistance(const Mesh& mesh) : impl_(new Impl) {
   Eigen::Vector3d lo = m.pos[0], hi = m.pos[0];
   for (const auto& p : m.pos) { lo = lo.cwiseMin(p); hi = hi.cwiseMax(p); }
   const double side = std::max((hi - lo).maxCoeff(), 1e-9);
-  // About 32 cells along the longest side, at most 2M cells.
-  m.cell = side / 32.0;
+  // About 64 cells along the longest side (at most 262k cells): a query near the surface then
+  // stops after the first ring of cells with ~4x fewer triangles than at 32 (docs/completion.md).
+  m.cell = side / 64.0;
   m.lo = lo;
   m.dims = (((hi - lo) / m.cell).array().floor().cast<int>() + 1).matrix();
   m.cells.resize(static_cast<std::size_t>(m.dims.x()) * m.dims.y() * m.dims.z());
