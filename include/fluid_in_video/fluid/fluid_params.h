@@ -60,6 +60,7 @@ struct FluidParams {
   unsigned seed = 1;                            // RNG seed (emitters, jitter): deterministic runs
 
   Eigen::Vector3i cells() const;  // grid resolution from the box and the voxel size
+  Eigen::Vector3d gridMax() const;  // the grid's max corner: domain_max rounded up to whole cells
   std::string validate() const;   // empty when usable, else the reason
 };
 

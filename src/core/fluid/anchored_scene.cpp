@@ -303,7 +303,7 @@ std::string resolveScene(const AnchoredScene& scene, const SceneAnchors& a, cons
     // Up to the grid's max corner (the box rounded up to whole cells), not the box's: the strip
     // between them would start dry, and the pool stays low against those walls (the compositor
     // continues that layer across the open faces).
-    const Eigen::Vector3d grid_max = p.domain_min + p.voxel_size * p.cells().cast<double>();
+    const Eigen::Vector3d grid_max = p.gridMax();
     pool.shape.max_corner = Eigen::Vector3d(grid_max.x(), grid_max.y(), z0 + scene.pool.depth);
     pool.velocity = scene.pool.velocity;
     if (!(pool.shape.max_corner.z() > p.domain_min.z())) return "pool: the floor lies below the domain";

@@ -13,6 +13,8 @@ Eigen::Vector3i FluidParams::cells() const {
   return n;
 }
 
+Eigen::Vector3d FluidParams::gridMax() const { return domain_min + voxel_size * cells().cast<double>(); }
+
 std::string FluidParams::validate() const {
   std::ostringstream s;
   if (!(voxel_size > 0) || !std::isfinite(voxel_size)) return "voxel_size must be > 0";

@@ -293,8 +293,7 @@ std::string FluidStage::buildSolver() {
     // A box up to the placed grid's max corner (the pool) goes to the coarser grid's, up to a
     // coarse cell further: the strip between them would start dry along those walls.
     const FluidParams& placed = scene.params;
-    const Eigen::Vector3d placed_max = placed.domain_min + placed.voxel_size * placed.cells().cast<double>();
-    const Eigen::Vector3d grid_max = grid.domain_min + grid.voxel_size * grid.cells().cast<double>();
+    const Eigen::Vector3d placed_max = placed.gridMax(), grid_max = grid.gridMax();
     for (InitialVolume& v : scene.volumes)
       for (int a = 0; a < 3 && v.shape.type == ShapeType::kBox; ++a)
         if (v.shape.max_corner[a] >= placed_max[a] - 1e-9) v.shape.max_corner[a] = grid_max[a];
