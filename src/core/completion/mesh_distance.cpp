@@ -29,7 +29,7 @@ MeshDistance::MeshDistance(const Mesh& mesh) : impl_(new Impl) {
   for (const auto& p : m.pos) { lo = lo.cwiseMin(p); hi = hi.cwiseMax(p); }
   const double side = std::max((hi - lo).maxCoeff(), 1e-9);
   // About 64 cells along the longest side (at most 262k cells): a query near the surface then
-  // stops after the first ring of cells with ~4x fewer triangles than at 32 (docs/completion.md).
+  // stops after the first ring of cells, which holds few triangles (docs/completion.md).
   m.cell = side / 64.0;
   m.lo = lo;
   m.dims = (((hi - lo) / m.cell).array().floor().cast<int>() + 1).matrix();
